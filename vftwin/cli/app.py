@@ -1,0 +1,72 @@
+"""The typer application, its groups and the options every command shares."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+
+from vftwin.model.catalog import Catalog
+
+stdout = Console(highlight=False)
+stderr = Console(stderr=True, highlight=False)
+
+
+def make_group(help_text: str) -> typer.Typer:
+    """One factory for every typer group, so all share the same settings."""
+    return typer.Typer(
+        help=help_text,
+        no_args_is_help=True,
+        add_completion=False,
+        pretty_exceptions_enable=False,
+        rich_markup_mode=None,
+    )
+
+
+app = make_group("Plan and validate within-hand manipulation for a variable-friction hand.")
+objects_app = make_group("Objects in the catalog: list, show, create, render.")
+tasks_app = make_group("Tasks (start grasp + goal regions) of catalog objects.")
+regions_app = make_group("Named regions on an object's faces.")
+plugins_app = make_group("Planner plugins: primitives, constraints, heuristics, strategies.")
+app.add_typer(objects_app, name="objects")
+app.add_typer(tasks_app, name="tasks")
+app.add_typer(regions_app, name="regions")
+app.add_typer(plugins_app, name="plugins")
+
+# Shared options, declared once.
+CatalogOpt = Annotated[
+    list[Path] | None,
+    typer.Option(
+        "--catalog",
+        help="Extra catalog folder (repeatable); also VFTWIN_CATALOG. Searched before the "
+        "shipped objects/.",
+    ),
+]
+JsonOpt = Annotated[
+    bool, typer.Option("--json", help="Print exactly one JSON object on stdout, nothing else.")
+]
+
+
+def catalog(dirs: list[Path] | None) -> Catalog:
+    return Catalog(dirs or [])
+
+
+def emit_json(obj: Any) -> None:
+    sys.stdout.write(json.dumps(obj, indent=1, default=_json_default) + "\n")
+    sys.stdout.flush()
+
+
+def _json_default(o: Any) -> Any:
+    import numpy as np
+
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")

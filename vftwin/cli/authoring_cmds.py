@@ -1,0 +1,1 @@
+"""Commands registered on the groups of vftwin.cli.app (filled in by its issue)."""

@@ -1,0 +1,274 @@
+"""Convex objects with named regions and tasks, loaded from and validated against object.json."""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from vftwin.errors import InputError
+from vftwin.model.geometry import Face, is_convex_2d, key, unit
+
+OBJECT_SCHEMA = "vftwin-object/1"
+NAME_RE = re.compile(r"^[a-z0-9][a-z0-9_\-]*$")
+REGION_TOL = 1e-6  # m: how far a region vertex may stick out of its face
+
+
+@dataclass(frozen=True)
+class Region:
+    name: str
+    face: str
+    polygon: Polygon  # face frame
+
+
+@dataclass(frozen=True)
+class StartGrasp:
+    left_face: str
+    right_face: str
+    distal: tuple[float, float, float]
+    d_left: float
+    d_right: float
+    z: float
+
+
+@dataclass(frozen=True)
+class Task:
+    object: str
+    name: str
+    start: StartGrasp
+    goals: tuple[str, ...]
+    reference: dict[str, Any] | None = None
+
+    @property
+    def id(self) -> str:
+        return f"{self.object}/{self.name}"
+
+
+@dataclass(eq=False)
+class ObjectModel:
+    name: str
+    faces: dict[str, Face]
+    regions: dict[str, Region] = field(default_factory=dict)
+    tasks: dict[str, Task] = field(default_factory=dict)
+    mass: float = 0.05
+    friction: float = 1.0
+    shape: dict[str, Any] = field(default_factory=dict)
+    description: str = ""
+    mesh: str | None = None
+    folder: Path | None = None
+    spec: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        verts = np.vstack([f.vertices for f in self.faces.values()])
+        self.vertices = np.unique(np.round(verts, 9), axis=0)
+        self.centroid = self.vertices.mean(axis=0)
+        self.adjacency = self._adjacency()
+        self._check_closed_convex()
+
+    # -- geometry -----------------------------------------------------------------------
+    def _adjacency(self) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:
+        """face id -> {neighbour id: shared edge (a, b)}."""
+        edges: dict[frozenset, list[tuple[str, np.ndarray, np.ndarray]]] = {}
+        for fid, f in self.faces.items():
+            for a, b in f.edges():
+                k = frozenset([key(a, 7), key(b, 7)])
+                edges.setdefault(k, []).append((fid, a, b))
+        adj: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {fid: {} for fid in self.faces}
+        for owners in edges.values():
+            if len(owners) == 2:
+                (f1, a, b), (f2, _, _) = owners
+                adj[f1][f2] = (a, b)
+                adj[f2][f1] = (a, b)
+        return adj
+
+    def _check_closed_convex(self) -> None:
+        where = f"object {self.name}"
+        for fid, f in self.faces.items():
+            d = (self.vertices - f.centroid) @ f.normal
+            if d.max() > 1e-6:
+                raise InputError(
+                    f"face {fid}: not convex or normal points inward "
+                    f"(a vertex lies {d.max() * 1e3:.3f} mm outside its plane)",
+                    where,
+                )
+        open_faces = [fid for fid, f in self.faces.items() if len(self.adjacency[fid]) < len(f.vertices)]
+        if open_faces:
+            raise InputError(
+                f"faces {', '.join(open_faces)} do not share all their edges: the surface is not "
+                "closed (every edge must belong to exactly two faces)",
+                where,
+            )
+
+    def extent(self, direction: np.ndarray) -> tuple[float, float]:
+        s = self.vertices @ unit(direction)
+        return float(s.min()), float(s.max())
+
+    def opposite_face(self, face_id: str) -> str | None:
+        n = self.faces[face_id].normal
+        for fid, f in self.faces.items():
+            if float(f.normal @ n) < -1 + 1e-6:
+                return fid
+        return None
+
+    def parallel_pairs(self) -> list[tuple[str, str]]:
+        pairs = []
+        for fid in self.faces:
+            o = self.opposite_face(fid)
+            if o is not None and (o, fid) not in pairs:
+                pairs.append((fid, o))
+        return pairs
+
+    def face_with_normal(self, normal: np.ndarray, tol: float = 1e-6) -> str | None:
+        for fid, f in self.faces.items():
+            if float(f.normal @ normal) > 1 - tol:
+                return fid
+        return None
+
+    def region_3d(self, region: Region) -> np.ndarray:
+        return self.faces[region.face].to_3d(np.asarray(region.polygon.exterior.coords[:-1]))
+
+    @property
+    def volume(self) -> float:
+        return float(
+            sum(
+                f.area * float((f.centroid - self.centroid) @ f.normal)
+                for f in self.faces.values()
+            )
+            / 3.0
+        )
+
+    def task(self, name: str) -> Task:
+        from vftwin.errors import NotFoundError
+
+        if name not in self.tasks:
+            raise NotFoundError(
+                f"no task {name!r} on object {self.name} (tasks: {', '.join(self.tasks) or 'none'})"
+            )
+        return self.tasks[name]
+
+
+# -- loading ---------------------------------------------------------------------------
+def _num_list(v: Any, n: int | None, where: str) -> list[float]:
+    if not isinstance(v, (list, tuple)) or (n is not None and len(v) != n):
+        raise InputError(f"expected a list of {n or 'some'} numbers, got {v!r}", where)
+    try:
+        return [float(x) for x in v]
+    except (TypeError, ValueError):
+        raise InputError(f"expected numbers, got {v!r}", where) from None
+
+
+def _req(d: dict[str, Any], k: str, where: str) -> Any:
+    if not isinstance(d, dict):
+        raise InputError(f"expected an object (mapping), got {type(d).__name__}", where)
+    if k not in d:
+        raise InputError(f"missing key {k!r}", where)
+    return d[k]
+
+
+def region_polygon(face: Face, pts: list[list[float]], where: str) -> Polygon:
+    """Validate a region polygon (face frame) and return it counter-clockwise."""
+    arr = np.array([_num_list(p, 2, where) for p in pts], dtype=float)
+    if len(arr) < 3:
+        raise InputError("a region polygon needs at least 3 vertices", where)
+    if not is_convex_2d(arr):
+        raise InputError("region polygon is not convex", where)
+    poly = Polygon(arr)
+    if not poly.is_valid or poly.area <= 1e-12:
+        raise InputError("region polygon is empty or self-intersecting", where)
+    if not poly.exterior.is_ccw:
+        poly = Polygon(arr[::-1])
+    outside = poly.difference(face.polygon).area
+    if outside > REGION_TOL * max(poly.length, 1e-9):
+        raise InputError(
+            f"region polygon is not inside face {face.id} "
+            f"({outside * 1e6:.2f} mm² of it lies off the face)",
+            where,
+        )
+    return poly
+
+
+def object_from_spec(spec: dict[str, Any], folder: Path | None = None) -> ObjectModel:
+    src = str(folder / "object.json") if folder else "object spec"
+    if not isinstance(spec, dict):
+        raise InputError("top level must be a JSON object", src)
+    schema = spec.get("schema")
+    if schema != OBJECT_SCHEMA:
+        raise InputError(f"schema is {schema!r}, expected {OBJECT_SCHEMA!r}", src)
+    name = _req(spec, "name", src)
+    if not isinstance(name, str) or not NAME_RE.match(name):
+        raise InputError(f"name {name!r} must match {NAME_RE.pattern}", src)
+    faces_spec = _req(spec, "faces", src)
+    if not isinstance(faces_spec, dict) or len(faces_spec) < 4:
+        raise InputError("'faces' must map at least 4 face ids to faces", src)
+    faces: dict[str, Face] = {}
+    for fid, fs in faces_spec.items():
+        w = f"{src}: faces.{fid}"
+        normal = _num_list(_req(fs, "normal", w), 3, w + ".normal")
+        verts = [_num_list(p, 3, w + ".vertices") for p in _req(fs, "vertices", w)]
+        try:
+            faces[str(fid)] = Face(str(fid), np.array(normal), np.array(verts))
+        except InputError as e:
+            raise InputError(str(e), src) from None
+    mass = float(spec.get("mass", 0.05))
+    friction = float(spec.get("friction", 1.0))
+    if mass <= 0 or friction < 0:
+        raise InputError("mass must be > 0 and friction >= 0", src)
+    obj = ObjectModel(
+        name=name,
+        faces=faces,
+        mass=mass,
+        friction=friction,
+        shape=dict(spec.get("shape", {})),
+        description=str(spec.get("description", "")),
+        mesh=spec.get("mesh"),
+        folder=folder,
+        spec=spec,
+    )
+    for rname, rs in (spec.get("regions") or {}).items():
+        w = f"{src}: regions.{rname}"
+        fid = str(_req(rs, "face", w))
+        if fid not in faces:
+            raise InputError(f"face {fid!r} does not exist", w)
+        poly = region_polygon(faces[fid], _req(rs, "polygon", w), w)
+        obj.regions[rname] = Region(rname, fid, poly)
+    for tname, ts in (spec.get("tasks") or {}).items():
+        w = f"{src}: tasks.{tname}"
+        st = _req(ts, "start", w)
+        lf = str(_req(st, "left_face", w + ".start"))
+        if lf not in faces:
+            raise InputError(f"left_face {lf!r} does not exist", w)
+        rf = str(st.get("right_face", obj.opposite_face(lf)))
+        distal = tuple(_num_list(_req(st, "distal", w + ".start"), 3, w + ".start.distal"))
+        start = StartGrasp(
+            lf,
+            rf,
+            distal,  # type: ignore[arg-type]
+            float(_req(st, "d_left", w + ".start")),
+            float(_req(st, "d_right", w + ".start")),
+            float(_req(st, "z", w + ".start")),
+        )
+        goals = tuple(str(g) for g in _req(ts, "goals", w))
+        if not goals:
+            raise InputError("a task needs at least one goal region", w)
+        for g in goals:
+            if g not in obj.regions:
+                raise InputError(f"goal region {g!r} is not defined in 'regions'", w)
+        obj.tasks[str(tname)] = Task(name, str(tname), start, goals, ts.get("reference"))
+    return obj
+
+
+def load_object_file(path: Path) -> ObjectModel:
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"cannot read: {e.strerror}", str(path)) from None
+    try:
+        spec = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", str(path)) from None
+    return object_from_spec(spec, path.parent)
