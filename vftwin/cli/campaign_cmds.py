@@ -1,1 +1,208 @@
-"""Commands registered on the groups of vftwin.cli.app (filled in by its issue)."""
+"""`vftwin validate`: twin validation campaigns (vftwin.campaign), parse -> run -> print."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.table import Table
+
+from vftwin.cli.app import CatalogOpt, JsonOpt, app, catalog, emit_json, stderr, stdout
+from vftwin.errors import InputError
+
+
+def default_workers() -> int:
+    """One worker per core this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def resolve_targets(names: list[str], catalog_dirs: list[Path] | None) -> list[str] | None:
+    """Task ids for TASK_ID or OBJECT arguments, in order, once each; None for none given."""
+    if not names:
+        return None
+    cat = catalog(catalog_dirs)
+    out: list[str] = []
+    for n in names:
+        if "/" in n:
+            cat.task(n)  # raises NotFoundError with a hint
+            ids = [n]
+        else:
+            ids = cat.task_ids(n)
+        out += [t for t in ids if t not in out]
+    return out
+
+
+@contextmanager
+def progress_bar(enabled: bool) -> Iterator[Callable[[Any], None]]:
+    """A callback drawing trials done, failures so far and time left on stderr."""
+    if not enabled:
+        yield lambda p: None
+        return
+    bar = Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("trials · {task.fields[failures]} dropped · {task.fields[errors]} errors"),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+        console=stderr,
+        transient=False,
+    )
+    with bar:
+        tid = bar.add_task("validate", total=None, failures=0, errors=0)
+
+        def update(p: Any) -> None:
+            bar.update(tid, total=p.total, completed=p.done, failures=p.failures, errors=p.errors)
+
+        yield update
+
+
+def summary_table(summary: dict[str, Any]) -> Table:
+    from vftwin.campaign.report import OBJECT_COLUMNS, object_cells
+
+    t = Table(title="Per object (the paper's Table I)", title_justify="left")
+    for c in OBJECT_COLUMNS:
+        t.add_column(c, justify="left" if c == "Object" else "right")
+    for r in summary["objects"]:
+        t.add_row(*object_cells(r))
+    t.add_row(*object_cells(summary["all"], "All objects"), style="bold")
+    return t
+
+
+def task_table(summary: dict[str, Any]) -> Table:
+    from vftwin.campaign.report import TASK_COLUMNS, task_cells
+
+    t = Table(title="Per task", title_justify="left")
+    for c in TASK_COLUMNS:
+        t.add_column(c, justify="left" if c in ("Task", "Plan", "Verdict") else "right")
+    for r in summary["tasks"]:
+        t.add_row(*task_cells(r))
+    return t
+
+
+@app.command()
+def validate(
+    targets: Annotated[
+        list[str] | None,
+        typer.Argument(help="Task ids (square_prism/1) or object names; default: every task."),
+    ] = None,
+    trials: Annotated[
+        int | None, typer.Option("--trials", min=1, help="Trials per task [default: 5].")
+    ] = None,
+    noise: Annotated[
+        str | None,
+        typer.Option(
+            "--noise",
+            help="Noise profile: a name (nominal, default, stress, friction, or one in "
+            "--noise-dir) or a profile file [default: default].",
+        ),
+    ] = None,
+    noise_dir: Annotated[
+        list[Path] | None,
+        typer.Option("--noise-dir", help="Folder of your own noise profiles (repeatable)."),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option("--seed", help="Campaign seed; trial seeds derive from it [default: 0]."),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", min=1, help="Parallel trials [default: one per core]."),
+    ] = None,
+    executor: Annotated[
+        str, typer.Option("--executor", help="local (process pool) or ray.")
+    ] = "local",
+    address: Annotated[
+        str | None,
+        typer.Option("--address", help="Ray cluster address (--executor ray); default: local."),
+    ] = None,
+    out: Annotated[
+        Path, typer.Option("--out", help="Campaign folder: trials.jsonl, report.md, plots.")
+    ] = Path("campaign"),
+    resume: Annotated[
+        bool,
+        typer.Option("--resume", help="Finish the campaign in --out: run only missing trials."),
+    ] = False,
+    arm: Annotated[
+        str | None, typer.Option("--arm", help="panda or floating [default: panda].")
+    ] = None,
+    strategy: Annotated[str | None, typer.Option("--strategy", help="Planner strategy.")] = None,
+    heuristic: Annotated[str | None, typer.Option("--heuristic", help="Planner heuristic.")] = None,
+    weight: Annotated[float | None, typer.Option("--weight", help="Planner weight w.")] = None,
+    time_limit: Annotated[
+        float | None, typer.Option("--plan-time-limit", help="Planning time limit per task (s).")
+    ] = None,
+    timeout: Annotated[
+        float,
+        typer.Option("--trial-timeout", help="Kill a job (plan or trial) after this many s."),
+    ] = 1800.0,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Run N randomised twin trials of each task's plan and report which plans to trust."""
+    from vftwin.campaign import CampaignConfig, load_profile, run_campaign
+    from vftwin.campaign.runner import ARMS, EXECUTORS
+
+    if executor not in EXECUTORS:
+        raise InputError(f"--executor must be one of {', '.join(EXECUTORS)}, not {executor!r}")
+    if arm is not None and arm not in ARMS:
+        raise InputError(f"--arm must be one of {', '.join(ARMS)}, not {arm!r}")
+    if address and executor != "ray":
+        raise InputError("--address is for --executor ray")
+    if executor == "ray":
+        from vftwin.campaign.ray_executor import import_ray
+
+        import_ray()  # fail before planning anything
+    planner = {
+        k: v
+        for k, v in {
+            "strategy": strategy,
+            "heuristic": heuristic,
+            "weight": weight,
+            "time_limit": time_limit,
+        }.items()
+        if v is not None
+    }
+    cfg = CampaignConfig(
+        out=out,
+        tasks=resolve_targets(targets or [], catalog_dirs),
+        trials=trials,
+        noise=load_profile(noise, noise_dir) if noise else None,
+        seed=seed,
+        arm=arm,
+        planner=planner or None,
+        catalog_dirs=[str(d) for d in catalog_dirs or []],
+        resume=resume,
+        workers=workers or default_workers(),
+        executor=executor,
+        address=address,
+        job_timeout_s=timeout,
+    )
+    with progress_bar(not json_out) as on_progress:
+        summary = run_campaign(cfg, on_progress=on_progress)
+    if json_out:
+        emit_json(summary)
+        return
+    stdout.print(summary_table(summary))
+    stdout.print(task_table(summary))
+    stdout.print(
+        f"{summary['ran_trials']} trials run in {summary['wall_time_s']:.1f} s; "
+        f"report: {summary['files']['report']}",
+        markup=False,
+    )

@@ -17,7 +17,9 @@ DEBUG_ENV = "VFTWIN_DEBUG"
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        app(args=argv, prog_name="vftwin", standalone_mode=False)
+        rv = app(args=argv, prog_name="vftwin", standalone_mode=False)
+        if isinstance(rv, int):
+            return rv
     except VftwinError as e:
         if os.environ.get(DEBUG_ENV):
             raise

@@ -1,0 +1,63 @@
+"""Fixtures for the authoring tests: a temporary catalog and the real CLI entry point."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+# vftwin.cli.main imports every command module; while a sibling issue's module has not landed
+# yet, stand an empty one in for it so that the authoring commands can be tested through main().
+for _mod in ("catalog_cmds", "plan_cmds", "plugin_cmds", "twin_cmds", "campaign_cmds"):
+    _name = f"vftwin.cli.{_mod}"
+    try:
+        importlib.import_module(_name)
+    except ModuleNotFoundError as e:
+        if e.name != _name:
+            raise
+        sys.modules[_name] = types.ModuleType(_name)
+
+
+def box_cloud(size: tuple[float, float, float], n: int, noise: float, seed: int) -> np.ndarray:
+    """Points spread uniformly over a box's surface, plus Gaussian noise (m)."""
+    rng = np.random.default_rng(seed)
+    w, d, h = size
+    areas = np.array([d * h, d * h, w * h, w * h, w * d, w * d])
+    face = rng.choice(6, n, p=areas / areas.sum())
+    pts = (rng.random((n, 3)) - 0.5) * np.array(size)
+    for k in range(6):
+        ax, sign = k // 2, 1 if k % 2 == 0 else -1
+        pts[face == k, ax] = sign * size[ax] / 2
+    return pts + rng.normal(0.0, noise, pts.shape)
+
+
+@pytest.fixture
+def tmp_catalog(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    cat = tmp_path / "catalog"
+    cat.mkdir()
+    monkeypatch.delenv("VFTWIN_CATALOG", raising=False)
+    return cat
+
+
+@pytest.fixture
+def cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
+    """Run `vftwin ARGS` in-process: (exit code, stdout, stderr)."""
+    from vftwin.cli.main import main
+
+    def run(*args: str) -> tuple[int, str, str]:
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run
+
+
+def snapshot(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file()}

@@ -1,0 +1,117 @@
+"""Noise profiles, trial seeds and the statistics, without workers."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from vftwin.campaign.noise import (
+    PARAM_KEYS,
+    load_profile,
+    nominal_params,
+    profile_from_json,
+    profile_names,
+    sample_params,
+)
+from vftwin.campaign.seeds import trial_seed
+from vftwin.campaign.stats import group_stats, mean_std, wilson_interval
+from vftwin.errors import InputError, NotFoundError
+
+PLAN = {"hand_spec": {"friction": {"high": 1.0, "low": 0.05}}, "object_spec": {"friction": 0.8}}
+
+
+def test_trial_seeds_are_stable_and_distinct() -> None:
+    a = trial_seed(0, "square_prism/1", 0)
+    assert a == trial_seed(0, "square_prism/1", 0)
+    seeds = {trial_seed(s, t, i) for s in (0, 1) for t in ("a/1", "a/2") for i in range(50)}
+    assert len(seeds) == 200
+    assert all(0 <= x < 2**31 for x in seeds)
+
+
+def test_shipped_profiles_load() -> None:
+    names = profile_names()
+    assert {"nominal", "default", "stress"} <= set(names)
+    for n in names:
+        assert load_profile(n).name == n
+    assert load_profile("nominal").is_nominal
+    assert not load_profile("default").is_nominal
+
+
+def test_nominal_values_come_from_the_plan() -> None:
+    p = sample_params(load_profile("nominal"), 7, PLAN)
+    assert p == nominal_params(PLAN)
+    assert p["object_mu"] == 0.8 and p["pad_mu_low"] == 0.05
+    assert set(p) == set(PARAM_KEYS)
+
+
+def test_default_sampling_is_deterministic_and_within_bounds() -> None:
+    prof = load_profile("default")
+    a, b = sample_params(prof, 42, PLAN), sample_params(prof, 42, PLAN)
+    assert a == b
+    assert a != sample_params(prof, 43, PLAN)
+    for s in range(200):
+        p = sample_params(prof, s, PLAN)
+        assert 0.7 <= p["pad_mu_high"] <= 1.3
+        assert 0.6 * 0.05 <= p["pad_mu_low"] <= 1.6 * 0.05
+        assert 0.7 * 0.8 <= p["object_mu"] <= 1.3 * 0.8
+        assert len(p["grasp_offset"]) == 3 and all(abs(x) <= 0.003 for x in p["grasp_offset"])
+        assert p["finger_noise"] == 0.005
+
+
+def test_each_parameter_has_its_own_stream() -> None:
+    full = load_profile("default")
+    only_friction = load_profile("friction")
+    a, b = sample_params(full, 5, PLAN), sample_params(only_friction, 5, PLAN)
+    assert a["pad_mu_low"] == b["pad_mu_low"] and a["object_mu"] == b["object_mu"]
+    assert b["mass_scale"] == 1.0
+
+
+def test_user_profile_by_dir_and_by_path(tmp_path) -> None:
+    d = {"schema": "vftwin-noise/1", "name": "mine",
+         "params": {"mass_scale": {"dist": "const", "value": 2.0}}}  # fmt: skip
+    (tmp_path / "mine.json").write_text(json.dumps(d))
+    assert load_profile("mine", [tmp_path]).params["mass_scale"]["value"] == 2.0
+    assert sample_params(load_profile(str(tmp_path / "mine.json")), 0, PLAN)["mass_scale"] == 2.0
+    with pytest.raises(NotFoundError, match="known: .*default"):
+        load_profile("nope")
+
+
+@pytest.mark.parametrize(
+    "params, msg",
+    [
+        ({"gravity": {"dist": "const", "value": 1}}, "unknown parameter"),
+        ({"mass_scale": {"dist": "beta"}}, "needs 'dist'"),
+        ({"mass_scale": {"dist": "uniform", "low": 2, "high": 1}}, "low <= high"),
+        ({"mass_scale": {"dist": "normal", "mean": 1}}, "needs 'std'"),
+        ({"grasp_offset": {"dist": "normal", "mean": 0, "std": [1, 2]}}, "3 entries"),
+    ],
+)
+def test_bad_profiles_are_rejected(params: dict, msg: str) -> None:
+    with pytest.raises(InputError, match=msg):
+        profile_from_json({"schema": "vftwin-noise/1", "name": "x", "params": params}, "x.json")
+
+
+def test_wilson_interval_known_values() -> None:
+    lo, hi = wilson_interval(0, 5)
+    assert lo == 0.0 and hi == pytest.approx(0.4345, abs=1e-4)
+    lo, hi = wilson_interval(2, 10)
+    assert lo == pytest.approx(0.0567, abs=1e-4) and hi == pytest.approx(0.5098, abs=1e-4)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def test_group_stats_counts_errors_apart() -> None:
+    ok = {"status": "ok", "overlap": {"left": 0.5, "right": 1.0}, "sim_time_s": 2.0}
+    recs = [
+        {**ok, "dropped": False},
+        {**ok, "dropped": False, "overlap": {"left": 0.7, "right": 1.0}},
+        {**ok, "dropped": True},
+        {"status": "error", "error": "boom"},
+    ]
+    s = group_stats([{"status": "solved", "stats": {"time_s": 3.0}}], recs)
+    assert (s["trials"], s["completed"], s["failures"], s["errors"]) == (4, 3, 1, 1)
+    assert s["failure_rate"] == pytest.approx(1 / 3)
+    assert s["overlap"]["left"]["mean"] == pytest.approx(0.6)
+    assert s["overlap"]["left"]["n"] == 2
+    assert s["planning_time_s"] == 3.0
+    assert mean_std([1.0])["std"] == 0.0

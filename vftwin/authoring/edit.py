@@ -1,0 +1,151 @@
+"""Regions and tasks on an object's spec: validated edits of object.json content."""
+
+from __future__ import annotations
+
+import copy
+import re
+from typing import Any
+
+import numpy as np
+
+from vftwin.authoring.contact import check_start_geometry
+from vftwin.authoring.shapes import parse_points_2d
+from vftwin.errors import InputError, NotFoundError
+from vftwin.model.objects import ObjectModel, StartGrasp, object_from_spec, region_polygon
+
+ITEM_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
+
+
+def _check_name(name: str, what: str) -> None:
+    if not ITEM_NAME_RE.match(name):
+        raise InputError(f"{what} name {name!r} must be letters, digits, _ and - (no /)")
+
+
+def rect_polygon(u0: float, v0: float, u1: float, v1: float) -> list[list[float]]:
+    return [[u0, v0], [u1, v0], [u1, v1], [u0, v1]]
+
+
+def region_points(rect: tuple[float, ...] | None, polygon: str | None) -> list[list[float]]:
+    if (rect is None) == (polygon is None):
+        raise InputError("give exactly one of --rect U0 V0 U1 V1 or --polygon 'u,v ...'")
+    if rect is not None:
+        u0, v0, u1, v1 = (float(x) for x in rect)
+        if u0 == u1 or v0 == v1:
+            raise InputError("the rectangle is empty (U0 = U1 or V0 = V1)")
+        return rect_polygon(min(u0, u1), min(v0, v1), max(u0, u1), max(v0, v1))
+    return parse_points_2d(polygon or "", "--polygon").tolist()
+
+
+def add_region(
+    obj: ObjectModel, spec: dict[str, Any], name: str, face: str, points: list[list[float]],
+    replace: bool = False,
+) -> dict[str, Any]:
+    """A copy of `spec` with the region added; raises InputError if it is unusable."""
+    _check_name(name, "region")
+    if face not in obj.faces:
+        raise InputError(f"face {face!r} does not exist (faces: {', '.join(obj.faces)})")
+    if name in obj.regions and not replace:
+        raise InputError(f"region {name} already exists on {obj.name}; pass --force to replace it")
+    poly = region_polygon(obj.faces[face], points, f"region {name}")
+    new = copy.deepcopy(spec)
+    coords = np.asarray(poly.exterior.coords[:-1])
+    new.setdefault("regions", {})[name] = {
+        "face": face,
+        "polygon": [[float(round(float(u), 9)) + 0.0, float(round(float(v), 9)) + 0.0]
+                    for u, v in coords],
+    }
+    return new
+
+
+def remove_region(obj: ObjectModel, spec: dict[str, Any], name: str) -> dict[str, Any]:
+    if name not in obj.regions:
+        raise NotFoundError(
+            f"no region {name!r} on {obj.name} (regions: {', '.join(obj.regions) or 'none'})"
+        )
+    users = [t.name for t in obj.tasks.values() if name in t.goals]
+    if users:
+        raise InputError(
+            f"region {name} is a goal of task(s) {', '.join(users)}; remove or change them first"
+        )
+    new = copy.deepcopy(spec)
+    del new["regions"][name]
+    return new
+
+
+def parse_vector(text: str, what: str) -> tuple[float, float, float]:
+    parts = text.replace(",", " ").split()
+    try:
+        v = tuple(float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"{what}: expected 'x,y,z', got {text!r}") from None
+    if len(v) != 3 or not np.isfinite(v).all():
+        raise InputError(f"{what}: expected three numbers 'x,y,z', got {text!r}")
+    return v  # type: ignore[return-value]
+
+
+def make_start(
+    obj: ObjectModel, left_face: str, distal: str, d_left: float, d_right: float, z: float
+) -> StartGrasp:
+    """A start grasp on `left_face` and the parallel face opposite it."""
+    if left_face not in obj.faces:
+        raise InputError(f"--left-face {left_face!r} does not exist (faces: {', '.join(obj.faces)})")
+    right = obj.opposite_face(left_face)
+    if right is None:
+        pairs = ", ".join(f"{a}-{b}" for a, b in obj.parallel_pairs())
+        raise InputError(
+            f"face {left_face} has no parallel face with the opposing normal, so the fingers "
+            f"cannot hold it (grasp pairs: {pairs or 'none'})"
+        )
+    return StartGrasp(left_face, right, parse_vector(distal, "--distal"), float(d_left),
+                      float(d_right), float(z))
+
+
+def add_task(
+    obj: ObjectModel,
+    spec: dict[str, Any],
+    name: str,
+    start: StartGrasp,
+    goals: list[str],
+    hand_name: str = "reference",
+    replace: bool = False,
+) -> dict[str, Any]:
+    """A copy of `spec` with the task added after the geometric and the planner's checks."""
+    _check_name(name, "task")
+    if name in obj.tasks and not replace:
+        raise InputError(f"task {obj.name}/{name} already exists; pass --force to replace it")
+    if not goals:
+        raise InputError("a task needs at least one --goal REGION")
+    missing = [g for g in goals if g not in obj.regions]
+    if missing:
+        raise InputError(
+            f"goal region(s) {', '.join(missing)} not defined on {obj.name} "
+            f"(regions: {', '.join(obj.regions) or 'none'}; add them with `vftwin regions add`)"
+        )
+    check_start_geometry(obj, start, hand_name)
+    new = copy.deepcopy(spec)
+    new.setdefault("tasks", {})[name] = {
+        "start": {
+            "left_face": start.left_face,
+            "right_face": start.right_face,
+            "distal": [float(x) + 0.0 for x in start.distal],
+            "d_left": start.d_left,
+            "d_right": start.d_right,
+            "z": start.z,
+        },
+        "goals": list(dict.fromkeys(goals)),
+    }
+    model = object_from_spec(copy.deepcopy(new), obj.folder)
+    planner_check(model, model.tasks[name].start, hand_name)
+    return new
+
+
+def planner_check(obj: ObjectModel, start: StartGrasp, hand_name: str) -> bool:
+    """The planner's feasibility check (InfeasibleError with the reason); False if absent."""
+    try:
+        from vftwin.planner.api import check_start
+    except ModuleNotFoundError as e:
+        if e.name not in ("vftwin.planner", "vftwin.planner.api"):
+            raise
+        return False
+    check_start(obj, start, hand_name)
+    return True

@@ -1,0 +1,32 @@
+"""Read the catalog's OBJ meshes back (vertices and triangular faces only)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vftwin.authoring.meshing import TriMesh
+from vftwin.errors import InputError
+
+
+def load_mesh(path: Path) -> TriMesh:
+    verts: list[list[float]] = []
+    tris: list[list[int]] = []
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as e:
+        raise InputError(f"cannot read: {e.strerror}", str(path)) from None
+    for line in lines:
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v":
+            verts.append([float(x) for x in parts[1:4]])
+        elif parts[0] == "f":
+            idx = [int(p.split("/")[0]) for p in parts[1:]]
+            idx = [i - 1 if i > 0 else len(verts) + i for i in idx]
+            tris += [[idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1)]
+    if not verts or not tris:
+        raise InputError("no vertices or faces in the mesh", str(path))
+    return TriMesh(np.array(verts, dtype=float), np.array(tris, dtype=np.int64))

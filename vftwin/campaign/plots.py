@@ -1,0 +1,88 @@
+"""The report's figures (matplotlib, Agg backend: no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+SIDES = (("left", "#1f77b4"), ("right", "#ff7f0e"))
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _label(name: str) -> str:
+    return name.replace("_", "\n", 1).replace("_", " ")
+
+
+def overlap_plot(records: list[dict], objects: list[str], path: Path) -> None:
+    """Goal-region overlap (%) per object, left and right finger side by side (paper's figure).
+
+    Over the trials that did not drop the object; the count is written under each object.
+    """
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * len(objects) + 2), 4.2))
+    held = [r for r in records if r.get("status") == "ok" and not r.get("dropped")]
+    for k, (side, colour) in enumerate(SIDES):
+        data = [
+            [100.0 * float(r["overlap"][side]) for r in held if r["object"] == o] for o in objects
+        ]
+        pos = [i + (k - 0.5) * 0.36 for i in range(len(objects))]
+        filled = [(p, d) for p, d in zip(pos, data, strict=True) if d]
+        if filled:
+            bp = ax.boxplot(
+                [d for _, d in filled],
+                positions=[p for p, _ in filled],
+                widths=0.3,
+                patch_artist=True,
+                showmeans=True,
+                manage_ticks=False,
+            )
+            for box in bp["boxes"]:
+                box.set(facecolor=colour, alpha=0.55)
+        ax.plot([], [], color=colour, lw=8, alpha=0.55, label=f"{side} finger")
+    counts = [sum(r["object"] == o for r in held) for o in objects]
+    ax.set_xticks(range(len(objects)))
+    ax.set_xticklabels([f"{_label(o)}\n(n={c})" for o, c in zip(objects, counts, strict=True)])
+    ax.set_ylabel("goal region overlap (%)")
+    ax.set_ylim(-5, 105)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(loc="lower left")
+    ax.set_title("Goal region overlap of the trials that kept the object")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def failure_plot(rows: list[dict[str, Any]], key: str, path: Path, title: str) -> None:
+    """Failure rate (%) with its Wilson 95 % interval, one bar per row (object or task)."""
+    plt = _plt()
+    names = [str(r[key]) for r in rows]
+    rate = [100.0 * (r["failure_rate"] or 0.0) for r in rows]
+    ci = [r["failure_ci95"] or [0.0, 0.0] for r in rows]
+    lo = [max(0.0, rt - 100.0 * c[0]) if r["failure_ci95"] else 0.0
+          for rt, c, r in zip(rate, ci, rows, strict=True)]  # fmt: skip
+    hi = [max(0.0, 100.0 * c[1] - rt) if r["failure_ci95"] else 0.0
+          for rt, c, r in zip(rate, ci, rows, strict=True)]  # fmt: skip
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.45 * len(rows) + 2.5), 4.2))
+    colours = ["#d62728" if r["failures"] else "#2ca02c" for r in rows]
+    ax.bar(range(len(rows)), rate, yerr=[lo, hi], capsize=3, color=colours, alpha=0.8)
+    for i, r in enumerate(rows):
+        ax.text(i, 102, f"{r['failures']}/{r['completed']}", ha="center", fontsize=7)
+    ax.set_xticks(range(len(rows)))
+    rot = 45 if key == "task" or len(rows) > 8 else 0
+    labels = [n if rot else _label(n) for n in names]
+    ax.set_xticklabels(labels, rotation=rot, ha="right" if rot else "center", fontsize=8)
+    ax.set_ylabel("failure rate (%), 95 % Wilson CI")
+    ax.set_ylim(0, 108)
+    ax.grid(axis="y", alpha=0.3)
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

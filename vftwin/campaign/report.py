@@ -1,0 +1,164 @@
+"""DIR/report.md, DIR/summary.json and the figures, from a campaign summary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from vftwin.campaign import plots
+from vftwin.campaign.stats import AVOID_FAILURE_RATE, TRUST_MIN_OVERLAP
+from vftwin.storage import atomic_write_json, atomic_write_text
+
+SUMMARY_SCHEMA = "vftwin-campaign-summary/1"
+FILES = {
+    "trials": "trials.jsonl",
+    "summary": "summary.json",
+    "report": "report.md",
+    "overlap_plot": "overlap.png",
+    "failure_plot": "failure_rate.png",
+    "task_failure_plot": "failure_rate_tasks.png",
+}
+OBJECT_COLUMNS = (
+    "Object", "Tasks", "Trials", "Planning time (s)", "Execution time (s)", "Failure rate",
+    "95 % CI", "Overlap left", "Overlap right", "Errors",
+)  # fmt: skip
+TASK_COLUMNS = (
+    "Task", "Plan", "Steps", "Planning time (s)", "Execution time (s)", "Failure rate",
+    "95 % CI", "Overlap left", "Overlap right", "Predicted L/R", "Errors", "Verdict",
+)  # fmt: skip
+
+
+def _num(x: float | None, fmt: str = "{:.1f}") -> str:
+    return "–" if x is None else fmt.format(x)
+
+
+def _rate(s: dict[str, Any]) -> str:
+    if s["failure_rate"] is None:
+        return "–"
+    return f"{100 * s['failure_rate']:.0f} % ({s['failures']}/{s['completed']})"
+
+
+def _ci(s: dict[str, Any]) -> str:
+    if not s["failure_ci95"]:
+        return "–"
+    lo, hi = s["failure_ci95"]
+    return f"{100 * lo:.0f}–{100 * hi:.0f} %"
+
+
+def _ov(o: dict[str, Any]) -> str:
+    if o["mean"] is None:
+        return "–"
+    return f"{100 * o['mean']:.0f} ± {100 * o['std']:.0f} %"
+
+
+def _pred(p: dict[str, Any]) -> str:
+    if p["left"] is None:
+        return "–"
+    return f"{100 * p['left']:.0f}/{100 * p['right']:.0f} %"
+
+
+def object_cells(row: dict[str, Any], name: str | None = None) -> list[str]:
+    return [
+        name or row["object"],
+        str(row["tasks"]),
+        str(row["trials"]),
+        _num(row["planning_time_s"], "{:.2f}"),
+        _num(row["execution_time_s"]),
+        _rate(row),
+        _ci(row),
+        _ov(row["overlap"]["left"]),
+        _ov(row["overlap"]["right"]),
+        str(row["errors"]),
+    ]
+
+
+def task_cells(row: dict[str, Any]) -> list[str]:
+    return [
+        row["task"],
+        row["plan_status"],
+        _num(row["plan_steps"], "{:d}"),
+        _num(row["planning_time_s"], "{:.2f}"),
+        _num(row["execution_time_s"]),
+        _rate(row),
+        _ci(row),
+        _ov(row["overlap"]["left"]),
+        _ov(row["overlap"]["right"]),
+        _pred(row["predicted_overlap"]),
+        str(row["errors"]),
+        row["verdict"],
+    ]
+
+
+def _md_table(header: tuple[str, ...], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def markdown(summary: dict[str, Any]) -> str:
+    st = summary["settings"]
+    noise = st["noise"]
+    rows = [object_cells(r) for r in summary["objects"]]
+    rows.append(object_cells(summary["all"], "**All objects**"))
+    out = [
+        "# Twin validation campaign",
+        "",
+        f"{len(st['tasks'])} tasks × {st['trials']} trials, noise profile `{noise['name']}`, "
+        f"campaign seed {st['seed']}, arm `{st['arm']}`, executor `{summary['executor']}` "
+        f"with {summary['workers']} workers; this run took {summary['wall_time_s']:.0f} s "
+        f"({summary['ran_trials']} trials run, {summary['resumed_trials']} found on disk).",
+        "",
+        f"Noise: {noise.get('description') or '(no description)'}",
+        "",
+        "## Per object (the paper's Table I)",
+        "",
+        "Planning time: mean over the object's plans. Execution time: simulated seconds per "
+        "trial. Failure: the object was dropped; the rate is over the trials that ran to the "
+        "end, with a Wilson 95 % interval. Overlap: contact area inside the goal region over "
+        "contact area, mean ± standard deviation over the trials that kept the object. "
+        "Errors: trials whose worker crashed or timed out (not counted as failures).",
+        "",
+        _md_table(OBJECT_COLUMNS, rows),
+        "",
+        "![goal region overlap per object and finger](overlap.png)",
+        "",
+        "![failure rate per object](failure_rate.png)",
+        "",
+        "## Per task",
+        "",
+        f"Verdict: **trust** = no drop, no error and a mean overlap of at least "
+        f"{100 * TRUST_MIN_OVERLAP:.0f} % on both fingers; **avoid** = failure rate at least "
+        f"{100 * AVOID_FAILURE_RATE:.0f} %; **check** = anything between. Predicted: the "
+        "overlap the planner expected.",
+        "",
+        _md_table(TASK_COLUMNS, [task_cells(r) for r in summary["tasks"]]),
+        "",
+        "![failure rate per task](failure_rate_tasks.png)",
+        "",
+    ]
+    replay = [r for r in summary["tasks"] if r["dropped_seeds"]]
+    if replay:
+        out += ["## Dropped trials (seeds to replay)", ""]
+        out += [f"- `{r['task']}`: {', '.join(map(str, r['dropped_seeds']))}" for r in replay]
+        out.append("")
+    errs = [r for r in summary["tasks"] if r["error_messages"] or r["plan_error"]]
+    if errs:
+        out += ["## Errors", ""]
+        for r in errs:
+            for m in ([r["plan_error"]] if r["plan_error"] else []) + r["error_messages"]:
+                out.append(f"- `{r['task']}`: {m}")
+        out.append("")
+    return "\n".join(out)
+
+
+def write_report(out: Path, summary: dict[str, Any], records: list[dict]) -> None:
+    objects = [r["object"] for r in summary["objects"]]
+    plots.overlap_plot(records, objects, out / FILES["overlap_plot"])
+    plots.failure_plot(
+        summary["objects"], "object", out / FILES["failure_plot"], "Failure rate per object"
+    )
+    plots.failure_plot(
+        summary["tasks"], "task", out / FILES["task_failure_plot"], "Failure rate per task"
+    )
+    atomic_write_text(out / FILES["report"], markdown(summary))
+    atomic_write_json(out / FILES["summary"], summary)

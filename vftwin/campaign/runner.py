@@ -1,0 +1,265 @@
+"""A campaign: plan every task once, run its trials in workers, record, summarise, report."""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from vftwin.campaign import jobs
+from vftwin.campaign.executor import Executor, JobFn, JobResult, LocalPool
+from vftwin.campaign.noise import NoiseProfile, nominal_params, profile_from_json, sample_params
+from vftwin.campaign.report import FILES, SUMMARY_SCHEMA, write_report
+from vftwin.campaign.seeds import trial_seed
+from vftwin.campaign.stats import RUNNABLE, summarise
+from vftwin.campaign.store import CampaignStore
+from vftwin.errors import InputError
+
+ARMS = ("panda", "floating")
+EXECUTORS = ("local", "ray")
+DEFAULT_PLANNER: dict[str, Any] = {
+    "strategy": "astar",
+    "heuristic": "unfold",
+    "weight": 1.0,
+    "resolution": 0.005,
+    "time_limit": None,
+}
+
+
+@dataclass(frozen=True)
+class Progress:
+    total: int  # trials in the campaign
+    done: int  # trials recorded, including those found on disk
+    failures: int  # dropped so far
+    errors: int  # crashed or timed out so far
+    message: str = ""
+
+
+@dataclass
+class CampaignConfig:
+    """What to run. None for tasks/trials/noise/seed/arm/planner: from DIR on --resume,
+    else the defaults (every catalog task, 5 trials, `default` noise, seed 0, panda)."""
+
+    out: Path
+    tasks: list[str] | None = None
+    trials: int | None = None
+    noise: NoiseProfile | None = None
+    seed: int | None = None
+    arm: str | None = None
+    planner: dict[str, Any] | None = None
+    catalog_dirs: list[str] = field(default_factory=list)
+    resume: bool = False
+    workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+    executor: str = "local"
+    address: str | None = None
+    job_timeout_s: float | None = 1800.0
+
+
+def _settings(cfg: CampaignConfig) -> dict[str, Any]:
+    """The settings this run asks for (None where it leaves them open)."""
+    return {
+        "tasks": cfg.tasks,
+        "trials": cfg.trials,
+        "seed": cfg.seed,
+        "noise": cfg.noise.to_json() if cfg.noise else None,
+        "arm": cfg.arm,
+        "planner": cfg.planner,
+    }
+
+
+def _defaults(s: dict[str, Any], catalog_dirs: list[str]) -> dict[str, Any]:
+    from vftwin.campaign.noise import load_profile
+    from vftwin.model.catalog import Catalog
+
+    s = dict(s)
+    if s["tasks"] is None:
+        s["tasks"] = Catalog(catalog_dirs).task_ids()
+    s["trials"] = 5 if s["trials"] is None else s["trials"]
+    s["seed"] = 0 if s["seed"] is None else s["seed"]
+    s["noise"] = s["noise"] or load_profile("default").to_json()
+    s["arm"] = s["arm"] or "panda"
+    s["planner"] = {**DEFAULT_PLANNER, **(s["planner"] or {})}
+    s["catalog_dirs"] = catalog_dirs
+    s["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    return s
+
+
+def make_executor(kind: str, workers: int, address: str | None, timeout: float | None) -> Any:
+    if kind == "local":
+        return LocalPool(workers, job_timeout_s=timeout)
+    if kind == "ray":
+        from vftwin.campaign.ray_executor import RayExecutor
+
+        return RayExecutor(workers, address)
+    raise InputError(f"unknown executor {kind!r} (known: {', '.join(EXECUTORS)})")
+
+
+def trial_record(
+    task: str, trial: int, seed: int, params: dict, nominal: bool, res: JobResult, noise: str
+) -> dict[str, Any]:
+    rec: dict[str, Any] = {
+        "task": task,
+        "object": task.split("/", 1)[0],
+        "trial": trial,
+        "seed": seed,
+        "noise": noise,
+        "nominal": nominal,
+        "params": params,
+    }
+    if res.ok and res.value is not None:
+        v = res.value
+        final = v.get("final") or {}
+        rec |= {
+            "status": "ok",
+            "dropped": bool(v.get("dropped")),
+            "overlap": dict(final.get("overlap") or {"left": 0.0, "right": 0.0}),
+            "steps": v.get("steps", []),
+            "sim_time_s": v.get("sim_time_s"),
+            "wall_time_s": v.get("wall_time_s"),
+            "error": None,
+        }
+    else:
+        rec |= {"status": "error", "dropped": None, "overlap": None, "steps": [],
+                "sim_time_s": None, "wall_time_s": None, "error": res.error}  # fmt: skip
+    return rec
+
+
+class Campaign:
+    """One run over a campaign folder. `trial_job`/`plan_job` are what the workers call."""
+
+    def __init__(
+        self,
+        cfg: CampaignConfig,
+        *,
+        trial_job: JobFn = jobs.twin_trial,
+        plan_job: JobFn = jobs.plan_task,
+        executor: Executor | None = None,
+        on_progress: Callable[[Progress], None] | None = None,
+    ) -> None:
+        self.cfg = cfg
+        self.store = CampaignStore(cfg.out)
+        self.trial_job, self.plan_job = trial_job, plan_job
+        self._executor = executor
+        self.on_progress = on_progress or (lambda p: None)
+        self.plans: dict[str, dict[str, Any] | None] = {}
+
+    def run(self) -> dict[str, Any]:
+        with self.store.locked():
+            return self._run()
+
+    def _run(self) -> dict[str, Any]:
+        t0 = time.perf_counter()
+        req = _settings(self.cfg)
+        old = self.store.read_settings() if self.cfg.resume else None
+        settings = self.store.start(
+            req if old else _defaults(req, self.cfg.catalog_dirs), self.cfg.resume
+        )
+        self.settings = settings
+        self.noise = profile_from_json(settings["noise"], str(self.store.settings_path))
+        retried = self.store.set_aside_errors() if self.cfg.resume else 0
+        tasks: list[str] = settings["tasks"]
+        total = len(tasks) * settings["trials"]
+        done = self.store.done()
+        found = len([k for k in done if k[0] in tasks])
+        records = self.store.records()
+        self._counts = [found, sum(bool(r.get("dropped")) for r in records),
+                        sum(r.get("status") != "ok" for r in records)]  # fmt: skip
+        self._total = total
+        self._progress("planning")
+
+        ex = self._executor or make_executor(
+            self.cfg.executor, self.cfg.workers, self.cfg.address, self.cfg.job_timeout_s
+        )
+        ran = 0
+        self.store.open_for_append()
+        try:
+            pending_trials: dict[str, tuple[str, int, int, dict, bool]] = {}
+            for t in tasks:
+                plan = self.store.load_plan(t)
+                missing = [i for i in range(settings["trials"]) if (t, i) not in done]
+                if plan is None and missing:
+                    ex.submit(f"plan:{t}", self.plan_job, self._plan_payload(t))
+                else:
+                    self.plans[t] = plan
+                    self._submit_trials(ex, t, missing, pending_trials)
+            while ex.outstanding:
+                res = ex.wait_one()
+                kind, _, key = res.job_id.partition(":")
+                if kind == "plan":
+                    self._on_plan(ex, key, res, done, pending_trials)
+                else:
+                    task, trial, seed, params, nominal = pending_trials.pop(res.job_id)
+                    rec = trial_record(task, trial, seed, params, nominal, res, self.noise.name)
+                    self.store.append(rec)
+                    ran += 1
+                    self._counts[0] += 1
+                    self._counts[1] += bool(rec["dropped"])
+                    self._counts[2] += rec["status"] != "ok"
+                    self._progress(task)
+        finally:
+            ex.close()
+            self.store.close()
+
+        records = [r for r in self.store.records() if r["task"] in tasks]
+        for t in tasks:
+            self.plans.setdefault(t, self.store.load_plan(t))
+        summary = {
+            "schema": SUMMARY_SCHEMA,
+            "out": str(self.cfg.out),
+            "settings": {k: v for k, v in settings.items() if k != "schema"},
+            "executor": self.cfg.executor if self._executor is None else type(ex).__name__,
+            "workers": self.cfg.workers,
+            "wall_time_s": time.perf_counter() - t0,
+            "ran_trials": ran,
+            "resumed_trials": found,
+            "retried_errors": retried,
+            **summarise(settings, self.plans, records),
+            "files": {k: str(Path(self.cfg.out) / v) for k, v in FILES.items()},
+        }
+        write_report(Path(self.cfg.out), summary, records)
+        return summary
+
+    def _plan_payload(self, task: str) -> dict[str, Any]:
+        return {
+            "task": task,
+            "catalog_dirs": self.settings.get("catalog_dirs") or None,
+            "planner": self.settings["planner"],
+        }
+
+    def _on_plan(self, ex: Executor, task: str, res: JobResult, done: set, pending: dict) -> None:
+        if res.ok and res.value is not None:
+            self.store.save_plan(task, res.value)
+            self.plans[task] = res.value
+        else:
+            self.plans[task] = {"status": "error", "error": f"planning failed: {res.error}"}
+        missing = [i for i in range(self.settings["trials"]) if (task, i) not in done]
+        self._submit_trials(ex, task, missing, pending)
+
+    def _submit_trials(self, ex: Executor, task: str, missing: list[int], pending: dict) -> None:
+        plan = self.plans.get(task)
+        if plan is None or plan.get("status") not in RUNNABLE:
+            # Nothing to execute: the task's trials count as done (none will ever run).
+            self._total -= len(missing)
+            self._progress(f"{task}: no plan")
+            return
+        for i in missing:
+            seed = trial_seed(self.settings["seed"], task, i)
+            nominal = self.noise.is_nominal
+            params = nominal_params(plan) if nominal else sample_params(self.noise, seed, plan)
+            job_id = f"trial:{task}#{i}"
+            pending[job_id] = (task, i, seed, params, nominal)
+            payload = {"plan": plan, "arm": self.settings["arm"], "seed": seed,
+                       "params": None if nominal else params}  # fmt: skip
+            ex.submit(job_id, self.trial_job, payload)
+
+    def _progress(self, message: str) -> None:
+        done, failures, errors = self._counts
+        self.on_progress(Progress(self._total, done, failures, errors, message))
+
+
+def run_campaign(cfg: CampaignConfig, **kwargs: Any) -> dict[str, Any]:
+    return Campaign(cfg, **kwargs).run()

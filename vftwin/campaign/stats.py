@@ -1,0 +1,145 @@
+"""Campaign statistics: the paper's Table I per task, per object and overall, plus what it lacks.
+
+Failure = the object was dropped (the paper's definition). A trial whose worker crashed
+is an *error*: its outcome is unknown, so it counts in neither the failure rate nor the
+overlaps. Overlaps are over the trials that did not drop the object, like the paper's figure.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+Z95 = 1.959963984540054
+TRUST_MIN_OVERLAP = 0.5  # mean overlap per finger a trusted plan reaches in every finger
+AVOID_FAILURE_RATE = 0.5
+RUNNABLE = ("solved", "partial")  # plan statuses whose steps are executed
+
+
+def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion k/n (95 % by default)."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = k / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    lo = 0.0 if k == 0 else max(0.0, centre - half)
+    hi = 1.0 if k == n else min(1.0, centre + half)
+    return lo, hi
+
+
+def mean_std(xs: Sequence[float]) -> dict[str, Any]:
+    """Mean and sample standard deviation (0 for one value); None for no value."""
+    n = len(xs)
+    if n == 0:
+        return {"mean": None, "std": None, "n": 0}
+    m = sum(xs) / n
+    var = sum((x - m) ** 2 for x in xs) / (n - 1) if n > 1 else 0.0
+    return {"mean": m, "std": math.sqrt(var), "n": n}
+
+
+def _mean(xs: Iterable[float | None]) -> float | None:
+    vals = [float(x) for x in xs if x is not None]
+    return sum(vals) / len(vals) if vals else None
+
+
+def group_stats(plans: Sequence[dict[str, Any] | None], records: Sequence[dict]) -> dict:
+    """Table I columns for a group of tasks (their plans, their trial records)."""
+    ok = [r for r in records if r.get("status") == "ok"]
+    errors = [r for r in records if r.get("status") != "ok"]
+    dropped = [r for r in ok if r.get("dropped")]
+    held = [r for r in ok if not r.get("dropped")]
+    n = len(ok)
+    lo, hi = wilson_interval(len(dropped), n)
+    real_plans = [p for p in plans if p is not None]
+    return {
+        "tasks": len(plans),
+        "planned": sum(p.get("status") in RUNNABLE for p in real_plans),
+        "planning_time_s": _mean((p.get("stats") or {}).get("time_s") for p in real_plans),
+        "trials": len(records),
+        "completed": n,
+        "errors": len(errors),
+        "failures": len(dropped),
+        "failure_rate": len(dropped) / n if n else None,
+        "failure_ci95": [lo, hi] if n else None,
+        "execution_time_s": _mean(r.get("sim_time_s") for r in ok),
+        "wall_time_per_trial_s": _mean(r.get("wall_time_s") for r in ok),
+        "overlap": {
+            side: mean_std([float(r["overlap"][side]) for r in held]) for side in ("left", "right")
+        },
+        "predicted_overlap": {
+            side: _mean(
+                ((p.get("totals") or {}).get("overlap") or {}).get(side)
+                for p in real_plans
+                if p.get("status") in RUNNABLE
+            )
+            for side in ("left", "right")
+        },
+    }
+
+
+def verdict(s: dict[str, Any], plan: dict[str, Any] | None) -> str:
+    """trust | check | avoid | no plan | untested, for one task's statistics."""
+    if plan is None or plan.get("status") not in RUNNABLE:
+        return "no plan"
+    if s["completed"] == 0:
+        return "untested"
+    if s["failure_rate"] >= AVOID_FAILURE_RATE:
+        return "avoid"
+    means = [s["overlap"][side]["mean"] for side in ("left", "right")]
+    if (
+        s["failures"] == 0
+        and s["errors"] == 0
+        and all(m is not None and m >= TRUST_MIN_OVERLAP for m in means)
+    ):
+        return "trust"
+    return "check"
+
+
+def summarise(
+    settings: dict[str, Any], plans: dict[str, dict | None], records: Sequence[dict]
+) -> dict[str, Any]:
+    """The campaign summary: per task, per object, all objects (JSON-ready)."""
+    tasks = list(settings["tasks"])
+    by_task: dict[str, list[dict]] = {t: [] for t in tasks}
+    for r in records:
+        by_task.setdefault(r["task"], []).append(r)
+    for rs in by_task.values():
+        rs.sort(key=lambda r: r["trial"])
+
+    task_rows = []
+    for t in tasks:
+        plan = plans.get(t)
+        s = group_stats([plan], by_task[t])
+        s.pop("tasks")
+        s.pop("planned")
+        task_rows.append(
+            {
+                "task": t,
+                "object": t.split("/", 1)[0],
+                "plan_status": plan.get("status") if plan else "not planned",
+                "plan_error": (plan or {}).get("error"),
+                "plan_steps": len(plan.get("steps", [])) if plan else None,
+                "plan_cost": ((plan or {}).get("totals") or {}).get("cost"),
+                **s,
+                "verdict": verdict(s, plan),
+                "dropped_seeds": [r["seed"] for r in by_task[t] if r.get("dropped")],
+                "error_messages": sorted({r["error"] for r in by_task[t] if r.get("error")}),
+            }
+        )
+
+    objects = sorted({t.split("/", 1)[0] for t in tasks})
+    object_rows = []
+    for o in objects:
+        ts = [t for t in tasks if t.split("/", 1)[0] == o]
+        object_rows.append(
+            {"object": o, **group_stats([plans.get(t) for t in ts], _cat(by_task, ts))}
+        )
+    overall = group_stats([plans.get(t) for t in tasks], _cat(by_task, tasks))
+    return {"tasks": task_rows, "objects": object_rows, "all": overall}
+
+
+def _cat(by_task: dict[str, list[dict]], tasks: Iterable[str]) -> list[dict]:
+    return [r for t in tasks for r in by_task.get(t, [])]

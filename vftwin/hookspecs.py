@@ -1,0 +1,51 @@
+"""Every hook vftwin calls. Built-in plugins implement them exactly as third-party ones do.
+
+Each hook receives a `register` callback; the host keeps names, duplicates and sources under
+its control (llm's `register_models(register)` pattern). A plugin module implements any
+subset of these with `@vftwin.hookimpl`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import pluggy
+
+PROJECT = "vftwin"
+hookspec = pluggy.HookspecMarker(PROJECT)
+hookimpl = pluggy.HookimplMarker(PROJECT)
+
+Register = Callable[[Any], None]
+
+
+@hookspec
+def vftwin_register_primitives(register: Register) -> None:
+    """Called once when the registry is built. Call `register(primitive)` for each
+    manipulation primitive: an object with `name: str`, `family: str`,
+    `cost(problem) -> float`, `successor(problem, state) -> GraspState | None` (None when the
+    primitive is infeasible from `state`) and `command(problem, before, after) -> dict`
+    (pads' friction states, control modes, arm motion) for the plan file.
+    See `vftwin.plugin_types.Primitive`."""
+
+
+@hookspec
+def vftwin_register_constraints(register: Register) -> None:
+    """Call `register(constraint)` for each constraint: `name`, `default_enabled: bool`,
+    `uses_last_action: bool`, `check(problem, parent, action, child, parent_action)
+    -> str | None` returning the reason a transition is not allowed (None = allowed).
+    See `vftwin.plugin_types.Constraint`."""
+
+
+@hookspec
+def vftwin_register_heuristics(register: Register) -> None:
+    """Call `register(heuristic)` for each heuristic: `name`, `admissible: bool`,
+    `make(problem) -> Callable[[state, action, parent_action], float]`, built once per planning
+    problem. See `vftwin.plugin_types.Heuristic`."""
+
+
+@hookspec
+def vftwin_register_strategies(register: Register) -> None:
+    """Call `register(strategy)` for each search strategy: `name`, `description`,
+    `priority(g, h, weight) -> float` ordering the one best-first loop (lowest first), and
+    `optimal_with_admissible: bool`. See `vftwin.plugin_types.Strategy`."""

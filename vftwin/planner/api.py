@@ -1,0 +1,111 @@
+"""What other layers and the CLI call: plan a catalog task, check a start grasp, replay."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from vftwin.errors import InfeasibleError, InputError
+from vftwin.model.catalog import Catalog
+from vftwin.model.hand import load_hand
+from vftwin.model.objects import ObjectModel, StartGrasp, Task
+from vftwin.planner.planfile import plan_document
+from vftwin.planner.problem import Problem, build_problem
+from vftwin.planner.search import SearchResult, Termination, best_first
+from vftwin.plugins import registry
+
+DEFAULT_TASK = "square_prism/1"
+
+
+def make_problem(
+    task_id: str,
+    *,
+    catalog_dirs: Sequence[Path | str] | None = None,
+    hand: str = "reference",
+    resolution: float = 0.005,
+    disabled_constraints: Sequence[str] = (),
+) -> Problem:
+    obj, task = Catalog(catalog_dirs).task(task_id)
+    return build_problem(obj, task, load_hand(hand), resolution=resolution,
+                         disabled_constraints=disabled_constraints)
+
+
+def solve(
+    problem: Problem,
+    *,
+    strategy: str = "astar",
+    heuristic: str = "unfold",
+    weight: float = 1.0,
+    time_limit: float | None = None,
+    node_budget: int | None = 2_000_000,
+    started: float | None = None,
+) -> SearchResult:
+    reg = registry()
+    strat = reg.get("strategy", strategy)
+    heur = reg.get("heuristic", heuristic)
+    if weight <= 0:
+        raise InputError(f"--weight must be > 0, got {weight}")
+    t0 = started if started is not None else time.perf_counter()
+    problem.check_start()
+    try:
+        hfn = heur.make(problem)
+    except Exception as e:
+        from vftwin.errors import PluginError
+
+        raise PluginError(f"heuristic {heuristic!r} raised while preparing: {e}") from None
+    return best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
+
+
+def plan(
+    task_id: str,
+    *,
+    catalog_dirs: Sequence[Path | str] | None = None,
+    strategy: str = "astar",
+    heuristic: str = "unfold",
+    weight: float = 1.0,
+    resolution: float = 0.005,
+    time_limit: float | None = None,
+    node_budget: int | None = 2_000_000,
+    hand: str = "reference",
+    disabled_constraints: Sequence[str] = (),
+) -> dict[str, Any]:
+    """Plan a catalog task; returns the plan-file document (docs/formats.md)."""
+    t0 = time.perf_counter()
+    problem = make_problem(task_id, catalog_dirs=catalog_dirs, hand=hand, resolution=resolution,
+                           disabled_constraints=disabled_constraints)
+    result = solve(problem, strategy=strategy, heuristic=heuristic, weight=weight,
+                   time_limit=time_limit, node_budget=node_budget, started=t0)
+    return plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
+
+
+def check_start(obj: ObjectModel, start: StartGrasp, hand_name: str = "reference") -> None:
+    """Raise InfeasibleError (with the reason) if the hand cannot hold this start grasp."""
+    probe = Task(obj.name, "_check", start, goals=())
+    p = Problem.__new__(Problem)  # a problem without goals: only the start is examined
+    Problem.__init__(p, obj=obj, hand=load_hand(hand_name), task=probe)
+    p.check_start()
+
+
+def replay(problem: Problem, actions: Sequence[str]) -> tuple[list, str | None]:
+    """Apply `actions` from the start state through the transition model and constraints.
+
+    Returns (states, failure) where failure names the first infeasible step, or None.
+    """
+    prims = {p.name: p for p in problem.primitives}
+    states = [problem.start]
+    last = None
+    for i, a in enumerate(actions):
+        if a not in prims:
+            raise InfeasibleError(f"step {i}: unknown primitive {a!r}")
+        child = prims[a].successor(problem, states[-1])
+        if child is None:
+            return states, f"step {i} ({a}): infeasible in our model (kinematics or limits)"
+        for c in problem.constraints:
+            why = c.check(problem, states[-1], a, child, last)
+            if why:
+                return states, f"step {i} ({a}): constraint {c.name}: {why}"
+        states.append(child)
+        last = a
+    return states, None

@@ -1,0 +1,98 @@
+"""The plan file (schema vftwin-plan/1): what the twin executes and a robot controller reads."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from vftwin.errors import InputError
+from vftwin.model.grasp import SIDES, GraspState, rnd
+from vftwin.planner.problem import Problem
+from vftwin.planner.search import SearchResult
+
+PLAN_SCHEMA = "vftwin-plan/1"
+
+
+def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[str, Any]:
+    g = problem.space.grasps[s.grasp]
+    ang = problem.angles(s, fixed) or problem.angles(s)
+    ov = problem.overlaps(s)
+    contact = {}
+    for side in SIDES:
+        c = problem.space.contact(s.grasp, side, s.d(side), s.z)
+        contact[side] = {"face": c.face, "polygon": c.coords(), "area": rnd(c.area)}
+    return {
+        "state": {**g.describe(), "d_left": s.d_left, "d_right": s.d_right, "z": s.z},
+        "finger_angles": {"left": round(ang[0], 6), "right": round(ang[1], 6)} if ang else None,
+        "contact": contact,
+        "overlap": {k: round(v, 6) for k, v in ov.items()},
+    }
+
+
+def plan_document(
+    problem: Problem,
+    result: SearchResult,
+    *,
+    strategy: str,
+    heuristic: str,
+    weight: float,
+) -> dict[str, Any]:
+    by_name = {p.name: p for p in problem.primitives}
+    steps = []
+    for i, a in enumerate(result.actions):
+        before, after = result.states[i], result.states[i + 1]
+        prim = by_name[a]
+        cmd = prim.command(problem, before, after)
+        steps.append(
+            {
+                "index": i,
+                "primitive": a,
+                "family": prim.family,
+                "cost": float(prim.cost(problem)),
+                **cmd,
+                "after": snapshot(problem, after),
+            }
+        )
+    final = problem.overlaps(result.final)
+    return {
+        "schema": PLAN_SCHEMA,
+        "object": problem.obj.name,
+        "task": problem.task.id,
+        "hand": problem.hand.name,
+        "strategy": strategy,
+        "heuristic": heuristic,
+        "weight": weight,
+        "resolution": problem.resolution,
+        "status": result.status,
+        "message": result.message,
+        "constraints": [c.name for c in problem.constraints],
+        "goals": list(problem.task.goals),
+        "object_spec": problem.obj.spec,
+        "hand_spec": problem.hand.spec,
+        "start": snapshot(problem, result.states[0]),
+        "steps": steps,
+        "totals": {
+            "cost": float(result.cost),
+            "steps": len(steps),
+            "overlap": {k: round(v, 6) for k, v in final.items()},
+            "goal_reached": problem.is_goal(result.final),
+        },
+        "stats": {k: (round(v, 6) if isinstance(v, float) else v) for k, v in result.stats.items()},
+    }
+
+
+def load_plan(path: Path | str) -> dict[str, Any]:
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except OSError as e:
+        raise InputError(f"cannot read plan: {e.strerror}", str(path)) from None
+    except json.JSONDecodeError as e:
+        raise InputError(f"not valid JSON (line {e.lineno}: {e.msg})", str(path)) from None
+    if not isinstance(doc, dict) or doc.get("schema") != PLAN_SCHEMA:
+        raise InputError(f"not a plan file (schema must be {PLAN_SCHEMA!r})", str(path))
+    for k in ("object_spec", "hand_spec", "start", "steps", "goals"):
+        if k not in doc:
+            raise InputError(f"plan file lacks {k!r}", str(path))
+    return doc

@@ -1,0 +1,148 @@
+"""A planning problem: object, hand, start grasp state, goal regions, costs and constraints."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+from vftwin.errors import InfeasibleError, InputError
+from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
+from vftwin.model.hand import Hand
+from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, any_angles, finger_angles
+from vftwin.model.objects import ObjectModel, Region, Task
+from vftwin.plugin_types import Constraint, Primitive
+from vftwin.plugins import Registry, registry
+
+REFERENCE_COSTS = {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0}
+GOAL_TOL = 1e-3  # relative: area(contact ∩ goal) >= (1 - tol) area(contact); the paper's
+# catalog rounds hexagon vertices to 1e-6 m, so a strict test would miss exact fits
+
+
+@dataclass
+class Problem:
+    obj: ObjectModel
+    hand: Hand
+    task: Task
+    resolution: float = 0.005
+    costs: dict[str, float] = field(default_factory=lambda: dict(REFERENCE_COSTS))
+    min_contact_area: float = 1.0e-4  # m^2, a constraint's parameter
+    goal_tol: float = GOAL_TOL
+    objective_weight: float = 0.01  # w of the paper's objective E + w sum g (E in cm^2)
+    primitives: list[Primitive] = field(default_factory=list)
+    constraints: list[Constraint] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if not (0 < self.resolution <= 0.05):
+            raise InputError(f"resolution {self.resolution} m must be in (0, 0.05]")
+        self.space = GraspSpace(self.obj, self.hand)
+        self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
+        self.start = self.space.start_state(self.task.start)
+        self.uses_last_action = any(c.uses_last_action for c in self.constraints)
+        self.overlap = lru_cache(maxsize=None)(self._overlap)
+
+    # -- goal regions ---------------------------------------------------------------------
+    def goals_on(self, face: str) -> list[Region]:
+        return [g for g in self.goals if g.face == face]
+
+    def _overlap(self, grasp: int, side: str, d: float, z: float) -> float:
+        """area(contact ∩ best goal) / area(contact) for one finger."""
+        c = self.space.contact(grasp, side, d, z)
+        if c.area <= 0:
+            return 0.0
+        best = 0.0
+        for g in self.goals_on(c.face):
+            best = max(best, c.polygon.intersection(g.polygon).area / c.area)
+        return best
+
+    def overlaps(self, s: GraspState) -> dict[str, float]:
+        return {
+            LEFT: self.overlap(s.grasp, LEFT, s.d_left, s.z),
+            RIGHT: self.overlap(s.grasp, RIGHT, s.d_right, s.z),
+        }
+
+    def is_goal(self, s: GraspState) -> bool:
+        lim = 1.0 - self.goal_tol
+        return (
+            self.overlap(s.grasp, LEFT, s.d_left, s.z) >= lim
+            and self.overlap(s.grasp, RIGHT, s.d_right, s.z) >= lim
+        )
+
+    def outside_area(self, s: GraspState) -> float:
+        """E(s): contact area left outside the goal regions, both fingers (m^2)."""
+        out = 0.0
+        for side in SIDES:
+            c = self.space.contact(s.grasp, side, s.d(side), s.z)
+            out += c.area * (1.0 - self.overlap(s.grasp, side, s.d(side), s.z))
+        return out
+
+    def objective(self, s: GraspState, g: float) -> float:
+        return self.outside_area(s) * 1e4 + self.objective_weight * g
+
+    # -- kinematics -----------------------------------------------------------------------
+    def angles(self, s: GraspState, fixed: str | None = None) -> tuple[float, float] | None:
+        w = self.space.grasps[s.grasp].width
+        if fixed is None:
+            return any_angles(self.hand, s.d_left, s.d_right, w)
+        return finger_angles(self.hand, s.d_left, s.d_right, w, fixed)
+
+    def check_start(self) -> None:
+        s = self.start
+        h = self.hand
+        for side in SIDES:
+            d = s.d(side)
+            if not (h.d_min - 1e-9 <= d <= h.d_max + 1e-9):
+                raise InfeasibleError(
+                    f"start grasp: d_{side} = {d:.4f} m is outside the hand's range "
+                    f"[{h.d_min}, {h.d_max}] m",
+                    self.task.id,
+                )
+            c = self.space.contact(s.grasp, side, d, s.z)
+            if c.area <= 0:
+                raise InfeasibleError(
+                    f"start grasp: the {side} pad does not touch face {c.face} (z = {s.z} m)",
+                    self.task.id,
+                )
+        if self.angles(s) is None:
+            w = self.space.grasps[s.grasp].width
+            raise InfeasibleError(
+                f"start grasp: no finger angles within the joint limits hold an object "
+                f"{w * 1e3:.1f} mm wide at d_left = {s.d_left} m, d_right = {s.d_right} m "
+                f"(theta_left <= {h.theta_left_max} rad, theta_right >= {h.theta_right_min} rad)",
+                self.task.id,
+            )
+
+
+FIXED_FOR = {"left": FIXED_LEFT, "right": FIXED_RIGHT}
+
+
+def build_problem(
+    obj: ObjectModel,
+    task: Task,
+    hand: Hand,
+    *,
+    resolution: float = 0.005,
+    disabled_constraints: Sequence[str] = (),
+    enabled_constraints: Sequence[str] = (),
+    reg: Registry | None = None,
+    min_contact_area: float | None = None,
+) -> Problem:
+    reg = reg or registry()
+    for n in list(disabled_constraints) + list(enabled_constraints):
+        reg.get("constraint", n)  # unknown names fail here, clearly
+    cons = [
+        c
+        for c in reg.all("constraint")
+        if (c.default_enabled or c.name in enabled_constraints) and c.name not in disabled_constraints
+    ]
+    p = Problem(
+        obj=obj,
+        hand=hand,
+        task=task,
+        resolution=resolution,
+        primitives=reg.all("primitive"),
+        constraints=cons,
+    )
+    if min_contact_area is not None:
+        p.min_contact_area = min_contact_area
+    return p

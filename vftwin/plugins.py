@@ -1,0 +1,150 @@
+"""The one plugin manager and the registry built from it.
+
+Built-in plugins are a plain tuple of module names, registered next to the external ones
+found in the entry-point group `vftwin`. `VFTWIN_PLUGINS` controls external plugins:
+unset or `all` loads every installed one, `none` (or `0`) blocks them all, and a
+comma-separated list of entry-point names loads only those. Tests set it to `none`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import metadata
+from typing import Any
+
+import pluggy
+
+from vftwin import hookspecs
+from vftwin.errors import NotFoundError, PluginError
+
+ENV_PLUGINS = "VFTWIN_PLUGINS"
+BUILTIN_PLUGINS: tuple[str, ...] = (
+    "vftwin.plugins_builtin.slides",
+    "vftwin.plugins_builtin.rotations",
+    "vftwin.plugins_builtin.moves",
+    "vftwin.plugins_builtin.pivot",
+    "vftwin.plugins_builtin.constraints",
+    "vftwin.plugins_builtin.heuristics",
+    "vftwin.plugins_builtin.strategies",
+)
+KINDS = ("primitive", "constraint", "heuristic", "strategy")
+
+
+@dataclass(frozen=True)
+class Entry:
+    kind: str
+    name: str
+    obj: Any
+    source: str  # "builtin" or "<distribution> <version> (<entry point>)"
+    module: str
+
+
+@dataclass
+class Registry:
+    entries: dict[str, dict[str, Entry]] = field(default_factory=lambda: {k: {} for k in KINDS})
+
+    def add(self, kind: str, obj: Any, source: str, module: str) -> None:
+        name = getattr(obj, "name", None)
+        if not isinstance(name, str) or not name:
+            raise PluginError(f"{source}: registered a {kind} without a name")
+        if name in self.entries[kind]:
+            other = self.entries[kind][name].source
+            raise PluginError(f"{source}: {kind} {name!r} is already registered by {other}")
+        self.entries[kind][name] = Entry(kind, name, obj, source, module)
+
+    def get(self, kind: str, name: str) -> Any:
+        try:
+            return self.entries[kind][name].obj
+        except KeyError:
+            known = ", ".join(sorted(self.entries[kind])) or "none"
+            raise NotFoundError(f"no {kind} named {name!r} (known: {known})") from None
+
+    def names(self, kind: str) -> list[str]:
+        return list(self.entries[kind])
+
+    def all(self, kind: str) -> list[Any]:
+        return [e.obj for e in self.entries[kind].values()]
+
+    def source(self, kind: str, name: str) -> str:
+        return self.entries[kind][name].source
+
+
+def _allowed_external() -> set[str] | None:
+    """None = all, empty set = none."""
+    v = os.environ.get(ENV_PLUGINS, "all").strip()
+    if v.lower() in ("", "all", "1"):
+        return None
+    if v.lower() in ("none", "0"):
+        return set()
+    return {p.strip() for p in v.split(",") if p.strip()}
+
+
+def make_manager() -> tuple[pluggy.PluginManager, dict[str, str]]:
+    pm = pluggy.PluginManager(hookspecs.PROJECT)
+    pm.add_hookspecs(hookspecs)
+    sources: dict[str, str] = {}
+    for modname in BUILTIN_PLUGINS:
+        mod = importlib.import_module(modname)
+        pm.register(mod, name=modname)
+        sources[modname] = "builtin"
+    allowed = _allowed_external()
+    if allowed != set():
+        for ep in metadata.entry_points(group=hookspecs.PROJECT):
+            if allowed is not None and ep.name not in allowed:
+                continue
+            dist = getattr(ep, "dist", None)
+            where = f"{dist.name} {dist.version}" if dist else "unknown distribution"
+            try:
+                mod = ep.load()
+            except Exception as e:  # a broken plugin must not take the host down silently
+                raise PluginError(
+                    f"plugin {ep.name!r} ({where}) failed to load: {type(e).__name__}: {e}; "
+                    f"set {ENV_PLUGINS}=none to run without external plugins"
+                ) from None
+            pm.register(mod, name=ep.name)
+            sources[ep.name] = f"{where} (entry point {ep.name})"
+    try:
+        pm.check_pending()
+    except pluggy.PluginValidationError as e:
+        raise PluginError(f"a plugin implements an unknown hook: {e}") from None
+    return pm, sources
+
+
+@lru_cache(maxsize=4)
+def _registry_for(env_value: str) -> Registry:
+    pm, sources = make_manager()
+    reg = Registry()
+    hooks = {
+        "primitive": "vftwin_register_primitives",
+        "constraint": "vftwin_register_constraints",
+        "heuristic": "vftwin_register_heuristics",
+        "strategy": "vftwin_register_strategies",
+    }
+    for kind, hook in hooks.items():
+        caller = getattr(pm.hook, hook)
+        for impl in caller.get_hookimpls():
+            plugin_name = impl.plugin_name
+            source = sources.get(plugin_name, plugin_name)
+            module = getattr(impl.plugin, "__name__", plugin_name)
+
+            def register(obj: Any, _k: str = kind, _s: str = source, _m: str = module) -> None:
+                reg.add(_k, obj, _s, _m)
+
+            try:
+                impl.function(register=register)
+            except PluginError:
+                raise
+            except Exception as e:
+                raise PluginError(f"plugin {plugin_name!r} ({source}) raised in {hook}: {e}") from None
+    return reg
+
+
+def registry() -> Registry:
+    return _registry_for(os.environ.get(ENV_PLUGINS, "all"))
+
+
+def reset_registry() -> None:
+    _registry_for.cache_clear()

@@ -1,0 +1,59 @@
+"""Moving the contact up (gravity) or down (a push against the table), both pads low."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from vftwin.hookspecs import hookimpl
+from vftwin.model.grasp import GraspState, rnd
+from vftwin.planner.problem import Problem
+from vftwin.plugins_builtin._common import command
+
+EPS = 1e-9
+
+
+def move_allowed(problem: Problem, s: GraspState) -> bool:
+    """MODEL.md §3: clearance - H/2 <= z <= H/2 - h_f/2, with the object on the table."""
+    g = problem.space.grasps[s.grasp]
+    t = g.t_centre + s.z  # pad centre along the hand normal, object frame
+    above_table = t - g.t_min
+    return (
+        above_table >= problem.hand.move_clearance - EPS
+        and t + problem.hand.pad_height / 2 <= g.t_max + EPS
+    )
+
+
+@dataclass(frozen=True)
+class Move:
+    name: str
+    sign: int  # +1 up: the pads go up the object (z grows)
+    family: str = "move"
+
+    def cost(self, problem: Problem) -> float:
+        return problem.costs[self.family]
+
+    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+        new = GraspState(state.grasp, state.d_left, state.d_right,
+                         rnd(state.z + self.sign * problem.resolution))
+        if not (move_allowed(problem, state) and move_allowed(problem, new)):
+            return None
+        return new
+
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+        return command(
+            problem, after, ("low", "low"), ("position", "position"),
+            {
+                "motion": "translate",
+                "direction": "hand_normal",
+                "distance": self.sign * problem.resolution,
+                "table_contact": True,
+                "mechanism": "gravity" if self.sign > 0 else "prehensile push",
+            },
+        )
+
+
+@hookimpl
+def vftwin_register_primitives(register) -> None:
+    register(Move("move_up", +1))
+    register(Move("move_down", -1))

@@ -1,0 +1,70 @@
+"""Pivoting about the contact normal with the object's edge on the table."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from vftwin.hookspecs import hookimpl
+from vftwin.model.grasp import SIDES, GraspState
+from vftwin.planner.problem import Problem
+from vftwin.plugins_builtin._common import command
+
+EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class Pivot:
+    name: str = "pivot"
+    family: str = "pivot"
+
+    def cost(self, problem: Problem) -> float:
+        return problem.costs[self.family]
+
+    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+        sp, hand = problem.space, problem.hand
+        g = sp.grasps[state.grasp]
+        if g.t_centre + state.z - g.t_min < hand.pivot_clearance - EPS:
+            return None  # MODEL.md: needs z >= 6 cm - H/2
+        r = sp.pivoted(state)
+        if r is None:
+            return None
+        new, _ = r
+        ng = sp.grasps[new.grasp]
+        for side in SIDES:
+            lo, hi = problem.obj.faces[ng.face(side)].extent(ng.distal)
+            if new.d(side) + (hi - lo) < hand.finger_length - EPS:
+                return None  # MODEL.md: after it d + l_new >= L_f
+        if problem.angles(new) is None:
+            return None
+        return new
+
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+        sp = problem.space
+        g = sp.grasps[before.grasp]
+        r = sp.pivoted(before)
+        alpha = r[1] if r else 0.0
+        cl = sp.contact(before.grasp, "left", before.d_left, before.z)
+        face = problem.obj.faces[g.left_face]
+        centre = face.to_3d([cl.polygon.centroid.coords[0]])[0] if cl.area > 0 else face.centroid
+        return command(
+            problem, after, ("low", "low"), ("position", "position"),
+            {
+                "motion": "pivot",
+                "axis": "contact_normal",
+                "angle": round(alpha, 6),
+                "angle_deg": round(math.degrees(alpha), 3),
+                "pivot_point": [round(float(x), 6) for x in centre],
+                "direction": "top toward the palm (proximal edge on the table)",
+                "stages": [
+                    {"name": "rotate_high", "pads": {"left": "high", "right": "high"}},
+                    {"name": "arc_low", "pads": {"left": "low", "right": "low"}},
+                ],
+            },
+        )
+
+
+@hookimpl
+def vftwin_register_primitives(register) -> None:
+    register(Pivot())

@@ -1,0 +1,56 @@
+"""In-hand rotations about the hand normal, both pads high."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from vftwin.hookspecs import hookimpl
+from vftwin.model.grasp import GraspState, rnd
+from vftwin.planner.problem import Problem
+from vftwin.plugins_builtin._common import NO_ARM, command
+
+
+@dataclass(frozen=True)
+class Rotate:
+    name: str
+    ccw: bool
+    family: str = "rotate"
+
+    def cost(self, problem: Problem) -> float:
+        return problem.costs[self.family]
+
+    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+        r = problem.space.rotation(state.grasp, self.ccw)
+        if r is None:
+            return None
+        gid, _alpha, length = r
+        sign = 1.0 if self.ccw else -1.0
+        old, new = problem.space.grasps[state.grasp], problem.space.grasps[gid]
+        nxt = GraspState(
+            gid,
+            rnd(state.d_left + sign * length),
+            rnd(state.d_right - sign * length),
+            # the pads keep their height in the hand; z is measured from the new left face
+            rnd(state.z + old.t_centre - new.t_centre),
+        )
+        if problem.angles(nxt) is None:
+            return None
+        return nxt
+
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+        r = problem.space.rotation(before.grasp, self.ccw)
+        alpha = r[1] if r else 0.0
+        control = ("torque", "position") if self.ccw else ("position", "torque")
+        return command(
+            problem, after, ("high", "high"), control, NO_ARM,
+            rotation={"axis": "hand_normal", "angle": round((1 if self.ccw else -1) * alpha, 6),
+                      "angle_deg": round(math.degrees(alpha), 3)},
+        )
+
+
+@hookimpl
+def vftwin_register_primitives(register) -> None:
+    register(Rotate("rotate_cw", ccw=False))
+    register(Rotate("rotate_ccw", ccw=True))

@@ -1,0 +1,67 @@
+"""Slides: the object slides along one finger (its pad low) while it sticks to the other."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from vftwin.hookspecs import hookimpl
+from vftwin.model.grasp import GraspState, rnd
+from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
+from vftwin.planner.problem import Problem
+from vftwin.plugins_builtin._common import NO_ARM, command
+
+
+@dataclass(frozen=True)
+class Slide:
+    name: str
+    side: str  # the finger the object slides along (its pad is low)
+    sign: int  # +1 up (toward the fingertip: d grows), -1 down
+    family: str = "slide"
+
+    @property
+    def fixed(self) -> str:
+        # the object stays fixed to the other, high-friction finger
+        return FIXED_RIGHT if self.side == "left" else FIXED_LEFT
+
+    def cost(self, problem: Problem) -> float:
+        return problem.costs[self.family]
+
+    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+        step = self.sign * problem.resolution
+        if self.side == "left":
+            new = GraspState(state.grasp, rnd(state.d_left + step), state.d_right, state.z)
+        else:
+            new = GraspState(state.grasp, state.d_left, rnd(state.d_right + step), state.z)
+        if problem.angles(new, self.fixed) is None:
+            return None
+        return new
+
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+        pads = ("low", "high") if self.side == "left" else ("high", "low")
+        # MODEL.md §3: which finger is position-controlled for each slide
+        position = {
+            ("left", -1): "left",
+            ("left", 1): "right",
+            ("right", -1): "right",
+            ("right", 1): "left",
+        }[(self.side, self.sign)]
+        control = ("position", "torque") if position == "left" else ("torque", "position")
+        return command(
+            problem, after, pads, control, NO_ARM, self.fixed,
+            slide={"finger": self.side, "distance": self.sign * problem.resolution},
+        )
+
+
+SLIDES = (
+    Slide("slide_left_up", "left", +1),
+    Slide("slide_left_down", "left", -1),
+    Slide("slide_right_up", "right", +1),
+    Slide("slide_right_down", "right", -1),
+)
+
+
+@hookimpl
+def vftwin_register_primitives(register) -> None:
+    for s in SLIDES:
+        register(s)

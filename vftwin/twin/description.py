@@ -1,0 +1,190 @@
+"""Robot descriptions: the variable-friction hand URDF and the hand mounted on the Franka Panda.
+
+Both are generated from a hand spec (`vftwin-hand/1`), so a plan made for another hand runs on
+a matching twin. Hand frame (the planner's): left finger joint at the origin, right joint at
+(palm_width, 0, 0), fingers moving in the x-y plane, z = hand normal n_h, a finger at angle
+theta points along (cos theta, sin theta, 0). Each finger's joint value *is* that angle.
+
+The Panda description is cut from the installed `pybullet_data/franka_panda/panda.urdf` at
+`panda_hand_joint` (Franka hand removed) and the hand is bolted to `panda_link8` by a fixed
+joint: one rigid multibody, exact and faster than a constraint (TWIN.md).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from vftwin.storage import atomic_write_text
+
+PAD_THICKNESS = 0.004  # m: pad box thickness behind its surface
+FINGER_BODY = 0.008  # m: finger body thickness behind the pad (visual only)
+FINGER_EFFORT = 2.5  # N m: Dynamixel MX-28-class stall torque
+FINGER_VELOCITY = 4.0  # rad/s
+PALM_MASS = 0.30
+FINGER_MASS = 0.05
+PAD_MASS = 0.01
+MOUNT_OFFSET = 0.03  # m: flange (panda_link8) to hand-frame origin along the flange z
+
+HAND_LINK = "vf_palm"
+LEFT_JOINT, RIGHT_JOINT = "vf_left_joint", "vf_right_joint"
+LEFT_PAD, RIGHT_PAD = "vf_left_pad", "vf_right_pad"
+
+
+@dataclass(frozen=True)
+class HandDims:
+    palm_width: float
+    finger_width: float
+    finger_length: float
+    pad_height: float
+    theta_left_max: float
+    theta_right_min: float
+
+    @classmethod
+    def from_spec(cls, spec: dict[str, Any]) -> HandDims:
+        return cls(
+            float(spec["palm_width"]),
+            float(spec["finger_width"]),
+            float(spec["finger_length"]),
+            float(spec["pad_height"]),
+            float(spec["theta_left_max"]),
+            float(spec["theta_right_min"]),
+        )
+
+
+def _f(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def _v(*xs: float) -> str:
+    return " ".join(_f(x) for x in xs)
+
+
+def _box_inertia(m: float, sx: float, sy: float, sz: float) -> tuple[float, float, float]:
+    return (m * (sy**2 + sz**2) / 12, m * (sx**2 + sz**2) / 12, m * (sx**2 + sy**2) / 12)
+
+
+def _link(
+    name: str,
+    mass: float,
+    centre: tuple[float, float, float],
+    size: tuple[float, float, float],
+    rgba: str,
+    collide: bool,
+) -> str:
+    ixx, iyy, izz = _box_inertia(mass, *size)
+    geom = f'<geometry><box size="{_v(*size)}"/></geometry>'
+    origin = f'<origin xyz="{_v(*centre)}" rpy="0 0 0"/>'
+    coll = f"<collision>{origin}{geom}</collision>" if collide else ""
+    return (
+        f'<link name="{name}">'
+        f'<inertial><origin xyz="{_v(*centre)}" rpy="0 0 0"/><mass value="{_f(mass)}"/>'
+        f'<inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(iyy)}" iyz="0" izz="{_f(izz)}"/>'
+        f"</inertial>"
+        f'<visual>{origin}{geom}<material name="{name}_m"><color rgba="{rgba}"/></material>'
+        f"</visual>{coll}</link>\n"
+    )
+
+
+def hand_elements(h: HandDims) -> tuple[list[str], list[str]]:
+    """URDF link and joint snippets of the hand; the base link is HAND_LINK (inertial at origin)."""
+    wp, fw, lf, hf = h.palm_width, h.finger_width, h.finger_length, h.pad_height
+    t = PAD_THICKNESS
+    palm_size = (wp + 0.04, 0.02, hf)
+    palm_c = (wp / 2, -0.015, 0.0)
+    ixx, iyy, izz = _box_inertia(PALM_MASS, *palm_size)
+    geom = f'<geometry><box size="{_v(*palm_size)}"/></geometry>'
+    org = f'<origin xyz="{_v(*palm_c)}" rpy="0 0 0"/>'
+    palm = (
+        f'<link name="{HAND_LINK}">'
+        # inertial at the hand-frame origin so the link frame IK and constraints act on is it
+        f'<inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="{_f(PALM_MASS)}"/>'
+        f'<inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(iyy)}" iyz="0" izz="{_f(izz)}"/>'
+        f"</inertial>"
+        f'<visual>{org}{geom}<material name="palm_m"><color rgba="0.6 0.6 0.65 1"/></material>'
+        f"</visual><collision>{org}{geom}</collision></link>\n"
+    )
+    links, joints = [palm], []
+    body_w = fw - t + FINGER_BODY
+    for side, sign, x0, lo, hi in (
+        ("left", -1.0, 0.0, 0.2, h.theta_left_max),
+        ("right", 1.0, wp, h.theta_right_min, 3.14159 - 0.2),
+    ):
+        # the pad surface faces the object: -y of the finger for the left, +y for the right
+        pad_c = (lf / 2, sign * (fw - t / 2), 0.0)
+        body_c = (lf / 2, sign * (fw - t - body_w / 2), 0.0)
+        links.append(
+            _link(f"vf_{side}_finger", FINGER_MASS, body_c, (lf, body_w, hf), "0.25 0.25 0.3 1",
+                  collide=False)
+        )
+        links.append(_link(f"vf_{side}_pad", PAD_MASS, pad_c, (lf, t, hf), "0.8 0.2 0.2 1",
+                           collide=True))
+        joints.append(
+            f'<joint name="vf_{side}_joint" type="revolute"><parent link="{HAND_LINK}"/>'
+            f'<child link="vf_{side}_finger"/><origin xyz="{_v(x0, 0, 0)}" rpy="0 0 0"/>'
+            f'<axis xyz="0 0 1"/><limit lower="{_f(lo)}" upper="{_f(hi)}" '
+            f'effort="{_f(FINGER_EFFORT)}" velocity="{_f(FINGER_VELOCITY)}"/>'
+            f'<dynamics damping="0.0" friction="0.0"/></joint>\n'
+        )
+        joints.append(
+            f'<joint name="vf_{side}_pad_joint" type="fixed"><parent link="vf_{side}_finger"/>'
+            f'<child link="vf_{side}_pad"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>\n'
+        )
+    return links, joints
+
+
+def hand_urdf(h: HandDims) -> str:
+    links, joints = hand_elements(h)
+    return '<?xml version="1.0"?>\n<robot name="vf_hand">\n' + "".join(links + joints) + "</robot>\n"
+
+
+def panda_urdf(h: HandDims, panda_file: Path | None = None) -> str:
+    """The installed Panda cut at panda_hand_joint, with the hand fixed to panda_link8.
+
+    Hand mounting: distal (hand y) along the flange z, hand x along the flange x, so the hand
+    normal is the flange's -y; the palm is centred on the flange axis.
+    """
+    if panda_file is None:
+        import pybullet_data
+
+        panda_file = Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
+    tree = ET.parse(panda_file)
+    root = tree.getroot()
+    drop = {"panda_hand", "panda_leftfinger", "panda_rightfinger", "panda_grasptarget"}
+    for el in list(root):
+        if el.tag == "link" and el.get("name") in drop:
+            root.remove(el)
+        elif el.tag == "joint":
+            child = el.find("child")
+            if child is not None and child.get("link") in drop:
+                root.remove(el)
+    for mesh in root.iter("mesh"):
+        fn = mesh.get("filename", "")
+        if fn.startswith("package://"):
+            fn = fn[len("package://"):]
+        if not os.path.isabs(fn):
+            mesh.set("filename", str((panda_file.parent / fn).resolve()))
+    body = ET.tostring(root, encoding="unicode")
+    links, joints = hand_elements(h)
+    mount = (
+        f'<joint name="vf_mount_joint" type="fixed"><parent link="panda_link8"/>'
+        f'<child link="{HAND_LINK}"/>'
+        f'<origin xyz="{_v(-h.palm_width / 2, 0, MOUNT_OFFSET)}" rpy="1.5707963267949 0 0"/>'
+        f"</joint>\n"
+    )
+    extra = "".join(links + joints) + mount
+    return '<?xml version="1.0"?>\n' + body.replace("</robot>", extra + "</robot>")
+
+
+def cached_urdf(text: str, stem: str) -> Path:
+    """Write a generated URDF once per content into a per-user temp folder; return its path."""
+    folder = Path(tempfile.gettempdir()) / f"vftwin-urdf-{os.getuid()}"
+    path = folder / f"{stem}-{hashlib.sha1(text.encode()).hexdigest()[:12]}.urdf"
+    if not path.is_file():
+        atomic_write_text(path, text)
+    return path

@@ -1,0 +1,258 @@
+"""Executing a plan's steps through physics: grasp, lift/lower, and one executor per primitive.
+
+Each executor sends only controller commands (pad states, finger targets or torques, hand pose
+targets); the object follows from contact, gravity and the table. Adding a primitive means
+adding one function to EXECUTORS.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from vftwin.errors import InputError
+from vftwin.twin.description import FINGER_EFFORT
+from vftwin.twin.grasp_frames import SIDES, Pose, finger_dir, joint_origin, rot_about
+from vftwin.twin.world import FingerCommand, World
+
+GRASP_OPEN = 0.3  # rad: how far each finger is opened for the approach
+APPROACH_HEIGHT = 0.03  # m above the grasp pose
+SETTLE_S = 0.3
+FINGER_SPEED = 0.4  # rad/s: mean speed of a position-controlled finger during a primitive
+
+
+def smooth(s: float) -> float:
+    """Minimum-jerk-like 0..1 profile (zero velocity at both ends)."""
+    return s * s * (3.0 - 2.0 * s)
+
+
+@dataclass
+class Execution:
+    world: World
+    plan: dict[str, Any]
+    on_table: bool = True
+    events: list[str] = field(default_factory=list)
+
+    # -- helpers ------------------------------------------------------------------------
+    @property
+    def hand(self) -> Any:
+        return self.world.hand
+
+    def lever(self, side: str) -> float:
+        """Distance along the finger from its joint to the centre of its contact points."""
+        w = self.world
+        cts = w.contacts(side)
+        hp = w.hand_pose()
+        theta = w.finger_angle(side)
+        if cts:
+            pts = hp.inverse().apply(np.array([p for p, _, _ in cts]))
+            return float(np.clip(((pts - joint_origin(side, self.hand)) @ finger_dir(theta)).mean(),
+                                 0.02, self.hand.finger_length))
+        return 0.1
+
+    def grip_torque(self, side: str, force: float | None = None) -> float:
+        f = self.world.params.grip_force if force is None else force
+        return float(min(f * self.lever(side), FINGER_EFFORT))
+
+    def move_grip_force(self) -> float:
+        """Grip while both pads are low and the object rests on the table: the friction of the
+        two low pads must stay well below the object's weight, or moving up would lift it."""
+        p = self.world.params
+        weight = self.world.obj.mass * p.mass_scale * 9.81
+        mu = max(p.pad_mu_low * p.object_mu, 1e-6)
+        return min(p.grip_force, p.move_grip_fraction * weight / (2.0 * mu))
+
+    def noisy(self, theta: float) -> float:
+        s = self.world.params.finger_noise
+        return theta + (float(self.world.rng.normal(0.0, s)) if s > 0 else 0.0)
+
+    def noisy_offset(self) -> np.ndarray:
+        s = self.world.params.arm_noise
+        return self.world.rng.normal(0.0, s, 3) if s > 0 else np.zeros(3)
+
+    def hold_fingers(self, torque_side: str = "right") -> None:
+        """Pads as they are; one finger holds its angle, the other squeezes."""
+        w = self.world
+        for side in SIDES:
+            if side == torque_side:
+                w.command_finger(side, FingerCommand("torque", torque=self.grip_torque(side)))
+            else:
+                w.command_finger(side, FingerCommand("position", w.finger_angle(side)))
+
+    def drive_fingers(self, targets: dict[str, float], control: dict[str, str], duration: float,
+                      torque_force: float | None = None, speed: float = 2.0) -> None:
+        """Position fingers move smoothly to their targets; torque fingers keep contact."""
+        w = self.world
+        start = {s: w.finger_angle(s) for s in SIDES}
+        goal = {s: self.noisy(float(targets[s])) for s in SIDES}
+        torques = {s: self.grip_torque(s, torque_force) for s in SIDES}
+
+        def update(s: float) -> None:
+            k = smooth(s)
+            for side in SIDES:
+                if control[side] == "torque":
+                    w.command_finger(side, FingerCommand("torque", torque=torques[side],
+                                                         speed=speed))
+                else:
+                    th = start[side] + k * (goal[side] - start[side])
+                    w.command_finger(side, FingerCommand("position", th))
+
+        w.run(duration, update)
+
+    def move_hand(self, target: Pose | Callable[[float], Pose], duration: float) -> None:
+        """Track a hand pose (or a path s -> pose) with the arm."""
+        w = self.world
+        start = w.hand_target or w.hand_pose()
+        off = self.noisy_offset()
+        if callable(target):
+            path = target
+        else:
+            end = Pose(target.R, target.t + off)
+            path = _interpolate(start, end)
+
+        def update(s: float) -> None:
+            w.hand_target = path(smooth(s))
+
+        w.run(duration, update)
+
+    def translate_hand(self, delta: np.ndarray, duration: float) -> None:
+        t0 = self.world.hand_target or self.world.hand_pose()
+        self.move_hand(Pose(t0.R, t0.t + np.asarray(delta, dtype=float)), duration)
+
+    def object_clearance(self) -> float:
+        """Height of the object's lowest point above the table top (z = 0)."""
+        op = self.world.object_pose()
+        verts = op.apply(self.world.obj.vertices - self.world.obj.centroid)
+        return float(verts[:, 2].min())
+
+    def to_air(self) -> None:
+        if not self.on_table:
+            return
+        w = self.world
+        w.set_pads("high", "high")
+        self.hold_fingers()
+        w.run(0.1)
+        self.translate_hand(np.array([0, 0, w.params.air_gap]), 0.4)
+        w.run(0.1)
+        self.on_table = False
+
+    def to_table(self) -> None:
+        if self.on_table:
+            return
+        w = self.world
+        w.set_pads("high", "high")
+        self.hold_fingers()
+        gap = self.object_clearance()
+        self.translate_hand(np.array([0, 0, -max(gap - 0.0003, 0.0)]), 0.4)
+        w.run(0.15)
+        self.on_table = True
+
+
+def _interpolate(a: Pose, b: Pose) -> Callable[[float], Pose]:
+    """Straight line for the position, constant-axis rotation for the orientation."""
+    dR = b.R @ a.R.T
+    angle = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
+    if angle < 1e-9:
+        return lambda s: Pose(b.R, a.t + s * (b.t - a.t))
+    axis = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
+    axis /= np.linalg.norm(axis)
+    return lambda s: Pose(rot_about(axis, s * angle) @ a.R, a.t + s * (b.t - a.t))
+
+
+# -- grasp ------------------------------------------------------------------------------
+def establish_grasp(ex: Execution, start: dict[str, Any], grasp: Pose) -> None:
+    """From the approach pose above, fingers open: descend to `grasp`, close (left to its
+    planned angle, right by torque), so the object is held as the plan's start state says,
+    still resting on the table."""
+    w = ex.world
+    th = {s: float(start["finger_angles"][s]) for s in SIDES}
+    w.set_finger_angle("left", th["left"] + GRASP_OPEN)
+    w.set_finger_angle("right", th["right"] - GRASP_OPEN)
+    for side in SIDES:
+        w.command_finger(side, FingerCommand("position", w.finger_angle(side)))
+    w.run(0.05)
+    ex.move_hand(grasp, 0.3)
+    w.set_pads("high", "high")
+    ex.drive_fingers({"left": th["left"], "right": th["right"] - GRASP_OPEN},
+                     {"left": "position", "right": "position"}, 0.3)
+    ex.drive_fingers({"left": th["left"], "right": th["right"]},
+                     {"left": "position", "right": "torque"}, 0.8, speed=0.5)
+    w.run(0.2)
+    ex.on_table = True
+
+
+# -- primitives -------------------------------------------------------------------------
+def _in_hand(ex: Execution, step: dict[str, Any], duration: float) -> None:
+    ex.to_air()
+    w = ex.world
+    swing = max(abs(float(step["finger_angles"][s]) - w.finger_angle(s)) for s in SIDES)
+    duration = max(duration, swing / FINGER_SPEED)
+    pads = step["pads"]
+    ctrl = step["control"]
+    w.set_pads(pads["left"], pads["right"])
+    ex.drive_fingers(step["finger_angles"], ctrl, duration)
+    w.run(SETTLE_S)
+
+
+def slide(ex: Execution, step: dict[str, Any]) -> None:
+    _in_hand(ex, step, 0.6)
+
+
+def rotate(ex: Execution, step: dict[str, Any]) -> None:
+    _in_hand(ex, step, 1.5)
+
+
+def hold(ex: Execution, step: dict[str, Any]) -> None:
+    ex.world.set_pads("high", "high")
+    ex.drive_fingers(step["finger_angles"], {"left": "position", "right": "position"}, 0.3)
+
+
+def move(ex: Execution, step: dict[str, Any]) -> None:
+    """Both pads low, object on the table, the arm moves the hand along n_h.
+
+    Both fingers are position-controlled in the plan; the twin holds the left at its angle
+    and runs the right as a current-limited servo so that the squeeze is the move grip."""
+    ex.to_table()
+    w = ex.world
+    arm = step.get("arm", {})
+    dist = abs(float(arm.get("distance", w.params.extra.get("resolution", 0.005))))
+    sign = 1.0 if step["primitive"] == "move_up" else -1.0
+    force = ex.move_grip_force()
+    # the left servo holds its angle, the right one is current-limited just inside the object:
+    # the grasp geometry stays, only the squeeze drops to the move grip
+    w.command_finger("left", FingerCommand("position", w.finger_angle("left")))
+    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right", force)))
+    w.run(0.05)
+    w.set_pads("low", "low")
+    w.run(0.1)
+    n_h = w.hand_pose().R[:, 2]
+    ex.translate_hand(sign * dist * n_h, 0.5)
+    w.run(SETTLE_S)
+    w.set_pads("high", "high")
+    ex.hold_fingers()
+    w.run(0.1)
+
+
+EXECUTORS: dict[str, Callable[[Execution, dict[str, Any]], None]] = {
+    "slide_left_up": slide,
+    "slide_left_down": slide,
+    "slide_right_up": slide,
+    "slide_right_down": slide,
+    "rotate_cw": rotate,
+    "rotate_ccw": rotate,
+    "move_up": move,
+    "move_down": move,
+    "hold": hold,
+}
+
+
+def execute_step(ex: Execution, step: dict[str, Any]) -> None:
+    prim = step.get("primitive")
+    fn = EXECUTORS.get(str(prim))
+    if fn is None:
+        raise InputError(f"step {step.get('index')}: the twin has no executor for primitive "
+                         f"{prim!r} (known: {', '.join(sorted(EXECUTORS))})")
+    fn(ex, step)

@@ -1,0 +1,130 @@
+"""Where the object sits in the hand frame: from a predicted snapshot, and back from the sim.
+
+Hand frame as in `description`: left joint at the origin, right joint at (palm_width, 0, 0),
+z = hand normal. A finger at angle theta points along e(theta) = (cos, sin, 0); its pad surface
+lies `finger_width` from the joint axis line toward the object, along the pad normal
+p_left = (sin, -cos, 0) for the left finger and p_right = (-sin, cos, 0) for the right.
+The pad centre height is z_h = 0 (the pads span +-pad_height/2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from vftwin.model.objects import ObjectModel
+from vftwin.twin.description import HandDims
+
+SIDES = ("left", "right")
+
+
+def finger_dir(theta: float) -> np.ndarray:
+    return np.array([np.cos(theta), np.sin(theta), 0.0])
+
+
+def pad_normal(side: str, theta: float) -> np.ndarray:
+    """Unit normal of the pad surface, pointing from the pad toward the object."""
+    s, c = np.sin(theta), np.cos(theta)
+    return np.array([s, -c, 0.0]) if side == "left" else np.array([-s, c, 0.0])
+
+
+def joint_origin(side: str, hand: HandDims) -> np.ndarray:
+    return np.zeros(3) if side == "left" else np.array([hand.palm_width, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Rigid transform: x_parent = R @ x_child + t."""
+
+    R: np.ndarray
+    t: np.ndarray
+
+    def apply(self, pts: np.ndarray) -> np.ndarray:
+        return np.asarray(pts, dtype=float) @ self.R.T + self.t
+
+    def inverse(self) -> Pose:
+        return Pose(self.R.T, -self.R.T @ self.t)
+
+    def __mul__(self, other: Pose) -> Pose:
+        return Pose(self.R @ other.R, self.R @ other.t + self.t)
+
+
+def object_in_hand(obj: ObjectModel, snap: dict[str, Any], hand: HandDims,
+                   align: str = "left") -> Pose:
+    """Predicted object pose in the hand frame (object -> hand).
+
+    The model fixes the faces, the distal direction and d/z but not the object's small in-plane
+    tilt between two non-parallel pads: `align` puts the object flat on the left pad, on the
+    right pad, or ("mean") halfway between the two finger angles.
+    """
+    st = snap["state"]
+    th = {s: float(snap["finger_angles"][s]) for s in SIDES}
+    theta = {"left": th["left"], "right": th["right"],
+             "mean": 0.5 * (th["left"] + th["right"])}[align]
+    lf = obj.faces[str(st["left_face"])]
+    a = np.asarray(st["distal"], dtype=float)
+    n = lf.normal
+    hn = np.cross(a, n)
+    src = np.column_stack([a, n, hn])
+    e = finger_dir(theta)
+    dst = np.column_stack([e, -pad_normal("left", theta), [0.0, 0.0, 1.0]])
+    R = dst @ src.T
+    s_min = float((lf.vertices @ a).min())
+    c_l = lf.centroid
+    th_l = th["left"]
+    e_l = finger_dir(th_l)
+    target = (float(st["d_left"]) + float(c_l @ a) - s_min) * e_l \
+        + hand.finger_width * pad_normal("left", th_l) - float(st["z"]) * np.array([0, 0, 1.0])
+    return Pose(R, target - R @ c_l)
+
+
+@dataclass(frozen=True)
+class MeasuredFinger:
+    d: float  # joint to the contacted face's proximal edge, along the finger
+    z: float  # pad centre height above the contacted face's centroid, along n_h
+    footprint: Polygon  # pad rectangle projected on the face, clipped to it (face frame)
+
+
+def pad_corners_hand(side: str, theta: float, hand: HandDims) -> np.ndarray:
+    j = joint_origin(side, hand)
+    e, p = finger_dir(theta), pad_normal(side, theta)
+    h2 = hand.pad_height / 2
+    base = j + hand.finger_width * p
+    return np.array([
+        base + s * e + np.array([0, 0, zz])
+        for s, zz in ((0.0, -h2), (hand.finger_length, -h2), (hand.finger_length, h2), (0.0, h2))
+    ])
+
+
+def measure_finger(obj: ObjectModel, face_id: str, side: str, theta: float,
+                   obj_in_hand: Pose, hand: HandDims, distal_hand: np.ndarray | None = None
+                   ) -> MeasuredFinger:
+    """d, z and the pad footprint of one finger on `face_id`, from the object pose in the hand."""
+    face = obj.faces[face_id]
+    verts_h = obj_in_hand.apply(face.vertices)
+    e = finger_dir(theta)
+    j = joint_origin(side, hand)
+    d = float(((verts_h - j) @ e).min())
+    z = float(-(obj_in_hand.apply(face.centroid[None, :])[0][2]))
+    corners_o = obj_in_hand.inverse().apply(pad_corners_hand(side, theta, hand))
+    rect = Polygon(face.to_2d(corners_o))
+    if not rect.is_valid or rect.area <= 0:
+        rect = rect.convex_hull
+    foot = rect.intersection(face.polygon)
+    if not isinstance(foot, Polygon):
+        foot = Polygon()
+    return MeasuredFinger(d, z, foot)
+
+
+def rotation_angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> float:
+    c = (np.trace(Ra.T @ Rb) - 1.0) / 2.0
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+
+
+def rot_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    from vftwin.model.geometry import rotation_about
+
+    return rotation_about(np.asarray(axis, dtype=float), angle)

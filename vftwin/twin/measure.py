@@ -1,0 +1,162 @@
+"""What the twin reports: contact regions measured in the sim, compared with the plan's prediction.
+
+Per pad: the face it touches (from PyBullet contact points: force-weighted vote of the contact
+normals, expressed in the object frame), the contact points on that face (face 2-D frame) and
+their convex hull, and the pad's *footprint*: the pad rectangle, placed where the sim has the
+finger and the object, projected on that face and clipped to it. The footprint is the contact
+region in the model's sense (MODEL.md §2) and drives the metrics; the contact-point hull is
+reported beside it (a pad touching an edge has a footprint but a hull of zero area).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from shapely.geometry import MultiPoint, Point, Polygon
+
+from vftwin.model.objects import ObjectModel
+from vftwin.twin.grasp_frames import (
+    SIDES,
+    measure_finger,
+    object_in_hand,
+    rotation_angle_deg,
+)
+from vftwin.twin.world import World
+
+MIN_CONTACT_FORCE = 1e-4  # N: a contact point carrying less is not a contact
+DROP_DISTANCE = 0.03  # m: object centre this far from its predicted place in the hand = dropped
+
+
+def _r(x: float, nd: int = 6) -> float:
+    return float(round(float(x), nd)) + 0.0
+
+
+def _poly_coords(p: Any) -> list[list[float]]:
+    if isinstance(p, Polygon) and not p.is_empty:
+        return [[_r(x), _r(y)] for x, y in list(p.exterior.coords)[:-1]]
+    return []
+
+
+def identify_face(obj: ObjectModel, contacts: list[tuple[np.ndarray, np.ndarray, float]],
+                  obj_pose_R: np.ndarray) -> tuple[str | None, float]:
+    """The face a pad touches: the one whose normal best matches the force-weighted normals."""
+    if not contacts:
+        return None, 0.0
+    force = sum(max(f, 0.0) for _, _, f in contacts)
+    if force < MIN_CONTACT_FORCE:
+        return None, force
+    n = sum(max(f, 0.0) * nrm for _, nrm, f in contacts)
+    n_obj = obj_pose_R.T @ (n / np.linalg.norm(n))
+    best = max(obj.faces.values(), key=lambda f: float(f.normal @ n_obj))
+    return best.id, force
+
+
+def measure_state(world: World) -> dict[str, Any]:
+    """The grasp as the sim has it now."""
+    obj, hand = world.obj, world.hand
+    op = world.object_pose()
+    oh = world.object_in_hand()
+    out: dict[str, Any] = {"fingers": {}, "object_in_hand": {
+        "position": [_r(x) for x in oh.t], "R": [[_r(x) for x in row] for row in oh.R]}}
+    for side in SIDES:
+        cts = world.contacts(side)
+        face, force = identify_face(obj, cts, op.R)
+        theta = world.finger_angle(side)
+        rec: dict[str, Any] = {"face": face, "normal_force": _r(force, 4),
+                               "n_points": len(cts), "theta": _r(theta)}
+        if face is not None:
+            f = obj.faces[face]
+            pts_o = op.inverse().apply(np.array([p for p, _, fr in cts if fr > 0] or
+                                                [p for p, _, _ in cts]))
+            pts2 = f.to_2d(pts_o)
+            hull = MultiPoint([tuple(p) for p in pts2]).convex_hull
+            mf = measure_finger(obj, face, side, theta, oh, hand)
+            rec.update({
+                "d": _r(mf.d), "z": _r(mf.z),
+                "points": [[_r(x), _r(y)] for x, y in pts2],
+                "points_hull_area": _r(hull.area, 9),
+                "footprint": _poly_coords(mf.footprint),
+                "area": _r(mf.footprint.area, 9),
+            })
+            rec["_footprint"] = mf.footprint
+            rec["_hull"] = hull
+        out["fingers"][side] = rec
+    return out
+
+
+def _region_iou(a: Polygon, b: Polygon) -> float:
+    if a.is_empty or b.is_empty:
+        return 0.0
+    u = a.union(b).area
+    return float(a.intersection(b).area / u) if u > 0 else 0.0
+
+
+def goal_overlap(obj: ObjectModel, goals: list[str], face: str | None, region: Any) -> float:
+    """The paper's metric: area(contact & goal) / area(contact), best goal region on that face."""
+    if face is None or region is None or region.is_empty:
+        return 0.0
+    best = 0.0
+    for g in goals:
+        reg = obj.regions[g]
+        if reg.face != face:
+            continue
+        if region.area > 0:
+            best = max(best, float(region.intersection(reg.polygon).area / region.area))
+        else:  # a line or a point: fraction of it inside
+            inside = region.intersection(reg.polygon)
+            denom = region.length if region.length > 0 else 1.0
+            frac = inside.length / denom if region.length > 0 else float(
+                reg.polygon.covers(Point(region.coords[0])) if not region.is_empty else 0)
+            best = max(best, float(frac))
+    return best
+
+
+def compare(obj: ObjectModel, hand: Any, predicted: dict[str, Any], measured: dict[str, Any],
+            goals: list[str]) -> dict[str, Any]:
+    """Predicted snapshot vs measured state: per finger and the step's worst case."""
+    pred_oh = object_in_hand(obj, predicted, hand, align="mean")
+    R_meas = np.array(measured["object_in_hand"]["R"])
+    rot_err = rotation_angle_deg(pred_oh.R, R_meas)
+    per: dict[str, Any] = {}
+    for side in SIDES:
+        pc = predicted["contact"][side]
+        ppoly = Polygon(pc["polygon"]) if len(pc.get("polygon", [])) >= 3 else Polygon()
+        m = measured["fingers"][side]
+        st = predicted["state"]
+        rec: dict[str, Any] = {"predicted_face": str(pc["face"]), "measured_face": m["face"]}
+        match = m["face"] == str(pc["face"])
+        rec["face_match"] = match
+        if match:
+            foot = m["_footprint"]
+            cen_err = (float(np.hypot(*(np.array(foot.centroid.coords[0]) -
+                                        np.array(ppoly.centroid.coords[0]))))
+                       if not foot.is_empty and not ppoly.is_empty else None)
+            rec["centroid_error_mm"] = None if cen_err is None else _r(cen_err * 1e3, 3)
+            rec["iou"] = _r(_region_iou(foot, ppoly), 4)
+            rec["iou_points"] = _r(_region_iou(m["_hull"], ppoly)
+                                   if isinstance(m["_hull"], Polygon) else 0.0, 4)
+            rec["d_error_mm"] = _r((m["d"] - float(st[f"d_{side}"])) * 1e3, 3)
+            rec["z_error_mm"] = _r((m["z"] - float(st["z"])) * 1e3, 3) if side == "left" else None
+        else:
+            rec.update({"centroid_error_mm": None, "iou": 0.0, "iou_points": 0.0,
+                        "d_error_mm": None, "z_error_mm": None})
+        rec["overlap"] = _r(goal_overlap(obj, goals, m["face"], m.get("_footprint")), 4)
+        rec["predicted_overlap"] = _r(float(predicted.get("overlap", {}).get(side, 0.0)), 4)
+        per[side] = rec
+    cen = [per[s]["centroid_error_mm"] for s in SIDES]
+    return {
+        "face_match": all(per[s]["face_match"] for s in SIDES),
+        "centroid_error_mm": None if any(c is None for c in cen) else max(cen),
+        "rotation_error_deg": _r(rot_err, 3),
+        "iou": min(per[s]["iou"] for s in SIDES),
+        "fingers": per,
+    }
+
+
+def public(measured: dict[str, Any]) -> dict[str, Any]:
+    """The measured state without the shapely objects (JSON-ready)."""
+    out = {k: v for k, v in measured.items() if k != "fingers"}
+    out["fingers"] = {s: {k: v for k, v in f.items() if not k.startswith("_")}
+                      for s, f in measured["fingers"].items()}
+    return out

@@ -1,0 +1,68 @@
+"""Physical parameters of one trial: nominal values and the campaign's perturbations."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+from vftwin.errors import InputError
+
+PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
+                 "grasp_offset", "finger_noise", "arm_noise")
+
+
+@dataclass(frozen=True)
+class TwinParams:
+    seed: int = 0
+    pad_mu_high: float = 1.0  # pad lateral friction (contact mu = pad x object)
+    pad_mu_low: float = 0.05
+    object_mu: float = 1.0
+    mass_scale: float = 1.0
+    size_scale: float = 1.0
+    grasp_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, object in the hand frame
+    finger_noise: float = 0.0  # rad std on every finger position target
+    arm_noise: float = 0.0  # m std on every arm waypoint
+    # simulation and controller settings (not perturbations)
+    dt: float = 1.0 / 240.0
+    solver_iterations: int = 50
+    grip_force: float = 3.0  # N: pad normal force held by the torque-controlled finger
+    move_grip_fraction: float = 0.2  # of the force at which low pads would lift the object
+    pad_stiffness: float = 800.0  # N/m: rubber pad contact stiffness (0 = rigid)
+    finger_kp: float = 0.3
+    arm_kp: float = 0.3
+    arm_force: float = 500.0  # N: floating-hand constraint force
+    air_gap: float = 0.02  # m: object's clearance above the table during in-air primitives
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None
+                  ) -> TwinParams:
+        fr = hand_spec.get("friction", {}) or {}
+        base = cls(seed=seed, pad_mu_high=float(fr.get("high", 1.0)),
+                   pad_mu_low=float(fr.get("low", 0.05)))
+        if not params:
+            return base
+        known = {f.name for f in fields(cls)} - {"extra"}
+        bad = sorted(set(params) - known)
+        if bad:
+            raise InputError(f"unknown twin parameter(s): {', '.join(bad)} "
+                             f"(perturbations: {', '.join(PERTURBATIONS)})")
+        vals = asdict(base)
+        for k, v in params.items():
+            if k == "grasp_offset":
+                if not isinstance(v, (list, tuple)) or len(v) != 3:
+                    raise InputError("grasp_offset must be 3 numbers (m)")
+                vals[k] = tuple(float(x) for x in v)
+            elif k in ("seed", "solver_iterations"):
+                vals[k] = int(v)
+            else:
+                vals[k] = float(v)
+        if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:
+            raise InputError("mass_scale and size_scale must be > 0")
+        return cls(**vals)
+
+    def record(self) -> dict[str, Any]:
+        d = asdict(self)
+        d.pop("extra")
+        d["grasp_offset"] = list(self.grasp_offset)
+        return d

@@ -1,0 +1,159 @@
+"""One trial: a fresh world per call, the plan executed, every step measured and compared.
+
+`run_trial` is what `vftwin simulate --json` prints and what campaigns call. It never prints;
+progress goes to the optional callback.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from vftwin.errors import InputError
+from vftwin.model.objects import ObjectModel, object_from_spec
+from vftwin.twin import measure
+from vftwin.twin.description import HandDims
+from vftwin.twin.executor import Execution, establish_grasp, execute_step
+from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about
+from vftwin.twin.params import TwinParams
+from vftwin.twin.world import TABLE_CENTRE_XY, World
+
+PLAN_SCHEMA = "vftwin-plan/1"
+ARMS = ("panda", "floating")
+RESULT_SCHEMA = "vftwin-trial/1"
+HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, world frame
+
+Progress = Callable[[int, int, str], None]
+
+
+def check_plan(plan: Any) -> None:
+    if not isinstance(plan, dict):
+        raise InputError("a plan file must hold a JSON object")
+    if plan.get("schema") != PLAN_SCHEMA:
+        raise InputError(f"plan schema is {plan.get('schema')!r}, expected {PLAN_SCHEMA!r}")
+    for k in ("object_spec", "hand_spec", "start", "steps", "goals"):
+        if k not in plan:
+            raise InputError(f"plan has no {k!r}")
+    if not isinstance(plan["steps"], list):
+        raise InputError("plan 'steps' must be a list")
+
+
+def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, params: TwinParams
+                ) -> tuple[Pose, Pose]:
+    """Hand and object world poses of the start grasp, object resting on the table.
+
+    Hand frame in the world: distal along +x (away from the robot), n_h up, palm line along -y.
+    """
+    R_hw = rot_about(np.array([0, 0, 1.0]), -np.pi / 2)
+    oh = object_in_hand(obj, plan["start"], hand, align="left")
+    oh = Pose(oh.R, oh.t + np.asarray(params.grasp_offset, dtype=float))
+    R_ow = R_hw @ oh.R
+    verts = (obj.vertices - obj.centroid) * params.size_scale
+    lift = -float((verts @ R_ow.T)[:, 2].min())
+    # hand origin so that the palm centre is at HAND_XY
+    palm_c = R_hw @ np.array([hand.palm_width / 2, 0.0, 0.0])
+    t_hw_xy = np.array([HAND_XY[0], HAND_XY[1], 0.0]) - palm_c
+    t_ow = t_hw_xy + R_hw @ oh.t
+    t_ow[2] = lift
+    t_hw = t_ow - R_hw @ oh.t
+    return Pose(R_hw, t_hw), Pose(R_ow, t_ow)
+
+
+def _final(obj: ObjectModel, goals: list[str], meas: dict[str, Any] | None) -> dict[str, Any]:
+    ov: dict[str, float] = {}
+    for side in SIDES:
+        f = (meas or {}).get("fingers", {}).get(side, {}) if meas else {}
+        ov[side] = round(measure.goal_overlap(obj, goals, f.get("face"), f.get("_footprint")), 4)
+    return {"overlap": ov}
+
+
+def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
+              params: dict[str, Any] | None = None, gui: bool = False,
+              progress: Progress | None = None,
+              recorder: Any | None = None) -> dict[str, Any]:
+    """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready)."""
+    check_plan(plan)
+    if arm not in ARMS:
+        raise InputError(f"arm must be one of {', '.join(ARMS)}, got {arm!r}")
+    t_wall = time.perf_counter()
+    obj = object_from_spec(plan["object_spec"])
+    hand_spec = plan["hand_spec"]
+    hand = HandDims.from_spec(hand_spec)
+    tp = TwinParams.from_dict(seed, hand_spec, params)
+    goals = [str(g) for g in plan["goals"]]
+    hand_pose, obj_pose = grasp_poses(obj, plan, hand, tp)
+    approach = Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03]))
+    world = World.build(obj, hand_spec, tp, arm, approach, obj_pose, gui=gui)
+    steps_out: list[dict[str, Any]] = []
+    dropped, drop_step, drop_reason = False, None, None
+    last_meas: dict[str, Any] | None = None
+    try:
+        if recorder is not None:
+            recorder.attach(world)
+        ex = Execution(world, plan)
+        n = len(plan["steps"])
+        if progress:
+            progress(0, n, "grasp")
+        establish_grasp(ex, plan["start"], hand_pose)
+        meas = measure.measure_state(world)
+        start_cmp = measure.compare(obj, hand, plan["start"], meas, goals)
+        start_cmp["measured"] = measure.public(meas)
+        last_meas = meas
+        reason = _drop_reason(meas)
+        if reason:
+            dropped, drop_step, drop_reason = True, -1, reason
+        for i, step in enumerate(plan["steps"] if not dropped else []):
+            if progress:
+                progress(i + 1, n, str(step.get("primitive")))
+            t0 = world.time_s
+            execute_step(ex, step)
+            meas = measure.measure_state(world)
+            cmp = measure.compare(obj, hand, step["after"], meas, goals)
+            last_meas = meas
+            rec = {"index": int(step.get("index", i)), "primitive": step["primitive"],
+                   "sim_time_s": round(world.time_s - t0, 6), **cmp,
+                   "measured": measure.public(meas)}
+            steps_out.append(rec)
+            reason = _drop_reason(meas)
+            if reason:
+                dropped, drop_step, drop_reason = True, i, reason
+                break
+        if recorder is not None:
+            recorder.finish(world, plan, last_meas)
+    finally:
+        sim_time = world.time_s
+        world.close()
+    final = _final(obj, goals, last_meas)
+    final["predicted_overlap"] = (plan["steps"][-1]["after"].get("overlap") if plan["steps"]
+                                  else plan["start"].get("overlap"))
+    final["measured"] = measure.public(last_meas) if last_meas else None
+    return {
+        "schema": RESULT_SCHEMA,
+        "task": plan.get("task"),
+        "object": obj.name,
+        "arm": arm,
+        "seed": seed,
+        "params": tp.record(),
+        "dropped": dropped,
+        "drop_step": drop_step,
+        "drop_reason": drop_reason,
+        "n_steps": len(plan["steps"]),
+        "executed_steps": len(steps_out),
+        "start": start_cmp,
+        "steps": steps_out,
+        "final": final,
+        "sim_time_s": round(sim_time, 6),
+        "wall_time_s": round(time.perf_counter() - t_wall, 3),
+    }
+
+
+def _drop_reason(meas: dict[str, Any]) -> str | None:
+    for side in SIDES:
+        if meas["fingers"][side]["face"] is None:
+            return f"lost contact with the {side} pad"
+    return None
+
+

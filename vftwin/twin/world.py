@@ -1,0 +1,328 @@
+"""One PyBullet world: table, object, hand (floating or on the Panda), and its low-level controls.
+
+Every command is one a real controller could send: pad friction states, finger position targets
+(with an effort limit, like a current-limited servo) or finger torques, and hand pose targets
+that the arm tracks (a driven fixed constraint for the floating hand, IK + joint position control
+for the Panda). After the initial placement nothing touches the object but contact and gravity.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pybullet as pb
+
+from vftwin.model.objects import ObjectModel
+from vftwin.twin import description as desc
+from vftwin.twin.grasp_frames import SIDES, Pose
+from vftwin.twin.params import TwinParams
+from vftwin.twin.shapes import object_shape
+
+PANDA_ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
+PANDA_REST = (0.0, 0.2, 0.0, -2.0, 0.0, 2.2, 0.0)
+TABLE_HALF = (0.35, 0.35, 0.02)
+TABLE_CENTRE_XY = (0.45, 0.0)
+TABLE_MU = 0.8
+
+
+def quat_from_matrix(m: np.ndarray) -> tuple[float, float, float, float]:
+    from vftwin.twin.shapes import _quat_from_matrix
+
+    return _quat_from_matrix(np.asarray(m, dtype=float))
+
+
+def matrix_from_quat(q: Any) -> np.ndarray:
+    return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
+
+
+@dataclass
+class FingerCommand:
+    mode: str = "position"  # position | torque
+    target: float = 0.0  # rad (position)
+    effort: float = desc.FINGER_EFFORT  # N m limit (position)
+    torque: float = 0.0  # N m, positive closes the finger (torque)
+    speed: float = 2.0  # rad/s: free closing speed (torque)
+
+
+@dataclass
+class World:
+    client: int
+    obj: ObjectModel
+    hand: desc.HandDims
+    params: TwinParams
+    arm: str
+    object_id: int = -1
+    hand_id: int = -1
+    table_id: int = -1
+    joint: dict[str, int] = field(default_factory=dict)
+    pad: dict[str, int] = field(default_factory=dict)
+    palm_link: int = -1
+    arm_joints: list[int] = field(default_factory=list)
+    constraint: int = -1
+    fingers: dict[str, FingerCommand] = field(default_factory=dict)
+    pad_state: dict[str, str] = field(default_factory=dict)
+    hand_target: Pose | None = None
+    time_s: float = 0.0
+    ticks: int = 0
+    on_tick: list[Callable[[World], None]] = field(default_factory=list)
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    _ik_every: int = 2
+    _arm_target_q: list[float] | None = None
+
+    # -- construction -------------------------------------------------------------------
+    @classmethod
+    def build(cls, obj: ObjectModel, hand_spec: dict[str, Any], params: TwinParams, arm: str,
+              hand_pose: Pose, object_pose: Pose, gui: bool = False) -> World:
+        client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        w = cls(client, obj, desc.HandDims.from_spec(hand_spec), params, arm)
+        w.rng = np.random.default_rng(params.seed)
+        c = client
+        pb.resetSimulation(physicsClientId=c)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=params.dt, numSolverIterations=params.solver_iterations,
+            numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=c,
+        )
+        pb.setGravity(0, 0, -9.81, physicsClientId=c)
+        w._build_table()
+        w._build_object(object_pose)
+        w._build_hand(hand_pose)
+        w.hand_target = hand_pose
+        return w
+
+    def _build_table(self) -> None:
+        c = self.client
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=TABLE_HALF, physicsClientId=c)
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=TABLE_HALF,
+                                   rgbaColor=(0.85, 0.8, 0.7, 1), physicsClientId=c)
+        self.table_id = pb.createMultiBody(
+            0, col, vis, basePosition=(*TABLE_CENTRE_XY, -TABLE_HALF[2]), physicsClientId=c)
+        pb.changeDynamics(self.table_id, -1, lateralFriction=TABLE_MU, frictionAnchor=0,
+                          physicsClientId=c)
+
+    def _build_object(self, pose: Pose) -> None:
+        c, p = self.client, self.params
+        shp = object_shape(self.obj, p.size_scale)
+        if shp.kind == "box":
+            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=shp.half_extents,
+                                          physicsClientId=c)
+            vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=shp.half_extents,
+                                       rgbaColor=(0.2, 0.5, 0.9, 1), physicsClientId=c)
+        else:
+            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=shp.vertices.tolist(),
+                                          physicsClientId=c)
+            vis = _hull_visual(c, shp.true_vertices)
+        mass = self.obj.mass * p.mass_scale
+        self.object_id = pb.createMultiBody(
+            mass, col, vis, basePosition=pose.t.tolist(),
+            baseOrientation=quat_from_matrix(pose.R),
+            baseInertialFramePosition=(0, 0, 0),
+            baseInertialFrameOrientation=shp.inertia_orientation, physicsClientId=c,
+        )
+        diag = [x * p.mass_scale for x in shp.inertia_diagonal]
+        pb.changeDynamics(
+            self.object_id, -1, localInertiaDiagonal=diag,
+            lateralFriction=p.object_mu, spinningFriction=0.0, rollingFriction=0.0,
+            linearDamping=0.0, angularDamping=0.0, frictionAnchor=0, physicsClientId=c,
+        )
+
+    def _build_hand(self, pose: Pose) -> None:
+        c = self.client
+        flags = pb.URDF_USE_INERTIA_FROM_FILE
+        if self.arm == "floating":
+            path = desc.cached_urdf(desc.hand_urdf(self.hand), "vf_hand")
+            self.hand_id = pb.loadURDF(str(path), pose.t.tolist(), quat_from_matrix(pose.R),
+                                       useFixedBase=False, flags=flags, physicsClientId=c)
+            self.palm_link = -1
+            self.constraint = pb.createConstraint(
+                self.hand_id, -1, -1, -1, pb.JOINT_FIXED, (0, 0, 0), (0, 0, 0),
+                pose.t.tolist(), childFrameOrientation=quat_from_matrix(pose.R),
+                physicsClientId=c,
+            )
+            pb.changeConstraint(self.constraint, maxForce=self.params.arm_force,
+                                physicsClientId=c)
+        else:
+            path = desc.cached_urdf(desc.panda_urdf(self.hand), "panda_vf_hand")
+            self.hand_id = pb.loadURDF(str(path), (0, 0, 0), (0, 0, 0, 1), useFixedBase=True,
+                                       flags=flags, physicsClientId=c)
+        names = {}
+        for j in range(pb.getNumJoints(self.hand_id, physicsClientId=c)):
+            info = pb.getJointInfo(self.hand_id, j, physicsClientId=c)
+            names[info[1].decode()] = j
+            names["link:" + info[12].decode()] = j
+        self.joint = {"left": names[desc.LEFT_JOINT], "right": names[desc.RIGHT_JOINT]}
+        self.pad = {"left": names["link:" + desc.LEFT_PAD],
+                    "right": names["link:" + desc.RIGHT_PAD]}
+        if self.arm != "floating":
+            self.palm_link = names["link:" + desc.HAND_LINK]
+            self.arm_joints = [names[f"panda_joint{i}"] for i in range(1, 8)]
+            for j, q in zip(self.arm_joints, PANDA_REST, strict=True):
+                pb.resetJointState(self.hand_id, j, q, physicsClientId=c)
+            q = self._ik(pose, iterations=1000)
+            for j, qi in zip(self.arm_joints, q, strict=True):
+                pb.resetJointState(self.hand_id, j, qi, physicsClientId=c)
+            self._arm_target_q = list(q)
+            # the arm is a positioning device here: only the hand meets the table and object
+            for link in range(-1, min(self.joint.values())):
+                for other in (self.table_id, self.object_id):
+                    pb.setCollisionFilterPair(self.hand_id, other, link, -1, 0,
+                                              physicsClientId=c)
+        for side in SIDES:
+            pb.setJointMotorControl2(self.hand_id, self.joint[side], pb.VELOCITY_CONTROL,
+                                     force=0, physicsClientId=c)
+            kwargs = {}
+            if self.params.pad_stiffness > 0:
+                # rubber pads: compliant contact lets a pad a few degrees off parallel still
+                # bear on the whole face instead of one edge
+                k = self.params.pad_stiffness
+                kwargs = {"contactStiffness": k,
+                          "contactDamping": 2.0 * np.sqrt(k * self.obj.mass * p_mass(self))}
+            pb.changeDynamics(self.hand_id, self.pad[side], spinningFriction=0.0,
+                              rollingFriction=0.0, physicsClientId=c, **kwargs)
+            self.fingers[side] = FingerCommand("position", self.finger_angle(side))
+        self.set_pads("high", "high")
+
+    # -- state --------------------------------------------------------------------------
+    def finger_angle(self, side: str) -> float:
+        st = pb.getJointState(self.hand_id, self.joint[side], physicsClientId=self.client)
+        return float(st[0])
+
+    def set_finger_angle(self, side: str, theta: float) -> None:
+        """Initial placement of a finger (before any contact), not used during execution."""
+        pb.resetJointState(self.hand_id, self.joint[side], theta, physicsClientId=self.client)
+
+    def hand_pose(self) -> Pose:
+        c = self.client
+        if self.palm_link < 0:
+            pos, q = pb.getBasePositionAndOrientation(self.hand_id, physicsClientId=c)
+        else:
+            st = pb.getLinkState(self.hand_id, self.palm_link, computeForwardKinematics=True,
+                                 physicsClientId=c)
+            pos, q = st[4], st[5]
+        return Pose(matrix_from_quat(q), np.array(pos))
+
+    def object_pose(self) -> Pose:
+        pos, q = pb.getBasePositionAndOrientation(self.object_id, physicsClientId=self.client)
+        return Pose(matrix_from_quat(q), np.array(pos))
+
+    def object_in_hand(self) -> Pose:
+        return self.hand_pose().inverse() * self.object_pose()
+
+    def contacts(self, side: str) -> list[tuple[np.ndarray, np.ndarray, float]]:
+        """(point on object, normal from object to pad, normal force) in world coordinates."""
+        pts = pb.getContactPoints(self.object_id, self.hand_id, -1, self.pad[side],
+                                  physicsClientId=self.client)
+        return [(np.array(p[5]), -np.array(p[7]), float(p[9])) for p in pts]
+
+    def table_contacts(self) -> list[Any]:
+        return pb.getContactPoints(self.object_id, self.table_id, physicsClientId=self.client)
+
+    # -- commands -----------------------------------------------------------------------
+    def set_pads(self, left: str, right: str) -> None:
+        """Switch pad friction; the anchor is on exactly while a pad is high (TWIN.md)."""
+        p = self.params
+        for side, state in (("left", left), ("right", right)):
+            mu = p.pad_mu_high if state == "high" else p.pad_mu_low
+            pb.changeDynamics(self.hand_id, self.pad[side], lateralFriction=mu,
+                              frictionAnchor=1 if state == "high" else 0,
+                              physicsClientId=self.client)
+            rgba = (0.8, 0.2, 0.2, 1) if state == "high" else (0.55, 0.85, 1.0, 1)
+            pb.changeVisualShape(self.hand_id, self.pad[side], rgbaColor=rgba,
+                                 physicsClientId=self.client)
+            self.pad_state[side] = state
+
+    def command_finger(self, side: str, cmd: FingerCommand) -> None:
+        self.fingers[side] = cmd
+
+    def _apply_fingers(self) -> None:
+        c = self.client
+        for side in SIDES:
+            cmd, j = self.fingers[side], self.joint[side]
+            if cmd.mode == "torque":
+                # a torque-limited velocity servo: closes at cmd.speed when free, and
+                # pushes (or yields) with exactly cmd.torque once it meets the object
+                sign = -1.0 if side == "left" else 1.0  # closing: left turns cw, right ccw
+                pb.setJointMotorControl2(self.hand_id, j, pb.VELOCITY_CONTROL,
+                                         targetVelocity=sign * cmd.speed,
+                                         force=cmd.torque, physicsClientId=c)
+            else:
+                    pb.setJointMotorControl2(
+                    self.hand_id, j, pb.POSITION_CONTROL, targetPosition=cmd.target,
+                    force=cmd.effort, positionGain=self.params.finger_kp, velocityGain=1.0,
+                    maxVelocity=desc.FINGER_VELOCITY, physicsClientId=c,
+                )
+
+    def _ik(self, pose: Pose, iterations: int = 200) -> list[float]:
+        c = self.client
+        n = pb.getNumJoints(self.hand_id, physicsClientId=c)
+        lower, upper, ranges, rest = [], [], [], []
+        movable = [j for j in range(n)
+                   if pb.getJointInfo(self.hand_id, j, physicsClientId=c)[2] != pb.JOINT_FIXED]
+        for j in movable:
+            info = pb.getJointInfo(self.hand_id, j, physicsClientId=c)
+            lower.append(info[8])
+            upper.append(info[9])
+            ranges.append(info[9] - info[8])
+            rest.append(pb.getJointState(self.hand_id, j, physicsClientId=c)[0])
+        q = pb.calculateInverseKinematics(
+            self.hand_id, self.palm_link, pose.t.tolist(), quat_from_matrix(pose.R),
+            lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest,
+            maxNumIterations=iterations, residualThreshold=1e-6, physicsClientId=c,
+        )
+        idx = {j: k for k, j in enumerate(movable)}
+        return [q[idx[j]] for j in self.arm_joints]
+
+    def _apply_arm(self) -> None:
+        if self.hand_target is None:
+            return
+        t = self.hand_target
+        c = self.client
+        if self.arm == "floating":
+            pb.changeConstraint(self.constraint, t.t.tolist(), quat_from_matrix(t.R),
+                                maxForce=self.params.arm_force, physicsClientId=c)
+            return
+        if self.ticks % self._ik_every == 0 or self._arm_target_q is None:
+            self._arm_target_q = self._ik(t)
+        pb.setJointMotorControlArray(
+            self.hand_id, self.arm_joints, pb.POSITION_CONTROL,
+            targetPositions=self._arm_target_q, forces=PANDA_ARM_FORCES,
+            positionGains=[self.params.arm_kp] * 7, physicsClientId=c,
+        )
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self._apply_fingers()
+            self._apply_arm()
+            pb.stepSimulation(physicsClientId=self.client)
+            self.ticks += 1
+            self.time_s = self.ticks * self.params.dt
+            for cb in self.on_tick:
+                cb(self)
+
+    def run(self, duration: float, update: Callable[[float], None] | None = None) -> None:
+        """Step for `duration` s; `update(s)` (s in [0, 1]) sets the commands before each tick."""
+        n = max(1, int(round(duration / self.params.dt)))
+        for i in range(n):
+            if update is not None:
+                update((i + 1) / n)
+            self.step()
+
+    def close(self) -> None:
+        if pb.isConnected(self.client):
+            pb.disconnect(self.client)
+
+
+def p_mass(w: World) -> float:
+    return w.params.mass_scale
+
+
+def _hull_visual(client: int, verts: np.ndarray) -> int:
+    import trimesh
+
+    hull = trimesh.convex.convex_hull(verts)
+    return pb.createVisualShape(
+        pb.GEOM_MESH, vertices=hull.vertices.tolist(), indices=hull.faces.flatten().tolist(),
+        rgbaColor=(0.2, 0.5, 0.9, 1), physicsClientId=client,
+    )
