@@ -37,12 +37,22 @@ def _write_inputs(folder: Path) -> dict[str, Path]:
 
 KINDS = {
     "box": ["--box", "0.03", "0.02", "0.08"],
-    "prism": ["--prism", "0,0 0.03,0 0.04,0.012 0.03,0.024 0,0.024 -0.01,0.012",
-              "--height", "0.06"],
+    "prism": [
+        "--prism",
+        "0,0 0.03,0 0.04,0.012 0.03,0.024 0,0.024 -0.01,0.012",
+        "--height",
+        "0.06",
+    ],
     "hexagon": ["--regular-prism", "6", "--side", "0.02", "--height", "0.07"],
     "curved": ["--box", "0.03", "0.02", "0.08", "--round-edges", "0.004", "--mass", "0.05"],
-    "curved_prism": ["--prism", "0,0 0.03,0 0.03,0.025 0,0.025", "--height", "0.07",
-                     "--round-edges", "0.003"],
+    "curved_prism": [
+        "--prism",
+        "0,0 0.03,0 0.03,0.025 0,0.025",
+        "--height",
+        "0.07",
+        "--round-edges",
+        "0.003",
+    ],
     "octagon_obj": ["--from-mesh", "{obj}"],
     "box_stl": ["--from-mesh", "{stl}", "--scale", "0.001", "--density", "1240"],
     "scan_ply": ["--from-mesh", "{ply}"],
@@ -57,17 +67,15 @@ def _side_pair(desc: dict) -> tuple[dict, dict]:
     raise AssertionError("no side pair")
 
 
-def _upper_half(face: dict) -> str:
-    """The part of a side face above its centre (v = +z there), as a --polygon."""
-    from shapely.geometry import Polygon, box
-
-    poly = Polygon(face["polygon"]).intersection(box(-1, 0.0, 1, 1))
-    return " ".join(f"{u!r},{v!r}" for u, v in list(poly.exterior.coords)[:-1])
+def _polygon_arg(face: dict) -> str:
+    """The whole face, as a --polygon in its frame (the planner then solves at once)."""
+    return " ".join(f"{u!r},{v!r}" for u, v in face["polygon"])
 
 
 @pytest.mark.parametrize("kind", list(KINDS))
-def test_author_regions_task_and_plan(kind: str, cli: Cli, tmp_catalog: Path,
-                                      tmp_path: Path) -> None:
+def test_author_regions_task_and_plan(
+    kind: str, cli: Cli, tmp_catalog: Path, tmp_path: Path
+) -> None:
     from vftwin.authoring.describe import describe_object
 
     files = _write_inputs(tmp_path)
@@ -81,17 +89,47 @@ def test_author_regions_task_and_plan(kind: str, cli: Cli, tmp_catalog: Path,
     json.dumps(desc)
     left, right = _side_pair(desc)
     for face in (left, right):
-        code, _, err = cli("regions", "add", kind, f"up{face['id']}", "--face", face["id"],
-                           "--polygon", _upper_half(face), "--catalog", tmp_catalog)
+        code, _, err = cli(
+            "regions",
+            "add",
+            kind,
+            f"up{face['id']}",
+            "--face",
+            face["id"],
+            "--polygon",
+            _polygon_arg(face),
+            "--catalog",
+            tmp_catalog,
+        )
         assert code == 0, err
     code, out, _ = cli("regions", "list", kind, "--json", "--catalog", tmp_catalog)
-    assert [r["name"] for r in json.loads(out)["regions"]] == [f"up{left['id']}",
-                                                                f"up{right['id']}"]
+    assert [r["name"] for r in json.loads(out)["regions"]] == [
+        f"up{left['id']}",
+        f"up{right['id']}",
+    ]
     distal = [-x for x in left["frame"]["u_axis"]]  # horizontal, across the face
-    code, _, err = cli("tasks", "add", kind, "1", "--left-face", left["id"],
-                       "--distal", ",".join(repr(x) for x in distal), "--d-left", "0.1",
-                       "--d-right", "0.1", "--z", "0", "--goal", f"up{left['id']}",
-                       "--goal", f"up{right['id']}", "--catalog", tmp_catalog)
+    code, _, err = cli(
+        "tasks",
+        "add",
+        kind,
+        "1",
+        "--left-face",
+        left["id"],
+        "--distal",
+        ",".join(repr(x) for x in distal),
+        "--d-left",
+        "0.1",
+        "--d-right",
+        "0.1",
+        "--z",
+        "0",
+        "--goal",
+        f"up{left['id']}",
+        "--goal",
+        f"up{right['id']}",
+        "--catalog",
+        tmp_catalog,
+    )
     assert code == 0, err
     task = Catalog([tmp_catalog]).load(kind).tasks["1"]
     assert task.start.right_face == right["id"]
@@ -109,8 +147,9 @@ def _plan(cli: Cli, task_id: str, catalog: Path) -> dict:
     return json.loads(out)
 
 
-def test_env_catalog_and_force(cli: Cli, tmp_catalog: Path,
-                               monkeypatch: pytest.MonkeyPatch) -> None:
+def test_env_catalog_and_force(
+    cli: Cli, tmp_catalog: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setenv("VFTWIN_CATALOG", str(tmp_catalog))
     assert cli("objects", "new", "thing", "--box", "0.03", "0.03", "0.03")[0] == 0
     before = snapshot(tmp_catalog)
@@ -129,35 +168,42 @@ def _flat_obj(path: Path) -> None:
 
 
 def _tetra_obj(path: Path) -> None:
-    path.write_text("v 0 0 0\nv 0.03 0 0\nv 0 0.03 0\nv 0 0 0.03\nf 1 3 2\nf 1 2 4\n"
-                    "f 1 4 3\nf 2 3 4\n")
+    path.write_text(
+        "v 0 0 0\nv 0.03 0 0\nv 0 0.03 0\nv 0 0 0.03\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    )
 
 
 BAD_NEW = {
-    "non-convex prism": (["--prism", "0,0 0.04,0 0.02,0.01 0.02,0.04", "--height", "0.03"],
-                         "not convex"),
+    "non-convex prism": (
+        ["--prism", "0,0 0.04,0 0.02,0.01 0.02,0.04", "--height", "0.03"],
+        "not convex",
+    ),
     "degenerate mesh": (["--from-mesh", "{flat}"], "degenerate mesh"),
     "no parallel pair": (["--from-mesh", "{tetra}"], "no pair of parallel faces"),
     "missing file": (["--from-mesh", "{missing}"], "no such file"),
     "two kinds": (["--box", "0.03", "0.02", "0.08", "--regular-prism", "6"], "exactly one"),
-    "radius too big": (["--box", "0.03", "0.02", "0.08", "--round-edges", "0.02"],
-                       "flat face"),
+    "radius too big": (["--box", "0.03", "0.02", "0.08", "--round-edges", "0.02"], "flat face"),
     "millimetres": (["--box", "30", "20", "80"], "metres"),
 }
 
 
 @pytest.mark.parametrize("case", list(BAD_NEW))
-def test_bad_objects_give_one_line_and_leave_the_catalog(case: str, cli: Cli,
-                                                         tmp_catalog: Path,
-                                                         tmp_path: Path) -> None:
+def test_bad_objects_give_one_line_and_leave_the_catalog(
+    case: str, cli: Cli, tmp_catalog: Path, tmp_path: Path
+) -> None:
     _flat_obj(tmp_path / "flat.obj")
     _tetra_obj(tmp_path / "tetra.obj")
-    assert cli("objects", "new", "keep", "--box", "0.03", "0.02", "0.08",
-               "--catalog", tmp_catalog)[0] == 0
+    assert (
+        cli("objects", "new", "keep", "--box", "0.03", "0.02", "0.08", "--catalog", tmp_catalog)[0]
+        == 0
+    )
     before = snapshot(tmp_catalog)
     args, why = BAD_NEW[case]
-    paths = {"flat": tmp_path / "flat.obj", "tetra": tmp_path / "tetra.obj",
-             "missing": tmp_path / "nope.stl"}
+    paths = {
+        "flat": tmp_path / "flat.obj",
+        "tetra": tmp_path / "tetra.obj",
+        "missing": tmp_path / "nope.stl",
+    }
     args = [a.format(**{k: str(v) for k, v in paths.items()}) for a in args]
     code, out, err = cli("objects", "new", "bad", *args, "--catalog", tmp_catalog)
     assert code != 0
@@ -168,35 +214,152 @@ def test_bad_objects_give_one_line_and_leave_the_catalog(case: str, cli: Cli,
 
 
 BAD_EDIT = {
-    "region off its face": (["regions", "add", "b", "r", "--face", "3", "--rect",
-                             "-0.015", "0.02", "0.025", "0.04"], "not inside face 3"),
-    "non-convex region": (["regions", "add", "b", "r", "--face", "3", "--polygon",
-                           "-0.01,0 0.01,0 0,0.005 0.01,0.01 -0.01,0.01"], "not convex"),
-    "empty region": (["regions", "add", "b", "r", "--face", "3", "--rect",
-                      "0", "0", "0", "0.01"], "empty"),
-    "unknown face": (["regions", "add", "b", "r", "--face", "9", "--rect",
-                      "0", "0", "0.01", "0.01"], "does not exist"),
-    "existing region": (["regions", "add", "b", "g1", "--face", "1", "--rect",
-                         "0", "0", "0.01", "0.01"], "already exists"),
+    "region off its face": (
+        ["regions", "add", "b", "r", "--face", "3", "--rect", "-0.015", "0.02", "0.025", "0.04"],
+        "not inside face 3",
+    ),
+    "non-convex region": (
+        [
+            "regions",
+            "add",
+            "b",
+            "r",
+            "--face",
+            "3",
+            "--polygon",
+            "-0.01,0 0.01,0 0,0.005 0.01,0.01 -0.01,0.01",
+        ],
+        "not convex",
+    ),
+    "empty region": (
+        ["regions", "add", "b", "r", "--face", "3", "--rect", "0", "0", "0", "0.01"],
+        "empty",
+    ),
+    "unknown face": (
+        ["regions", "add", "b", "r", "--face", "9", "--rect", "0", "0", "0.01", "0.01"],
+        "does not exist",
+    ),
+    "existing region": (
+        ["regions", "add", "b", "g1", "--face", "1", "--rect", "0", "0", "0.01", "0.01"],
+        "already exists",
+    ),
     "remove used region": (["regions", "remove", "b", "g1"], "goal of task"),
-    "distal not in face": (["tasks", "add", "b", "2", "--left-face", "4", "--distal", "1,1,0",
-                            "--d-left", "0.1", "--d-right", "0.1", "--goal", "g1"],
-                           "not perpendicular"),
-    "face without opposite": (["tasks", "add", "b", "2", "--left-face", "9", "--distal",
-                               "0,1,0", "--d-left", "0.1", "--d-right", "0.1", "--goal", "g1"],
-                              "does not exist"),
-    "d out of range": (["tasks", "add", "b", "2", "--left-face", "4", "--distal", "0,1,0",
-                        "--d-left", "0.2", "--d-right", "0.1", "--goal", "g1"],
-                       "outside the hand's range"),
-    "pads miss the face": (["tasks", "add", "b", "2", "--left-face", "4", "--distal", "0,1,0",
-                            "--d-left", "0.1", "--d-right", "0.1", "--z", "0.07",
-                            "--goal", "g1"], "does not touch"),
-    "unknown goal": (["tasks", "add", "b", "2", "--left-face", "4", "--distal", "0,1,0",
-                      "--d-left", "0.1", "--d-right", "0.1", "--goal", "nope"],
-                     "not defined"),
-    "existing task": (["tasks", "add", "b", "1", "--left-face", "4", "--distal", "0,1,0",
-                       "--d-left", "0.1", "--d-right", "0.1", "--goal", "g1"],
-                      "already exists"),
+    "distal not in face": (
+        [
+            "tasks",
+            "add",
+            "b",
+            "2",
+            "--left-face",
+            "4",
+            "--distal",
+            "1,1,0",
+            "--d-left",
+            "0.1",
+            "--d-right",
+            "0.1",
+            "--goal",
+            "g1",
+        ],
+        "not perpendicular",
+    ),
+    "face without opposite": (
+        [
+            "tasks",
+            "add",
+            "b",
+            "2",
+            "--left-face",
+            "9",
+            "--distal",
+            "0,1,0",
+            "--d-left",
+            "0.1",
+            "--d-right",
+            "0.1",
+            "--goal",
+            "g1",
+        ],
+        "does not exist",
+    ),
+    "d out of range": (
+        [
+            "tasks",
+            "add",
+            "b",
+            "2",
+            "--left-face",
+            "4",
+            "--distal",
+            "0,1,0",
+            "--d-left",
+            "0.2",
+            "--d-right",
+            "0.1",
+            "--goal",
+            "g1",
+        ],
+        "outside the hand's range",
+    ),
+    "pads miss the face": (
+        [
+            "tasks",
+            "add",
+            "b",
+            "2",
+            "--left-face",
+            "4",
+            "--distal",
+            "0,1,0",
+            "--d-left",
+            "0.1",
+            "--d-right",
+            "0.1",
+            "--z",
+            "0.07",
+            "--goal",
+            "g1",
+        ],
+        "does not touch",
+    ),
+    "unknown goal": (
+        [
+            "tasks",
+            "add",
+            "b",
+            "2",
+            "--left-face",
+            "4",
+            "--distal",
+            "0,1,0",
+            "--d-left",
+            "0.1",
+            "--d-right",
+            "0.1",
+            "--goal",
+            "nope",
+        ],
+        "not defined",
+    ),
+    "existing task": (
+        [
+            "tasks",
+            "add",
+            "b",
+            "1",
+            "--left-face",
+            "4",
+            "--distal",
+            "0,1,0",
+            "--d-left",
+            "0.1",
+            "--d-right",
+            "0.1",
+            "--goal",
+            "g1",
+        ],
+        "already exists",
+    ),
 }
 
 
@@ -206,8 +369,26 @@ def authored_box(cli: Cli, tmp_catalog: Path) -> Path:
         ["objects", "new", "b", "--box", "0.03", "0.02", "0.08"],
         ["regions", "add", "b", "g1", "--face", "1", "--rect", "-0.015", "0.02", "0.015", "0.04"],
         ["regions", "add", "b", "g3", "--face", "3", "--rect", "-0.015", "0.02", "0.015", "0.04"],
-        ["tasks", "add", "b", "1", "--left-face", "4", "--distal", "0,1,0", "--d-left", "0.1",
-         "--d-right", "0.1", "--z", "0", "--goal", "g1", "--goal", "g3"],
+        [
+            "tasks",
+            "add",
+            "b",
+            "1",
+            "--left-face",
+            "4",
+            "--distal",
+            "0,1,0",
+            "--d-left",
+            "0.1",
+            "--d-right",
+            "0.1",
+            "--z",
+            "0",
+            "--goal",
+            "g1",
+            "--goal",
+            "g3",
+        ],
     ):
         code, _, err = cli(*args, "--catalog", tmp_catalog)
         assert code == 0, err
@@ -215,8 +396,9 @@ def authored_box(cli: Cli, tmp_catalog: Path) -> Path:
 
 
 @pytest.mark.parametrize("case", list(BAD_EDIT))
-def test_bad_edits_give_one_line_and_leave_the_catalog(case: str, cli: Cli,
-                                                       authored_box: Path) -> None:
+def test_bad_edits_give_one_line_and_leave_the_catalog(
+    case: str, cli: Cli, authored_box: Path
+) -> None:
     before = snapshot(authored_box)
     args, why = BAD_EDIT[case]
     code, _, err = cli(*args, "--catalog", authored_box)
@@ -228,23 +410,74 @@ def test_bad_edits_give_one_line_and_leave_the_catalog(case: str, cli: Cli,
 
 def test_infeasible_start_is_rejected_by_the_planner(cli: Cli, authored_box: Path) -> None:
     before = snapshot(authored_box)
-    code, _, err = cli("tasks", "add", "b", "2", "--left-face", "4", "--distal", "0,1,0",
-                       "--d-left", "0.03", "--d-right", "0.12", "--goal", "g1",
-                       "--catalog", authored_box)
+    code, _, err = cli(
+        "tasks",
+        "add",
+        "b",
+        "2",
+        "--left-face",
+        "4",
+        "--distal",
+        "0,1,0",
+        "--d-left",
+        "0.03",
+        "--d-right",
+        "0.12",
+        "--goal",
+        "g1",
+        "--catalog",
+        authored_box,
+    )
     assert code == 3, err  # InfeasibleError
     assert len(err.strip().splitlines()) == 1
     assert snapshot(authored_box) == before
 
 
+def test_authored_box_task_plans_through_the_cli(cli: Cli, authored_box: Path) -> None:
+    doc = _plan(cli, "b/1", authored_box)  # start on faces 4/2, goals on the tops of 1/3
+    assert doc["status"] == "solved"
+    assert len(doc.get("actions", doc.get("steps", []))) > 5
+
+
 def test_region_remove_and_render(cli: Cli, authored_box: Path, tmp_path: Path) -> None:
-    assert cli("regions", "add", "b", "spare", "--face", "5", "--rect", "-0.01", "-0.005",
-               "0.01", "0.005", "--catalog", authored_box)[0] == 0
+    assert (
+        cli(
+            "regions",
+            "add",
+            "b",
+            "spare",
+            "--face",
+            "5",
+            "--rect",
+            "-0.01",
+            "-0.005",
+            "0.01",
+            "0.005",
+            "--catalog",
+            authored_box,
+        )[0]
+        == 0
+    )
     assert "spare" in Catalog([authored_box]).load("b").regions
     code, out, err = cli("regions", "remove", "b", "spare", "--catalog", authored_box)
     assert code == 0, err
     assert "spare" not in Catalog([authored_box]).load("b").regions
     png = tmp_path / "b.png"
-    code, out, err = cli("objects", "render", "b", "-o", png, "--task", "1",
-                         "--catalog", authored_box)
+    code, out, err = cli(
+        "objects", "render", "b", "-o", png, "--task", "1", "--catalog", authored_box
+    )
     assert code == 0, err
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.slow
+def test_authored_box_is_simulated_in_the_twin(
+    cli: Cli, authored_box: Path, tmp_path: Path
+) -> None:
+    plan_file = tmp_path / "plan.json"
+    code, _, err = cli("plan", "b/1", "-o", plan_file, "--catalog", authored_box)
+    assert code == 0, err
+    code, out, err = cli("simulate", plan_file, "--json")
+    assert code == 0, err
+    trial = json.loads(out)
+    assert trial["object"] == "b" and trial["executed_steps"] == trial["n_steps"]

@@ -16,8 +16,12 @@ def test_box_faces_follow_the_paper_numbering() -> None:
     a = build.author("b", build.box_shape(0.03, 0.02, 0.08, None))
     normals = {fid: tuple(np.round(f.normal, 9)) for fid, f in a.model.faces.items()}
     assert normals == {
-        "1": (0, -1, 0), "2": (1, 0, 0), "3": (0, 1, 0), "4": (-1, 0, 0),
-        "5": (0, 0, 1), "6": (0, 0, -1),
+        "1": (0, -1, 0),
+        "2": (1, 0, 0),
+        "3": (0, 1, 0),
+        "4": (-1, 0, 0),
+        "5": (0, 0, 1),
+        "6": (0, 0, -1),
     }
     f1 = a.model.faces["1"]  # side faces: u along the ring, v = +z
     assert np.allclose(f1.u_axis, [1, 0, 0]) and np.allclose(f1.v_axis, [0, 0, 1])

@@ -155,3 +155,18 @@ def test_unknown_setting_combinations(tmp_path, executor: str) -> None:
         run_campaign(config(out, ["a/1"], trials=1), **FAKES)
     with pytest.raises(InputError, match="different 'tasks'"):
         run_campaign(config(out, ["a/2"], trials=1, resume=True), **FAKES)
+
+
+def test_plans_are_made_once_and_can_be_reused(tmp_path) -> None:
+    a = tmp_path / "a"
+    run_campaign(config(a, ["a/1", "a/raise"], trials=1), **FAKES)
+    plan_file = a / "plans" / "a__raise.json"
+    marked = {**json.loads(plan_file.read_text()), "marker": 1}
+    plan_file.write_text(json.dumps(marked))
+    run_campaign(CampaignConfig(out=a, resume=True, workers=1), **FAKES)  # re-runs the error
+    assert json.loads(plan_file.read_text())["marker"] == 1  # not planned again
+
+    b = tmp_path / "b"
+    cfg = config(b, ["a/1", "a/raise"], trials=1, noise=load_profile("stress"), plans_from=a)
+    run_campaign(cfg, **FAKES)
+    assert json.loads((b / "plans" / "a__raise.json").read_text())["marker"] == 1

@@ -22,7 +22,7 @@ def test_append_and_read(tmp_path) -> None:
     st.close()
     assert st.done() == {("a/1", 0), ("a/1", 1)}
     lines = (tmp_path / "trials.jsonl").read_text().splitlines()
-    assert all(json.loads(x)["schema"] == "vftwin-trial/1" for x in lines)
+    assert all(json.loads(x)["schema"] == "vftwin-campaign-trial/1" for x in lines)
 
 
 def test_torn_last_line_is_ignored_then_cut(tmp_path) -> None:
@@ -30,7 +30,7 @@ def test_torn_last_line_is_ignored_then_cut(tmp_path) -> None:
     st.append(rec("a/1", 0))
     st.close()
     with (tmp_path / "trials.jsonl").open("ab") as fh:
-        fh.write(b'{"schema": "vftwin-trial/1", "task": "a/1", "tri')
+        fh.write(b'{"schema": "vftwin-campaign-trial/1", "task": "a/1", "tri')
     assert st.done() == {("a/1", 0)}
     st.open_for_append()
     st.append(rec("a/1", 1))

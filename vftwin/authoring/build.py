@@ -30,7 +30,7 @@ PREVIEW_FILE = "preview.png"
 OBJECT_NAME_RE = re.compile(r"^[a-z0-9_]+$")
 
 
-def _r(x: float, nd: int = 7) -> float:
+def _r(x: float, nd: int = 9) -> float:
     return float(round(float(x), nd)) + 0.0
 
 
@@ -78,9 +78,7 @@ def box_shape(width: float, depth: float, height: float, round_edges: float | No
     w = shapes.check_length(width, "--box W")
     d = shapes.check_length(depth, "--box D")
     h = shapes.check_length(height, "--box H")
-    return prism_shape(
-        shapes.rectangle(w, d), h, round_edges, {"kind": "box", "size": [w, d, h]}
-    )
+    return prism_shape(shapes.rectangle(w, d), h, round_edges, {"kind": "box", "size": [w, d, h]})
 
 
 def regular_prism_shape(sides: int, side: float, height: float, round_edges: float | None) -> Shape:
@@ -128,7 +126,7 @@ def mesh_shape(
 
 def _face_spec(f: PlanarFace) -> dict[str, Any]:
     return {
-        "normal": [_r(x, 9) for x in f.normal],
+        "normal": [_r(x) for x in f.normal],
         "vertices": [[_r(x) for x in p] for p in f.vertices],
     }
 

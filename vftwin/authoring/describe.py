@@ -106,8 +106,12 @@ def describe_object(obj: ObjectModel) -> dict[str, Any]:
         "faces": [_face(obj, fid, mesh) for fid in obj.faces],
         "parallel_pairs": pairs,
         "regions": [
-            {"name": r.name, "face": r.face, "polygon": _poly(r.polygon),
-             "area": float(round(r.polygon.area, 12))}
+            {
+                "name": r.name,
+                "face": r.face,
+                "polygon": _poly(r.polygon),
+                "area": float(round(r.polygon.area, 12)),
+            }
             for r in obj.regions.values()
         ],
         "tasks": [

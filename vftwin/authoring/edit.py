@@ -13,6 +13,7 @@ from vftwin.authoring.shapes import parse_points_2d
 from vftwin.errors import InputError, NotFoundError
 from vftwin.model.objects import ObjectModel, StartGrasp, object_from_spec, region_polygon
 
+DISTAL_SNAP = 1e-3  # |cos| to the face normal below which --distal is projected into the face
 ITEM_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
 
 
@@ -37,7 +38,11 @@ def region_points(rect: tuple[float, ...] | None, polygon: str | None) -> list[l
 
 
 def add_region(
-    obj: ObjectModel, spec: dict[str, Any], name: str, face: str, points: list[list[float]],
+    obj: ObjectModel,
+    spec: dict[str, Any],
+    name: str,
+    face: str,
+    points: list[list[float]],
     replace: bool = False,
 ) -> dict[str, Any]:
     """A copy of `spec` with the region added; raises InputError if it is unusable."""
@@ -51,8 +56,9 @@ def add_region(
     coords = np.asarray(poly.exterior.coords[:-1])
     new.setdefault("regions", {})[name] = {
         "face": face,
-        "polygon": [[float(round(float(u), 9)) + 0.0, float(round(float(v), 9)) + 0.0]
-                    for u, v in coords],
+        "polygon": [
+            [float(round(float(u), 9)) + 0.0, float(round(float(v), 9)) + 0.0] for u, v in coords
+        ],
     }
     return new
 
@@ -88,7 +94,9 @@ def make_start(
 ) -> StartGrasp:
     """A start grasp on `left_face` and the parallel face opposite it."""
     if left_face not in obj.faces:
-        raise InputError(f"--left-face {left_face!r} does not exist (faces: {', '.join(obj.faces)})")
+        raise InputError(
+            f"--left-face {left_face!r} does not exist (faces: {', '.join(obj.faces)})"
+        )
     right = obj.opposite_face(left_face)
     if right is None:
         pairs = ", ".join(f"{a}-{b}" for a, b in obj.parallel_pairs())
@@ -96,8 +104,31 @@ def make_start(
             f"face {left_face} has no parallel face with the opposing normal, so the fingers "
             f"cannot hold it (grasp pairs: {pairs or 'none'})"
         )
-    return StartGrasp(left_face, right, parse_vector(distal, "--distal"), float(d_left),
-                      float(d_right), float(z))
+    return StartGrasp(
+        left_face,
+        right,
+        in_face_plane(obj, left_face, distal),
+        float(d_left),
+        float(d_right),
+        float(z),
+    )
+
+
+def in_face_plane(obj: ObjectModel, face: str, distal: str) -> tuple[float, float, float]:
+    """The --distal direction, unit, with a rounding-size component along the normal removed.
+
+    Directions copied from `objects show --json` (rounded to 1e-9) are accepted; anything more
+    than DISTAL_SNAP off the face plane is left for check_start_geometry to reject.
+    """
+    v = np.asarray(parse_vector(distal, "--distal"), dtype=float)
+    if np.linalg.norm(v) < 1e-12:
+        raise InputError("--distal must be a non-zero direction")
+    v = v / np.linalg.norm(v)
+    n = obj.faces[face].normal
+    if abs(float(v @ n)) < DISTAL_SNAP:
+        v = v - float(v @ n) * n
+        v = v / np.linalg.norm(v)
+    return tuple(float(round(float(x), 12)) + 0.0 for x in v)  # type: ignore[return-value]
 
 
 def add_task(

@@ -144,8 +144,9 @@ def fit_planes(
     for k in range(len(planes)):
         sel = (nearest == k) & (depth[:, k] <= tol)
         groups.append(points[sel])
-    exact = all(len(g) == 0 or float(depth[nearest == k, k].max()) < 1e-7
-                for k, g in enumerate(groups))
+    exact = all(
+        len(g) == 0 or float(depth[nearest == k, k].max()) < 1e-7 for k, g in enumerate(groups)
+    )
     out_n = [n.copy() for n in normals]
     if not exact:
         for k, g in enumerate(groups):

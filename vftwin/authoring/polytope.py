@@ -15,7 +15,7 @@ _EPS = 1e-12  # m: a vertex this close to a clipping plane counts as on it
 
 @dataclass(frozen=True, eq=False)
 class PlanarFace:
-    """One face of a convex polytope: outward unit normal, vertices counter-clockwise from outside."""
+    """A face of a convex polytope: outward unit normal, vertices counter-clockwise from outside."""
 
     normal: np.ndarray  # (3,)
     vertices: np.ndarray  # (n, 3)

@@ -66,13 +66,23 @@ def _panel(ax, obj: ObjectModel, mesh: TriMesh, view: tuple, starts, goals, roun
             c = _shade(n, towards, right, up)
             hull = MultiPoint([tuple(p) for p in proj(pts)]).convex_hull
             if isinstance(hull, ShapelyPolygon):
-                ax.add_patch(MplPolygon(np.asarray(hull.exterior.coords), closed=True, fc=c,
-                                        ec=c, lw=0.5, zorder=1))
+                ax.add_patch(
+                    MplPolygon(
+                        np.asarray(hull.exterior.coords), closed=True, fc=c, ec=c, lw=0.5, zorder=1
+                    )
+                )
     visible = {fid: f for fid, f in obj.faces.items() if f.normal @ towards > 1e-6}
     for f in visible.values():
         ax.add_patch(
-            MplPolygon(proj(f.vertices), closed=True, fill=False, ec="#333333",
-                       lw=0.8 if rounded else 1.2, ls=(0, (3, 2)) if rounded else "-", zorder=2)
+            MplPolygon(
+                proj(f.vertices),
+                closed=True,
+                fill=False,
+                ec="#333333",
+                lw=0.8 if rounded else 1.2,
+                ls=(0, (3, 2)) if rounded else "-",
+                zorder=2,
+            )
         )
     lift = 2e-5  # m: draw regions just above their face
     for polys, colour, alpha in ((goals, GOAL_COLOUR, 0.40), (starts, START_COLOUR, 0.55)):
@@ -81,27 +91,60 @@ def _panel(ax, obj: ObjectModel, mesh: TriMesh, view: tuple, starts, goals, roun
                 continue
             face = obj.faces[fid]
             p3 = face.to_3d(np.asarray(poly.exterior.coords[:-1])) + lift * face.normal
-            ax.add_patch(MplPolygon(proj(p3), closed=True, fc=colour, ec=colour, alpha=alpha,
-                                    lw=1.0, zorder=3))
+            ax.add_patch(
+                MplPolygon(
+                    proj(p3), closed=True, fc=colour, ec=colour, alpha=alpha, lw=1.0, zorder=3
+                )
+            )
     for fid, f in visible.items():
         x, y = proj(f.centroid)[0]
         size = 8 + 5 * min(1.0, float(f.normal @ towards) * 1.6)
-        ax.text(x, y, fid, ha="center", va="center", fontsize=size, fontweight="bold",
-                zorder=5, bbox={"boxstyle": "circle,pad=0.25", "fc": "white", "ec": "#333333",
-                                "lw": 0.8, "alpha": 0.9})
+        ax.text(
+            x,
+            y,
+            fid,
+            ha="center",
+            va="center",
+            fontsize=size,
+            fontweight="bold",
+            zorder=5,
+            bbox={
+                "boxstyle": "circle,pad=0.25",
+                "fc": "white",
+                "ec": "#333333",
+                "lw": 0.8,
+                "alpha": 0.9,
+            },
+        )
     ax.set_aspect("equal")
     ax.axis("off")
 
 
 def _axes_glyph(ax, view: tuple) -> None:  # noqa: ANN001
     _, right, up = view
-    for vec, label, colour in (((1, 0, 0), "x", "#c03030"), ((0, 1, 0), "y", "#2a8a2a"),
-                               ((0, 0, 1), "z", "#3050c0")):
+    for vec, label, colour in (
+        ((1, 0, 0), "x", "#c03030"),
+        ((0, 1, 0), "y", "#2a8a2a"),
+        ((0, 0, 1), "z", "#3050c0"),
+    ):
         d = np.array([np.dot(vec, right), np.dot(vec, up)]) * 0.08
-        ax.annotate("", xy=(0.12 + d[0], 0.1 + d[1]), xytext=(0.12, 0.1),
-                    xycoords="axes fraction", arrowprops={"arrowstyle": "->", "color": colour})
-        ax.text(0.12 + d[0] * 1.3, 0.1 + d[1] * 1.3, label, transform=ax.transAxes,
-                color=colour, fontsize=9, ha="center", va="center")
+        ax.annotate(
+            "",
+            xy=(0.12 + d[0], 0.1 + d[1]),
+            xytext=(0.12, 0.1),
+            xycoords="axes fraction",
+            arrowprops={"arrowstyle": "->", "color": colour},
+        )
+        ax.text(
+            0.12 + d[0] * 1.3,
+            0.1 + d[1] * 1.3,
+            label,
+            transform=ax.transAxes,
+            color=colour,
+            fontsize=9,
+            ha="center",
+            va="center",
+        )
 
 
 MAX_TASK_COLUMNS = 4
@@ -117,8 +160,12 @@ def _task_overlays(obj: ObjectModel, name: str, hand_name: str) -> tuple[list, l
     return [(t.start.left_face, contact["left"]), (t.start.right_face, contact["right"])], goals
 
 
-def render_png(obj: ObjectModel, mesh: TriMesh | None = None, task: str | None = None,
-               hand_name: str = "reference") -> bytes:
+def render_png(
+    obj: ObjectModel,
+    mesh: TriMesh | None = None,
+    task: str | None = None,
+    hand_name: str = "reference",
+) -> bytes:
     """PNG bytes: the faces numbered, then per task its start contacts (red) and goals (blue).
 
     Two rows: a view from +x -y above and the opposite view from below, so that every face of
@@ -160,7 +207,9 @@ def render_png(obj: ObjectModel, mesh: TriMesh | None = None, task: str | None =
     box = fig.get_size_inches() * np.array([1 / ncol - 0.01, 0.40])
     for ax, (x, y) in zip(axes, lims, strict=True):
         cx, cy = (x[0] + x[1]) / 2, (y[0] + y[1]) / 2
-        hx, hy = (half, half * box[1] / box[0]) if box[0] < box[1] else (half * box[0] / box[1], half)
+        hx, hy = (
+            (half, half * box[1] / box[0]) if box[0] < box[1] else (half * box[0] / box[1], half)
+        )
         ax.set_xlim(cx - hx, cx + hx)
         ax.set_ylim(cy - hy, cy + hy)
     ext = np.ptp(obj.vertices, axis=0) * 1e3
@@ -175,8 +224,14 @@ def render_png(obj: ObjectModel, mesh: TriMesh | None = None, task: str | None =
         legend += "; dashed: planning faces"
     fig.text(0.5, 0.915, legend, ha="center", fontsize=8.5, color="#333333")
     if hidden:
-        fig.text(0.5, 0.012, f"{len(hidden)} more task(s): vftwin objects render {obj.name} "
-                 "--task NAME", ha="center", fontsize=8, color="#777777")
+        fig.text(
+            0.5,
+            0.012,
+            f"{len(hidden)} more task(s): vftwin objects render {obj.name} --task NAME",
+            ha="center",
+            fontsize=8,
+            color="#777777",
+        )
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
     return buf.getvalue()

@@ -9,6 +9,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
+import sys
 import time
 import traceback
 from collections import deque
@@ -55,6 +56,10 @@ def call_job(fn: JobFn, payload: dict[str, Any]) -> tuple[bool, Any, str | None]
 
 def _worker_main(conn: Connection) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    # stdout belongs to the parent (`--json` prints one object there); C libraries such as
+    # PyBullet print banners with printf, so fd 1 itself goes to stderr.
+    sys.stdout.flush()
+    os.dup2(2, 1)
     while True:
         try:
             msg = conn.recv()

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import re
+from pathlib import Path
 from typing import Any
 
-from vftwin.campaign.executor import JobFn, JobResult, call_job
+from vftwin.campaign.executor import WORKER_ENV, JobFn, JobResult, call_job
 from vftwin.errors import InputError
 
+PACKAGE_ROOT = str(Path(__file__).resolve().parents[2])
+ANSI = re.compile(r"\x1b\[[0-9;]*m")
 RAY_HINT = "--executor ray needs Ray: pip install 'vftwin[ray]' (or 'ray[default]')"
 
 
@@ -16,6 +21,12 @@ def import_ray() -> Any:
     except ImportError:
         raise InputError(RAY_HINT) from None
     return ray
+
+
+def ray_error_message(e: Exception) -> str:
+    """One line: the error's type and the last line of Ray's text, colours removed."""
+    lines = [ln.strip() for ln in ANSI.sub("", str(e)).splitlines() if ln.strip()]
+    return f"{type(e).__name__}: {lines[-1] if lines else ''}"[:500]
 
 
 class RayExecutor:
@@ -32,7 +43,13 @@ class RayExecutor:
         if self._own:
             kwargs: dict[str, Any] = {"address": address, "log_to_driver": False}
             if address is None:
-                kwargs |= {"num_cpus": workers, "include_dashboard": False}
+                # Local workers import vftwin from here even when it is not pip-installed.
+                path = os.pathsep.join(p for p in (PACKAGE_ROOT, os.environ.get("PYTHONPATH")) if p)
+                kwargs |= {
+                    "num_cpus": workers,
+                    "include_dashboard": False,
+                    "runtime_env": {"env_vars": {"PYTHONPATH": path, **WORKER_ENV}},
+                }
             try:
                 ray.init(**kwargs)
             except ConnectionError as e:
@@ -56,8 +73,7 @@ class RayExecutor:
         try:
             ok, value, err = self._ray.get(ref)
         except self._ray.exceptions.RayError as e:  # worker crashed, node died, ...
-            first = str(e).strip().splitlines()[0] if str(e).strip() else ""
-            return JobResult(job_id, False, None, f"{type(e).__name__}: {first}"[:500])
+            return JobResult(job_id, False, None, ray_error_message(e))
         return JobResult(job_id, ok, value, err)
 
     def close(self) -> None:

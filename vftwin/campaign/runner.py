@@ -26,7 +26,7 @@ DEFAULT_PLANNER: dict[str, Any] = {
     "heuristic": "unfold",
     "weight": 1.0,
     "resolution": 0.005,
-    "time_limit": None,
+    "time_limit": 120.0,  # s: the paper's slowest plan took 71 s; past this, the best partial
 }
 
 
@@ -57,6 +57,7 @@ class CampaignConfig:
     executor: str = "local"
     address: str | None = None
     job_timeout_s: float | None = 1800.0
+    plans_from: Path | None = None  # another campaign folder whose plans are reused
 
 
 def _settings(cfg: CampaignConfig) -> dict[str, Any]:
@@ -117,7 +118,14 @@ def trial_record(
             "status": "ok",
             "dropped": bool(v.get("dropped")),
             "overlap": dict(final.get("overlap") or {"left": 0.0, "right": 0.0}),
-            "steps": v.get("steps", []),
+            "drop_step": v.get("drop_step"),
+            "drop_reason": v.get("drop_reason"),
+            "executed_steps": v.get("executed_steps"),
+            # per-step errors; raw measurements stay out (10x the size; `vftwin simulate` has them)
+            "steps": [
+                {k: x for k, x in st.items() if k != "measured"} for st in v.get("steps", [])
+            ],
+            "twin_params": v.get("params"),
             "sim_time_s": v.get("sim_time_s"),
             "wall_time_s": v.get("wall_time_s"),
             "error": None,
@@ -153,75 +161,93 @@ class Campaign:
 
     def _run(self) -> dict[str, Any]:
         t0 = time.perf_counter()
-        req = _settings(self.cfg)
-        old = self.store.read_settings() if self.cfg.resume else None
-        settings = self.store.start(
-            req if old else _defaults(req, self.cfg.catalog_dirs), self.cfg.resume
-        )
-        self.settings = settings
-        self.noise = profile_from_json(settings["noise"], str(self.store.settings_path))
-        retried = self.store.set_aside_errors() if self.cfg.resume else 0
-        tasks: list[str] = settings["tasks"]
-        total = len(tasks) * settings["trials"]
-        done = self.store.done()
-        found = len([k for k in done if k[0] in tasks])
-        records = self.store.records()
-        self._counts = [found, sum(bool(r.get("dropped")) for r in records),
-                        sum(r.get("status") != "ok" for r in records)]  # fmt: skip
-        self._total = total
-        self._progress("planning")
-
+        tasks, done, retried = self._prepare()
         ex = self._executor or make_executor(
             self.cfg.executor, self.cfg.workers, self.cfg.address, self.cfg.job_timeout_s
         )
-        ran = 0
         self.store.open_for_append()
         try:
-            pending_trials: dict[str, tuple[str, int, int, dict, bool]] = {}
-            for t in tasks:
-                plan = self.store.load_plan(t)
-                missing = [i for i in range(settings["trials"]) if (t, i) not in done]
-                if plan is None and missing:
-                    ex.submit(f"plan:{t}", self.plan_job, self._plan_payload(t))
-                else:
-                    self.plans[t] = plan
-                    self._submit_trials(ex, t, missing, pending_trials)
-            while ex.outstanding:
-                res = ex.wait_one()
-                kind, _, key = res.job_id.partition(":")
-                if kind == "plan":
-                    self._on_plan(ex, key, res, done, pending_trials)
-                else:
-                    task, trial, seed, params, nominal = pending_trials.pop(res.job_id)
-                    rec = trial_record(task, trial, seed, params, nominal, res, self.noise.name)
-                    self.store.append(rec)
-                    ran += 1
-                    self._counts[0] += 1
-                    self._counts[1] += bool(rec["dropped"])
-                    self._counts[2] += rec["status"] != "ok"
-                    self._progress(task)
+            ran = self._execute(ex, tasks, done)
         finally:
             ex.close()
             self.store.close()
-
         records = [r for r in self.store.records() if r["task"] in tasks]
         for t in tasks:
             self.plans.setdefault(t, self.store.load_plan(t))
         summary = {
             "schema": SUMMARY_SCHEMA,
             "out": str(self.cfg.out),
-            "settings": {k: v for k, v in settings.items() if k != "schema"},
+            "settings": {k: v for k, v in self.settings.items() if k != "schema"},
             "executor": self.cfg.executor if self._executor is None else type(ex).__name__,
             "workers": self.cfg.workers,
             "wall_time_s": time.perf_counter() - t0,
             "ran_trials": ran,
-            "resumed_trials": found,
+            "resumed_trials": self._found,
             "retried_errors": retried,
-            **summarise(settings, self.plans, records),
+            **summarise(self.settings, self.plans, records),
             "files": {k: str(Path(self.cfg.out) / v) for k, v in FILES.items()},
         }
         write_report(Path(self.cfg.out), summary, records)
         return summary
+
+    def _prepare(self) -> tuple[list[str], set[tuple[str, int]], int]:
+        """Settings in force, plans to reuse, what is done already; (tasks, done, retried)."""
+        req = _settings(self.cfg)
+        old = self.store.read_settings() if self.cfg.resume else None
+        self.settings = self.store.start(
+            req if old else _defaults(req, self.cfg.catalog_dirs), self.cfg.resume
+        )
+        self.noise = profile_from_json(self.settings["noise"], str(self.store.settings_path))
+        tasks: list[str] = self.settings["tasks"]
+        if self.cfg.plans_from is not None:
+            self._copy_plans(Path(self.cfg.plans_from), tasks)
+        retried = self.store.set_aside_errors() if self.cfg.resume else 0
+        done = {k for k in self.store.done() if k[0] in tasks}
+        records = [r for r in self.store.records() if r["task"] in tasks]
+        self._found = len(done)
+        self._counts = [len(done), sum(bool(r.get("dropped")) for r in records),
+                        sum(r.get("status") != "ok" for r in records)]  # fmt: skip
+        self._total = len(tasks) * self.settings["trials"]
+        self._progress("planning")
+        return tasks, done, retried
+
+    def _execute(self, ex: Executor, tasks: list[str], done: set[tuple[str, int]]) -> int:
+        """Plan what has no plan, run every missing trial, record each; trials run."""
+        pending: dict[str, tuple[str, int, int, dict, bool]] = {}
+        for t in tasks:
+            plan = self.store.load_plan(t)
+            missing = [i for i in range(self.settings["trials"]) if (t, i) not in done]
+            if plan is None and missing:
+                ex.submit(f"plan:{t}", self.plan_job, self._plan_payload(t))
+            else:
+                self.plans[t] = plan
+                self._submit_trials(ex, t, missing, pending)
+        ran = 0
+        while ex.outstanding:
+            res = ex.wait_one()
+            kind, _, key = res.job_id.partition(":")
+            if kind == "plan":
+                self._on_plan(ex, key, res, done, pending)
+                continue
+            task, trial, seed, params, nominal = pending.pop(res.job_id)
+            rec = trial_record(task, trial, seed, params, nominal, res, self.noise.name)
+            self.store.append(rec)
+            ran += 1
+            self._counts[0] += 1
+            self._counts[1] += bool(rec["dropped"])
+            self._counts[2] += rec["status"] != "ok"
+            self._progress(task)
+        return ran
+
+    def _copy_plans(self, src: Path, tasks: list[str]) -> None:
+        """Reuse another campaign's plans (same tasks under another noise profile, say)."""
+        other = CampaignStore(src)
+        if other.read_settings() is None:
+            raise InputError("not a campaign folder (no campaign.json)", str(src))
+        for t in tasks:
+            p = other.load_plan(t)
+            if p is not None and self.store.load_plan(t) is None:
+                self.store.save_plan(t, p)
 
     def _plan_payload(self, task: str) -> dict[str, Any]:
         return {

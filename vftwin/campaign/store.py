@@ -2,7 +2,7 @@
 
     DIR/campaign.json     settings (schema vftwin-campaign/1), written once, checked on --resume
     DIR/plans/*.json      one plan file per task (vftwin-plan/1), planned once
-    DIR/trials.jsonl      one vftwin-trial/1 record per finished trial, in finishing order
+    DIR/trials.jsonl      one vftwin-campaign-trial/1 record per finished trial, in finishing order
     DIR/errors.jsonl      error records that --resume set aside before running them again
     DIR/summary.json, DIR/report.md, DIR/overlap.png, DIR/failure_rate.png   the report
 
@@ -26,7 +26,7 @@ from vftwin.errors import InputError
 from vftwin.storage import atomic_write_bytes, atomic_write_json
 
 CAMPAIGN_SCHEMA = "vftwin-campaign/1"
-TRIAL_SCHEMA = "vftwin-trial/1"
+TRIAL_SCHEMA = "vftwin-campaign-trial/1"
 TRIALS_FILE = "trials.jsonl"
 ERRORS_FILE = "errors.jsonl"  # error records set aside by --resume
 SETTINGS_FILE = "campaign.json"

@@ -7,10 +7,22 @@ from typing import Annotated
 
 import typer
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, catalog, emit_json, objects_app, regions_app
+from vftwin.cli.app import (
+    CatalogOpt,
+    JsonOpt,
+    catalog,
+    emit_json,
+    objects_app,
+    regions_app,
+    tasks_app,
+)
 from vftwin.cli.app import stdout as out
-from vftwin.cli.app import tasks_app
 from vftwin.errors import InputError
+
+
+def say(text: str) -> None:
+    out.print(text, markup=False, soft_wrap=True)
+
 
 ForceOpt = Annotated[bool, typer.Option("--force", help="Replace an existing entry of that name.")]
 
@@ -30,24 +42,39 @@ def objects_new(
     ] = None,
     prism: Annotated[
         str | None,
-        typer.Option("--prism", metavar="'x1,y1 x2,y2 ...'",
-                     help="Convex cross-section (m), extruded along +z by --height."),
+        typer.Option(
+            "--prism",
+            metavar="'x1,y1 x2,y2 ...'",
+            help="Convex cross-section (m), extruded along +z by --height.",
+        ),
     ] = None,
     regular_prism: Annotated[
         int | None,
-        typer.Option("--regular-prism", metavar="N", help="Regular N-gon prism (--side, --height)."),
+        typer.Option(
+            "--regular-prism", metavar="N", help="Regular N-gon prism (--side, --height)."
+        ),
     ] = None,
-    side: Annotated[float | None, typer.Option("--side", help="Regular prism side length, m.")] = None,
-    height: Annotated[float | None, typer.Option("--height", help="Prism height along z, m.")] = None,
+    side: Annotated[
+        float | None, typer.Option("--side", help="Regular prism side length, m.")
+    ] = None,
+    height: Annotated[
+        float | None, typer.Option("--height", help="Prism height along z, m.")
+    ] = None,
     from_mesh: Annotated[
         Path | None,
-        typer.Option("--from-mesh", metavar="FILE",
-                     help="OBJ, STL or PLY mesh or point cloud: its convex hull."),
+        typer.Option(
+            "--from-mesh",
+            metavar="FILE",
+            help="OBJ, STL or PLY mesh or point cloud: its convex hull.",
+        ),
     ] = None,
     round_edges: Annotated[
         float | None,
-        typer.Option("--round-edges", metavar="R",
-                     help="Round the long (z) edges with radius R m; flat parts stay the faces."),
+        typer.Option(
+            "--round-edges",
+            metavar="R",
+            help="Round the long (z) edges with radius R m; flat parts stay the faces.",
+        ),
     ] = None,
     mass: Annotated[float | None, typer.Option("--mass", help="Mass, kg.")] = None,
     density: Annotated[
@@ -75,17 +102,27 @@ def objects_new(
     from vftwin.authoring.store import write_new_object
     from vftwin.model.objects import load_object_file
 
-    kinds = [k for k, v in (("--box", box), ("--prism", prism),
-                            ("--regular-prism", regular_prism), ("--from-mesh", from_mesh))
-             if v is not None]
+    kinds = [
+        k
+        for k, v in (
+            ("--box", box),
+            ("--prism", prism),
+            ("--regular-prism", regular_prism),
+            ("--from-mesh", from_mesh),
+        )
+        if v is not None
+    ]
     if len(kinds) != 1:
-        raise InputError("give exactly one of --box, --prism, --regular-prism, --from-mesh"
-                         + (f" (got {', '.join(kinds)})" if kinds else ""))
+        raise InputError(
+            "give exactly one of --box, --prism, --regular-prism, --from-mesh"
+            + (f" (got {', '.join(kinds)})" if kinds else "")
+        )
     cat = catalog(catalog_dirs)
     existing = cat.locate(name)
     if existing is not None and not force:
-        raise InputError(f"object {name} already exists in {existing.parent.parent}; "
-                         "pass --force to replace it")
+        raise InputError(
+            f"object {name} already exists in {existing.parent.parent}; pass --force to replace it"
+        )
     if (height is not None) and (box is not None or from_mesh is not None):
         raise InputError("--height goes with --prism and --regular-prism")
     if box is not None:
@@ -103,16 +140,19 @@ def objects_new(
             if side is None:
                 raise InputError("--regular-prism needs --side S")
             shape = build.regular_prism_shape(regular_prism or 0, side, height, round_edges)
-    authored = build.author(name, shape, mass=mass, density=density, friction=friction,
-                            description=description)
+    authored = build.author(
+        name, shape, mass=mass, density=density, friction=friction, description=description
+    )
     folder = write_new_object(cat.user_dir, authored, replace=force)
     model = load_object_file(folder / "object.json")
     if json_out:
         emit_json({"created": str(folder), **describe_object(model)})
         return
     pairs = ", ".join(f"{a}-{b}" for a, b in model.parallel_pairs())
-    out.print(f"created {name} in {folder}: {len(model.faces)} faces, grasp pairs {pairs}, "
-              f"mass {model.mass * 1e3:.1f} g; mesh.obj, preview.png", markup=False, soft_wrap=True)
+    say(
+        f"created {name} in {folder}: {len(model.faces)} faces, grasp pairs {pairs}, "
+        f"mass {model.mass * 1e3:.1f} g; mesh.obj, preview.png"
+    )
 
 
 @objects_app.command("render")
@@ -134,7 +174,7 @@ def objects_render(
     obj = catalog(catalog_dirs).load(name)
     target = output or Path(f"{name}.png")
     atomic_write_bytes(target, render_png(obj, object_mesh(obj), task))
-    out.print(f"wrote {target}", markup=False, soft_wrap=True)
+    say(f"wrote {target}")
 
 
 @regions_app.command("add")
@@ -163,8 +203,7 @@ def regions_add(
     spec = add_region(obj, read_spec(folder), name, face, region_points(rect, polygon), force)
     model = save_edited(folder, spec)
     r = model.regions[name]
-    out.print(f"region {name} on face {face} of {obj_name}: {r.polygon.area * 1e6:.1f} mm²",
-              markup=False, soft_wrap=True)
+    say(f"region {name} on face {face} of {obj_name}: {r.polygon.area * 1e6:.1f} mm²")
 
 
 @regions_app.command("list")
@@ -177,23 +216,29 @@ def regions_list(
     obj = catalog(catalog_dirs).load(obj_name)
     rows = []
     for r in obj.regions.values():
-        rows.append({
-            "name": r.name,
-            "face": r.face,
-            "area": float(round(r.polygon.area, 12)),
-            "polygon": [[float(round(u, 9)), float(round(v, 9))]
-                        for u, v in r.polygon.exterior.coords[:-1]],
-            "goal_of": [t.name for t in obj.tasks.values() if r.name in t.goals],
-        })
+        rows.append(
+            {
+                "name": r.name,
+                "face": r.face,
+                "area": float(round(r.polygon.area, 12)),
+                "polygon": [
+                    [float(round(u, 9)), float(round(v, 9))]
+                    for u, v in r.polygon.exterior.coords[:-1]
+                ],
+                "goal_of": [t.name for t in obj.tasks.values() if r.name in t.goals],
+            }
+        )
     if json_out:
         emit_json({"object": obj.name, "regions": rows})
         return
     if not rows:
-        out.print(f"{obj.name} has no regions", markup=False, soft_wrap=True)
+        say(f"{obj.name} has no regions")
     for row in rows:
         tasks = ", ".join(row["goal_of"]) or "-"
-        out.print(f"{row['name']:<20} face {row['face']:<4} {row['area'] * 1e6:8.1f} mm²  "
-                  f"{len(row['polygon'])} vertices  goal of: {tasks}", markup=False, soft_wrap=True)
+        say(
+            f"{row['name']:<20} face {row['face']:<4} {row['area'] * 1e6:8.1f} mm²  "
+            f"{len(row['polygon'])} vertices  goal of: {tasks}"
+        )
 
 
 @regions_app.command("remove")
@@ -210,7 +255,7 @@ def regions_remove(
     obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
     save_edited(folder, remove_region(obj, read_spec(folder), name))
-    out.print(f"removed region {name} from {obj_name}", markup=False, soft_wrap=True)
+    say(f"removed region {name} from {obj_name}")
 
 
 @tasks_app.command("add")
@@ -226,7 +271,9 @@ def tasks_add(
     goal: Annotated[
         list[str], typer.Option("--goal", metavar="REGION", help="Goal region (repeatable).")
     ],
-    z: Annotated[float, typer.Option("--z", help="Pad centre above the left face centre, m.")] = 0.0,
+    z: Annotated[
+        float, typer.Option("--z", help="Pad centre above the left face centre, m.")
+    ] = 0.0,
     hand: Annotated[str, typer.Option("--hand", help="Hand for the feasibility check.")] = (
         "reference"
     ),
@@ -243,5 +290,7 @@ def tasks_add(
     start = make_start(obj, left_face, distal, d_left, d_right, z)
     spec = add_task(obj, read_spec(folder), name, start, goal, hand, force)
     save_edited(folder, spec)
-    out.print(f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
-              f"{start.right_face}, goals {', '.join(goal)}", markup=False, soft_wrap=True)
+    say(
+        f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
+        f"{start.right_face}, goals {', '.join(goal)}"
+    )

@@ -152,6 +152,10 @@ def validate(
         float,
         typer.Option("--trial-timeout", help="Kill a job (plan or trial) after this many s."),
     ] = 1800.0,
+    plans_from: Annotated[
+        Path | None,
+        typer.Option("--plans-from", help="Reuse the plans of another campaign folder."),
+    ] = None,
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
@@ -193,14 +197,16 @@ def validate(
         executor=executor,
         address=address,
         job_timeout_s=timeout,
+        plans_from=plans_from,
     )
     with progress_bar(not json_out) as on_progress:
         summary = run_campaign(cfg, on_progress=on_progress)
     if json_out:
         emit_json(summary)
         return
-    stdout.print(summary_table(summary))
-    stdout.print(task_table(summary))
+    width = None if stdout.is_terminal else 150  # piped: do not squeeze into 80 columns
+    stdout.print(summary_table(summary), width=width)
+    stdout.print(task_table(summary), width=width)
     stdout.print(
         f"{summary['ran_trials']} trials run in {summary['wall_time_s']:.1f} s; "
         f"report: {summary['files']['report']}",

@@ -1,1 +1,143 @@
-"""Commands registered on the groups of vftwin.cli.app (filled in by its issue)."""
+"""`vftwin simulate` and `vftwin demo`: run plans through the PyBullet twin."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
+from vftwin.errors import InputError
+from vftwin.storage import atomic_write_json
+
+ArmOpt = Annotated[str, typer.Option("--arm", help="panda (hand on the Franka Panda) or "
+                                     "floating (the hand's base driven directly).")]
+SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the trial's random draws.")]
+
+
+def _load_plan(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"cannot read: {e.strerror}", str(path)) from None
+    try:
+        plan = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(f"not valid JSON (line {e.lineno}: {e.msg})", str(path)) from None
+    from vftwin.twin.trial import check_plan
+
+    try:
+        check_plan(plan)
+    except InputError as e:
+        raise InputError(str(e), str(path)) from None
+    return plan
+
+
+def _progress(quiet: bool) -> Any:
+    def report(i: int, n: int, what: str) -> None:
+        if not quiet:
+            stderr.print(f"[{i}/{n}] {what}", markup=False)
+        else:
+            stderr.print(f"step {i}/{n} {what}", markup=False)
+
+    return report
+
+
+def summary_lines(res: dict[str, Any]) -> list[str]:
+    fin = res["final"]
+    pred = fin.get("predicted_overlap") or {}
+    lines = [
+        f"task {res['task']} on {res['arm']}: "
+        + (f"DROPPED at step {res['drop_step']} ({res['drop_reason']})" if res["dropped"]
+           else f"{res['executed_steps']}/{res['n_steps']} steps, no drop"),
+        f"final overlap measured left {fin['overlap']['left']:.3f} right "
+        f"{fin['overlap']['right']:.3f}; predicted left {pred.get('left', 0):.3f} right "
+        f"{pred.get('right', 0):.3f}",
+        f"sim {res['sim_time_s']:.2f} s in {res['wall_time_s']:.2f} s wall "
+        f"({res['sim_time_s'] / max(res['wall_time_s'], 1e-9):.1f}x real time)",
+    ]
+    return lines
+
+
+def _table(res: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    t = Table("#", "primitive", "faces", "centroid mm", "rotation deg", "IoU")
+    for s in res["steps"]:
+        c = s["centroid_error_mm"]
+        t.add_row(str(s["index"]), s["primitive"], "ok" if s["face_match"] else "MISMATCH",
+                  "-" if c is None else f"{c:.2f}", f"{s['rotation_error_deg']:.2f}",
+                  f"{s['iou']:.3f}")
+    stdout.print(t)
+
+
+@app.command()
+def simulate(
+    plan_file: Annotated[Path, typer.Argument(help="Plan file (vftwin-plan/1).")],
+    arm: ArmOpt = "panda",
+    seed: SeedOpt = 0,
+    gui: Annotated[bool, typer.Option("--gui", help="Open the PyBullet window.")] = False,
+    gif: Annotated[Path | None, typer.Option("--gif", help="Write a GIF of the run.")] = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Execute a plan in the PyBullet twin; report predicted vs measured contact per step."""
+    from vftwin.twin.render import Recorder
+    from vftwin.twin.trial import run_trial
+
+    plan = _load_plan(plan_file)
+    rec = Recorder(gif_path=gif) if gif else None
+    res = run_trial(plan, arm=arm, seed=seed, gui=gui, progress=_progress(json_out),
+                    recorder=rec)
+    if json_out:
+        emit_json(res)
+        return
+    _table(res)
+    for line in summary_lines(res):
+        stdout.print(line, markup=False)
+    if gif:
+        stdout.print(f"GIF: {gif}", markup=False)
+
+
+@app.command()
+def demo(
+    out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("demo"),
+    task: Annotated[str, typer.Option("--task", help="Task id to plan.")] = "square_prism/1",
+    arm: ArmOpt = "panda",
+    catalog_dirs: CatalogOpt = None,
+    time_limit: Annotated[float, typer.Option("--time-limit", help="Planner time limit, s.")]
+    = 120.0,
+    json_out: JsonOpt = False,
+) -> None:
+    """Plan a task, simulate it, write plan.json, trial.json, execution.gif and final.png."""
+    from vftwin.planner.api import plan as make_plan
+    from vftwin.twin.render import Recorder
+    from vftwin.twin.trial import run_trial
+
+    out = out.resolve()
+    if not json_out:
+        stderr.print(f"planning {task} ...", markup=False)
+    plan = make_plan(task, catalog_dirs=catalog_dirs, time_limit=time_limit)
+    atomic_write_json(out / "plan.json", plan)
+    if plan.get("status") == "infeasible" or not plan.get("steps"):
+        from vftwin.errors import InfeasibleError
+
+        raise InfeasibleError(f"the planner found no plan for {task}: "
+                              f"{plan.get('message') or plan.get('status')}")
+    rec = Recorder(gif_path=out / "execution.gif", png_path=out / "final.png")
+    res = run_trial(plan, arm=arm, progress=_progress(json_out), recorder=rec)
+    atomic_write_json(out / "trial.json", res)
+    files = {k: str(out / f) for k, f in (("plan", "plan.json"), ("trial", "trial.json"),
+                                          ("gif", "execution.gif"), ("png", "final.png"))}
+    if json_out:
+        emit_json({"output": str(out), "files": files, "dropped": res["dropped"],
+                   "final": {"overlap": res["final"]["overlap"],
+                             "predicted_overlap": res["final"]["predicted_overlap"]},
+                   "sim_time_s": res["sim_time_s"], "wall_time_s": res["wall_time_s"]})
+        return
+    stdout.print(f"plan: {len(plan['steps'])} steps "
+                 f"({', '.join(s['primitive'] for s in plan['steps'])})", markup=False)
+    for line in summary_lines(res):
+        stdout.print(line, markup=False)
+    stdout.print(f"wrote {out}/: plan.json trial.json execution.gif final.png", markup=False)

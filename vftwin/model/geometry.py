@@ -84,7 +84,8 @@ class Face:
                 "(normal and vertices disagree)",
                 where,
             )
-        u = unit(verts[1] - verts[0])
+        e = verts[1] - verts[0]
+        u = unit(e - (e @ n) * n)  # exactly in the plane even when vertices are rounded
         v = np.cross(n, u)
         c0 = verts.mean(axis=0)
         pts2 = np.column_stack([(verts - c0) @ u, (verts - c0) @ v])

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,7 +53,17 @@ class SearchResult:
         return self.states[-1]
 
 
-Key = tuple[GraspState, str | None]
+Key = tuple[GraspState, Hashable]
+
+
+def history_memory(problem: Problem) -> Callable[[str | None], Hashable]:
+    """What of the last action a node must remember: only what history-dependent
+    constraints ask for (`memory(action)`), so nodes are not split by irrelevant history."""
+    cons = [c for c in problem.constraints if c.uses_last_action]
+    if not cons:
+        return lambda a: None
+    fns = [getattr(c, "memory", None) or (lambda a: a) for c in cons]
+    return lambda a: tuple(f(a) for f in fns)
 
 
 def best_first(
@@ -69,7 +79,7 @@ def best_first(
     prims = problem.primitives
     costs = [float(p.cost(problem)) for p in prims]
     constraints = problem.constraints
-    keep_last = problem.uses_last_action
+    memory = history_memory(problem)
     prio = strategy.priority
 
     def h_of(s: GraspState, a: str | None, pa: str | None) -> float:
@@ -79,8 +89,9 @@ def best_first(
             raise PluginError(f"heuristic raised on {s}: {type(e).__name__}: {e}") from None
 
     start = problem.start
-    k0: Key = (start, None)
+    k0: Key = (start, memory(None))
     g_best: dict[Key, float] = {k0: 0.0}
+    last_of: dict[Key, str | None] = {k0: None}
     parent: dict[Key, tuple[Key, str] | None] = {k0: None}
     heap: list[tuple[float, float, int, Key]] = [(prio(0.0, h_of(start, None, None), weight), 0.0, 0, k0)]
     counter = 1
@@ -93,7 +104,8 @@ def best_first(
         g = -neg_g
         if g > g_best[key] + 1e-9:
             continue  # stale entry
-        state, last = key
+        state = key[0]
+        last = last_of[key]
         if problem.is_goal(state):
             return _result(SOLVED, key, parent, g_best, expanded, generated, reopened, t0, "")
         stop_reason = term.reason(expanded, t0)
@@ -123,7 +135,7 @@ def best_first(
             if not ok:
                 continue
             generated += 1
-            ck: Key = (child, prim.name if keep_last else None)
+            ck: Key = (child, memory(prim.name))
             ng = g + c
             old = g_best.get(ck)
             if old is not None and ng >= old - 1e-9:
@@ -132,6 +144,7 @@ def best_first(
                 reopened += 1
             g_best[ck] = ng
             parent[ck] = (key, prim.name)
+            last_of[ck] = prim.name
             f = prio(ng, h_of(child, prim.name, last), weight)
             heapq.heappush(heap, (f, -ng, counter, ck))
             counter += 1

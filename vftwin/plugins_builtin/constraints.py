@@ -37,6 +37,10 @@ class NothingAfterPivot:
               parent_action: str | None) -> str | None:
         return "no primitive after a pivot" if parent_action == "pivot" else None
 
+    def memory(self, action: str | None) -> bool:
+        """All this constraint needs a search node to remember of its last action."""
+        return action == "pivot"
+
 
 @dataclass(frozen=True)
 class MinContactArea:

@@ -98,6 +98,7 @@ class _UnfoldBound:
         self.cache: dict[int, tuple[bool, list[tuple[float, float]]]] = {}
         self.pos: dict[int, tuple[int, int]] = {}  # grasp -> (belt id, position)
         self.belts: list[list[int]] = []
+        self.slide_cache: dict[tuple, float] = {}
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
 
     # the belt: grasps reached by repeated ccw rotations, in order
@@ -172,11 +173,44 @@ class _UnfoldBound:
             faces_ok, ivs = self.cache[gj]
             if not faces_ok:
                 continue
+            # staying on these faces without rotating, the pads must also slide into the
+            # goals' distal extent; a path that rotates away and back pays two rotations
+            slides = min(self._slides(s), 2 * self.rot) if j == i else 0.0
             here = pivot_branch
             for lo, hi in ivs:
-                here = min(here, self.move * self._moves(max(0.0, lo - t, t - hi), res))
+                moves = self._moves(max(0.0, lo - t, t - hi), res)
+                here = min(here, self.move * moves + slides)
             best = min(best, self.rot * k + here)
         return best
+
+    def _slides(self, s: GraspState) -> float:
+        """Fewest slide steps putting each pad's distal extent inside a goal's (rectangular
+        faces only; 0 where the face is not rectangular in the hand's axes)."""
+        key = (s.grasp, s.d_left, s.d_right)
+        if key in self.slide_cache:
+            return self.slide_cache[key]
+        p, g = self.p, self.p.space.grasps[s.grasp]
+        L, res = p.hand.finger_length, p.resolution
+        total = 0.0
+        for side in SIDES:
+            face = p.obj.faces[g.face(side)]
+            if not _t_rectangular(face, g):
+                continue
+            a, b = face.extent(g.distal)
+            d = s.d(side)
+            steps = INF
+            for goal in p.goals_on(face.id):
+                pts = p.obj.region_3d(goal) @ g.distal
+                ga, gb = float(pts.min()), float(pts.max())
+                # contact spans [max(a - d, a), min(a - d + L, b)]: need it within [ga, gb]
+                lo = a + L - gb if gb < b - 1e-9 else -INF  # d >= lo keeps the tip end in
+                hi = a - ga if ga > a + 1e-9 else INF  # d <= hi keeps the proximal end in
+                if lo > hi + 1e-12:
+                    continue
+                steps = min(steps, self._moves(max(0.0, lo - d, d - hi), res))
+            total += 0.0 if steps == INF else steps * p.costs["slide"]
+        self.slide_cache[key] = total
+        return total
 
     @staticmethod
     def _moves(dist: float, res: float) -> int:

@@ -29,7 +29,7 @@ FINGER_VELOCITY = 4.0  # rad/s
 PALM_MASS = 0.30
 FINGER_MASS = 0.05
 PAD_MASS = 0.01
-MOUNT_OFFSET = 0.03  # m: flange (panda_link8) to hand-frame origin along the flange z
+MOUNT_OFFSET = 0.01  # m: adapter plate between the flange (panda_link8) and the palm top
 
 HAND_LINK = "vf_palm"
 LEFT_JOINT, RIGHT_JOINT = "vf_left_joint", "vf_right_joint"
@@ -140,14 +140,16 @@ def hand_elements(h: HandDims) -> tuple[list[str], list[str]]:
 
 def hand_urdf(h: HandDims) -> str:
     links, joints = hand_elements(h)
-    return '<?xml version="1.0"?>\n<robot name="vf_hand">\n' + "".join(links + joints) + "</robot>\n"
+    body = "".join(links + joints)
+    return '<?xml version="1.0"?>\n<robot name="vf_hand">\n' + body + "</robot>\n"
 
 
 def panda_urdf(h: HandDims, panda_file: Path | None = None) -> str:
     """The installed Panda cut at panda_hand_joint, with the hand fixed to panda_link8.
 
-    Hand mounting: distal (hand y) along the flange z, hand x along the flange x, so the hand
-    normal is the flange's -y; the palm is centred on the flange axis.
+    Hand mounting (ours): the flange sits on the palm's top face, its axis along -n_h, the
+    fingers pointing along the flange x. With n_h up the Panda is in its usual top-down
+    configuration, where IK is exact and the wrist far from its limits.
     """
     if panda_file is None:
         import pybullet_data
@@ -163,6 +165,11 @@ def panda_urdf(h: HandDims, panda_file: Path | None = None) -> str:
             child = el.find("child")
             if child is not None and child.get("link") in drop:
                 root.remove(el)
+    # the arm is a positioning device here: it never meets the table or the object, so its
+    # collision meshes only cost broad-phase time (measured: about half the step time)
+    for link in root.iter("link"):
+        for col in list(link.findall("collision")):
+            link.remove(col)
     for mesh in root.iter("mesh"):
         fn = mesh.get("filename", "")
         if fn.startswith("package://"):
@@ -171,10 +178,14 @@ def panda_urdf(h: HandDims, panda_file: Path | None = None) -> str:
             mesh.set("filename", str((panda_file.parent / fn).resolve()))
     body = ET.tostring(root, encoding="unicode")
     links, joints = hand_elements(h)
+    # hand frame in the flange frame: R = [[0,1,0],[1,0,0],[0,0,-1]], palm top centre at the
+    # flange origin plus MOUNT_OFFSET along the flange axis
+    top = (h.palm_width / 2, -0.015, h.pad_height / 2 + MOUNT_OFFSET)
+    mount_xyz = (-top[1], -top[0], top[2])
     mount = (
         f'<joint name="vf_mount_joint" type="fixed"><parent link="panda_link8"/>'
         f'<child link="{HAND_LINK}"/>'
-        f'<origin xyz="{_v(-h.palm_width / 2, 0, MOUNT_OFFSET)}" rpy="1.5707963267949 0 0"/>'
+        f'<origin xyz="{_v(*mount_xyz)}" rpy="3.14159265358979 0 1.5707963267949"/>'
         f"</joint>\n"
     )
     extra = "".join(links + joints) + mount

@@ -256,3 +256,81 @@ def execute_step(ex: Execution, step: dict[str, Any]) -> None:
         raise InputError(f"step {step.get('index')}: the twin has no executor for primitive "
                          f"{prim!r} (known: {', '.join(sorted(EXECUTORS))})")
     fn(ex, step)
+
+
+# -- pivot ------------------------------------------------------------------------------
+PIVOT_TILT = np.radians(20.0)  # stage 1: hand and object tilted together onto an edge
+
+
+def _contact_centre(ex: Execution) -> np.ndarray:
+    pts = [p for side in SIDES for p, _, _ in ex.world.contacts(side)]
+    if not pts:
+        raise InputError("pivot: the object is not in contact with the pads")
+    return np.mean(np.array(pts), axis=0)
+
+
+def pivot(ex: Execution, step: dict[str, Any]) -> None:
+    """Two stages (the paper's): pads high, hand and object tilt together about the contact
+    normal until the object stands on an edge on the table; pads low, the hand follows an arc
+    that lays the object back on the table about that edge while the hand keeps turning about
+    the contact normal, so that the object ends turned relative to the pads by the planned
+    angle. The hand's final orientation is the one the plan's after-state asks for, with the
+    object resting where it stood; the arc turns the palm upward (fingers end pointing down).
+    """
+    w = ex.world
+    after = step["after"]["state"]
+    ex.to_air()
+    op = w.object_pose()
+    hp0 = w.hand_pose()
+    y1 = op.R @ np.asarray(after["distal"], dtype=float)
+    z1 = op.R @ np.asarray(after["hand_normal"], dtype=float)
+    R_final = np.column_stack([np.cross(y1, z1), y1, z1])
+    dR = R_final @ hp0.R.T
+    ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
+    axis = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
+    axis = axis / max(np.linalg.norm(axis), 1e-12)
+    c0 = _contact_centre(ex)
+    tilt = PIVOT_TILT
+    # stage 1, pads high: hand + object turn by `tilt` about the contact axis, then come down
+    # until the object's lowest edge meets the table
+    w.set_pads("high", "high")
+    ex.hold_fingers()
+    t0 = w.hand_target or hp0
+
+    def turned(angle: float, centre: np.ndarray, target: np.ndarray, base: Pose) -> Pose:
+        R = rot_about(axis, angle)
+        return Pose(R @ base.R, target + R @ (base.t - centre))
+
+    ex.move_hand(turned(tilt, c0, c0, t0), 0.8)
+    w.run(0.1)
+    gap = ex.object_clearance()
+    ex.translate_hand(np.array([0.0, 0.0, -max(gap - 0.0003, 0.0)]), 0.4)
+    w.run(0.1)
+    ex.on_table = True
+    # pivot edge: the object's lowest points now
+    op1 = w.object_pose()
+    verts = op1.apply(w.obj.vertices - w.obj.centroid)
+    low = verts[verts[:, 2] < verts[:, 2].min() + 1e-3]
+    edge = low.mean(axis=0)
+    c1 = _contact_centre(ex)
+    t1 = w.hand_target or w.hand_pose()
+    # stage 2, pads low: the contact centre rides the arc about the edge (object back to flat)
+    # while the hand turns on to its final orientation
+    force = ex.move_grip_force()
+    w.command_finger("left", FingerCommand("position", w.finger_angle("left")))
+    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right", force)))
+    w.set_pads("low", "low")
+    w.run(0.1)
+
+    def arc(s: float) -> Pose:
+        c = edge + rot_about(axis, -tilt * s) @ (c1 - edge)
+        return turned((ang - tilt) * s, c1, c, t1)
+
+    ex.move_hand(arc, 3.0)
+    w.run(SETTLE_S)
+    w.set_pads("high", "high")
+    ex.hold_fingers()
+    w.run(0.2)
+
+
+EXECUTORS["pivot"] = pivot

@@ -22,7 +22,9 @@ from vftwin.twin.params import TwinParams
 from vftwin.twin.shapes import object_shape
 
 PANDA_ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
-PANDA_REST = (0.0, 0.2, 0.0, -2.0, 0.0, 2.2, 0.0)
+PANDA_REST = (0.0, 0.3, 0.0, -2.2, 0.0, 2.5, 0.785)
+PANDA_BASE = (-0.1, 0.0, 0.0)
+IK_EVERY = 8  # ticks between IK solutions while the hand target moves (30 Hz at 240 Hz)
 TABLE_HALF = (0.35, 0.35, 0.02)
 TABLE_CENTRE_XY = (0.45, 0.0)
 TABLE_MU = 0.8
@@ -69,7 +71,7 @@ class World:
     ticks: int = 0
     on_tick: list[Callable[[World], None]] = field(default_factory=list)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
-    _ik_every: int = 2
+    _ik_for: Pose | None = None
     _arm_target_q: list[float] | None = None
 
     # -- construction -------------------------------------------------------------------
@@ -145,7 +147,7 @@ class World:
                                 physicsClientId=c)
         else:
             path = desc.cached_urdf(desc.panda_urdf(self.hand), "panda_vf_hand")
-            self.hand_id = pb.loadURDF(str(path), (0, 0, 0), (0, 0, 0, 1), useFixedBase=True,
+            self.hand_id = pb.loadURDF(str(path), PANDA_BASE, (0, 0, 0, 1), useFixedBase=True,
                                        flags=flags, physicsClientId=c)
         names = {}
         for j in range(pb.getNumJoints(self.hand_id, physicsClientId=c)):
@@ -164,11 +166,6 @@ class World:
             for j, qi in zip(self.arm_joints, q, strict=True):
                 pb.resetJointState(self.hand_id, j, qi, physicsClientId=c)
             self._arm_target_q = list(q)
-            # the arm is a positioning device here: only the hand meets the table and object
-            for link in range(-1, min(self.joint.values())):
-                for other in (self.table_id, self.object_id):
-                    pb.setCollisionFilterPair(self.hand_id, other, link, -1, 0,
-                                              physicsClientId=c)
         for side in SIDES:
             pb.setJointMotorControl2(self.hand_id, self.joint[side], pb.VELOCITY_CONTROL,
                                      force=0, physicsClientId=c)
@@ -177,8 +174,8 @@ class World:
                 # rubber pads: compliant contact lets a pad a few degrees off parallel still
                 # bear on the whole face instead of one edge
                 k = self.params.pad_stiffness
-                kwargs = {"contactStiffness": k,
-                          "contactDamping": 2.0 * np.sqrt(k * self.obj.mass * p_mass(self))}
+                m = self.obj.mass * self.params.mass_scale
+                kwargs = {"contactStiffness": k, "contactDamping": 2.0 * np.sqrt(k * m)}
             pb.changeDynamics(self.hand_id, self.pad[side], spinningFriction=0.0,
                               rollingFriction=0.0, physicsClientId=c, **kwargs)
             self.fingers[side] = FingerCommand("position", self.finger_angle(side))
@@ -256,23 +253,11 @@ class World:
 
     def _ik(self, pose: Pose, iterations: int = 200) -> list[float]:
         c = self.client
-        n = pb.getNumJoints(self.hand_id, physicsClientId=c)
-        lower, upper, ranges, rest = [], [], [], []
-        movable = [j for j in range(n)
-                   if pb.getJointInfo(self.hand_id, j, physicsClientId=c)[2] != pb.JOINT_FIXED]
-        for j in movable:
-            info = pb.getJointInfo(self.hand_id, j, physicsClientId=c)
-            lower.append(info[8])
-            upper.append(info[9])
-            ranges.append(info[9] - info[8])
-            rest.append(pb.getJointState(self.hand_id, j, physicsClientId=c)[0])
         q = pb.calculateInverseKinematics(
             self.hand_id, self.palm_link, pose.t.tolist(), quat_from_matrix(pose.R),
-            lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest,
             maxNumIterations=iterations, residualThreshold=1e-6, physicsClientId=c,
         )
-        idx = {j: k for k, j in enumerate(movable)}
-        return [q[idx[j]] for j in self.arm_joints]
+        return list(q[:7])  # the arm joints come first among the movable joints
 
     def _apply_arm(self) -> None:
         if self.hand_target is None:
@@ -283,8 +268,9 @@ class World:
             pb.changeConstraint(self.constraint, t.t.tolist(), quat_from_matrix(t.R),
                                 maxForce=self.params.arm_force, physicsClientId=c)
             return
-        if self.ticks % self._ik_every == 0 or self._arm_target_q is None:
+        if self._arm_target_q is None or (t is not self._ik_for and self.ticks % IK_EVERY == 0):
             self._arm_target_q = self._ik(t)
+            self._ik_for = t
         pb.setJointMotorControlArray(
             self.hand_id, self.arm_joints, pb.POSITION_CONTROL,
             targetPositions=self._arm_target_q, forces=PANDA_ARM_FORCES,
@@ -312,10 +298,6 @@ class World:
     def close(self) -> None:
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
-
-
-def p_mass(w: World) -> float:
-    return w.params.mass_scale
 
 
 def _hull_visual(client: int, verts: np.ndarray) -> int:

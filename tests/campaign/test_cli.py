@@ -1,0 +1,57 @@
+"""`vftwin validate` argument handling (no planning, no simulation)."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from vftwin.cli.campaign_cmds import resolve_targets
+from vftwin.errors import NotFoundError
+
+from .realstack import cli
+
+
+def test_targets_expand_objects_and_keep_order() -> None:
+    ids = resolve_targets(["square_prism/2", "square_prism"], None)
+    assert ids[0] == "square_prism/2"
+    assert len(ids) == len(set(ids)) and "square_prism/1" in ids
+    assert resolve_targets([], None) is None
+    with pytest.raises(NotFoundError):
+        resolve_targets(["no_such_object"], None)
+    with pytest.raises(NotFoundError):
+        resolve_targets(["square_prism/99"], None)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--noise", "nope"], "no noise profile 'nope'"),
+        (["--executor", "dask"], "--executor must be one of local, ray"),
+        (["--arm", "ur5"], "--arm must be one of panda, floating"),
+        (["--address", "x:1"], "--address is for --executor ray"),
+        (["no_such_object"], "no object 'no_such_object'"),
+    ],
+)
+def test_bad_arguments_are_one_clear_line(tmp_path, args: list[str], message: str) -> None:
+    r = cli("validate", *args, "--out", str(tmp_path / "c"), timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr and "Traceback" not in r.stderr
+    assert r.stdout == ""
+
+
+def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch) -> None:
+    from vftwin.campaign.ray_executor import import_ray
+    from vftwin.errors import InputError
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # as if not installed
+    with pytest.raises(InputError, match=r"pip install 'vftwin\[ray\]'"):
+        import_ray()
+
+
+def test_help_lists_the_options() -> None:
+    r = cli("validate", "--help", timeout=120)
+    assert r.returncode == 0
+    for opt in ("--trials", "--noise", "--workers", "--executor", "--address", "--out",
+                "--resume", "--json", "--arm", "--noise-dir", "--seed"):  # fmt: skip
+        assert opt in r.stdout, opt

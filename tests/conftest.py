@@ -1,0 +1,20 @@
+"""Tests run without whatever external plugins happen to be installed on the machine."""
+
+from __future__ import annotations
+
+import os
+
+os.environ["VFTWIN_PLUGINS"] = "none"
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import pytest  # noqa: E402
+
+from vftwin.plugins import reset_registry  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _no_external_plugins(monkeypatch):
+    monkeypatch.setenv("VFTWIN_PLUGINS", "none")
+    reset_registry()
+    yield
+    reset_registry()
