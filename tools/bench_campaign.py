@@ -64,7 +64,7 @@ def bench(tasks: list[str], trials: int, noise: str, workers: int, plans: dict) 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--tasks", nargs="+", default=DEFAULT_TASKS)
-    ap.add_argument("--trials", type=int, default=6, help="trials per task")
+    ap.add_argument("--trials", type=int, default=10, help="trials per task")
     ap.add_argument("--noise", default="default")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)

@@ -13,7 +13,7 @@ from vftwin.plugins import registry
 CASES = [
     "rectangular_prism_small/4",  # slides only
     "square_prism/3",  # rotation and pivot
-    "hexagonal_prism_short/3",  # hexagonal caps: bands whose reach varies along the face
+    "hexagonal_prism_tall/2",  # hexagonal prism: 60-degree rotations, moves
     "rectangular_prism_curved/2",  # moves down and a rotation
 ]
 

@@ -49,9 +49,16 @@ def call_job(fn: JobFn, payload: dict[str, Any]) -> tuple[bool, Any, str | None]
     try:
         return True, fn(payload), None
     except Exception as e:
-        tb = traceback.extract_tb(e.__traceback__)
-        where = f" (at {tb[-1].filename}:{tb[-1].lineno})" if tb else ""
-        return False, None, f"{type(e).__name__}: {e}{where}"
+        return False, None, error_line(e)
+
+
+def error_line(e: BaseException) -> str:
+    """`Type: message (at file:line)`, the line being the last one in our own code if any."""
+    tb = traceback.extract_tb(e.__traceback__)
+    ours = [f for f in tb if "site-packages" not in f.filename and "/lib/python" not in f.filename]
+    frame = (ours or tb)[-1] if tb else None
+    where = f" (at {frame.filename}:{frame.lineno} in {frame.name})" if frame else ""
+    return f"{type(e).__name__}: {e}{where}"
 
 
 def _worker_main(conn: Connection) -> None:
@@ -71,6 +78,8 @@ def _worker_main(conn: Connection) -> None:
         ok, value, err = call_job(fn, payload)
         try:
             conn.send((job_id, ok, value, err))
+        except (BrokenPipeError, EOFError, ConnectionResetError):
+            return  # the parent is gone (killed): nobody to report to
         except Exception as e:  # an unpicklable result is the job's error
             conn.send((job_id, False, None, f"result not transferable: {e}"))
 

@@ -51,9 +51,10 @@ def overlap_plot(records: list[dict], objects: list[str], path: Path) -> None:
     ax.set_xticks(range(len(objects)))
     ax.set_xticklabels([f"{_label(o)}\n(n={c})" for o, c in zip(objects, counts, strict=True)])
     ax.set_ylabel("goal region overlap (%)")
-    ax.set_ylim(-5, 105)
+    ax.set_ylim(-5, 122)  # the band above 100 % holds the legend
+    ax.set_yticks(range(0, 101, 20))
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(loc="lower left")
+    ax.legend(loc="upper right", ncol=2)
     ax.set_title("Goal region overlap of the trials that kept the object")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -126,8 +126,9 @@ def markdown(summary: dict[str, Any]) -> str:
         "",
         "## Per task",
         "",
-        f"Verdict: **trust** = no drop, no error and a mean overlap of at least "
-        f"{100 * TRUST_MIN_OVERLAP:.0f} % on both fingers; **avoid** = failure rate at least "
+        f"Verdict: **trust** = no drop, no error, and every trial ends with at least "
+        f"{100 * TRUST_MIN_OVERLAP:.0f} % of each finger's contact in its goal; "
+        f"**avoid** = failure rate at least "
         f"{100 * AVOID_FAILURE_RATE:.0f} %; **check** = anything between. Predicted: the "
         "overlap the planner expected.",
         "",

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 Z95 = 1.959963984540054
-TRUST_MIN_OVERLAP = 0.5  # mean overlap per finger a trusted plan reaches in every finger
+TRUST_MIN_OVERLAP = 0.5  # overlap of each finger that every trial of a trusted plan reaches
 AVOID_FAILURE_RATE = 0.5
 RUNNABLE = ("solved", "partial")  # plan statuses whose steps are executed
 
@@ -34,10 +34,10 @@ def mean_std(xs: Sequence[float]) -> dict[str, Any]:
     """Mean and sample standard deviation (0 for one value); None for no value."""
     n = len(xs)
     if n == 0:
-        return {"mean": None, "std": None, "n": 0}
+        return {"mean": None, "std": None, "min": None, "n": 0}
     m = sum(xs) / n
     var = sum((x - m) ** 2 for x in xs) / (n - 1) if n > 1 else 0.0
-    return {"mean": m, "std": math.sqrt(var), "n": n}
+    return {"mean": m, "std": math.sqrt(var), "min": min(xs), "n": n}
 
 
 def _mean(xs: Iterable[float | None]) -> float | None:
@@ -88,11 +88,11 @@ def verdict(s: dict[str, Any], plan: dict[str, Any] | None) -> str:
         return "untested"
     if s["failure_rate"] >= AVOID_FAILURE_RATE:
         return "avoid"
-    means = [s["overlap"][side]["mean"] for side in ("left", "right")]
+    lows = [s["overlap"][side]["min"] for side in ("left", "right")]
     if (
         s["failures"] == 0
         and s["errors"] == 0
-        and all(m is not None and m >= TRUST_MIN_OVERLAP for m in means)
+        and all(m is not None and m >= TRUST_MIN_OVERLAP for m in lows)
     ):
         return "trust"
     return "check"

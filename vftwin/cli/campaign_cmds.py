@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from rich.console import Console
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -73,27 +74,32 @@ def progress_bar(enabled: bool) -> Iterator[Callable[[Any], None]]:
         yield update
 
 
+SHORT = {"Planning time (s)": "Plan (s)", "Execution time (s)": "Exec (s)",
+         "Overlap left": "Overlap L", "Overlap right": "Overlap R"}  # fmt: skip
+
+
+def _table(title: str, columns: tuple[str, ...], rows: list[list[str]], left: set[str]) -> Table:
+    t = Table(title=title, title_justify="left")
+    for c in columns:
+        t.add_column(SHORT.get(c, c), justify="left" if c in left else "right", no_wrap=True)
+    for r in rows:
+        t.add_row(*r)
+    return t
+
+
 def summary_table(summary: dict[str, Any]) -> Table:
     from vftwin.campaign.report import OBJECT_COLUMNS, object_cells
 
-    t = Table(title="Per object (the paper's Table I)", title_justify="left")
-    for c in OBJECT_COLUMNS:
-        t.add_column(c, justify="left" if c == "Object" else "right")
-    for r in summary["objects"]:
-        t.add_row(*object_cells(r))
-    t.add_row(*object_cells(summary["all"], "All objects"), style="bold")
-    return t
+    rows = [object_cells(r) for r in summary["objects"]]
+    rows.append(object_cells(summary["all"], "All objects"))
+    return _table("Per object (the paper's Table I)", OBJECT_COLUMNS, rows, {"Object"})
 
 
 def task_table(summary: dict[str, Any]) -> Table:
     from vftwin.campaign.report import TASK_COLUMNS, task_cells
 
-    t = Table(title="Per task", title_justify="left")
-    for c in TASK_COLUMNS:
-        t.add_column(c, justify="left" if c in ("Task", "Plan", "Verdict") else "right")
-    for r in summary["tasks"]:
-        t.add_row(*task_cells(r))
-    return t
+    rows = [task_cells(r) for r in summary["tasks"]]
+    return _table("Per task", TASK_COLUMNS, rows, {"Task", "Plan", "Verdict"})
 
 
 @app.command()
@@ -204,10 +210,11 @@ def validate(
     if json_out:
         emit_json(summary)
         return
-    width = None if stdout.is_terminal else 150  # piped: do not squeeze into 80 columns
-    stdout.print(summary_table(summary), width=width)
-    stdout.print(task_table(summary), width=width)
-    stdout.print(
+    # piped to a file: wide enough for the tables, not squeezed into 80 columns
+    out_console = stdout if stdout.is_terminal else Console(highlight=False, width=170)
+    out_console.print(summary_table(summary))
+    out_console.print(task_table(summary))
+    out_console.print(
         f"{summary['ran_trials']} trials run in {summary['wall_time_s']:.1f} s; "
         f"report: {summary['files']['report']}",
         markup=False,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
@@ -69,16 +70,45 @@ class Grasp:
         }
 
 
-@dataclass(frozen=True, eq=False)
 class Contact:
-    face: str
-    polygon: Polygon  # face frame; empty if the pad misses the face
-    area: float
+    """A pad's contact region on its face: area always, polygon (face frame) on demand.
+
+    On faces that are rectangles in the hand's axes (distal, hand normal) the region is a
+    box in those axes (`st_box`), computed without any polygon clipping."""
+
+    __slots__ = ("face", "area", "st_box", "_polygon", "_make")
+
+    def __init__(self, face: str, area: float, polygon: Polygon | None = None,
+                 st_box: tuple[float, float, float, float] | None = None,
+                 make: Callable[[], Polygon] | None = None) -> None:
+        self.face = face
+        self.area = area
+        self.st_box = st_box
+        self._polygon = polygon
+        self._make = make
+
+    @property
+    def polygon(self) -> Polygon:
+        if self._polygon is None:
+            self._polygon = self._make() if self._make else Polygon()
+        return self._polygon
 
     def coords(self) -> list[list[float]]:
-        if self.polygon.is_empty:
+        if self.area <= 0 or self.polygon.is_empty:
             return []
         return [[rnd(x), rnd(y)] for x, y in self.polygon.exterior.coords[:-1]]
+
+
+def st_rectangle(pts_st: np.ndarray) -> tuple[float, float, float, float] | None:
+    """(s0, t0, s1, t1) if the polygon is a rectangle aligned with the (s, t) axes."""
+    if len(pts_st) != 4:
+        return None
+    for i in range(4):
+        e = pts_st[(i + 1) % 4] - pts_st[i]
+        if abs(e[0]) > 1e-9 and abs(e[1]) > 1e-9:
+            return None
+    lo, hi = pts_st.min(axis=0), pts_st.max(axis=0)
+    return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
 
 class GraspSpace:
@@ -92,6 +122,8 @@ class GraspSpace:
         self.contact = lru_cache(maxsize=None)(self._contact)
         self.rotation = lru_cache(maxsize=None)(self._rotation)
         self.pivoted = lru_cache(maxsize=None)(self._pivoted)
+        self._pivot_consts: dict[int, tuple | None] = {}
+        self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
 
     # -- grasps ---------------------------------------------------------------------------
     def grasp_id(self, left_face: str, distal: np.ndarray | tuple) -> int:
@@ -154,16 +186,32 @@ class GraspSpace:
         s0 = face.extent(g.distal)[0]
         L, h = self.hand.finger_length, self.hand.pad_height
         t = g.t_centre + z
-        rect = box(s0 - d, t - h / 2, s0 - d + L, t + h / 2)  # (s, t) coordinates
-        # (s, t) -> face frame: a = (s - s_c) u.U + (t - t_c) n.U, b likewise with V
-        sc, tc = float(face.centroid @ g.distal), float(face.centroid @ g.normal_h)
-        uU, nU = float(g.distal @ face.u_axis), float(g.normal_h @ face.u_axis)
-        uV, nV = float(g.distal @ face.v_axis), float(g.normal_h @ face.v_axis)
-        return affine_transform(rect, [uU, nU, uV, nV, -sc * uU - tc * nU, -sc * uV - tc * nV])
+        return self._face_poly(gid, side, box(s0 - d, t - h / 2, s0 - d + L, t + h / 2))
+
+    def st_box_of(self, gid: int, side: str, pts3: np.ndarray) -> tuple[float, float, float, float] | None:
+        g = self.grasps[gid]
+        return st_rectangle(np.column_stack([pts3 @ g.distal, pts3 @ g.normal_h]))
+
+    def face_st_box(self, gid: int, side: str) -> tuple[float, float, float, float] | None:
+        k = (gid, side)
+        if k not in self._face_box:
+            g = self.grasps[gid]
+            self._face_box[k] = self.st_box_of(gid, side, self.obj.faces[g.face(side)].vertices)
+        return self._face_box[k]
 
     def _contact(self, gid: int, side: str, d: float, z: float) -> Contact:
         g = self.grasps[gid]
         face = self.obj.faces[g.face(side)]
+        fb = self.face_st_box(gid, side)
+        if fb is not None:
+            L, h = self.hand.finger_length, self.hand.pad_height
+            s0, t = fb[0], g.t_centre + z
+            b = (max(s0 - d, fb[0]), max(t - h / 2, fb[1]), min(s0 - d + L, fb[2]), min(t + h / 2, fb[3]))
+            ds, dt = b[2] - b[0], b[3] - b[1]
+            if ds <= 1e-12 or dt <= 1e-12:
+                return Contact(g.face(side), 0.0, Polygon(), st_box=None)
+            return Contact(g.face(side), ds * dt, st_box=b,
+                           make=lambda: self._face_poly(gid, side, box(*b)))
         poly = self.pad_polygon(gid, side, d, z).intersection(face.polygon)
         if not isinstance(poly, Polygon):
             poly = Polygon()
@@ -171,7 +219,19 @@ class GraspSpace:
             poly = poly.normalize() if not poly.is_empty else poly
             if not poly.is_empty and not poly.exterior.is_ccw:
                 poly = Polygon(list(poly.exterior.coords)[::-1])
-        return Contact(g.face(side), poly, float(poly.area))
+        return Contact(g.face(side), float(poly.area), poly)
+
+    def _face_poly(self, gid: int, side: str, st_poly: Polygon) -> Polygon:
+        """An (s, t) polygon on a contacted face, in that face's frame, counter-clockwise."""
+        g = self.grasps[gid]
+        face = self.obj.faces[g.face(side)]
+        sc, tc = float(face.centroid @ g.distal), float(face.centroid @ g.normal_h)
+        uU, nU = float(g.distal @ face.u_axis), float(g.normal_h @ face.u_axis)
+        uV, nV = float(g.distal @ face.v_axis), float(g.normal_h @ face.v_axis)
+        p = affine_transform(st_poly, [uU, nU, uV, nV, -sc * uU - tc * nU, -sc * uV - tc * nV])
+        if not p.exterior.is_ccw:
+            p = Polygon(list(p.exterior.coords)[::-1])
+        return p
 
     def contacts(self, s: GraspState) -> tuple[Contact, Contact]:
         return (self.contact(s.grasp, LEFT, s.d_left, s.z), self.contact(s.grasp, RIGHT, s.d_right, s.z))
@@ -227,50 +287,51 @@ class GraspSpace:
         ext = math.pi - interior
         return ext if ext > 1e-6 else None
 
+    def _pivot_frame(self, gid: int) -> tuple | None:
+        """Per-grasp constants of a pivot: angle, the new grasp and the proximal edges."""
+        if gid in self._pivot_consts:
+            return self._pivot_consts[gid]
+        alpha = self.pivot_angle(gid)
+        out = None
+        if alpha is not None:
+            g = self.grasps[gid]
+            R = rotation_about(self.obj.faces[g.left_face].normal, alpha)
+            ngid = self.grasp_id(g.left_face, R @ g.distal)
+            ng = self.grasps[ngid]
+            s0 = {sd: self.proximal_edge(gid, sd) for sd in SIDES}
+            ns0 = {sd: self.proximal_edge(ngid, sd) for sd in SIDES}
+            out = (alpha, math.cos(alpha), math.sin(alpha), ngid, s0, ns0, ng.t_centre)
+        self._pivot_consts[gid] = out
+        return out
+
     def _pivoted(self, s: GraspState) -> tuple[GraspState, float] | None:
         """The state after pivoting: the object turns about the contact normal through the
         left contact region's centre so that its proximal side goes down onto the table
         (its top tips toward the palm); the pads' rectangles turn with it and `d`, `z` are
-        re-derived from the turned rectangles."""
-        alpha = self.pivot_angle(s.grasp)
-        if alpha is None:
+        re-derived from the turned rectangles.
+
+        In the hand's (distal s, normal t) coordinates of the face plane the turn by alpha
+        about the left face's outward normal maps u to cos(a) u - sin(a) n and n to
+        cos(a) n + sin(a) u, so everything reduces to a 2-D rotation about the centre c.
+        """
+        k = self._pivot_frame(s.grasp)
+        if k is None:
             return None
+        alpha, ca, sa, ngid, s0, ns0, nt_centre = k
         g = self.grasps[s.grasp]
         cl = self.contact(s.grasp, LEFT, s.d_left, s.z)
         if cl.area <= 0:
             return None
-        fl = self.obj.faces[g.left_face]
-        c3 = fl.to_3d(np.array([cl.polygon.centroid.coords[0]]))[0]
-        nl = fl.normal
-        R = rotation_about(nl, alpha)  # hand axes and pads, in the object frame
-        new_u, new_n = R @ g.distal, R @ g.normal_h
-        ngid = self.grasp_id(g.left_face, new_u)
-        ng = self.grasps[ngid]
-        L = self.hand.finger_length
-        out = {}
-        for side in SIDES:
-            face = self.obj.faces[g.face(side)]
-            s0 = face.extent(g.distal)[0]
-            d = s.d(side)
-            t = g.t_centre + s.z
-            off = float((face.centroid - fl.centroid) @ nl)  # this face's plane offset
-            joint = s0 - d  # joint end of the pad, along distal
-            p_joint = self._plane_point(g, face, joint, t)
-            p_centre = self._plane_point(g, face, joint + L / 2, t)
-            axis_pt = c3 + off * nl
-            pj = axis_pt + R @ (p_joint - axis_pt)
-            pc = axis_pt + R @ (p_centre - axis_pt)
-            ns0 = face.extent(new_u)[0]
-            out[side] = (ns0 - float(pj @ new_u), float(pc @ new_n))
-        z = out[LEFT][1] - ng.t_centre
-        return GraspState(ngid, rnd(out[LEFT][0]), rnd(out[RIGHT][0]), rnd(z)), alpha
-
-    @staticmethod
-    def _plane_point(g: Grasp, face, s: float, t: float) -> np.ndarray:
-        """The point of `face`'s plane with distal coordinate s and normal_h coordinate t."""
-        base = face.centroid
-        return (
-            base
-            + (s - float(base @ g.distal)) * g.distal
-            + (t - float(base @ g.normal_h)) * g.normal_h
-        )
+        if cl.st_box is not None:
+            b = cl.st_box
+            sc, tc = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
+        else:
+            fl = self.obj.faces[g.left_face]
+            c3 = fl.to_3d(np.array([cl.polygon.centroid.coords[0]]))[0]
+            sc, tc = float(c3 @ g.distal), float(c3 @ g.normal_h)
+        c_new_s = ca * sc - sa * tc  # c . u'
+        c_new_t = sa * sc + ca * tc  # c . n'
+        d_new = {side: ns0[side] - c_new_s - (s0[side] - s.d(side) - sc) for side in SIDES}
+        t_pad = g.t_centre + s.z
+        z_new = c_new_t + (t_pad - tc) - nt_centre
+        return GraspState(ngid, rnd(d_new[LEFT]), rnd(d_new[RIGHT]), rnd(z_new)), alpha

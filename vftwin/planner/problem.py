@@ -40,10 +40,21 @@ class Problem:
         self.start = self.space.start_state(self.task.start)
         self.uses_last_action = any(c.uses_last_action for c in self.constraints)
         self.overlap = lru_cache(maxsize=None)(self._overlap)
+        self._goal_boxes: dict[tuple[int, str], list | None] = {}
 
     # -- goal regions ---------------------------------------------------------------------
     def goals_on(self, face: str) -> list[Region]:
         return [g for g in self.goals if g.face == face]
+
+    def goal_boxes(self, grasp: int, side: str) -> list[tuple[float, float, float, float]] | None:
+        """The goals on this finger's face as (s, t) boxes, or None if any is not a box."""
+        k = (grasp, side)
+        if k not in self._goal_boxes:
+            g = self.space.grasps[grasp]
+            boxes = [self.space.st_box_of(grasp, side, self.obj.region_3d(r))
+                     for r in self.goals_on(g.face(side))]
+            self._goal_boxes[k] = None if any(b is None for b in boxes) else boxes
+        return self._goal_boxes[k]
 
     def _overlap(self, grasp: int, side: str, d: float, z: float) -> float:
         """area(contact ∩ best goal) / area(contact) for one finger."""
@@ -51,6 +62,16 @@ class Problem:
         if c.area <= 0:
             return 0.0
         best = 0.0
+        if c.st_box is not None:
+            boxes = self.goal_boxes(grasp, side)
+            if boxes is not None:
+                a = c.st_box
+                for b in boxes:
+                    w = min(a[2], b[2]) - max(a[0], b[0])
+                    h = min(a[3], b[3]) - max(a[1], b[1])
+                    if w > 0 and h > 0:
+                        best = max(best, w * h / c.area)
+                return best
         for g in self.goals_on(c.face):
             best = max(best, c.polygon.intersection(g.polygon).area / c.area)
         return best

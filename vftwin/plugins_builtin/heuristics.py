@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 from itertools import product
 
-import numpy as np
 from shapely import Point, Polygon
 
 from vftwin.hookspecs import hookimpl
@@ -99,6 +98,8 @@ class _UnfoldBound:
         self.pos: dict[int, tuple[int, int]] = {}  # grasp -> (belt id, position)
         self.belts: list[list[int]] = []
         self.slide_cache: dict[tuple, float] = {}
+        self.landing_cache: dict[int, list[tuple[float, float]] | None] = {}
+        self._lat: tuple[float, float] | None | bool = False
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
 
     # the belt: grasps reached by repeated ccw rotations, in order
@@ -134,7 +135,7 @@ class _UnfoldBound:
                 a, b = face.extent(g.normal_h)
                 pts = p.obj.region_3d(goal) @ g.normal_h
                 ga, gb = float(pts.min()), float(pts.max())
-                if _t_rectangular(face, g):
+                if sp.face_st_box(gid, side) is not None:
                     lo = ga + h / 2 if ga > a + 1e-9 else -INF
                     hi = gb - h / 2 if gb < b - 1e-9 else INF
                 else:
@@ -164,6 +165,8 @@ class _UnfoldBound:
         piv_moves = self._moves(max(0.0, g.t_min + self.p.hand.pivot_clearance - t), res)
         pivot_branch = self.pivot + self.move * piv_moves if self.terminal_pivot else self.pivot
         best = INF if self.terminal_pivot else self.pivot
+        move_lo = g.t_min + self.p.hand.move_clearance
+        move_hi = g.t_max - self.p.hand.pad_height / 2
         for j, gj in enumerate(belt):
             k = min((j - i) % m, (i - j) % m)
             if self.rot * k >= best:
@@ -177,11 +180,91 @@ class _UnfoldBound:
             # goals' distal extent; a path that rotates away and back pays two rotations
             slides = min(self._slides(s), 2 * self.rot) if j == i else 0.0
             here = pivot_branch
+            if self.terminal_pivot:
+                landings = self._landings(gj)
+                if landings is not None:
+                    here = self._pivot_bound(landings, t, s.d_left if j == i else None)
             for lo, hi in ivs:
+                if lo - 1e-9 <= t <= hi + 1e-9:
+                    here = min(here, slides)
+                    continue
+                # moves keep the pads within [t_min + clearance, t_max - pad/2] (MODEL.md §3)
+                lo, hi = max(lo, move_lo), min(hi, move_hi)
+                if t < move_lo - 1e-9 or t > move_hi + 1e-9 or lo > hi + 1e-9:
+                    continue
                 moves = self._moves(max(0.0, lo - t, t - hi), res)
                 here = min(here, self.move * moves + slides)
             best = min(best, self.rot * k + here)
         return best
+
+    def _lattice(self) -> tuple[float, float] | None:
+        """(t offset, d_left offset) of the lattice the pads' height and d_left live on, or
+        None when rotations can leave it (a face length that is not a multiple of the
+        resolution) - then the pivot bound below is not used."""
+        if self._lat is not False:
+            return self._lat  # type: ignore[return-value]
+        p, res = self.p, self.p.resolution
+        lat = None
+        bid, _ = self._belt(p.start.grasp)
+        ok = True
+        for gid in self.belts[bid]:
+            r = p.space.rotation(gid, True)
+            if r is not None and abs(r[2] / res - round(r[2] / res)) > 1e-6:
+                ok = False
+            g = p.space.grasps[gid]
+            g0 = p.space.grasps[p.start.grasp]
+            if abs(g.t_centre - g0.t_centre) > 1e-9:
+                ok = False
+        if ok:
+            g0 = p.space.grasps[p.start.grasp]
+            lat = ((g0.t_centre + p.start.z) % res, p.start.d_left % res)
+        self._lat = lat
+        return lat
+
+    def _landings(self, gid: int) -> list[tuple[float, float]] | None:
+        """Pad heights t and d_left on the lattice from which a pivot at grasp `gid` puts the
+        left contact inside a goal (the pivot's own limits included); None = no bound."""
+        if gid in self.landing_cache:
+            return self.landing_cache[gid]
+        lat = self._lattice()
+        out: list[tuple[float, float]] | None = None
+        if lat is not None:
+            p, sp, res = self.p, self.p.space, self.p.resolution
+            hand, g = p.hand, sp.grasps[gid]
+            from vftwin.model.grasp import rnd
+
+            t_lo = g.t_min + hand.pivot_clearance
+            t_hi = g.t_max
+            ts = [lat[0] + k * res for k in range(int((t_hi - lat[0]) // res) + 2)]
+            ts += [lat[0] - k * res for k in range(1, int((lat[0] - g.t_min) // res) + 2)]
+            ds = [lat[1] + k * res for k in range(int(hand.d_max // res) + 2)]
+            out = []
+            for t in ts:
+                if t < t_lo - 1e-9 or t > t_hi + 1e-9:
+                    continue
+                for d in ds:
+                    if d < hand.d_min - 1e-9 or d > hand.d_max + 1e-9:
+                        continue
+                    st = GraspState(gid, rnd(d), rnd(d), rnd(t - g.t_centre))
+                    r = sp.pivoted(st)
+                    if r is None:
+                        continue
+                    new = r[0]
+                    if p.overlap(new.grasp, "left", new.d_left, new.z) >= 1 - p.goal_tol:
+                        out.append((t, d))
+        self.landing_cache[gid] = out
+        return out
+
+    def _pivot_bound(self, landings: list[tuple[float, float]], t: float, d_left: float | None) -> float:
+        """25 + the fewest moves (and, without rotating, slides of the left pad) to a
+        height and d_left from which the pivot lands the left contact in a goal."""
+        res, best = self.p.resolution, INF
+        for tt, dd in landings:
+            c = self.move * self._moves(abs(tt - t), res)
+            if d_left is not None:
+                c += min(self._moves(abs(dd - d_left), res) * self.p.costs["slide"], 2 * self.rot)
+            best = min(best, c)
+        return self.pivot + best
 
     def _slides(self, s: GraspState) -> float:
         """Fewest slide steps putting each pad's distal extent inside a goal's (rectangular
@@ -189,12 +272,12 @@ class _UnfoldBound:
         key = (s.grasp, s.d_left, s.d_right)
         if key in self.slide_cache:
             return self.slide_cache[key]
-        p, g = self.p, self.p.space.grasps[s.grasp]
+        p, sp, g = self.p, self.p.space, self.p.space.grasps[s.grasp]
         L, res = p.hand.finger_length, p.resolution
         total = 0.0
         for side in SIDES:
             face = p.obj.faces[g.face(side)]
-            if not _t_rectangular(face, g):
+            if sp.face_st_box(s.grasp, side) is None:
                 continue
             a, b = face.extent(g.distal)
             d = s.d(side)
@@ -215,17 +298,6 @@ class _UnfoldBound:
     @staticmethod
     def _moves(dist: float, res: float) -> int:
         return math.ceil(dist / res - 1e-6) if dist > 0 else 0
-
-
-def _t_rectangular(face, g) -> bool:
-    """True if every edge of `face` runs along the distal direction or the hand normal, so a
-    pad band's extent along n_h on it does not depend on where along the face it lies."""
-    for a, b in face.edges():
-        e = b - a
-        e = e / np.linalg.norm(e)
-        if abs(float(e @ g.distal)) < 1 - 1e-6 and abs(float(e @ g.normal_h)) < 1 - 1e-6:
-            return False
-    return True
 
 
 @hookimpl
