@@ -2,25 +2,11 @@
 
 from __future__ import annotations
 
-import importlib
-import sys
-import types
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
-
-# vftwin.cli.main imports every command module; while a sibling issue's module has not landed
-# yet, stand an empty one in for it so that the authoring commands can be tested through main().
-for _mod in ("catalog_cmds", "plan_cmds", "plugin_cmds", "twin_cmds", "campaign_cmds"):
-    _name = f"vftwin.cli.{_mod}"
-    try:
-        importlib.import_module(_name)
-    except ModuleNotFoundError as e:
-        if e.name != _name:
-            raise
-        sys.modules[_name] = types.ModuleType(_name)
 
 
 def box_cloud(size: tuple[float, float, float], n: int, noise: float, seed: int) -> np.ndarray:

@@ -12,7 +12,8 @@ from rich.console import Console
 
 from vftwin.model.catalog import Catalog
 
-stdout = Console(highlight=False)
+# Not a terminal (a pipe, a file, a test): wide enough that tables are not cut.
+stdout = Console(highlight=False, width=None if sys.stdout.isatty() else 120)
 stderr = Console(stderr=True, highlight=False)
 
 

@@ -62,9 +62,9 @@ def plan_cmd(
         if doc["message"]:
             stdout.print(doc["message"])
         t = Table()
-        for c in ("#", "primitive", "pads L/R", "position-ctl", "d_left mm", "d_right mm", "z mm",
-                  "faces L/R", "overlap L/R"):
-            t.add_column(c)
+        for c in ("#", "primitive", "pads L/R", "pos. ctl", "d_L mm", "d_R mm", "z mm",
+                  "faces", "overlap"):
+            t.add_column(c, no_wrap=True)
         for s in doc["steps"]:
             a = s["after"]
             ctl = [k for k, v in s["control"].items() if v == "position"]

@@ -98,6 +98,7 @@ class _UnfoldBound:
         self.pos: dict[int, tuple[int, int]] = {}  # grasp -> (belt id, position)
         self.belts: list[list[int]] = []
         self.slide_cache: dict[tuple, float] = {}
+        self.pivot_cache: dict[tuple, float] = {}
         self.landing_cache: dict[int, list[tuple[float, float]] | None] = {}
         self._lat: tuple[float, float] | None | bool = False
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
@@ -183,7 +184,10 @@ class _UnfoldBound:
             if self.terminal_pivot:
                 landings = self._landings(gj)
                 if landings is not None:
-                    here = self._pivot_bound(landings, t, s.d_left if j == i else None)
+                    k2 = (gj, round(t, 9), s.d_left if j == i else None)
+                    if k2 not in self.pivot_cache:
+                        self.pivot_cache[k2] = self._pivot_bound(landings, t, k2[2])
+                    here = self.pivot_cache[k2]
             for lo, hi in ivs:
                 if lo - 1e-9 <= t <= hi + 1e-9:
                     here = min(here, slides)
