@@ -40,10 +40,15 @@ BASELINE = ("dijkstra", "zero", 1.0)
 def run_one(tid: str, strategy: str, heuristic: str, weight: float) -> dict:
     t0 = time.perf_counter()
     problem = make_problem(tid)
-    r = solve(problem, strategy=strategy, heuristic=heuristic, weight=weight, started=t0,
-              time_limit=60.0)
-    return {"status": r.status, "cost": r.cost, "expanded": r.stats["expanded"],
-            "time_s": r.stats["time_s"]}
+    r = solve(
+        problem, strategy=strategy, heuristic=heuristic, weight=weight, started=t0, time_limit=60.0
+    )
+    return {
+        "status": r.status,
+        "cost": r.cost,
+        "expanded": r.stats["expanded"],
+        "time_s": r.stats["time_s"],
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -60,21 +65,34 @@ def main(argv: list[str] | None = None) -> int:
         for strat, heur, w in CONFIGS:
             runs = [run_one(tid, strat, heur, w) for _ in range(a.repeats)]
             times = [r["time_s"] for r in runs]
-            rows.append({
-                "task": tid, "strategy": strat, "heuristic": heur, "weight": w,
-                "status": runs[0]["status"], "cost": runs[0]["cost"],
-                "expanded": runs[0]["expanded"], "median_s": statistics.median(times),
-                "max_s": max(times), "reference_cost": ref.get("cost"),
-                "reference_time_s": ref.get("plan_time_s"),
-            })
-            print(f"{tid:28s} {strat:15s} {heur:7s} w={w:<5g} {runs[0]['status']:10s} "
-                  f"cost={runs[0]['cost']:<6g} exp={runs[0]['expanded']:<7d} "
-                  f"median={statistics.median(times) * 1e3:8.1f} ms", file=sys.stderr, flush=True)
+            rows.append(
+                {
+                    "task": tid,
+                    "strategy": strat,
+                    "heuristic": heur,
+                    "weight": w,
+                    "status": runs[0]["status"],
+                    "cost": runs[0]["cost"],
+                    "expanded": runs[0]["expanded"],
+                    "median_s": statistics.median(times),
+                    "max_s": max(times),
+                    "reference_cost": ref.get("cost"),
+                    "reference_time_s": ref.get("plan_time_s"),
+                }
+            )
+            print(
+                f"{tid:28s} {strat:15s} {heur:7s} w={w:<5g} {runs[0]['status']:10s} "
+                f"cost={runs[0]['cost']:<6g} exp={runs[0]['expanded']:<7d} "
+                f"median={statistics.median(times) * 1e3:8.1f} ms",
+                file=sys.stderr,
+                flush=True,
+            )
     summary = {}
     for strat, heur, w in CONFIGS:
         sel = [r for r in rows if (r["strategy"], r["heuristic"], r["weight"]) == (strat, heur, w)]
-        base = {r["task"]: r for r in rows
-                if (r["strategy"], r["heuristic"], r["weight"]) == BASELINE}
+        base = {
+            r["task"]: r for r in rows if (r["strategy"], r["heuristic"], r["weight"]) == BASELINE
+        }
         ratios = [r["median_s"] / base[r["task"]]["median_s"] for r in sel]
         summary[f"{strat}+{heur}(w={w:g})"] = {
             "median_task_s": statistics.median(r["median_s"] for r in sel),
@@ -83,8 +101,11 @@ def main(argv: list[str] | None = None) -> int:
             "solved": sum(r["status"] == "solved" for r in sel),
             "tasks": len(sel),
         }
-    ref_times = [r["reference_time_s"] for r in rows
-                 if r["strategy"] == "astar" and r["reference_time_s"] is not None]
+    ref_times = [
+        r["reference_time_s"]
+        for r in rows
+        if r["strategy"] == "astar" and r["reference_time_s"] is not None
+    ]
     au = [r for r in rows if r["strategy"] == "astar" and r["reference_time_s"] is not None]
     speedups = [r["reference_time_s"] / r["median_s"] for r in au]
     out = {
@@ -96,14 +117,20 @@ def main(argv: list[str] | None = None) -> int:
         },
         "rows": rows,
     }
-    print(f"\n{'configuration':36s} {'solved':>7s} {'median ms':>10s} {'worst ms':>10s} "
-          f"{'x dijkstra':>11s}")
+    print(
+        f"\n{'configuration':36s} {'solved':>7s} {'median ms':>10s} {'worst ms':>10s} "
+        f"{'x dijkstra':>11s}"
+    )
     for k, v in summary.items():
-        print(f"{k:36s} {v['solved']:>3d}/{v['tasks']:<3d} {v['median_task_s'] * 1e3:10.1f} "
-              f"{v['worst_task_s'] * 1e3:10.1f} {v['median_ratio_to_dijkstra']:11.3f}")
+        print(
+            f"{k:36s} {v['solved']:>3d}/{v['tasks']:<3d} {v['median_task_s'] * 1e3:10.1f} "
+            f"{v['worst_task_s'] * 1e3:10.1f} {v['median_ratio_to_dijkstra']:11.3f}"
+        )
     if speedups:
-        print(f"authors' planner: median {out['authors_planner']['median_s']:.2f} s per task; "
-              f"astar+unfold is {statistics.median(speedups):.0f}x faster (median over tasks)")
+        print(
+            f"authors' planner: median {out['authors_planner']['median_s']:.2f} s per task; "
+            f"astar+unfold is {statistics.median(speedups):.0f}x faster (median over tasks)"
+        )
     text = json.dumps(out, indent=1)
     if a.json:
         a.json.write_text(text + "\n")

@@ -19,7 +19,9 @@ class Primitive(Protocol):
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None: ...
 
-    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]: ...
+    def command(
+        self, problem: Problem, before: GraspState, after: GraspState
+    ) -> dict[str, Any]: ...
 
 
 @runtime_checkable

@@ -138,7 +138,9 @@ def _registry_for(env_value: str) -> Registry:
             except PluginError:
                 raise
             except Exception as e:
-                raise PluginError(f"plugin {plugin_name!r} ({source}) raised in {hook}: {e}") from None
+                raise PluginError(
+                    f"plugin {plugin_name!r} ({source}) raised in {hook}: {e}"
+                ) from None
     return reg
 
 

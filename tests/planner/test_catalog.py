@@ -46,8 +46,11 @@ def test_catalog_faces_match_the_paper():
 def test_build_catalog_is_reproducible():
     if not PAPER.exists():
         pytest.skip("paper task file not present")
-    r = subprocess.run([sys.executable, str(ROOT / "tools" / "build_catalog.py"), "--check"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "build_catalog.py"), "--check"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
 
 
@@ -78,10 +81,18 @@ def test_user_catalog_via_option_and_env(user_catalog, capsys, monkeypatch):
     "mutate, message",
     [
         (lambda s: s.__setitem__("faces", "nope"), "faces"),
-        (lambda s: s["regions"]["goal1_f1"].__setitem__("polygon", [[0.0, 0.0], [0.2, 0.0], [0.2, 0.01]]),
-         "not inside face"),
-        (lambda s: s["regions"]["goal1_f1"].__setitem__(
-            "polygon", [[0.0, 0.0], [0.01, 0.0], [0.002, 0.002], [0.0, 0.01]]), "not convex"),
+        (
+            lambda s: s["regions"]["goal1_f1"].__setitem__(
+                "polygon", [[0.0, 0.0], [0.2, 0.0], [0.2, 0.01]]
+            ),
+            "not inside face",
+        ),
+        (
+            lambda s: s["regions"]["goal1_f1"].__setitem__(
+                "polygon", [[0.0, 0.0], [0.01, 0.0], [0.002, 0.002], [0.0, 0.01]]
+            ),
+            "not convex",
+        ),
         (lambda s: s["regions"]["goal1_f1"].__setitem__("face", "9"), "does not exist"),
         (lambda s: s["faces"]["1"].__setitem__("normal", [0, 1, 0]), "face 1"),
         (lambda s: s.__setitem__("schema", "other/9"), "schema"),

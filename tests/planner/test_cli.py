@@ -54,8 +54,12 @@ def test_plan_file(capsys, tmp_path):
 
 
 def test_json_outputs_are_single_objects(capsys):
-    for args in (["objects", "list"], ["objects", "show", "square_prism"], ["tasks", "list"],
-                 ["plugins", "list"]):
+    for args in (
+        ["objects", "list"],
+        ["objects", "show", "square_prism"],
+        ["tasks", "list"],
+        ["plugins", "list"],
+    ):
         rc, out, _ = run_cli(capsys, args + ["--json"])
         assert rc == 0
         json.loads(out)  # exactly one JSON document
@@ -71,7 +75,9 @@ def test_bad_option_values(capsys):
     assert rc != 0 and "no strategy named 'nope'" in err
     rc, _, err = run_cli(capsys, ["plan", "square_prism/1", "--resolution", "0"])
     assert rc != 0 and "resolution" in err
-    rc, _, err = run_cli(capsys, ["plan", "square_prism/1", "--search", "weighted-astar", "--weight", "-1"])
+    rc, _, err = run_cli(
+        capsys, ["plan", "square_prism/1", "--search", "weighted-astar", "--weight", "-1"]
+    )
     assert rc != 0 and "weight" in err
 
 

@@ -86,8 +86,12 @@ def test_reference_plan_replay(tid):
 def test_other_strategies_return_plans():
     tid = "rectangular_prism_small/4"
     best = solve(make_problem(tid)).cost
-    for strat, heur, w in [("weighted-astar", "unfold", 3.0), ("greedy", "unfold", 1.0),
-                           ("weighted-astar", "paper", 100.0), ("astar", "zero", 1.0)]:
+    for strat, heur, w in [
+        ("weighted-astar", "unfold", 3.0),
+        ("greedy", "unfold", 1.0),
+        ("weighted-astar", "paper", 100.0),
+        ("astar", "zero", 1.0),
+    ]:
         r = solve(make_problem(tid), strategy=strat, heuristic=heur, weight=w)
         assert r.status == "solved" and r.cost >= best
         assert r.cost <= (w if strat == "weighted-astar" and heur == "unfold" else 1e9) * best

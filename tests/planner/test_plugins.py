@@ -37,9 +37,20 @@ def installed_plugin(tmp_path_factory):
     """The example plugin installed into a throw-away target folder (not the venv)."""
     target = tmp_path_factory.mktemp("site")
     r = subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--target", str(target), str(PLUGIN)],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "--target",
+            str(target),
+            str(PLUGIN),
+        ],
+        capture_output=True,
+        text=True,
     )
     assert r.returncode == 0, r.stderr
     return target
@@ -47,8 +58,13 @@ def installed_plugin(tmp_path_factory):
 
 def _vftwin(args: list[str], pythonpath: Path, plugins: str = "all") -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONPATH=str(pythonpath), VFTWIN_PLUGINS=plugins)
-    return subprocess.run([sys.executable, "-m", "vftwin.cli.main", *args], capture_output=True,
-                          text=True, env=env, cwd=ROOT)
+    return subprocess.run(
+        [sys.executable, "-m", "vftwin.cli.main", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
 
 
 def test_external_plugin_is_listed_and_plans(installed_plugin):
@@ -57,8 +73,10 @@ def test_external_plugin_is_listed_and_plans(installed_plugin):
     rows = {(p["kind"], p["name"]): p for p in json.loads(r.stdout)["plugins"]}
     assert ("heuristic", "goal-faces") in rows and ("primitive", "hold") in rows
     assert rows[("heuristic", "goal-faces")]["source"].startswith("vftwin-goal-faces 0.1.0")
-    r = _vftwin(["plan", "rectangular_prism_small/4", "--heuristic", "goal-faces", "--json"],
-                installed_plugin)
+    r = _vftwin(
+        ["plan", "rectangular_prism_small/4", "--heuristic", "goal-faces", "--json"],
+        installed_plugin,
+    )
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["status"] == "solved" and out["cost"] == 12.0 and out["heuristic"] == "goal-faces"
@@ -68,8 +86,11 @@ def test_blocking_external_plugins(installed_plugin):
     r = _vftwin(["plugins", "list", "--json"], installed_plugin, plugins="none")
     names = {p["name"] for p in json.loads(r.stdout)["plugins"]}
     assert "goal-faces" not in names and "unfold" in names
-    r = _vftwin(["plan", "rectangular_prism_small/4", "--heuristic", "goal-faces"], installed_plugin,
-                plugins="none")
+    r = _vftwin(
+        ["plan", "rectangular_prism_small/4", "--heuristic", "goal-faces"],
+        installed_plugin,
+        plugins="none",
+    )
     assert r.returncode != 0 and "no heuristic named 'goal-faces'" in r.stderr
 
 
@@ -77,7 +98,9 @@ def _fake_dist(tmp_path: Path, body: str) -> Path:
     """A minimal installed distribution with an entry point in group vftwin."""
     site = tmp_path / "site"
     (site / "badplug-0.1.dist-info").mkdir(parents=True)
-    (site / "badplug-0.1.dist-info" / "METADATA").write_text("Metadata-Version: 2.1\nName: badplug\nVersion: 0.1\n")
+    (site / "badplug-0.1.dist-info" / "METADATA").write_text(
+        "Metadata-Version: 2.1\nName: badplug\nVersion: 0.1\n"
+    )
     (site / "badplug-0.1.dist-info" / "entry_points.txt").write_text("[vftwin]\nbad = badplug\n")
     (site / "badplug.py").write_text(textwrap.dedent(body))
     return site
@@ -92,7 +115,9 @@ def test_plugin_that_fails_to_load(tmp_path):
 
 
 def test_plugin_heuristic_that_raises(tmp_path):
-    site = _fake_dist(tmp_path, """
+    site = _fake_dist(
+        tmp_path,
+        """
         import pluggy
         hookimpl = pluggy.HookimplMarker("vftwin")
         class Bad:
@@ -104,25 +129,31 @@ def test_plugin_heuristic_that_raises(tmp_path):
         @hookimpl
         def vftwin_register_heuristics(register):
             register(Bad())
-    """)
+    """,
+    )
     r = _vftwin(["plan", "rectangular_prism_small/4", "--heuristic", "bad"], site)
     assert r.returncode == 4 and "heuristic raised" in r.stderr and "bad heuristic" in r.stderr
 
 
 def test_plugin_with_unknown_hook(tmp_path):
-    site = _fake_dist(tmp_path, """
+    site = _fake_dist(
+        tmp_path,
+        """
         import pluggy
         hookimpl = pluggy.HookimplMarker("vftwin")
         @hookimpl
         def vftwin_register_nothing(register):
             pass
-    """)
+    """,
+    )
     r = _vftwin(["plugins", "list"], site)
     assert r.returncode == 4 and "unknown hook" in r.stderr
 
 
 def test_duplicate_name_is_refused(tmp_path):
-    site = _fake_dist(tmp_path, """
+    site = _fake_dist(
+        tmp_path,
+        """
         import pluggy
         hookimpl = pluggy.HookimplMarker("vftwin")
         class Again:
@@ -132,7 +163,8 @@ def test_duplicate_name_is_refused(tmp_path):
         @hookimpl
         def vftwin_register_strategies(register):
             register(Again())
-    """)
+    """,
+    )
     r = _vftwin(["plugins", "list"], site)
     assert r.returncode == 4 and "already registered by builtin" in r.stderr
 

@@ -37,14 +37,20 @@ def describe(obj: ObjectModel) -> dict[str, Any]:
                 "id": f.id,
                 "normal": f.normal.tolist(),
                 "vertices": f.vertices.tolist(),
-                "frame": {"origin": f.centroid.tolist(), "u": f.u_axis.tolist(), "v": f.v_axis.tolist()},
+                "frame": {
+                    "origin": f.centroid.tolist(),
+                    "u": f.u_axis.tolist(),
+                    "v": f.v_axis.tolist(),
+                },
                 "polygon": [list(p) for p in f.polygon.exterior.coords[:-1]],
             }
             for f in obj.faces.values()
         ],
         "parallel_pairs": [list(p) for p in obj.parallel_pairs()],
-        "regions": {r.name: {"face": r.face, "polygon": [list(p) for p in r.polygon.exterior.coords[:-1]]}
-                    for r in obj.regions.values()},
+        "regions": {
+            r.name: {"face": r.face, "polygon": [list(p) for p in r.polygon.exterior.coords[:-1]]}
+            for r in obj.regions.values()
+        },
         "tasks": sorted(obj.tasks),
     }
 
@@ -61,7 +67,12 @@ def objects_list(catalog_dirs: CatalogOpt = None, as_json: JsonOpt = False) -> N
     for c in ("name", "shape", "faces", "regions", "tasks", "mass_kg", "folder"):
         t.add_column(c)
     for r in rows:
-        t.add_row(*(str(r[c]) for c in ("name", "shape", "faces", "regions", "tasks", "mass_kg", "folder")))
+        t.add_row(
+            *(
+                str(r[c])
+                for c in ("name", "shape", "faces", "regions", "tasks", "mass_kg", "folder")
+            )
+        )
     stdout.print(t)
 
 
@@ -77,14 +88,21 @@ def objects_show(
         emit_json(describe(obj))
         return
     stdout.print(f"[bold]{obj.name}[/bold]  {obj.description}")
-    stdout.print(f"shape {obj.shape}  mass {obj.mass} kg  friction {obj.friction}  volume "
-                 f"{obj.volume * 1e6:.2f} cm^3")
+    stdout.print(
+        f"shape {obj.shape}  mass {obj.mass} kg  friction {obj.friction}  volume "
+        f"{obj.volume * 1e6:.2f} cm^3"
+    )
     t = Table(title="faces (frame: origin at the centroid, u along the first edge, v = n x u)")
     for c in ("id", "normal", "area mm^2", "neighbours", "opposite"):
         t.add_column(c)
     for f in obj.faces.values():
-        t.add_row(f.id, "[" + ", ".join(f"{x:+.3f}" for x in f.normal) + "]", f"{f.area * 1e6:.1f}",
-                  " ".join(sorted(obj.adjacency[f.id])), str(obj.opposite_face(f.id) or "-"))
+        t.add_row(
+            f.id,
+            "[" + ", ".join(f"{x:+.3f}" for x in f.normal) + "]",
+            f"{f.area * 1e6:.1f}",
+            " ".join(sorted(obj.adjacency[f.id])),
+            str(obj.opposite_face(f.id) or "-"),
+        )
     stdout.print(t)
     if obj.regions:
         t = Table(title="regions (face frame, mm)")
@@ -92,7 +110,9 @@ def objects_show(
         t.add_column("face")
         t.add_column("polygon")
         for r in obj.regions.values():
-            pts = " ".join(f"({x * 1e3:.1f},{y * 1e3:.1f})" for x, y in r.polygon.exterior.coords[:-1])
+            pts = " ".join(
+                f"({x * 1e3:.1f},{y * 1e3:.1f})" for x, y in r.polygon.exterior.coords[:-1]
+            )
             t.add_row(r.name, r.face, pts)
         stdout.print(t)
     stdout.print("tasks: " + (", ".join(t.id for t in obj.tasks.values()) or "none"))
@@ -111,13 +131,23 @@ def tasks_list(
         obj, task = cat.task(tid)
         st = task.start
         ref = task.reference or {}
-        rows.append({
-            "id": tid,
-            "start": {"left_face": st.left_face, "right_face": st.right_face, "distal": list(st.distal),
-                      "d_left": st.d_left, "d_right": st.d_right, "z": st.z},
-            "goals": list(task.goals),
-            "reference": {"status": ref.get("status"), "cost": ref.get("cost")} if ref else None,
-        })
+        rows.append(
+            {
+                "id": tid,
+                "start": {
+                    "left_face": st.left_face,
+                    "right_face": st.right_face,
+                    "distal": list(st.distal),
+                    "d_left": st.d_left,
+                    "d_right": st.d_right,
+                    "z": st.z,
+                },
+                "goals": list(task.goals),
+                "reference": {"status": ref.get("status"), "cost": ref.get("cost")}
+                if ref
+                else None,
+            }
+        )
     if as_json:
         emit_json({"tasks": rows})
         return
@@ -127,6 +157,11 @@ def tasks_list(
     for r in rows:
         s = r["start"]
         ref = r["reference"] or {}
-        t.add_row(r["id"], f"{s['left_face']}/{s['right_face']} {s['distal']} {s['d_left']} {s['d_right']} {s['z']}",
-                  " ".join(r["goals"]), f"{ref.get('status', '-')} {ref.get('cost') or ''}")
+        faces = f"{s['left_face']}/{s['right_face']}"
+        t.add_row(
+            r["id"],
+            f"{faces} {s['distal']} {s['d_left']} {s['d_right']} {s['z']}",
+            " ".join(r["goals"]),
+            f"{ref.get('status', '-')} {ref.get('cost') or ''}",
+        )
     stdout.print(t)

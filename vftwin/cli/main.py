@@ -5,12 +5,17 @@ from __future__ import annotations
 import os
 import sys
 
+# Importing a command module registers its commands on the groups in app.py.
+from vftwin.cli import (  # noqa: E402,F401  # noqa: E402,F401
+    authoring_cmds,
+    campaign_cmds,
+    catalog_cmds,
+    plan_cmds,
+    plugin_cmds,
+    twin_cmds,
+)
 from vftwin.cli.app import app, stderr
 from vftwin.errors import VftwinError
-
-# Importing a command module registers its commands on the groups in app.py.
-from vftwin.cli import catalog_cmds, plan_cmds, plugin_cmds  # noqa: E402,F401
-from vftwin.cli import authoring_cmds, twin_cmds, campaign_cmds  # noqa: E402,F401
 
 DEBUG_ENV = "VFTWIN_DEBUG"
 

@@ -21,7 +21,10 @@ def plan_summary(doc: dict) -> dict:
         "cost": doc["totals"]["cost"],
         "actions": [s["primitive"] for s in doc["steps"]],
         "stats": doc["stats"],
-        "final": {"overlap": doc["totals"]["overlap"], "goal_reached": doc["totals"]["goal_reached"]},
+        "final": {
+            "overlap": doc["totals"]["overlap"],
+            "goal_reached": doc["totals"]["goal_reached"],
+        },
         "strategy": doc["strategy"],
         "heuristic": doc["heuristic"],
     }
@@ -30,23 +33,42 @@ def plan_summary(doc: dict) -> dict:
 @app.command("plan")
 def plan_cmd(
     task_id: Annotated[str, typer.Argument(help="OBJECT/TASK, e.g. square_prism/1")] = DEFAULT_TASK,
-    search: Annotated[str, typer.Option("--search", help="astar | weighted-astar | greedy | dijkstra | a plugin")] = "astar",
-    heuristic: Annotated[str, typer.Option("--heuristic", help="unfold | paper | zero | a plugin")] = "unfold",
-    weight: Annotated[float, typer.Option("--weight", help="w of weighted-astar (f = g + w h)")] = 1.0,
+    search: Annotated[
+        str, typer.Option("--search", help="astar | weighted-astar | greedy | dijkstra | a plugin")
+    ] = "astar",
+    heuristic: Annotated[
+        str, typer.Option("--heuristic", help="unfold | paper | zero | a plugin")
+    ] = "unfold",
+    weight: Annotated[
+        float, typer.Option("--weight", help="w of weighted-astar (f = g + w h)")
+    ] = 1.0,
     resolution: Annotated[float, typer.Option("--resolution", help="slide/move step, m")] = 0.005,
     time_limit: Annotated[float | None, typer.Option("--time-limit", help="seconds")] = None,
     node_budget: Annotated[int, typer.Option("--node-budget", help="max expansions")] = 2_000_000,
-    allow_after_pivot: Annotated[bool, typer.Option("--allow-after-pivot", help="switch off the nothing-after-pivot constraint")] = False,
-    output: Annotated[Path | None, typer.Option("-o", "--output", help="write the plan file here")] = None,
+    allow_after_pivot: Annotated[
+        bool,
+        typer.Option("--allow-after-pivot", help="switch off the nothing-after-pivot constraint"),
+    ] = False,
+    output: Annotated[
+        Path | None, typer.Option("-o", "--output", help="write the plan file here")
+    ] = None,
     catalog_dirs: CatalogOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Plan a task: the cheapest sequence of primitives moving both contacts into goal regions."""
     if search == "weighted-astar" and weight == 1.0 and heuristic == "paper":
         weight = 100.0  # the authors' f = g + 100 h
-    doc = plan(task_id, catalog_dirs=catalog_dirs, strategy=search, heuristic=heuristic, weight=weight,
-               resolution=resolution, time_limit=time_limit, node_budget=node_budget,
-               disabled_constraints=("nothing_after_pivot",) if allow_after_pivot else ())
+    doc = plan(
+        task_id,
+        catalog_dirs=catalog_dirs,
+        strategy=search,
+        heuristic=heuristic,
+        weight=weight,
+        resolution=resolution,
+        time_limit=time_limit,
+        node_budget=node_budget,
+        disabled_constraints=("nothing_after_pivot",) if allow_after_pivot else (),
+    )
     if output is not None:
         atomic_write_json(output, doc)
     summary = plan_summary(doc)
@@ -56,22 +78,40 @@ def plan_cmd(
         emit_json(summary)
     else:
         st = doc["stats"]
-        stdout.print(f"[bold]{doc['task']}[/bold]: {doc['status']}, cost {doc['totals']['cost']:g}, "
-                     f"{len(doc['steps'])} steps ({doc['strategy']} + {doc['heuristic']}; "
-                     f"{st['expanded']} expanded, {st['generated']} generated, {st['time_s'] * 1e3:.1f} ms)")
+        stdout.print(
+            f"[bold]{doc['task']}[/bold]: {doc['status']}, cost {doc['totals']['cost']:g}, "
+            f"{len(doc['steps'])} steps ({doc['strategy']} + {doc['heuristic']}; "
+            f"{st['expanded']} expanded, {st['generated']} generated, {st['time_s'] * 1e3:.1f} ms)"
+        )
         if doc["message"]:
             stdout.print(doc["message"])
         t = Table()
-        for c in ("#", "primitive", "pads L/R", "pos. ctl", "d_L mm", "d_R mm", "z mm",
-                  "faces", "overlap"):
+        for c in (
+            "#",
+            "primitive",
+            "pads L/R",
+            "pos. ctl",
+            "d_L mm",
+            "d_R mm",
+            "z mm",
+            "faces",
+            "overlap",
+        ):
             t.add_column(c, no_wrap=True)
         for s in doc["steps"]:
             a = s["after"]
             ctl = [k for k, v in s["control"].items() if v == "position"]
-            t.add_row(str(s["index"] + 1), s["primitive"], f"{s['pads']['left']}/{s['pads']['right']}",
-                      "+".join(ctl), f"{a['state']['d_left'] * 1e3:.1f}", f"{a['state']['d_right'] * 1e3:.1f}",
-                      f"{a['state']['z'] * 1e3:.1f}", f"{a['state']['left_face']}/{a['state']['right_face']}",
-                      f"{a['overlap']['left']:.2f}/{a['overlap']['right']:.2f}")
+            t.add_row(
+                str(s["index"] + 1),
+                s["primitive"],
+                f"{s['pads']['left']}/{s['pads']['right']}",
+                "+".join(ctl),
+                f"{a['state']['d_left'] * 1e3:.1f}",
+                f"{a['state']['d_right'] * 1e3:.1f}",
+                f"{a['state']['z'] * 1e3:.1f}",
+                f"{a['state']['left_face']}/{a['state']['right_face']}",
+                f"{a['overlap']['left']:.2f}/{a['overlap']['right']:.2f}",
+            )
         stdout.print(t)
         ov = doc["totals"]["overlap"]
         stdout.print(f"predicted final overlap: left {ov['left']:.3f}, right {ov['right']:.3f}")

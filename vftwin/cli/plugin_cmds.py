@@ -23,8 +23,16 @@ def plugins_list(as_json: JsonOpt = False) -> None:
                 extra["default_enabled"] = bool(getattr(o, "default_enabled", False))
             if kind == "heuristic":
                 extra["admissible"] = bool(getattr(o, "admissible", False))
-            rows.append({"kind": kind, "name": e.name, "source": e.source, "module": e.module,
-                         "description": getattr(o, "description", ""), **extra})
+            rows.append(
+                {
+                    "kind": kind,
+                    "name": e.name,
+                    "source": e.source,
+                    "module": e.module,
+                    "description": getattr(o, "description", ""),
+                    **extra,
+                }
+            )
     if as_json:
         emit_json({"plugins": rows})
         return
@@ -32,6 +40,8 @@ def plugins_list(as_json: JsonOpt = False) -> None:
     for c in ("kind", "name", "source", "module", "notes"):
         t.add_column(c)
     for r in rows:
-        notes = ", ".join(f"{k}={r[k]}" for k in ("family", "default_enabled", "admissible") if k in r)
+        notes = ", ".join(
+            f"{k}={r[k]}" for k in ("family", "default_enabled", "admissible") if k in r
+        )
         t.add_row(r["kind"], r["name"], r["source"], r["module"], notes)
     stdout.print(t)

@@ -8,8 +8,8 @@ adds the finger offsets `d_left`, `d_right` and the pad elevation `z` (MODEL.md 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -78,9 +78,14 @@ class Contact:
 
     __slots__ = ("face", "area", "st_box", "_polygon", "_make")
 
-    def __init__(self, face: str, area: float, polygon: Polygon | None = None,
-                 st_box: tuple[float, float, float, float] | None = None,
-                 make: Callable[[], Polygon] | None = None) -> None:
+    def __init__(
+        self,
+        face: str,
+        area: float,
+        polygon: Polygon | None = None,
+        st_box: tuple[float, float, float, float] | None = None,
+        make: Callable[[], Polygon] | None = None,
+    ) -> None:
         self.face = face
         self.area = area
         self.st_box = st_box
@@ -188,7 +193,9 @@ class GraspSpace:
         t = g.t_centre + z
         return self._face_poly(gid, side, box(s0 - d, t - h / 2, s0 - d + L, t + h / 2))
 
-    def st_box_of(self, gid: int, side: str, pts3: np.ndarray) -> tuple[float, float, float, float] | None:
+    def st_box_of(
+        self, gid: int, side: str, pts3: np.ndarray
+    ) -> tuple[float, float, float, float] | None:
         g = self.grasps[gid]
         return st_rectangle(np.column_stack([pts3 @ g.distal, pts3 @ g.normal_h]))
 
@@ -206,12 +213,18 @@ class GraspSpace:
         if fb is not None:
             L, h = self.hand.finger_length, self.hand.pad_height
             s0, t = fb[0], g.t_centre + z
-            b = (max(s0 - d, fb[0]), max(t - h / 2, fb[1]), min(s0 - d + L, fb[2]), min(t + h / 2, fb[3]))
+            b = (
+                max(s0 - d, fb[0]),
+                max(t - h / 2, fb[1]),
+                min(s0 - d + L, fb[2]),
+                min(t + h / 2, fb[3]),
+            )
             ds, dt = b[2] - b[0], b[3] - b[1]
             if ds <= 1e-12 or dt <= 1e-12:
                 return Contact(g.face(side), 0.0, Polygon(), st_box=None)
-            return Contact(g.face(side), ds * dt, st_box=b,
-                           make=lambda: self._face_poly(gid, side, box(*b)))
+            return Contact(
+                g.face(side), ds * dt, st_box=b, make=lambda: self._face_poly(gid, side, box(*b))
+            )
         poly = self.pad_polygon(gid, side, d, z).intersection(face.polygon)
         if not isinstance(poly, Polygon):
             poly = Polygon()
@@ -234,7 +247,10 @@ class GraspSpace:
         return p
 
     def contacts(self, s: GraspState) -> tuple[Contact, Contact]:
-        return (self.contact(s.grasp, LEFT, s.d_left, s.z), self.contact(s.grasp, RIGHT, s.d_right, s.z))
+        return (
+            self.contact(s.grasp, LEFT, s.d_left, s.z),
+            self.contact(s.grasp, RIGHT, s.d_right, s.z),
+        )
 
     # -- rotations about the hand normal --------------------------------------------------
     def _rotation(self, gid: int, ccw: bool) -> tuple[int, float, float] | None:

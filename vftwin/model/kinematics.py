@@ -71,7 +71,9 @@ def _wrap(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
 
 
-def any_angles(hand: Hand, d_left: float, d_right: float, width: float) -> tuple[float, float] | None:
+def any_angles(
+    hand: Hand, d_left: float, d_right: float, width: float
+) -> tuple[float, float] | None:
     """Angles for a grasp held with both pads high: either closed chain will do."""
     return finger_angles(hand, d_left, d_right, width, FIXED_LEFT) or finger_angles(
         hand, d_left, d_right, width, FIXED_RIGHT

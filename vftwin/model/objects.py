@@ -96,7 +96,9 @@ class ObjectModel:
                     f"(a vertex lies {d.max() * 1e3:.3f} mm outside its plane)",
                     where,
                 )
-        open_faces = [fid for fid, f in self.faces.items() if len(self.adjacency[fid]) < len(f.vertices)]
+        open_faces = [
+            fid for fid, f in self.faces.items() if len(self.adjacency[fid]) < len(f.vertices)
+        ]
         if open_faces:
             raise InputError(
                 f"faces {', '.join(open_faces)} do not share all their edges: the surface is not "
@@ -136,8 +138,7 @@ class ObjectModel:
     def volume(self) -> float:
         return float(
             sum(
-                f.area * float((f.centroid - self.centroid) @ f.normal)
-                for f in self.faces.values()
+                f.area * float((f.centroid - self.centroid) @ f.normal) for f in self.faces.values()
             )
             / 3.0
         )
@@ -270,5 +271,7 @@ def load_object_file(path: Path) -> ObjectModel:
     try:
         spec = json.loads(text)
     except json.JSONDecodeError as e:
-        raise InputError(f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", str(path)) from None
+        raise InputError(
+            f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", str(path)
+        ) from None
     return object_from_spec(spec, path.parent)

@@ -28,8 +28,9 @@ def make_problem(
     disabled_constraints: Sequence[str] = (),
 ) -> Problem:
     obj, task = Catalog(catalog_dirs).task(task_id)
-    return build_problem(obj, task, load_hand(hand), resolution=resolution,
-                         disabled_constraints=disabled_constraints)
+    return build_problem(
+        obj, task, load_hand(hand), resolution=resolution, disabled_constraints=disabled_constraints
+    )
 
 
 def solve(
@@ -73,10 +74,22 @@ def plan(
 ) -> dict[str, Any]:
     """Plan a catalog task; returns the plan-file document (docs/formats.md)."""
     t0 = time.perf_counter()
-    problem = make_problem(task_id, catalog_dirs=catalog_dirs, hand=hand, resolution=resolution,
-                           disabled_constraints=disabled_constraints)
-    result = solve(problem, strategy=strategy, heuristic=heuristic, weight=weight,
-                   time_limit=time_limit, node_budget=node_budget, started=t0)
+    problem = make_problem(
+        task_id,
+        catalog_dirs=catalog_dirs,
+        hand=hand,
+        resolution=resolution,
+        disabled_constraints=disabled_constraints,
+    )
+    result = solve(
+        problem,
+        strategy=strategy,
+        heuristic=heuristic,
+        weight=weight,
+        time_limit=time_limit,
+        node_budget=node_budget,
+        started=t0,
+    )
     return plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
 
 

@@ -15,7 +15,9 @@ from vftwin.planner.problem import Problem
 from vftwin.planner.search import Key, history_memory
 
 
-def reachable_graph(problem: Problem, max_nodes: int = 500_000) -> dict[Key, list[tuple[Key, float]]]:
+def reachable_graph(
+    problem: Problem, max_nodes: int = 500_000
+) -> dict[Key, list[tuple[Key, float]]]:
     memory = history_memory(problem)
     costs = [float(p.cost(problem)) for p in problem.primitives]
     start: Key = (problem.start, memory(None))
@@ -30,11 +32,13 @@ def reachable_graph(problem: Problem, max_nodes: int = 500_000) -> dict[Key, lis
         out = edges.setdefault(key, [])
         if problem.is_goal(state):
             continue  # the search stops at goals; paths through them are never cheaper
-        for prim, c in zip(problem.primitives, costs):
+        for prim, c in zip(problem.primitives, costs, strict=True):
             child = prim.successor(problem, state)
             if child is None:
                 continue
-            if any(con.check(problem, state, prim.name, child, last) for con in problem.constraints):
+            if any(
+                con.check(problem, state, prim.name, child, last) for con in problem.constraints
+            ):
                 continue
             ck: Key = (child, memory(prim.name))
             out.append((ck, c))

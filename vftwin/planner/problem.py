@@ -51,8 +51,10 @@ class Problem:
         k = (grasp, side)
         if k not in self._goal_boxes:
             g = self.space.grasps[grasp]
-            boxes = [self.space.st_box_of(grasp, side, self.obj.region_3d(r))
-                     for r in self.goals_on(g.face(side))]
+            boxes = [
+                self.space.st_box_of(grasp, side, self.obj.region_3d(r))
+                for r in self.goals_on(g.face(side))
+            ]
             self._goal_boxes[k] = None if any(b is None for b in boxes) else boxes
         return self._goal_boxes[k]
 
@@ -154,7 +156,8 @@ def build_problem(
     cons = [
         c
         for c in reg.all("constraint")
-        if (c.default_enabled or c.name in enabled_constraints) and c.name not in disabled_constraints
+        if (c.default_enabled or c.name in enabled_constraints)
+        and c.name not in disabled_constraints
     ]
     p = Problem(
         obj=obj,

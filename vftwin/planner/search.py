@@ -15,8 +15,8 @@ from typing import Any
 
 from vftwin.errors import PluginError
 from vftwin.model.grasp import GraspState
-from vftwin.plugin_types import HeuristicFn, Strategy
 from vftwin.planner.problem import Problem
+from vftwin.plugin_types import HeuristicFn, Strategy
 
 SOLVED, PARTIAL, INFEASIBLE = "solved", "partial", "infeasible"
 
@@ -93,7 +93,9 @@ def best_first(
     g_best: dict[Key, float] = {k0: 0.0}
     last_of: dict[Key, str | None] = {k0: None}
     parent: dict[Key, tuple[Key, str] | None] = {k0: None}
-    heap: list[tuple[float, float, int, Key]] = [(prio(0.0, h_of(start, None, None), weight), 0.0, 0, k0)]
+    heap: list[tuple[float, float, int, Key]] = [
+        (prio(0.0, h_of(start, None, None), weight), 0.0, 0, k0)
+    ]
     counter = 1
     expanded = generated = reopened = 0
     best_partial: tuple[float, Key] = (problem.objective(start, 0.0), k0)
@@ -112,7 +114,7 @@ def best_first(
         if stop_reason:
             break
         expanded += 1
-        for prim, c in zip(prims, costs):
+        for prim, c in zip(prims, costs, strict=True):
             try:
                 child = prim.successor(problem, state)
             except Exception as e:
@@ -163,8 +165,17 @@ def best_first(
     return r
 
 
-def _result(status: str, key: Key, parent: dict, g_best: dict, expanded: int, generated: int,
-            reopened: int, t0: float, msg: str) -> SearchResult:
+def _result(
+    status: str,
+    key: Key,
+    parent: dict,
+    g_best: dict,
+    expanded: int,
+    generated: int,
+    reopened: int,
+    t0: float,
+    msg: str,
+) -> SearchResult:
     actions: list[str] = []
     states: list[GraspState] = []
     k: Key | None = key

@@ -16,8 +16,14 @@ class Workspace:
     default_enabled: bool = True
     uses_last_action: bool = False
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
+    def check(
+        self,
+        problem: Problem,
+        parent: GraspState,
+        action: str,
+        child: GraspState,
+        parent_action: str | None,
+    ) -> str | None:
         h = problem.hand
         for side in SIDES:
             d = child.d(side)
@@ -33,8 +39,14 @@ class NothingAfterPivot:
     default_enabled: bool = True
     uses_last_action: bool = True
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
+    def check(
+        self,
+        problem: Problem,
+        parent: GraspState,
+        action: str,
+        child: GraspState,
+        parent_action: str | None,
+    ) -> str | None:
         return "no primitive after a pivot" if parent_action == "pivot" else None
 
     def memory(self, action: str | None) -> bool:
@@ -49,8 +61,14 @@ class MinContactArea:
     default_enabled: bool = True
     uses_last_action: bool = False
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
+    def check(
+        self,
+        problem: Problem,
+        parent: GraspState,
+        action: str,
+        child: GraspState,
+        parent_action: str | None,
+    ) -> str | None:
         for c in problem.space.contacts(child):
             if c.area < problem.min_contact_area:
                 return f"contact on face {c.face} is {c.area * 1e6:.0f} mm^2"

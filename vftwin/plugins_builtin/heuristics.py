@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from itertools import product
@@ -9,12 +10,13 @@ from itertools import product
 from shapely import Point, Polygon
 
 from vftwin.hookspecs import hookimpl
-from vftwin.model.grasp import SIDES, GraspState
+from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.model.unfolding import net
-from vftwin.plugin_types import HeuristicFn
 from vftwin.planner.problem import Problem
+from vftwin.plugin_types import HeuristicFn
 
 INF = math.inf
+MAX_WALK = 8  # rotations: walks along the belt enumerated exactly up to this many
 
 
 @dataclass(frozen=True)
@@ -97,8 +99,12 @@ class _UnfoldBound:
         self.cache: dict[int, tuple[bool, list[tuple[float, float]]]] = {}
         self.pos: dict[int, tuple[int, int]] = {}  # grasp -> (belt id, position)
         self.belts: list[list[int]] = []
+        self.lengths: list[tuple[list[float] | None, list[float] | None]] = []
         self.slide_cache: dict[tuple, float] = {}
+        self.d_iv_cache: dict[tuple, list[tuple[float, float]] | None] = {}
+        self.h_cache: dict[GraspState, float] = {}
         self.pivot_cache: dict[tuple, float] = {}
+        self.route_cache: dict[tuple, list[tuple[int, float]]] = {}
         self.landing_cache: dict[int, list[tuple[float, float]] | None] = {}
         self._lat: tuple[float, float] | None | bool = False
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
@@ -117,6 +123,18 @@ class _UnfoldBound:
         closed = r is not None and r[0] == gid
         bid = len(self.belts)
         self.belts.append(seq if closed else [gid])
+        belt = self.belts[bid]
+        m = len(belt)
+        lccw = [sp.rotation(belt[q], True) for q in range(m)]
+        lcw = [sp.rotation(belt[q], False) for q in range(m)]
+        ok_ccw = m > 1 and all(r and r[0] == belt[(q + 1) % m] for q, r in enumerate(lccw))
+        ok_cw = m > 1 and all(r and r[0] == belt[(q - 1) % m] for q, r in enumerate(lcw))
+        self.lengths.append(
+            (
+                [r[2] for r in lccw] if ok_ccw else None,  # type: ignore[index]
+                [r[2] for r in lcw] if ok_cw else None,
+            )
+        )  # type: ignore[index]
         for i, g in enumerate(self.belts[bid]):
             self.pos[g] = (bid, i)
         return self.pos[gid]
@@ -152,12 +170,53 @@ class _UnfoldBound:
                 out.append((lo, hi))
         return faces_ok, out
 
+    def _routes(self, bid: int, i: int, j: int) -> list[tuple[int, float]]:
+        """(rotations, d_left shift) of every walk along the belt from position i to j with
+        at most MAX_WALK rotations (the fewest rotations for each distinct shift), plus one
+        (MAX_WALK + 1, nan) standing for all longer walks. A rotation shifts d exactly
+        (ccw: d_left += l, d_right -= l), whatever slides come between."""
+        key = (bid, i, j)
+        if key in self.route_cache:
+            return self.route_cache[key]
+        lccw, lcw = self.lengths[bid]
+        m = len(self.belts[bid])
+        if lccw is None or lcw is None:
+            k = min((j - i) % m, (i - j) % m)
+            out = [(k, 0.0 if k == 0 else math.nan)]
+        else:
+            best: dict[float, int] = {}
+            frontier = {(i, 0.0)}
+            seen = set(frontier)
+            for r in range(MAX_WALK + 1):
+                for pos, sh in frontier:
+                    if pos == j:
+                        best.setdefault(sh, r)
+                nxt = set()
+                for pos, sh in frontier:
+                    for npos, nsh in (
+                        ((pos + 1) % m, rnd(sh + lccw[pos])),
+                        ((pos - 1) % m, rnd(sh - lcw[pos])),
+                    ):
+                        if (npos, nsh) not in seen:
+                            seen.add((npos, nsh))
+                            nxt.add((npos, nsh))
+                frontier = nxt
+            out = sorted(((r, sh) for sh, r in best.items()))
+            out.append((MAX_WALK + 1, math.nan))
+        self.route_cache[key] = out
+        return out
+
     def __call__(self, s: GraspState, a: str | None, pa: str | None) -> float:
+        v = self.h_cache.get(s)
+        if v is None:
+            v = self.h_cache[s] = self._estimate(s)
+        return v
+
+    def _estimate(self, s: GraspState) -> float:
         if self.p.is_goal(s):
             return 0.0
         bid, i = self._belt(s.grasp)
         belt = self.belts[bid]
-        m = len(belt)
         g = self.p.space.grasps[s.grasp]
         t = g.t_centre + s.z
         res = self.p.resolution
@@ -169,36 +228,40 @@ class _UnfoldBound:
         move_lo = g.t_min + self.p.hand.move_clearance
         move_hi = g.t_max - self.p.hand.pad_height / 2
         for j, gj in enumerate(belt):
-            k = min((j - i) % m, (i - j) % m)
-            if self.rot * k >= best:
-                continue
             if gj not in self.cache:
                 self.cache[gj] = self._z_intervals(gj)
             faces_ok, ivs = self.cache[gj]
             if not faces_ok:
                 continue
-            # staying on these faces without rotating, the pads must also slide into the
-            # goals' distal extent; a path that rotates away and back pays two rotations
-            slides = min(self._slides(s), 2 * self.rot) if j == i else 0.0
-            here = pivot_branch
-            if self.terminal_pivot:
-                landings = self._landings(gj)
-                if landings is not None:
-                    k2 = (gj, round(t, 9), s.d_left if j == i else None)
-                    if k2 not in self.pivot_cache:
-                        self.pivot_cache[k2] = self._pivot_bound(landings, t, k2[2])
-                    here = self.pivot_cache[k2]
+            # fewest moves into a height band that fits goals on both fingers (no pivot)
+            moves = INF
             for lo, hi in ivs:
                 if lo - 1e-9 <= t <= hi + 1e-9:
-                    here = min(here, slides)
-                    continue
+                    moves = 0
+                    break
                 # moves keep the pads within [t_min + clearance, t_max - pad/2] (MODEL.md §3)
                 lo, hi = max(lo, move_lo), min(hi, move_hi)
                 if t < move_lo - 1e-9 or t > move_hi + 1e-9 or lo > hi + 1e-9:
                     continue
-                moves = self._moves(max(0.0, lo - t, t - hi), res)
-                here = min(here, self.move * moves + slides)
-            best = min(best, self.rot * k + here)
+                moves = min(moves, self._moves(max(0.0, lo - t, t - hi), res))
+            landings = self._landings(gj) if self.terminal_pivot else None
+            for k, shift in self._routes(bid, i, j):  # sorted by rotations
+                if self.rot * k >= best:
+                    break
+                known = not math.isnan(shift)
+                dl = rnd(s.d_left + shift) if known else s.d_left
+                dr = rnd(s.d_right - shift) if known else s.d_right
+                # the pads must also slide into the goals' distal extent at grasp gj
+                slides = self._slides(GraspState(gj, dl, dr, s.z)) if known else 0.0
+                here = pivot_branch
+                if landings is not None:
+                    key = (gj, round(t, 9), (dl, dr) if known else None)
+                    if key not in self.pivot_cache:
+                        self.pivot_cache[key] = self._pivot_bound(landings, t, key[2])
+                    here = self.pivot_cache[key]
+                if moves < INF:
+                    here = min(here, self.move * moves + slides)
+                best = min(best, self.rot * k + here)
         return best
 
     def _lattice(self) -> tuple[float, float] | None:
@@ -225,83 +288,138 @@ class _UnfoldBound:
         self._lat = lat
         return lat
 
-    def _landings(self, gid: int) -> list[tuple[float, float]] | None:
-        """Pad heights t and d_left on the lattice from which a pivot at grasp `gid` puts the
-        left contact inside a goal (the pivot's own limits included); None = no bound."""
+    def _landings(self, gid: int) -> dict[float, tuple[list[float], list[float]]] | None:
+        """For each pad height t on the lattice from which a pivot at grasp `gid` can put both
+        contacts inside goals: the d_left values that land the left contact and the d_right
+        values that land the right one (for some d_left). The pivot's own limits included;
+        None = no bound (off-lattice states)."""
         if gid in self.landing_cache:
             return self.landing_cache[gid]
         lat = self._lattice()
-        out: list[tuple[float, float]] | None = None
+        out: dict[float, tuple[list[float], list[float]]] | None = None
         if lat is not None:
             p, sp, res = self.p, self.p.space, self.p.resolution
             hand, g = p.hand, sp.grasps[gid]
-            from vftwin.model.grasp import rnd
-
+            tol = 1 - p.goal_tol
             t_lo = g.t_min + hand.pivot_clearance
-            t_hi = g.t_max
-            ts = [lat[0] + k * res for k in range(int((t_hi - lat[0]) // res) + 2)]
+            ts = [lat[0] + k * res for k in range(int((g.t_max - lat[0]) // res) + 2)]
             ts += [lat[0] - k * res for k in range(1, int((lat[0] - g.t_min) // res) + 2)]
-            ds = [lat[1] + k * res for k in range(int(hand.d_max // res) + 2)]
-            out = []
+            ds = [rnd(lat[1] + k * res) for k in range(int(hand.d_max // res) + 2)]
+            ds = [d for d in ds if hand.d_min - 1e-9 <= d <= hand.d_max + 1e-9]
+            out = {}
             for t in ts:
-                if t < t_lo - 1e-9 or t > t_hi + 1e-9:
+                if t < t_lo - 1e-9 or t > g.t_max + 1e-9:
                     continue
+                z = rnd(t - g.t_centre)
+                left, centres = [], {}
                 for d in ds:
-                    if d < hand.d_min - 1e-9 or d > hand.d_max + 1e-9:
-                        continue
-                    st = GraspState(gid, rnd(d), rnd(d), rnd(t - g.t_centre))
-                    r = sp.pivoted(st)
+                    r = sp.pivoted(GraspState(gid, d, d, z))
                     if r is None:
                         continue
                     new = r[0]
-                    if p.overlap(new.grasp, "left", new.d_left, new.z) >= 1 - p.goal_tol:
-                        out.append((t, d))
+                    if p.overlap(new.grasp, "left", new.d_left, new.z) >= tol:
+                        left.append(d)
+                    c = sp.contact(gid, "left", d, z)
+                    centres.setdefault(_centre_key(c), d)  # the right result depends on it only
+                if not left:
+                    continue
+                right = set()
+                for dl in centres.values():
+                    for d in ds:
+                        r = sp.pivoted(GraspState(gid, dl, d, z))
+                        if (
+                            r is not None
+                            and p.overlap(r[0].grasp, "right", r[0].d_right, r[0].z) >= tol
+                        ):
+                            right.add(d)
+                if right:
+                    out[round(t, 9)] = (left, sorted(right))
         self.landing_cache[gid] = out
         return out
 
-    def _pivot_bound(self, landings: list[tuple[float, float]], t: float, d_left: float | None) -> float:
-        """25 + the fewest moves (and, without rotating, slides of the left pad) to a
-        height and d_left from which the pivot lands the left contact in a goal."""
+    def _pivot_bound(
+        self,
+        landings: dict[float, tuple[list[float], list[float]]],
+        t: float,
+        d: tuple[float, float] | None,
+    ) -> float:
+        """25 + the fewest moves to a height from which a pivot lands both contacts in goals,
+        plus (when d on arrival is known) the fewest slides of both pads to landing values."""
         res, best = self.p.resolution, INF
-        for tt, dd in landings:
+        slide = self.p.costs["slide"]
+        for tt, (dls, drs) in landings.items():
             c = self.move * self._moves(abs(tt - t), res)
-            if d_left is not None:
-                c += min(self._moves(abs(dd - d_left), res) * self.p.costs["slide"], 2 * self.rot)
+            if d is not None:
+                c += (self._nearest(dls, d[0]) + self._nearest(drs, d[1])) * slide
             best = min(best, c)
         return self.pivot + best
 
     def _slides(self, s: GraspState) -> float:
         """Fewest slide steps putting each pad's distal extent inside a goal's (rectangular
         faces only; 0 where the face is not rectangular in the hand's axes)."""
-        key = (s.grasp, s.d_left, s.d_right)
-        if key in self.slide_cache:
-            return self.slide_cache[key]
-        p, sp, g = self.p, self.p.space, self.p.space.grasps[s.grasp]
-        L, res = p.hand.finger_length, p.resolution
-        total = 0.0
-        for side in SIDES:
+        return self._slides_one(s.grasp, "left", s.d_left) + self._slides_one(
+            s.grasp, "right", s.d_right
+        )
+
+    def _d_intervals(self, gid: int, side: str) -> list[tuple[float, float]] | None:
+        """The d values (intervals) that keep this pad's distal extent within some goal."""
+        key = (gid, side)
+        if key not in self.d_iv_cache:
+            p, sp, g = self.p, self.p.space, self.p.space.grasps[gid]
             face = p.obj.faces[g.face(side)]
-            if sp.face_st_box(s.grasp, side) is None:
-                continue
-            a, b = face.extent(g.distal)
-            d = s.d(side)
-            steps = INF
-            for goal in p.goals_on(face.id):
-                pts = p.obj.region_3d(goal) @ g.distal
-                ga, gb = float(pts.min()), float(pts.max())
-                # contact spans [max(a - d, a), min(a - d + L, b)]: need it within [ga, gb]
-                lo = a + L - gb if gb < b - 1e-9 else -INF  # d >= lo keeps the tip end in
-                hi = a - ga if ga > a + 1e-9 else INF  # d <= hi keeps the proximal end in
-                if lo > hi + 1e-12:
-                    continue
-                steps = min(steps, self._moves(max(0.0, lo - d, d - hi), res))
-            total += 0.0 if steps == INF else steps * p.costs["slide"]
-        self.slide_cache[key] = total
-        return total
+            ivs: list[tuple[float, float]] | None = None
+            if sp.face_st_box(gid, side) is not None:
+                L = p.hand.finger_length
+                a, b = face.extent(g.distal)
+                ivs = []
+                for goal in p.goals_on(face.id):
+                    pts = p.obj.region_3d(goal) @ g.distal
+                    ga, gb = float(pts.min()), float(pts.max())
+                    # contact spans [a, min(a - d + L, b)]: it must lie within [ga, gb]
+                    lo = a + L - gb if gb < b - 1e-9 else -INF  # d >= lo keeps the tip end in
+                    hi = a - ga if ga > a + 1e-9 else INF  # d <= hi keeps the proximal end in
+                    if lo <= hi + 1e-12:
+                        ivs.append((lo, hi))
+                if not ivs:
+                    ivs = None  # no goal fits here by distal extent: leave it to the other bounds
+            self.d_iv_cache[key] = ivs
+        return self.d_iv_cache[key]
+
+    def _slides_one(self, gid: int, side: str, d: float) -> float:
+        key = (gid, side, d)
+        v = self.slide_cache.get(key)
+        if v is None:
+            ivs = self._d_intervals(gid, side)
+            v = 0.0
+            if ivs is not None:
+                res = self.p.resolution
+                v = min(self._moves(max(0.0, lo - d, d - hi), res) for lo, hi in ivs)
+                v *= self.p.costs["slide"]
+            self.slide_cache[key] = v
+        return v
+
+    def _nearest(self, xs: list[float], x: float) -> int:
+        """Fewest resolution steps from x to a value of the sorted list xs."""
+        i = bisect.bisect_left(xs, x)
+        best = INF
+        for k in (i - 1, i):
+            if 0 <= k < len(xs):
+                best = min(best, self._moves(abs(xs[k] - x), self.p.resolution))
+        return best  # type: ignore[return-value]
 
     @staticmethod
     def _moves(dist: float, res: float) -> int:
         return math.ceil(dist / res - 1e-6) if dist > 0 else 0
+
+
+def _centre_key(c) -> tuple[float, float] | None:
+    if c.area <= 0:
+        return None
+    if c.st_box is not None:
+        b = c.st_box
+        return (round(b[0] + b[2], 9), round(b[1] + b[3], 9))
+    x, y = c.polygon.centroid.coords[0]
+    return (round(x, 9), round(y, 9))
 
 
 @hookimpl

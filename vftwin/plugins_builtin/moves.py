@@ -34,15 +34,19 @@ class Move:
         return problem.costs[self.family]
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
-        new = GraspState(state.grasp, state.d_left, state.d_right,
-                         rnd(state.z + self.sign * problem.resolution))
+        new = GraspState(
+            state.grasp, state.d_left, state.d_right, rnd(state.z + self.sign * problem.resolution)
+        )
         if not (move_allowed(problem, state) and move_allowed(problem, new)):
             return None
         return new
 
     def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
         return command(
-            problem, after, ("low", "low"), ("position", "position"),
+            problem,
+            after,
+            ("low", "low"),
+            ("position", "position"),
             {
                 "motion": "translate",
                 "direction": "hand_normal",

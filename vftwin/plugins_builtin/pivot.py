@@ -49,7 +49,10 @@ class Pivot:
         face = problem.obj.faces[g.left_face]
         centre = face.to_3d([cl.polygon.centroid.coords[0]])[0] if cl.area > 0 else face.centroid
         return command(
-            problem, after, ("low", "low"), ("position", "position"),
+            problem,
+            after,
+            ("low", "low"),
+            ("position", "position"),
             {
                 "motion": "pivot",
                 "axis": "contact_normal",

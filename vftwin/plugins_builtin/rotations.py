@@ -44,9 +44,16 @@ class Rotate:
         alpha = r[1] if r else 0.0
         control = ("torque", "position") if self.ccw else ("position", "torque")
         return command(
-            problem, after, ("high", "high"), control, NO_ARM,
-            rotation={"axis": "hand_normal", "angle": round((1 if self.ccw else -1) * alpha, 6),
-                      "angle_deg": round(math.degrees(alpha), 3)},
+            problem,
+            after,
+            ("high", "high"),
+            control,
+            NO_ARM,
+            rotation={
+                "axis": "hand_normal",
+                "angle": round((1 if self.ccw else -1) * alpha, 6),
+                "angle_deg": round(math.degrees(alpha), 3),
+            },
         )
 
 

@@ -48,7 +48,12 @@ class Slide:
         }[(self.side, self.sign)]
         control = ("position", "torque") if position == "left" else ("torque", "position")
         return command(
-            problem, after, pads, control, NO_ARM, self.fixed,
+            problem,
+            after,
+            pads,
+            control,
+            NO_ARM,
+            self.fixed,
             slide={"finger": self.side, "distance": self.sign * problem.resolution},
         )
 

@@ -15,7 +15,15 @@ import numpy as np
 
 from vftwin.errors import InputError
 from vftwin.twin.description import FINGER_EFFORT
-from vftwin.twin.grasp_frames import SIDES, Pose, finger_dir, joint_origin, rot_about
+from vftwin.twin.grasp_frames import (
+    SIDES,
+    Pose,
+    finger_dir,
+    joint_origin,
+    pad_normal,
+    rot_about,
+)
+from vftwin.twin.rolling import cross_section, roll_path
 from vftwin.twin.world import FingerCommand, World
 
 GRASP_OPEN = 0.3  # rad: how far each finger is opened for the approach
@@ -35,6 +43,7 @@ class Execution:
     plan: dict[str, Any]
     on_table: bool = True
     events: list[str] = field(default_factory=list)
+    planned_angles: dict[str, float] | None = None  # the plan's finger angles after the last step
 
     # -- helpers ------------------------------------------------------------------------
     @property
@@ -182,6 +191,63 @@ def establish_grasp(ex: Execution, start: dict[str, Any], grasp: Pose) -> None:
                      {"left": "position", "right": "torque"}, 0.8, speed=0.5)
     w.run(0.2)
     ex.on_table = True
+    ex.planned_angles = dict(th)
+
+
+def touching_angle(ex: Execution, side: str, face: str, lo: float, hi: float) -> float:
+    """The finger angle at which `side`'s pad just touches `face` of the object as it is now
+    (bisection on the face's nearest vertex height above the pad surface)."""
+    w = ex.world
+    oh = w.object_in_hand()
+    verts = oh.apply(w.obj.faces[face].vertices * w.params.size_scale)
+
+    def gap(th: float) -> float:
+        j = joint_origin(side, w.hand)
+        return float(((verts - j) @ pad_normal(side, th)).min() - w.hand.finger_width)
+
+    # the pad approaches the object as the finger closes (left: angle falls, right: rises)
+    a, b = (lo, hi)
+    ga = gap(a)
+    for _ in range(60):
+        m = 0.5 * (a + b)
+        if (gap(m) > 0) == (ga > 0):
+            a, ga = m, gap(m)
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+def rests_stably(obj: Any, R_ow: np.ndarray, size_scale: float = 1.0) -> bool:
+    """Does the object, in world orientation R_ow, stand on the table on a face (its centre
+    of mass over its support polygon, 1 mm inside) rather than on an edge or a vertex?"""
+    from shapely.geometry import MultiPoint, Point
+
+    v = ((obj.vertices - obj.centroid) * size_scale) @ R_ow.T
+    low = v[v[:, 2] < v[:, 2].min() + 1e-4][:, :2]
+    if len(low) < 3:
+        return False
+    hull = MultiPoint([tuple(p) for p in low]).convex_hull
+    return bool(hull.area > 0 and hull.buffer(-0.001).contains(Point(0.0, 0.0)))
+
+
+def handover_grasp(ex: Execution, start: dict[str, Any]) -> None:
+    """Start grasp of an object that would not stand on the table in the grasp's orientation
+    (a hexagonal prism on an edge): it is placed once, in the air between the pads as a person
+    hands it to the hand, the left pad at its planned angle and the right pad just touching;
+    from the first tick only the fingers hold it (the right closes by torque)."""
+    w = ex.world
+    th_l = float(start["finger_angles"]["left"])
+    w.set_finger_angle("left", th_l)
+    face = str(start["state"]["right_face"])
+    lo, hi = _joint_limits(ex, "right")
+    th_r = touching_angle(ex, "right", face, lo, float(start["finger_angles"]["right"]) + 0.3)
+    w.set_finger_angle("right", th_r)
+    w.set_pads("high", "high")
+    w.command_finger("left", FingerCommand("position", th_l))
+    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right")))
+    w.run(0.4)
+    ex.on_table = False
+    ex.planned_angles = {"left": th_l, "right": float(start["finger_angles"]["right"])}
 
 
 # -- primitives -------------------------------------------------------------------------
@@ -198,11 +264,93 @@ def _in_hand(ex: Execution, step: dict[str, Any], duration: float) -> None:
 
 
 def slide(ex: Execution, step: dict[str, Any]) -> None:
-    _in_hand(ex, step, 0.6)
+    """The plan's finger-angle change of this step, applied to the angles the fingers have
+    now: a slide is a step of `resolution` along the low pad from wherever the grasp is, so
+    an earlier disagreement with the plan (a rotation that ends elsewhere) is not turned into
+    a jump by an absolute target."""
+    w = ex.world
+    prev = ex.planned_angles or step["finger_angles"]
+    targets = {s: w.finger_angle(s) + float(step["finger_angles"][s]) - float(prev[s])
+               for s in SIDES}
+    _in_hand(ex, dict(step, finger_angles=targets), 0.6)
+
+
+ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
+FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
+CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
+
+
+def _flat_on(ex: Execution, side: str, face: str) -> bool:
+    """Is `face` of the object lying flat on `side`'s pad (tactile check: the pad touches it
+    and its normal is antiparallel to the pad's within FLAT_TOL_DEG)?"""
+    w = ex.world
+    cts = w.contacts(side)
+    if not cts:
+        return False
+    oh = w.object_in_hand()
+    n = oh.R @ w.obj.faces[face].normal
+    p = pad_normal(side, w.finger_angle(side))
+    return bool(float(n @ -p) >= np.cos(np.radians(FLAT_TOL_DEG)))
 
 
 def rotate(ex: Execution, step: dict[str, Any]) -> None:
-    _in_hand(ex, step, 1.5)
+    """Roll the object about its corners (rolling.py): the position finger follows the
+    four-bar path from the grasp as it is now, the torque finger keeps contact, both pads
+    high; the rolling ends when the new face lies flat on the position pad (checked by
+    contact) or the path, continued by ROLL_OVERSHOOT, runs out."""
+    ex.to_air()
+    w = ex.world
+    ccw = step["primitive"] == "rotate_ccw"
+    pos, tq = ("right", "left") if ccw else ("left", "right")
+    new_face = str(step["after"]["state"][f"{pos}_face"])
+    w.set_pads("high", "high")
+    oh = w.object_in_hand()
+    verts = (w.obj.vertices - w.obj.centroid) * w.params.size_scale
+    theta = {s: w.finger_angle(s) for s in SIDES}
+    path = roll_path(w.hand, cross_section(verts, oh), theta, ccw,
+                     oh.R @ w.obj.faces[new_face].normal, overshoot=ROLL_OVERSHOOT)
+    if path is None:
+        ex.events.append(f"step {step.get('index')}: no rolling path, driving to plan angles")
+        _in_hand(ex, step, 1.5)
+        return
+    lo, hi = _joint_limits(ex, pos)
+    torque = ex.grip_torque(tq)
+    swing = abs(path.theta_at(path.psi_end) - theta[pos])
+    duration = max(1.5, swing / FINGER_SPEED)
+    state = {"psi": 0.0, "done": False}
+    rate = path.psi_end / duration  # rad/s of relative rotation, for the continuation
+
+    def command(psi: float) -> None:
+        th = float(np.clip(path.theta_at(psi), lo, hi))
+        w.command_finger(pos, FingerCommand("position", th))
+        w.command_finger(tq, FingerCommand("torque", torque=torque))
+
+    def update(s: float) -> None:
+        if not state["done"]:
+            if w.ticks % CHECK_EVERY == 0 and s > 0.5 and _flat_on(ex, pos, new_face):
+                state["done"] = True
+            else:
+                state["psi"] = smooth(s) * path.psi_end
+        command(state["psi"])
+
+    w.run(duration, update)
+    psi_max = path.psi_end + ROLL_OVERSHOOT
+    while not state["done"] and state["psi"] < psi_max - 1e-9:
+        if _flat_on(ex, pos, new_face):
+            break
+        state["psi"] = min(psi_max, state["psi"] + rate * CHECK_EVERY * w.params.dt * 0.5)
+        command(state["psi"])
+        w.step(CHECK_EVERY)
+    w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
+    w.run(SETTLE_S)
+
+
+def _joint_limits(ex: Execution, side: str) -> tuple[float, float]:
+    import pybullet as pb
+
+    info = pb.getJointInfo(ex.world.hand_id, ex.world.joint[side],
+                           physicsClientId=ex.world.client)
+    return float(info[8]), float(info[9])
 
 
 def hold(ex: Execution, step: dict[str, Any]) -> None:
@@ -256,6 +404,7 @@ def execute_step(ex: Execution, step: dict[str, Any]) -> None:
         raise InputError(f"step {step.get('index')}: the twin has no executor for primitive "
                          f"{prim!r} (known: {', '.join(sorted(EXECUTORS))})")
     fn(ex, step)
+    ex.planned_angles = {s: float(step["finger_angles"][s]) for s in SIDES}
 
 
 # -- pivot ------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ from vftwin.twin.grasp_frames import (
     SIDES,
     measure_finger,
     object_in_hand,
+    pad_normal,
     rotation_angle_deg,
 )
 from vftwin.twin.world import World
@@ -38,9 +39,18 @@ def _poly_coords(p: Any) -> list[list[float]]:
     return []
 
 
+FACE_PLANE_TOL = 0.0015  # m: a contact point this close to a face's plane lies on that face
+
+
 def identify_face(obj: ObjectModel, contacts: list[tuple[np.ndarray, np.ndarray, float]],
-                  obj_pose_R: np.ndarray) -> tuple[str | None, float]:
-    """The face a pad touches: the one whose normal best matches the force-weighted normals."""
+                  obj_pose_R: np.ndarray, pad_normal_world: np.ndarray | None = None,
+                  obj_pose_t: np.ndarray | None = None, size_scale: float = 1.0
+                  ) -> tuple[str | None, float]:
+    """The face a pad touches: among the faces on whose plane the contact points lie, the one
+    turned most squarely to the pad (its outward normal closest to minus the pad normal).
+    A corner contact lies on two faces' planes and Bullet's normal there may be either face's;
+    the pad's own orientation decides. Without the pad normal: the face whose normal best
+    matches the force-weighted contact normals."""
     if not contacts:
         return None, 0.0
     force = sum(max(f, 0.0) for _, _, f in contacts)
@@ -48,6 +58,15 @@ def identify_face(obj: ObjectModel, contacts: list[tuple[np.ndarray, np.ndarray,
         return None, force
     n = sum(max(f, 0.0) * nrm for _, nrm, f in contacts)
     n_obj = obj_pose_R.T @ (n / np.linalg.norm(n))
+    if pad_normal_world is not None and obj_pose_t is not None:
+        pts = (np.array([p for p, _, _ in contacts]) - obj_pose_t) @ obj_pose_R
+        facing = obj_pose_R.T @ -np.asarray(pad_normal_world, dtype=float)
+        cands = [f for f in obj.faces.values()
+                 if np.abs(pts @ f.normal - size_scale * float(f.centroid @ f.normal)).min()
+                 < FACE_PLANE_TOL]
+        if cands:
+            best = max(cands, key=lambda f: float(f.normal @ facing))
+            return best.id, force
     best = max(obj.faces.values(), key=lambda f: float(f.normal @ n_obj))
     return best.id, force
 
@@ -61,8 +80,9 @@ def measure_state(world: World) -> dict[str, Any]:
         "position": [_r(x) for x in oh.t], "R": [[_r(x) for x in row] for row in oh.R]}}
     for side in SIDES:
         cts = world.contacts(side)
-        face, force = identify_face(obj, cts, op.R)
         theta = world.finger_angle(side)
+        pad_n = world.hand_pose().R @ pad_normal(side, theta)
+        face, force = identify_face(obj, cts, op.R, pad_n, op.t, world.params.size_scale)
         rec: dict[str, Any] = {"face": face, "normal_force": _r(force, 4),
                                "n_points": len(cts), "theta": _r(theta)}
         if face is not None:

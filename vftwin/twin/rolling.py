@@ -29,7 +29,7 @@ from scipy.spatial import ConvexHull
 from vftwin.twin.description import HandDims
 from vftwin.twin.grasp_frames import Pose, finger_dir, joint_origin, pad_normal
 
-TOUCH_TOL = 0.004  # m: a hull vertex this close to the deepest one on a pad touches it
+FACE_ANGLE = math.radians(25.0)  # an outline edge this close to a pad's direction is a face
 
 
 def _rot2(a: float) -> np.ndarray:
@@ -37,12 +37,24 @@ def _rot2(a: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def cross_section(obj_vertices: np.ndarray, obj_in_hand: Pose) -> np.ndarray:
-    """The object's outline in the finger plane (hand x-y), counter-clockwise (a prism along
-    the hand normal, as every rotation in the model is)."""
-    pts = obj_in_hand.apply(obj_vertices)[:, :2]
-    hull = ConvexHull(pts)
-    return pts[hull.vertices]
+def cross_section(obj_vertices: np.ndarray, obj_in_hand: Pose, height: float = 0.0
+                  ) -> np.ndarray:
+    """The object's outline in the finger plane (hand x-y) at `height` along the hand normal
+    (the pads' mid-plane): the slice of the convex object there, counter-clockwise. A slice,
+    not a projection: an object tilted a little about the finger keeps its true outline."""
+    v = obj_in_hand.apply(obj_vertices)
+    z = v[:, 2] - height
+    pts = [v[i, :2] for i in np.flatnonzero(np.abs(z) < 1e-12)]
+    for i in range(len(v)):
+        for j in range(i + 1, len(v)):
+            if z[i] * z[j] < 0:
+                t = z[i] / (z[i] - z[j])
+                pts.append(v[i, :2] + t * (v[j, :2] - v[i, :2]))
+    if len(pts) < 3:  # the plane misses the object: fall back to the projection
+        pts = list(v[:, :2])
+    arr = np.array(pts)
+    hull = ConvexHull(arr)
+    return arr[hull.vertices]
 
 
 def _pad_coords(side: str, theta: float, hand: HandDims, pts: np.ndarray
@@ -79,18 +91,43 @@ def roll_path(hand: HandDims, section: np.ndarray, theta: dict[str, float], ccw:
     Returns None when the linkage has no solution (the corners cannot stay on the pads).
     """
     pos, tq = ("right", "left") if ccw else ("left", "right")
-    # the pivot on each pad: the touching outline vertex at the required end of the face
-    def pivot(side: str, distal_end: bool) -> tuple[np.ndarray, float, float]:
+    # the face each pad bears on: the outline edge nearly parallel to the pad (within
+    # FACE_ANGLE) with the smallest mean height above it; the pivot is its proximal end on
+    # the position pad and its distal end on the torque pad (cw: left proximal + right
+    # distal corner; ccw: mirrored). A gap under the pivot (a pad touching the face's other
+    # end, as the plan's non-parallel finger angles give) closes as the torque finger follows.
+    def pivot(side: str, distal_end: bool) -> tuple[np.ndarray, float, float] | None:
         along, height = _pad_coords(side, theta[side], hand, section)
-        touching = np.flatnonzero(height <= height.min() + TOUCH_TOL)
-        k = touching[np.argmax(along[touching])] if distal_end else \
-            touching[np.argmin(along[touching])]
-        return section[k], float(along[k]), float(height[k])
+        n = len(section)
+        best = None
+        for i in range(n):
+            k = (i + 1) % n
+            da, dh = along[k] - along[i], height[k] - height[i]
+            if abs(math.atan2(dh, da)) > FACE_ANGLE and abs(math.atan2(-dh, -da)) > FACE_ANGLE:
+                continue
+            mean_h = 0.5 * (height[i] + height[k])
+            if best is None or mean_h < best[0]:
+                best = (mean_h, i, k)
+        if best is None:
+            return None
+        i, k = best[1], best[2]
+        m = (i if along[i] > along[k] else k) if distal_end else \
+            (i if along[i] < along[k] else k)
+        return section[m], float(along[m]), min(float(height[m]), 0.0)
 
-    # both directions: the position pivot is the proximal end of its face, the torque pivot
-    # the distal end of its face (cw: left proximal + right distal; ccw: mirrored)
-    p_pos, a, g_pos = pivot(pos, distal_end=False)
-    p_tq, b, g_tq = pivot(tq, distal_end=True)
+    pp, pt = pivot(pos, distal_end=False), pivot(tq, distal_end=True)
+    if pp is None or pt is None:
+        return None
+    p_pos, a, g_pos = pp
+    p_tq, _, g_tq = pt
+    # where the torque pad meets its pivot once it has closed on it
+    j_t = joint_origin(tq, hand)[:2]
+    rel = p_tq - j_t
+    r = float(np.hypot(*rel))
+    fw_t = hand.finger_width + g_tq
+    if r <= fw_t:
+        return None
+    b = math.sqrt(r * r - fw_t * fw_t)
     sgn = 1.0 if ccw else -1.0  # object turn relative to the position finger
     # pivot-to-pivot vector in the position finger's frame (columns: pad normal, finger dir)
     def frame(side: str, th: float) -> np.ndarray:

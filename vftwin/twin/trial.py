@@ -16,7 +16,13 @@ from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
 from vftwin.twin import measure
 from vftwin.twin.description import HandDims
-from vftwin.twin.executor import Execution, establish_grasp, execute_step
+from vftwin.twin.executor import (
+    Execution,
+    establish_grasp,
+    execute_step,
+    handover_grasp,
+    rests_stably,
+)
 from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about
 from vftwin.twin.params import TwinParams
 from vftwin.twin.world import TABLE_CENTRE_XY, World
@@ -85,11 +91,19 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
     tp = TwinParams.from_dict(seed, hand_spec, params)
     goals = [str(g) for g in plan["goals"]]
     hand_pose, obj_pose = grasp_poses(obj, plan, hand, tp)
-    approach = Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03]))
+    handover = not rests_stably(obj, obj_pose.R, tp.size_scale)
+    if handover:  # it would topple off its edge: handed over in the air instead
+        up = np.array([0.0, 0.0, tp.air_gap])
+        hand_pose, obj_pose = Pose(hand_pose.R, hand_pose.t + up), Pose(obj_pose.R,
+                                                                         obj_pose.t + up)
+        approach = hand_pose
+    else:
+        approach = Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03]))
     world = World.build(obj, hand_spec, tp, arm, approach, obj_pose, gui=gui)
     steps_out: list[dict[str, Any]] = []
     dropped, drop_step, drop_reason = False, None, None
     last_meas: dict[str, Any] | None = None
+    ex: Execution | None = None
     try:
         if recorder is not None:
             recorder.attach(world)
@@ -97,7 +111,10 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
         n = len(plan["steps"])
         if progress:
             progress(0, n, "grasp")
-        establish_grasp(ex, plan["start"], hand_pose)
+        if handover:
+            handover_grasp(ex, plan["start"])
+        else:
+            establish_grasp(ex, plan["start"], hand_pose)
         meas = measure.measure_state(world)
         start_cmp = measure.compare(obj, hand, plan["start"], meas, goals)
         start_cmp["measured"] = measure.public(meas)
@@ -140,6 +157,8 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
         "dropped": dropped,
         "drop_step": drop_step,
         "drop_reason": drop_reason,
+        "start_grasp": "handover" if handover else "from_table",
+        "events": list(ex.events) if ex is not None else [],
         "n_steps": len(plan["steps"]),
         "executed_steps": len(steps_out),
         "start": start_cmp,

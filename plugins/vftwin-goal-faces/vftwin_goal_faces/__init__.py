@@ -40,9 +40,12 @@ class Hold:
         return state
 
     def command(self, problem: Any, before: Any, after: Any) -> dict[str, Any]:
-        return {"pads": {"left": "high", "right": "high"},
-                "control": {"left": "position", "right": "position"},
-                "finger_angles": {}, "arm": {"motion": "none"}}
+        return {
+            "pads": {"left": "high", "right": "high"},
+            "control": {"left": "position", "right": "position"},
+            "finger_angles": {},
+            "arm": {"motion": "none"},
+        }
 
 
 @hookimpl
