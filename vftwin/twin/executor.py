@@ -409,6 +409,8 @@ def execute_step(ex: Execution, step: dict[str, Any]) -> None:
 
 # -- pivot ------------------------------------------------------------------------------
 PIVOT_TILT = np.radians(20.0)  # stage 1: hand and object tilted together onto an edge
+PRESS_STEP = 0.0005  # m: how much the arc is lowered per check while the table is lost
+PRESS_MAX = 0.01
 
 
 def _contact_centre(ex: Execution) -> np.ndarray:
@@ -471,11 +473,20 @@ def pivot(ex: Execution, step: dict[str, Any]) -> None:
     w.set_pads("low", "low")
     w.run(0.1)
 
+    press = {"dz": 0.0}
+
     def arc(s: float) -> Pose:
+        # guarded against the table (a wrist force sensor's job): while the object has lost
+        # the table, the path is lowered step by step until it bears on it again, so that
+        # its weight stays on the table and not on the low pads
+        if w.ticks % CHECK_EVERY == 0 and not w.table_contacts():
+            press["dz"] = min(press["dz"] + PRESS_STEP, PRESS_MAX)
         c = edge + rot_about(axis, -tilt * s) @ (c1 - edge)
-        return turned((ang - tilt) * s, c1, c, t1)
+        p = turned((ang - tilt) * s, c1, c, t1)
+        return Pose(p.R, p.t - np.array([0.0, 0.0, press["dz"]]))
 
     ex.move_hand(arc, 3.0)
+    ex.events.append(f"pivot: arc lowered {press['dz'] * 1e3:.1f} mm to keep the table")
     w.run(SETTLE_S)
     w.set_pads("high", "high")
     ex.hold_fingers()
