@@ -12,6 +12,23 @@ from pathlib import Path
 from typing import Any
 
 
+def read_json(path: Path | str, what: str = "file") -> Any:
+    """Parse a JSON file; unreadable or malformed files raise InputError naming the path."""
+    from vftwin.errors import InputError
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"cannot read {what}: {e.strerror}", str(path)) from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputError(
+            f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", str(path)
+        ) from None
+
+
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from vftwin.errors import InputError, NotFoundError
+from vftwin.storage import read_json
 
 HAND_SCHEMA = "vftwin-hand/1"
 HANDS_DIR = Path(__file__).resolve().parents[1] / "data" / "hands"
@@ -63,8 +63,4 @@ def load_hand(name_or_path: str = "reference") -> Hand:
     if not p.is_file():
         known = ", ".join(sorted(f.stem for f in HANDS_DIR.glob("*.json")))
         raise NotFoundError(f"no hand {name_or_path!r} (known: {known})")
-    try:
-        spec = json.loads(p.read_text())
-    except json.JSONDecodeError as e:
-        raise InputError(f"not valid JSON (line {e.lineno}: {e.msg})", str(p)) from None
-    return hand_from_spec(spec, str(p))
+    return hand_from_spec(read_json(p, "hand file"), str(p))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,6 +12,7 @@ from shapely.geometry import Polygon
 
 from vftwin.errors import InputError
 from vftwin.model.geometry import Face, is_convex_2d, key, unit
+from vftwin.storage import read_json
 
 OBJECT_SCHEMA = "vftwin-object/1"
 NAME_RE = re.compile(r"^[a-z0-9][a-z0-9_\-]*$")
@@ -264,14 +264,4 @@ def object_from_spec(spec: dict[str, Any], folder: Path | None = None) -> Object
 
 
 def load_object_file(path: Path) -> ObjectModel:
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise InputError(f"cannot read: {e.strerror}", str(path)) from None
-    try:
-        spec = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise InputError(
-            f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", str(path)
-        ) from None
-    return object_from_spec(spec, path.parent)
+    return object_from_spec(read_json(path, "object file"), path.parent)

@@ -98,7 +98,7 @@ def check_start(obj: ObjectModel, start: StartGrasp, hand_name: str = "reference
     probe = Task(obj.name, "_check", start, goals=())
     p = Problem.__new__(Problem)  # a problem without goals: only the start is examined
     Problem.__init__(p, obj=obj, hand=load_hand(hand_name), task=probe)
-    p.check_start()
+    p.check_start(where=f"object {obj.name}")
 
 
 def replay(problem: Problem, actions: Sequence[str]) -> tuple[list, str | None]:

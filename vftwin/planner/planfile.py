@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +9,7 @@ from vftwin.errors import InputError
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
+from vftwin.storage import read_json
 
 PLAN_SCHEMA = "vftwin-plan/1"
 
@@ -83,13 +83,7 @@ def plan_document(
 
 
 def load_plan(path: Path | str) -> dict[str, Any]:
-    path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except OSError as e:
-        raise InputError(f"cannot read plan: {e.strerror}", str(path)) from None
-    except json.JSONDecodeError as e:
-        raise InputError(f"not valid JSON (line {e.lineno}: {e.msg})", str(path)) from None
+    doc = read_json(path, "plan")
     if not isinstance(doc, dict) or doc.get("schema") != PLAN_SCHEMA:
         raise InputError(f"not a plan file (schema must be {PLAN_SCHEMA!r})", str(path))
     for k in ("object_spec", "hand_spec", "start", "steps", "goals"):

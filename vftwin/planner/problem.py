@@ -109,7 +109,8 @@ class Problem:
             return any_angles(self.hand, s.d_left, s.d_right, w)
         return finger_angles(self.hand, s.d_left, s.d_right, w, fixed)
 
-    def check_start(self) -> None:
+    def check_start(self, where: str | None = None) -> None:
+        where = where or self.task.id
         s = self.start
         h = self.hand
         for side in SIDES:
@@ -118,13 +119,13 @@ class Problem:
                 raise InfeasibleError(
                     f"start grasp: d_{side} = {d:.4f} m is outside the hand's range "
                     f"[{h.d_min}, {h.d_max}] m",
-                    self.task.id,
+                    where,
                 )
             c = self.space.contact(s.grasp, side, d, s.z)
             if c.area <= 0:
                 raise InfeasibleError(
                     f"start grasp: the {side} pad does not touch face {c.face} (z = {s.z} m)",
-                    self.task.id,
+                    where,
                 )
         if self.angles(s) is None:
             w = self.space.grasps[s.grasp].width
@@ -132,7 +133,7 @@ class Problem:
                 f"start grasp: no finger angles within the joint limits hold an object "
                 f"{w * 1e3:.1f} mm wide at d_left = {s.d_left} m, d_right = {s.d_right} m "
                 f"(theta_left <= {h.theta_left_max} rad, theta_right >= {h.theta_right_min} rad)",
-                self.task.id,
+                where,
             )
 
 
