@@ -4,7 +4,8 @@
                                [--repeats 5] [--json]
 
 Plans the task with the planner (or reads --plan), runs it `repeats` times on one core at
-240 Hz, and reports the median RTF, with the wall time of trial setup included.
+240 Hz, and reports the median RTF (wall clock, trial set-up included) and the median
+simulated seconds per CPU second of the process (less sensitive to other load on the machine).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import json
 import os
 import statistics
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,10 +38,13 @@ def main(argv: list[str] | None = None) -> int:
         from vftwin.planner.api import plan as make_plan
 
         plan = make_plan(a.task, time_limit=120)
-    rtf, walls = [], []
+    rtf, walls, cpu_rtf = [], [], []
     for _ in range(a.repeats):
+        c0 = time.process_time()
         res = run_trial(plan, arm=a.arm)
+        cpu = time.process_time() - c0
         rtf.append(res["sim_time_s"] / res["wall_time_s"])
+        cpu_rtf.append(res["sim_time_s"] / max(cpu, 1e-9))
         walls.append(res["wall_time_s"])
     out = {
         "task": plan.get("task"), "arm": a.arm, "hz": 240, "steps": len(plan["steps"]),
@@ -47,6 +52,8 @@ def main(argv: list[str] | None = None) -> int:
         "wall_time_s": [round(w, 3) for w in walls],
         "rtf_median": round(statistics.median(rtf), 2),
         "rtf_min": round(min(rtf), 2), "rtf_max": round(max(rtf), 2),
+        # simulated seconds per CPU second of this process: what one unshared core gives
+        "cpu_rtf_median": round(statistics.median(cpu_rtf), 2),
         "load_average": [round(x, 2) for x in os.getloadavg()],
         "cpu_count": os.cpu_count(),
     }
@@ -55,7 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(f"{out['task']} on {a.arm} at 240 Hz: {out['steps']} steps, "
               f"{out['sim_time_s']:.1f} s simulated; RTF median {out['rtf_median']}x "
-              f"(min {out['rtf_min']}, max {out['rtf_max']}) over {a.repeats} runs; "
+              f"(min {out['rtf_min']}, max {out['rtf_max']}) over {a.repeats} runs, "
+              f"per CPU second {out['cpu_rtf_median']}x; "
               f"load average {out['load_average']} on {out['cpu_count']} CPUs")
     return 0
 

@@ -55,3 +55,26 @@ def stable(rec: dict[str, Any]) -> dict[str, Any]:
 
 def by_pair(recs: list[dict[str, Any]]) -> dict[tuple[str, int], dict[str, Any]]:
     return {(r["task"], r["trial"]): stable(r) for r in recs}
+
+
+def simulate(out: Path, task: str) -> dict[str, Any]:
+    """`vftwin simulate PLAN --json` of the plan a campaign in `out` made for `task`.
+
+    A failed simulation gives {"error": its last stderr line}.
+    """
+    plan = out / "plans" / (task.replace("/", "__") + ".json")
+    r = cli("simulate", str(plan), "--json", timeout=600)
+    if r.returncode != 0:
+        return {"error": r.stderr.strip().splitlines()[-1]}
+    return json.loads(r.stdout)
+
+
+def same_outcome(rec: dict[str, Any], plain: dict[str, Any]) -> bool:
+    """A campaign trial and a plain simulation agree: same drop and overlaps, or both failed
+    with the same exception."""
+    if "error" in plain:
+        exc = plain["error"].removeprefix("error: internal error ").split(":")[0]
+        return rec["status"] == "error" and rec["error"].startswith(exc)
+    return rec["status"] == "ok" and (rec["dropped"], rec["overlap"]) == (
+        plain["dropped"], plain["final"]["overlap"],
+    )  # fmt: skip

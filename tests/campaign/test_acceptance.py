@@ -19,6 +19,8 @@ from .realstack import (
     cli,
     cli_popen,
     require_real_stack,
+    same_outcome,
+    simulate,
     stable,
     trial_lines,
 )
@@ -72,18 +74,16 @@ def test_small_nominal_campaign_end_to_end(tmp_path) -> None:
 
 
 def test_nominal_matches_a_plain_simulation_of_the_same_plan(tmp_path) -> None:
-    """The nominal profile adds nothing: trials equal run_trial(plan) with no params."""
-    from vftwin.twin.trial import run_trial
-
+    """The nominal profile adds nothing: trials equal `vftwin simulate` of the same plan."""
     out = tmp_path / "c"
     r = cli("validate", *SMALL_TASKS, "--trials", "1", "--noise", "nominal", "--out", str(out),
             "--json")  # fmt: skip
     assert r.returncode == 0, r.stderr
     for rec in trial_lines(out):
-        plan = json.loads((out / "plans" / (rec["task"].replace("/", "__") + ".json")).read_text())
-        plain = run_trial(plan)  # what `vftwin simulate PLAN --json` runs
+        plain = simulate(out, rec["task"])
         assert rec["dropped"] == plain["dropped"], rec["task"]
         assert rec["overlap"] == plain["final"]["overlap"], rec["task"]
+        assert rec["sim_time_s"] == plain["sim_time_s"], rec["task"]
 
 
 def test_same_seed_same_trial() -> None:
@@ -162,16 +162,19 @@ def test_every_catalog_task_nominal_matches_simulate(tmp_path) -> None:
     """The issue's check on every catalog task; long (plans every task): VFTWIN_FULL=1."""
     if not os.environ.get("VFTWIN_FULL"):
         pytest.skip("plans every catalog task (minutes): set VFTWIN_FULL=1")
-    from vftwin.twin.trial import run_trial
-
     out = tmp_path / "c"
     r = cli("validate", "--trials", "1", "--noise", "nominal", "--out", str(out), "--json",
             timeout=5400)  # fmt: skip
     assert r.returncode == 0, r.stderr
+    recs = trial_lines(out)
+    summary = json.loads(r.stdout)
+    assert {x["task"] for x in recs} == {
+        t["task"] for t in summary["tasks"] if t["verdict"] != "no plan"
+    }
     mismatches = []
-    for rec in trial_lines(out):
-        plan = json.loads((out / "plans" / (rec["task"].replace("/", "__") + ".json")).read_text())
-        plain = run_trial(plan)
-        if (rec["dropped"], rec["overlap"]) != (plain["dropped"], plain["final"]["overlap"]):
-            mismatches.append(rec["task"])
+    for rec in recs:
+        plain = simulate(out, rec["task"])
+        if not same_outcome(rec, plain):
+            mismatches.append((rec["task"], rec.get("error") or rec["overlap"], plain))
+    # same failure rate and overlaps as plain simulations: identical trial by trial
     assert not mismatches

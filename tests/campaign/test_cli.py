@@ -55,3 +55,16 @@ def test_help_lists_the_options() -> None:
     for opt in ("--trials", "--noise", "--workers", "--executor", "--address", "--out",
                 "--resume", "--json", "--arm", "--noise-dir", "--seed"):  # fmt: skip
         assert opt in r.stdout, opt
+
+
+def test_progress_bar_shows_done_failures_and_eta(capsys) -> None:
+    from vftwin.campaign import Progress
+    from vftwin.cli.campaign_cmds import progress_bar
+
+    with progress_bar(True) as update:
+        update(Progress(total=10, done=4, failures=1, errors=2))
+    err = capsys.readouterr().err
+    assert "4/10" in err and "1 dropped" in err and "2 errors" in err and "ETA" in err
+    with progress_bar(False) as update:
+        update(Progress(total=10, done=4, failures=1, errors=2))
+    assert capsys.readouterr().err == ""

@@ -115,3 +115,24 @@ def test_group_stats_counts_errors_apart() -> None:
     assert s["overlap"]["left"]["n"] == 2
     assert s["planning_time_s"] == 3.0
     assert mean_std([1.0])["std"] == 0.0
+
+
+def test_verdicts() -> None:
+    from vftwin.campaign.stats import verdict
+
+    plan = {"status": "solved"}
+
+    def stats(dropped: int, held: list[float]) -> dict:
+        ok = {"status": "ok", "dropped": False}
+        recs = [{**ok, "overlap": {"left": x, "right": x}} for x in held]
+        recs += [{"status": "ok", "dropped": True}] * dropped
+        return group_stats([plan], recs)
+
+    assert verdict(stats(0, [0.9, 0.6]), plan) == "trust"
+    assert verdict(stats(0, [0.9, 0.4]), plan) == "check"  # one trial ends below 50 %
+    assert verdict(stats(1, [0.9, 0.9]), plan) == "check"
+    assert verdict(stats(2, [0.9, 0.9]), plan) == "avoid"  # 50 % dropped
+    assert verdict(stats(0, [0.1, 0.2]), plan) == "avoid"  # misses the goal
+    assert verdict(stats(0, []), plan) == "untested"
+    assert verdict(stats(0, [1.0]), {"status": "infeasible"}) == "no plan"
+    assert verdict(stats(0, [1.0]), None) == "no plan"

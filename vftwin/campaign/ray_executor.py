@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import re
+import socket
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,18 @@ def ray_error_message(e: Exception) -> str:
     return f"{type(e).__name__}: {lines[-1] if lines else ''}"[:500]
 
 
+def check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """Fail fast on an unreachable `host:port` (ray.init would retry for minutes)."""
+    hostport = address.removeprefix("ray://")
+    host, _, port = hostport.rpartition(":")
+    if address == "auto" or not host or not port.isdigit():
+        return  # "auto" or a form Ray resolves itself
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout_s).close()
+    except OSError as e:
+        raise InputError(f"cannot reach the Ray cluster at {address!r}: {e}") from None
+
+
 class RayExecutor:
     """Each job is a Ray task with one CPU and no retry (a crash is recorded, not re-run).
 
@@ -41,6 +54,8 @@ class RayExecutor:
         self._ray = ray
         self._own = not ray.is_initialized()
         if self._own:
+            if address is not None:
+                check_reachable(address)
             kwargs: dict[str, Any] = {"address": address, "log_to_driver": False}
             if address is None:
                 # Local workers import vftwin from here even when it is not pip-installed.

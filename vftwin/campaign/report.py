@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from vftwin.campaign import plots
-from vftwin.campaign.stats import AVOID_FAILURE_RATE, TRUST_MIN_OVERLAP
+from vftwin.campaign.stats import AVOID_FAILURE_RATE, AVOID_MEAN_OVERLAP, TRUST_MIN_OVERLAP
 from vftwin.storage import atomic_write_json, atomic_write_text
 
 SUMMARY_SCHEMA = "vftwin-campaign-summary/1"
@@ -89,6 +89,13 @@ def task_cells(row: dict[str, Any]) -> list[str]:
     ]
 
 
+def _code(c: dict[str, Any]) -> str:
+    out = f"Python {c.get('python', '?')}, pybullet {c.get('pybullet', '?')}"
+    if c.get("git"):
+        out = f"git {c['git'][:10]}{' with local changes' if c.get('dirty') else ''}, " + out
+    return out
+
+
 def _md_table(header: tuple[str, ...], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in rows]
@@ -110,6 +117,8 @@ def markdown(summary: dict[str, Any]) -> str:
         "",
         f"Noise: {noise.get('description') or '(no description)'}",
         "",
+        f"Code: {_code(st.get('code') or {})}",
+        "",
         "## Per object (the paper's Table I)",
         "",
         "Planning time: mean over the object's plans. Execution time: simulated seconds per "
@@ -128,9 +137,9 @@ def markdown(summary: dict[str, Any]) -> str:
         "",
         f"Verdict: **trust** = no drop, no error, and every trial ends with at least "
         f"{100 * TRUST_MIN_OVERLAP:.0f} % of each finger's contact in its goal; "
-        f"**avoid** = failure rate at least "
-        f"{100 * AVOID_FAILURE_RATE:.0f} %; **check** = anything between. Predicted: the "
-        "overlap the planner expected.",
+        f"**avoid** = failure rate at least {100 * AVOID_FAILURE_RATE:.0f} %, or a finger "
+        f"whose mean overlap is below {100 * AVOID_MEAN_OVERLAP:.0f} %; **check** = anything "
+        "between. Predicted: the overlap the planner expected.",
         "",
         _md_table(TASK_COLUMNS, [task_cells(r) for r in summary["tasks"]]),
         "",

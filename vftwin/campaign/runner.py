@@ -86,7 +86,34 @@ def _defaults(s: dict[str, Any], catalog_dirs: list[str]) -> dict[str, Any]:
     s["planner"] = {**DEFAULT_PLANNER, **(s["planner"] or {})}
     s["catalog_dirs"] = catalog_dirs
     s["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    s["code"] = code_version()
     return s
+
+
+def code_version() -> dict[str, Any]:
+    """Which code ran the campaign: the same seed gives the same trial only with the same code."""
+    import platform
+    import subprocess
+
+    info: dict[str, Any] = {"python": platform.python_version()}
+    try:
+        from importlib.metadata import version
+
+        info["pybullet"] = version("pybullet")
+    except Exception:  # not installed as a distribution: nothing to record
+        pass
+    root = Path(__file__).resolve().parents[2]
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                              text=True, timeout=5)  # fmt: skip
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--", "vftwin"],
+                               capture_output=True, text=True, timeout=5)  # fmt: skip
+        if head.returncode == 0:
+            info["git"] = head.stdout.strip()
+            info["dirty"] = bool(dirty.stdout.strip())
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return info
 
 
 def make_executor(kind: str, workers: int, address: str | None, timeout: float | None) -> Any:
@@ -167,6 +194,7 @@ class Campaign:
         )
         self.store.open_for_append()
         try:
+            self._progress("planning")
             ran = self._execute(ex, tasks, done)
         finally:
             ex.close()
@@ -208,7 +236,6 @@ class Campaign:
         self._counts = [len(done), sum(bool(r.get("dropped")) for r in records),
                         sum(r.get("status") != "ok" for r in records)]  # fmt: skip
         self._total = len(tasks) * self.settings["trials"]
-        self._progress("planning")
         return tasks, done, retried
 
     def _execute(self, ex: Executor, tasks: list[str], done: set[tuple[str, int]]) -> int:

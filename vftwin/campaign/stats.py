@@ -14,6 +14,7 @@ from typing import Any
 Z95 = 1.959963984540054
 TRUST_MIN_OVERLAP = 0.5  # overlap of each finger that every trial of a trusted plan reaches
 AVOID_FAILURE_RATE = 0.5
+AVOID_MEAN_OVERLAP = 0.25  # a finger whose contact ends mostly outside its goal
 RUNNABLE = ("solved", "partial")  # plan statuses whose steps are executed
 
 
@@ -86,7 +87,10 @@ def verdict(s: dict[str, Any], plan: dict[str, Any] | None) -> str:
         return "no plan"
     if s["completed"] == 0:
         return "untested"
-    if s["failure_rate"] >= AVOID_FAILURE_RATE:
+    means = [s["overlap"][side]["mean"] for side in ("left", "right")]
+    if s["failure_rate"] >= AVOID_FAILURE_RATE or any(
+        m is not None and m < AVOID_MEAN_OVERLAP for m in means
+    ):
         return "avoid"
     lows = [s["overlap"][side]["min"] for side in ("left", "right")]
     if (

@@ -50,28 +50,40 @@ def resolve_targets(names: list[str], catalog_dirs: list[Path] | None) -> list[s
 
 @contextmanager
 def progress_bar(enabled: bool) -> Iterator[Callable[[Any], None]]:
-    """A callback drawing trials done, failures so far and time left on stderr."""
-    if not enabled:
-        yield lambda p: None
-        return
-    bar = Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("trials · {task.fields[failures]} dropped · {task.fields[errors]} errors"),
-        TimeElapsedColumn(),
-        TextColumn("ETA"),
-        TimeRemainingColumn(),
-        console=stderr,
-        transient=False,
-    )
-    with bar:
-        tid = bar.add_task("validate", total=None, failures=0, errors=0)
+    """A callback drawing trials done, failures so far and time left on stderr.
 
-        def update(p: Any) -> None:
-            bar.update(tid, total=p.total, completed=p.done, failures=p.failures, errors=p.errors)
+    The bar appears with the first report, so an error in the arguments shows alone.
+    """
+    bar: Progress | None = None
+    tid: Any = None
 
+    def update(p: Any) -> None:
+        nonlocal bar, tid
+        if not enabled:
+            return
+        if bar is None:
+            bar = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn(
+                    "trials · {task.fields[failures]} dropped · {task.fields[errors]} errors"
+                ),
+                TimeElapsedColumn(),
+                TextColumn("ETA"),
+                TimeRemainingColumn(),
+                console=stderr,
+            )
+            bar.start()
+            tid = bar.add_task("validate", total=p.total, completed=p.done,
+                               failures=p.failures, errors=p.errors)  # fmt: skip
+        bar.update(tid, total=p.total, completed=p.done, failures=p.failures, errors=p.errors)
+
+    try:
         yield update
+    finally:
+        if bar is not None:
+            bar.stop()
 
 
 SHORT = {"Planning time (s)": "Plan (s)", "Execution time (s)": "Exec (s)",
@@ -143,16 +155,25 @@ def validate(
     ] = Path("campaign"),
     resume: Annotated[
         bool,
-        typer.Option("--resume", help="Finish the campaign in --out: run only missing trials."),
+        typer.Option(
+            "--resume", help="Finish the campaign in --out: run only the trials missing or crashed."
+        ),
     ] = False,
     arm: Annotated[
         str | None, typer.Option("--arm", help="panda or floating [default: panda].")
     ] = None,
-    strategy: Annotated[str | None, typer.Option("--strategy", help="Planner strategy.")] = None,
-    heuristic: Annotated[str | None, typer.Option("--heuristic", help="Planner heuristic.")] = None,
-    weight: Annotated[float | None, typer.Option("--weight", help="Planner weight w.")] = None,
+    strategy: Annotated[
+        str | None, typer.Option("--strategy", help="Planner strategy [default: astar].")
+    ] = None,
+    heuristic: Annotated[
+        str | None, typer.Option("--heuristic", help="Planner heuristic [default: unfold].")
+    ] = None,
+    weight: Annotated[
+        float | None, typer.Option("--weight", help="Planner weight w [default: 1].")
+    ] = None,
     time_limit: Annotated[
-        float | None, typer.Option("--plan-time-limit", help="Planning time limit per task (s).")
+        float | None,
+        typer.Option("--plan-time-limit", help="Planning time limit per task, s [default: 120]."),
     ] = None,
     timeout: Annotated[
         float,

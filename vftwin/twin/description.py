@@ -33,7 +33,8 @@ MOUNT_OFFSET = 0.01  # m: adapter plate between the flange (panda_link8) and the
 
 HAND_LINK = "vf_palm"
 LEFT_JOINT, RIGHT_JOINT = "vf_left_joint", "vf_right_joint"
-LEFT_PAD, RIGHT_PAD = "vf_left_pad", "vf_right_pad"
+LEFT_PAD, RIGHT_PAD = "vf_left_pad", "vf_right_pad"  # high-friction surfaces
+LOW_SUFFIX = "_low"  # vf_left_pad_low, vf_right_pad_low: the low-friction inserts
 
 
 @dataclass(frozen=True)
@@ -76,6 +77,7 @@ def _link(
     size: tuple[float, float, float],
     rgba: str,
     collide: bool,
+    visual: bool = True,
 ) -> str:
     ixx, iyy, izz = _box_inertia(mass, *size)
     geom = f'<geometry><box size="{_v(*size)}"/></geometry>'
@@ -86,8 +88,9 @@ def _link(
         f'<inertial><origin xyz="{_v(*centre)}" rpy="0 0 0"/><mass value="{_f(mass)}"/>'
         f'<inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(iyy)}" iyz="0" izz="{_f(izz)}"/>'
         f"</inertial>"
-        f'<visual>{origin}{geom}<material name="{name}_m"><color rgba="{rgba}"/></material>'
-        f"</visual>{coll}</link>\n"
+        + (f'<visual>{origin}{geom}<material name="{name}_m"><color rgba="{rgba}"/>'
+           f"</material></visual>" if visual else "")
+        + f"{coll}</link>\n"
     )
 
 
@@ -124,6 +127,10 @@ def hand_elements(h: HandDims) -> tuple[list[str], list[str]]:
         )
         links.append(_link(f"vf_{side}_pad", PAD_MASS, pad_c, (lf, t, hf), "0.8 0.2 0.2 1",
                            collide=True))
+        # the low-friction insert: the same surface as a body of its own; the twin lets the
+        # object collide with exactly one of the two (the hardware pushes the insert out)
+        links.append(_link(f"vf_{side}_pad_low", PAD_MASS / 2, pad_c, (lf, t, hf),
+                           "0.55 0.85 1.0 1", collide=True, visual=False))
         joints.append(
             f'<joint name="vf_{side}_joint" type="revolute"><parent link="{HAND_LINK}"/>'
             f'<child link="vf_{side}_finger"/><origin xyz="{_v(x0, 0, 0)}" rpy="0 0 0"/>'
@@ -131,10 +138,11 @@ def hand_elements(h: HandDims) -> tuple[list[str], list[str]]:
             f'effort="{_f(FINGER_EFFORT)}" velocity="{_f(FINGER_VELOCITY)}"/>'
             f'<dynamics damping="0.0" friction="0.0"/></joint>\n'
         )
-        joints.append(
-            f'<joint name="vf_{side}_pad_joint" type="fixed"><parent link="vf_{side}_finger"/>'
-            f'<child link="vf_{side}_pad"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>\n'
-        )
+        for pad in (f"vf_{side}_pad", f"vf_{side}_pad_low"):
+            joints.append(
+                f'<joint name="{pad}_joint" type="fixed"><parent link="vf_{side}_finger"/>'
+                f'<child link="{pad}"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>\n'
+            )
     return links, joints
 
 
@@ -144,7 +152,7 @@ def hand_urdf(h: HandDims) -> str:
     return '<?xml version="1.0"?>\n<robot name="vf_hand">\n' + body + "</robot>\n"
 
 
-def panda_urdf(h: HandDims, panda_file: Path | None = None) -> str:
+def panda_urdf(h: HandDims, panda_file: Path | None = None, arm_visuals: bool = True) -> str:
     """The installed Panda cut at panda_hand_joint, with the hand fixed to panda_link8.
 
     Hand mounting (ours): the flange sits on the palm's top face, its axis along -n_h, the
@@ -170,6 +178,9 @@ def panda_urdf(h: HandDims, panda_file: Path | None = None) -> str:
     for link in root.iter("link"):
         for col in list(link.findall("collision")):
             link.remove(col)
+        if not arm_visuals:  # nothing renders: the arm's meshes only cost loading time
+            for vis in list(link.findall("visual")):
+                link.remove(vis)
     for mesh in root.iter("mesh"):
         fn = mesh.get("filename", "")
         if fn.startswith("package://"):
@@ -190,6 +201,27 @@ def panda_urdf(h: HandDims, panda_file: Path | None = None) -> str:
     )
     extra = "".join(links + joints) + mount
     return '<?xml version="1.0"?>\n' + body.replace("</robot>", extra + "</robot>")
+
+
+def fixed_offset(urdf_text: str, joints: tuple[str, ...]) -> tuple[tuple[float, ...],
+                                                                   tuple[float, ...]]:
+    """The composed origins (xyz, rpy as URDF writes them) of a chain of fixed joints: the
+    pose of the last child in the first parent's frame, as (position, quaternion xyzw).
+    With URDF_MERGE_FIXED_LINKS the hand frame is this offset from panda_link7."""
+    import pybullet as pb
+
+    root = ET.fromstring(urdf_text.split("?>", 1)[-1])
+    by_name = {j.get("name"): j for j in root.iter("joint")}
+    pos, quat = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)
+    for name in joints:
+        org = by_name[name].find("origin")
+        xyz = tuple(float(x) for x in (org.get("xyz") or "0 0 0").split())
+        rpy = tuple(float(x) for x in (org.get("rpy") or "0 0 0").split())
+        pos, quat = pb.multiplyTransforms(pos, quat, xyz, pb.getQuaternionFromEuler(rpy))
+    return tuple(pos), tuple(quat)
+
+
+PALM_CHAIN = ("panda_joint8", "vf_mount_joint")  # panda_link7 -> vf_palm
 
 
 def cached_urdf(text: str, stem: str) -> Path:

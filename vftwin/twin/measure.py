@@ -92,8 +92,10 @@ def measure_state(world: World) -> dict[str, Any]:
             pts2 = f.to_2d(pts_o)
             hull = MultiPoint([tuple(p) for p in pts2]).convex_hull
             mf = measure_finger(obj, face, side, theta, oh, hand)
+            n_face = op.R @ f.normal  # world; flat on the pad when it is minus the pad normal
+            tilt = float(np.degrees(np.arccos(np.clip(float(n_face @ -pad_n), -1.0, 1.0))))
             rec.update({
-                "d": _r(mf.d), "z": _r(mf.z),
+                "d": _r(mf.d), "z": _r(mf.z), "tilt_deg": _r(tilt, 3),
                 "points": [[_r(x), _r(y)] for x, y in pts2],
                 "points_hull_area": _r(hull.area, 9),
                 "footprint": _poly_coords(mf.footprint),
@@ -132,10 +134,26 @@ def goal_overlap(obj: ObjectModel, goals: list[str], face: str | None, region: A
     return best
 
 
+def model_align(step: dict[str, Any] | None) -> str:
+    """The pad the model has the object lying flat on after `step` (MODEL.md §3): a slide
+    keeps it flat on the high-friction pad, a rotation on the position-controlled pad (the
+    other finger touches a vertex); otherwise the left pad (the closed chain tried first)."""
+    if not step:
+        return "left"
+    prim = str(step.get("primitive", ""))
+    pads, ctrl = step.get("pads", {}), step.get("control", {})
+    if prim.startswith("slide"):
+        return "left" if pads.get("left") == "high" else "right"
+    if prim.startswith("rotate"):
+        return "left" if ctrl.get("left") == "position" else "right"
+    return "left"
+
+
 def compare(obj: ObjectModel, hand: Any, predicted: dict[str, Any], measured: dict[str, Any],
-            goals: list[str]) -> dict[str, Any]:
-    """Predicted snapshot vs measured state: per finger and the step's worst case."""
-    pred_oh = object_in_hand(obj, predicted, hand, align="mean")
+            goals: list[str], align: str = "left") -> dict[str, Any]:
+    """Predicted snapshot vs measured state: per finger and the step's worst case. The
+    predicted orientation is the model's own: the object flat on the `align` pad."""
+    pred_oh = object_in_hand(obj, predicted, hand, align=align)
     R_meas = np.array(measured["object_in_hand"]["R"])
     rot_err = rotation_angle_deg(pred_oh.R, R_meas)
     per: dict[str, Any] = {}

@@ -27,7 +27,8 @@ class TwinParams:
     solver_iterations: int = 50
     grip_force: float = 3.0  # N: pad normal force held by the torque-controlled finger
     move_grip_fraction: float = 0.2  # of the force at which low pads would lift the object
-    pad_stiffness: float = 5000.0  # N/m: rubber pad contact stiffness (0 = rigid)
+    friction_anchor: bool = True  # anchor on a pad exactly while it is high (TWIN.md)
+    pad_stiffness: float = 800.0  # N/m: rubber pad contact stiffness (0 = rigid)
     finger_kp: float = 0.3
     arm_kp: float = 0.3
     arm_force: float = 500.0  # N: floating-hand constraint force
@@ -55,6 +56,8 @@ class TwinParams:
                 vals[k] = tuple(float(x) for x in v)
             elif k in ("seed", "solver_iterations"):
                 vals[k] = int(v)
+            elif k == "friction_anchor":
+                vals[k] = bool(v)
             else:
                 vals[k] = float(v)
         if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:

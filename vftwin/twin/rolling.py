@@ -129,9 +129,10 @@ def roll_path(hand: HandDims, section: np.ndarray, theta: dict[str, float], ccw:
         return None
     b = math.sqrt(r * r - fw_t * fw_t)
     sgn = 1.0 if ccw else -1.0  # object turn relative to the position finger
-    # pivot-to-pivot vector in the position finger's frame (columns: pad normal, finger dir)
+    # pivot-to-pivot vector in a right-handed frame fixed to the position finger (columns:
+    # the finger's right-hand normal (sin, -cos), the finger direction)
     def frame(side: str, th: float) -> np.ndarray:
-        return np.column_stack([pad_normal(side, th)[:2], finger_dir(th)[:2]])
+        return np.column_stack([pad_normal("left", th)[:2], finger_dir(th)[:2]])
 
     F0 = frame(pos, theta[pos])
     delta = F0.T @ (p_tq - p_pos)
@@ -148,7 +149,9 @@ def roll_path(hand: HandDims, section: np.ndarray, theta: dict[str, float], ccw:
 
     # rotation (relative to the position finger) that turns new_normal onto -pad normal
     m = F0.T @ np.asarray(new_normal, dtype=float)[:2]
-    alpha = sgn * (math.atan2(0.0, -1.0) - math.atan2(m[1], m[0]))
+    # the face ends turned to the pad: along -pad normal, i.e. angle pi (left) or 0 (right)
+    target = math.pi if pos == "left" else 0.0
+    alpha = sgn * (target - math.atan2(m[1], m[0]))
     alpha = (alpha + math.pi) % (2 * math.pi) - math.pi
     if alpha <= 0:
         return None

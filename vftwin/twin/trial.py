@@ -99,7 +99,8 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
         approach = hand_pose
     else:
         approach = Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03]))
-    world = World.build(obj, hand_spec, tp, arm, approach, obj_pose, gui=gui)
+    world = World.build(obj, hand_spec, tp, arm, approach, obj_pose, gui=gui,
+                        visuals=gui or recorder is not None)
     steps_out: list[dict[str, Any]] = []
     dropped, drop_step, drop_reason = False, None, None
     last_meas: dict[str, Any] | None = None
@@ -128,7 +129,8 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
             t0 = world.time_s
             execute_step(ex, step)
             meas = measure.measure_state(world)
-            cmp = measure.compare(obj, hand, step["after"], meas, goals)
+            cmp = measure.compare(obj, hand, step["after"], meas, goals,
+                                  align=measure.model_align(step))
             last_meas = meas
             rec = {"index": int(step.get("index", i)), "primitive": step["primitive"],
                    "sim_time_s": round(world.time_s - t0, 6), **cmp,

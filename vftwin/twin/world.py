@@ -8,7 +8,8 @@ for the Panda). After the initial placement nothing touches the object but conta
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,6 +29,11 @@ IK_EVERY = 8  # ticks between IK solutions while the hand target moves (30 Hz at
 TABLE_HALF = (0.35, 0.35, 0.02)
 TABLE_CENTRE_XY = (0.45, 0.0)
 TABLE_MU = 0.8
+# URDF_MERGE_FIXED_LINKS (flange and palm into panda_link7, each pad into its finger) cut the
+# arm's step time by about 30 %, but a merged pad's contact points persist with the friction
+# they were made with: switching the pad low then had no effect (measured: friction/normal
+# 0.70 at "low" 0.05), so the pads stay links of their own
+MERGE_LINKS = False
 
 
 def quat_from_matrix(m: np.ndarray) -> tuple[float, float, float, float]:
@@ -60,7 +66,8 @@ class World:
     hand_id: int = -1
     table_id: int = -1
     joint: dict[str, int] = field(default_factory=dict)
-    pad: dict[str, int] = field(default_factory=dict)
+    pad: dict[str, int] = field(default_factory=dict)  # high-friction pad links
+    pad_low: dict[str, int] = field(default_factory=dict)  # low-friction insert links
     palm_link: int = -1
     arm_joints: list[int] = field(default_factory=list)
     constraint: int = -1
@@ -71,13 +78,18 @@ class World:
     ticks: int = 0
     on_tick: list[Callable[[World], None]] = field(default_factory=list)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    palm_offset: Pose = field(default_factory=lambda: Pose(np.eye(3), np.zeros(3)))
     _ik_for: Pose | None = None
+    _sent: dict[str, Any] = field(default_factory=dict)  # last motor commands sent
     _arm_target_q: list[float] | None = None
 
     # -- construction -------------------------------------------------------------------
     @classmethod
     def build(cls, obj: ObjectModel, hand_spec: dict[str, Any], params: TwinParams, arm: str,
-              hand_pose: Pose, object_pose: Pose, gui: bool = False) -> World:
+              hand_pose: Pose, object_pose: Pose, gui: bool = False, visuals: bool = True
+              ) -> World:
+        """`visuals=False` leaves out the Panda's visual meshes (nothing renders): loading
+        them was most of a trial's set-up time; the physics is the same."""
         client = pb.connect(pb.GUI if gui else pb.DIRECT)
         w = cls(client, obj, desc.HandDims.from_spec(hand_spec), params, arm)
         w.rng = np.random.default_rng(params.seed)
@@ -90,7 +102,7 @@ class World:
         pb.setGravity(0, 0, -9.81, physicsClientId=c)
         w._build_table()
         w._build_object(object_pose)
-        w._build_hand(hand_pose)
+        w._build_hand(hand_pose, visuals or gui)
         w.hand_target = hand_pose
         return w
 
@@ -130,13 +142,15 @@ class World:
             linearDamping=0.0, angularDamping=0.0, frictionAnchor=0, physicsClientId=c,
         )
 
-    def _build_hand(self, pose: Pose) -> None:
+    def _build_hand(self, pose: Pose, visuals: bool = True) -> None:
         c = self.client
-        flags = pb.URDF_USE_INERTIA_FROM_FILE
+        flags = pb.URDF_USE_INERTIA_FROM_FILE | (pb.URDF_MERGE_FIXED_LINKS if MERGE_LINKS else 0)
         if self.arm == "floating":
             path = desc.cached_urdf(desc.hand_urdf(self.hand), "vf_hand")
-            self.hand_id = pb.loadURDF(str(path), pose.t.tolist(), quat_from_matrix(pose.R),
-                                       useFixedBase=False, flags=flags, physicsClientId=c)
+            with _quiet_stdout():
+                self.hand_id = pb.loadURDF(str(path), pose.t.tolist(),
+                                           quat_from_matrix(pose.R), useFixedBase=False,
+                                           flags=flags, physicsClientId=c)
             self.palm_link = -1
             self.constraint = pb.createConstraint(
                 self.hand_id, -1, -1, -1, pb.JOINT_FIXED, (0, 0, 0), (0, 0, 0),
@@ -146,9 +160,13 @@ class World:
             pb.changeConstraint(self.constraint, maxForce=self.params.arm_force,
                                 physicsClientId=c)
         else:
-            path = desc.cached_urdf(desc.panda_urdf(self.hand), "panda_vf_hand")
-            self.hand_id = pb.loadURDF(str(path), PANDA_BASE, (0, 0, 0, 1), useFixedBase=True,
-                                       flags=flags, physicsClientId=c)
+            text = desc.panda_urdf(self.hand, arm_visuals=visuals)
+            path = desc.cached_urdf(text, "panda_vf_hand")
+            with _quiet_stdout():
+                self.hand_id = pb.loadURDF(str(path), PANDA_BASE, (0, 0, 0, 1),
+                                           useFixedBase=True, flags=flags, physicsClientId=c)
+            p_off, q_off = desc.fixed_offset(text, desc.PALM_CHAIN)
+            self.palm_offset = Pose(matrix_from_quat(q_off), np.array(p_off))
         names = {}
         for j in range(pb.getNumJoints(self.hand_id, physicsClientId=c)):
             info = pb.getJointInfo(self.hand_id, j, physicsClientId=c)
@@ -157,8 +175,14 @@ class World:
         self.joint = {"left": names[desc.LEFT_JOINT], "right": names[desc.RIGHT_JOINT]}
         self.pad = {"left": names["link:" + desc.LEFT_PAD],
                     "right": names["link:" + desc.RIGHT_PAD]}
+        self.pad_low = {"left": names["link:" + desc.LEFT_PAD + desc.LOW_SUFFIX],
+                        "right": names["link:" + desc.RIGHT_PAD + desc.LOW_SUFFIX]}
         if self.arm != "floating":
-            self.palm_link = names["link:" + desc.HAND_LINK]
+            if "link:" + desc.HAND_LINK in names:
+                self.palm_link = names["link:" + desc.HAND_LINK]
+                self.palm_offset = Pose(np.eye(3), np.zeros(3))
+            else:
+                self.palm_link = names["panda_joint7"]  # panda_link7 carries the palm
             self.arm_joints = [names[f"panda_joint{i}"] for i in range(1, 8)]
             for j, q in zip(self.arm_joints, PANDA_REST, strict=True):
                 pb.resetJointState(self.hand_id, j, q, physicsClientId=c)
@@ -176,8 +200,19 @@ class World:
                 k = self.params.pad_stiffness
                 m = self.obj.mass * self.params.mass_scale
                 kwargs = {"contactStiffness": k, "contactDamping": 2.0 * np.sqrt(k * m)}
-            pb.changeDynamics(self.hand_id, self.pad[side], spinningFriction=0.0,
-                              rollingFriction=0.0, physicsClientId=c, **kwargs)
+            p = self.params
+            # two surfaces per pad, each with its friction for good: high (anchored, TWIN.md)
+            # and the low insert. Switching one body's friction was unreliable: Bullet keeps
+            # persistent contact points with the friction they were made with (measured on a
+            # mesh object: friction/normal 0.6 after switching to 0.05)
+            for link, mu, anchor in ((self.pad[side], p.pad_mu_high, int(p.friction_anchor)),
+                                     (self.pad_low[side], p.pad_mu_low, 0)):
+                pb.changeDynamics(self.hand_id, link, lateralFriction=mu, frictionAnchor=anchor,
+                                  spinningFriction=0.0, rollingFriction=0.0, physicsClientId=c,
+                                  **kwargs)
+            # the insert never meets the table (one surface there is enough)
+            pb.setCollisionFilterPair(self.hand_id, self.table_id, self.pad_low[side], -1, 0,
+                                      physicsClientId=c)
             self.fingers[side] = FingerCommand("position", self.finger_angle(side))
         self.set_pads("high", "high")
 
@@ -197,7 +232,7 @@ class World:
         else:
             st = pb.getLinkState(self.hand_id, self.palm_link, computeForwardKinematics=True,
                                  physicsClientId=c)
-            pos, q = st[4], st[5]
+            return Pose(matrix_from_quat(st[5]), np.array(st[4])) * self.palm_offset
         return Pose(matrix_from_quat(q), np.array(pos))
 
     def object_pose(self) -> Pose:
@@ -209,7 +244,9 @@ class World:
 
     def contacts(self, side: str) -> list[tuple[np.ndarray, np.ndarray, float]]:
         """(point on object, normal from object to pad, normal force) in world coordinates."""
-        pts = pb.getContactPoints(self.object_id, self.hand_id, -1, self.pad[side],
+        link = self.pad[side] if self.pad_state.get(side, "high") == "high" else \
+            self.pad_low[side]
+        pts = pb.getContactPoints(self.object_id, self.hand_id, -1, link,
                                   physicsClientId=self.client)
         return [(np.array(p[5]), -np.array(p[7]), float(p[9])) for p in pts]
 
@@ -218,13 +255,16 @@ class World:
 
     # -- commands -----------------------------------------------------------------------
     def set_pads(self, left: str, right: str) -> None:
-        """Switch pad friction; the anchor is on exactly while a pad is high (TWIN.md)."""
-        p = self.params
+        """Switch each pad's surface: the object meets the high pad or the low insert (the
+        same box), never both. Takes effect on the next step, with fresh contact points."""
+        c = self.client
         for side, state in (("left", left), ("right", right)):
-            mu = p.pad_mu_high if state == "high" else p.pad_mu_low
-            pb.changeDynamics(self.hand_id, self.pad[side], lateralFriction=mu,
-                              frictionAnchor=1 if state == "high" else 0,
-                              physicsClientId=self.client)
+            if self.pad_state.get(side) != state:
+                high = state == "high"
+                pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad[side],
+                                          int(high), physicsClientId=c)
+                pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad_low[side],
+                                          int(not high), physicsClientId=c)
             rgba = (0.8, 0.2, 0.2, 1) if state == "high" else (0.55, 0.85, 1.0, 1)
             pb.changeVisualShape(self.hand_id, self.pad[side], rgbaColor=rgba,
                                  physicsClientId=self.client)
@@ -237,6 +277,9 @@ class World:
         c = self.client
         for side in SIDES:
             cmd, j = self.fingers[side], self.joint[side]
+            if self._sent.get(side) == cmd:  # Bullet keeps a motor's settings: send changes only
+                continue
+            self._sent[side] = cmd
             if cmd.mode == "torque":
                 # a torque-limited velocity servo: closes at cmd.speed when free, and
                 # pushes (or yields) with exactly cmd.torque once it meets the object
@@ -245,7 +288,7 @@ class World:
                                          targetVelocity=sign * cmd.speed,
                                          force=cmd.torque, physicsClientId=c)
             else:
-                    pb.setJointMotorControl2(
+                pb.setJointMotorControl2(
                     self.hand_id, j, pb.POSITION_CONTROL, targetPosition=cmd.target,
                     force=cmd.effort, positionGain=self.params.finger_kp, velocityGain=1.0,
                     maxVelocity=desc.FINGER_VELOCITY, physicsClientId=c,
@@ -253,8 +296,9 @@ class World:
 
     def _ik(self, pose: Pose, iterations: int = 200) -> list[float]:
         c = self.client
+        link7 = pose * self.palm_offset.inverse()
         q = pb.calculateInverseKinematics(
-            self.hand_id, self.palm_link, pose.t.tolist(), quat_from_matrix(pose.R),
+            self.hand_id, self.palm_link, link7.t.tolist(), quat_from_matrix(link7.R),
             maxNumIterations=iterations, residualThreshold=1e-6, physicsClientId=c,
         )
         return list(q[:7])  # the arm joints come first among the movable joints
@@ -271,6 +315,9 @@ class World:
         if self._arm_target_q is None or (t is not self._ik_for and self.ticks % IK_EVERY == 0):
             self._arm_target_q = self._ik(t)
             self._ik_for = t
+        if self._sent.get("arm") is self._arm_target_q:
+            return
+        self._sent["arm"] = self._arm_target_q
         pb.setJointMotorControlArray(
             self.hand_id, self.arm_joints, pb.POSITION_CONTROL,
             targetPositions=self._arm_target_q, forces=PANDA_ARM_FORCES,
@@ -298,6 +345,24 @@ class World:
     def close(self) -> None:
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Bullet prints its link merging to the C-level stdout; keep it off ours (`--json`)."""
+    import os
+    import sys
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 def _hull_visual(client: int, verts: np.ndarray) -> int:
