@@ -154,15 +154,19 @@ def best_first(
             if obj < best_partial[0]:
                 best_partial = (obj, ck)
     if stop_reason is None:
+        # no plan: return the start; the closest state found is kept in the statistics
         msg = "search space exhausted: no sequence of primitives reaches the goal regions"
-        status = INFEASIBLE
-    else:
-        msg = f"{stop_reason}; returning the best state by the paper's objective"
-        status = PARTIAL
-    r = _result(status, best_partial[1], parent, g_best, expanded, generated, reopened, t0, msg)
-    if status == INFEASIBLE:
-        r.stats["best_partial_cost"] = r.cost
-    return r
+        closest = _result(INFEASIBLE, best_partial[1], parent, g_best, expanded, generated,
+                          reopened, t0, msg)
+        r = _result(INFEASIBLE, k0, parent, g_best, expanded, generated, reopened, t0, msg)
+        r.stats["closest"] = {
+            "actions": closest.actions,
+            "cost": closest.cost,
+            "overlap": problem.overlaps(closest.final),
+        }
+        return r
+    msg = f"{stop_reason}; returning the best state by the paper's objective"
+    return _result(PARTIAL, best_partial[1], parent, g_best, expanded, generated, reopened, t0, msg)
 
 
 def _result(

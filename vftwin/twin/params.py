@@ -25,6 +25,10 @@ class TwinParams:
     # simulation and controller settings (not perturbations)
     dt: float = 1.0 / 240.0
     solver_iterations: int = 50
+    # Bullet's solver stops early once its residual is below this (0: always run all the
+    # iterations). Measured at 1e-4: ~1.3x faster, 13 of 24 paper tasks end to end (12 at 0),
+    # but the curved prism's rotate_cw lands 16 deg off (5 deg at 0): off by default.
+    solver_residual: float = 0.0
     grip_force: float = 3.0  # N: pad normal force held by the torque-controlled finger
     move_grip_fraction: float = 0.2  # of the force at which low pads would lift the object
     friction_anchor: bool = True  # anchor on a pad exactly while it is high (TWIN.md)
@@ -36,11 +40,13 @@ class TwinParams:
     extra: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
-    def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None
-                  ) -> TwinParams:
+    def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None,
+                  object_mu: float = 1.0) -> TwinParams:
+        """Nominal values from the hand file (pad friction) and the object (its friction),
+        then the perturbations in `params`."""
         fr = hand_spec.get("friction", {}) or {}
         base = cls(seed=seed, pad_mu_high=float(fr.get("high", 1.0)),
-                   pad_mu_low=float(fr.get("low", 0.05)))
+                   pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu))
         if not params:
             return base
         known = {f.name for f in fields(cls)} - {"extra"}

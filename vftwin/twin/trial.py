@@ -88,7 +88,7 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
     obj = object_from_spec(plan["object_spec"])
     hand_spec = plan["hand_spec"]
     hand = HandDims.from_spec(hand_spec)
-    tp = TwinParams.from_dict(seed, hand_spec, params)
+    tp = TwinParams.from_dict(seed, hand_spec, params, object_mu=obj.friction)
     goals = [str(g) for g in plan["goals"]]
     hand_pose, obj_pose = grasp_poses(obj, plan, hand, tp)
     handover = not rests_stably(obj, obj_pose.R, tp.size_scale)

@@ -99,6 +99,9 @@ class World:
             fixedTimeStep=params.dt, numSolverIterations=params.solver_iterations,
             numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=c,
         )
+        if params.solver_residual > 0:
+            pb.setPhysicsEngineParameter(solverResidualThreshold=params.solver_residual,
+                                         physicsClientId=c)
         pb.setGravity(0, 0, -9.81, physicsClientId=c)
         w._build_table()
         w._build_object(object_pose)
