@@ -159,9 +159,7 @@ def test_killed_campaign_resumes_without_duplicates_or_losses(tmp_path) -> None:
 
 
 def test_every_catalog_task_nominal_matches_simulate(tmp_path) -> None:
-    """The issue's check on every catalog task; long (plans every task): VFTWIN_FULL=1."""
-    if not os.environ.get("VFTWIN_FULL"):
-        pytest.skip("plans every catalog task (minutes): set VFTWIN_FULL=1")
+    """The issue's check on every catalog task (about a minute on two cores)."""
     out = tmp_path / "c"
     r = cli("validate", "--trials", "1", "--noise", "nominal", "--out", str(out), "--json",
             timeout=5400)  # fmt: skip
