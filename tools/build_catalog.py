@@ -28,8 +28,9 @@ from vftwin.authoring.build import MESH_FILE, PREVIEW_FILE  # noqa: E402
 from vftwin.authoring.meshing import obj_text  # noqa: E402
 from vftwin.authoring.render import render_png  # noqa: E402
 from vftwin.authoring.store import spec_text  # noqa: E402
+from vftwin.errors import VftwinError  # noqa: E402
 from vftwin.model.objects import ObjectModel, object_from_spec  # noqa: E402
-from vftwin.storage import atomic_dir  # noqa: E402
+from vftwin.storage import atomic_dir, read_json  # noqa: E402
 
 DENSITY = 1000.0  # kg/m^3: PLA (1240) printed with ~80 % infill; an assumption, not published
 OBJECT_FRICTION = 1.0  # PyBullet lateral friction of the object (pad x object = contact)
@@ -127,7 +128,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "objects")
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args(argv)
-    paper = json.loads(a.paper.read_text())
+    try:
+        paper = read_json(a.paper, "paper task file")
+    except VftwinError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     changed = []
     for name, pobj in paper["objects"].items():
         tasks = [t for t in paper["tasks"] if t["object"] == name]
