@@ -26,7 +26,6 @@ from vftwin.twin.grasp_frames import (
 from vftwin.twin.world import World
 
 MIN_CONTACT_FORCE = 1e-4  # N: a contact point carrying less is not a contact
-DROP_DISTANCE = 0.03  # m: object centre this far from its predicted place in the hand = dropped
 
 
 def _r(x: float, nd: int = 6) -> float:
