@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -10,7 +9,7 @@ import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
 from vftwin.errors import InputError
-from vftwin.storage import atomic_write_json
+from vftwin.storage import atomic_write_json, read_json
 
 ArmOpt = Annotated[str, typer.Option("--arm", help="panda (hand on the Franka Panda) or "
                                      "floating (the hand's base driven directly).")]
@@ -18,15 +17,8 @@ SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the trial's random
 
 
 def _load_plan(path: Path) -> dict[str, Any]:
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise InputError(f"cannot read: {e.strerror}", str(path)) from None
-    try:
-        plan = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise InputError(f"not valid JSON (line {e.lineno}: {e.msg})", str(path)) from None
-    from vftwin.twin.trial import check_plan
+    plan = read_json(path, "plan")
+    from vftwin.twin.plan_check import check_plan
 
     try:
         check_plan(plan)
@@ -83,10 +75,10 @@ def simulate(
     json_out: JsonOpt = False,
 ) -> None:
     """Execute a plan in the PyBullet twin; report predicted vs measured contact per step."""
+    plan = _load_plan(plan_file)  # before PyBullet is imported (it prints a banner)
     from vftwin.twin.render import Recorder
     from vftwin.twin.trial import run_trial
 
-    plan = _load_plan(plan_file)
     rec = Recorder(gif_path=gif) if gif else None
     res = run_trial(plan, arm=arm, seed=seed, gui=gui, progress=_progress(json_out),
                     recorder=rec)

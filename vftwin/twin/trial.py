@@ -25,26 +25,14 @@ from vftwin.twin.executor import (
 )
 from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about
 from vftwin.twin.params import TwinParams
+from vftwin.twin.plan_check import PLAN_SCHEMA, check_plan  # noqa: F401 (re-exported)
 from vftwin.twin.world import TABLE_CENTRE_XY, World
 
-PLAN_SCHEMA = "vftwin-plan/1"
 ARMS = ("panda", "floating")
 RESULT_SCHEMA = "vftwin-trial/1"
 HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, world frame
 
 Progress = Callable[[int, int, str], None]
-
-
-def check_plan(plan: Any) -> None:
-    if not isinstance(plan, dict):
-        raise InputError("a plan file must hold a JSON object")
-    if plan.get("schema") != PLAN_SCHEMA:
-        raise InputError(f"plan schema is {plan.get('schema')!r}, expected {PLAN_SCHEMA!r}")
-    for k in ("object_spec", "hand_spec", "start", "steps", "goals"):
-        if k not in plan:
-            raise InputError(f"plan has no {k!r}")
-    if not isinstance(plan["steps"], list):
-        raise InputError("plan 'steps' must be a list")
 
 
 def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, params: TwinParams
