@@ -76,11 +76,11 @@ class Paper:
 class Unfold:
     name: str = "unfold"
     description: str = (
-        "admissible: unfolds the belt of faces around the hand normal into a strip; the "
-        "pads' height on the strip changes only by moves (10 per step) and the contacted "
-        "faces only by rotations (3 per face), so h = min(pivot cost, 3 k + 10 m) with k the "
-        "fewest rotations to faces holding goals for both fingers and m the fewest moves to a "
-        "height whose pad band fits those goals"
+        "admissible: unfolds the belt of faces around the hand normal into a strip; on it "
+        "the contacted faces change only by rotations (3 each, shifting d by the new face's "
+        "length), the pads' height only by moves (10 per step), d only by slides (1 per step) "
+        "and a last pivot (25) must land both contacts in goals; h is the cheapest such "
+        "combination over walks along the belt"
     )
     admissible: bool = True
 
@@ -89,7 +89,14 @@ class Unfold:
 
 
 class _UnfoldBound:
-    """Lower bound on the cost-to-go from the belt of grasps that rotations reach."""
+    """Lower bound on the cost-to-go from the belt of grasps that rotations reach.
+
+    Relaxation: joint limits, the d range and the order of actions are ignored; what remains
+    is exact per action family. Rotations are the only way to change the contacted faces and
+    shift d by known amounts, moves the only way to change the pads' height, slides the only
+    other way to change d, and with `nothing_after_pivot` a pivot keeps the faces and must
+    land both contacts in goals from a height and d on the resolution lattice.
+    `tests/planner/test_admissible.py` checks the bound against exact costs-to-go."""
 
     def __init__(self, problem: Problem) -> None:
         self.p = problem
@@ -105,7 +112,7 @@ class _UnfoldBound:
         self.h_cache: dict[GraspState, float] = {}
         self.pivot_cache: dict[tuple, float] = {}
         self.route_cache: dict[tuple, list[tuple[int, float]]] = {}
-        self.landing_cache: dict[int, list[tuple[float, float]] | None] = {}
+        self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]] | None] = {}
         self._lat: tuple[float, float] | None | bool = False
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
 
