@@ -107,3 +107,12 @@ def test_time_limit_is_honoured():
     r = solve(make_problem("square_prism/1"), strategy="dijkstra", time_limit=0.05)
     assert r.status == "partial" and "time limit" in r.message
     assert r.stats["time_s"] < 1.0
+
+
+@pytest.mark.parametrize("tid", ["rectangular_prism_small/4", "square_prism/3"])
+def test_finer_resolution_is_never_costlier(tid):
+    """Costs are per metre for slides and moves (a 5 mm slide costs 1): halving the resolution
+    keeps every coarse plan available at the same cost, so the optimum cannot rise."""
+    coarse = solve(make_problem(tid)).cost
+    fine = solve(make_problem(tid, resolution=0.0025)).cost
+    assert fine <= coarse + 1e-9

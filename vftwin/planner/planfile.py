@@ -49,7 +49,7 @@ def plan_document(
                 "index": i,
                 "primitive": a,
                 "family": prim.family,
-                "cost": float(prim.cost(problem)),
+                "cost": round(float(prim.cost(problem)), 9),
                 **cmd,
                 "after": snapshot(problem, after),
             }
@@ -73,7 +73,7 @@ def plan_document(
         "start": snapshot(problem, result.states[0]),
         "steps": steps,
         "totals": {
-            "cost": float(result.cost),
+            "cost": round(float(result.cost), 9),
             "steps": len(steps),
             "overlap": {k: round(v, 6) for k, v in final.items()},
             "goal_reached": problem.is_goal(result.final),

@@ -15,6 +15,8 @@ from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
 
 REFERENCE_COSTS = {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0}
+REFERENCE_RESOLUTION = 0.005  # m: the reference unit (a slide step of 5 mm costs 1)
+PER_METRE = ("slide", "move")  # families whose step cost scales with the resolution
 GOAL_TOL = 1e-3  # relative: area(contact ∩ goal) >= (1 - tol) area(contact); the paper's
 # catalog rounds hexagon vertices to 1e-6 m, so a strict test would miss exact fits
 
@@ -36,6 +38,10 @@ class Problem:
         if not (0 < self.resolution <= 0.05):
             raise InputError(f"resolution {self.resolution} m must be in (0, 0.05]")
         self.space = GraspSpace(self.obj, self.hand)
+        # cost of one step of each family, in the reference's units: slides and moves are
+        # priced per distance (MODEL.md §4: a slide step costs its resolution)
+        scale = self.resolution / REFERENCE_RESOLUTION
+        self.step_costs = {k: v * scale if k in PER_METRE else v for k, v in self.costs.items()}
         self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
         self.start = self.space.start_state(self.task.start)
         self.uses_last_action = any(c.uses_last_action for c in self.constraints)

@@ -100,9 +100,9 @@ class _UnfoldBound:
 
     def __init__(self, problem: Problem) -> None:
         self.p = problem
-        self.rot = problem.costs["rotate"]
-        self.move = problem.costs["move"]
-        self.pivot = problem.costs["pivot"]
+        self.rot = problem.step_costs["rotate"]
+        self.move = problem.step_costs["move"]
+        self.pivot = problem.step_costs["pivot"]
         self.cache: dict[int, tuple[bool, list[tuple[float, float]]]] = {}
         self.pos: dict[int, tuple[int, int]] = {}  # grasp -> (belt id, position)
         self.belts: list[list[int]] = []
@@ -353,7 +353,7 @@ class _UnfoldBound:
         """25 + the fewest moves to a height from which a pivot lands both contacts in goals,
         plus (when d on arrival is known) the fewest slides of both pads to landing values."""
         res, best = self.p.resolution, INF
-        slide = self.p.costs["slide"]
+        slide = self.p.step_costs["slide"]
         for tt, (dls, drs) in landings.items():
             c = self.move * self._moves(abs(tt - t), res)
             if d is not None:
@@ -401,7 +401,7 @@ class _UnfoldBound:
             if ivs is not None:
                 res = self.p.resolution
                 v = min(self._moves(max(0.0, lo - d, d - hi), res) for lo, hi in ivs)
-                v *= self.p.costs["slide"]
+                v *= self.p.step_costs["slide"]
             self.slide_cache[key] = v
         return v
 

@@ -31,7 +31,7 @@ class Move:
     family: str = "move"
 
     def cost(self, problem: Problem) -> float:
-        return problem.costs[self.family]
+        return problem.step_costs[self.family]
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
         new = GraspState(

@@ -20,7 +20,7 @@ class Pivot:
     family: str = "pivot"
 
     def cost(self, problem: Problem) -> float:
-        return problem.costs[self.family]
+        return problem.step_costs[self.family]
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
         sp, hand = problem.space, problem.hand

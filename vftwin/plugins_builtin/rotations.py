@@ -19,7 +19,7 @@ class Rotate:
     family: str = "rotate"
 
     def cost(self, problem: Problem) -> float:
-        return problem.costs[self.family]
+        return problem.step_costs[self.family]
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
         r = problem.space.rotation(state.grasp, self.ccw)

@@ -25,7 +25,7 @@ class Slide:
         return FIXED_RIGHT if self.side == "left" else FIXED_LEFT
 
     def cost(self, problem: Problem) -> float:
-        return problem.costs[self.family]
+        return problem.step_costs[self.family]
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
         step = self.sign * problem.resolution

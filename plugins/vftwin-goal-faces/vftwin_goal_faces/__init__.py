@@ -23,7 +23,7 @@ class GoalFaces:
         def h(state: Any, action: str | None, parent_action: str | None) -> float:
             g = sp.grasps[state.grasp]
             miss = g.left_face not in faces or g.right_face not in faces
-            return problem.costs["rotate"] if miss else 0.0
+            return problem.step_costs["rotate"] if miss else 0.0
 
         return h
 
