@@ -1,11 +1,14 @@
 """Real-time factor of the twin: simulated seconds per wall second for a full plan.
 
-    python tools/bench_twin.py [--task square_prism/1] [--plan PLAN.json] [--arm panda]
-                               [--repeats 5] [--json]
+    python tools/bench_twin.py [--task square_prism/1] [--plan PLAN.json]
+                               [--arms panda,panda-dynamic,floating] [--repeats 5] [--json]
 
-Plans the task with the planner (or reads --plan), runs it `repeats` times on one core at
-240 Hz, and reports the median RTF (wall clock, trial set-up included) and the median
-simulated seconds per CPU second of the process (less sensitive to other load on the machine).
+Plans the task with the planner (or reads --plan) and runs it `repeats` times per arm on one
+core at 240 Hz, the arms interleaved (round-robin, the order rotated each round) so that every
+arm sees the same machine. Reports per arm the median real-time factor (wall clock, trial
+set-up included) and the median over rounds of its ratio to the first arm's in the same round:
+the ratio is the number to compare across machines and loads, the shared machine's absolute
+speed varies by up to 2x from minute to minute.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from vftwin.twin.params import ARMS  # noqa: E402
 from vftwin.twin.trial import run_trial  # noqa: E402
 
 
@@ -28,43 +32,59 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--task", default="square_prism/1")
     ap.add_argument("--plan", type=Path)
-    ap.add_argument("--arm", default="panda", choices=["panda", "floating"])
+    ap.add_argument("--arms", default="panda,panda-dynamic,floating",
+                    help="comma-separated; ratios are against the first")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
+    arms = [x.strip() for x in a.arms.split(",") if x.strip()]
+    bad = [x for x in arms if x not in ARMS]
+    if bad or not arms:
+        ap.error(f"--arms: each of {', '.join(ARMS)}")
     if a.plan:
         plan = json.loads(a.plan.read_text())
     else:
         from vftwin.planner.api import plan as make_plan
 
         plan = make_plan(a.task, time_limit=120)
-    rtf, walls, cpu_rtf = [], [], []
-    for _ in range(a.repeats):
-        c0 = time.process_time()
-        res = run_trial(plan, arm=a.arm)
-        cpu = time.process_time() - c0
-        rtf.append(res["sim_time_s"] / res["wall_time_s"])
-        cpu_rtf.append(res["sim_time_s"] / max(cpu, 1e-9))
-        walls.append(res["wall_time_s"])
+    rtf: dict[str, list[float]] = {x: [] for x in arms}
+    cpu_rtf: dict[str, list[float]] = {x: [] for x in arms}
+    sim_time = 0.0
+    for r in range(a.repeats):
+        order = arms[r % len(arms):] + arms[:r % len(arms)]
+        for arm in order:
+            c0 = time.process_time()
+            res = run_trial(plan, arm=arm)
+            cpu = time.process_time() - c0
+            rtf[arm].append(res["sim_time_s"] / res["wall_time_s"])
+            cpu_rtf[arm].append(res["sim_time_s"] / max(cpu, 1e-9))
+            sim_time = res["sim_time_s"]
+    base = arms[0]
     out = {
-        "task": plan.get("task"), "arm": a.arm, "hz": 240, "steps": len(plan["steps"]),
-        "sim_time_s": res["sim_time_s"], "repeats": a.repeats,
-        "wall_time_s": [round(w, 3) for w in walls],
-        "rtf_median": round(statistics.median(rtf), 2),
-        "rtf_min": round(min(rtf), 2), "rtf_max": round(max(rtf), 2),
-        # simulated seconds per CPU second of this process: what one unshared core gives
-        "cpu_rtf_median": round(statistics.median(cpu_rtf), 2),
-        "load_average": [round(x, 2) for x in os.getloadavg()],
-        "cpu_count": os.cpu_count(),
+        "task": plan.get("task"), "hz": 240, "steps": len(plan["steps"]),
+        "sim_time_s": sim_time, "repeats": a.repeats, "baseline": base,
+        "load_average": [round(x, 2) for x in os.getloadavg()], "cpu_count": os.cpu_count(),
+        "arms": {
+            arm: {
+                "rtf_median": round(statistics.median(rtf[arm]), 2),
+                "rtf_min": round(min(rtf[arm]), 2), "rtf_max": round(max(rtf[arm]), 2),
+                # simulated seconds per CPU second of this process
+                "cpu_rtf_median": round(statistics.median(cpu_rtf[arm]), 2),
+                f"ratio_to_{base}_median": round(statistics.median(
+                    x / b for x, b in zip(rtf[arm], rtf[base], strict=True)), 3),
+            }
+            for arm in arms
+        },
     }
     if a.json:
         print(json.dumps(out))
-    else:
-        print(f"{out['task']} on {a.arm} at 240 Hz: {out['steps']} steps, "
-              f"{out['sim_time_s']:.1f} s simulated; RTF median {out['rtf_median']}x "
-              f"(min {out['rtf_min']}, max {out['rtf_max']}) over {a.repeats} runs, "
-              f"per CPU second {out['cpu_rtf_median']}x; "
-              f"load average {out['load_average']} on {out['cpu_count']} CPUs")
+        return 0
+    print(f"{out['task']} at 240 Hz: {out['steps']} steps, {sim_time:.1f} s simulated, "
+          f"{a.repeats} rounds; load average {out['load_average']} on {out['cpu_count']} CPUs")
+    for arm, v in out["arms"].items():
+        print(f"  {arm:14s} RTF median {v['rtf_median']:6.2f}x (min {v['rtf_min']}, "
+              f"max {v['rtf_max']}), per CPU second {v['cpu_rtf_median']}x, "
+              f"{v[f'ratio_to_{base}_median']:.3f} x {base}")
     return 0
 
 

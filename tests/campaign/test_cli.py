@@ -28,7 +28,7 @@ def test_targets_expand_objects_and_keep_order() -> None:
     [
         (["--noise", "nope"], "no noise profile 'nope'"),
         (["--executor", "dask"], "--executor must be one of local, ray"),
-        (["--arm", "ur5"], "--arm must be one of panda, floating"),
+        (["--arm", "ur5"], "--arm must be one of panda, panda-dynamic, floating"),
         (["--address", "x:1"], "--address is for --executor ray"),
         (["no_such_object"], "no object 'no_such_object'"),
     ],

@@ -1,6 +1,12 @@
 """Paper tasks planned and simulated end to end on the Panda: no drop, final measured overlap
-within 10 points of the planner's prediction. The first task of every object is run; those
-where physics disagrees with the plan are pinned as strict xfails with the measured reason.
+within 10 points of the planner's prediction. Where physics disagrees with the plan the task is
+pinned as a strict xfail with the measured reason.
+
+Nominal outcomes are chaotic: a 10 um change of the start grasp flips some tasks
+(`python tools/twin_robustness.py` runs every paper task nominally and with five 10 um grasp
+offsets). The tasks pinned here passed in all 6 variants and the xfails failed in all 6;
+hexagonal_prism_tall/1 (4 of 6 pass, the nominal drops at the pivot), square_prism/3 (4 of 6)
+and hexagonal_prism_short/3 (4 of 6) are left out: their outcome is not a property of the plan.
 """
 
 from __future__ import annotations
@@ -16,17 +22,18 @@ PIVOT_TIPS = ("pivot stage 2, both pads low: the object is held on the last ~10 
 TASKS = [
     "square_prism/1",  # slides, rotate_ccw, slides, pivot
     "square_prism/2",  # move_down, slides, rotate_ccw, slides
-    "hexagonal_prism_tall/1",  # move_up, rotate_cw, slides, pivot
+    "square_prism/4",  # move_up, slides, pivot
     "hexagonal_prism_tall/3",  # rotate_cw, slides, pivot
-    "hexagonal_prism_short/1",  # slides, rotate_cw (lands 23 deg off the model: see report)
+    "hexagonal_prism_tall/5",  # rotate_cw, slides, pivot
+    "hexagonal_prism_short/1",  # slides, rotate_cw
     "hexagonal_prism_short/2",  # rotate_cw
     "rectangular_prism_curved/2",  # move_down, rotate_cw
     "rectangular_prism_curved/4",  # move_up, slides, pivot
+    "rectangular_prism_small/4",  # slides
     pytest.param("rectangular_prism_small/1", marks=pytest.mark.xfail(strict=True, reason=CONE)),
     pytest.param("rectangular_prism_large/1", marks=pytest.mark.xfail(strict=True, reason=CONE)),
     pytest.param("rectangular_prism_curved/1",
                  marks=pytest.mark.xfail(strict=True, reason=PIVOT_TIPS)),
-    pytest.param("square_prism/3", marks=pytest.mark.xfail(strict=True, reason=PIVOT_TIPS)),
 ]
 
 

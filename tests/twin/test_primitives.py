@@ -50,15 +50,18 @@ def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: in
 # Rotations and pivots from the planner's plans, on the Panda: the steps land on the predicted
 # faces and the object's orientation in the hand is within 3 degrees of the model's (the object
 # flat on the pad the model has it on). Where the measured error is above 3 degrees it is
-# pinned here: the rubber pads (800 N/m) let the object sink up to ~3 mm into them, most on the
-# torque pad, which touches the object's corner (as the model's closed chain says).
+# pinned here, at the worst of 6 runs (nominal and five 10 um grasp offsets,
+# tools/twin_robustness.py's variants); the comments give nominal and range. The rubber pads
+# (800 N/m) let the object sink up to ~3 mm into them, most on the torque pad, which touches
+# the object's corner (as the model's closed chain says). The curved prism rolls about 4 mm
+# rounded edges, not corners: where the roll stops on the arc varies from run to run.
 LANDING = [
-    ("hexagonal_prism_short/2", {}),  # rotate_cw onto the hexagon's end faces: 1.9
-    ("hexagonal_prism_tall/2", {"rotate_ccw": 4.5}),  # 60 deg after three move_down: 3.6
-    ("hexagonal_prism_tall/3", {"rotate_cw": 5.5}),  # 4.5, then slides and a pivot: 1.1
-    ("square_prism/1", {"rotate_ccw": 4.5}),  # 3.8, slides, pivot 1.1
-    ("rectangular_prism_curved/2", {"rotate_cw": 6.0}),  # a 3 x 2 cm section: 5.0
-    ("rectangular_prism_curved/4", {"pivot": 4.5}),  # slides and a pivot: 3.8
+    ("hexagonal_prism_short/2", {}),  # rotate_cw onto the hexagon's end faces: 2.2 (2.1-3.2)
+    ("hexagonal_prism_tall/2", {"rotate_ccw": 5.0}),  # after three move_down: 2.7 (1.7-4.7)
+    ("hexagonal_prism_tall/3", {"rotate_cw": 5.5}),  # 5.0 (4.0-5.1); the pivot 1.5 (1.0-2.1)
+    ("square_prism/1", {"rotate_ccw": 4.5}),  # 3.8 (3.7-4.0); slides, pivot 1.1 (1.1-2.3)
+    ("rectangular_prism_curved/2", {"rotate_cw": 14.0}),  # a 3 x 2 cm section: 13.5 (4.3-13.5)
+    ("rectangular_prism_curved/4", {"pivot": 10.0}),  # slides and a pivot: 9.6 (1.0-9.6)
 ]
 
 

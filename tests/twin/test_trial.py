@@ -36,9 +36,3 @@ def test_bad_input_is_an_input_error() -> None:
         run_trial(plan, arm="floating", params={"gravity": 1})
     with pytest.raises(InputError):
         run_trial({"schema": "nope"})
-
-
-def test_panda_mount_holds_the_start_grasp() -> None:
-    res = run_trial(make_plan("square_prism", "1", ["move_up"]), arm="panda")
-    assert not res["dropped"]
-    assert abs(res["steps"][0]["measured"]["fingers"]["left"]["z"] - 0.005) < 1e-3

@@ -160,7 +160,8 @@ def validate(
         ),
     ] = False,
     arm: Annotated[
-        str | None, typer.Option("--arm", help="panda or floating [default: panda].")
+        str | None, typer.Option(
+            "--arm", help="panda, panda-dynamic or floating [default: panda].")
     ] = None,
     strategy: Annotated[
         str | None, typer.Option("--strategy", help="Planner strategy [default: astar].")

@@ -11,8 +11,9 @@ from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
 from vftwin.errors import InputError
 from vftwin.storage import atomic_write_json, read_json
 
-ArmOpt = Annotated[str, typer.Option("--arm", help="panda (hand on the Franka Panda) or "
-                                     "floating (the hand's base driven directly).")]
+ArmOpt = Annotated[str, typer.Option(
+    "--arm", help="panda (hand on the Franka Panda, kinematic arm), panda-dynamic (the arm's "
+    "joint servos simulated too, slower) or floating (the hand's base driven directly).")]
 SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the trial's random draws.")]
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,8 +24,12 @@ def unit(v: np.ndarray | list[float] | tuple[float, ...]) -> np.ndarray:
 
 def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rotation matrix for a right-handed rotation of `angle` rad about unit `axis`."""
-    x, y, z = unit(axis)
-    c, s = np.cos(angle), np.sin(angle)
+    x, y, z = np.asarray(axis, dtype=float).tolist()
+    n = math.sqrt(x * x + y * y + z * z)
+    if n < 1e-12:
+        raise InputError("zero-length direction vector")
+    x, y, z = x / n, y / n, z / n
+    c, s = math.cos(angle), math.sin(angle)
     C = 1.0 - c
     return np.array(
         [

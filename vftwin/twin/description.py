@@ -6,8 +6,10 @@ a matching twin. Hand frame (the planner's): left finger joint at the origin, ri
 theta points along (cos theta, sin theta, 0). Each finger's joint value *is* that angle.
 
 The Panda description is cut from the installed `pybullet_data/franka_panda/panda.urdf` at
-`panda_hand_joint` (Franka hand removed) and the hand is bolted to `panda_link8` by a fixed
-joint: one rigid multibody, exact and faster than a constraint (TWIN.md).
+`panda_hand_joint` (Franka hand removed). `panda_urdf` bolts the hand to `panda_link8` by a fixed
+joint (one multibody: the `panda-dynamic` arm, whose joint servos are simulated);
+`panda_arm_urdf` is the arm alone, the kinematic model of the default `panda` arm, which carries
+the hand on a fixed constraint at the same mounting (`PALM_CHAIN`).
 """
 
 from __future__ import annotations
@@ -152,13 +154,9 @@ def hand_urdf(h: HandDims) -> str:
     return '<?xml version="1.0"?>\n<robot name="vf_hand">\n' + body + "</robot>\n"
 
 
-def panda_urdf(h: HandDims, panda_file: Path | None = None, arm_visuals: bool = True) -> str:
-    """The installed Panda cut at panda_hand_joint, with the hand fixed to panda_link8.
-
-    Hand mounting (ours): the flange sits on the palm's top face, its axis along -n_h, the
-    fingers pointing along the flange x. With n_h up the Panda is in its usual top-down
-    configuration, where IK is exact and the wrist far from its limits.
-    """
+def _panda_arm(panda_file: Path | None, arm_visuals: bool) -> str:
+    """The installed Panda's URDF text cut at panda_hand_joint (Franka hand removed), without
+    collision shapes, mesh paths made absolute."""
     if panda_file is None:
         import pybullet_data
 
@@ -187,7 +185,22 @@ def panda_urdf(h: HandDims, panda_file: Path | None = None, arm_visuals: bool = 
             fn = fn[len("package://"):]
         if not os.path.isabs(fn):
             mesh.set("filename", str((panda_file.parent / fn).resolve()))
-    body = ET.tostring(root, encoding="unicode")
+    return ET.tostring(root, encoding="unicode")
+
+
+def panda_arm_urdf(panda_file: Path | None = None, arm_visuals: bool = True) -> str:
+    """The Panda alone (cut at panda_hand_joint): the kinematic arm's model for IK and FK."""
+    return '<?xml version="1.0"?>\n' + _panda_arm(panda_file, arm_visuals)
+
+
+def panda_urdf(h: HandDims, panda_file: Path | None = None, arm_visuals: bool = True) -> str:
+    """The installed Panda cut at panda_hand_joint, with the hand fixed to panda_link8.
+
+    Hand mounting (ours): the flange sits on the palm's top face, its axis along -n_h, the
+    fingers pointing along the flange x. With n_h up the Panda is in its usual top-down
+    configuration, where IK is exact and the wrist far from its limits.
+    """
+    body = _panda_arm(panda_file, arm_visuals)
     links, joints = hand_elements(h)
     # hand frame in the flange frame: R = [[0,1,0],[1,0,0],[0,0,-1]], palm top centre at the
     # flange origin plus MOUNT_OFFSET along the flange axis

@@ -7,6 +7,9 @@ from typing import Any
 
 from vftwin.errors import InputError
 
+# panda: kinematic arm, hand on a fixed-constraint mount (arm.py); panda-dynamic: the arm's
+# joint servos simulated too; floating: the hand's base driven directly
+ARMS = ("panda", "panda-dynamic", "floating")
 PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
                  "grasp_offset", "finger_noise", "arm_noise")
 
@@ -35,7 +38,7 @@ class TwinParams:
     pad_stiffness: float = 800.0  # N/m: rubber pad contact stiffness (0 = rigid)
     finger_kp: float = 0.3
     arm_kp: float = 0.3
-    arm_force: float = 500.0  # N: floating-hand constraint force
+    arm_force: float = 500.0  # N: force limit of the hand's mount constraint (panda, floating)
     air_gap: float = 0.02  # m: object's clearance above the table during in-air primitives
     extra: dict[str, Any] = field(default_factory=dict)
 

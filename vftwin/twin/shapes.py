@@ -9,6 +9,7 @@ lies inside its extents and which is the more robust shape.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,17 +113,17 @@ def object_shape(obj: ObjectModel, size_scale: float = 1.0) -> ObjectShape:
 
 
 def _quat_from_matrix(m: np.ndarray) -> tuple[float, float, float, float]:
-    t = np.trace(m)
+    """Quaternion (x, y, z, w) of a rotation matrix; plain floats (called every tick)."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = np.asarray(m, dtype=float).tolist()
+    t = a00 + a11 + a22
     if t > 0:
-        s = 0.5 / np.sqrt(t + 1.0)
-        return ((m[2, 1] - m[1, 2]) * s, (m[0, 2] - m[2, 0]) * s, (m[1, 0] - m[0, 1]) * s,
-                0.25 / s)
-    i = int(np.argmax(np.diag(m)))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = 2.0 * np.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
-    q = np.zeros(4)
-    q[i] = 0.25 * s
-    q[j] = (m[j, i] + m[i, j]) / s
-    q[k] = (m[k, i] + m[i, k]) / s
-    q[3] = (m[k, j] - m[j, k]) / s
-    return tuple(float(x) for x in q)  # type: ignore[return-value]
+        s = 0.5 / math.sqrt(t + 1.0)
+        return ((a21 - a12) * s, (a02 - a20) * s, (a10 - a01) * s, 0.25 / s)
+    if a00 >= a11 and a00 >= a22:
+        s = 2.0 * math.sqrt(1.0 + a00 - a11 - a22)
+        return (0.25 * s, (a10 + a01) / s, (a20 + a02) / s, (a21 - a12) / s)
+    if a11 >= a22:
+        s = 2.0 * math.sqrt(1.0 + a11 - a22 - a00)
+        return ((a10 + a01) / s, 0.25 * s, (a21 + a12) / s, (a02 - a20) / s)
+    s = 2.0 * math.sqrt(1.0 + a22 - a00 - a11)
+    return ((a20 + a02) / s, (a21 + a12) / s, 0.25 * s, (a10 - a01) / s)

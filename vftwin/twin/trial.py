@@ -26,9 +26,8 @@ from vftwin.twin.executor import (
 from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about
 from vftwin.twin.params import TwinParams
 from vftwin.twin.plan_check import PLAN_SCHEMA, check_plan  # noqa: F401 (re-exported)
-from vftwin.twin.world import TABLE_CENTRE_XY, World
+from vftwin.twin.world import ARMS, TABLE_CENTRE_XY, World
 
-ARMS = ("panda", "floating")
 RESULT_SCHEMA = "vftwin-trial/1"
 HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, world frame
 
@@ -132,7 +131,12 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
             recorder.finish(world, plan, last_meas)
     finally:
         sim_time = world.time_s
+        arm_reach = world.arm_report()
         world.close()
+    if ex is not None and arm_reach is not None and not arm_reach["in_reach"]:
+        ex.events.append(f"arm: a hand target was out of the Panda's reach by up to "
+                         f"{arm_reach['max_error_mm']:.1f} mm / {arm_reach['max_error_deg']:.1f} "
+                         "deg; the hand went where the arm could take it")
     final = _final(obj, goals, last_meas)
     final["predicted_overlap"] = (plan["steps"][-1]["after"].get("overlap") if plan["steps"]
                                   else plan["start"].get("overlap"))
@@ -149,6 +153,7 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
         "drop_reason": drop_reason,
         "start_grasp": "handover" if handover else "from_table",
         "events": list(ex.events) if ex is not None else [],
+        "arm_reach": arm_reach,
         "n_steps": len(plan["steps"]),
         "executed_steps": len(steps_out),
         "start": start_cmp,

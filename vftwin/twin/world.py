@@ -2,14 +2,21 @@
 
 Every command is one a real controller could send: pad friction states, finger position targets
 (with an effort limit, like a current-limited servo) or finger torques, and hand pose targets
-that the arm tracks (a driven fixed constraint for the floating hand, IK + joint position control
-for the Panda). After the initial placement nothing touches the object but contact and gravity.
+that the arm tracks. Three arms:
+
+* `panda` (default): the Panda as a kinematic positioning device (arm.py). Hand targets are
+  solved with IK on the Panda, the hand rides on the flange pose the arm reaches through a
+  force-limited fixed constraint (the mount).
+* `panda-dynamic`: one multibody, Panda and hand, the arm's joint servos simulated (IK + joint
+  position control); the most complete model and about 1.6x slower per step.
+* `floating`: the hand's base driven directly by the same constraint, no arm.
+
+After the initial placement nothing touches the object but contact and gravity.
 """
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -18,13 +25,15 @@ import pybullet as pb
 
 from vftwin.model.objects import ObjectModel
 from vftwin.twin import description as desc
+from vftwin.twin.arm import PANDA_BASE, PANDA_REST, KinematicArm, quiet_stdout
 from vftwin.twin.grasp_frames import SIDES, Pose
-from vftwin.twin.params import TwinParams
+from vftwin.twin.params import ARMS, TwinParams  # noqa: F401 (ARMS re-exported)
 from vftwin.twin.shapes import object_shape
 
 PANDA_ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
-PANDA_REST = (0.0, 0.3, 0.0, -2.2, 0.0, 2.5, 0.785)
-PANDA_BASE = (-0.1, 0.0, 0.0)
+# the kinematic arm's shortfall below which the hand takes its target as it is: 10 um, a tenth
+# of the Panda's repeatability (the IK stops at 1 um)
+REACH_EPS = 1e-5
 IK_EVERY = 8  # ticks between IK solutions while the hand target moves (30 Hz at 240 Hz)
 TABLE_HALF = (0.35, 0.35, 0.02)
 TABLE_CENTRE_XY = (0.45, 0.0)
@@ -82,6 +91,10 @@ class World:
     _ik_for: Pose | None = None
     _sent: dict[str, Any] = field(default_factory=dict)  # last motor commands sent
     _arm_target_q: list[float] | None = None
+    kinematic_arm: KinematicArm | None = None
+    _mount_target: Pose | None = None  # the constraint's target: the palm pose the arm reaches
+    _reach_for: Pose | None = None  # the hand target the arm last reached for
+    show_arm: bool = False  # pose the kinematic arm's visual copy every tick (something renders)
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -148,9 +161,9 @@ class World:
     def _build_hand(self, pose: Pose, visuals: bool = True) -> None:
         c = self.client
         flags = pb.URDF_USE_INERTIA_FROM_FILE | (pb.URDF_MERGE_FIXED_LINKS if MERGE_LINKS else 0)
-        if self.arm == "floating":
+        if self.arm in ("floating", "panda"):
             path = desc.cached_urdf(desc.hand_urdf(self.hand), "vf_hand")
-            with _quiet_stdout():
+            with quiet_stdout():
                 self.hand_id = pb.loadURDF(str(path), pose.t.tolist(),
                                            quat_from_matrix(pose.R), useFixedBase=False,
                                            flags=flags, physicsClientId=c)
@@ -162,10 +175,16 @@ class World:
             )
             pb.changeConstraint(self.constraint, maxForce=self.params.arm_force,
                                 physicsClientId=c)
+            if self.arm == "panda":
+                self.kinematic_arm = KinematicArm.for_hand(self.hand)
+                self.kinematic_arm.reach(pose, iterations=200)
+                self.show_arm = visuals
+                if visuals:
+                    self.kinematic_arm.show_in(c)
         else:
             text = desc.panda_urdf(self.hand, arm_visuals=visuals)
             path = desc.cached_urdf(text, "panda_vf_hand")
-            with _quiet_stdout():
+            with quiet_stdout():
                 self.hand_id = pb.loadURDF(str(path), PANDA_BASE, (0, 0, 0, 1),
                                            useFixedBase=True, flags=flags, physicsClientId=c)
             p_off, q_off = desc.fixed_offset(text, desc.PALM_CHAIN)
@@ -180,7 +199,7 @@ class World:
                     "right": names["link:" + desc.RIGHT_PAD]}
         self.pad_low = {"left": names["link:" + desc.LEFT_PAD + desc.LOW_SUFFIX],
                         "right": names["link:" + desc.RIGHT_PAD + desc.LOW_SUFFIX]}
-        if self.arm != "floating":
+        if self.arm == "panda-dynamic":
             if "link:" + desc.HAND_LINK in names:
                 self.palm_link = names["link:" + desc.HAND_LINK]
                 self.palm_offset = Pose(np.eye(3), np.zeros(3))
@@ -311,8 +330,24 @@ class World:
             return
         t = self.hand_target
         c = self.client
-        if self.arm == "floating":
-            pb.changeConstraint(self.constraint, t.t.tolist(), quat_from_matrix(t.R),
+        if self.arm != "panda-dynamic":
+            target = t
+            if self.kinematic_arm is not None:
+                # the arm reaches for a moving target (or one it has not got to yet) at the IK
+                # rate; in between the hand keeps the arm's last shortfall (none when reached)
+                moved = t is not self._reach_for or self._mount_target is not None
+                if moved and (self._reach_for is None or self.ticks % IK_EVERY == 0):
+                    got = self.kinematic_arm.reach(t)
+                    miss = float(np.abs(got.t - t.t).max() + np.abs(got.R - t.R).max())
+                    self._mount_target = got * t.inverse() if miss > REACH_EPS else None
+                    self._reach_for = t
+                if self._mount_target is not None:
+                    target = self._mount_target * t
+            last = self._sent.get("arm")
+            if last is not None and last[0] is t and last[1] is self._mount_target:
+                return  # Bullet keeps the constraint's target
+            self._sent["arm"] = (t, self._mount_target)
+            pb.changeConstraint(self.constraint, target.t.tolist(), quat_from_matrix(target.R),
                                 maxForce=self.params.arm_force, physicsClientId=c)
             return
         if self._arm_target_q is None or (t is not self._ik_for and self.ticks % IK_EVERY == 0):
@@ -332,6 +367,8 @@ class World:
             self._apply_fingers()
             self._apply_arm()
             pb.stepSimulation(physicsClientId=self.client)
+            if self.show_arm and self.kinematic_arm is not None:
+                self.kinematic_arm.show_in(self.client)  # the visual copy is posed, not driven
             self.ticks += 1
             self.time_s = self.ticks * self.params.dt
             for cb in self.on_tick:
@@ -345,27 +382,21 @@ class World:
                 update((i + 1) / n)
             self.step()
 
+    def arm_report(self) -> dict[str, Any] | None:
+        """The kinematic arm's worst shortfall from the hand targets (None for other arms)."""
+        a = self.kinematic_arm
+        if a is None:
+            return None
+        return {"max_error_mm": round(a.max_error_m * 1e3, 4),
+                "max_error_deg": round(float(np.degrees(a.max_error_rad)), 4),
+                "in_reach": not a.out_of_reach}
+
     def close(self) -> None:
+        if self.kinematic_arm is not None:
+            self.kinematic_arm.release()
+            self.kinematic_arm = None
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
-
-
-@contextlib.contextmanager
-def _quiet_stdout() -> Iterator[None]:
-    """Bullet prints its link merging to the C-level stdout; keep it off ours (`--json`)."""
-    import os
-    import sys
-
-    sys.stdout.flush()
-    saved = os.dup(1)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
 
 
 def _hull_visual(client: int, verts: np.ndarray) -> int:
