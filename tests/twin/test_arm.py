@@ -106,3 +106,22 @@ def test_panda_trials_are_deterministic_in_one_process() -> None:
     b.pop("wall_time_s")
     assert a == b
     assert a["arm_reach"]["in_reach"] and a["arm_reach"]["max_error_mm"] < 0.01
+
+
+def test_recording_the_arm_does_not_change_the_physics() -> None:
+    """The arm's visual copy (posed when something renders) is static, collision-free bodies:
+    a trial with a recorder attached measures exactly what one without does."""
+
+    class Recorder:
+        def attach(self, world: World) -> None:
+            assert world.show_arm
+
+        def finish(self, *args: object) -> None:
+            pass
+
+    plan = make_plan("square_prism", "1", ["slide_left_up", "move_up"])
+    a = run_trial(plan, arm="panda")
+    b = run_trial(plan, arm="panda", recorder=Recorder())
+    a.pop("wall_time_s")
+    b.pop("wall_time_s")
+    assert a == b

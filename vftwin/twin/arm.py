@@ -80,6 +80,7 @@ class KinematicArm:
     visual_id: int = -1
     hand: desc.HandDims | None = None
     in_use: bool = False
+    _visual_bodies: list[tuple[int, int]] = field(default_factory=list)
 
     @classmethod
     def for_hand(cls, hand: desc.HandDims) -> KinematicArm:
@@ -97,6 +98,7 @@ class KinematicArm:
         arm._set(arm.q)
         arm.max_error_m = arm.max_error_rad = 0.0
         arm.visual_client = arm.visual_id = -1
+        arm._visual_bodies = []
         return arm
 
     @classmethod
@@ -168,19 +170,21 @@ class KinematicArm:
         return self.max_error_m > REACH_TOL_M or self.max_error_rad > REACH_TOL_RAD
 
     def show_in(self, client: int) -> None:
-        """Pose (loading it the first time) a visual copy of the arm in the physics world. It
-        has no collision shapes and is reset to the arm's joints on every call."""
+        """Pose (creating it the first time) a visual copy of the arm in the physics world: one
+        static body per link, visual shape only, so nothing about it is simulated (a posed
+        multibody copy changed the hand's physics: measured 0.98 vs 0.97 final overlap)."""
         if self.visual_id < 0:
-            path = desc.cached_urdf(desc.panda_arm_urdf(arm_visuals=True), "panda_arm_vis")
-            with quiet_stdout():
-                self.visual_id = pb.loadURDF(str(path), PANDA_BASE, (0, 0, 0, 1),
-                                             useFixedBase=True, physicsClientId=client)
             self.visual_client = client
-            for j in self.joints:  # no servo holds it: it is posed, never driven
-                pb.setJointMotorControl2(self.visual_id, j, pb.VELOCITY_CONTROL, force=0,
-                                         physicsClientId=client)
-        for j, qi in zip(self.joints, self.q, strict=True):
-            pb.resetJointState(self.visual_id, j, qi, physicsClientId=client)
+            self.visual_id = 0
+            self._visual_bodies = _visual_links(client, self.arm_kin, self.kin_client)
+        for link, body in self._visual_bodies:
+            if link < 0:  # the fixed base's link frame (its inertial frame is elsewhere)
+                pos, orn = PANDA_BASE, (0.0, 0.0, 0.0, 1.0)
+            else:
+                st = pb.getLinkState(self.arm_kin, link, computeForwardKinematics=True,
+                                     physicsClientId=self.kin_client)
+                pos, orn = st[4], st[5]
+            pb.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=client)
 
     def release(self) -> None:
         """The world is done with the arm: the shared one waits for the next, others close."""
@@ -190,6 +194,39 @@ class KinematicArm:
 
 
 _SHARED: dict[tuple[int, desc.HandDims], KinematicArm] = {}
+
+
+def _visual_links(client: int, arm_kin: int, kin_client: int) -> list[tuple[int, int]]:
+    """(link index in the kinematic arm, static visual body in `client`) for every visual
+    element of the Panda's URDF."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(desc.panda_arm_urdf(arm_visuals=True).split("?>", 1)[-1])
+    index = {pb.getJointInfo(arm_kin, j, physicsClientId=kin_client)[12].decode(): j
+             for j in range(pb.getNumJoints(arm_kin, physicsClientId=kin_client))}
+    out = []
+    for link in root.iter("link"):
+        for vis in link.findall("visual"):
+            mesh = vis.find("geometry/mesh")
+            if mesh is None:
+                continue
+            org = vis.find("origin")
+            xyz = [float(x) for x in ((org.get("xyz") if org is not None else None)
+                                      or "0 0 0").split()]
+            rpy = [float(x) for x in ((org.get("rpy") if org is not None else None)
+                                      or "0 0 0").split()]
+            color = vis.find("material/color")
+            rgba = ([float(x) for x in color.get("rgba", "1 1 1 1").split()]
+                    if color is not None else [0.9, 0.9, 0.9, 1.0])
+            with quiet_stdout():
+                shape = pb.createVisualShape(
+                    pb.GEOM_MESH, fileName=mesh.get("filename"), rgbaColor=rgba,
+                    visualFramePosition=xyz,
+                    visualFrameOrientation=pb.getQuaternionFromEuler(rpy),
+                    physicsClientId=client)
+            body = pb.createMultiBody(0, -1, shape, physicsClientId=client)
+            out.append((index.get(str(link.get("name")), -1), body))
+    return out
 
 
 @contextlib.contextmanager
