@@ -33,7 +33,10 @@ PANDA_BASE = (-0.1, 0.0, 0.0)
 LINK7 = 6  # panda_link7 is the child of the 7th revolute joint
 REACH_TOL_M = 1e-3  # a target missed by more than this is reported as out of reach
 REACH_TOL_RAD = np.radians(1.0)
-IK_TOL = 1e-6  # m and rad: IK stops when every component of the pose error is below this
+# m and rad: IK stops when every component of the pose error is below this. (PyBullet reports
+# link frames to ~3e-8 m: finite differences of 1e-6 rad are noise, of 1e-4 they match
+# calculateJacobian, whose point is in the link frame, at the link origin.)
+IK_TOL = 1e-6
 DAMPING = 1e-3  # damped least squares (m, rad): keeps steps bounded near singularities
 
 
