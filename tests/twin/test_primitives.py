@@ -53,16 +53,23 @@ def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: in
 # pinned here, at the worst of 6 runs (nominal and five 10 um grasp offsets,
 # tools/twin_robustness.py's variants); the comments give nominal and range. The rubber pads
 # (800 N/m) let the object sink up to ~3 mm into them, most on the torque pad, which touches
-# the object's corner (as the model's closed chain says). The curved prism rolls about 4 mm
-# rounded edges, not corners: where the roll stops on the arc varies from run to run.
+# the object's corner (as the model's closed chain says).
+# * curved/2: the plan ends the roll at theta_L = 2.326 rad, 2.5 deg inside the left finger's
+#   limit (2.370); the sunk, rounded-edged prism needs more travel, the finger stops at its
+#   limit and the face stays 1.6-10.9 deg off flat on the pad.
+# * curved/4: the pivot itself changes the error by under 1 deg (checked below for every
+#   pivot); the error is the in-hand turn the mesh prism accumulates over the 15 moves and
+#   slides before it (0.5-9.7 deg).
 LANDING = [
     ("hexagonal_prism_short/2", {}),  # rotate_cw onto the hexagon's end faces: 2.2 (2.1-3.2)
     ("hexagonal_prism_tall/2", {"rotate_ccw": 5.0}),  # after three move_down: 2.7 (1.7-4.7)
     ("hexagonal_prism_tall/3", {"rotate_cw": 5.5}),  # 5.0 (4.0-5.1); the pivot 1.5 (1.0-2.1)
     ("square_prism/1", {"rotate_ccw": 4.5}),  # 3.8 (3.7-4.0); slides, pivot 1.1 (1.1-2.3)
-    ("rectangular_prism_curved/2", {"rotate_cw": 14.0}),  # a 3 x 2 cm section: 13.5 (4.3-13.5)
-    ("rectangular_prism_curved/4", {"pivot": 10.0}),  # slides and a pivot: 9.6 (1.0-9.6)
+    ("square_prism/4", {}),  # moves, slides, pivot: 0.5 (0.5-0.9)
+    ("rectangular_prism_curved/2", {"rotate_cw": 14.0}),  # 13.5 (4.3-13.5), see above
+    ("rectangular_prism_curved/4", {"pivot": 10.0}),  # 9.6 (1.0-9.6), before the pivot 9.7
 ]
+PIVOT_ADDS_DEG = 1.5  # worst measured: +0.9 (square_prism/1, 1.4 -> 2.3)
 
 
 @pytest.mark.slow
@@ -72,12 +79,16 @@ def test_rotation_and_pivot_land_on_predicted_faces(planned, task: str, pinned: 
     res = run_trial(plan, arm="panda")
     assert not res["dropped"], res["drop_reason"]
     seen = 0
+    before = res["start"]["rotation_error_deg"]
     for s in res["steps"]:
         if s["primitive"].startswith("rotate") or s["primitive"] == "pivot":
             seen += 1
             assert s["face_match"], (task, s["index"], s["primitive"])
             tol = pinned.get(s["primitive"], 3.0)
             assert s["rotation_error_deg"] < tol, (task, s["primitive"], s["rotation_error_deg"])
+        if s["primitive"] == "pivot":
+            assert s["rotation_error_deg"] - before < PIVOT_ADDS_DEG, (task, before, s)
+        before = s["rotation_error_deg"]
     assert seen
     assert not any("no rolling path" in e for e in res["events"]), res["events"]
 
