@@ -79,10 +79,13 @@ def _link(
     size: tuple[float, float, float],
     rgba: str,
     collide: bool,
-    visual: bool = True,
+    visual_size: tuple[float, float, float] | None = None,
 ) -> str:
+    """A box link; `visual_size` draws a smaller box at the same centre (a link without a
+    visual is drawn by PyBullet's renderers from its collision shape, in white)."""
     ixx, iyy, izz = _box_inertia(mass, *size)
     geom = f'<geometry><box size="{_v(*size)}"/></geometry>'
+    vgeom = f'<geometry><box size="{_v(*(visual_size or size))}"/></geometry>'
     origin = f'<origin xyz="{_v(*centre)}" rpy="0 0 0"/>'
     coll = f"<collision>{origin}{geom}</collision>" if collide else ""
     return (
@@ -90,9 +93,9 @@ def _link(
         f'<inertial><origin xyz="{_v(*centre)}" rpy="0 0 0"/><mass value="{_f(mass)}"/>'
         f'<inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(iyy)}" iyz="0" izz="{_f(izz)}"/>'
         f"</inertial>"
-        + (f'<visual>{origin}{geom}<material name="{name}_m"><color rgba="{rgba}"/>'
-           f"</material></visual>" if visual else "")
-        + f"{coll}</link>\n"
+        f'<visual>{origin}{vgeom}<material name="{name}_m"><color rgba="{rgba}"/>'
+        f"</material></visual>"
+        f"{coll}</link>\n"
     )
 
 
@@ -131,8 +134,10 @@ def hand_elements(h: HandDims) -> tuple[list[str], list[str]]:
                            collide=True))
         # the low-friction insert: the same surface as a body of its own; the twin lets the
         # object collide with exactly one of the two (the hardware pushes the insert out)
+        # (drawn as a box hidden inside the pad: the pad's own colour shows its state)
         links.append(_link(f"vf_{side}_pad_low", PAD_MASS / 2, pad_c, (lf, t, hf),
-                           "0.55 0.85 1.0 1", collide=True, visual=False))
+                           "0.55 0.85 1.0 1", collide=True,
+                           visual_size=(lf / 2, t / 2, hf / 2)))
         joints.append(
             f'<joint name="vf_{side}_joint" type="revolute"><parent link="{HAND_LINK}"/>'
             f'<child link="vf_{side}_finger"/><origin xyz="{_v(x0, 0, 0)}" rpy="0 0 0"/>'
