@@ -51,6 +51,10 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         f"sim {res['sim_time_s']:.2f} s in {res['wall_time_s']:.2f} s wall "
         f"({res['sim_time_s'] / max(res['wall_time_s'], 1e-9):.1f}x real time)",
     ]
+    reach = res.get("arm_reach")
+    if reach is not None and not reach["in_reach"]:
+        lines.append(f"ARM OUT OF REACH: a hand target was missed by up to "
+                     f"{reach['max_error_mm']:.1f} mm / {reach['max_error_deg']:.1f} deg")
     return lines
 
 
