@@ -2,8 +2,8 @@
 within 10 points of the planner's prediction. Where physics disagrees with the plan the task is
 pinned as a strict xfail with the measured reason.
 
-Nominal outcomes are chaotic: a 10 um change of the start grasp flips some tasks
-(`python tools/twin_robustness.py` runs every paper task nominally and with five 10 um grasp
+Nominal outcomes are chaotic: a 10 µm change of the start grasp flips some tasks
+(`python tools/twin_robustness.py` runs every paper task nominally and with five 10 µm grasp
 offsets). The tasks pinned here passed in all 6 variants and the xfails failed in all 6;
 hexagonal_prism_tall/1 (4 of 6 pass, the nominal drops at the pivot), square_prism/3 (4 of 6)
 and hexagonal_prism_short/3 (4 of 6) are left out: their outcome is not a property of the plan.
