@@ -70,6 +70,7 @@ LANDING = [
     ("rectangular_prism_curved/4", {"pivot": 10.0}),  # 9.6 (1.0-9.6), before the pivot 9.7
 ]
 PIVOT_ADDS_DEG = 1.5  # worst measured: +0.9 (square_prism/1, 1.4 -> 2.3)
+EXPECTED_EVENTS = {"rectangular_prism_curved/2": "stopped at its joint limit"}
 
 
 @pytest.mark.slow
@@ -91,6 +92,8 @@ def test_rotation_and_pivot_land_on_predicted_faces(planned, task: str, pinned: 
         before = s["rotation_error_deg"]
     assert seen
     assert not any("no rolling path" in e for e in res["events"]), res["events"]
+    if task in EXPECTED_EVENTS:  # the twin reports why the face did not end flat
+        assert any(EXPECTED_EVENTS[task] in e for e in res["events"]), res["events"]
 
 
 @pytest.mark.slow

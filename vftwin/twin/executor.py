@@ -352,6 +352,20 @@ def rotate(ex: Execution, step: dict[str, Any]) -> None:
         w.step(CHECK_EVERY)
     w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
     w.run(SETTLE_S)
+    if not _flat_on(ex, pos, new_face):
+        th = w.finger_angle(pos)
+        why = (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
+               if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out")
+        ex.events.append(f"step {step.get('index')}: {step['primitive']} ended with face "
+                         f"{new_face} {_off_flat_deg(ex, pos, new_face):.1f} deg off flat on "
+                         f"the {pos} pad: {why}")
+
+
+def _off_flat_deg(ex: Execution, side: str, face: str) -> float:
+    w = ex.world
+    n = w.object_in_hand().R @ w.obj.faces[face].normal
+    p = pad_normal(side, w.finger_angle(side))
+    return float(np.degrees(np.arccos(np.clip(float(n @ -p), -1.0, 1.0))))
 
 
 def _joint_limits(ex: Execution, side: str) -> tuple[float, float]:
