@@ -1,9 +1,10 @@
 """One test per primitive on paper objects from their nominal start grasps.
 
-Slides and moves (square prism, floating hand): the measured change of d (or z) matches the
-commanded 5 mm step within 1 mm. Rotations and pivots (the planner's plans, on the Panda): the
-pads land on the predicted faces and the object's orientation in the hand is within 3 degrees
-of the model's; where physics disagrees with the plan the measured behaviour is pinned.
+Slides and moves (square prism, floating hand and Panda): the measured change of d (or z)
+matches the commanded 5 mm step within 1 mm. Rotations and pivots (the planner's plans, on the
+Panda): the pads land on the predicted faces and the object's orientation in the hand is within
+3 degrees of the model's; where physics disagrees with the plan the measured behaviour is
+pinned.
 """
 
 from __future__ import annotations
@@ -33,10 +34,12 @@ def _delta(res: dict, key: str, side: str) -> float:
         ("move_down", "z", "left", -1),
     ],
 )
-def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: int) -> None:
+@pytest.mark.parametrize("arm", ["floating", "panda"])
+def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: int,
+                                        arm: str) -> None:
     task = "2" if prim == "move_down" else "1"  # task 2 starts at z = 2 cm: room to move down
     obj = "square_prism"
-    res = run_trial(make_plan(obj, task, [prim]), arm="floating")
+    res = run_trial(make_plan(obj, task, [prim]), arm=arm)
     assert not res["dropped"]
     step = res["steps"][-1]
     assert step["face_match"]
