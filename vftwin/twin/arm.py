@@ -79,11 +79,10 @@ class KinematicArm:
     q: list[float] = field(default_factory=lambda: list(PANDA_REST))
     max_error_m: float = 0.0
     max_error_rad: float = 0.0
-    visual_client: int = -1
-    visual_id: int = -1
     hand: desc.HandDims | None = None
     in_use: bool = False
     _visual_bodies: list[tuple[int, int]] = field(default_factory=list)
+    _visual_client: int = -1  # the physics client holding the visual copy (-1: none yet)
 
     @classmethod
     def for_hand(cls, hand: desc.HandDims) -> KinematicArm:
@@ -100,7 +99,7 @@ class KinematicArm:
         arm.q = list(PANDA_REST)
         arm._set(arm.q)
         arm.max_error_m = arm.max_error_rad = 0.0
-        arm.visual_client = arm.visual_id = -1
+        arm._visual_client = -1
         arm._visual_bodies = []
         return arm
 
@@ -176,9 +175,8 @@ class KinematicArm:
         """Pose (creating it the first time) a visual copy of the arm in the physics world: one
         static body per link, visual shape only, so nothing about it is simulated (a posed
         multibody copy changed the hand's physics: measured 0.98 vs 0.97 final overlap)."""
-        if self.visual_id < 0:
-            self.visual_client = client
-            self.visual_id = 0
+        if self._visual_client != client:
+            self._visual_client = client
             self._visual_bodies = _visual_links(client, self.arm_kin, self.kin_client)
         for link, body in self._visual_bodies:
             if link < 0:  # the fixed base's link frame (its inertial frame is elsewhere)
@@ -235,7 +233,6 @@ def _visual_links(client: int, arm_kin: int, kin_client: int) -> list[tuple[int,
 @contextlib.contextmanager
 def quiet_stdout() -> Iterator[None]:
     """Bullet prints its link merging to the C-level stdout; keep it off ours (`--json`)."""
-    import os
     import sys
 
     sys.stdout.flush()
