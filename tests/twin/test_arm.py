@@ -125,3 +125,19 @@ def test_recording_the_arm_does_not_change_the_physics() -> None:
     a.pop("wall_time_s")
     b.pop("wall_time_s")
     assert a == b
+
+
+def test_a_trial_out_of_the_arms_reach_says_so(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Table and object 1.3 m from the Panda's base (it reaches ~0.85 m): the hand cannot get
+    to the grasp, the trial fails at the start, and the result says why."""
+    import vftwin.twin.trial as trial
+    import vftwin.twin.world as world
+    from vftwin.cli.twin_cmds import summary_lines
+
+    monkeypatch.setattr(world, "TABLE_CENTRE_XY", (1.3, 0.0))
+    monkeypatch.setattr(trial, "HAND_XY", (1.2, 0.0))
+    res = run_trial(make_plan("square_prism", "1", ["move_up"]), arm="panda")
+    assert res["dropped"] and res["drop_step"] == -1
+    assert not res["arm_reach"]["in_reach"] and res["arm_reach"]["max_error_mm"] > 100
+    assert any("out of the Panda's reach" in e for e in res["events"]), res["events"]
+    assert any("ARM OUT OF REACH" in line for line in summary_lines(res))
