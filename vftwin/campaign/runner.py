@@ -18,7 +18,6 @@ from vftwin.campaign.seeds import trial_seed
 from vftwin.campaign.stats import RUNNABLE, summarise
 from vftwin.campaign.store import CampaignStore
 from vftwin.errors import InputError
-from vftwin.twin.params import ARMS  # noqa: F401 (the CLI checks --arm against it)
 
 EXECUTORS = ("local", "ray")
 DEFAULT_PLANNER: dict[str, Any] = {

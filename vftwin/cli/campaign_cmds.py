@@ -189,7 +189,8 @@ def validate(
 ) -> None:
     """Run N randomised twin trials of each task's plan and report which plans to trust."""
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
-    from vftwin.campaign.runner import ARMS, EXECUTORS
+    from vftwin.campaign.runner import EXECUTORS
+    from vftwin.twin.params import ARMS
 
     if executor not in EXECUTORS:
         raise InputError(f"--executor must be one of {', '.join(EXECUTORS)}, not {executor!r}")

@@ -26,7 +26,7 @@ import numpy as np
 import pybullet as pb
 
 from vftwin.twin import description as desc
-from vftwin.twin.grasp_frames import Pose
+from vftwin.twin.grasp_frames import Pose, matrix_from_quat, rotation_axis
 
 PANDA_REST = (0.0, 0.3, 0.0, -2.2, 0.0, 2.5, 0.785)
 PANDA_BASE = (-0.1, 0.0, 0.0)
@@ -40,30 +40,15 @@ IK_TOL = 1e-6
 DAMPING = 1e-3  # damped least squares (m, rad): keeps steps bounded near singularities
 
 
-def _quat(R: np.ndarray) -> tuple[float, float, float, float]:
-    from vftwin.twin.shapes import _quat_from_matrix
-
-    return _quat_from_matrix(np.asarray(R, dtype=float))
-
-
-def _matrix(q: object) -> np.ndarray:
-    return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-
-
 def _rotvec(R: np.ndarray) -> np.ndarray:
     """Rotation vector (axis * angle) of a rotation matrix."""
     wx, wy, wz = 0.5 * (R[2, 1] - R[1, 2]), 0.5 * (R[0, 2] - R[2, 0]), 0.5 * (R[1, 0] - R[0, 1])
     s = math.sqrt(wx * wx + wy * wy + wz * wz)
     c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
     if s < 1e-12:
-        return np.zeros(3) if c > 0 else np.pi * _axis_at_pi(R)
+        return np.zeros(3) if c > 0 else np.pi * rotation_axis(R)
     k = math.atan2(s, c) / s
     return np.array([wx * k, wy * k, wz * k])
-
-
-def _axis_at_pi(R: np.ndarray) -> np.ndarray:
-    vals, vecs = np.linalg.eigh(0.5 * (R + R.T))
-    return vecs[:, int(np.argmax(vals))]
 
 
 @dataclass
@@ -115,7 +100,7 @@ class KinematicArm:
         p_off, q_off = desc.fixed_offset(desc.panda_urdf(hand, arm_visuals=False),
                                          desc.PALM_CHAIN)
         info = [pb.getJointInfo(arm, j, physicsClientId=kin) for j in joints]
-        a = cls(kin, arm, Pose(_matrix(q_off), np.array(p_off)), joints,
+        a = cls(kin, arm, Pose(matrix_from_quat(q_off), np.array(p_off)), joints,
                 np.array([i[8] for i in info]), np.array([i[9] for i in info]), hand=hand)
         a._set(a.q)
         return a
@@ -128,7 +113,7 @@ class KinematicArm:
         """FK: the palm's world pose for the arm's present joint values."""
         st = pb.getLinkState(self.arm_kin, LINK7, computeForwardKinematics=True,
                              physicsClientId=self.kin_client)
-        return Pose(_matrix(st[5]), np.array(st[4])) * self.mount
+        return Pose(matrix_from_quat(st[5]), np.array(st[4])) * self.mount
 
     def reach(self, target: Pose, iterations: int = 2) -> Pose:
         """Move the arm to the IK solution for a palm pose and return the palm pose it actually
@@ -146,7 +131,7 @@ class KinematicArm:
             st = pb.getLinkState(self.arm_kin, LINK7, computeForwardKinematics=True,
                                  physicsClientId=self.kin_client)
             e = np.concatenate([goal.t - np.array(st[4]),
-                                _rotvec(goal.R @ _matrix(st[5]).T)])
+                                _rotvec(goal.R @ matrix_from_quat(st[5]).T)])
             if float(np.abs(e).max()) < IK_TOL:
                 break
             lin, ang = pb.calculateJacobian(self.arm_kin, LINK7, (0.0, 0.0, 0.0), q.tolist(),

@@ -22,6 +22,7 @@ from vftwin.twin.grasp_frames import (
     joint_origin,
     pad_normal,
     rot_about,
+    rotation_axis,
 )
 from vftwin.twin.rolling import cross_section, roll_path
 from vftwin.twin.world import FingerCommand, World
@@ -166,18 +167,8 @@ def _interpolate(a: Pose, b: Pose) -> Callable[[float], Pose]:
     angle = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
     if angle < 1e-9:
         return lambda s: Pose(b.R, a.t + s * (b.t - a.t))
-    axis = _rotation_axis(dR)
+    axis = rotation_axis(dR)
     return lambda s: Pose(rot_about(axis, s * angle) @ a.R, a.t + s * (b.t - a.t))
-
-
-def _rotation_axis(dR: np.ndarray) -> np.ndarray:
-    """Unit axis of a rotation matrix, also at 180 degrees (where the skew part vanishes)."""
-    axis = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
-    n = float(np.linalg.norm(axis))
-    if n > 1e-9:
-        return axis / n
-    w, v = np.linalg.eigh(0.5 * (dR + dR.T))
-    return v[:, int(np.argmax(w))]
 
 
 # -- grasp ------------------------------------------------------------------------------
@@ -461,7 +452,7 @@ def pivot(ex: Execution, step: dict[str, Any]) -> None:
     R_final = np.column_stack([np.cross(y1, z1), y1, z1])
     dR = R_final @ hp0.R.T
     ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
-    axis = _rotation_axis(dR)
+    axis = rotation_axis(dR)
     c0 = _contact_centre(ex)
     tilt = PIVOT_TILT
     # stage 1, pads high: hand + object turn by `tilt` about the contact axis, then come down

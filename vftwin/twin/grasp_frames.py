@@ -9,10 +9,12 @@ The pad centre height is z_h = 0 (the pads span +-pad_height/2).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import pybullet as pb
 from shapely.geometry import Polygon
 
 from vftwin.model.objects import ObjectModel
@@ -50,6 +52,37 @@ class Pose:
 
     def __mul__(self, other: Pose) -> Pose:
         return Pose(self.R @ other.R, self.R @ other.t + self.t)
+
+
+def quat_from_matrix(m: np.ndarray) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of a rotation matrix; plain floats (called every tick)."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = np.asarray(m, dtype=float).tolist()
+    t = a00 + a11 + a22
+    if t > 0:
+        s = 0.5 / math.sqrt(t + 1.0)
+        return ((a21 - a12) * s, (a02 - a20) * s, (a10 - a01) * s, 0.25 / s)
+    if a00 >= a11 and a00 >= a22:
+        s = 2.0 * math.sqrt(1.0 + a00 - a11 - a22)
+        return (0.25 * s, (a10 + a01) / s, (a20 + a02) / s, (a21 - a12) / s)
+    if a11 >= a22:
+        s = 2.0 * math.sqrt(1.0 + a11 - a22 - a00)
+        return ((a10 + a01) / s, 0.25 * s, (a21 + a12) / s, (a02 - a20) / s)
+    s = 2.0 * math.sqrt(1.0 + a22 - a00 - a11)
+    return ((a20 + a02) / s, (a21 + a12) / s, 0.25 * s, (a10 - a01) / s)
+
+
+def matrix_from_quat(q: Any) -> np.ndarray:
+    return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
+
+
+def rotation_axis(dR: np.ndarray) -> np.ndarray:
+    """Unit axis of a rotation matrix, also at 180 degrees (where the skew part vanishes)."""
+    axis = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
+    n = float(np.linalg.norm(axis))
+    if n > 1e-9:
+        return axis / n
+    w, v = np.linalg.eigh(0.5 * (dR + dR.T))
+    return v[:, int(np.argmax(w))]
 
 
 def object_in_hand(obj: ObjectModel, snap: dict[str, Any], hand: HandDims,

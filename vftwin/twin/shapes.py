@@ -9,7 +9,6 @@ lies inside its extents and which is the more robust shape.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +16,7 @@ import trimesh
 from shapely.geometry import Polygon, box
 
 from vftwin.model.objects import ObjectModel
+from vftwin.twin.grasp_frames import quat_from_matrix
 
 MESH_MARGIN = 0.001  # m: Bullet's default convex-hull collision margin
 
@@ -91,7 +91,7 @@ def object_shape(obj: ObjectModel, size_scale: float = 1.0) -> ObjectShape:
         if np.linalg.det(vecs) < 0:
             vecs[:, 0] = -vecs[:, 0]
         diag = tuple(w)
-        quat = _quat_from_matrix(vecs)
+        quat = quat_from_matrix(vecs)
     hb = _axis_box(obj) if radius <= 0 else None
     if hb is not None:
         return ObjectShape(
@@ -110,20 +110,3 @@ def object_shape(obj: ObjectModel, size_scale: float = 1.0) -> ObjectShape:
             offsets.append(float(n @ hull.vertices[tri[0]]))
     shrunk = shrink_convex(np.asarray(hull.vertices), normals, offsets, MESH_MARGIN)
     return ObjectShape("mesh", None, shrunk, true_v, diag, quat)  # type: ignore[arg-type]
-
-
-def _quat_from_matrix(m: np.ndarray) -> tuple[float, float, float, float]:
-    """Quaternion (x, y, z, w) of a rotation matrix; plain floats (called every tick)."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = np.asarray(m, dtype=float).tolist()
-    t = a00 + a11 + a22
-    if t > 0:
-        s = 0.5 / math.sqrt(t + 1.0)
-        return ((a21 - a12) * s, (a02 - a20) * s, (a10 - a01) * s, 0.25 / s)
-    if a00 >= a11 and a00 >= a22:
-        s = 2.0 * math.sqrt(1.0 + a00 - a11 - a22)
-        return (0.25 * s, (a10 + a01) / s, (a20 + a02) / s, (a21 - a12) / s)
-    if a11 >= a22:
-        s = 2.0 * math.sqrt(1.0 + a11 - a22 - a00)
-        return ((a10 + a01) / s, 0.25 * s, (a21 + a12) / s, (a02 - a20) / s)
-    s = 2.0 * math.sqrt(1.0 + a22 - a00 - a11)
-    return ((a20 + a02) / s, (a21 + a12) / s, 0.25 * s, (a10 - a01) / s)

@@ -24,9 +24,9 @@ from vftwin.twin.executor import (
     rests_stably,
 )
 from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about
-from vftwin.twin.params import TwinParams
+from vftwin.twin.params import ARMS, TwinParams
 from vftwin.twin.plan_check import PLAN_SCHEMA, check_plan  # noqa: F401 (re-exported)
-from vftwin.twin.world import ARMS, TABLE_CENTRE_XY, World
+from vftwin.twin.world import TABLE_CENTRE_XY, World
 
 RESULT_SCHEMA = "vftwin-trial/1"
 HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, world frame

@@ -26,8 +26,8 @@ import pybullet as pb
 from vftwin.model.objects import ObjectModel
 from vftwin.twin import description as desc
 from vftwin.twin.arm import PANDA_BASE, PANDA_REST, KinematicArm, quiet_stdout
-from vftwin.twin.grasp_frames import SIDES, Pose
-from vftwin.twin.params import ARMS, TwinParams  # noqa: F401 (ARMS re-exported)
+from vftwin.twin.grasp_frames import SIDES, Pose, matrix_from_quat, quat_from_matrix
+from vftwin.twin.params import TwinParams
 from vftwin.twin.shapes import object_shape
 
 PANDA_ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
@@ -43,16 +43,6 @@ TABLE_MU = 0.8
 # they were made with: switching the pad low then had no effect (measured: friction/normal
 # 0.70 at "low" 0.05), so the pads stay links of their own
 MERGE_LINKS = False
-
-
-def quat_from_matrix(m: np.ndarray) -> tuple[float, float, float, float]:
-    from vftwin.twin.shapes import _quat_from_matrix
-
-    return _quat_from_matrix(np.asarray(m, dtype=float))
-
-
-def matrix_from_quat(q: Any) -> np.ndarray:
-    return np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
 
 
 @dataclass
