@@ -180,3 +180,30 @@ def planner_check(obj: ObjectModel, start: StartGrasp, hand_name: str) -> bool:
         return False
     check_start(obj, start, hand_name)
     return True
+
+
+def add_generated_regions(
+    obj: ObjectModel,
+    spec: dict[str, Any],
+    regions: list[tuple[str, str, Any]],
+    replace: bool = False,
+    what: str = "",
+) -> dict[str, Any]:
+    """A copy of `spec` with generated regions (name, face, face-frame shapely polygon) added.
+
+    Each is validated like a typed region (convex, on its face, non-empty) and must be at least
+    a pad's footprint; either all are added or none.
+    """
+    from vftwin.authoring.regions3d import check_pad_footprint, polygon_coords
+
+    names = [n for n, _, _ in regions]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise InputError(f"{what + ': ' if what else ''}region name(s) {', '.join(dup)} repeated")
+    new = spec
+    for name, face, poly in regions:
+        if poly.is_empty:
+            raise InputError(f"{what + ': ' if what else ''}region {name} on face {face} is empty")
+        check_pad_footprint(name, poly, face, what)
+        new = add_region(obj, new, name, face, polygon_coords(poly), replace)
+    return new

@@ -52,7 +52,28 @@ def _flat_patches(mesh: TriMesh) -> list[tuple[np.ndarray, np.ndarray]]:
     return [(tri_n[inv == k][0], v[inv == k].reshape(-1, 3)) for k in range(len(uniq))]
 
 
-def _panel(ax, obj: ObjectModel, mesh: TriMesh, view: tuple, starts, goals, rounded: bool) -> None:  # noqa: ANN001
+def region_labels(obj: ObjectModel, names: list[str]) -> list[tuple[str, str, np.ndarray]]:
+    """(name, face, object-frame point) of each named region: where its label goes."""
+    out = []
+    for n in names:
+        poly = obj.regions[n].polygon
+        c = poly.centroid if poly.centroid.within(poly) else poly.representative_point()
+        fid = obj.regions[n].face
+        out.append((n, fid, obj.faces[fid].to_3d(np.array([[c.x, c.y]]))[0]))
+    return out
+
+
+def _draw_labels(ax, obj: ObjectModel, proj, visible: dict, labels: list) -> None:  # noqa: ANN001
+    for name, fid, p in labels:
+        if fid not in visible:
+            continue
+        x, y = proj(p + 2e-5 * obj.faces[fid].normal)[0]
+        ax.text(x, y, name, ha="center", va="center", fontsize=6.5, zorder=6,
+                bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75})
+
+
+def _panel(ax, obj: ObjectModel, mesh: TriMesh, view: tuple, starts, goals, rounded: bool,  # noqa: ANN001
+           labels: list | None = None) -> None:
     from matplotlib.patches import Polygon as MplPolygon
 
     towards, right, up = view
@@ -116,6 +137,8 @@ def _panel(ax, obj: ObjectModel, mesh: TriMesh, view: tuple, starts, goals, roun
                 "alpha": 0.9,
             },
         )
+    if labels:
+        _draw_labels(ax, obj, proj, visible, labels)
     ax.set_aspect("equal")
     ax.axis("off")
 
@@ -165,11 +188,13 @@ def render_png(
     mesh: TriMesh | None = None,
     task: str | None = None,
     hand_name: str = "reference",
+    names: bool = False,
 ) -> bytes:
     """PNG bytes: the faces numbered, then per task its start contacts (red) and goals (blue).
 
     Two rows: a view from +x -y above and the opposite view from below, so that every face of
     a prism is seen. The first column shows the regions no task uses; with `task`, only it.
+    With `names`, each region shown carries its name.
     """
     import matplotlib
 
@@ -183,10 +208,12 @@ def render_png(
     used = {g for t in obj.tasks.values() for g in t.goals}
     free = [(r.face, r.polygon) for n, r in obj.regions.items() if n not in used]
     columns = [("faces" + (" and unused regions" if free else ""), [], free)]
+    named = [[n for n in obj.regions if n not in used]]
     for n in shown:
         starts, goals = _task_overlays(obj, n, hand_name)
         label = f"task {n}: " + ", ".join(obj.tasks[n].goals)
         columns.append((label if len(label) < 38 else label[:35] + "...", starts, goals))
+        named.append(list(obj.tasks[n].goals))
     rounded = bool(obj.shape.get("round_edges"))
     ncol = len(columns)
     fig = Figure(figsize=(max(3.1 * ncol, 6.2), 7.0), dpi=100)
@@ -195,7 +222,8 @@ def render_png(
     for c, (label, starts, goals) in enumerate(columns):
         for r, view in enumerate(views):
             ax = fig.add_axes((c / ncol + 0.005, 0.45 - 0.42 * r + 0.005, 1 / ncol - 0.01, 0.40))
-            _panel(ax, obj, mesh, view, starts, goals, rounded)
+            _panel(ax, obj, mesh, view, starts, goals, rounded,
+                   region_labels(obj, named[c]) if names else None)
             if c == 0:
                 _axes_glyph(ax, view)
             if r == 0:

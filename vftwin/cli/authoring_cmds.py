@@ -7,6 +7,8 @@ from typing import Annotated
 
 import typer
 
+from vftwin.authoring.regions3d import POINTS3D_TOL
+from vftwin.authoring.scan_regions import COLOR_TOL, SCAN_TOL
 from vftwin.cli.app import (
     CatalogOpt,
     JsonOpt,
@@ -164,6 +166,9 @@ def objects_render(
     task: Annotated[
         str | None, typer.Option("--task", help="Show only this task's start and goals.")
     ] = None,
+    names: Annotated[
+        bool, typer.Option("--names/--no-names", help="Label each region with its name.")
+    ] = True,
     catalog_dirs: CatalogOpt = None,
 ) -> None:
     """A picture of the object: faces numbered, start contacts red, goal regions blue."""
@@ -173,7 +178,7 @@ def objects_render(
 
     obj = catalog(catalog_dirs).load(name)
     target = output or Path(f"{name}.png")
-    atomic_write_bytes(target, render_png(obj, object_mesh(obj), task))
+    atomic_write_bytes(target, render_png(obj, object_mesh(obj), task, names=names))
     say(f"wrote {target}")
 
 
@@ -181,7 +186,9 @@ def objects_render(
 def regions_add(
     obj_name: Annotated[str, typer.Argument(metavar="OBJECT", help="Object name.")],
     name: Annotated[str, typer.Argument(help="Region name.")],
-    face: Annotated[str, typer.Option("--face", help="Face id the region lies on.")],
+    face: Annotated[
+        str | None, typer.Option("--face", help="Face id the region lies on (--rect, --polygon).")
+    ] = None,
     rect: Annotated[
         tuple[float, float, float, float] | None,
         typer.Option("--rect", metavar="U0 V0 U1 V1", help="Rectangle in the face frame, m."),
@@ -189,6 +196,47 @@ def regions_add(
     polygon: Annotated[
         str | None,
         typer.Option("--polygon", metavar="'u,v ...'", help="Convex polygon in the face frame, m."),
+    ] = None,
+    points3d: Annotated[
+        str | None,
+        typer.Option(
+            "--points3d",
+            metavar="'x,y,z ...'",
+            help="Points in the object frame, m: the region is their convex hull on the face "
+            "they lie on.",
+        ),
+    ] = None,
+    from_points: Annotated[
+        Path | None,
+        typer.Option(
+            "--from-points",
+            metavar="FILE.ply",
+            help="A scan (point cloud) with the marked patch: one region per face it covers.",
+        ),
+    ] = None,
+    color: Annotated[
+        str | None,
+        typer.Option("--color", metavar="R,G,B", help="--from-points: marking colour, 0-255."),
+    ] = None,
+    color_tolerance: Annotated[
+        float,
+        typer.Option("--color-tolerance", help="--from-points: RGB distance to --color, 0-255."),
+    ] = COLOR_TOL,
+    transform: Annotated[
+        Path | None,
+        typer.Option(
+            "--transform",
+            metavar="POSE.json",
+            help="--from-points: the object's pose in the scan frame (vftwin-pose/1).",
+        ),
+    ] = None,
+    tolerance: Annotated[
+        float | None,
+        typer.Option(
+            "--tolerance",
+            help=f"How far a point may lie off its face, m (default {POINTS3D_TOL:g} for "
+            f"--points3d, {SCAN_TOL:g} for --from-points).",
+        ),
     ] = None,
     force: ForceOpt = False,
     catalog_dirs: CatalogOpt = None,
@@ -200,6 +248,14 @@ def regions_add(
     cat = catalog(catalog_dirs)
     obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
+    if points3d is not None or from_points is not None:
+        _regions_add_3d(
+            obj, folder, name, face, rect, polygon, points3d, from_points, color,
+            color_tolerance, transform, tolerance, force,
+        )
+        return
+    if face is None:
+        raise InputError("give --face F with --rect or --polygon, or --points3d, or --from-points")
     spec = add_region(obj, read_spec(folder), name, face, region_points(rect, polygon), force)
     model = save_edited(folder, spec)
     r = model.regions[name]
@@ -269,14 +325,24 @@ def tasks_add(
     d_left: Annotated[float, typer.Option("--d-left", help="Left joint to proximal edge, m.")],
     d_right: Annotated[float, typer.Option("--d-right", help="Right joint to proximal edge, m.")],
     goal: Annotated[
-        list[str], typer.Option("--goal", metavar="REGION", help="Goal region (repeatable).")
-    ],
+        list[str] | None,
+        typer.Option("--goal", metavar="REGION", help="Goal region (repeatable)."),
+    ] = None,
     z: Annotated[
         float, typer.Option("--z", help="Pad centre above the left face centre, m.")
     ] = 0.0,
     hand: Annotated[str, typer.Option("--hand", help="Hand for the feasibility check.")] = (
         "reference"
     ),
+    goal_points3d: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--goal-points3d",
+            metavar="'x,y,z ...'",
+            help="A goal as object-frame points, m (repeatable): region TASK_goal<k> on the "
+            "face they lie on.",
+        ),
+    ] = None,
     force: ForceOpt = False,
     catalog_dirs: CatalogOpt = None,
 ) -> None:
@@ -288,9 +354,211 @@ def tasks_add(
     obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
     start = make_start(obj, left_face, distal, d_left, d_right, z)
-    spec = add_task(obj, read_spec(folder), name, start, goal, hand, force)
+    goal = list(goal or [])
+    spec = read_spec(folder)
+    if goal_points3d:
+        obj, spec, made = _goal_regions_3d(obj, folder, spec, name, goal_points3d, force)
+        goal += made
+    spec = add_task(obj, spec, name, start, goal, hand, force)
     save_edited(folder, spec)
     say(
         f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
         f"{start.right_face}, goals {', '.join(goal)}"
     )
+
+
+def _regions_add_3d(  # noqa: ANN001
+    obj, folder: Path, name: str, face, rect, polygon, points3d, from_points, color,
+    color_tolerance: float, transform, tolerance: float | None, force: bool,
+) -> None:
+    """`regions add --points3d` and `--from-points`: regions placed from object-frame points."""
+    from vftwin.authoring.edit import add_generated_regions
+    from vftwin.authoring.store import read_spec, save_edited
+
+    given = [k for k, v in (("--face", face), ("--rect", rect), ("--polygon", polygon)) if v]
+    if given or (points3d is not None and from_points is not None):
+        raise InputError(
+            "give one of --face F --rect/--polygon, --points3d or --from-points"
+            + (f" ({', '.join(given)} do not go with the 3-D options)" if given else "")
+        )
+    if points3d is not None:
+        from vftwin.authoring.regions3d import parse_points_3d, region_from_points3d
+
+        if color is not None or transform is not None:
+            raise InputError("--color and --transform go with --from-points")
+        fp = region_from_points3d(obj, parse_points_3d(points3d), tolerance or POINTS3D_TOL)
+        spec = add_generated_regions(
+            obj, read_spec(folder), [(name, fp.face, fp.polygon)], force, "--points3d"
+        )
+        model = save_edited(folder, spec)
+        say(
+            f"region {name} on face {fp.face} of {obj.name}: "
+            f"{model.regions[name].polygon.area * 1e6:.1f} mm², points up to "
+            f"{fp.max_distance * 1e3:.3f} mm from the face"
+        )
+        return
+    from vftwin.authoring.scan_regions import fit_scan
+
+    fit = fit_scan(obj, from_points, color, color_tolerance, transform, tolerance or SCAN_TOL)
+    split = len(fit.patches) > 1
+    named = [(f"{name}_f{p.face}" if split else name, p) for p in fit.patches]
+    spec = add_generated_regions(
+        obj, read_spec(folder), [(n, p.face, p.polygon) for n, p in named], force,
+        str(from_points),
+    )
+    model = save_edited(folder, spec)
+    how = f"by colour {color} ± {color_tolerance:g}" if color is not None else "all points"
+    stray = f", {fit.rejected_stray} on face(s) {', '.join(fit.stray_faces)} with too few" if (
+        fit.rejected_stray
+    ) else ""
+    say(
+        f"scan {from_points}: {fit.total} points, {fit.selected} marked ({how}), {fit.used} used, "
+        f"{fit.rejected} rejected ({fit.rejected_off_faces} off every face by more than "
+        f"{(tolerance or SCAN_TOL) * 1e3:.2f} mm{stray})"
+    )
+    for n, p in named:
+        say(
+            f"region {n} on face {p.face}: {model.regions[n].polygon.area * 1e6:.1f} mm², "
+            f"{p.points} points, distance to the face rms {p.rms_distance * 1e3:.3f} mm, "
+            f"max {p.max_distance * 1e3:.3f} mm"
+        )
+    if split:
+        say(
+            f"the patch spans faces {', '.join(p.face for _, p in named)}: one region per face, "
+            f"named {', '.join(n for n, _ in named)}"
+        )
+
+
+@regions_app.command("grid")
+def regions_grid(
+    obj_name: Annotated[str, typer.Argument(metavar="OBJECT", help="Object name.")],
+    face: Annotated[
+        list[str] | None, typer.Option("--face", metavar="F", help="Face id (repeatable).")
+    ] = None,
+    all_faces: Annotated[bool, typer.Option("--all-faces", help="Every face.")] = False,
+    rows: Annotated[int, typer.Option("--rows", help="Rows (row 1 at the highest v).")] = 1,
+    cols: Annotated[int, typer.Option("--cols", help="Columns (column 1 at the lowest u).")] = 1,
+    prefix: Annotated[
+        str, typer.Option("--prefix", help="Name prefix: cells are PREFIXf<face>_r<row>c<col>.")
+    ] = "",
+    force: ForceOpt = False,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Cut faces into rows x cols named cells (regions) covering them, e.g. for 'any top cell'."""
+    from vftwin.authoring.edit import add_generated_regions
+    from vftwin.authoring.grid import object_grid
+    from vftwin.authoring.store import read_spec, save_edited
+
+    if bool(face) == all_faces:
+        raise InputError("give --face F (repeatable) or --all-faces")
+    cat = catalog(catalog_dirs)
+    obj = cat.load(obj_name)
+    folder = _folder(cat, obj_name)
+    faces = list(obj.faces) if all_faces else list(dict.fromkeys(face or []))
+    cells = object_grid(obj, faces, rows, cols, prefix)
+    spec = add_generated_regions(
+        obj, read_spec(folder), [(c.name, c.face, c.polygon) for c in cells], force, "grid"
+    )
+    model = save_edited(folder, spec)
+    if json_out:
+        emit_json(
+            {
+                "object": obj_name,
+                "rows": rows,
+                "cols": cols,
+                "regions": [
+                    {
+                        "name": c.name,
+                        "face": c.face,
+                        "row": c.row,
+                        "col": c.col,
+                        "area": float(round(model.regions[c.name].polygon.area, 12)),
+                    }
+                    for c in cells
+                ],
+            }
+        )
+        return
+    for f in faces:
+        mine = [c for c in cells if c.face == f]
+        area = sum(model.regions[c.name].polygon.area for c in mine) / len(mine)
+        say(
+            f"face {f}: {rows} x {cols} cells {mine[0].name} .. {mine[-1].name}, "
+            f"{area * 1e6:.1f} mm² each on average"
+        )
+
+
+@tasks_app.command("import")
+def tasks_import(
+    task_file: Annotated[
+        Path, typer.Argument(help="Task set with object-frame goal polygons (paper_tasks.json).")
+    ],
+    only: Annotated[
+        list[str] | None,
+        typer.Option("--object", metavar="NAME", help="Import only this object (repeatable)."),
+    ] = None,
+    tolerance: Annotated[
+        float, typer.Option("--tolerance", help="How far a goal point may lie off its face, m.")
+    ] = POINTS3D_TOL,
+    hand: Annotated[str, typer.Option("--hand", help="Hand for the feasibility check.")] = (
+        "reference"
+    ),
+    force: ForceOpt = False,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Import a published task set: goal regions from object-frame polygons, tasks, references.
+
+    The objects must be in the catalog; nothing is written unless every task imports.
+    """
+    from vftwin.authoring.store import save_edited
+    from vftwin.authoring.task_import import plan_import
+
+    imports = plan_import(catalog(catalog_dirs), task_file, only, hand, tolerance, force)
+    for imp in imports:
+        if imp.changed:
+            save_edited(imp.folder, imp.spec)
+    if json_out:
+        emit_json(
+            {
+                "file": str(task_file),
+                "objects": [
+                    {
+                        "name": i.name,
+                        "folder": str(i.folder),
+                        "regions_added": i.regions_added,
+                        "regions_unchanged": i.regions_kept,
+                        "tasks_added": i.tasks_added,
+                        "tasks_unchanged": i.tasks_kept,
+                    }
+                    for i in imports
+                ],
+            }
+        )
+        return
+    for i in imports:
+        say(
+            f"{i.name}: {len(i.regions_added)} region(s) added, {len(i.regions_kept)} unchanged; "
+            f"{len(i.tasks_added)} task(s) added ({', '.join(i.tasks_added) or '-'}), "
+            f"{len(i.tasks_kept)} unchanged"
+        )
+
+
+def _goal_regions_3d(  # noqa: ANN001
+    obj, folder: Path, spec: dict, task: str, polygons: list[str], force: bool
+) -> tuple:
+    """`tasks add --goal-points3d`: (object with the regions, spec, their names)."""
+    import copy
+
+    from vftwin.authoring.edit import add_generated_regions
+    from vftwin.authoring.regions3d import parse_points_3d, region_from_points3d
+    from vftwin.model.objects import object_from_spec
+
+    made = []
+    for k, text in enumerate(polygons, 1):
+        what = f"--goal-points3d #{k}"
+        fp = region_from_points3d(obj, parse_points_3d(text, what), POINTS3D_TOL, what)
+        made.append((f"{task}_goal{k}", fp.face, fp.polygon))
+    spec = add_generated_regions(obj, spec, made, force, "--goal-points3d")
+    return object_from_spec(copy.deepcopy(spec), folder), spec, [n for n, _, _ in made]
