@@ -272,6 +272,8 @@ def _bad_cases(tmp_path: Path) -> dict[str, tuple[list, str]]:
     small = tmp_path / "small.ply"
     write_scan(small, obj, {"1": 3000},
                lambda p: (np.abs(p[:, 0]) < 0.003) & (np.abs(p[:, 2]) < 0.004), (0, 200, 0), 2)
+    garbage = tmp_path / "garbage.ply"
+    garbage.write_text("not a point cloud\n")
     return {
         "off_faces": (["regions", "add", "square_prism", "x", "--points3d", OFF],
                       "point 3 (0.0125, -0.0185, 0.0200) is 6.00 mm from face"),
@@ -285,6 +287,8 @@ def _bad_cases(tmp_path: Path) -> dict[str, tuple[list, str]]:
                            "--cols", "3"], "grid does not fit face 5"),
         "grid_no_face": (["regions", "grid", "square_prism", "--face", "9"],
                          "face '9' does not exist"),
+        "not_a_scan": (["regions", "add", "square_prism", "x", "--from-points", garbage],
+                       "Open3D read no points from it"),
         "import_unknown_object": (["tasks", "import", PAPER, "--object", "teapot"],
                                   "teapot not in the file"),
     }
@@ -292,7 +296,7 @@ def _bad_cases(tmp_path: Path) -> dict[str, tuple[list, str]]:
 
 BAD = [
     "off_faces", "tiny_points3d", "no_colour", "small_patch", "grid_too_fine", "grid_no_face",
-    "import_unknown_object",
+    "not_a_scan", "import_unknown_object",
 ]
 
 

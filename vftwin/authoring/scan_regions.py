@@ -10,6 +10,10 @@ points give one region: their convex hull on that face.
 from __future__ import annotations
 
 import math
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -62,13 +66,32 @@ class ScanFit:
         return self.rejected_off_faces + self.rejected_stray
 
 
+@contextmanager
+def _quiet_native_output() -> Iterator[None]:
+    """Send what C++ code writes to fds 1 and 2 to /dev/null while the block runs."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            os.close(fd)
+
+
 def load_scan(path: Path) -> Scan:
     import open3d as o3d
 
     path = Path(path)
     if not path.is_file():
         raise InputError("no such scan file", str(path))
-    cloud = o3d.io.read_point_cloud(str(path))
+    with _quiet_native_output():  # Open3D's reader prints its own warnings on bad files
+        cloud = o3d.io.read_point_cloud(str(path))
     pts = np.asarray(cloud.points, dtype=float)
     if len(pts) == 0:
         raise InputError("Open3D read no points from it (not a point cloud or empty)", str(path))

@@ -379,7 +379,7 @@ def _regions_add_3d(  # noqa: ANN001
     if given or (points3d is not None and from_points is not None):
         raise InputError(
             "give one of --face F --rect/--polygon, --points3d or --from-points"
-            + (f" ({', '.join(given)} do not go with the 3-D options)" if given else "")
+            + (f" ({', '.join(given)}: not with the 3-D options)" if given else "")
         )
     if points3d is not None:
         from vftwin.authoring.regions3d import parse_points_3d, region_from_points3d
