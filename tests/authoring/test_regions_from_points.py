@@ -312,3 +312,32 @@ def test_bad_input_is_one_line_exit_2_and_the_catalog_unchanged(
     assert why in err, err
     assert len(err.strip().splitlines()) == 1 and err.startswith("error: ")
     assert snapshot(folder) == before
+
+
+def test_register_corrects_a_misplaced_scan(cli: Cli, tmp_catalog: Path, tmp_path: Path) -> None:
+    """The scan is off by 2 deg and 1.8 mm: --register (ICP on all its points) puts it back."""
+    import open3d as o3d
+
+    from vftwin.model.geometry import rotation_about
+
+    copy_object("square_prism", tmp_catalog, strip=True)
+    obj = SHIPPED.load("square_prism")
+    exact = tmp_path / "exact.ply"
+    write_scan(exact, obj, {"1": 16000, "2": 16000, "5": 5000}, corner_patch, (230, 40, 40), 5)
+    cloud = o3d.io.read_point_cloud(str(exact))
+    rot, shift = rotation_about(np.array([1.0, 1.0, 1.0]), np.radians(2.0)), [1.2e-3, -8e-4, 1e-3]
+    cloud.points = o3d.utility.Vector3dVector(np.asarray(cloud.points) @ rot.T + shift)
+    moved = tmp_path / "moved.ply"
+    o3d.io.write_point_cloud(str(moved), cloud)
+    scores = {}
+    for name, extra in (("raw", []), ("reg", ["--register"])):
+        code, out, err = cli(
+            "regions", "add", "square_prism", name, "--from-points", moved,
+            "--color", "230,40,40", *extra, "--catalog", tmp_catalog,
+        )
+        assert code == 0, err
+        regions = Catalog([tmp_catalog]).load("square_prism").regions
+        scores[name] = [iou(regions[f"{name}_f{f}"].polygon, true_patch(obj, f)) for f in "15"]
+    assert "registered: " in out and "pose corrected by" in out
+    assert min(scores["reg"]) >= 0.95
+    assert min(scores["raw"]) < 0.95  # the misplacement matters, so the test can fail

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import shapely
 from shapely.geometry import MultiPoint, Polygon
 
 from vftwin.authoring.regions3d import distance_table, nearest_faces
@@ -31,6 +32,9 @@ COLOR_TOL = 40.0  # default distance in RGB (0-255 per channel)
 MIN_FACE_SHARE = 0.02  # a face with fewer of the used points than this is a stray, not a patch
 SIMPLIFY_TOL = 1e-5  # m: hull vertices closer than this to a straight edge are dropped
 POSE_SCHEMA = "vftwin-pose/1"
+REGISTER_MAX_DIST = 0.005  # m: ICP correspondences farther apart are ignored
+REGISTER_SAMPLES = 40000  # target points spread over the object's faces
+REGISTER_MIN_FITNESS = 0.5  # share of scan points that must find a face
 
 
 @dataclass
@@ -56,6 +60,7 @@ class ScanFit:
     rejected_stray: int  # marked points on faces holding too few of them
     patches: list[FacePatch] = field(default_factory=list)
     stray_faces: list[str] = field(default_factory=list)
+    registration: dict | None = None  # ICP fit with --register
 
     @property
     def used(self) -> int:
@@ -190,6 +195,54 @@ def patch_polygon(face: Face, pts2: np.ndarray, noise: float) -> Polygon:
     return poly if isinstance(poly, Polygon) and poly.area > 1e-12 else Polygon()
 
 
+def face_samples(obj: ObjectModel, n_target: int = REGISTER_SAMPLES) -> tuple:
+    """Points on every face on a square grid, with the face normals: the ICP target."""
+    total = sum(f.area for f in obj.faces.values())
+    step = math.sqrt(total / n_target)
+    pts, normals = [], []
+    for f in obj.faces.values():
+        u0, v0, u1, v1 = f.polygon.bounds
+        uu, vv = np.meshgrid(np.arange(u0 + step / 2, u1, step), np.arange(v0 + step / 2, v1, step))
+        p2 = np.column_stack([uu.ravel(), vv.ravel()])
+        p2 = p2[shapely.contains_xy(f.polygon, p2[:, 0], p2[:, 1])]
+        pts.append(f.to_3d(p2))
+        normals.append(np.tile(f.normal, (len(p2), 1)))
+    return np.vstack(pts), np.vstack(normals)
+
+
+def register(obj: ObjectModel, points: np.ndarray, init: np.ndarray) -> tuple[np.ndarray, dict]:
+    """Refine the scan-to-object transform by point-to-plane ICP of every scan point on the faces.
+
+    `init` maps scan points to the object frame (the inverse of the object's pose in the scan).
+    Returns the refined transform and the fit (fitness, inlier rms, correction from `init`).
+    """
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    target_pts, target_n = face_samples(obj)
+    target = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(target_pts))
+    target.normals = o3d.utility.Vector3dVector(target_n)
+    source = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    res = reg.registration_icp(
+        source, target, REGISTER_MAX_DIST, init, reg.TransformationEstimationPointToPlane(),
+        reg.ICPConvergenceCriteria(max_iteration=60),
+    )
+    t = np.asarray(res.transformation, dtype=float)
+    if res.fitness < REGISTER_MIN_FITNESS:
+        raise InputError(
+            f"--register: only {res.fitness:.0%} of the scan's points came within "
+            f"{REGISTER_MAX_DIST * 1e3:.0f} mm of {obj.name}'s faces: give a closer --transform"
+        )
+    d = t @ np.linalg.inv(init)
+    angle = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(d[:3, :3]) - 1) / 2))))
+    return t, {
+        "fitness": float(res.fitness),
+        "inlier_rms": float(res.inlier_rmse),
+        "correction_mm": float(np.linalg.norm(d[:3, 3]) * 1e3),
+        "correction_deg": angle,
+    }
+
+
 def fit_patches(obj: ObjectModel, pts: np.ndarray, tol: float = SCAN_TOL) -> ScanFit:
     """Assign object-frame points to their nearest face and take each face's convex hull."""
     if not (tol > 0 and math.isfinite(tol)):
@@ -231,15 +284,25 @@ def fit_scan(
     color_tol: float = COLOR_TOL,
     pose_file: Path | None = None,
     tol: float = SCAN_TOL,
+    register_scan: bool = False,
 ) -> ScanFit:
-    """Read a scan, select its marked points, place them and fit one patch per face."""
+    """Read a scan, select its marked points, place them and fit one patch per face.
+
+    With `register_scan`, every point of the scan (marked or not) is registered to the object's
+    faces by ICP, starting from the pose, before the marked points are placed.
+    """
     scan = load_scan(path)
     pose = read_pose(pose_file) if pose_file is not None else None
     sel = select_marked(scan, parse_color(color) if color is not None else None, color_tol,
                         str(path))
+    fit_info = None
+    if register_scan:
+        init = np.linalg.inv(pose) if pose is not None else np.eye(4)
+        to_obj, fit_info = register(obj, scan.points, init)
+        pose = np.linalg.inv(to_obj)
     pts = to_object_frame(scan.points[sel], pose)
     fit = fit_patches(obj, pts, tol)
-    fit.total, fit.selected = len(scan.points), len(sel)
+    fit.total, fit.selected, fit.registration = len(scan.points), len(sel), fit_info
     if not fit.patches:
         _, dist = nearest_faces(distance_table(obj, pts))
         raise InputError(

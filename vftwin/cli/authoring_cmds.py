@@ -230,6 +230,13 @@ def regions_add(
             help="--from-points: the object's pose in the scan frame (vftwin-pose/1).",
         ),
     ] = None,
+    register: Annotated[
+        bool,
+        typer.Option(
+            "--register",
+            help="--from-points: refine the pose by ICP of the whole scan to the object's faces.",
+        ),
+    ] = False,
     tolerance: Annotated[
         float | None,
         typer.Option(
@@ -251,7 +258,7 @@ def regions_add(
     if points3d is not None or from_points is not None:
         _regions_add_3d(
             obj, folder, name, face, rect, polygon, points3d, from_points, color,
-            color_tolerance, transform, tolerance, force,
+            color_tolerance, transform, tolerance, force, register,
         )
         return
     if face is None:
@@ -370,6 +377,7 @@ def tasks_add(
 def _regions_add_3d(  # noqa: ANN001
     obj, folder: Path, name: str, face, rect, polygon, points3d, from_points, color,
     color_tolerance: float, transform, tolerance: float | None, force: bool,
+    register: bool = False,
 ) -> None:
     """`regions add --points3d` and `--from-points`: regions placed from object-frame points."""
     from vftwin.authoring.edit import add_generated_regions
@@ -384,8 +392,8 @@ def _regions_add_3d(  # noqa: ANN001
     if points3d is not None:
         from vftwin.authoring.regions3d import parse_points_3d, region_from_points3d
 
-        if color is not None or transform is not None:
-            raise InputError("--color and --transform go with --from-points")
+        if color is not None or transform is not None or register:
+            raise InputError("--color, --transform and --register go with --from-points")
         fp = region_from_points3d(obj, parse_points_3d(points3d), tolerance or POINTS3D_TOL)
         spec = add_generated_regions(
             obj, read_spec(folder), [(name, fp.face, fp.polygon)], force, "--points3d"
@@ -399,7 +407,9 @@ def _regions_add_3d(  # noqa: ANN001
         return
     from vftwin.authoring.scan_regions import fit_scan
 
-    fit = fit_scan(obj, from_points, color, color_tolerance, transform, tolerance or SCAN_TOL)
+    fit = fit_scan(
+        obj, from_points, color, color_tolerance, transform, tolerance or SCAN_TOL, register
+    )
     split = len(fit.patches) > 1
     named = [(f"{name}_f{p.face}" if split else name, p) for p in fit.patches]
     spec = add_generated_regions(
@@ -416,6 +426,13 @@ def _regions_add_3d(  # noqa: ANN001
         f"{fit.rejected} rejected ({fit.rejected_off_faces} off every face by more than "
         f"{(tolerance or SCAN_TOL) * 1e3:.2f} mm{stray})"
     )
+    if fit.registration is not None:
+        r = fit.registration
+        say(
+            f"registered: {r['fitness']:.0%} of the scan on the faces, inlier rms "
+            f"{r['inlier_rms'] * 1e3:.3f} mm; pose corrected by {r['correction_mm']:.2f} mm, "
+            f"{r['correction_deg']:.2f} deg"
+        )
     for n, p in named:
         say(
             f"region {n} on face {p.face}: {model.regions[n].polygon.area * 1e6:.1f} mm², "
