@@ -256,10 +256,12 @@ def regions_add(
     obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
     if points3d is not None or from_points is not None:
-        _regions_add_3d(
+        lines, _report = _regions_add_3d(
             obj, folder, name, face, rect, polygon, points3d, from_points, color,
             color_tolerance, transform, tolerance, force, register,
         )
+        for line in lines:
+            say(line)
         return
     if face is None:
         raise InputError("give --face F with --rect or --polygon, or --points3d, or --from-points")
@@ -378,8 +380,11 @@ def _regions_add_3d(  # noqa: ANN001
     obj, folder: Path, name: str, face, rect, polygon, points3d, from_points, color,
     color_tolerance: float, transform, tolerance: float | None, force: bool,
     register: bool = False,
-) -> None:
-    """`regions add --points3d` and `--from-points`: regions placed from object-frame points."""
+) -> tuple[list[str], dict]:
+    """`regions add --points3d` and `--from-points`: regions placed from object-frame points.
+
+    Returns the lines to print and the same report as one JSON-ready mapping.
+    """
     from vftwin.authoring.edit import add_generated_regions
     from vftwin.authoring.store import read_spec, save_edited
 
@@ -399,12 +404,15 @@ def _regions_add_3d(  # noqa: ANN001
             obj, read_spec(folder), [(name, fp.face, fp.polygon)], force, "--points3d"
         )
         model = save_edited(folder, spec)
-        say(
-            f"region {name} on face {fp.face} of {obj.name}: "
-            f"{model.regions[name].polygon.area * 1e6:.1f} mm², points up to "
+        area = model.regions[name].polygon.area
+        line = (
+            f"region {name} on face {fp.face} of {obj.name}: {area * 1e6:.1f} mm², points up to "
             f"{fp.max_distance * 1e3:.3f} mm from the face"
         )
-        return
+        report = {"object": obj.name, "regions": [
+            {"name": name, "face": fp.face, "area": float(round(area, 12)),
+             "max_distance": fp.max_distance}]}
+        return [line], report
     from vftwin.authoring.scan_regions import fit_scan
 
     fit = fit_scan(
@@ -417,33 +425,47 @@ def _regions_add_3d(  # noqa: ANN001
         str(from_points),
     )
     model = save_edited(folder, spec)
+    lines: list[str] = []
     how = f"by colour {color} ± {color_tolerance:g}" if color is not None else "all points"
     stray = f", {fit.rejected_stray} on face(s) {', '.join(fit.stray_faces)} with too few" if (
         fit.rejected_stray
     ) else ""
-    say(
+    lines.append(
         f"scan {from_points}: {fit.total} points, {fit.selected} marked ({how}), {fit.used} used, "
         f"{fit.rejected} rejected ({fit.rejected_off_faces} off every face by more than "
         f"{(tolerance or SCAN_TOL) * 1e3:.2f} mm{stray})"
     )
     if fit.registration is not None:
         r = fit.registration
-        say(
+        lines.append(
             f"registered: {r['fitness']:.0%} of the scan on the faces, inlier rms "
             f"{r['inlier_rms'] * 1e3:.3f} mm; pose corrected by {r['correction_mm']:.2f} mm, "
             f"{r['correction_deg']:.2f} deg"
         )
     for n, p in named:
-        say(
+        lines.append(
             f"region {n} on face {p.face}: {model.regions[n].polygon.area * 1e6:.1f} mm², "
             f"{p.points} points, distance to the face rms {p.rms_distance * 1e3:.3f} mm, "
             f"max {p.max_distance * 1e3:.3f} mm"
         )
     if split:
-        say(
+        lines.append(
             f"the patch spans faces {', '.join(p.face for _, p in named)}: one region per face, "
             f"named {', '.join(n for n, _ in named)}"
         )
+    report = {
+        "object": obj.name,
+        "scan": {"file": str(from_points), "points": fit.total, "marked": fit.selected,
+                 "used": fit.used, "rejected_off_faces": fit.rejected_off_faces,
+                 "rejected_stray": fit.rejected_stray, "stray_faces": fit.stray_faces,
+                 "registration": fit.registration},
+        "regions": [
+            {"name": n, "face": p.face, "area": float(round(model.regions[n].polygon.area, 12)),
+             "points": p.points, "rms_distance": p.rms_distance, "max_distance": p.max_distance}
+            for n, p in named
+        ],
+    }
+    return lines, report
 
 
 @regions_app.command("grid")
