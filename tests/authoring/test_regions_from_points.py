@@ -254,10 +254,26 @@ def test_render_names_the_regions(cli: Cli, tmp_catalog: Path, tmp_path: Path) -
     obj = Catalog([tmp_catalog]).load("square_prism")
     labels = region_labels(obj, list(obj.regions))
     assert sorted(n for n, _, _ in labels) == ["f1_r1c1", "f1_r2c1"]
-    png = tmp_path / "sq.png"
-    code, out, err = cli("objects", "render", "square_prism", "-o", png, "--catalog", tmp_catalog)
-    assert code == 0, err
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    pngs = {}
+    for flag in ("--names", "--no-names"):
+        pngs[flag] = tmp_path / f"sq{flag}.png"
+        code, out, err = cli(
+            "objects", "render", "square_prism", "-o", pngs[flag], flag, "--catalog", tmp_catalog
+        )
+        assert code == 0, err
+        assert pngs[flag].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert pngs["--names"].read_bytes() != pngs["--no-names"].read_bytes()
+
+
+def test_previews_stay_unlabelled() -> None:
+    """The picture written on every edit (and shipped) has no names: only `objects render`."""
+    from vftwin.authoring.render import render_png
+    from vftwin.authoring.store import object_mesh
+
+    obj = SHIPPED.load("square_prism")
+    shipped = (ROOT / "objects" / "square_prism" / "preview.png").read_bytes()
+    assert render_png(obj, object_mesh(obj)) == shipped
+    assert render_png(obj, object_mesh(obj), region_names=True) != shipped
 
 
 # -- bad input -------------------------------------------------------------------------

@@ -188,13 +188,13 @@ def render_png(
     mesh: TriMesh | None = None,
     task: str | None = None,
     hand_name: str = "reference",
-    names: bool = False,
+    region_names: bool = False,
 ) -> bytes:
     """PNG bytes: the faces numbered, then per task its start contacts (red) and goals (blue).
 
     Two rows: a view from +x -y above and the opposite view from below, so that every face of
     a prism is seen. The first column shows the regions no task uses; with `task`, only it.
-    With `names`, each region shown carries its name.
+    With `region_names`, each region shown carries its name.
     """
     import matplotlib
 
@@ -223,7 +223,7 @@ def render_png(
         for r, view in enumerate(views):
             ax = fig.add_axes((c / ncol + 0.005, 0.45 - 0.42 * r + 0.005, 1 / ncol - 0.01, 0.40))
             _panel(ax, obj, mesh, view, starts, goals, rounded,
-                   region_labels(obj, named[c]) if names else None)
+                   region_labels(obj, named[c]) if region_names else None)
             if c == 0:
                 _axes_glyph(ax, view)
             if r == 0:

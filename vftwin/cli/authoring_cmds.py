@@ -178,7 +178,7 @@ def objects_render(
 
     obj = catalog(catalog_dirs).load(name)
     target = output or Path(f"{name}.png")
-    atomic_write_bytes(target, render_png(obj, object_mesh(obj), task, names=names))
+    atomic_write_bytes(target, render_png(obj, object_mesh(obj), task, region_names=names))
     say(f"wrote {target}")
 
 
