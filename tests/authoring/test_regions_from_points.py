@@ -357,3 +357,21 @@ def test_register_corrects_a_misplaced_scan(cli: Cli, tmp_catalog: Path, tmp_pat
     assert "registered: " in out and "pose corrected by" in out
     assert min(scores["reg"]) >= 0.95
     assert min(scores["raw"]) < 0.95  # the misplacement matters, so the test can fail
+
+
+def test_a_bad_task_set_writes_nothing(cli: Cli, tmp_catalog: Path, tmp_path: Path) -> None:
+    """The last task of the set cannot be grasped: no object of the set is changed."""
+    doc = paper()
+    names = list(doc["objects"])
+    for n in names:
+        copy_object(n, tmp_catalog, strip=True)
+    doc["tasks"][-1]["start"]["d_left"] = 0.2  # beyond the hand's d_max
+    bad = tmp_path / "tasks.json"
+    bad.write_text(json.dumps(doc))
+    before = snapshot(tmp_catalog)
+    code, out, err = cli("tasks", "import", bad, "--catalog", tmp_catalog)
+    assert code == 2, err  # found before anything is written
+    last = doc["tasks"][-1]["id"]
+    assert len(err.strip().splitlines()) == 1 and f"task {last}" in err and "d-left 0.2" in err
+    assert snapshot(tmp_catalog) == before
+    assert out == ""

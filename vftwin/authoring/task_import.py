@@ -18,7 +18,7 @@ import numpy as np
 from vftwin.authoring.edit import add_generated_regions, add_task, in_face_plane
 from vftwin.authoring.regions3d import POINTS3D_TOL, region_from_points3d, same_region
 from vftwin.authoring.store import read_spec
-from vftwin.errors import InputError
+from vftwin.errors import InputError, VftwinError
 from vftwin.model.catalog import Catalog
 from vftwin.model.geometry import unit
 from vftwin.model.objects import ObjectModel, StartGrasp, object_from_spec
@@ -139,7 +139,10 @@ def _import_object(
             raise InputError(f"faces {left} and {right} are not a parallel grasp pair", w)
         old = spec.get("tasks", {}).get(tname)
         goals = sorted(goals)
-        probe = add_task(model, spec, tname, start, goals, hand, replace=True)
+        try:
+            probe = add_task(model, spec, tname, start, goals, hand, replace=True)
+        except VftwinError as e:  # the same error, saying which entry of the file it is
+            raise type(e)(str(e), w) from None
         entry_new = probe["tasks"][tname]
         if old is not None and _same_task(old, entry_new):
             imp.tasks_kept.append(tname)

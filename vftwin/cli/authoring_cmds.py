@@ -399,7 +399,8 @@ def _regions_add_3d(  # noqa: ANN001
 
         if color is not None or transform is not None or register:
             raise InputError("--color, --transform and --register go with --from-points")
-        fp = region_from_points3d(obj, parse_points_3d(points3d), tolerance or POINTS3D_TOL)
+        fp = region_from_points3d(obj, parse_points_3d(points3d),
+                                  POINTS3D_TOL if tolerance is None else tolerance)
         spec = add_generated_regions(
             obj, read_spec(folder), [(name, fp.face, fp.polygon)], force, "--points3d"
         )
@@ -415,9 +416,8 @@ def _regions_add_3d(  # noqa: ANN001
         return [line], report
     from vftwin.authoring.scan_regions import fit_scan
 
-    fit = fit_scan(
-        obj, from_points, color, color_tolerance, transform, tolerance or SCAN_TOL, register
-    )
+    tol = SCAN_TOL if tolerance is None else tolerance
+    fit = fit_scan(obj, from_points, color, color_tolerance, transform, tol, register)
     split = len(fit.patches) > 1
     named = [(f"{name}_f{p.face}" if split else name, p) for p in fit.patches]
     spec = add_generated_regions(
@@ -433,7 +433,7 @@ def _regions_add_3d(  # noqa: ANN001
     lines.append(
         f"scan {from_points}: {fit.total} points, {fit.selected} marked ({how}), {fit.used} used, "
         f"{fit.rejected} rejected ({fit.rejected_off_faces} off every face by more than "
-        f"{(tolerance or SCAN_TOL) * 1e3:.2f} mm{stray})"
+        f"{tol * 1e3:.2f} mm{stray})"
     )
     if fit.registration is not None:
         r = fit.registration
