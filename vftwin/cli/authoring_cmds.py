@@ -1,4 +1,4 @@
-"""Authoring commands: `objects new|render`, `regions add|list|remove`, `tasks add`."""
+"""Authoring commands: `objects new|render`, `regions add|list|remove|grid`, `tasks add|import`."""
 
 from __future__ import annotations
 
