@@ -25,8 +25,20 @@ def vftwin_register_primitives(register: Register) -> None:
     manipulation primitive: an object with `name: str`, `family: str`,
     `cost(problem) -> float`, `successor(problem, state) -> GraspState | None` (None when the
     primitive is infeasible from `state`) and `command(problem, before, after) -> dict`
-    (pads' friction states, control modes, arm motion) for the plan file.
-    See `vftwin.plugin_types.Primitive`."""
+    (pads' friction states, control modes, arm motion; primitive-specific data under
+    `"params"`) for the plan file. The primitive states its family's cost itself:
+    `reference_cost` (in the reference's units) and `per_metre` (True when the cost scales with
+    the resolution, like slides and moves). See `vftwin.plugin_types.Primitive`."""
+
+
+@hookspec
+def vftwin_register_executors(register: Register) -> None:
+    """Call `register(executor)` for each primitive the twin can execute: an object with
+    `name: str` (the primitive's name, as in the plan's steps) and
+    `execute(twin, step) -> None`, where `twin` is the executor API
+    (`vftwin.twin.executor.Execution`: pads, finger targets, hand pose targets through the arm;
+    finger angles, contacts, the sensed object pose) and `step` the plan step (its command).
+    An executor never sets the object's pose. See `vftwin.plugin_types.Executor`."""
 
 
 @hookspec
@@ -41,7 +53,9 @@ def vftwin_register_constraints(register: Register) -> None:
 def vftwin_register_heuristics(register: Register) -> None:
     """Call `register(heuristic)` for each heuristic: `name`, `admissible: bool`,
     `make(problem) -> Callable[[state, action, parent_action], float]`, built once per planning
-    problem. See `vftwin.plugin_types.Heuristic`."""
+    problem. Optionally `unmet_assumptions(primitives, constraints) -> list[str]`: why the
+    claimed admissibility does not hold with these primitives and enabled constraints (empty
+    when it does). See `vftwin.plugin_types.Heuristic`."""
 
 
 @hookspec

@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 if TYPE_CHECKING:
     from vftwin.model.grasp import GraspState
     from vftwin.planner.problem import Problem
+    from vftwin.twin.executor import Execution
 
 
 @runtime_checkable
 class Primitive(Protocol):
     name: str
     family: str  # slide | rotate | move | pivot | ... (the cost table's key)
+    reference_cost: float  # one step of this family, in the reference's units (slide = 1)
+    per_metre: bool  # the cost scales with the resolution (a step of 5 mm costs reference_cost)
 
     def cost(self, problem: Problem) -> float: ...
 
@@ -54,6 +58,17 @@ class Heuristic(Protocol):
     def make(self, problem: Problem) -> HeuristicFn: ...
 
 
+def unmet_assumptions(heuristic: Any, primitives: Sequence[Any], constraints: Sequence[str]
+                      ) -> list[str]:
+    """What a heuristic's admissibility claim rests on and does not hold here (empty: it
+    holds, or the heuristic claims nothing). Heuristics without the optional method are taken
+    at their word."""
+    check = getattr(heuristic, "unmet_assumptions", None)
+    if not getattr(heuristic, "admissible", False) or check is None:
+        return []
+    return list(check(primitives, constraints))
+
+
 @runtime_checkable
 class Strategy(Protocol):
     name: str
@@ -61,3 +76,36 @@ class Strategy(Protocol):
     optimal_with_admissible: bool
 
     def priority(self, g: float, h: float, weight: float) -> float: ...
+
+
+@runtime_checkable
+class Executor(Protocol):
+    """How the twin executes one primitive: `name` is the primitive's name; `execute` sends
+    only controller commands through `twin` (the executor API, `Execution`) and reads what a
+    robot could sense. It reads what to do from the step's command, never from the name."""
+
+    name: str
+
+    def execute(self, twin: Execution, step: dict[str, Any]) -> None: ...
+
+
+@dataclass(frozen=True)
+class StepExecutor:
+    """The plain `Executor`: a primitive's name and a function `(twin, step) -> None`, or
+    its "module:function" path, imported on first use (registering then costs no PyBullet
+    import: `plugins list` and `plan` stay light)."""
+
+    name: str
+    run: Callable[[Execution, dict[str, Any]], None] | str
+    description: str = ""
+
+    def function(self) -> Callable[[Execution, dict[str, Any]], None]:
+        if not isinstance(self.run, str):
+            return self.run
+        import importlib
+
+        mod, _, attr = self.run.partition(":")
+        return getattr(importlib.import_module(mod), attr)
+
+    def execute(self, twin: Execution, step: dict[str, Any]) -> None:
+        self.function()(twin, step)

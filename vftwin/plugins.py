@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 import os
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import metadata
@@ -30,7 +31,7 @@ BUILTIN_PLUGINS: tuple[str, ...] = (
     "vftwin.plugins_builtin.heuristics",
     "vftwin.plugins_builtin.strategies",
 )
-KINDS = ("primitive", "constraint", "heuristic", "strategy")
+KINDS = ("primitive", "executor", "constraint", "heuristic", "strategy")
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,10 @@ class Registry:
 
     def source(self, kind: str, name: str) -> str:
         return self.entries[kind][name].source
+
+    def executor_for(self, primitive: str) -> Any | None:
+        e = self.entries["executor"].get(primitive)
+        return e.obj if e is not None else None
 
 
 def _allowed_external() -> set[str] | None:
@@ -119,6 +124,7 @@ def _registry_for(env_value: str) -> Registry:
     reg = Registry()
     hooks = {
         "primitive": "vftwin_register_primitives",
+        "executor": "vftwin_register_executors",
         "constraint": "vftwin_register_constraints",
         "heuristic": "vftwin_register_heuristics",
         "strategy": "vftwin_register_strategies",
@@ -142,6 +148,52 @@ def _registry_for(env_value: str) -> Registry:
                     f"plugin {plugin_name!r} ({source}) raised in {hook}: {e}"
                 ) from None
     return reg
+
+
+def plan_stats(primitives: Sequence[Any], constraints: Sequence[str], heuristic: str,
+               used: Iterable[str]) -> dict[str, Any]:
+    """What a plan's `stats` says about its plugins: whether the heuristic's admissibility
+    holds with these primitives and constraints (and if not, why), and where each primitive
+    the plan uses comes from when it is not built in (so the twin can name the plugin)."""
+    from vftwin.plugin_types import unmet_assumptions
+
+    reg = registry()
+    h = reg.get("heuristic", heuristic)
+    unmet = unmet_assumptions(h, primitives, constraints)
+    sources = {n: reg.source("primitive", n) for n in dict.fromkeys(used)
+               if n in reg.entries["primitive"] and reg.source("primitive", n) != "builtin"}
+    return {
+        "heuristic_admissible": bool(getattr(h, "admissible", False)) and not unmet,
+        "heuristic_assumptions_unmet": unmet,
+        "primitive_sources": sources,
+    }
+
+
+def missing_executors(plan: dict[str, Any]) -> list[tuple[str, str]]:
+    """(primitive, where it comes from) for every primitive of the plan that no installed
+    plugin gives the twin an executor for. Imports no PyBullet."""
+    reg = registry()
+    sources = (plan.get("stats") or {}).get("primitive_sources") or {}
+    out: dict[str, str] = {}
+    for step in plan.get("steps", []):
+        prim = str(step.get("primitive"))
+        if reg.executor_for(prim) is None and prim not in out:
+            where = sources.get(prim) or (reg.source("primitive", prim)
+                                          if prim in reg.entries["primitive"] else None)
+            out[prim] = where or "a plugin that is not installed here"
+    return list(out.items())
+
+
+def check_executors(plan: dict[str, Any]) -> None:
+    """PluginError naming the first primitive without a twin executor and its plugin."""
+    missing = missing_executors(plan)
+    if missing:
+        prim, where = missing[0]
+        more = f" (and {len(missing) - 1} more: " + ", ".join(m for m, _ in missing[1:]) + ")" \
+            if len(missing) > 1 else ""
+        raise PluginError(f"the twin has no executor for primitive {prim!r}{more}; install "
+                          f"the plugin that provides it ({where}) and check `vftwin plugins "
+                          f"list`")
 
 
 def registry() -> Registry:

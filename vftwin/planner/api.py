@@ -14,7 +14,7 @@ from vftwin.model.objects import ObjectModel, StartGrasp, Task
 from vftwin.planner.planfile import plan_document
 from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.search import SearchResult, Termination, best_first
-from vftwin.plugins import registry
+from vftwin.plugins import plan_stats, registry
 
 DEFAULT_TASK = "square_prism/1"
 
@@ -90,7 +90,10 @@ def plan(
         node_budget=node_budget,
         started=t0,
     )
-    return plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
+    doc = plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
+    doc["stats"].update(plan_stats(problem.primitives, [c.name for c in problem.constraints],
+                                   heuristic, result.actions))
+    return doc
 
 
 def check_start(obj: ObjectModel, start: StartGrasp, hand_name: str = "reference") -> None:

@@ -14,9 +14,8 @@ from vftwin.model.objects import ObjectModel, Region, Task
 from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
 
-REFERENCE_COSTS = {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0}
 REFERENCE_RESOLUTION = 0.005  # m: the reference unit (a slide step of 5 mm costs 1)
-PER_METRE = ("slide", "move")  # families whose step cost scales with the resolution
+# each primitive states its family's cost (`reference_cost`, `per_metre`); `costs` overrides
 GOAL_TOL = 1e-3  # relative: area(contact ∩ goal) >= (1 - tol) area(contact); the paper's
 # catalog rounds hexagon vertices to 1e-6 m, so a strict test would miss exact fits
 
@@ -27,7 +26,7 @@ class Problem:
     hand: Hand
     task: Task
     resolution: float = 0.005
-    costs: dict[str, float] = field(default_factory=lambda: dict(REFERENCE_COSTS))
+    costs: dict[str, float] = field(default_factory=dict)  # family -> override of its cost
     min_contact_area: float = 1.0e-4  # m^2, a constraint's parameter
     goal_tol: float = GOAL_TOL
     objective_weight: float = 0.01  # w of the paper's objective E + w sum g (E in cm^2)
@@ -40,8 +39,7 @@ class Problem:
         self.space = GraspSpace(self.obj, self.hand)
         # cost of one step of each family, in the reference's units: slides and moves are
         # priced per distance (MODEL.md §4: a slide step costs its resolution)
-        scale = self.resolution / REFERENCE_RESOLUTION
-        self.step_costs = {k: v * scale if k in PER_METRE else v for k, v in self.costs.items()}
+        self.step_costs = family_costs(self.primitives, self.resolution, self.costs)
         self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
         self.start = self.space.start_state(self.task.start)
         self.uses_last_action = any(c.uses_last_action for c in self.constraints)
@@ -144,6 +142,22 @@ class Problem:
 
 
 FIXED_FOR = {"left": FIXED_LEFT, "right": FIXED_RIGHT}
+
+
+def family_costs(primitives: Sequence[Primitive], resolution: float,
+                 overrides: dict[str, float] | None = None) -> dict[str, float]:
+    """Cost of one step of each family, as its primitives declare it (`reference_cost`, in
+    the reference's units, scaled by the resolution when `per_metre`: MODEL.md §4, a slide
+    step costs its resolution); `overrides` replaces a family's reference cost."""
+    scale = resolution / REFERENCE_RESOLUTION
+    out: dict[str, float] = {}
+    for p in primitives:
+        ref = getattr(p, "reference_cost", None)
+        if ref is None or p.family in out:
+            continue
+        ref = float((overrides or {}).get(p.family, ref))
+        out[p.family] = ref * scale if getattr(p, "per_metre", False) else ref
+    return out
 
 
 def build_problem(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import product
 
@@ -16,6 +17,7 @@ from vftwin.planner.problem import Problem
 from vftwin.plugin_types import HeuristicFn
 
 INF = math.inf
+UNFOLD_FAMILIES = ("slide", "rotate", "move", "pivot")  # what unfold's bound is exact for
 MAX_WALK = 8  # rotations: walks along the belt enumerated exactly up to this many
 
 
@@ -83,9 +85,29 @@ class Unfold:
         "combination over walks along the belt"
     )
     admissible: bool = True
+    families: tuple[str, ...] = UNFOLD_FAMILIES
 
     def make(self, problem: Problem) -> HeuristicFn:
         return _UnfoldBound(problem)
+
+    def unmet_assumptions(self, primitives: Sequence[object], constraints: Sequence[str]
+                          ) -> list[str]:
+        """The bound is exact per family for the built-in primitives only: a primitive of
+        another family (or a plugin's primitive in one of these families, which may change
+        the grasp differently) can reach the goal more cheaply than the bound says. Without
+        `nothing_after_pivot` the bound stays admissible (it falls back to the pivot's cost
+        for any plan with a pivot), so that is not an assumption."""
+        out = []
+        for p in primitives:
+            fam = str(getattr(p, "family", ""))
+            name = getattr(p, "name", "?")
+            if fam not in self.families:
+                out.append(f"primitive {name!r} has family {fam!r}: unfold's bound knows only "
+                           f"{', '.join(self.families)}")
+            elif not type(p).__module__.startswith("vftwin.plugins_builtin."):
+                out.append(f"primitive {name!r} (family {fam!r}) is not a built-in one: unfold's "
+                           f"bound assumes every {fam} changes the grasp as the built-in ones do")
+        return out
 
 
 class _UnfoldBound:

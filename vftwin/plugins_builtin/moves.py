@@ -8,6 +8,7 @@ from typing import Any
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState, rnd
 from vftwin.planner.problem import Problem
+from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
 
 EPS = 1e-9
@@ -29,6 +30,8 @@ class Move:
     name: str
     sign: int  # +1 up: the pads go up the object (z grows)
     family: str = "move"
+    reference_cost: float = 10.0  # per step of the reference resolution (5 mm)
+    per_metre: bool = True
 
     def cost(self, problem: Problem) -> float:
         return problem.step_costs[self.family]
@@ -57,7 +60,16 @@ class Move:
         )
 
 
+MOVES = (Move("move_up", +1), Move("move_down", -1))
+
+
 @hookimpl
 def vftwin_register_primitives(register) -> None:
-    register(Move("move_up", +1))
-    register(Move("move_down", -1))
+    for m in MOVES:
+        register(m)
+
+
+@hookimpl
+def vftwin_register_executors(register) -> None:
+    for p in MOVES:
+        register(StepExecutor(p.name, "vftwin.plugins_builtin.twin_executors:move"))

@@ -9,6 +9,7 @@ from typing import Any
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState
 from vftwin.planner.problem import Problem
+from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
 
 EPS = 1e-9
@@ -18,6 +19,8 @@ EPS = 1e-9
 class Pivot:
     name: str = "pivot"
     family: str = "pivot"
+    reference_cost: float = 25.0
+    per_metre: bool = False
 
     def cost(self, problem: Problem) -> float:
         return problem.step_costs[self.family]
@@ -68,6 +71,14 @@ class Pivot:
         )
 
 
+PIVOT = Pivot()
+
+
 @hookimpl
 def vftwin_register_primitives(register) -> None:
-    register(Pivot())
+    register(PIVOT)
+
+
+@hookimpl
+def vftwin_register_executors(register) -> None:
+    register(StepExecutor(PIVOT.name, "vftwin.plugins_builtin.twin_executors:pivot"))

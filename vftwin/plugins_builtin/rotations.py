@@ -9,6 +9,7 @@ from typing import Any
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState, rnd
 from vftwin.planner.problem import Problem
+from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
 
 
@@ -17,6 +18,8 @@ class Rotate:
     name: str
     ccw: bool
     family: str = "rotate"
+    reference_cost: float = 3.0
+    per_metre: bool = False
 
     def cost(self, problem: Problem) -> float:
         return problem.step_costs[self.family]
@@ -57,7 +60,16 @@ class Rotate:
         )
 
 
+ROTATIONS = (Rotate("rotate_cw", ccw=False), Rotate("rotate_ccw", ccw=True))
+
+
 @hookimpl
 def vftwin_register_primitives(register) -> None:
-    register(Rotate("rotate_cw", ccw=False))
-    register(Rotate("rotate_ccw", ccw=True))
+    for r in ROTATIONS:
+        register(r)
+
+
+@hookimpl
+def vftwin_register_executors(register) -> None:
+    for p in ROTATIONS:
+        register(StepExecutor(p.name, "vftwin.plugins_builtin.twin_executors:rotate"))

@@ -9,6 +9,7 @@ from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState, rnd
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.planner.problem import Problem
+from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
 
 
@@ -18,6 +19,8 @@ class Slide:
     side: str  # the finger the object slides along (its pad is low)
     sign: int  # +1 up (toward the fingertip: d grows), -1 down
     family: str = "slide"
+    reference_cost: float = 1.0  # per step of the reference resolution (5 mm)
+    per_metre: bool = True
 
     @property
     def fixed(self) -> str:
@@ -70,3 +73,9 @@ SLIDES = (
 def vftwin_register_primitives(register) -> None:
     for s in SLIDES:
         register(s)
+
+
+@hookimpl
+def vftwin_register_executors(register) -> None:
+    for p in SLIDES:
+        register(StepExecutor(p.name, "vftwin.plugins_builtin.twin_executors:slide"))

@@ -1,8 +1,27 @@
-"""Executing a plan's steps through physics: grasp, lift/lower, and one executor per primitive.
+"""The twin's executor API and the start grasp. The core names no primitive.
 
-Each executor sends only controller commands (pad states, finger targets or torques, hand pose
-targets); the object follows from contact, gravity and the table. Adding a primitive means
-adding one function to EXECUTORS.
+Every primitive, the built-in nine included, gives the twin its executor through the hook
+`vftwin_register_executors` (vftwin/hookspecs.py); the built-in ones live in
+`vftwin.plugins_builtin.twin_executors`. An executor is called as `execute(twin, step)` with
+`twin` an `Execution` and `step` the plan step, and reads what to do from the step's command
+(`pads`, `control`, `finger_angles`, `arm`, `rotation`, `slide`, `params`), never from the
+primitive's name.
+
+What an executor may command (all through `Execution`):
+  * pad friction states: `set_pads(left, right)` ("high" | "low");
+  * finger position or torque targets: `command_finger(side, FingerCommand(...))`,
+    `drive_fingers(targets, control, duration)`, `hold_fingers()`, `grip_torque(side)`,
+    `move_grip_force()`;
+  * hand pose targets through the arm: `move_hand(pose or path, duration)`,
+    `translate_hand(delta, duration)`, `to_air()`, `to_table()`;
+  * time: `run(duration, update)` (update(s), s in [0, 1], before each tick) and `step(n)`.
+What it may read: `finger_angle(side)`, `joint_limits(side)`, `contacts(side)` and
+`table_contacts()` (tactile), `hand_pose()`, `hand_target`, `object_pose()` and
+`object_in_hand()` (the object's pose as a vision or tactile sensor gives it),
+`object_clearance()`, the geometry `obj`, `hand`, `params`, `ticks`, `time_s`,
+`planned_angles`, and `hand_pose_for(snapshot)` (where the hand must be to hold the sensed
+object as a plan snapshot says). It reports through `note(message)`.
+Nothing in this API sets the object's pose: the object moves by contact forces only.
 """
 
 from __future__ import annotations
@@ -13,19 +32,21 @@ from typing import Any
 
 import numpy as np
 
-from vftwin.errors import InputError
+from vftwin.errors import PluginError
 from vftwin.twin.description import FINGER_EFFORT
 from vftwin.twin.grasp_frames import (
     SIDES,
     Pose,
     finger_dir,
     joint_origin,
+    object_in_hand,
     pad_normal,
     rot_about,
     rotation_axis,
 )
-from vftwin.twin.rolling import cross_section, roll_path
 from vftwin.twin.world import FingerCommand, World
+
+__all__ = ["Execution", "FingerCommand", "Pose", "SIDES", "execute_step", "smooth"]
 
 GRASP_OPEN = 0.3  # rad: how far each finger is opened for the approach
 APPROACH_HEIGHT = 0.03  # m above the grasp pose
@@ -46,10 +67,87 @@ class Execution:
     events: list[str] = field(default_factory=list)
     planned_angles: dict[str, float] | None = None  # the plan's finger angles after the last step
 
-    # -- helpers ------------------------------------------------------------------------
+    # -- reading: what a robot could sense ------------------------------------------------
     @property
     def hand(self) -> Any:
+        """The hand's dimensions (`HandDims`)."""
         return self.world.hand
+
+    @property
+    def obj(self) -> Any:
+        """The object's model (geometry, faces, mass) as the plan describes it."""
+        return self.world.obj
+
+    @property
+    def params(self) -> Any:
+        """The trial's `TwinParams` (dt, grip force, noise, ...)."""
+        return self.world.params
+
+    @property
+    def ticks(self) -> int:
+        return self.world.ticks
+
+    @property
+    def time_s(self) -> float:
+        return self.world.time_s
+
+    @property
+    def hand_target(self) -> Pose | None:
+        """The hand pose the arm is being asked for (None before the first target)."""
+        return self.world.hand_target
+
+    def finger_angle(self, side: str) -> float:
+        return self.world.finger_angle(side)
+
+    def joint_limits(self, side: str) -> tuple[float, float]:
+        """(lower, upper) of `side`'s finger joint, rad."""
+        import pybullet as pb
+
+        info = pb.getJointInfo(self.world.hand_id, self.world.joint[side],
+                               physicsClientId=self.world.client)
+        return float(info[8]), float(info[9])
+
+    def contacts(self, side: str) -> list[tuple[np.ndarray, np.ndarray, float]]:
+        """Tactile: (point on the object, normal object -> pad, normal force), world frame."""
+        return self.world.contacts(side)
+
+    def table_contacts(self) -> list[Any]:
+        return self.world.table_contacts()
+
+    def hand_pose(self) -> Pose:
+        return self.world.hand_pose()
+
+    def object_pose(self) -> Pose:
+        """The object's world pose as a vision sensor reports it (a copy: read only)."""
+        return self.world.object_pose()
+
+    def object_in_hand(self) -> Pose:
+        return self.world.object_in_hand()
+
+    def hand_pose_for(self, snapshot: dict[str, Any], align: str = "left") -> Pose:
+        """The hand pose that holds the object, where it is now (sensed), as `snapshot` (a
+        plan snapshot: state and finger angles) says."""
+        oh = object_in_hand(self.obj, snapshot, self.hand, align=align)
+        return self.object_pose() * oh.inverse()
+
+    def note(self, message: str) -> None:
+        """Report something the trial result should show (its `events`)."""
+        self.events.append(message)
+
+    # -- commanding: pads, fingers, time ------------------------------------------------
+    def set_pads(self, left: str, right: str) -> None:
+        self.world.set_pads(left, right)
+
+    def command_finger(self, side: str, cmd: FingerCommand) -> None:
+        self.world.command_finger(side, cmd)
+
+    def run(self, duration: float, update: Callable[[float], None] | None = None) -> None:
+        self.world.run(duration, update)
+
+    def step(self, n: int = 1) -> None:
+        self.world.step(n)
+
+    # -- helpers ------------------------------------------------------------------------
 
     def lever(self, side: str) -> float:
         """Distance along the finger from its joint to the centre of its contact points."""
@@ -250,260 +348,29 @@ def handover_grasp(ex: Execution, start: dict[str, Any]) -> None:
     ex.planned_angles = {"left": th_l, "right": float(start["finger_angles"]["right"])}
 
 
-# -- primitives -------------------------------------------------------------------------
-def _in_hand(ex: Execution, step: dict[str, Any], duration: float) -> None:
-    ex.to_air()
-    w = ex.world
-    swing = max(abs(float(step["finger_angles"][s]) - w.finger_angle(s)) for s in SIDES)
-    duration = max(duration, swing / FINGER_SPEED)
-    pads = step["pads"]
-    ctrl = step["control"]
-    w.set_pads(pads["left"], pads["right"])
-    ex.drive_fingers(step["finger_angles"], ctrl, duration)
-    w.run(SETTLE_S)
-
-
-def slide(ex: Execution, step: dict[str, Any]) -> None:
-    """The plan's finger-angle change of this step, applied to the angles the fingers have
-    now: a slide is a step of `resolution` along the low pad from wherever the grasp is, so
-    an earlier disagreement with the plan (a rotation that ends elsewhere) is not turned into
-    a jump by an absolute target."""
-    w = ex.world
-    prev = ex.planned_angles or step["finger_angles"]
-    targets = {s: w.finger_angle(s) + float(step["finger_angles"][s]) - float(prev[s])
-               for s in SIDES}
-    _in_hand(ex, dict(step, finger_angles=targets), 0.6)
-
-
-ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
-FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
-CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
-
-
-def _flat_on(ex: Execution, side: str, face: str) -> bool:
-    """Is `face` of the object lying flat on `side`'s pad (tactile check: the pad touches it
-    and its normal is antiparallel to the pad's within FLAT_TOL_DEG)?"""
-    w = ex.world
-    cts = w.contacts(side)
-    if not cts:
-        return False
-    oh = w.object_in_hand()
-    n = oh.R @ w.obj.faces[face].normal
-    p = pad_normal(side, w.finger_angle(side))
-    return bool(float(n @ -p) >= np.cos(np.radians(FLAT_TOL_DEG)))
-
-
-def rotate(ex: Execution, step: dict[str, Any]) -> None:
-    """Roll the object about its corners (rolling.py): the position finger follows the
-    four-bar path from the grasp as it is now, the torque finger keeps contact, both pads
-    high; the rolling ends when the new face lies flat on the position pad (checked by
-    contact) or the path, continued by ROLL_OVERSHOOT, runs out."""
-    ex.to_air()
-    w = ex.world
-    ccw = step["primitive"] == "rotate_ccw"
-    pos, tq = ("right", "left") if ccw else ("left", "right")
-    new_face = str(step["after"]["state"][f"{pos}_face"])
-    w.set_pads("high", "high")
-    oh = w.object_in_hand()
-    verts = (w.obj.vertices - w.obj.centroid) * w.params.size_scale
-    theta = {s: w.finger_angle(s) for s in SIDES}
-    path = roll_path(w.hand, cross_section(verts, oh), theta, ccw,
-                     oh.R @ w.obj.faces[new_face].normal, overshoot=ROLL_OVERSHOOT)
-    if path is None:
-        ex.events.append(f"step {step.get('index')}: no rolling path, driving to plan angles")
-        _in_hand(ex, step, 1.5)
-        return
-    lo, hi = _joint_limits(ex, pos)
-    torque = ex.grip_torque(tq)
-    swing = abs(path.theta_at(path.psi_end) - theta[pos])
-    duration = max(1.5, swing / FINGER_SPEED)
-    state = {"psi": 0.0, "done": False}
-    rate = path.psi_end / duration  # rad/s of relative rotation, for the continuation
-
-    def command(psi: float) -> None:
-        th = float(np.clip(path.theta_at(psi), lo, hi))
-        w.command_finger(pos, FingerCommand("position", th))
-        w.command_finger(tq, FingerCommand("torque", torque=torque))
-
-    def update(s: float) -> None:
-        if not state["done"]:
-            if w.ticks % CHECK_EVERY == 0 and s > 0.5 and _flat_on(ex, pos, new_face):
-                state["done"] = True
-            else:
-                state["psi"] = smooth(s) * path.psi_end
-        command(state["psi"])
-
-    w.run(duration, update)
-    psi_max = path.psi_end + ROLL_OVERSHOOT
-    while not state["done"] and state["psi"] < psi_max - 1e-9:
-        if _flat_on(ex, pos, new_face):
-            break
-        state["psi"] = min(psi_max, state["psi"] + rate * CHECK_EVERY * w.params.dt * 0.5)
-        command(state["psi"])
-        w.step(CHECK_EVERY)
-    w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
-    w.run(SETTLE_S)
-    if not _flat_on(ex, pos, new_face):
-        th = w.finger_angle(pos)
-        why = (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
-               if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out")
-        ex.events.append(f"step {step.get('index')}: {step['primitive']} ended with face "
-                         f"{new_face} {_off_flat_deg(ex, pos, new_face):.1f} deg off flat on "
-                         f"the {pos} pad: {why}")
-
-
-def _off_flat_deg(ex: Execution, side: str, face: str) -> float:
-    w = ex.world
-    n = w.object_in_hand().R @ w.obj.faces[face].normal
-    p = pad_normal(side, w.finger_angle(side))
-    return float(np.degrees(np.arccos(np.clip(float(n @ -p), -1.0, 1.0))))
-
-
 def _joint_limits(ex: Execution, side: str) -> tuple[float, float]:
-    import pybullet as pb
-
-    info = pb.getJointInfo(ex.world.hand_id, ex.world.joint[side],
-                           physicsClientId=ex.world.client)
-    return float(info[8]), float(info[9])
+    return ex.joint_limits(side)
 
 
-def hold(ex: Execution, step: dict[str, Any]) -> None:
-    ex.world.set_pads("high", "high")
-    ex.drive_fingers(step["finger_angles"], {"left": "position", "right": "position"}, 0.3)
-
-
-def move(ex: Execution, step: dict[str, Any]) -> None:
-    """Both pads low, object on the table, the arm moves the hand along n_h.
-
-    Both fingers are position-controlled in the plan; the twin holds the left at its angle
-    and runs the right as a current-limited servo so that the squeeze is the move grip."""
-    ex.to_table()
-    w = ex.world
-    arm = step.get("arm", {})
-    dist = abs(float(arm.get("distance", w.params.extra.get("resolution", 0.005))))
-    sign = 1.0 if step["primitive"] == "move_up" else -1.0
-    force = ex.move_grip_force()
-    # the left servo holds its angle, the right one is current-limited just inside the object:
-    # the grasp geometry stays, only the squeeze drops to the move grip
-    w.command_finger("left", FingerCommand("position", w.finger_angle("left")))
-    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right", force)))
-    w.run(0.05)
-    w.set_pads("low", "low")
-    w.run(0.1)
-    n_h = w.hand_pose().R[:, 2]
-    ex.translate_hand(sign * dist * n_h, 0.5)
-    w.run(SETTLE_S)
-    w.set_pads("high", "high")
-    ex.hold_fingers()
-    w.run(0.1)
-
-
-EXECUTORS: dict[str, Callable[[Execution, dict[str, Any]], None]] = {
-    "slide_left_up": slide,
-    "slide_left_down": slide,
-    "slide_right_up": slide,
-    "slide_right_down": slide,
-    "rotate_cw": rotate,
-    "rotate_ccw": rotate,
-    "move_up": move,
-    "move_down": move,
-    "hold": hold,
-}
-
-
+# -- executing a step -------------------------------------------------------------------
 def execute_step(ex: Execution, step: dict[str, Any]) -> None:
-    prim = step.get("primitive")
-    fn = EXECUTORS.get(str(prim))
+    from vftwin.plugins import check_executors, registry
+
+    prim = str(step.get("primitive"))
+    fn = registry().executor_for(prim)
     if fn is None:
-        raise InputError(f"step {step.get('index')}: the twin has no executor for primitive "
-                         f"{prim!r} (known: {', '.join(sorted(EXECUTORS))})")
-    fn(ex, step)
+        check_executors({"steps": [step]})
+    try:
+        fn.execute(ex, step)
+    except (PluginError, KeyboardInterrupt):
+        raise
+    except Exception as e:
+        from vftwin.errors import VftwinError
+
+        if isinstance(e, VftwinError):
+            raise
+        raise PluginError(f"step {step.get('index')}: the executor of {prim!r} raised "
+                          f"{type(e).__name__}: {e}") from e
     ex.planned_angles = {s: float(step["finger_angles"][s]) for s in SIDES}
 
 
-# -- pivot ------------------------------------------------------------------------------
-PIVOT_TILT = np.radians(20.0)  # stage 1: hand and object tilted together onto an edge
-PRESS_STEP = 0.0005  # m: how much the arc is lowered per check while the table is lost
-PRESS_MAX = 0.01
-
-
-def _contact_centre(ex: Execution) -> np.ndarray:
-    pts = [p for side in SIDES for p, _, _ in ex.world.contacts(side)]
-    if not pts:
-        raise InputError("pivot: the object is not in contact with the pads")
-    return np.mean(np.array(pts), axis=0)
-
-
-def pivot(ex: Execution, step: dict[str, Any]) -> None:
-    """Two stages (the paper's): pads high, hand and object tilt together about the contact
-    normal until the object stands on an edge on the table; pads low, the hand follows an arc
-    that lays the object back on the table about that edge while the hand keeps turning about
-    the contact normal, so that the object ends turned relative to the pads by the planned
-    angle. The hand's final orientation is the one the plan's after-state asks for, with the
-    object resting where it stood; the arc turns the palm upward (fingers end pointing down).
-    """
-    w = ex.world
-    after = step["after"]["state"]
-    ex.to_air()
-    op = w.object_pose()
-    hp0 = w.hand_pose()
-    y1 = op.R @ np.asarray(after["distal"], dtype=float)
-    z1 = op.R @ np.asarray(after["hand_normal"], dtype=float)
-    R_final = np.column_stack([np.cross(y1, z1), y1, z1])
-    dR = R_final @ hp0.R.T
-    ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
-    axis = rotation_axis(dR)
-    c0 = _contact_centre(ex)
-    tilt = PIVOT_TILT
-    # stage 1, pads high: hand + object turn by `tilt` about the contact axis, then come down
-    # until the object's lowest edge meets the table
-    w.set_pads("high", "high")
-    ex.hold_fingers()
-    t0 = w.hand_target or hp0
-
-    def turned(angle: float, centre: np.ndarray, target: np.ndarray, base: Pose) -> Pose:
-        R = rot_about(axis, angle)
-        return Pose(R @ base.R, target + R @ (base.t - centre))
-
-    ex.move_hand(turned(tilt, c0, c0, t0), 0.8)
-    w.run(0.1)
-    gap = ex.object_clearance()
-    ex.translate_hand(np.array([0.0, 0.0, -max(gap - 0.0003, 0.0)]), 0.4)
-    w.run(0.1)
-    ex.on_table = True
-    # pivot edge: the object's lowest points now
-    op1 = w.object_pose()
-    verts = op1.apply(w.obj.vertices - w.obj.centroid)
-    low = verts[verts[:, 2] < verts[:, 2].min() + 1e-3]
-    edge = low.mean(axis=0)
-    c1 = _contact_centre(ex)
-    t1 = w.hand_target or w.hand_pose()
-    # stage 2, pads low: the contact centre rides the arc about the edge (object back to flat)
-    # while the hand turns on to its final orientation
-    force = ex.move_grip_force()
-    w.command_finger("left", FingerCommand("position", w.finger_angle("left")))
-    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right", force)))
-    w.set_pads("low", "low")
-    w.run(0.1)
-
-    press = {"dz": 0.0}
-
-    def arc(s: float) -> Pose:
-        # guarded against the table (a wrist force sensor's job): while the object has lost
-        # the table, the path is lowered step by step until it bears on it again, so that
-        # its weight stays on the table and not on the low pads
-        if w.ticks % CHECK_EVERY == 0 and not w.table_contacts():
-            press["dz"] = min(press["dz"] + PRESS_STEP, PRESS_MAX)
-        c = edge + rot_about(axis, -tilt * s) @ (c1 - edge)
-        p = turned((ang - tilt) * s, c1, c, t1)
-        return Pose(p.R, p.t - np.array([0.0, 0.0, press["dz"]]))
-
-    ex.move_hand(arc, 3.0)
-    ex.events.append(f"pivot: arc lowered {press['dz'] * 1e3:.1f} mm to keep the table")
-    w.run(SETTLE_S)
-    w.set_pads("high", "high")
-    ex.hold_fingers()
-    w.run(0.2)
-
-
-EXECUTORS["pivot"] = pivot

@@ -134,16 +134,16 @@ def goal_overlap(obj: ObjectModel, goals: list[str], face: str | None, region: A
 
 
 def model_align(step: dict[str, Any] | None) -> str:
-    """The pad the model has the object lying flat on after `step` (MODEL.md §3): a slide
-    keeps it flat on the high-friction pad, a rotation on the position-controlled pad (the
-    other finger touches a vertex); otherwise the left pad (the closed chain tried first)."""
+    """The pad the model has the object lying flat on after `step` (MODEL.md §3), read from
+    the step's command: a step that slides (`slide` in its command) keeps it flat on the
+    high-friction pad, a rotation (`rotation`) on the position-controlled pad (the other
+    finger touches a vertex); otherwise the left pad (the closed chain tried first)."""
     if not step:
         return "left"
-    prim = str(step.get("primitive", ""))
     pads, ctrl = step.get("pads", {}), step.get("control", {})
-    if prim.startswith("slide"):
+    if step.get("slide"):
         return "left" if pads.get("left") == "high" else "right"
-    if prim.startswith("rotate"):
+    if step.get("rotation"):
         return "left" if ctrl.get("left") == "position" else "right"
     return "left"
 

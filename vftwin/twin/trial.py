@@ -14,6 +14,7 @@ import numpy as np
 
 from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
+from vftwin.plugins import check_executors
 from vftwin.twin import measure
 from vftwin.twin.description import HandDims
 from vftwin.twin.executor import (
@@ -71,6 +72,7 @@ def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
     check_plan(plan)
     if arm not in ARMS:
         raise InputError(f"arm must be one of {', '.join(ARMS)}, got {arm!r}")
+    check_executors(plan)  # before PyBullet starts: every primitive has its executor
     t_wall = time.perf_counter()
     obj = object_from_spec(plan["object_spec"])
     hand_spec = plan["hand_spec"]

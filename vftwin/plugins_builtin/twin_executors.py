@@ -1,0 +1,254 @@
+"""The twin's executors of the nine built-in primitives. Each primitive's module registers its
+executor by path ("vftwin.plugins_builtin.twin_executors:slide") through the same hook as a
+third-party primitive's (`vftwin_register_executors`), beside its model and its cost.
+
+Each one sends only controller commands through the executor API (`Execution`: pad states,
+finger targets or torques, hand pose targets) and reads its direction from the step's command
+(`rotation.angle`'s sign, `arm.distance`'s sign), never from the primitive's name; the object
+follows from contact, gravity and the table.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from vftwin.errors import InputError
+from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, smooth
+from vftwin.twin.grasp_frames import SIDES, Pose, pad_normal, rot_about, rotation_axis
+from vftwin.twin.rolling import cross_section, roll_path
+from vftwin.twin.world import FingerCommand
+
+
+def _turns_ccw(step: dict[str, Any]) -> bool:
+    """A rotation's direction from its command: the signed angle about the hand normal (ccw
+    positive), or, without one, which finger is torque-controlled (the left, for ccw)."""
+    rot = step.get("rotation") or {}
+    if "angle" in rot and float(rot["angle"]) != 0.0:
+        return float(rot["angle"]) > 0.0
+    return step.get("control", {}).get("left") == "torque"
+
+
+def _in_hand(ex: Execution, step: dict[str, Any], duration: float) -> None:
+    ex.to_air()
+    w = ex
+    swing = max(abs(float(step["finger_angles"][s]) - w.finger_angle(s)) for s in SIDES)
+    duration = max(duration, swing / FINGER_SPEED)
+    pads = step["pads"]
+    ctrl = step["control"]
+    w.set_pads(pads["left"], pads["right"])
+    ex.drive_fingers(step["finger_angles"], ctrl, duration)
+    w.run(SETTLE_S)
+
+
+def slide(ex: Execution, step: dict[str, Any]) -> None:
+    """The plan's finger-angle change of this step, applied to the angles the fingers have
+    now: a slide is a step of `resolution` along the low pad from wherever the grasp is, so
+    an earlier disagreement with the plan (a rotation that ends elsewhere) is not turned into
+    a jump by an absolute target."""
+    w = ex
+    prev = ex.planned_angles or step["finger_angles"]
+    targets = {s: w.finger_angle(s) + float(step["finger_angles"][s]) - float(prev[s])
+               for s in SIDES}
+    _in_hand(ex, dict(step, finger_angles=targets), 0.6)
+
+
+ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
+FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
+CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
+
+
+def _flat_on(ex: Execution, side: str, face: str) -> bool:
+    """Is `face` of the object lying flat on `side`'s pad (tactile check: the pad touches it
+    and its normal is antiparallel to the pad's within FLAT_TOL_DEG)?"""
+    w = ex
+    cts = w.contacts(side)
+    if not cts:
+        return False
+    oh = w.object_in_hand()
+    n = oh.R @ w.obj.faces[face].normal
+    p = pad_normal(side, w.finger_angle(side))
+    return bool(float(n @ -p) >= np.cos(np.radians(FLAT_TOL_DEG)))
+
+
+def rotate(ex: Execution, step: dict[str, Any]) -> None:
+    """Roll the object about its corners (rolling.py): the position finger follows the
+    four-bar path from the grasp as it is now, the torque finger keeps contact, both pads
+    high; the rolling ends when the new face lies flat on the position pad (checked by
+    contact) or the path, continued by ROLL_OVERSHOOT, runs out."""
+    ex.to_air()
+    w = ex
+    ccw = _turns_ccw(step)
+    pos, tq = ("right", "left") if ccw else ("left", "right")
+    new_face = str(step["after"]["state"][f"{pos}_face"])
+    w.set_pads("high", "high")
+    oh = w.object_in_hand()
+    verts = (w.obj.vertices - w.obj.centroid) * w.params.size_scale
+    theta = {s: w.finger_angle(s) for s in SIDES}
+    path = roll_path(w.hand, cross_section(verts, oh), theta, ccw,
+                     oh.R @ w.obj.faces[new_face].normal, overshoot=ROLL_OVERSHOOT)
+    if path is None:
+        ex.note(f"step {step.get('index')}: no rolling path, driving to plan angles")
+        _in_hand(ex, step, 1.5)
+        return
+    lo, hi = ex.joint_limits(pos)
+    torque = ex.grip_torque(tq)
+    swing = abs(path.theta_at(path.psi_end) - theta[pos])
+    duration = max(1.5, swing / FINGER_SPEED)
+    state = {"psi": 0.0, "done": False}
+    rate = path.psi_end / duration  # rad/s of relative rotation, for the continuation
+
+    def command(psi: float) -> None:
+        th = float(np.clip(path.theta_at(psi), lo, hi))
+        w.command_finger(pos, FingerCommand("position", th))
+        w.command_finger(tq, FingerCommand("torque", torque=torque))
+
+    def update(s: float) -> None:
+        if not state["done"]:
+            if w.ticks % CHECK_EVERY == 0 and s > 0.5 and _flat_on(ex, pos, new_face):
+                state["done"] = True
+            else:
+                state["psi"] = smooth(s) * path.psi_end
+        command(state["psi"])
+
+    w.run(duration, update)
+    psi_max = path.psi_end + ROLL_OVERSHOOT
+    while not state["done"] and state["psi"] < psi_max - 1e-9:
+        if _flat_on(ex, pos, new_face):
+            break
+        state["psi"] = min(psi_max, state["psi"] + rate * CHECK_EVERY * w.params.dt * 0.5)
+        command(state["psi"])
+        w.step(CHECK_EVERY)
+    w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
+    w.run(SETTLE_S)
+    if not _flat_on(ex, pos, new_face):
+        th = w.finger_angle(pos)
+        why = (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
+               if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out")
+        ex.note(f"step {step.get('index')}: {step['primitive']} ended with face "
+                         f"{new_face} {_off_flat_deg(ex, pos, new_face):.1f} deg off flat on "
+                         f"the {pos} pad: {why}")
+
+
+def _off_flat_deg(ex: Execution, side: str, face: str) -> float:
+    w = ex
+    n = w.object_in_hand().R @ w.obj.faces[face].normal
+    p = pad_normal(side, w.finger_angle(side))
+    return float(np.degrees(np.arccos(np.clip(float(n @ -p), -1.0, 1.0))))
+
+
+def move(ex: Execution, step: dict[str, Any]) -> None:
+    """Both pads low, object on the table, the arm moves the hand along n_h.
+
+    Both fingers are position-controlled in the plan; the twin holds the left at its angle
+    and runs the right as a current-limited servo so that the squeeze is the move grip."""
+    ex.to_table()
+    w = ex
+    arm = step.get("arm", {})
+    if "distance" not in arm:
+        raise InputError(f"step {step.get('index')}: a move needs arm.distance (m, signed: "
+                         "+ up the object along the hand normal)")
+    dist = abs(float(arm["distance"]))
+    sign = 1.0 if float(arm["distance"]) > 0 else -1.0
+    force = ex.move_grip_force()
+    # the left servo holds its angle, the right one is current-limited just inside the object:
+    # the grasp geometry stays, only the squeeze drops to the move grip
+    w.command_finger("left", FingerCommand("position", w.finger_angle("left")))
+    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right", force)))
+    w.run(0.05)
+    w.set_pads("low", "low")
+    w.run(0.1)
+    n_h = w.hand_pose().R[:, 2]
+    ex.translate_hand(sign * dist * n_h, 0.5)
+    w.run(SETTLE_S)
+    w.set_pads("high", "high")
+    ex.hold_fingers()
+    w.run(0.1)
+
+
+
+# -- pivot ------------------------------------------------------------------------------
+PIVOT_TILT = np.radians(20.0)  # stage 1: hand and object tilted together onto an edge
+PRESS_STEP = 0.0005  # m: how much the arc is lowered per check while the table is lost
+PRESS_MAX = 0.01
+
+
+def _contact_centre(ex: Execution) -> np.ndarray:
+    pts = [p for side in SIDES for p, _, _ in ex.contacts(side)]
+    if not pts:
+        raise InputError("pivot: the object is not in contact with the pads")
+    return np.mean(np.array(pts), axis=0)
+
+
+def pivot(ex: Execution, step: dict[str, Any]) -> None:
+    """Two stages (the paper's): pads high, hand and object tilt together about the contact
+    normal until the object stands on an edge on the table; pads low, the hand follows an arc
+    that lays the object back on the table about that edge while the hand keeps turning about
+    the contact normal, so that the object ends turned relative to the pads by the planned
+    angle. The hand's final orientation is the one the plan's after-state asks for, with the
+    object resting where it stood; the arc turns the palm upward (fingers end pointing down).
+    """
+    w = ex
+    after = step["after"]["state"]
+    ex.to_air()
+    op = w.object_pose()
+    hp0 = w.hand_pose()
+    y1 = op.R @ np.asarray(after["distal"], dtype=float)
+    z1 = op.R @ np.asarray(after["hand_normal"], dtype=float)
+    R_final = np.column_stack([np.cross(y1, z1), y1, z1])
+    dR = R_final @ hp0.R.T
+    ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
+    axis = rotation_axis(dR)
+    c0 = _contact_centre(ex)
+    tilt = PIVOT_TILT
+    # stage 1, pads high: hand + object turn by `tilt` about the contact axis, then come down
+    # until the object's lowest edge meets the table
+    w.set_pads("high", "high")
+    ex.hold_fingers()
+    t0 = w.hand_target or hp0
+
+    def turned(angle: float, centre: np.ndarray, target: np.ndarray, base: Pose) -> Pose:
+        R = rot_about(axis, angle)
+        return Pose(R @ base.R, target + R @ (base.t - centre))
+
+    ex.move_hand(turned(tilt, c0, c0, t0), 0.8)
+    w.run(0.1)
+    gap = ex.object_clearance()
+    ex.translate_hand(np.array([0.0, 0.0, -max(gap - 0.0003, 0.0)]), 0.4)
+    w.run(0.1)
+    ex.on_table = True
+    # pivot edge: the object's lowest points now
+    op1 = w.object_pose()
+    verts = op1.apply(w.obj.vertices - w.obj.centroid)
+    low = verts[verts[:, 2] < verts[:, 2].min() + 1e-3]
+    edge = low.mean(axis=0)
+    c1 = _contact_centre(ex)
+    t1 = w.hand_target or w.hand_pose()
+    # stage 2, pads low: the contact centre rides the arc about the edge (object back to flat)
+    # while the hand turns on to its final orientation
+    force = ex.move_grip_force()
+    w.command_finger("left", FingerCommand("position", w.finger_angle("left")))
+    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right", force)))
+    w.set_pads("low", "low")
+    w.run(0.1)
+
+    press = {"dz": 0.0}
+
+    def arc(s: float) -> Pose:
+        # guarded against the table (a wrist force sensor's job): while the object has lost
+        # the table, the path is lowered step by step until it bears on it again, so that
+        # its weight stays on the table and not on the low pads
+        if w.ticks % CHECK_EVERY == 0 and not w.table_contacts():
+            press["dz"] = min(press["dz"] + PRESS_STEP, PRESS_MAX)
+        c = edge + rot_about(axis, -tilt * s) @ (c1 - edge)
+        p = turned((ang - tilt) * s, c1, c, t1)
+        return Pose(p.R, p.t - np.array([0.0, 0.0, press["dz"]]))
+
+    ex.move_hand(arc, 3.0)
+    ex.note(f"pivot: arc lowered {press['dz'] * 1e3:.1f} mm to keep the table")
+    w.run(SETTLE_S)
+    w.set_pads("high", "high")
+    ex.hold_fingers()
+    w.run(0.2)
+
