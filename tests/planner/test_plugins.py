@@ -187,7 +187,9 @@ def test_primitive_that_raises_is_reported():
 
 
 def test_switching_off_nothing_after_pivot(capsys):
-    rc, out, _ = run_cli(capsys, ["plan", "square_prism/3", "--allow-after-pivot", "--json"])
+    rc, out, _ = run_cli(
+        capsys, ["plan", "square_prism/3", "--disable-constraint", "nothing_after_pivot", "--json"]
+    )
     doc = json.loads(out)
     assert rc == 0 and doc["status"] == "solved" and doc["cost"] <= 38.0
     reset_registry()

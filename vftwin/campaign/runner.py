@@ -298,6 +298,9 @@ class Campaign:
             self._total -= len(missing)
             self._progress(f"{task}: no plan")
             return
+        from vftwin.plugins import check_executors
+
+        check_executors(plan)  # a primitive without a twin executor: stop before any trial
         for i in missing:
             seed = trial_seed(self.settings["seed"], task, i)
             nominal = self.noise.is_nominal

@@ -47,6 +47,14 @@ CatalogOpt = Annotated[
         "shipped objects/.",
     ),
 ]
+DisableConstraintOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--disable-constraint",
+        help="Switch off a default constraint by name (repeatable), e.g. nothing_after_pivot; "
+        "`vftwin plugins list` names them.",
+    ),
+]
 JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print exactly one JSON object on stdout, nothing else.")
 ]

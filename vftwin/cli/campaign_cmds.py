@@ -20,7 +20,16 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, catalog, emit_json, stderr, stdout
+from vftwin.cli.app import (
+    CatalogOpt,
+    DisableConstraintOpt,
+    JsonOpt,
+    app,
+    catalog,
+    emit_json,
+    stderr,
+    stdout,
+)
 from vftwin.errors import InputError
 
 
@@ -184,6 +193,7 @@ def validate(
         Path | None,
         typer.Option("--plans-from", help="Reuse the plans of another campaign folder."),
     ] = None,
+    disable_constraint: DisableConstraintOpt = None,
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
@@ -209,9 +219,16 @@ def validate(
             "heuristic": heuristic,
             "weight": weight,
             "time_limit": time_limit,
+            "disabled_constraints": sorted(set(disable_constraint)) if disable_constraint
+            else None,
         }.items()
         if v is not None
     }
+    if disable_constraint:
+        from vftwin.plugins import registry
+
+        for name in disable_constraint:
+            registry().get("constraint", name)  # an unknown name fails before anything runs
     cfg = CampaignConfig(
         out=out,
         tasks=resolve_targets(targets or [], catalog_dirs),

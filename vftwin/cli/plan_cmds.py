@@ -8,7 +8,15 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
+from vftwin.cli.app import (
+    CatalogOpt,
+    DisableConstraintOpt,
+    JsonOpt,
+    app,
+    emit_json,
+    stderr,
+    stdout,
+)
 from vftwin.planner.api import DEFAULT_TASK, plan
 from vftwin.storage import atomic_write_json
 
@@ -45,10 +53,7 @@ def plan_cmd(
     resolution: Annotated[float, typer.Option("--resolution", help="slide/move step, m")] = 0.005,
     time_limit: Annotated[float | None, typer.Option("--time-limit", help="seconds")] = None,
     node_budget: Annotated[int, typer.Option("--node-budget", help="max expansions")] = 2_000_000,
-    allow_after_pivot: Annotated[
-        bool,
-        typer.Option("--allow-after-pivot", help="switch off the nothing-after-pivot constraint"),
-    ] = False,
+    disable_constraint: DisableConstraintOpt = None,
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="write the plan file here")
     ] = None,
@@ -67,8 +72,11 @@ def plan_cmd(
         resolution=resolution,
         time_limit=time_limit,
         node_budget=node_budget,
-        disabled_constraints=("nothing_after_pivot",) if allow_after_pivot else (),
+        disabled_constraints=tuple(disable_constraint or ()),
     )
+    for why in doc["stats"].get("heuristic_assumptions_unmet", []):
+        stderr.print(f"warning: {doc['heuristic']} may not be admissible here: {why}",
+                     markup=False, soft_wrap=True)
     if output is not None:
         atomic_write_json(output, doc)
     summary = plan_summary(doc)

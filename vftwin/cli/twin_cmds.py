@@ -7,7 +7,15 @@ from typing import Annotated, Any
 
 import typer
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
+from vftwin.cli.app import (
+    CatalogOpt,
+    DisableConstraintOpt,
+    JsonOpt,
+    app,
+    emit_json,
+    stderr,
+    stdout,
+)
 from vftwin.errors import InputError
 from vftwin.storage import atomic_write_json, read_json
 
@@ -25,6 +33,9 @@ def _load_plan(path: Path) -> dict[str, Any]:
         check_plan(plan)
     except InputError as e:
         raise InputError(str(e), str(path)) from None
+    from vftwin.plugins import check_executors
+
+    check_executors(plan)  # every primitive has a twin executor, before PyBullet starts
     return plan
 
 
@@ -105,6 +116,7 @@ def demo(
     catalog_dirs: CatalogOpt = None,
     time_limit: Annotated[float, typer.Option("--time-limit", help="Planner time limit, s.")]
     = 120.0,
+    disable_constraint: DisableConstraintOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Plan a task, simulate it, write plan.json, trial.json, execution.gif and final.png."""
@@ -115,13 +127,17 @@ def demo(
     out = out.resolve()
     if not json_out:
         stderr.print(f"planning {task} ...", markup=False)
-    plan = make_plan(task, catalog_dirs=catalog_dirs, time_limit=time_limit)
+    plan = make_plan(task, catalog_dirs=catalog_dirs, time_limit=time_limit,
+                     disabled_constraints=tuple(disable_constraint or ()))
     atomic_write_json(out / "plan.json", plan)
     if plan.get("status") == "infeasible" or not plan.get("steps"):
         from vftwin.errors import InfeasibleError
 
         raise InfeasibleError(f"the planner found no plan for {task}: "
                               f"{plan.get('message') or plan.get('status')}")
+    from vftwin.plugins import check_executors
+
+    check_executors(plan)
     rec = Recorder(gif_path=out / "execution.gif", png_path=out / "final.png")
     res = run_trial(plan, arm=arm, progress=_progress(json_out), recorder=rec)
     atomic_write_json(out / "trial.json", res)
