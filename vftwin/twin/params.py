@@ -30,7 +30,7 @@ class TwinParams:
     solver_iterations: int = 50
     # Bullet's solver stops early once its residual is below this (0: always run all the
     # iterations). Measured at 1e-4: ~1.3x faster, 13 of 24 paper tasks end to end (12 at 0),
-    # but the curved prism's rotate_cw lands 16 deg off (5 deg at 0): off by default.
+    # but the curved prism's clockwise rotation lands 16 deg off (5 deg at 0): off by default.
     solver_residual: float = 0.0
     grip_force: float = 3.0  # N: pad normal force held by the torque-controlled finger
     move_grip_fraction: float = 0.2  # of the force at which low pads would lift the object

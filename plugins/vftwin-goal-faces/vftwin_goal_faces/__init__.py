@@ -1,13 +1,15 @@
-"""Example vftwin plugin: the `goal-faces` heuristic and the `hold` primitive."""
+"""Example vftwin plugin: the `goal-faces` heuristic and the `hold` primitive (with its twin
+executor: the twin core knows nothing of `hold`)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any
 
-import pluggy
+import vftwin
+from vftwin.plugin_types import StepExecutor
 
-hookimpl = pluggy.HookimplMarker("vftwin")
+hookimpl = vftwin.hookimpl
 
 
 @dataclass(frozen=True)
@@ -32,20 +34,30 @@ class GoalFaces:
 class Hold:
     name: str = "hold"
     family: str = "hold"
+    reference_cost: float = 0.5
+    per_metre: bool = False
 
     def cost(self, problem: Any) -> float:
-        return 0.5
+        return problem.step_costs[self.family]
 
     def successor(self, problem: Any, state: Any) -> Any:
         return state
 
     def command(self, problem: Any, before: Any, after: Any) -> dict[str, Any]:
+        a = problem.angles(after) or (0.0, 0.0)
         return {
             "pads": {"left": "high", "right": "high"},
             "control": {"left": "position", "right": "position"},
-            "finger_angles": {},
+            "finger_angles": {"left": round(a[0], 6), "right": round(a[1], 6)},
             "arm": {"motion": "none"},
         }
+
+
+def hold(twin: Any, step: dict[str, Any]) -> None:
+    """Both pads high, both fingers held where they are, for 0.3 s."""
+    twin.set_pads("high", "high")
+    here = {s: twin.finger_angle(s) for s in ("left", "right")}
+    twin.drive_fingers(here, {"left": "position", "right": "position"}, 0.3)
 
 
 @hookimpl
@@ -56,3 +68,8 @@ def vftwin_register_heuristics(register) -> None:
 @hookimpl
 def vftwin_register_primitives(register) -> None:
     register(Hold())
+
+
+@hookimpl
+def vftwin_register_executors(register) -> None:
+    register(StepExecutor("hold", hold, "pads high, fingers held"))
