@@ -7,7 +7,8 @@ Every primitive, the built-in nine included, gives the twin its executor through
 (`pads`, `control`, `finger_angles`, `arm`, `rotation`, `slide`, `params`), never from the
 primitive's name.
 
-What an executor may command (all through `Execution`):
+What an executor may command (all through `Execution`; `on_table` records whether the object
+rests on the table, kept by `to_air`/`to_table`, and an executor that puts it down sets it):
   * pad friction states: `set_pads(left, right)` ("high" | "low");
   * finger position or torque targets: `command_finger(side, FingerCommand(...))`,
     `drive_fingers(targets, control, duration)`, `hold_fingers()`, `grip_torque(side)`,
@@ -19,7 +20,7 @@ What it may read: `finger_angle(side)`, `joint_limits(side)`, `contacts(side)` a
 `table_contacts()` (tactile), `hand_pose()`, `hand_target`, `object_pose()` and
 `object_in_hand()` (the object's pose as a vision or tactile sensor gives it),
 `object_clearance()`, the geometry `obj`, `hand`, `params`, `ticks`, `time_s`,
-`planned_angles`, and `hand_pose_for(snapshot)` (where the hand must be to hold the sensed
+`planned_angles`, and `hand_pose_for(snapshot)` (where the hand must be to grasp the sensed
 object as a plan snapshot says). It reports through `note(message)`.
 Nothing in this API sets the object's pose: the object moves by contact forces only.
 """
@@ -125,7 +126,7 @@ class Execution:
         return self.world.object_in_hand()
 
     def hand_pose_for(self, snapshot: dict[str, Any], align: str = "left") -> Pose:
-        """The hand pose that holds the object, where it is now (sensed), as `snapshot` (a
+        """The hand pose that grasps the object, where it is now (sensed), as `snapshot` (a
         plan snapshot: state and finger angles) says."""
         oh = object_in_hand(self.obj, snapshot, self.hand, align=align)
         return self.object_pose() * oh.inverse()
@@ -332,7 +333,7 @@ def handover_grasp(ex: Execution, start: dict[str, Any]) -> None:
     """Start grasp of an object that would not stand on the table in the grasp's orientation
     (a hexagonal prism on an edge): it is placed once, in the air between the pads as a person
     hands it to the hand, the left pad at its planned angle and the right pad just touching;
-    from the first tick only the fingers hold it (the right closes by torque)."""
+    from the first tick only the fingers keep it (the right closes by torque)."""
     w = ex.world
     th_l = float(start["finger_angles"]["left"])
     w.set_finger_angle("left", th_l)
