@@ -1,0 +1,146 @@
+"""Twin executors through the plugin system: every primitive brings its own, the twin core names
+none, executors read the step's command, and a missing one is named before PyBullet starts."""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import tokenize
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+import vftwin
+from tests.planner.helpers import run_cli, run_json
+from vftwin.errors import PluginError
+from vftwin.planner.api import make_problem, plan
+from vftwin.planner.problem import family_costs
+from vftwin.plugins import check_executors, missing_executors, plan_stats, registry
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE_PRIMITIVES = ("hold", "regrasp_ccw", "regrasp_cw")
+
+
+def test_every_builtin_primitive_brings_its_executor_from_its_own_module():
+    reg = registry()
+    assert len(reg.names("primitive")) == 9
+    for name, e in reg.entries["primitive"].items():
+        ex = reg.entries["executor"][name]
+        assert ex.module == e.module  # registered beside the model and the cost
+        assert ex.obj.run.startswith("vftwin.plugins_builtin.twin_executors:")
+    assert set(reg.names("executor")) == set(reg.names("primitive"))
+    assert vftwin.hookimpl is vftwin.hookspecs.hookimpl
+
+
+def _code_tokens(path: Path) -> list[str]:
+    """The module's strings and names (comments and layout left out)."""
+    toks = tokenize.generate_tokens(io.StringIO(path.read_text()).readline)
+    return [t.string for t in toks if t.type in (tokenize.STRING, tokenize.NAME)]
+
+
+def test_the_twin_core_names_no_primitive():
+    names = set(registry().names("primitive")) | set(EXAMPLE_PRIMITIVES)
+    compound = [n for n in names if "_" in n]
+    simple = [n for n in names if "_" not in n]  # "pivot", "hold": only a literal names them
+    core = sorted((ROOT / "vftwin" / "twin").glob("*.py"))
+    assert any(p.name == "executor.py" for p in core)
+    for path in core:
+        text = path.read_text()
+        for n in compound:
+            assert not re.search(rf"\b{n}\b", text), f"{path.name} names {n}"
+        for tok in _code_tokens(path):
+            if tok[:1] in "\"'":
+                assert tok.strip("\"'") not in simple, f"{path.name} names {tok}"
+
+
+def test_direction_and_alignment_come_from_the_command():
+    from vftwin.plugins_builtin.twin_executors import _turns_ccw
+    from vftwin.twin.measure import model_align
+
+    assert _turns_ccw({"primitive": "x", "rotation": {"angle": 0.5}})
+    assert not _turns_ccw({"primitive": "rotate_ccw", "rotation": {"angle": -0.5}})
+    assert _turns_ccw({"primitive": "x", "control": {"left": "torque", "right": "position"}})
+    slide = {"primitive": "anything", "slide": {"finger": "left", "distance": 0.005},
+             "pads": {"left": "low", "right": "high"}}
+    assert model_align(slide) == "right"
+    rot = {"primitive": "anything", "rotation": {"angle": 1.0},
+           "control": {"left": "torque", "right": "position"}}
+    assert model_align(rot) == "right"
+    assert model_align({"primitive": "slide_left_up", "pads": {"left": "low"}}) == "left"
+
+
+@dataclass(frozen=True)
+class Teleport:
+    name: str = "teleport"
+    family: str = "teleport"
+    reference_cost: float = 7.0
+    per_metre: bool = False
+
+    def cost(self, problem):
+        return problem.step_costs[self.family]
+
+    def successor(self, problem, state):
+        return None
+
+    def command(self, problem, before, after):
+        return {}
+
+
+def test_each_primitive_states_its_family_cost():
+    prims = [*registry().all("primitive"), Teleport()]
+    c = family_costs(prims, 0.005)
+    assert c == {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0, "teleport": 7.0}
+    half = family_costs(prims, 0.0025, {"rotate": 4.0})
+    assert half["slide"] == 0.5 and half["move"] == 5.0 and half["rotate"] == 4.0
+    assert half["teleport"] == 7.0 and half["pivot"] == 25.0
+
+
+def test_unfold_checks_the_assumptions_its_admissibility_rests_on():
+    p = make_problem("square_prism/1")
+    cons = [c.name for c in p.constraints]
+    st = plan_stats(p.primitives, cons, "unfold", [])
+    assert st["heuristic_admissible"] and st["heuristic_assumptions_unmet"] == []
+    st = plan_stats([*p.primitives, Teleport()], cons, "unfold", [])
+    assert not st["heuristic_admissible"]
+    assert "'teleport' has family 'teleport'" in st["heuristic_assumptions_unmet"][0]
+    assert plan_stats([Teleport()], cons, "paper", [])["heuristic_assumptions_unmet"] == []
+    doc = plan("square_prism/3")
+    assert doc["stats"]["heuristic_admissible"] is True
+
+
+def test_disable_constraint_is_general_and_repeatable(capsys, tmp_path):
+    out = tmp_path / "p.json"
+    rc, _, _ = run_cli(capsys, ["plan", "square_prism/3", "--disable-constraint",
+                                "nothing_after_pivot", "--disable-constraint",
+                                "min_contact_area", "-o", str(out)])
+    assert rc == 0
+    assert json.loads(out.read_text())["constraints"] == ["workspace"]
+    rc, _, err = run_cli(capsys, ["plan", "square_prism/3", "--disable-constraint", "nope"])
+    assert rc == 2 and "no constraint named 'nope'" in err
+    rc, _, err = run_cli(capsys, ["plan", "square_prism/3", "--allow-after-pivot"])
+    assert rc != 0 and "--allow-after-pivot" in err  # gone: a usage error
+
+
+def test_plugins_list_shows_each_primitives_executor(capsys):
+    rc, doc = run_json(capsys, ["plugins", "list"])
+    assert rc == 0
+    prims = [p for p in doc["plugins"] if p["kind"] == "primitive"]
+    assert len(prims) == 9 and all(p["executor"] and p["executor_source"] == "builtin"
+                                   for p in prims)
+    assert {p["name"]: p["reference_cost"] for p in prims}["pivot"] == 25.0
+    unfold = next(p for p in doc["plugins"] if p["name"] == "unfold")
+    assert unfold["admissible"] and unfold["assumptions_unmet"] == []
+
+
+def test_a_missing_executor_is_named_with_its_plugin():
+    doc = plan("square_prism/1")
+    doc["steps"][0]["primitive"] = "spin"
+    doc["steps"][1]["primitive"] = "flip"
+    doc["stats"]["primitive_sources"] = {"spin": "vftwin-spin 1.0 (entry point spin)"}
+    assert missing_executors(doc) == [("spin", "vftwin-spin 1.0 (entry point spin)"),
+                                      ("flip", "a plugin that is not installed here")]
+    with pytest.raises(PluginError, match=r"no executor for primitive 'spin' \(and 1 more: "
+                                          r"flip\); install the plugin .*vftwin-spin 1.0"):
+        check_executors(doc)
