@@ -106,6 +106,8 @@ def test_unfold_checks_the_assumptions_its_admissibility_rests_on():
     assert not st["heuristic_admissible"]
     assert "'teleport' has family 'teleport'" in st["heuristic_assumptions_unmet"][0]
     assert plan_stats([Teleport()], cons, "paper", [])["heuristic_assumptions_unmet"] == []
+    assert plan_stats([Teleport()], cons, "zero", [])["heuristic_admissible"] is True
+    assert not plan_stats([Teleport(reference_cost=-1.0)], cons, "zero", [])["heuristic_admissible"]
     doc = plan("square_prism/3")
     assert doc["stats"]["heuristic_admissible"] is True
 

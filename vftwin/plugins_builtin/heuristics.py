@@ -30,6 +30,12 @@ class Zero:
     def make(self, problem: Problem) -> HeuristicFn:
         return lambda s, a, pa: 0.0
 
+    def unmet_assumptions(self, primitives: Sequence[object], constraints: Sequence[str]
+                          ) -> list[str]:
+        """h = 0 is a lower bound as long as no primitive has a negative cost."""
+        return [f"primitive {getattr(p, 'name', '?')!r} declares a negative cost"
+                for p in primitives if float(getattr(p, "reference_cost", 0.0)) < 0]
+
 
 def _goal_nets(problem: Problem, base: str) -> list[Polygon]:
     """Goal regions unfolded into the plane of face `base`."""

@@ -29,6 +29,14 @@ class GoalFaces:
 
         return h
 
+    def unmet_assumptions(self, primitives: Any, constraints: Any) -> list[str]:
+        """Admissible while no primitive changes the contacted faces for less than a rotation
+        (3): a primitive of a family it does not know, declaring less, breaks that."""
+        known = ("slide", "rotate", "move", "pivot", "hold")
+        return [f"primitive {p.name!r} (family {p.family!r}) may change faces for less than a "
+                f"rotation" for p in primitives
+                if p.family not in known and float(getattr(p, "reference_cost", 0.0)) < 3.0]
+
 
 @dataclass(frozen=True)
 class Hold:
