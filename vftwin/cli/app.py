@@ -51,6 +51,7 @@ DisableConstraintOpt = Annotated[
     list[str] | None,
     typer.Option(
         "--disable-constraint",
+        metavar="NAME",
         help="Switch off a default constraint by name (repeatable), e.g. nothing_after_pivot; "
         "`vftwin plugins list` names them.",
     ),

@@ -15,10 +15,9 @@ from typing import Any
 import numpy as np
 
 from vftwin.errors import InputError
-from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, smooth
+from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, FingerCommand, smooth
 from vftwin.twin.grasp_frames import SIDES, Pose, pad_normal, rot_about, rotation_axis
 from vftwin.twin.rolling import cross_section, roll_path
-from vftwin.twin.world import FingerCommand
 
 
 def _turns_ccw(step: dict[str, Any]) -> bool:

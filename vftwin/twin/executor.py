@@ -62,6 +62,9 @@ def smooth(s: float) -> float:
 
 @dataclass
 class Execution:
+    """The executor API: what an executor may command and read (this module's docstring).
+    `world` is the twin's internals, for the core's start grasp: executors use the methods."""
+
     world: World
     plan: dict[str, Any]
     on_table: bool = True
