@@ -15,8 +15,10 @@ import pytest
 import vftwin
 from tests.planner.helpers import run_cli, run_json
 from vftwin.errors import PluginError
+from vftwin.model.catalog import Catalog
+from vftwin.model.hand import load_hand
 from vftwin.planner.api import make_problem, plan
-from vftwin.planner.problem import family_costs
+from vftwin.planner.problem import build_problem, family_costs
 from vftwin.plugins import check_executors, missing_executors, plan_stats, registry
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -95,6 +97,21 @@ def test_each_primitive_states_its_family_cost():
     half = family_costs(prims, 0.0025, {"rotate": 4.0})
     assert half["slide"] == 0.5 and half["move"] == 5.0 and half["rotate"] == 4.0
     assert half["teleport"] == 7.0 and half["pivot"] == 25.0
+
+
+def test_a_primitive_without_a_cost_is_named():
+    reg = registry()  # the conftest rebuilds it after the test
+
+    @dataclass(frozen=True)
+    class NoCost(Teleport):
+        name: str = "nocost"
+        family: str = "nocost"
+        reference_cost: None = None
+
+    reg.add("primitive", NoCost(), "vftwin-nocost 0.1 (entry point nocost)", "nocost")
+    obj, task = Catalog().task("square_prism/1")
+    with pytest.raises(PluginError, match="primitive 'nocost' .*vftwin-nocost.* states no cost"):
+        build_problem(obj, task, load_hand("reference"), reg=reg)
 
 
 def test_unfold_checks_the_assumptions_its_admissibility_rests_on():

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-from vftwin.errors import InfeasibleError, InputError
+from vftwin.errors import InfeasibleError, InputError, PluginError
 from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, any_angles, finger_angles
@@ -190,4 +190,13 @@ def build_problem(
     )
     if min_contact_area is not None:
         p.min_contact_area = min_contact_area
+    for prim in p.primitives:
+        if prim.family not in p.step_costs:
+            try:
+                prim.cost(p)
+            except KeyError:
+                raise PluginError(
+                    f"primitive {prim.name!r} ({reg.source('primitive', prim.name)}) states no "
+                    f"cost for its family {prim.family!r}: give it reference_cost and per_metre"
+                ) from None
     return p
