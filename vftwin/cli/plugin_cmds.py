@@ -68,8 +68,9 @@ def plugins_list(as_json: JsonOpt = False) -> None:
             if k not in r:
                 continue
             if k == "executor":
-                notes.append("twin executor: " + (f"yes ({r['executor_source']}, "
-                                                  f"{r['executor_module']})" if r[k] else "NONE"))
+                where = ("same plugin" if r["executor_source"] == r["source"]
+                         else r["executor_source"])
+                notes.append(f"twin executor: yes ({where})" if r[k] else "twin executor: NONE")
             elif k == "assumptions_unmet":
                 notes.extend(f"NOT admissible here: {why}" for why in r[k])
             else:
