@@ -11,22 +11,79 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+MAX_FILE_BYTES = 16 * 1024 * 1024  # the largest JSON file vftwin reads (VFTWIN_MAX_FILE_MB)
+MAX_FILE_ENV = "VFTWIN_MAX_FILE_MB"
 
-def read_json(path: Path | str, what: str = "file") -> Any:
-    """Parse a JSON file; unreadable or malformed files raise InputError naming the path."""
+
+def max_file_bytes() -> int:
+    try:
+        return int(float(os.environ[MAX_FILE_ENV]) * 1024 * 1024)
+    except (KeyError, ValueError):
+        return MAX_FILE_BYTES
+
+
+def read_bytes_limited(path: Path | str, what: str = "file", limit: int | None = None) -> bytes:
+    """The bytes of a file no larger than `limit` (default: max_file_bytes()), or InputError."""
     from vftwin.errors import InputError
 
     path = Path(path)
+    limit = max_file_bytes() if limit is None else limit
     try:
-        text = path.read_text()
+        with path.open("rb") as fh:
+            data = fh.read(limit + 1)
     except OSError as e:
         raise InputError(f"cannot read {what}: {e.strerror}", str(path)) from None
+    if len(data) > limit:
+        raise InputError(
+            f"{what} is larger than the limit of {limit / 2**20:g} MB that vftwin reads "
+            f"(set {MAX_FILE_ENV} to raise it)",
+            str(path),
+        )
+    return data
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in pairs:
+        if k in out:
+            raise ValueError(f"duplicate key {k!r}")
+        out[k] = v
+    return out
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def parse_json_text(text: str | bytes) -> Any:
+    """Strict JSON: no NaN/Infinity literals, no duplicate keys; ValueError otherwise."""
+    if isinstance(text, bytes):
+        text = text.decode("utf-8")
+    return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_no_constant)
+
+
+def read_json(path: Path | str, what: str = "file") -> Any:
+    """Parse a JSON file; unreadable, oversized or malformed files raise InputError naming it."""
+    from vftwin.errors import InputError
+
+    path = Path(path)
+    data = read_bytes_limited(path, what)
     try:
-        return json.loads(text)
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(
+            f"not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})", str(path)
+        ) from None
+    try:
+        return parse_json_text(text)
     except json.JSONDecodeError as e:
         raise InputError(
             f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", str(path)
         ) from None
+    except RecursionError:
+        raise InputError("not valid JSON: nested too deeply", str(path)) from None
+    except ValueError as e:  # duplicate keys, NaN, a number of too many digits
+        raise InputError(f"not valid JSON: {e}", str(path)) from None
 
 
 def _umask() -> int:

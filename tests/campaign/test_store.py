@@ -9,6 +9,8 @@ import pytest
 from vftwin.campaign.store import CampaignStore
 from vftwin.errors import InputError
 
+NOISE = {"schema": "vftwin-noise/1", "name": "n", "params": {}}
+
 
 def rec(task: str, i: int, status: str = "ok") -> dict:
     return {"task": task, "trial": i, "status": status}
@@ -51,7 +53,7 @@ def test_errors_are_set_aside_for_a_rerun(tmp_path) -> None:
 
 def test_settings_guard_a_campaign(tmp_path) -> None:
     st = CampaignStore(tmp_path)
-    s = {"tasks": ["a/1"], "trials": 2, "seed": 0, "noise": {"name": "n"}, "arm": "panda",
+    s = {"tasks": ["a/1"], "trials": 2, "seed": 0, "noise": NOISE, "arm": "panda",
          "planner": {"weight": 1.0, "strategy": "astar"}}  # fmt: skip
     st.start(s, resume=False)
     st.append(rec("a/1", 0))

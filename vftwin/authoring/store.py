@@ -1,10 +1,14 @@
-"""Writing authored objects into a catalog folder, atomically."""
+"""Writing authored objects into a catalog folder: atomically, and under the entry's lock."""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+
+from filelock import FileLock, Timeout
 
 from vftwin.authoring.build import MESH_FILE, PREVIEW_FILE, Authored
 from vftwin.authoring.meshing import TriMesh, obj_text
@@ -12,7 +16,7 @@ from vftwin.authoring.objfile import load_mesh
 from vftwin.authoring.render import render_png
 from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
-from vftwin.storage import atomic_dir, atomic_write_bytes, atomic_write_text
+from vftwin.storage import atomic_dir, atomic_write_bytes, atomic_write_text, read_json
 
 
 def spec_text(spec: dict[str, Any]) -> str:
@@ -23,9 +27,10 @@ def write_new_object(catalog_dir: Path, authored: Authored, replace: bool = Fals
     """Create `catalog_dir/<name>/` with object.json, mesh.obj and preview.png, all or nothing."""
     name = authored.spec["name"]
     final = Path(catalog_dir) / name
+    object_from_spec(json.loads(json.dumps(authored.spec)), final)  # what is written loads
     png = render_png(authored.model, authored.mesh)
     try:
-        with atomic_dir(final, replace=replace) as tmp:
+        with locked_entry(final), atomic_dir(final, replace=replace) as tmp:
             (tmp / MESH_FILE).write_text(obj_text(authored.mesh, name))
             (tmp / PREVIEW_FILE).write_bytes(png)
             (tmp / "object.json").write_text(spec_text(authored.spec))
@@ -37,7 +42,46 @@ def write_new_object(catalog_dir: Path, authored: Authored, replace: bool = Fals
 
 
 def read_spec(folder: Path) -> dict[str, Any]:
-    return json.loads((folder / "object.json").read_text())
+    spec = read_json(folder / "object.json", "object file")
+    if not isinstance(spec, dict):
+        raise InputError("expected a JSON object at the top level", str(folder / "object.json"))
+    return spec
+
+
+LOCK_TIMEOUT_S = 60.0
+
+
+def entry_lock(folder: Path) -> FileLock:
+    """The lock of one catalog entry: `.NAME.lock` beside its folder (it survives a replace)."""
+    folder = Path(folder)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    return FileLock(str(folder.parent / f".{folder.name}.lock"), timeout=LOCK_TIMEOUT_S)
+
+
+@contextmanager
+def locked_entry(folder: Path) -> Iterator[None]:
+    """Hold the entry's lock; another writer waits (up to LOCK_TIMEOUT_S)."""
+    try:
+        with entry_lock(folder):
+            yield
+    except Timeout:
+        raise InputError(
+            f"another vftwin command has held the lock on this object for {LOCK_TIMEOUT_S:g} s",
+            str(folder),
+        ) from None
+
+
+@contextmanager
+def edit_entry(folder: Path) -> Iterator[tuple[ObjectModel, dict[str, Any]]]:
+    """A locked read-modify-write of a catalog entry.
+
+    Yields the object as it is on disk now, read under the lock, and its spec; the caller
+    edits the spec and calls `save_edited` inside the block. Two concurrent edits thus
+    apply one after the other: neither is lost, and a name check sees the other's entry.
+    """
+    with locked_entry(folder):
+        spec = read_spec(folder)
+        yield object_from_spec(json.loads(json.dumps(spec)), folder), spec
 
 
 def object_mesh(obj: ObjectModel) -> TriMesh | None:

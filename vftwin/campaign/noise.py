@@ -14,7 +14,6 @@ hand file's pad friction, the object file's friction), otherwise the drawn numbe
 
 from __future__ import annotations
 
-import json
 import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -24,8 +23,10 @@ from typing import Any
 import numpy as np
 
 from vftwin.errors import InputError, NotFoundError
+from vftwin.schemas.noise import NOISE_SCHEMA, NoiseFile
+from vftwin.schemas.validate import parse
+from vftwin.storage import read_json
 
-NOISE_SCHEMA = "vftwin-noise/1"
 PARAM_KEYS = (
     "pad_mu_high",
     "pad_mu_low",
@@ -124,56 +125,22 @@ def _draw(spec: dict[str, Any], rng: np.random.Generator, n: int) -> np.ndarray:
 
 # -- files ---------------------------------------------------------------------------------
 def profile_from_json(d: Any, where: str) -> NoiseProfile:
-    if not isinstance(d, dict) or d.get("schema") != NOISE_SCHEMA:
-        got = d.get("schema") if isinstance(d, dict) else type(d).__name__
-        raise InputError(
-            f"not a noise profile: schema must be {NOISE_SCHEMA!r}, got {got!r}", where
-        )
-    name = d.get("name")
-    if not isinstance(name, str) or not name:
-        raise InputError("a noise profile needs a non-empty 'name'", where)
-    params = d.get("params", {})
-    if not isinstance(params, dict):
-        raise InputError("'params' must be an object", where)
-    for key, spec in params.items():
-        _check_spec(key, spec, f"{where}: params.{key}")
-    return NoiseProfile(name, str(d.get("description", "")), dict(params), where)
-
-
-def _check_spec(key: str, spec: Any, where: str) -> None:
-    if key not in PARAM_KEYS:
-        raise InputError(f"unknown parameter (known: {', '.join(PARAM_KEYS)})", where)
-    if not isinstance(spec, dict) or spec.get("dist") not in DISTS:
-        raise InputError(f"needs 'dist', one of {', '.join(DISTS)}", where)
-    n = VECTOR_KEYS.get(key, 1)
-    for field in DISTS[spec["dist"]]:
-        if field not in spec:
-            raise InputError(f"{spec['dist']} needs {field!r}", where)
-        v = spec[field]
-        vals = v if isinstance(v, list) else [v]
-        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in vals):
-            raise InputError(f"{field!r} must be a number or a list of numbers", where)
-        if isinstance(v, list) and len(v) != n:
-            raise InputError(f"{field!r} must have {n} entries", where)
-    if spec["dist"] == "uniform" and np.any(np.asarray(spec["low"]) > np.asarray(spec["high"])):
-        raise InputError("uniform needs low <= high", where)
-    if spec["dist"] == "normal" and np.any(np.asarray(spec["std"]) < 0):
-        raise InputError("normal needs std >= 0", where)
-    if "clip" in spec:
-        c = spec["clip"]
-        if not (isinstance(c, list) and len(c) == 2 and c[0] <= c[1]):
-            raise InputError("'clip' must be [low, high] with low <= high", where)
+    """A noise profile validated against the schema (vftwin.schemas.noise)."""
+    rec = parse(NoiseFile, d, where)
+    params = {k: v for k, v in d.get("params", {}).items()}
+    for key in params:
+        n = VECTOR_KEYS.get(key, 1)
+        dist = getattr(rec.params, key)
+        for fname in DISTS[dist.dist]:
+            v = getattr(dist, fname)
+            if isinstance(v, list) and len(v) != n:
+                raise InputError(f"expected a number{' or 3 numbers' if n == 3 else ''}, "
+                                 "got a list", f"{where}: params.{key}.{fname}")
+    return NoiseProfile(rec.name, rec.description, params, where)
 
 
 def load_profile_file(path: Path | str) -> NoiseProfile:
-    path = Path(path)
-    try:
-        d = json.loads(path.read_text())
-    except OSError as e:
-        raise InputError(f"cannot read noise profile: {e.strerror}", str(path)) from None
-    except json.JSONDecodeError as e:
-        raise InputError(f"invalid JSON: {e}", str(path)) from None
-    return profile_from_json(d, str(path))
+    return profile_from_json(read_json(path, "noise profile"), str(path))
 
 
 def noise_path(dirs: Sequence[Path | str] | None = None) -> list[Path]:

@@ -23,10 +23,16 @@ from pathlib import Path
 from typing import Any
 
 from vftwin.errors import InputError
-from vftwin.storage import atomic_write_bytes, atomic_write_json
+from vftwin.schemas.campaign import CAMPAIGN_SCHEMA, TRIAL_SCHEMA, CampaignSettings, CampaignTrial
+from vftwin.schemas.validate import parse
+from vftwin.storage import (
+    atomic_write_bytes,
+    atomic_write_json,
+    parse_json_text,
+    read_bytes_limited,
+    read_json,
+)
 
-CAMPAIGN_SCHEMA = "vftwin-campaign/1"
-TRIAL_SCHEMA = "vftwin-campaign-trial/1"
 TRIALS_FILE = "trials.jsonl"
 ERRORS_FILE = "errors.jsonl"  # error records set aside by --resume
 SETTINGS_FILE = "campaign.json"
@@ -57,14 +63,14 @@ class CampaignStore:
 
     # -- settings ------------------------------------------------------------------------
     def read_settings(self) -> dict[str, Any] | None:
+        """campaign.json, validated against vftwin.schemas.campaign (None: not started)."""
         if not self.settings_path.is_file():
             return None
-        try:
-            d = json.loads(self.settings_path.read_text())
-        except json.JSONDecodeError as e:
-            raise InputError(f"invalid JSON: {e}", str(self.settings_path)) from None
-        if d.get("schema") != CAMPAIGN_SCHEMA:
-            raise InputError(f"not a campaign folder (schema {d.get('schema')!r})", str(self.root))
+        d = read_json(self.settings_path, "campaign settings")
+        if not isinstance(d, dict) or d.get("schema") != CAMPAIGN_SCHEMA:
+            got = d.get("schema") if isinstance(d, dict) else type(d).__name__
+            raise InputError(f"not a campaign folder (schema {got!r})", str(self.root))
+        parse(CampaignSettings, d, str(self.settings_path))
         return d
 
     def start(self, settings: dict[str, Any], resume: bool) -> dict[str, Any]:
@@ -104,8 +110,8 @@ class CampaignStore:
         if not p.is_file():
             return None
         try:
-            return json.loads(p.read_text())
-        except json.JSONDecodeError:
+            return parse_json_text(read_bytes_limited(p, "plan"))
+        except ValueError:  # also JSONDecodeError, UnicodeDecodeError
             return None  # torn by a kill before the rename? planned again
 
     def save_plan(self, task_id: str, plan: dict[str, Any]) -> None:
@@ -171,14 +177,15 @@ class CampaignStore:
         if not self.trials_path.is_file():
             return
         with self.trials_path.open("rb") as fh:
-            for raw in fh:
+            for n, raw in enumerate(fh, 1):
                 if not raw.endswith(b"\n"):
                     return  # torn last line
                 try:
                     rec = json.loads(raw)
-                except json.JSONDecodeError:
+                except ValueError:  # JSONDecodeError, UnicodeDecodeError
                     continue
                 if isinstance(rec, dict) and rec.get("schema") == TRIAL_SCHEMA:
+                    parse(CampaignTrial, rec, f"{self.trials_path}: line {n}")
                     yield rec
 
     def open_for_append(self) -> None:

@@ -195,13 +195,13 @@ def regions_add(
 ) -> None:
     """Add a named convex region on a face (face frame: see `objects show NAME --json`)."""
     from vftwin.authoring.edit import add_region, region_points
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
-    spec = add_region(obj, read_spec(folder), name, face, region_points(rect, polygon), force)
-    model = save_edited(folder, spec)
+    with edit_entry(folder) as (obj, spec):
+        spec = add_region(obj, spec, name, face, region_points(rect, polygon), force)
+        model = save_edited(folder, spec)
     r = model.regions[name]
     say(f"region {name} on face {face} of {obj_name}: {r.polygon.area * 1e6:.1f} mm²")
 
@@ -249,12 +249,12 @@ def regions_remove(
 ) -> None:
     """Remove a region (not while a task uses it as a goal)."""
     from vftwin.authoring.edit import remove_region
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
-    save_edited(folder, remove_region(obj, read_spec(folder), name))
+    with edit_entry(folder) as (obj, spec):
+        save_edited(folder, remove_region(obj, spec, name))
     say(f"removed region {name} from {obj_name}")
 
 
@@ -282,14 +282,14 @@ def tasks_add(
 ) -> None:
     """Add a task: a start grasp and goal regions; infeasible start grasps are rejected."""
     from vftwin.authoring.edit import add_task, make_start
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
-    start = make_start(obj, left_face, distal, d_left, d_right, z)
-    spec = add_task(obj, read_spec(folder), name, start, goal, hand, force)
-    save_edited(folder, spec)
+    with edit_entry(folder) as (obj, spec):
+        start = make_start(obj, left_face, distal, d_left, d_right, z)
+        spec = add_task(obj, spec, name, start, goal, hand, force)
+        save_edited(folder, spec)
     say(
         f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
         f"{start.right_face}, goals {', '.join(goal)}"

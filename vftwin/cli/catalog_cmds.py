@@ -7,7 +7,16 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, catalog, emit_json, objects_app, stdout, tasks_app
+from vftwin.cli.app import (
+    CatalogOpt,
+    JsonOpt,
+    catalog,
+    emit_json,
+    objects_app,
+    stderr,
+    stdout,
+    tasks_app,
+)
 from vftwin.model.objects import ObjectModel
 
 
@@ -59,9 +68,13 @@ def describe(obj: ObjectModel) -> dict[str, Any]:
 def objects_list(catalog_dirs: CatalogOpt = None, as_json: JsonOpt = False) -> None:
     """List the objects on the catalog search path."""
     cat = catalog(catalog_dirs)
-    rows = [_summary(cat.load(n)) for n in cat.names()]
+    good, broken = cat.scan()
+    rows = [_summary(o) for o in good]
+    for name, err in broken:  # a corrupt entry is named, and hides none of the good ones
+        stderr.print(f"warning: object {name} is broken: {err}", markup=False, soft_wrap=True)
     if as_json:
-        emit_json({"objects": rows, "catalog_path": [str(d) for d in cat.dirs]})
+        emit_json({"objects": rows, "catalog_path": [str(d) for d in cat.dirs],
+                   "broken": [{"name": n, "error": e} for n, e in broken]})
         return
     t = Table(title="objects")
     for c in ("name", "shape", "faces", "regions", "tasks", "mass_kg", "folder"):
@@ -87,7 +100,8 @@ def objects_show(
     if as_json:
         emit_json(describe(obj))
         return
-    stdout.print(f"[bold]{obj.name}[/bold]  {obj.description}")
+    # markup off, no wrapping: the time to print stays linear in the description's length
+    stdout.print(f"{obj.name}  {obj.description}", markup=False, soft_wrap=True)
     stdout.print(
         f"shape {obj.shape}  mass {obj.mass} kg  friction {obj.friction}  volume "
         f"{obj.volume * 1e6:.2f} cm^3"
@@ -127,8 +141,16 @@ def tasks_list(
     """List tasks (start grasp and goal regions)."""
     cat = catalog(catalog_dirs)
     rows = []
-    for tid in cat.task_ids(object_name):
-        obj, task = cat.task(tid)
+    if object_name is None:
+        good, broken = cat.scan()
+        for name, err in broken:
+            stderr.print(f"warning: object {name} is broken: {err}", markup=False, soft_wrap=True)
+        pairs = [(o, t) for o in good for t in o.tasks.values()]
+    else:
+        obj = cat.load(object_name)
+        pairs = [(obj, t) for t in obj.tasks.values()]
+    for obj, task in pairs:
+        tid = task.id
         st = task.start
         ref = task.reference or {}
         rows.append(

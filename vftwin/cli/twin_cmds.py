@@ -8,7 +8,6 @@ from typing import Annotated, Any
 import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
-from vftwin.errors import InputError
 from vftwin.storage import atomic_write_json, read_json
 
 ArmOpt = Annotated[str, typer.Option(
@@ -17,15 +16,11 @@ ArmOpt = Annotated[str, typer.Option(
 SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the trial's random draws.")]
 
 
-def _load_plan(path: Path) -> dict[str, Any]:
-    plan = read_json(path, "plan")
+def _load_plan(path: Path) -> Any:
+    """The plan file validated in full (a PlanFile record), before the twin starts."""
     from vftwin.twin.plan_check import check_plan
 
-    try:
-        check_plan(plan)
-    except InputError as e:
-        raise InputError(str(e), str(path)) from None
-    return plan
+    return check_plan(read_json(path, "plan"), str(path))
 
 
 def _progress(quiet: bool) -> Any:

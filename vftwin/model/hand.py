@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from vftwin.errors import InputError, NotFoundError
+from vftwin.errors import NotFoundError
+from vftwin.schemas.hand import HAND_SCHEMA, HandFile  # noqa: F401 (HAND_SCHEMA re-exported)
+from vftwin.schemas.validate import parse
 from vftwin.storage import read_json
 
-HAND_SCHEMA = "vftwin-hand/1"
 HANDS_DIR = Path(__file__).resolve().parents[1] / "data" / "hands"
 
 
@@ -35,30 +36,29 @@ class Hand:
         return self.finger_length * self.pad_height
 
 
-def hand_from_spec(spec: dict[str, Any], where: str = "hand spec") -> Hand:
-    if not isinstance(spec, dict) or spec.get("schema") != HAND_SCHEMA:
-        raise InputError(f"expected schema {HAND_SCHEMA!r}", where)
-    vals: dict[str, Any] = {"name": str(spec.get("name", "unnamed")), "spec": spec}
-    try:
-        fr = spec["friction"]
-        vals["mu_high"] = float(fr["high"])
-        vals["mu_low"] = float(fr["low"])
-        for f in fields(Hand):
-            if f.name not in vals and f.name != "spec":
-                vals[f.name] = float(spec[f.name])
-    except KeyError as e:
-        raise InputError(f"missing key {e.args[0]!r}", where) from None
-    except (TypeError, ValueError) as e:
-        raise InputError(f"bad value: {e}", where) from None
-    hand = Hand(**vals)
-    if not (0 < hand.d_min < hand.d_max) or hand.palm_width <= 0 or hand.pad_height <= 0:
-        raise InputError("needs 0 < d_min < d_max, palm_width > 0 and pad_height > 0", where)
-    return hand
+def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
+    rec = parse(HandFile, spec, where)
+    return Hand(
+        name=rec.name,
+        palm_width=rec.palm_width,
+        finger_width=rec.finger_width,
+        finger_length=rec.finger_length,
+        pad_height=rec.pad_height,
+        d_min=rec.d_min,
+        d_max=rec.d_max,
+        theta_left_max=rec.theta_left_max,
+        theta_right_min=rec.theta_right_min,
+        mu_high=rec.friction.high,
+        mu_low=rec.friction.low,
+        move_clearance=rec.move_clearance,
+        pivot_clearance=rec.pivot_clearance,
+        spec=spec,
+    )
 
 
 def load_hand(name_or_path: str = "reference") -> Hand:
     p = Path(name_or_path)
-    if not p.suffix:
+    if not p.suffix and len(p.parts) == 1:  # a name: confined to the hands folder
         p = HANDS_DIR / f"{name_or_path}.json"
     if not p.is_file():
         known = ", ".join(sorted(f.stem for f in HANDS_DIR.glob("*.json")))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -12,10 +11,11 @@ from shapely.geometry import Polygon
 
 from vftwin.errors import InputError
 from vftwin.model.geometry import Face, is_convex_2d, key, unit
+from vftwin.schemas.base import NAME_RE  # noqa: F401 (re-exported)
+from vftwin.schemas.object import OBJECT_SCHEMA, ObjectFile  # noqa: F401
+from vftwin.schemas.validate import parse
 from vftwin.storage import read_json
 
-OBJECT_SCHEMA = "vftwin-object/1"
-NAME_RE = re.compile(r"^[a-z0-9][a-z0-9_\-]*$")
 REGION_TOL = 1e-6  # m: how far a region vertex may stick out of its face
 
 
@@ -174,6 +174,8 @@ def _req(d: dict[str, Any], k: str, where: str) -> Any:
 def region_polygon(face: Face, pts: list[list[float]], where: str) -> Polygon:
     """Validate a region polygon (face frame) and return it counter-clockwise."""
     arr = np.array([_num_list(p, 2, where) for p in pts], dtype=float)
+    if not np.isfinite(arr).all():
+        raise InputError("region polygon coordinates must be finite numbers of metres", where)
     if len(arr) < 3:
         raise InputError("a region polygon needs at least 3 vertices", where)
     if not is_convex_2d(arr):
@@ -193,75 +195,63 @@ def region_polygon(face: Face, pts: list[list[float]], where: str) -> Polygon:
     return poly
 
 
-def object_from_spec(spec: dict[str, Any], folder: Path | None = None) -> ObjectModel:
-    src = str(folder / "object.json") if folder else "object spec"
-    if not isinstance(spec, dict):
-        raise InputError("top level must be a JSON object", src)
-    schema = spec.get("schema")
-    if schema != OBJECT_SCHEMA:
-        raise InputError(f"schema is {schema!r}, expected {OBJECT_SCHEMA!r}", src)
-    name = _req(spec, "name", src)
-    if not isinstance(name, str) or not NAME_RE.match(name):
-        raise InputError(f"name {name!r} must match {NAME_RE.pattern}", src)
-    faces_spec = _req(spec, "faces", src)
-    if not isinstance(faces_spec, dict) or len(faces_spec) < 4:
-        raise InputError("'faces' must map at least 4 face ids to faces", src)
+def object_from_spec(spec: Any, folder: Path | None = None, where: str | None = None
+                     ) -> ObjectModel:
+    """Validate an object.json document (schema, then geometry) and build the model."""
+    src = where or (str(folder / "object.json") if folder else "object spec")
+    rec = parse(ObjectFile, spec, src)
+    return object_from_record(rec, spec, folder, src)
+
+
+def object_from_record(rec: ObjectFile, spec: dict[str, Any], folder: Path | None,
+                       src: str) -> ObjectModel:
     faces: dict[str, Face] = {}
-    for fid, fs in faces_spec.items():
-        w = f"{src}: faces.{fid}"
-        normal = _num_list(_req(fs, "normal", w), 3, w + ".normal")
-        verts = [_num_list(p, 3, w + ".vertices") for p in _req(fs, "vertices", w)]
+    for fid, fs in rec.faces.items():
         try:
-            faces[str(fid)] = Face(str(fid), np.array(normal), np.array(verts))
+            faces[fid] = Face(fid, np.array(fs.normal), np.array(fs.vertices))
         except InputError as e:
-            raise InputError(str(e), src) from None
-    mass = float(spec.get("mass", 0.05))
-    friction = float(spec.get("friction", 1.0))
-    if mass <= 0 or friction < 0:
-        raise InputError("mass must be > 0 and friction >= 0", src)
-    obj = ObjectModel(
-        name=name,
-        faces=faces,
-        mass=mass,
-        friction=friction,
-        shape=dict(spec.get("shape", {})),
-        description=str(spec.get("description", "")),
-        mesh=spec.get("mesh"),
-        folder=folder,
-        spec=spec,
-    )
-    for rname, rs in (spec.get("regions") or {}).items():
-        w = f"{src}: regions.{rname}"
-        fid = str(_req(rs, "face", w))
-        if fid not in faces:
-            raise InputError(f"face {fid!r} does not exist", w)
-        poly = region_polygon(faces[fid], _req(rs, "polygon", w), w)
-        obj.regions[rname] = Region(rname, fid, poly)
-    for tname, ts in (spec.get("tasks") or {}).items():
-        w = f"{src}: tasks.{tname}"
-        st = _req(ts, "start", w)
-        lf = str(_req(st, "left_face", w + ".start"))
-        if lf not in faces:
-            raise InputError(f"left_face {lf!r} does not exist", w)
-        rf = str(st.get("right_face", obj.opposite_face(lf)))
-        distal = tuple(_num_list(_req(st, "distal", w + ".start"), 3, w + ".start.distal"))
-        start = StartGrasp(
-            lf,
-            rf,
-            distal,  # type: ignore[arg-type]
-            float(_req(st, "d_left", w + ".start")),
-            float(_req(st, "d_right", w + ".start")),
-            float(_req(st, "z", w + ".start")),
+            raise InputError(str(e), f"{src}: faces.{fid}") from None
+    try:
+        obj = ObjectModel(
+            name=rec.name,
+            faces=faces,
+            mass=rec.mass,
+            friction=rec.friction,
+            shape=dict(spec.get("shape") or {}),
+            description=rec.description,
+            mesh=rec.mesh,
+            folder=folder,
+            spec=spec,
         )
-        goals = tuple(str(g) for g in _req(ts, "goals", w))
-        if not goals:
-            raise InputError("a task needs at least one goal region", w)
-        for g in goals:
+    except InputError as e:
+        raise InputError(str(e).removeprefix(f"object {rec.name}: "), src) from None
+    for rname, rs in rec.regions.items():
+        w = f"{src}: regions.{rname}"
+        if rs.face not in faces:
+            raise InputError(f"face {rs.face!r} does not exist (faces: {', '.join(faces)})", w)
+        poly = region_polygon(faces[rs.face], rs.polygon, w)
+        obj.regions[rname] = Region(rname, rs.face, poly)
+    for tname, ts in rec.tasks.items():
+        w = f"{src}: tasks.{tname}"
+        st = ts.start
+        for k in ("left_face", "right_face"):
+            fid = getattr(st, k)
+            if fid is not None and fid not in faces:
+                raise InputError(f"face {fid!r} does not exist (faces: {', '.join(faces)})",
+                                 f"{w}.start.{k}")
+        rf = st.right_face if st.right_face is not None else obj.opposite_face(st.left_face)
+        if rf is None:
+            raise InputError(f"face {st.left_face} has no opposite face", f"{w}.start.left_face")
+        if float(np.linalg.norm(st.distal)) < 1e-9:
+            raise InputError("expected a non-zero direction", f"{w}.start.distal")
+        start = StartGrasp(st.left_face, rf, tuple(st.distal), st.d_left, st.d_right,  # type: ignore[arg-type]
+                           st.z)
+        for g in ts.goals:
             if g not in obj.regions:
-                raise InputError(f"goal region {g!r} is not defined in 'regions'", w)
-        obj.tasks[str(tname)] = Task(name, str(tname), start, goals, ts.get("reference"))
+                raise InputError(f"goal region {g!r} is not defined in 'regions'", f"{w}.goals")
+        obj.tasks[tname] = Task(rec.name, tname, start, tuple(ts.goals), ts.reference)
     return obj
 
 
 def load_object_file(path: Path) -> ObjectModel:
-    return object_from_spec(read_json(path, "object file"), path.parent)
+    return object_from_spec(read_json(path, "object file"), path.parent, str(path))

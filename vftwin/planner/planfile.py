@@ -5,13 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from vftwin.errors import InputError
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
+from vftwin.schemas.plan import PLAN_SCHEMA
 from vftwin.storage import read_json
-
-PLAN_SCHEMA = "vftwin-plan/1"
 
 
 def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[str, Any]:
@@ -83,10 +81,9 @@ def plan_document(
 
 
 def load_plan(path: Path | str) -> dict[str, Any]:
+    """A plan file, validated by the one plan check (vftwin.twin.plan_check)."""
+    from vftwin.twin.plan_check import check_plan
+
     doc = read_json(path, "plan")
-    if not isinstance(doc, dict) or doc.get("schema") != PLAN_SCHEMA:
-        raise InputError(f"not a plan file (schema must be {PLAN_SCHEMA!r})", str(path))
-    for k in ("object_spec", "hand_spec", "start", "steps", "goals"):
-        if k not in doc:
-            raise InputError(f"plan file lacks {k!r}", str(path))
+    check_plan(doc, str(path))
     return doc

@@ -1,21 +1,44 @@
-"""The plan file's shape, checked before any simulation (and before PyBullet is imported)."""
+"""The plan check, run once before any simulation (and before PyBullet is imported).
+
+The whole plan is validated against the plan schema (vftwin.schemas.plan: every step's
+command and snapshot typed, unknown keys refused), then what a schema cannot say: the
+object and hand specs build a valid model, the goals and the faces the steps name exist.
+"""
 
 from __future__ import annotations
 
 from typing import Any
 
 from vftwin.errors import InputError
+from vftwin.schemas.plan import PLAN_SCHEMA, PlanFile  # noqa: F401 (PLAN_SCHEMA re-exported)
+from vftwin.schemas.validate import parse
 
-PLAN_SCHEMA = "vftwin-plan/1"
 
+def check_plan(plan: Any, where: str | None = None) -> PlanFile:
+    """The validated plan record; InputError naming `where`, the field and what was expected."""
+    from vftwin.model.hand import hand_from_spec
+    from vftwin.model.objects import object_from_spec
 
-def check_plan(plan: Any) -> None:
-    if not isinstance(plan, dict):
-        raise InputError("a plan file must hold a JSON object")
-    if plan.get("schema") != PLAN_SCHEMA:
-        raise InputError(f"plan schema is {plan.get('schema')!r}, expected {PLAN_SCHEMA!r}")
-    for k in ("object_spec", "hand_spec", "start", "steps", "goals"):
-        if k not in plan:
-            raise InputError(f"plan has no {k!r}")
-    if not isinstance(plan["steps"], list):
-        raise InputError("plan 'steps' must be a list")
+    rec = parse(PlanFile, plan, where)
+    src = f"{where}: " if where else ""
+    obj = object_from_spec(plan["object_spec"], where=f"{src}object_spec")
+    hand_from_spec(plan["hand_spec"], f"{src}hand_spec")
+    if rec.object != obj.name:
+        raise InputError(f"expected the object_spec's name {obj.name!r}, got {rec.object!r}",
+                         f"{src}object")
+    for i, g in enumerate(rec.goals):
+        if g not in obj.regions:
+            raise InputError(f"goal region {g!r} is not a region of {obj.name}",
+                             f"{src}goals.{i}")
+    snaps = [("start", rec.start)] + [(f"steps.{i}.after", s.after)
+                                      for i, s in enumerate(rec.steps)]
+    for path, snap in snaps:
+        for k in ("left_face", "right_face"):
+            fid = getattr(snap.state, k)
+            if fid not in obj.faces:
+                raise InputError(f"face {fid!r} is not a face of {obj.name}",
+                                 f"{src}{path}.state.{k}")
+    for i, step in enumerate(rec.steps):
+        if step.index != i:
+            raise InputError(f"expected step index {i}, got {step.index}", f"{src}steps.{i}.index")
+    return rec

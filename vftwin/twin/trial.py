@@ -14,6 +14,7 @@ import numpy as np
 
 from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
+from vftwin.schemas.plan import PlanFile
 from vftwin.twin import measure
 from vftwin.twin.description import HandDims
 from vftwin.twin.executor import (
@@ -63,12 +64,17 @@ def _final(obj: ObjectModel, goals: list[str], meas: dict[str, Any] | None) -> d
     return {"overlap": ov}
 
 
-def run_trial(plan: dict[str, Any], *, arm: str = "panda", seed: int = 0,
+def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int = 0,
               params: dict[str, Any] | None = None, gui: bool = False,
               progress: Progress | None = None,
               recorder: Any | None = None) -> dict[str, Any]:
-    """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready)."""
-    check_plan(plan)
+    """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready).
+
+    A plan given as a dict is checked here; a `PlanFile` record has been checked already."""
+    if isinstance(plan, PlanFile):
+        plan = plan.model_dump(mode="json", by_alias=True, exclude_unset=True)
+    else:
+        check_plan(plan)
     if arm not in ARMS:
         raise InputError(f"arm must be one of {', '.join(ARMS)}, got {arm!r}")
     t_wall = time.perf_counter()

@@ -1,0 +1,46 @@
+"""Hand file (schema vftwin-hand/1): the dimensions and pad frictions of a two-finger hand."""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from vftwin.schemas.base import FreeText, Friction, Name, PositiveMetres, Record, number
+
+HAND_SCHEMA = "vftwin-hand/1"
+JointAngle = number("rad", lo=0.0, hi=math.pi)
+
+
+class PadFriction(Record):
+    high: Friction
+    low: Friction
+
+
+class HandFile(Record):
+    schema_: Literal["vftwin-hand/1"] = Field(alias="schema")
+    name: Name = "unnamed"
+    description: FreeText = ""
+    palm_width: PositiveMetres = Field(description="between the two finger joint axes; unit: m")
+    finger_width: PositiveMetres = Field(description="joint axis line to pad surface; unit: m")
+    finger_length: PositiveMetres = Field(description="pad length along the finger; unit: m")
+    pad_height: PositiveMetres = Field(description="pad extent along the hand normal; unit: m")
+    d_min: PositiveMetres
+    d_max: PositiveMetres
+    theta_left_max: JointAngle
+    theta_right_min: JointAngle
+    friction: PadFriction
+    move_clearance: PositiveMetres = Field(
+        description="pad centre above the table needed to move the contact up/down; unit: m")
+    pivot_clearance: PositiveMetres = Field(
+        description="pad centre above the table needed to pivot; unit: m")
+
+    @model_validator(mode="after")
+    def _ranges(self) -> HandFile:
+        if not self.d_min < self.d_max:
+            raise ValueError(f"d_min must be < d_max (got {self.d_min:g} and {self.d_max:g})")
+        if self.d_max > self.finger_length:
+            raise ValueError(f"d_max must be <= finger_length (got {self.d_max:g} and "
+                             f"{self.finger_length:g})")
+        return self

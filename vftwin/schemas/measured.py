@@ -1,0 +1,50 @@
+"""Measured state (in vftwin-trial/1): the grasp as the twin, or a real robot's driver, sees it.
+
+Per pad: the face it touches, the contact points and the pad's footprint on that face (face
+frame, m), the finger's d and z, the face's tilt against the pad and the normal force; and the
+object's pose in the hand frame.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated
+
+from pydantic import Field
+
+from vftwin.schemas.base import Label, NonNegMetres, Point2, Point3, Record, integer, number
+
+Newtons = number("N", lo=0.0, hi=1e6)
+TiltDeg = number("deg", lo=0.0, hi=180.0)
+SquareMetres = number("m^2", lo=0.0, hi=100.0)
+RotationEntry = number("", lo=-1.0 - 1e-6, hi=1.0 + 1e-6)
+
+
+class MeasuredFinger(Record):
+    face: Label | None = Field(description="face the pad touches; null: no contact")
+    normal_force: Newtons
+    n_points: integer(lo=0)  # type: ignore[valid-type]
+    theta: number("rad", lo=-2 * math.pi, hi=2 * math.pi)  # type: ignore[valid-type]
+    d: NonNegMetres | None = None
+    z: number("m", lo=-10.0, hi=10.0) | None = None  # type: ignore[valid-type]
+    tilt_deg: TiltDeg | None = None
+    points: list[Point2] | None = Field(None, description="contact points, face frame, m")
+    points_hull_area: SquareMetres | None = None
+    footprint: list[Point2] | None = Field(None, description="pad footprint, face frame, m")
+    area: SquareMetres | None = None
+
+
+class MeasuredFingers(Record):
+    left: MeasuredFinger
+    right: MeasuredFinger
+
+
+class PoseInHand(Record):
+    position: Annotated[Point3, Field(description="object origin in the hand frame, m")]
+    R: Annotated[list[Annotated[list[RotationEntry], Field(min_length=3, max_length=3)]],
+                 Field(min_length=3, max_length=3, description="object-to-hand rotation")]
+
+
+class MeasuredState(Record):
+    fingers: MeasuredFingers
+    object_in_hand: PoseInHand

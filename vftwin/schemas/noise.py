@@ -1,0 +1,80 @@
+"""Noise profile (schema vftwin-noise/1): distributions of the twin's physical parameters."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from vftwin.schemas.base import FreeText, Record, number
+
+NOISE_SCHEMA = "vftwin-noise/1"
+Value = number("", lo=-1e6, hi=1e6, doc="the parameter's unit (m, rad, or a factor)")
+ValueOrVector = Annotated[Value | Annotated[list[Value], Field(min_length=3, max_length=3)],
+                          Field(description="a number, or 3 numbers for grasp_offset")]
+
+
+class _Dist(Record):
+    relative: bool = Field(False, description="multiply the nominal value")
+    clip: Annotated[list[Value], Field(min_length=2, max_length=2)] | None = None
+
+    @model_validator(mode="after")
+    def _clip(self) -> Any:
+        if self.clip is not None and self.clip[0] > self.clip[1]:
+            raise ValueError("clip must be [low, high] with low <= high")
+        return self
+
+
+class Const(_Dist):
+    dist: Literal["const"]
+    value: ValueOrVector
+
+
+class Uniform(_Dist):
+    dist: Literal["uniform"]
+    low: ValueOrVector
+    high: ValueOrVector
+
+    @model_validator(mode="after")
+    def _order(self) -> Any:
+        if np.any(np.asarray(self.low) > np.asarray(self.high)):
+            raise ValueError("uniform needs low <= high")
+        return self
+
+
+class Normal(_Dist):
+    dist: Literal["normal"]
+    mean: ValueOrVector
+    std: ValueOrVector
+
+    @model_validator(mode="after")
+    def _std(self) -> Any:
+        std = self.std if isinstance(self.std, list) else [self.std]
+        if any(s < 0 for s in std):
+            raise ValueError("normal needs std >= 0")
+        return self
+
+
+Distribution = Annotated[Const | Uniform | Normal, Field(discriminator="dist")]
+
+
+class NoiseParams(Record):
+    pad_mu_high: Distribution | None = None
+    pad_mu_low: Distribution | None = None
+    object_mu: Distribution | None = None
+    mass_scale: Distribution | None = None
+    size_scale: Distribution | None = None
+    grasp_offset: Distribution | None = Field(None, description="m, 3 axes of the hand frame")
+    finger_noise: Distribution | None = Field(None, description="rad std on finger targets")
+    arm_noise: Distribution | None = Field(None, description="m std on arm waypoints")
+
+
+class NoiseFile(Record):
+    schema_: Literal["vftwin-noise/1"] = Field(alias="schema")
+    name: Annotated[str, Field(min_length=1, max_length=128)]
+    description: FreeText = ""
+    params: NoiseParams = Field(default_factory=NoiseParams)
+
+
+__all__ = ["NOISE_SCHEMA", "NoiseFile", "NoiseParams", "Distribution"]

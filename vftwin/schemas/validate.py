@@ -1,0 +1,88 @@
+"""Validation of data read from disk against a schema, with errors as one line for the user.
+
+`parse(Model, data, where)` returns the typed record or raises `InputError` naming the file,
+the field path and what was expected, e.g.
+``square_prism/object.json: tasks.1.start.d_left: expected a finite number of m, got 'abc'``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeVar
+
+from pydantic import BaseModel, ValidationError
+
+from vftwin.errors import InputError
+from vftwin.schemas.base import shown
+
+M = TypeVar("M", bound=BaseModel)
+
+_KIND = {
+    "dict_type": "an object (mapping)",
+    "model_type": "an object (mapping)",
+    "model_attributes_type": "an object (mapping)",
+    "list_type": "a list",
+    "tuple_type": "a list",
+    "string_type": "a string",
+    "bool_type": "true or false",
+    "int_type": "an integer",
+    "float_type": "a finite number",
+}
+
+
+def field_path(loc: tuple[Any, ...]) -> str:
+    return ".".join(str(p) for p in loc) or "(top level)"
+
+
+def describe_error(err: dict[str, Any]) -> str:
+    """One pydantic error as 'path: what was expected, got what'."""
+    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    t, got = err["type"], err.get("input")
+    if t == "extra_forbidden":
+        return f"{field_path(loc)}: unknown key {loc[-1]!r}" if loc else "unknown key"
+    if t == "missing":
+        return f"{field_path(loc)}: missing (required key {loc[-1]!r})"
+    if t == "vftwin":
+        return f"{field_path(loc)}: {err['msg']}"
+    if t in _KIND:
+        return f"{field_path(loc)}: expected {_KIND[t]}, got {shown(got)}"
+    if t == "literal_error":
+        exp = err.get("ctx", {}).get("expected", "")
+        return f"{field_path(loc)}: expected {exp}, got {shown(got)}"
+    if t == "union_tag_invalid":
+        ctx = err.get("ctx", {})
+        return (f"{field_path(loc)}: {ctx.get('discriminator', 'kind')} must be one of "
+                f"{ctx.get('expected_tags', '')}, got {shown(ctx.get('tag'))}")
+    if t == "union_tag_not_found":
+        return f"{field_path(loc)}: missing (required key {err['ctx']['discriminator']})"
+    ctx = err.get("ctx", {})
+    if t in ("too_short", "too_long"):
+        n = ctx.get("min_length" if t == "too_short" else "max_length")
+        most = "at least" if t == "too_short" else "at most"
+        return f"{field_path(loc)}: expected {most} {n} entries, got {ctx.get('actual_length')}"
+    if t == "string_too_long":
+        return (f"{field_path(loc)}: expected at most {ctx.get('max_length')} characters, "
+                f"got {len(got) if isinstance(got, str) else shown(got)}")
+    if t == "string_pattern_mismatch":
+        return (f"{field_path(loc)}: expected a string matching {ctx.get('pattern')}, "
+                f"got {shown(got)}")
+    msg = str(err.get("msg", t))
+    msg = msg[0].lower() + msg[1:] if msg else t
+    if msg.startswith("value error, "):
+        msg = msg[len("value error, "):]
+    return f"{field_path(loc)}: {msg}, got {shown(got)}"
+
+
+def first_error(e: ValidationError) -> str:
+    errs = e.errors(include_url=False)
+    more = f" (and {len(errs) - 1} more)" if len(errs) > 1 else ""
+    return describe_error(errs[0]) + more
+
+
+def parse(model: type[M], data: Any, where: str | None) -> M:
+    """Validate `data` as a `model` record; InputError in one line otherwise."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as e:
+        raise InputError(first_error(e), where) from None
+    except RecursionError:
+        raise InputError("nested too deeply", where) from None
