@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
+import time
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
-
-from filelock import FileLock, Timeout
 
 from vftwin.authoring.build import MESH_FILE, PREVIEW_FILE, Authored
 from vftwin.authoring.meshing import TriMesh, obj_text
@@ -29,12 +30,16 @@ def write_new_object(catalog_dir: Path, authored: Authored, replace: bool = Fals
     final = Path(catalog_dir) / name
     object_from_spec(json.loads(json.dumps(authored.spec)), final)  # what is written loads
     png = render_png(authored.model, authored.mesh)
+    replacing = replace and (final / "object.json").is_file()
     try:
-        with locked_entry(final), atomic_dir(final, replace=replace) as tmp:
+        with locked_entry(final) if replacing else nullcontext(), \
+                atomic_dir(final, replace=replace) as tmp:
             (tmp / MESH_FILE).write_text(obj_text(authored.mesh, name))
             (tmp / PREVIEW_FILE).write_bytes(png)
             (tmp / "object.json").write_text(spec_text(authored.spec))
-    except FileExistsError:
+    except OSError:  # FileExistsError, or ENOTEMPTY: another process renamed it in first
+        if replace or not final.exists():
+            raise
         raise InputError(
             f"object {name} already exists in {catalog_dir}; pass --force to replace it"
         ) from None
@@ -49,26 +54,32 @@ def read_spec(folder: Path) -> dict[str, Any]:
 
 
 LOCK_TIMEOUT_S = 60.0
-
-
-def entry_lock(folder: Path) -> FileLock:
-    """The lock of one catalog entry: `.NAME.lock` beside its folder (it survives a replace)."""
-    folder = Path(folder)
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    return FileLock(str(folder.parent / f".{folder.name}.lock"), timeout=LOCK_TIMEOUT_S)
+LOCK_POLL_S = 0.01
 
 
 @contextmanager
 def locked_entry(folder: Path) -> Iterator[None]:
-    """Hold the entry's lock; another writer waits (up to LOCK_TIMEOUT_S)."""
+    """Hold the lock of one catalog entry: an exclusive flock on its folder.
+
+    The folder itself is the lock, so no lock file is left in or beside the entry; another
+    writer waits up to LOCK_TIMEOUT_S, then gets InputError.
+    """
+    fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
     try:
-        with entry_lock(folder):
-            yield
-    except Timeout:
-        raise InputError(
-            f"another vftwin command has held the lock on this object for {LOCK_TIMEOUT_S:g} s",
-            str(folder),
-        ) from None
+        deadline = time.monotonic() + LOCK_TIMEOUT_S
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise InputError(
+                        f"another vftwin command has held the lock on this object for "
+                        f"{LOCK_TIMEOUT_S:g} s", str(folder)) from None
+                time.sleep(LOCK_POLL_S)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 @contextmanager

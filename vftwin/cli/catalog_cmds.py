@@ -145,11 +145,11 @@ def tasks_list(
         good, broken = cat.scan()
         for name, err in broken:
             stderr.print(f"warning: object {name} is broken: {err}", markup=False, soft_wrap=True)
-        pairs = [(o, t) for o in good for t in o.tasks.values()]
+        found = [t for o in good for t in o.tasks.values()]
     else:
         obj = cat.load(object_name)
-        pairs = [(obj, t) for t in obj.tasks.values()]
-    for obj, task in pairs:
+        found = list(obj.tasks.values())
+    for task in found:
         tid = task.id
         st = task.start
         ref = task.reference or {}
