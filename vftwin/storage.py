@@ -51,15 +51,22 @@ def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _no_constant(name: str) -> Any:
-    raise ValueError(f"{name} is not a JSON number")
+class NonFinite:
+    """What a NaN/Infinity literal parses to: not a number, so every schema refuses it with
+    the field's name (JSON has no such numbers; Python's json module accepts them)."""
+
+    def __init__(self, literal: str) -> None:
+        self.json_literal = literal
+
+    def __repr__(self) -> str:
+        return self.json_literal
 
 
 def parse_json_text(text: str | bytes) -> Any:
-    """Strict JSON: no NaN/Infinity literals, no duplicate keys; ValueError otherwise."""
+    """JSON with duplicate keys refused (ValueError) and NaN/Infinity kept as NonFinite."""
     if isinstance(text, bytes):
         text = text.decode("utf-8")
-    return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_no_constant)
+    return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=NonFinite)
 
 
 def read_json(path: Path | str, what: str = "file") -> Any:
@@ -82,7 +89,7 @@ def read_json(path: Path | str, what: str = "file") -> Any:
         ) from None
     except RecursionError:
         raise InputError("not valid JSON: nested too deeply", str(path)) from None
-    except ValueError as e:  # duplicate keys, NaN, a number of too many digits
+    except ValueError as e:  # duplicate keys, a number of too many digits
         raise InputError(f"not valid JSON: {e}", str(path)) from None
 
 

@@ -11,7 +11,7 @@ import math
 import re
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, JsonValue, Strict
 from pydantic_core import PydanticCustomError
 
 REPR_MAX = 40  # characters of an offending value quoted in an error message
@@ -25,6 +25,8 @@ def shown(v: Any) -> str:
         return "a list"
     if v is None:
         return "null"
+    if hasattr(v, "json_literal"):  # storage.NonFinite: a NaN/Infinity literal in the file
+        return str(v.json_literal)
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float) and not math.isfinite(v):
@@ -49,7 +51,7 @@ UNIT_WORDS = {"m": "metres", "kg": "kilograms", "rad": "radians", "s": "seconds"
               "N": "newtons", "deg": "degrees", "mm": "millimetres"}
 
 
-def _number(unit: str, lo: float | None, hi: float | None, lo_open: bool, integer: bool):
+def _number(unit: str, lo: float | None, hi: float | None, lo_open: Flag, integer: bool):
     what = "an integer" if integer else "a finite number"
     of = f" of {UNIT_WORDS.get(unit, unit)}" if unit else ""
     rng = []
@@ -74,9 +76,9 @@ def _number(unit: str, lo: float | None, hi: float | None, lo_open: bool, intege
 
 
 def number(unit: str = "", *, lo: float | None = None, hi: float | None = None,
-           lo_open: bool = False, doc: str = "") -> Any:
+           lo_open: Flag = False, doc: str = "") -> Any:
     """A finite float type with its unit and range, for annotations."""
-    kw: dict[str, Any] = {}
+    kw: JsonMap = {}
     if lo is not None:
         kw["gt" if lo_open else "ge"] = lo
     if hi is not None:
@@ -87,7 +89,7 @@ def number(unit: str = "", *, lo: float | None = None, hi: float | None = None,
 
 
 def integer(*, lo: int | None = None, hi: int | None = None, doc: str = "") -> Any:
-    kw: dict[str, Any] = {}
+    kw: JsonMap = {}
     if lo is not None:
         kw["ge"] = lo
     if hi is not None:
@@ -136,6 +138,9 @@ Name = Annotated[str, BeforeValidator(_named(NAME_RE, NAME_CHARS, "a name")),
 Label = Annotated[str, BeforeValidator(_named(LABEL_RE, LABEL_CHARS, "a label")),
                   Field(pattern=LABEL_PATTERN, max_length=NAME_MAX)]
 FreeText = Annotated[str, Field(max_length=1_000_000)]
+
+Flag = Annotated[bool, Strict()]  # true or false, not 1 or "yes"
+JsonMap = dict[str, JsonValue]  # an open mapping of JSON values (no NaN literals)
 
 Side = Literal["left", "right"]
 Pad = Literal["high", "low"]

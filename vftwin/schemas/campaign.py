@@ -3,11 +3,11 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import Field
 
-from vftwin.schemas.base import FreeText, Record, Seconds, integer
+from vftwin.schemas.base import Flag, FreeText, JsonMap, Record, Seconds, integer
 from vftwin.schemas.noise import NoiseFile
 from vftwin.schemas.plan import Overlaps, TaskId
 from vftwin.schemas.trial import Arm
@@ -23,10 +23,10 @@ class CampaignSettings(Record):
     seed: integer(lo=0)  # type: ignore[valid-type]
     noise: NoiseFile
     arm: Arm
-    planner: dict[str, Any] = Field(description="planner options (search, heuristic, ...)")
+    planner: JsonMap = Field(description="planner options (search, heuristic, ...)")
     catalog_dirs: list[str] | None = None
     created: FreeText | None = Field(None, description="ISO 8601 time, UTC")
-    code: dict[str, Any] | None = Field(None, description="versions of the code that ran it")
+    code: JsonMap | None = Field(None, description="versions of the code that ran it")
 
 
 class CampaignTrial(Record):
@@ -38,17 +38,17 @@ class CampaignTrial(Record):
     trial: integer(lo=0)  # type: ignore[valid-type]
     seed: integer(lo=0) | None = None  # type: ignore[valid-type]
     noise: FreeText | None = None
-    nominal: bool | None = None
-    params: dict[str, Any] | None = Field(None, description="every sampled parameter")
+    nominal: Flag | None = None
+    params: JsonMap | None = Field(None, description="every sampled parameter")
     status: Literal["ok", "error"]
-    dropped: bool | None = None
+    dropped: Flag | None = None
     overlap: Overlaps | None = None
     drop_step: int | None = None
     drop_reason: FreeText | None = None
     executed_steps: int | None = None
-    steps: list[dict[str, Any]] = Field(default_factory=list,
+    steps: list[JsonMap] = Field(default_factory=list,
                                         description="per-step errors (StepResult less measured)")
-    twin_params: dict[str, Any] | None = None
+    twin_params: JsonMap | None = None
     sim_time_s: Seconds | None = None
     wall_time_s: Seconds | None = None
     error: FreeText | None = None

@@ -5,18 +5,33 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import BeforeValidator, Field, model_validator
+from pydantic_core import PydanticCustomError
 
-from vftwin.schemas.base import FreeText, Record, number
+from vftwin.schemas.base import Flag, FreeText, Record, _number, number
 
 NOISE_SCHEMA = "vftwin-noise/1"
-Value = number("", lo=-1e6, hi=1e6, doc="the parameter's unit (m, rad, or a factor)")
-ValueOrVector = Annotated[Value | Annotated[list[Value], Field(min_length=3, max_length=3)],
-                          Field(description="a number, or 3 numbers for grasp_offset")]
+VALUE_MAX = 1e6
+Value = number("", lo=-VALUE_MAX, hi=VALUE_MAX, doc="the parameter's unit (m, rad, or a factor)")
+_one = _number("", -VALUE_MAX, VALUE_MAX, False, False)
+
+
+def _value_or_vector(v: Any) -> Any:
+    if isinstance(v, list):
+        if len(v) != 3:
+            raise PydanticCustomError("vftwin", "expected a number or a list of 3 numbers, "
+                                      "got a list of {n}", {"n": len(v)})
+        return [_one(x) for x in v]
+    return _one(v)
+
+
+ValueOrVector = Annotated[
+    float | list[float], BeforeValidator(_value_or_vector),
+    Field(description="a number, or 3 numbers for grasp_offset (unit of the parameter)")]
 
 
 class _Dist(Record):
-    relative: bool = Field(False, description="multiply the nominal value")
+    relative: Flag = Field(False, description="multiply the nominal value")
     clip: Annotated[list[Value], Field(min_length=2, max_length=2)] | None = None
 
     @model_validator(mode="after")

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import Field
 
 from vftwin.schemas.base import (
     FreeText,
     Friction,
+    JsonMap,
     Kilograms,
     Label,
     Metres,
@@ -95,7 +96,7 @@ class StartGrasp(Record):
 class TaskSpec(Record):
     start: StartGrasp
     goals: Annotated[list[Label], Field(min_length=1)]
-    reference: dict[str, Any] | None = Field(
+    reference: JsonMap | None = Field(
         None, description="the authors' plan (free-form, informational)")
 
 

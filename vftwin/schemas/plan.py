@@ -9,15 +9,17 @@ primitives of their own families.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import Field
 
 from vftwin.schemas.base import (
     Control,
+    Flag,
     Fraction,
     FreeText,
     HalfTurn,
+    JsonMap,
     Label,
     Metres,
     Name,
@@ -75,7 +77,7 @@ class Translate(Record):
     motion: Literal["translate"]
     direction: Literal["hand_normal"] = "hand_normal"
     distance: Annotated[Metres, Field(description="signed along the hand normal; unit: m")]
-    table_contact: bool | None = None
+    table_contact: Flag | None = None
     mechanism: FreeText | None = None
 
 
@@ -156,7 +158,7 @@ class StepCommand(Record):
     arm: ArmMotion = Field(default_factory=lambda: NoArm(motion="none"))
     rotation: Rotation | None = None
     slide: Slide | None = None
-    params: dict[str, Any] | None = Field(
+    params: JsonMap | None = Field(
         None, description="primitive-specific data of third-party primitives (open mapping)")
 
 
@@ -176,7 +178,7 @@ class Totals(Record):
     cost: Cost | None = None
     steps: integer(lo=0) | None = None  # type: ignore[valid-type]
     overlap: Overlaps | None = None
-    goal_reached: bool | None = None
+    goal_reached: Flag | None = None
 
 
 class PlanFile(Record):
@@ -197,5 +199,5 @@ class PlanFile(Record):
     start: Snapshot
     steps: list[PlanStep]
     totals: Totals | None = None
-    stats: dict[str, Any] = Field(default_factory=dict,
+    stats: JsonMap = Field(default_factory=dict,
                                   description="search statistics (open mapping)")

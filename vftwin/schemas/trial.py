@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import Field
 
-from vftwin.schemas.base import FreeText, Label, Record, Seconds, integer, number
+from vftwin.schemas.base import Flag, FreeText, JsonMap, Label, Record, Seconds, integer, number
 from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.plan import Overlaps, TaskId
 
@@ -20,7 +20,7 @@ Arm = Literal["panda", "panda-dynamic", "floating"]
 class FingerComparison(Record):
     predicted_face: Label
     measured_face: Label | None
-    face_match: bool
+    face_match: Flag
     centroid_error_mm: Millimetres | None = None
     iou: Ratio
     iou_points: Ratio
@@ -38,7 +38,7 @@ class FingerComparisons(Record):
 class Comparison(Record):
     """Predicted snapshot against the measured state."""
 
-    face_match: bool
+    face_match: Flag
     centroid_error_mm: Millimetres | None = None
     rotation_error_deg: Degrees
     iou: Ratio
@@ -55,7 +55,7 @@ class StepResult(Comparison):
 class ArmReach(Record):
     max_error_mm: number("mm", lo=0.0)  # type: ignore[valid-type]
     max_error_deg: number("deg", lo=0.0)  # type: ignore[valid-type]
-    in_reach: bool
+    in_reach: Flag
 
 
 class Final(Record):
@@ -70,8 +70,8 @@ class TrialResult(Record):
     object: Label
     arm: Arm
     seed: int
-    params: dict[str, Any] = Field(description="every twin parameter of the run")
-    dropped: bool
+    params: JsonMap = Field(description="every twin parameter of the run")
+    dropped: Flag
     drop_step: integer(lo=-1) | None = None  # type: ignore[valid-type]
     drop_reason: FreeText | None = None
     start_grasp: Literal["from_table", "handover"]

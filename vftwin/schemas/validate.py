@@ -33,9 +33,25 @@ def field_path(loc: tuple[Any, ...]) -> str:
     return ".".join(str(p) for p in loc) or "(top level)"
 
 
-def describe_error(err: dict[str, Any]) -> str:
+def data_loc(loc: tuple[Any, ...], data: Any) -> tuple[Any, ...]:
+    """The error's location as keys and indices of the data: without the union tags pydantic
+    puts in (`shape.box.size` is `shape.size` in the file)."""
+    out: list[Any] = []
+    node = data
+    for i, p in enumerate(loc):
+        if isinstance(node, dict) and p in node:
+            node = node[p]
+        elif isinstance(node, list) and isinstance(p, int) and 0 <= p < len(node):
+            node = node[p]
+        elif i < len(loc) - 1 or (isinstance(p, str) and p.startswith("function-")):
+            continue  # a tag of a union member, not a key
+        out.append(p)
+    return tuple(out)
+
+
+def describe_error(err: dict[str, Any], data: Any = None) -> str:
     """One pydantic error as 'path: what was expected, got what'."""
-    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    loc = data_loc(tuple(err["loc"]), data)
     t, got = err["type"], err.get("input")
     if t == "extra_forbidden":
         return f"{field_path(loc)}: unknown key {loc[-1]!r}" if loc else "unknown key"
@@ -72,10 +88,10 @@ def describe_error(err: dict[str, Any]) -> str:
     return f"{field_path(loc)}: {msg}, got {shown(got)}"
 
 
-def first_error(e: ValidationError) -> str:
+def first_error(e: ValidationError, data: Any = None) -> str:
     errs = e.errors(include_url=False)
     more = f" (and {len(errs) - 1} more)" if len(errs) > 1 else ""
-    return describe_error(errs[0]) + more
+    return describe_error(errs[0], data) + more
 
 
 def parse(model: type[M], data: Any, where: str | None) -> M:
@@ -83,6 +99,6 @@ def parse(model: type[M], data: Any, where: str | None) -> M:
     try:
         return model.model_validate(data)
     except ValidationError as e:
-        raise InputError(first_error(e), where) from None
+        raise InputError(first_error(e, data), where) from None
     except RecursionError:
         raise InputError("nested too deeply", where) from None
