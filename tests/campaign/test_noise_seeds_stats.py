@@ -81,10 +81,10 @@ def test_user_profile_by_dir_and_by_path(tmp_path) -> None:
     "params, msg",
     [
         ({"gravity": {"dist": "const", "value": 1}}, "params.gravity: unknown key 'gravity'"),
-        ({"mass_scale": {"dist": "beta"}}, "params.mass_scale: 'dist' must be one of"),
+        ({"mass_scale": {"dist": "beta"}}, "params.mass_scale.dist: expected one of"),
         ({"mass_scale": {"dist": "uniform", "low": 2, "high": 1}}, "low <= high"),
         ({"mass_scale": {"dist": "normal", "mean": 1}}, "mass_scale.std: missing"),
-        ({"grasp_offset": {"dist": "normal", "mean": 0, "std": [1, 2]}}, "std: expected a number or a list of 3"),
+        ({"grasp_offset": {"dist": "normal", "mean": 0, "std": [1, 2]}}, "list of 3"),
     ],
 )
 def test_bad_profiles_are_rejected(params: dict, msg: str) -> None:

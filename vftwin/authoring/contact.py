@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from shapely.geometry import Polygon
 
-from vftwin.errors import InputError, NotFoundError
+from vftwin.errors import InputError
 from vftwin.model.geometry import Face, unit
 from vftwin.model.objects import ObjectModel, StartGrasp
 
@@ -26,13 +25,11 @@ class PadSize:
 
 
 def pad_size(hand_name: str = "reference") -> PadSize:
-    f = HANDS_DIR / f"{hand_name}.json"
-    if not f.is_file():
-        raise NotFoundError(f"no hand {hand_name!r} in {HANDS_DIR}")
-    d = json.loads(f.read_text())
-    return PadSize(
-        float(d["finger_length"]), float(d["pad_height"]), float(d["d_min"]), float(d["d_max"])
-    )
+    """The pad of a hand (a name or a file), read and validated by the one hand loader."""
+    from vftwin.model.hand import load_hand
+
+    h = load_hand(hand_name)
+    return PadSize(h.finger_length, h.pad_height, h.d_min, h.d_max)
 
 
 def hand_normal(obj: ObjectModel, start: StartGrasp) -> np.ndarray:

@@ -84,8 +84,8 @@ def number(unit: str = "", *, lo: float | None = None, hi: float | None = None,
     if hi is not None:
         kw["le"] = hi
     desc = "; ".join(x for x in (doc, f"unit: {unit}" if unit else "") if x)
-    return Annotated[float, BeforeValidator(_number(unit, lo, hi, lo_open, False)),
-                     Field(allow_inf_nan=False, description=desc or None, **kw)]
+    return Annotated[float, Field(allow_inf_nan=False, description=desc or None, **kw),
+                     BeforeValidator(_number(unit, lo, hi, lo_open, False))]
 
 
 def integer(*, lo: int | None = None, hi: int | None = None, doc: str = "") -> Any:
@@ -94,8 +94,8 @@ def integer(*, lo: int | None = None, hi: int | None = None, doc: str = "") -> A
         kw["ge"] = lo
     if hi is not None:
         kw["le"] = hi
-    return Annotated[int, BeforeValidator(_number("", lo, hi, False, True)),
-                     Field(description=doc or None, **kw)]
+    return Annotated[int, Field(description=doc or None, **kw),
+                     BeforeValidator(_number("", lo, hi, False, True))]
 
 
 LENGTH_MAX = 10.0  # m: nothing a hand can hold is larger
@@ -133,10 +133,10 @@ def _named(pattern: re.Pattern[str], chars: str, what: str):
     return check
 
 
-Name = Annotated[str, BeforeValidator(_named(NAME_RE, NAME_CHARS, "a name")),
-                 Field(pattern=NAME_PATTERN, max_length=NAME_MAX)]
-Label = Annotated[str, BeforeValidator(_named(LABEL_RE, LABEL_CHARS, "a label")),
-                  Field(pattern=LABEL_PATTERN, max_length=NAME_MAX)]
+Name = Annotated[str, Field(pattern=NAME_PATTERN, max_length=NAME_MAX),
+                 BeforeValidator(_named(NAME_RE, NAME_CHARS, "a name"))]
+Label = Annotated[str, Field(pattern=LABEL_PATTERN, max_length=NAME_MAX),
+                  BeforeValidator(_named(LABEL_RE, LABEL_CHARS, "a label"))]
 FreeText = Annotated[str, Field(max_length=1_000_000)]
 
 Flag = Annotated[bool, Strict()]  # true or false, not 1 or "yes"

@@ -66,10 +66,12 @@ def describe_error(err: dict[str, Any], data: Any = None) -> str:
         return f"{field_path(loc)}: expected {exp}, got {shown(got)}"
     if t == "union_tag_invalid":
         ctx = err.get("ctx", {})
-        return (f"{field_path(loc)}: {ctx.get('discriminator', 'kind')} must be one of "
-                f"{ctx.get('expected_tags', '')}, got {shown(ctx.get('tag'))}")
+        key = str(ctx.get("discriminator", "kind")).strip("'")
+        return (f"{field_path(loc + (key,))}: expected one of {ctx.get('expected_tags', '')}, "
+                f"got {shown(ctx.get('tag'))}")
     if t == "union_tag_not_found":
-        return f"{field_path(loc)}: missing (required key {err['ctx']['discriminator']})"
+        key = str(err["ctx"]["discriminator"]).strip("'")
+        return f"{field_path(loc + (key,))}: missing (required key {key!r})"
     ctx = err.get("ctx", {})
     if t in ("too_short", "too_long"):
         n = ctx.get("min_length" if t == "too_short" else "max_length")
