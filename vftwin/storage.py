@@ -30,10 +30,11 @@ def read_bytes_limited(path: Path | str, what: str = "file", limit: int | None =
     limit = max_file_bytes() if limit is None else limit
     try:
         with path.open("rb") as fh:
-            data = fh.read(limit + 1)
+            size = os.fstat(fh.fileno()).st_size  # a regular file: refused before reading
+            data = fh.read(limit + 1) if size <= limit else b""
     except OSError as e:
         raise InputError(f"cannot read {what}: {e.strerror}", str(path)) from None
-    if len(data) > limit:
+    if size > limit or len(data) > limit:
         raise InputError(
             f"{what} is larger than the limit of {limit / 2**20:g} MB that vftwin reads "
             f"(set {MAX_FILE_ENV} to raise it)",

@@ -25,6 +25,10 @@ from vftwin.schemas.base import (
 )
 
 OBJECT_SCHEMA = "vftwin-object/1"
+# Bounds that keep the geometry checks (a face against every vertex) fast on any file.
+MAX_FACES = 1000
+MAX_VERTICES = 1000  # of a face or a region polygon
+MAX_ENTRIES = 10_000  # regions, tasks
 
 # A file name inside the object folder: no folder part, no traversal.
 FileName = Annotated[str, Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$", max_length=128)]
@@ -75,13 +79,15 @@ Shape = Annotated[BoxShape | PrismShape | RegularPrismShape | MeshShape,
 
 class FaceSpec(Record):
     normal: Annotated[Vector3, Field(description="outward unit normal, object frame")]
-    vertices: Annotated[list[Point3], Field(min_length=3, description="counter-clockwise seen "
-                                            "from outside; object frame, m")]
+    vertices: Annotated[list[Point3], Field(min_length=3, max_length=MAX_VERTICES,
+                                            description="counter-clockwise seen from outside; "
+                                            "object frame, m")]
 
 
 class RegionSpec(Record):
     face: Label
-    polygon: Annotated[list[Point2], Field(min_length=3, description="convex, face frame, m")]
+    polygon: Annotated[list[Point2], Field(min_length=3, max_length=MAX_VERTICES,
+                                           description="convex, face frame, m")]
 
 
 class StartGrasp(Record):
@@ -113,9 +119,11 @@ class ObjectFile(Record):
     friction: Friction = 1.0
     mesh: FileName | None = None
     preview: FileName | None = None
-    faces: Annotated[dict[Label, FaceSpec], Field(min_length=4)]
-    regions: dict[Label, RegionSpec] = Field(default_factory=dict)
-    tasks: dict[Label, TaskSpec] = Field(default_factory=dict)
+    faces: Annotated[dict[Label, FaceSpec], Field(min_length=4, max_length=MAX_FACES)]
+    regions: Annotated[dict[Label, RegionSpec], Field(max_length=MAX_ENTRIES)] = Field(
+        default_factory=dict)
+    tasks: Annotated[dict[Label, TaskSpec], Field(max_length=MAX_ENTRIES)] = Field(
+        default_factory=dict)
 
 
 __all__ = ["OBJECT_SCHEMA", "ObjectFile", "TaskSpec", "StartGrasp", "RegionSpec", "FaceSpec"]
