@@ -108,7 +108,7 @@ Friction = number("friction coefficient", lo=0.0, hi=100.0, lo_open=True)
 Radians = number("rad", lo=-2 * math.pi, hi=2 * math.pi)
 HalfTurn = number("rad", lo=-math.pi, hi=math.pi)
 Unitless = number("", lo=-1e9, hi=1e9)
-Direction = number("", lo=-1.0 - 1e-9, hi=1.0 + 1e-9, doc="component of a direction")
+Direction = number("a direction's component", lo=-1.0 - 1e-9, hi=1.0 + 1e-9)
 Seconds = number("s", lo=0.0, hi=1e9)
 Fraction = number("", lo=0.0, hi=1.0 + 1e-9)
 

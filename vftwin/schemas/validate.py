@@ -76,7 +76,8 @@ def describe_error(err: dict[str, Any], data: Any = None) -> str:
     if t in ("too_short", "too_long"):
         n = ctx.get("min_length" if t == "too_short" else "max_length")
         most = "at least" if t == "too_short" else "at most"
-        return f"{field_path(loc)}: expected {most} {n} entries, got {ctx.get('actual_length')}"
+        return (f"{field_path(loc)}: expected {most} {n} {'entry' if n == 1 else 'entries'}, "
+                f"got {ctx.get('actual_length')}")
     if t == "string_too_long":
         return (f"{field_path(loc)}: expected at most {ctx.get('max_length')} characters, "
                 f"got {len(got) if isinstance(got, str) else shown(got)}")
