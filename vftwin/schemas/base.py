@@ -51,9 +51,10 @@ UNIT_WORDS = {"m": "metres", "kg": "kilograms", "rad": "radians", "s": "seconds"
               "N": "newtons", "deg": "degrees", "mm": "millimetres"}
 
 
-def _number(unit: str, lo: float | None, hi: float | None, lo_open: Flag, integer: bool):
-    what = "an integer" if integer else "a finite number"
-    of = f" of {UNIT_WORDS.get(unit, unit)}" if unit else ""
+def _number(unit: str, lo: float | None, hi: float | None, lo_open: bool, integer: bool,
+            noun: str = ""):
+    what = noun or ("an integer" if integer else "a finite number")
+    of = f" of {UNIT_WORDS.get(unit, unit)}" if unit and not noun else ""
     rng = []
     if lo is not None:
         rng.append(f"{'>' if lo_open else '>='} {lo:g}")
@@ -76,7 +77,7 @@ def _number(unit: str, lo: float | None, hi: float | None, lo_open: Flag, intege
 
 
 def number(unit: str = "", *, lo: float | None = None, hi: float | None = None,
-           lo_open: Flag = False, doc: str = "") -> Any:
+           lo_open: bool = False, doc: str = "", noun: str = "") -> Any:
     """A finite float type with its unit and range, for annotations."""
     kw: JsonMap = {}
     if lo is not None:
@@ -85,7 +86,7 @@ def number(unit: str = "", *, lo: float | None = None, hi: float | None = None,
         kw["le"] = hi
     desc = "; ".join(x for x in (doc, f"unit: {unit}" if unit else "") if x)
     return Annotated[float, Field(allow_inf_nan=False, description=desc or None, **kw),
-                     BeforeValidator(_number(unit, lo, hi, lo_open, False))]
+                     BeforeValidator(_number(unit, lo, hi, lo_open, False, noun))]
 
 
 def integer(*, lo: int | None = None, hi: int | None = None, doc: str = "") -> Any:
@@ -108,7 +109,8 @@ Friction = number("friction coefficient", lo=0.0, hi=100.0, lo_open=True)
 Radians = number("rad", lo=-2 * math.pi, hi=2 * math.pi)
 HalfTurn = number("rad", lo=-math.pi, hi=math.pi)
 Unitless = number("", lo=-1e9, hi=1e9)
-Direction = number("a direction's component", lo=-1.0 - 1e-9, hi=1.0 + 1e-9)
+Direction = number("", lo=-1.0 - 1e-9, hi=1.0 + 1e-9, doc="component of a direction",
+                   noun="a direction component (a finite number)")
 Seconds = number("s", lo=0.0, hi=1e9)
 Fraction = number("", lo=0.0, hi=1.0 + 1e-9)
 
