@@ -163,14 +163,6 @@ def _num_list(v: Any, n: int | None, where: str) -> list[float]:
         raise InputError(f"expected numbers, got {v!r}", where) from None
 
 
-def _req(d: dict[str, Any], k: str, where: str) -> Any:
-    if not isinstance(d, dict):
-        raise InputError(f"expected an object (mapping), got {type(d).__name__}", where)
-    if k not in d:
-        raise InputError(f"missing key {k!r}", where)
-    return d[k]
-
-
 def region_polygon(face: Face, pts: list[list[float]], where: str) -> Polygon:
     """Validate a region polygon (face frame) and return it counter-clockwise."""
     arr = np.array([_num_list(p, 2, where) for p in pts], dtype=float)
@@ -205,6 +197,8 @@ def object_from_spec(spec: Any, folder: Path | None = None, where: str | None = 
 
 def object_from_record(rec: ObjectFile, spec: dict[str, Any], folder: Path | None,
                        src: str) -> ObjectModel:
+    """The model of a validated object record: the geometric checks a schema cannot make
+    (closed, convex faces; regions inside their faces; tasks naming existing faces and goals)."""
     faces: dict[str, Face] = {}
     for fid, fs in rec.faces.items():
         try:
@@ -244,8 +238,8 @@ def object_from_record(rec: ObjectFile, spec: dict[str, Any], folder: Path | Non
             raise InputError(f"face {st.left_face} has no opposite face", f"{w}.start.left_face")
         if float(np.linalg.norm(st.distal)) < 1e-9:
             raise InputError("expected a non-zero direction", f"{w}.start.distal")
-        start = StartGrasp(st.left_face, rf, tuple(st.distal), st.d_left, st.d_right,  # type: ignore[arg-type]
-                           st.z)
+        distal = (st.distal[0], st.distal[1], st.distal[2])
+        start = StartGrasp(st.left_face, rf, distal, st.d_left, st.d_right, st.z)
         for g in ts.goals:
             if g not in obj.regions:
                 raise InputError(f"goal region {g!r} is not defined in 'regions'", f"{w}.goals")
