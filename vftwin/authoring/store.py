@@ -1,8 +1,13 @@
-"""Writing authored objects into a catalog folder, atomically."""
+"""Writing authored objects into a catalog folder: atomically, and under the entry's lock."""
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +17,7 @@ from vftwin.authoring.objfile import load_mesh
 from vftwin.authoring.render import render_png
 from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
-from vftwin.storage import atomic_dir, atomic_write_bytes, atomic_write_text
+from vftwin.storage import atomic_dir, atomic_write_bytes, atomic_write_text, read_json
 
 
 def spec_text(spec: dict[str, Any]) -> str:
@@ -23,13 +28,18 @@ def write_new_object(catalog_dir: Path, authored: Authored, replace: bool = Fals
     """Create `catalog_dir/<name>/` with object.json, mesh.obj and preview.png, all or nothing."""
     name = authored.spec["name"]
     final = Path(catalog_dir) / name
+    object_from_spec(json.loads(json.dumps(authored.spec)), final)  # what is written loads
     png = render_png(authored.model, authored.mesh)
+    replacing = replace and (final / "object.json").is_file()
     try:
-        with atomic_dir(final, replace=replace) as tmp:
+        with locked_entry(final) if replacing else nullcontext(), \
+                atomic_dir(final, replace=replace) as tmp:
             (tmp / MESH_FILE).write_text(obj_text(authored.mesh, name))
             (tmp / PREVIEW_FILE).write_bytes(png)
             (tmp / "object.json").write_text(spec_text(authored.spec))
-    except FileExistsError:
+    except OSError:  # FileExistsError, or ENOTEMPTY: another process renamed it in first
+        if replace or not final.exists():
+            raise
         raise InputError(
             f"object {name} already exists in {catalog_dir}; pass --force to replace it"
         ) from None
@@ -37,7 +47,52 @@ def write_new_object(catalog_dir: Path, authored: Authored, replace: bool = Fals
 
 
 def read_spec(folder: Path) -> dict[str, Any]:
-    return json.loads((folder / "object.json").read_text())
+    spec = read_json(folder / "object.json", "object file")
+    if not isinstance(spec, dict):
+        raise InputError("expected a JSON object at the top level", str(folder / "object.json"))
+    return spec
+
+
+LOCK_TIMEOUT_S = 60.0
+LOCK_POLL_S = 0.01
+
+
+@contextmanager
+def locked_entry(folder: Path) -> Iterator[None]:
+    """Hold the lock of one catalog entry: an exclusive flock on its folder.
+
+    The folder itself is the lock, so no lock file is left in or beside the entry; another
+    writer waits up to LOCK_TIMEOUT_S, then gets InputError.
+    """
+    fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        deadline = time.monotonic() + LOCK_TIMEOUT_S
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise InputError(
+                        f"another vftwin command has held the lock on this object for "
+                        f"{LOCK_TIMEOUT_S:g} s", str(folder)) from None
+                time.sleep(LOCK_POLL_S)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+@contextmanager
+def edit_entry(folder: Path) -> Iterator[tuple[ObjectModel, dict[str, Any]]]:
+    """A locked read-modify-write of a catalog entry.
+
+    Yields the object as it is on disk now, read under the lock, and its spec; the caller
+    edits the spec and calls `save_edited` inside the block. Two concurrent edits thus
+    apply one after the other: neither is lost, and a name check sees the other's entry.
+    """
+    with locked_entry(folder):
+        spec = read_spec(folder)
+        yield object_from_spec(json.loads(json.dumps(spec)), folder), spec
 
 
 def object_mesh(obj: ObjectModel) -> TriMesh | None:

@@ -250,23 +250,25 @@ def regions_add(
 ) -> None:
     """Add a named convex region on a face (face frame: see `objects show NAME --json`)."""
     from vftwin.authoring.edit import add_region, region_points
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
-    if points3d is not None or from_points is not None:
-        lines, _report = _regions_add_3d(
-            obj, folder, name, face, rect, polygon, points3d, from_points, color,
-            color_tolerance, transform, tolerance, force, register,
-        )
-        for line in lines:
-            say(line)
-        return
-    if face is None:
-        raise InputError("give --face F with --rect or --polygon, or --points3d, or --from-points")
-    spec = add_region(obj, read_spec(folder), name, face, region_points(rect, polygon), force)
-    model = save_edited(folder, spec)
+    with edit_entry(folder) as (obj, spec):
+        if points3d is not None or from_points is not None:
+            lines, _report = _regions_add_3d(
+                obj, spec, folder, name, face, rect, polygon, points3d, from_points, color,
+                color_tolerance, transform, tolerance, force, register,
+            )
+            for line in lines:
+                say(line)
+            return
+        if face is None:
+            raise InputError(
+                "give --face F with --rect or --polygon, or --points3d, or --from-points"
+            )
+        spec = add_region(obj, spec, name, face, region_points(rect, polygon), force)
+        model = save_edited(folder, spec)
     r = model.regions[name]
     say(f"region {name} on face {face} of {obj_name}: {r.polygon.area * 1e6:.1f} mm²")
 
@@ -314,12 +316,12 @@ def regions_remove(
 ) -> None:
     """Remove a region (not while a task uses it as a goal)."""
     from vftwin.authoring.edit import remove_region
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
-    save_edited(folder, remove_region(obj, read_spec(folder), name))
+    with edit_entry(folder) as (obj, spec):
+        save_edited(folder, remove_region(obj, spec, name))
     say(f"removed region {name} from {obj_name}")
 
 
@@ -357,19 +359,18 @@ def tasks_add(
 ) -> None:
     """Add a task: a start grasp and goal regions; infeasible start grasps are rejected."""
     from vftwin.authoring.edit import add_task, make_start
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
-    start = make_start(obj, left_face, distal, d_left, d_right, z)
     goal = list(goal or [])
-    spec = read_spec(folder)
-    if goal_points3d:
-        obj, spec, made = _goal_regions_3d(obj, folder, spec, name, goal_points3d, force)
-        goal += made
-    spec = add_task(obj, spec, name, start, goal, hand, force)
-    save_edited(folder, spec)
+    with edit_entry(folder) as (obj, spec):
+        start = make_start(obj, left_face, distal, d_left, d_right, z)
+        if goal_points3d:
+            obj, spec, made = _goal_regions_3d(obj, folder, spec, name, goal_points3d, force)
+            goal += made
+        spec = add_task(obj, spec, name, start, goal, hand, force)
+        save_edited(folder, spec)
     say(
         f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
         f"{start.right_face}, goals {', '.join(goal)}"
@@ -377,16 +378,17 @@ def tasks_add(
 
 
 def _regions_add_3d(  # noqa: ANN001
-    obj, folder: Path, name: str, face, rect, polygon, points3d, from_points, color,
+    obj, spec: dict, folder: Path, name: str, face, rect, polygon, points3d, from_points, color,
     color_tolerance: float, transform, tolerance: float | None, force: bool,
     register: bool = False,
 ) -> tuple[list[str], dict]:
     """`regions add --points3d` and `--from-points`: regions placed from object-frame points.
 
-    Returns the lines to print and the same report as one JSON-ready mapping.
+    Called under the entry's lock with the spec read under it. Returns the lines to print and
+    the same report as one JSON-ready mapping.
     """
     from vftwin.authoring.edit import add_generated_regions
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import save_edited
 
     given = [k for k, v in (("--face", face), ("--rect", rect), ("--polygon", polygon)) if v]
     if given or (points3d is not None and from_points is not None):
@@ -402,7 +404,7 @@ def _regions_add_3d(  # noqa: ANN001
         fp = region_from_points3d(obj, parse_points_3d(points3d),
                                   POINTS3D_TOL if tolerance is None else tolerance)
         spec = add_generated_regions(
-            obj, read_spec(folder), [(name, fp.face, fp.polygon)], force, "--points3d"
+            obj, spec, [(name, fp.face, fp.polygon)], force, "--points3d"
         )
         model = save_edited(folder, spec)
         area = model.regions[name].polygon.area
@@ -421,7 +423,7 @@ def _regions_add_3d(  # noqa: ANN001
     split = len(fit.patches) > 1
     named = [(f"{name}_f{p.face}" if split else name, p) for p in fit.patches]
     spec = add_generated_regions(
-        obj, read_spec(folder), [(n, p.face, p.polygon) for n, p in named], force,
+        obj, spec, [(n, p.face, p.polygon) for n, p in named], force,
         str(from_points),
     )
     model = save_edited(folder, spec)
@@ -487,19 +489,19 @@ def regions_grid(
     """Cut faces into rows x cols named cells (regions) covering them, e.g. for 'any top cell'."""
     from vftwin.authoring.edit import add_generated_regions
     from vftwin.authoring.grid import object_grid
-    from vftwin.authoring.store import read_spec, save_edited
+    from vftwin.authoring.store import edit_entry, save_edited
 
     if bool(face) == all_faces:
         raise InputError("give --face F (repeatable) or --all-faces")
     cat = catalog(catalog_dirs)
-    obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
-    faces = list(obj.faces) if all_faces else list(dict.fromkeys(face or []))
-    cells = object_grid(obj, faces, rows, cols, prefix)
-    spec = add_generated_regions(
-        obj, read_spec(folder), [(c.name, c.face, c.polygon) for c in cells], force, "grid"
-    )
-    model = save_edited(folder, spec)
+    with edit_entry(folder) as (obj, spec):
+        faces = list(obj.faces) if all_faces else list(dict.fromkeys(face or []))
+        cells = object_grid(obj, faces, rows, cols, prefix)
+        spec = add_generated_regions(
+            obj, spec, [(c.name, c.face, c.polygon) for c in cells], force, "grid"
+        )
+        model = save_edited(folder, spec)
     if json_out:
         emit_json(
             {
@@ -551,13 +553,21 @@ def tasks_import(
 
     The objects must be in the catalog; nothing is written unless every task imports.
     """
-    from vftwin.authoring.store import save_edited
+    from contextlib import ExitStack
+
+    from vftwin.authoring.store import locked_entry, save_edited
     from vftwin.authoring.task_import import plan_import
 
     imports = plan_import(catalog(catalog_dirs), task_file, only, hand, tolerance, force)
-    for imp in imports:
-        if imp.changed:
-            save_edited(imp.folder, imp.spec)
+    with ExitStack() as locks:
+        # every entry it writes locked (in one order: no deadlock), then planned again from
+        # what is on disk under the locks, so a concurrent edit is neither lost nor overwritten
+        for folder in sorted({imp.folder for imp in imports if imp.changed}):
+            locks.enter_context(locked_entry(folder))
+        imports = plan_import(catalog(catalog_dirs), task_file, only, hand, tolerance, force)
+        for imp in imports:
+            if imp.changed:
+                save_edited(imp.folder, imp.spec)
     if json_out:
         emit_json(
             {

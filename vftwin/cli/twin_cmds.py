@@ -25,17 +25,15 @@ ArmOpt = Annotated[str, typer.Option(
 SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the trial's random draws.")]
 
 
-def _load_plan(path: Path) -> dict[str, Any]:
-    plan = read_json(path, "plan")
+def _load_plan(path: Path) -> Any:
+    """The plan file validated in full (a PlanFile record), before the twin starts."""
     from vftwin.twin.plan_check import check_plan
 
-    try:
-        check_plan(plan)
-    except InputError as e:
-        raise InputError(str(e), str(path)) from None
+    plan = check_plan(read_json(path, "plan"), str(path))
     from vftwin.plugins import check_executors
 
-    check_executors(plan)  # every primitive has a twin executor, before PyBullet starts
+    # every primitive has a twin executor, before PyBullet starts
+    check_executors(plan.model_dump(mode="json", by_alias=True, exclude_unset=True))
     return plan
 
 

@@ -81,7 +81,8 @@ class Regrasp:
             "pads": {"left": "high", "right": "high"},
             "control": {"left": "position", "right": "torque"},
             "finger_angles": {"left": round(a[0], 6), "right": round(a[1], 6)},
-            "arm": {"motion": "regrasp", "table_contact": True},
+            "arm": {"motion": "custom", "table_contact": True,
+                    "description": "regrasp: put the object down, turn the hand, grasp again"},
             "params": {
                 "turn_axis": "hand_normal",
                 "turn_angle": round(ang, 6),
