@@ -16,7 +16,6 @@ from vftwin.cli.app import (
     stderr,
     stdout,
 )
-from vftwin.errors import InputError
 from vftwin.storage import atomic_write_json, read_json
 
 ArmOpt = Annotated[str, typer.Option(
