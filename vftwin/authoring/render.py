@@ -13,6 +13,7 @@ import numpy as np
 from shapely.geometry import MultiPoint
 from shapely.geometry import Polygon as ShapelyPolygon
 
+from vftwin import palette
 from vftwin.authoring.contact import start_contacts
 from vftwin.authoring.meshing import TriMesh, faces_to_mesh
 from vftwin.authoring.polytope import PlanarFace
@@ -21,9 +22,9 @@ from vftwin.model.objects import ObjectModel
 
 AZIMUTH = math.radians(-30.0)  # face-on to one side of a hexagon, 60 deg to its neighbours
 ELEVATION = math.radians(28.0)
-START_COLOUR = "#d62728"
-GOAL_COLOUR = "#1f5fbf"
-BODY_COLOUR = np.array([0.86, 0.84, 0.80])
+START_COLOUR = palette.START
+GOAL_COLOUR = palette.GOAL
+BODY_COLOUR = np.array(palette.rgb01(palette.BODY)[:3])
 
 
 def _view(az: float, el: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

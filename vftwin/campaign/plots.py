@@ -5,7 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-SIDES = (("left", "#1f77b4"), ("right", "#ff7f0e"))
+from vftwin import palette
+
+SIDES = (("left", palette.FINGERS["left"]), ("right", palette.FINGERS["right"]))
+POINTS_BELOW = 8  # trials: fewer than this are drawn as points (a box of 1-3 values is a line)
 
 
 def _plt() -> Any:
@@ -35,10 +38,11 @@ def overlap_plot(records: list[dict], objects: list[str], path: Path) -> None:
         ]
         pos = [i + (k - 0.5) * 0.36 for i in range(len(objects))]
         filled = [(p, d) for p, d in zip(pos, data, strict=True) if d]
-        if filled:
+        boxes = [(p, d) for p, d in filled if len(d) >= POINTS_BELOW]
+        if boxes:
             bp = ax.boxplot(
-                [d for _, d in filled],
-                positions=[p for p, _ in filled],
+                [d for _, d in boxes],
+                positions=[p for p, _ in boxes],
                 widths=0.3,
                 patch_artist=True,
                 showmeans=True,
@@ -46,6 +50,14 @@ def overlap_plot(records: list[dict], objects: list[str], path: Path) -> None:
             )
             for box in bp["boxes"]:
                 box.set(facecolor=colour, alpha=0.55)
+        for p, d in filled:
+            if len(d) >= POINTS_BELOW:
+                continue
+            # spread the points sideways (deterministic) so equal values stay countable
+            off = [0.0] if len(d) == 1 else [-0.1 + 0.2 * i / (len(d) - 1) for i in range(len(d))]
+            ax.scatter([p + o for o in off], d, s=28, color=colour, alpha=0.85, zorder=3,
+                       edgecolors="white", linewidths=0.5)
+            ax.plot([p - 0.14, p + 0.14], [sum(d) / len(d)] * 2, color=colour, lw=2, zorder=2)
         ax.plot([], [], color=colour, lw=8, alpha=0.55, label=f"{side} finger")
     counts = [sum(r["object"] == o for r in held) for o in objects]
     ax.set_xticks(range(len(objects)))
@@ -55,7 +67,9 @@ def overlap_plot(records: list[dict], objects: list[str], path: Path) -> None:
     ax.set_yticks(range(0, 101, 20))
     ax.grid(axis="y", alpha=0.3)
     ax.legend(loc="upper right", ncol=2)
-    ax.set_title("Goal region overlap of the trials that kept the object")
+    few = any(0 < c < POINTS_BELOW for c in counts)
+    ax.set_title("Goal region overlap of the trials that kept the object"
+                 + (f"\n(points and their mean where n < {POINTS_BELOW})" if few else ""))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -72,7 +86,7 @@ def failure_plot(rows: list[dict[str, Any]], key: str, path: Path, title: str) -
     hi = [max(0.0, 100.0 * c[1] - rt) if r["failure_ci95"] else 0.0
           for rt, c, r in zip(rate, ci, rows, strict=True)]  # fmt: skip
     fig, ax = plt.subplots(figsize=(max(6.0, 0.45 * len(rows) + 2.5), 4.2))
-    colours = ["#d62728" if r["failures"] else "#2ca02c" for r in rows]
+    colours = [palette.DROPPED if r["failures"] else palette.OK for r in rows]
     ax.bar(range(len(rows)), rate, yerr=[lo, hi], capsize=3, color=colours, alpha=0.8)
     for i, r in enumerate(rows):
         ax.text(i, 102, f"{r['failures']}/{r['completed']}", ha="center", fontsize=7)

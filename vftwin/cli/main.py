@@ -13,6 +13,7 @@ from vftwin.cli import (  # noqa: E402,F401  # noqa: E402,F401
     plan_cmds,
     plugin_cmds,
     twin_cmds,
+    view_cmds,
 )
 from vftwin.cli.app import app, stderr
 from vftwin.errors import VftwinError

@@ -1,0 +1,79 @@
+"""`vftwin view`: one self-contained HTML page of an object, a task's plan, a plan, a trial or a
+campaign."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
+
+
+def default_output(kind: str, target: str) -> Path:
+    """Where the page goes without -o: beside the file viewed, in the campaign folder, or
+    `NAME.html` in the current folder for an object or a task."""
+    if kind == "campaign":
+        return Path(target) / "view.html"
+    if kind in ("plan", "trial"):
+        return Path(target).with_suffix(".html")
+    return Path(re.sub(r"[^A-Za-z0-9_.-]+", "_", target) + ".html")
+
+
+@app.command()
+def view(
+    target: Annotated[str, typer.Argument(
+        help="OBJECT, TASK_ID (planned now), PLAN.json, TRIAL.json or a CAMPAIGN_DIR.")],
+    out: Annotated[Path | None, typer.Option(
+        "-o", "--out", help="HTML file to write (default: beside the file, DIR/view.html for a "
+        "campaign, NAME.html here for an object or task).")] = None,
+    plan_file: Annotated[Path | None, typer.Option(
+        "--plan", help="The plan a TRIAL.json ran (default: plan.json beside it).")] = None,
+    open_it: Annotated[bool, typer.Option("--open", help="Open the page in the browser.")]
+    = False,
+    time_limit: Annotated[float, typer.Option(
+        "--time-limit", help="Planner time limit for a TASK_ID, s.")] = 60.0,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Write an interactive, offline HTML view: the object with faces numbered and regions, a
+    plan step by step (pads, friction states, control modes, contact regions), a trial's measured
+    contacts beside the predicted ones, or a campaign's verdicts linked to its plans."""
+    from vftwin.view import build
+
+    kind, thing = build.resolve(target, catalog_dirs)
+    if kind == "task":
+        obj, task = thing
+        if not json_out:
+            stderr.print(f"planning {obj.name}/{task} ...", markup=False)
+        from vftwin.planner.api import plan as make_plan
+
+        p = make_plan(f"{obj.name}/{task}", catalog_dirs=catalog_dirs, time_limit=time_limit)
+        if p.get("steps"):
+            title, body, figs = build.plan_page(p)
+        else:
+            if not json_out:
+                stderr.print(f"no plan ({p.get('status')}): showing the task's regions",
+                             markup=False)
+            title, body, figs = build.object_page(obj, task)
+    elif kind == "object":
+        title, body, figs = build.object_page(thing)
+    elif kind == "plan":
+        title, body, figs = build.plan_page(thing)
+    elif kind == "trial":
+        title, body, figs = build.trial_page(thing, build.trial_plan(Path(target), plan_file))
+    else:
+        title, body, figs = build.campaign_page(Path(target))
+    dest = out or default_output(kind, target)
+    w = build.write_view(dest, kind, title, body, figs)
+    if open_it:
+        import webbrowser
+
+        webbrowser.open(dest.resolve().as_uri())
+    if json_out:
+        emit_json({"output": str(dest), "kind": kind, "size_mb": round(w.bytes / 1e6, 3),
+                   "write_time_s": round(w.seconds, 3)})
+        return
+    stdout.print(f"wrote {dest} ({kind} view, {w.bytes / 1e6:.1f} MB)", markup=False)
