@@ -84,8 +84,9 @@ def simulate(
     from vftwin.twin.render import Recorder
     from vftwin.twin.trial import run_trial
 
-    rec = Recorder(gif_path=gif) if gif else None
-    res = run_trial(plan, arm=arm, seed=seed, gui=gui, progress=_progress(json_out),
+    rec = Recorder(gif_path=gif, goals=list(plan["goals"])) if gif else None
+    res = run_trial(plan, arm=arm, seed=seed, gui=gui,
+                    progress=rec.chain(_progress(json_out)) if rec else _progress(json_out),
                     recorder=rec)
     if json_out:
         emit_json(res)
@@ -107,7 +108,8 @@ def demo(
     = 120.0,
     json_out: JsonOpt = False,
 ) -> None:
-    """Plan a task, simulate it, write plan.json, trial.json, execution.gif and final.png."""
+    """Plan a task, simulate it, write plan.json, trial.json, execution.gif, final.png and
+    view.html (the interactive view of the trial)."""
     from vftwin.planner.api import plan as make_plan
     from vftwin.twin.render import Recorder
     from vftwin.twin.trial import run_trial
@@ -122,11 +124,16 @@ def demo(
 
         raise InfeasibleError(f"the planner found no plan for {task}: "
                               f"{plan.get('message') or plan.get('status')}")
-    rec = Recorder(gif_path=out / "execution.gif", png_path=out / "final.png")
-    res = run_trial(plan, arm=arm, progress=_progress(json_out), recorder=rec)
+    rec = Recorder(gif_path=out / "execution.gif", png_path=out / "final.png",
+                   goals=list(plan["goals"]))
+    res = run_trial(plan, arm=arm, progress=rec.chain(_progress(json_out)), recorder=rec)
     atomic_write_json(out / "trial.json", res)
+    from vftwin.view import build
+
+    build.write_view(out / "view.html", "trial", *build.trial_page(res, plan))
     files = {k: str(out / f) for k, f in (("plan", "plan.json"), ("trial", "trial.json"),
-                                          ("gif", "execution.gif"), ("png", "final.png"))}
+                                          ("gif", "execution.gif"), ("png", "final.png"),
+                                          ("view", "view.html"))}
     if json_out:
         emit_json({"output": str(out), "files": files, "dropped": res["dropped"],
                    "final": {"overlap": res["final"]["overlap"],
@@ -137,4 +144,5 @@ def demo(
                  f"({', '.join(s['primitive'] for s in plan['steps'])})", markup=False)
     for line in summary_lines(res):
         stdout.print(line, markup=False)
-    stdout.print(f"wrote {out}/: plan.json trial.json execution.gif final.png", markup=False)
+    stdout.print(f"wrote {out}/: plan.json trial.json execution.gif final.png view.html",
+                 markup=False)

@@ -46,6 +46,7 @@ def overlap_figure(summary: dict[str, Any], records: list[dict[str, Any]]) -> di
     a point below POINTS_BELOW trials, a box (with its points) from there on."""
     tasks = [r["task"] for r in summary.get("tasks", [])]
     held = [r for r in records if r.get("status") == "ok" and not r.get("dropped")]
+    n_max = max([sum(1 for r in held if r.get("task") == t) for t in tasks] or [0])
     data = []
     for side in SIDES:
         xs, ys = [], []
@@ -53,7 +54,6 @@ def overlap_figure(summary: dict[str, Any], records: list[dict[str, Any]]) -> di
             vals = [100 * float(r["overlap"][side]) for r in held if r.get("task") == t]
             xs += [t] * len(vals)
             ys += vals
-        n_max = max([sum(1 for r in held if r.get("task") == t) for t in tasks] or [0])
         common = {"x": xs, "y": ys, "name": f"{side} finger", "offsetgroup": side,
                   "marker": {"color": palette.FINGERS[side], "size": 8},
                   "hovertemplate": "%{x}: %{y:.0f} %<extra>" + side + "</extra>"}
@@ -65,6 +65,10 @@ def overlap_figure(summary: dict[str, Any], records: list[dict[str, Any]]) -> di
             data.append({"type": "box", **common, "boxpoints": "all", "jitter": 0.3,
                          "pointpos": 0, "boxmean": True})
     return {"data": data, "layout": {
-        "title": {"text": "Goal region overlap of the trials that kept the object"},
+        "title": {"text": "Goal region overlap of the trials that kept the object"
+                  + (f" (every trial a point below {POINTS_BELOW} trials)"
+                     if 0 < n_max < POINTS_BELOW else "")},
         "boxmode": "group", "yaxis": {"title": "overlap (%)", "range": [-5, 105]},
+        "xaxis": {"categoryorder": "array", "categoryarray": tasks,
+                  "range": [-0.5, len(tasks) - 0.5]},
         "margin": {"b": 120}}}
