@@ -28,7 +28,16 @@ def overlap_plot(records: list[dict], objects: list[str], path: Path) -> None:
     """Goal-region overlap (%) per object, left and right finger side by side (paper's figure).
 
     Over the trials that did not drop the object; the count is written under each object.
+    Fewer than POINTS_BELOW trials are drawn as points and their mean, more as a box.
     """
+    plt = _plt()
+    fig = overlap_figure(records, objects)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def overlap_figure(records: list[dict], objects: list[str]) -> Any:
+    """The matplotlib figure of `overlap_plot`."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * len(objects) + 2), 4.2))
     held = [r for r in records if r.get("status") == "ok" and not r.get("dropped")]
@@ -71,8 +80,7 @@ def overlap_plot(records: list[dict], objects: list[str], path: Path) -> None:
     ax.set_title("Goal region overlap of the trials that kept the object"
                  + (f"\n(points and their mean where n < {POINTS_BELOW})" if few else ""))
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
 def failure_plot(rows: list[dict[str, Any]], key: str, path: Path, title: str) -> None:

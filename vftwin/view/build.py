@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from vftwin import palette
 from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
@@ -84,7 +86,7 @@ def _note(obj: ObjectModel, label: str) -> dict[str, Any]:
     if label.startswith("task "):
         t = obj.tasks[label[5:]]
         s = t.start
-        text = (f"<b>{obj.id if hasattr(obj, 'id') else obj.name}/{t.name}</b>: start on faces "
+        text = (f"<b>{obj.name}/{t.name}</b>: start on faces "
                 f"{s.left_face} (left) and {s.right_face} (right); goals {', '.join(t.goals)}")
     else:
         text = f"<b>{obj.name}</b>: every region; dashed: regions no task uses"
@@ -93,8 +95,10 @@ def _note(obj: ObjectModel, label: str) -> dict[str, Any]:
 
 
 def object_page(obj: ObjectModel, task: str | None = None) -> tuple[str, str, dict[str, Any]]:
-    ext = scene.np.ptp(obj.vertices, axis=0) * 1e3
-    body = (f"<h1>{page.esc(obj.name)}</h1><p class=\"note\">{page.esc(obj.description)} "
+    ext = np.ptp(obj.vertices, axis=0) * 1e3
+    desc = obj.description.strip().rstrip(".")
+    body = (f"<h1>{page.esc(obj.name)}</h1><p class=\"note\">"
+            + (f"{page.esc(desc)}. " if desc else "") +
             f"{ext[0]:.1f} × {ext[1]:.1f} × {ext[2]:.1f} mm, {obj.mass * 1e3:.1f} g, "
             f"{len(obj.faces)} faces, {len(obj.regions)} regions, {len(obj.tasks)} tasks. "
             "Drag to rotate, scroll to zoom; the menu at the top left picks a task.</p>"

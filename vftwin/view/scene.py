@@ -16,7 +16,7 @@ from vftwin.model.geometry import unit
 from vftwin.model.objects import ObjectModel
 
 MM = 1e3
-LIFT = 2e-4  # m: regions just above their face, contacts above regions, pads above contacts
+LIFT = 4e-4  # m: regions just above their face, contacts above regions, pads above contacts
 LABEL_OUT = 4e-3  # m: face numbers this far out of their face, so the solid does not hide them
 
 
