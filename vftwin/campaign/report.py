@@ -10,6 +10,7 @@ from vftwin.campaign.stats import AVOID_FAILURE_RATE, AVOID_MEAN_OVERLAP, TRUST_
 from vftwin.storage import atomic_write_json, atomic_write_text
 
 SUMMARY_SCHEMA = "vftwin-campaign-summary/1"
+VIEW_FILE = "view.html"  # written by `vftwin view DIR`
 FILES = {
     "trials": "trials.jsonl",
     "summary": "summary.json",
@@ -118,6 +119,9 @@ def markdown(summary: dict[str, Any]) -> str:
         f"Noise: {noise.get('description') or '(no description)'}",
         "",
         f"Code: {_code(st.get('code') or {})}",
+        "",
+        f"Interactive view: `vftwin view DIR` writes [{VIEW_FILE}]({VIEW_FILE}) in this folder "
+        "(per task its verdict and failure rate, linked to its plan step by step).",
         "",
         "## Per object (the paper's Table I)",
         "",

@@ -16,7 +16,9 @@ def default_output(kind: str, target: str) -> Path:
     """Where the page goes without -o: beside the file viewed, in the campaign folder, or
     `NAME.html` in the current folder for an object or a task."""
     if kind == "campaign":
-        return Path(target) / "view.html"
+        from vftwin.campaign.report import VIEW_FILE
+
+        return Path(target) / VIEW_FILE
     if kind in ("plan", "trial"):
         return Path(target).with_suffix(".html")
     return Path(re.sub(r"[^A-Za-z0-9_.-]+", "_", target) + ".html")

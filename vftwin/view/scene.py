@@ -147,5 +147,5 @@ def scene_layout(obj: ObjectModel) -> dict[str, Any]:
         "yaxis": {**axis, "range": [c[1] - half, c[1] + half], "title": "y"},
         "zaxis": {**axis, "range": [c[2] - half, c[2] + half], "title": "z"},
         "aspectmode": "cube",
-        "camera": {"eye": {"x": 1.4, "y": -1.4, "z": 0.9}},
+        "camera": {"eye": {"x": 1.05, "y": -1.05, "z": 0.7}},
     }
