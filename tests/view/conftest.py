@@ -89,9 +89,10 @@ def views(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     d = tmp_path_factory.mktemp("views")
     out: dict[str, Path] = {}
 
-    def run(*args: str) -> None:
-        r = cli(*args)
-        assert r.returncode == 0, r.stderr
+    def run(*args: str) -> None:  # in this process: no interpreter start-up per command
+        from vftwin.cli.main import main
+
+        assert main(list(args)) == 0, args
 
     run("view", "square_prism", "-o", str(d / "object.html"))
     out["object"] = d / "object.html"

@@ -70,13 +70,33 @@ def test_trial_frames_mark_the_drop_and_what_was_not_executed(plan):
     assert "not executed" in steps.caption(rows[3], trial)
 
 
-def test_bad_targets_are_one_line_exit_2_and_write_nothing(tmp_path: Path):
+def test_bad_targets_are_one_line_exit_2_and_write_nothing(tmp_path: Path, plan):
     (tmp_path / "folder").mkdir()
     (tmp_path / "other.json").write_text(json.dumps({"schema": "vftwin-object/1"}))
     trial = tmp_path / "lonely" / "trial.json"
     trial.parent.mkdir()
     trial.write_text(json.dumps({"schema": "vftwin-trial/1"}))
+    empty = tmp_path / "wrong" / "plan.json"
+    empty.parent.mkdir()
+    empty.write_text(json.dumps({"schema": "vftwin-plan/1", "task": "square_prism/1",
+                                 "object_spec": {}, "hand_spec": {}, "start": {}, "steps": []}))
+    (empty.parent / "trial.json").write_text(json.dumps({"schema": "vftwin-trial/1",
+                                                         "task": "square_prism/2"}))
+    good = tmp_path / "mismatch" / "plan.json"
+    good.parent.mkdir()
+    good.write_text(json.dumps(plan))
+    (good.parent / "trial.json").write_text(json.dumps({"schema": "vftwin-trial/1",
+                                                        "task": "square_prism/2"}))
+    broken = tmp_path / "broken" / "plan.json"
+    broken.parent.mkdir()
+    broken.write_text(json.dumps(plan))
+    (broken.parent / "trial.json").write_text(json.dumps({
+        "schema": "vftwin-trial/1", "task": plan["task"], "n_steps": len(plan["steps"]),
+        "start": {}, "steps": [{"no index": 0}]}))
     cases = {
+        str(empty.parent / "trial.json"): "object_spec",
+        str(good.parent / "trial.json"): "the trial ran square_prism/2",
+        str(broken.parent / "trial.json"): "cannot draw this trial",
         str(tmp_path / "folder"): "summary.json",
         str(tmp_path / "other.json"): "expected a plan",
         str(trial): "--plan",

@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
+from vftwin.errors import InputError
 
 
 def default_output(kind: str, target: str) -> Path:
@@ -22,6 +23,22 @@ def default_output(kind: str, target: str) -> Path:
     if kind in ("plan", "trial"):
         return Path(target).with_suffix(".html")
     return Path(re.sub(r"[^A-Za-z0-9_.-]+", "_", target) + ".html")
+
+
+def _page(kind: str, thing: Any, target: str, plan_file: Path | None
+          ) -> tuple[str, str, dict[str, Any]]:
+    from vftwin.view import build
+
+    if kind == "task":
+        obj, task, p = thing
+        return build.plan_page(p) if p.get("steps") else build.object_page(obj, task)
+    if kind == "object":
+        return build.object_page(thing)
+    if kind == "plan":
+        return build.plan_page(thing)
+    if kind == "trial":
+        return build.trial_page(thing, build.trial_plan(Path(target), plan_file, thing))
+    return build.campaign_page(Path(target))
 
 
 @app.command()
@@ -43,8 +60,11 @@ def view(
     """Write an interactive, offline HTML view: the object with faces numbered and regions, a
     plan step by step (pads, friction states, control modes, contact regions), a trial's measured
     contacts beside the predicted ones, or a campaign's verdicts linked to its plans."""
+    import time
+
     from vftwin.view import build
 
+    t0 = time.perf_counter()
     kind, thing = build.resolve(target, catalog_dirs)
     if kind == "task":
         obj, task = thing
@@ -53,29 +73,27 @@ def view(
         from vftwin.planner.api import plan as make_plan
 
         p = make_plan(f"{obj.name}/{task}", catalog_dirs=catalog_dirs, time_limit=time_limit)
-        if p.get("steps"):
-            title, body, figs = build.plan_page(p)
-        else:
-            if not json_out:
-                stderr.print(f"no plan ({p.get('status')}): showing the task's regions",
-                             markup=False)
-            title, body, figs = build.object_page(obj, task)
-    elif kind == "object":
-        title, body, figs = build.object_page(thing)
-    elif kind == "plan":
-        title, body, figs = build.plan_page(thing)
-    elif kind == "trial":
-        title, body, figs = build.trial_page(thing, build.trial_plan(Path(target), plan_file))
-    else:
-        title, body, figs = build.campaign_page(Path(target))
+        t0 = time.perf_counter()  # the view's time, not the planner's
+        if not p.get("steps") and not json_out:
+            stderr.print(f"no plan ({p.get('status')}): showing the task's regions",
+                         markup=False)
+        thing = (obj, task, p)
+    try:
+        title, body, figs = _page(kind, thing, target, plan_file)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+        raise InputError(f"cannot draw this {kind}: a key is missing or malformed "
+                         f"({type(e).__name__}: {e})", target) from None
     dest = out or default_output(kind, target)
     w = build.write_view(dest, kind, title, body, figs)
+    seconds = time.perf_counter() - t0  # reading the input, building the figures, writing
     if open_it:
         import webbrowser
 
         webbrowser.open(dest.resolve().as_uri())
     if json_out:
         emit_json({"output": str(dest), "kind": kind, "size_mb": round(w.bytes / 1e6, 3),
-                   "write_time_s": round(w.seconds, 3)})
+                   "figure_data_mb": round(w.data_bytes / 1e6, 3),
+                   "write_time_s": round(seconds, 3)})
         return
-    stdout.print(f"wrote {dest} ({kind} view, {w.bytes / 1e6:.1f} MB)", markup=False)
+    stdout.print(f"wrote {dest} ({kind} view, {w.bytes / 1e6:.1f} MB, {seconds:.2f} s)",
+                 markup=False)

@@ -28,6 +28,7 @@ class Written:
     path: Path
     kind: str
     bytes: int
+    data_bytes: int  # the figures' JSON (the rest is plotly.js and the page)
     seconds: float
 
 
@@ -254,7 +255,8 @@ def resolve(target: str, catalog_dirs: list[Path] | None = None) -> tuple[str, A
     return "object", cat.load(target)
 
 
-def trial_plan(trial_path: Path, plan_path: Path | None) -> dict[str, Any]:
+def trial_plan(trial_path: Path, plan_path: Path | None, trial: dict[str, Any]
+               ) -> dict[str, Any]:
     """The plan a trial ran: `--plan`, else plan.json beside the trial (what demo writes)."""
     cand = plan_path or trial_path.with_name("plan.json")
     if not cand.is_file():
@@ -262,15 +264,16 @@ def trial_plan(trial_path: Path, plan_path: Path | None) -> dict[str, Any]:
                          f"(no {cand.name} beside the trial)", str(trial_path))
     plan = read_json(cand, "plan")
     _plan_object(plan, str(cand))
+    if plan.get("task") != trial.get("task") or trial.get("n_steps") not in (
+            None, len(plan.get("steps", []))):
+        raise InputError(f"this plan is of {plan.get('task')} with {len(plan.get('steps', []))} "
+                         f"steps, the trial ran {trial.get('task')} with {trial.get('n_steps')}",
+                         str(cand))
     return plan
 
 
 def write_view(out: Path, kind: str, title: str, body: str, figs: dict[str, Any]) -> Written:
     t0 = time.perf_counter()
     page.write(out, title, body, figs)
-    return Written(out, kind, out.stat().st_size, time.perf_counter() - t0)
-
-
-def dumps_check(figs: dict[str, Any]) -> None:
-    """Raises if a figure holds something JSON cannot carry (NaN, numpy scalars)."""
-    json.dumps(figs, allow_nan=False)
+    data = len(json.dumps(figs, separators=(",", ":")).encode())
+    return Written(out, kind, out.stat().st_size, data, time.perf_counter() - t0)
