@@ -52,6 +52,7 @@ class Camera:
     azimuth: float = math.radians(35.0)
     elevation: float = math.radians(28.0)
     fov: float = 45.0  # deg, vertical
+    ghosted: int = 0  # snapshots that needed the arm drawn see-through (a second render)
 
     def eye(self, target: np.ndarray) -> np.ndarray:
         d = np.array([math.cos(self.elevation) * math.cos(self.azimuth),
@@ -66,41 +67,68 @@ class Camera:
                                              physicsClientId=client)
         return view, proj
 
-    def snapshot(self, world: World, target: np.ndarray) -> tuple[Image.Image, Any, Any]:
+    def snapshot(self, world: World, target: np.ndarray, segmentation: bool = False
+                 ) -> tuple[Image.Image, Any, Any, np.ndarray | None]:
+        """The picture, its view and projection matrices, and (if asked) the body id of
+        every pixel (-1: nothing)."""
         view, proj = self.matrices(target, world.client)
-        _, _, rgba, _, _ = pb.getCameraImage(
-            self.width, self.height, view, proj, renderer=pb.ER_TINY_RENDERER,
+        flags = 0 if segmentation else pb.ER_NO_SEGMENTATION_MASK
+        _, _, rgba, _, seg = pb.getCameraImage(
+            self.width, self.height, view, proj, renderer=pb.ER_TINY_RENDERER, flags=flags,
             physicsClientId=world.client)
         arr = np.reshape(np.asarray(rgba, dtype=np.uint8), (self.height, self.width, 4))
-        return Image.fromarray(arr[:, :, :3].copy()), view, proj
+        ids = None
+        if segmentation:
+            raw = np.reshape(np.asarray(seg, dtype=np.int64), (self.height, self.width))
+            ids = np.where(raw < 0, -1, raw & ((1 << 24) - 1))
+        return Image.fromarray(arr[:, :, :3].copy()), view, proj, ids
 
 
-ARM_OPACITY = 0.3  # the arm drawn see-through over the hand and object
+ARM_OPACITY = 0.3  # the arm drawn see-through where it would cover the hand or the object
 
 
-def ghosted_snapshot(cam: Camera, world: World, target: np.ndarray
+def grasp_box(world: World, view: Any, proj: Any, w: int, h: int) -> tuple[int, int, int, int]:
+    """The screen rectangle (x0, y0, x1, y1) of the grasp: the object, where the pads touch
+    it (the fingers' far ends and the palm may hide behind the arm)."""
+    c = world.client
+    boxes = [pb.getAABB(world.object_id, -1, physicsClientId=c)]
+    corners = np.array([[b[i][0], b[j][1], b[k][2]] for b in boxes
+                        for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    xy = np.array(project(corners, view, proj, w, h))
+    x0, y0 = np.clip(np.floor(xy.min(axis=0)), 0, [w, h]).astype(int)
+    x1, y1 = np.clip(np.ceil(xy.max(axis=0)), 0, [w, h]).astype(int)
+    return int(x0), int(y0), int(x1), int(y1)
+
+
+def ghosted_snapshot(cam: Camera, world: World, target: np.ndarray, always: bool = False
                      ) -> tuple[Image.Image, Any, Any]:
-    """A snapshot with the Panda drawn see-through, so it never hides the grasp: rendered
-    with and without the arm's visual copy (visual-only bodies: the physics never sees them)
-    and the arm's pixels blended over the scene behind them."""
+    """A snapshot in which the Panda never hides the grasp: where its pixels cover the
+    object or the pads, the scene is rendered again without the arm's visual copy
+    (visual-only bodies: the physics never sees them) and the arm blended over it
+    see-through (`always`: wherever the arm is drawn). Most GIF frames need only the one
+    render: the camera looks from the side away from the arm."""
     arm = world.kinematic_arm
     bodies = [b for _, b in arm._visual_bodies] if arm is not None and world.show_arm else []
-    full, view, proj = cam.snapshot(world, target)
-    if not bodies:
+    full, view, proj, ids = cam.snapshot(world, target, segmentation=bool(bodies))
+    if not bodies or ids is None:
         return full, view, proj
+    arm_px = np.isin(ids, bodies)
+    x0, y0, x1, y1 = grasp_box(world, view, proj, cam.width, cam.height)
+    if not always and not arm_px[y0:y1, x0:x1].any():
+        return full, view, proj
+    cam.ghosted += 1
     c = world.client
     poses = [pb.getBasePositionAndOrientation(b, physicsClientId=c) for b in bodies]
     for b in bodies:
         pb.resetBasePositionAndOrientation(b, (0, 0, -50.0), (0, 0, 0, 1), physicsClientId=c)
     try:
-        bare, _, _ = cam.snapshot(world, target)
+        bare, _, _, _ = cam.snapshot(world, target)
     finally:
         for b, (pos, orn) in zip(bodies, poses, strict=True):
             pb.resetBasePositionAndOrientation(b, pos, orn, physicsClientId=c)
     f = np.asarray(full, dtype=np.float32)
     g = np.asarray(bare, dtype=np.float32)
-    arm_px = np.abs(f - g).max(axis=2, keepdims=True) > 6
-    out = np.where(arm_px, ARM_OPACITY * f + (1 - ARM_OPACITY) * g, g)
+    out = np.where(arm_px[:, :, None], ARM_OPACITY * f + (1 - ARM_OPACITY) * g, g)
     return Image.fromarray(out.astype(np.uint8)), view, proj
 
 
@@ -311,7 +339,7 @@ def final_picture(world: World, plan: dict[str, Any], measured: dict[str, Any] |
     cam = camera or Camera(width=720, height=540, distance=max(0.18, 0.8 * dist),
                            azimuth=away_from_arm(world))
     paint_scene(world)
-    img, view, proj = ghosted_snapshot(cam, world, target)
+    img, view, proj = ghosted_snapshot(cam, world, target, always=True)
     eye = cam.eye(target)
     img = draw_goals(img, world, [str(g) for g in plan.get("goals", [])], view, proj, eye)
     over = Image.new("RGBA", img.size, (0, 0, 0, 0))
@@ -331,7 +359,8 @@ def final_picture(world: World, plan: dict[str, Any], measured: dict[str, Any] |
     fin = (measured or {}).get("fingers", {})
     head = (f"final grasp after step {i} of {n}" + (f" ({what})" if what else "")
             if not banner else f"after step {i} of {n} ({what})")
-    faces = ", ".join(f"{s} on face {fin[s].get('face')}" for s in ("left", "right") if s in fin)
+    faces = ", ".join(f"{s} pad on face {fin[s]['face']}" if fin[s].get("face") is not None
+                      else f"{s} pad off the object" for s in ("left", "right") if s in fin)
     pads = dict(world.pad_state)
     pic = captioned(out, [head, faces] if faces else [head], pads,
                     ["goal region", "measured contact", "pad high friction", "pad low friction"],
