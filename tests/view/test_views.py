@@ -169,3 +169,12 @@ def test_pictures_caption_every_frame_and_label_a_drop(tmp_path: Path):
     first = np.asarray(gif.convert("RGB"))
     h = cam.height
     assert not np.array_equal(first[h:h + 22], last[h:h + 22])
+
+
+def test_demo_writes_the_view_of_its_trial(tmp_path: Path):
+    r = cli("demo", "--task", PLAN_TASK, "--arm", "floating", "--out", str(tmp_path), "--json")
+    assert r.returncode == 0, r.stderr
+    files = json.loads(r.stdout)["files"]
+    html = Path(files["view"]).read_text()
+    assert "Twin trial of " + PLAN_TASK in html and '"fig-trial"' in html
+    assert Path(files["gif"]).stat().st_size > 0 and Path(files["png"]).stat().st_size > 0
