@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import os
 import sys
+from typing import Any
+
+import typer
+import typer.main
 
 # Importing a command module registers its commands on the groups in app.py.
-from vftwin.cli import (  # noqa: E402,F401  # noqa: E402,F401
+from vftwin.cli import (  # noqa: F401
     authoring_cmds,
     campaign_cmds,
     catalog_cmds,
@@ -15,14 +19,39 @@ from vftwin.cli import (  # noqa: E402,F401  # noqa: E402,F401
     twin_cmds,
 )
 from vftwin.cli.app import app, stderr
+from vftwin.cli.help_format import plain_help
 from vftwin.errors import VftwinError
 
 DEBUG_ENV = "VFTWIN_DEBUG"
 
 
+def _click_exception_types() -> tuple[type[BaseException], ...]:
+    """ClickException of the click typer raises from: recent typer bundles its own copy
+    (`typer._click`), older ones use click itself."""
+    types: list[type[BaseException]] = []
+    try:
+        from typer._click.exceptions import ClickException  # type: ignore[import-not-found]
+
+        types.append(ClickException)
+    except ImportError:
+        pass
+    try:
+        import click
+
+        types.append(click.ClickException)
+    except ImportError:
+        pass
+    return tuple(types)
+
+
+def command() -> Any:
+    """The click command tree of `app`, with help in click's plain words."""
+    return plain_help(typer.main.get_command(app))
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
-        rv = app(args=argv, prog_name="vftwin", standalone_mode=False)
+        rv = command().main(args=argv, prog_name="vftwin", standalone_mode=False)
         if isinstance(rv, int):
             return rv
     except VftwinError as e:
@@ -36,14 +65,13 @@ def main(argv: list[str] | None = None) -> int:
         stderr.print("interrupted", markup=False)
         return 130
     except Exception as e:  # click usage errors and the like
-        import click
-
-        if isinstance(e, click.exceptions.Exit):
-            return e.exit_code
-        if isinstance(e, click.ClickException):
-            e.show()
-            return e.exit_code
-        if isinstance(e, click.exceptions.Abort):
+        if isinstance(e, typer.Exit):
+            return int(e.exit_code)
+        if isinstance(e, _click_exception_types()):
+            # Usage errors are the user's: click's own words, the usage line, exit 2.
+            e.show()  # type: ignore[attr-defined]
+            return int(e.exit_code)  # type: ignore[attr-defined]
+        if isinstance(e, typer.Abort):
             stderr.print("aborted", markup=False)
             return 1
         if os.environ.get(DEBUG_ENV):

@@ -1,0 +1,54 @@
+"""Help in click's plain words: `--trials INTEGER`, `TASK_ID`, not `<int range>`, `{name}`.
+
+The pinned typer labels every value with its Python type (`<list[Path]>`, `<int range>`),
+and arguments as `{name}`/`[name]` in lower case. Options without an explicit metavar get
+click's classic names here; arguments are shown in upper case, like click does.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, get_args, get_origin
+
+CLICK_NAMES = {int: "INTEGER", float: "FLOAT", str: "TEXT", Path: "PATH", bool: "BOOLEAN"}
+
+
+def _element(annotation: Any) -> Any:
+    """`list[Path] | None` -> Path; `int | None` -> int."""
+    while True:
+        args = [a for a in get_args(annotation) if a is not type(None)]
+        if get_origin(annotation) is list or (args and get_origin(annotation) is not tuple
+                                              and len(args) == 1):
+            annotation = args[0]
+            continue
+        return annotation
+
+
+def _plain_option(p: Any) -> None:
+    if p.metavar is not None or getattr(p, "is_flag", False) or getattr(p, "count", False):
+        return
+    desc = getattr(p, "type_descriptor", None)
+    ann = _element(getattr(desc, "annotation", None))
+    name = CLICK_NAMES.get(ann)
+    if name is not None:
+        p.metavar = name
+
+
+def _plain_argument(p: Any) -> None:
+    label = (p.metavar or p.name).upper()
+    p.metavar = label + ("..." if p.nargs != 1 else "")
+    p.display_type_rich = lambda ctx: None  # the type is in the help text already
+    required = p.required
+    p._usage_display_name = lambda: p.metavar if required else f"[{p.metavar}]"
+
+
+def plain_help(cmd: Any) -> Any:
+    """Rewrite the help labels of `cmd` and every subcommand in place; returns `cmd`."""
+    for p in getattr(cmd, "params", []):
+        if type(p).__name__ == "TyperArgument":
+            _plain_argument(p)
+        elif type(p).__name__ == "TyperOption":
+            _plain_option(p)
+    for sub in (getattr(cmd, "commands", None) or {}).values():
+        plain_help(sub)
+    return cmd
