@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import os
+import tempfile
 
 os.environ["VFTWIN_PLUGINS"] = "none"
+# Objects the tests create never land in the real per-user data folder.
+os.environ["VFTWIN_DATA_DIR"] = tempfile.mkdtemp(prefix="vftwin-test-data-")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest  # noqa: E402

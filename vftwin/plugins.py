@@ -103,13 +103,13 @@ def make_manager() -> tuple[pluggy.PluginManager, dict[str, str]]:
                 raise PluginError(
                     f"plugin {ep.name!r} ({where}) failed to load: {type(e).__name__}: {e}; "
                     f"set {ENV_PLUGINS}=none to run without external plugins"
-                ) from None
+                ) from e
             pm.register(mod, name=ep.name)
             sources[ep.name] = f"{where} (entry point {ep.name})"
     try:
         pm.check_pending()
     except pluggy.PluginValidationError as e:
-        raise PluginError(f"a plugin implements an unknown hook: {e}") from None
+        raise PluginError(f"a plugin implements an unknown hook: {e}") from e
     return pm, sources
 
 
@@ -140,7 +140,7 @@ def _registry_for(env_value: str) -> Registry:
             except Exception as e:
                 raise PluginError(
                     f"plugin {plugin_name!r} ({source}) raised in {hook}: {e}"
-                ) from None
+                ) from e
     return reg
 
 

@@ -52,8 +52,27 @@ JsonOpt = Annotated[
 ]
 
 
-def catalog(dirs: list[Path] | None) -> Catalog:
-    return Catalog(dirs or [])
+def catalog(dirs: list[Path] | None, must_exist: bool = True) -> Catalog:
+    return Catalog(dirs or [], must_exist=must_exist)
+
+
+# The hand, d, z, the primitives, the goal test, costs and limits, for help texts to point at.
+MODEL_DOC = "docs/model.md"
+
+
+def at_least(minimum: float, *, above: bool = False) -> Any:
+    """A typer callback: the option's value must be >= minimum (> with above); None passes.
+
+    A bad value is a usage error naming the option (exit 2), like any other click error.
+    """
+
+    def check(param: typer.CallbackParam, value: Any) -> Any:
+        if value is not None and (value <= minimum if above else value < minimum):
+            bound = f"greater than {minimum:g}" if above else f"at least {minimum:g}"
+            raise typer.BadParameter(f"{value} is not allowed: must be {bound}", param=param)
+        return value
+
+    return check
 
 
 def emit_json(obj: Any) -> None:

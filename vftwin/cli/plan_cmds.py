@@ -8,7 +8,16 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
+from vftwin.cli.app import (
+    MODEL_DOC,
+    CatalogOpt,
+    JsonOpt,
+    app,
+    at_least,
+    emit_json,
+    stderr,
+    stdout,
+)
 from vftwin.planner.api import DEFAULT_TASK, plan
 from vftwin.storage import atomic_write_json
 
@@ -40,11 +49,21 @@ def plan_cmd(
         str, typer.Option("--heuristic", help="unfold | paper | zero | a plugin")
     ] = "unfold",
     weight: Annotated[
-        float, typer.Option("--weight", help="w of weighted-astar (f = g + w h)")
+        float, typer.Option("--weight", help="w of weighted-astar (f = g + w h), > 0",
+                            callback=at_least(0, above=True))
     ] = 1.0,
-    resolution: Annotated[float, typer.Option("--resolution", help="slide/move step, m")] = 0.005,
-    time_limit: Annotated[float | None, typer.Option("--time-limit", help="seconds")] = None,
-    node_budget: Annotated[int, typer.Option("--node-budget", help="max expansions")] = 2_000_000,
+    resolution: Annotated[
+        float, typer.Option("--resolution", help=f"slide/move step, m ({MODEL_DOC})",
+                            callback=at_least(0, above=True))
+    ] = 0.005,
+    time_limit: Annotated[
+        float | None, typer.Option("--time-limit", help="seconds; past it, the best partial plan",
+                                   show_default="none", callback=at_least(0, above=True))
+    ] = None,
+    node_budget: Annotated[
+        int, typer.Option("--node-budget", help="max expansions; past it, the best partial plan",
+                          callback=at_least(1))
+    ] = 2_000_000,
     allow_after_pivot: Annotated[
         bool,
         typer.Option("--allow-after-pivot", help="switch off the nothing-after-pivot constraint"),
@@ -55,7 +74,12 @@ def plan_cmd(
     catalog_dirs: CatalogOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Plan a task: the cheapest sequence of primitives moving both contacts into goal regions."""
+    """Plan a task: the cheapest sequence of primitives moving both contacts into goal regions.
+
+    The model (hand, d, z, primitives, costs, goal test, limits): docs/model.md. Exit 3 when
+    the task has no plan; a plan file written with -o then says so (status infeasible) and
+    `vftwin simulate` refuses it with exit 3.
+    """
     if search == "weighted-astar" and weight == 1.0 and heuristic == "paper":
         weight = 100.0  # the authors' f = g + 100 h
     doc = plan(

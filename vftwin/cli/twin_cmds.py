@@ -7,14 +7,17 @@ from typing import Annotated, Any
 
 import typer
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
-from vftwin.errors import InputError
+from vftwin.campaign.gate import DEFAULT_TOLERANCE, GATE_FAILED_EXIT
+from vftwin.cli.app import CatalogOpt, JsonOpt, app, at_least, emit_json, stderr, stdout
+from vftwin.errors import InfeasibleError, InputError
 from vftwin.storage import atomic_write_json, read_json
 
 ArmOpt = Annotated[str, typer.Option(
     "--arm", help="panda (hand on the Franka Panda, kinematic arm), panda-dynamic (the arm's "
     "joint servos simulated too, slower) or floating (the hand's base driven directly).")]
-SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the trial's random draws.")]
+SeedOpt = Annotated[int, typer.Option(
+    "--seed", help="Seed of the trial's random draws (and of --noise), at least 0.",
+    callback=at_least(0))]
 
 
 def _load_plan(path: Path) -> dict[str, Any]:
@@ -25,15 +28,18 @@ def _load_plan(path: Path) -> dict[str, Any]:
         check_plan(plan)
     except InputError as e:
         raise InputError(str(e), str(path)) from None
+    if plan.get("status") == "infeasible" or not plan["steps"]:
+        # `plan -o` records an infeasible search too; there is nothing to execute in it.
+        raise InfeasibleError(f"the plan is {plan.get('status')!r} with {len(plan['steps'])} "
+                              "steps: nothing to simulate", str(path))
     return plan
 
 
 def _progress(quiet: bool) -> Any:
+    """Step i of n on stderr, numbered like the plan table: 1..n, the start grasp is 0."""
+
     def report(i: int, n: int, what: str) -> None:
-        if not quiet:
-            stderr.print(f"[{i}/{n}] {what}", markup=False)
-        else:
-            stderr.print(f"step {i}/{n} {what}", markup=False)
+        stderr.print(f"step {i}/{n} {what}", markup=False)
 
     return report
 
@@ -43,7 +49,7 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
     pred = fin.get("predicted_overlap") or {}
     lines = [
         f"task {res['task']} on {res['arm']}: "
-        + (f"DROPPED at step {res['drop_step']} ({res['drop_reason']})" if res["dropped"]
+        + (f"DROPPED {_drop_where(res['drop_step'])} ({res['drop_reason']})" if res["dropped"]
            else f"{res['executed_steps']}/{res['n_steps']} steps, no drop"),
         f"final overlap measured left {fin['overlap']['left']:.3f} right "
         f"{fin['overlap']['right']:.3f}; predicted left {pred.get('left', 0):.3f} right "
@@ -58,16 +64,28 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _drop_where(step: int | None) -> str:
+    """Step numbers as in the plan table (1..n); the file's drop_step is 0-based, -1 = grasp."""
+    return "during the start grasp" if step is None or step < 0 else f"at step {step + 1}"
+
+
 def _table(res: dict[str, Any]) -> None:
     from rich.table import Table
 
     t = Table("#", "primitive", "faces", "centroid mm", "rotation deg", "IoU")
     for s in res["steps"]:
         c = s["centroid_error_mm"]
-        t.add_row(str(s["index"]), s["primitive"], "ok" if s["face_match"] else "MISMATCH",
+        t.add_row(str(s["index"] + 1), s["primitive"], "ok" if s["face_match"] else "MISMATCH",
                   "-" if c is None else f"{c:.2f}", f"{s['rotation_error_deg']:.2f}",
                   f"{s['iou']:.3f}")
     stdout.print(t)
+
+
+NoiseOpt = Annotated[str | None, typer.Option(
+    "--noise", metavar="PROFILE",
+    help="Draw the trial's physical parameters from this noise profile with --seed, as a "
+    "campaign does (a name: nominal, default, stress, friction, or a profile file). "
+    "[default: none, the nominal world]")]
 
 
 @app.command()
@@ -75,26 +93,55 @@ def simulate(
     plan_file: Annotated[Path, typer.Argument(help="Plan file (vftwin-plan/1).")],
     arm: ArmOpt = "panda",
     seed: SeedOpt = 0,
+    noise: NoiseOpt = None,
+    noise_dir: Annotated[list[Path] | None, typer.Option(
+        "--noise-dir", metavar="DIR", help="Folder of your own noise profiles (repeatable).")
+    ] = None,
     gui: Annotated[bool, typer.Option("--gui", help="Open the PyBullet window.")] = False,
     gif: Annotated[Path | None, typer.Option("--gif", help="Write a GIF of the run.")] = None,
+    gate: Annotated[bool, typer.Option(
+        "--gate", help=f"Exit {GATE_FAILED_EXIT} unless the plan passed: no drop, every step run, "
+        "each finger's final overlap at most --tolerance below the prediction.")] = False,
+    tolerance: Annotated[float, typer.Option(
+        "--tolerance", help="--gate: overlap (0-1) the twin may fall short of the prediction.",
+        callback=at_least(0))] = DEFAULT_TOLERANCE,
     json_out: JsonOpt = False,
 ) -> None:
-    """Execute a plan in the PyBullet twin; report predicted vs measured contact per step."""
-    plan = _load_plan(plan_file)  # before PyBullet is imported (it prints a banner)
+    """Execute a plan in the PyBullet twin; report predicted vs measured contact per step.
+
+    Exit 0 when it ran (a drop is reported, not an error) unless --gate is given: then exit
+    5 when the plan did not pass. A campaign's report prints, beside each trial, the command
+    that replays it exactly (--noise CAMPAIGN/noise.json --seed S); add --gui or --gif.
+    """
+    plan = _load_plan(plan_file)
+    params = None
+    if noise is not None:
+        from vftwin.campaign.noise import load_profile, sample_params
+
+        profile = load_profile(noise, noise_dir)
+        if not profile.is_nominal:
+            params = sample_params(profile, seed, plan)
+    from vftwin.campaign.gate import trial_gate
     from vftwin.twin.render import Recorder
     from vftwin.twin.trial import run_trial
 
     rec = Recorder(gif_path=gif) if gif else None
-    res = run_trial(plan, arm=arm, seed=seed, gui=gui, progress=_progress(json_out),
-                    recorder=rec)
+    res = run_trial(plan, arm=arm, seed=seed, params=params, gui=gui,
+                    progress=_progress(json_out), recorder=rec)
+    verdict = trial_gate(res, tolerance) if gate else None
     if json_out:
-        emit_json(res)
-        return
-    _table(res)
-    for line in summary_lines(res):
-        stdout.print(line, markup=False)
-    if gif:
-        stdout.print(f"GIF: {gif}", markup=False)
+        emit_json({**res, "gate": verdict} if verdict is not None else res)
+    else:
+        _table(res)
+        for line in summary_lines(res):
+            stdout.print(line, markup=False)
+        if gif:
+            stdout.print(f"GIF: {gif}", markup=False)
+        if verdict is not None:
+            stdout.print("gate: " + ("PASSED" if verdict["passed"] else
+                                     "FAILED: " + "; ".join(verdict["reasons"])), markup=False)
+    if verdict is not None and not verdict["passed"]:
+        raise typer.Exit(GATE_FAILED_EXIT)
 
 
 @app.command()
@@ -103,8 +150,8 @@ def demo(
     task: Annotated[str, typer.Option("--task", help="Task id to plan.")] = "square_prism/1",
     arm: ArmOpt = "panda",
     catalog_dirs: CatalogOpt = None,
-    time_limit: Annotated[float, typer.Option("--time-limit", help="Planner time limit, s.")]
-    = 120.0,
+    time_limit: Annotated[float, typer.Option(
+        "--time-limit", help="Planner time limit, s.", callback=at_least(0, above=True))] = 120.0,
     json_out: JsonOpt = False,
 ) -> None:
     """Plan a task, simulate it, write plan.json, trial.json, execution.gif and final.png."""
@@ -118,8 +165,6 @@ def demo(
     plan = make_plan(task, catalog_dirs=catalog_dirs, time_limit=time_limit)
     atomic_write_json(out / "plan.json", plan)
     if plan.get("status") == "infeasible" or not plan.get("steps"):
-        from vftwin.errors import InfeasibleError
-
         raise InfeasibleError(f"the planner found no plan for {task}: "
                               f"{plan.get('message') or plan.get('status')}")
     rec = Recorder(gif_path=out / "execution.gif", png_path=out / "final.png")

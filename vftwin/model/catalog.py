@@ -6,21 +6,50 @@ import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-from vftwin.errors import NotFoundError
+from vftwin.errors import InputError, NotFoundError
 from vftwin.model.objects import ObjectModel, Task, load_object_file
 
 ENV_CATALOG = "VFTWIN_CATALOG"
+ENV_DATA_DIR = "VFTWIN_DATA_DIR"  # overrides the per-user data folder (the tests set it)
 
 
 def shipped_catalog() -> Path:
     return Path(__file__).resolve().parents[2] / "objects"
 
 
-def catalog_path(extra: Sequence[Path | str] | None = None) -> list[Path]:
-    """User folders first (``--catalog``, then ``VFTWIN_CATALOG``), the shipped one last."""
-    dirs: list[Path] = [Path(p) for p in (extra or [])]
+def user_catalog() -> Path:
+    """The per-user catalog: where `objects new` writes when no folder is named.
+
+    ``$VFTWIN_DATA_DIR/objects`` if that is set, else ``objects/`` in the platform's user data
+    folder (``~/.local/share/vftwin/objects`` on Linux), so a user's objects survive a fresh
+    clone and the shipped catalog stays as shipped. It need not exist yet.
+    """
+    base = os.environ.get(ENV_DATA_DIR)
+    if base:
+        return Path(base) / "objects"
+    import platformdirs
+
+    return platformdirs.user_data_path("vftwin", appauthor=False) / "objects"
+
+
+def _named_dirs(extra: Sequence[Path | str] | None, must_exist: bool) -> list[Path]:
+    """``--catalog`` folders, then ``VFTWIN_CATALOG``'s; a folder that is not there is an error."""
+    named = [(Path(p), "--catalog") for p in (extra or [])]
     env = os.environ.get(ENV_CATALOG, "")
-    dirs += [Path(p) for p in env.split(os.pathsep) if p]
+    named += [(Path(p), ENV_CATALOG) for p in env.split(os.pathsep) if p]
+    for d, source in named:
+        if d.exists() and not d.is_dir():
+            raise InputError(f"catalog folder {d} (from {source}) is not a folder")
+        if must_exist and not d.exists():
+            raise InputError(f"catalog folder {d} (from {source}) does not exist")
+    return [d for d, _ in named]
+
+
+def catalog_path(extra: Sequence[Path | str] | None = None, must_exist: bool = True) -> list[Path]:
+    """Named folders first (``--catalog``, then ``VFTWIN_CATALOG``), then the per-user
+    catalog, the shipped one last."""
+    dirs = _named_dirs(extra, must_exist)
+    dirs.append(user_catalog())
     dirs.append(shipped_catalog())
     seen: list[Path] = []
     for d in dirs:
@@ -30,14 +59,18 @@ def catalog_path(extra: Sequence[Path | str] | None = None) -> list[Path]:
 
 
 class Catalog:
-    def __init__(self, dirs: Iterable[Path | str] | None = None) -> None:
-        self.dirs = catalog_path(list(dirs or []))
+    def __init__(self, dirs: Iterable[Path | str] | None = None, must_exist: bool = True) -> None:
+        self.dirs = catalog_path(list(dirs or []), must_exist)
         self._cache: dict[str, ObjectModel] = {}
 
     @property
     def user_dir(self) -> Path:
-        """Where new objects are written: the first search-path folder."""
+        """Where new objects are written: the first named folder, else the per-user catalog."""
         return self.dirs[0]
+
+    def is_shipped(self, folder: Path) -> bool:
+        """Is `folder` (an object's folder) part of the shipped catalog?"""
+        return folder.resolve().parent == shipped_catalog().resolve()
 
     def locate(self, name: str) -> Path | None:
         for d in self.dirs:

@@ -55,7 +55,7 @@ def solve(
     except Exception as e:
         from vftwin.errors import PluginError
 
-        raise PluginError(f"heuristic {heuristic!r} raised while preparing: {e}") from None
+        raise PluginError(f"heuristic {heuristic!r} raised while preparing: {e}") from e
     return best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
 
 

@@ -13,13 +13,15 @@ from collections import deque
 from vftwin.errors import VftwinError
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import Key, history_memory
+from vftwin.plugin_calls import plugin_call
 
 
 def reachable_graph(
     problem: Problem, max_nodes: int = 500_000
 ) -> dict[Key, list[tuple[Key, float]]]:
     memory = history_memory(problem)
-    costs = [float(p.cost(problem)) for p in problem.primitives]
+    costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
+             for p in problem.primitives]
     start: Key = (problem.start, memory(None))
     edges: dict[Key, list[tuple[Key, float]]] = {}
     last_of: dict[Key, str | None] = {start: None}

@@ -9,6 +9,7 @@ from vftwin.errors import InputError
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
+from vftwin.plugin_calls import plugin_call
 from vftwin.storage import read_json
 
 PLAN_SCHEMA = "vftwin-plan/1"
@@ -43,13 +44,15 @@ def plan_document(
     for i, a in enumerate(result.actions):
         before, after = result.states[i], result.states[i + 1]
         prim = by_name[a]
-        cmd = prim.command(problem, before, after)
+        cmd = plugin_call(f"primitive {prim.name!r} command()", prim.command, problem, before,
+                          after)
         steps.append(
             {
                 "index": i,
                 "primitive": a,
                 "family": prim.family,
-                "cost": round(float(prim.cost(problem)), 9),
+                "cost": round(float(plugin_call(f"primitive {prim.name!r} cost()", prim.cost,
+                                                problem)), 9),
                 **cmd,
                 "after": snapshot(problem, after),
             }

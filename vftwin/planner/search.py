@@ -16,6 +16,7 @@ from typing import Any
 from vftwin.errors import PluginError
 from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
+from vftwin.plugin_calls import plugin_call
 from vftwin.plugin_types import HeuristicFn, Strategy
 
 SOLVED, PARTIAL, INFEASIBLE = "solved", "partial", "infeasible"
@@ -77,7 +78,7 @@ def best_first(
     term = termination or Termination()
     t0 = started if started is not None else time.perf_counter()
     prims = problem.primitives
-    costs = [float(p.cost(problem)) for p in prims]
+    costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem)) for p in prims]
     constraints = problem.constraints
     memory = history_memory(problem)
     prio = strategy.priority
@@ -86,7 +87,7 @@ def best_first(
         try:
             return float(heuristic(s, a, pa))
         except Exception as e:
-            raise PluginError(f"heuristic raised on {s}: {type(e).__name__}: {e}") from None
+            raise PluginError(f"heuristic raised on {s}: {type(e).__name__}: {e}") from e
 
     start = problem.start
     k0: Key = (start, memory(None))
@@ -120,7 +121,7 @@ def best_first(
             except Exception as e:
                 raise PluginError(
                     f"primitive {prim.name!r} raised on {state}: {type(e).__name__}: {e}"
-                ) from None
+                ) from e
             if child is None:
                 continue
             ok = True
@@ -130,7 +131,7 @@ def best_first(
                 except Exception as e:
                     raise PluginError(
                         f"constraint {con.name!r} raised: {type(e).__name__}: {e}"
-                    ) from None
+                    ) from e
                 if why is not None:
                     ok = False
                     break
