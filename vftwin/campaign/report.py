@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,7 @@ FILES = {
     "overlap_plot": "overlap.png",
     "failure_plot": "failure_rate.png",
     "task_failure_plot": "failure_rate_tasks.png",
+    "noise": "noise.json",  # the campaign's noise profile, for replaying a trial
 }
 OBJECT_COLUMNS = (
     "Object", "Tasks", "Trials", "Planning time (s)", "Execution time (s)", "Failure rate",
@@ -26,6 +28,26 @@ TASK_COLUMNS = (
     "Task", "Plan", "Steps", "Planning time (s)", "Execution time (s)", "Failure rate",
     "95 % CI", "Overlap left", "Overlap right", "Predicted L/R", "Errors", "Verdict",
 )  # fmt: skip
+
+
+def replay_command(out: Path | str, plan_file: Path | str, arm: str, seed: int,
+                   nominal: bool) -> str:
+    """The `vftwin simulate` command that reruns one campaign trial exactly: same plan, arm,
+    seed and (from the same profile and seed) the same sampled physical parameters."""
+    cmd = ["vftwin", "simulate", str(plan_file), "--arm", arm, "--seed", str(seed)]
+    if not nominal:
+        cmd += ["--noise", str(Path(out) / FILES["noise"])]
+    return shlex.join(cmd)
+
+
+def trial_outcome(r: dict[str, Any]) -> str:
+    if r.get("status") != "ok":
+        return "error"
+    if r.get("dropped"):
+        step = r.get("drop_step")
+        return "dropped " + ("in the grasp" if step is None or step < 0 else f"at step {step + 1}")
+    ov = r.get("overlap") or {}
+    return f"held, overlap {ov.get('left', 0):.2f}/{ov.get('right', 0):.2f}"
 
 
 def _num(x: float | None, fmt: str = "{:.1f}") -> str:
@@ -150,6 +172,16 @@ def markdown(summary: dict[str, Any]) -> str:
     if replay:
         out += ["## Dropped trials (seeds to replay)", ""]
         out += [f"- `{r['task']}`: {', '.join(map(str, r['dropped_seeds']))}" for r in replay]
+        out.append("")
+    trials = [(r["task"], t) for r in summary["tasks"] for t in r.get("replay", [])]
+    if trials:
+        out += ["## Every trial and the command that replays it", "",
+                "Each command reruns that trial exactly (same plan, arm, seed and sampled "
+                "physical parameters); add `--gui` to watch it or `--gif FILE` to record it.",
+                ""]
+        out.append(_md_table(("Task", "Trial", "Seed", "Outcome", "Replay"), [
+            [task, str(t["trial"]), str(t["seed"]), t["outcome"], f"`{t['command']}`"]
+            for task, t in trials]))
         out.append("")
     errs = [r for r in summary["tasks"] if r["error_messages"] or r["plan_error"]]
     if errs:

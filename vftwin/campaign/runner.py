@@ -13,11 +13,18 @@ from typing import Any
 from vftwin.campaign import jobs
 from vftwin.campaign.executor import Executor, JobFn, JobResult, LocalPool
 from vftwin.campaign.noise import NoiseProfile, nominal_params, profile_from_json, sample_params
-from vftwin.campaign.report import FILES, SUMMARY_SCHEMA, write_report
+from vftwin.campaign.report import (
+    FILES,
+    SUMMARY_SCHEMA,
+    replay_command,
+    trial_outcome,
+    write_report,
+)
 from vftwin.campaign.seeds import trial_seed
 from vftwin.campaign.stats import RUNNABLE, summarise
 from vftwin.campaign.store import CampaignStore
 from vftwin.errors import InputError
+from vftwin.storage import atomic_write_json
 
 EXECUTORS = ("local", "ray")
 DEFAULT_PLANNER: dict[str, Any] = {
@@ -188,6 +195,7 @@ class Campaign:
     def _run(self) -> dict[str, Any]:
         t0 = time.perf_counter()
         tasks, done, retried = self._prepare()
+        atomic_write_json(Path(self.cfg.out) / FILES["noise"], self.settings["noise"])
         ex = self._executor or make_executor(
             self.cfg.executor, self.cfg.workers, self.cfg.address, self.cfg.job_timeout_s
         )
@@ -214,8 +222,23 @@ class Campaign:
             **summarise(self.settings, self.plans, records),
             "files": {k: str(Path(self.cfg.out) / v) for k, v in FILES.items()},
         }
+        self._add_replays(summary["tasks"], records)
         write_report(Path(self.cfg.out), summary, records)
         return summary
+
+    def _add_replays(self, task_rows: list[dict[str, Any]], records: list[dict]) -> None:
+        """Beside every recorded trial, the `vftwin simulate` command that replays it."""
+        by_task: dict[str, list[dict]] = {}
+        for r in records:
+            by_task.setdefault(r["task"], []).append(r)
+        for row in task_rows:
+            plan_file = self.store.plan_path(row["task"])
+            row["replay"] = [
+                {"trial": r["trial"], "seed": r["seed"], "outcome": trial_outcome(r),
+                 "command": replay_command(self.cfg.out, plan_file, self.settings["arm"],
+                                           r["seed"], bool(r.get("nominal")))}
+                for r in sorted(by_task.get(row["task"], []), key=lambda r: r["trial"])
+            ]
 
     def _prepare(self) -> tuple[list[str], set[tuple[str, int]], int]:
         """Settings in force, plans to reuse, what is done already; (tasks, done, retried)."""

@@ -20,7 +20,8 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, catalog, emit_json, stderr, stdout
+from vftwin.campaign.gate import FAIL_ON_LEVELS, GATE_FAILED_EXIT
+from vftwin.cli.app import CatalogOpt, JsonOpt, app, at_least, catalog, emit_json, stderr, stdout
 from vftwin.errors import InputError
 
 
@@ -121,7 +122,8 @@ def validate(
         typer.Argument(help="Task ids (square_prism/1) or object names; default: every task."),
     ] = None,
     trials: Annotated[
-        int | None, typer.Option("--trials", min=1, help="Trials per task [default: 5].")
+        int | None, typer.Option("--trials", help="Trials per task, at least 1 [default: 5].",
+                                 callback=at_least(1))
     ] = None,
     noise: Annotated[
         str | None,
@@ -137,11 +139,13 @@ def validate(
     ] = None,
     seed: Annotated[
         int | None,
-        typer.Option("--seed", help="Campaign seed; trial seeds derive from it [default: 0]."),
+        typer.Option("--seed", help="Campaign seed, at least 0; trial seeds derive from it "
+                     "[default: 0].", callback=at_least(0)),
     ] = None,
     workers: Annotated[
         int | None,
-        typer.Option("--workers", min=1, help="Parallel trials [default: one per core]."),
+        typer.Option("--workers", help="Parallel trials, at least 1 [default: one per core].",
+                     callback=at_least(1)),
     ] = None,
     executor: Annotated[
         str, typer.Option("--executor", help="local (process pool) or ray.")
@@ -163,35 +167,61 @@ def validate(
         str | None, typer.Option(
             "--arm", help="panda, panda-dynamic or floating [default: panda].")
     ] = None,
-    strategy: Annotated[
-        str | None, typer.Option("--strategy", help="Planner strategy [default: astar].")
+    search: Annotated[
+        str | None, typer.Option("--search", help="Planner search: astar, weighted-astar, "
+                                 "greedy, dijkstra or a plugin [default: astar].")
+    ] = None,
+    strategy: Annotated[  # the old name of --search, kept for scripts
+        str | None, typer.Option("--strategy", hidden=True)
     ] = None,
     heuristic: Annotated[
         str | None, typer.Option("--heuristic", help="Planner heuristic [default: unfold].")
     ] = None,
     weight: Annotated[
-        float | None, typer.Option("--weight", help="Planner weight w [default: 1].")
+        float | None, typer.Option("--weight", help="Planner weight w, > 0 [default: 1].",
+                                   callback=at_least(0, above=True))
     ] = None,
     time_limit: Annotated[
         float | None,
-        typer.Option("--plan-time-limit", help="Planning time limit per task, s [default: 120]."),
+        typer.Option("--plan-time-limit", help="Planning time limit per task, s [default: 120].",
+                     callback=at_least(0, above=True)),
     ] = None,
     timeout: Annotated[
         float,
-        typer.Option("--trial-timeout", help="Kill a job (plan or trial) after this many s."),
+        typer.Option("--trial-timeout", help="Kill a job (plan or trial) after this many s.",
+                     callback=at_least(0, above=True)),
     ] = 1800.0,
     plans_from: Annotated[
         Path | None,
         typer.Option("--plans-from", help="Reuse the plans of another campaign folder."),
     ] = None,
+    fail_on: Annotated[
+        str | None,
+        typer.Option("--fail-on", metavar="LEVEL", help=f"Exit {GATE_FAILED_EXIT} if any task's "
+                     "verdict is LEVEL or worse: check (anything but trust fails) or avoid "
+                     "(only avoid, untested and no plan fail) [default: always exit 0]."),
+    ] = None,
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Run N randomised twin trials of each task's plan and report which plans to trust."""
+    """Run N randomised twin trials of each task's plan and report which plans to trust.
+
+    The report (DIR/report.md) prints beside every trial the `vftwin simulate` command that
+    replays it exactly. Verdicts: trust < check < avoid (report.md says how they are decided).
+    """
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
+    from vftwin.campaign.gate import campaign_gate
     from vftwin.campaign.runner import EXECUTORS
     from vftwin.twin.params import ARMS
 
+    if strategy is not None:
+        if search is not None and search != strategy:
+            raise InputError("--strategy is the old name of --search: give only --search")
+        stderr.print("note: --strategy is now --search", markup=False)
+        search = strategy
+    if fail_on is not None and fail_on not in FAIL_ON_LEVELS:
+        raise InputError(f"--fail-on must be one of {', '.join(FAIL_ON_LEVELS)}, not {fail_on!r}")
+    check_planner_names(search, heuristic)
     if executor not in EXECUTORS:
         raise InputError(f"--executor must be one of {', '.join(EXECUTORS)}, not {executor!r}")
     if arm is not None and arm not in ARMS:
@@ -205,7 +235,7 @@ def validate(
     planner = {
         k: v
         for k, v in {
-            "strategy": strategy,
+            "strategy": search,
             "heuristic": heuristic,
             "weight": weight,
             "time_limit": time_limit,
@@ -230,8 +260,12 @@ def validate(
     )
     with progress_bar(not json_out) as on_progress:
         summary = run_campaign(cfg, on_progress=on_progress)
+    gate = campaign_gate(summary, fail_on) if fail_on else None
+    if gate is not None:
+        summary["gate"] = gate
     if json_out:
         emit_json(summary)
+        _exit_on_gate(gate)
         return
     # piped to a file: wide enough for the tables, not squeezed into 80 columns
     out_console = stdout if stdout.is_terminal else Console(highlight=False, width=170)
@@ -242,3 +276,24 @@ def validate(
         f"report: {summary['files']['report']}",
         markup=False,
     )
+    if gate is not None:
+        failing = ", ".join(f"{f['task']} ({f['verdict']})" for f in gate["failing"])
+        out_console.print(f"gate --fail-on {fail_on}: "
+                          + (f"FAILED: {failing}" if failing else "PASSED"), markup=False)
+    _exit_on_gate(gate)
+
+
+def _exit_on_gate(gate: dict[str, Any] | None) -> None:
+    if gate is not None and not gate["passed"]:
+        raise typer.Exit(GATE_FAILED_EXIT)
+
+
+def check_planner_names(search: str | None, heuristic: str | None) -> None:
+    """Unknown --search/--heuristic fail here, before anything is planned (exit 2)."""
+    from vftwin.plugins import registry
+
+    reg = registry()
+    for kind, opt, name in (("strategy", "--search", search), ("heuristic", "--heuristic",
+                                                                  heuristic)):
+        if name is not None and name not in reg.names(kind):
+            raise InputError(f"{opt} {name!r} is not known (known: {', '.join(reg.names(kind))})")
