@@ -43,8 +43,9 @@ CatalogOpt = Annotated[
     list[Path] | None,
     typer.Option(
         "--catalog",
-        help="Extra catalog folder (repeatable); also VFTWIN_CATALOG. Searched before the "
-        "shipped objects/.",
+        metavar="DIR",
+        help="Extra catalog folder (repeatable); also VFTWIN_CATALOG. Searched before your "
+        "own objects and the shipped objects/.",
     ),
 ]
 JsonOpt = Annotated[

@@ -78,7 +78,8 @@ def objects_new(
     ] = None,
     mass: Annotated[float | None, typer.Option("--mass", help="Mass, kg.")] = None,
     density: Annotated[
-        float | None, typer.Option("--density", help="Density, kg/m^3 (default 1000).")
+        float | None, typer.Option("--density", help="Density, kg/m^3, when --mass is not given "
+                                   "[default: 1000].")
     ] = None,
     friction: Annotated[float, typer.Option("--friction", help="Object lateral friction.")] = 1.0,
     description: Annotated[str, typer.Option("--description", help="Free text.")] = "",
@@ -96,7 +97,12 @@ def objects_new(
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Create a catalog object: faces, convex mesh, mass properties and a preview picture."""
+    """Create a catalog object: faces, convex mesh, mass properties and a preview picture.
+
+    It goes into the first --catalog folder (or VFTWIN_CATALOG's), else into your own
+    catalog in the per-user data folder (`vftwin objects list` shows where), never into
+    the shipped catalog. A shipped object's name is refused.
+    """
     from vftwin.authoring import build
     from vftwin.authoring.describe import describe_object
     from vftwin.authoring.store import write_new_object
@@ -117,12 +123,22 @@ def objects_new(
             "give exactly one of --box, --prism, --regular-prism, --from-mesh"
             + (f" (got {', '.join(kinds)})" if kinds else "")
         )
-    cat = catalog(catalog_dirs)
+    cat = catalog(catalog_dirs, must_exist=False)  # a new --catalog folder is created
     existing = cat.locate(name)
+    if existing is not None and cat.is_shipped(existing.parent):
+        raise InputError(
+            f"{name} is a shipped object ({existing.parent}); a new object of that name would "
+            "hide it and its tasks: choose another name"
+        )
     if existing is not None and not force:
         raise InputError(
             f"object {name} already exists in {existing.parent.parent}; pass --force to replace it"
         )
+    if existing is not None and existing.parent.parent.resolve() != cat.user_dir.resolve():
+        from vftwin.cli.app import stderr
+
+        stderr.print(f"note: the new {name} in {cat.user_dir} will hide the one in "
+                     f"{existing.parent.parent} (searched later)", markup=False)
     if (height is not None) and (box is not None or from_mesh is not None):
         raise InputError("--height goes with --prism and --regular-prism")
     if box is not None:
@@ -159,22 +175,47 @@ def objects_new(
 def objects_render(
     name: Annotated[str, typer.Argument(help="Object name.")],
     output: Annotated[
-        Path | None, typer.Option("-o", "--output", help="PNG file (default ./NAME.png).")
+        Path | None, typer.Option("-o", "--output", help="PNG or JPEG file, by its suffix "
+                                  "(.png, .jpg, .jpeg) [default: ./NAME.png].")
     ] = None,
     task: Annotated[
         str | None, typer.Option("--task", help="Show only this task's start and goals.")
     ] = None,
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
     """A picture of the object: faces numbered, start contacts red, goal regions blue."""
     from vftwin.authoring.render import render_png
     from vftwin.authoring.store import object_mesh
     from vftwin.storage import atomic_write_bytes
 
-    obj = catalog(catalog_dirs).load(name)
     target = output or Path(f"{name}.png")
-    atomic_write_bytes(target, render_png(obj, object_mesh(obj), task))
+    fmt = IMAGE_FORMATS.get(target.suffix.lower())
+    if fmt is None:
+        raise InputError(f"-o {target}: the picture is written as PNG (.png) or JPEG (.jpg, "
+                         f".jpeg), not {target.suffix or 'a file without a suffix'!r}")
+    obj = catalog(catalog_dirs).load(name)
+    data = render_png(obj, object_mesh(obj), task)
+    if fmt == "JPEG":
+        data = _as_jpeg(data)
+    atomic_write_bytes(target, data)
+    if json_out:
+        emit_json({"object": obj.name, "task": task, "file": str(target), "format": fmt})
+        return
     say(f"wrote {target}")
+
+
+IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG"}
+
+
+def _as_jpeg(png: bytes) -> bytes:
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.open(io.BytesIO(png)).convert("RGB").save(buf, format="JPEG", quality=92)
+    return buf.getvalue()
 
 
 @regions_app.command("add")
@@ -192,6 +233,7 @@ def regions_add(
     ] = None,
     force: ForceOpt = False,
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
     """Add a named convex region on a face (face frame: see `objects show NAME --json`)."""
     from vftwin.authoring.edit import add_region, region_points
@@ -203,7 +245,12 @@ def regions_add(
     spec = add_region(obj, read_spec(folder), name, face, region_points(rect, polygon), force)
     model = save_edited(folder, spec)
     r = model.regions[name]
-    say(f"region {name} on face {face} of {obj_name}: {r.polygon.area * 1e6:.1f} mm²")
+    if json_out:
+        emit_json({"object": obj_name, "region": name, "face": face, "area_m2": r.polygon.area,
+                   "polygon": [list(p) for p in r.polygon.exterior.coords[:-1]]})
+        return
+    say(f"region {name} on face {face} of {obj_name}: {r.polygon.area:.6g} m² "
+        f"({r.polygon.area * 1e6:.1f} mm²)")
 
 
 @regions_app.command("list")
@@ -220,7 +267,7 @@ def regions_list(
             {
                 "name": r.name,
                 "face": r.face,
-                "area": float(round(r.polygon.area, 12)),
+                "area": float(round(r.polygon.area, 12)),  # m²
                 "polygon": [
                     [float(round(u, 9)), float(round(v, 9))]
                     for u, v in r.polygon.exterior.coords[:-1]
@@ -235,9 +282,10 @@ def regions_list(
         say(f"{obj.name} has no regions")
     for row in rows:
         tasks = ", ".join(row["goal_of"]) or "-"
+        pts = " ".join(f"{u:.4g},{v:.4g}" for u, v in row["polygon"])
         say(
-            f"{row['name']:<20} face {row['face']:<4} {row['area'] * 1e6:8.1f} mm²  "
-            f"{len(row['polygon'])} vertices  goal of: {tasks}"
+            f"{row['name']:<20} face {row['face']:<4} {row['area']:.4g} m²  "
+            f"polygon (face frame, m) '{pts}'  goal of: {tasks}"
         )
 
 
@@ -246,6 +294,7 @@ def regions_remove(
     obj_name: Annotated[str, typer.Argument(metavar="OBJECT", help="Object name.")],
     name: Annotated[str, typer.Argument(help="Region name.")],
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
     """Remove a region (not while a task uses it as a goal)."""
     from vftwin.authoring.edit import remove_region
@@ -255,6 +304,9 @@ def regions_remove(
     obj = cat.load(obj_name)
     folder = _folder(cat, obj_name)
     save_edited(folder, remove_region(obj, read_spec(folder), name))
+    if json_out:
+        emit_json({"object": obj_name, "removed": name})
+        return
     say(f"removed region {name} from {obj_name}")
 
 
@@ -266,21 +318,29 @@ def tasks_add(
     distal: Annotated[
         str, typer.Option("--distal", metavar="'x,y,z'", help="Palm-to-fingertip direction.")
     ],
-    d_left: Annotated[float, typer.Option("--d-left", help="Left joint to proximal edge, m.")],
-    d_right: Annotated[float, typer.Option("--d-right", help="Right joint to proximal edge, m.")],
+    d_left: Annotated[float, typer.Option(
+        "--d-left", help="Left finger: distance along the pad from the finger's joint to the "
+        "object's proximal edge, m (docs/model.md).")],
+    d_right: Annotated[float, typer.Option(
+        "--d-right", help="Right finger: the same distance on the right, m (docs/model.md).")],
     goal: Annotated[
         list[str], typer.Option("--goal", metavar="REGION", help="Goal region (repeatable).")
     ],
     z: Annotated[
-        float, typer.Option("--z", help="Pad centre above the left face centre, m.")
+        float, typer.Option("--z", help="Pad centre above the centre of the left face, along the "
+                            "hand normal, m (docs/model.md).")
     ] = 0.0,
     hand: Annotated[str, typer.Option("--hand", help="Hand for the feasibility check.")] = (
         "reference"
     ),
     force: ForceOpt = False,
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
-    """Add a task: a start grasp and goal regions; infeasible start grasps are rejected."""
+    """Add a task: a start grasp and goal regions; infeasible start grasps are rejected.
+
+    What d and z measure, and the limits a start grasp must keep: docs/model.md.
+    """
     from vftwin.authoring.edit import add_task, make_start
     from vftwin.authoring.store import read_spec, save_edited
 
@@ -290,6 +350,11 @@ def tasks_add(
     start = make_start(obj, left_face, distal, d_left, d_right, z)
     spec = add_task(obj, read_spec(folder), name, start, goal, hand, force)
     save_edited(folder, spec)
+    if json_out:
+        emit_json({"task": f"{obj_name}/{name}", "left_face": start.left_face,
+                   "right_face": start.right_face, "d_left": d_left, "d_right": d_right, "z": z,
+                   "goals": list(goal)})
+        return
     say(
         f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
         f"{start.right_face}, goals {', '.join(goal)}"

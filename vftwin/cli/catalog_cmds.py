@@ -57,15 +57,17 @@ def describe(obj: ObjectModel) -> dict[str, Any]:
 
 @objects_app.command("list")
 def objects_list(catalog_dirs: CatalogOpt = None, as_json: JsonOpt = False) -> None:
-    """List the objects on the catalog search path."""
+    """List the objects on the catalog search path: --catalog folders, VFTWIN_CATALOG, your
+    own objects (the per-user data folder, where `objects new` writes), the shipped ones."""
     cat = catalog(catalog_dirs)
     rows = [_summary(cat.load(n)) for n in cat.names()]
     if as_json:
-        emit_json({"objects": rows, "catalog_path": [str(d) for d in cat.dirs]})
+        emit_json({"objects": rows, "catalog_path": [str(d) for d in cat.dirs],
+                   "new_objects_go_to": str(cat.user_dir)})
         return
     t = Table(title="objects")
     for c in ("name", "shape", "faces", "regions", "tasks", "mass_kg", "folder"):
-        t.add_column(c)
+        t.add_column(c, overflow="fold")
     for r in rows:
         t.add_row(
             *(
@@ -74,6 +76,10 @@ def objects_list(catalog_dirs: CatalogOpt = None, as_json: JsonOpt = False) -> N
             )
         )
     stdout.print(t)
+    stdout.print(f"catalog search path: {', '.join(str(d) for d in cat.dirs)}", markup=False,
+                 soft_wrap=True)
+    stdout.print(f"`vftwin objects new` writes into {cat.user_dir}", markup=False,
+                 soft_wrap=True)
 
 
 @objects_app.command("show")
@@ -90,29 +96,27 @@ def objects_show(
     stdout.print(f"[bold]{obj.name}[/bold]  {obj.description}")
     stdout.print(
         f"shape {obj.shape}  mass {obj.mass} kg  friction {obj.friction}  volume "
-        f"{obj.volume * 1e6:.2f} cm^3"
+        f"{obj.volume:.4g} m^3"
     )
     t = Table(title="faces (frame: origin at the centroid, u along the first edge, v = n x u)")
-    for c in ("id", "normal", "area mm^2", "neighbours", "opposite"):
+    for c in ("id", "normal", "area m^2", "neighbours", "opposite"):
         t.add_column(c)
     for f in obj.faces.values():
         t.add_row(
             f.id,
             "[" + ", ".join(f"{x:+.3f}" for x in f.normal) + "]",
-            f"{f.area * 1e6:.1f}",
+            f"{f.area:.4g}",
             " ".join(sorted(obj.adjacency[f.id])),
             str(obj.opposite_face(f.id) or "-"),
         )
     stdout.print(t)
     if obj.regions:
-        t = Table(title="regions (face frame, mm)")
+        t = Table(title="regions (face frame, m; as --polygon takes them)")
         t.add_column("name")
         t.add_column("face")
         t.add_column("polygon")
         for r in obj.regions.values():
-            pts = " ".join(
-                f"({x * 1e3:.1f},{y * 1e3:.1f})" for x, y in r.polygon.exterior.coords[:-1]
-            )
+            pts = " ".join(f"{x:.4g},{y:.4g}" for x, y in r.polygon.exterior.coords[:-1])
             t.add_row(r.name, r.face, pts)
         stdout.print(t)
     stdout.print("tasks: " + (", ".join(t.id for t in obj.tasks.values()) or "none"))
