@@ -1,6 +1,6 @@
 """Help in click's plain words: `--trials INTEGER`, `TASK_ID`, not `<int range>`, `{name}`.
 
-The pinned typer labels every value with its Python type (`<list[Path]>`, `<int range>`),
+Command lists show each command's whole first paragraph. The pinned typer labels every value with its Python type (`<list[Path]>`, `<int range>`),
 and arguments as `{name}`/`[name]` in lower case. Options without an explicit metavar get
 click's classic names here; arguments are shown in upper case, like click does.
 """
@@ -49,6 +49,9 @@ def plain_help(cmd: Any) -> Any:
             _plain_argument(p)
         elif type(p).__name__ == "TyperOption":
             _plain_option(p)
+    if not getattr(cmd, "short_help", None) and getattr(cmd, "help", None):
+        # The whole first paragraph in command lists, not cut at 45 characters with "...".
+        cmd.short_help = " ".join(cmd.help.strip().split("\n\n")[0].split())
     for sub in (getattr(cmd, "commands", None) or {}).values():
         plain_help(sub)
     return cmd
