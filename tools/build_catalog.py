@@ -124,7 +124,7 @@ def build_object(name: str, pobj: dict[str, Any], tasks: list[dict[str, Any]]) -
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    ap.add_argument("--paper", type=Path, default=ROOT.parent / "shared/bench/paper_tasks.json")
+    ap.add_argument("--paper", type=Path, default=ROOT / "tests" / "data" / "paper_tasks.json")
     ap.add_argument("--out", type=Path, default=ROOT / "objects")
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args(argv)

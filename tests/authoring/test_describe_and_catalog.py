@@ -44,9 +44,4 @@ def test_description_is_consistent(name: str) -> None:
 
 
 def test_shipped_catalog_is_up_to_date() -> None:
-    from pathlib import Path
-
-    paper = Path(__file__).resolve().parents[3] / "shared" / "bench" / "paper_tasks.json"
-    if not paper.exists():
-        pytest.skip(f"{paper} not present (CI and sessions have it beside the repo)")
-    assert build_catalog(["--check"]) == 0
+    assert build_catalog(["--check"]) == 0  # against tests/data/paper_tasks.json

@@ -15,12 +15,10 @@ from vftwin.errors import InputError
 from vftwin.model.catalog import Catalog
 
 ROOT = Path(__file__).resolve().parents[2]
-PAPER = ROOT.parent / "shared" / "bench" / "paper_tasks.json"
+PAPER = ROOT / "tests" / "data" / "paper_tasks.json"  # the authors' tasks and plans
 
 
 def paper() -> dict:
-    if not PAPER.exists():
-        pytest.skip(f"{PAPER} not present")
     return json.loads(PAPER.read_text())
 
 

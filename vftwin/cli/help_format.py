@@ -1,8 +1,9 @@
 """Help in click's plain words: `--trials INTEGER`, `TASK_ID`, not `<int range>`, `{name}`.
 
-Command lists show each command's whole first paragraph. The pinned typer labels every value with its Python type (`<list[Path]>`, `<int range>`),
-and arguments as `{name}`/`[name]` in lower case. Options without an explicit metavar get
-click's classic names here; arguments are shown in upper case, like click does.
+Command lists show each command's whole first paragraph. The pinned typer labels every
+value with its Python type (`<list[Path]>`, `<int range>`), and arguments as `{name}` or
+`[name]` in lower case. Options without an explicit metavar get click's classic names
+here; arguments are shown in upper case, like click does.
 """
 
 from __future__ import annotations
