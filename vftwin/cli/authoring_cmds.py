@@ -127,8 +127,8 @@ def objects_new(
     existing = cat.locate(name)
     if existing is not None and cat.is_shipped(existing.parent):
         raise InputError(
-            f"{name} is a shipped object ({existing.parent}); a new object of that name would "
-            "hide it and its tasks: choose another name"
+            f"{name} already exists as a shipped object ({existing.parent}); a new object of "
+            "that name would hide it and its tasks, even with --force: choose another name"
         )
     if existing is not None and not force:
         raise InputError(
@@ -138,7 +138,8 @@ def objects_new(
         from vftwin.cli.app import stderr
 
         stderr.print(f"note: the new {name} in {cat.user_dir} will hide the one in "
-                     f"{existing.parent.parent} (searched later)", markup=False)
+                     f"{existing.parent.parent} (searched later)", markup=False,
+                     soft_wrap=True)
     if (height is not None) and (box is not None or from_mesh is not None):
         raise InputError("--height goes with --prism and --regular-prism")
     if box is not None:
@@ -282,7 +283,7 @@ def regions_list(
         say(f"{obj.name} has no regions")
     for row in rows:
         tasks = ", ".join(row["goal_of"]) or "-"
-        pts = " ".join(f"{u:.4g},{v:.4g}" for u, v in row["polygon"])
+        pts = " ".join(f"{u:.6g},{v:.6g}" for u, v in row["polygon"])
         say(
             f"{row['name']:<20} face {row['face']:<4} {row['area']:.4g} m²  "
             f"polygon (face frame, m) '{pts}'  goal of: {tasks}"

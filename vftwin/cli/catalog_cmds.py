@@ -116,7 +116,7 @@ def objects_show(
         t.add_column("face")
         t.add_column("polygon")
         for r in obj.regions.values():
-            pts = " ".join(f"{x:.4g},{y:.4g}" for x, y in r.polygon.exterior.coords[:-1])
+            pts = " ".join(f"{x:.6g},{y:.6g}" for x, y in r.polygon.exterior.coords[:-1])
             t.add_row(r.name, r.face, pts)
         stdout.print(t)
     stdout.print("tasks: " + (", ".join(t.id for t in obj.tasks.values()) or "none"))
