@@ -96,3 +96,21 @@ def test_campaign_gate_levels(campaign, capsys) -> None:
                       {"task": "c/1", "verdict": "no plan"}]}  # fmt: skip
     assert [f["task"] for f in campaign_gate(fake, "check")["failing"]] == ["b/1", "c/1"]
     assert [f["task"] for f in campaign_gate(fake, "avoid")["failing"]] == ["c/1"]
+
+
+def test_step_numbers_agree_between_plan_and_simulate(campaign, capsys) -> None:
+    """Plan table, simulate table and the progress line all number steps 1..n (0 = grasp)."""
+    plan = campaign / "plans" / (TASK.replace("/", "__") + ".json")
+    n = len(json.loads(plan.read_text())["steps"])
+    rc, out, err = run_cli(capsys, ["plan", TASK])
+    assert rc == 0
+    plan_rows = [ln.split("│")[1].strip() for ln in out.splitlines() if ln.startswith("│")]
+    for args in ([], ["--json"]):
+        rc, out, err = run_cli(capsys, ["simulate", str(plan), *args])
+        assert rc == 0
+        progress = [ln for ln in err.splitlines() if ln.startswith("step ")]
+        assert [ln.split()[1] for ln in progress] == [f"{i}/{n}" for i in range(n + 1)]
+        assert progress[0].endswith("grasp")
+    rc, out, _ = run_cli(capsys, ["simulate", str(plan)])
+    sim_rows = [ln.split("│")[1].strip() for ln in out.splitlines() if ln.startswith("│")]
+    assert plan_rows == sim_rows == [str(i) for i in range(1, n + 1)]

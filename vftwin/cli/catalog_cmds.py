@@ -156,7 +156,7 @@ def tasks_list(
         emit_json({"tasks": rows})
         return
     t = Table(title="tasks")
-    for c in ("id", "start (faces, distal, d_l, d_r, z)", "goals", "reference"):
+    for c in ("id", "start (faces, distal, d_left m, d_right m, z m)", "goals", "reference"):
         t.add_column(c)
     for r in rows:
         s = r["start"]
