@@ -1,6 +1,6 @@
 """A campaign trial replays exactly with the command its report prints; gates exit 5.
 
-Real planner and twin, one short task (hexagonal_prism_short/3: a one-step plan).
+Real planner and twin, one short task (hexagonal_prism_short/3: a short twin trial).
 """
 
 from __future__ import annotations

@@ -98,13 +98,16 @@ def objects_show(
         f"shape {obj.shape}  mass {obj.mass} kg  friction {obj.friction}  volume "
         f"{obj.volume:.4g} m^3"
     )
-    t = Table(title="faces (frame: origin at the centroid, u along the first edge, v = n x u)")
-    for c in ("id", "normal", "area m^2", "neighbours", "opposite"):
+    stdout.print("faces (frame: origin at the centroid, u along the first edge, v = n x u; "
+                 "regions are written in it)", markup=False, soft_wrap=True)
+    t = Table()
+    for c in ("id", "normal", "u axis", "area m^2", "neighbours", "opposite"):
         t.add_column(c)
     for f in obj.faces.values():
         t.add_row(
             f.id,
             "[" + ", ".join(f"{x:+.3f}" for x in f.normal) + "]",
+            "[" + ", ".join(f"{x:+.3f}" for x in f.u_axis) + "]",
             f"{f.area:.4g}",
             " ".join(sorted(obj.adjacency[f.id])),
             str(obj.opposite_face(f.id) or "-"),
