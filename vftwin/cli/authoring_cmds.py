@@ -236,7 +236,10 @@ def regions_add(
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Add a named convex region on a face (face frame: see `objects show NAME --json`)."""
+    """Add a named convex region on a face (face frame: see `objects show NAME --json`).
+
+    A task's goal is reached when both contact regions lie in goal regions: docs/model.md.
+    """
     from vftwin.authoring.edit import add_region, region_points
     from vftwin.authoring.store import read_spec, save_edited
 
