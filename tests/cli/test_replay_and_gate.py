@@ -35,10 +35,10 @@ def test_report_prints_a_replay_command_that_reproduces_each_trial(campaign, cap
     records = [json.loads(x) for x in (campaign / "trials.jsonl").read_text().splitlines()]
     summary = json.loads((campaign / "summary.json").read_text())
     report = (campaign / "report.md").read_text()
-    (row,) = summary["tasks"]
-    assert [t["trial"] for t in row["replay"]] == [0, 1]
+    replay = summary["replay"][TASK]
+    assert [t["trial"] for t in replay] == [0, 1]
     rec = next(r for r in records if r["trial"] == 1)
-    cmd = next(t["command"] for t in row["replay"] if t["trial"] == 1)
+    cmd = next(t["command"] for t in replay if t["trial"] == 1)
     assert f"`{cmd}`" in report  # printed beside the trial
     argv = shlex.split(cmd)
     assert argv[:2] == ["vftwin", "simulate"] and "--noise" in argv  # stress: sampled params

@@ -173,7 +173,7 @@ def markdown(summary: dict[str, Any]) -> str:
         out += ["## Dropped trials (seeds to replay)", ""]
         out += [f"- `{r['task']}`: {', '.join(map(str, r['dropped_seeds']))}" for r in replay]
         out.append("")
-    trials = [(r["task"], t) for r in summary["tasks"] for t in r.get("replay", [])]
+    trials = [(task, t) for task, ts in (summary.get("replay") or {}).items() for t in ts]
     if trials:
         out += ["## Every trial and the command that replays it", "",
                 "Each command reruns that trial exactly (same plan, arm, seed and sampled "

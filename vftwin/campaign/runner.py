@@ -222,23 +222,25 @@ class Campaign:
             **summarise(self.settings, self.plans, records),
             "files": {k: str(Path(self.cfg.out) / v) for k, v in FILES.items()},
         }
-        self._add_replays(summary["tasks"], records)
+        summary["replay"] = self._replays(tasks, records)
         write_report(Path(self.cfg.out), summary, records)
         return summary
 
-    def _add_replays(self, task_rows: list[dict[str, Any]], records: list[dict]) -> None:
-        """Beside every recorded trial, the `vftwin simulate` command that replays it."""
-        by_task: dict[str, list[dict]] = {}
+    def _replays(self, tasks: list[str], records: list[dict]) -> dict[str, list[dict]]:
+        """Per task, every recorded trial with the `vftwin simulate` command that replays it."""
+        by_task: dict[str, list[dict]] = {t: [] for t in tasks}
         for r in records:
             by_task.setdefault(r["task"], []).append(r)
-        for row in task_rows:
-            plan_file = self.store.plan_path(row["task"])
-            row["replay"] = [
+        return {
+            t: [
                 {"trial": r["trial"], "seed": r["seed"], "outcome": trial_outcome(r),
-                 "command": replay_command(self.cfg.out, plan_file, self.settings["arm"],
-                                           r["seed"], bool(r.get("nominal")))}
-                for r in sorted(by_task.get(row["task"], []), key=lambda r: r["trial"])
+                 "command": replay_command(self.cfg.out, self.store.plan_path(t),
+                                           self.settings["arm"], r["seed"],
+                                           bool(r.get("nominal")))}
+                for r in sorted(rs, key=lambda r: r["trial"])
             ]
+            for t, rs in by_task.items()
+        }
 
     def _prepare(self) -> tuple[list[str], set[tuple[str, int]], int]:
         """Settings in force, plans to reuse, what is done already; (tasks, done, retried)."""
