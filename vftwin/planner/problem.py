@@ -137,8 +137,9 @@ class Problem:
             w = self.space.grasps[s.grasp].width
             raise InfeasibleError(
                 f"start grasp: no finger angles within the joint limits hold an object "
-                f"{w * 1e3:.1f} mm wide at d_left = {s.d_left} m, d_right = {s.d_right} m "
-                f"(theta_left <= {h.theta_left_max} rad, theta_right >= {h.theta_right_min} rad)",
+                f"{w:.4g} m wide at d_left = {s.d_left} m, d_right = {s.d_right} m "
+                f"(theta_left <= {h.theta_left_max} rad, theta_right >= {h.theta_right_min} rad; "
+                "docs/model.md section 5)",
                 where,
             )
 
