@@ -139,7 +139,7 @@ def test_disable_constraint_is_general_and_repeatable(capsys, tmp_path):
     rc, _, err = run_cli(capsys, ["plan", "square_prism/3", "--disable-constraint", "nope"])
     assert rc == 2 and "no constraint named 'nope'" in err
     rc, _, err = run_cli(capsys, ["plan", "square_prism/3", "--allow-after-pivot"])
-    assert rc != 0 and "--allow-after-pivot" in err  # gone: a usage error
+    assert rc == 2 and "--allow-after-pivot" in err  # gone: a usage error
 
 
 def test_plugins_list_shows_each_primitives_executor(capsys):

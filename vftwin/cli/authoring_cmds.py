@@ -80,7 +80,8 @@ def objects_new(
     ] = None,
     mass: Annotated[float | None, typer.Option("--mass", help="Mass, kg.")] = None,
     density: Annotated[
-        float | None, typer.Option("--density", help="Density, kg/m^3 (default 1000).")
+        float | None, typer.Option("--density", help="Density, kg/m^3, when --mass is not given "
+                                   "[default: 1000].")
     ] = None,
     friction: Annotated[float, typer.Option("--friction", help="Object lateral friction.")] = 1.0,
     description: Annotated[str, typer.Option("--description", help="Free text.")] = "",
@@ -98,7 +99,12 @@ def objects_new(
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Create a catalog object: faces, convex mesh, mass properties and a preview picture."""
+    """Create a catalog object: faces, convex mesh, mass properties and a preview picture.
+
+    It goes into the first --catalog folder (or VFTWIN_CATALOG's), else into your own
+    catalog in the per-user data folder (`vftwin objects list` shows where), never into
+    the shipped catalog. A shipped object's name is refused.
+    """
     from vftwin.authoring import build
     from vftwin.authoring.describe import describe_object
     from vftwin.authoring.store import write_new_object
@@ -119,12 +125,23 @@ def objects_new(
             "give exactly one of --box, --prism, --regular-prism, --from-mesh"
             + (f" (got {', '.join(kinds)})" if kinds else "")
         )
-    cat = catalog(catalog_dirs)
+    cat = catalog(catalog_dirs, must_exist=False)  # a new --catalog folder is created
     existing = cat.locate(name)
+    if existing is not None and cat.is_shipped(existing.parent):
+        raise InputError(
+            f"{name} already exists as a shipped object ({existing.parent}); a new object of "
+            "that name would hide it and its tasks, even with --force: choose another name"
+        )
     if existing is not None and not force:
         raise InputError(
             f"object {name} already exists in {existing.parent.parent}; pass --force to replace it"
         )
+    if existing is not None and existing.parent.parent.resolve() != cat.user_dir.resolve():
+        from vftwin.cli.app import stderr
+
+        stderr.print(f"note: the new {name} in {cat.user_dir} will hide the one in "
+                     f"{existing.parent.parent} (searched later)", markup=False,
+                     soft_wrap=True)
     if (height is not None) and (box is not None or from_mesh is not None):
         raise InputError("--height goes with --prism and --regular-prism")
     if box is not None:
@@ -161,7 +178,8 @@ def objects_new(
 def objects_render(
     name: Annotated[str, typer.Argument(help="Object name.")],
     output: Annotated[
-        Path | None, typer.Option("-o", "--output", help="PNG file (default ./NAME.png).")
+        Path | None, typer.Option("-o", "--output", help="PNG or JPEG file, by its suffix "
+                                  "(.png, .jpg, .jpeg) [default: ./NAME.png].")
     ] = None,
     task: Annotated[
         str | None, typer.Option("--task", help="Show only this task's start and goals.")
@@ -170,16 +188,40 @@ def objects_render(
         bool, typer.Option("--names/--no-names", help="Label each region with its name.")
     ] = True,
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
-    """A picture of the object: faces numbered, start contacts red, goal regions blue."""
+    """A picture of the object: faces numbered, region names, start contacts, goal regions."""
     from vftwin.authoring.render import render_png
     from vftwin.authoring.store import object_mesh
     from vftwin.storage import atomic_write_bytes
 
-    obj = catalog(catalog_dirs).load(name)
     target = output or Path(f"{name}.png")
-    atomic_write_bytes(target, render_png(obj, object_mesh(obj), task, region_names=names))
+    fmt = IMAGE_FORMATS.get(target.suffix.lower())
+    if fmt is None:
+        raise InputError(f"-o {target}: the picture is written as PNG (.png) or JPEG (.jpg, "
+                         f".jpeg), not {target.suffix or 'a file without a suffix'!r}")
+    obj = catalog(catalog_dirs).load(name)
+    data = render_png(obj, object_mesh(obj), task, region_names=names)
+    if fmt == "JPEG":
+        data = _as_jpeg(data)
+    atomic_write_bytes(target, data)
+    if json_out:
+        emit_json({"object": obj.name, "task": task, "file": str(target), "format": fmt})
+        return
     say(f"wrote {target}")
+
+
+IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG"}
+
+
+def _as_jpeg(png: bytes) -> bytes:
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.open(io.BytesIO(png)).convert("RGB").save(buf, format="JPEG", quality=92)
+    return buf.getvalue()
 
 
 @regions_app.command("add")
@@ -247,8 +289,12 @@ def regions_add(
     ] = None,
     force: ForceOpt = False,
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
-    """Add a named convex region on a face (face frame: see `objects show NAME --json`)."""
+    """Add a named convex region on a face (face frame: see `objects show NAME --json`).
+
+    A task's goal is reached when both contact regions lie in goal regions: docs/model.md.
+    """
     from vftwin.authoring.edit import add_region, region_points
     from vftwin.authoring.store import edit_entry, save_edited
 
@@ -260,8 +306,11 @@ def regions_add(
                 obj, spec, folder, name, face, rect, polygon, points3d, from_points, color,
                 color_tolerance, transform, tolerance, force, register,
             )
-            for line in lines:
-                say(line)
+            if json_out:
+                emit_json(_report)
+            else:
+                for line in lines:
+                    say(line)
             return
         if face is None:
             raise InputError(
@@ -270,7 +319,12 @@ def regions_add(
         spec = add_region(obj, spec, name, face, region_points(rect, polygon), force)
         model = save_edited(folder, spec)
     r = model.regions[name]
-    say(f"region {name} on face {face} of {obj_name}: {r.polygon.area * 1e6:.1f} mm²")
+    if json_out:
+        emit_json({"object": obj_name, "region": name, "face": face, "area_m2": r.polygon.area,
+                   "polygon": [list(p) for p in r.polygon.exterior.coords[:-1]]})
+        return
+    say(f"region {name} on face {face} of {obj_name}: {r.polygon.area:.6g} m² "
+        f"({r.polygon.area * 1e6:.1f} mm²)")
 
 
 @regions_app.command("list")
@@ -287,7 +341,7 @@ def regions_list(
             {
                 "name": r.name,
                 "face": r.face,
-                "area": float(round(r.polygon.area, 12)),
+                "area": float(round(r.polygon.area, 12)),  # m²
                 "polygon": [
                     [float(round(u, 9)), float(round(v, 9))]
                     for u, v in r.polygon.exterior.coords[:-1]
@@ -302,9 +356,10 @@ def regions_list(
         say(f"{obj.name} has no regions")
     for row in rows:
         tasks = ", ".join(row["goal_of"]) or "-"
+        pts = " ".join(f"{u:.6g},{v:.6g}" for u, v in row["polygon"])
         say(
-            f"{row['name']:<20} face {row['face']:<4} {row['area'] * 1e6:8.1f} mm²  "
-            f"{len(row['polygon'])} vertices  goal of: {tasks}"
+            f"{row['name']:<20} face {row['face']:<4} {row['area']:.4g} m²  "
+            f"polygon (face frame, m) '{pts}'  goal of: {tasks}"
         )
 
 
@@ -313,6 +368,7 @@ def regions_remove(
     obj_name: Annotated[str, typer.Argument(metavar="OBJECT", help="Object name.")],
     name: Annotated[str, typer.Argument(help="Region name.")],
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
     """Remove a region (not while a task uses it as a goal)."""
     from vftwin.authoring.edit import remove_region
@@ -322,6 +378,9 @@ def regions_remove(
     folder = _folder(cat, obj_name)
     with edit_entry(folder) as (obj, spec):
         save_edited(folder, remove_region(obj, spec, name))
+    if json_out:
+        emit_json({"object": obj_name, "removed": name})
+        return
     say(f"removed region {name} from {obj_name}")
 
 
@@ -333,14 +392,18 @@ def tasks_add(
     distal: Annotated[
         str, typer.Option("--distal", metavar="'x,y,z'", help="Palm-to-fingertip direction.")
     ],
-    d_left: Annotated[float, typer.Option("--d-left", help="Left joint to proximal edge, m.")],
-    d_right: Annotated[float, typer.Option("--d-right", help="Right joint to proximal edge, m.")],
+    d_left: Annotated[float, typer.Option(
+        "--d-left", help="Left finger: distance along the pad from the finger's joint to the "
+        "object's proximal edge, m (docs/model.md).")],
+    d_right: Annotated[float, typer.Option(
+        "--d-right", help="Right finger: the same distance on the right, m (docs/model.md).")],
     goal: Annotated[
         list[str] | None,
         typer.Option("--goal", metavar="REGION", help="Goal region (repeatable)."),
     ] = None,
     z: Annotated[
-        float, typer.Option("--z", help="Pad centre above the left face centre, m.")
+        float, typer.Option("--z", help="Pad centre above the centre of the left face, along the "
+                            "hand normal, m (docs/model.md).")
     ] = 0.0,
     hand: Annotated[str, typer.Option("--hand", help="Hand for the feasibility check.")] = (
         "reference"
@@ -356,8 +419,12 @@ def tasks_add(
     ] = None,
     force: ForceOpt = False,
     catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
 ) -> None:
-    """Add a task: a start grasp and goal regions; infeasible start grasps are rejected."""
+    """Add a task: a start grasp and goal regions; infeasible start grasps are rejected.
+
+    What d and z measure, and the limits a start grasp must keep: docs/model.md.
+    """
     from vftwin.authoring.edit import add_task, make_start
     from vftwin.authoring.store import edit_entry, save_edited
 
@@ -371,6 +438,11 @@ def tasks_add(
             goal += made
         spec = add_task(obj, spec, name, start, goal, hand, force)
         save_edited(folder, spec)
+    if json_out:
+        emit_json({"task": f"{obj_name}/{name}", "left_face": start.left_face,
+                   "right_face": start.right_face, "d_left": d_left, "d_right": d_right, "z": z,
+                   "goals": list(goal)})
+        return
     say(
         f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
         f"{start.right_face}, goals {', '.join(goal)}"

@@ -9,10 +9,12 @@ import typer
 from rich.table import Table
 
 from vftwin.cli.app import (
+    MODEL_DOC,
     CatalogOpt,
     DisableConstraintOpt,
     JsonOpt,
     app,
+    at_least,
     emit_json,
     stderr,
     stdout,
@@ -48,11 +50,21 @@ def plan_cmd(
         str, typer.Option("--heuristic", help="unfold | paper | zero | a plugin")
     ] = "unfold",
     weight: Annotated[
-        float, typer.Option("--weight", help="w of weighted-astar (f = g + w h)")
+        float, typer.Option("--weight", help="w of weighted-astar (f = g + w h), > 0",
+                            callback=at_least(0, above=True))
     ] = 1.0,
-    resolution: Annotated[float, typer.Option("--resolution", help="slide/move step, m")] = 0.005,
-    time_limit: Annotated[float | None, typer.Option("--time-limit", help="seconds")] = None,
-    node_budget: Annotated[int, typer.Option("--node-budget", help="max expansions")] = 2_000_000,
+    resolution: Annotated[
+        float, typer.Option("--resolution", help=f"slide/move step, m ({MODEL_DOC})",
+                            callback=at_least(0, above=True))
+    ] = 0.005,
+    time_limit: Annotated[
+        float | None, typer.Option("--time-limit", help="seconds; past it, the best partial plan",
+                                   show_default="none", callback=at_least(0, above=True))
+    ] = None,
+    node_budget: Annotated[
+        int, typer.Option("--node-budget", help="max expansions; past it, the best partial plan",
+                          callback=at_least(1))
+    ] = 2_000_000,
     disable_constraint: DisableConstraintOpt = None,
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="write the plan file here")
@@ -60,7 +72,12 @@ def plan_cmd(
     catalog_dirs: CatalogOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Plan a task: the cheapest sequence of primitives moving both contacts into goal regions."""
+    """Plan a task: the cheapest sequence of primitives moving both contacts into goal regions.
+
+    The model (hand, d, z, primitives, costs, goal test, limits): docs/model.md. Exit 3 when
+    the task has no plan; a plan file written with -o then says so (status infeasible) and
+    `vftwin simulate` refuses it with exit 3.
+    """
     if search == "weighted-astar" and weight == 1.0 and heuristic == "paper":
         weight = 100.0  # the authors' f = g + 100 h
     doc = plan(
@@ -99,9 +116,9 @@ def plan_cmd(
             "primitive",
             "pads L/R",
             "pos. ctl",
-            "d_L mm",
-            "d_R mm",
-            "z mm",
+            "d_left m",
+            "d_right m",
+            "z m",
             "faces",
             "overlap",
         ):
@@ -114,9 +131,9 @@ def plan_cmd(
                 s["primitive"],
                 f"{s['pads']['left']}/{s['pads']['right']}",
                 "+".join(ctl),
-                f"{a['state']['d_left'] * 1e3:.1f}",
-                f"{a['state']['d_right'] * 1e3:.1f}",
-                f"{a['state']['z'] * 1e3:.1f}",
+                f"{a['state']['d_left']:.4f}",
+                f"{a['state']['d_right']:.4f}",
+                f"{a['state']['z']:.4f}",
                 f"{a['state']['left_face']}/{a['state']['right_face']}",
                 f"{a['overlap']['left']:.2f}/{a['overlap']['right']:.2f}",
             )
