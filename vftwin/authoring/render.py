@@ -1,4 +1,4 @@
-"""Preview pictures: two opposite views, faces numbered, start contacts red, goal regions blue.
+"""Preview pictures: two opposite views, faces numbered, start contacts red-orange, goal regions blue (vftwin.palette).
 
 Drawn with matplotlib (Agg, no display) from an orthographic projection of our own: on a convex
 solid the faces that point at the viewer never overlap, so no depth sorting is needed.
@@ -191,7 +191,7 @@ def render_png(
     hand_name: str = "reference",
     region_names: bool = False,
 ) -> bytes:
-    """PNG bytes: the faces numbered, then per task its start contacts (red) and goals (blue).
+    """PNG bytes: the faces numbered, then per task its start contacts (red-orange) and goals (blue).
 
     Two rows: a view from +x -y above and the opposite view from below, so that every face of
     a prism is seen. The first column shows the regions no task uses; with `task`, only it.
@@ -248,7 +248,7 @@ def render_png(
     fig.text(0.5, 0.955, head, ha="center", fontsize=12, fontweight="bold")
     legend = "top row: seen from +x -y, above; bottom row: from -x +y, below; numbers: face ids"
     if len(columns) > 1:
-        legend += "; red: start contacts; blue: goal regions"
+        legend += "; red-orange: start contacts; blue: goal regions"
     if rounded:
         legend += "; dashed: planning faces"
     fig.text(0.5, 0.915, legend, ha="center", fontsize=8.5, color="#333333")
