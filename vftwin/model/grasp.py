@@ -24,6 +24,14 @@ from vftwin.model.objects import ObjectModel, StartGrasp
 LEFT, RIGHT = "left", "right"
 SIDES = (LEFT, RIGHT)
 ND = 9  # state values are rounded to 1e-9 m so equal states hash equal
+# Faces whose normals are within this angle of parallel (or of perpendicular) are treated as
+# exactly so: a scan's faces tilted by a few tenths of a degree make one belt, one grasp per
+# face and direction, not a new grasp (and a new lattice) after every rotation. Authoring
+# makes nearly opposite faces exactly antiparallel (vftwin/authoring/hull.py, 3 degrees);
+# this is the model's side of the same tolerance (docs/formats.md, "Lattice and tolerances").
+FACE_ANGLE_TOL = math.radians(1.0)
+SIN_TOL = math.sin(FACE_ANGLE_TOL)
+COS_TOL = math.cos(FACE_ANGLE_TOL)
 
 
 def rnd(x: float) -> float:
@@ -124,6 +132,7 @@ class GraspSpace:
         self.hand = hand
         self.grasps: list[Grasp] = []
         self._index: dict[tuple, int] = {}
+        self._by_face: dict[str, list[int]] = {}
         self.contact = lru_cache(maxsize=None)(self._contact)
         self.rotation = lru_cache(maxsize=None)(self._rotation)
         self.pivoted = lru_cache(maxsize=None)(self._pivoted)
@@ -141,12 +150,19 @@ class GraspSpace:
         if left_face not in obj.faces:
             raise InfeasibleError(f"face {left_face!r} does not exist", where)
         fl = obj.faces[left_face]
-        if abs(float(u @ fl.normal)) > 1e-6:
+        off = float(u @ fl.normal)
+        if abs(off) > SIN_TOL:
             raise InfeasibleError(
                 "the distal direction must lie in the contacted face (perpendicular to its normal)",
                 where,
             )
-        right = obj.opposite_face(left_face)
+        if abs(off) > 1e-12:
+            u = unit(u - off * fl.normal)  # within FACE_ANGLE_TOL: projected into the face
+        for other in self._by_face.get(left_face, ()):
+            if float(self.grasps[other].distal @ u) > COS_TOL:
+                self._index[k] = other  # the same grasp up to the model's angle tolerance
+                return other
+        right = self.opposite(left_face)
         if right is None:
             raise InfeasibleError(
                 "no parallel face with the opposing normal: this hand cannot grasp it there", where
@@ -167,7 +183,25 @@ class GraspSpace:
         )
         self.grasps.append(g)
         self._index[k] = g.id
+        self._index[(left_face, key(u))] = g.id
+        self._by_face.setdefault(left_face, []).append(g.id)
         return g.id
+
+    def opposite(self, face_id: str) -> str | None:
+        """The face opposite `face_id` (normals antiparallel within FACE_ANGLE_TOL)."""
+        exact = self.obj.opposite_face(face_id)
+        if exact is not None:
+            return exact
+        return self.face_near(-self.obj.faces[face_id].normal)
+
+    def face_near(self, normal: np.ndarray) -> str | None:
+        """The face whose outward normal is closest to `normal`, within FACE_ANGLE_TOL."""
+        best, fid = COS_TOL, None
+        for f_id, f in self.obj.faces.items():
+            c = float(f.normal @ normal)
+            if c > best:
+                best, fid = c, f_id
+        return fid
 
     def start_state(self, start: StartGrasp) -> GraspState:
         gid = self.grasp_id(start.left_face, np.array(start.distal))
@@ -265,7 +299,7 @@ class GraspSpace:
         sign = -1.0 if ccw else 1.0
         best: tuple[float, str] | None = None
         for fid, f in self.obj.faces.items():
-            if fid == g.left_face or abs(float(f.normal @ g.normal_h)) > 1e-6:
+            if fid == g.left_face or abs(float(f.normal @ g.normal_h)) > SIN_TOL:
                 continue
             # signed angle from nl to f.normal about normal_h
             ang = math.atan2(float(np.cross(nl, f.normal) @ g.normal_h), float(nl @ f.normal))
@@ -277,8 +311,8 @@ class GraspSpace:
         alpha, _ = best
         R = rotation_about(g.normal_h, sign * alpha)
         new_distal = R @ g.distal
-        new_left = self.obj.face_with_normal(R @ nl)
-        if new_left is None or self.obj.opposite_face(new_left) is None:
+        new_left = self.face_near(R @ nl)
+        if new_left is None or self.opposite(new_left) is None:
             return None
         ngid = self.grasp_id(new_left, new_distal)
         lo, hi = self.obj.faces[new_left].extent(self.grasps[ngid].distal)

@@ -11,6 +11,7 @@ from vftwin.errors import InfeasibleError, InputError
 from vftwin.model.catalog import Catalog
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
+from vftwin.planner import reuse
 from vftwin.planner.planfile import plan_document
 from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.search import SearchResult, Termination, best_first
@@ -50,13 +51,23 @@ def solve(
         raise InputError(f"--weight must be > 0, got {weight}")
     t0 = started if started is not None else time.perf_counter()
     problem.check_start()
+    reused = list(problem.reused)
     try:
-        hfn = heur.make(problem)
+        if getattr(heur, "reusable", False):
+            hfn, again = reuse.HEURISTICS.get_or_make(
+                (heuristic, problem.reuse_key), lambda: heur.make(problem)
+            )
+            if again:
+                reused.append(f"heuristic:{heuristic}")
+        else:
+            hfn = heur.make(problem)
     except Exception as e:
         from vftwin.errors import PluginError
 
         raise PluginError(f"heuristic {heuristic!r} raised while preparing: {e}") from None
-    return best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
+    r = best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
+    r.stats["reused"] = reused
+    return r
 
 
 def plan(

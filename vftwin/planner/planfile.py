@@ -30,6 +30,21 @@ def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[
     }
 
 
+def step_snap(problem: Problem, prim: Any, before: GraspState, after: GraspState) -> dict:
+    """What the lattice moved each value by in this step (metres): `after` minus the model's
+    landing (a primitive's optional `landing(problem, state)`); zero for primitives that keep
+    the lattice by construction (slides and moves step by the resolution)."""
+    land = getattr(prim, "landing", None)
+    raw = land(problem, before) if land is not None else None
+    if raw is None or raw.grasp != after.grasp:
+        return {"d_left": 0.0, "d_right": 0.0, "z": 0.0}
+    return {
+        "d_left": rnd(after.d_left - raw.d_left),
+        "d_right": rnd(after.d_right - raw.d_right),
+        "z": rnd(after.z - raw.z),
+    }
+
+
 def plan_document(
     problem: Problem,
     result: SearchResult,
@@ -51,6 +66,7 @@ def plan_document(
                 "family": prim.family,
                 "cost": round(float(prim.cost(problem)), 9),
                 **cmd,
+                "snap": step_snap(problem, prim, before, after),
                 "after": snapshot(problem, after),
             }
         )

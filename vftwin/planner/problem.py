@@ -7,9 +7,10 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 from vftwin.errors import InfeasibleError, InputError
-from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
+from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspState
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, any_angles, finger_angles
+from vftwin.model.lattice import Lattice
 from vftwin.model.objects import ObjectModel, Region, Task
 from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
@@ -37,7 +38,10 @@ class Problem:
     def __post_init__(self) -> None:
         if not (0 < self.resolution <= 0.05):
             raise InputError(f"resolution {self.resolution} m must be in (0, 0.05]")
-        self.space = GraspSpace(self.obj, self.hand)
+        from vftwin.planner import reuse
+
+        self.space, space_reused = reuse.grasp_space(self.obj, self.hand)
+        self.reused: list[str] = ["grasp_space"] if space_reused else []
         # cost of one step of each family, in the reference's units: slides and moves are
         # priced per distance (MODEL.md §4: a slide step costs its resolution)
         scale = self.resolution / REFERENCE_RESOLUTION
@@ -45,8 +49,38 @@ class Problem:
         self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
         self.start = self.space.start_state(self.task.start)
         self.uses_last_action = any(c.uses_last_action for c in self.constraints)
-        self.overlap = lru_cache(maxsize=None)(self._overlap)
-        self._goal_boxes: dict[tuple[int, str], list | None] = {}
+        # the state lattice (vftwin/model/lattice.py): primitives landing on a new grasp snap
+        self.lattice = Lattice(self.space, self.resolution, self.start)
+        # actions after which no primitive may follow (their landings are never snapped)
+        self.terminal_actions = frozenset(
+            a for c in self.constraints for a in getattr(c, "ends_plan", ())
+        )
+        key = (reuse.object_key(self.obj), reuse.hand_key(self.hand), reuse.goals_key(self.goals))
+        tables, tables_reused = reuse.TASK_TABLES.get_or_make(
+            key, lambda: {"overlap": lru_cache(maxsize=None)(self._overlap), "goal_boxes": {}}
+        )
+        self.overlap = tables["overlap"]
+        self._goal_boxes: dict[tuple[int, str], list | None] = tables["goal_boxes"]
+        if tables_reused:
+            self.reused.append("goal_tables")
+        self._tables_key = key
+
+    @property
+    def reuse_key(self) -> tuple:
+        """Everything a heuristic's tables may depend on (vftwin/planner/reuse.py)."""
+        return (
+            *self._tables_key,
+            self.lattice.key(),
+            tuple(sorted(self.step_costs.items())),
+            tuple(sorted(c.name for c in self.constraints)),
+            self.min_contact_area,
+            self.goal_tol,
+            self.hand.d_min,
+        )
+
+    def snap(self, s: GraspState, action: str) -> GraspState:
+        """`s` on the lattice, unless `action` ends every plan (nothing is expanded after it)."""
+        return s if action in self.terminal_actions else self.lattice.snap(s)[0]
 
     # -- goal regions ---------------------------------------------------------------------
     def goals_on(self, face: str) -> list[Region]:

@@ -38,6 +38,7 @@ class NothingAfterPivot:
     description: str = "the authors allow no primitive after a pivot"
     default_enabled: bool = True
     uses_last_action: bool = True
+    ends_plan: tuple[str, ...] = ("pivot",)  # nothing follows: the lattice need not snap it
 
     def check(
         self,

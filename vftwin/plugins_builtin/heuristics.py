@@ -24,6 +24,7 @@ class Zero:
     name: str = "zero"
     description: str = "h = 0 (A* becomes uniform-cost search)"
     admissible: bool = True
+    reusable: bool = True
 
     def make(self, problem: Problem) -> HeuristicFn:
         return lambda s, a, pa: 0.0
@@ -48,6 +49,7 @@ class Paper:
         "weighted-astar --weight 100. Not admissible."
     )
     admissible: bool = False
+    reusable: bool = True
 
     def make(self, problem: Problem) -> HeuristicFn:
         sp = problem.space
@@ -83,6 +85,7 @@ class Unfold:
         "combination over walks along the belt"
     )
     admissible: bool = True
+    reusable: bool = True  # depends only on what Problem.reuse_key holds
 
     def make(self, problem: Problem) -> HeuristicFn:
         return _UnfoldBound(problem)
@@ -106,14 +109,15 @@ class _UnfoldBound:
         self.cache: dict[int, tuple[bool, list[tuple[float, float]]]] = {}
         self.pos: dict[int, tuple[int, int]] = {}  # grasp -> (belt id, position)
         self.belts: list[list[int]] = []
-        self.lengths: list[tuple[list[float] | None, list[float] | None]] = []
+        # per belt: the (d_left, d_right) shift of each ccw and each cw rotation, lattice
+        # snap included (vftwin/model/lattice.py: the same for every state on the lattice)
+        self.shifts: list[tuple[list[tuple[float, float]] | None, ...]] = []
         self.slide_cache: dict[tuple, float] = {}
         self.d_iv_cache: dict[tuple, list[tuple[float, float]] | None] = {}
         self.h_cache: dict[GraspState, float] = {}
         self.pivot_cache: dict[tuple, float] = {}
         self.route_cache: dict[tuple, list[tuple[int, float]]] = {}
-        self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]] | None] = {}
-        self._lat: tuple[float, float] | None | bool = False
+        self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]]] = {}
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
 
     # the belt: grasps reached by repeated ccw rotations, in order
@@ -132,16 +136,17 @@ class _UnfoldBound:
         self.belts.append(seq if closed else [gid])
         belt = self.belts[bid]
         m = len(belt)
-        lccw = [sp.rotation(belt[q], True) for q in range(m)]
-        lcw = [sp.rotation(belt[q], False) for q in range(m)]
+        lat = self.p.lattice
+        lccw = [lat.rotation_shift(belt[q], True) for q in range(m)]
+        lcw = [lat.rotation_shift(belt[q], False) for q in range(m)]
         ok_ccw = m > 1 and all(r and r[0] == belt[(q + 1) % m] for q, r in enumerate(lccw))
         ok_cw = m > 1 and all(r and r[0] == belt[(q - 1) % m] for q, r in enumerate(lcw))
-        self.lengths.append(
+        self.shifts.append(
             (
-                [r[2] for r in lccw] if ok_ccw else None,  # type: ignore[index]
-                [r[2] for r in lcw] if ok_cw else None,
+                [(r[1], r[2]) for r in lccw] if ok_ccw else None,  # type: ignore[index]
+                [(r[1], r[2]) for r in lcw] if ok_cw else None,  # type: ignore[index]
             )
-        )  # type: ignore[index]
+        )
         for i, g in enumerate(self.belts[bid]):
             self.pos[g] = (bid, i)
         return self.pos[gid]
@@ -177,39 +182,42 @@ class _UnfoldBound:
                 out.append((lo, hi))
         return faces_ok, out
 
-    def _routes(self, bid: int, i: int, j: int) -> list[tuple[int, float]]:
-        """(rotations, d_left shift) of every walk along the belt from position i to j with
-        at most MAX_WALK rotations (the fewest rotations for each distinct shift), plus one
-        (MAX_WALK + 1, nan) standing for all longer walks. A rotation shifts d exactly
-        (ccw: d_left += l, d_right -= l), whatever slides come between."""
+    def _routes(self, bid: int, i: int, j: int) -> list[tuple[int, float, float]]:
+        """(rotations, d_left shift, d_right shift) of every walk along the belt from position
+        i to j with at most MAX_WALK rotations (the fewest rotations for each distinct shift),
+        plus one (MAX_WALK + 1, nan, nan) standing for all longer walks. On the lattice a
+        rotation shifts d by a known amount (ccw: d_left += l, d_right -= l, then the snap),
+        whatever slides come between."""
         key = (bid, i, j)
         if key in self.route_cache:
             return self.route_cache[key]
-        lccw, lcw = self.lengths[bid]
+        sccw, scw = self.shifts[bid]
         m = len(self.belts[bid])
-        if lccw is None or lcw is None:
+        out: list[tuple[int, float, float]]
+        if sccw is None or scw is None:
             k = min((j - i) % m, (i - j) % m)
-            out = [(k, 0.0 if k == 0 else math.nan)]
+            out = [(k, 0.0, 0.0) if k == 0 else (k, math.nan, math.nan)]
         else:
-            best: dict[float, int] = {}
-            frontier = {(i, 0.0)}
+            best: dict[tuple[float, float], int] = {}
+            frontier = {(i, 0.0, 0.0)}
             seen = set(frontier)
             for r in range(MAX_WALK + 1):
-                for pos, sh in frontier:
+                for pos, shl, shr in frontier:
                     if pos == j:
-                        best.setdefault(sh, r)
+                        best.setdefault((shl, shr), r)
                 nxt = set()
-                for pos, sh in frontier:
-                    for npos, nsh in (
-                        ((pos + 1) % m, rnd(sh + lccw[pos])),
-                        ((pos - 1) % m, rnd(sh - lcw[pos])),
+                for pos, shl, shr in frontier:
+                    a, b = sccw[pos], scw[pos]
+                    for n in (
+                        ((pos + 1) % m, rnd(shl + a[0]), rnd(shr + a[1])),
+                        ((pos - 1) % m, rnd(shl + b[0]), rnd(shr + b[1])),
                     ):
-                        if (npos, nsh) not in seen:
-                            seen.add((npos, nsh))
-                            nxt.add((npos, nsh))
+                        if n not in seen:
+                            seen.add(n)
+                            nxt.add(n)
                 frontier = nxt
-            out = sorted(((r, sh) for sh, r in best.items()))
-            out.append((MAX_WALK + 1, math.nan))
+            out = sorted(((r, sh[0], sh[1]) for sh, r in best.items()))
+            out.append((MAX_WALK + 1, math.nan, math.nan))
         self.route_cache[key] = out
         return out
 
@@ -252,12 +260,12 @@ class _UnfoldBound:
                     continue
                 moves = min(moves, self._moves(max(0.0, lo - t, t - hi), res))
             landings = self._landings(gj) if self.terminal_pivot else None
-            for k, shift in self._routes(bid, i, j):  # sorted by rotations
+            for k, shl, shr in self._routes(bid, i, j):  # sorted by rotations
                 if self.rot * k >= best:
                     break
-                known = not math.isnan(shift)
-                dl = rnd(s.d_left + shift) if known else s.d_left
-                dr = rnd(s.d_right - shift) if known else s.d_right
+                known = not math.isnan(shl)
+                dl = rnd(s.d_left + shl) if known else s.d_left
+                dr = rnd(s.d_right + shr) if known else s.d_right
                 # the pads must also slide into the goals' distal extent at grasp gj
                 slides = self._slides(GraspState(gj, dl, dr, s.z)) if known else 0.0
                 here = pivot_branch
@@ -271,76 +279,46 @@ class _UnfoldBound:
                 best = min(best, self.rot * k + here)
         return best
 
-    def _lattice(self) -> tuple[float, float] | None:
-        """(t offset, d_left offset) of the lattice the pads' height and d_left live on, or
-        None when rotations can leave it (a face length that is not a multiple of the
-        resolution) - then the pivot bound below is not used."""
-        if self._lat is not False:
-            return self._lat  # type: ignore[return-value]
-        p, res = self.p, self.p.resolution
-        lat = None
-        bid, _ = self._belt(p.start.grasp)
-        ok = True
-        for gid in self.belts[bid]:
-            r = p.space.rotation(gid, True)
-            if r is not None and abs(r[2] / res - round(r[2] / res)) > 1e-6:
-                ok = False
-            g = p.space.grasps[gid]
-            g0 = p.space.grasps[p.start.grasp]
-            if abs(g.t_centre - g0.t_centre) > 1e-9:
-                ok = False
-        if ok:
-            g0 = p.space.grasps[p.start.grasp]
-            lat = ((g0.t_centre + p.start.z) % res, p.start.d_left % res)
-        self._lat = lat
-        return lat
-
-    def _landings(self, gid: int) -> dict[float, tuple[list[float], list[float]]] | None:
+    def _landings(self, gid: int) -> dict[float, tuple[list[float], list[float]]]:
         """For each pad height t on the lattice from which a pivot at grasp `gid` can put both
         contacts inside goals: the d_left values that land the left contact and the d_right
-        values that land the right one (for some d_left). The pivot's own limits included;
-        None = no bound (off-lattice states)."""
+        values that land the right one (for some d_left). Every state the search expands is on
+        the lattice of its grasp (vftwin/model/lattice.py), so these lists are exhaustive."""
         if gid in self.landing_cache:
             return self.landing_cache[gid]
-        lat = self._lattice()
-        out: dict[float, tuple[list[float], list[float]]] | None = None
-        if lat is not None:
-            p, sp, res = self.p, self.p.space, self.p.resolution
-            hand, g = p.hand, sp.grasps[gid]
-            tol = 1 - p.goal_tol
-            t_lo = g.t_min + hand.pivot_clearance
-            ts = [lat[0] + k * res for k in range(int((g.t_max - lat[0]) // res) + 2)]
-            ts += [lat[0] - k * res for k in range(1, int((lat[0] - g.t_min) // res) + 2)]
-            ds = [rnd(lat[1] + k * res) for k in range(int(hand.d_max // res) + 2)]
-            ds = [d for d in ds if hand.d_min - 1e-9 <= d <= hand.d_max + 1e-9]
-            out = {}
-            for t in ts:
-                if t < t_lo - 1e-9 or t > g.t_max + 1e-9:
+        out: dict[float, tuple[list[float], list[float]]] = {}
+        p, sp, lat = self.p, self.p.space, self.p.lattice
+        hand, g = p.hand, sp.grasps[gid]
+        tol = 1 - p.goal_tol
+        t_lo = g.t_min + hand.pivot_clearance
+        ts = lat.values(gid, "t", t_lo - 1e-9, g.t_max + 1e-9)
+        dls = lat.values(gid, "d_left", hand.d_min - 1e-9, hand.d_max + 1e-9)
+        drs = lat.values(gid, "d_right", hand.d_min - 1e-9, hand.d_max + 1e-9)
+        for t in ts:
+            z = rnd(t - g.t_centre)
+            left, centres = [], {}
+            for d in dls:
+                r = sp.pivoted(GraspState(gid, d, d, z))
+                if r is None:
                     continue
-                z = rnd(t - g.t_centre)
-                left, centres = [], {}
-                for d in ds:
-                    r = sp.pivoted(GraspState(gid, d, d, z))
-                    if r is None:
-                        continue
-                    new = r[0]
-                    if p.overlap(new.grasp, "left", new.d_left, new.z) >= tol:
-                        left.append(d)
-                    c = sp.contact(gid, "left", d, z)
-                    centres.setdefault(_centre_key(c), d)  # the right result depends on it only
-                if not left:
-                    continue
-                right = set()
-                for dl in centres.values():
-                    for d in ds:
-                        r = sp.pivoted(GraspState(gid, dl, d, z))
-                        if (
-                            r is not None
-                            and p.overlap(r[0].grasp, "right", r[0].d_right, r[0].z) >= tol
-                        ):
-                            right.add(d)
-                if right:
-                    out[round(t, 9)] = (left, sorted(right))
+                new = r[0]
+                if p.overlap(new.grasp, "left", new.d_left, new.z) >= tol:
+                    left.append(d)
+                c = sp.contact(gid, "left", d, z)
+                centres.setdefault(_centre_key(c), d)  # the right result depends on it only
+            if not left:
+                continue
+            right = set()
+            for dl in centres.values():
+                for d in drs:
+                    r = sp.pivoted(GraspState(gid, dl, d, z))
+                    if (
+                        r is not None
+                        and p.overlap(r[0].grasp, "right", r[0].d_right, r[0].z) >= tol
+                    ):
+                        right.add(d)
+            if right:
+                out[round(t, 9)] = (left, sorted(right))
         self.landing_cache[gid] = out
         return out
 

@@ -22,15 +22,21 @@ class Pivot:
     def cost(self, problem: Problem) -> float:
         return problem.step_costs[self.family]
 
-    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+    def landing(self, problem: Problem, state: GraspState) -> GraspState | None:
+        """Where the model puts the object, before the lattice snap."""
         sp, hand = problem.space, problem.hand
         g = sp.grasps[state.grasp]
         if g.t_centre + state.z - g.t_min < hand.pivot_clearance - EPS:
             return None  # MODEL.md: needs z >= 6 cm - H/2
         r = sp.pivoted(state)
-        if r is None:
+        return None if r is None else r[0]
+
+    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+        sp, hand = problem.space, problem.hand
+        raw = self.landing(problem, state)
+        if raw is None:
             return None
-        new, _ = r
+        new = problem.snap(raw, self.name)
         ng = sp.grasps[new.grasp]
         for side in SIDES:
             lo, hi = problem.obj.faces[ng.face(side)].extent(ng.distal)

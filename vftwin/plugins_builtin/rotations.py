@@ -21,20 +21,27 @@ class Rotate:
     def cost(self, problem: Problem) -> float:
         return problem.step_costs[self.family]
 
-    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+    def landing(self, problem: Problem, state: GraspState) -> GraspState | None:
+        """Where the model's rule puts the object, before the lattice snap."""
         r = problem.space.rotation(state.grasp, self.ccw)
         if r is None:
             return None
         gid, _alpha, length = r
         sign = 1.0 if self.ccw else -1.0
         old, new = problem.space.grasps[state.grasp], problem.space.grasps[gid]
-        nxt = GraspState(
+        return GraspState(
             gid,
             rnd(state.d_left + sign * length),
             rnd(state.d_right - sign * length),
             # the pads keep their height in the hand; z is measured from the new left face
             rnd(state.z + old.t_centre - new.t_centre),
         )
+
+    def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
+        raw = self.landing(problem, state)
+        if raw is None:
+            return None
+        nxt = problem.snap(raw, self.name)
         if problem.angles(nxt) is None:
             return None
         return nxt

@@ -1,0 +1,86 @@
+"""What planning reuses between plans: everything that depends only on the object, the hand
+and the model is built once per process and shared, keyed by content (not by name).
+
+* `grasp_space`: the grasps of an object by a hand with their cached contact regions,
+  rotations and pivot landings, keyed by the object's faces and the hand file's content.
+* `task_tables`: goal overlaps and goal boxes, keyed by that and the goal regions.
+* `heuristic_tables`: a heuristic's prepared tables (unfold's belts, walks and pivot
+  landings), keyed by all of the above, the lattice, the costs and the constraints.
+
+Each table is a bounded LRU, so a benchmark over hundreds of objects does not grow without
+limit. A plan says what it reused in `stats["reused"]`; `time_s` counts everything else.
+Changing a file changes its content key, so a cache can never serve a stale object or hand.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+from typing import Any, TypeVar
+
+from vftwin.model.grasp import GraspSpace
+from vftwin.model.hand import Hand
+from vftwin.model.objects import ObjectModel, Region
+
+T = TypeVar("T")
+
+
+class LRU:
+    """A small least-recently-used map."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.data: OrderedDict[Hashable, Any] = OrderedDict()
+
+    def get_or_make(self, key: Hashable, make: Callable[[], T]) -> tuple[T, bool]:
+        if key in self.data:
+            self.data.move_to_end(key)
+            return self.data[key], True
+        v = make()
+        self.data[key] = v
+        if len(self.data) > self.size:
+            self.data.popitem(last=False)
+        return v, False
+
+    def clear(self) -> None:
+        self.data.clear()
+
+
+SPACES = LRU(16)
+TASK_TABLES = LRU(64)
+HEURISTICS = LRU(64)
+
+
+def _digest(x: Any) -> str:
+    return hashlib.sha1(json.dumps(x, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def object_key(obj: ObjectModel) -> str:
+    """The content key of an object's geometry (its faces), computed once per model."""
+    k = getattr(obj, "_vftwin_content_key", None)
+    if k is None:
+        faces = {fid: (f.normal.round(12).tolist(), f.vertices.round(12).tolist())
+                 for fid, f in obj.faces.items()}
+        k = _digest(faces)
+        obj._vftwin_content_key = k  # type: ignore[attr-defined]
+    return k
+
+
+def hand_key(hand: Hand) -> str:
+    return _digest(hand.spec or hand.__dict__)
+
+
+def goals_key(goals: list[Region]) -> str:
+    return _digest([(g.name, g.face, list(g.polygon.exterior.coords)) for g in goals])
+
+
+def grasp_space(obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, bool]:
+    return SPACES.get_or_make((object_key(obj), hand_key(hand)), lambda: GraspSpace(obj, hand))
+
+
+def clear() -> None:
+    """Forget everything (tests, benchmarks of cold planning)."""
+    for c in (SPACES, TASK_TABLES, HEURISTICS):
+        c.clear()
