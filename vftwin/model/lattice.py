@@ -14,8 +14,10 @@ along the hand normal in the object frame, `t_centre + z`; rotations keep it): g
 * Grasps reached from it by rotations (breadth-first, ccw before cw) take the anchor the
   rotation transports exactly (`d_left + l`, `d_right - l`, same t), so on the paper's objects
   (all lengths multiples of 5 mm) nothing is ever snapped.
-* Any other grasp (reached by a pivot or a plugin primitive) is anchored at its face's edges:
-  `d` counted in steps from the proximal edge, the pad height in steps above the table.
+* Any other belt of grasps (reached by a pivot or a plugin primitive) has its root grasp (the
+  least by face id and distal direction) anchored at its face's edges, `d` counted in steps
+  from the proximal edge and the pad height in steps above the table, and the rest of the
+  belt transported from it the same way. So rotations never snap the pad height.
 
 `snap(state)` moves each value to the nearest grid value of its grasp (at most half a step,
 ties upward) and returns the snap; values within 1e-9 m of a grid value are kept as they are.
@@ -71,7 +73,7 @@ class Lattice:
         self.anchors: dict[int, tuple[float, float, float]] = {
             start.grasp: (start.d_left, start.d_right, g0.t_centre + start.z)
         }
-        self._rotation_component(start.grasp)
+        self._propagate(start.grasp)
 
     def key(self) -> tuple:
         """What this lattice depends on besides the object, hand and resolution: the start
@@ -79,7 +81,20 @@ class Lattice:
         a = self.anchors[self.start.grasp]
         return (self.start.grasp, self.res) + tuple(round(x / self.res % 1.0, 6) % 1.0 for x in a)
 
-    def _rotation_component(self, gid: int) -> None:
+    def _component(self, gid: int) -> list[int]:
+        """The grasps rotations reach from `gid` (either way), breadth-first."""
+        seen, q = [gid], deque([gid])
+        while q:
+            g = q.popleft()
+            for ccw in (True, False):
+                r = self.space.rotation(g, ccw)
+                if r is not None and r[0] not in seen:
+                    seen.append(r[0])
+                    q.append(r[0])
+        return seen
+
+    def _propagate(self, gid: int) -> None:
+        """Anchor every grasp rotations reach from `gid` (anchored) by exact transport."""
         q = deque([gid])
         while q:
             g = q.popleft()
@@ -96,8 +111,18 @@ class Lattice:
         """(d_left, d_right, t) anchor of a grasp's grid."""
         a = self.anchors.get(gid)
         if a is None:
-            g = self.space.grasps[gid]
-            a = self.anchors[gid] = (0.0, 0.0, g.t_min)  # counted from the face's edges
+            # a belt the start does not reach by rotations: its root (the same whatever order
+            # the search meets it in) is counted from its face's edges, the rest transported
+            comp = self._component(gid)
+            sp = self.space
+            root = min(
+                comp,
+                key=lambda k: (sp.grasps[k].left_face, tuple(round(float(x), 6)
+                                                              for x in sp.grasps[k].distal)),
+            )
+            self.anchors[root] = (0.0, 0.0, sp.grasps[root].t_min)
+            self._propagate(root)
+            a = self.anchors[gid]
         return a
 
     def snap(self, s: GraspState) -> tuple[GraspState, Snap]:

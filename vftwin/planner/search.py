@@ -19,6 +19,7 @@ from vftwin.planner.problem import Problem
 from vftwin.plugin_types import HeuristicFn, Strategy
 
 SOLVED, PARTIAL, INFEASIBLE = "solved", "partial", "infeasible"
+INF = float("inf")
 
 
 @dataclass
@@ -93,11 +94,13 @@ def best_first(
     g_best: dict[Key, float] = {k0: 0.0}
     last_of: dict[Key, str | None] = {k0: None}
     parent: dict[Key, tuple[Key, str] | None] = {k0: None}
-    heap: list[tuple[float, float, int, Key]] = [
-        (prio(0.0, h_of(start, None, None), weight), 0.0, 0, k0)
-    ]
+    h0 = h_of(start, None, None)
+    # h = inf is a proof that no plan continues from a state (a dead end): never queued
+    heap: list[tuple[float, float, int, Key]] = (
+        [(prio(0.0, h0, weight), 0.0, 0, k0)] if h0 != INF else []
+    )
     counter = 1
-    expanded = generated = reopened = 0
+    expanded = generated = reopened = dead_ends = 0
     best_partial: tuple[float, Key] = (problem.objective(start, 0.0), k0)
     stop_reason = None
 
@@ -109,7 +112,9 @@ def best_first(
         state = key[0]
         last = last_of[key]
         if problem.is_goal(state):
-            return _result(SOLVED, key, parent, g_best, expanded, generated, reopened, t0, "")
+            r = _result(SOLVED, key, parent, g_best, expanded, generated, reopened, t0, "")
+            r.stats["dead_ends"] = dead_ends
+            return r
         stop_reason = term.reason(expanded, t0)
         if stop_reason:
             break
@@ -147,18 +152,23 @@ def best_first(
             g_best[ck] = ng
             parent[ck] = (key, prim.name)
             last_of[ck] = prim.name
-            f = prio(ng, h_of(child, prim.name, last), weight)
-            heapq.heappush(heap, (f, -ng, counter, ck))
-            counter += 1
             obj = problem.objective(child, ng)
             if obj < best_partial[0]:
                 best_partial = (obj, ck)
+            hc = h_of(child, prim.name, last)
+            if hc == INF:
+                dead_ends += 1
+                continue
+            f = prio(ng, hc, weight)
+            heapq.heappush(heap, (f, -ng, counter, ck))
+            counter += 1
     if stop_reason is None:
         # no plan: return the start; the closest state found is kept in the statistics
         msg = "search space exhausted: no sequence of primitives reaches the goal regions"
         closest = _result(INFEASIBLE, best_partial[1], parent, g_best, expanded, generated,
                           reopened, t0, msg)
         r = _result(INFEASIBLE, k0, parent, g_best, expanded, generated, reopened, t0, msg)
+        r.stats["dead_ends"] = dead_ends
         r.stats["closest"] = {
             "actions": closest.actions,
             "cost": closest.cost,
@@ -166,7 +176,9 @@ def best_first(
         }
         return r
     msg = f"{stop_reason}; returning the best state by the paper's objective"
-    return _result(PARTIAL, best_partial[1], parent, g_best, expanded, generated, reopened, t0, msg)
+    r = _result(PARTIAL, best_partial[1], parent, g_best, expanded, generated, reopened, t0, msg)
+    r.stats["dead_ends"] = dead_ends
+    return r
 
 
 def _result(

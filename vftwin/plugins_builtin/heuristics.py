@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 from itertools import product
 
-from shapely import Point, Polygon
+from shapely import Point, Polygon, box
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState, rnd
@@ -116,6 +116,7 @@ class _UnfoldBound:
         self.d_iv_cache: dict[tuple, list[tuple[float, float]] | None] = {}
         self.h_cache: dict[GraspState, float] = {}
         self.pivot_cache: dict[tuple, float] = {}
+        self.move_windows: dict[int, tuple[float, float]] = {}
         self.route_cache: dict[tuple, list[tuple[int, float]]] = {}
         self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]]] = {}
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
@@ -151,6 +152,18 @@ class _UnfoldBound:
             self.pos[g] = (bid, i)
         return self.pos[gid]
 
+    def _move_window(self, bid: int) -> tuple[float, float]:
+        """The widest pad-height window in which a move is possible on some grasp of a belt."""
+        w = self.move_windows.get(bid)
+        if w is None:
+            sp, hand = self.p.space, self.p.hand
+            gs = [sp.grasps[g] for g in self.belts[bid]]
+            w = self.move_windows[bid] = (
+                min(g.t_min for g in gs) + hand.move_clearance,
+                max(g.t_max for g in gs) - hand.pad_height / 2,
+            )
+        return w
+
     def _z_intervals(self, gid: int) -> tuple[bool, list[tuple[float, float]]]:
         """Pad-centre heights (object frame, along n_h) at which both fingers can be in a goal
         region at grasp `gid`: one interval per pair of goals; and whether both contacted faces
@@ -169,10 +182,10 @@ class _UnfoldBound:
                 if sp.face_st_box(gid, side) is not None:
                     lo = ga + h / 2 if ga > a + 1e-9 else -INF
                     hi = gb - h / 2 if gb < b - 1e-9 else INF
-                else:
-                    lo, hi = -INF, INF  # the band's reach varies along the face: no bound
-                if lo <= hi + 1e-12:
-                    ivs.append((lo, hi))
+                    if lo <= hi + 1e-12:
+                        ivs.append((lo, hi))
+                else:  # the band's reach varies along the face: test the lattice heights
+                    ivs += self._strip_intervals(gid, side, goal)
             per_side.append(ivs)
         faces_ok = all(self.p.goals_on(g.face(side)) for side in SIDES)
         out = []
@@ -181,6 +194,36 @@ class _UnfoldBound:
             if lo <= hi + 1e-12:
                 out.append((lo, hi))
         return faces_ok, out
+
+    def _strip_intervals(self, gid: int, side: str, goal) -> list[tuple[float, float]]:
+        """For faces that are not rectangles in the hand's axes: the runs of lattice heights t
+        at which the part of the contact every d in [d_min, d_max] shares (the pad band over
+        the face's first L_f - d_max along distal) lies inside the goal, up to the goal test's
+        tolerance. A necessary condition for the contact to be inside it."""
+        p, sp = self.p, self.p.space
+        hand, g = p.hand, sp.grasps[gid]
+        L, h = hand.finger_length, hand.pad_height
+        strip = L - hand.d_max
+        if strip <= 1e-9 or not any(c.name == "workspace" for c in p.constraints):
+            return [(-INF, INF)]
+        face = p.obj.faces[g.face(side)]
+        a, b = face.extent(g.normal_h)
+        s0 = sp.proximal_edge(gid, side)
+        tol_area = p.goal_tol * L * h
+        runs: list[tuple[float, float]] = []
+        cur: list[float] = []
+        for t in p.lattice.values(gid, "t", a - h / 2, b + h / 2) + [INF]:
+            ok = False
+            if t != INF:
+                band = sp._face_poly(gid, side, box(s0, t - h / 2, s0 + strip, t + h / 2))
+                part = band.intersection(face.polygon)
+                ok = part.is_empty or part.difference(goal.polygon).area <= tol_area
+            if ok:
+                cur.append(t)
+            elif cur:
+                runs.append((cur[0], cur[-1]))
+                cur = []
+        return runs
 
     def _routes(self, bid: int, i: int, j: int) -> list[tuple[int, float, float]]:
         """(rotations, d_left shift, d_right shift) of every walk along the belt from position
@@ -240,8 +283,11 @@ class _UnfoldBound:
         piv_moves = self._moves(max(0.0, g.t_min + self.p.hand.pivot_clearance - t), res)
         pivot_branch = self.pivot + self.move * piv_moves if self.terminal_pivot else self.pivot
         best = INF if self.terminal_pivot else self.pivot
-        move_lo = g.t_min + self.p.hand.move_clearance
-        move_hi = g.t_max - self.p.hand.pad_height / 2
+        # moves keep the pads within [t_min + clearance, t_max - pad/2] (MODEL.md §3) of the
+        # grasp they start from; rotations keep the pads' height t. Outside that window on
+        # every grasp of the belt no move is ever possible: t stays as it is (until a pivot).
+        move_lo, move_hi = self._move_window(bid)
+        frozen = t < move_lo - 1e-9 or t > move_hi + 1e-9
         for j, gj in enumerate(belt):
             if gj not in self.cache:
                 self.cache[gj] = self._z_intervals(gj)
@@ -254,9 +300,8 @@ class _UnfoldBound:
                 if lo - 1e-9 <= t <= hi + 1e-9:
                     moves = 0
                     break
-                # moves keep the pads within [t_min + clearance, t_max - pad/2] (MODEL.md §3)
                 lo, hi = max(lo, move_lo), min(hi, move_hi)
-                if t < move_lo - 1e-9 or t > move_hi + 1e-9 or lo > hi + 1e-9:
+                if frozen or lo > hi + 1e-9:
                     continue
                 moves = min(moves, self._moves(max(0.0, lo - t, t - hi), res))
             landings = self._landings(gj) if self.terminal_pivot else None
@@ -272,7 +317,7 @@ class _UnfoldBound:
                 if landings is not None:
                     key = (gj, round(t, 9), (dl, dr) if known else None)
                     if key not in self.pivot_cache:
-                        self.pivot_cache[key] = self._pivot_bound(landings, t, key[2])
+                        self.pivot_cache[key] = self._pivot_bound(landings, t, key[2], frozen)
                     here = self.pivot_cache[key]
                 if moves < INF:
                     here = min(here, self.move * moves + slides)
@@ -327,12 +372,16 @@ class _UnfoldBound:
         landings: dict[float, tuple[list[float], list[float]]],
         t: float,
         d: tuple[float, float] | None,
+        frozen: bool = False,
     ) -> float:
         """25 + the fewest moves to a height from which a pivot lands both contacts in goals,
-        plus (when d on arrival is known) the fewest slides of both pads to landing values."""
+        plus (when d on arrival is known) the fewest slides of both pads to landing values.
+        `frozen`: no move is possible, only a pivot from the height t itself counts."""
         res, best = self.p.resolution, INF
         slide = self.p.step_costs["slide"]
         for tt, (dls, drs) in landings.items():
+            if frozen and abs(tt - t) > 1e-9:
+                continue
             c = self.move * self._moves(abs(tt - t), res)
             if d is not None:
                 c += (self._nearest(dls, d[0]) + self._nearest(drs, d[1])) * slide
