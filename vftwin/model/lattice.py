@@ -20,7 +20,8 @@ along the hand normal in the object frame, `t_centre + z`; rotations keep it): g
   belt transported from it the same way. So rotations never snap the pad height.
 
 `snap(state)` moves each value to the nearest grid value of its grasp (at most half a step,
-ties upward) and returns the snap; values within 1e-9 m of a grid value are kept as they are.
+ties upward) and returns the snap. Slides and moves step along the grid through it too, so a
+grid point has one float value whichever path reaches it.
 A state nothing may follow (a pivot under `nothing_after_pivot`) is not snapped: it is never
 expanded, so it cannot open a new grid, and the plan file's polygon is the model's.
 """
@@ -32,8 +33,6 @@ from collections import deque
 from dataclasses import dataclass
 
 from vftwin.model.grasp import GraspSpace, GraspState, rnd
-
-EXACT = 1e-9  # m: a value this close to a grid value is on the grid
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,10 +55,10 @@ NO_SNAP = Snap()
 
 
 def _grid(x: float, anchor: float, res: float) -> float:
-    """The grid value nearest x (ties upward), or x itself when it is on the grid."""
+    """The grid value nearest x (ties upward), rounded like every state value: one float
+    per grid point, so equal states reached along different paths hash equal."""
     k = math.floor(round((x - anchor) / res, 4) + 0.5)
-    g = anchor + k * res
-    return rnd(x) if abs(g - x) <= EXACT else rnd(g)
+    return rnd(anchor + k * res)
 
 
 class Lattice:
@@ -132,8 +131,6 @@ class Lattice:
         dl = _grid(s.d_left, adl, self.res)
         dr = _grid(s.d_right, adr, self.res)
         z = rnd(_grid(tc + s.z, at, self.res) - tc)
-        if abs(z - s.z) <= EXACT:
-            z = s.z
         if dl == s.d_left and dr == s.d_right and z == s.z:
             return s, NO_SNAP
         return GraspState(s.grasp, dl, dr, z), Snap(dl - s.d_left, dr - s.d_right, z - s.z)

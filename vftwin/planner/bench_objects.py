@@ -176,7 +176,7 @@ def add_task(
 def neighbour_task(
     spec: dict[str, Any],
     name: str = "1",
-    d: float = 0.1,
+    d: float | tuple[float, float] = 0.1,
     z: float = 0.0,
     t_lim: tuple[float, float] = (-1.0, 1.0),
 ) -> dict:
@@ -193,8 +193,9 @@ def neighbour_task(
     goals = {}
     for k, f in enumerate((nb, nb_opp)):
         poly = face_box_region(obj, f, (0.0, 1.0), t_lim)
-        goals[f"goal_{k}"] = (f, poly)
-    return add_task(spec, name, left, distal, (d, d), z, goals)
+        goals[f"{name}_goal_{k}"] = (f, poly)
+    dd = (d, d) if isinstance(d, float) else d
+    return add_task(spec, name, left, distal, dd, z, goals)
 
 
 def random_object(name: str, family: str, rng: np.random.Generator) -> dict[str, Any]:

@@ -303,7 +303,12 @@ class _UnfoldBound:
                 lo, hi = max(lo, move_lo), min(hi, move_hi)
                 if frozen or lo > hi + 1e-9:
                     continue
-                moves = min(moves, self._moves(max(0.0, lo - t, t - hi), res))
+                # moves step t by the resolution: the band must hold a lattice height
+                k_lo = math.ceil((lo - t) / res - 1e-6)
+                k_hi = math.floor((hi - t) / res + 1e-6)
+                if k_lo > k_hi:
+                    continue
+                moves = min(moves, k_lo if k_lo > 0 else (-k_hi if k_hi < 0 else 0))
             landings = self._landings(gj) if self.terminal_pivot else None
             for k, shl, shr in self._routes(bid, i, j):  # sorted by rotations
                 if self.rot * k >= best:
@@ -317,7 +322,9 @@ class _UnfoldBound:
                 if landings is not None:
                     key = (gj, round(t, 9), (dl, dr) if known else None)
                     if key not in self.pivot_cache:
-                        self.pivot_cache[key] = self._pivot_bound(landings, t, key[2], frozen)
+                        self.pivot_cache[key] = self._pivot_bound(
+                            landings, t, key[2], None if frozen else (move_lo, move_hi)
+                        )
                     here = self.pivot_cache[key]
                 if moves < INF:
                     here = min(here, self.move * moves + slides)
@@ -372,15 +379,17 @@ class _UnfoldBound:
         landings: dict[float, tuple[list[float], list[float]]],
         t: float,
         d: tuple[float, float] | None,
-        frozen: bool = False,
+        window: tuple[float, float] | None,
     ) -> float:
         """25 + the fewest moves to a height from which a pivot lands both contacts in goals,
         plus (when d on arrival is known) the fewest slides of both pads to landing values.
-        `frozen`: no move is possible, only a pivot from the height t itself counts."""
+        Moves reach only heights within the move `window` (None: no move is possible)."""
         res, best = self.p.resolution, INF
         slide = self.p.step_costs["slide"]
         for tt, (dls, drs) in landings.items():
-            if frozen and abs(tt - t) > 1e-9:
+            if abs(tt - t) > 1e-9 and (
+                window is None or not window[0] - 1e-9 <= tt <= window[1] + 1e-9
+            ):
                 continue
             c = self.move * self._moves(abs(tt - t), res)
             if d is not None:

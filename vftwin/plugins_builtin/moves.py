@@ -37,6 +37,7 @@ class Move:
         new = GraspState(
             state.grasp, state.d_left, state.d_right, rnd(state.z + self.sign * problem.resolution)
         )
+        new = problem.lattice.snap(new)[0]  # the grid value: one float per grid point
         if not (move_allowed(problem, state) and move_allowed(problem, new)):
             return None
         return new

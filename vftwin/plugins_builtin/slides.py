@@ -33,6 +33,7 @@ class Slide:
             new = GraspState(state.grasp, rnd(state.d_left + step), state.d_right, state.z)
         else:
             new = GraspState(state.grasp, state.d_left, rnd(state.d_right + step), state.z)
+        new = problem.lattice.snap(new)[0]  # the grid value: one float per grid point
         if problem.angles(new, self.fixed) is None:
             return None
         return new
