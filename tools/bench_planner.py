@@ -1,13 +1,26 @@
-"""Planner benchmark: every catalog task with every strategy; a table and JSON.
+"""Planner benchmark: the paper's tasks, or random objects nobody tuned for; a table and JSON.
 
     python tools/bench_planner.py [--repeats 5] [--tasks T ...] [--json out.json]
+    python tools/bench_planner.py --random 200 --seed 1 [--objects 25] [--json out.json]
+    ... [--ompl-log results.log]   (OMPL's benchmark log format, for Planner Arena)
 
-`time_s` is what the planner reports for a task: problem construction, heuristic
-preparation and search, everything but the Python start-up. Each configuration runs
-`--repeats` times in a fresh problem (no caches survive between runs) and the median is kept.
-Times are quoted as ratios against the baseline measured in the same run (Dijkstra, an
-uninformed search over the same model) because this machine is shared and noisy; the
-authors' planner times (paper_tasks.json, measured on this kind of machine) are shown beside.
+`time_s` is what the planner reports for a task: everything done for it that was not reused
+(catalog parsing, problem construction, heuristic preparation, search), never the Python
+start-up or the imports (done once before anything is timed). Paper tasks are timed three
+ways per configuration: `cold` (every cache cleared before the plan: nothing reused),
+`first` (the task's first plan in this process, after the tasks before it: what a session
+sees) and `warm` (the median of the repeats after that: what a re-planning controller sees).
+Times are quoted as ratios against baselines measured in the same run (Dijkstra over the same
+model; the authors' planner's times from paper_tasks.json, measured on this kind of machine)
+because this machine is shared and noisy.
+
+Random mode (`--random N --seed S`) authors max(20, N / 10) objects of five families (boxes,
+regular and irregular convex prisms, rounded prisms, hulls of noisy point clouds) with sizes in
+0.1 mm steps, random goal regions and off-lattice start grasps (vftwin/planner/bench_objects.py)
+and plans every task with every configuration. It prints, per family and configuration:
+decided (solved or infeasible), partial, median and worst time_s, expansions, and for solved
+tasks the cost against Dijkstra's. The peak RSS of the worst astar+unfold task is measured by
+planning it again alone in a fresh process.
 """
 
 from __future__ import annotations
@@ -16,16 +29,21 @@ import argparse
 import json
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("VFTWIN_PLUGINS", "none")
 
 from vftwin.model.catalog import Catalog  # noqa: E402
+from vftwin.planner import reuse  # noqa: E402
 from vftwin.planner.api import make_problem, solve  # noqa: E402
+from vftwin.plugins import registry  # noqa: E402
 
 CONFIGS = [
     ("astar", "unfold", 1.0),
@@ -35,106 +53,307 @@ CONFIGS = [
     ("weighted-astar", "paper", 100.0),  # what the authors' code ran
 ]
 BASELINE = ("dijkstra", "zero", 1.0)
+TARGET = ("astar", "unfold", 1.0)
+PAPER_FILES = [ROOT / "tests" / "data" / "paper_tasks.json", ROOT.parent / "shared" / "bench"
+               / "paper_tasks.json", Path("/work/shared/bench/paper_tasks.json")]
 
 
-def run_one(tid: str, strategy: str, heuristic: str, weight: float) -> dict:
+def cname(c: tuple[str, str, float]) -> str:
+    return f"{c[0]}+{c[1]}(w={c[2]:g})"
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def run(problem_of, config, time_limit: float) -> dict[str, Any]:
+    strat, heur, w = config
     t0 = time.perf_counter()
-    problem = make_problem(tid)
     r = solve(
-        problem, strategy=strategy, heuristic=heuristic, weight=weight, started=t0, time_limit=60.0
+        problem_of(), strategy=strat, heuristic=heur, weight=w, started=t0, time_limit=time_limit
     )
     return {
         "status": r.status,
         "cost": r.cost,
         "expanded": r.stats["expanded"],
+        "generated": r.stats["generated"],
         "time_s": r.stats["time_s"],
+        "reused": r.stats.get("reused", []),
     }
+
+
+def authors_times() -> tuple[dict[str, float], str | None]:
+    for f in PAPER_FILES:
+        if f.is_file():
+            doc = json.loads(f.read_text())
+            return {
+                t["id"]: float(t["reference"]["plan_time_s"])
+                for t in doc.get("tasks", [])
+                if (t.get("reference") or {}).get("plan_time_s") is not None
+            }, str(f)
+    return {}, None
+
+
+def ratio_stats(xs: list[float]) -> dict[str, float | None]:
+    return {
+        "median": statistics.median(xs) if xs else None,
+        "min": min(xs) if xs else None,
+        "max": max(xs) if xs else None,
+    }
+
+
+# -- the paper's tasks ---------------------------------------------------------------------
+def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], dict]:
+    cat = Catalog()
+    tasks = a.tasks or cat.task_ids()
+    authors, source = authors_times()
+    rows, per_planner = [], {cname(c): [] for c in configs}
+    reuse.clear()
+    for ti, tid in enumerate(tasks):
+        for c in configs:
+            first = run(lambda t=tid: make_problem(t), c, a.time_limit)
+            warm = [run(lambda t=tid: make_problem(t), c, a.time_limit)["time_s"]
+                    for _ in range(max(0, a.repeats - 1))]
+            rows.append({"task": tid, "config": cname(c), "status": first["status"],
+                         "cost": first["cost"], "expanded": first["expanded"],
+                         "first_s": first["time_s"], "first_reused": first["reused"],
+                         "warm_s": statistics.median(warm) if warm else None,
+                         "authors_s": authors.get(tid)})
+            per_planner[cname(c)].append({**first, "task_index": ti})
+            log(f"{tid:28s} {cname(c):28s} {first['status']:10s} cost={first['cost']:<6g} "
+                f"exp={first['expanded']:<7d} first={first['time_s'] * 1e3:8.2f} ms"
+                + (f" warm={statistics.median(warm) * 1e3:7.3f} ms" if warm else ""))
+    # cold: every cache cleared before each plan (nothing reused at all), target config only
+    cold = {}
+    for tid in tasks:
+        reuse.clear()
+        cold[tid] = run(lambda t=tid: make_problem(t), TARGET, a.time_limit)["time_s"]
+    summary = {}
+    base = {r["task"]: r for r in rows if r["config"] == cname(BASELINE)}
+    for c in configs:
+        sel = [r for r in rows if r["config"] == cname(c)]
+        s = {
+            "solved": sum(r["status"] == "solved" for r in sel),
+            "tasks": len(sel),
+            "first_median_s": statistics.median(r["first_s"] for r in sel),
+            "first_worst_s": max(r["first_s"] for r in sel),
+        }
+        if all(r["warm_s"] is not None for r in sel):
+            s["warm_median_s"] = statistics.median(r["warm_s"] for r in sel)
+            s["warm_worst_s"] = max(r["warm_s"] for r in sel)
+        if base:
+            s["first_ratio_to_dijkstra_median"] = statistics.median(
+                r["first_s"] / base[r["task"]]["first_s"] for r in sel)
+        summary[cname(c)] = s
+    tgt = [r for r in rows if r["config"] == cname(TARGET) and r["authors_s"]]
+    authors_cmp = {
+        "source": source,
+        "tasks": len(tgt),
+        "authors_median_s": statistics.median(r["authors_s"] for r in tgt) if tgt else None,
+        "speedup_first": ratio_stats([r["authors_s"] / r["first_s"] for r in tgt]),
+        "speedup_cold": ratio_stats([r["authors_s"] / cold[r["task"]] for r in tgt]),
+        "speedup_warm": ratio_stats([r["authors_s"] / r["warm_s"] for r in tgt if r["warm_s"]]),
+        "cold_median_s": statistics.median(cold.values()),
+        "cold_worst_s": max(cold.values()),
+    }
+    print(f"\n{'configuration':30s} {'solved':>7s} {'first ms':>9s} {'worst':>9s} "
+          f"{'warm ms':>9s} {'worst':>9s} {'x dijkstra':>10s}")
+    for k, v in summary.items():
+        print(f"{k:30s} {v['solved']:>3d}/{v['tasks']:<3d} {v['first_median_s'] * 1e3:9.2f} "
+              f"{v['first_worst_s'] * 1e3:9.2f} {v.get('warm_median_s', float('nan')) * 1e3:9.3f} "
+              f"{v.get('warm_worst_s', float('nan')) * 1e3:9.3f} "
+              f"{v.get('first_ratio_to_dijkstra_median', float('nan')):10.3f}")
+    if tgt:
+        sf, sc, sw = (authors_cmp[k] for k in ("speedup_first", "speedup_cold", "speedup_warm"))
+        print(f"authors' planner: median {authors_cmp['authors_median_s']:.2f} s per task over "
+              f"{len(tgt)} tasks; astar+unfold is faster by a median {sf['median']:.0f}x "
+              f"(min {sf['min']:.0f}x) first plan, {sc['median']:.0f}x (min {sc['min']:.0f}x) "
+              f"cold, {sw['median'] or float('nan'):.0f}x (min {sw['min'] or float('nan'):.0f}x) "
+              "warm")
+    return ({"mode": "paper", "repeats": a.repeats, "summary": summary,
+             "authors_planner": authors_cmp, "cold_s": cold, "rows": rows},
+            tasks, per_planner)
+
+
+# -- random objects ------------------------------------------------------------------------
+def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], dict]:
+    import numpy as np
+
+    from vftwin.model.hand import load_hand
+    from vftwin.model.objects import object_from_spec
+    from vftwin.planner import bench_objects as bo
+    from vftwin.planner.problem import build_problem
+
+    rng = np.random.default_rng(a.seed)
+    n_obj = a.objects or max(20, -(-a.random // 10))
+    hand = load_hand()
+    per = [a.random // n_obj + (1 if i < a.random % n_obj else 0) for i in range(n_obj)]
+    objects = []
+    t_author = time.perf_counter()
+    for i in range(n_obj):
+        fam = bo.FAMILIES[i % len(bo.FAMILIES)]
+        for _ in range(20):
+            try:
+                spec = bo.random_object(f"r{i:03d}_{fam}", fam, rng)
+                spec = bo.random_tasks(spec, per[i], rng, hand)
+            except Exception as e:  # an unlucky draw (no usable grasp): draw again
+                log(f"  object {i} ({fam}): {type(e).__name__}: {e}; drawing again")
+                continue
+            if len(spec.get("tasks", {})) == per[i]:
+                break
+        objects.append((fam, spec))
+        log(f"object {i + 1}/{n_obj}: {spec['name']} ({len(spec['faces'])} faces, "
+            f"{len(spec.get('tasks', {}))} tasks)")
+    log(f"authored {n_obj} objects in {time.perf_counter() - t_author:.1f} s")
+    rows, tasks, per_planner = [], [], {cname(c): [] for c in configs}
+    reuse.clear()
+    for fam, spec in objects:
+        obj = object_from_spec(json.loads(json.dumps(spec)))
+        for tname, task in obj.tasks.items():
+            tid = f"{obj.name}/{tname}"
+            tasks.append(tid)
+            for c in configs:
+                r = run(lambda o=obj, t=task: build_problem(o, t, hand), c, a.time_limit)
+                rows.append({"task": tid, "family": fam, "config": cname(c), **r})
+                per_planner[cname(c)].append({**r, "task_index": len(tasks) - 1})
+            tgt = rows[-len(configs)]
+            log(f"{tid:28s} {tgt['status']:10s} cost={tgt['cost']:<6g} "
+                f"exp={tgt['expanded']:<7d} {tgt['time_s'] * 1e3:8.2f} ms")
+    summary: dict[str, Any] = {}
+    base = {r["task"]: r for r in rows if r["config"] == cname(BASELINE)}
+    for fam in [*bo.FAMILIES, "all"]:
+        for c in configs:
+            sel = [r for r in rows if r["config"] == cname(c) and fam in ("all", r["family"])]
+            if not sel:
+                continue
+            solved = [r for r in sel if r["status"] == "solved"]
+            both = [r for r in solved if base and base[r["task"]]["status"] == "solved"]
+            ratios = [r["cost"] / base[r["task"]]["cost"] for r in both if base[r["task"]]["cost"]]
+            summary[f"{fam} {cname(c)}"] = {
+                "family": fam,
+                "config": cname(c),
+                "tasks": len(sel),
+                "decided": sum(r["status"] != "partial" for r in sel),
+                "solved": len(solved),
+                "partial": sum(r["status"] == "partial" for r in sel),
+                "median_s": statistics.median(r["time_s"] for r in sel),
+                "worst_s": max(r["time_s"] for r in sel),
+                "median_expanded": statistics.median(r["expanded"] for r in sel),
+                "worst_expanded": max(r["expanded"] for r in sel),
+                "cost_equal_to_dijkstra": sum(
+                    abs(r["cost"] - base[r["task"]]["cost"]) < 1e-9 for r in both),
+                "solved_by_both": len(both),
+                "cost_ratio_to_dijkstra_max": max(ratios) if ratios else None,
+            }
+    print(f"\n{'family':16s} {'configuration':28s} {'decided':>9s} {'partial':>7s} "
+          f"{'median ms':>9s} {'worst ms':>9s} {'med exp':>8s} {'= dijkstra':>11s} "
+          f"{'cost/dijk max':>13s}")
+    for v in summary.values():
+        cr = v["cost_ratio_to_dijkstra_max"]
+        print(f"{v['family']:16s} {v['config']:28s} {v['decided']:>4d}/{v['tasks']:<4d} "
+              f"{v['partial']:>7d} {v['median_s'] * 1e3:9.2f} {v['worst_s'] * 1e3:9.2f} "
+              f"{v['median_expanded']:8.0f} {v['cost_equal_to_dijkstra']:>5d}/"
+              f"{v['solved_by_both']:<5d} {cr if cr is not None else float('nan'):13.3f}")
+    rss = None
+    tgt_rows = [r for r in rows if r["config"] == cname(TARGET)]
+    if tgt_rows and not a.no_rss:
+        worst = max(tgt_rows, key=lambda r: r["time_s"])
+        oname, tname = worst["task"].split("/")
+        spec = next(s for _, s in objects if s["name"] == oname)
+        rss = worst_task_rss(spec, tname, a.time_limit)
+        rss["task"] = worst["task"]
+        print(f"worst astar+unfold task {worst['task']}: {worst['time_s'] * 1e3:.1f} ms; alone in "
+              f"a fresh process: peak RSS {rss['peak_rss_mb']:.0f} MB "
+              f"({rss['before_rss_mb']:.0f} MB before planning)")
+    return ({"mode": "random", "n": len(tasks), "seed": a.seed, "objects": n_obj,
+             "summary": summary, "worst_task_rss": rss, "rows": rows}, tasks, per_planner)
+
+
+def worst_task_rss(spec: dict, task: str, time_limit: float) -> dict[str, Any]:
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "object.json"
+        f.write_text(json.dumps(spec))
+        out = subprocess.run(
+            [sys.executable, __file__, "--rss-of", str(f), task, "--time-limit", str(time_limit)],
+            capture_output=True, text=True, check=True,
+        )
+    return json.loads(out.stdout)
+
+
+def rss_of(path: str, task: str, time_limit: float) -> int:
+    from vftwin.model.hand import load_hand
+    from vftwin.model.objects import object_from_spec
+    from vftwin.planner.problem import build_problem
+
+    obj = object_from_spec(json.loads(Path(path).read_text()))
+    hand = load_hand()
+    registry()
+    before = _status_mb("VmHWM")
+    r = run(lambda: build_problem(obj, obj.tasks[task], hand), TARGET, time_limit)
+    print(json.dumps({"before_rss_mb": before, "peak_rss_mb": _status_mb("VmHWM"), **r}))
+    return 0
+
+
+def _status_mb(field: str) -> float:
+    """A /proc/self/status memory figure in MB (VmHWM: this process's peak RSS; unlike
+    getrusage's ru_maxrss it does not carry the parent's peak across fork and exec)."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--tasks", nargs="*")
+    ap.add_argument("--repeats", type=int, default=5, help="paper tasks: plans per task")
+    ap.add_argument("--tasks", nargs="*", help="paper tasks: only these")
+    ap.add_argument("--random", type=int, metavar="N", help="N random tasks instead")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--objects", type=int, help="random objects (default max(20, N/10))")
+    ap.add_argument("--configs", nargs="*", help="strategy+heuristic(w=W) names to run")
+    ap.add_argument("--time-limit", type=float, default=10.0, help="seconds per plan")
+    ap.add_argument("--no-rss", action="store_true", help="skip the worst task's RSS run")
     ap.add_argument("--json", type=Path, help="also write the JSON here")
+    ap.add_argument("--ompl-log", type=Path, help="also write OMPL's benchmark log here")
+    ap.add_argument("--rss-of", nargs=2, metavar=("OBJECT_JSON", "TASK"), help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
-    cat = Catalog()
-    tasks = a.tasks or cat.task_ids()
-    rows = []
-    for tid in tasks:
-        ref = cat.task(tid)[1].reference or {}
-        for strat, heur, w in CONFIGS:
-            runs = [run_one(tid, strat, heur, w) for _ in range(a.repeats)]
-            times = [r["time_s"] for r in runs]
-            rows.append(
-                {
-                    "task": tid,
-                    "strategy": strat,
-                    "heuristic": heur,
-                    "weight": w,
-                    "status": runs[0]["status"],
-                    "cost": runs[0]["cost"],
-                    "expanded": runs[0]["expanded"],
-                    "median_s": statistics.median(times),
-                    "max_s": max(times),
-                    "reference_cost": ref.get("cost"),
-                    "reference_time_s": ref.get("plan_time_s"),
-                }
-            )
-            print(
-                f"{tid:28s} {strat:15s} {heur:7s} w={w:<5g} {runs[0]['status']:10s} "
-                f"cost={runs[0]['cost']:<6g} exp={runs[0]['expanded']:<7d} "
-                f"median={statistics.median(times) * 1e3:8.1f} ms",
-                file=sys.stderr,
-                flush=True,
-            )
-    summary = {}
-    for strat, heur, w in CONFIGS:
-        sel = [r for r in rows if (r["strategy"], r["heuristic"], r["weight"]) == (strat, heur, w)]
-        base = {
-            r["task"]: r for r in rows if (r["strategy"], r["heuristic"], r["weight"]) == BASELINE
-        }
-        ratios = [r["median_s"] / base[r["task"]]["median_s"] for r in sel]
-        summary[f"{strat}+{heur}(w={w:g})"] = {
-            "median_task_s": statistics.median(r["median_s"] for r in sel),
-            "worst_task_s": max(r["median_s"] for r in sel),
-            "median_ratio_to_dijkstra": statistics.median(ratios),
-            "solved": sum(r["status"] == "solved" for r in sel),
-            "tasks": len(sel),
-        }
-    ref_times = [
-        r["reference_time_s"]
-        for r in rows
-        if r["strategy"] == "astar" and r["reference_time_s"] is not None
-    ]
-    au = [r for r in rows if r["strategy"] == "astar" and r["reference_time_s"] is not None]
-    speedups = [r["reference_time_s"] / r["median_s"] for r in au]
-    out = {
-        "repeats": a.repeats,
-        "summary": summary,
-        "authors_planner": {
-            "median_s": statistics.median(ref_times) if ref_times else None,
-            "median_speedup_of_astar_unfold": statistics.median(speedups) if speedups else None,
-        },
-        "rows": rows,
-    }
-    print(
-        f"\n{'configuration':36s} {'solved':>7s} {'median ms':>10s} {'worst ms':>10s} "
-        f"{'x dijkstra':>11s}"
-    )
-    for k, v in summary.items():
-        print(
-            f"{k:36s} {v['solved']:>3d}/{v['tasks']:<3d} {v['median_task_s'] * 1e3:10.1f} "
-            f"{v['worst_task_s'] * 1e3:10.1f} {v['median_ratio_to_dijkstra']:11.3f}"
+    if a.rss_of:
+        return rss_of(a.rss_of[0], a.rss_of[1], a.time_limit)
+    configs = [c for c in CONFIGS if not a.configs or cname(c) in a.configs]
+    if not configs:
+        ap.error(f"--configs: none of {a.configs} is one of {[cname(c) for c in CONFIGS]}")
+    if a.random is not None and a.random < 1:
+        ap.error("--random N needs N >= 1")
+    registry()  # imports and plugin discovery: process start-up, never timed
+    t0 = time.perf_counter()
+    out, tasks, per_planner = random_mode(a, configs) if a.random else paper_mode(a, configs)
+    total = time.perf_counter() - t0
+    out["total_s"] = total
+    if a.ompl_log:
+        from importlib.metadata import PackageNotFoundError, version
+
+        from vftwin.planner.ompl_log import log_text
+        from vftwin.storage import atomic_write_text
+
+        try:
+            vft_version = version("vftwin")
+        except PackageNotFoundError:
+            vft_version = "unknown"
+        text = log_text(
+            f"vftwin_{out['mode']}_tasks", tasks,
+            {f"vftwin_{k.replace('(', '_').replace(')', '').replace('=', '')}": v
+             for k, v in per_planner.items()},
+            seed=a.seed, time_limit=a.time_limit, total_time=total, version=vft_version,
+            properties={"tasks": len(tasks)},
         )
-    if speedups:
-        print(
-            f"authors' planner: median {out['authors_planner']['median_s']:.2f} s per task; "
-            f"astar+unfold is {statistics.median(speedups):.0f}x faster (median over tasks)"
-        )
+        atomic_write_text(a.ompl_log, text)
+        log(f"OMPL benchmark log written to {a.ompl_log}")
     text = json.dumps(out, indent=1)
     if a.json:
         a.json.write_text(text + "\n")
-    print(text if not a.json else f"JSON written to {a.json}")
+        print(f"JSON written to {a.json}")
+    else:
+        print(text)
     return 0
 
 

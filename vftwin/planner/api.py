@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any
 
 from vftwin.errors import InfeasibleError, InputError
-from vftwin.model.catalog import Catalog
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
 from vftwin.planner import reuse
@@ -28,10 +27,13 @@ def make_problem(
     resolution: float = 0.005,
     disabled_constraints: Sequence[str] = (),
 ) -> Problem:
-    obj, task = Catalog(catalog_dirs).task(task_id)
-    return build_problem(
-        obj, task, load_hand(hand), resolution=resolution, disabled_constraints=disabled_constraints
+    obj, task, obj_again = reuse.catalog_task(task_id, catalog_dirs)
+    the_hand, hand_again = reuse.hand(hand)
+    p = build_problem(
+        obj, task, the_hand, resolution=resolution, disabled_constraints=disabled_constraints
     )
+    p.reused[:0] = ["object"] * obj_again + ["hand"] * hand_again
+    return p
 
 
 def solve(

@@ -275,11 +275,21 @@ def random_tasks(
         target = sides[(i + k) % len(sides)]
         opp = obj.opposite_face(target)
         goals = {}
+        t_pad = z + float(obj.faces[left].centroid @ AXIS)  # the pads keep their height
         for j, f in enumerate((target, opp)):
-            tspan = (z_hi - z_lo) * float(rng.uniform(0.5, 1.0))
-            t0 = z_lo + float(rng.uniform(0, (z_hi - z_lo) - tspan))
-            sf = (0.0, float(rng.uniform(0.7, 1.0)))
-            poly = face_box_region(obj, f, sf, (t0, t0 + tspan))
+            kind = rng.uniform()
+            if kind < 0.4:  # the whole height of the face
+                tl = (z_lo - 1.0, z_hi + 1.0)
+            elif kind < 0.8:  # a band around the pads' height, off-centre
+                half = 0.015 + float(rng.uniform(0.0, 0.015))
+                off = float(rng.uniform(-0.012, 0.012))
+                tl = (t_pad + off - half, t_pad + off + half)
+            else:  # anywhere
+                tspan = (z_hi - z_lo) * float(rng.uniform(0.5, 1.0))
+                t0 = z_lo + float(rng.uniform(0, (z_hi - z_lo) - tspan))
+                tl = (t0, t0 + tspan)
+            sf = (0.0, 1.0 if rng.uniform() < 0.7 else float(rng.uniform(0.75, 1.0)))
+            poly = face_box_region(obj, f, sf, tl)
             if poly is None:
                 break
             goals[f"t{made}_g{j}"] = (f, poly)

@@ -1,6 +1,7 @@
 """What planning reuses between plans: everything that depends only on the object, the hand
 and the model is built once per process and shared, keyed by content (not by name).
 
+* `catalog_task`, `hand`: the parsed object and hand files, keyed by the files' bytes.
 * `grasp_space`: the grasps of an object by a hand with their cached contact regions,
   rotations and pivot landings, keyed by the object's faces and the hand file's content.
 * `task_tables`: goal overlaps and goal boxes, keyed by that and the goal regions.
@@ -17,12 +18,14 @@ from __future__ import annotations
 import hashlib
 import json
 from collections import OrderedDict
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Sequence
+from pathlib import Path
 from typing import Any, TypeVar
 
+from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspSpace
-from vftwin.model.hand import Hand
-from vftwin.model.objects import ObjectModel, Region
+from vftwin.model.hand import HANDS_DIR, Hand, load_hand
+from vftwin.model.objects import ObjectModel, Region, Task, load_object_file
 
 T = TypeVar("T")
 
@@ -48,6 +51,8 @@ class LRU:
         self.data.clear()
 
 
+OBJECTS = LRU(64)
+HANDS = LRU(8)
 SPACES = LRU(16)
 TASK_TABLES = LRU(64)
 HEURISTICS = LRU(64)
@@ -80,7 +85,34 @@ def grasp_space(obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, bool]:
     return SPACES.get_or_make((object_key(obj), hand_key(hand)), lambda: GraspSpace(obj, hand))
 
 
+def catalog_task(
+    task_id: str, catalog_dirs: Sequence[Path | str] | None = None
+) -> tuple[ObjectModel, Task, bool]:
+    """(object, task, reused) of a catalog task; the parsed object is kept per file content,
+    so an edited object.json is parsed again and an unchanged one is not."""
+    cat = Catalog(catalog_dirs)
+    f = cat.locate(task_id.split("/", 1)[0]) if "/" in task_id else None
+    if f is None:
+        obj, task = cat.task(task_id)  # the catalog's own error for what is missing
+        return obj, task, False
+    key = (hashlib.sha1(f.read_bytes()).hexdigest(), str(f.parent))
+    obj, again = OBJECTS.get_or_make(key, lambda: load_object_file(f))
+    return obj, obj.task(task_id.split("/", 1)[1]), again
+
+
+def hand(name_or_path: str = "reference") -> tuple[Hand, bool]:
+    """A hand file, parsed once per content (vftwin.model.hand.load_hand for the rules)."""
+    p = Path(name_or_path)
+    if not p.suffix:
+        p = HANDS_DIR / f"{name_or_path}.json"
+    if not p.is_file():
+        return load_hand(name_or_path), False  # its error
+    return HANDS.get_or_make(
+        hashlib.sha1(p.read_bytes()).hexdigest(), lambda: load_hand(name_or_path)
+    )
+
+
 def clear() -> None:
     """Forget everything (tests, benchmarks of cold planning)."""
-    for c in (SPACES, TASK_TABLES, HEURISTICS):
+    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS):
         c.clear()
