@@ -19,8 +19,10 @@ from shapely.affinity import affine_transform
 from vftwin.errors import InfeasibleError
 from vftwin.model.geometry import key, rotation_about, unit
 from vftwin.model.hand import Hand
+from vftwin.model.kinematics import any_angles, finger_angles
 from vftwin.model.objects import ObjectModel, StartGrasp
 
+MISSING = object()
 LEFT, RIGHT = "left", "right"
 SIDES = (LEFT, RIGHT)
 ND = 9  # state values are rounded to 1e-9 m so equal states hash equal
@@ -133,6 +135,7 @@ class GraspSpace:
         self.grasps: list[Grasp] = []
         self._index: dict[tuple, int] = {}
         self._by_face: dict[str, list[int]] = {}
+        self._angles: dict[tuple, tuple[float, float] | None] = {}
         self.contact = lru_cache(maxsize=None)(self._contact)
         self.rotation = lru_cache(maxsize=None)(self._rotation)
         self.pivoted = lru_cache(maxsize=None)(self._pivoted)
@@ -279,6 +282,22 @@ class GraspSpace:
         if not p.exterior.is_ccw:
             p = Polygon(list(p.exterior.coords)[::-1])
         return p
+
+    def angles(
+        self, gid: int, d_left: float, d_right: float, fixed: str | None = None
+    ) -> tuple[float, float] | None:
+        """Finger angles holding grasp `gid` at these offsets (kinematics.py), cached here so
+        the hand is not hashed on every call; `fixed` None: either closed chain."""
+        k = (gid, d_left, d_right, fixed)
+        a = self._angles.get(k, MISSING)
+        if a is MISSING:
+            w = self.grasps[gid].width
+            if fixed is None:
+                a = any_angles(self.hand, d_left, d_right, w)
+            else:
+                a = finger_angles(self.hand, d_left, d_right, w, fixed)
+            self._angles[k] = a
+        return a  # type: ignore[return-value]
 
     def contacts(self, s: GraspState) -> tuple[Contact, Contact]:
         return (

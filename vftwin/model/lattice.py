@@ -135,6 +135,19 @@ class Lattice:
             return s, NO_SNAP
         return GraspState(s.grasp, dl, dr, z), Snap(dl - s.d_left, dr - s.d_right, z - s.z)
 
+    def step(self, s: GraspState, which: str, k: int) -> GraspState:
+        """`s` with one value (d_left, d_right or z) moved k grid steps: slides and moves."""
+        adl, adr, at = self.anchor(s.grasp)
+        res = self.res
+        if which == "d_left":
+            return GraspState(s.grasp, _grid(s.d_left + k * res, adl, res), s.d_right, s.z)
+        if which == "d_right":
+            return GraspState(s.grasp, s.d_left, _grid(s.d_right + k * res, adr, res), s.z)
+        tc = self.space.grasps[s.grasp].t_centre
+        return GraspState(
+            s.grasp, s.d_left, s.d_right, rnd(_grid(tc + s.z + k * res, at, res) - tc)
+        )
+
     def values(self, gid: int, which: str, lo: float, hi: float) -> list[float]:
         """Grid values of `d_left`, `d_right` or `t` of a grasp within [lo, hi], ascending."""
         a = self.anchor(gid)[("d_left", "d_right", "t").index(which)]

@@ -9,7 +9,7 @@ from functools import lru_cache
 from vftwin.errors import InfeasibleError, InputError
 from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspState
 from vftwin.model.hand import Hand
-from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, any_angles, finger_angles
+from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.model.lattice import Lattice
 from vftwin.model.objects import ObjectModel, Region, Task
 from vftwin.plugin_types import Constraint, Primitive
@@ -144,10 +144,7 @@ class Problem:
 
     # -- kinematics -----------------------------------------------------------------------
     def angles(self, s: GraspState, fixed: str | None = None) -> tuple[float, float] | None:
-        w = self.space.grasps[s.grasp].width
-        if fixed is None:
-            return any_angles(self.hand, s.d_left, s.d_right, w)
-        return finger_angles(self.hand, s.d_left, s.d_right, w, fixed)
+        return self.space.angles(s.grasp, s.d_left, s.d_right, fixed)
 
     def check_start(self, where: str | None = None) -> None:
         where = where or self.task.id

@@ -117,9 +117,11 @@ class _UnfoldBound:
         self.h_cache: dict[GraspState, float] = {}
         self.pivot_cache: dict[tuple, float] = {}
         self.move_windows: dict[int, tuple[float, float]] = {}
+        self.pair_cache: dict[int, bool] = {}
         self.route_cache: dict[tuple, list[tuple[int, float]]] = {}
         self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]]] = {}
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
+        self.workspace = any(c.name == "workspace" for c in problem.constraints)
 
     # the belt: grasps reached by repeated ccw rotations, in order
     def _belt(self, gid: int) -> tuple[int, int]:
@@ -194,6 +196,28 @@ class _UnfoldBound:
             if lo <= hi + 1e-12:
                 out.append((lo, hi))
         return faces_ok, out
+
+    def _goal_pair_exists(self, gid: int) -> bool:
+        """Whether some lattice pair (d_left, d_right) in the hand's range puts both contacts'
+        distal extents inside goals and has finger angles within the joint limits: every
+        state the search reaches has them, so without such a pair no goal state exists at
+        this grasp (rectangular faces only; True where that is not known)."""
+        v = self.pair_cache.get(gid)
+        if v is None:
+            v = True
+            p, lat = self.p, self.p.lattice
+            ivs = [self._d_intervals(gid, side) for side in SIDES]
+            if self.workspace and all(iv is not None for iv in ivs):
+                tol = p.goal_tol * p.hand.finger_length
+                lo, hi = p.hand.d_min - 1e-9, p.hand.d_max + 1e-9
+                ds = [
+                    [d for d in lat.values(gid, f"d_{side}", lo, hi)
+                     if any(a - tol <= d <= b + tol for a, b in iv)]  # type: ignore[union-attr]
+                    for side, iv in zip(SIDES, ivs, strict=True)
+                ]
+                v = any(p.space.angles(gid, dl, dr) is not None for dl in ds[0] for dr in ds[1])
+            self.pair_cache[gid] = v
+        return v
 
     def _strip_intervals(self, gid: int, side: str, goal) -> list[tuple[float, float]]:
         """For faces that are not rectangles in the hand's axes: the runs of lattice heights t
@@ -287,6 +311,7 @@ class _UnfoldBound:
         # grasp they start from; rotations keep the pads' height t. Outside that window on
         # every grasp of the belt no move is ever possible: t stays as it is (until a pivot).
         move_lo, move_hi = self._move_window(bid)
+        tol_t = self.p.goal_tol * self.p.hand.pad_height
         frozen = t < move_lo - 1e-9 or t > move_hi + 1e-9
         for j, gj in enumerate(belt):
             if gj not in self.cache:
@@ -294,21 +319,21 @@ class _UnfoldBound:
             faces_ok, ivs = self.cache[gj]
             if not faces_ok:
                 continue
-            # fewest moves into a height band that fits goals on both fingers (no pivot)
+            if not self._goal_pair_exists(gj):
+                ivs = []  # no goal state at gj at all: only a pivot can end the plan here
+            # fewest moves into a height band that fits goals on both fingers (no pivot); a
+            # contact may stick out of its goal by the goal test's tolerance (tol_t)
             moves = INF
             for lo, hi in ivs:
+                lo, hi = lo - tol_t, hi + tol_t
                 if lo - 1e-9 <= t <= hi + 1e-9:
                     moves = 0
                     break
                 lo, hi = max(lo, move_lo), min(hi, move_hi)
                 if frozen or lo > hi + 1e-9:
                     continue
-                # moves step t by the resolution: the band must hold a lattice height
-                k_lo = math.ceil((lo - t) / res - 1e-6)
-                k_hi = math.floor((hi - t) / res + 1e-6)
-                if k_lo > k_hi:
-                    continue
-                moves = min(moves, k_lo if k_lo > 0 else (-k_hi if k_hi < 0 else 0))
+                # moves step t along the lattice: the band must hold a lattice height
+                moves = min(moves, self._steps_into(t, lo, hi))
             landings = self._landings(gj) if self.terminal_pivot else None
             for k, shl, shr in self._routes(bid, i, j):  # sorted by rotations
                 if self.rot * k >= best:
@@ -423,8 +448,7 @@ class _UnfoldBound:
                     hi = a - ga if ga > a + 1e-9 else INF  # d <= hi keeps the proximal end in
                     if lo <= hi + 1e-12:
                         ivs.append((lo, hi))
-                if not ivs:
-                    ivs = None  # no goal fits here by distal extent: leave it to the other bounds
+                # ivs == []: no goal on this face fits the contact's distal extent at all
             self.d_iv_cache[key] = ivs
         return self.d_iv_cache[key]
 
@@ -434,9 +458,9 @@ class _UnfoldBound:
         if v is None:
             ivs = self._d_intervals(gid, side)
             v = 0.0
-            if ivs is not None:
-                res = self.p.resolution
-                v = min(self._moves(max(0.0, lo - d, d - hi), res) for lo, hi in ivs)
+            if ivs is not None:  # slides step d along the lattice: a grid value must fit
+                tol = self.p.goal_tol * self.p.hand.finger_length
+                v = min((self._steps_into(d, lo - tol, hi + tol) for lo, hi in ivs), default=INF)
                 v *= self.p.step_costs["slide"]
             self.slide_cache[key] = v
         return v
@@ -449,6 +473,15 @@ class _UnfoldBound:
             if 0 <= k < len(xs):
                 best = min(best, self._moves(abs(xs[k] - x), self.p.resolution))
         return best  # type: ignore[return-value]
+
+    def _steps_into(self, x: float, lo: float, hi: float) -> float:
+        """Fewest resolution steps from x to a value x + k res within [lo, hi] (inf: none)."""
+        res = self.p.resolution
+        k_lo = math.ceil((lo - x) / res - 1e-6) if lo > -INF else -(10**9)
+        k_hi = math.floor((hi - x) / res + 1e-6) if hi < INF else 10**9
+        if k_lo > k_hi:
+            return INF
+        return k_lo if k_lo > 0 else (-k_hi if k_hi < 0 else 0)
 
     @staticmethod
     def _moves(dist: float, res: float) -> int:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from vftwin.hookspecs import hookimpl
-from vftwin.model.grasp import GraspState, rnd
+from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
 from vftwin.plugins_builtin._common import command
 
@@ -34,10 +34,7 @@ class Move:
         return problem.step_costs[self.family]
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
-        new = GraspState(
-            state.grasp, state.d_left, state.d_right, rnd(state.z + self.sign * problem.resolution)
-        )
-        new = problem.lattice.snap(new)[0]  # the grid value: one float per grid point
+        new = problem.lattice.step(state, "z", self.sign)  # one step along the grid
         if not (move_allowed(problem, state) and move_allowed(problem, new)):
             return None
         return new

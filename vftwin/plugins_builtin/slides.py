@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from vftwin.hookspecs import hookimpl
-from vftwin.model.grasp import GraspState, rnd
+from vftwin.model.grasp import GraspState
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.planner.problem import Problem
 from vftwin.plugins_builtin._common import NO_ARM, command
@@ -28,12 +28,8 @@ class Slide:
         return problem.step_costs[self.family]
 
     def successor(self, problem: Problem, state: GraspState) -> GraspState | None:
-        step = self.sign * problem.resolution
-        if self.side == "left":
-            new = GraspState(state.grasp, rnd(state.d_left + step), state.d_right, state.z)
-        else:
-            new = GraspState(state.grasp, state.d_left, rnd(state.d_right + step), state.z)
-        new = problem.lattice.snap(new)[0]  # the grid value: one float per grid point
+        # one resolution step along the grid (one float value per grid point)
+        new = problem.lattice.step(state, f"d_{self.side}", self.sign)
         if problem.angles(new, self.fixed) is None:
             return None
         return new
