@@ -15,7 +15,18 @@ from vftwin.errors import InputError
 from vftwin.model.catalog import Catalog
 
 ROOT = Path(__file__).resolve().parents[2]
-PAPER = ROOT.parent / "shared" / "bench" / "paper_tasks.json"
+# issue 11's byte-identical copy in the repo first, the shared original beside a checkout next
+PAPER = next(
+    (
+        p
+        for p in (
+            ROOT / "tests" / "data" / "paper_tasks.json",
+            ROOT.parent / "shared" / "bench" / "paper_tasks.json",
+        )
+        if p.exists()
+    ),
+    ROOT / "tests" / "data" / "paper_tasks.json",
+)
 
 
 def paper() -> dict:
@@ -47,7 +58,8 @@ def test_build_catalog_is_reproducible():
     if not PAPER.exists():
         pytest.skip("paper task file not present")
     r = subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "build_catalog.py"), "--check"],
+        [sys.executable, str(ROOT / "tools" / "build_catalog.py"), "--check"]
+        + ["--paper", str(PAPER)],
         capture_output=True,
         text=True,
     )
