@@ -165,6 +165,11 @@ def best_first(
     if stop_reason is None:
         # no plan: return the start; the closest state found is kept in the statistics
         msg = "search space exhausted: no sequence of primitives reaches the goal regions"
+        if h0 == INF:
+            msg = ("no sequence of primitives reaches the goal regions: the heuristic's lower "
+                   "bound is infinite at the start (no search needed)")
+        elif dead_ends:
+            msg += f" ({dead_ends} states cut by the heuristic's proof that no plan continues)"
         closest = _result(INFEASIBLE, best_partial[1], parent, g_best, expanded, generated,
                           reopened, t0, msg)
         r = _result(INFEASIBLE, k0, parent, g_best, expanded, generated, reopened, t0, msg)
