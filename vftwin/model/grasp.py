@@ -136,6 +136,7 @@ class GraspSpace:
         self._index: dict[tuple, int] = {}
         self._by_face: dict[str, list[int]] = {}
         self._angles: dict[tuple, tuple[float, float] | None] = {}
+        self._proximal: dict[tuple[int, str], float] = {}
         self.contact = lru_cache(maxsize=None)(self._contact)
         self.rotation = lru_cache(maxsize=None)(self._rotation)
         self.pivoted = lru_cache(maxsize=None)(self._pivoted)
@@ -218,8 +219,12 @@ class GraspSpace:
 
     # -- contact regions ------------------------------------------------------------------
     def proximal_edge(self, gid: int, side: str) -> float:
-        g = self.grasps[gid]
-        return self.obj.faces[g.face(side)].extent(g.distal)[0]
+        k = (gid, side)
+        e = self._proximal.get(k)
+        if e is None:
+            g = self.grasps[gid]
+            e = self._proximal[k] = self.obj.faces[g.face(side)].extent(g.distal)[0]
+        return e
 
     def pad_polygon(self, gid: int, side: str, d: float, z: float) -> Polygon:
         """The pad rectangle drawn on the contacted face's plane, in the face frame."""
@@ -237,11 +242,39 @@ class GraspSpace:
         return st_rectangle(np.column_stack([pts3 @ g.distal, pts3 @ g.normal_h]))
 
     def face_st_box(self, gid: int, side: str) -> tuple[float, float, float, float] | None:
+        """The contacted face as a box in the hand's (s, t) axes, or None if it is not one.
+
+        A quadrilateral whose edges are within FACE_ANGLE_TOL of those axes (a scanned box's
+        face) counts as its largest inscribed axis-aligned rectangle: the contact is the pad
+        box clipped to it (at most the tilt times the edge length, ~0.07 mm on a 40 mm face
+        tilted 0.1 degrees, inside the true face), and every bound on rectangles applies."""
         k = (gid, side)
         if k not in self._face_box:
             g = self.grasps[gid]
-            self._face_box[k] = self.st_box_of(gid, side, self.obj.faces[g.face(side)].vertices)
+            verts = self.obj.faces[g.face(side)].vertices
+            fb = self.st_box_of(gid, side, verts)
+            if fb is None:
+                fb = self._nearly_st_box(np.column_stack([verts @ g.distal, verts @ g.normal_h]))
+            self._face_box[k] = fb
         return self._face_box[k]
+
+    @staticmethod
+    def _nearly_st_box(pts: np.ndarray) -> tuple[float, float, float, float] | None:
+        if len(pts) != 4:
+            return None
+        for i in range(4):
+            e = pts[(i + 1) % 4] - pts[i]
+            n = float(np.hypot(*e))
+            if n <= 0 or min(abs(e[0]), abs(e[1])) > SIN_TOL * n:
+                return None
+        s, t = np.sort(pts[:, 0]), np.sort(pts[:, 1])
+        inner = (float(s[1]), float(t[1]), float(s[2]), float(t[2]))
+        if inner[2] - inner[0] <= 1e-9 or inner[3] - inner[1] <= 1e-9:
+            return None
+        quad = Polygon(pts)
+        if not quad.buffer(1e-12).contains(box(*inner)):
+            return None
+        return inner
 
     def _contact(self, gid: int, side: str, d: float, z: float) -> Contact:
         g = self.grasps[gid]
@@ -249,7 +282,7 @@ class GraspSpace:
         fb = self.face_st_box(gid, side)
         if fb is not None:
             L, h = self.hand.finger_length, self.hand.pad_height
-            s0, t = fb[0], g.t_centre + z
+            s0, t = self.proximal_edge(gid, side), g.t_centre + z  # d counts from the face
             b = (
                 max(s0 - d, fb[0]),
                 max(t - h / 2, fb[1]),

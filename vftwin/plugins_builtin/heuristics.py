@@ -177,11 +177,12 @@ class _UnfoldBound:
         for side in SIDES:
             face = p.obj.faces[g.face(side)]
             ivs = []
+            fb = sp.face_st_box(gid, side)
             for goal in p.goals_on(face.id):
-                a, b = face.extent(g.normal_h)
+                a, b = (fb[1], fb[3]) if fb is not None else face.extent(g.normal_h)
                 pts = p.obj.region_3d(goal) @ g.normal_h
                 ga, gb = float(pts.min()), float(pts.max())
-                if sp.face_st_box(gid, side) is not None:
+                if fb is not None:
                     lo = ga + h / 2 if ga > a + 1e-9 else -INF
                     hi = gb - h / 2 if gb < b - 1e-9 else INF
                     if lo <= hi + 1e-12:
@@ -436,16 +437,18 @@ class _UnfoldBound:
             p, sp, g = self.p, self.p.space, self.p.space.grasps[gid]
             face = p.obj.faces[g.face(side)]
             ivs: list[tuple[float, float]] | None = None
-            if sp.face_st_box(gid, side) is not None:
+            fb = sp.face_st_box(gid, side)
+            if fb is not None:
                 L = p.hand.finger_length
-                a, b = face.extent(g.distal)
+                a = sp.proximal_edge(gid, side)  # where d counts from
+                a0, b = fb[0], fb[2]  # the face's (inscribed) box along distal
                 ivs = []
                 for goal in p.goals_on(face.id):
                     pts = p.obj.region_3d(goal) @ g.distal
                     ga, gb = float(pts.min()), float(pts.max())
-                    # contact spans [a, min(a - d + L, b)]: it must lie within [ga, gb]
+                    # contact spans [a0, min(a - d + L, b)]: it must lie within [ga, gb]
                     lo = a + L - gb if gb < b - 1e-9 else -INF  # d >= lo keeps the tip end in
-                    hi = a - ga if ga > a + 1e-9 else INF  # d <= hi keeps the proximal end in
+                    hi = a0 - ga if ga > a0 + 1e-9 else INF  # d <= hi keeps the proximal end in
                     if lo <= hi + 1e-12:
                         ivs.append((lo, hi))
                 # ivs == []: no goal on this face fits the contact's distal extent at all
