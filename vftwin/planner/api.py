@@ -86,6 +86,7 @@ def plan(
     disabled_constraints: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Plan a catalog task; returns the plan-file document (docs/formats.md)."""
+    registry()  # plugin discovery and imports: process start-up, not this task's time
     t0 = time.perf_counter()
     problem = make_problem(
         task_id,

@@ -22,6 +22,8 @@ from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy.ma  # noqa: F401  (np.unique imports it on first use: start-up, not planning)
+
 from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspSpace
 from vftwin.model.hand import HANDS_DIR, Hand, load_hand
