@@ -9,7 +9,8 @@
 start-up or the imports (done once before anything is timed). Paper tasks are timed three
 ways per configuration: `cold` (every cache cleared before the plan: nothing reused),
 `first` (the task's first plan in this process, after the tasks before it: what a session
-sees) and `warm` (the median of the repeats after that: what a re-planning controller sees).
+sees) and `warm` (the median of the repeats after that: what a re-planning controller sees);
+`median` is the median of all of a task's plans, its first included.
 Times are quoted as ratios against baselines measured in the same run (Dijkstra over the same
 model; the authors' planner's times from paper_tasks.json, measured on this kind of machine)
 because this machine is shared and noisy.
@@ -118,6 +119,7 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
                          "cost": first["cost"], "expanded": first["expanded"],
                          "first_s": first["time_s"], "first_reused": first["reused"],
                          "warm_s": statistics.median(warm) if warm else None,
+                         "median_s": statistics.median([first["time_s"], *warm]),
                          "authors_s": authors.get(tid)})
             per_planner[cname(c)].append({**first, "task_index": ti})
             log(f"{tid:28s} {cname(c):28s} {first['status']:10s} cost={first['cost']:<6g} "
@@ -150,6 +152,7 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
         "source": source,
         "tasks": len(tgt),
         "authors_median_s": statistics.median(r["authors_s"] for r in tgt) if tgt else None,
+        "speedup_median": ratio_stats([r["authors_s"] / r["median_s"] for r in tgt]),
         "speedup_first": ratio_stats([r["authors_s"] / r["first_s"] for r in tgt]),
         "speedup_cold": ratio_stats([r["authors_s"] / cold[r["task"]] for r in tgt]),
         "speedup_warm": ratio_stats([r["authors_s"] / r["warm_s"] for r in tgt if r["warm_s"]]),
@@ -164,12 +167,14 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
               f"{v.get('warm_worst_s', float('nan')) * 1e3:9.3f} "
               f"{v.get('first_ratio_to_dijkstra_median', float('nan')):10.3f}")
     if tgt:
-        sf, sc, sw = (authors_cmp[k] for k in ("speedup_first", "speedup_cold", "speedup_warm"))
+        sm, sf, sc, sw = (authors_cmp[k] for k in
+                          ("speedup_median", "speedup_first", "speedup_cold", "speedup_warm"))
         print(f"authors' planner: median {authors_cmp['authors_median_s']:.2f} s per task over "
-              f"{len(tgt)} tasks; astar+unfold is faster by a median {sf['median']:.0f}x "
-              f"(min {sf['min']:.0f}x) first plan, {sc['median']:.0f}x (min {sc['min']:.0f}x) "
-              f"cold, {sw['median'] or float('nan'):.0f}x (min {sw['min'] or float('nan'):.0f}x) "
-              "warm")
+              f"{len(tgt)} tasks; astar+unfold is faster by a median {sm['median']:.0f}x "
+              f"(min {sm['min']:.0f}x) over the {a.repeats} plans of a task (its first "
+              f"included); {sf['median']:.0f}x (min {sf['min']:.0f}x) first plan only, "
+              f"{sc['median']:.0f}x (min {sc['min']:.0f}x) cold (nothing reused), "
+              f"{sw['median'] or float('nan'):.0f}x (min {sw['min'] or float('nan'):.0f}x) warm")
     return ({"mode": "paper", "repeats": a.repeats, "summary": summary,
              "authors_planner": authors_cmp, "cold_s": cold, "rows": rows},
             tasks, per_planner)
