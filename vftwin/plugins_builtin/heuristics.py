@@ -314,7 +314,10 @@ class _UnfoldBound:
         move_lo, move_hi = self._move_window(bid)
         tol_t = self.p.goal_tol * self.p.hand.pad_height
         frozen = t < move_lo - 1e-9 or t > move_hi + 1e-9
-        for j, gj in enumerate(belt):
+        # nearest grasps first: a low `best` early lets the farther ones stop sooner (the
+        # minimum, and so h, is the same in any order)
+        for j in sorted(range(len(belt)), key=lambda q: self._routes(bid, i, q)[0][0]):
+            gj = belt[j]
             if gj not in self.cache:
                 self.cache[gj] = self._z_intervals(gj)
             faces_ok, ivs = self.cache[gj]
@@ -336,8 +339,10 @@ class _UnfoldBound:
                 # moves step t along the lattice: the band must hold a lattice height
                 moves = min(moves, self._steps_into(t, lo, hi))
             landings = self._landings(gj) if self.terminal_pivot else None
+            # what any route to gj costs at least besides its rotations (slides are >= 0)
+            floor = min(self.pivot if landings is not None else pivot_branch, self.move * moves)
             for k, shl, shr in self._routes(bid, i, j):  # sorted by rotations
-                if self.rot * k >= best:
+                if self.rot * k + floor >= best:
                     break
                 known = not math.isnan(shl)
                 dl = rnd(s.d_left + shl) if known else s.d_left
