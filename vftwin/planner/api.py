@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import gc
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +55,35 @@ def solve(
         raise InputError(f"--weight must be > 0, got {weight}")
     t0 = started if started is not None else time.perf_counter()
     problem.check_start()
+    with gc_paused():
+        return _solve(problem, heur, heuristic, strat, weight, node_budget, time_limit, t0)
+
+
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off while planning: the search allocates millions of
+    small objects, and each full collection would traverse every cached table of the process
+    (hundreds of ms once a benchmark or a controller has planned a few dozen tasks). Nothing
+    the planner builds is cyclic garbage; the collector runs again afterwards."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def _solve(
+    problem: Problem,
+    heur: Any,
+    heuristic: str,
+    strat: Any,
+    weight: float,
+    node_budget: int | None,
+    time_limit: float | None,
+    t0: float,
+) -> SearchResult:
     reused = list(problem.reused)
     try:
         if getattr(heur, "reusable", False):

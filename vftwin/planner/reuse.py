@@ -56,8 +56,8 @@ class LRU:
 OBJECTS = LRU(64)
 HANDS = LRU(8)
 SPACES = LRU(16)
-TASK_TABLES = LRU(64)
-HEURISTICS = LRU(64)
+TASK_TABLES = LRU(32)
+HEURISTICS = LRU(16)
 
 
 def _digest(x: Any) -> str:
