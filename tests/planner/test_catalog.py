@@ -45,7 +45,8 @@ def test_build_catalog_is_reproducible():
     if not PAPER.exists():
         pytest.skip("paper task file not present")
     r = subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "build_catalog.py"), "--check"],
+        [sys.executable, str(ROOT / "tools" / "build_catalog.py"), "--check"]
+        + ["--paper", str(PAPER)],
         capture_output=True,
         text=True,
     )

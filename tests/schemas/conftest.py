@@ -11,24 +11,11 @@ import pytest
 SHIPPED = Path(__file__).resolve().parents[2] / "objects"
 
 
-@pytest.fixture(scope="session")
-def click_command() -> object:
-    """The typer app built into its click command once (typer rebuilds it on every call, 0.1 s)."""
-    import typer.main
-
-    from vftwin.cli.main import app
-
-    return typer.main.get_command(app)
-
-
 @pytest.fixture
-def cli(capsys: pytest.CaptureFixture[str], click_command: object,
-        monkeypatch: pytest.MonkeyPatch) -> Callable[..., tuple[int, str, str]]:
-    """Run `vftwin ARGS` in-process through `vftwin.cli.main.main`: (exit, stdout, stderr)."""
-    import vftwin.cli.main as cli_main
+def cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
+    """Run `vftwin ARGS` in-process through `vftwin.cli.main.main`: (exit, stdout, stderr);
+    `main` builds its click command once per process."""
     from vftwin.cli.main import main
-
-    monkeypatch.setattr(cli_main, "app", click_command)
 
     def run(*args: object) -> tuple[int, str, str]:
         capsys.readouterr()

@@ -1,4 +1,4 @@
-"""Preview pictures: two opposite views, faces numbered, start contacts red-orange, goal regions blue (vftwin.palette).
+"""Preview pictures: two opposite views, faces numbered, start contacts, goal regions.
 
 Drawn with matplotlib (Agg, no display) from an orthographic projection of our own: on a convex
 solid the faces that point at the viewer never overlap, so no depth sorting is needed.
@@ -191,7 +191,7 @@ def render_png(
     hand_name: str = "reference",
     region_names: bool = False,
 ) -> bytes:
-    """PNG bytes: the faces numbered, then per task its start contacts (red-orange) and goals (blue).
+    """PNG bytes: the faces numbered, then per task its start contacts and goals (palette).
 
     Two rows: a view from +x -y above and the opposite view from below, so that every face of
     a prism is seen. The first column shows the regions no task uses; with `task`, only it.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import sys
 from typing import Any
@@ -45,8 +46,10 @@ def _click_exception_types() -> tuple[type[BaseException], ...]:
     return tuple(types)
 
 
+@functools.lru_cache(maxsize=1)
 def command() -> Any:
-    """The click command tree of `app`, with help in click's plain words."""
+    """The click command tree of `app`, with help in click's plain words (built once per
+    process: typer rebuilds the whole tree on every call, about 0.1 s)."""
     return plain_help(typer.main.get_command(app))
 
 

@@ -19,11 +19,21 @@ from shapely.affinity import affine_transform
 from vftwin.errors import InfeasibleError
 from vftwin.model.geometry import key, rotation_about, unit
 from vftwin.model.hand import Hand
+from vftwin.model.kinematics import any_angles, finger_angles
 from vftwin.model.objects import ObjectModel, StartGrasp
 
+MISSING = object()
 LEFT, RIGHT = "left", "right"
 SIDES = (LEFT, RIGHT)
 ND = 9  # state values are rounded to 1e-9 m so equal states hash equal
+# Faces whose normals are within this angle of parallel (or of perpendicular) are treated as
+# exactly so: a scan's faces tilted by a few tenths of a degree make one belt, one grasp per
+# face and direction, not a new grasp (and a new lattice) after every rotation. Authoring
+# makes nearly opposite faces exactly antiparallel (vftwin/authoring/hull.py, 3 degrees);
+# this is the model's side of the same tolerance (docs/formats.md, "Lattice and tolerances").
+FACE_ANGLE_TOL = math.radians(1.0)
+SIN_TOL = math.sin(FACE_ANGLE_TOL)
+COS_TOL = math.cos(FACE_ANGLE_TOL)
 
 
 def rnd(x: float) -> float:
@@ -124,6 +134,9 @@ class GraspSpace:
         self.hand = hand
         self.grasps: list[Grasp] = []
         self._index: dict[tuple, int] = {}
+        self._by_face: dict[str, list[int]] = {}
+        self._angles: dict[tuple, tuple[float, float] | None] = {}
+        self._proximal: dict[tuple[int, str], float] = {}
         self.contact = lru_cache(maxsize=None)(self._contact)
         self.rotation = lru_cache(maxsize=None)(self._rotation)
         self.pivoted = lru_cache(maxsize=None)(self._pivoted)
@@ -141,12 +154,19 @@ class GraspSpace:
         if left_face not in obj.faces:
             raise InfeasibleError(f"face {left_face!r} does not exist", where)
         fl = obj.faces[left_face]
-        if abs(float(u @ fl.normal)) > 1e-6:
+        off = float(u @ fl.normal)
+        if abs(off) > SIN_TOL:
             raise InfeasibleError(
                 "the distal direction must lie in the contacted face (perpendicular to its normal)",
                 where,
             )
-        right = obj.opposite_face(left_face)
+        if abs(off) > 1e-12:
+            u = unit(u - off * fl.normal)  # within FACE_ANGLE_TOL: projected into the face
+        for other in self._by_face.get(left_face, ()):
+            if float(self.grasps[other].distal @ u) > COS_TOL:
+                self._index[k] = other  # the same grasp up to the model's angle tolerance
+                return other
+        right = self.opposite(left_face)
         if right is None:
             raise InfeasibleError(
                 "no parallel face with the opposing normal: this hand cannot grasp it there", where
@@ -167,7 +187,25 @@ class GraspSpace:
         )
         self.grasps.append(g)
         self._index[k] = g.id
+        self._index[(left_face, key(u))] = g.id
+        self._by_face.setdefault(left_face, []).append(g.id)
         return g.id
+
+    def opposite(self, face_id: str) -> str | None:
+        """The face opposite `face_id` (normals antiparallel within FACE_ANGLE_TOL)."""
+        exact = self.obj.opposite_face(face_id)
+        if exact is not None:
+            return exact
+        return self.face_near(-self.obj.faces[face_id].normal)
+
+    def face_near(self, normal: np.ndarray) -> str | None:
+        """The face whose outward normal is closest to `normal`, within FACE_ANGLE_TOL."""
+        best, fid = COS_TOL, None
+        for f_id, f in self.obj.faces.items():
+            c = float(f.normal @ normal)
+            if c > best:
+                best, fid = c, f_id
+        return fid
 
     def start_state(self, start: StartGrasp) -> GraspState:
         gid = self.grasp_id(start.left_face, np.array(start.distal))
@@ -181,8 +219,12 @@ class GraspSpace:
 
     # -- contact regions ------------------------------------------------------------------
     def proximal_edge(self, gid: int, side: str) -> float:
-        g = self.grasps[gid]
-        return self.obj.faces[g.face(side)].extent(g.distal)[0]
+        k = (gid, side)
+        e = self._proximal.get(k)
+        if e is None:
+            g = self.grasps[gid]
+            e = self._proximal[k] = self.obj.faces[g.face(side)].extent(g.distal)[0]
+        return e
 
     def pad_polygon(self, gid: int, side: str, d: float, z: float) -> Polygon:
         """The pad rectangle drawn on the contacted face's plane, in the face frame."""
@@ -200,11 +242,39 @@ class GraspSpace:
         return st_rectangle(np.column_stack([pts3 @ g.distal, pts3 @ g.normal_h]))
 
     def face_st_box(self, gid: int, side: str) -> tuple[float, float, float, float] | None:
+        """The contacted face as a box in the hand's (s, t) axes, or None if it is not one.
+
+        A quadrilateral whose edges are within FACE_ANGLE_TOL of those axes (a scanned box's
+        face) counts as its largest inscribed axis-aligned rectangle: the contact is the pad
+        box clipped to it (at most the tilt times the edge length, ~0.07 mm on a 40 mm face
+        tilted 0.1 degrees, inside the true face), and every bound on rectangles applies."""
         k = (gid, side)
         if k not in self._face_box:
             g = self.grasps[gid]
-            self._face_box[k] = self.st_box_of(gid, side, self.obj.faces[g.face(side)].vertices)
+            verts = self.obj.faces[g.face(side)].vertices
+            fb = self.st_box_of(gid, side, verts)
+            if fb is None:
+                fb = self._nearly_st_box(np.column_stack([verts @ g.distal, verts @ g.normal_h]))
+            self._face_box[k] = fb
         return self._face_box[k]
+
+    @staticmethod
+    def _nearly_st_box(pts: np.ndarray) -> tuple[float, float, float, float] | None:
+        if len(pts) != 4:
+            return None
+        for i in range(4):
+            e = pts[(i + 1) % 4] - pts[i]
+            n = float(np.hypot(*e))
+            if n <= 0 or min(abs(e[0]), abs(e[1])) > SIN_TOL * n:
+                return None
+        s, t = np.sort(pts[:, 0]), np.sort(pts[:, 1])
+        inner = (float(s[1]), float(t[1]), float(s[2]), float(t[2]))
+        if inner[2] - inner[0] <= 1e-9 or inner[3] - inner[1] <= 1e-9:
+            return None
+        quad = Polygon(pts)
+        if not quad.buffer(1e-12).contains(box(*inner)):
+            return None
+        return inner
 
     def _contact(self, gid: int, side: str, d: float, z: float) -> Contact:
         g = self.grasps[gid]
@@ -212,7 +282,7 @@ class GraspSpace:
         fb = self.face_st_box(gid, side)
         if fb is not None:
             L, h = self.hand.finger_length, self.hand.pad_height
-            s0, t = fb[0], g.t_centre + z
+            s0, t = self.proximal_edge(gid, side), g.t_centre + z  # d counts from the face
             b = (
                 max(s0 - d, fb[0]),
                 max(t - h / 2, fb[1]),
@@ -246,6 +316,22 @@ class GraspSpace:
             p = Polygon(list(p.exterior.coords)[::-1])
         return p
 
+    def angles(
+        self, gid: int, d_left: float, d_right: float, fixed: str | None = None
+    ) -> tuple[float, float] | None:
+        """Finger angles holding grasp `gid` at these offsets (kinematics.py), cached here so
+        the hand is not hashed on every call; `fixed` None: either closed chain."""
+        k = (gid, d_left, d_right, fixed)
+        a = self._angles.get(k, MISSING)
+        if a is MISSING:
+            w = self.grasps[gid].width
+            if fixed is None:
+                a = any_angles(self.hand, d_left, d_right, w)
+            else:
+                a = finger_angles(self.hand, d_left, d_right, w, fixed)
+            self._angles[k] = a
+        return a  # type: ignore[return-value]
+
     def contacts(self, s: GraspState) -> tuple[Contact, Contact]:
         return (
             self.contact(s.grasp, LEFT, s.d_left, s.z),
@@ -265,7 +351,7 @@ class GraspSpace:
         sign = -1.0 if ccw else 1.0
         best: tuple[float, str] | None = None
         for fid, f in self.obj.faces.items():
-            if fid == g.left_face or abs(float(f.normal @ g.normal_h)) > 1e-6:
+            if fid == g.left_face or abs(float(f.normal @ g.normal_h)) > SIN_TOL:
                 continue
             # signed angle from nl to f.normal about normal_h
             ang = math.atan2(float(np.cross(nl, f.normal) @ g.normal_h), float(nl @ f.normal))
@@ -277,8 +363,8 @@ class GraspSpace:
         alpha, _ = best
         R = rotation_about(g.normal_h, sign * alpha)
         new_distal = R @ g.distal
-        new_left = self.obj.face_with_normal(R @ nl)
-        if new_left is None or self.obj.opposite_face(new_left) is None:
+        new_left = self.face_near(R @ nl)
+        if new_left is None or self.opposite(new_left) is None:
             return None
         ngid = self.grasp_id(new_left, new_distal)
         lo, hi = self.obj.faces[new_left].extent(self.grasps[ngid].distal)

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import gc
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from vftwin.errors import InfeasibleError, InputError
-from vftwin.model.catalog import Catalog
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
+from vftwin.planner import reuse
 from vftwin.planner.planfile import plan_document
 from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.search import SearchResult, Termination, best_first
@@ -27,10 +29,13 @@ def make_problem(
     resolution: float = 0.005,
     disabled_constraints: Sequence[str] = (),
 ) -> Problem:
-    obj, task = Catalog(catalog_dirs).task(task_id)
-    return build_problem(
-        obj, task, load_hand(hand), resolution=resolution, disabled_constraints=disabled_constraints
+    obj, task, obj_again = reuse.catalog_task(task_id, catalog_dirs)
+    the_hand, hand_again = reuse.hand(hand)
+    p = build_problem(
+        obj, task, the_hand, resolution=resolution, disabled_constraints=disabled_constraints
     )
+    p.reused[:0] = ["object"] * obj_again + ["hand"] * hand_again
+    return p
 
 
 def solve(
@@ -50,13 +55,52 @@ def solve(
         raise InputError(f"--weight must be > 0, got {weight}")
     t0 = started if started is not None else time.perf_counter()
     problem.check_start()
+    with gc_paused():
+        return _solve(problem, heur, heuristic, strat, weight, node_budget, time_limit, t0)
+
+
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off while planning: the search allocates millions of
+    small objects, and each full collection would traverse every cached table of the process
+    (hundreds of ms once a benchmark or a controller has planned a few dozen tasks). Nothing
+    the planner builds is cyclic garbage; the collector runs again afterwards."""
+    was = gc.isenabled()
+    gc.disable()
     try:
-        hfn = heur.make(problem)
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def _solve(
+    problem: Problem,
+    heur: Any,
+    heuristic: str,
+    strat: Any,
+    weight: float,
+    node_budget: int | None,
+    time_limit: float | None,
+    t0: float,
+) -> SearchResult:
+    reused = list(problem.reused)
+    try:
+        if getattr(heur, "reusable", False):
+            hfn, again = reuse.HEURISTICS.get_or_make(
+                (heuristic, problem.reuse_key), lambda: heur.make(problem)
+            )
+            if again:
+                reused.append(f"heuristic:{heuristic}")
+        else:
+            hfn = heur.make(problem)
     except Exception as e:
         from vftwin.errors import PluginError
 
         raise PluginError(f"heuristic {heuristic!r} raised while preparing: {e}") from e
-    return best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
+    r = best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
+    r.stats["reused"] = reused
+    return r
 
 
 def plan(
@@ -73,6 +117,7 @@ def plan(
     disabled_constraints: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Plan a catalog task; returns the plan-file document (docs/formats.md)."""
+    registry()  # plugin discovery and imports: process start-up, not this task's time
     t0 = time.perf_counter()
     problem = make_problem(
         task_id,

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import product
 
-from shapely import Point, Polygon
+from shapely import Point, Polygon, box
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState, rnd
@@ -26,6 +26,7 @@ class Zero:
     name: str = "zero"
     description: str = "h = 0 (A* becomes uniform-cost search)"
     admissible: bool = True
+    reusable: bool = True
 
     def make(self, problem: Problem) -> HeuristicFn:
         return lambda s, a, pa: 0.0
@@ -56,6 +57,7 @@ class Paper:
         "weighted-astar --weight 100. Not admissible."
     )
     admissible: bool = False
+    reusable: bool = True
 
     def make(self, problem: Problem) -> HeuristicFn:
         sp = problem.space
@@ -92,6 +94,7 @@ class Unfold:
     )
     admissible: bool = True
     families: tuple[str, ...] = UNFOLD_FAMILIES
+    reusable: bool = True  # depends only on what Problem.reuse_key holds
 
     def make(self, problem: Problem) -> HeuristicFn:
         return _UnfoldBound(problem)
@@ -134,15 +137,19 @@ class _UnfoldBound:
         self.cache: dict[int, tuple[bool, list[tuple[float, float]]]] = {}
         self.pos: dict[int, tuple[int, int]] = {}  # grasp -> (belt id, position)
         self.belts: list[list[int]] = []
-        self.lengths: list[tuple[list[float] | None, list[float] | None]] = []
+        # per belt: the (d_left, d_right) shift of each ccw and each cw rotation, lattice
+        # snap included (vftwin/model/lattice.py: the same for every state on the lattice)
+        self.shifts: list[tuple[list[tuple[float, float]] | None, ...]] = []
         self.slide_cache: dict[tuple, float] = {}
         self.d_iv_cache: dict[tuple, list[tuple[float, float]] | None] = {}
         self.h_cache: dict[GraspState, float] = {}
         self.pivot_cache: dict[tuple, float] = {}
+        self.move_windows: dict[int, tuple[float, float]] = {}
+        self.pair_cache: dict[int, bool] = {}
         self.route_cache: dict[tuple, list[tuple[int, float]]] = {}
-        self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]] | None] = {}
-        self._lat: tuple[float, float] | None | bool = False
+        self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]]] = {}
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
+        self.workspace = any(c.name == "workspace" for c in problem.constraints)
 
     # the belt: grasps reached by repeated ccw rotations, in order
     def _belt(self, gid: int) -> tuple[int, int]:
@@ -160,19 +167,32 @@ class _UnfoldBound:
         self.belts.append(seq if closed else [gid])
         belt = self.belts[bid]
         m = len(belt)
-        lccw = [sp.rotation(belt[q], True) for q in range(m)]
-        lcw = [sp.rotation(belt[q], False) for q in range(m)]
+        lat = self.p.lattice
+        lccw = [lat.rotation_shift(belt[q], True) for q in range(m)]
+        lcw = [lat.rotation_shift(belt[q], False) for q in range(m)]
         ok_ccw = m > 1 and all(r and r[0] == belt[(q + 1) % m] for q, r in enumerate(lccw))
         ok_cw = m > 1 and all(r and r[0] == belt[(q - 1) % m] for q, r in enumerate(lcw))
-        self.lengths.append(
+        self.shifts.append(
             (
-                [r[2] for r in lccw] if ok_ccw else None,  # type: ignore[index]
-                [r[2] for r in lcw] if ok_cw else None,
+                [(r[1], r[2]) for r in lccw] if ok_ccw else None,  # type: ignore[index]
+                [(r[1], r[2]) for r in lcw] if ok_cw else None,  # type: ignore[index]
             )
-        )  # type: ignore[index]
+        )
         for i, g in enumerate(self.belts[bid]):
             self.pos[g] = (bid, i)
         return self.pos[gid]
+
+    def _move_window(self, bid: int) -> tuple[float, float]:
+        """The widest pad-height window in which a move is possible on some grasp of a belt."""
+        w = self.move_windows.get(bid)
+        if w is None:
+            sp, hand = self.p.space, self.p.hand
+            gs = [sp.grasps[g] for g in self.belts[bid]]
+            w = self.move_windows[bid] = (
+                min(g.t_min for g in gs) + hand.move_clearance,
+                max(g.t_max for g in gs) - hand.pad_height / 2,
+            )
+        return w
 
     def _z_intervals(self, gid: int) -> tuple[bool, list[tuple[float, float]]]:
         """Pad-centre heights (object frame, along n_h) at which both fingers can be in a goal
@@ -185,17 +205,18 @@ class _UnfoldBound:
         for side in SIDES:
             face = p.obj.faces[g.face(side)]
             ivs = []
+            fb = sp.face_st_box(gid, side)
             for goal in p.goals_on(face.id):
-                a, b = face.extent(g.normal_h)
+                a, b = (fb[1], fb[3]) if fb is not None else face.extent(g.normal_h)
                 pts = p.obj.region_3d(goal) @ g.normal_h
                 ga, gb = float(pts.min()), float(pts.max())
-                if sp.face_st_box(gid, side) is not None:
+                if fb is not None:
                     lo = ga + h / 2 if ga > a + 1e-9 else -INF
                     hi = gb - h / 2 if gb < b - 1e-9 else INF
-                else:
-                    lo, hi = -INF, INF  # the band's reach varies along the face: no bound
-                if lo <= hi + 1e-12:
-                    ivs.append((lo, hi))
+                    if lo <= hi + 1e-12:
+                        ivs.append((lo, hi))
+                else:  # the band's reach varies along the face: test the lattice heights
+                    ivs += self._strip_intervals(gid, side, goal)
             per_side.append(ivs)
         faces_ok = all(self.p.goals_on(g.face(side)) for side in SIDES)
         out = []
@@ -205,39 +226,94 @@ class _UnfoldBound:
                 out.append((lo, hi))
         return faces_ok, out
 
-    def _routes(self, bid: int, i: int, j: int) -> list[tuple[int, float]]:
-        """(rotations, d_left shift) of every walk along the belt from position i to j with
-        at most MAX_WALK rotations (the fewest rotations for each distinct shift), plus one
-        (MAX_WALK + 1, nan) standing for all longer walks. A rotation shifts d exactly
-        (ccw: d_left += l, d_right -= l), whatever slides come between."""
+    def _goal_pair_exists(self, gid: int) -> bool:
+        """Whether some lattice pair (d_left, d_right) in the hand's range puts both contacts'
+        distal extents inside goals and has finger angles within the joint limits: every
+        state the search reaches has them, so without such a pair no goal state exists at
+        this grasp (rectangular faces only; True where that is not known)."""
+        v = self.pair_cache.get(gid)
+        if v is None:
+            v = True
+            p, lat = self.p, self.p.lattice
+            ivs = [self._d_intervals(gid, side) for side in SIDES]
+            if self.workspace and all(iv is not None for iv in ivs):
+                tol = p.goal_tol * p.hand.finger_length
+                lo, hi = p.hand.d_min - 1e-9, p.hand.d_max + 1e-9
+                ds = [
+                    [d for d in lat.values(gid, f"d_{side}", lo, hi)
+                     if any(a - tol <= d <= b + tol for a, b in iv)]  # type: ignore[union-attr]
+                    for side, iv in zip(SIDES, ivs, strict=True)
+                ]
+                v = any(p.space.angles(gid, dl, dr) is not None for dl in ds[0] for dr in ds[1])
+            self.pair_cache[gid] = v
+        return v
+
+    def _strip_intervals(self, gid: int, side: str, goal) -> list[tuple[float, float]]:
+        """For faces that are not rectangles in the hand's axes: the runs of lattice heights t
+        at which the part of the contact every d in [d_min, d_max] shares (the pad band over
+        the face's first L_f - d_max along distal) lies inside the goal, up to the goal test's
+        tolerance. A necessary condition for the contact to be inside it."""
+        p, sp = self.p, self.p.space
+        hand, g = p.hand, sp.grasps[gid]
+        L, h = hand.finger_length, hand.pad_height
+        strip = L - hand.d_max
+        if strip <= 1e-9 or not any(c.name == "workspace" for c in p.constraints):
+            return [(-INF, INF)]
+        face = p.obj.faces[g.face(side)]
+        a, b = face.extent(g.normal_h)
+        s0 = sp.proximal_edge(gid, side)
+        tol_area = p.goal_tol * L * h
+        runs: list[tuple[float, float]] = []
+        cur: list[float] = []
+        for t in p.lattice.values(gid, "t", a - h / 2, b + h / 2) + [INF]:
+            ok = False
+            if t != INF:
+                band = sp._face_poly(gid, side, box(s0, t - h / 2, s0 + strip, t + h / 2))
+                part = band.intersection(face.polygon)
+                ok = part.is_empty or part.difference(goal.polygon).area <= tol_area
+            if ok:
+                cur.append(t)
+            elif cur:
+                runs.append((cur[0], cur[-1]))
+                cur = []
+        return runs
+
+    def _routes(self, bid: int, i: int, j: int) -> list[tuple[int, float, float]]:
+        """(rotations, d_left shift, d_right shift) of every walk along the belt from position
+        i to j with at most MAX_WALK rotations (the fewest rotations for each distinct shift),
+        plus one (MAX_WALK + 1, nan, nan) standing for all longer walks. On the lattice a
+        rotation shifts d by a known amount (ccw: d_left += l, d_right -= l, then the snap),
+        whatever slides come between."""
         key = (bid, i, j)
         if key in self.route_cache:
             return self.route_cache[key]
-        lccw, lcw = self.lengths[bid]
+        sccw, scw = self.shifts[bid]
         m = len(self.belts[bid])
-        if lccw is None or lcw is None:
+        out: list[tuple[int, float, float]]
+        if sccw is None or scw is None:
             k = min((j - i) % m, (i - j) % m)
-            out = [(k, 0.0 if k == 0 else math.nan)]
+            out = [(k, 0.0, 0.0) if k == 0 else (k, math.nan, math.nan)]
         else:
-            best: dict[float, int] = {}
-            frontier = {(i, 0.0)}
+            best: dict[tuple[float, float], int] = {}
+            frontier = {(i, 0.0, 0.0)}
             seen = set(frontier)
             for r in range(MAX_WALK + 1):
-                for pos, sh in frontier:
+                for pos, shl, shr in frontier:
                     if pos == j:
-                        best.setdefault(sh, r)
+                        best.setdefault((shl, shr), r)
                 nxt = set()
-                for pos, sh in frontier:
-                    for npos, nsh in (
-                        ((pos + 1) % m, rnd(sh + lccw[pos])),
-                        ((pos - 1) % m, rnd(sh - lcw[pos])),
+                for pos, shl, shr in frontier:
+                    a, b = sccw[pos], scw[pos]
+                    for n in (
+                        ((pos + 1) % m, rnd(shl + a[0]), rnd(shr + a[1])),
+                        ((pos - 1) % m, rnd(shl + b[0]), rnd(shr + b[1])),
                     ):
-                        if (npos, nsh) not in seen:
-                            seen.add((npos, nsh))
-                            nxt.add((npos, nsh))
+                        if n not in seen:
+                            seen.add(n)
+                            nxt.add(n)
                 frontier = nxt
-            out = sorted(((r, sh) for sh, r in best.items()))
-            out.append((MAX_WALK + 1, math.nan))
+            out = sorted(((r, sh[0], sh[1]) for sh, r in best.items()))
+            out.append((MAX_WALK + 1, math.nan, math.nan))
         self.route_cache[key] = out
         return out
 
@@ -260,115 +336,100 @@ class _UnfoldBound:
         piv_moves = self._moves(max(0.0, g.t_min + self.p.hand.pivot_clearance - t), res)
         pivot_branch = self.pivot + self.move * piv_moves if self.terminal_pivot else self.pivot
         best = INF if self.terminal_pivot else self.pivot
-        move_lo = g.t_min + self.p.hand.move_clearance
-        move_hi = g.t_max - self.p.hand.pad_height / 2
-        for j, gj in enumerate(belt):
+        # moves keep the pads within [t_min + clearance, t_max - pad/2] (MODEL.md §3) of the
+        # grasp they start from; rotations keep the pads' height t. Outside that window on
+        # every grasp of the belt no move is ever possible: t stays as it is (until a pivot).
+        move_lo, move_hi = self._move_window(bid)
+        tol_t = self.p.goal_tol * self.p.hand.pad_height
+        frozen = t < move_lo - 1e-9 or t > move_hi + 1e-9
+        # nearest grasps first: a low `best` early lets the farther ones stop sooner (the
+        # minimum, and so h, is the same in any order)
+        for j in sorted(range(len(belt)), key=lambda q: self._routes(bid, i, q)[0][0]):
+            gj = belt[j]
             if gj not in self.cache:
                 self.cache[gj] = self._z_intervals(gj)
             faces_ok, ivs = self.cache[gj]
             if not faces_ok:
                 continue
-            # fewest moves into a height band that fits goals on both fingers (no pivot)
+            if not self._goal_pair_exists(gj):
+                ivs = []  # no goal state at gj at all: only a pivot can end the plan here
+            # fewest moves into a height band that fits goals on both fingers (no pivot); a
+            # contact may stick out of its goal by the goal test's tolerance (tol_t)
             moves = INF
             for lo, hi in ivs:
+                lo, hi = lo - tol_t, hi + tol_t
                 if lo - 1e-9 <= t <= hi + 1e-9:
                     moves = 0
                     break
-                # moves keep the pads within [t_min + clearance, t_max - pad/2] (MODEL.md §3)
                 lo, hi = max(lo, move_lo), min(hi, move_hi)
-                if t < move_lo - 1e-9 or t > move_hi + 1e-9 or lo > hi + 1e-9:
+                if frozen or lo > hi + 1e-9:
                     continue
-                moves = min(moves, self._moves(max(0.0, lo - t, t - hi), res))
+                # moves step t along the lattice: the band must hold a lattice height
+                moves = min(moves, self._steps_into(t, lo, hi))
             landings = self._landings(gj) if self.terminal_pivot else None
-            for k, shift in self._routes(bid, i, j):  # sorted by rotations
-                if self.rot * k >= best:
+            # what any route to gj costs at least besides its rotations (slides are >= 0)
+            floor = min(self.pivot if landings is not None else pivot_branch, self.move * moves)
+            for k, shl, shr in self._routes(bid, i, j):  # sorted by rotations
+                if self.rot * k + floor >= best:
                     break
-                known = not math.isnan(shift)
-                dl = rnd(s.d_left + shift) if known else s.d_left
-                dr = rnd(s.d_right - shift) if known else s.d_right
+                known = not math.isnan(shl)
+                dl = rnd(s.d_left + shl) if known else s.d_left
+                dr = rnd(s.d_right + shr) if known else s.d_right
                 # the pads must also slide into the goals' distal extent at grasp gj
                 slides = self._slides(GraspState(gj, dl, dr, s.z)) if known else 0.0
                 here = pivot_branch
                 if landings is not None:
                     key = (gj, round(t, 9), (dl, dr) if known else None)
                     if key not in self.pivot_cache:
-                        self.pivot_cache[key] = self._pivot_bound(landings, t, key[2])
+                        self.pivot_cache[key] = self._pivot_bound(
+                            landings, t, key[2], None if frozen else (move_lo, move_hi)
+                        )
                     here = self.pivot_cache[key]
                 if moves < INF:
                     here = min(here, self.move * moves + slides)
                 best = min(best, self.rot * k + here)
         return best
 
-    def _lattice(self) -> tuple[float, float] | None:
-        """(t offset, d_left offset) of the lattice the pads' height and d_left live on, or
-        None when rotations can leave it (a face length that is not a multiple of the
-        resolution) - then the pivot bound below is not used."""
-        if self._lat is not False:
-            return self._lat  # type: ignore[return-value]
-        p, res = self.p, self.p.resolution
-        lat = None
-        bid, _ = self._belt(p.start.grasp)
-        ok = True
-        for gid in self.belts[bid]:
-            r = p.space.rotation(gid, True)
-            if r is not None and abs(r[2] / res - round(r[2] / res)) > 1e-6:
-                ok = False
-            g = p.space.grasps[gid]
-            g0 = p.space.grasps[p.start.grasp]
-            if abs(g.t_centre - g0.t_centre) > 1e-9:
-                ok = False
-        if ok:
-            g0 = p.space.grasps[p.start.grasp]
-            lat = ((g0.t_centre + p.start.z) % res, p.start.d_left % res)
-        self._lat = lat
-        return lat
-
-    def _landings(self, gid: int) -> dict[float, tuple[list[float], list[float]]] | None:
+    def _landings(self, gid: int) -> dict[float, tuple[list[float], list[float]]]:
         """For each pad height t on the lattice from which a pivot at grasp `gid` can put both
         contacts inside goals: the d_left values that land the left contact and the d_right
-        values that land the right one (for some d_left). The pivot's own limits included;
-        None = no bound (off-lattice states)."""
+        values that land the right one (for some d_left). Every state the search expands is on
+        the lattice of its grasp (vftwin/model/lattice.py), so these lists are exhaustive."""
         if gid in self.landing_cache:
             return self.landing_cache[gid]
-        lat = self._lattice()
-        out: dict[float, tuple[list[float], list[float]]] | None = None
-        if lat is not None:
-            p, sp, res = self.p, self.p.space, self.p.resolution
-            hand, g = p.hand, sp.grasps[gid]
-            tol = 1 - p.goal_tol
-            t_lo = g.t_min + hand.pivot_clearance
-            ts = [lat[0] + k * res for k in range(int((g.t_max - lat[0]) // res) + 2)]
-            ts += [lat[0] - k * res for k in range(1, int((lat[0] - g.t_min) // res) + 2)]
-            ds = [rnd(lat[1] + k * res) for k in range(int(hand.d_max // res) + 2)]
-            ds = [d for d in ds if hand.d_min - 1e-9 <= d <= hand.d_max + 1e-9]
-            out = {}
-            for t in ts:
-                if t < t_lo - 1e-9 or t > g.t_max + 1e-9:
+        out: dict[float, tuple[list[float], list[float]]] = {}
+        p, sp, lat = self.p, self.p.space, self.p.lattice
+        hand, g = p.hand, sp.grasps[gid]
+        tol = 1 - p.goal_tol
+        t_lo = g.t_min + hand.pivot_clearance
+        ts = lat.values(gid, "t", t_lo - 1e-9, g.t_max + 1e-9)
+        dls = lat.values(gid, "d_left", hand.d_min - 1e-9, hand.d_max + 1e-9)
+        drs = lat.values(gid, "d_right", hand.d_min - 1e-9, hand.d_max + 1e-9)
+        for t in ts:
+            z = rnd(t - g.t_centre)
+            left, centres = [], {}
+            for d in dls:
+                r = sp.pivoted(GraspState(gid, d, d, z))
+                if r is None:
                     continue
-                z = rnd(t - g.t_centre)
-                left, centres = [], {}
-                for d in ds:
-                    r = sp.pivoted(GraspState(gid, d, d, z))
-                    if r is None:
-                        continue
-                    new = r[0]
-                    if p.overlap(new.grasp, "left", new.d_left, new.z) >= tol:
-                        left.append(d)
-                    c = sp.contact(gid, "left", d, z)
-                    centres.setdefault(_centre_key(c), d)  # the right result depends on it only
-                if not left:
-                    continue
-                right = set()
-                for dl in centres.values():
-                    for d in ds:
-                        r = sp.pivoted(GraspState(gid, dl, d, z))
-                        if (
-                            r is not None
-                            and p.overlap(r[0].grasp, "right", r[0].d_right, r[0].z) >= tol
-                        ):
-                            right.add(d)
-                if right:
-                    out[round(t, 9)] = (left, sorted(right))
+                new = r[0]
+                if p.overlap(new.grasp, "left", new.d_left, new.z) >= tol:
+                    left.append(d)
+                c = sp.contact(gid, "left", d, z)
+                centres.setdefault(_centre_key(c), d)  # the right result depends on it only
+            if not left:
+                continue
+            right = set()
+            for dl in centres.values():
+                for d in drs:
+                    r = sp.pivoted(GraspState(gid, dl, d, z))
+                    if (
+                        r is not None
+                        and p.overlap(r[0].grasp, "right", r[0].d_right, r[0].z) >= tol
+                    ):
+                        right.add(d)
+            if right:
+                out[round(t, 9)] = (left, sorted(right))
         self.landing_cache[gid] = out
         return out
 
@@ -377,12 +438,18 @@ class _UnfoldBound:
         landings: dict[float, tuple[list[float], list[float]]],
         t: float,
         d: tuple[float, float] | None,
+        window: tuple[float, float] | None,
     ) -> float:
         """25 + the fewest moves to a height from which a pivot lands both contacts in goals,
-        plus (when d on arrival is known) the fewest slides of both pads to landing values."""
+        plus (when d on arrival is known) the fewest slides of both pads to landing values.
+        Moves reach only heights within the move `window` (None: no move is possible)."""
         res, best = self.p.resolution, INF
         slide = self.p.step_costs["slide"]
         for tt, (dls, drs) in landings.items():
+            if abs(tt - t) > 1e-9 and (
+                window is None or not window[0] - 1e-9 <= tt <= window[1] + 1e-9
+            ):
+                continue
             c = self.move * self._moves(abs(tt - t), res)
             if d is not None:
                 c += (self._nearest(dls, d[0]) + self._nearest(drs, d[1])) * slide
@@ -403,20 +470,21 @@ class _UnfoldBound:
             p, sp, g = self.p, self.p.space, self.p.space.grasps[gid]
             face = p.obj.faces[g.face(side)]
             ivs: list[tuple[float, float]] | None = None
-            if sp.face_st_box(gid, side) is not None:
+            fb = sp.face_st_box(gid, side)
+            if fb is not None:
                 L = p.hand.finger_length
-                a, b = face.extent(g.distal)
+                a = sp.proximal_edge(gid, side)  # where d counts from
+                a0, b = fb[0], fb[2]  # the face's (inscribed) box along distal
                 ivs = []
                 for goal in p.goals_on(face.id):
                     pts = p.obj.region_3d(goal) @ g.distal
                     ga, gb = float(pts.min()), float(pts.max())
-                    # contact spans [a, min(a - d + L, b)]: it must lie within [ga, gb]
+                    # contact spans [a0, min(a - d + L, b)]: it must lie within [ga, gb]
                     lo = a + L - gb if gb < b - 1e-9 else -INF  # d >= lo keeps the tip end in
-                    hi = a - ga if ga > a + 1e-9 else INF  # d <= hi keeps the proximal end in
+                    hi = a0 - ga if ga > a0 + 1e-9 else INF  # d <= hi keeps the proximal end in
                     if lo <= hi + 1e-12:
                         ivs.append((lo, hi))
-                if not ivs:
-                    ivs = None  # no goal fits here by distal extent: leave it to the other bounds
+                # ivs == []: no goal on this face fits the contact's distal extent at all
             self.d_iv_cache[key] = ivs
         return self.d_iv_cache[key]
 
@@ -426,9 +494,9 @@ class _UnfoldBound:
         if v is None:
             ivs = self._d_intervals(gid, side)
             v = 0.0
-            if ivs is not None:
-                res = self.p.resolution
-                v = min(self._moves(max(0.0, lo - d, d - hi), res) for lo, hi in ivs)
+            if ivs is not None:  # slides step d along the lattice: a grid value must fit
+                tol = self.p.goal_tol * self.p.hand.finger_length
+                v = min((self._steps_into(d, lo - tol, hi + tol) for lo, hi in ivs), default=INF)
                 v *= self.p.step_costs["slide"]
             self.slide_cache[key] = v
         return v
@@ -441,6 +509,15 @@ class _UnfoldBound:
             if 0 <= k < len(xs):
                 best = min(best, self._moves(abs(xs[k] - x), self.p.resolution))
         return best  # type: ignore[return-value]
+
+    def _steps_into(self, x: float, lo: float, hi: float) -> float:
+        """Fewest resolution steps from x to a value x + k res within [lo, hi] (inf: none)."""
+        res = self.p.resolution
+        k_lo = math.ceil((lo - x) / res - 1e-6) if lo > -INF else -(10**9)
+        k_hi = math.floor((hi - x) / res + 1e-6) if hi < INF else 10**9
+        if k_lo > k_hi:
+            return INF
+        return k_lo if k_lo > 0 else (-k_hi if k_hi < 0 else 0)
 
     @staticmethod
     def _moves(dist: float, res: float) -> int:
