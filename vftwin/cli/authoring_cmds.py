@@ -413,7 +413,7 @@ def tasks_add(
         typer.Option(
             "--goal-points3d",
             metavar="'x,y,z ...'",
-            help="A goal as object-frame points, m (repeatable): region TASK_goal<k> on the "
+            help="A goal as object-frame points, m (repeatable): region TASK_goalK (K = 1, 2, ...) on the "
             "face they lie on.",
         ),
     ] = None,
@@ -552,7 +552,7 @@ def regions_grid(
     rows: Annotated[int, typer.Option("--rows", help="Rows (row 1 at the highest v).")] = 1,
     cols: Annotated[int, typer.Option("--cols", help="Columns (column 1 at the lowest u).")] = 1,
     prefix: Annotated[
-        str, typer.Option("--prefix", help="Name prefix: cells are PREFIXf<face>_r<row>c<col>.")
+        str, typer.Option("--prefix", help="Name prefix: cells are PREFIXfFACE_rROWcCOL.")
     ] = "",
     force: ForceOpt = False,
     catalog_dirs: CatalogOpt = None,

@@ -24,10 +24,11 @@ from typing import Any, TypeVar
 
 import numpy.ma  # noqa: F401  (np.unique imports it on first use: start-up, not planning)
 
-from vftwin.model.catalog import Catalog
+from vftwin.model.catalog import Catalog, check_name
 from vftwin.model.grasp import GraspSpace
 from vftwin.model.hand import HANDS_DIR, Hand, load_hand
 from vftwin.model.objects import ObjectModel, Region, Task, load_object_file
+from vftwin.storage import max_file_bytes
 
 T = TypeVar("T")
 
@@ -93,13 +94,23 @@ def catalog_task(
     """(object, task, reused) of a catalog task; the parsed object is kept per file content,
     so an edited object.json is parsed again and an unchanged one is not."""
     cat = Catalog(catalog_dirs)
-    f = cat.locate(task_id.split("/", 1)[0]) if "/" in task_id else None
+    if "/" not in task_id:
+        obj, task = cat.task(task_id)  # the catalog's own error
+        return obj, task, False
+    oname, tname = task_id.split("/", 1)
+    check_name(oname, "object name")  # names, never paths (before any file is touched)
+    check_name(tname, "task name")
+    f = cat.locate(oname)
     if f is None:
         obj, task = cat.task(task_id)  # the catalog's own error for what is missing
         return obj, task, False
-    key = (hashlib.sha1(f.read_bytes()).hexdigest(), str(f.parent))
+    data = f.read_bytes()
+    if len(data) > max_file_bytes():
+        obj, task = cat.task(task_id)  # the catalog's own error names the size limit
+        return obj, task, False
+    key = (hashlib.sha1(data).hexdigest(), str(f.parent))
     obj, again = OBJECTS.get_or_make(key, lambda: load_object_file(f))
-    return obj, obj.task(task_id.split("/", 1)[1]), again
+    return obj, obj.task(tname), again
 
 
 def hand(name_or_path: str = "reference") -> tuple[Hand, bool]:
