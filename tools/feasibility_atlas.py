@@ -1,0 +1,132 @@
+"""Per-primitive feasibility atlas: for each object, lattice states sampled per primitive
+family (both ones the planner's model calls feasible and ones it refuses), the grasp
+established by physics in the twin, the one primitive executed, and the model's verdict set
+against the twin's outcome (success, or drop / slid_out / no_roll / joint_limit /
+off_target), with the landing errors of the successes.
+
+    python tools/feasibility_atlas.py OBJECT|FOLDER ... [--catalog DIR] [--hand reference]
+        [--budget 8] [--seed 0] [--family rotate ...] [--params pad_mu_high=1.6 ...]
+        [--workers 1] [--json] [--out FILE.json]
+
+OBJECT is a catalog name, FOLDER an object's folder (one with object.json); no target: the
+six shipped objects. Prints a table per object and family (or, with --json, one JSON object
+on stdout); progress goes to stderr. Exit 2 on bad input, 4 when a plugin fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from vftwin.errors import InputError, VftwinError  # noqa: E402
+
+
+def parse_params(items: list[str]) -> dict[str, Any]:
+    """`name=value` pairs; a value is JSON (numbers, lists, true/false) or a plain string."""
+    out: dict[str, Any] = {}
+    for it in items:
+        name, sep, val = it.partition("=")
+        if not sep or not name:
+            raise InputError(f"--params {it!r}: expected NAME=VALUE (pad_mu_high=1.6)")
+        try:
+            out[name.strip()] = json.loads(val)
+        except json.JSONDecodeError:
+            raise InputError(f"--params {it!r}: the value is not a number, list or "
+                             "true/false") from None
+    return out
+
+
+def load_objects(targets: list[str], catalog_dirs: list[str]) -> list[Any]:
+    from vftwin.model.catalog import Catalog, shipped_catalog
+    from vftwin.model.objects import load_object_file
+
+    cat = Catalog(catalog_dirs)
+    if not targets:
+        targets = sorted(p.parent.name for p in shipped_catalog().glob("*/object.json"))
+    out = []
+    for t in targets:
+        p = Path(t)
+        if p.is_dir() or p.name == "object.json":
+            f = p / "object.json" if p.is_dir() else p
+            if not f.is_file():
+                raise InputError(f"no object.json in folder {p}")
+            out.append(load_object_file(f))
+        else:
+            out.append(cat.load(t))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("targets", nargs="*", help="object names or object folders")
+    ap.add_argument("--catalog", action="append", default=[], metavar="DIR",
+                    help="extra catalog folder (repeatable)")
+    ap.add_argument("--hand", default="reference", help="hand name or hand file")
+    ap.add_argument("--arm", default="panda")
+    ap.add_argument("--budget", type=int, default=8, help="samples per primitive family")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--family", action="append", default=[],
+                    help="only these primitive families (repeatable)")
+    ap.add_argument("--params", action="append", default=[], metavar="NAME=VALUE",
+                    help="twin parameter override (repeatable), e.g. pad_mu_high=1.6")
+    ap.add_argument("--resolution", type=float, default=0.005, help="lattice step, m")
+    ap.add_argument("--tol-d-mm", type=float, default=5.0)
+    ap.add_argument("--tol-z-mm", type=float, default=5.0)
+    ap.add_argument("--tol-deg", type=float, default=10.0)
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    ap.add_argument("--out", type=Path, help="also write the JSON document here")
+    a = ap.parse_args(argv)
+    try:
+        return run(a)
+    except VftwinError as e:
+        print(f"feasibility_atlas: {e}", file=sys.stderr)
+        return e.exit_code
+
+
+def run(a: argparse.Namespace) -> int:
+    from vftwin.atlas.classify import Tolerances
+    from vftwin.atlas.run import atlas
+    from vftwin.atlas.summary import table
+    from vftwin.model.hand import load_hand
+    from vftwin.storage import atomic_write_json
+    from vftwin.twin.params import ARMS, TwinParams
+
+    if a.budget < 1:
+        raise InputError(f"--budget must be >= 1, got {a.budget}")
+    if a.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {a.workers}")
+    if a.arm not in ARMS:
+        raise InputError(f"--arm must be one of {', '.join(ARMS)}, got {a.arm!r}")
+    if min(a.tol_d_mm, a.tol_z_mm, a.tol_deg) <= 0:
+        raise InputError("--tol-d-mm, --tol-z-mm and --tol-deg must be > 0")
+    params = parse_params(a.params)
+    hand = load_hand(a.hand)
+    TwinParams.from_dict(a.seed, hand.spec, params)  # unknown or bad names fail before any run
+    objects = load_objects(a.targets, a.catalog)
+    t0 = time.perf_counter()
+
+    def progress(msg: str) -> None:
+        print(f"[atlas {time.perf_counter() - t0:6.1f} s] {msg}", file=sys.stderr, flush=True)
+
+    doc = atlas(objects, hand, budget=a.budget, seed=a.seed, arm=a.arm, params=params or None,
+                resolution=a.resolution, families=a.family or None, workers=a.workers,
+                tol=Tolerances(a.tol_d_mm, a.tol_z_mm, a.tol_deg), progress=progress)
+    if a.out:
+        atomic_write_json(a.out, doc)
+    if a.json:
+        print(json.dumps(doc))
+    else:
+        print(table(doc))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
