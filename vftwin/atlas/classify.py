@@ -2,6 +2,7 @@
 measured fields and events only (`vftwin.twin.trial.run_trial`'s result).
 
 Kinds, checked in this order:
+- `twin_error`: the primitive's executor raised (e.g. a pivot that finds no contact left);
 - `no_start_grasp`: the start grasp was not established (a pad lost, or a pad on another
   face than the plan's start, before the primitive ran);
 - `slid_out`: a pad lost the object after it moved toward the fingertips by more than
@@ -24,7 +25,7 @@ import numpy as np
 SLID_OUT_M = 0.01
 NO_ROLL_FRACTION = 0.3
 LIMIT_TOL_RAD = 2e-3
-KINDS = ("no_start_grasp", "drop", "slid_out", "no_roll", "joint_limit", "off_target")
+KINDS = ("twin_error", "no_start_grasp", "drop", "slid_out", "no_roll", "joint_limit", "off_target")
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,8 @@ def classify(result: dict[str, Any], plan: dict[str, Any], tol: Tolerances | Non
     tol = tol or Tolerances()
     out: dict[str, Any] = {"twin": "failure", "kind": None, "errors": None,
                            "turned_deg": None, "why": ""}
+    if "error" in result:
+        return {**out, "kind": "twin_error", "why": str(result["error"])}
     start = result["start"]
     if result["dropped"] and result["drop_step"] == -1:
         return {**out, "kind": "no_start_grasp", "why": str(result["drop_reason"])}

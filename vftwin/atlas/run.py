@@ -12,6 +12,7 @@ from typing import Any
 from vftwin.atlas.classify import Tolerances, classify
 from vftwin.atlas.sampling import UNCHECKED, Lattice, state_record
 from vftwin.atlas.summary import by_family
+from vftwin.errors import VftwinError
 from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
 
@@ -23,7 +24,10 @@ def _trial(job: tuple[dict[str, Any], str, int, dict[str, Any] | None]) -> dict[
     from vftwin.twin.trial import run_trial
 
     plan, arm, seed, params = job
-    return run_trial(plan, arm=arm, seed=seed, params=params)
+    try:
+        return run_trial(plan, arm=arm, seed=seed, params=params)
+    except VftwinError as e:  # an executor that gives up (a pivot that lost the object)
+        return {"error": str(e)}
 
 
 def sample_record(lat: Lattice, smp: Any, plan: dict[str, Any] | None,
@@ -35,15 +39,27 @@ def sample_record(lat: Lattice, smp: Any, plan: dict[str, Any] | None,
         "outcome": None,
     }
     if plan is None:
-        rec["not_executable"] = "no successor even with the limits lifted"
+        rec["not_executable"] = lat.why_not.get(smp, "no plan")
         return rec
     rec["predicted_after"] = plan["steps"][0]["after"]["state"]
     if result is not None:
         rec["outcome"] = classify(result, plan, tol)
+        if "error" in result:
+            return rec
         rec["trial"] = {"dropped": result["dropped"], "drop_reason": result["drop_reason"],
                         "start_grasp": result["start_grasp"], "events": result["events"],
                         "wall_time_s": result["wall_time_s"]}
+        if result["steps"]:
+            rec["measured_after"] = measured_state(result["steps"][0]["measured"])
     return rec
+
+
+def measured_state(measured: dict[str, Any]) -> dict[str, Any]:
+    """The grasp state as the twin measured it after the step (faces, d, z; m)."""
+    f = measured["fingers"]
+    return {"left_face": f["left"]["face"], "right_face": f["right"]["face"],
+            "d_left": f["left"].get("d"), "d_right": f["right"].get("d"),
+            "z": f["left"].get("z")}
 
 
 def atlas_object(obj: ObjectModel, hand: Hand, *, budget: int, seed: int = 0,
@@ -76,7 +92,7 @@ def atlas_object(obj: ObjectModel, hand: Hand, *, budget: int, seed: int = 0,
     recs = [sample_record(lat, s, p, next(it) if p is not None else None, tol)
             for s, p in zip(smps, plans, strict=True)]
     return {"samples": recs, "families": by_family(recs),
-            "params": results[0]["params"] if results else None,
+            "params": next((r["params"] for r in results if "params" in r), None),
             "seconds": round(time.perf_counter() - t0, 2)}
 
 

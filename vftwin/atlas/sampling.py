@@ -32,6 +32,7 @@ from vftwin.planner.planfile import plan_document, snapshot
 from vftwin.planner.problem import build_problem
 from vftwin.planner.search import SearchResult
 from vftwin.plugin_types import Primitive
+from vftwin.twin.plan_check import check_plan
 
 ATLAS_TASK = "atlas"
 PLACEHOLDER_GOAL = "atlas_placeholder"
@@ -103,6 +104,7 @@ class Lattice:
         self.relaxed.constraints = []
         self.primitives: list[Primitive] = list(self.problem.primitives)
         self._plans: dict[Sample, dict[str, Any] | None] = {}
+        self.why_not: dict[Sample, str] = {}  # why a sample has no plan
 
     def _task(self) -> Task:
         obj = self.obj
@@ -276,6 +278,7 @@ class Lattice:
             prob, before = self.relaxed, self._to_relaxed(smp.state)
             after = self.unchecked(prim, before)
         if after is None:
+            self.why_not[smp] = "no successor even with the limits lifted"
             return None
         res = SearchResult("solved", [prim.name], [before, after], float(prim.cost(prob)))
         doc = plan_document(prob, res, strategy="atlas", heuristic="none", weight=1.0)
@@ -285,7 +288,13 @@ class Lattice:
                           f"one-step atlas plan: model refuses ({smp.reason}); unchecked command")
         step = doc["steps"][0]
         if not step.get("finger_angles") or step["after"].get("finger_angles") is None:
-            return None  # no finger angles close the chain even without joint limits
+            self.why_not[smp] = "no finger angles close the chain even without joint limits"
+            return None
+        try:
+            check_plan(doc)
+        except VftwinError as e:  # e.g. a rotation of half a turn, which no plan may hold
+            self.why_not[smp] = f"its plan is not a valid plan file: {e}"
+            return None
         return doc
 
 

@@ -1,0 +1,132 @@
+"""The atlas's classification of trial results, on hand-made results (no simulation)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from vftwin.atlas.classify import Tolerances, classify
+from vftwin.atlas.summary import by_family
+
+HAND = {"theta_left_max": 2.37, "theta_right_min": 0.77}
+EYE = np.eye(3).tolist()
+
+
+def rot_z(deg: float) -> list[list[float]]:
+    a = math.radians(deg)
+    return [[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]]
+
+
+def measured(R: Any = EYE, y: float = 0.05, theta: tuple[float, float] = (1.6, 1.5)
+             ) -> dict[str, Any]:
+    return {"object_in_hand": {"R": R, "position": [0.03, y, 0.0]},
+            "fingers": {"left": {"face": "1", "theta": theta[0], "d": 0.05, "z": 0.0},
+                        "right": {"face": "3", "theta": theta[1], "d": 0.05}}}
+
+
+def step(d: tuple[float, float] = (0.4, -1.2), z: float = 0.3, deg: float = 1.0,
+         faces: tuple[str, str] = ("1", "3"), meas: dict[str, Any] | None = None
+         ) -> dict[str, Any]:
+    match = faces == ("1", "3")
+    return {"face_match": match, "rotation_error_deg": deg,
+            "fingers": {"left": {"measured_face": faces[0], "predicted_face": "1",
+                                 "d_error_mm": d[0] if match else None,
+                                 "z_error_mm": z if match else None},
+                        "right": {"measured_face": faces[1], "predicted_face": "3",
+                                  "d_error_mm": d[1] if match else None, "z_error_mm": None}},
+            "measured": meas or measured()}
+
+
+def result(st: dict[str, Any] | None = None, *, dropped: bool = False, drop_step: int | None = None,
+           events: list[str] | None = None, start_match: bool = True) -> dict[str, Any]:
+    return {"dropped": dropped, "drop_step": drop_step,
+            "drop_reason": "lost contact with the left pad" if dropped else None,
+            "events": events or [],
+            "start": {"face_match": start_match, "measured": measured(),
+                      "fingers": {"left": {"measured_face": "1" if start_match else "2"},
+                                  "right": {"measured_face": "3"}}},
+            "steps": [st] if st is not None else []}
+
+
+def plan(rotation_deg: float | None = None) -> dict[str, Any]:
+    s: dict[str, Any] = {"primitive": "x"}
+    if rotation_deg is not None:
+        s["rotation"] = {"angle": math.radians(rotation_deg)}
+    return {"steps": [s], "hand_spec": HAND}
+
+
+def test_a_landing_within_the_tolerances_is_a_success_with_its_errors():
+    out = classify(result(step()), plan())
+    assert out["twin"] == "success" and out["kind"] is None
+    assert out["errors"] == {"d_mm": 1.2, "z_mm": 0.3, "deg": 1.0}  # the worse finger's |d|
+
+
+@pytest.mark.parametrize("kw", [{"d": (0.0, 6.0)}, {"z": -5.5}, {"deg": 12.0}])
+def test_beyond_a_tolerance_is_off_target(kw):
+    out = classify(result(step(**kw)), plan())
+    assert (out["twin"], out["kind"]) == ("failure", "off_target")
+    assert classify(result(step(**kw)), plan(), Tolerances(10.0, 10.0, 15.0))["twin"] == "success"
+
+
+def test_other_faces_without_a_limit_are_off_target():
+    out = classify(result(step(faces=("2", "4"))), plan())
+    assert out["kind"] == "off_target" and out["errors"] is None and "2/4" in out["why"]
+
+
+def test_drops_are_told_apart_by_how_far_the_object_moved_toward_the_fingertips():
+    far = step(meas=measured(y=0.05 + 0.02))
+    near = step(meas=measured(y=0.05 + 0.002))
+    assert classify(result(far, dropped=True, drop_step=0), plan())["kind"] == "slid_out"
+    assert classify(result(near, dropped=True, drop_step=0), plan())["kind"] == "drop"
+
+
+def test_a_start_grasp_the_twin_did_not_establish():
+    assert classify(result(None, dropped=True, drop_step=-1), plan())["kind"] == "no_start_grasp"
+    assert classify(result(step(), start_match=False), plan())["kind"] == "no_start_grasp"
+
+
+def test_rotations_that_barely_turn_do_not_roll():
+    st = step(faces=("1", "3"), deg=80.0, meas=measured(R=rot_z(10.0)))
+    out = classify(result(st), plan(rotation_deg=90.0))
+    assert out["kind"] == "no_roll" and out["turned_deg"] == pytest.approx(10.0, abs=1e-6)
+    turned = step(deg=20.0, meas=measured(R=rot_z(70.0)))
+    assert classify(result(turned), plan(rotation_deg=90.0))["kind"] == "off_target"
+
+
+def test_joint_limits_from_the_events_or_the_measured_angles():
+    st = step(faces=("2", "4"), meas=measured(R=rot_z(60.0)))
+    ev = ["step 0: rotate_cw ended with face 2 20.0 deg off flat on the left pad: the left "
+          "finger stopped at its joint limit (2.370 rad)"]
+    assert classify(result(st, events=ev), plan(rotation_deg=90.0))["kind"] == "joint_limit"
+    at = step(d=(9.0, 0.0), meas=measured(theta=(1.6, 0.7705)))
+    assert classify(result(at), plan())["kind"] == "joint_limit"
+    # the same errors with the fingers away from their limits: off target
+    assert classify(result(step(d=(9.0, 0.0))), plan())["kind"] == "off_target"
+
+
+def test_an_executor_error_is_its_own_kind():
+    out = classify({"error": "pivot: the object is not in contact with the pads"}, plan())
+    assert out["kind"] == "twin_error" and "not in contact" in out["why"]
+
+
+def _rec(fam: str, feasible: bool, ok: bool, d: float = 1.0) -> dict[str, Any]:
+    outcome = ({"twin": "success", "kind": None, "errors": {"d_mm": d, "z_mm": 0.5, "deg": 2.0}}
+               if ok else {"twin": "failure", "kind": "drop", "errors": None})
+    return {"family": fam, "model_feasible": feasible, "outcome": outcome}
+
+
+def test_summary_shares_kinds_and_medians():
+    recs = [_rec("slide", True, True, 1.0), _rec("slide", True, True, 3.0),
+            _rec("slide", True, False), _rec("slide", False, True, 8.0),
+            _rec("slide", False, False), {"family": "slide", "model_feasible": False,
+                                          "outcome": None}]
+    s = by_family(recs)["slide"]
+    assert (s["samples"], s["not_executable"], s["model_feasible"], s["model_infeasible"]) == \
+        (6, 1, 3, 2)
+    assert s["feasible_success_share"] == pytest.approx(2 / 3, abs=1e-4)
+    assert s["infeasible_success_share"] == 0.5
+    assert s["feasible_failures"] == {"drop": 1} and s["infeasible_failures"] == {"drop": 1}
+    assert s["median_landing_error"]["d_mm"] == 3.0  # median of 1, 3, 8
