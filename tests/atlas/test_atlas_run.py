@@ -3,7 +3,6 @@ measured fields say."""
 
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
 from pathlib import Path

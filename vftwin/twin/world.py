@@ -141,6 +141,8 @@ class World:
             baseInertialFramePosition=(0, 0, 0),
             baseInertialFrameOrientation=shp.inertia_orientation, physicsClientId=c,
         )
+        # Bullet reports a base's pose in its inertial frame: keep the object frame in it
+        self._inertial_R = matrix_from_quat(shp.inertia_orientation)
         diag = [x * p.mass_scale for x in shp.inertia_diagonal]
         pb.changeDynamics(
             self.object_id, -1, localInertiaDiagonal=diag,
@@ -249,7 +251,7 @@ class World:
 
     def object_pose(self) -> Pose:
         pos, q = pb.getBasePositionAndOrientation(self.object_id, physicsClientId=self.client)
-        return Pose(matrix_from_quat(q), np.array(pos))
+        return Pose(matrix_from_quat(q) @ self._inertial_R.T, np.array(pos))
 
     def object_in_hand(self) -> Pose:
         return self.hand_pose().inverse() * self.object_pose()
