@@ -107,6 +107,13 @@ def run(a: argparse.Namespace) -> int:
         raise InputError(f"--arm must be one of {', '.join(ARMS)}, got {a.arm!r}")
     if min(a.tol_d_mm, a.tol_z_mm, a.tol_deg) <= 0:
         raise InputError("--tol-d-mm, --tol-z-mm and --tol-deg must be > 0")
+    from vftwin.plugins import registry
+
+    known = sorted({p.family for p in registry().all("primitive")})
+    bad = sorted(set(a.family) - set(known))
+    if bad:
+        raise InputError(f"--family {', '.join(bad)}: no such primitive family "
+                         f"(known: {', '.join(known)})")
     params = parse_params(a.params)
     hand = load_hand(a.hand)
     TwinParams.from_dict(a.seed, hand.spec, params)  # unknown or bad names fail before any run

@@ -53,9 +53,11 @@ def test_a_feasible_sample_is_classified_as_measured(doc):
         assert out["errors"]["z_mm"] == pytest.approx(abs(meas["z"] - pred["z"]) * 1e3, abs=2e-3)
 
 
-def test_the_tool_refuses_an_unknown_twin_parameter():
+@pytest.mark.parametrize("args,named", [(["--params", "pad_mu_hihg=1.6"], "pad_mu_hihg"),
+                                        (["--family", "twirl"], "twirl")])
+def test_the_tool_refuses_bad_input_in_one_line(args, named):
     r = subprocess.run([sys.executable, str(ROOT / "tools" / "feasibility_atlas.py"),
-                        "square_prism", "--params", "pad_mu_hihg=1.6", "--json"],
+                        "square_prism", *args, "--json"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and r.stdout == ""
-    assert "pad_mu_hihg" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert named in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -124,6 +124,7 @@ def test_summary_shares_kinds_and_medians():
             _rec("slide", False, False), {"family": "slide", "model_feasible": False,
                                           "outcome": None}]
     s = by_family(recs)["slide"]
+    assert s["not_executable_model_feasible"] == 0
     assert (s["samples"], s["not_executable"], s["model_feasible"], s["model_infeasible"]) == \
         (6, 1, 3, 2)
     assert s["feasible_success_share"] == pytest.approx(2 / 3, abs=1e-4)

@@ -26,6 +26,8 @@ def summarise(samples: list[dict[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {
         "samples": len(samples),
         "not_executable": len(samples) - len(ran),
+        "not_executable_model_feasible": sum(1 for s in samples
+                                             if s["outcome"] is None and s["model_feasible"]),
         "model_feasible": len(feas),
         "model_infeasible": len(infeas),
     }
@@ -79,7 +81,8 @@ def table(doc: dict[str, Any]) -> str:
                 f"{_pct(s['infeasible_success_share']):>5s} {_num(m['d_mm']):>5s} "
                 f"{_num(m['z_mm']):>5s} {_num(m['deg']):>5s}  "
                 f"{_kinds(s['feasible_failures'])} | {_kinds(s['infeasible_failures'])}"
-                + (f"; not executable {s['not_executable']}" if s["not_executable"] else ""))
+                + (f"; not executable {s['not_executable']} (model feasible "
+                   f"{s['not_executable_model_feasible']})" if s["not_executable"] else ""))
         lines.append("")
     lines.append("ok = share that succeeds in the twin; d, z, deg = median landing errors of "
                  "the successes")
