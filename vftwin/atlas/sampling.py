@@ -111,13 +111,14 @@ class Lattice:
         if obj.tasks:
             t = obj.tasks[sorted(obj.tasks)[0]]
             return Task(obj.name, ATLAS_TASK, t.start, t.goals)
-        hand = self.hand
-        for fid, u in seed_grasps(obj):
-            start = StartGrasp(fid, str(obj.opposite_face(fid)), tuple(float(x) for x in u),
-                               hand.d_min, hand.d_min, 0.0)
-            return Task(obj.name, ATLAS_TASK, start, (PLACEHOLDER_GOAL,))
-        raise InputError("no pair of parallel faces: the two-finger hand cannot grasp it",
-                         f"object {obj.name}")
+        grasps = seed_grasps(obj)
+        if not grasps:
+            raise InputError("no pair of parallel faces: the two-finger hand cannot grasp it",
+                             f"object {obj.name}")
+        fid, u = grasps[0]  # any grasp: the problem's task start is never a sample
+        start = StartGrasp(fid, str(obj.opposite_face(fid)), tuple(float(x) for x in u),
+                           self.hand.d_min, self.hand.d_min, 0.0)
+        return Task(obj.name, ATLAS_TASK, start, (PLACEHOLDER_GOAL,))
 
     # -- states ---------------------------------------------------------------------------
     def holdable(self, s: GraspState) -> bool:
