@@ -413,8 +413,8 @@ def tasks_add(
         typer.Option(
             "--goal-points3d",
             metavar="'x,y,z ...'",
-            help="A goal as object-frame points, m (repeatable): region TASK_goalK (K = 1, 2, ...) on the "
-            "face they lie on.",
+            help="A goal as object-frame points, m (repeatable): region TASK_goalK "
+            "(K = 1, 2, ...) on the face they lie on.",
         ),
     ] = None,
     force: ForceOpt = False,
