@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vftwin.twin.params import ARMS  # noqa: E402
+from vftwin.twin.arms import arm_names  # noqa: E402
 from vftwin.twin.trial import run_trial  # noqa: E402
 
 
@@ -38,9 +38,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     arms = [x.strip() for x in a.arms.split(",") if x.strip()]
-    bad = [x for x in arms if x not in ARMS]
+    bad = [x for x in arms if x not in arm_names()]
     if bad or not arms:
-        ap.error(f"--arms: each of {', '.join(ARMS)}")
+        ap.error(f"--arms: each of {', '.join(arm_names())}")
     if a.plan:
         plan = json.loads(a.plan.read_text())
     else:

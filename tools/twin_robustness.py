@@ -23,7 +23,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vftwin.twin.params import ARMS  # noqa: E402
+from vftwin.twin.arms import arm_names  # noqa: E402
 
 OFFSETS = ((0.0, 0.0, 0.0), (1e-5, 0.0, 0.0), (-1e-5, 0.0, 0.0), (0.0, 1e-5, 0.0),
            (0.0, -1e-5, 0.0), (0.0, 0.0, 1e-5))
@@ -50,7 +50,7 @@ def _trial(job: tuple[dict[str, Any], str, int]) -> tuple[str, int, str, float, 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("targets", nargs="*", help="task ids or object names; default: every task")
-    ap.add_argument("--arm", default="panda", choices=ARMS)
+    ap.add_argument("--arm", default="panda", choices=arm_names())
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)

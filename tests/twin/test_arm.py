@@ -84,7 +84,7 @@ def test_the_hand_goes_where_the_arm_takes_it() -> None:
         assert np.linalg.norm(w.hand_pose().t - np.array([1.6, 0.0, 0.3])) > 0.5
         rep = w.arm_report()
         assert not rep["in_reach"] and rep["max_error_mm"] > 500
-        assert np.linalg.norm(w.hand_pose().t - w.kinematic_arm.palm_pose().t) < 2e-3
+        assert np.linalg.norm(w.hand_pose().t - w.driver.kinematic_arm.palm_pose().t) < 2e-3
     finally:
         w.close()
 
@@ -114,7 +114,7 @@ def test_recording_the_arm_does_not_change_the_physics() -> None:
 
     class Recorder:
         def attach(self, world: World) -> None:
-            assert world.show_arm
+            assert world.driver.show
 
         def finish(self, *args: object) -> None:
             pass

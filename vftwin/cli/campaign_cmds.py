@@ -33,6 +33,7 @@ from vftwin.cli.app import (
     stdout,
 )
 from vftwin.errors import InputError
+from vftwin.twin.arms import arm_help
 
 
 def default_workers() -> int:
@@ -175,7 +176,7 @@ def validate(
     ] = False,
     arm: Annotated[
         str | None, typer.Option(
-            "--arm", help="panda, panda-dynamic or floating [default: panda].")
+            "--arm", help=arm_help() + " [default: panda].")
     ] = None,
     search: Annotated[
         str | None, typer.Option("--search", help="Planner search: astar, weighted-astar, "
@@ -223,7 +224,7 @@ def validate(
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
     from vftwin.campaign.gate import campaign_gate
     from vftwin.campaign.runner import EXECUTORS
-    from vftwin.twin.params import ARMS
+    from vftwin.twin.arms import check_arm
 
     if strategy is not None:
         if search is not None and search != strategy:
@@ -235,8 +236,8 @@ def validate(
     check_planner_names(search, heuristic)
     if executor not in EXECUTORS:
         raise InputError(f"--executor must be one of {', '.join(EXECUTORS)}, not {executor!r}")
-    if arm is not None and arm not in ARMS:
-        raise InputError(f"--arm must be one of {', '.join(ARMS)}, not {arm!r}")
+    if arm is not None:
+        check_arm(arm, "--arm")
     if address and executor != "ray":
         raise InputError("--address is for --executor ray")
     if executor == "ray":

@@ -20,10 +20,9 @@ from vftwin.cli.app import (
 )
 from vftwin.errors import InfeasibleError
 from vftwin.storage import atomic_write_json, read_json
+from vftwin.twin.arms import arm_help
 
-ArmOpt = Annotated[str, typer.Option(
-    "--arm", help="panda (hand on the Franka Panda, kinematic arm), panda-dynamic (the arm's "
-    "joint servos simulated too, slower) or floating (the hand's base driven directly).")]
+ArmOpt = Annotated[str, typer.Option("--arm", help=arm_help() + ".")]
 SeedOpt = Annotated[int, typer.Option(
     "--seed", help="Seed of the trial's random draws (and of --noise), at least 0.",
     callback=at_least(0))]

@@ -7,9 +7,6 @@ from typing import Any
 
 from vftwin.errors import InputError
 
-# panda: kinematic arm, hand on a fixed-constraint mount (arm.py); panda-dynamic: the arm's
-# joint servos simulated too; floating: the hand's base driven directly
-ARMS = ("panda", "panda-dynamic", "floating")
 PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
                  "grasp_offset", "finger_noise", "arm_noise")
 

@@ -107,8 +107,7 @@ def ghosted_snapshot(cam: Camera, world: World, target: np.ndarray, always: bool
     (visual-only bodies: the physics never sees them) and the arm blended over it
     see-through (`always`: wherever the arm is drawn). Most GIF frames need only the one
     render: the camera looks from the side away from the arm."""
-    arm = world.kinematic_arm
-    bodies = [b for _, b in arm._visual_bodies] if arm is not None and world.show_arm else []
+    bodies = world.driver.visual_bodies()
     full, view, proj, ids = cam.snapshot(world, target, segmentation=bool(bodies))
     if not bodies or ids is None:
         return full, view, proj
@@ -143,15 +142,7 @@ def project(points: np.ndarray, view: Any, proj: Any, w: int, h: int) -> list[tu
 
 def arm_points(world: World) -> np.ndarray:
     """World positions of the Panda's links as drawn (none for the floating hand)."""
-    c = world.client
-    if world.kinematic_arm is not None and world.show_arm:
-        bodies = [b for _, b in world.kinematic_arm._visual_bodies]
-        return np.array([pb.getBasePositionAndOrientation(b, physicsClientId=c)[0]
-                         for b in bodies]).reshape(-1, 3)
-    if world.arm_joints:
-        return np.array([pb.getLinkState(world.hand_id, j, physicsClientId=c)[4]
-                         for j in world.arm_joints]).reshape(-1, 3)
-    return np.zeros((0, 3))
+    return world.driver.drawn_points(world)
 
 
 def away_from_arm(world: World, default: float = math.radians(35.0)) -> float:

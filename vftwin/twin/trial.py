@@ -12,11 +12,11 @@ from typing import Any
 
 import numpy as np
 
-from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
 from vftwin.plugins import check_executors
 from vftwin.schemas.plan import PlanFile
 from vftwin.twin import measure
+from vftwin.twin.arms import check_arm
 from vftwin.twin.description import HandDims
 from vftwin.twin.executor import (
     Execution,
@@ -26,7 +26,7 @@ from vftwin.twin.executor import (
     rests_stably,
 )
 from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about
-from vftwin.twin.params import ARMS, TwinParams
+from vftwin.twin.params import TwinParams
 from vftwin.twin.plan_check import PLAN_SCHEMA, check_plan  # noqa: F401 (re-exported)
 from vftwin.twin.world import TABLE_CENTRE_XY, World
 
@@ -76,8 +76,7 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
         plan = plan.model_dump(mode="json", by_alias=True, exclude_unset=True)
     else:
         check_plan(plan)
-    if arm not in ARMS:
-        raise InputError(f"arm must be one of {', '.join(ARMS)}, got {arm!r}")
+    check_arm(arm)
     check_executors(plan)  # before PyBullet starts: every primitive has its executor
     t_wall = time.perf_counter()
     obj = object_from_spec(plan["object_spec"])

@@ -1,15 +1,9 @@
-"""One PyBullet world: table, object, hand (floating or on the Panda), and its low-level controls.
+"""One PyBullet world: table, object, the hand on its arm, and its low-level controls.
 
 Every command is one a real controller could send: pad friction states, finger position targets
 (with an effort limit, like a current-limited servo) or finger torques, and hand pose targets
-that the arm tracks. Three arms:
-
-* `panda` (default): the Panda as a kinematic positioning device (arm.py). Hand targets are
-  solved with IK on the Panda, the hand rides on the flange pose the arm reaches through a
-  force-limited fixed constraint (the mount).
-* `panda-dynamic`: one multibody, Panda and hand, the arm's joint servos simulated (IK + joint
-  position control); the most complete model and about 1.6x slower per step.
-* `floating`: the hand's base driven directly by the same constraint, no arm.
+that the arm tracks. What carries the hand (the Panda, kinematic or dynamic, or nothing) is the
+world's arm driver (arms.py).
 
 After the initial placement nothing touches the object but contact and gravity.
 """
@@ -25,25 +19,14 @@ import pybullet as pb
 
 from vftwin.model.objects import ObjectModel
 from vftwin.twin import description as desc
-from vftwin.twin.arm import PANDA_BASE, PANDA_REST, KinematicArm, quiet_stdout
+from vftwin.twin.arms import ArmDriver, link_indices, make_arm
 from vftwin.twin.grasp_frames import SIDES, Pose, matrix_from_quat, quat_from_matrix
 from vftwin.twin.params import TwinParams
 from vftwin.twin.shapes import object_shape
 
-PANDA_ARM_FORCES = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
-# the kinematic arm's shortfall below which the hand takes its target as it is: 10 um, a tenth
-# of the Panda's repeatability (the IK stops at 1 um)
-REACH_EPS = 1e-5
-IK_EVERY = 8  # ticks between IK solutions while the hand target moves (30 Hz at 240 Hz)
 TABLE_HALF = (0.35, 0.35, 0.02)
 TABLE_CENTRE_XY = (0.45, 0.0)
 TABLE_MU = 0.8
-# URDF_MERGE_FIXED_LINKS (flange and palm into panda_link7, each pad into its finger) cut the
-# arm's step time by about 30 %, but a merged pad's contact points persist with the friction
-# they were made with: switching the pad low then had no effect (measured: friction/normal
-# 0.70 at "low" 0.05), so the pads stay links of their own
-MERGE_LINKS = False
-
 
 @dataclass
 class FingerCommand:
@@ -60,16 +43,13 @@ class World:
     obj: ObjectModel
     hand: desc.HandDims
     params: TwinParams
-    arm: str
+    driver: ArmDriver
     object_id: int = -1
     hand_id: int = -1
     table_id: int = -1
     joint: dict[str, int] = field(default_factory=dict)
     pad: dict[str, int] = field(default_factory=dict)  # high-friction pad links
     pad_low: dict[str, int] = field(default_factory=dict)  # low-friction insert links
-    palm_link: int = -1
-    arm_joints: list[int] = field(default_factory=list)
-    constraint: int = -1
     fingers: dict[str, FingerCommand] = field(default_factory=dict)
     pad_state: dict[str, str] = field(default_factory=dict)
     hand_target: Pose | None = None
@@ -77,14 +57,11 @@ class World:
     ticks: int = 0
     on_tick: list[Callable[[World], None]] = field(default_factory=list)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
-    palm_offset: Pose = field(default_factory=lambda: Pose(np.eye(3), np.zeros(3)))
-    _ik_for: Pose | None = None
-    _sent: dict[str, Any] = field(default_factory=dict)  # last motor commands sent
-    _arm_target_q: list[float] | None = None
-    kinematic_arm: KinematicArm | None = None
-    _mount_target: Pose | None = None  # the constraint's target: the palm pose the arm reaches
-    _reach_for: Pose | None = None  # the hand target the arm last reached for
-    show_arm: bool = False  # pose the kinematic arm's visual copy every tick (something renders)
+    _sent: dict[str, FingerCommand] = field(default_factory=dict)  # last finger commands sent
+
+    @property
+    def arm(self) -> str:
+        return self.driver.name
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -94,7 +71,7 @@ class World:
         """`visuals=False` leaves out the Panda's visual meshes (nothing renders): loading
         them was most of a trial's set-up time; the physics is the same."""
         client = pb.connect(pb.GUI if gui else pb.DIRECT)
-        w = cls(client, obj, desc.HandDims.from_spec(hand_spec), params, arm)
+        w = cls(client, obj, desc.HandDims.from_spec(hand_spec), params, make_arm(arm))
         w.rng = np.random.default_rng(params.seed)
         c = client
         pb.resetSimulation(physicsClientId=c)
@@ -149,59 +126,17 @@ class World:
         )
 
     def _build_hand(self, pose: Pose, visuals: bool = True) -> None:
-        c = self.client
-        flags = pb.URDF_USE_INERTIA_FROM_FILE | (pb.URDF_MERGE_FIXED_LINKS if MERGE_LINKS else 0)
-        if self.arm in ("floating", "panda"):
-            path = desc.cached_urdf(desc.hand_urdf(self.hand), "vf_hand")
-            with quiet_stdout():
-                self.hand_id = pb.loadURDF(str(path), pose.t.tolist(),
-                                           quat_from_matrix(pose.R), useFixedBase=False,
-                                           flags=flags, physicsClientId=c)
-            self.palm_link = -1
-            self.constraint = pb.createConstraint(
-                self.hand_id, -1, -1, -1, pb.JOINT_FIXED, (0, 0, 0), (0, 0, 0),
-                pose.t.tolist(), childFrameOrientation=quat_from_matrix(pose.R),
-                physicsClientId=c,
-            )
-            pb.changeConstraint(self.constraint, maxForce=self.params.arm_force,
-                                physicsClientId=c)
-            if self.arm == "panda":
-                self.kinematic_arm = KinematicArm.for_hand(self.hand)
-                self.kinematic_arm.reach(pose, iterations=200)
-                self.show_arm = visuals
-                if visuals:
-                    self.kinematic_arm.show_in(c)
-        else:
-            text = desc.panda_urdf(self.hand, arm_visuals=visuals)
-            path = desc.cached_urdf(text, "panda_vf_hand")
-            with quiet_stdout():
-                self.hand_id = pb.loadURDF(str(path), PANDA_BASE, (0, 0, 0, 1),
-                                           useFixedBase=True, flags=flags, physicsClientId=c)
-            p_off, q_off = desc.fixed_offset(text, desc.PALM_CHAIN)
-            self.palm_offset = Pose(matrix_from_quat(q_off), np.array(p_off))
-        names = {}
-        for j in range(pb.getNumJoints(self.hand_id, physicsClientId=c)):
-            info = pb.getJointInfo(self.hand_id, j, physicsClientId=c)
-            names[info[1].decode()] = j
-            names["link:" + info[12].decode()] = j
+        self.driver.build(self, pose, visuals)
+        names = link_indices(self.client, self.hand_id)
         self.joint = {"left": names[desc.LEFT_JOINT], "right": names[desc.RIGHT_JOINT]}
         self.pad = {"left": names["link:" + desc.LEFT_PAD],
                     "right": names["link:" + desc.RIGHT_PAD]}
         self.pad_low = {"left": names["link:" + desc.LEFT_PAD + desc.LOW_SUFFIX],
                         "right": names["link:" + desc.RIGHT_PAD + desc.LOW_SUFFIX]}
-        if self.arm == "panda-dynamic":
-            if "link:" + desc.HAND_LINK in names:
-                self.palm_link = names["link:" + desc.HAND_LINK]
-                self.palm_offset = Pose(np.eye(3), np.zeros(3))
-            else:
-                self.palm_link = names["panda_joint7"]  # panda_link7 carries the palm
-            self.arm_joints = [names[f"panda_joint{i}"] for i in range(1, 8)]
-            for j, q in zip(self.arm_joints, PANDA_REST, strict=True):
-                pb.resetJointState(self.hand_id, j, q, physicsClientId=c)
-            q = self._ik(pose, iterations=1000)
-            for j, qi in zip(self.arm_joints, q, strict=True):
-                pb.resetJointState(self.hand_id, j, qi, physicsClientId=c)
-            self._arm_target_q = list(q)
+        self._set_up_pads()
+
+    def _set_up_pads(self) -> None:
+        c = self.client
         for side in SIDES:
             pb.setJointMotorControl2(self.hand_id, self.joint[side], pb.VELOCITY_CONTROL,
                                      force=0, physicsClientId=c)
@@ -238,14 +173,7 @@ class World:
         pb.resetJointState(self.hand_id, self.joint[side], theta, physicsClientId=self.client)
 
     def hand_pose(self) -> Pose:
-        c = self.client
-        if self.palm_link < 0:
-            pos, q = pb.getBasePositionAndOrientation(self.hand_id, physicsClientId=c)
-        else:
-            st = pb.getLinkState(self.hand_id, self.palm_link, computeForwardKinematics=True,
-                                 physicsClientId=c)
-            return Pose(matrix_from_quat(st[5]), np.array(st[4])) * self.palm_offset
-        return Pose(matrix_from_quat(q), np.array(pos))
+        return self.driver.hand_pose(self)
 
     def object_pose(self) -> Pose:
         pos, q = pb.getBasePositionAndOrientation(self.object_id, physicsClientId=self.client)
@@ -306,59 +234,13 @@ class World:
                     maxVelocity=desc.FINGER_VELOCITY, physicsClientId=c,
                 )
 
-    def _ik(self, pose: Pose, iterations: int = 200) -> list[float]:
-        c = self.client
-        link7 = pose * self.palm_offset.inverse()
-        q = pb.calculateInverseKinematics(
-            self.hand_id, self.palm_link, link7.t.tolist(), quat_from_matrix(link7.R),
-            maxNumIterations=iterations, residualThreshold=1e-6, physicsClientId=c,
-        )
-        return list(q[:7])  # the arm joints come first among the movable joints
-
-    def _apply_arm(self) -> None:
-        if self.hand_target is None:
-            return
-        t = self.hand_target
-        c = self.client
-        if self.arm != "panda-dynamic":
-            target = t
-            if self.kinematic_arm is not None:
-                # the arm reaches for a moving target (or one it has not got to yet) at the IK
-                # rate; in between the hand keeps the arm's last shortfall (none when reached)
-                moved = t is not self._reach_for or self._mount_target is not None
-                if moved and (self._reach_for is None or self.ticks % IK_EVERY == 0):
-                    got = self.kinematic_arm.reach(t)
-                    miss = float(np.abs(got.t - t.t).max() + np.abs(got.R - t.R).max())
-                    self._mount_target = got * t.inverse() if miss > REACH_EPS else None
-                    self._reach_for = t
-                if self._mount_target is not None:
-                    target = self._mount_target * t
-            last = self._sent.get("arm")
-            if last is not None and last[0] is t and last[1] is self._mount_target:
-                return  # Bullet keeps the constraint's target
-            self._sent["arm"] = (t, self._mount_target)
-            pb.changeConstraint(self.constraint, target.t.tolist(), quat_from_matrix(target.R),
-                                maxForce=self.params.arm_force, physicsClientId=c)
-            return
-        if self._arm_target_q is None or (t is not self._ik_for and self.ticks % IK_EVERY == 0):
-            self._arm_target_q = self._ik(t)
-            self._ik_for = t
-        if self._sent.get("arm") is self._arm_target_q:
-            return
-        self._sent["arm"] = self._arm_target_q
-        pb.setJointMotorControlArray(
-            self.hand_id, self.arm_joints, pb.POSITION_CONTROL,
-            targetPositions=self._arm_target_q, forces=PANDA_ARM_FORCES,
-            positionGains=[self.params.arm_kp] * 7, physicsClientId=c,
-        )
-
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self._apply_fingers()
-            self._apply_arm()
+            if self.hand_target is not None:
+                self.driver.apply(self, self.hand_target)
             pb.stepSimulation(physicsClientId=self.client)
-            if self.show_arm and self.kinematic_arm is not None:
-                self.kinematic_arm.show_in(self.client)  # the visual copy is posed, not driven
+            self.driver.after_step(self)
             self.ticks += 1
             self.time_s = self.ticks * self.params.dt
             for cb in self.on_tick:
@@ -373,18 +255,11 @@ class World:
             self.step()
 
     def arm_report(self) -> dict[str, Any] | None:
-        """The kinematic arm's worst shortfall from the hand targets (None for other arms)."""
-        a = self.kinematic_arm
-        if a is None:
-            return None
-        return {"max_error_mm": round(a.max_error_m * 1e3, 4),
-                "max_error_deg": round(float(np.degrees(a.max_error_rad)), 4),
-                "in_reach": not a.out_of_reach}
+        """The arm's worst shortfall from the hand targets (None if the arm measures none)."""
+        return self.driver.report()
 
     def close(self) -> None:
-        if self.kinematic_arm is not None:
-            self.kinematic_arm.release()
-            self.kinematic_arm = None
+        self.driver.close()
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
 
