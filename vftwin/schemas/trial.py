@@ -14,7 +14,9 @@ RESULT_SCHEMA = "vftwin-trial/1"
 Millimetres = number("mm", lo=-1e6, hi=1e6)
 Degrees = number("deg", lo=-360.0, hi=360.0)
 Ratio = number("", lo=0.0, hi=1.0 + 1e-6)
-Arm = Literal["panda", "panda-dynamic", "floating"]
+# an arm driver's name: the shipped ones are "panda", "panda-dynamic" and "floating"; the
+# registry (vftwin/twin/arms.py) is open, so a file names any registered arm
+Arm = Label
 
 
 class FingerComparison(Record):
