@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from vftwin.campaign import load_profile, sample_params, trial_seed
-from vftwin.campaign.executor import LocalPool
 from vftwin.campaign.jobs import twin_trial
+from vftwin.campaign.pool import LocalPool
 
 from .realstack import (
     SMALL_TASKS,

@@ -41,7 +41,7 @@ def test_bad_arguments_are_one_clear_line(tmp_path, args: list[str], message: st
 
 
 def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch) -> None:
-    from vftwin.campaign.ray_executor import import_ray
+    from vftwin.campaign.ray_pool import import_ray
     from vftwin.errors import InputError
 
     monkeypatch.setitem(sys.modules, "ray", None)  # as if not installed

@@ -38,7 +38,7 @@ def test_ray_runs_the_machinery_like_the_pool(tmp_path, local_ray) -> None:
     kw = {"trial_job": fakes.fake_trial, "plan_job": fakes.fake_plan}
     res = {}
     for ex in ("ray", "local"):
-        cfg = CampaignConfig(out=tmp_path / ex, tasks=tasks, trials=2, workers=2, executor=ex,
+        cfg = CampaignConfig(out=tmp_path / ex, tasks=tasks, trials=2, workers=2, pool=ex,
                              noise=load_profile("default"))  # fmt: skip
         res[ex] = run_campaign(cfg, **kw)
     r, lo = by_pair(trial_lines(tmp_path / "ray")), by_pair(trial_lines(tmp_path / "local"))

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from vftwin.campaign import CampaignConfig, load_profile, run_campaign
-from vftwin.campaign.executor import LocalPool
+from vftwin.campaign.pool import LocalPool
 
 from . import fakes
 
@@ -150,7 +150,7 @@ def test_unknown_setting_combinations(tmp_path, executor: str) -> None:
     from vftwin.errors import InputError
 
     out = tmp_path / "c"
-    run_campaign(config(out, ["a/1"], trials=1, executor=executor), **FAKES)
+    run_campaign(config(out, ["a/1"], trials=1, pool=executor), **FAKES)
     with pytest.raises(InputError, match="--resume"):
         run_campaign(config(out, ["a/1"], trials=1), **FAKES)
     with pytest.raises(InputError, match="different 'tasks'"):

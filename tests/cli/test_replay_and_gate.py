@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from tests.planner.helpers import run_cli
-from vftwin.campaign.executor import JobResult
 from vftwin.campaign.gate import GATE_FAILED_EXIT, campaign_gate, trial_gate
+from vftwin.campaign.pool import JobResult
 from vftwin.campaign.runner import trial_record
 
 TASK = "hexagonal_prism_short/3"

@@ -38,7 +38,7 @@ def test_measured_states_validate_alone(result: dict) -> None:
 
 
 def test_a_campaign_trial_record_validates(result: dict) -> None:
-    from vftwin.campaign.executor import JobResult
+    from vftwin.campaign.pool import JobResult
     from vftwin.campaign.runner import trial_record
 
     rec = trial_record("square_prism/1", 0, 7, {"mass_scale": 1.0}, False,

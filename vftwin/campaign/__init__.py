@@ -1,8 +1,8 @@
 """Twin validation campaigns: plan each task once, run randomised twin trials in parallel,
 record every trial as it finishes, and summarise like the paper's Table I.
 
-Layers: noise (profiles, sampling), seeds, store (the campaign folder), executor /
-ray_executor (worker processes), jobs (what a worker runs), stats, plots, report, runner.
+Layers: noise (profiles, sampling), seeds, store (the campaign folder), pool /
+ray_pool (worker processes), jobs (what a worker runs), stats, plots, report, runner.
 """
 
 from vftwin.campaign.noise import NoiseProfile, load_profile, profile_names, sample_params

@@ -11,8 +11,8 @@ from pathlib import Path
 from typing import Any
 
 from vftwin.campaign import jobs
-from vftwin.campaign.executor import Executor, JobFn, JobResult, LocalPool
 from vftwin.campaign.noise import NoiseProfile, nominal_params, profile_from_json, sample_params
+from vftwin.campaign.pool import JobFn, JobResult, LocalPool, Pool
 from vftwin.campaign.report import (
     FILES,
     SUMMARY_SCHEMA,
@@ -26,7 +26,7 @@ from vftwin.campaign.store import CampaignStore
 from vftwin.errors import InputError
 from vftwin.storage import atomic_write_json
 
-EXECUTORS = ("local", "ray")
+POOLS = ("local", "ray")  # where trials run: a local process pool or Ray (--executor)
 DEFAULT_PLANNER: dict[str, Any] = {
     "strategy": "astar",
     "heuristic": "unfold",
@@ -60,7 +60,7 @@ class CampaignConfig:
     catalog_dirs: list[str] = field(default_factory=list)
     resume: bool = False
     workers: int = field(default_factory=lambda: os.cpu_count() or 1)
-    executor: str = "local"
+    pool: str = "local"  # POOLS
     address: str | None = None
     job_timeout_s: float | None = 1800.0
     plans_from: Path | None = None  # another campaign folder whose plans are reused
@@ -122,14 +122,14 @@ def code_version() -> dict[str, Any]:
     return info
 
 
-def make_executor(kind: str, workers: int, address: str | None, timeout: float | None) -> Any:
+def make_pool(kind: str, workers: int, address: str | None, timeout: float | None) -> Any:
     if kind == "local":
         return LocalPool(workers, job_timeout_s=timeout)
     if kind == "ray":
-        from vftwin.campaign.ray_executor import RayExecutor
+        from vftwin.campaign.ray_pool import RayPool
 
-        return RayExecutor(workers, address)
-    raise InputError(f"unknown executor {kind!r} (known: {', '.join(EXECUTORS)})")
+        return RayPool(workers, address)
+    raise InputError(f"unknown pool {kind!r} (known: {', '.join(POOLS)})")
 
 
 def trial_record(
@@ -178,13 +178,13 @@ class Campaign:
         *,
         trial_job: JobFn = jobs.twin_trial,
         plan_job: JobFn = jobs.plan_task,
-        executor: Executor | None = None,
+        pool: Pool | None = None,
         on_progress: Callable[[Progress], None] | None = None,
     ) -> None:
         self.cfg = cfg
         self.store = CampaignStore(cfg.out)
         self.trial_job, self.plan_job = trial_job, plan_job
-        self._executor = executor
+        self._pool = pool
         self.on_progress = on_progress or (lambda p: None)
         self.plans: dict[str, dict[str, Any] | None] = {}
 
@@ -196,8 +196,8 @@ class Campaign:
         t0 = time.perf_counter()
         tasks, done, retried = self._prepare()
         atomic_write_json(Path(self.cfg.out) / FILES["noise"], self.settings["noise"])
-        ex = self._executor or make_executor(
-            self.cfg.executor, self.cfg.workers, self.cfg.address, self.cfg.job_timeout_s
+        ex = self._pool or make_pool(
+            self.cfg.pool, self.cfg.workers, self.cfg.address, self.cfg.job_timeout_s
         )
         self.store.open_for_append()
         try:
@@ -213,7 +213,7 @@ class Campaign:
             "schema": SUMMARY_SCHEMA,
             "out": str(self.cfg.out),
             "settings": {k: v for k, v in self.settings.items() if k != "schema"},
-            "executor": self.cfg.executor if self._executor is None else type(ex).__name__,
+            "executor": self.cfg.pool if self._pool is None else type(ex).__name__,
             "workers": self.cfg.workers,
             "wall_time_s": time.perf_counter() - t0,
             "ran_trials": ran,
@@ -262,7 +262,7 @@ class Campaign:
         self._total = len(tasks) * self.settings["trials"]
         return tasks, done, retried
 
-    def _execute(self, ex: Executor, tasks: list[str], done: set[tuple[str, int]]) -> int:
+    def _execute(self, ex: Pool, tasks: list[str], done: set[tuple[str, int]]) -> int:
         """Plan what has no plan, run every missing trial, record each; trials run."""
         pending: dict[str, tuple[str, int, int, dict, bool]] = {}
         for t in tasks:
@@ -307,7 +307,7 @@ class Campaign:
             "planner": self.settings["planner"],
         }
 
-    def _on_plan(self, ex: Executor, task: str, res: JobResult, done: set, pending: dict) -> None:
+    def _on_plan(self, ex: Pool, task: str, res: JobResult, done: set, pending: dict) -> None:
         if res.ok and res.value is not None:
             self.store.save_plan(task, res.value)
             self.plans[task] = res.value
@@ -316,7 +316,7 @@ class Campaign:
         missing = [i for i in range(self.settings["trials"]) if (task, i) not in done]
         self._submit_trials(ex, task, missing, pending)
 
-    def _submit_trials(self, ex: Executor, task: str, missing: list[int], pending: dict) -> None:
+    def _submit_trials(self, ex: Pool, task: str, missing: list[int], pending: dict) -> None:
         plan = self.plans.get(task)
         if plan is None or plan.get("status") not in RUNNABLE:
             # Nothing to execute: the task's trials count as done (none will ever run).

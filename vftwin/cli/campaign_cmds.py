@@ -223,7 +223,7 @@ def validate(
     """
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
     from vftwin.campaign.gate import campaign_gate
-    from vftwin.campaign.runner import EXECUTORS
+    from vftwin.campaign.runner import POOLS
     from vftwin.twin.arms import check_arm
 
     if strategy is not None:
@@ -234,14 +234,14 @@ def validate(
     if fail_on is not None and fail_on not in FAIL_ON_LEVELS:
         raise InputError(f"--fail-on must be one of {', '.join(FAIL_ON_LEVELS)}, not {fail_on!r}")
     check_planner_names(search, heuristic)
-    if executor not in EXECUTORS:
-        raise InputError(f"--executor must be one of {', '.join(EXECUTORS)}, not {executor!r}")
+    if executor not in POOLS:
+        raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
     if arm is not None:
         check_arm(arm, "--arm")
     if address and executor != "ray":
         raise InputError("--address is for --executor ray")
     if executor == "ray":
-        from vftwin.campaign.ray_executor import import_ray
+        from vftwin.campaign.ray_pool import import_ray
 
         import_ray()  # fail before planning anything
     planner = {
@@ -272,7 +272,7 @@ def validate(
         catalog_dirs=[str(d) for d in catalog_dirs or []],
         resume=resume,
         workers=workers or default_workers(),
-        executor=executor,
+        pool=executor,
         address=address,
         job_timeout_s=timeout,
         plans_from=plans_from,

@@ -8,7 +8,7 @@ import socket
 from pathlib import Path
 from typing import Any
 
-from vftwin.campaign.executor import WORKER_ENV, JobFn, JobResult, call_job
+from vftwin.campaign.pool import WORKER_ENV, JobFn, JobResult, call_job
 from vftwin.errors import InputError
 
 PACKAGE_ROOT = str(Path(__file__).resolve().parents[2])
@@ -42,7 +42,7 @@ def check_reachable(address: str, timeout_s: float = 5.0) -> None:
         raise InputError(f"cannot reach the Ray cluster at {address!r}: {e}") from None
 
 
-class RayExecutor:
+class RayPool:
     """Each job is a Ray task with one CPU and no retry (a crash is recorded, not re-run).
 
     Without `address` a local Ray instance with `workers` CPUs is started and shut down at

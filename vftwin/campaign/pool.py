@@ -1,7 +1,7 @@
 """Run jobs in worker processes: a crash or a hang of one job is that job's error, not ours.
 
 A job is a picklable module-level function and a payload dict; its result a dict. Both
-executors give the same `JobResult`s for the same jobs, in finishing order.
+pools (this one and ray_pool.py) give the same `JobResult`s for the same jobs, in finishing order.
 """
 
 from __future__ import annotations
@@ -31,7 +31,9 @@ class JobResult:
     error: str | None = None
 
 
-class Executor(Protocol):
+class Pool(Protocol):
+    """Where a campaign's jobs run: `LocalPool` here, `RayPool` in ray_pool.py."""
+
     def submit(self, job_id: str, fn: JobFn, payload: dict[str, Any]) -> None: ...
 
     def wait_one(self) -> JobResult:
