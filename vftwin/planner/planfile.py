@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 from vftwin.model.grasp import SIDES, GraspState, rnd
@@ -10,7 +9,6 @@ from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
 from vftwin.plugin_calls import plugin_call
 from vftwin.schemas.plan import PLAN_SCHEMA
-from vftwin.storage import read_json
 
 
 def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[str, Any]:
@@ -82,11 +80,3 @@ def plan_document(
         "stats": {k: (round(v, 6) if isinstance(v, float) else v) for k, v in result.stats.items()},
     }
 
-
-def load_plan(path: Path | str) -> dict[str, Any]:
-    """A plan file, validated by the one plan check (vftwin.twin.plan_check)."""
-    from vftwin.twin.plan_check import check_plan
-
-    doc = read_json(path, "plan")
-    check_plan(doc, str(path))
-    return doc
