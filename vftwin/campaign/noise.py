@@ -26,17 +26,9 @@ from vftwin.errors import InputError, NotFoundError
 from vftwin.schemas.noise import NOISE_SCHEMA, NoiseFile
 from vftwin.schemas.validate import parse
 from vftwin.storage import read_json
+from vftwin.twin.params import PERTURBATIONS, TwinParams
 
-PARAM_KEYS = (
-    "pad_mu_high",
-    "pad_mu_low",
-    "object_mu",
-    "mass_scale",
-    "size_scale",
-    "grasp_offset",
-    "finger_noise",
-    "arm_noise",
-)
+PARAM_KEYS = PERTURBATIONS  # a new one: docs/architecture.md, "Add a noise parameter"
 VECTOR_KEYS = {"grasp_offset": 3}
 # Physical floors: friction cannot be negative, a body cannot vanish.
 FLOORS = {"pad_mu_high": 0.0, "pad_mu_low": 0.0, "object_mu": 0.0,
@@ -71,19 +63,11 @@ class NoiseProfile:
 
 def nominal_params(plan: dict[str, Any]) -> dict[str, Any]:
     """The nominal value of every parameter for this plan's hand and object."""
-    hand = plan.get("hand_spec") or {}
     obj = plan.get("object_spec") or {}
-    fr = hand.get("friction") or {}
-    return {
-        "pad_mu_high": float(fr.get("high", 1.0)),
-        "pad_mu_low": float(fr.get("low", 0.05)),
-        "object_mu": float(obj.get("friction", 1.0)),
-        "mass_scale": 1.0,
-        "size_scale": 1.0,
-        "grasp_offset": [0.0, 0.0, 0.0],
-        "finger_noise": 0.0,
-        "arm_noise": 0.0,
-    }
+    tp = TwinParams.from_dict(0, plan.get("hand_spec") or {}, None,
+                              object_mu=float(obj.get("friction", 1.0)))
+    rec = tp.record()
+    return {k: rec[k] for k in PARAM_KEYS}
 
 
 def sample_params(profile: NoiseProfile, seed: int, plan: dict[str, Any]) -> dict[str, Any]:

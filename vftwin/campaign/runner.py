@@ -24,16 +24,10 @@ from vftwin.campaign.seeds import trial_seed
 from vftwin.campaign.stats import RUNNABLE, summarise
 from vftwin.campaign.store import CampaignStore
 from vftwin.errors import InputError
+from vftwin.planner.settings import campaign_planner
 from vftwin.storage import atomic_write_json
 
 POOLS = ("local", "ray")  # where trials run: a local process pool or Ray (--executor)
-DEFAULT_PLANNER: dict[str, Any] = {
-    "strategy": "astar",
-    "heuristic": "unfold",
-    "weight": 1.0,
-    "resolution": 0.005,
-    "time_limit": 120.0,  # s: the paper's slowest plan took 71 s; past this, the best partial
-}
 
 
 @dataclass(frozen=True)
@@ -89,7 +83,7 @@ def _defaults(s: dict[str, Any], catalog_dirs: list[str]) -> dict[str, Any]:
     s["seed"] = 0 if s["seed"] is None else s["seed"]
     s["noise"] = s["noise"] or load_profile("default").to_json()
     s["arm"] = s["arm"] or "panda"
-    s["planner"] = {**DEFAULT_PLANNER, **(s["planner"] or {})}
+    s["planner"] = campaign_planner(s["planner"])
     s["catalog_dirs"] = catalog_dirs
     s["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
     s["code"] = code_version()

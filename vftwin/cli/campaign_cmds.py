@@ -33,6 +33,7 @@ from vftwin.cli.app import (
     stdout,
 )
 from vftwin.errors import InputError
+from vftwin.planner.settings import CAMPAIGN_TIME_LIMIT, DEFAULTS, PlannerSettings
 from vftwin.twin.arms import arm_help
 
 
@@ -180,21 +181,25 @@ def validate(
     ] = None,
     search: Annotated[
         str | None, typer.Option("--search", help="Planner search: astar, weighted-astar, "
-                                 "greedy, dijkstra or a plugin [default: astar].")
+                                 "greedy, dijkstra or a plugin "
+                                 f"[default: {DEFAULTS.strategy}].")
     ] = None,
     strategy: Annotated[  # the old name of --search, kept for scripts
         str | None, typer.Option("--strategy", hidden=True)
     ] = None,
     heuristic: Annotated[
-        str | None, typer.Option("--heuristic", help="Planner heuristic [default: unfold].")
+        str | None, typer.Option("--heuristic", help="Planner heuristic "
+                                 f"[default: {DEFAULTS.heuristic}].")
     ] = None,
     weight: Annotated[
-        float | None, typer.Option("--weight", help="Planner weight w, > 0 [default: 1].",
+        float | None, typer.Option("--weight", help="Planner weight w, > 0 [default: the "
+                                   "heuristic's recommended weight, else 1].",
                                    callback=at_least(0, above=True))
     ] = None,
     time_limit: Annotated[
         float | None,
-        typer.Option("--plan-time-limit", help="Planning time limit per task, s [default: 120].",
+        typer.Option("--plan-time-limit", help="Planning time limit per task, s "
+                     f"[default: {CAMPAIGN_TIME_LIMIT:g}].",
                      callback=at_least(0, above=True)),
     ] = None,
     timeout: Annotated[
@@ -256,6 +261,11 @@ def validate(
         }.items()
         if v is not None
     }
+    if weight is None and not resume:
+        note = PlannerSettings(strategy=search or DEFAULTS.strategy,
+                               heuristic=heuristic or DEFAULTS.heuristic).recommendation()
+        if note:
+            stderr.print(note, markup=False, soft_wrap=True)
     if disable_constraint:
         from vftwin.plugins import registry
 

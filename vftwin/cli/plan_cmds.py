@@ -20,6 +20,7 @@ from vftwin.cli.app import (
     stdout,
 )
 from vftwin.planner.api import DEFAULT_TASK, plan
+from vftwin.planner.settings import DEFAULTS, PlannerSettings
 from vftwin.storage import atomic_write_json
 
 
@@ -45,18 +46,20 @@ def plan_cmd(
     task_id: Annotated[str, typer.Argument(help="OBJECT/TASK, e.g. square_prism/1")] = DEFAULT_TASK,
     search: Annotated[
         str, typer.Option("--search", help="astar | weighted-astar | greedy | dijkstra | a plugin")
-    ] = "astar",
+    ] = DEFAULTS.strategy,
     heuristic: Annotated[
         str, typer.Option("--heuristic", help="unfold | paper | zero | a plugin")
-    ] = "unfold",
+    ] = DEFAULTS.heuristic,
     weight: Annotated[
-        float, typer.Option("--weight", help="w of weighted-astar (f = g + w h), > 0",
-                            callback=at_least(0, above=True))
-    ] = 1.0,
+        float | None, typer.Option(
+            "--weight", help="w of weighted-astar (f = g + w h), > 0; default: the heuristic's "
+            "recommended weight (100 for weighted-astar + paper, said on stderr), else 1",
+            show_default=False, callback=at_least(0, above=True))
+    ] = DEFAULTS.weight,
     resolution: Annotated[
         float, typer.Option("--resolution", help=f"slide/move step, m ({MODEL_DOC})",
                             callback=at_least(0, above=True))
-    ] = 0.005,
+    ] = DEFAULTS.resolution,
     time_limit: Annotated[
         float | None, typer.Option("--time-limit", help="seconds; past it, the best partial plan",
                                    show_default="none", callback=at_least(0, above=True))
@@ -64,7 +67,7 @@ def plan_cmd(
     node_budget: Annotated[
         int, typer.Option("--node-budget", help="max expansions; past it, the best partial plan",
                           callback=at_least(1))
-    ] = 2_000_000,
+    ] = DEFAULTS.node_budget,
     disable_constraint: DisableConstraintOpt = None,
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="write the plan file here")
@@ -78,19 +81,15 @@ def plan_cmd(
     the task has no plan; a plan file written with -o then says so (status infeasible) and
     `vftwin simulate` refuses it with exit 3.
     """
-    if search == "weighted-astar" and weight == 1.0 and heuristic == "paper":
-        weight = 100.0  # the authors' f = g + 100 h
-    doc = plan(
-        task_id,
-        catalog_dirs=catalog_dirs,
-        strategy=search,
-        heuristic=heuristic,
-        weight=weight,
-        resolution=resolution,
-        time_limit=time_limit,
-        node_budget=node_budget,
+    settings = PlannerSettings(
+        strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
+        time_limit=time_limit, node_budget=node_budget,
         disabled_constraints=tuple(disable_constraint or ()),
     )
+    note = settings.recommendation()
+    if note:
+        stderr.print(note, markup=False, soft_wrap=True)
+    doc = plan(task_id, catalog_dirs=catalog_dirs, **settings.options())
     for why in doc["stats"].get("heuristic_assumptions_unmet", []):
         stderr.print(f"warning: {doc['heuristic']} may not be admissible here: {why}",
                      markup=False, soft_wrap=True)

@@ -14,6 +14,7 @@ from vftwin.model.objects import ObjectModel, StartGrasp, Task
 from vftwin.planner.planfile import plan_document
 from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.search import SearchResult, Termination, best_first
+from vftwin.planner.settings import DEFAULTS, recommended_weight
 from vftwin.plugins import plan_stats, registry
 
 DEFAULT_TASK = "square_prism/1"
@@ -23,9 +24,9 @@ def make_problem(
     task_id: str,
     *,
     catalog_dirs: Sequence[Path | str] | None = None,
-    hand: str = "reference",
-    resolution: float = 0.005,
-    disabled_constraints: Sequence[str] = (),
+    hand: str = DEFAULTS.hand,
+    resolution: float = DEFAULTS.resolution,
+    disabled_constraints: Sequence[str] = DEFAULTS.disabled_constraints,
 ) -> Problem:
     obj, task = Catalog(catalog_dirs).task(task_id)
     return build_problem(
@@ -36,14 +37,15 @@ def make_problem(
 def solve(
     problem: Problem,
     *,
-    strategy: str = "astar",
-    heuristic: str = "unfold",
-    weight: float = 1.0,
-    time_limit: float | None = None,
-    node_budget: int | None = 2_000_000,
+    strategy: str = DEFAULTS.strategy,
+    heuristic: str = DEFAULTS.heuristic,
+    weight: float | None = DEFAULTS.weight,
+    time_limit: float | None = DEFAULTS.time_limit,
+    node_budget: int | None = DEFAULTS.node_budget,
     started: float | None = None,
 ) -> SearchResult:
     reg = registry()
+    weight = recommended_weight(strategy, heuristic) if weight is None else weight
     strat = reg.get("strategy", strategy)
     heur = reg.get("heuristic", heuristic)
     if weight <= 0:
@@ -63,17 +65,19 @@ def plan(
     task_id: str,
     *,
     catalog_dirs: Sequence[Path | str] | None = None,
-    strategy: str = "astar",
-    heuristic: str = "unfold",
-    weight: float = 1.0,
-    resolution: float = 0.005,
-    time_limit: float | None = None,
-    node_budget: int | None = 2_000_000,
-    hand: str = "reference",
-    disabled_constraints: Sequence[str] = (),
+    strategy: str = DEFAULTS.strategy,
+    heuristic: str = DEFAULTS.heuristic,
+    weight: float | None = DEFAULTS.weight,
+    resolution: float = DEFAULTS.resolution,
+    time_limit: float | None = DEFAULTS.time_limit,
+    node_budget: int | None = DEFAULTS.node_budget,
+    hand: str = DEFAULTS.hand,
+    disabled_constraints: Sequence[str] = DEFAULTS.disabled_constraints,
 ) -> dict[str, Any]:
-    """Plan a catalog task; returns the plan-file document (docs/formats.md)."""
+    """Plan a catalog task; returns the plan-file document (docs/formats.md). The defaults
+    and the weight left open (None): vftwin.planner.settings."""
     t0 = time.perf_counter()
+    weight = recommended_weight(strategy, heuristic) if weight is None else weight
     problem = make_problem(
         task_id,
         catalog_dirs=catalog_dirs,
@@ -99,9 +103,8 @@ def plan(
 def check_start(obj: ObjectModel, start: StartGrasp, hand_name: str = "reference") -> None:
     """Raise InfeasibleError (with the reason) if the hand cannot hold this start grasp."""
     probe = Task(obj.name, "_check", start, goals=())
-    p = Problem.__new__(Problem)  # a problem without goals: only the start is examined
-    Problem.__init__(p, obj=obj, hand=load_hand(hand_name), task=probe)
-    p.check_start(where=f"object {obj.name}")
+    # a problem without goals: only the start is examined
+    Problem(obj=obj, hand=load_hand(hand_name), task=probe).check_start(where=f"object {obj.name}")
 
 
 def replay(problem: Problem, actions: Sequence[str]) -> tuple[list, str | None]:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from vftwin.errors import InputError
@@ -37,7 +37,6 @@ class TwinParams:
     arm_kp: float = 0.3
     arm_force: float = 500.0  # N: force limit of the hand's mount constraint (panda, floating)
     air_gap: float = 0.02  # m: object's clearance above the table during in-air primitives
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None,
@@ -49,7 +48,7 @@ class TwinParams:
                    pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu))
         if not params:
             return base
-        known = {f.name for f in fields(cls)} - {"extra"}
+        known = {f.name for f in fields(cls)}
         bad = sorted(set(params) - known)
         if bad:
             raise InputError(f"unknown twin parameter(s): {', '.join(bad)} "
@@ -72,6 +71,5 @@ class TwinParams:
 
     def record(self) -> dict[str, Any]:
         d = asdict(self)
-        d.pop("extra")
         d["grasp_offset"] = list(self.grasp_offset)
         return d
