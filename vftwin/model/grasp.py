@@ -11,6 +11,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from shapely import Polygon, box
@@ -114,6 +115,26 @@ def st_rectangle(pts_st: np.ndarray) -> tuple[float, float, float, float] | None
             return None
     lo, hi = pts_st.min(axis=0), pts_st.max(axis=0)
     return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+
+class Rotation(NamedTuple):
+    """An in-hand rotation of a grasp (GraspSpace.rotation)."""
+
+    grasp: int  # the grasp after it
+    angle: float  # rad, the cross-section's exterior angle
+    length: float  # m, the new left face's length along distal
+
+
+class PivotFrame(NamedTuple):
+    """Per-grasp constants of a pivot (GraspSpace._pivot_frame)."""
+
+    angle: float  # rad
+    cos: float
+    sin: float
+    grasp: int  # the grasp after it
+    proximal: dict[str, float]  # m: each face's proximal edge along distal, before
+    new_proximal: dict[str, float]  # m: the same after
+    new_t_centre: float  # m
 
 
 class GraspSpace:
@@ -253,8 +274,8 @@ class GraspSpace:
         )
 
     # -- rotations about the hand normal --------------------------------------------------
-    def _rotation(self, gid: int, ccw: bool) -> tuple[int, float, float] | None:
-        """(new grasp, angle, new face length along distal) of an in-hand rotation.
+    def _rotation(self, gid: int, ccw: bool) -> Rotation | None:
+        """The new grasp, the angle and the new face's length along distal of a rotation.
 
         ccw turns the object right-handedly about the hand normal; in the object frame the
         hand turns the other way, so the left pad reaches the neighbour on the distal side of
@@ -282,7 +303,7 @@ class GraspSpace:
             return None
         ngid = self.grasp_id(new_left, new_distal)
         lo, hi = self.obj.faces[new_left].extent(self.grasps[ngid].distal)
-        return ngid, alpha, hi - lo
+        return Rotation(ngid, alpha, hi - lo)
 
     # -- pivoting about the contact normal ------------------------------------------------
     def pivot_angle(self, gid: int) -> float | None:
@@ -303,7 +324,7 @@ class GraspSpace:
         ext = math.pi - interior
         return ext if ext > 1e-6 else None
 
-    def _pivot_frame(self, gid: int) -> tuple | None:
+    def _pivot_frame(self, gid: int) -> PivotFrame | None:
         """Per-grasp constants of a pivot: angle, the new grasp and the proximal edges."""
         if gid in self._pivot_consts:
             return self._pivot_consts[gid]
@@ -316,7 +337,7 @@ class GraspSpace:
             ng = self.grasps[ngid]
             s0 = {sd: self.proximal_edge(gid, sd) for sd in SIDES}
             ns0 = {sd: self.proximal_edge(ngid, sd) for sd in SIDES}
-            out = (alpha, math.cos(alpha), math.sin(alpha), ngid, s0, ns0, ng.t_centre)
+            out = PivotFrame(alpha, math.cos(alpha), math.sin(alpha), ngid, s0, ns0, ng.t_centre)
         self._pivot_consts[gid] = out
         return out
 
@@ -333,7 +354,7 @@ class GraspSpace:
         k = self._pivot_frame(s.grasp)
         if k is None:
             return None
-        alpha, ca, sa, ngid, s0, ns0, nt_centre = k
+        ca, sa, s0, ns0 = k.cos, k.sin, k.proximal, k.new_proximal
         g = self.grasps[s.grasp]
         cl = self.contact(s.grasp, LEFT, s.d_left, s.z)
         if cl.area <= 0:
@@ -349,5 +370,5 @@ class GraspSpace:
         c_new_t = sa * sc + ca * tc  # c . n'
         d_new = {side: ns0[side] - c_new_s - (s0[side] - s.d(side) - sc) for side in SIDES}
         t_pad = g.t_centre + s.z
-        z_new = c_new_t + (t_pad - tc) - nt_centre
-        return GraspState(ngid, rnd(d_new[LEFT]), rnd(d_new[RIGHT]), rnd(z_new)), alpha
+        z_new = c_new_t + (t_pad - tc) - k.new_t_centre
+        return GraspState(k.grasp, rnd(d_new[LEFT]), rnd(d_new[RIGHT]), rnd(z_new)), k.angle

@@ -152,22 +152,22 @@ class _UnfoldBound:
         seq = [gid]
         while True:
             r = sp.rotation(seq[-1], True)
-            if r is None or r[0] == gid or r[0] in seq or len(seq) > 64:
+            if r is None or r.grasp == gid or r.grasp in seq or len(seq) > 64:
                 break
-            seq.append(r[0])
-        closed = r is not None and r[0] == gid
+            seq.append(r.grasp)
+        closed = r is not None and r.grasp == gid
         bid = len(self.belts)
         self.belts.append(seq if closed else [gid])
         belt = self.belts[bid]
         m = len(belt)
         lccw = [sp.rotation(belt[q], True) for q in range(m)]
         lcw = [sp.rotation(belt[q], False) for q in range(m)]
-        ok_ccw = m > 1 and all(r and r[0] == belt[(q + 1) % m] for q, r in enumerate(lccw))
-        ok_cw = m > 1 and all(r and r[0] == belt[(q - 1) % m] for q, r in enumerate(lcw))
+        ok_ccw = m > 1 and all(r and r.grasp == belt[(q + 1) % m] for q, r in enumerate(lccw))
+        ok_cw = m > 1 and all(r and r.grasp == belt[(q - 1) % m] for q, r in enumerate(lcw))
         self.lengths.append(
             (
-                [r[2] for r in lccw] if ok_ccw else None,  # type: ignore[index]
-                [r[2] for r in lcw] if ok_cw else None,
+                [r.length for r in lccw] if ok_ccw else None,  # type: ignore[union-attr]
+                [r.length for r in lcw] if ok_cw else None,
             )
         )  # type: ignore[index]
         for i, g in enumerate(self.belts[bid]):
@@ -311,7 +311,7 @@ class _UnfoldBound:
         ok = True
         for gid in self.belts[bid]:
             r = p.space.rotation(gid, True)
-            if r is not None and abs(r[2] / res - round(r[2] / res)) > 1e-6:
+            if r is not None and abs(r.length / res - round(r.length / res)) > 1e-6:
                 ok = False
             g = p.space.grasps[gid]
             g0 = p.space.grasps[p.start.grasp]

@@ -28,7 +28,7 @@ class Rotate:
         r = problem.space.rotation(state.grasp, self.ccw)
         if r is None:
             return None
-        gid, _alpha, length = r
+        gid, length = r.grasp, r.length
         sign = 1.0 if self.ccw else -1.0
         old, new = problem.space.grasps[state.grasp], problem.space.grasps[gid]
         nxt = GraspState(
@@ -44,7 +44,7 @@ class Rotate:
 
     def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
         r = problem.space.rotation(before.grasp, self.ccw)
-        alpha = r[1] if r else 0.0
+        alpha = r.angle if r else 0.0
         control = ("torque", "position") if self.ccw else ("position", "torque")
         return command(
             problem,
