@@ -166,8 +166,8 @@ class _UnfoldBound:
         ok_cw = m > 1 and all(r and r.grasp == belt[(q - 1) % m] for q, r in enumerate(lcw))
         self.lengths.append(
             (
-                [r.length for r in lccw] if ok_ccw else None,  # type: ignore[union-attr]
-                [r.length for r in lcw] if ok_cw else None,
+                [r[2] for r in lccw] if ok_ccw else None,  # type: ignore[index]
+                [r[2] for r in lcw] if ok_cw else None,
             )
         )  # type: ignore[index]
         for i, g in enumerate(self.belts[bid]):
@@ -311,7 +311,7 @@ class _UnfoldBound:
         ok = True
         for gid in self.belts[bid]:
             r = p.space.rotation(gid, True)
-            if r is not None and abs(r.length / res - round(r.length / res)) > 1e-6:
+            if r is not None and abs(r[2] / res - round(r[2] / res)) > 1e-6:
                 ok = False
             g = p.space.grasps[gid]
             g0 = p.space.grasps[p.start.grasp]
