@@ -162,8 +162,8 @@ class _UnfoldBound:
         m = len(belt)
         lccw = [sp.rotation(belt[q], True) for q in range(m)]
         lcw = [sp.rotation(belt[q], False) for q in range(m)]
-        ok_ccw = m > 1 and all(r and r.grasp == belt[(q + 1) % m] for q, r in enumerate(lccw))
-        ok_cw = m > 1 and all(r and r.grasp == belt[(q - 1) % m] for q, r in enumerate(lcw))
+        ok_ccw = m > 1 and all(r and r[0] == belt[(q + 1) % m] for q, r in enumerate(lccw))
+        ok_cw = m > 1 and all(r and r[0] == belt[(q - 1) % m] for q, r in enumerate(lcw))
         self.lengths.append(
             (
                 [r[2] for r in lccw] if ok_ccw else None,  # type: ignore[index]
