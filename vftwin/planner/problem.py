@@ -42,7 +42,6 @@ class Problem:
         self.step_costs = family_costs(self.primitives, self.resolution, self.costs)
         self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
         self.start = self.space.start_state(self.task.start)
-        self.uses_last_action = any(c.uses_last_action for c in self.constraints)
         self.overlap = lru_cache(maxsize=None)(self._overlap)
         self._goal_boxes: dict[tuple[int, str], list | None] = {}
 
