@@ -16,6 +16,7 @@ OTHER_LAYERS = ("vftwin.authoring", "vftwin.campaign", "vftwin.cli", "vftwin.vie
 RULES: dict[str, tuple[str, ...]] = {
     "vftwin/errors.py": ("vftwin.model", "vftwin.planner", "vftwin.twin", *OTHER_LAYERS),
     "vftwin/storage.py": ("vftwin.model", "vftwin.planner", "vftwin.twin", *OTHER_LAYERS),
+    "vftwin/palette.py": ("vftwin.model", "vftwin.planner", "vftwin.twin", *OTHER_LAYERS),
     "vftwin/schemas": ("pybullet", "vftwin.model", "vftwin.planner", "vftwin.twin",
                        *OTHER_LAYERS),
     "vftwin/model": ("pybullet", "open3d", "vftwin.planner", "vftwin.twin",
