@@ -8,9 +8,9 @@ object's pose in the hand frame.
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from typing import Annotated, Any
 
-from pydantic import Field
+from pydantic import Field, PrivateAttr
 
 from vftwin.schemas.base import Label, NonNegMetres, Point2, Point3, Record, integer, number
 
@@ -32,11 +32,26 @@ class MeasuredFinger(Record):
     points_hull_area: SquareMetres | None = None
     footprint: list[Point2] | None = Field(None, description="pad footprint, face frame, m")
     area: SquareMetres | None = None
+    # the footprint and the contact points' hull as measured (shapely, face frame, unrounded):
+    # the twin's metrics use them; they are not part of the file
+    _footprint: Any = PrivateAttr(None)
+    _hull: Any = PrivateAttr(None)
+
+    @property
+    def footprint_region(self) -> Any:
+        return self._footprint
+
+    @property
+    def points_region(self) -> Any:
+        return self._hull
 
 
 class MeasuredFingers(Record):
     left: MeasuredFinger
     right: MeasuredFinger
+
+    def side(self, side: str) -> MeasuredFinger:
+        return self.left if side == "left" else self.right
 
 
 class PoseInHand(Record):
@@ -48,3 +63,11 @@ class PoseInHand(Record):
 class MeasuredState(Record):
     fingers: MeasuredFingers
     object_in_hand: PoseInHand
+
+    def lost_contact(self) -> str | None:
+        """The first pad that touches nothing, or None."""
+        return next((s for s in ("left", "right") if self.fingers.side(s).face is None), None)
+
+    def public(self) -> dict[str, Any]:
+        """The record as written to files (the measured keys only)."""
+        return self.model_dump(mode="json", exclude_unset=True)

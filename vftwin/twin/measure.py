@@ -16,6 +16,7 @@ import numpy as np
 from shapely.geometry import MultiPoint, Point, Polygon
 
 from vftwin.model.objects import ObjectModel
+from vftwin.schemas.measured import MeasuredFinger, MeasuredState
 from vftwin.twin.grasp_frames import (
     SIDES,
     measure_finger,
@@ -70,13 +71,12 @@ def identify_face(obj: ObjectModel, contacts: list[tuple[np.ndarray, np.ndarray,
     return best.id, force
 
 
-def measure_state(world: World) -> dict[str, Any]:
-    """The grasp as the sim has it now."""
+def measure_state(world: World) -> MeasuredState:
+    """The grasp as the sim has it now (the footprints' shapely geometry kept on the record)."""
     obj, hand = world.obj, world.hand
     op = world.object_pose()
     oh = world.object_in_hand()
-    out: dict[str, Any] = {"fingers": {}, "object_in_hand": {
-        "position": [_r(x) for x in oh.t], "R": [[_r(x) for x in row] for row in oh.R]}}
+    fingers: dict[str, MeasuredFinger] = {}
     for side in SIDES:
         cts = world.contacts(side)
         theta = world.finger_angle(side)
@@ -84,6 +84,7 @@ def measure_state(world: World) -> dict[str, Any]:
         face, force = identify_face(obj, cts, op.R, pad_n, op.t, world.params.size_scale)
         rec: dict[str, Any] = {"face": face, "normal_force": _r(force, 4),
                                "n_points": len(cts), "theta": _r(theta)}
+        geometry = None
         if face is not None:
             f = obj.faces[face]
             pts_o = op.inverse().apply(np.array([p for p, _, fr in cts if fr > 0] or
@@ -100,10 +101,14 @@ def measure_state(world: World) -> dict[str, Any]:
                 "footprint": _poly_coords(mf.footprint),
                 "area": _r(mf.footprint.area, 9),
             })
-            rec["_footprint"] = mf.footprint
-            rec["_hull"] = hull
-        out["fingers"][side] = rec
-    return out
+            geometry = (mf.footprint, hull)
+        fingers[side] = MeasuredFinger.model_validate(rec)
+        if geometry is not None:
+            fingers[side]._footprint, fingers[side]._hull = geometry
+    return MeasuredState.model_validate({
+        "fingers": fingers,
+        "object_in_hand": {"position": [_r(x) for x in oh.t],
+                           "R": [[_r(x) for x in row] for row in oh.R]}})
 
 
 def _region_iou(a: Polygon, b: Polygon) -> float:
@@ -148,37 +153,37 @@ def model_align(step: dict[str, Any] | None) -> str:
     return "left"
 
 
-def compare(obj: ObjectModel, hand: Any, predicted: dict[str, Any], measured: dict[str, Any],
+def compare(obj: ObjectModel, hand: Any, predicted: dict[str, Any], measured: MeasuredState,
             goals: list[str], align: str = "left") -> dict[str, Any]:
     """Predicted snapshot vs measured state: per finger and the step's worst case. The
     predicted orientation is the model's own: the object flat on the `align` pad."""
     pred_oh = object_in_hand(obj, predicted, hand, align=align)
-    R_meas = np.array(measured["object_in_hand"]["R"])
+    R_meas = np.array(measured.object_in_hand.R)
     rot_err = rotation_angle_deg(pred_oh.R, R_meas)
     per: dict[str, Any] = {}
     for side in SIDES:
         pc = predicted["contact"][side]
         ppoly = Polygon(pc["polygon"]) if len(pc.get("polygon", [])) >= 3 else Polygon()
-        m = measured["fingers"][side]
+        m = measured.fingers.side(side)
         st = predicted["state"]
-        rec: dict[str, Any] = {"predicted_face": str(pc["face"]), "measured_face": m["face"]}
-        match = m["face"] == str(pc["face"])
+        rec: dict[str, Any] = {"predicted_face": str(pc["face"]), "measured_face": m.face}
+        match = m.face == str(pc["face"])
         rec["face_match"] = match
         if match:
-            foot = m["_footprint"]
+            foot, hull = m.footprint_region, m.points_region
             cen_err = (float(np.hypot(*(np.array(foot.centroid.coords[0]) -
                                         np.array(ppoly.centroid.coords[0]))))
                        if not foot.is_empty and not ppoly.is_empty else None)
             rec["centroid_error_mm"] = None if cen_err is None else _r(cen_err * 1e3, 3)
             rec["iou"] = _r(_region_iou(foot, ppoly), 4)
-            rec["iou_points"] = _r(_region_iou(m["_hull"], ppoly)
-                                   if isinstance(m["_hull"], Polygon) else 0.0, 4)
-            rec["d_error_mm"] = _r((m["d"] - float(st[f"d_{side}"])) * 1e3, 3)
-            rec["z_error_mm"] = _r((m["z"] - float(st["z"])) * 1e3, 3) if side == "left" else None
+            rec["iou_points"] = _r(_region_iou(hull, ppoly)
+                                   if isinstance(hull, Polygon) else 0.0, 4)
+            rec["d_error_mm"] = _r((m.d - float(st[f"d_{side}"])) * 1e3, 3)
+            rec["z_error_mm"] = _r((m.z - float(st["z"])) * 1e3, 3) if side == "left" else None
         else:
             rec.update({"centroid_error_mm": None, "iou": 0.0, "iou_points": 0.0,
                         "d_error_mm": None, "z_error_mm": None})
-        rec["overlap"] = _r(goal_overlap(obj, goals, m["face"], m.get("_footprint")), 4)
+        rec["overlap"] = _r(goal_overlap(obj, goals, m.face, m.footprint_region), 4)
         rec["predicted_overlap"] = _r(float(predicted.get("overlap", {}).get(side, 0.0)), 4)
         per[side] = rec
     cen = [per[s]["centroid_error_mm"] for s in SIDES]
@@ -190,10 +195,3 @@ def compare(obj: ObjectModel, hand: Any, predicted: dict[str, Any], measured: di
         "fingers": per,
     }
 
-
-def public(measured: dict[str, Any]) -> dict[str, Any]:
-    """The measured state without the shapely objects (JSON-ready)."""
-    out = {k: v for k, v in measured.items() if k != "fingers"}
-    out["fingers"] = {s: {k: v for k, v in f.items() if not k.startswith("_")}
-                      for s, f in measured["fingers"].items()}
-    return out

@@ -24,7 +24,9 @@ import pybullet as pb
 from PIL import Image, ImageDraw, ImageFont
 
 from vftwin import palette
+from vftwin.schemas.measured import MeasuredState
 from vftwin.storage import atomic_write_bytes
+from vftwin.twin.grasp_frames import SIDES
 from vftwin.twin.world import World
 
 GOAL_RGBA = palette.rgba(palette.GOAL, 0.55)
@@ -295,7 +297,8 @@ class Recorder:
                                          ["goal region", "pad high friction",
                                           "pad low friction"]))
 
-    def finish(self, world: World, plan: dict[str, Any], measured: dict[str, Any] | None) -> None:
+    def finish(self, world: World, plan: dict[str, Any], measured: MeasuredState | None
+               ) -> None:
         dropped = _dropped(measured)
         banner = f"DROPPED at step {self.step[0]}" if dropped else None
         if self.gif_path is not None and self.frames:
@@ -316,12 +319,11 @@ class Recorder:
                                                             step=self.step, banner=banner))
 
 
-def _dropped(measured: dict[str, Any] | None) -> bool:
-    fingers = (measured or {}).get("fingers", {})
-    return bool(fingers) and any(f.get("face") is None for f in fingers.values())
+def _dropped(measured: MeasuredState | None) -> bool:
+    return measured is not None and measured.lost_contact() is not None
 
 
-def final_picture(world: World, plan: dict[str, Any], measured: dict[str, Any] | None,
+def final_picture(world: World, plan: dict[str, Any], measured: MeasuredState | None,
                   camera: Camera | None = None, step: tuple[int, int, str] | None = None,
                   banner: str | None = None) -> bytes:
     """PNG of the final grasp: goal regions and the measured pad contacts drawn on the object,
@@ -337,21 +339,21 @@ def final_picture(world: World, plan: dict[str, Any], measured: dict[str, Any] |
     draw = ImageDraw.Draw(over)
     op = world.object_pose()
     obj = world.obj
-    for f in (measured or {}).get("fingers", {}).values():
-        poly = f.get("_footprint")
-        if f.get("face") is None or poly is None or poly.is_empty:
+    fingers = {s: measured.fingers.side(s) for s in SIDES} if measured is not None else {}
+    for f in fingers.values():
+        poly = f.footprint_region
+        if f.face is None or poly is None or poly.is_empty:
             continue
-        face = obj.faces[f["face"]]
+        face = obj.faces[f.face]
         pts = op.apply(face.to_3d(np.asarray(poly.exterior.coords[:-1])))
         draw.polygon(project(pts, view, proj, cam.width, cam.height), fill=CONTACT_RGBA,
                      outline=palette.rgba(palette.MEASURED))
     out = Image.alpha_composite(img, over)
     i, n, what = step or (len(plan.get("steps", [])), len(plan.get("steps", [])), "")
-    fin = (measured or {}).get("fingers", {})
     head = (f"final grasp after step {i} of {n}" + (f" ({what})" if what else "")
             if not banner else f"after step {i} of {n} ({what})")
-    faces = ", ".join(f"{s} pad on face {fin[s]['face']}" if fin[s].get("face") is not None
-                      else f"{s} pad off the object" for s in ("left", "right") if s in fin)
+    faces = ", ".join(f"{s} pad on face {f.face}" if f.face is not None
+                      else f"{s} pad off the object" for s, f in fingers.items())
     pads = dict(world.pad_state)
     pic = captioned(out, [head, faces] if faces else [head], pads,
                     ["goal region", "measured contact", "pad high friction", "pad low friction"],

@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from vftwin.model.objects import ObjectModel, object_from_spec
 from vftwin.plugins import check_executors
+from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.plan import PlanFile
 from vftwin.twin import measure
 from vftwin.twin.arms import check_arm
@@ -57,19 +59,85 @@ def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, params: 
     return Pose(R_hw, t_hw), Pose(R_ow, t_ow)
 
 
-def _final(obj: ObjectModel, goals: list[str], meas: dict[str, Any] | None) -> dict[str, Any]:
+def _final(obj: ObjectModel, goals: list[str], meas: MeasuredState | None) -> dict[str, Any]:
     ov: dict[str, float] = {}
     for side in SIDES:
-        f = (meas or {}).get("fingers", {}).get(side, {}) if meas else {}
-        ov[side] = round(measure.goal_overlap(obj, goals, f.get("face"), f.get("_footprint")), 4)
+        f = meas.fingers.side(side) if meas is not None else None
+        ov[side] = round(measure.goal_overlap(obj, goals, f.face if f else None,
+                                              f.footprint_region if f else None), 4)
     return {"overlap": ov}
+
+
+@dataclass
+class _Run:
+    """What a trial has measured so far."""
+
+    start: dict[str, Any] | None = None  # the start grasp compared with the plan's
+    steps: list[dict[str, Any]] = field(default_factory=list)
+    last: MeasuredState | None = None
+    dropped: bool = False
+    drop_step: int | None = None
+    drop_reason: str | None = None
+
+    def measured(self, meas: MeasuredState, step: int) -> None:
+        self.last = meas
+        who = meas.lost_contact()
+        if who is not None:
+            self.dropped, self.drop_step = True, step
+            self.drop_reason = f"lost contact with the {who} pad"
+
+
+def _place(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, tp: TwinParams
+           ) -> tuple[Pose, Pose, Pose, bool]:
+    """(grasp hand pose, object pose, approach hand pose, handover) of the start."""
+    hand_pose, obj_pose = grasp_poses(obj, plan, hand, tp)
+    handover = not rests_stably(obj, obj_pose.R, tp.size_scale)
+    if handover:  # it would topple off its edge: handed over in the air instead
+        up = np.array([0.0, 0.0, tp.air_gap])
+        hand_pose, obj_pose = Pose(hand_pose.R, hand_pose.t + up), Pose(obj_pose.R,
+                                                                         obj_pose.t + up)
+        return hand_pose, obj_pose, hand_pose, True
+    return hand_pose, obj_pose, Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03])), False
+
+
+def _execute(ex: Execution, plan: dict[str, Any], hand: HandDims, goals: list[str],
+             grasp: tuple[Pose, bool], progress: Progress | None) -> _Run:
+    """Take the start grasp, then run the steps until the last or a drop, measuring each."""
+    world, obj, run = ex.world, ex.world.obj, _Run()
+    n = len(plan["steps"])
+    if progress:
+        progress(0, n, "grasp")
+    if grasp[1]:
+        handover_grasp(ex, plan["start"])
+    else:
+        establish_grasp(ex, plan["start"], grasp[0])
+    meas = measure.measure_state(world)
+    run.start = measure.compare(obj, hand, plan["start"], meas, goals)
+    run.start["measured"] = meas.public()
+    run.measured(meas, -1)
+    for i, step in enumerate(plan["steps"] if not run.dropped else []):
+        if progress:
+            progress(i + 1, n, str(step.get("primitive")))
+        t0 = world.time_s
+        execute_step(ex, step)
+        meas = measure.measure_state(world)
+        cmp = measure.compare(obj, hand, step["after"], meas, goals,
+                              align=measure.model_align(step))
+        run.steps.append({"index": int(step.get("index", i)), "primitive": step["primitive"],
+                          "sim_time_s": round(world.time_s - t0, 6), **cmp,
+                          "measured": meas.public()})
+        run.measured(meas, i)
+        if run.dropped:
+            break
+    return run
 
 
 def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int = 0,
               params: dict[str, Any] | None = None, gui: bool = False,
               progress: Progress | None = None,
               recorder: Any | None = None) -> dict[str, Any]:
-    """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready).
+    """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready,
+    schema vftwin-trial/1: vftwin.schemas.trial.TrialResult).
 
     A plan given as a dict is checked here; a `PlanFile` record has been checked already."""
     if isinstance(plan, PlanFile):
@@ -84,58 +152,18 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     hand = HandDims.from_spec(hand_spec)
     tp = TwinParams.from_dict(seed, hand_spec, params, object_mu=obj.friction)
     goals = [str(g) for g in plan["goals"]]
-    hand_pose, obj_pose = grasp_poses(obj, plan, hand, tp)
-    handover = not rests_stably(obj, obj_pose.R, tp.size_scale)
-    if handover:  # it would topple off its edge: handed over in the air instead
-        up = np.array([0.0, 0.0, tp.air_gap])
-        hand_pose, obj_pose = Pose(hand_pose.R, hand_pose.t + up), Pose(obj_pose.R,
-                                                                         obj_pose.t + up)
-        approach = hand_pose
-    else:
-        approach = Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03]))
+    hand_pose, obj_pose, approach, handover = _place(obj, plan, hand, tp)
     world = World.build(obj, hand_spec, tp, arm, approach, obj_pose, gui=gui,
                         visuals=gui or recorder is not None)
-    steps_out: list[dict[str, Any]] = []
-    dropped, drop_step, drop_reason = False, None, None
-    last_meas: dict[str, Any] | None = None
     ex: Execution | None = None
+    run = _Run()
     try:
         if recorder is not None:
             recorder.attach(world)
         ex = Execution(world, plan)
-        n = len(plan["steps"])
-        if progress:
-            progress(0, n, "grasp")
-        if handover:
-            handover_grasp(ex, plan["start"])
-        else:
-            establish_grasp(ex, plan["start"], hand_pose)
-        meas = measure.measure_state(world)
-        start_cmp = measure.compare(obj, hand, plan["start"], meas, goals)
-        start_cmp["measured"] = measure.public(meas)
-        last_meas = meas
-        reason = _drop_reason(meas)
-        if reason:
-            dropped, drop_step, drop_reason = True, -1, reason
-        for i, step in enumerate(plan["steps"] if not dropped else []):
-            if progress:
-                progress(i + 1, n, str(step.get("primitive")))
-            t0 = world.time_s
-            execute_step(ex, step)
-            meas = measure.measure_state(world)
-            cmp = measure.compare(obj, hand, step["after"], meas, goals,
-                                  align=measure.model_align(step))
-            last_meas = meas
-            rec = {"index": int(step.get("index", i)), "primitive": step["primitive"],
-                   "sim_time_s": round(world.time_s - t0, 6), **cmp,
-                   "measured": measure.public(meas)}
-            steps_out.append(rec)
-            reason = _drop_reason(meas)
-            if reason:
-                dropped, drop_step, drop_reason = True, i, reason
-                break
+        run = _execute(ex, plan, hand, goals, (hand_pose, handover), progress)
         if recorder is not None:
-            recorder.finish(world, plan, last_meas)
+            recorder.finish(world, plan, run.last)
     finally:
         sim_time = world.time_s
         arm_reach = world.arm_report()
@@ -144,10 +172,10 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
         ex.events.append(f"arm: a hand target was out of the Panda's reach by up to "
                          f"{arm_reach['max_error_mm']:.1f} mm / {arm_reach['max_error_deg']:.1f} "
                          "deg; the hand went where the arm could take it")
-    final = _final(obj, goals, last_meas)
+    final = _final(obj, goals, run.last)
     final["predicted_overlap"] = (plan["steps"][-1]["after"].get("overlap") if plan["steps"]
                                   else plan["start"].get("overlap"))
-    final["measured"] = measure.public(last_meas) if last_meas else None
+    final["measured"] = run.last.public() if run.last else None
     return {
         "schema": RESULT_SCHEMA,
         "task": plan.get("task"),
@@ -155,26 +183,17 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
         "arm": arm,
         "seed": seed,
         "params": tp.record(),
-        "dropped": dropped,
-        "drop_step": drop_step,
-        "drop_reason": drop_reason,
+        "dropped": run.dropped,
+        "drop_step": run.drop_step,
+        "drop_reason": run.drop_reason,
         "start_grasp": "handover" if handover else "from_table",
         "events": list(ex.events) if ex is not None else [],
         "arm_reach": arm_reach,
         "n_steps": len(plan["steps"]),
-        "executed_steps": len(steps_out),
-        "start": start_cmp,
-        "steps": steps_out,
+        "executed_steps": len(run.steps),
+        "start": run.start,
+        "steps": run.steps,
         "final": final,
         "sim_time_s": round(sim_time, 6),
         "wall_time_s": round(time.perf_counter() - t_wall, 3),
     }
-
-
-def _drop_reason(meas: dict[str, Any]) -> str | None:
-    for side in SIDES:
-        if meas["fingers"][side]["face"] is None:
-            return f"lost contact with the {side} pad"
-    return None
-
-
