@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 
 from tests.twin.handplans import make_plan
+from vftwin.model.hand import Hand
 from vftwin.model.objects import object_from_spec
 from vftwin.twin.arm import REACH_TOL_M, KinematicArm
-from vftwin.twin.description import HandDims
 from vftwin.twin.grasp_frames import Pose, rot_about
 from vftwin.twin.params import TwinParams
 from vftwin.twin.trial import grasp_poses, run_trial
 from vftwin.twin.world import World
 
 PLAN = make_plan("square_prism", "1", [])
-HAND = HandDims.from_spec(PLAN["hand_spec"])
+HAND = Hand.from_spec(PLAN["hand_spec"])
 
 
 def _start_pose() -> Pose:

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pybullet as pb
 
+from vftwin.model.hand import Hand
 from vftwin.twin import description as desc
 
 HAND = json.loads((Path(__file__).resolve().parents[2] / "vftwin/data/hands/reference.json")
@@ -13,7 +14,7 @@ HAND = json.loads((Path(__file__).resolve().parents[2] / "vftwin/data/hands/refe
 
 
 def test_every_link_has_an_inertial_and_fingers_have_limits() -> None:
-    h = desc.HandDims.from_spec(HAND)
+    h = Hand.from_spec(HAND)
     for text in (desc.hand_urdf(h), desc.panda_urdf(h)):
         root = ET.fromstring(text.split("?>", 1)[-1])
         for link in root.iter("link"):
@@ -27,11 +28,11 @@ def test_every_link_has_an_inertial_and_fingers_have_limits() -> None:
 
 def test_shipped_reference_urdf_is_current() -> None:
     shipped = Path(__file__).resolve().parents[2] / "urdf" / "vf_hand.urdf"
-    assert shipped.read_text() == desc.hand_urdf(desc.HandDims.from_spec(HAND))
+    assert shipped.read_text() == desc.hand_urdf(Hand.from_spec(HAND))
 
 
 def test_finger_angle_is_the_joint_value() -> None:
-    h = desc.HandDims.from_spec(HAND)
+    h = Hand.from_spec(HAND)
     c = pb.connect(pb.DIRECT)
     try:
         rid = pb.loadURDF(str(desc.cached_urdf(desc.hand_urdf(h), "vf_hand")), physicsClientId=c)

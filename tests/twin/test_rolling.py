@@ -18,12 +18,12 @@ import math
 import pytest
 
 from tests.twin.handplans import HAND, load_spec, snapshot
+from vftwin.model.hand import Hand
 from vftwin.model.objects import object_from_spec
-from vftwin.twin.description import HandDims
 from vftwin.twin.grasp_frames import object_in_hand
 from vftwin.twin.rolling import cross_section, roll_path
 
-H = HandDims.from_spec(HAND)
+H = Hand.from_spec(HAND)
 CW = [
     # object, grasp before the planner's rotate_cw, new left face, cone angle (deg),
     # rolling end angles (left, right), the plan's end angles (left)

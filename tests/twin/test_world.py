@@ -6,8 +6,8 @@ import numpy as np
 import pybullet as pb
 
 from tests.twin.handplans import make_plan
+from vftwin.model.hand import Hand
 from vftwin.model.objects import object_from_spec
-from vftwin.twin.description import HandDims
 from vftwin.twin.executor import Execution, establish_grasp
 from vftwin.twin.grasp_frames import Pose
 from vftwin.twin.params import TwinParams
@@ -23,7 +23,7 @@ def test_switching_a_pad_low_takes_effect_on_a_held_mesh_object() -> None:
     plan = make_plan("rectangular_prism_curved", "1", [])
     obj = object_from_spec(plan["object_spec"])
     tp = TwinParams.from_dict(0, plan["hand_spec"], None)
-    hp, op = grasp_poses(obj, plan, HandDims.from_spec(plan["hand_spec"]), tp)
+    hp, op = grasp_poses(obj, plan, Hand.from_spec(plan["hand_spec"]), tp)
     w = World.build(obj, plan["hand_spec"], tp, "floating",
                     Pose(hp.R, hp.t + np.array([0, 0, 0.03])), op, visuals=False)
     try:

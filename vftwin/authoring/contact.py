@@ -2,34 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
 from shapely.geometry import Polygon
 
 from vftwin.errors import InputError
 from vftwin.model.geometry import Face, unit
+from vftwin.model.hand import Hand, load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp
 
-HANDS_DIR = Path(__file__).resolve().parents[1] / "data" / "hands"
 PERPENDICULAR_TOL = 1e-6  # |cos| between distal and the face normal
-
-
-@dataclass(frozen=True)
-class PadSize:
-    finger_length: float  # m
-    pad_height: float  # m
-    d_min: float  # m
-    d_max: float  # m
-
-
-def pad_size(hand_name: str = "reference") -> PadSize:
-    """The pad of a hand (a name or a file), read and validated by the one hand loader."""
-    from vftwin.model.hand import load_hand
-
-    h = load_hand(hand_name)
-    return PadSize(h.finger_length, h.pad_height, h.d_min, h.d_max)
 
 
 def hand_normal(obj: ObjectModel, start: StartGrasp) -> np.ndarray:
@@ -37,7 +18,7 @@ def hand_normal(obj: ObjectModel, start: StartGrasp) -> np.ndarray:
 
 
 def pad_contact(
-    obj: ObjectModel, face: Face, start: StartGrasp, d: float, pads: PadSize
+    obj: ObjectModel, face: Face, start: StartGrasp, d: float, pads: Hand
 ) -> Polygon:
     """The pad rectangle on `face` intersected with it, in the face frame."""
     distal = unit(start.distal)
@@ -63,7 +44,7 @@ def start_contacts(
     obj: ObjectModel, start: StartGrasp, hand_name: str = "reference"
 ) -> dict[str, Polygon]:
     """{'left': polygon on left_face, 'right': polygon on right_face} in their face frames."""
-    pads = pad_size(hand_name)
+    pads = load_hand(hand_name)
     return {
         "left": pad_contact(obj, obj.faces[start.left_face], start, start.d_left, pads),
         "right": pad_contact(obj, obj.faces[start.right_face], start, start.d_right, pads),
@@ -92,9 +73,9 @@ def check_start_geometry(obj: ObjectModel, start: StartGrasp, hand_name: str = "
             f"{start.left_face}'s normal {tuple(round(float(x), 6) for x in left.normal)}: it must "
             "lie in the face plane (`vftwin objects show OBJECT --json` lists the directions)"
         )
-    pads = pad_size(hand_name)
+    pads = load_hand(hand_name)
     for role, d in (("left", start.d_left), ("right", start.d_right)):
-        if not pads.d_min - 1e-9 <= d <= pads.d_max + 1e-9:
+        if not pads.d_in_range(d):
             raise InputError(
                 f"--d-{role} {d} is outside the hand's range [{pads.d_min}, {pads.d_max}] m"
             )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -449,6 +449,41 @@ def tasks_add(
     )
 
 
+def _scan_lines(fit: Any, from_points: Path, color: Any, color_tolerance: float, tol: float,
+                named: list[tuple[str, Any]], model: Any) -> list[str]:
+    """What `regions add --from-points` says: the scan's points, the registration, each region."""
+    lines: list[str] = []
+    split = len(named) > 1
+    how = f"by colour {color} ± {color_tolerance:g}" if color is not None else "all points"
+    stray = f", {fit.rejected_stray} on face(s) {', '.join(fit.stray_faces)} with too few" if (
+        fit.rejected_stray
+    ) else ""
+    lines.append(
+        f"scan {from_points}: {fit.total} points, {fit.selected} marked ({how}), {fit.used} used, "
+        f"{fit.rejected} rejected ({fit.rejected_off_faces} off every face by more than "
+        f"{tol * 1e3:.2f} mm{stray})"
+    )
+    if fit.registration is not None:
+        r = fit.registration
+        lines.append(
+            f"registered: {r['fitness']:.0%} of the scan on the faces, inlier rms "
+            f"{r['inlier_rms'] * 1e3:.3f} mm; pose corrected by {r['correction_mm']:.2f} mm, "
+            f"{r['correction_deg']:.2f} deg"
+        )
+    for n, p in named:
+        lines.append(
+            f"region {n} on face {p.face}: {model.regions[n].polygon.area * 1e6:.1f} mm², "
+            f"{p.points} points, distance to the face rms {p.rms_distance * 1e3:.3f} mm, "
+            f"max {p.max_distance * 1e3:.3f} mm"
+        )
+    if split:
+        lines.append(
+            f"the patch spans faces {', '.join(p.face for _, p in named)}: one region per face, "
+            f"named {', '.join(n for n, _ in named)}"
+        )
+    return lines
+
+
 def _regions_add_3d(  # noqa: ANN001
     obj, spec: dict, folder: Path, name: str, face, rect, polygon, points3d, from_points, color,
     color_tolerance: float, transform, tolerance: float | None, force: bool,
@@ -499,34 +534,7 @@ def _regions_add_3d(  # noqa: ANN001
         str(from_points),
     )
     model = save_edited(folder, spec)
-    lines: list[str] = []
-    how = f"by colour {color} ± {color_tolerance:g}" if color is not None else "all points"
-    stray = f", {fit.rejected_stray} on face(s) {', '.join(fit.stray_faces)} with too few" if (
-        fit.rejected_stray
-    ) else ""
-    lines.append(
-        f"scan {from_points}: {fit.total} points, {fit.selected} marked ({how}), {fit.used} used, "
-        f"{fit.rejected} rejected ({fit.rejected_off_faces} off every face by more than "
-        f"{tol * 1e3:.2f} mm{stray})"
-    )
-    if fit.registration is not None:
-        r = fit.registration
-        lines.append(
-            f"registered: {r['fitness']:.0%} of the scan on the faces, inlier rms "
-            f"{r['inlier_rms'] * 1e3:.3f} mm; pose corrected by {r['correction_mm']:.2f} mm, "
-            f"{r['correction_deg']:.2f} deg"
-        )
-    for n, p in named:
-        lines.append(
-            f"region {n} on face {p.face}: {model.regions[n].polygon.area * 1e6:.1f} mm², "
-            f"{p.points} points, distance to the face rms {p.rms_distance * 1e3:.3f} mm, "
-            f"max {p.max_distance * 1e3:.3f} mm"
-        )
-    if split:
-        lines.append(
-            f"the patch spans faces {', '.join(p.face for _, p in named)}: one region per face, "
-            f"named {', '.join(n for n, _ in named)}"
-        )
+    lines = _scan_lines(fit, from_points, color, color_tolerance, tol, named, model)
     report = {
         "object": obj.name,
         "scan": {"file": str(from_points), "points": fit.total, "marked": fit.selected,

@@ -249,28 +249,8 @@ def validate(
         from vftwin.campaign.ray_pool import import_ray
 
         import_ray()  # fail before planning anything
-    planner = {
-        k: v
-        for k, v in {
-            "strategy": search,
-            "heuristic": heuristic,
-            "weight": weight,
-            "time_limit": time_limit,
-            "disabled_constraints": sorted(set(disable_constraint)) if disable_constraint
-            else None,
-        }.items()
-        if v is not None
-    }
-    if weight is None and not resume:
-        note = PlannerSettings(strategy=search or DEFAULTS.strategy,
-                               heuristic=heuristic or DEFAULTS.heuristic).recommendation()
-        if note:
-            stderr.print(note, markup=False, soft_wrap=True)
-    if disable_constraint:
-        from vftwin.plugins import registry
-
-        for name in disable_constraint:
-            registry().get("constraint", name)  # an unknown name fails before anything runs
+    planner = _planner_options(search, heuristic, weight, time_limit, disable_constraint,
+                               announce=not resume)
     cfg = CampaignConfig(
         out=out,
         tasks=resolve_targets(targets or [], catalog_dirs),
@@ -315,6 +295,28 @@ def validate(
 def _exit_on_gate(gate: dict[str, Any] | None) -> None:
     if gate is not None and not gate["passed"]:
         raise typer.Exit(GATE_FAILED_EXIT)
+
+
+def _planner_options(search: str | None, heuristic: str | None, weight: float | None,
+                     time_limit: float | None, disable_constraint: list[str] | None,
+                     announce: bool) -> dict[str, Any]:
+    """The planner options given (a campaign's defaults fill the rest: planner/settings.py);
+    a recommended weight is announced, unknown constraints fail before anything runs."""
+    given = {"strategy": search, "heuristic": heuristic, "weight": weight,
+             "time_limit": time_limit,
+             "disabled_constraints": sorted(set(disable_constraint)) if disable_constraint
+             else None}
+    if weight is None and announce:
+        note = PlannerSettings(strategy=search or DEFAULTS.strategy,
+                               heuristic=heuristic or DEFAULTS.heuristic).recommendation()
+        if note:
+            stderr.print(note, markup=False, soft_wrap=True)
+    if disable_constraint:
+        from vftwin.plugins import registry
+
+        for name in disable_constraint:
+            registry().get("constraint", name)  # an unknown name fails before anything runs
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def check_planner_names(search: str | None, heuristic: str | None) -> None:

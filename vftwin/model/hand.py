@@ -1,4 +1,8 @@
-"""Hand parameters, read from a data file so that another hand is a new file, not new code."""
+"""Hand parameters, read from a data file so that another hand is a new file, not new code.
+
+`Hand` is the one hand type of the model, authoring and the twin, read once from the hand file
+(or a plan's `hand_spec`) and validated by its schema (vftwin.schemas.hand).
+"""
 
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ from vftwin.schemas.validate import parse
 from vftwin.storage import read_json
 
 HANDS_DIR = Path(__file__).resolve().parents[1] / "data" / "hands"
+D_TOL = 1e-9  # m: a d this far outside [d_min, d_max] (rounding) is still inside
 
 
 @dataclass(frozen=True)
@@ -34,6 +39,19 @@ class Hand:
     @property
     def pad_area(self) -> float:
         return self.finger_length * self.pad_height
+
+    @property
+    def d_bounds(self) -> tuple[float, float]:
+        """[d_min, d_max] widened by the rounding tolerance: the one d-range check."""
+        return self.d_min - D_TOL, self.d_max + D_TOL
+
+    def d_in_range(self, d: float) -> bool:
+        lo, hi = self.d_bounds
+        return lo <= d <= hi
+
+    @classmethod
+    def from_spec(cls, spec: Any, where: str = "hand spec") -> Hand:
+        return hand_from_spec(spec, where)
 
 
 def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:

@@ -118,7 +118,7 @@ class Problem:
         h = self.hand
         for side in SIDES:
             d = s.d(side)
-            if not (h.d_min - 1e-9 <= d <= h.d_max + 1e-9):
+            if not h.d_in_range(d):
                 raise InfeasibleError(
                     f"start grasp: d_{side} = {d:.4f} m is outside the hand's range "
                     f"[{h.d_min}, {h.d_max}] m",

@@ -27,7 +27,7 @@ class Workspace:
         h = problem.hand
         for side in SIDES:
             d = child.d(side)
-            if not (h.d_min - 1e-9 <= d <= h.d_max + 1e-9):
+            if not h.d_in_range(d):
                 return f"d_{side} = {d:.4f} m outside [{h.d_min}, {h.d_max}]"
         return None
 

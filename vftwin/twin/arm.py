@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as pb
 
+from vftwin.model.hand import Hand
 from vftwin.twin import description as desc
 from vftwin.twin.grasp_frames import Pose, matrix_from_quat, rotation_axis
 
@@ -64,13 +65,13 @@ class KinematicArm:
     q: list[float] = field(default_factory=lambda: list(PANDA_REST))
     max_error_m: float = 0.0
     max_error_rad: float = 0.0
-    hand: desc.HandDims | None = None
+    hand: Hand | None = None
     in_use: bool = False
     _visual_bodies: list[tuple[int, int]] = field(default_factory=list)
     _visual_client: int = -1  # the physics client holding the visual copy (-1: none yet)
 
     @classmethod
-    def for_hand(cls, hand: desc.HandDims) -> KinematicArm:
+    def for_hand(cls, hand: Hand) -> KinematicArm:
         """The process's kinematic arm for this hand, reset to the rest pose. Connecting a
         client and loading the arm took 15 ms, 2 % of a trial; a campaign worker reuses it.
         Keyed by the process id too: a forked worker must not share its parent's client."""
@@ -89,7 +90,7 @@ class KinematicArm:
         return arm
 
     @classmethod
-    def build(cls, hand: desc.HandDims) -> KinematicArm:
+    def build(cls, hand: Hand) -> KinematicArm:
         kin = pb.connect(pb.DIRECT)
         path = desc.cached_urdf(desc.panda_arm_urdf(arm_visuals=False), "panda_arm_kin")
         with quiet_stdout():
@@ -179,7 +180,7 @@ class KinematicArm:
             pb.disconnect(self.kin_client)
 
 
-_SHARED: dict[tuple[int, desc.HandDims], KinematicArm] = {}
+_SHARED: dict[tuple[int, Hand], KinematicArm] = {}
 
 
 def _visual_links(client: int, arm_kin: int, kin_client: int) -> list[tuple[int, int]]:

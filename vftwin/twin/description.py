@@ -18,10 +18,9 @@ import hashlib
 import os
 import tempfile
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
+from vftwin.model.hand import Hand
 from vftwin.storage import atomic_write_text
 
 PAD_THICKNESS = 0.004  # m: pad box thickness behind its surface
@@ -37,27 +36,6 @@ HAND_LINK = "vf_palm"
 LEFT_JOINT, RIGHT_JOINT = "vf_left_joint", "vf_right_joint"
 LEFT_PAD, RIGHT_PAD = "vf_left_pad", "vf_right_pad"  # high-friction surfaces
 LOW_SUFFIX = "_low"  # vf_left_pad_low, vf_right_pad_low: the low-friction inserts
-
-
-@dataclass(frozen=True)
-class HandDims:
-    palm_width: float
-    finger_width: float
-    finger_length: float
-    pad_height: float
-    theta_left_max: float
-    theta_right_min: float
-
-    @classmethod
-    def from_spec(cls, spec: dict[str, Any]) -> HandDims:
-        return cls(
-            float(spec["palm_width"]),
-            float(spec["finger_width"]),
-            float(spec["finger_length"]),
-            float(spec["pad_height"]),
-            float(spec["theta_left_max"]),
-            float(spec["theta_right_min"]),
-        )
 
 
 def _f(x: float) -> str:
@@ -99,7 +77,7 @@ def _link(
     )
 
 
-def hand_elements(h: HandDims) -> tuple[list[str], list[str]]:
+def hand_elements(h: Hand) -> tuple[list[str], list[str]]:
     """URDF link and joint snippets of the hand; the base link is HAND_LINK (inertial at origin)."""
     wp, fw, lf, hf = h.palm_width, h.finger_width, h.finger_length, h.pad_height
     t = PAD_THICKNESS
@@ -153,7 +131,7 @@ def hand_elements(h: HandDims) -> tuple[list[str], list[str]]:
     return links, joints
 
 
-def hand_urdf(h: HandDims) -> str:
+def hand_urdf(h: Hand) -> str:
     links, joints = hand_elements(h)
     body = "".join(links + joints)
     return '<?xml version="1.0"?>\n<robot name="vf_hand">\n' + body + "</robot>\n"
@@ -198,7 +176,7 @@ def panda_arm_urdf(panda_file: Path | None = None, arm_visuals: bool = True) -> 
     return '<?xml version="1.0"?>\n' + _panda_arm(panda_file, arm_visuals)
 
 
-def panda_urdf(h: HandDims, panda_file: Path | None = None, arm_visuals: bool = True) -> str:
+def panda_urdf(h: Hand, panda_file: Path | None = None, arm_visuals: bool = True) -> str:
     """The installed Panda cut at panda_hand_joint, with the hand fixed to panda_link8.
 
     Hand mounting (ours): the flange sits on the palm's top face, its axis along -n_h, the

@@ -74,7 +74,7 @@ class Execution:
     # -- reading: what a robot could sense ------------------------------------------------
     @property
     def hand(self) -> Any:
-        """The hand's dimensions (`HandDims`)."""
+        """The hand's dimensions (`Hand`)."""
         return self.world.hand
 
     @property

@@ -17,8 +17,8 @@ import numpy as np
 import pybullet as pb
 from shapely.geometry import Polygon
 
+from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
-from vftwin.twin.description import HandDims
 
 SIDES = ("left", "right")
 
@@ -33,7 +33,7 @@ def pad_normal(side: str, theta: float) -> np.ndarray:
     return np.array([s, -c, 0.0]) if side == "left" else np.array([-s, c, 0.0])
 
 
-def joint_origin(side: str, hand: HandDims) -> np.ndarray:
+def joint_origin(side: str, hand: Hand) -> np.ndarray:
     return np.zeros(3) if side == "left" else np.array([hand.palm_width, 0.0, 0.0])
 
 
@@ -85,7 +85,7 @@ def rotation_axis(dR: np.ndarray) -> np.ndarray:
     return v[:, int(np.argmax(w))]
 
 
-def object_in_hand(obj: ObjectModel, snap: dict[str, Any], hand: HandDims,
+def object_in_hand(obj: ObjectModel, snap: dict[str, Any], hand: Hand,
                    align: str = "left") -> Pose:
     """Predicted object pose in the hand frame (object -> hand).
 
@@ -121,7 +121,7 @@ class MeasuredFinger:
     footprint: Polygon  # pad rectangle projected on the face, clipped to it (face frame)
 
 
-def pad_corners_hand(side: str, theta: float, hand: HandDims) -> np.ndarray:
+def pad_corners_hand(side: str, theta: float, hand: Hand) -> np.ndarray:
     j = joint_origin(side, hand)
     e, p = finger_dir(theta), pad_normal(side, theta)
     h2 = hand.pad_height / 2
@@ -133,7 +133,7 @@ def pad_corners_hand(side: str, theta: float, hand: HandDims) -> np.ndarray:
 
 
 def measure_finger(obj: ObjectModel, face_id: str, side: str, theta: float,
-                   obj_in_hand: Pose, hand: HandDims, distal_hand: np.ndarray | None = None
+                   obj_in_hand: Pose, hand: Hand, distal_hand: np.ndarray | None = None
                    ) -> MeasuredFinger:
     """d, z and the pad footprint of one finger on `face_id`, from the object pose in the hand."""
     face = obj.faces[face_id]

@@ -21,12 +21,13 @@ mu >= l / w; for a 3 x 2 cm face at mu = 1 the object slides along the position 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from vftwin.twin.description import HandDims
+from vftwin.model.hand import Hand
 from vftwin.twin.grasp_frames import Pose, finger_dir, joint_origin, pad_normal
 
 FACE_ANGLE = math.radians(25.0)  # an outline edge this close to a pad's direction is a face
@@ -57,7 +58,7 @@ def cross_section(obj_vertices: np.ndarray, obj_in_hand: Pose, height: float = 0
     return arr[hull.vertices]
 
 
-def _pad_coords(side: str, theta: float, hand: HandDims, pts: np.ndarray
+def _pad_coords(side: str, theta: float, hand: Hand, pts: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
     """(along the finger, height above the pad surface) of 2-D points."""
     j = joint_origin(side, hand)[:2]
@@ -82,7 +83,7 @@ class RollPath:
         return float(np.interp(psi, self.psi, self.theta_position))
 
 
-def roll_path(hand: HandDims, section: np.ndarray, theta: dict[str, float], ccw: bool,
+def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: bool,
               new_normal: np.ndarray, n: int = 61, overshoot: float = 0.0) -> RollPath | None:
     """The four-bar path of a rotation, from the current grasp, until the face whose outward
     normal is `new_normal` (hand plane, now) lies flat on the position pad.
@@ -91,31 +92,8 @@ def roll_path(hand: HandDims, section: np.ndarray, theta: dict[str, float], ccw:
     Returns None when the linkage has no solution (the corners cannot stay on the pads).
     """
     pos, tq = ("right", "left") if ccw else ("left", "right")
-    # the face each pad bears on: the outline edge nearly parallel to the pad (within
-    # FACE_ANGLE) with the smallest mean height above it; the pivot is its proximal end on
-    # the position pad and its distal end on the torque pad (cw: left proximal + right
-    # distal corner; ccw: mirrored). A gap under the pivot (a pad touching the face's other
-    # end, as the plan's non-parallel finger angles give) closes as the torque finger follows.
-    def pivot(side: str, distal_end: bool) -> tuple[np.ndarray, float, float] | None:
-        along, height = _pad_coords(side, theta[side], hand, section)
-        n = len(section)
-        best = None
-        for i in range(n):
-            k = (i + 1) % n
-            da, dh = along[k] - along[i], height[k] - height[i]
-            if abs(math.atan2(dh, da)) > FACE_ANGLE and abs(math.atan2(-dh, -da)) > FACE_ANGLE:
-                continue
-            mean_h = 0.5 * (height[i] + height[k])
-            if best is None or mean_h < best[0]:
-                best = (mean_h, i, k)
-        if best is None:
-            return None
-        i, k = best[1], best[2]
-        m = (i if along[i] > along[k] else k) if distal_end else \
-            (i if along[i] < along[k] else k)
-        return section[m], float(along[m]), min(float(height[m]), 0.0)
-
-    pp, pt = pivot(pos, distal_end=False), pivot(tq, distal_end=True)
+    pp = _pivot(hand, section, pos, theta[pos], distal_end=False)
+    pt = _pivot(hand, section, tq, theta[tq], distal_end=True)
     if pp is None or pt is None:
         return None
     p_pos, a, g_pos = pp
@@ -158,7 +136,45 @@ def roll_path(hand: HandDims, section: np.ndarray, theta: dict[str, float], ccw:
     psi_end = alpha + overshoot
     psis = np.linspace(0.0, psi_end, n)
     x = np.array([theta[pos], theta[tq]], dtype=float)
-    # the start is on the path up to the pivots' own offsets: solve it first
+    traced = _trace(resid, x, psis)
+    if traced is None:
+        return None
+    return RollPath(pos, tq, alpha, psis, traced[0], traced[1], a, b, normal_angle)
+
+
+def _pivot(hand: Hand, section: np.ndarray, side: str, theta: float, distal_end: bool
+           ) -> tuple[np.ndarray, float, float] | None:
+    """The corner a pad pivots on: (point, its coordinate along the pad, its gap below the
+    pad, <= 0), or None when no outline edge lies along the pad.
+
+    The face each pad bears on is the outline edge nearly parallel to the pad (within
+    FACE_ANGLE) with the smallest mean height above it; the pivot is its proximal end on the
+    position pad and its distal end on the torque pad (cw: left proximal + right distal
+    corner; ccw: mirrored). A gap under the pivot (a pad touching the face's other end, as the
+    plan's non-parallel finger angles give) closes as the torque finger follows."""
+    along, height = _pad_coords(side, theta, hand, section)
+    n = len(section)
+    best = None
+    for i in range(n):
+        k = (i + 1) % n
+        da, dh = along[k] - along[i], height[k] - height[i]
+        if abs(math.atan2(dh, da)) > FACE_ANGLE and abs(math.atan2(-dh, -da)) > FACE_ANGLE:
+            continue
+        mean_h = 0.5 * (height[i] + height[k])
+        if best is None or mean_h < best[0]:
+            best = (mean_h, i, k)
+    if best is None:
+        return None
+    i, k = best[1], best[2]
+    m = (i if along[i] > along[k] else k) if distal_end else (i if along[i] < along[k] else k)
+    return section[m], float(along[m]), min(float(height[m]), 0.0)
+
+
+def _trace(resid: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, psis: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Both finger angles along the path: Newton's method on `resid` at each psi, from the
+    previous solution (the start is on the path up to the pivots' own offsets: solved first).
+    None where it does not converge."""
     th_p, th_t = [], []
     for psi in psis:
         for _ in range(30):
@@ -178,4 +194,4 @@ def roll_path(hand: HandDims, section: np.ndarray, theta: dict[str, float], ccw:
             return None
         th_p.append(float(x[0]))
         th_t.append(float(x[1]))
-    return RollPath(pos, tq, alpha, psis, np.array(th_p), np.array(th_t), a, b, normal_angle)
+    return np.array(th_p), np.array(th_t)

@@ -13,13 +13,13 @@ from typing import Any
 
 import numpy as np
 
+from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel, object_from_spec
 from vftwin.plugins import check_executors
 from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.plan import PlanFile
 from vftwin.twin import measure
 from vftwin.twin.arms import check_arm
-from vftwin.twin.description import HandDims
 from vftwin.twin.executor import (
     Execution,
     establish_grasp,
@@ -38,7 +38,7 @@ HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, wo
 Progress = Callable[[int, int, str], None]
 
 
-def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, params: TwinParams
+def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: Hand, params: TwinParams
                 ) -> tuple[Pose, Pose]:
     """Hand and object world poses of the start grasp, object resting on the table.
 
@@ -87,7 +87,7 @@ class _Run:
             self.drop_reason = f"lost contact with the {who} pad"
 
 
-def _place(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, tp: TwinParams
+def _place(obj: ObjectModel, plan: dict[str, Any], hand: Hand, tp: TwinParams
            ) -> tuple[Pose, Pose, Pose, bool]:
     """(grasp hand pose, object pose, approach hand pose, handover) of the start."""
     hand_pose, obj_pose = grasp_poses(obj, plan, hand, tp)
@@ -100,7 +100,7 @@ def _place(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, tp: TwinParam
     return hand_pose, obj_pose, Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03])), False
 
 
-def _execute(ex: Execution, plan: dict[str, Any], hand: HandDims, goals: list[str],
+def _execute(ex: Execution, plan: dict[str, Any], hand: Hand, goals: list[str],
              grasp: tuple[Pose, bool], progress: Progress | None) -> _Run:
     """Take the start grasp, then run the steps until the last or a drop, measuring each."""
     world, obj, run = ex.world, ex.world.obj, _Run()
@@ -149,7 +149,7 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     t_wall = time.perf_counter()
     obj = object_from_spec(plan["object_spec"])
     hand_spec = plan["hand_spec"]
-    hand = HandDims.from_spec(hand_spec)
+    hand = Hand.from_spec(hand_spec)
     tp = TwinParams.from_dict(seed, hand_spec, params, object_mu=obj.friction)
     goals = [str(g) for g in plan["goals"]]
     hand_pose, obj_pose, approach, handover = _place(obj, plan, hand, tp)

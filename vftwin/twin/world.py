@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import pybullet as pb
 
+from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
 from vftwin.twin import description as desc
 from vftwin.twin.arms import ArmDriver, link_indices, make_arm
@@ -41,7 +42,7 @@ class FingerCommand:
 class World:
     client: int
     obj: ObjectModel
-    hand: desc.HandDims
+    hand: Hand
     params: TwinParams
     driver: ArmDriver
     object_id: int = -1
@@ -71,7 +72,7 @@ class World:
         """`visuals=False` leaves out the Panda's visual meshes (nothing renders): loading
         them was most of a trial's set-up time; the physics is the same."""
         client = pb.connect(pb.GUI if gui else pb.DIRECT)
-        w = cls(client, obj, desc.HandDims.from_spec(hand_spec), params, make_arm(arm))
+        w = cls(client, obj, Hand.from_spec(hand_spec), params, make_arm(arm))
         w.rng = np.random.default_rng(params.seed)
         c = client
         pb.resetSimulation(physicsClientId=c)
