@@ -18,6 +18,7 @@ from vftwin.model.objects import ObjectModel, object_from_spec
 from vftwin.plugins import check_executors
 from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.plan import PlanFile
+from vftwin.schemas.trial import RESULT_SCHEMA
 from vftwin.twin import measure
 from vftwin.twin.arms import check_arm
 from vftwin.twin.executor import (
@@ -32,7 +33,6 @@ from vftwin.twin.params import TwinParams
 from vftwin.twin.plan_check import PLAN_SCHEMA, check_plan  # noqa: F401 (re-exported)
 from vftwin.twin.world import TABLE_CENTRE_XY, World
 
-RESULT_SCHEMA = "vftwin-trial/1"
 HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, world frame
 
 Progress = Callable[[int, int, str], None]

@@ -16,11 +16,10 @@ import numpy as np
 from vftwin import palette
 from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
+from vftwin.schemas.plan import PLAN_SCHEMA
+from vftwin.schemas.trial import RESULT_SCHEMA as TRIAL_SCHEMA
 from vftwin.storage import read_json
 from vftwin.view import page, scene, steps
-
-PLAN_SCHEMA = "vftwin-plan/1"
-TRIAL_SCHEMA = "vftwin-trial/1"
 
 
 @dataclass
