@@ -30,6 +30,12 @@ RULES: dict[str, tuple[str, ...]] = {
     "vftwin/plugins_builtin": ("vftwin.cli", "vftwin.campaign", "vftwin.view"),
     "plugins": ("vftwin.cli",),
 }
+# file -> module prefixes it may import although its layer must not, with the reason
+EXCEPTIONS: dict[str, tuple[str, ...]] = {
+    # the planner benchmark's random objects are authored objects (issue 14's benchmark code,
+    # not on the planning path; it imports authoring lazily, inside its builders)
+    "vftwin/planner/bench_objects.py": ("vftwin.authoring",),
+}
 
 
 @dataclass(frozen=True)
@@ -78,7 +84,8 @@ def imports(source: str, module: str = "") -> list[tuple[int, str]]:
     return out
 
 
-def violations(root: Path, rules: dict[str, tuple[str, ...]] = RULES) -> list[Violation]:
+def violations(root: Path, rules: dict[str, tuple[str, ...]] = RULES,
+               exceptions: dict[str, tuple[str, ...]] = EXCEPTIONS) -> list[Violation]:
     found: set[Violation] = set()
     for layer, banned in rules.items():
         base = root / layer
@@ -87,6 +94,8 @@ def violations(root: Path, rules: dict[str, tuple[str, ...]] = RULES) -> list[Vi
             rel = f.relative_to(root).as_posix()
             for line, mod in imports(f.read_text(encoding="utf-8"), _module_of(root, f)):
                 for b in banned:
+                    if b in exceptions.get(rel, ()):
+                        continue
                     if mod == b or mod.startswith(b + "."):
                         found.add(Violation(rel, line, b, layer))
     return sorted(found, key=lambda v: (v.path, v.line, v.module))
