@@ -33,6 +33,8 @@ from vftwin.cli.app import (
     stdout,
 )
 from vftwin.errors import InputError
+from vftwin.planner.settings import CAMPAIGN_TIME_LIMIT, DEFAULTS, PlannerSettings
+from vftwin.twin.arms import arm_help
 
 
 def default_workers() -> int:
@@ -175,25 +177,29 @@ def validate(
     ] = False,
     arm: Annotated[
         str | None, typer.Option(
-            "--arm", help="panda, panda-dynamic or floating [default: panda].")
+            "--arm", help=arm_help() + " [default: panda].")
     ] = None,
     search: Annotated[
         str | None, typer.Option("--search", help="Planner search: astar, weighted-astar, "
-                                 "greedy, dijkstra or a plugin [default: astar].")
+                                 "greedy, dijkstra or a plugin "
+                                 f"[default: {DEFAULTS.strategy}].")
     ] = None,
     strategy: Annotated[  # the old name of --search, kept for scripts
         str | None, typer.Option("--strategy", hidden=True)
     ] = None,
     heuristic: Annotated[
-        str | None, typer.Option("--heuristic", help="Planner heuristic [default: unfold].")
+        str | None, typer.Option("--heuristic", help="Planner heuristic "
+                                 f"[default: {DEFAULTS.heuristic}].")
     ] = None,
     weight: Annotated[
-        float | None, typer.Option("--weight", help="Planner weight w, > 0 [default: 1].",
+        float | None, typer.Option("--weight", help="Planner weight w, > 0 [default: the "
+                                   "heuristic's recommended weight, else 1].",
                                    callback=at_least(0, above=True))
     ] = None,
     time_limit: Annotated[
         float | None,
-        typer.Option("--plan-time-limit", help="Planning time limit per task, s [default: 120].",
+        typer.Option("--plan-time-limit", help="Planning time limit per task, s "
+                     f"[default: {CAMPAIGN_TIME_LIMIT:g}].",
                      callback=at_least(0, above=True)),
     ] = None,
     timeout: Annotated[
@@ -222,8 +228,8 @@ def validate(
     """
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
     from vftwin.campaign.gate import campaign_gate
-    from vftwin.campaign.runner import EXECUTORS
-    from vftwin.twin.params import ARMS
+    from vftwin.campaign.runner import POOLS
+    from vftwin.twin.arms import check_arm
 
     if strategy is not None:
         if search is not None and search != strategy:
@@ -233,33 +239,18 @@ def validate(
     if fail_on is not None and fail_on not in FAIL_ON_LEVELS:
         raise InputError(f"--fail-on must be one of {', '.join(FAIL_ON_LEVELS)}, not {fail_on!r}")
     check_planner_names(search, heuristic)
-    if executor not in EXECUTORS:
-        raise InputError(f"--executor must be one of {', '.join(EXECUTORS)}, not {executor!r}")
-    if arm is not None and arm not in ARMS:
-        raise InputError(f"--arm must be one of {', '.join(ARMS)}, not {arm!r}")
+    if executor not in POOLS:
+        raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
+    if arm is not None:
+        check_arm(arm, "--arm")
     if address and executor != "ray":
         raise InputError("--address is for --executor ray")
     if executor == "ray":
-        from vftwin.campaign.ray_executor import import_ray
+        from vftwin.campaign.ray_pool import import_ray
 
         import_ray()  # fail before planning anything
-    planner = {
-        k: v
-        for k, v in {
-            "strategy": search,
-            "heuristic": heuristic,
-            "weight": weight,
-            "time_limit": time_limit,
-            "disabled_constraints": sorted(set(disable_constraint)) if disable_constraint
-            else None,
-        }.items()
-        if v is not None
-    }
-    if disable_constraint:
-        from vftwin.plugins import registry
-
-        for name in disable_constraint:
-            registry().get("constraint", name)  # an unknown name fails before anything runs
+    planner = _planner_options(search, heuristic, weight, time_limit, disable_constraint,
+                               announce=not resume)
     cfg = CampaignConfig(
         out=out,
         tasks=resolve_targets(targets or [], catalog_dirs),
@@ -271,7 +262,7 @@ def validate(
         catalog_dirs=[str(d) for d in catalog_dirs or []],
         resume=resume,
         workers=workers or default_workers(),
-        executor=executor,
+        pool=executor,
         address=address,
         job_timeout_s=timeout,
         plans_from=plans_from,
@@ -304,6 +295,28 @@ def validate(
 def _exit_on_gate(gate: dict[str, Any] | None) -> None:
     if gate is not None and not gate["passed"]:
         raise typer.Exit(GATE_FAILED_EXIT)
+
+
+def _planner_options(search: str | None, heuristic: str | None, weight: float | None,
+                     time_limit: float | None, disable_constraint: list[str] | None,
+                     announce: bool) -> dict[str, Any]:
+    """The planner options given (a campaign's defaults fill the rest: planner/settings.py);
+    a recommended weight is announced, unknown constraints fail before anything runs."""
+    given = {"strategy": search, "heuristic": heuristic, "weight": weight,
+             "time_limit": time_limit,
+             "disabled_constraints": sorted(set(disable_constraint)) if disable_constraint
+             else None}
+    if weight is None and announce:
+        note = PlannerSettings(strategy=search or DEFAULTS.strategy,
+                               heuristic=heuristic or DEFAULTS.heuristic).recommendation()
+        if note:
+            stderr.print(note, markup=False, soft_wrap=True)
+    if disable_constraint:
+        from vftwin.plugins import registry
+
+        for name in disable_constraint:
+            registry().get("constraint", name)  # an unknown name fails before anything runs
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def check_planner_names(search: str | None, heuristic: str | None) -> None:

@@ -46,7 +46,6 @@ class Problem:
         self.step_costs = family_costs(self.primitives, self.resolution, self.costs)
         self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
         self.start = self.space.start_state(self.task.start)
-        self.uses_last_action = any(c.uses_last_action for c in self.constraints)
         # the state lattice (vftwin/model/lattice.py): primitives landing on a new grasp snap
         self.lattice = Lattice(self.space, self.resolution, self.start)
         # actions after which no primitive may follow (their landings are never snapped)
@@ -150,7 +149,7 @@ class Problem:
         h = self.hand
         for side in SIDES:
             d = s.d(side)
-            if not (h.d_min - 1e-9 <= d <= h.d_max + 1e-9):
+            if not h.d_in_range(d):
                 raise InfeasibleError(
                     f"start grasp: d_{side} = {d:.4f} m is outside the hand's range "
                     f"[{h.d_min}, {h.d_max}] m",

@@ -159,10 +159,10 @@ class _UnfoldBound:
         seq = [gid]
         while True:
             r = sp.rotation(seq[-1], True)
-            if r is None or r[0] == gid or r[0] in seq or len(seq) > 64:
+            if r is None or r.grasp == gid or r.grasp in seq or len(seq) > 64:
                 break
-            seq.append(r[0])
-        closed = r is not None and r[0] == gid
+            seq.append(r.grasp)
+        closed = r is not None and r.grasp == gid
         bid = len(self.belts)
         self.belts.append(seq if closed else [gid])
         belt = self.belts[bid]
