@@ -97,14 +97,14 @@ def run(a: argparse.Namespace) -> int:
     from vftwin.atlas.summary import table
     from vftwin.model.hand import load_hand
     from vftwin.storage import atomic_write_json
-    from vftwin.twin.params import ARMS, TwinParams
+    from vftwin.twin.arms import check_arm
+    from vftwin.twin.params import TwinParams
 
     if a.budget < 1:
         raise InputError(f"--budget must be >= 1, got {a.budget}")
     if a.workers < 1:
         raise InputError(f"--workers must be >= 1, got {a.workers}")
-    if a.arm not in ARMS:
-        raise InputError(f"--arm must be one of {', '.join(ARMS)}, got {a.arm!r}")
+    check_arm(a.arm, "--arm")
     if min(a.tol_d_mm, a.tol_z_mm, a.tol_deg) <= 0:
         raise InputError("--tol-d-mm, --tol-z-mm and --tol-deg must be > 0")
     from vftwin.plugins import registry
