@@ -68,6 +68,145 @@ def history_memory(problem: Problem) -> Callable[[str | None], Hashable]:
     return lambda a: tuple(f(a) for f in fns)
 
 
+class _Tree:
+    """The search tree of one best-first search: best costs, parents, the last action of each
+    node, the open heap and the counters reported in the result's statistics."""
+
+    def __init__(self, problem: Problem, heuristic: HeuristicFn, strategy: Strategy,
+                 weight: float, t0: float) -> None:
+        self.problem, self.heuristic, self.weight, self.t0 = problem, heuristic, weight, t0
+        self.prio = strategy.priority
+        self.prims = problem.primitives
+        self.costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
+                      for p in self.prims]
+        self.memory = history_memory(problem)
+        self.k0: Key = (problem.start, self.memory(None))
+        self.g_best: dict[Key, float] = {self.k0: 0.0}
+        self.last_of: dict[Key, str | None] = {self.k0: None}
+        self.parent: dict[Key, tuple[Key, str] | None] = {self.k0: None}
+        self.heap: list[tuple[float, float, int, Key]] = []
+        self.counter = 0
+        self.expanded = self.generated = self.reopened = self.dead_ends = 0
+        self.best_partial: tuple[float, Key] = (problem.objective(problem.start, 0.0), self.k0)
+        self.h0 = self.h_of(problem.start, None, None)
+        if self.h0 != INF:  # h = inf proves that no plan continues (a dead end): never queued
+            self.push(self.k0, 0.0, self.h0)
+
+    def h_of(self, s: GraspState, a: str | None, pa: str | None) -> float:
+        try:
+            return float(self.heuristic(s, a, pa))
+        except Exception as e:
+            raise PluginError(f"heuristic raised on {s}: {type(e).__name__}: {e}") from e
+
+    def push(self, key: Key, g: float, h: float) -> None:
+        heapq.heappush(self.heap, (self.prio(g, h, self.weight), -g, self.counter, key))
+        self.counter += 1
+
+    def pop(self) -> tuple[Key, float] | None:
+        """The next open node and its cost, skipping stale entries; None when none is left."""
+        while self.heap:
+            _, neg_g, _, key = heapq.heappop(self.heap)
+            if -neg_g <= self.g_best[key] + 1e-9:
+                return key, -neg_g
+        return None
+
+    def child(self, prim: Any, state: GraspState, last: str | None) -> GraspState | None:
+        """The successor of `state` by `prim` if it exists and every constraint allows it."""
+        problem = self.problem
+        try:
+            child = prim.successor(problem, state)
+        except Exception as e:
+            raise PluginError(
+                f"primitive {prim.name!r} raised on {state}: {type(e).__name__}: {e}"
+            ) from e
+        if child is None:
+            return None
+        for con in problem.constraints:
+            try:
+                why = con.check(problem, state, prim.name, child, last)
+            except Exception as e:
+                raise PluginError(
+                    f"constraint {con.name!r} raised: {type(e).__name__}: {e}"
+                ) from e
+            if why is not None:
+                return None
+        return child
+
+    def expand(self, key: Key, g: float) -> None:
+        """Generate every allowed child of `key`, queue those that improve on what is known."""
+        self.expanded += 1
+        last = self.last_of[key]
+        state = key[0]
+        g_best, parent, last_of, memory = self.g_best, self.parent, self.last_of, self.memory
+        objective, h_of, prio, w = self.problem.objective, self.h_of, self.prio, self.weight
+        heap, push = self.heap, heapq.heappush
+        for prim, c in zip(self.prims, self.costs, strict=True):
+            child = self.child(prim, state, last)
+            if child is None:
+                continue
+            self.generated += 1
+            action = prim.name
+            ck: Key = (child, memory(action))
+            ng = g + c
+            old = g_best.get(ck)
+            if old is not None and ng >= old - 1e-9:
+                continue
+            if old is not None:
+                self.reopened += 1
+            g_best[ck] = ng
+            parent[ck] = (key, action)
+            last_of[ck] = action
+            obj = objective(child, ng)
+            if obj < self.best_partial[0]:
+                self.best_partial = (obj, ck)
+            hc = h_of(child, action, last)
+            if hc == INF:
+                self.dead_ends += 1
+                continue
+            push(heap, (prio(ng, hc, w), -ng, self.counter, ck))  # as self.push, inlined
+            self.counter += 1
+
+    def result(self, status: str, key: Key, message: str = "") -> SearchResult:
+        """The path from the start to `key`, with the search's statistics."""
+        actions: list[str] = []
+        states: list[GraspState] = []
+        k: Key | None = key
+        while k is not None:
+            states.append(k[0])
+            link = self.parent[k]
+            if link is None:
+                break
+            k, a = link
+            actions.append(a)
+        actions.reverse()
+        states.reverse()
+        stats = {
+            "expanded": self.expanded,
+            "generated": self.generated,
+            "reopened": self.reopened,
+            "dead_ends": self.dead_ends,
+            "time_s": time.perf_counter() - self.t0,
+        }
+        return SearchResult(status, actions, states, self.g_best[key], stats, message)
+
+    def infeasible(self) -> SearchResult:
+        """No plan: the start as the result, the closest state found in the statistics."""
+        msg = "search space exhausted: no sequence of primitives reaches the goal regions"
+        if self.h0 == INF:
+            msg = ("no sequence of primitives reaches the goal regions: the heuristic's lower "
+                   "bound is infinite at the start (no search needed)")
+        elif self.dead_ends:
+            msg += f" ({self.dead_ends} states cut by the heuristic's proof that no plan continues)"
+        closest = self.result(INFEASIBLE, self.best_partial[1], msg)
+        r = self.result(INFEASIBLE, self.k0, msg)
+        r.stats["closest"] = {
+            "actions": closest.actions,
+            "cost": closest.cost,
+            "overlap": self.problem.overlaps(closest.final),
+        }
+        return r
+
+
 def best_first(
     problem: Problem,
     heuristic: HeuristicFn,
@@ -76,144 +215,17 @@ def best_first(
     termination: Termination | None = None,
     started: float | None = None,
 ) -> SearchResult:
+    """Best-first search ordered by `strategy.priority(g, h, weight)`, goal-tested on pop."""
     term = termination or Termination()
     t0 = started if started is not None else time.perf_counter()
-    prims = problem.primitives
-    costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem)) for p in prims]
-    constraints = problem.constraints
-    memory = history_memory(problem)
-    prio = strategy.priority
-
-    def h_of(s: GraspState, a: str | None, pa: str | None) -> float:
-        try:
-            return float(heuristic(s, a, pa))
-        except Exception as e:
-            raise PluginError(f"heuristic raised on {s}: {type(e).__name__}: {e}") from e
-
-    start = problem.start
-    k0: Key = (start, memory(None))
-    g_best: dict[Key, float] = {k0: 0.0}
-    last_of: dict[Key, str | None] = {k0: None}
-    parent: dict[Key, tuple[Key, str] | None] = {k0: None}
-    h0 = h_of(start, None, None)
-    # h = inf is a proof that no plan continues from a state (a dead end): never queued
-    heap: list[tuple[float, float, int, Key]] = (
-        [(prio(0.0, h0, weight), 0.0, 0, k0)] if h0 != INF else []
-    )
-    counter = 1
-    expanded = generated = reopened = dead_ends = 0
-    best_partial: tuple[float, Key] = (problem.objective(start, 0.0), k0)
-    stop_reason = None
-
-    while heap:
-        _, neg_g, _, key = heapq.heappop(heap)
-        g = -neg_g
-        if g > g_best[key] + 1e-9:
-            continue  # stale entry
-        state = key[0]
-        last = last_of[key]
-        if problem.is_goal(state):
-            r = _result(SOLVED, key, parent, g_best, expanded, generated, reopened, t0, "")
-            r.stats["dead_ends"] = dead_ends
-            return r
-        stop_reason = term.reason(expanded, t0)
+    tree = _Tree(problem, heuristic, strategy, weight, t0)
+    while (node := tree.pop()) is not None:
+        key, g = node
+        if problem.is_goal(key[0]):
+            return tree.result(SOLVED, key)
+        stop_reason = term.reason(tree.expanded, t0)
         if stop_reason:
-            break
-        expanded += 1
-        for prim, c in zip(prims, costs, strict=True):
-            try:
-                child = prim.successor(problem, state)
-            except Exception as e:
-                raise PluginError(
-                    f"primitive {prim.name!r} raised on {state}: {type(e).__name__}: {e}"
-                ) from e
-            if child is None:
-                continue
-            ok = True
-            for con in constraints:
-                try:
-                    why = con.check(problem, state, prim.name, child, last)
-                except Exception as e:
-                    raise PluginError(
-                        f"constraint {con.name!r} raised: {type(e).__name__}: {e}"
-                    ) from e
-                if why is not None:
-                    ok = False
-                    break
-            if not ok:
-                continue
-            generated += 1
-            ck: Key = (child, memory(prim.name))
-            ng = g + c
-            old = g_best.get(ck)
-            if old is not None and ng >= old - 1e-9:
-                continue
-            if old is not None:
-                reopened += 1
-            g_best[ck] = ng
-            parent[ck] = (key, prim.name)
-            last_of[ck] = prim.name
-            obj = problem.objective(child, ng)
-            if obj < best_partial[0]:
-                best_partial = (obj, ck)
-            hc = h_of(child, prim.name, last)
-            if hc == INF:
-                dead_ends += 1
-                continue
-            f = prio(ng, hc, weight)
-            heapq.heappush(heap, (f, -ng, counter, ck))
-            counter += 1
-    if stop_reason is None:
-        # no plan: return the start; the closest state found is kept in the statistics
-        msg = "search space exhausted: no sequence of primitives reaches the goal regions"
-        if h0 == INF:
-            msg = ("no sequence of primitives reaches the goal regions: the heuristic's lower "
-                   "bound is infinite at the start (no search needed)")
-        elif dead_ends:
-            msg += f" ({dead_ends} states cut by the heuristic's proof that no plan continues)"
-        closest = _result(INFEASIBLE, best_partial[1], parent, g_best, expanded, generated,
-                          reopened, t0, msg)
-        r = _result(INFEASIBLE, k0, parent, g_best, expanded, generated, reopened, t0, msg)
-        r.stats["dead_ends"] = dead_ends
-        r.stats["closest"] = {
-            "actions": closest.actions,
-            "cost": closest.cost,
-            "overlap": problem.overlaps(closest.final),
-        }
-        return r
-    msg = f"{stop_reason}; returning the best state by the paper's objective"
-    r = _result(PARTIAL, best_partial[1], parent, g_best, expanded, generated, reopened, t0, msg)
-    r.stats["dead_ends"] = dead_ends
-    return r
-
-
-def _result(
-    status: str,
-    key: Key,
-    parent: dict,
-    g_best: dict,
-    expanded: int,
-    generated: int,
-    reopened: int,
-    t0: float,
-    msg: str,
-) -> SearchResult:
-    actions: list[str] = []
-    states: list[GraspState] = []
-    k: Key | None = key
-    while k is not None:
-        states.append(k[0])
-        link = parent[k]
-        if link is None:
-            break
-        k, a = link
-        actions.append(a)
-    actions.reverse()
-    states.reverse()
-    stats = {
-        "expanded": expanded,
-        "generated": generated,
-        "reopened": reopened,
-        "time_s": time.perf_counter() - t0,
-    }
-    return SearchResult(status, actions, states, g_best[key], stats, msg)
+            msg = f"{stop_reason}; returning the best state by the paper's objective"
+            return tree.result(PARTIAL, tree.best_partial[1], msg)
+        tree.expand(key, g)
+    return tree.infeasible()
