@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -34,6 +34,25 @@ RESULT_SCHEMA = "vftwin-trial/1"
 HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, world frame
 
 Progress = Callable[[int, int, str], None]
+
+
+class StepSource(Protocol):
+    """Where a trial's steps come from: given the state measured now (the measured-state
+    format, docs/formats.md), the next plan step to execute, or None to stop. The open-loop
+    plan is one source (`PlanSteps`); the re-planning controller (vftwin/control) another.
+    Called inside the trial: the world is paused, not torn down, while the source thinks."""
+
+    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None: ...
+
+
+class PlanSteps:
+    """The plan's own steps, in order, whatever is measured (open loop)."""
+
+    def __init__(self, plan: dict[str, Any]) -> None:
+        self._steps = iter(plan["steps"])
+
+    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None:
+        return next(self._steps, None)
 
 
 def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: HandDims, params: TwinParams
@@ -68,8 +87,10 @@ def _final(obj: ObjectModel, goals: list[str], meas: dict[str, Any] | None) -> d
 def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int = 0,
               params: dict[str, Any] | None = None, gui: bool = False,
               progress: Progress | None = None,
-              recorder: Any | None = None) -> dict[str, Any]:
+              recorder: Any | None = None,
+              steps: StepSource | None = None) -> dict[str, Any]:
     """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready).
+    `steps`: where the steps come from after the start grasp (default: the plan's, open loop).
 
     A plan given as a dict is checked here; a `PlanFile` record has been checked already."""
     if isinstance(plan, PlanFile):
@@ -118,7 +139,14 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
         reason = _drop_reason(meas)
         if reason:
             dropped, drop_step, drop_reason = True, -1, reason
-        for i, step in enumerate(plan["steps"] if not dropped else []):
+        source = steps if steps is not None else PlanSteps(plan)
+        i = -1
+        while not dropped:
+            step = source.next_step(measure.public(meas))
+            if step is None:
+                break
+            i += 1
+            n = max(n, i + 1)
             if progress:
                 progress(i + 1, n, str(step.get("primitive")))
             t0 = world.time_s

@@ -1,0 +1,54 @@
+"""Closed-loop twin trials: the controller as the trial's step source.
+
+The twin reads plan files and never imports the planner; this module (outside the twin)
+wires the two: `run_closed_loop_trial` runs `vftwin.twin.trial.run_trial` with a
+`ControllerSteps` source, so after every primitive the controller sees what the twin
+measured and answers with the next step, re-planning when the measurement has left its plan.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from vftwin.control.controller import ControlSettings, Controller
+
+
+class ControllerSteps:
+    """A trial step source (vftwin.twin.trial.StepSource) backed by a `Controller`."""
+
+    def __init__(self, controller: Controller) -> None:
+        self.controller = controller
+
+    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None:
+        return self.controller.next(measured).step
+
+
+def control_record(ctl: Controller, sim_time_s: float | None) -> dict[str, Any]:
+    """What a closed-loop trial adds to its result (`control`)."""
+    out = ctl.summary()
+    out["sim_time_s"] = sim_time_s
+    return out
+
+
+def run_closed_loop_trial(plan: dict[str, Any], *, settings: ControlSettings | None = None,
+                          **kwargs: Any) -> dict[str, Any]:
+    """`run_trial` (same keyword arguments) with the re-planning controller seeded by
+    `plan`; the result gains `loop: "closed"` and `control` (re-plans, steps, planning time,
+    every decision)."""
+    from vftwin.twin.trial import run_trial
+
+    if not isinstance(plan, dict):
+        plan = plan.model_dump(mode="json", by_alias=True, exclude_unset=True)
+    ctl = Controller.from_plan(plan, settings)
+    res = run_trial(plan, steps=ControllerSteps(ctl), **kwargs)
+    res["loop"] = "closed"
+    res["control"] = control_record(ctl, res.get("sim_time_s"))
+    return res
+
+
+def closed_loop_job(payload: dict[str, Any]) -> dict[str, Any]:
+    """A campaign worker's closed-loop trial (payload as vftwin.campaign.jobs.twin_trial)."""
+    res = run_closed_loop_trial(payload["plan"], arm=payload["arm"], seed=payload["seed"],
+                                params=payload["params"])
+    res["control"].pop("decisions", None)  # per-step details stay with `vftwin simulate`
+    return res

@@ -1,0 +1,301 @@
+"""The re-planning controller: given the task and a measured state, the next primitive.
+
+After every primitive the robot (or the twin) measures the grasp and calls `next`. The
+controller estimates the planner's state from the measurement (vftwin/control/estimate.py)
+and compares it with what its current plan predicted for this moment. It keeps the plan when
+the faces are the predicted ones and the estimate is within the thresholds (`position_m` on
+d_left, d_right and z; `angle_rad` on the distal direction); otherwise it re-plans from the
+estimate (a `Problem` whose start is the measured state: its lattice is anchored there). A
+slide that fell short gets another slide because the planner, started where the object really
+is, says so; there are no special cases.
+
+It stops when the measured footprints are inside the goal regions, when a re-plan finds no
+plan (the planner's reason), when the model already has the estimate in the goals, when a pad
+lost contact, or after `max_steps` primitives. Every decision is recorded (`decisions`).
+The controller never imports PyBullet.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vftwin.control.estimate import Estimate, as_measured, estimate_state
+from vftwin.errors import InputError
+from vftwin.model.grasp import GraspSpace
+from vftwin.model.hand import Hand, hand_from_spec
+from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
+from vftwin.schemas.measured import MeasuredState
+
+DECISION_SCHEMA = "vftwin-next/1"
+MEMORY_SCHEMA = "vftwin-controller/1"
+
+
+@dataclass(frozen=True)
+class ControlSettings:
+    """Thresholds, budget and the planner's settings for re-planning (SI units)."""
+
+    position_m: float = 0.001  # re-plan when d_left, d_right or z is off the plan by more
+    angle_rad: float = math.radians(2.0)  # ... or the distal direction by more
+    goal_overlap: float = 0.99  # stop when both measured footprints are this much inside
+    max_steps: int = 30  # primitives executed at most
+    resolutions: tuple[float, ...] = (0.005, 0.0025, 0.001)  # tried in turn when re-planning
+    strategy: str = "astar"
+    heuristic: str = "unfold"
+    weight: float = 1.0
+    time_limit_s: float = 20.0  # per re-plan attempt
+    node_budget: int = 500_000
+
+    def __post_init__(self) -> None:
+        if self.position_m <= 0 or self.angle_rad <= 0:
+            raise InputError("the re-planning thresholds must be > 0")
+        if not 0 < self.goal_overlap <= 1:
+            raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
+        if self.max_steps < 0:
+            raise InputError(f"the step budget must be >= 0, got {self.max_steps}")
+        if not self.resolutions or any(not 0 < r <= 0.05 for r in self.resolutions):
+            raise InputError("re-planning resolutions must be in (0, 0.05] m")
+
+    def record(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["resolutions"] = list(self.resolutions)
+        return d
+
+
+@dataclass
+class Decision:
+    """What `next` returns: a step to execute (`action` "step") or "stop" with `reason`."""
+
+    action: str
+    reason: str
+    step: dict[str, Any] | None
+    record: dict[str, Any]
+
+    def to_json(self) -> dict[str, Any]:
+        return {"schema": DECISION_SCHEMA, "action": self.action, "reason": self.reason,
+                "step": self.step, "decision": self.record}
+
+
+@dataclass
+class Memory:
+    """What the controller carries between calls (saved by `vftwin next --memory`)."""
+
+    steps: list[dict[str, Any]] = field(default_factory=list)  # the current plan's steps
+    next_index: int = 0  # the current plan's next step
+    expected: dict[str, Any] | None = None  # snapshot the plan predicts now
+    executed: int = 0
+    replans: int = 0
+    planning_time_s: float = 0.0
+    cost_executed: float = 0.0
+    done: bool = False
+    decisions: list[dict[str, Any]] = field(default_factory=list)
+
+
+class Controller:
+    """`Controller(task, hand).next(measured_state)`: the next primitive and its command.
+
+    `task` is a catalog task id (`square_prism/2`, found in `catalog_dirs`) or a `Task` of
+    `obj`; `hand` a hand name, file or `Hand`. `plan` (a plan-file document) seeds the current
+    plan; without it the first call plans from the first measurement."""
+
+    def __init__(self, task: str | Task, hand: str | Hand = "reference", *,
+                 obj: ObjectModel | None = None, catalog_dirs: list[str] | None = None,
+                 plan: dict[str, Any] | None = None,
+                 settings: ControlSettings | None = None) -> None:
+        from vftwin.planner import reuse
+
+        if isinstance(task, str):
+            obj, task, _ = reuse.catalog_task(task, catalog_dirs)
+        elif obj is None:
+            raise InputError("a Task needs its object (obj=)")
+        self.obj: ObjectModel = obj
+        self.task: Task = task
+        self.hand: Hand = reuse.hand(hand)[0] if isinstance(hand, str) else hand
+        self.settings = settings or ControlSettings()
+        self.space: GraspSpace = reuse.grasp_space(self.obj, self.hand)[0]
+        self.goals = [str(g) for g in task.goals]
+        self.memory = Memory()
+        if plan is not None:
+            self.memory.steps = list(plan.get("steps") or [])
+            self.memory.expected = plan.get("start")
+
+    @classmethod
+    def from_plan(cls, plan: dict[str, Any], settings: ControlSettings | None = None
+                  ) -> Controller:
+        """The controller of a plan file's task, seeded with that plan (what the twin uses:
+        the plan carries its object and hand, no catalog needed)."""
+        obj = object_from_spec(plan["object_spec"], where="plan object_spec")
+        hand = hand_from_spec(plan["hand_spec"], "plan hand_spec")
+        st = plan["start"]["state"]
+        start = StartGrasp(str(st["left_face"]), str(st["right_face"]),
+                           tuple(float(x) for x in st["distal"]),  # type: ignore[arg-type]
+                           float(st["d_left"]), float(st["d_right"]), float(st["z"]))
+        name = str(plan.get("task") or f"{obj.name}/plan").split("/", 1)[-1]
+        task = Task(obj.name, name, start, tuple(str(g) for g in plan["goals"]))
+        s = settings or ControlSettings(resolutions=_resolutions(float(plan.get("resolution")
+                                                                       or 0.005)))
+        return cls(task, hand, obj=obj, plan=plan, settings=s)
+
+    # -- the loop -------------------------------------------------------------------------
+    def next(self, measured: dict[str, Any] | MeasuredState) -> Decision:
+        """The next step for `measured` (docs/formats.md, "Measured state")."""
+        mem = self.memory
+        m = as_measured(measured)
+        est = estimate_state(self.obj, self.space, self.goals, m)
+        rec: dict[str, Any] = {"executed": mem.executed, "measured": m.model_dump(mode="json"),
+                               "estimate": est.record(), "replanned": False,
+                               "deviation": None, "why_replan": None, "plan_cost": None,
+                               "planning_time_s": 0.0}
+        stop = self._stop_reason(est)
+        if stop is None:
+            dev, why = self._deviation(est)
+            rec["deviation"] = dev
+            if why is not None:
+                rec["why_replan"] = why
+                stop = self._replan(est, rec)
+        if stop is None and mem.next_index >= len(mem.steps):
+            stop = ("the model has the measured state inside the goals (measured overlap "
+                    f"left {est.overlap['left']:.3f}, right {est.overlap['right']:.3f})")
+        if stop is not None:
+            mem.done = True
+            rec["action"], rec["reason"] = "stop", stop
+            mem.decisions.append(rec)
+            return Decision("stop", stop, None, rec)
+        step = dict(mem.steps[mem.next_index])
+        step["index"] = mem.executed
+        mem.next_index += 1
+        mem.executed += 1
+        mem.cost_executed += float(step.get("cost", 0.0))
+        mem.expected = step.get("after")
+        rec["action"], rec["reason"] = "step", str(step.get("primitive"))
+        rec["primitive"] = step.get("primitive")
+        mem.decisions.append(rec)
+        return Decision("step", str(step.get("primitive")), step, rec)
+
+    def _stop_reason(self, est: Estimate) -> str | None:
+        lim = self.settings.goal_overlap
+        if est.overlap and all(v >= lim for v in est.overlap.values()):
+            return (f"goal reached: measured overlap left {est.overlap['left']:.3f}, "
+                    f"right {est.overlap['right']:.3f}")
+        if est.state is None:
+            return f"no state to plan from: {est.why}"
+        if self.memory.executed >= self.settings.max_steps:
+            return f"step budget of {self.settings.max_steps} primitives spent"
+        return None
+
+    def _deviation(self, est: Estimate) -> tuple[dict[str, Any] | None, str | None]:
+        """How far the estimate is from the plan's prediction, and why that asks for a
+        re-plan (None: keep the plan)."""
+        exp = self.memory.expected
+        if exp is None or not self.memory.steps:
+            return None, "no plan yet"
+        if self.memory.next_index >= len(self.memory.steps):
+            return None, "the plan is spent and the measured contacts are not in the goals"
+        s, st = est.start, exp["state"]
+        assert s is not None
+        if (s.left_face, s.right_face) != (str(st["left_face"]), str(st["right_face"])):
+            return None, (f"faces {s.left_face}/{s.right_face} measured, "
+                          f"{st['left_face']}/{st['right_face']} predicted")
+        a, b = np.asarray(s.distal), np.asarray(st["distal"], dtype=float)
+        ang = float(math.acos(max(-1.0, min(1.0, float(a @ b / np.linalg.norm(b))))))
+        dev = {"d_left_m": s.d_left - float(st["d_left"]),
+               "d_right_m": s.d_right - float(st["d_right"]), "z_m": s.z - float(st["z"]),
+               "angle_rad": ang}
+        dev = {k: round(v, 9) for k, v in dev.items()}
+        pos = max(abs(dev["d_left_m"]), abs(dev["d_right_m"]), abs(dev["z_m"]))
+        if pos > self.settings.position_m:
+            return dev, f"{pos * 1e3:.2f} mm off the plan (threshold " \
+                        f"{self.settings.position_m * 1e3:.2f} mm)"
+        if ang > self.settings.angle_rad:
+            return dev, f"{math.degrees(ang):.2f} deg off the plan (threshold " \
+                        f"{math.degrees(self.settings.angle_rad):.2f} deg)"
+        return dev, None
+
+    def _replan(self, est: Estimate, rec: dict[str, Any]) -> str | None:
+        """Plan from the estimate; the new plan replaces the current one. A reason to stop
+        when no resolution finds a plan reaching the goals."""
+        from vftwin.errors import InfeasibleError
+        from vftwin.planner.api import solve
+        from vftwin.planner.planfile import plan_document
+        from vftwin.planner.problem import build_problem
+
+        cfg, mem = self.settings, self.memory
+        assert est.start is not None
+        task = Task(self.task.object, self.task.name, est.start, self.task.goals)
+        t0 = time.perf_counter()
+        why, attempts = "", []
+        doc = None
+        for res in cfg.resolutions:
+            try:
+                problem = build_problem(self.obj, task, self.hand, resolution=res)
+                r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
+                          weight=cfg.weight, time_limit=cfg.time_limit_s,
+                          node_budget=cfg.node_budget)
+            except InfeasibleError as e:
+                why = f"the measured state is not a feasible start: {e}"
+                attempts.append({"resolution": res, "status": "infeasible"})
+                break
+            attempts.append({"resolution": res, "status": r.status, "steps": len(r.actions)})
+            if r.status == "solved":
+                doc = plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
+                                    weight=cfg.weight)
+                break
+            why = f"no plan at {res * 1e3:g} mm: {r.message or r.status}"
+        dt = time.perf_counter() - t0
+        mem.planning_time_s += dt
+        mem.replans += 1
+        rec.update({"replanned": True, "planning_time_s": round(dt, 6), "attempts": attempts})
+        if doc is None:
+            return f"re-plan found no plan ({why})"
+        rec["plan_cost"] = doc["totals"]["cost"]
+        rec["plan_steps"] = len(doc["steps"])
+        mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
+        return None
+
+    # -- what is recorded -----------------------------------------------------------------
+    def summary(self) -> dict[str, Any]:
+        mem = self.memory
+        return {
+            "settings": self.settings.record(),
+            "replans": mem.replans,
+            "executed_steps": mem.executed,
+            "planning_time_s": round(mem.planning_time_s, 6),
+            "cost_executed": round(mem.cost_executed, 9),
+            "stop_reason": mem.decisions[-1]["reason"] if mem.done and mem.decisions else None,
+            "decisions": mem.decisions,
+        }
+
+    def save_memory(self, path: Path) -> None:
+        from vftwin.storage import atomic_write_json
+
+        atomic_write_json(path, {"schema": MEMORY_SCHEMA, "task": self.task.id,
+                                 **asdict(self.memory)})
+
+    def load_memory(self, path: Path) -> None:
+        from vftwin.storage import read_json
+
+        doc = read_json(path, "controller memory")
+        if not isinstance(doc, dict) or doc.get("schema") != MEMORY_SCHEMA:
+            raise InputError(f"not a controller memory file (schema {MEMORY_SCHEMA})", str(path))
+        if doc.get("task") != self.task.id:
+            raise InputError(f"memory is for task {doc.get('task')!r}, not {self.task.id!r}",
+                             str(path))
+        known = set(Memory.__dataclass_fields__)
+        try:
+            self.memory = Memory(**{k: v for k, v in doc.items() if k in known})
+        except TypeError as e:
+            raise InputError(f"malformed controller memory: {e}", str(path)) from None
+
+
+def _resolutions(res: float) -> tuple[float, ...]:
+    """The plan's resolution first, then finer ones (a correction smaller than a step)."""
+    out = [res]
+    for r in (res / 2, 0.001):
+        if r < out[-1] - 1e-12:
+            out.append(r)
+    return tuple(out)
