@@ -64,6 +64,7 @@ class CampaignConfig:
     address: str | None = None
     job_timeout_s: float | None = 1800.0
     plans_from: Path | None = None  # another campaign folder whose plans are reused
+    loop: str | None = None  # "closed": the re-planning controller runs each trial (vftwin/control)
 
 
 def _settings(cfg: CampaignConfig) -> dict[str, Any]:
@@ -75,6 +76,7 @@ def _settings(cfg: CampaignConfig) -> dict[str, Any]:
         "noise": cfg.noise.to_json() if cfg.noise else None,
         "arm": cfg.arm,
         "planner": cfg.planner,
+        "loop": cfg.loop,
     }
 
 
@@ -91,6 +93,7 @@ def _defaults(s: dict[str, Any], catalog_dirs: list[str]) -> dict[str, Any]:
     s["arm"] = s["arm"] or "panda"
     s["planner"] = {**DEFAULT_PLANNER, **(s["planner"] or {})}
     s["catalog_dirs"] = catalog_dirs
+    s["loop"] = s.get("loop") or "open"
     s["created"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
     s["code"] = code_version()
     return s
@@ -163,6 +166,12 @@ def trial_record(
             "wall_time_s": v.get("wall_time_s"),
             "error": None,
         }
+        if v.get("control") is not None:
+            c = v["control"]
+            rec["loop"] = "closed"
+            rec["control"] = {k: c.get(k) for k in ("replans", "executed_steps",
+                                                    "planning_time_s", "cost_executed",
+                                                    "stop_reason")}
     else:
         rec |= {"status": "error", "dropped": None, "overlap": None, "steps": [],
                 "sim_time_s": None, "wall_time_s": None, "error": res.error}  # fmt: skip
@@ -236,7 +245,8 @@ class Campaign:
                 {"trial": r["trial"], "seed": r["seed"], "outcome": trial_outcome(r),
                  "command": replay_command(self.cfg.out, self.store.plan_path(t),
                                            self.settings["arm"], r["seed"],
-                                           bool(r.get("nominal")))}
+                                           bool(r.get("nominal")))
+                 + (" --closed-loop" if self.settings.get("loop") == "closed" else "")}
                 for r in sorted(rs, key=lambda r: r["trial"])
             ]
             for t, rs in by_task.items()
@@ -334,7 +344,15 @@ class Campaign:
             pending[job_id] = (task, i, seed, params, nominal)
             payload = {"plan": plan, "arm": self.settings["arm"], "seed": seed,
                        "params": None if nominal else params}  # fmt: skip
-            ex.submit(job_id, self.trial_job, payload)
+            ex.submit(job_id, self._trial_job(), payload)
+
+    def _trial_job(self) -> JobFn:
+        """The closed-loop trial when the campaign's loop is closed and no job was injected."""
+        if self.settings.get("loop") == "closed" and self.trial_job is jobs.twin_trial:
+            from vftwin.control.closed_loop import closed_loop_job
+
+            return closed_loop_job
+        return self.trial_job
 
     def _progress(self, message: str) -> None:
         done, failures, errors = self._counts

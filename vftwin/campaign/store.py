@@ -37,7 +37,7 @@ TRIALS_FILE = "trials.jsonl"
 ERRORS_FILE = "errors.jsonl"  # error records set aside by --resume
 SETTINGS_FILE = "campaign.json"
 # Settings that must agree for --resume to continue a campaign rather than mix two.
-RESUME_KEYS = ("seed", "trials", "tasks", "noise", "arm", "planner")
+RESUME_KEYS = ("seed", "trials", "tasks", "noise", "arm", "planner", "loop")
 
 
 def _conflicts(asked: Any, on_disk: Any) -> bool:

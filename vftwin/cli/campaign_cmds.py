@@ -212,6 +212,12 @@ def validate(
                      "verdict is LEVEL or worse: check (anything but trust fails) or avoid "
                      "(only avoid, untested and no plan fail) [default: always exit 0]."),
     ] = None,
+    closed_loop: Annotated[bool, typer.Option(
+        "--closed-loop", help="Every trial re-plans from the measured state after each "
+        "primitive (vftwin/control).")] = False,
+    compare_loops: Annotated[bool, typer.Option(
+        "--compare-loops", help="Run open loop (DIR/open) and closed loop (DIR/closed) on the "
+        "same trial seeds and plans; DIR/compare.md puts them side by side.")] = False,
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
@@ -276,6 +282,20 @@ def validate(
         job_timeout_s=timeout,
         plans_from=plans_from,
     )
+    if closed_loop and compare_loops:
+        raise InputError("give --closed-loop or --compare-loops, not both")
+    if compare_loops:
+        from vftwin.control.campaigns import compare_campaigns
+
+        with progress_bar(not json_out) as on_progress:
+            doc = compare_campaigns(cfg, on_progress=on_progress)
+        if json_out:
+            emit_json(doc)
+        else:
+            stdout.print(doc["markdown"], markup=False, soft_wrap=True)
+            stdout.print(f"report: {doc['files']['comparison']}", markup=False)
+        return
+    cfg.loop = "closed" if closed_loop else None
     with progress_bar(not json_out) as on_progress:
         summary = run_campaign(cfg, on_progress=on_progress)
     gate = campaign_gate(summary, fail_on) if fail_on else None

@@ -115,6 +115,9 @@ def simulate(
     tolerance: Annotated[float, typer.Option(
         "--tolerance", help="--gate: overlap (0-1) the twin may fall short of the prediction.",
         callback=at_least(0))] = DEFAULT_TOLERANCE,
+    closed_loop: Annotated[bool, typer.Option(
+        "--closed-loop", help="Re-plan from the measured state after every primitive "
+        "(vftwin/control): the controller chooses each next step.")] = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Execute a plan in the PyBullet twin; report predicted vs measured contact per step.
@@ -137,9 +140,12 @@ def simulate(
     from vftwin.twin.trial import run_trial
 
     rec = Recorder(gif_path=gif, goals=list(plan.goals)) if gif else None
-    res = run_trial(plan, arm=arm, seed=seed, params=params, gui=gui,
-                    progress=rec.chain(_progress(json_out)) if rec else _progress(json_out),
-                    recorder=rec)
+    run: Any = run_trial
+    if closed_loop:
+        from vftwin.control.closed_loop import run_closed_loop_trial as run
+    res = run(plan, arm=arm, seed=seed, params=params, gui=gui,
+              progress=rec.chain(_progress(json_out)) if rec else _progress(json_out),
+              recorder=rec)
     verdict = trial_gate(res, tolerance) if gate else None
     if json_out:
         emit_json({**res, "gate": verdict} if verdict is not None else res)
@@ -147,6 +153,10 @@ def simulate(
         _table(res)
         for line in summary_lines(res):
             stdout.print(line, markup=False)
+        if res.get("control"):
+            from vftwin.control.report import control_line
+
+            stdout.print(control_line(res["control"]), markup=False)
         if gif:
             stdout.print(f"GIF: {gif}", markup=False)
         if verdict is not None:

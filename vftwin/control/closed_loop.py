@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from vftwin.control.controller import ControlSettings, Controller
+from vftwin.control.controller import Controller, ControlSettings
 
 
 class ControllerSteps:

@@ -27,6 +27,8 @@ class CampaignSettings(Record):
     catalog_dirs: list[str] | None = None
     created: FreeText | None = Field(None, description="ISO 8601 time, UTC")
     code: JsonMap | None = Field(None, description="versions of the code that ran it")
+    loop: Literal["open", "closed"] | None = Field(None, description="closed: trials re-plan "
+                                                   "from the measured state (default open)")
 
 
 class CampaignTrial(Record):
@@ -52,3 +54,6 @@ class CampaignTrial(Record):
     sim_time_s: Seconds | None = None
     wall_time_s: Seconds | None = None
     error: FreeText | None = None
+    loop: Literal["open", "closed"] | None = None
+    control: JsonMap | None = Field(None, description="closed loop: replans, executed_steps, "
+                                    "planning_time_s, cost_executed, stop_reason")

@@ -84,3 +84,7 @@ class TrialResult(Record):
     final: Final
     sim_time_s: Seconds
     wall_time_s: Seconds
+    loop: Literal["open", "closed"] | None = Field(None, description="closed: the re-planning "
+                                                   "controller chose the steps (vftwin/control)")
+    control: JsonMap | None = Field(None, description="closed loop: re-plans, steps executed, "
+                                    "planning time (s), the controller's decisions")
