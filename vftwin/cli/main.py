@@ -15,6 +15,7 @@ from vftwin.cli import (  # noqa: F401
     authoring_cmds,
     campaign_cmds,
     catalog_cmds,
+    control_cmds,
     plan_cmds,
     plugin_cmds,
     twin_cmds,

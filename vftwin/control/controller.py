@@ -137,7 +137,7 @@ class Controller:
                            float(st["d_left"]), float(st["d_right"]), float(st["z"]))
         name = str(plan.get("task") or f"{obj.name}/plan").split("/", 1)[-1]
         task = Task(obj.name, name, start, tuple(str(g) for g in plan["goals"]))
-        s = settings or ControlSettings(resolutions=_resolutions(float(plan.get("resolution")
+        s = settings or ControlSettings(resolutions=resolutions_for(float(plan.get("resolution")
                                                                        or 0.005)))
         return cls(task, hand, obj=obj, plan=plan, settings=s)
 
@@ -292,7 +292,7 @@ class Controller:
             raise InputError(f"malformed controller memory: {e}", str(path)) from None
 
 
-def _resolutions(res: float) -> tuple[float, ...]:
+def resolutions_for(res: float) -> tuple[float, ...]:
     """The plan's resolution first, then finer ones (a correction smaller than a step)."""
     out = [res]
     for r in (res / 2, 0.001):

@@ -1,0 +1,38 @@
+"""Fixtures of the closed-loop tests: one short plan, planned once per session."""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import pytest
+
+TASK = "square_prism/2"  # 12 steps, about 1 s of wall time in the twin
+
+
+@functools.cache
+def _plan() -> dict[str, Any]:
+    from vftwin.planner.api import plan
+
+    return plan(TASK, time_limit=60)
+
+
+@pytest.fixture
+def plan_doc() -> dict[str, Any]:
+    import copy
+
+    return copy.deepcopy(_plan())
+
+
+@pytest.fixture
+def cli(capsys: pytest.CaptureFixture[str]) -> Any:
+    """`vftwin ARGS` in-process: (exit, stdout, stderr)."""
+    from vftwin.cli.main import main
+
+    def run(*args: object) -> tuple[int, str, str]:
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run

@@ -1,0 +1,110 @@
+"""The controller without the twin: measured states made from the plan's own predictions."""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from vftwin.control.controller import Controller, ControlSettings
+from vftwin.control.estimate import estimate_state
+from vftwin.errors import InputError
+
+
+def measured_from(plan: dict[str, Any], snap: dict[str, Any], dd: float = 0.0
+                  ) -> dict[str, Any]:
+    """The measured state a perfect sensor reports at the predicted snapshot `snap`, with
+    both fingers' d shifted by `dd` (m)."""
+    from vftwin.model.objects import object_from_spec
+    from vftwin.twin.description import HandDims
+    from vftwin.twin.grasp_frames import object_in_hand
+
+    obj = object_from_spec(plan["object_spec"])
+    hand = HandDims.from_spec(plan["hand_spec"])
+    oh = object_in_hand(obj, snap, hand, align="left")
+    st = snap["state"]
+    fingers = {}
+    for side in ("left", "right"):
+        c = snap["contact"][side]
+        fingers[side] = {
+            "face": c["face"], "normal_force": 3.0, "n_points": 4,
+            "theta": snap["finger_angles"][side],
+            "d": float(st[f"d_{side}"]) + dd, "z": float(st["z"]),
+            "tilt_deg": 0.0,
+            "footprint": c["polygon"],
+        }
+    return {"fingers": fingers, "object_in_hand": {"position": oh.t.tolist(),
+                                                    "R": oh.R.tolist()}}
+
+
+def test_estimate_recovers_the_predicted_state(plan_doc: dict[str, Any]) -> None:
+    ctl = Controller.from_plan(plan_doc)
+    for snap in [plan_doc["start"]] + [s["after"] for s in plan_doc["steps"][:6]]:
+        est = estimate_state(ctl.obj, ctl.space, ctl.goals, measured_from(plan_doc, snap))
+        st = snap["state"]
+        assert est.start is not None and est.state is not None
+        assert (est.start.left_face, est.start.right_face) == (st["left_face"],
+                                                               st["right_face"])
+        assert np.allclose(est.start.distal, st["distal"], atol=1e-6)
+        assert est.start.d_left == pytest.approx(st["d_left"], abs=1e-9)
+        assert est.residual["angle_rad"] < 1e-6
+        assert est.residual["position_m"] < 1e-6
+
+
+def test_keeps_the_plan_below_the_threshold(plan_doc: dict[str, Any]) -> None:
+    """0.5 mm off (threshold 1 mm): the plan's own steps, in order, no re-plan."""
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001))
+    snap = plan_doc["start"]
+    for i, step in enumerate(plan_doc["steps"][:5]):
+        d = ctl.next(measured_from(plan_doc, snap, dd=0.0005))
+        assert d.action == "step"
+        assert d.record["replanned"] is False
+        assert d.step is not None and d.step["primitive"] == step["primitive"]
+        assert d.record["deviation"]["d_left_m"] == pytest.approx(0.0005, abs=1e-6)
+        snap = step["after"]
+    assert ctl.memory.replans == 0
+
+
+def test_replans_above_the_threshold(plan_doc: dict[str, Any]) -> None:
+    """3 mm off the start: a re-plan from the measured state, recorded with its cost."""
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001))
+    d = ctl.next(measured_from(plan_doc, plan_doc["start"], dd=0.003))
+    assert d.action == "step"
+    assert d.record["replanned"] is True
+    assert "mm off the plan" in d.record["why_replan"]
+    assert d.record["plan_cost"] is not None and d.record["planning_time_s"] > 0
+    # the new plan starts where the object is: 3 mm further than the old plan's start
+    assert ctl.memory.steps != plan_doc["steps"]
+
+
+def test_stops_inside_the_goals_and_after_the_budget(plan_doc: dict[str, Any]) -> None:
+    last = plan_doc["steps"][-1]["after"]
+    ctl = Controller.from_plan(plan_doc)
+    d = ctl.next(measured_from(plan_doc, last))
+    assert d.action == "stop" and d.reason.startswith("goal reached")
+    ctl = Controller.from_plan(plan_doc, ControlSettings(max_steps=0))
+    d = ctl.next(measured_from(plan_doc, plan_doc["start"]))
+    assert d.action == "stop" and "budget" in d.reason
+
+
+def test_stops_when_a_pad_lost_contact(plan_doc: dict[str, Any]) -> None:
+    m = measured_from(plan_doc, plan_doc["start"])
+    m["fingers"]["right"] = {"face": None, "normal_force": 0.0, "n_points": 0, "theta": 1.0}
+    d = Controller.from_plan(plan_doc).next(m)
+    assert d.action == "stop" and "right pad touches no face" in d.reason
+
+
+def test_bad_measured_state_names_the_field(plan_doc: dict[str, Any]) -> None:
+    m = measured_from(plan_doc, plan_doc["start"])
+    m["fingers"]["left"]["theta"] = "north"
+    with pytest.raises(InputError, match="fingers.left.theta"):
+        Controller.from_plan(plan_doc).next(m)
+    m = copy.deepcopy(measured_from(plan_doc, plan_doc["start"]))
+    m["fingers"]["left"]["face"] = "99"
+    with pytest.raises(InputError, match="not a face"):
+        Controller.from_plan(plan_doc).next(m)
+    with pytest.raises(InputError):
+        ControlSettings(angle_rad=-math.radians(1))
