@@ -81,3 +81,14 @@ def test_cli_next_bad_state_is_one_line_exit_2(plan_doc: dict[str, Any], tmp_pat
     assert err.count("\n") == 1 and "measured state" in err and "fingers" in err
     code, out, err = cli("next", "--state", bad)
     assert code == 2 and "TASK or --plan" in err
+
+
+def test_simulate_closed_loop_json(plan_doc: dict[str, Any], tmp_path: Path, cli: Any
+                                   ) -> None:
+    plan_file = tmp_path / "plan.json"
+    plan_file.write_text(json.dumps(plan_doc))
+    code, out, err = cli("simulate", plan_file, "--closed-loop", "--json")
+    assert code == 0, err
+    res = json.loads(out)
+    assert res["loop"] == "closed" and res["control"]["executed_steps"] == res["executed_steps"]
+    assert len(res["control"]["decisions"]) == res["executed_steps"] + 1

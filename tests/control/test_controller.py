@@ -58,7 +58,7 @@ def test_keeps_the_plan_below_the_threshold(plan_doc: dict[str, Any]) -> None:
     """0.5 mm off (threshold 1 mm): the plan's own steps, in order, no re-plan."""
     ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001))
     snap = plan_doc["start"]
-    for i, step in enumerate(plan_doc["steps"][:5]):
+    for step in plan_doc["steps"][:5]:
         d = ctl.next(measured_from(plan_doc, snap, dd=0.0005))
         assert d.action == "step"
         assert d.record["replanned"] is False
