@@ -119,6 +119,14 @@ class Controller:
         self.settings = settings or ControlSettings()
         self.space: GraspSpace = reuse.grasp_space(self.obj, self.hand)[0]
         self.goals = [str(g) for g in task.goals]
+        # the task's lattices, anchored at its start (vftwin/model/lattice.py): a re-plan
+        # starts from the measured state snapped onto one of them, so the grid points the
+        # goals were reached on stay reachable (a start 0.3 mm off every grid point the goal
+        # regions fit would make every goal test miss)
+        from vftwin.model.lattice import Lattice
+
+        start0 = self.space.start_state(task.start)
+        self.lattices = {r: Lattice(self.space, r, start0) for r in self.settings.resolutions}
         self.memory = Memory()
         if plan is not None:
             self.memory.steps = list(plan.get("steps") or [])
@@ -225,12 +233,16 @@ class Controller:
         from vftwin.planner.problem import build_problem
 
         cfg, mem = self.settings, self.memory
-        assert est.start is not None
-        task = Task(self.task.object, self.task.name, est.start, self.task.goals)
+        assert est.state is not None
         t0 = time.perf_counter()
         why, attempts = "", []
         doc = None
-        for res in cfg.resolutions:
+        for res in self._resolutions_for(est):
+            snapped, snap = self.lattices[res].snap(est.state)
+            g = self.space.grasps[snapped.grasp]
+            start = StartGrasp(g.left_face, g.right_face, tuple(float(x) for x in g.distal),
+                               snapped.d_left, snapped.d_right, snapped.z)  # type: ignore[arg-type]
+            task = Task(self.task.object, self.task.name, start, self.task.goals)
             try:
                 problem = build_problem(self.obj, task, self.hand, resolution=res)
                 r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
@@ -240,7 +252,8 @@ class Controller:
                 why = f"the measured state is not a feasible start: {e}"
                 attempts.append({"resolution": res, "status": "infeasible"})
                 break
-            attempts.append({"resolution": res, "status": r.status, "steps": len(r.actions)})
+            attempts.append({"resolution": res, "snap_m": round(snap.size, 9), "status": r.status,
+                             "steps": len(r.actions)})
             if r.status == "solved":
                 doc = plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
                                     weight=cfg.weight)
@@ -256,6 +269,17 @@ class Controller:
         rec["plan_steps"] = len(doc["steps"])
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
+
+    def _resolutions_for(self, est: Estimate) -> list[float]:
+        """The resolutions to re-plan at, in turn: from the coarsest whose lattice snaps the
+        estimate by no more than the position threshold (a coarser grid would plan from
+        where the object is not), then the finer ones; the finest always."""
+        assert est.state is not None
+        res = list(self.settings.resolutions)
+        for i, r in enumerate(res):
+            if self.lattices[r].snap(est.state)[1].size <= self.settings.position_m:
+                return res[i:]
+        return res[-1:]
 
     # -- what is recorded -----------------------------------------------------------------
     def summary(self) -> dict[str, Any]:

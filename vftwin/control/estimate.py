@@ -12,8 +12,10 @@ measured ones; `z` is the left pad's (both pads share one z in the model).
 The residual says how far the measurement is from the state the planner now represents:
 `position_m`, the largest distance between a measured footprint's centroid and the model's
 contact region's centroid at the estimated state; `angle_rad`, the angle between the measured
-distal direction and the grasp's; `tilt_rad`, the larger pad's tilt against its face (the
-model has the faces flat on the pads).
+distal direction and the grasp's (a direction within 5° of a grasp the planner already has,
+the start's or one its rotations reach, is that grasp); `tilt_rad`, the larger pad's tilt
+against its face (the model has the faces flat on the pads). The controller snaps the
+estimate onto the task's lattice before it re-plans (vftwin/control/controller.py).
 """
 
 from __future__ import annotations
@@ -88,9 +90,29 @@ def footprint_overlap(obj: ObjectModel, goals: list[str], face: str | None,
     return best
 
 
+SNAP_ANGLE = math.radians(5.0)  # a measured distal this close to a known grasp's is that grasp
+
+
+def nearest_grasp(space: GraspSpace, left_face: str, distal: np.ndarray,
+                  max_angle: float) -> int | None:
+    """The grasp of `space` on `left_face` whose distal direction is nearest `distal`, if
+    within `max_angle`: the planner's grasps (the start's and those its rotations reach) have
+    exact directions, and a plan from a direction a fraction of a degree off them would open
+    grasps no goal test was built for."""
+    best, gid = math.cos(max_angle), None
+    for g in space.grasps:
+        if g.left_face == left_face:
+            c = float(g.distal @ distal)
+            if c > best:
+                best, gid = c, g.id
+    return gid
+
+
 def estimate_state(obj: ObjectModel, space: GraspSpace, goals: list[str],
-                   measured: dict[str, Any] | MeasuredState) -> Estimate:
-    """The grasp state nearest to `measured` that the planner represents (module docstring)."""
+                   measured: dict[str, Any] | MeasuredState,
+                   snap_angle: float = SNAP_ANGLE) -> Estimate:
+    """The grasp state nearest to `measured` that the planner represents (module docstring):
+    on a grasp `space` knows when the measured direction is within `snap_angle` of it."""
     m = as_measured(measured)
     fl, fr = m.fingers.left, m.fingers.right
     overlap = {side: footprint_overlap(obj, goals, f.face, f.footprint)
@@ -115,7 +137,10 @@ def estimate_state(obj: ObjectModel, space: GraspSpace, goals: list[str],
     if norm < 1e-9:
         return Estimate(None, None, {}, overlap, "the left finger is normal to its face")
     a /= norm
-    start = StartGrasp(str(fl.face), str(fr.face), (float(a[0]), float(a[1]), float(a[2])),
+    known = nearest_grasp(space, str(fl.face), a, snap_angle)
+    distal = space.grasps[known].distal if known is not None else a
+    start = StartGrasp(str(fl.face), str(fr.face),
+                       (float(distal[0]), float(distal[1]), float(distal[2])),
                        rnd(fl.d), rnd(fr.d if fr.d is not None else fl.d), rnd(fl.z))
     state = space.start_state(start)
     g = space.grasps[state.grasp]
