@@ -43,7 +43,7 @@ def next_step(
                     ] = "reference",
     threshold_mm: Annotated[float, typer.Option(
         "--threshold-mm", help="Re-plan when d_left, d_right or z is off the plan by more, mm.",
-        callback=at_least(0, above=True))] = 1.0,
+        callback=at_least(0, above=True))] = 2.5,
     threshold_deg: Annotated[float, typer.Option(
         "--threshold-deg", help="Re-plan when the distal direction is off by more, deg.",
         callback=at_least(0, above=True))] = 2.0,

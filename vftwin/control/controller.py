@@ -10,8 +10,10 @@ slide that fell short gets another slide because the planner, started where the 
 is, says so; there are no special cases.
 
 It stops when the measured footprints are inside the goal regions, when a re-plan finds no
-plan (the planner's reason), when the model already has the estimate in the goals, when a pad
-lost contact, or after `max_steps` primitives. Every decision is recorded (`decisions`).
+plan (the planner's reason; while the faces are the predicted ones and the current plan has
+steps left, it keeps that plan instead and records why: `kept_plan`), when the model
+already has the estimate in the goals, when a pad lost contact, or after `max_steps`
+primitives. Every decision is recorded (`decisions`).
 The controller never imports PyBullet.
 """
 
@@ -40,8 +42,14 @@ MEMORY_SCHEMA = "vftwin-controller/1"
 class ControlSettings:
     """Thresholds, budget and the planner's settings for re-planning (SI units)."""
 
-    position_m: float = 0.001  # re-plan when d_left, d_right or z is off the plan by more
+    # re-plan when d_left, d_right or z is off the plan by more: half a 5 mm step, i.e. when
+    # the measured state is nearer another grid point than the predicted one (the twin's
+    # primitives land 1-2 mm off as a rule; a tighter threshold re-plans after every step
+    # and the fine plans it makes spend the budget without converging)
+    position_m: float = 0.0025
     angle_rad: float = math.radians(2.0)  # ... or the distal direction by more
+    # once the plan is spent outside the goals: the re-plan's lattice snaps at most this
+    final_position_m: float = 0.0005
     goal_overlap: float = 0.99  # stop when both measured footprints are this much inside
     max_steps: int = 30  # primitives executed at most
     resolutions: tuple[float, ...] = (0.005, 0.0025, 0.001)  # tried in turn when re-planning
@@ -52,7 +60,7 @@ class ControlSettings:
     node_budget: int = 500_000
 
     def __post_init__(self) -> None:
-        if self.position_m <= 0 or self.angle_rad <= 0:
+        if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
             raise InputError("the re-planning thresholds must be > 0")
         if not 0 < self.goal_overlap <= 1:
             raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
@@ -166,6 +174,11 @@ class Controller:
             if why is not None:
                 rec["why_replan"] = why
                 stop = self._replan(est, rec)
+                if stop is not None and dev is not None and mem.next_index < len(mem.steps):
+                    # the faces are the predicted ones and the current plan has steps left:
+                    # it stays the best plan there is (recorded), rather than stopping
+                    rec["kept_plan"] = stop
+                    stop = None
         if stop is None and mem.next_index >= len(mem.steps):
             stop = ("the model has the measured state inside the goals (measured overlap "
                     f"left {est.overlap['left']:.3f}, right {est.overlap['right']:.3f})")
@@ -237,7 +250,9 @@ class Controller:
         t0 = time.perf_counter()
         why, attempts = "", []
         doc = None
-        for res in self._resolutions_for(est):
+        spent = mem.next_index >= len(mem.steps) and bool(mem.steps)
+        tol = cfg.final_position_m if spent else cfg.position_m
+        for res in self._resolutions_for(est, tol):
             snapped, snap = self.lattices[res].snap(est.state)
             g = self.space.grasps[snapped.grasp]
             start = StartGrasp(g.left_face, g.right_face, tuple(float(x) for x in g.distal),
@@ -270,14 +285,16 @@ class Controller:
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
 
-    def _resolutions_for(self, est: Estimate) -> list[float]:
+    def _resolutions_for(self, est: Estimate, tol: float) -> list[float]:
         """The resolutions to re-plan at, in turn: from the coarsest whose lattice snaps the
-        estimate by no more than the position threshold (a coarser grid would plan from
-        where the object is not), then the finer ones; the finest always."""
+        estimate by no more than `tol` (a coarser grid would plan from where the object is
+        not), then the finer ones; the finest always. Mid-plan `tol` is the position
+        threshold (the plan's own grid, as a rule); once the plan is spent outside the
+        goals, `final_position_m`: the fine correction."""
         assert est.state is not None
         res = list(self.settings.resolutions)
         for i, r in enumerate(res):
-            if self.lattices[r].snap(est.state)[1].size <= self.settings.position_m:
+            if self.lattices[r].snap(est.state)[1].size <= tol:
                 return res[i:]
         return res[-1:]
 
