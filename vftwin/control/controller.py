@@ -101,6 +101,7 @@ class Memory:
     planning_time_s: float = 0.0
     cost_executed: float = 0.0
     done: bool = False
+    last_replan_cost: float | None = None  # cost to go of the plan the last re-plan made
     decisions: list[dict[str, Any]] = field(default_factory=list)
 
 
@@ -269,6 +270,10 @@ class Controller:
                 break
             attempts.append({"resolution": res, "snap_m": round(snap.size, 9), "status": r.status,
                              "steps": len(r.actions)})
+            if r.status == "solved" and not r.actions and res != cfg.resolutions[-1]:
+                # the snap put the start inside the goals, the measurement is not: finer
+                attempts[-1]["status"] = "solved by the snap alone: finer"
+                continue
             if r.status == "solved":
                 doc = plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
                                     weight=cfg.weight)
@@ -282,6 +287,16 @@ class Controller:
             return f"re-plan found no plan ({why})"
         rec["plan_cost"] = doc["totals"]["cost"]
         rec["plan_steps"] = len(doc["steps"])
+        last = mem.decisions[-1] if mem.decisions else None
+        stalled = (last is not None and last.get("replanned") and mem.last_replan_cost is not None
+                   and float(doc["totals"]["cost"]) >= mem.last_replan_cost - 1e-9
+                   and mem.next_index < len(mem.steps))
+        if stalled:
+            # the step the last re-plan chose made no progress (a slide that did not slide):
+            # planning again from here gives the same plan; follow the current one instead
+            rec["kept_plan"] = "no progress since the last re-plan"
+            return None
+        mem.last_replan_cost = float(doc["totals"]["cost"])
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
 
