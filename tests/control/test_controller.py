@@ -108,3 +108,17 @@ def test_bad_measured_state_names_the_field(plan_doc: dict[str, Any]) -> None:
         Controller.from_plan(plan_doc).next(m)
     with pytest.raises(InputError):
         ControlSettings(angle_rad=-math.radians(1))
+
+
+def test_no_progress_keeps_the_current_plan(plan_doc: dict[str, Any]) -> None:
+    """The same measurement after the re-planned step (a slide that did not slide): the
+    re-plan finds no cheaper plan, so the current plan goes on instead of repeating itself."""
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001))
+    m = measured_from(plan_doc, plan_doc["start"], dd=0.003)
+    first = ctl.next(m)
+    plan_after_first = list(ctl.memory.steps)
+    second = ctl.next(m)
+    assert first.record["replanned"] and second.record["replanned"]
+    assert second.record["kept_plan"] == "no progress since the last re-plan"
+    assert ctl.memory.steps == plan_after_first
+    assert second.step is not None and second.step["primitive"] == plan_after_first[1]["primitive"]
