@@ -49,7 +49,7 @@ def next_step(
         callback=at_least(0, above=True))] = 2.0,
     max_steps: Annotated[int, typer.Option(
         "--max-steps", help="Step budget: stop after this many primitives.",
-        callback=at_least(0))] = 30,
+        callback=at_least(0))] = 60,
     catalog_dirs: CatalogOpt = None,
 ) -> None:
     """Read a measured state, print the next primitive and its command as one JSON object.

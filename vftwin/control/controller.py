@@ -29,7 +29,7 @@ import numpy as np
 
 from vftwin.control.estimate import Estimate, as_measured, estimate_state
 from vftwin.errors import InputError
-from vftwin.model.grasp import GraspSpace
+from vftwin.model.grasp import GraspSpace, GraspState
 from vftwin.model.hand import Hand, hand_from_spec
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
 from vftwin.schemas.measured import MeasuredState
@@ -51,7 +51,7 @@ class ControlSettings:
     # once the plan is spent outside the goals: the re-plan's lattice snaps at most this
     final_position_m: float = 0.0005
     goal_overlap: float = 0.99  # stop when both measured footprints are this much inside
-    max_steps: int = 30  # primitives executed at most
+    max_steps: int = 60  # primitives executed at most
     resolutions: tuple[float, ...] = (0.005, 0.0025, 0.001)  # tried in turn when re-planning
     strategy: str = "astar"
     heuristic: str = "unfold"
@@ -254,7 +254,7 @@ class Controller:
         spent = mem.next_index >= len(mem.steps) and bool(mem.steps)
         tol = cfg.final_position_m if spent else cfg.position_m
         for res in self._resolutions_for(est, tol):
-            snapped, snap = self.lattices[res].snap(est.state)
+            snapped, snap = self.lattices[res].snap(self._in_range(est.state, res))
             g = self.space.grasps[snapped.grasp]
             start = StartGrasp(g.left_face, g.right_face, tuple(float(x) for x in g.distal),
                                snapped.d_left, snapped.d_right, snapped.z)  # type: ignore[arg-type]
@@ -299,6 +299,17 @@ class Controller:
         mem.last_replan_cost = float(doc["totals"]["cost"])
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
+
+    def _in_range(self, s: GraspState, res: float) -> GraspState:
+        """`s` with d_left and d_right kept inside the hand's range by at least half a grid
+        step, so the snap cannot push them out: a pad measured a fraction of a millimetre
+        past its limit is at its limit, not an infeasible start."""
+        lo, hi = self.hand.d_min + res / 2, self.hand.d_max - res / 2
+
+        def clamp(d: float) -> float:
+            return d if lo <= d <= hi or lo > hi else min(max(d, lo), hi)
+
+        return GraspState(s.grasp, clamp(s.d_left), clamp(s.d_right), s.z)
 
     def _resolutions_for(self, est: Estimate, tol: float) -> list[float]:
         """The resolutions to re-plan at, in turn: from the coarsest whose lattice snaps the
