@@ -122,3 +122,13 @@ def test_no_progress_keeps_the_current_plan(plan_doc: dict[str, Any]) -> None:
     assert second.record["kept_plan"] == "no progress since the last re-plan"
     assert ctl.memory.steps == plan_after_first
     assert second.step is not None and second.step["primitive"] == plan_after_first[1]["primitive"]
+
+
+def test_a_face_slid_behind_the_joint_is_a_state(plan_doc: dict[str, Any]) -> None:
+    """d < 0 (the proximal edge behind the finger's joint) is measured in the twin under
+    stress noise: a state to plan from (the pad held at the hand's range), not bad input."""
+    m = measured_from(plan_doc, plan_doc["start"])
+    m["fingers"]["left"]["d"] = -0.002
+    d = Controller.from_plan(plan_doc).next(m)
+    assert d.record["estimate"]["state"]["d_left"] == -0.002
+    assert d.record["replanned"] is True

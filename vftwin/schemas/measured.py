@@ -12,7 +12,7 @@ from typing import Annotated
 
 from pydantic import Field
 
-from vftwin.schemas.base import Label, NonNegMetres, Point2, Point3, Record, integer, number
+from vftwin.schemas.base import Label, Point2, Point3, Record, integer, number
 
 Newtons = number("N", lo=0.0, hi=1e6)
 TiltDeg = number("deg", lo=0.0, hi=180.0)
@@ -25,7 +25,8 @@ class MeasuredFinger(Record):
     normal_force: Newtons
     n_points: integer(lo=0)  # type: ignore[valid-type]
     theta: number("rad", lo=-2 * math.pi, hi=2 * math.pi)  # type: ignore[valid-type]
-    d: NonNegMetres | None = None
+    # signed: a face whose proximal edge slid behind the finger's joint has d < 0
+    d: number("m", lo=-10.0, hi=10.0) | None = None  # type: ignore[valid-type]
     z: number("m", lo=-10.0, hi=10.0) | None = None  # type: ignore[valid-type]
     tilt_deg: TiltDeg | None = None
     points: list[Point2] | None = Field(None, description="contact points, face frame, m")
