@@ -56,7 +56,7 @@ class ControlSettings:
     strategy: str = "astar"
     heuristic: str = "unfold"
     weight: float = 1.0
-    time_limit_s: float = 20.0  # per re-plan attempt
+    time_limit_s: float = 5.0  # per re-plan attempt (a plan in the loop is fast or none)
     node_budget: int = 500_000
 
     def __post_init__(self) -> None:
