@@ -140,6 +140,9 @@ def markdown(summary: dict[str, Any]) -> str:
         "",
         f"Noise: {noise.get('description') or '(no description)'}",
         "",
+        *(["Closed loop: every trial re-planned from the measured state after each primitive "
+           "(vftwin/control); its steps are the controller's, not the plan's.", ""]
+          if st.get("loop") == "closed" else []),
         f"Code: {_code(st.get('code') or {})}",
         "",
         f"Interactive view: `vftwin view DIR` writes [{VIEW_FILE}]({VIEW_FILE}) in this folder "
