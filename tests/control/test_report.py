@@ -31,5 +31,6 @@ def test_side_by_side_and_recovery(tmp_path: Any) -> None:
     assert doc["open"]["cost_executed"]["mean"] == 5.0  # the plan's first two steps
     assert doc["closed"]["cost_executed"]["mean"] == 7.0
     assert doc["closed"]["planning_time_s"] == {"median": 0.5, "max": 1.5, "total": 2.5}
+    assert doc["closed"]["planning_per_sim_time"] == {"median": 0.05, "max": 0.15}
     md = markdown(doc)
     assert "| failure rate (95 % interval) | 1/3" in md and "2.7 mm" in md

@@ -66,6 +66,9 @@ def loop_stats(records: list[dict[str, Any]], plans: dict[str, Any] | None = Non
     ctl = [r.get("control") or {} for r in ok]
     plan_t = [float(c["planning_time_s"]) for c in ctl if c.get("planning_time_s") is not None]
     sim_t = [float(r["sim_time_s"]) for r in ok if r.get("control") and r.get("sim_time_s")]
+    frac = [float(r["control"]["planning_time_s"]) / float(r["sim_time_s"]) for r in ok
+            if r.get("control") and r.get("sim_time_s")
+            and r["control"].get("planning_time_s") is not None]
     return {
         "trials": len(records), "completed": n, "errors": len(records) - n, "failures": k,
         "failure_rate": k / n if n else None, "failure_ci95": [lo, hi] if n else None,
@@ -82,6 +85,7 @@ def loop_stats(records: list[dict[str, Any]], plans: dict[str, Any] | None = Non
         "planning_time_s": {"median": _median(plan_t), "max": max(plan_t) if plan_t else None,
                             "total": sum(plan_t)},
         "sim_time_s": {"median": _median(sim_t)},
+        "planning_per_sim_time": {"median": _median(frac), "max": max(frac) if frac else None},
     }
 
 
@@ -171,6 +175,9 @@ def markdown(doc: dict[str, Any]) -> str:
          f"{_num(c['planning_time_s']['median'], '{:.3f}')} / "
          f"{_num(c['planning_time_s']['max'], '{:.3f}')}"),
         ("simulated time per trial, s (median)", "–", _num(c["sim_time_s"]["median"], "{:.1f}")),
+        ("re-planning time / simulated time per trial (median / worst)", "–",
+         f"{_num(c['planning_per_sim_time']['median'], '{:.4f}')} / "
+         f"{_num(c['planning_per_sim_time']['max'], '{:.3f}')}"),
     ]
     rec = doc["recovery"]
     ref = doc["references"]
