@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -36,6 +36,25 @@ from vftwin.twin.world import TABLE_CENTRE_XY, World
 HAND_XY = (TABLE_CENTRE_XY[0] - 0.1, 0.0)  # m: where the palm centre grasps, world frame
 
 Progress = Callable[[int, int, str], None]
+
+
+class StepSource(Protocol):
+    """Where a trial's steps come from: given the state measured now (the measured-state
+    format, docs/formats.md), the next plan step to execute, or None to stop. The open-loop
+    plan is one source (`PlanSteps`); the re-planning controller (vftwin/control) another.
+    Called inside the trial: the world is paused, not torn down, while the source thinks."""
+
+    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None: ...
+
+
+class PlanSteps:
+    """The plan's own steps, in order, whatever is measured (open loop)."""
+
+    def __init__(self, plan: dict[str, Any]) -> None:
+        self._steps = iter(plan["steps"])
+
+    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None:
+        return next(self._steps, None)
 
 
 def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: Hand, params: TwinParams
@@ -101,8 +120,9 @@ def _place(obj: ObjectModel, plan: dict[str, Any], hand: Hand, tp: TwinParams
 
 
 def _execute(ex: Execution, plan: dict[str, Any], hand: Hand, goals: list[str],
-             grasp: tuple[Pose, bool], progress: Progress | None) -> _Run:
-    """Take the start grasp, then run the steps until the last or a drop, measuring each."""
+             grasp: tuple[Pose, bool], progress: Progress | None, source: StepSource) -> _Run:
+    """Take the start grasp, then run the steps `source` gives until it stops or the object
+    drops, measuring after each."""
     world, obj, run = ex.world, ex.world.obj, _Run()
     n = len(plan["steps"])
     if progress:
@@ -115,7 +135,13 @@ def _execute(ex: Execution, plan: dict[str, Any], hand: Hand, goals: list[str],
     run.start = measure.compare(obj, hand, plan["start"], meas, goals)
     run.start["measured"] = meas.public()
     run.measured(meas, -1)
-    for i, step in enumerate(plan["steps"] if not run.dropped else []):
+    i = -1
+    while not run.dropped:
+        step = source.next_step(meas.public())
+        if step is None:
+            break
+        i += 1
+        n = max(n, i + 1)
         if progress:
             progress(i + 1, n, str(step.get("primitive")))
         t0 = world.time_s
@@ -135,9 +161,11 @@ def _execute(ex: Execution, plan: dict[str, Any], hand: Hand, goals: list[str],
 def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int = 0,
               params: dict[str, Any] | None = None, gui: bool = False,
               progress: Progress | None = None,
-              recorder: Any | None = None) -> dict[str, Any]:
+              recorder: Any | None = None,
+              steps: StepSource | None = None) -> dict[str, Any]:
     """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready,
-    schema vftwin-trial/1: vftwin.schemas.trial.TrialResult).
+    schema vftwin-trial/1: vftwin.schemas.trial.TrialResult). `steps`: where the steps come
+    from after the start grasp (default: the plan's own, open loop; vftwin/control re-plans).
 
     A plan given as a dict is checked here; a `PlanFile` record has been checked already."""
     if isinstance(plan, PlanFile):
@@ -161,7 +189,8 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
         if recorder is not None:
             recorder.attach(world)
         ex = Execution(world, plan)
-        run = _execute(ex, plan, hand, goals, (hand_pose, handover), progress)
+        run = _execute(ex, plan, hand, goals, (hand_pose, handover), progress,
+                       steps if steps is not None else PlanSteps(plan))
         if recorder is not None:
             recorder.finish(world, plan, run.last)
     finally:
