@@ -18,8 +18,8 @@ def measured_from(plan: dict[str, Any], snap: dict[str, Any], dd: float = 0.0
                   ) -> dict[str, Any]:
     """The measured state a perfect sensor reports at the predicted snapshot `snap`, with
     both fingers' d shifted by `dd` (m)."""
-    from vftwin.model.objects import object_from_spec
     from vftwin.model.hand import Hand
+    from vftwin.model.objects import object_from_spec
     from vftwin.twin.grasp_frames import object_in_hand
 
     obj = object_from_spec(plan["object_spec"])

@@ -64,9 +64,11 @@ def next_step(
         raise InputError("give a TASK or --plan (one of them)")
     doc = None
     if plan is not None:
-        from vftwin.planner.planfile import load_plan
+        from vftwin.storage import read_json
+        from vftwin.twin.plan_check import check_plan
 
-        doc = load_plan(plan)
+        doc = check_plan(read_json(plan, "plan"), str(plan)).model_dump(
+            mode="json", by_alias=True, exclude_unset=True)
     res = float((doc or {}).get("resolution") or 0.005)
     settings = ControlSettings(position_m=threshold_mm * 1e-3,
                                angle_rad=math.radians(threshold_deg), max_steps=max_steps,
