@@ -8,6 +8,7 @@ import tempfile
 os.environ["VFTWIN_PLUGINS"] = "none"
 # Objects the tests create never land in the real per-user data folder.
 os.environ["VFTWIN_DATA_DIR"] = tempfile.mkdtemp(prefix="vftwin-test-data-")
+os.environ["VFTWIN_CACHE_DIR"] = tempfile.mkdtemp(prefix="vftwin-test-cache-")  # planner disk cache
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest  # noqa: E402

@@ -46,3 +46,10 @@ def untuned_catalog(tmp_path_factory) -> Path:
     ):
         _write(cat, _with_tasks(spec))
     return cat
+
+
+@pytest.fixture(autouse=True)
+def _empty_disk_cache(tmp_path_factory, monkeypatch):
+    """Each planner test starts with an empty disk cache of its own (what it reuses is
+    what it built itself)."""
+    monkeypatch.setenv("VFTWIN_CACHE_DIR", str(tmp_path_factory.mktemp("cache")))

@@ -19,6 +19,7 @@ from vftwin.cli.app import (
     stderr,
     stdout,
 )
+from vftwin.planner import disk_cache
 from vftwin.planner.api import DEFAULT_TASK, plan
 from vftwin.storage import atomic_write_json
 
@@ -71,6 +72,10 @@ def plan_cmd(
     ] = None,
     catalog_dirs: CatalogOpt = None,
     as_json: JsonOpt = False,
+    no_cache: Annotated[
+        bool, typer.Option("--no-cache", help="neither read nor write the planner's disk cache "
+                           "(also VFTWIN_CACHE=off)")
+    ] = False,
 ) -> None:
     """Plan a task: the cheapest sequence of primitives moving both contacts into goal regions.
 
@@ -78,6 +83,7 @@ def plan_cmd(
     the task has no plan; a plan file written with -o then says so (status infeasible) and
     `vftwin simulate` refuses it with exit 3.
     """
+    disk_cache.switch_off(no_cache)
     if search == "weighted-astar" and weight == 1.0 and heuristic == "paper":
         weight = 100.0  # the authors' f = g + 100 h
     doc = plan(

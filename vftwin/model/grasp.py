@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 
 import numpy as np
+import shapely
 from shapely import Polygon, box
 from shapely.affinity import affine_transform
 
@@ -36,6 +37,21 @@ SIN_TOL = math.sin(FACE_ANGLE_TOL)
 COS_TOL = math.cos(FACE_ANGLE_TOL)
 
 
+def memo(data: dict, fn: Callable, on_miss: Callable[[], None] | None = None) -> Callable:
+    """`fn` cached in `data` (plain data, so it can be pickled to the disk cache:
+    vftwin/planner/disk_cache.py) behind a C-speed lru_cache for the hits."""
+
+    def fill(*k):
+        v = data.get(k, MISSING)
+        if v is MISSING:
+            v = data[k] = fn(*k)
+            if on_miss is not None:
+                on_miss()
+        return v
+
+    return lru_cache(maxsize=None)(fill)
+
+
 def rnd(x: float) -> float:
     return round(float(x), ND) + 0.0
 
@@ -49,6 +65,9 @@ class GraspState:
 
     def d(self, side: str) -> float:
         return self.d_left if side == LEFT else self.d_right
+
+    def __reduce__(self) -> tuple:  # pickled as its four values (the disk cache holds many)
+        return GraspState, (self.grasp, self.d_left, self.d_right, self.z)
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,11 +156,48 @@ class GraspSpace:
         self._by_face: dict[str, list[int]] = {}
         self._angles: dict[tuple, tuple[float, float] | None] = {}
         self._proximal: dict[tuple[int, str], float] = {}
-        self.contact = lru_cache(maxsize=None)(self._contact)
-        self.rotation = lru_cache(maxsize=None)(self._rotation)
-        self.pivoted = lru_cache(maxsize=None)(self._pivoted)
         self._pivot_consts: dict[int, tuple | None] = {}
         self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
+        self._tables: dict[str, dict] = {"contact": {}, "rotation": {}, "pivoted": {}}
+        self._memos()
+
+    def _memos(self) -> None:
+        self.misses = 0  # table entries computed since this space was made or loaded
+        t = self._tables
+        self.contact = memo(t["contact"], self._contact, self._missed)
+        self.rotation = memo(t["rotation"], self._rotation, self._missed)
+        self.pivoted = memo(t["pivoted"], self._pivoted, self._missed)
+
+    def _missed(self) -> None:
+        self.misses += 1
+
+    def __getstate__(self) -> dict:
+        """Everything but the lru_cache wrappers (rebuilt from the tables on loading); the
+        contact regions compactly: boxes as their four numbers, polygons as WKB."""
+        st = {k: v for k, v in self.__dict__.items()
+              if k not in ("contact", "rotation", "pivoted", "misses", "_tables")}
+        contacts = self._tables["contact"]
+        polys = [k for k, c in contacts.items() if c.st_box is None]
+        st["_tables"] = {
+            **{n: t for n, t in self._tables.items() if n != "contact"},
+            "contact_boxes": {k: (c.face, c.area, c.st_box) for k, c in contacts.items()
+                              if c.st_box is not None},
+            "contact_polys": (polys, [(contacts[k].face, contacts[k].area) for k in polys],
+                              shapely.to_wkb([contacts[k].polygon for k in polys])),
+        }
+        return st
+
+    def __setstate__(self, state: dict) -> None:
+        t = state["_tables"]
+        contact: dict = {}
+        for k, (face, area, b) in t.pop("contact_boxes").items():
+            contact[k] = Contact(face, area, st_box=b, make=partial(self._box_poly, k[0], k[1], b))
+        keys, fa, wkb = t.pop("contact_polys")
+        for k, (face, area), poly in zip(keys, fa, shapely.from_wkb(wkb), strict=True):
+            contact[k] = Contact(face, area, poly)
+        t["contact"] = contact
+        self.__dict__.update(state)
+        self._memos()
 
     # -- grasps ---------------------------------------------------------------------------
     def grasp_id(self, left_face: str, distal: np.ndarray | tuple) -> int:
@@ -293,7 +349,7 @@ class GraspSpace:
             if ds <= 1e-12 or dt <= 1e-12:
                 return Contact(g.face(side), 0.0, Polygon(), st_box=None)
             return Contact(
-                g.face(side), ds * dt, st_box=b, make=lambda: self._face_poly(gid, side, box(*b))
+                g.face(side), ds * dt, st_box=b, make=partial(self._box_poly, gid, side, b)
             )
         poly = self.pad_polygon(gid, side, d, z).intersection(face.polygon)
         if not isinstance(poly, Polygon):
@@ -303,6 +359,9 @@ class GraspSpace:
             if not poly.is_empty and not poly.exterior.is_ccw:
                 poly = Polygon(list(poly.exterior.coords)[::-1])
         return Contact(g.face(side), float(poly.area), poly)
+
+    def _box_poly(self, gid: int, side: str, b: tuple[float, float, float, float]) -> Polygon:
+        return self._face_poly(gid, side, box(*b))
 
     def _face_poly(self, gid: int, side: str, st_poly: Polygon) -> Polygon:
         """An (s, t) polygon on a contacted face, in that face's frame, counter-clockwise."""

@@ -87,11 +87,9 @@ def _solve(
     reused = list(problem.reused)
     try:
         if getattr(heur, "reusable", False):
-            hfn, again = reuse.HEURISTICS.get_or_make(
-                (heuristic, problem.reuse_key), lambda: heur.make(problem)
-            )
+            hfn, again = reuse.heuristic(heuristic, problem, lambda: heur.make(problem))
             if again:
-                reused.append(f"heuristic:{heuristic}")
+                reused.append(again)
         else:
             hfn = heur.make(problem)
     except Exception as e:
@@ -100,6 +98,10 @@ def _solve(
         raise PluginError(f"heuristic {heuristic!r} raised while preparing: {e}") from e
     r = best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
     r.stats["reused"] = reused
+    if problem.space.misses or not any(x.startswith("heuristic:") for x in reused):
+        t = time.perf_counter()  # for later processes, after this plan: not in time_s
+        if reuse.save(problem.obj, problem.hand):
+            r.stats["cache_write_s"] = round(time.perf_counter() - t, 6)
     return r
 
 

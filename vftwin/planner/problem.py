@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 from vftwin.errors import InfeasibleError, InputError, PluginError
-from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspState
+from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspState, memo
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.model.lattice import Lattice
@@ -40,7 +39,7 @@ class Problem:
         from vftwin.planner import reuse
 
         self.space, space_reused = reuse.grasp_space(self.obj, self.hand)
-        self.reused: list[str] = ["grasp_space"] if space_reused else []
+        self.reused: list[str] = [space_reused] if space_reused else []
         # cost of one step of each family, in the reference's units: slides and moves are
         # priced per distance (MODEL.md §4: a slide step costs its resolution)
         self.step_costs = family_costs(self.primitives, self.resolution, self.costs)
@@ -54,13 +53,13 @@ class Problem:
             a for c in self.constraints for a in getattr(c, "ends_plan", ())
         )
         key = (reuse.object_key(self.obj), reuse.hand_key(self.hand), reuse.goals_key(self.goals))
-        tables, tables_reused = reuse.TASK_TABLES.get_or_make(
-            key, lambda: {"overlap": lru_cache(maxsize=None)(self._overlap), "goal_boxes": {}}
-        )
+        tables, tables_reused = reuse.task_tables(key)
+        if "overlap" not in tables:  # new, or loaded from the disk cache (plain data only)
+            tables["overlap"] = memo(tables["overlap_data"], self._overlap)
         self.overlap = tables["overlap"]
         self._goal_boxes: dict[tuple[int, str], list | None] = tables["goal_boxes"]
         if tables_reused:
-            self.reused.append("goal_tables")
+            self.reused.append(tables_reused)
         self._tables_key = key
 
     @property

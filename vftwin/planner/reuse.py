@@ -11,6 +11,11 @@ and the model is built once per process and shared, keyed by content (not by nam
 Each table is a bounded LRU, so a benchmark over hundreds of objects does not grow without
 limit. A plan says what it reused in `stats["reused"]`; `time_s` counts everything else.
 Changing a file changes its content key, so a cache can never serve a stale object or hand.
+
+The grasp space, goal tables and heuristic tables of an (object, hand) are also kept on disk
+(vftwin/planner/disk_cache.py): loaded the first time a process meets the object, written
+after a plan that built something new. What came from disk is named with a ":disk" suffix in
+`stats["reused"]` ("grasp_space:disk", "goal_tables:disk", "heuristic:unfold:disk").
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import json
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy.ma  # noqa: F401  (np.unique imports it on first use: start-up, not planning)
 
@@ -28,7 +33,11 @@ from vftwin.model.catalog import Catalog, check_name
 from vftwin.model.grasp import GraspSpace
 from vftwin.model.hand import HANDS_DIR, Hand, load_hand
 from vftwin.model.objects import ObjectModel, Region, Task, load_object_file
+from vftwin.planner import disk_cache
 from vftwin.storage import max_file_bytes
+
+if TYPE_CHECKING:
+    from vftwin.planner.problem import Problem
 
 T = TypeVar("T")
 
@@ -50,6 +59,18 @@ class LRU:
             self.data.popitem(last=False)
         return v, False
 
+    def get(self, key: Hashable) -> Any | None:
+        if key in self.data:
+            self.data.move_to_end(key)
+            return self.data[key]
+        return None
+
+    def put(self, key: Hashable, v: Any) -> None:
+        self.data[key] = v
+        self.data.move_to_end(key)
+        if len(self.data) > self.size:
+            self.data.popitem(last=False)
+
     def clear(self) -> None:
         self.data.clear()
 
@@ -59,6 +80,9 @@ HANDS = LRU(8)
 SPACES = LRU(16)
 TASK_TABLES = LRU(32)
 HEURISTICS = LRU(16)
+disk_cache.model_version()  # the model's source read once, at start-up (never timed)
+DISK_HEURISTICS = LRU(64)  # heuristic key -> its pickled tables, read from disk, not yet used
+FROM_DISK: set[Hashable] = set()  # TASK_TABLES keys read from disk and not yet used
 
 
 def _digest(x: Any) -> str:
@@ -84,8 +108,109 @@ def goals_key(goals: list[Region]) -> str:
     return _digest([(g.name, g.face, list(g.polygon.exterior.coords)) for g in goals])
 
 
-def grasp_space(obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, bool]:
-    return SPACES.get_or_make((object_key(obj), hand_key(hand)), lambda: GraspSpace(obj, hand))
+def grasp_space(obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, str | None]:
+    """The grasp space of (object, hand) and where it came from: "grasp_space" (memory),
+    "grasp_space:disk" or None (built now)."""
+    k = (object_key(obj), hand_key(hand))
+    space = SPACES.get(k)
+    if space is not None:
+        return space, "grasp_space"
+    space, label = _from_disk(obj, hand, k), "grasp_space:disk"
+    if space is None:
+        space, label = GraspSpace(obj, hand), None
+    SPACES.put(k, space)
+    return space, label
+
+
+def task_tables(key: tuple) -> tuple[dict, str | None]:
+    """A task's goal tables (plain data: `overlap_data`, `goal_boxes`) and where they came
+    from; the Problem adds its `overlap` function over them."""
+    t = TASK_TABLES.get(key)
+    if t is None:
+        t = {"overlap_data": {}, "goal_boxes": {}}
+        TASK_TABLES.put(key, t)
+        return t, None
+    if key in FROM_DISK:
+        FROM_DISK.discard(key)
+        return t, "goal_tables:disk"
+    return t, "goal_tables"
+
+
+def heuristic(name: str, problem: Problem, make: Callable[[], T]) -> tuple[T, str | None]:
+    """A reusable heuristic's prepared function for this problem's reuse_key, and where it
+    came from: "heuristic:NAME", "heuristic:NAME:disk" or None (made now)."""
+    k = (name, problem.reuse_key)
+    h = HEURISTICS.get(k)
+    if h is not None:
+        return h, f"heuristic:{name}"
+    blob = DISK_HEURISTICS.data.pop(k, None)
+    if blob is not None:
+        try:
+            h = disk_cache.loads(blob, {"problem": problem, "obj": problem.obj,
+                                        "hand": problem.hand, "space": problem.space})
+        except Exception:  # a corrupt entry: rebuilt
+            h = None
+        if h is not None:
+            HEURISTICS.put(k, h)
+            return h, f"heuristic:{name}:disk"
+    h = make()
+    HEURISTICS.put(k, h)
+    return h, None
+
+
+def _refs() -> dict[type, str]:
+    from vftwin.planner.problem import Problem
+
+    return {ObjectModel: "obj", Hand: "hand", Problem: "problem", GraspSpace: "space"}
+
+
+def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace | None:
+    if not disk_cache.enabled():
+        return None
+    b = disk_cache.read(disk_cache.file_key(*k), {"obj": obj, "hand": hand})
+    try:
+        space = b["space"]  # type: ignore[index]
+        tables, heuristics = dict(b["tables"]), dict(b["heuristics"])  # type: ignore[index]
+        if not isinstance(space, GraspSpace) or space.obj is not obj:
+            return None
+    except Exception:  # not a bundle of ours: ignored (and overwritten after the plan)
+        return None
+    for tk, t in tables.items():
+        if tk[:2] == k and tk not in TASK_TABLES.data:
+            TASK_TABLES.put(tk, t)
+            FROM_DISK.add(tk)
+    for hk, blob in heuristics.items():
+        DISK_HEURISTICS.put(hk, blob)
+    return space
+
+
+def save(obj: ObjectModel, hand: Hand) -> int:
+    """Write the disk cache file of (object, hand): its grasp space and every goal and
+    heuristic table this process holds for it. Returns the bytes written (0: none)."""
+    if not disk_cache.enabled():
+        return 0
+    k = (object_key(obj), hand_key(hand))
+    space = SPACES.get(k)
+    if space is None:
+        return 0
+    refs = _refs()
+    heur: dict[Hashable, bytes] = {
+        hk: blob for hk, blob in DISK_HEURISTICS.data.items() if hk[1][:2] == k  # type: ignore[index]
+    }
+    for hk, h in HEURISTICS.data.items():
+        if hk[1][:2] != k or getattr(getattr(h, "p", None), "space", space) is not space:
+            continue
+        try:
+            heur[hk] = disk_cache.dumps(h, refs)
+        except Exception:  # e.g. a closure: that heuristic is not cached on disk
+            continue
+    tables = {tk: {"overlap_data": t["overlap_data"], "goal_boxes": t["goal_boxes"]}
+              for tk, t in TASK_TABLES.data.items() if tk[:2] == k}
+    n = disk_cache.write(disk_cache.file_key(*k),
+                         {"space": space, "tables": tables, "heuristics": heur},
+                         {ObjectModel: "obj", Hand: "hand"})
+    space.misses = 0
+    return n
 
 
 def catalog_task(
@@ -126,6 +251,8 @@ def hand(name_or_path: str = "reference") -> tuple[Hand, bool]:
 
 
 def clear() -> None:
-    """Forget everything (tests, benchmarks of cold planning)."""
-    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS):
+    """Forget everything in memory (tests, benchmarks of cold planning); the disk cache
+    stays (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
+    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, DISK_HEURISTICS):
         c.clear()
+    FROM_DISK.clear()
