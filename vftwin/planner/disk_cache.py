@@ -180,9 +180,10 @@ def write(key: str, bundle: Any, refs: dict[type, str]) -> int:
         data = MAGIC + key.encode() + b"\n" + dumps(bundle, refs)
     except Exception:  # something a plugin made cannot be pickled: not cached
         return 0
-    if len(data) > max_bytes():
-        return 0
     try:
+        if len(data) > max_bytes():
+            prune()
+            return 0
         atomic_write_bytes(path_of(key), data)
         prune()
     except OSError:  # a read-only or full disk: the cache is optional

@@ -1,0 +1,168 @@
+"""The planner's disk cache (vftwin/planner/disk_cache.py): a hit plans exactly what a cold
+plan does, a changed object or hand is not served, corrupt files are rebuilt, writers racing
+leave a whole file, the folder stays bounded, and it can be switched off."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vftwin.model.catalog import Catalog
+from vftwin.planner import disk_cache, reuse
+from vftwin.planner.api import plan
+
+ROOT = Path(__file__).resolve().parents[2]
+TASKS = Catalog().task_ids()
+DISK = {"grasp_space:disk", "goal_tables:disk", "heuristic:unfold:disk"}
+
+
+def _plan_of(doc: dict) -> dict:
+    """What a plan says (everything but its statistics)."""
+    return {k: v for k, v in doc.items() if k != "stats"}
+
+
+def _files() -> list[Path]:
+    return sorted(disk_cache.folder().glob(f"*{disk_cache.SUFFIX}"))
+
+
+def _fresh(task: str, **kw) -> dict:
+    reuse.clear()  # a new process: nothing in memory
+    return plan(task, **kw)
+
+
+def test_a_disk_hit_plans_exactly_what_a_cold_plan_does_for_every_paper_task():
+    cold = {t: _fresh(t) for t in TASKS}  # writes the cache as it goes
+    assert _files(), "nothing was written to the disk cache"
+    assert all(not (DISK & set(d["stats"]["reused"])) for t, d in cold.items()
+               if t.endswith("/1")), "the first task of an object found a cache already"
+    for t in TASKS:
+        hit = _fresh(t)
+        assert DISK <= set(hit["stats"]["reused"]), (t, hit["stats"]["reused"])
+        assert _plan_of(hit) == _plan_of(cold[t]), t
+        assert hit["stats"]["expanded"] == cold[t]["stats"]["expanded"], t
+
+
+def _catalog_copy(tmp_path: Path, name: str = "square_prism") -> Path:
+    cat = tmp_path / "catalog"
+    src = Catalog().locate(name)
+    assert src is not None
+    shutil.copytree(src.parent, cat / name)
+    return cat
+
+
+def test_a_changed_region_or_hand_is_not_served_from_the_cache(tmp_path):
+    cat = _catalog_copy(tmp_path)
+    task = "square_prism/1"
+    _fresh(task, catalog_dirs=[cat])
+    assert DISK <= set(_fresh(task, catalog_dirs=[cat])["stats"]["reused"])
+    # one goal region of the task shrunk by 1 mm: its goal and heuristic tables are stale
+    f = cat / "square_prism" / "object.json"
+    spec = json.loads(f.read_text())
+    goal = spec["tasks"]["1"]["goals"][0]
+    poly = spec["regions"][goal]["polygon"]
+    spec["regions"][goal]["polygon"] = [[x * 0.95, y * 0.95] for x, y in poly]
+    f.write_text(json.dumps(spec))
+    changed = _fresh(task, catalog_dirs=[cat])
+    assert "goal_tables:disk" not in changed["stats"]["reused"]
+    assert "heuristic:unfold:disk" not in changed["stats"]["reused"]
+    disk_cache.switch_off()
+    try:
+        assert _plan_of(changed) == _plan_of(_fresh(task, catalog_dirs=[cat]))
+    finally:
+        disk_cache.switch_off(False)
+    # another hand (fingers 1 mm longer): nothing of the reference hand's is served
+    hand = json.loads((reuse.HANDS_DIR / "reference.json").read_text())
+    hand["finger_length"] += 0.001
+    hf = tmp_path / "longer.json"
+    hf.write_text(json.dumps(hand))
+    other = _fresh(task, catalog_dirs=[cat], hand=str(hf))
+    assert not (DISK & set(other["stats"]["reused"]))
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "empty"])
+def test_a_corrupt_cache_file_is_ignored_and_rebuilt(damage):
+    task = "hexagonal_prism_short/2"
+    cold = _fresh(task)
+    (f,) = _files()
+    data = f.read_bytes()
+    f.write_bytes({"garbage": os.urandom(2000), "truncated": data[: len(data) // 2],
+                   "empty": b""}[damage])
+    again = _fresh(task)  # no error, nothing from disk, the same plan
+    assert not (DISK & set(again["stats"]["reused"]))
+    assert _plan_of(again) == _plan_of(cold)
+    assert DISK <= set(_fresh(task)["stats"]["reused"])  # rebuilt: served again
+
+
+def test_two_processes_writing_at_once_leave_a_whole_file():
+    code = ("import os; os.environ['VFTWIN_PLUGINS'] = 'none'\n"
+            "from vftwin.planner.api import plan\n"
+            "for t in ['rectangular_prism_small/1', 'rectangular_prism_small/2']: plan(t)\n")
+    env = {**os.environ, "VFTWIN_CACHE_DIR": str(disk_cache.folder())}
+    procs = [subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, env=env)
+             for _ in range(2)]
+    assert [p.wait(timeout=120) for p in procs] == [0, 0]
+    assert len(_files()) == 1 and not list(disk_cache.folder().glob(".*.tmp"))
+    for t in ("rectangular_prism_small/1", "rectangular_prism_small/2"):
+        assert DISK <= set(_fresh(t)["stats"]["reused"]), t
+
+
+def test_the_folder_is_bounded(monkeypatch):
+    """Past VFTWIN_CACHE_MAX_MB the least recently used files go first."""
+    import time
+
+    order = ("square_prism/1", "hexagonal_prism_tall/1", "rectangular_prism_curved/1")
+    made = []
+    for t in order:
+        before = set(_files())
+        _fresh(t)
+        (new,) = set(_files()) - before
+        made.append(new)
+        time.sleep(0.02)  # distinct modification times
+    limit = int(1.5 * max(f.stat().st_size for f in made))
+    monkeypatch.setenv(disk_cache.ENV_MAX_MB, str(limit / 1e6))
+    _fresh("rectangular_prism_small/1")
+    left = _files()
+    assert sum(f.stat().st_size for f in left) <= limit
+    assert made[0] not in left and len(left) < 4  # the oldest went first
+    assert max(left, key=lambda f: f.stat().st_mtime) not in made  # the newest stays
+
+
+def test_switched_off_by_the_environment_and_by_plan_no_cache(monkeypatch, tmp_path):
+    monkeypatch.setenv(disk_cache.ENV_SWITCH, "off")
+    _fresh("rectangular_prism_small/1")
+    assert not _files()
+    monkeypatch.delenv(disk_cache.ENV_SWITCH)
+    from typer.testing import CliRunner
+
+    from vftwin.cli.main import app
+
+    try:
+        r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--no-cache", "--json"])
+        assert r.exit_code == 0, r.output
+        assert not _files()
+        r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--json"])
+        assert r.exit_code == 0, r.output
+        assert len(_files()) == 1
+    finally:
+        disk_cache.switch_off(False)
+
+
+def test_the_key_follows_the_model_code():
+    """An upgrade (another version or source of a model module) keys other files."""
+    v = disk_cache.model_version()
+    assert disk_cache.file_key("o", "h") != disk_cache.file_key("o2", "h")
+    disk_cache.model_version.cache_clear()
+    try:
+        orig = disk_cache.MODEL_MODULES
+        disk_cache.MODEL_MODULES = orig[:-1]
+        assert disk_cache.model_version() != v
+    finally:
+        disk_cache.MODEL_MODULES = orig
+        disk_cache.model_version.cache_clear()
+    assert disk_cache.model_version() == v
