@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
+from shapely import Polygon
+from shapely.geometry.polygon import orient
 
 from vftwin.planner.api import make_problem
 from vftwin.planner.exact import exact_costs_to_go
@@ -75,3 +78,63 @@ def test_unfold_is_admissible_on_untuned_objects(untuned_catalog, tid, d_range):
         finite += math.isfinite(cost)
     assert finite > 100
     assert h(p.start, None, None) > 0
+
+
+# Faces that are not rectangles: an octagonal prism (side 30 mm, 40 mm long) grasped on its two
+# octagonal end faces (parallel, opposite), so the contact and the goal test are polygon
+# clippings and unfold bounds the pads' height by the lattice heights at which the band every
+# d shares fits the goal (_strip_intervals), not by the rectangle formula. Goals: the end
+# faces' parts above y = 5 mm (three moves up, from on- and off-lattice starts) or the side
+# faces one rotation away.
+Y = np.array([0.0, 1.0, 0.0])
+
+
+def _above(obj, face: str, y: float) -> list[list[float]]:
+    """The part of a face above height y (along Y), in the face frame."""
+    f = obj.faces[face]
+    u = np.cross(Y, f.normal)
+    u /= np.linalg.norm(u)
+    c = f.centroid
+    corners = [c + s * u + (t - c @ Y) * Y for s, t in ((-1, y), (1, y), (1, 1), (-1, 1))]
+    clip = Polygon(f.to_2d(np.array(corners)))
+    part = f.polygon.intersection(orient(clip))
+    return [[round(float(x), 9), round(float(v), 9)] for x, v in part.exterior.coords[:-1]]
+
+
+@pytest.fixture(scope="module")
+def octagon_ends():
+    from vftwin.model.objects import object_from_spec
+    from vftwin.planner import bench_objects as bo
+
+    spec = bo.octagonal_prism_spec("octagon_ends", side=0.03, height=0.04)
+    obj = object_from_spec(spec)
+    upper = {f"up{f}": (f, _above(obj, f, 0.005)) for f in ("9", "10")}
+    sides = {f"side{f}": (f, _above(obj, f, -1.0)) for f in ("3", "7")}
+    left, distal = "9", np.array([-1.0, 0.0, 0.0])  # hand normal +Y: rotations reach 3 and 7
+    spec = bo.add_task(spec, "upper", left, distal, (0.1, 0.1), 0.005, upper)
+    spec = bo.add_task(spec, "upper_offgrid", left, distal, (0.0937, 0.1013), 0.0058, upper)
+    spec = bo.add_task(spec, "sides", left, distal, (0.1, 0.1), 0.0, sides)
+    return object_from_spec(spec)
+
+
+@pytest.mark.parametrize("task", ["upper", "upper_offgrid", "sides"])
+def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task):
+    from vftwin.model.hand import load_hand
+    from vftwin.planner.problem import build_problem
+
+    p = build_problem(octagon_ends, octagon_ends.tasks[task], load_hand())
+    g = p.space.grasps[p.start.grasp]
+    assert {g.left_face, g.right_face} == {"9", "10"}
+    assert all(p.space.face_st_box(p.start.grasp, side) is None for side in ("left", "right"))
+    exact = exact_costs_to_go(p, max_nodes=60_000)
+    h = registry().get("heuristic", "unfold").make(p)
+    finite = 0
+    for (state, _mem), cost in exact.items():
+        est = h(state, None, None)
+        assert est <= cost + 1e-9, (state, est, cost)
+        finite += math.isfinite(cost)
+    assert finite > 100
+    start = min(c for (s, _m), c in exact.items() if s == p.start)
+    assert 0 < h(p.start, None, None) <= start
+    if task != "sides":  # three moves up: the height bound on the octagon is exact here
+        assert h(p.start, None, None) == start == 3 * p.step_costs["move"]
