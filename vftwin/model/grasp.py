@@ -159,43 +159,60 @@ class GraspSpace:
         self._pivot_consts: dict[int, tuple | None] = {}
         self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
         self._tables: dict[str, dict] = {"contact": {}, "rotation": {}, "pivoted": {}}
+        self._disk_contact: dict[tuple, tuple] = {}
+        self._disk_pivoted: dict[tuple, tuple | None] = {}
         self._memos()
 
     def _memos(self) -> None:
         self.misses = 0  # table entries computed since this space was made or loaded
         t = self._tables
-        self.contact = memo(t["contact"], self._contact, self._missed)
+        self.contact = memo(t["contact"], self._contact_or_disk, self._missed)
         self.rotation = memo(t["rotation"], self._rotation, self._missed)
-        self.pivoted = memo(t["pivoted"], self._pivoted, self._missed)
+        self.pivoted = memo(t["pivoted"], self._pivoted_or_disk, self._missed)
 
     def _missed(self) -> None:
         self.misses += 1
 
+    # the disk cache (vftwin/planner/disk_cache.py) stores contacts and pivots as plain
+    # tuples, turned back into objects when a plan first asks for them (most never are)
+    def _contact_or_disk(self, gid: int, side: str, d: float, z: float) -> Contact:
+        raw = self._disk_contact.pop((gid, side, d, z), None) if self._disk_contact else None
+        if raw is None:
+            return self._contact(gid, side, d, z)
+        face, area, b, wkb = raw
+        if b is not None:
+            return Contact(face, area, st_box=b, make=partial(self._box_poly, gid, side, b))
+        return Contact(face, area, shapely.from_wkb(wkb) if wkb is not None else Polygon())
+
+    def _pivoted_or_disk(self, s: GraspState) -> tuple[GraspState, float] | None:
+        k = (s.grasp, s.d_left, s.d_right, s.z)
+        if self._disk_pivoted and k in self._disk_pivoted:
+            raw = self._disk_pivoted.pop(k)
+            return None if raw is None else (GraspState(*raw[:4]), raw[4])
+        return self._pivoted(s)
+
     def __getstate__(self) -> dict:
-        """Everything but the lru_cache wrappers (rebuilt from the tables on loading); the
-        contact regions compactly: boxes as their four numbers, polygons as WKB."""
+        """Everything but the lru_cache wrappers (rebuilt on loading), contacts and pivots
+        as plain tuples (the entries loaded from disk and never used included)."""
         st = {k: v for k, v in self.__dict__.items()
-              if k not in ("contact", "rotation", "pivoted", "misses", "_tables")}
-        contacts = self._tables["contact"]
-        polys = [k for k, c in contacts.items() if c.st_box is None]
-        st["_tables"] = {
-            **{n: t for n, t in self._tables.items() if n != "contact"},
-            "contact_boxes": {k: (c.face, c.area, c.st_box) for k, c in contacts.items()
-                              if c.st_box is not None},
-            "contact_polys": (polys, [(contacts[k].face, contacts[k].area) for k in polys],
-                              shapely.to_wkb([contacts[k].polygon for k in polys])),
-        }
+              if k not in ("contact", "rotation", "pivoted", "misses", "_tables",
+                           "_disk_contact", "_disk_pivoted")}
+        contact = dict(self._disk_contact)
+        for k, c in self._tables["contact"].items():
+            if c.st_box is not None:
+                contact[k] = (c.face, c.area, c.st_box, None)
+            else:
+                poly = c.polygon
+                contact[k] = (c.face, c.area, None, None if poly.is_empty else poly.wkb)
+        pivoted = dict(self._disk_pivoted)
+        for (s,), r in self._tables["pivoted"].items():
+            pivoted[(s.grasp, s.d_left, s.d_right, s.z)] = (
+                None if r is None else (r[0].grasp, r[0].d_left, r[0].d_right, r[0].z, r[1]))
+        st["_tables"] = {"rotation": self._tables["rotation"], "contact": {}, "pivoted": {}}
+        st["_disk_contact"], st["_disk_pivoted"] = contact, pivoted
         return st
 
     def __setstate__(self, state: dict) -> None:
-        t = state["_tables"]
-        contact: dict = {}
-        for k, (face, area, b) in t.pop("contact_boxes").items():
-            contact[k] = Contact(face, area, st_box=b, make=partial(self._box_poly, k[0], k[1], b))
-        keys, fa, wkb = t.pop("contact_polys")
-        for k, (face, area), poly in zip(keys, fa, shapely.from_wkb(wkb), strict=True):
-            contact[k] = Contact(face, area, poly)
-        t["contact"] = contact
         self.__dict__.update(state)
         self._memos()
 

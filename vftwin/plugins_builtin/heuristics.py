@@ -143,6 +143,7 @@ class _UnfoldBound:
         self.slide_cache: dict[tuple, float] = {}
         self.d_iv_cache: dict[tuple, list[tuple[float, float]] | None] = {}
         self.h_cache: dict[GraspState, float] = {}
+        self.h_disk: dict[tuple, float] = {}  # read from the disk cache, not yet asked for
         self.pivot_cache: dict[tuple, float] = {}
         self.move_windows: dict[int, tuple[float, float]] = {}
         self.pair_cache: dict[int, bool] = {}
@@ -320,8 +321,23 @@ class _UnfoldBound:
     def __call__(self, s: GraspState, a: str | None, pa: str | None) -> float:
         v = self.h_cache.get(s)
         if v is None:
-            v = self.h_cache[s] = self._estimate(s)
+            v = self.h_disk.pop((s.grasp, s.d_left, s.d_right, s.z), None) if self.h_disk else None
+            if v is None:
+                v = self._estimate(s)
+            self.h_cache[s] = v
         return v
+
+    def __getstate__(self) -> dict:
+        """For the disk cache: the estimates keyed by plain tuples (made into states only
+        when a plan asks for them)."""
+        st = {k: v for k, v in self.__dict__.items() if k not in ("h_cache", "h_disk")}
+        st["h_disk"] = {**self.h_disk, **{(s.grasp, s.d_left, s.d_right, s.z): v
+                                          for s, v in self.h_cache.items()}}
+        return st
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.h_cache = {}
 
     def _estimate(self, s: GraspState) -> float:
         if self.p.is_goal(s):
