@@ -10,7 +10,11 @@ start-up or the imports (done once before anything is timed). Paper tasks are ti
 ways per configuration: `cold` (every cache cleared before the plan: nothing reused),
 `first` (the task's first plan in this process, after the tasks before it: what a session
 sees) and `warm` (the median of the repeats after that: what a re-planning controller sees);
-`median` is the median of all of a task's plans, its first included.
+`median` is the median of all of a task's plans, its first included. The planner's disk cache
+(vftwin/planner/disk_cache.py) starts empty in a folder of the run's own (`--cache-dir` to
+give one); then a new process plans every task again with astar + unfold and that folder warm
+from this run (`--no-disk-rerun` skips it): the table gives each task's first plan and its
+warm plans both ways, as ratios to the authors' planner.
 Times are quoted as ratios against baselines measured in the same run (Dijkstra over the same
 model; the authors' planner's times from paper_tasks.json, measured on this kind of machine)
 because this machine is shared and noisy.
@@ -29,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -42,7 +47,7 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("VFTWIN_PLUGINS", "none")
 
 from vftwin.model.catalog import Catalog  # noqa: E402
-from vftwin.planner import reuse  # noqa: E402
+from vftwin.planner import disk_cache, reuse  # noqa: E402
 from vftwin.planner.api import make_problem, solve  # noqa: E402
 from vftwin.plugins import registry  # noqa: E402
 
@@ -109,6 +114,13 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
     tasks = a.tasks or cat.task_ids()
     authors, source = authors_times()
     rows, per_planner = [], {cname(c): [] for c in configs}
+    # the disk cache (vftwin/planner/disk_cache.py): an empty folder of its own, unless
+    # given; a second process then plans every task again with that folder warm
+    own_cache = a.cache_dir is None
+    if own_cache:
+        a.cache_dir = Path(tempfile.mkdtemp(prefix="vftwin-bench-cache-"))
+    os.environ["VFTWIN_CACHE_DIR"] = str(a.cache_dir)
+    disk_before = len(list(Path(a.cache_dir).glob("*.pickle")))
     reuse.clear()
     for ti, tid in enumerate(tasks):
         for c in configs:
@@ -127,9 +139,11 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
                 + (f" warm={statistics.median(warm) * 1e3:7.3f} ms" if warm else ""))
     # cold: every cache cleared before each plan (nothing reused at all), target config only
     cold = {}
-    for tid in tasks:
+    disk_cache.switch_off()
+    for tid in tasks if not a.disk_child else ():
         reuse.clear()
         cold[tid] = run(lambda t=tid: make_problem(t), TARGET, a.time_limit)["time_s"]
+    disk_cache.switch_off(False)
     summary = {}
     base = {r["task"]: r for r in rows if r["config"] == cname(BASELINE)}
     for c in configs:
@@ -154,11 +168,14 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
         "authors_median_s": statistics.median(r["authors_s"] for r in tgt) if tgt else None,
         "speedup_median": ratio_stats([r["authors_s"] / r["median_s"] for r in tgt]),
         "speedup_first": ratio_stats([r["authors_s"] / r["first_s"] for r in tgt]),
-        "speedup_cold": ratio_stats([r["authors_s"] / cold[r["task"]] for r in tgt]),
+        "speedup_cold": ratio_stats([r["authors_s"] / cold[r["task"]] for r in tgt if cold]),
         "speedup_warm": ratio_stats([r["authors_s"] / r["warm_s"] for r in tgt if r["warm_s"]]),
-        "cold_median_s": statistics.median(cold.values()),
-        "cold_worst_s": max(cold.values()),
+        "cold_median_s": statistics.median(cold.values()) if cold else None,
+        "cold_worst_s": max(cold.values()) if cold else None,
+        "disk_cache": {"folder": str(a.cache_dir), "files_before": disk_before},
     }
+    if not cold:
+        authors_cmp["speedup_cold"] = ratio_stats([])
     print(f"\n{'configuration':30s} {'solved':>7s} {'first ms':>9s} {'worst':>9s} "
           f"{'warm ms':>9s} {'worst':>9s} {'x dijkstra':>10s}")
     for k, v in summary.items():
@@ -166,7 +183,7 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
               f"{v['first_worst_s'] * 1e3:9.2f} {v.get('warm_median_s', float('nan')) * 1e3:9.3f} "
               f"{v.get('warm_worst_s', float('nan')) * 1e3:9.3f} "
               f"{v.get('first_ratio_to_dijkstra_median', float('nan')):10.3f}")
-    if tgt:
+    if tgt and cold:
         sm, sf, sc, sw = (authors_cmp[k] for k in
                           ("speedup_median", "speedup_first", "speedup_cold", "speedup_warm"))
         print(f"authors' planner: median {authors_cmp['authors_median_s']:.2f} s per task over "
@@ -175,9 +192,53 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
               f"included); {sf['median']:.0f}x (min {sf['min']:.0f}x) first plan only, "
               f"{sc['median']:.0f}x (min {sc['min']:.0f}x) cold (nothing reused), "
               f"{sw['median'] or float('nan'):.0f}x (min {sw['min'] or float('nan'):.0f}x) warm")
+    if tgt and cname(TARGET) in summary and not a.disk_child and not a.no_disk_rerun:
+        authors_cmp["disk_warm_process"] = disk_warm_process(a, tasks, authors)
+    if own_cache:
+        shutil.rmtree(a.cache_dir, ignore_errors=True)
+    s_cold = authors_cmp["speedup_first"]
+    if tgt and cname(TARGET) in summary and not a.disk_child:
+        print(f"\n{'astar+unfold vs the authors':34s} {'first ms':>9s} {'x authors':>10s} "
+              f"{'min x':>7s} {'warm ms':>9s} {'x authors':>10s} {'min x':>7s}")
+        rows_t = [r for r in rows if r["config"] == cname(TARGET)]
+        lines = [("this process, disk cache empty", rows_t, s_cold, authors_cmp["speedup_warm"])]
+        dw = authors_cmp.get("disk_warm_process")
+        if dw:
+            lines.append(("new process, disk cache warm", dw["rows"], dw["speedup_first"],
+                          dw["speedup_warm"]))
+        for label, rs, sf, sw in lines:
+            print(f"{label:34s} {statistics.median(r['first_s'] for r in rs) * 1e3:9.2f} "
+                  f"{sf['median']:10.0f} {sf['min']:7.0f} "
+                  f"{statistics.median(r['warm_s'] or r['first_s'] for r in rs) * 1e3:9.3f} "
+                  f"{sw['median'] or float('nan'):10.0f} {sw['min'] or float('nan'):7.0f}")
     return ({"mode": "paper", "repeats": a.repeats, "summary": summary,
              "authors_planner": authors_cmp, "cold_s": cold, "rows": rows},
             tasks, per_planner)
+
+
+def disk_warm_process(a: argparse.Namespace, tasks: list[str], authors: dict) -> dict:
+    """Every task planned again (astar + unfold) in a new process whose disk cache is the
+    folder this process filled: each task's first plan there, and its warm plans."""
+    with tempfile.TemporaryDirectory() as tmp:
+        js = Path(tmp) / "child.json"
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--disk-child", "--tasks", *tasks,
+               "--repeats", str(a.repeats), "--configs", cname(TARGET), "--time-limit",
+               str(a.time_limit), "--cache-dir", str(a.cache_dir), "--json", str(js)]
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        child = json.loads(js.read_text())
+    rows = [r for r in child["rows"] if r["config"] == cname(TARGET)]
+    tgt = [r for r in rows if authors.get(r["task"])]
+    return {
+        "command": " ".join(cmd[1:]),
+        "first_median_s": statistics.median(r["first_s"] for r in rows),
+        "first_worst_s": max(r["first_s"] for r in rows),
+        "warm_median_s": statistics.median(r["warm_s"] or r["first_s"] for r in rows),
+        "from_disk": sum(any(x.endswith(":disk") for x in r["first_reused"]) for r in rows),
+        "speedup_first": ratio_stats([authors[r["task"]] / r["first_s"] for r in tgt]),
+        "speedup_warm": ratio_stats([authors[r["task"]] / r["warm_s"] for r in tgt
+                                     if r["warm_s"]]),
+        "rows": rows,
+    }
 
 
 # -- random objects ------------------------------------------------------------------------
@@ -321,6 +382,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, help="also write the JSON here")
     ap.add_argument("--ompl-log", type=Path, help="also write OMPL's benchmark log here")
     ap.add_argument("--rss-of", nargs=2, metavar=("OBJECT_JSON", "TASK"), help=argparse.SUPPRESS)
+    ap.add_argument("--cache-dir", type=Path,
+                    help="paper tasks: the planner's disk cache folder (default: a new, empty one)")
+    ap.add_argument("--no-disk-rerun", action="store_true",
+                    help="paper tasks: skip the second process with the disk cache warm")
+    ap.add_argument("--disk-child", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.rss_of:
         return rss_of(a.rss_of[0], a.rss_of[1], a.time_limit)

@@ -180,3 +180,9 @@ def test_paper_mode_compares_with_the_authors_planner(tmp_path):
     row = out["rows"][0]
     assert row["status"] == "solved" and row["cost"] == 3.0
     assert row["warm_s"] is not None
+    assert not any(x.endswith(":disk") for x in row["first_reused"])  # an empty disk cache
+    # a new process with the disk cache this run filled: its first plan came from disk
+    dw = a["disk_warm_process"]
+    assert dw["from_disk"] == 1 and dw["rows"][0]["cost"] == 3.0
+    assert dw["speedup_first"]["median"] > 0 and dw["speedup_warm"]["median"] > 0
+    assert not Path(a["disk_cache"]["folder"]).exists()  # the run's own folder, removed
