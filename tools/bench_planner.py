@@ -139,6 +139,7 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
                 + (f" warm={statistics.median(warm) * 1e3:7.3f} ms" if warm else ""))
     # cold: every cache cleared before each plan (nothing reused at all), target config only
     cold = {}
+    reuse.flush()  # what the disk cache lacks, written before it is switched off
     disk_cache.switch_off()
     for tid in tasks if not a.disk_child else ():
         reuse.clear()
@@ -219,6 +220,7 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
 def disk_warm_process(a: argparse.Namespace, tasks: list[str], authors: dict) -> dict:
     """Every task planned again (astar + unfold) in a new process whose disk cache is the
     folder this process filled: each task's first plan there, and its warm plans."""
+    reuse.flush()
     with tempfile.TemporaryDirectory() as tmp:
         js = Path(tmp) / "child.json"
         cmd = [sys.executable, str(Path(__file__).resolve()), "--disk-child", "--tasks", *tasks,

@@ -52,4 +52,9 @@ def untuned_catalog(tmp_path_factory) -> Path:
 def _empty_disk_cache(tmp_path_factory, monkeypatch):
     """Each planner test starts with an empty disk cache of its own (what it reuses is
     what it built itself)."""
+    from vftwin.planner import reuse
+
+    reuse.flush()  # what earlier tests built goes to their folders, not this one
     monkeypatch.setenv("VFTWIN_CACHE_DIR", str(tmp_path_factory.mktemp("cache")))
+    yield
+    reuse.flush()

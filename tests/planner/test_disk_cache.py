@@ -43,7 +43,7 @@ def test_a_disk_hit_plans_exactly_what_a_cold_plan_does_for_every_paper_task():
                if t.endswith("/1")), "the first task of an object found a cache already"
     for t in TASKS:
         hit = _fresh(t)
-        assert DISK <= set(hit["stats"]["reused"]), (t, hit["stats"]["reused"])
+        assert DISK | {"object:disk"} <= set(hit["stats"]["reused"]), (t, hit["stats"]["reused"])
         assert _plan_of(hit) == _plan_of(cold[t]), t
         assert hit["stats"]["expanded"] == cold[t]["stats"]["expanded"], t
 
@@ -69,6 +69,7 @@ def test_a_changed_region_or_hand_is_not_served_from_the_cache(tmp_path):
     spec["regions"][goal]["polygon"] = [[x * 0.95, y * 0.95] for x, y in poly]
     f.write_text(json.dumps(spec))
     changed = _fresh(task, catalog_dirs=[cat])
+    assert "object:disk" not in changed["stats"]["reused"]  # another file: parsed again
     assert "goal_tables:disk" not in changed["stats"]["reused"]
     assert "heuristic:unfold:disk" not in changed["stats"]["reused"]
     disk_cache.switch_off()
@@ -89,12 +90,14 @@ def test_a_changed_region_or_hand_is_not_served_from_the_cache(tmp_path):
 def test_a_corrupt_cache_file_is_ignored_and_rebuilt(damage):
     task = "hexagonal_prism_short/2"
     cold = _fresh(task)
-    (f,) = _files()
-    data = f.read_bytes()
-    f.write_bytes({"garbage": os.urandom(2000), "truncated": data[: len(data) // 2],
-                   "empty": b""}[damage])
+    files = _files()
+    assert len(files) == 2  # the parsed object file, and the tables of (object, hand)
+    for f in files:
+        data = f.read_bytes()
+        f.write_bytes({"garbage": os.urandom(2000), "truncated": data[: len(data) // 2],
+                       "empty": b""}[damage])
     again = _fresh(task)  # no error, nothing from disk, the same plan
-    assert not (DISK & set(again["stats"]["reused"]))
+    assert not ((DISK | {"object:disk"}) & set(again["stats"]["reused"]))
     assert _plan_of(again) == _plan_of(cold)
     assert DISK <= set(_fresh(task)["stats"]["reused"])  # rebuilt: served again
 
@@ -107,7 +110,7 @@ def test_two_processes_writing_at_once_leave_a_whole_file():
     procs = [subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, env=env)
              for _ in range(2)]
     assert [p.wait(timeout=120) for p in procs] == [0, 0]
-    assert len(_files()) == 1 and not list(disk_cache.folder().glob(".*.tmp"))
+    assert len(_files()) == 2 and not list(disk_cache.folder().glob(".*.tmp"))
     for t in ("rectangular_prism_small/1", "rectangular_prism_small/2"):
         assert DISK <= set(_fresh(t)["stats"]["reused"]), t
 
@@ -121,21 +124,24 @@ def test_the_folder_is_bounded(monkeypatch):
     for t in order:
         before = set(_files())
         _fresh(t)
-        (new,) = set(_files()) - before
-        made.append(new)
+        reuse.flush()
+        made.append(set(_files()) - before)  # the object file and its tables
         time.sleep(0.02)  # distinct modification times
-    limit = int(1.5 * max(f.stat().st_size for f in made))
+    oldest = min(set().union(*made), key=lambda f: f.stat().st_mtime)
+    limit = int(1.5 * max(sum(f.stat().st_size for f in m) for m in made))
     monkeypatch.setenv(disk_cache.ENV_MAX_MB, str(limit / 1e6))
     _fresh("rectangular_prism_small/1")
-    left = _files()
+    reuse.flush()
+    left = set(_files())
     assert sum(f.stat().st_size for f in left) <= limit
-    assert made[0] not in left and len(left) < 4  # the oldest went first
-    assert max(left, key=lambda f: f.stat().st_mtime) not in made  # the newest stays
+    assert oldest not in left and len(left) < 8  # the oldest went first
+    assert max(left, key=lambda f: f.stat().st_mtime) not in set().union(*made)  # newest stays
 
 
 def test_switched_off_by_the_environment_and_by_plan_no_cache(monkeypatch, tmp_path):
     monkeypatch.setenv(disk_cache.ENV_SWITCH, "off")
     _fresh("rectangular_prism_small/1")
+    reuse.flush()
     assert not _files()
     monkeypatch.delenv(disk_cache.ENV_SWITCH)
     from typer.testing import CliRunner
@@ -145,10 +151,12 @@ def test_switched_off_by_the_environment_and_by_plan_no_cache(monkeypatch, tmp_p
     try:
         r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--no-cache", "--json"])
         assert r.exit_code == 0, r.output
+        reuse.flush()
         assert not _files()
         r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--json"])
         assert r.exit_code == 0, r.output
-        assert len(_files()) == 1
+        reuse.flush()
+        assert len(_files()) == 2
     finally:
         disk_cache.switch_off(False)
 

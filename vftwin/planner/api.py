@@ -34,7 +34,7 @@ def make_problem(
     p = build_problem(
         obj, task, the_hand, resolution=resolution, disabled_constraints=disabled_constraints
     )
-    p.reused[:0] = ["object"] * obj_again + ["hand"] * hand_again
+    p.reused[:0] = [obj_again] * bool(obj_again) + ["hand"] * hand_again
     return p
 
 
@@ -100,7 +100,7 @@ def _solve(
     r.stats["reused"] = reused
     if problem.space.misses or not any(x.startswith("heuristic:") for x in reused):
         t = time.perf_counter()  # for later processes, after this plan: not in time_s
-        if reuse.save(problem.obj, problem.hand):
+        if reuse.built(problem.obj, problem.hand):
             r.stats["cache_write_s"] = round(time.perf_counter() - t, 6)
     return r
 

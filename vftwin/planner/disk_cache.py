@@ -110,6 +110,11 @@ def file_key(object_key: str, hand_key: str) -> str:
     return hashlib.sha1(f"{object_key}|{hand_key}|{model_version()}".encode()).hexdigest()
 
 
+def object_key(file_digest: str, folder: str) -> str:
+    """The key of a parsed object file (its bytes' digest and folder, the model's code)."""
+    return hashlib.sha1(f"object|{file_digest}|{folder}|{model_version()}".encode()).hexdigest()
+
+
 def path_of(key: str) -> Path:
     return folder() / f"{key}{SUFFIX}"
 

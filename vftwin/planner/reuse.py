@@ -20,8 +20,11 @@ after a plan that built something new. What came from disk is named with a ":dis
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import json
+import math
+import time
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
@@ -184,6 +187,35 @@ def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace |
     return space
 
 
+WRITE_INTERVAL_S = 1.0  # at most one write of a file per second; the rest at exit
+_dirty: dict[tuple[str, str], tuple[ObjectModel, Hand]] = {}
+_written: dict[tuple[str, str], float] = {}
+
+
+def built(obj: ObjectModel, hand: Hand) -> int:
+    """A plan built tables for (object, hand): write its disk cache file now, or at exit if
+    it was written less than WRITE_INTERVAL_S ago (a re-planning controller). Returns the
+    bytes written now."""
+    if not disk_cache.enabled():
+        return 0
+    k = (object_key(obj), hand_key(hand))
+    _dirty[k] = (obj, hand)
+    if time.monotonic() - _written.get(k, -math.inf) < WRITE_INTERVAL_S:
+        return 0
+    return save(obj, hand)
+
+
+@atexit.register
+def flush() -> None:
+    """Write every disk cache file with tables built since it was last written."""
+    for obj, hand in list(_dirty.values()):
+        try:
+            save(obj, hand)
+        except Exception:  # the cache is optional: never an error, not even at exit
+            pass
+    _dirty.clear()
+
+
 def save(obj: ObjectModel, hand: Hand) -> int:
     """Write the disk cache file of (object, hand): its grasp space and every goal and
     heuristic table this process holds for it. Returns the bytes written (0: none)."""
@@ -209,33 +241,47 @@ def save(obj: ObjectModel, hand: Hand) -> int:
     n = disk_cache.write(disk_cache.file_key(*k),
                          {"space": space, "tables": tables, "heuristics": heur},
                          {ObjectModel: "obj", Hand: "hand"})
+    fk = getattr(obj, "_vftwin_file_key", None)
+    if fk is not None:  # the parsed object file, once
+        n += disk_cache.write(fk, obj, {})
+        obj._vftwin_file_key = None  # type: ignore[attr-defined]
     space.misses = 0
+    _dirty.pop(k, None)
+    _written[k] = time.monotonic()
     return n
 
 
 def catalog_task(
     task_id: str, catalog_dirs: Sequence[Path | str] | None = None
-) -> tuple[ObjectModel, Task, bool]:
-    """(object, task, reused) of a catalog task; the parsed object is kept per file content,
-    so an edited object.json is parsed again and an unchanged one is not."""
+) -> tuple[ObjectModel, Task, str | None]:
+    """(object, task, reused) of a catalog task; the parsed object is kept per file content
+    (in memory and in the disk cache), so an edited object.json is parsed again and an
+    unchanged one is not. `reused`: "object", "object:disk" or None."""
     cat = Catalog(catalog_dirs)
     if "/" not in task_id:
         obj, task = cat.task(task_id)  # the catalog's own error
-        return obj, task, False
+        return obj, task, None
     oname, tname = task_id.split("/", 1)
     check_name(oname, "object name")  # names, never paths (before any file is touched)
     check_name(tname, "task name")
     f = cat.locate(oname)
     if f is None:
         obj, task = cat.task(task_id)  # the catalog's own error for what is missing
-        return obj, task, False
+        return obj, task, None
     data = f.read_bytes()
     if len(data) > max_file_bytes():
         obj, task = cat.task(task_id)  # the catalog's own error names the size limit
-        return obj, task, False
+        return obj, task, None
     key = (hashlib.sha1(data).hexdigest(), str(f.parent))
-    obj, again = OBJECTS.get_or_make(key, lambda: load_object_file(f))
-    return obj, obj.task(tname), again
+    obj, label = OBJECTS.get(key), "object"
+    if obj is None:
+        fk = disk_cache.object_key(*key)
+        obj, label = disk_cache.read(fk, {}), "object:disk"
+        if not isinstance(obj, ObjectModel) or obj.name != oname:
+            obj, label = load_object_file(f), None
+            obj._vftwin_file_key = fk  # type: ignore[attr-defined]  (saved with the tables)
+        OBJECTS.put(key, obj)
+    return obj, obj.task(tname), label
 
 
 def hand(name_or_path: str = "reference") -> tuple[Hand, bool]:
@@ -251,8 +297,11 @@ def hand(name_or_path: str = "reference") -> tuple[Hand, bool]:
 
 
 def clear() -> None:
-    """Forget everything in memory (tests, benchmarks of cold planning); the disk cache
-    stays (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
+    """Forget everything in memory, as a new process would (tests, benchmarks of cold
+    planning), after writing what the disk cache lacks (flush); the disk cache stays
+    (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
+    flush()
+    _written.clear()
     for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, DISK_HEURISTICS):
         c.clear()
     FROM_DISK.clear()
