@@ -236,6 +236,8 @@ def disk_warm_process(a: argparse.Namespace, tasks: list[str], authors: dict) ->
         "first_worst_s": max(r["first_s"] for r in rows),
         "warm_median_s": statistics.median(r["warm_s"] or r["first_s"] for r in rows),
         "from_disk": sum(any(x.endswith(":disk") for x in r["first_reused"]) for r in rows),
+        "heuristic_from_disk": sum(f"heuristic:{TARGET[1]}:disk" in r["first_reused"]
+                                   for r in rows),
         "speedup_first": ratio_stats([authors[r["task"]] / r["first_s"] for r in tgt]),
         "speedup_warm": ratio_stats([authors[r["task"]] / r["warm_s"] for r in tgt
                                      if r["warm_s"]]),
@@ -344,6 +346,7 @@ def worst_task_rss(spec: dict, task: str, time_limit: float) -> dict[str, Any]:
         out = subprocess.run(
             [sys.executable, __file__, "--rss-of", str(f), task, "--time-limit", str(time_limit)],
             capture_output=True, text=True, check=True,
+            env={**os.environ, disk_cache.ENV_SWITCH: "off"},
         )
     return json.loads(out.stdout)
 
@@ -390,13 +393,22 @@ def main(argv: list[str] | None = None) -> int:
                     help="paper tasks: skip the second process with the disk cache warm")
     ap.add_argument("--disk-child", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
-    if a.rss_of:
-        return rss_of(a.rss_of[0], a.rss_of[1], a.time_limit)
     configs = [c for c in CONFIGS if not a.configs or cname(c) in a.configs]
     if not configs:
         ap.error(f"--configs: none of {a.configs} is one of {[cname(c) for c in CONFIGS]}")
     if a.random is not None and a.random < 1:
         ap.error("--random N needs N >= 1")
+    # random objects are authored for this run only: nothing for the disk cache to keep
+    disk_cache.switch_off(bool(a.random or a.rss_of))
+    try:
+        return _main(a, configs)
+    finally:
+        disk_cache.switch_off(False)
+
+
+def _main(a: argparse.Namespace, configs: list) -> int:
+    if a.rss_of:
+        return rss_of(a.rss_of[0], a.rss_of[1], a.time_limit)
     registry()  # imports and plugin discovery: process start-up, never timed
     t0 = time.perf_counter()
     out, tasks, per_planner = random_mode(a, configs) if a.random else paper_mode(a, configs)

@@ -48,9 +48,11 @@ T = TypeVar("T")
 class LRU:
     """A small least-recently-used map."""
 
-    def __init__(self, size: int) -> None:
+    def __init__(self, size: int, on_evict: Callable[[Hashable, Any], None] | None = None
+                 ) -> None:
         self.size = size
         self.data: OrderedDict[Hashable, Any] = OrderedDict()
+        self.on_evict = on_evict
 
     def get_or_make(self, key: Hashable, make: Callable[[], T]) -> tuple[T, bool]:
         if key in self.data:
@@ -72,7 +74,9 @@ class LRU:
         self.data[key] = v
         self.data.move_to_end(key)
         if len(self.data) > self.size:
-            self.data.popitem(last=False)
+            old = self.data.popitem(last=False)
+            if self.on_evict is not None:
+                self.on_evict(*old)
 
     def clear(self) -> None:
         self.data.clear()
@@ -82,7 +86,17 @@ OBJECTS = LRU(64)
 HANDS = LRU(8)
 SPACES = LRU(16)
 TASK_TABLES = LRU(32)
-HEURISTICS = LRU(16)
+
+
+def _keep_for_disk(hk: Hashable, h: Any) -> None:
+    """A heuristic leaving memory: kept (bounded) until its object's disk cache file is next
+    written, so the file holds it (pickled then, outside any plan's time)."""
+    if disk_cache.enabled():
+        EVICTED.put(hk, h)
+
+
+EVICTED = LRU(32)
+HEURISTICS = LRU(16, _keep_for_disk)
 disk_cache.model_version()  # the model's source read once, at start-up (never timed)
 DISK_HEURISTICS = LRU(64)  # heuristic key -> its pickled tables, read from disk, not yet used
 FROM_DISK: set[Hashable] = set()  # TASK_TABLES keys read from disk and not yet used
@@ -198,11 +212,12 @@ def built(obj: ObjectModel, hand: Hand) -> int:
     bytes written now."""
     if not disk_cache.enabled():
         return 0
-    k = (object_key(obj), hand_key(hand))
-    _dirty[k] = (obj, hand)
-    if time.monotonic() - _written.get(k, -math.inf) < WRITE_INTERVAL_S:
-        return 0
-    return save(obj, hand)
+    _dirty[(object_key(obj), hand_key(hand))] = (obj, hand)
+    n, now = 0, time.monotonic()
+    for k, (o, h) in list(_dirty.items()):  # this one, and others left waiting
+        if now - _written.get(k, -math.inf) >= WRITE_INTERVAL_S:
+            n += save(o, h)
+    return n
 
 
 @atexit.register
@@ -229,8 +244,12 @@ def save(obj: ObjectModel, hand: Hand) -> int:
     heur: dict[Hashable, bytes] = {
         hk: blob for hk, blob in DISK_HEURISTICS.data.items() if hk[1][:2] == k  # type: ignore[index]
     }
-    for hk, h in HEURISTICS.data.items():
-        if hk[1][:2] != k or getattr(getattr(h, "p", None), "space", space) is not space:
+    mine = [(hk, h) for hk, h in [*EVICTED.data.items(), *HEURISTICS.data.items()]
+            if hk[1][:2] == k]  # type: ignore[index]
+    for hk, _ in mine:
+        EVICTED.data.pop(hk, None)
+    for hk, h in mine:
+        if getattr(getattr(h, "p", None), "space", space) is not space:
             continue
         try:
             heur[hk] = disk_cache.dumps(h, refs)
@@ -302,6 +321,6 @@ def clear() -> None:
     (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
     flush()
     _written.clear()
-    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, DISK_HEURISTICS):
+    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, DISK_HEURISTICS, EVICTED):
         c.clear()
     FROM_DISK.clear()
