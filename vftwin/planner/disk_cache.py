@@ -42,22 +42,14 @@ MAGIC = b"vftwin-planner-cache/1\n"
 SUFFIX = ".pickle"
 _switched_off = False  # `vftwin plan --no-cache`
 
-# the modules whose code the cached tables depend on (their source keys the cache)
+# the modules whose code the cached tables depend on (their source keys the cache): the
+# model, the built-in primitives, constraints and heuristics, and the planner's own tables
 MODEL_MODULES = (
-    "vftwin/model/geometry.py",
-    "vftwin/model/objects.py",
-    "vftwin/model/hand.py",
-    "vftwin/model/grasp.py",
-    "vftwin/model/kinematics.py",
-    "vftwin/model/lattice.py",
-    "vftwin/model/unfolding.py",
+    "vftwin/model/*.py",
+    "vftwin/plugins_builtin/*.py",
     "vftwin/planner/problem.py",
     "vftwin/planner/reuse.py",
     "vftwin/planner/disk_cache.py",
-    "vftwin/plugins_builtin/heuristics.py",
-    "vftwin/plugins_builtin/slides.py",
-    "vftwin/plugins_builtin/rotations.py",
-    "vftwin/plugins_builtin/pivot.py",
 )
 
 
@@ -99,10 +91,10 @@ def model_version() -> str:
         version = "unknown"
     root = Path(vftwin.__file__).resolve().parents[1]
     h = hashlib.sha1(version.encode())
-    for m in MODEL_MODULES:
-        f = root / m
-        h.update(m.encode())
-        h.update(f.read_bytes() if f.is_file() else b"-")
+    for pattern in MODEL_MODULES:
+        for f in sorted(root.glob(pattern)):
+            h.update(str(f.relative_to(root)).encode())
+            h.update(f.read_bytes())
     return h.hexdigest()
 
 
@@ -170,11 +162,17 @@ def read(key: str, objs: dict[str, Any]) -> Any | None:
         finally:
             if was:
                 gc.enable()
-        os.utime(p)  # recently used: pruned last
-        return out
     except Exception:  # corrupt or foreign: ignored and rebuilt, never an error
-        p.unlink(missing_ok=True)
+        try:
+            p.unlink(missing_ok=True)
+        except OSError:
+            pass
         return None
+    try:
+        os.utime(p)  # recently used: pruned last
+    except OSError:
+        pass
+    return out
 
 
 def write(key: str, bundle: Any, refs: dict[type, str]) -> int:
