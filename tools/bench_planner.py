@@ -110,16 +110,37 @@ def ratio_stats(xs: list[float]) -> dict[str, float | None]:
 
 # -- the paper's tasks ---------------------------------------------------------------------
 def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], dict]:
+    # the disk cache (vftwin/planner/disk_cache.py): an empty folder of its own, unless
+    # given; a second process then plans every task again with that folder warm
+    if a.cache_dir is not None:
+        return _paper_mode(a, configs)
+    a.cache_dir = Path(tempfile.mkdtemp(prefix="vftwin-bench-cache-"))
+    try:
+        return _paper_mode(a, configs)
+    finally:
+        shutil.rmtree(a.cache_dir, ignore_errors=True)
+
+
+def _paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], dict]:
     cat = Catalog()
     tasks = a.tasks or cat.task_ids()
     authors, source = authors_times()
     rows, per_planner = [], {cname(c): [] for c in configs}
-    # the disk cache (vftwin/planner/disk_cache.py): an empty folder of its own, unless
-    # given; a second process then plans every task again with that folder warm
-    own_cache = a.cache_dir is None
-    if own_cache:
-        a.cache_dir = Path(tempfile.mkdtemp(prefix="vftwin-bench-cache-"))
-    os.environ["VFTWIN_CACHE_DIR"] = str(a.cache_dir)
+    old_dir = os.environ.get(disk_cache.ENV_DIR)
+    os.environ[disk_cache.ENV_DIR] = str(a.cache_dir)
+    try:
+        return _paper_tasks(a, configs, tasks, authors, source, rows, per_planner)
+    finally:
+        reuse.flush()  # into the run's folder, before it is removed
+        if old_dir is None:
+            os.environ.pop(disk_cache.ENV_DIR, None)
+        else:
+            os.environ[disk_cache.ENV_DIR] = old_dir
+
+
+def _paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], authors: dict,
+                 source: str | None, rows: list, per_planner: dict
+                 ) -> tuple[dict, list[str], dict]:
     disk_before = len(list(Path(a.cache_dir).glob("*.pickle")))
     reuse.clear()
     for ti, tid in enumerate(tasks):
@@ -195,8 +216,6 @@ def paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], d
               f"{sw['median'] or float('nan'):.0f}x (min {sw['min'] or float('nan'):.0f}x) warm")
     if tgt and cname(TARGET) in summary and not a.disk_child and not a.no_disk_rerun:
         authors_cmp["disk_warm_process"] = disk_warm_process(a, tasks, authors)
-    if own_cache:
-        shutil.rmtree(a.cache_dir, ignore_errors=True)
     s_cold = authors_cmp["speedup_first"]
     if tgt and cname(TARGET) in summary and not a.disk_child:
         print(f"\n{'astar+unfold vs the authors':34s} {'first ms':>9s} {'x authors':>10s} "
