@@ -148,6 +148,7 @@ class _UnfoldBound:
         self.move_windows: dict[int, tuple[float, float]] = {}
         self.pair_cache: dict[int, bool] = {}
         self.route_cache: dict[tuple, list[tuple[int, float]]] = {}
+        self.order_cache: dict[tuple[int, int], list[int]] = {}  # belt positions, nearest first
         self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]]] = {}
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
         self.workspace = any(c.name == "workspace" for c in problem.constraints)
@@ -360,7 +361,11 @@ class _UnfoldBound:
         frozen = t < move_lo - 1e-9 or t > move_hi + 1e-9
         # nearest grasps first: a low `best` early lets the farther ones stop sooner (the
         # minimum, and so h, is the same in any order)
-        for j in sorted(range(len(belt)), key=lambda q: self._routes(bid, i, q)[0][0]):
+        order = self.order_cache.get((bid, i))
+        if order is None:
+            order = self.order_cache[(bid, i)] = sorted(
+                range(len(belt)), key=lambda q: self._routes(bid, i, q)[0][0])
+        for j in order:
             gj = belt[j]
             if gj not in self.cache:
                 self.cache[gj] = self._z_intervals(gj)
