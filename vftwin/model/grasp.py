@@ -166,9 +166,9 @@ class GraspSpace:
     def _memos(self) -> None:
         self.misses = 0  # table entries computed since this space was made or loaded
         t = self._tables
-        self.contact = memo(t["contact"], self._contact_or_disk, self._missed)
+        self.contact = memo(t["contact"], self._contact_or_disk)
         self.rotation = memo(t["rotation"], self._rotation, self._missed)
-        self.pivoted = memo(t["pivoted"], self._pivoted_or_disk, self._missed)
+        self.pivoted = memo(t["pivoted"], self._pivoted_or_disk)
 
     def _missed(self) -> None:
         self.misses += 1
@@ -178,6 +178,7 @@ class GraspSpace:
     def _contact_or_disk(self, gid: int, side: str, d: float, z: float) -> Contact:
         raw = self._disk_contact.pop((gid, side, d, z), None) if self._disk_contact else None
         if raw is None:
+            self.misses += 1
             return self._contact(gid, side, d, z)
         face, area, b, wkb = raw
         if b is not None:
@@ -189,6 +190,7 @@ class GraspSpace:
         if self._disk_pivoted and k in self._disk_pivoted:
             raw = self._disk_pivoted.pop(k)
             return None if raw is None else (GraspState(*raw[:4]), raw[4])
+        self.misses += 1
         return self._pivoted(s)
 
     def __getstate__(self) -> dict:

@@ -41,6 +41,7 @@ DEFAULT_MAX_MB = 256.0
 MAGIC = b"vftwin-planner-cache/1\n"
 SUFFIX = ".pickle"
 _switched_off = False  # `vftwin plan --no-cache`
+_read: set[Path] = set()  # files read since the last write
 
 # the modules whose code the cached tables depend on (their source keys the cache): the
 # model, the built-in primitives, constraints and heuristics, and the planner's own tables
@@ -168,10 +169,7 @@ def read(key: str, objs: dict[str, Any]) -> Any | None:
         except OSError:
             pass
         return None
-    try:
-        os.utime(p)  # recently used: pruned last
-    except OSError:
-        pass
+    _read.add(p)  # recently used: touched (so pruned last) at the next write, not now
     return out
 
 
@@ -196,6 +194,12 @@ def write(key: str, bundle: Any, refs: dict[type, str]) -> int:
 
 def prune() -> None:
     """Delete the least recently used files until the folder is within max_bytes()."""
+    for p in list(_read):
+        try:
+            os.utime(p)
+        except OSError:
+            pass
+    _read.clear()
     files = []
     for f in folder().glob(f"*{SUFFIX}"):
         try:
