@@ -10,10 +10,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from typing import NamedTuple
 
 import numpy as np
+import shapely
 from shapely import Polygon, box
 from shapely.affinity import affine_transform
 
@@ -37,6 +38,21 @@ SIN_TOL = math.sin(FACE_ANGLE_TOL)
 COS_TOL = math.cos(FACE_ANGLE_TOL)
 
 
+def memo(data: dict, fn: Callable, on_miss: Callable[[], None] | None = None) -> Callable:
+    """`fn` cached in `data` (plain data, so it can be pickled to the disk cache:
+    vftwin/planner/disk_cache.py) behind a C-speed lru_cache for the hits."""
+
+    def fill(*k):
+        v = data.get(k, MISSING)
+        if v is MISSING:
+            v = data[k] = fn(*k)
+            if on_miss is not None:
+                on_miss()
+        return v
+
+    return lru_cache(maxsize=None)(fill)
+
+
 def rnd(x: float) -> float:
     return round(float(x), ND) + 0.0
 
@@ -50,6 +66,9 @@ class GraspState:
 
     def d(self, side: str) -> float:
         return self.d_left if side == LEFT else self.d_right
+
+    def __reduce__(self) -> tuple:  # pickled as its four values (the disk cache holds many)
+        return GraspState, (self.grasp, self.d_left, self.d_right, self.z)
 
 
 @dataclass(frozen=True, eq=False)
@@ -158,11 +177,67 @@ class GraspSpace:
         self._by_face: dict[str, list[int]] = {}
         self._angles: dict[tuple, tuple[float, float] | None] = {}
         self._proximal: dict[tuple[int, str], float] = {}
-        self.contact = lru_cache(maxsize=None)(self._contact)
-        self.rotation = lru_cache(maxsize=None)(self._rotation)
-        self.pivoted = lru_cache(maxsize=None)(self._pivoted)
         self._pivot_consts: dict[int, tuple | None] = {}
         self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
+        self._tables: dict[str, dict] = {"contact": {}, "rotation": {}, "pivoted": {}}
+        self._disk_contact: dict[tuple, tuple] = {}
+        self._disk_pivoted: dict[tuple, tuple | None] = {}
+        self._memos()
+
+    def _memos(self) -> None:
+        self.misses = 0  # table entries computed since this space was made or loaded
+        t = self._tables
+        self.contact = memo(t["contact"], self._contact_or_disk)
+        self.rotation = memo(t["rotation"], self._rotation, self._missed)
+        self.pivoted = memo(t["pivoted"], self._pivoted_or_disk)
+
+    def _missed(self) -> None:
+        self.misses += 1
+
+    # the disk cache (vftwin/planner/disk_cache.py) stores contacts and pivots as plain
+    # tuples, turned back into objects when a plan first asks for them (most never are)
+    def _contact_or_disk(self, gid: int, side: str, d: float, z: float) -> Contact:
+        raw = self._disk_contact.pop((gid, side, d, z), None) if self._disk_contact else None
+        if raw is None:
+            self.misses += 1
+            return self._contact(gid, side, d, z)
+        face, area, b, wkb = raw
+        if b is not None:
+            return Contact(face, area, st_box=b, make=partial(self._box_poly, gid, side, b))
+        return Contact(face, area, shapely.from_wkb(wkb) if wkb is not None else Polygon())
+
+    def _pivoted_or_disk(self, s: GraspState) -> tuple[GraspState, float] | None:
+        k = (s.grasp, s.d_left, s.d_right, s.z)
+        if self._disk_pivoted and k in self._disk_pivoted:
+            raw = self._disk_pivoted.pop(k)
+            return None if raw is None else (GraspState(*raw[:4]), raw[4])
+        self.misses += 1
+        return self._pivoted(s)
+
+    def __getstate__(self) -> dict:
+        """Everything but the lru_cache wrappers (rebuilt on loading), contacts and pivots
+        as plain tuples (the entries loaded from disk and never used included)."""
+        st = {k: v for k, v in self.__dict__.items()
+              if k not in ("contact", "rotation", "pivoted", "misses", "_tables",
+                           "_disk_contact", "_disk_pivoted")}
+        contact = dict(self._disk_contact)
+        for k, c in self._tables["contact"].items():
+            if c.st_box is not None:
+                contact[k] = (c.face, c.area, c.st_box, None)
+            else:
+                poly = c.polygon
+                contact[k] = (c.face, c.area, None, None if poly.is_empty else poly.wkb)
+        pivoted = dict(self._disk_pivoted)
+        for (s,), r in self._tables["pivoted"].items():
+            pivoted[(s.grasp, s.d_left, s.d_right, s.z)] = (
+                None if r is None else (r[0].grasp, r[0].d_left, r[0].d_right, r[0].z, r[1]))
+        st["_tables"] = {"rotation": self._tables["rotation"], "contact": {}, "pivoted": {}}
+        st["_disk_contact"], st["_disk_pivoted"] = contact, pivoted
+        return st
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._memos()
 
     # -- grasps ---------------------------------------------------------------------------
     def grasp_id(self, left_face: str, distal: np.ndarray | tuple) -> int:
@@ -314,7 +389,7 @@ class GraspSpace:
             if ds <= 1e-12 or dt <= 1e-12:
                 return Contact(g.face(side), 0.0, Polygon(), st_box=None)
             return Contact(
-                g.face(side), ds * dt, st_box=b, make=lambda: self._face_poly(gid, side, box(*b))
+                g.face(side), ds * dt, st_box=b, make=partial(self._box_poly, gid, side, b)
             )
         poly = self.pad_polygon(gid, side, d, z).intersection(face.polygon)
         if not isinstance(poly, Polygon):
@@ -324,6 +399,9 @@ class GraspSpace:
             if not poly.is_empty and not poly.exterior.is_ccw:
                 poly = Polygon(list(poly.exterior.coords)[::-1])
         return Contact(g.face(side), float(poly.area), poly)
+
+    def _box_poly(self, gid: int, side: str, b: tuple[float, float, float, float]) -> Polygon:
+        return self._face_poly(gid, side, box(*b))
 
     def _face_poly(self, gid: int, side: str, st_poly: Polygon) -> Polygon:
         """An (s, t) polygon on a contacted face, in that face's frame, counter-clockwise."""
