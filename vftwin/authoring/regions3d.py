@@ -13,6 +13,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPoint, Polygon
 
+from vftwin.authoring.shapes import parse_points
 from vftwin.errors import InputError
 from vftwin.model.geometry import Face
 from vftwin.model.objects import REGION_TOL, ObjectModel
@@ -22,19 +23,8 @@ SAME_REGION_AREA = 1e-9  # m^2: symmetric difference below which two regions are
 
 
 def parse_points_3d(text: str, what: str = "--points3d") -> np.ndarray:
-    """'x1,y1,z1 x2,y2,z2 ...' (metres) -> (n, 3) array."""
-    pts = []
-    for tok in text.replace(";", " ").split():
-        parts = tok.split(",")
-        if len(parts) != 3:
-            raise InputError(f"{what}: expected 'x,y,z' triples separated by spaces, got {tok!r}")
-        try:
-            pts.append([float(p) for p in parts])
-        except ValueError:
-            raise InputError(f"{what}: {tok!r} is not three numbers") from None
-    arr = np.array(pts, dtype=float).reshape(-1, 3)
-    if not np.isfinite(arr).all():
-        raise InputError(f"{what}: coordinates must be finite numbers")
+    """'x1,y1,z1 x2,y2,z2 ...' (metres) -> (n, 3) array, at least 3 points."""
+    arr = parse_points(text, 3, what)
     if len(arr) < 3:
         raise InputError(f"{what}: a region needs at least 3 points, got {len(arr)}")
     return arr

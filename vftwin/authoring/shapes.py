@@ -30,21 +30,28 @@ def check_length(value: float, what: str) -> float:
     return v
 
 
-def parse_points_2d(text: str, what: str = "--prism") -> np.ndarray:
-    """'x1,y1 x2,y2 ...' -> (n, 2) array."""
+def parse_points(text: str, dim: int, what: str) -> np.ndarray:
+    """'x1,y1[,z1] x2,y2[,z2] ...' -> (n, dim) array of finite numbers."""
+    names = {2: ("'x,y' pairs", "a pair of numbers"), 3: ("'x,y,z' triples", "three numbers")}
+    form, one = names[dim]
     pts = []
     for tok in text.replace(";", " ").split():
         parts = tok.split(",")
-        if len(parts) != 2:
-            raise InputError(f"{what}: expected 'x,y' pairs separated by spaces, got {tok!r}")
+        if len(parts) != dim:
+            raise InputError(f"{what}: expected {form} separated by spaces, got {tok!r}")
         try:
-            pts.append([float(parts[0]), float(parts[1])])
+            pts.append([float(p) for p in parts])
         except ValueError:
-            raise InputError(f"{what}: {tok!r} is not a pair of numbers") from None
-    arr = np.array(pts, dtype=float).reshape(-1, 2)
+            raise InputError(f"{what}: {tok!r} is not {one}") from None
+    arr = np.array(pts, dtype=float).reshape(-1, dim)
     if not np.isfinite(arr).all():
         raise InputError(f"{what}: coordinates must be finite numbers")
     return arr
+
+
+def parse_points_2d(text: str, what: str = "--prism") -> np.ndarray:
+    """'x1,y1 x2,y2 ...' -> (n, 2) array."""
+    return parse_points(text, 2, what)
 
 
 def signed_area(ring: np.ndarray) -> float:
