@@ -138,10 +138,10 @@ def _paper_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
             os.environ[disk_cache.ENV_DIR] = old_dir
 
 
-def _paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], authors: dict,
-                 source: str | None, rows: list, per_planner: dict
-                 ) -> tuple[dict, list[str], dict]:
-    disk_before = len(list(Path(a.cache_dir).glob("*.pickle")))
+def _time_paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], authors: dict,
+                      rows: list, per_planner: dict) -> None:
+    """Every task with every configuration: its first plan in this process and the warm
+    repeats, appended to `rows` and `per_planner`."""
     reuse.clear()
     for ti, tid in enumerate(tasks):
         for c in configs:
@@ -158,7 +158,10 @@ def _paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], authors
             log(f"{tid:28s} {cname(c):28s} {first['status']:10s} cost={first['cost']:<6g} "
                 f"exp={first['expanded']:<7d} first={first['time_s'] * 1e3:8.2f} ms"
                 + (f" warm={statistics.median(warm) * 1e3:7.3f} ms" if warm else ""))
-    # cold: every cache cleared before each plan (nothing reused at all), target config only
+
+
+def _cold_times(a: argparse.Namespace, tasks: list[str]) -> dict[str, float]:
+    """astar+unfold on every task with every cache cleared first (nothing reused at all)."""
     cold = {}
     reuse.flush()  # what the disk cache lacks, written before it is switched off
     disk_cache.switch_off()
@@ -166,6 +169,11 @@ def _paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], authors
         reuse.clear()
         cold[tid] = run(lambda t=tid: make_problem(t), TARGET, a.time_limit)["time_s"]
     disk_cache.switch_off(False)
+    return cold
+
+
+def _paper_summary(rows: list, configs: list) -> dict[str, Any]:
+    """Per configuration: solved, first-plan and warm medians and worsts, ratio to Dijkstra."""
     summary = {}
     base = {r["task"]: r for r in rows if r["config"] == cname(BASELINE)}
     for c in configs:
@@ -183,6 +191,16 @@ def _paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], authors
             s["first_ratio_to_dijkstra_median"] = statistics.median(
                 r["first_s"] / base[r["task"]]["first_s"] for r in sel)
         summary[cname(c)] = s
+    return summary
+
+
+def _paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], authors: dict,
+                 source: str | None, rows: list, per_planner: dict
+                 ) -> tuple[dict, list[str], dict]:
+    disk_before = len(list(Path(a.cache_dir).glob("*.pickle")))
+    _time_paper_tasks(a, configs, tasks, authors, rows, per_planner)
+    cold = _cold_times(a, tasks)
+    summary = _paper_summary(rows, configs)
     tgt = [r for r in rows if r["config"] == cname(TARGET) and r["authors_s"]]
     authors_cmp = {
         "source": source,
@@ -265,17 +283,14 @@ def disk_warm_process(a: argparse.Namespace, tasks: list[str], authors: dict) ->
 
 
 # -- random objects ------------------------------------------------------------------------
-def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], dict]:
+def author_random_objects(a: argparse.Namespace, hand: Any) -> list[tuple[str, dict]]:
+    """(family, object spec with its tasks) of every random object of the run."""
     import numpy as np
 
-    from vftwin.model.hand import load_hand
-    from vftwin.model.objects import object_from_spec
     from vftwin.planner import bench_objects as bo
-    from vftwin.planner.problem import build_problem
 
     rng = np.random.default_rng(a.seed)
     n_obj = a.objects or max(20, -(-a.random // 10))
-    hand = load_hand()
     per = [a.random // n_obj + (1 if i < a.random % n_obj else 0) for i in range(n_obj)]
     objects = []
     t_author = time.perf_counter()
@@ -294,6 +309,15 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
         log(f"object {i + 1}/{n_obj}: {spec['name']} ({len(spec['faces'])} faces, "
             f"{len(spec.get('tasks', {}))} tasks)")
     log(f"authored {n_obj} objects in {time.perf_counter() - t_author:.1f} s")
+    return objects
+
+
+def plan_random_tasks(objects: list[tuple[str, dict]], configs: list, hand: Any,
+                      time_limit: float) -> tuple[list[dict], list[str], dict]:
+    """(one row per task and configuration, task ids, runs per planner for the OMPL log)."""
+    from vftwin.model.objects import object_from_spec
+    from vftwin.planner.problem import build_problem
+
     rows, tasks, per_planner = [], [], {cname(c): [] for c in configs}
     reuse.clear()
     for fam, spec in objects:
@@ -302,12 +326,20 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
             tid = f"{obj.name}/{tname}"
             tasks.append(tid)
             for c in configs:
-                r = run(lambda o=obj, t=task: build_problem(o, t, hand), c, a.time_limit)
+                r = run(lambda o=obj, t=task: build_problem(o, t, hand), c, time_limit)
                 rows.append({"task": tid, "family": fam, "config": cname(c), **r})
                 per_planner[cname(c)].append({**r, "task_index": len(tasks) - 1})
             tgt = rows[-len(configs)]
             log(f"{tid:28s} {tgt['status']:10s} cost={tgt['cost']:<6g} "
                 f"exp={tgt['expanded']:<7d} {tgt['time_s'] * 1e3:8.2f} ms")
+    return rows, tasks, per_planner
+
+
+def summarise_random(rows: list[dict], configs: list) -> dict[str, Any]:
+    """Per family (and all) and configuration: decided, partial, times, expansions, costs
+    against Dijkstra's on the tasks both solved."""
+    from vftwin.planner import bench_objects as bo
+
     summary: dict[str, Any] = {}
     base = {r["task"]: r for r in rows if r["config"] == cname(BASELINE)}
     for fam in [*bo.FAMILIES, "all"]:
@@ -334,6 +366,10 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
                 "solved_by_both": len(both),
                 "cost_ratio_to_dijkstra_max": max(ratios) if ratios else None,
             }
+    return summary
+
+
+def print_random_summary(summary: dict[str, Any]) -> None:
     print(f"\n{'family':16s} {'configuration':28s} {'decided':>9s} {'partial':>7s} "
           f"{'median ms':>9s} {'worst ms':>9s} {'med exp':>8s} {'= dijkstra':>11s} "
           f"{'cost/dijk max':>13s}")
@@ -343,6 +379,16 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
               f"{v['partial']:>7d} {v['median_s'] * 1e3:9.2f} {v['worst_s'] * 1e3:9.2f} "
               f"{v['median_expanded']:8.0f} {v['cost_equal_to_dijkstra']:>5d}/"
               f"{v['solved_by_both']:<5d} {cr if cr is not None else float('nan'):13.3f}")
+
+
+def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], dict]:
+    from vftwin.model.hand import load_hand
+
+    hand = load_hand()
+    objects = author_random_objects(a, hand)
+    rows, tasks, per_planner = plan_random_tasks(objects, configs, hand, a.time_limit)
+    summary = summarise_random(rows, configs)
+    print_random_summary(summary)
     rss = None
     tgt_rows = [r for r in rows if r["config"] == cname(TARGET)]
     if tgt_rows and not a.no_rss:
@@ -354,7 +400,7 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
         print(f"worst astar+unfold task {worst['task']}: {worst['time_s'] * 1e3:.1f} ms; alone in "
               f"a fresh process: peak RSS {rss['peak_rss_mb']:.0f} MB "
               f"({rss['before_rss_mb']:.0f} MB before planning)")
-    return ({"mode": "random", "n": len(tasks), "seed": a.seed, "objects": n_obj,
+    return ({"mode": "random", "n": len(tasks), "seed": a.seed, "objects": len(objects),
              "summary": summary, "worst_task_rss": rss, "rows": rows}, tasks, per_planner)
 
 

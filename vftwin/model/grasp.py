@@ -331,9 +331,8 @@ class GraspSpace:
         t = g.t_centre + z
         return self._face_poly(gid, side, box(s0 - d, t - h / 2, s0 - d + L, t + h / 2))
 
-    def st_box_of(
-        self, gid: int, side: str, pts3: np.ndarray
-    ) -> tuple[float, float, float, float] | None:
+    def st_box_of(self, gid: int, pts3: np.ndarray) -> tuple[float, float, float, float] | None:
+        """The points as an (s, t) box in grasp `gid`'s hand axes, or None if they are not one."""
         g = self.grasps[gid]
         return st_rectangle(np.column_stack([pts3 @ g.distal, pts3 @ g.normal_h]))
 
@@ -348,7 +347,7 @@ class GraspSpace:
         if k not in self._face_box:
             g = self.grasps[gid]
             verts = self.obj.faces[g.face(side)].vertices
-            fb = self.st_box_of(gid, side, verts)
+            fb = self.st_box_of(gid, verts)
             if fb is None:
                 fb = self._nearly_st_box(np.column_stack([verts @ g.distal, verts @ g.normal_h]))
             self._face_box[k] = fb

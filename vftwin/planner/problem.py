@@ -88,7 +88,7 @@ class Problem:
         if k not in self._goal_boxes:
             g = self.space.grasps[grasp]
             boxes = [
-                self.space.st_box_of(grasp, side, self.obj.region_3d(r))
+                self.space.st_box_of(grasp, self.obj.region_3d(r))
                 for r in self.goals_on(g.face(side))
             ]
             self._goal_boxes[k] = None if any(b is None for b in boxes) else boxes

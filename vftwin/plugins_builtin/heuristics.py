@@ -240,7 +240,7 @@ class _UnfoldBound:
             ivs = [self._d_intervals(gid, side) for side in SIDES]
             if self.workspace and all(iv is not None for iv in ivs):
                 tol = p.goal_tol * p.hand.finger_length
-                lo, hi = p.hand.d_min - 1e-9, p.hand.d_max + 1e-9
+                lo, hi = p.hand.d_bounds
                 ds = [
                     [d for d in lat.values(gid, f"d_{side}", lo, hi)
                      if any(a - tol <= d <= b + tol for a, b in iv)]  # type: ignore[union-attr]
@@ -424,8 +424,8 @@ class _UnfoldBound:
         tol = 1 - p.goal_tol
         t_lo = g.t_min + hand.pivot_clearance
         ts = lat.values(gid, "t", t_lo - 1e-9, g.t_max + 1e-9)
-        dls = lat.values(gid, "d_left", hand.d_min - 1e-9, hand.d_max + 1e-9)
-        drs = lat.values(gid, "d_right", hand.d_min - 1e-9, hand.d_max + 1e-9)
+        dls = lat.values(gid, "d_left", *hand.d_bounds)
+        drs = lat.values(gid, "d_right", *hand.d_bounds)
         for t in ts:
             z = rnd(t - g.t_centre)
             left, centres = [], {}
