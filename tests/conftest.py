@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 
 os.environ["VFTWIN_PLUGINS"] = "none"
 # Objects the tests create never land in the real per-user data folder.
@@ -22,3 +23,18 @@ def _no_external_plugins(monkeypatch):
     reset_registry()
     yield
     reset_registry()
+
+
+@pytest.fixture
+def cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
+    """Run `vftwin ARGS` in-process through `vftwin.cli.main.main`: (exit code, stdout,
+    stderr); `main` builds its click command once per process."""
+    from vftwin.cli.main import main
+
+    def run(*args: object) -> tuple[int, str, str]:
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run

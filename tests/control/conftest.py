@@ -23,16 +23,3 @@ def plan_doc() -> dict[str, Any]:
 
     return copy.deepcopy(_plan())
 
-
-@pytest.fixture
-def cli(capsys: pytest.CaptureFixture[str]) -> Any:
-    """`vftwin ARGS` in-process: (exit, stdout, stderr)."""
-    from vftwin.cli.main import main
-
-    def run(*args: object) -> tuple[int, str, str]:
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return code, out, err
-
-    return run

@@ -3,27 +3,12 @@
 from __future__ import annotations
 
 import shutil
-from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 SHIPPED = Path(__file__).resolve().parents[2] / "objects"
 
-
-@pytest.fixture
-def cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
-    """Run `vftwin ARGS` in-process through `vftwin.cli.main.main`: (exit, stdout, stderr);
-    `main` builds its click command once per process."""
-    from vftwin.cli.main import main
-
-    def run(*args: object) -> tuple[int, str, str]:
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return code, out, err
-
-    return run
 
 
 @pytest.fixture
