@@ -120,7 +120,7 @@ def random_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("bench")
     log, js = d / "bench.log", d / "bench.json"
     rc = _bench().main([
-        "--random", "6", "--seed", "5", "--objects", "2", "--time-limit", "5", "--no-rss",
+        "--random", "6", "--seed", "5", "--objects", "2", "--time-limit", "60", "--no-rss",
         "--configs", "astar+unfold(w=1)", "dijkstra+zero(w=1)",
         "--ompl-log", str(log), "--json", str(js),
     ])

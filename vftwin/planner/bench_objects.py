@@ -304,3 +304,39 @@ def random_tasks(
         out = new
         made += 1
     return out
+
+
+# -- objects the catalog does not ship, with tasks ------------------------------------------
+OFF_LATTICE_D = 0.0937  # m: a start no 5 mm lattice counted from an edge contains
+
+
+def with_untuned_tasks(spec: dict[str, Any]) -> dict[str, Any]:
+    """The task set of issue 14's objects. "full": goals the whole neighbouring faces;
+    "upper": their upper parts (pads 35 mm or less above the table cannot move there);
+    "offgrid": full faces from an off-lattice start; "high": goals on the upper parts, pads
+    high enough to move there; "low": goals on the lower parts, one move down; "mid": one
+    move up; "around": a start from which five ccw rotations (slides between) are feasible."""
+    spec = neighbour_task(spec, "high", z=0.0153, t_lim=(0.005, 1.0))
+    spec = neighbour_task(spec, "low", z=0.0153, t_lim=(-1.0, 0.026))
+    spec = neighbour_task(spec, "mid", z=0.01, t_lim=(0.0, 1.0))
+    spec = neighbour_task(spec, "around", d=(0.0401, 0.0605))
+    spec = neighbour_task(spec, "full")
+    spec = neighbour_task(spec, "upper", t_lim=(0.0, 1.0))
+    return neighbour_task(spec, "offgrid", d=OFF_LATTICE_D)
+
+
+def untuned_specs() -> list[dict[str, Any]]:
+    """Objects nobody tuned the planner or the twin for, each with `with_untuned_tasks`: an
+    octagonal prism (side 12 mm, 70 mm tall), a 30 x 40 x 60 mm box from a noisy scan (faces
+    tilted ~0.1 degrees), the exact box of that size, a box of another size (25 x 35 x 55 mm)
+    and a 45 mm cube."""
+    return [
+        with_untuned_tasks(s)
+        for s in (
+            octagonal_prism_spec("octagon"),
+            scanned_box_spec("scanned_box"),
+            box_spec("exact_box", 0.03, 0.04, 0.06),
+            box_spec("box_25x35x55", 0.025, 0.035, 0.055),
+            box_spec("cube_45", 0.045, 0.045, 0.045),
+        )
+    ]
