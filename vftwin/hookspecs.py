@@ -37,7 +37,9 @@ def vftwin_register_executors(register: Register) -> None:
     `name: str` (the primitive's name, as in the plan's steps) and
     `execute(twin, step) -> None`, where `twin` is the executor API
     (`vftwin.twin.executor.Execution`: pads, finger targets, hand pose targets through the arm;
-    finger angles, contacts, the sensed object pose) and `step` the plan step (its command).
+    finger angles, contacts, the sensed object pose) and `step` the plan step record
+    (`vftwin.schemas.plan.PlanStep`: `step.pads.left`, `step.finger_angles.right`, `step.arm`,
+    `step.rotation`, `step.slide`, `step.params`, `step.after`).
     An executor never sets the object's pose. See `vftwin.plugin_types.Executor`."""
 
 

@@ -100,19 +100,21 @@ class Primitive:
         }}
 
 
-def execute(twin: Any, step: dict[str, Any]) -> None:
+def execute(twin: Any, step: Any) -> None:
     """FILL IN: the twin executor. `twin` is vftwin's executor API (vftwin.twin.executor:
     pads, finger targets, hand pose targets; finger angles, contacts, the sensed object pose).
-    Read what to do from `step` (its command); never set the object's pose.
+    `step` is the plan step record (vftwin.schemas.plan.PlanStep): read what to do from its
+    command (`step.pads.left`, `step.control.right`, `step.finger_angles.left`, `step.arm`,
+    your own data in `step.params`); never set the object's pose.
 
     As generated: lift the object off the table, set the pads, and apply the plan's change
     of finger angles to the angles the fingers have now."""
     twin.to_air()
-    prev = twin.planned_angles or step["finger_angles"]
-    targets = {{s: twin.finger_angle(s) + float(step["finger_angles"][s]) - float(prev[s])
+    prev = twin.planned_angles or step.finger_angles
+    targets = {{s: twin.finger_angle(s) + step.finger_angles.side(s) - prev.side(s)
                for s in ("left", "right")}}
-    twin.set_pads(step["pads"]["left"], step["pads"]["right"])
-    twin.drive_fingers(targets, step["control"], 1.0)
+    twin.set_pads(step.pads.left, step.pads.right)
+    twin.drive_fingers(targets, step.control.by_side(), 1.0)
     twin.run(0.3)
 
 

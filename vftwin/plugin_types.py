@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 if TYPE_CHECKING:
     from vftwin.model.grasp import GraspState
     from vftwin.planner.problem import Problem
+    from vftwin.schemas.plan import PlanStep
     from vftwin.twin.executor import Execution
 
 
@@ -82,11 +83,12 @@ class Strategy(Protocol):
 class Executor(Protocol):
     """How the twin executes one primitive: `name` is the primitive's name; `execute` sends
     only controller commands through `twin` (the executor API, `Execution`) and reads what a
-    robot could sense. It reads what to do from the step's command, never from the name."""
+    robot could sense. `step` is the plan step record (`vftwin.schemas.plan.PlanStep`); it
+    reads what to do from the step's command, never from the name."""
 
     name: str
 
-    def execute(self, twin: Execution, step: dict[str, Any]) -> None: ...
+    def execute(self, twin: Execution, step: PlanStep) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -96,10 +98,10 @@ class StepExecutor:
     import: `plugins list` and `plan` stay light)."""
 
     name: str
-    run: Callable[[Execution, dict[str, Any]], None] | str
+    run: Callable[[Execution, PlanStep], None] | str
     description: str = ""
 
-    def function(self) -> Callable[[Execution, dict[str, Any]], None]:
+    def function(self) -> Callable[[Execution, PlanStep], None]:
         if not isinstance(self.run, str):
             return self.run
         import importlib
@@ -107,5 +109,5 @@ class StepExecutor:
         mod, _, attr = self.run.partition(":")
         return getattr(importlib.import_module(mod), attr)
 
-    def execute(self, twin: Execution, step: dict[str, Any]) -> None:
+    def execute(self, twin: Execution, step: PlanStep) -> None:
         self.function()(twin, step)

@@ -11,6 +11,8 @@ from __future__ import annotations
 from typing import Any
 
 from vftwin.control.controller import Controller, ControlSettings
+from vftwin.schemas.measured import MeasuredState
+from vftwin.schemas.plan import PlanFile, PlanStep
 
 
 class ControllerSteps:
@@ -19,7 +21,7 @@ class ControllerSteps:
     def __init__(self, controller: Controller) -> None:
         self.controller = controller
 
-    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None:
+    def next_step(self, measured: MeasuredState) -> PlanStep | None:
         return self.controller.next(measured).step
 
 
@@ -30,17 +32,19 @@ def control_record(ctl: Controller, sim_time_s: float | None) -> dict[str, Any]:
     return out
 
 
-def run_closed_loop_trial(plan: dict[str, Any], *, settings: ControlSettings | None = None,
-                          **kwargs: Any) -> dict[str, Any]:
+def run_closed_loop_trial(plan: dict[str, Any] | PlanFile, *,
+                          settings: ControlSettings | None = None, **kwargs: Any
+                          ) -> dict[str, Any]:
     """`run_trial` (same keyword arguments) with the re-planning controller seeded by
     `plan`; the result gains `loop: "closed"` and `control` (re-plans, steps, planning time,
-    every decision)."""
+    every decision). A plan given as a dict is checked once, here."""
+    from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
-    if not isinstance(plan, dict):
-        plan = plan.model_dump(mode="json", by_alias=True, exclude_unset=True)
-    ctl = Controller.from_plan(plan, settings)
-    res = run_trial(plan, steps=ControllerSteps(ctl), **kwargs)
+    rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
+    ctl = Controller.from_plan(rec.model_dump(mode="json", by_alias=True, exclude_unset=True),
+                               settings)
+    res = run_trial(rec, steps=ControllerSteps(ctl), **kwargs)
     res["loop"] = "closed"
     res["control"] = control_record(ctl, res.get("sim_time_s"))
     return res

@@ -33,6 +33,8 @@ from vftwin.model.grasp import GraspSpace, GraspState
 from vftwin.model.hand import Hand, hand_from_spec
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
 from vftwin.schemas.measured import MeasuredState
+from vftwin.schemas.plan import PlanStep
+from vftwin.schemas.validate import parse
 
 DECISION_SCHEMA = "vftwin-next/1"
 MEMORY_SCHEMA = "vftwin-controller/1"
@@ -81,12 +83,14 @@ class Decision:
 
     action: str
     reason: str
-    step: dict[str, Any] | None
+    step: PlanStep | None  # the plan step record (what the twin's executors are given)
     record: dict[str, Any]
 
     def to_json(self) -> dict[str, Any]:
+        step = (None if self.step is None else
+                self.step.model_dump(mode="json", by_alias=True, exclude_unset=True))
         return {"schema": DECISION_SCHEMA, "action": self.action, "reason": self.reason,
-                "step": self.step, "decision": self.record}
+                "step": step, "decision": self.record}
 
 
 @dataclass
@@ -188,16 +192,17 @@ class Controller:
             rec["action"], rec["reason"] = "stop", stop
             mem.decisions.append(rec)
             return Decision("stop", stop, None, rec)
-        step = dict(mem.steps[mem.next_index])
-        step["index"] = mem.executed
+        doc = mem.steps[mem.next_index]
+        step = parse(PlanStep, {**doc, "index": mem.executed},
+                     f"the controller's plan, step {mem.next_index}")
         mem.next_index += 1
         mem.executed += 1
-        mem.cost_executed += float(step.get("cost", 0.0))
-        mem.expected = step.get("after")
-        rec["action"], rec["reason"] = "step", str(step.get("primitive"))
-        rec["primitive"] = step.get("primitive")
+        mem.cost_executed += float(doc.get("cost", 0.0))
+        mem.expected = doc.get("after")
+        rec["action"], rec["reason"] = "step", step.primitive
+        rec["primitive"] = step.primitive
         mem.decisions.append(rec)
-        return Decision("step", str(step.get("primitive")), step, rec)
+        return Decision("step", step.primitive, step, rec)
 
     def _stop_reason(self, est: Estimate) -> str | None:
         lim = self.settings.goal_overlap

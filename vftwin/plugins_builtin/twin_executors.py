@@ -4,53 +4,53 @@ third-party primitive's (`vftwin_register_executors`), beside its model and its 
 
 Each one sends only controller commands through the executor API (`Execution`: pad states,
 finger targets or torques, hand pose targets) and reads its direction from the step's command
-(`rotation.angle`'s sign, `arm.distance`'s sign), never from the primitive's name; the object
+(a `PlanStep` record: `step.rotation.angle`'s sign, `step.arm.distance`'s sign), never from the
+primitive's name; the object
 follows from contact, gravity and the table.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from vftwin.errors import InputError
+from vftwin.schemas.plan import PlanStep, StepCommand, Translate
 from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, FingerCommand, smooth
 from vftwin.twin.grasp_frames import SIDES, Pose, pad_normal, rot_about, rotation_axis
 from vftwin.twin.rolling import cross_section, roll_path
 
 
-def _turns_ccw(step: dict[str, Any]) -> bool:
+def _turns_ccw(step: StepCommand) -> bool:
     """A rotation's direction from its command: the signed angle about the hand normal (ccw
     positive), or, without one, which finger is torque-controlled (the left, for ccw)."""
-    rot = step.get("rotation") or {}
-    if "angle" in rot and float(rot["angle"]) != 0.0:
-        return float(rot["angle"]) > 0.0
-    return step.get("control", {}).get("left") == "torque"
+    if step.rotation is not None and step.rotation.angle != 0.0:
+        return step.rotation.angle > 0.0
+    return step.control.left == "torque"
 
 
-def _in_hand(ex: Execution, step: dict[str, Any], duration: float) -> None:
+def _in_hand(ex: Execution, step: StepCommand, duration: float,
+             targets: dict[str, float] | None = None) -> None:
+    """Pads as `step` says, fingers driven to `targets` (default: the step's finger angles)
+    by its control modes, in the air."""
     ex.to_air()
     w = ex
-    swing = max(abs(float(step["finger_angles"][s]) - w.finger_angle(s)) for s in SIDES)
+    goal = targets if targets is not None else step.finger_angles.by_side()
+    swing = max(abs(goal[s] - w.finger_angle(s)) for s in SIDES)
     duration = max(duration, swing / FINGER_SPEED)
-    pads = step["pads"]
-    ctrl = step["control"]
-    w.set_pads(pads["left"], pads["right"])
-    ex.drive_fingers(step["finger_angles"], ctrl, duration)
+    w.set_pads(step.pads.left, step.pads.right)
+    ex.drive_fingers(goal, step.control.by_side(), duration)
     w.run(SETTLE_S)
 
 
-def slide(ex: Execution, step: dict[str, Any]) -> None:
+def slide(ex: Execution, step: PlanStep) -> None:
     """The plan's finger-angle change of this step, applied to the angles the fingers have
     now: a slide is a step of `resolution` along the low pad from wherever the grasp is, so
     an earlier disagreement with the plan (a rotation that ends elsewhere) is not turned into
     a jump by an absolute target."""
     w = ex
-    prev = ex.planned_angles or step["finger_angles"]
-    targets = {s: w.finger_angle(s) + float(step["finger_angles"][s]) - float(prev[s])
-               for s in SIDES}
-    _in_hand(ex, dict(step, finger_angles=targets), 0.6)
+    prev = ex.planned_angles or step.finger_angles
+    targets = {s: w.finger_angle(s) + step.finger_angles.side(s) - prev.side(s) for s in SIDES}
+    _in_hand(ex, step, 0.6, targets)
 
 
 ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
@@ -71,7 +71,7 @@ def _flat_on(ex: Execution, side: str, face: str) -> bool:
     return bool(float(n @ -p) >= np.cos(np.radians(FLAT_TOL_DEG)))
 
 
-def rotate(ex: Execution, step: dict[str, Any]) -> None:
+def rotate(ex: Execution, step: PlanStep) -> None:
     """Roll the object about its corners (rolling.py): the position finger follows the
     four-bar path from the grasp as it is now, the torque finger keeps contact, both pads
     high; the rolling ends when the new face lies flat on the position pad (checked by
@@ -80,7 +80,7 @@ def rotate(ex: Execution, step: dict[str, Any]) -> None:
     w = ex
     ccw = _turns_ccw(step)
     pos, tq = ("right", "left") if ccw else ("left", "right")
-    new_face = str(step["after"]["state"][f"{pos}_face"])
+    new_face = str(getattr(step.after.state, f"{pos}_face"))
     w.set_pads("high", "high")
     oh = w.object_in_hand()
     verts = (w.obj.vertices - w.obj.centroid) * w.params.size_scale
@@ -88,7 +88,7 @@ def rotate(ex: Execution, step: dict[str, Any]) -> None:
     path = roll_path(w.hand, cross_section(verts, oh), theta, ccw,
                      oh.R @ w.obj.faces[new_face].normal, overshoot=ROLL_OVERSHOOT)
     if path is None:
-        ex.note(f"step {step.get('index')}: no rolling path, driving to plan angles")
+        ex.note(f"step {step.index}: no rolling path, driving to plan angles")
         _in_hand(ex, step, 1.5)
         return
     lo, hi = ex.joint_limits(pos)
@@ -125,7 +125,7 @@ def rotate(ex: Execution, step: dict[str, Any]) -> None:
         th = w.finger_angle(pos)
         why = (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
                if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out")
-        ex.note(f"step {step.get('index')}: {step['primitive']} ended with face "
+        ex.note(f"step {step.index}: {step.primitive} ended with face "
                          f"{new_face} {_off_flat_deg(ex, pos, new_face):.1f} deg off flat on "
                          f"the {pos} pad: {why}")
 
@@ -137,19 +137,19 @@ def _off_flat_deg(ex: Execution, side: str, face: str) -> float:
     return float(np.degrees(np.arccos(np.clip(float(n @ -p), -1.0, 1.0))))
 
 
-def move(ex: Execution, step: dict[str, Any]) -> None:
+def move(ex: Execution, step: PlanStep) -> None:
     """Both pads low, object on the table, the arm moves the hand along n_h.
 
     Both fingers are position-controlled in the plan; the twin holds the left at its angle
     and runs the right as a current-limited servo so that the squeeze is the move grip."""
     ex.to_table()
     w = ex
-    arm = step.get("arm", {})
-    if "distance" not in arm:
-        raise InputError(f"step {step.get('index')}: a move needs arm.distance (m, signed: "
+    arm = step.arm
+    if not isinstance(arm, Translate):
+        raise InputError(f"step {step.index}: a move needs arm.distance (m, signed: "
                          "+ up the object along the hand normal)")
-    dist = abs(float(arm["distance"]))
-    sign = 1.0 if float(arm["distance"]) > 0 else -1.0
+    dist = abs(arm.distance)
+    sign = 1.0 if arm.distance > 0 else -1.0
     force = ex.move_grip_force()
     # the left servo holds its angle, the right one is current-limited just inside the object:
     # the grasp geometry stays, only the squeeze drops to the move grip
@@ -180,7 +180,7 @@ def _contact_centre(ex: Execution) -> np.ndarray:
     return np.mean(np.array(pts), axis=0)
 
 
-def pivot(ex: Execution, step: dict[str, Any]) -> None:
+def pivot(ex: Execution, step: PlanStep) -> None:
     """Two stages (the paper's): pads high, hand and object tilt together about the contact
     normal until the object stands on an edge on the table; pads low, the hand follows an arc
     that lays the object back on the table about that edge while the hand keeps turning about
@@ -189,12 +189,12 @@ def pivot(ex: Execution, step: dict[str, Any]) -> None:
     object resting where it stood; the arc turns the palm upward (fingers end pointing down).
     """
     w = ex
-    after = step["after"]["state"]
+    after = step.after.state
     ex.to_air()
     op = w.object_pose()
     hp0 = w.hand_pose()
-    y1 = op.R @ np.asarray(after["distal"], dtype=float)
-    z1 = op.R @ np.asarray(after["hand_normal"], dtype=float)
+    y1 = op.R @ np.asarray(after.distal, dtype=float)
+    z1 = op.R @ np.asarray(after.hand_normal, dtype=float)
     R_final = np.column_stack([np.cross(y1, z1), y1, z1])
     dR = R_final @ hp0.R.T
     ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))

@@ -9,7 +9,7 @@ primitives of their own families.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import Field
 
@@ -47,6 +47,13 @@ TaskId = Annotated[str, Field(pattern=r"^[a-z0-9][a-z0-9_\-]*/[A-Za-z0-9][A-Za-z
 
 class PerSide(Record):
     """A value for each finger."""
+
+    def side(self, side: str) -> Any:
+        return getattr(self, side)
+
+    def by_side(self) -> dict[str, Any]:
+        """{"left": ..., "right": ...}"""
+        return {"left": self.left, "right": self.right}
 
 
 class Pads(PerSide):

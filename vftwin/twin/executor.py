@@ -3,9 +3,14 @@
 Every primitive, the built-in nine included, gives the twin its executor through the hook
 `vftwin_register_executors` (vftwin/hookspecs.py); the built-in ones live in
 `vftwin.plugins_builtin.twin_executors`. An executor is called as `execute(twin, step)` with
-`twin` an `Execution` and `step` the plan step, and reads what to do from the step's command
-(`pads`, `control`, `finger_angles`, `arm`, `rotation`, `slide`, `params`), never from the
-primitive's name.
+`twin` an `Execution` and `step` the plan step as a typed record (`vftwin.schemas.plan.PlanStep`,
+attribute access), and reads what to do from the step's command, never from the primitive's
+name: `step.pads.left` ("high" | "low"), `step.control.right` ("position" | "torque"),
+`step.finger_angles.left` (rad, the joint targets at the end; `.side(s)`, `.by_side()`),
+`step.arm` (`motion` "none" | "translate" (`distance`, m) | "pivot" (`angle`, rad) | "custom"),
+`step.rotation` (`angle`, rad, or None), `step.slide` (`finger`, `distance`, or None),
+`step.params` (a third-party primitive's own data, a plain dict, or None); and `step.index`,
+`step.primitive`, `step.after` (the predicted `Snapshot`: `state`, `finger_angles`, ...).
 
 What an executor may command (all through `Execution`; `on_table` records whether the object
 rests on the table, kept by `to_air`/`to_table`, and an executor that puts it down sets it):
@@ -20,8 +25,9 @@ What it may read: `finger_angle(side)`, `joint_limits(side)`, `contacts(side)` a
 `table_contacts()` (tactile), `hand_pose()`, `hand_target`, `object_pose()` and
 `object_in_hand()` (the object's pose as a vision or tactile sensor gives it),
 `object_clearance()`, the geometry `obj`, `hand`, `params`, `ticks`, `time_s`,
-`planned_angles`, and `hand_pose_for(snapshot)` (where the hand must be to grasp the sensed
-object as a plan snapshot says). It reports through `note(message)`.
+`planned_angles` (the plan's `FingerAngles` after the last step), and
+`hand_pose_for(snapshot)` (where the hand must be to grasp the sensed object as a plan
+`Snapshot` says). It reports through `note(message)`.
 Nothing in this API sets the object's pose: the object moves by contact forces only.
 """
 
@@ -33,7 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from vftwin.errors import PluginError
+from vftwin.errors import InputError, PluginError
+from vftwin.schemas.plan import FingerAngles, PlanFile, PlanStep, Snapshot
 from vftwin.twin.description import FINGER_EFFORT
 from vftwin.twin.grasp_frames import (
     SIDES,
@@ -66,10 +73,10 @@ class Execution:
     `world` is the twin's internals, for the core's start grasp: executors use the methods."""
 
     world: World
-    plan: dict[str, Any]
+    plan: PlanFile
     on_table: bool = True
     events: list[str] = field(default_factory=list)
-    planned_angles: dict[str, float] | None = None  # the plan's finger angles after the last step
+    planned_angles: FingerAngles | None = None  # the plan's finger angles after the last step
 
     # -- reading: what a robot could sense ------------------------------------------------
     @property
@@ -128,7 +135,7 @@ class Execution:
     def object_in_hand(self) -> Pose:
         return self.world.object_in_hand()
 
-    def hand_pose_for(self, snapshot: dict[str, Any], align: str = "left") -> Pose:
+    def hand_pose_for(self, snapshot: Snapshot, align: str = "left") -> Pose:
         """The hand pose that grasps the object, where it is now (sensed), as `snapshot` (a
         plan snapshot: state and finger angles) says."""
         oh = object_in_hand(self.obj, snapshot, self.hand, align=align)
@@ -274,12 +281,12 @@ def _interpolate(a: Pose, b: Pose) -> Callable[[float], Pose]:
 
 
 # -- grasp ------------------------------------------------------------------------------
-def establish_grasp(ex: Execution, start: dict[str, Any], grasp: Pose) -> None:
+def establish_grasp(ex: Execution, start: Snapshot, grasp: Pose) -> None:
     """From the approach pose above, fingers open: descend to `grasp`, close (left to its
     planned angle, right by torque), so the object is held as the plan's start state says,
     still resting on the table."""
     w = ex.world
-    th = {s: float(start["finger_angles"][s]) for s in SIDES}
+    th = _angles(start).by_side()
     w.set_finger_angle("left", th["left"] + GRASP_OPEN)
     w.set_finger_angle("right", th["right"] - GRASP_OPEN)
     for side in SIDES:
@@ -293,7 +300,7 @@ def establish_grasp(ex: Execution, start: dict[str, Any], grasp: Pose) -> None:
                      {"left": "position", "right": "torque"}, 0.8, speed=0.5)
     w.run(0.2)
     ex.on_table = True
-    ex.planned_angles = dict(th)
+    ex.planned_angles = _angles(start)
 
 
 def touching_angle(ex: Execution, side: str, face: str, lo: float, hi: float) -> float:
@@ -332,38 +339,46 @@ def rests_stably(obj: Any, R_ow: np.ndarray, size_scale: float = 1.0) -> bool:
     return bool(hull.area > 0 and hull.buffer(-0.001).contains(Point(0.0, 0.0)))
 
 
-def handover_grasp(ex: Execution, start: dict[str, Any]) -> None:
+def handover_grasp(ex: Execution, start: Snapshot) -> None:
     """Start grasp of an object that would not stand on the table in the grasp's orientation
     (a hexagonal prism on an edge): it is placed once, in the air between the pads as a person
     hands it to the hand, the left pad at its planned angle and the right pad just touching;
     from the first tick only the fingers keep it (the right closes by torque)."""
     w = ex.world
-    th_l = float(start["finger_angles"]["left"])
+    planned = _angles(start)
+    th_l = planned.left
     w.set_finger_angle("left", th_l)
-    face = str(start["state"]["right_face"])
+    face = start.state.right_face
     lo, hi = _joint_limits(ex, "right")
-    th_r = touching_angle(ex, "right", face, lo, float(start["finger_angles"]["right"]) + 0.3)
+    th_r = touching_angle(ex, "right", face, lo, planned.right + 0.3)
     w.set_finger_angle("right", th_r)
     w.set_pads("high", "high")
     w.command_finger("left", FingerCommand("position", th_l))
     w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right")))
     w.run(0.4)
     ex.on_table = False
-    ex.planned_angles = {"left": th_l, "right": float(start["finger_angles"]["right"])}
+    ex.planned_angles = planned
 
 
 def _joint_limits(ex: Execution, side: str) -> tuple[float, float]:
     return ex.joint_limits(side)
 
 
+def _angles(start: Snapshot) -> FingerAngles:
+    if start.finger_angles is None:
+        raise InputError("the plan's start snapshot has no finger angles")
+    return start.finger_angles
+
+
 # -- executing a step -------------------------------------------------------------------
-def execute_step(ex: Execution, step: dict[str, Any]) -> None:
+def execute_step(ex: Execution, step: PlanStep) -> None:
+    """Run `step` (a plan step record) with its primitive's executor."""
     from vftwin.plugins import check_executors, registry
 
-    prim = str(step.get("primitive"))
+    prim = step.primitive
     fn = registry().executor_for(prim)
     if fn is None:
-        check_executors({"steps": [step]})
+        check_executors({"steps": [{"primitive": prim}]})
     try:
         fn.execute(ex, step)
     except (PluginError, KeyboardInterrupt):
@@ -373,8 +388,8 @@ def execute_step(ex: Execution, step: dict[str, Any]) -> None:
 
         if isinstance(e, VftwinError):
             raise
-        raise PluginError(f"step {step.get('index')}: the executor of {prim!r} raised "
+        raise PluginError(f"step {step.index}: the executor of {prim!r} raised "
                           f"{type(e).__name__}: {e}") from e
-    ex.planned_angles = {s: float(step["finger_angles"][s]) for s in SIDES}
+    ex.planned_angles = step.finger_angles
 
 

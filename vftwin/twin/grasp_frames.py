@@ -17,8 +17,10 @@ import numpy as np
 import pybullet as pb
 from shapely.geometry import Polygon
 
+from vftwin.errors import InputError
 from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
+from vftwin.schemas.plan import Snapshot
 
 SIDES = ("left", "right")
 
@@ -85,20 +87,22 @@ def rotation_axis(dR: np.ndarray) -> np.ndarray:
     return v[:, int(np.argmax(w))]
 
 
-def object_in_hand(obj: ObjectModel, snap: dict[str, Any], hand: Hand,
+def object_in_hand(obj: ObjectModel, snap: Snapshot, hand: Hand,
                    align: str = "left") -> Pose:
-    """Predicted object pose in the hand frame (object -> hand).
+    """Predicted object pose in the hand frame (object -> hand) of a plan snapshot.
 
     The model fixes the faces, the distal direction and d/z but not the object's small in-plane
     tilt between two non-parallel pads: `align` puts the object flat on the left pad, on the
     right pad, or ("mean") halfway between the two finger angles.
     """
-    st = snap["state"]
-    th = {s: float(snap["finger_angles"][s]) for s in SIDES}
+    st = snap.state
+    if snap.finger_angles is None:
+        raise InputError("a snapshot without finger angles does not place the object in the hand")
+    th = snap.finger_angles.by_side()
     theta = {"left": th["left"], "right": th["right"],
              "mean": 0.5 * (th["left"] + th["right"])}[align]
-    lf = obj.faces[str(st["left_face"])]
-    a = np.asarray(st["distal"], dtype=float)
+    lf = obj.faces[st.left_face]
+    a = np.asarray(st.distal, dtype=float)
     n = lf.normal
     hn = np.cross(a, n)
     src = np.column_stack([a, n, hn])
@@ -109,8 +113,8 @@ def object_in_hand(obj: ObjectModel, snap: dict[str, Any], hand: Hand,
     c_l = lf.centroid
     th_l = th["left"]
     e_l = finger_dir(th_l)
-    target = (float(st["d_left"]) + float(c_l @ a) - s_min) * e_l \
-        + hand.finger_width * pad_normal("left", th_l) - float(st["z"]) * np.array([0, 0, 1.0])
+    target = (st.d_left + float(c_l @ a) - s_min) * e_l \
+        + hand.finger_width * pad_normal("left", th_l) - st.z * np.array([0, 0, 1.0])
     return Pose(R, target - R @ c_l)
 
 

@@ -17,6 +17,7 @@ from shapely.geometry import MultiPoint, Point, Polygon
 
 from vftwin.model.objects import ObjectModel
 from vftwin.schemas.measured import MeasuredFinger, MeasuredState
+from vftwin.schemas.plan import Snapshot, StepCommand
 from vftwin.twin.grasp_frames import (
     SIDES,
     measure_finger,
@@ -138,54 +139,59 @@ def goal_overlap(obj: ObjectModel, goals: list[str], face: str | None, region: A
     return best
 
 
-def model_align(step: dict[str, Any] | None) -> str:
+def model_align(step: StepCommand | None) -> str:
     """The pad the model has the object lying flat on after `step` (MODEL.md §3), read from
     the step's command: a step that slides (`slide` in its command) keeps it flat on the
     high-friction pad, a rotation (`rotation`) on the position-controlled pad (the other
     finger touches a vertex); otherwise the left pad (the closed chain tried first)."""
-    if not step:
+    if step is None:
         return "left"
-    pads, ctrl = step.get("pads", {}), step.get("control", {})
-    if step.get("slide"):
-        return "left" if pads.get("left") == "high" else "right"
-    if step.get("rotation"):
-        return "left" if ctrl.get("left") == "position" else "right"
+    if step.slide is not None:
+        return "left" if step.pads.left == "high" else "right"
+    if step.rotation is not None:
+        return "left" if step.control.left == "position" else "right"
     return "left"
 
 
-def compare(obj: ObjectModel, hand: Any, predicted: dict[str, Any], measured: MeasuredState,
+def _finger_comparison(obj: ObjectModel, predicted: Snapshot, m: MeasuredFinger, side: str,
+                       goals: list[str]) -> dict[str, Any]:
+    """One finger's predicted contact against its measurement."""
+    pc = predicted.contact.side(side)
+    ppoly = Polygon(pc.polygon) if len(pc.polygon) >= 3 else Polygon()
+    st = predicted.state
+    rec: dict[str, Any] = {"predicted_face": pc.face, "measured_face": m.face}
+    match = m.face == pc.face
+    rec["face_match"] = match
+    if match:
+        foot, hull = m.footprint_region, m.points_region
+        cen_err = (float(np.hypot(*(np.array(foot.centroid.coords[0]) -
+                                    np.array(ppoly.centroid.coords[0]))))
+                   if not foot.is_empty and not ppoly.is_empty else None)
+        rec["centroid_error_mm"] = None if cen_err is None else _r(cen_err * 1e3, 3)
+        rec["iou"] = _r(_region_iou(foot, ppoly), 4)
+        rec["iou_points"] = _r(_region_iou(hull, ppoly)
+                               if isinstance(hull, Polygon) else 0.0, 4)
+        rec["d_error_mm"] = _r((m.d - getattr(st, f"d_{side}")) * 1e3, 3)
+        rec["z_error_mm"] = _r((m.z - st.z) * 1e3, 3) if side == "left" else None
+    else:
+        rec.update({"centroid_error_mm": None, "iou": 0.0, "iou_points": 0.0,
+                    "d_error_mm": None, "z_error_mm": None})
+    rec["overlap"] = _r(goal_overlap(obj, goals, m.face, m.footprint_region), 4)
+    predicted_overlap = predicted.overlap.side(side) if predicted.overlap is not None else 0.0
+    rec["predicted_overlap"] = _r(predicted_overlap, 4)
+    return rec
+
+
+def compare(obj: ObjectModel, hand: Any, predicted: Snapshot, measured: MeasuredState,
             goals: list[str], align: str = "left") -> dict[str, Any]:
-    """Predicted snapshot vs measured state: per finger and the step's worst case. The
-    predicted orientation is the model's own: the object flat on the `align` pad."""
+    """Predicted snapshot vs measured state: per finger and the step's worst case (the
+    fields of a trial result's `Comparison`). The predicted orientation is the model's own:
+    the object flat on the `align` pad."""
     pred_oh = object_in_hand(obj, predicted, hand, align=align)
     R_meas = np.array(measured.object_in_hand.R)
     rot_err = rotation_angle_deg(pred_oh.R, R_meas)
-    per: dict[str, Any] = {}
-    for side in SIDES:
-        pc = predicted["contact"][side]
-        ppoly = Polygon(pc["polygon"]) if len(pc.get("polygon", [])) >= 3 else Polygon()
-        m = measured.fingers.side(side)
-        st = predicted["state"]
-        rec: dict[str, Any] = {"predicted_face": str(pc["face"]), "measured_face": m.face}
-        match = m.face == str(pc["face"])
-        rec["face_match"] = match
-        if match:
-            foot, hull = m.footprint_region, m.points_region
-            cen_err = (float(np.hypot(*(np.array(foot.centroid.coords[0]) -
-                                        np.array(ppoly.centroid.coords[0]))))
-                       if not foot.is_empty and not ppoly.is_empty else None)
-            rec["centroid_error_mm"] = None if cen_err is None else _r(cen_err * 1e3, 3)
-            rec["iou"] = _r(_region_iou(foot, ppoly), 4)
-            rec["iou_points"] = _r(_region_iou(hull, ppoly)
-                                   if isinstance(hull, Polygon) else 0.0, 4)
-            rec["d_error_mm"] = _r((m.d - float(st[f"d_{side}"])) * 1e3, 3)
-            rec["z_error_mm"] = _r((m.z - float(st["z"])) * 1e3, 3) if side == "left" else None
-        else:
-            rec.update({"centroid_error_mm": None, "iou": 0.0, "iou_points": 0.0,
-                        "d_error_mm": None, "z_error_mm": None})
-        rec["overlap"] = _r(goal_overlap(obj, goals, m.face, m.footprint_region), 4)
-        rec["predicted_overlap"] = _r(float(predicted.get("overlap", {}).get(side, 0.0)), 4)
-        per[side] = rec
+    per = {side: _finger_comparison(obj, predicted, measured.fingers.side(side), side, goals)
+           for side in SIDES}
     cen = [per[s]["centroid_error_mm"] for s in SIDES]
     return {
         "face_match": all(per[s]["face_match"] for s in SIDES),
@@ -194,4 +200,3 @@ def compare(obj: ObjectModel, hand: Any, predicted: dict[str, Any], measured: Me
         "iou": min(per[s]["iou"] for s in SIDES),
         "fingers": per,
     }
-

@@ -25,6 +25,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from vftwin import palette
 from vftwin.schemas.measured import MeasuredState
+from vftwin.schemas.plan import PlanFile
 from vftwin.storage import atomic_write_bytes
 from vftwin.twin.grasp_frames import SIDES
 from vftwin.twin.world import World
@@ -297,7 +298,7 @@ class Recorder:
                                          ["goal region", "pad high friction",
                                           "pad low friction"]))
 
-    def finish(self, world: World, plan: dict[str, Any], measured: MeasuredState | None
+    def finish(self, world: World, plan: PlanFile, measured: MeasuredState | None
                ) -> None:
         dropped = _dropped(measured)
         banner = f"DROPPED at step {self.step[0]}" if dropped else None
@@ -323,7 +324,7 @@ def _dropped(measured: MeasuredState | None) -> bool:
     return measured is not None and measured.lost_contact() is not None
 
 
-def final_picture(world: World, plan: dict[str, Any], measured: MeasuredState | None,
+def final_picture(world: World, plan: PlanFile, measured: MeasuredState | None,
                   camera: Camera | None = None, step: tuple[int, int, str] | None = None,
                   banner: str | None = None) -> bytes:
     """PNG of the final grasp: goal regions and the measured pad contacts drawn on the object,
@@ -334,7 +335,7 @@ def final_picture(world: World, plan: dict[str, Any], measured: MeasuredState | 
     paint_scene(world)
     img, view, proj = ghosted_snapshot(cam, world, target, always=True)
     eye = cam.eye(target)
-    img = draw_goals(img, world, [str(g) for g in plan.get("goals", [])], view, proj, eye)
+    img = draw_goals(img, world, list(plan.goals), view, proj, eye)
     over = Image.new("RGBA", img.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(over)
     op = world.object_pose()
@@ -349,7 +350,7 @@ def final_picture(world: World, plan: dict[str, Any], measured: MeasuredState | 
         draw.polygon(project(pts, view, proj, cam.width, cam.height), fill=CONTACT_RGBA,
                      outline=palette.rgba(palette.MEASURED))
     out = Image.alpha_composite(img, over)
-    i, n, what = step or (len(plan.get("steps", [])), len(plan.get("steps", [])), "")
+    i, n, what = step or (len(plan.steps), len(plan.steps), "")
     head = (f"final grasp after step {i} of {n}" + (f" ({what})" if what else "")
             if not banner else f"after step {i} of {n} ({what})")
     faces = ", ".join(f"{s} pad on face {f.face}" if f.face is not None

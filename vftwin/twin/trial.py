@@ -7,7 +7,7 @@ progress goes to the optional callback.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -17,8 +17,9 @@ from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel, object_from_spec
 from vftwin.plugins import check_executors
 from vftwin.schemas.measured import MeasuredState
-from vftwin.schemas.plan import PlanFile
-from vftwin.schemas.trial import RESULT_SCHEMA
+from vftwin.schemas.plan import Overlaps, PlanFile, PlanStep, Snapshot
+from vftwin.schemas.trial import RESULT_SCHEMA, Comparison, Final, StepResult, TrialResult
+from vftwin.schemas.validate import parse
 from vftwin.twin import measure
 from vftwin.twin.arms import check_arm
 from vftwin.twin.executor import (
@@ -39,32 +40,39 @@ Progress = Callable[[int, int, str], None]
 
 
 class StepSource(Protocol):
-    """Where a trial's steps come from: given the state measured now (the measured-state
-    format, docs/formats.md), the next plan step to execute, or None to stop. The open-loop
-    plan is one source (`PlanSteps`); the re-planning controller (vftwin/control) another.
-    Called inside the trial: the world is paused, not torn down, while the source thinks."""
+    """Where a trial's steps come from: given the state measured now (a `MeasuredState`
+    record, the measured-state format of docs/formats.md), the next plan step to execute (a
+    `PlanStep` record; a mapping is validated as one), or None to stop. The open-loop plan is
+    one source (`PlanSteps`); the re-planning controller (vftwin/control) another. Called
+    inside the trial: the world is paused, not torn down, while the source thinks."""
 
-    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None: ...
+    def next_step(self, measured: MeasuredState) -> PlanStep | Mapping[str, Any] | None: ...
 
 
 class PlanSteps:
     """The plan's own steps, in order, whatever is measured (open loop)."""
 
-    def __init__(self, plan: dict[str, Any]) -> None:
-        self._steps = iter(plan["steps"])
+    def __init__(self, plan: PlanFile) -> None:
+        self._steps = iter(plan.steps)
 
-    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None:
+    def next_step(self, measured: MeasuredState) -> PlanStep | None:
         return next(self._steps, None)
 
 
-def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: Hand, params: TwinParams
+def as_step(step: PlanStep | Mapping[str, Any], where: str = "step source") -> PlanStep:
+    """A step source's answer as a plan step record (a mapping is validated: InputError)."""
+    return step if isinstance(step, PlanStep) else parse(PlanStep, step, where)
+
+
+def grasp_poses(obj: ObjectModel, start: Snapshot, hand: Hand, params: TwinParams
                 ) -> tuple[Pose, Pose]:
-    """Hand and object world poses of the start grasp, object resting on the table.
+    """Hand and object world poses of the `start` grasp (the plan's), object resting on the
+    table.
 
     Hand frame in the world: distal along +x (away from the robot), n_h up, palm line along -y.
     """
     R_hw = rot_about(np.array([0, 0, 1.0]), -np.pi / 2)
-    oh = object_in_hand(obj, plan["start"], hand, align="left")
+    oh = object_in_hand(obj, start, hand, align="left")
     oh = Pose(oh.R, oh.t + np.asarray(params.grasp_offset, dtype=float))
     R_ow = R_hw @ oh.R
     verts = (obj.vertices - obj.centroid) * params.size_scale
@@ -78,21 +86,23 @@ def grasp_poses(obj: ObjectModel, plan: dict[str, Any], hand: Hand, params: Twin
     return Pose(R_hw, t_hw), Pose(R_ow, t_ow)
 
 
-def _final(obj: ObjectModel, goals: list[str], meas: MeasuredState | None) -> dict[str, Any]:
+def _final(obj: ObjectModel, goals: list[str], meas: MeasuredState | None,
+           predicted: Snapshot) -> Final:
+    """The measured goal overlap at the end, beside the plan's prediction."""
     ov: dict[str, float] = {}
     for side in SIDES:
         f = meas.fingers.side(side) if meas is not None else None
         ov[side] = round(measure.goal_overlap(obj, goals, f.face if f else None,
                                               f.footprint_region if f else None), 4)
-    return {"overlap": ov}
+    return Final(overlap=Overlaps(**ov), predicted_overlap=predicted.overlap, measured=meas)
 
 
 @dataclass
 class _Run:
     """What a trial has measured so far."""
 
-    start: dict[str, Any] | None = None  # the start grasp compared with the plan's
-    steps: list[dict[str, Any]] = field(default_factory=list)
+    start: Comparison | None = None  # the start grasp compared with the plan's
+    steps: list[StepResult] = field(default_factory=list)
     last: MeasuredState | None = None
     dropped: bool = False
     drop_step: int | None = None
@@ -106,10 +116,10 @@ class _Run:
             self.drop_reason = f"lost contact with the {who} pad"
 
 
-def _place(obj: ObjectModel, plan: dict[str, Any], hand: Hand, tp: TwinParams
+def _place(obj: ObjectModel, start: Snapshot, hand: Hand, tp: TwinParams
            ) -> tuple[Pose, Pose, Pose, bool]:
     """(grasp hand pose, object pose, approach hand pose, handover) of the start."""
-    hand_pose, obj_pose = grasp_poses(obj, plan, hand, tp)
+    hand_pose, obj_pose = grasp_poses(obj, start, hand, tp)
     handover = not rests_stably(obj, obj_pose.R, tp.size_scale)
     if handover:  # it would topple off its edge: handed over in the air instead
         up = np.array([0.0, 0.0, tp.air_gap])
@@ -119,43 +129,50 @@ def _place(obj: ObjectModel, plan: dict[str, Any], hand: Hand, tp: TwinParams
     return hand_pose, obj_pose, Pose(hand_pose.R, hand_pose.t + np.array([0, 0, 0.03])), False
 
 
-def _execute(ex: Execution, plan: dict[str, Any], hand: Hand, goals: list[str],
+def _execute(ex: Execution, plan: PlanFile, hand: Hand, goals: list[str],
              grasp: tuple[Pose, bool], progress: Progress | None, source: StepSource) -> _Run:
     """Take the start grasp, then run the steps `source` gives until it stops or the object
     drops, measuring after each."""
     world, obj, run = ex.world, ex.world.obj, _Run()
-    n = len(plan["steps"])
+    n = len(plan.steps)
     if progress:
         progress(0, n, "grasp")
     if grasp[1]:
-        handover_grasp(ex, plan["start"])
+        handover_grasp(ex, plan.start)
     else:
-        establish_grasp(ex, plan["start"], grasp[0])
+        establish_grasp(ex, plan.start, grasp[0])
     meas = measure.measure_state(world)
-    run.start = measure.compare(obj, hand, plan["start"], meas, goals)
-    run.start["measured"] = meas.public()
+    run.start = Comparison.model_validate(
+        {**measure.compare(obj, hand, plan.start, meas, goals), "measured": meas})
     run.measured(meas, -1)
     i = -1
     while not run.dropped:
-        step = source.next_step(meas.public())
-        if step is None:
+        answer = source.next_step(meas)
+        if answer is None:
             break
+        step = as_step(answer)
         i += 1
         n = max(n, i + 1)
         if progress:
-            progress(i + 1, n, str(step.get("primitive")))
+            progress(i + 1, n, step.primitive)
         t0 = world.time_s
         execute_step(ex, step)
         meas = measure.measure_state(world)
-        cmp = measure.compare(obj, hand, step["after"], meas, goals,
+        cmp = measure.compare(obj, hand, step.after, meas, goals,
                               align=measure.model_align(step))
-        run.steps.append({"index": int(step.get("index", i)), "primitive": step["primitive"],
-                          "sim_time_s": round(world.time_s - t0, 6), **cmp,
-                          "measured": meas.public()})
+        run.steps.append(StepResult.model_validate(
+            {"index": step.index, "primitive": step.primitive,
+             "sim_time_s": round(world.time_s - t0, 6), **cmp, "measured": meas}))
         run.measured(meas, i)
-        if run.dropped:
-            break
     return run
+
+
+def _arm_event(arm_reach: dict[str, Any] | None) -> list[str]:
+    if arm_reach is None or arm_reach["in_reach"]:
+        return []
+    return [f"arm: a hand target was out of the Panda's reach by up to "
+            f"{arm_reach['max_error_mm']:.1f} mm / {arm_reach['max_error_deg']:.1f} "
+            "deg; the hand went where the arm could take it"]
 
 
 def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int = 0,
@@ -163,24 +180,26 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
               progress: Progress | None = None,
               recorder: Any | None = None,
               steps: StepSource | None = None) -> dict[str, Any]:
-    """Execute `plan` in a fresh PyBullet world and return the measured result (JSON-ready,
-    schema vftwin-trial/1: vftwin.schemas.trial.TrialResult). `steps`: where the steps come
-    from after the start grasp (default: the plan's own, open loop; vftwin/control re-plans).
+    """Execute `plan` in a fresh PyBullet world and return the measured result: a
+    `TrialResult` record (vftwin.schemas.trial, schema vftwin-trial/1) as its JSON document,
+    the form campaigns store, `simulate --json` prints and the gate, the atlas and the views
+    read. `steps`: where the steps come from after the start grasp (default: the plan's own,
+    open loop; vftwin/control re-plans).
 
-    A plan given as a dict is checked here; a `PlanFile` record has been checked already."""
-    if isinstance(plan, PlanFile):
-        plan = plan.model_dump(mode="json", by_alias=True, exclude_unset=True)
-    else:
-        check_plan(plan)
+    A plan given as a dict is checked here (`check_plan`, once); a `PlanFile` record has
+    been checked already."""
+    rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
     check_arm(arm)
-    check_executors(plan)  # before PyBullet starts: every primitive has its executor
+    # before PyBullet starts: every primitive has its executor
+    check_executors({"steps": [{"primitive": s.primitive} for s in rec.steps],
+                     "stats": rec.stats})
     t_wall = time.perf_counter()
-    obj = object_from_spec(plan["object_spec"])
-    hand_spec = plan["hand_spec"]
+    obj = object_from_spec(_dump(rec.object_spec))
+    hand_spec = _dump(rec.hand_spec)
     hand = Hand.from_spec(hand_spec)
     tp = TwinParams.from_dict(seed, hand_spec, params, object_mu=obj.friction)
-    goals = [str(g) for g in plan["goals"]]
-    hand_pose, obj_pose, approach, handover = _place(obj, plan, hand, tp)
+    goals = list(rec.goals)
+    hand_pose, obj_pose, approach, handover = _place(obj, rec.start, hand, tp)
     world = World.build(obj, hand_spec, tp, arm, approach, obj_pose, gui=gui,
                         visuals=gui or recorder is not None)
     ex: Execution | None = None
@@ -188,41 +207,27 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     try:
         if recorder is not None:
             recorder.attach(world)
-        ex = Execution(world, plan)
-        run = _execute(ex, plan, hand, goals, (hand_pose, handover), progress,
-                       steps if steps is not None else PlanSteps(plan))
+        ex = Execution(world, rec)
+        run = _execute(ex, rec, hand, goals, (hand_pose, handover), progress,
+                       steps if steps is not None else PlanSteps(rec))
         if recorder is not None:
-            recorder.finish(world, plan, run.last)
+            recorder.finish(world, rec, run.last)
     finally:
         sim_time = world.time_s
         arm_reach = world.arm_report()
         world.close()
-    if ex is not None and arm_reach is not None and not arm_reach["in_reach"]:
-        ex.events.append(f"arm: a hand target was out of the Panda's reach by up to "
-                         f"{arm_reach['max_error_mm']:.1f} mm / {arm_reach['max_error_deg']:.1f} "
-                         "deg; the hand went where the arm could take it")
-    final = _final(obj, goals, run.last)
-    final["predicted_overlap"] = (plan["steps"][-1]["after"].get("overlap") if plan["steps"]
-                                  else plan["start"].get("overlap"))
-    final["measured"] = run.last.public() if run.last else None
-    return {
-        "schema": RESULT_SCHEMA,
-        "task": plan.get("task"),
-        "object": obj.name,
-        "arm": arm,
-        "seed": seed,
-        "params": tp.record(),
-        "dropped": run.dropped,
-        "drop_step": run.drop_step,
-        "drop_reason": run.drop_reason,
-        "start_grasp": "handover" if handover else "from_table",
-        "events": list(ex.events) if ex is not None else [],
-        "arm_reach": arm_reach,
-        "n_steps": len(plan["steps"]),
-        "executed_steps": len(run.steps),
-        "start": run.start,
-        "steps": run.steps,
-        "final": final,
-        "sim_time_s": round(sim_time, 6),
-        "wall_time_s": round(time.perf_counter() - t_wall, 3),
-    }
+    events = [*ex.events, *_arm_event(arm_reach)] if ex is not None else []
+    result = TrialResult(
+        schema=RESULT_SCHEMA, task=rec.task, object=obj.name, arm=arm, seed=seed,
+        params=tp.record(), dropped=run.dropped, drop_step=run.drop_step,
+        drop_reason=run.drop_reason, start_grasp="handover" if handover else "from_table",
+        events=events, arm_reach=arm_reach, n_steps=len(rec.steps),
+        executed_steps=len(run.steps), start=run.start, steps=run.steps,
+        final=_final(obj, goals, run.last, rec.steps[-1].after if rec.steps else rec.start),
+        sim_time_s=round(sim_time, 6), wall_time_s=round(time.perf_counter() - t_wall, 3))
+    return result.model_dump(mode="json", by_alias=True, exclude_unset=True)
+
+
+def _dump(spec: Any) -> dict[str, Any]:
+    """A spec record as the document the model and the world builders read."""
+    return spec.model_dump(mode="json", by_alias=True, exclude_unset=True)

@@ -13,10 +13,12 @@ from typing import Any
 import numpy as np
 
 
-def regrasp(twin: Any, step: dict[str, Any]) -> None:
+def regrasp(twin: Any, step: Any) -> None:
+    """`step` is the plan step record (vftwin.schemas.plan.PlanStep); this primitive's own
+    data (`open`, `clearance`, `turn_angle_deg`) is in `step.params`."""
     from vftwin.twin.executor import FingerCommand, Pose
 
-    p = step.get("params") or {}
+    p = step.params or {}
     open_ = float(p.get("open", 0.3))
     clearance = float(p.get("clearance", 0.01))
     twin.to_table()
@@ -30,10 +32,9 @@ def regrasp(twin: Any, step: dict[str, Any]) -> None:
     top = float(op.apply(twin.obj.vertices - twin.obj.centroid)[:, 2].max())
     rise = max(0.0, top + clearance - (twin.hand_target or twin.hand_pose()).t[2]) + 0.03
     twin.translate_hand(np.array([0.0, 0.0, rise]), 0.6)
-    after = step["after"]
+    after = step.after
     goal = twin.hand_pose_for(after)
-    target = {"left": float(after["finger_angles"]["left"]),
-              "right": float(after["finger_angles"]["right"])}
+    target = after.finger_angles.by_side()
     twin.drive_fingers({"left": target["left"] + open_, "right": target["right"] - open_},
                        {"left": "position", "right": "position"}, 0.4)
     twin.move_hand(Pose(goal.R, goal.t + np.array([0.0, 0.0, rise])), 1.5)
@@ -46,5 +47,5 @@ def regrasp(twin: Any, step: dict[str, Any]) -> None:
     twin.command_finger("left", FingerCommand("position", target["left"]))
     twin.run(0.3)
     twin.on_table = True
-    twin.note(f"step {step.get('index')}: regrasp turned the hand "
+    twin.note(f"step {step.index}: regrasp turned the hand "
               f"{float(p.get('turn_angle_deg', 0.0)):.0f} deg, rose {rise * 1e3:.0f} mm")
