@@ -41,9 +41,9 @@ class CliSteps:
         self.cli, self.plan_file, self.folder = cli, plan_file, folder
         self.answers: list[dict[str, Any]] = []
 
-    def next_step(self, measured: dict[str, Any]) -> dict[str, Any] | None:
+    def next_step(self, measured: Any) -> dict[str, Any] | None:
         state = self.folder / f"state{len(self.answers)}.json"
-        state.write_text(json.dumps(measured))
+        state.write_text(json.dumps(measured.public()))
         code, out, err = self.cli("next", "--plan", self.plan_file, "--state", state,
                                   "--memory", self.folder / "memory.json")
         assert code == 0, err

@@ -20,11 +20,12 @@ def measured_from(plan: dict[str, Any], snap: dict[str, Any], dd: float = 0.0
     both fingers' d shifted by `dd` (m)."""
     from vftwin.model.hand import Hand
     from vftwin.model.objects import object_from_spec
+    from vftwin.schemas.plan import Snapshot
     from vftwin.twin.grasp_frames import object_in_hand
 
     obj = object_from_spec(plan["object_spec"])
     hand = Hand.from_spec(plan["hand_spec"])
-    oh = object_in_hand(obj, snap, hand, align="left")
+    oh = object_in_hand(obj, Snapshot.model_validate(snap), hand, align="left")
     st = snap["state"]
     fingers = {}
     for side in ("left", "right"):
@@ -62,7 +63,7 @@ def test_keeps_the_plan_below_the_threshold(plan_doc: dict[str, Any]) -> None:
         d = ctl.next(measured_from(plan_doc, snap, dd=0.0005))
         assert d.action == "step"
         assert d.record["replanned"] is False
-        assert d.step is not None and d.step["primitive"] == step["primitive"]
+        assert d.step is not None and d.step.primitive == step["primitive"]
         assert d.record["deviation"]["d_left_m"] == pytest.approx(0.0005, abs=1e-6)
         snap = step["after"]
     assert ctl.memory.replans == 0
@@ -121,7 +122,7 @@ def test_no_progress_keeps_the_current_plan(plan_doc: dict[str, Any]) -> None:
     assert first.record["replanned"] and second.record["replanned"]
     assert second.record["kept_plan"] == "no progress since the last re-plan"
     assert ctl.memory.steps == plan_after_first
-    assert second.step is not None and second.step["primitive"] == plan_after_first[1]["primitive"]
+    assert second.step is not None and second.step.primitive == plan_after_first[1]["primitive"]
 
 
 def test_a_face_slid_behind_the_joint_is_a_state(plan_doc: dict[str, Any]) -> None:

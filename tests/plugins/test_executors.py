@@ -19,7 +19,9 @@ from vftwin.model.catalog import Catalog
 from vftwin.model.hand import load_hand
 from vftwin.planner.api import make_problem, plan
 from vftwin.planner.problem import build_problem, family_costs
+from vftwin.plugin_types import StepExecutor
 from vftwin.plugins import check_executors, missing_executors, plan_stats, registry
+from vftwin.schemas.plan import StepCommand
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE_PRIMITIVES = ("hold", "regrasp_ccw", "regrasp_cw")
@@ -57,20 +59,63 @@ def test_the_twin_core_names_no_primitive():
                 assert tok.strip("\"'") not in simple, f"{path.name} names {tok}"
 
 
+def _command(**kw) -> StepCommand:
+    """A step command: slide-like pads and control unless `kw` says otherwise."""
+    doc = {"pads": {"left": "high", "right": "low"},
+           "control": {"left": "position", "right": "torque"},
+           "finger_angles": {"left": 2.0, "right": 1.0}, **kw}
+    return StepCommand.model_validate(doc)
+
+
 def test_direction_and_alignment_come_from_the_command():
     from vftwin.plugins_builtin.twin_executors import _turns_ccw
     from vftwin.twin.measure import model_align
 
-    assert _turns_ccw({"primitive": "x", "rotation": {"angle": 0.5}})
-    assert not _turns_ccw({"primitive": "rotate_ccw", "rotation": {"angle": -0.5}})
-    assert _turns_ccw({"primitive": "x", "control": {"left": "torque", "right": "position"}})
-    slide = {"primitive": "anything", "slide": {"finger": "left", "distance": 0.005},
-             "pads": {"left": "low", "right": "high"}}
+    pos_tq = {"left": "position", "right": "torque"}
+    tq_pos = {"left": "torque", "right": "position"}
+    assert _turns_ccw(_command(rotation={"angle": 0.5}, control=pos_tq))
+    assert not _turns_ccw(_command(rotation={"angle": -0.5}, control=tq_pos))
+    assert _turns_ccw(_command(control=tq_pos))
+    assert not _turns_ccw(_command(control=pos_tq))
+    slide = _command(slide={"finger": "left", "distance": 0.005},
+                     pads={"left": "low", "right": "high"})
     assert model_align(slide) == "right"
-    rot = {"primitive": "anything", "rotation": {"angle": 1.0},
-           "control": {"left": "torque", "right": "position"}}
-    assert model_align(rot) == "right"
-    assert model_align({"primitive": "slide_left_up", "pads": {"left": "low"}}) == "left"
+    assert model_align(_command(slide={"finger": "right", "distance": 0.005})) == "left"
+    assert model_align(_command(rotation={"angle": 1.0}, control=tq_pos)) == "right"
+    assert model_align(_command(rotation={"angle": 1.0}, control=pos_tq)) == "left"
+    assert model_align(_command(pads={"left": "low", "right": "low"})) == "left"
+    assert model_align(None) == "left"
+
+
+def test_a_third_party_command_reaches_its_executor_as_a_record():
+    """A primitive's own data (`params`, an open mapping) and a custom arm motion survive
+    the plan check and reach the executor on the typed step; an undeclared key is refused."""
+    from vftwin.errors import InputError
+    from vftwin.schemas.plan import CustomArm, PlanStep
+    from vftwin.schemas.validate import parse
+
+    doc = plan("square_prism/1")
+    step = dict(doc["steps"][0], primitive="spin",
+                arm={"motion": "custom", "table_contact": True, "description": "a spin"},
+                params={"turns": 2, "speed": {"rad_s": 0.5}, "mode": "fast"})
+    rec = parse(PlanStep, step, "step")
+    assert isinstance(rec.arm, CustomArm) and rec.arm.table_contact is True
+    assert rec.params == {"turns": 2, "speed": {"rad_s": 0.5}, "mode": "fast"}
+    seen = []
+    reg = registry()  # the conftest rebuilds it after the test
+    reg.add("executor", StepExecutor("spin", lambda twin, s: seen.append(s)),
+            "vftwin-spin 0.1 (entry point spin)", "spin")
+    from vftwin.twin.executor import execute_step
+
+    class Twin:
+        planned_angles = None
+
+    twin = Twin()
+    execute_step(twin, rec)  # type: ignore[arg-type]
+    assert seen == [rec] and seen[0].params["speed"] == {"rad_s": 0.5}
+    assert twin.planned_angles == rec.finger_angles
+    with pytest.raises(InputError, match="turns"):
+        parse(PlanStep, dict(step, turns=2), "step")
 
 
 @dataclass(frozen=True)

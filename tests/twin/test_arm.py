@@ -12,6 +12,7 @@ from vftwin.model.objects import object_from_spec
 from vftwin.twin.arm import REACH_TOL_M, KinematicArm
 from vftwin.twin.grasp_frames import Pose, rot_about
 from vftwin.twin.params import TwinParams
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import grasp_poses, run_trial
 from vftwin.twin.world import World
 
@@ -22,7 +23,7 @@ HAND = Hand.from_spec(PLAN["hand_spec"])
 def _start_pose() -> Pose:
     obj = object_from_spec(PLAN["object_spec"])
     tp = TwinParams.from_dict(0, PLAN["hand_spec"], None)
-    hp, _ = grasp_poses(obj, PLAN, HAND, tp)
+    hp, _ = grasp_poses(obj, check_plan(PLAN).start, HAND, tp)
     return hp
 
 

@@ -20,6 +20,7 @@ import pytest
 from tests.twin.handplans import HAND, load_spec, snapshot
 from vftwin.model.hand import Hand
 from vftwin.model.objects import object_from_spec
+from vftwin.schemas.plan import Snapshot
 from vftwin.twin.grasp_frames import object_in_hand
 from vftwin.twin.rolling import cross_section, roll_path
 
@@ -46,7 +47,7 @@ def _path(name: str, grasp: tuple, new_face: str):
     st = {"left_face": lf, "right_face": rf, "distal": [float(x) for x in distal],
           "d_left": dl, "d_right": dr, "z": 0.0}
     snap = snapshot(obj, st, [])
-    oh = object_in_hand(obj, snap, H, align="left")
+    oh = object_in_hand(obj, Snapshot.model_validate(snap), H, align="left")
     sec = cross_section(obj.vertices - obj.centroid, oh)
     return roll_path(H, sec, snap["finger_angles"], False, oh.R @ obj.faces[new_face].normal)
 

@@ -11,6 +11,7 @@ from vftwin.model.objects import object_from_spec
 from vftwin.twin.executor import Execution, establish_grasp
 from vftwin.twin.grasp_frames import Pose
 from vftwin.twin.params import TwinParams
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import grasp_poses
 from vftwin.twin.world import World
 
@@ -23,11 +24,12 @@ def test_switching_a_pad_low_takes_effect_on_a_held_mesh_object() -> None:
     plan = make_plan("rectangular_prism_curved", "1", [])
     obj = object_from_spec(plan["object_spec"])
     tp = TwinParams.from_dict(0, plan["hand_spec"], None)
-    hp, op = grasp_poses(obj, plan, Hand.from_spec(plan["hand_spec"]), tp)
+    rec = check_plan(plan)
+    hp, op = grasp_poses(obj, rec.start, Hand.from_spec(plan["hand_spec"]), tp)
     w = World.build(obj, plan["hand_spec"], tp, "floating",
                     Pose(hp.R, hp.t + np.array([0, 0, 0.03])), op, visuals=False)
     try:
-        establish_grasp(Execution(w, plan), plan["start"], hp)
+        establish_grasp(Execution(w, rec), rec.start, hp)
         w.set_pads("low", "low")
         w.step(10)
         for side in ("left", "right"):
