@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -36,3 +37,30 @@ def test_bad_input_is_an_input_error() -> None:
         run_trial(plan, arm="floating", params={"gravity": 1})
     with pytest.raises(InputError):
         run_trial({"schema": "nope"})
+
+
+def test_simulate_checks_the_plan_once_and_steps_reach_executors_as_records(
+        cli, tmp_path, monkeypatch) -> None:
+    """`simulate` validates the plan file once (the CLI's check; run_trial takes the record),
+    and every executor is given the step as a `PlanStep` record, not a dict."""
+    from vftwin.plugins import registry
+    from vftwin.schemas.plan import PlanFile, PlanStep
+    from vftwin.twin import plan_check
+
+    checked: list[type] = []
+    parse = plan_check.parse
+    monkeypatch.setattr(plan_check, "parse", lambda m, *a: checked.append(m) or parse(m, *a))
+    given: list[object] = []
+    executors = registry().entries["executor"]
+    real = executors["move_up"].obj
+    spy = type(real)(real.name, lambda twin, step: (given.append(step), real.execute(twin, step)))
+    monkeypatch.setitem(executors, "move_up", dataclasses.replace(executors["move_up"], obj=spy))
+    plan_file = tmp_path / "plan.json"
+    plan_file.write_text(json.dumps(make_plan("square_prism", "1", ["move_up"])))
+    code, out, err = cli("simulate", plan_file, "--arm", "floating", "--json")
+    assert code == 0, err
+    assert checked == [PlanFile]
+    assert len(given) == 1 and isinstance(given[0], PlanStep)
+    assert given[0].arm.motion == "translate" and given[0].arm.distance == 0.005
+    res = json.loads(out)
+    assert res["executed_steps"] == 1 and res["steps"][0]["primitive"] == "move_up"
