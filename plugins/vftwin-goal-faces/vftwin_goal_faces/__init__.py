@@ -61,8 +61,9 @@ class Hold:
         }
 
 
-def hold(twin: Any, step: dict[str, Any]) -> None:
-    """Both pads high, both fingers held where they are, for 0.3 s."""
+def hold(twin: Any, step: Any) -> None:
+    """Both pads high, both fingers held where they are, for 0.3 s (`step`, the plan step
+    record, says nothing this executor needs)."""
     twin.set_pads("high", "high")
     here = {s: twin.finger_angle(s) for s in ("left", "right")}
     twin.drive_fingers(here, {"left": "position", "right": "position"}, 0.3)
