@@ -37,9 +37,11 @@ def parse_params(items: list[str]) -> dict[str, Any]:
             raise InputError(f"--params {it!r}: expected NAME=VALUE (pad_mu_high=1.6)")
         try:
             out[name.strip()] = json.loads(val)
-        except json.JSONDecodeError:
-            raise InputError(f"--params {it!r}: the value is not a number, list or "
-                             "true/false") from None
+        except json.JSONDecodeError:  # a word: a string value (pad_model=friction)
+            if not val.strip() or not val.strip().replace("-", "").replace("_", "").isalnum():
+                raise InputError(f"--params {it!r}: the value is not a number, list, "
+                                 "true/false or a word") from None
+            out[name.strip()] = val.strip()
     return out
 
 

@@ -18,6 +18,20 @@ class PadFriction(Record):
     low: Friction
 
 
+PadModel = Literal["dual-surface", "friction"]
+Stiffness = number("N/m", lo=0.0, hi=1e9)
+
+
+class PadTwin(Record):
+    """How the twin models the pads (vftwin.twin.params.TwinParams; a `--params` override or
+    a noise profile still wins)."""
+    pad_model: PadModel | None = Field(
+        None, description="dual-surface (high pad and low insert switched by collision "
+        "filters) or friction (one surface whose coefficient changes at run time)")
+    pad_stiffness: Stiffness | None = Field(
+        None, description="pad contact stiffness (0: rigid); unit: N/m")
+
+
 class HandFile(Record):
     schema_: Literal["vftwin-hand/1"] = Field(alias="schema")
     name: Name = "unnamed"
@@ -35,6 +49,10 @@ class HandFile(Record):
         description="pad centre above the table needed to move the contact up/down; unit: m")
     pivot_clearance: PositiveMetres = Field(
         description="pad centre above the table needed to pivot; unit: m")
+    pads: PadTwin | None = Field(None, description="the twin's pad model and pad stiffness")
+    evidence: dict[str, FreeText] = Field(
+        default_factory=dict, description="why each value is what it is, keyed by its field "
+        "(friction.high, pads.pad_stiffness, ...); docs/calibration.md has the measurements")
 
     @model_validator(mode="after")
     def _ranges(self) -> HandFile:
@@ -43,4 +61,19 @@ class HandFile(Record):
         if self.d_max > self.finger_length:
             raise ValueError(f"d_max must be <= finger_length (got {self.d_max:g} and "
                              f"{self.finger_length:g})")
+        bad = sorted(k for k in self.evidence if not _names_field(k))
+        if bad:
+            raise ValueError(f"evidence for unknown field(s): {', '.join(bad)}")
         return self
+
+
+def _names_field(key: str) -> bool:
+    """True for a top-level field of the hand file or a dotted one (friction.high)."""
+    head, _, rest = key.partition(".")
+    fields = HandFile.model_fields
+    if head not in fields:
+        return False
+    if not rest:
+        return True
+    sub = {"friction": PadFriction, "pads": PadTwin}.get(head)
+    return sub is not None and rest in sub.model_fields

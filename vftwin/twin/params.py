@@ -7,6 +7,7 @@ from typing import Any
 
 from vftwin.errors import InputError
 
+PAD_MODELS = ("dual-surface", "friction")
 PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
                  "grasp_offset", "finger_noise", "arm_noise")
 
@@ -32,6 +33,14 @@ class TwinParams:
     grip_force: float = 3.0  # N: pad normal force held by the torque-controlled finger
     move_grip_fraction: float = 0.2  # of the force at which low pads would lift the object
     friction_anchor: bool = True  # anchor on a pad exactly while it is high (TWIN.md)
+    # how a pad changes friction: "dual-surface" (a high pad and a low insert, coincident,
+    # switched by collision filters) or "friction" (one surface whose lateralFriction is
+    # changed at run time, friction anchors off): vftwin/twin/world.py
+    pad_model: str = "dual-surface"
+    # "friction" only: renew the pad's contact points with the object at a switch. Without it
+    # a mesh object's persistent points keep the old coefficient (measured friction/normal
+    # 0.26 on a pad switched to 0.05: tests/twin/test_pad_models.py)
+    pad_renew: bool = True
     pad_stiffness: float = 800.0  # N/m: rubber pad contact stiffness (0 = rigid)
     finger_kp: float = 0.3
     arm_kp: float = 0.3
@@ -44,8 +53,11 @@ class TwinParams:
         """Nominal values from the hand file (pad friction) and the object (its friction),
         then the perturbations in `params`."""
         fr = hand_spec.get("friction", {}) or {}
+        pads = {k: v for k, v in (hand_spec.get("pads") or {}).items() if v is not None}
         base = cls(seed=seed, pad_mu_high=float(fr.get("high", 1.0)),
-                   pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu))
+                   pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu),
+                   pad_model=str(pads.get("pad_model", cls.pad_model)),
+                   pad_stiffness=float(pads.get("pad_stiffness", cls.pad_stiffness)))
         if not params:
             return base
         known = {f.name for f in fields(cls)}
@@ -61,8 +73,13 @@ class TwinParams:
                 vals[k] = tuple(float(x) for x in v)
             elif k in ("seed", "solver_iterations"):
                 vals[k] = int(v)
-            elif k == "friction_anchor":
+            elif k in ("friction_anchor", "pad_renew"):
                 vals[k] = bool(v)
+            elif k == "pad_model":
+                if v not in PAD_MODELS:
+                    raise InputError(f"pad_model must be one of {', '.join(PAD_MODELS)} "
+                                     f"(got {v!r})")
+                vals[k] = str(v)
             else:
                 vals[k] = float(v)
         if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:

@@ -139,32 +139,45 @@ class World:
         self._set_up_pads()
 
     def _set_up_pads(self) -> None:
-        c = self.client
+        c, p = self.client, self.params
+        kwargs = {}
+        if p.pad_stiffness > 0:
+            # rubber pads: compliant contact lets a pad a few degrees off parallel still
+            # bear on the whole face instead of one edge
+            k = p.pad_stiffness
+            m = self.obj.mass * p.mass_scale
+            kwargs = {"contactStiffness": k, "contactDamping": 2.0 * np.sqrt(k * m)}
         for side in SIDES:
             pb.setJointMotorControl2(self.hand_id, self.joint[side], pb.VELOCITY_CONTROL,
                                      force=0, physicsClientId=c)
-            kwargs = {}
-            if self.params.pad_stiffness > 0:
-                # rubber pads: compliant contact lets a pad a few degrees off parallel still
-                # bear on the whole face instead of one edge
-                k = self.params.pad_stiffness
-                m = self.obj.mass * self.params.mass_scale
-                kwargs = {"contactStiffness": k, "contactDamping": 2.0 * np.sqrt(k * m)}
-            p = self.params
-            # two surfaces per pad, each with its friction for good: high (anchored, TWIN.md)
-            # and the low insert. Switching one body's friction was unreliable: Bullet keeps
-            # persistent contact points with the friction they were made with (measured on a
-            # mesh object: friction/normal 0.6 after switching to 0.05)
-            for link, mu, anchor in ((self.pad[side], p.pad_mu_high, int(p.friction_anchor)),
-                                     (self.pad_low[side], p.pad_mu_low, 0)):
+            if p.pad_model == "friction":
+                # one surface: its coefficient is changed at run time (set_pads), never
+                # anchored, so a persistent contact point cannot keep the old coefficient
+                surfaces = ((self.pad[side], p.pad_mu_high, 0),)
+                for body, link in ((self.object_id, -1), (self.table_id, -1)):
+                    pb.setCollisionFilterPair(self.hand_id, body, self.pad_low[side], link, 0,
+                                              physicsClientId=c)
+            else:
+                # two surfaces per pad, each with its friction for good: high (anchored,
+                # TWIN.md) and the low insert
+                surfaces = ((self.pad[side], p.pad_mu_high, int(p.friction_anchor)),
+                            (self.pad_low[side], p.pad_mu_low, 0))
+                # the insert never meets the table (one surface there is enough)
+                pb.setCollisionFilterPair(self.hand_id, self.table_id, self.pad_low[side], -1,
+                                          0, physicsClientId=c)
+            for link, mu, anchor in surfaces:
                 pb.changeDynamics(self.hand_id, link, lateralFriction=mu, frictionAnchor=anchor,
                                   spinningFriction=0.0, rollingFriction=0.0, physicsClientId=c,
                                   **kwargs)
-            # the insert never meets the table (one surface there is enough)
-            pb.setCollisionFilterPair(self.hand_id, self.table_id, self.pad_low[side], -1, 0,
-                                      physicsClientId=c)
             self.fingers[side] = FingerCommand("position", self.finger_angle(side))
         self.set_pads("high", "high")
+
+    def contact_link(self, side: str) -> int:
+        """The pad link the object touches on `side` now (the insert while a dual-surface pad
+        is low)."""
+        if self.params.pad_model == "dual-surface" and self.pad_state.get(side) == "low":
+            return self.pad_low[side]
+        return self.pad[side]
 
     # -- state --------------------------------------------------------------------------
     def finger_angle(self, side: str) -> float:
@@ -187,9 +200,7 @@ class World:
 
     def contacts(self, side: str) -> list[tuple[np.ndarray, np.ndarray, float]]:
         """(point on object, normal from object to pad, normal force) in world coordinates."""
-        link = self.pad[side] if self.pad_state.get(side, "high") == "high" else \
-            self.pad_low[side]
-        pts = pb.getContactPoints(self.object_id, self.hand_id, -1, link,
+        pts = pb.getContactPoints(self.object_id, self.hand_id, -1, self.contact_link(side),
                                   physicsClientId=self.client)
         return [(np.array(p[5]), -np.array(p[7]), float(p[9])) for p in pts]
 
@@ -198,20 +209,46 @@ class World:
 
     # -- commands -----------------------------------------------------------------------
     def set_pads(self, left: str, right: str) -> None:
-        """Switch each pad's surface: the object meets the high pad or the low insert (the
-        same box), never both. Takes effect on the next step, with fresh contact points."""
-        c = self.client
+        """Switch each pad's friction; takes effect on the next step.
+
+        `dual-surface`: the object meets the high pad or the low insert (the same box), never
+        both, with fresh contact points. `friction`: the pad's own lateralFriction changes
+        (changeDynamics), and its contact points with the object are renewed (_renew) so
+        that none keeps the coefficient it was made with."""
         for side, state in (("left", left), ("right", right)):
             if self.pad_state.get(side) != state:
-                high = state == "high"
-                pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad[side],
-                                          int(high), physicsClientId=c)
-                pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad_low[side],
-                                          int(not high), physicsClientId=c)
+                if self.params.pad_model == "friction":
+                    self._set_pad_friction(side, state)
+                else:
+                    self._set_pad_surface(side, state)
             rgba = (0.8, 0.2, 0.2, 1) if state == "high" else (0.55, 0.85, 1.0, 1)
             pb.changeVisualShape(self.hand_id, self.pad[side], rgbaColor=rgba,
                                  physicsClientId=self.client)
             self.pad_state[side] = state
+
+    def _set_pad_surface(self, side: str, state: str) -> None:
+        c, high = self.client, state == "high"
+        pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad[side],
+                                  int(high), physicsClientId=c)
+        pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad_low[side],
+                                  int(not high), physicsClientId=c)
+
+    def _set_pad_friction(self, side: str, state: str) -> None:
+        p = self.params
+        mu = p.pad_mu_high if state == "high" else p.pad_mu_low
+        pb.changeDynamics(self.hand_id, self.pad[side], lateralFriction=mu, frictionAnchor=0,
+                          spinningFriction=0.0, physicsClientId=self.client)
+        if p.pad_renew:
+            self._renew(side)
+
+    def _renew(self, side: str) -> None:
+        """Drop the pad's cached contact points with the object before the next step (the
+        collision pair switched off and on again), so Bullet makes them afresh."""
+        c = self.client
+        pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad[side], 0,
+                                  physicsClientId=c)
+        pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad[side], 1,
+                                  physicsClientId=c)
 
     def command_finger(self, side: str, cmd: FingerCommand) -> None:
         self.fingers[side] = cmd
