@@ -15,6 +15,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from vftwin.model.objects import ObjectModel, object_from_spec
+from vftwin.twin.params import TwinParams
 
 ROOT = Path(__file__).resolve().parents[2]
 HAND = json.loads((ROOT / "vftwin/data/hands/reference.json").read_text())
@@ -24,6 +25,15 @@ SLIDES = {
     "slide_right_down": ("high", "low", "right", "left", "d_right", -1),
     "slide_right_up": ("high", "low", "left", "right", "d_right", +1),
 }
+
+
+def uncalibrated_params() -> dict[str, Any]:
+    """The twin parameters of the hand before calibration (reference-uncalibrated.json: pad
+    friction 1.0 / 0.05, dual-surface pads of 800 N/m): the tests that pin the twin's outcomes
+    measured with those values keep testing the same physics."""
+    spec = json.loads((ROOT / "vftwin/data/hands/reference-uncalibrated.json").read_text())
+    rec = TwinParams.from_dict(0, spec, None).record()
+    return {k: rec[k] for k in ("pad_mu_high", "pad_mu_low", "pad_model", "pad_stiffness")}
 
 
 def load_spec(name: str) -> dict[str, Any]:

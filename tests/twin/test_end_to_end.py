@@ -7,12 +7,15 @@ Nominal outcomes are chaotic: a 10 µm change of the start grasp flips some task
 offsets). The tasks pinned here passed in all 6 variants and the xfails failed in all 6;
 hexagonal_prism_tall/1 (4 of 6 pass, the nominal drops at the pivot), square_prism/3 (4 of 6)
 and hexagonal_prism_short/3 (4 of 6) are left out: their outcome is not a property of the plan.
+These outcomes were measured with the hand before calibration, and are pinned with its twin
+parameters (reference-uncalibrated.json; docs/calibration.md).
 """
 
 from __future__ import annotations
 
 import pytest
 
+from tests.twin.handplans import uncalibrated_params
 from vftwin.twin.trial import run_trial
 
 CONE = ("rotation cannot start at mu = 1: the pivot line makes atan(l/w) > 45 deg with the "
@@ -43,7 +46,7 @@ def test_task_end_to_end(planned, task: str) -> None:
     plan = planned(task)
     if plan["status"] != "solved":
         pytest.skip(f"planner: {plan['status']}")
-    res = run_trial(plan, arm="panda")
+    res = run_trial(plan, arm="panda", params=uncalibrated_params())
     assert not res["dropped"], res["drop_reason"]
     pred = res["final"]["predicted_overlap"]
     for side in ("left", "right"):

@@ -14,7 +14,6 @@ import pytest
 
 from tests.twin.handplans import make_plan
 from vftwin.twin.pad_probe import FrictionProbe
-from vftwin.twin.params import TwinParams
 from vftwin.twin.trial import run_trial
 
 
@@ -34,8 +33,8 @@ def _moved(res: dict, side: str) -> float:
 def test_low_pad_slides_with_the_low_coefficient(model: str, obj: str) -> None:
     res, probe = _slide(obj, "slide_right_down", {"pad_model": model})
     assert res["params"]["pad_model"] == model
-    tp = TwinParams()
-    expected = tp.pad_mu_low * tp.object_mu
+    tp = res["params"]
+    expected = tp["pad_mu_low"] * tp["object_mu"]
     low = probe.summary()["low"]
     assert low["ticks"] >= 50  # the object really slid along the low pad
     assert abs(low["median"] - expected) < 0.005, low

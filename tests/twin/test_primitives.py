@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.twin.handplans import make_plan
+from tests.twin.handplans import make_plan, uncalibrated_params
 from vftwin.twin.trial import run_trial
 
 STEP = 0.005
@@ -54,7 +54,8 @@ def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: in
 # faces and the object's orientation in the hand is within 3 degrees of the model's (the object
 # flat on the pad the model has it on). Where the measured error is above 3 degrees it is
 # pinned here, at the worst of 6 runs (nominal and five 10 um grasp offsets,
-# tools/twin_robustness.py's variants); the comments give nominal and range. The rubber pads
+# tools/twin_robustness.py's variants); the comments give nominal and range. Measured with the
+# hand before calibration and run with its twin parameters (uncalibrated_params). The rubber pads
 # (800 N/m) let the object sink up to ~3 mm into them, most on the torque pad, which touches
 # the object's corner (as the model's closed chain says).
 # * curved/2: the plan ends the roll at theta_L = 2.326 rad, 2.5 deg inside the left finger's
@@ -80,7 +81,7 @@ EXPECTED_EVENTS = {"rectangular_prism_curved/2": "stopped at its joint limit"}
 @pytest.mark.parametrize("task,pinned", LANDING)
 def test_rotation_and_pivot_land_on_predicted_faces(planned, task: str, pinned: dict) -> None:
     plan = planned(task)
-    res = run_trial(plan, arm="panda")
+    res = run_trial(plan, arm="panda", params=uncalibrated_params())
     assert not res["dropped"], res["drop_reason"]
     seen = 0
     before = res["start"]["rotation_error_deg"]
@@ -108,7 +109,7 @@ def test_rotation_cannot_start_where_the_pivot_line_leaves_the_friction_cone(pla
     cone at mu = 1, so the object slides along the position pad instead of rolling and does
     not reach the predicted faces. See test_rolling.py."""
     plan = planned(task)
-    res = run_trial(plan, arm="panda")
+    res = run_trial(plan, arm="panda", params=uncalibrated_params())
     rot = next(s for s in res["steps"] if s["primitive"].startswith("rotate"))
     assert not rot["face_match"]
 
@@ -118,7 +119,7 @@ def test_rotation_of_the_large_prism_rolls_with_rubber_friction(planned) -> None
     """The same executor with mu_high = 1.6 (> l / w = 1.33): the large prism rolls onto the
     predicted faces and its first task ends without a drop (a what-if, not the default)."""
     res = run_trial(planned("rectangular_prism_large/1"), arm="panda",
-                    params={"pad_mu_high": 1.6})
+                    params={**uncalibrated_params(), "pad_mu_high": 1.6})
     assert not res["dropped"], res["drop_reason"]
     rot = next(s for s in res["steps"] if s["primitive"].startswith("rotate"))
     assert rot["face_match"]
