@@ -36,7 +36,7 @@ class TwinParams:
     # how a pad changes friction: "dual-surface" (a high pad and a low insert, coincident,
     # switched by collision filters) or "friction" (one surface whose lateralFriction is
     # changed at run time, friction anchors off): vftwin/twin/world.py
-    pad_model: str = "dual-surface"
+    pad_model: str = "friction"
     # "friction" only: renew the pad's contact points with the object at a switch. Without it
     # a mesh object's persistent points keep the old coefficient (measured friction/normal
     # 0.26 on a pad switched to 0.05: tests/twin/test_pad_models.py)
