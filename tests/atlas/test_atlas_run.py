@@ -24,7 +24,7 @@ def doc():
 
 def test_structure(doc):
     assert doc["schema"] == ATLAS_SCHEMA and doc["budget_per_family"] == 2
-    assert doc["params"]["pad_mu_high"] == load_hand("reference").mu_high  # the hand file's, recorded
+    assert doc["params"]["pad_mu_high"] == load_hand("reference").mu_high  # recorded
     rec = doc["objects"]["square_prism"]
     assert set(rec["families"]) == {"slide", "all"}
     samples = rec["samples"]
