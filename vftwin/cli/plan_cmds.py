@@ -70,6 +70,10 @@ def plan_cmd(
                           callback=at_least(1))
     ] = DEFAULTS.node_budget,
     disable_constraint: DisableConstraintOpt = None,
+    hand: Annotated[
+        str, typer.Option("--hand", help="hand name (vftwin/data/hands: reference, "
+                          "reference-uncalibrated) or hand file; the plan carries it to the twin")
+    ] = DEFAULTS.hand,
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="write the plan file here")
     ] = None,
@@ -90,7 +94,7 @@ def plan_cmd(
     settings = PlannerSettings(
         strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
         time_limit=time_limit, node_budget=node_budget,
-        disabled_constraints=tuple(disable_constraint or ()),
+        disabled_constraints=tuple(disable_constraint or ()), hand=hand,
     )
     note = settings.recommendation()
     if note:
