@@ -19,10 +19,11 @@ def test_switching_a_pad_low_takes_effect_on_a_held_mesh_object() -> None:
     """The curved prism is a convex mesh: Bullet keeps its contact points from step to step
     with the friction they were made with, so switching one body's friction did nothing
     (measured friction/normal 0.6 at "low"). Each pad has a high surface and a low insert and
-    the object meets exactly one: the low friction holds from the next step on."""
+    the object meets exactly one: the low friction holds from the next step on (the
+    dual-surface pad model; the friction model: test_pad_models.py)."""
     plan = make_plan("rectangular_prism_curved", "1", [])
     obj = object_from_spec(plan["object_spec"])
-    tp = TwinParams.from_dict(0, plan["hand_spec"], None)
+    tp = TwinParams.from_dict(0, plan["hand_spec"], {"pad_model": "dual-surface"})
     hp, op = grasp_poses(obj, plan, Hand.from_spec(plan["hand_spec"]), tp)
     w = World.build(obj, plan["hand_spec"], tp, "floating",
                     Pose(hp.R, hp.t + np.array([0, 0, 0.03])), op, visuals=False)
