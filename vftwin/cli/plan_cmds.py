@@ -106,6 +106,10 @@ def plan_cmd(
         if output is not None:
             summary["plan_file"] = str(output)
         emit_json(summary)
+    elif doc["status"] == "infeasible":  # one line: what stopped it (planner/explain.py)
+        stdout.print(f"{doc['task']}: {doc['message']}", markup=False, soft_wrap=True)
+        if output is not None:
+            stderr.print(f"plan written to {output}")
     else:
         st = doc["stats"]
         stdout.print(

@@ -15,6 +15,7 @@ from typing import Any
 
 from vftwin.errors import PluginError
 from vftwin.model.grasp import GraspState
+from vftwin.planner import explain
 from vftwin.planner.problem import Problem
 from vftwin.plugin_calls import plugin_call
 from vftwin.plugin_types import HeuristicFn, Strategy
@@ -87,6 +88,11 @@ class _Tree:
         self.heap: list[tuple[float, float, int, Key]] = []
         self.counter = 0
         self.expanded = self.generated = self.reopened = self.dead_ends = 0
+        # successors cut during the search, by what cut them (explain.py: pruned_by), and the
+        # first cut of each kind (a constraint's reason, or the primitive and its state)
+        self.pruned: dict[str, int] = {}
+        self.first_cut: dict[str, Any] = {}
+        self.own_rules = [explain.own_rule(p.name) for p in self.prims]
         self.best_partial: tuple[float, Key] = (problem.objective(problem.start, 0.0), self.k0)
         self.h0 = self.h_of(problem.start, None, None)
         if self.h0 != INF:  # h = inf proves that no plan continues (a dead end): never queued
@@ -110,8 +116,10 @@ class _Tree:
                 return key, -neg_g
         return None
 
-    def child(self, prim: Any, state: GraspState, last: str | None) -> GraspState | None:
-        """The successor of `state` by `prim` if it exists and every constraint allows it."""
+    def child(self, prim: Any, own_rule: str, state: GraspState, last: str | None
+              ) -> GraspState | None:
+        """The successor of `state` by `prim` if it exists and every constraint allows it;
+        a cut is counted under the constraint's name or `own_rule` (the primitive's rule)."""
         problem = self.problem
         try:
             child = prim.successor(problem, state)
@@ -120,6 +128,7 @@ class _Tree:
                 f"primitive {prim.name!r} raised on {state}: {type(e).__name__}: {e}"
             ) from e
         if child is None:
+            self.cut(own_rule, (prim, state))
             return None
         for con in problem.constraints:
             try:
@@ -129,8 +138,18 @@ class _Tree:
                     f"constraint {con.name!r} raised: {type(e).__name__}: {e}"
                 ) from e
             if why is not None:
+                self.cut(con.name, why)
                 return None
         return child
+
+    def cut(self, by: str, example: Any) -> None:
+        """Count one successor cut by `by`; keep the first cut's example."""
+        n = self.pruned.get(by)
+        if n is None:
+            self.pruned[by] = 1
+            self.first_cut[by] = example
+        else:
+            self.pruned[by] = n + 1
 
     def expand(self, key: Key, g: float) -> None:
         """Generate every allowed child of `key`, queue those that improve on what is known."""
@@ -140,8 +159,8 @@ class _Tree:
         g_best, parent, last_of, memory = self.g_best, self.parent, self.last_of, self.memory
         objective, h_of, prio, w = self.problem.objective, self.h_of, self.prio, self.weight
         heap, push = self.heap, heapq.heappush
-        for prim, c in zip(self.prims, self.costs, strict=True):
-            child = self.child(prim, state, last)
+        for prim, c, own in zip(self.prims, self.costs, self.own_rules, strict=True):
+            child = self.child(prim, own, state, last)
             if child is None:
                 continue
             self.generated += 1
@@ -185,25 +204,49 @@ class _Tree:
             "generated": self.generated,
             "reopened": self.reopened,
             "dead_ends": self.dead_ends,
+            "pruned_by": self.pruned_by(),
             "time_s": time.perf_counter() - self.t0,
         }
         return SearchResult(status, actions, states, self.g_best[key], stats, message)
 
+    def path(self, key: Key) -> list[str]:
+        """The actions from the start to `key`."""
+        actions: list[str] = []
+        link = self.parent[key]
+        while link is not None:
+            key, a = link
+            actions.append(a)
+            link = self.parent[key]
+        return actions[::-1]
+
+    def pruned_by(self) -> dict[str, int]:
+        """The search's cuts, most first, and the heuristic's dead ends (the start included
+        when its bound is already infinite)."""
+        out = dict(sorted(self.pruned.items(), key=lambda kv: (-kv[1], kv[0])))
+        dead = self.dead_ends + (self.h0 == INF)
+        if dead:
+            out[explain.DEAD_END] = dead
+        return out
+
+    def explained(self, r: SearchResult) -> SearchResult:
+        """`r` with the explanation of a result without a plan (explain.py): the start's
+        blocked primitives, an example of each kind of cut, the closest state reached."""
+        p = self.problem
+        blocked, allowed = explain.start_primitives(p, self.k0[0])
+        r.stats["blocked_at_start"] = blocked
+        r.stats["allowed_at_start"] = allowed
+        r.stats["pruned_examples"] = explain.examples(p, self.first_cut)
+        u = explain.unreachable_goals(p, self.k0[0])
+        if u:
+            r.stats["unreachable_goals"] = u
+        best, g = explain.closest_key(p, self.g_best)
+        r.stats["closest"] = explain.closest_record(p, best[0], self.path(best), g)
+        return r
+
     def infeasible(self) -> SearchResult:
-        """No plan: the start as the result, the closest state found in the statistics."""
-        msg = "search space exhausted: no sequence of primitives reaches the goal regions"
-        if self.h0 == INF:
-            msg = ("no sequence of primitives reaches the goal regions: the heuristic's lower "
-                   "bound is infinite at the start (no search needed)")
-        elif self.dead_ends:
-            msg += f" ({self.dead_ends} states cut by the heuristic's proof that no plan continues)"
-        closest = self.result(INFEASIBLE, self.best_partial[1], msg)
-        r = self.result(INFEASIBLE, self.k0, msg)
-        r.stats["closest"] = {
-            "actions": closest.actions,
-            "cost": closest.cost,
-            "overlap": self.problem.overlaps(closest.final),
-        }
+        """No plan: the start as the result; why, and the closest state, in the statistics."""
+        r = self.explained(self.result(INFEASIBLE, self.k0))
+        r.message = explain.one_line(r.stats, proved_at_start=self.h0 == INF)
         return r
 
 
@@ -226,6 +269,6 @@ def best_first(
         stop_reason = term.reason(tree.expanded, t0)
         if stop_reason:
             msg = f"{stop_reason}; returning the best state by the paper's objective"
-            return tree.result(PARTIAL, tree.best_partial[1], msg)
+            return tree.explained(tree.result(PARTIAL, tree.best_partial[1], msg))
         tree.expand(key, g)
     return tree.infeasible()

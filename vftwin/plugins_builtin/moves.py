@@ -10,6 +10,7 @@ from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
+from vftwin.plugins_builtin.reasons import clearance_reason, mm, pad_height
 
 EPS = 1e-9
 
@@ -23,6 +24,12 @@ def move_allowed(problem: Problem, s: GraspState) -> bool:
         above_table >= problem.hand.move_clearance - EPS
         and t + problem.hand.pad_height / 2 <= g.t_max + EPS
     )
+
+
+def top_excess(problem: Problem, s: GraspState) -> str:
+    """How far the pad's top edge is above the object's top (text)."""
+    above, most = pad_height(problem, s)
+    return f"its top edge {mm(above - most)} above it"
 
 
 @dataclass(frozen=True)
@@ -41,6 +48,23 @@ class Move:
         if not (move_allowed(problem, state) and move_allowed(problem, new)):
             return None
         return new
+
+    def blocked(self, problem: Problem, state: GraspState) -> str | None:
+        """Why `successor` is None here: the clearance above the table, before or after the
+        step, or the pad leaving the object's top."""
+        if self.successor(problem, state) is not None:
+            return None
+        need = problem.hand.move_clearance
+        if not move_allowed(problem, state):
+            if pad_height(problem, state)[0] < need - EPS:
+                return clearance_reason(problem, "a move", state, need)
+            return f"{self.name}: the pad is past the object's top ({top_excess(problem, state)})"
+        new = problem.lattice.step(state, "z", self.sign)
+        above = pad_height(problem, new)[0]
+        if above < need - EPS:
+            return (f"{self.name} would bring the pad centre to {mm(above)} above the table; "
+                    f"moves need {mm(need)}")
+        return f"{self.name} would put the pad past the object's top ({top_excess(problem, new)})"
 
     def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
         return command(

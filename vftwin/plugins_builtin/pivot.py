@@ -11,6 +11,7 @@ from vftwin.model.grasp import SIDES, GraspState
 from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
+from vftwin.plugins_builtin.reasons import clearance_reason, joint_limit_reason, mm, pad_height
 
 EPS = 1e-9
 
@@ -48,6 +49,28 @@ class Pivot:
         if problem.angles(new) is None:
             return None
         return new
+
+    def blocked(self, problem: Problem, state: GraspState) -> str | None:
+        """Why `successor` is None here: the clearance above the table, no corner to turn
+        about, the turned face short of the fingertip, or the joint limits after it."""
+        if self.successor(problem, state) is not None:
+            return None
+        sp, hand = problem.space, problem.hand
+        need = hand.pivot_clearance
+        if pad_height(problem, state)[0] < need - EPS:
+            return clearance_reason(problem, "the pivot", state, need)
+        raw = self.landing(problem, state)
+        if raw is None:
+            return "no pivot from this grasp: the left pad has no contact or the face no corner"
+        new = problem.snap(raw, self.name)
+        ng = sp.grasps[new.grasp]
+        for side in SIDES:
+            lo, hi = problem.obj.faces[ng.face(side)].extent(ng.distal)
+            if new.d(side) + (hi - lo) < hand.finger_length - EPS:
+                return (f"after the pivot d_{side} + l_new = {mm(new.d(side))} + "
+                        f"{mm(hi - lo)} is short of the {mm(hand.finger_length)} finger "
+                        "(the turned face must reach the fingertip)")
+        return "after the pivot " + joint_limit_reason(problem, new)
 
     def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
         sp = problem.space

@@ -11,6 +11,7 @@ from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
+from vftwin.plugins_builtin.reasons import joint_limit_reason, mm
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,14 @@ class Slide:
         if problem.angles(new, self.fixed) is None:
             return None
         return new
+
+    def blocked(self, problem: Problem, state: GraspState) -> str | None:
+        """Why `successor` is None here (the joint limits of the chain the slide keeps)."""
+        if self.successor(problem, state) is not None:
+            return None
+        new = problem.lattice.step(state, f"d_{self.side}", self.sign)
+        return f"{self.name} to d_{self.side} = {mm(new.d(self.side))}: " + joint_limit_reason(
+            problem, new, self.fixed)
 
     def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
         pads = ("low", "high") if self.side == "left" else ("high", "low")

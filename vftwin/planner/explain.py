@@ -1,0 +1,253 @@
+"""Why a task has no plan: what the search cut, what is blocked at the start, how close it got.
+
+The search (search.py) counts every successor it cuts, keyed by what cut it (`pruned_by`):
+
+* a constraint's name (`workspace`, `min_contact_area`, `nothing_after_pivot`, a plugin's):
+  the constraint's `check` returned a reason;
+* `"<primitive> (own rule)"`: the primitive's `successor` returned None (its own limits: a
+  slide's joint limits, a move's or the pivot's clearance above the table, ...);
+* `"dead end (heuristic h = inf)"`: the heuristic proved that no plan continues from a
+  generated state (or from the start, which is then never expanded).
+
+The lattice never rejects a state (it only snaps), so it has no key. For a result without a
+plan (infeasible, or partial when the budget ran out) the statistics also carry
+`blocked_at_start` (each primitive that cannot be applied at the start: by what, and why, in
+one line: a constraint's reason or the primitive's optional `blocked(problem, state)`),
+`allowed_at_start`, `pruned_examples` (one reason for each key of `pruned_by`) and `closest`
+(the reached state with the most overlap with the goals). `one_line` says it in one line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from vftwin.model.grasp import GraspState
+from vftwin.planner.problem import Problem
+from vftwin.plugin_calls import plugin_call
+
+DEAD_END = "dead end (heuristic h = inf)"
+OWN_RULE = " (own rule)"
+FAMILY_NOUNS = {"slide": "slide", "rotate": "rotation", "move": "move", "pivot": "pivot"}
+
+
+def own_rule(primitive: str) -> str:
+    """The `pruned_by` key of a primitive's own limits."""
+    return primitive + OWN_RULE
+
+
+def own_reason(problem: Problem, prim: Any, state: GraspState) -> str:
+    """The primitive's one-line reason why it has no successor from `state` (its optional
+    `blocked`), or a plain statement when it gives none."""
+    fn = getattr(prim, "blocked", None)
+    why = plugin_call(f"primitive {prim.name!r} blocked()", fn, problem, state) if fn else None
+    return str(why) if why else f"{prim.name}: no successor here (its own rule gives no reason)"
+
+
+def start_primitives(problem: Problem, start: GraspState
+                     ) -> tuple[dict[str, dict[str, str]], dict[str, str]]:
+    """({primitive: {"family", "by", "reason"}} for those blocked at `start`, {the others:
+    their family}). `by` is a constraint's name or "own rule"."""
+    blocked: dict[str, dict[str, str]] = {}
+    allowed: dict[str, str] = {}
+    for prim in problem.primitives:
+        child = plugin_call(f"primitive {prim.name!r} successor()", prim.successor, problem,
+                            start)
+        if child is None:
+            blocked[prim.name] = {"family": prim.family, "by": "own rule",
+                                  "reason": own_reason(problem, prim, start)}
+            continue
+        for con in problem.constraints:
+            why = plugin_call(f"constraint {con.name!r} check()", con.check, problem, start,
+                              prim.name, child, None)
+            if why is not None:
+                blocked[prim.name] = {"family": prim.family, "by": con.name, "reason": str(why)}
+                break
+        else:
+            allowed[prim.name] = prim.family
+    return blocked, allowed
+
+
+def examples(problem: Problem, first_cut: Mapping[str, Any]) -> dict[str, str]:
+    """One reason for each kind of cut: the constraint's reason, or the primitive's own
+    (`blocked`) at the first state where it was cut."""
+    out: dict[str, str] = {}
+    for key, ex in first_cut.items():
+        out[key] = own_reason(problem, *ex) if isinstance(ex, tuple) else str(ex)
+    return out
+
+
+def closest_key(problem: Problem, g_best: Mapping[Any, float]) -> tuple[Any, float]:
+    """The reached node with the most goal overlap (the two fingers' sum), ties to the lower
+    cost, then the lower paper's objective; and its cost. Found after the search, from the
+    overlaps it has already computed (memoised), so the search itself pays nothing."""
+    best: tuple[float, float, float] | None = None
+    best_key = None
+    for key, g in g_best.items():
+        s = key[0]
+        ov = (problem.overlap(s.grasp, "left", s.d_left, s.z)
+              + problem.overlap(s.grasp, "right", s.d_right, s.z))
+        rank = (-ov, g, problem.objective(s, g))
+        if best is None or rank < best:
+            best, best_key = rank, key
+    return best_key, g_best[best_key]
+
+
+def closest_record(problem: Problem, s: GraspState, actions: list[str], cost: float
+                   ) -> dict[str, Any]:
+    ov = problem.overlaps(s)
+    return {
+        "by": "goal overlap (sum of both fingers), then cost, then the paper's objective",
+        "actions": actions,
+        "steps": len(actions),
+        "cost": round(float(cost), 9),
+        "overlap": {k: round(v, 6) for k, v in ov.items()},
+        "objective": round(problem.objective(s, cost), 6),
+        "state": {**problem.space.grasps[s.grasp].describe(), "d_left": s.d_left,
+                  "d_right": s.d_right, "z": s.z},
+    }
+
+
+BUILT_IN_FAMILIES = frozenset({"slide", "move", "rotate", "pivot"})
+
+
+def unreachable_goals(problem: Problem, start: GraspState) -> dict[str, Any] | None:
+    """Goals on faces no pad can touch: with the built-in families and nothing after a
+    pivot, the pads only ever touch the faces of the grasps rotations reach from the start
+    (slides and moves keep the faces, a pivot keeps them too and ends the plan). None when
+    that does not hold here (a plugin primitive, or pivots followed by more)."""
+    fams = {p.family for p in problem.primitives}
+    pivots = {p.name for p in problem.primitives if p.family == "pivot"}
+    if not fams <= BUILT_IN_FAMILIES or not pivots <= problem.terminal_actions:
+        return None
+    sp = problem.space
+    seen, todo = {start.grasp}, [start.grasp]
+    while todo:
+        g = todo.pop()
+        for ccw in (True, False):
+            r = sp.rotation(g, ccw)
+            if r is not None and r.grasp not in seen:
+                seen.add(r.grasp)
+                todo.append(r.grasp)
+    faces = sorted({sp.grasps[g].face(side) for g in seen for side in ("left", "right")})
+    goals = {name: problem.obj.regions[name].face for name in problem.task.goals
+             if problem.obj.regions[name].face not in faces}
+    return {"goals": goals, "touchable_faces": faces} if goals else None
+
+
+# -- the one line ---------------------------------------------------------------------------
+def _noun(family: str, plural: bool = False) -> str:
+    n = FAMILY_NOUNS.get(family, family)
+    return n + "s" if plural else n
+
+
+def start_clauses(stats: Mapping[str, Any]) -> list[str]:
+    """One clause per family none of whose primitives can be applied at the start."""
+    blocked: Mapping[str, Mapping[str, str]] = stats.get("blocked_at_start", {})
+    open_families = set(stats.get("allowed_at_start", {}).values())
+    fams: dict[str, list[str]] = {}
+    for name, b in blocked.items():
+        fams.setdefault(b["family"], []).append(name)
+    out = []
+    for fam, names in fams.items():
+        if fam in open_families:
+            continue
+        bys = {blocked[n]["by"] for n in names}
+        first = blocked[names[0]]
+        by = "its own rule" if first["by"] == "own rule" else first["by"]
+        if len(names) == 1:
+            out.append(f"the {_noun(fam)} is blocked at the start by {by}: {first['reason']}")
+        elif len(bys) == 1:
+            out.append(f"every {_noun(fam)} from the start is blocked by {by}: "
+                       f"{_merge([blocked[n]['reason'] for n in names])}")
+        else:
+            each = ", ".join(f"{n} by {blocked[n]['by']}: {blocked[n]['reason']}" for n in names)
+            out.append(f"every {_noun(fam)} from the start is blocked ({each})")
+    return out
+
+
+def _merge(reasons: list[str]) -> str:
+    """The distinct reasons, in order, joined."""
+    return " / ".join(dict.fromkeys(reasons))
+
+
+def _everywhere(stats: Mapping[str, Any], keys: list[str]) -> str:
+    """`keys` (own-rule cuts made in every expanded state) as families where a family's
+    every primitive is among them: "every rotation, every move and the pivot"."""
+    names = [k[: -len(OWN_RULE)] for k in keys if k.endswith(OWN_RULE)]
+    fam_of = {**stats.get("allowed_at_start", {}),
+              **{n: b["family"] for n, b in stats.get("blocked_at_start", {}).items()}}
+    members: dict[str, list[str]] = {}
+    for n, f in fam_of.items():
+        members.setdefault(f, []).append(n)
+    out, done = [], set()
+    for n in names:
+        f = fam_of.get(n)
+        if f is None or n in done:
+            continue
+        if set(members[f]) <= set(names):
+            out.append(f"the {_noun(f)}" if len(members[f]) == 1 else f"every {_noun(f)}")
+            done.update(members[f])
+        else:
+            out.append(n)
+            done.add(n)
+    out += [k for k in keys if not k.endswith(OWN_RULE)]
+    return ", ".join(out[:-1]) + " and " + out[-1] if len(out) > 1 else out[0]
+
+
+def search_clause(stats: Mapping[str, Any], top: int = 3) -> str | None:
+    """The search's cuts: what its own rule blocked in every expanded state, then the
+    largest other cuts with their counts (examples: `pruned_examples`)."""
+    pruned: Mapping[str, int] = stats.get("pruned_by", {})
+    n = stats.get("expanded", 0)
+    if not pruned or not n:
+        return None
+    everywhere = [k for k, c in pruned.items() if c >= n and k != DEAD_END]
+    rest = sorted(((k, c) for k, c in pruned.items() if k not in everywhere),
+                  key=lambda kc: -kc[1])
+    out = f"the search expanded {n} state{'s' * (n != 1)}"
+    if everywhere:
+        out += f", in {'all' if n > 1 else 'it'}: {_everywhere(stats, everywhere)} blocked"
+    if rest:
+        more = len(rest) - top
+        out += (", other cuts: " if everywhere else ", cuts: ")
+        out += ", ".join(f"{k} {c}" for k, c in rest[:top])
+        out += f" and {more} more kinds" if more > 0 else ""
+    return out
+
+
+def goal_clauses(stats: Mapping[str, Any]) -> list[str]:
+    u = stats.get("unreachable_goals")
+    if not u:
+        return []
+    each = ", ".join(f"{g} on face {f}" for g, f in u["goals"].items())
+    return [f"no pad can ever touch the face of goal{'s' * (len(u['goals']) > 1)} {each} "
+            f"(the start's rotations reach faces {', '.join(u['touchable_faces'])} only)"]
+
+
+def closest_clause(stats: Mapping[str, Any]) -> str | None:
+    c = stats.get("closest")
+    if not c:
+        return None
+    ov = c["overlap"]
+    steps = c.get("steps", len(c.get("actions", [])))
+    return (f"closest: overlap {ov['left']:.2f}/{ov['right']:.2f} after {steps} "
+            f"step{'s' * (steps != 1)}")
+
+
+def one_line(stats: Mapping[str, Any], proved_at_start: bool = False) -> str:
+    """What stopped the search, in one line: the families blocked at the start, the
+    search's largest cuts, the closest state."""
+    head = ("infeasible (the heuristic's lower bound is infinite at the start: no search "
+            "needed)" if proved_at_start else "infeasible")
+    parts = goal_clauses(stats) + start_clauses(stats)
+    s = search_clause(stats)
+    if s:
+        parts.append(s)
+    if not parts:
+        parts.append("search space exhausted: no sequence of primitives reaches the goal "
+                     "regions")
+    c = closest_clause(stats)
+    if c:
+        parts.append(c)
+    return head + ": " + "; ".join(parts)
