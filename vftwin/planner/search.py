@@ -230,7 +230,9 @@ class _Tree:
 
     def explained(self, r: SearchResult) -> SearchResult:
         """`r` with the explanation of a result without a plan (explain.py): the start's
-        blocked primitives, an example of each kind of cut, the closest state reached."""
+        blocked primitives, an example of each kind of cut, the closest state reached; its
+        time is in `time_s` too (and alone in `explain_s`)."""
+        t = time.perf_counter()
         p = self.problem
         blocked, allowed = explain.start_primitives(p, self.k0[0])
         r.stats["blocked_at_start"] = blocked
@@ -241,6 +243,9 @@ class _Tree:
             r.stats["unreachable_goals"] = u
         best, g = explain.closest_key(p, self.g_best)
         r.stats["closest"] = explain.closest_record(p, best[0], self.path(best), g)
+        now = time.perf_counter()
+        r.stats["explain_s"] = now - t
+        r.stats["time_s"] = now - self.t0
         return r
 
     def infeasible(self) -> SearchResult:
