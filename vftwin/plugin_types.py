@@ -14,6 +14,19 @@ if TYPE_CHECKING:
 
 @runtime_checkable
 class Primitive(Protocol):
+    """A primitive. Optional, not part of the protocol's required members (a primitive
+    without it works as before):
+
+    * `blocked(self, problem, state) -> str | None`: a one-line reason why `successor`
+      returns None from `state` (e.g. "a move needs the pad centre 40 mm above the table;
+      it is at 22.5 mm and this 45 mm tall object allows at most 30 mm"), None when it does
+      not. The planner calls it only to explain a task without a plan (the start's blocked
+      primitives, an example of each kind of cut: `vftwin/planner/explain.py`), never in
+      the search. Without it the explanation says the primitive gave no reason.
+    * `landing(self, problem, state) -> GraspState | None`: where the model puts the object
+      before the lattice snap (the plan file's `snap`).
+    """
+
     name: str
     family: str  # slide | rotate | move | pivot | ... (the cost table's key)
     reference_cost: float  # one step of this family, in the reference's units (slide = 1)

@@ -12,7 +12,7 @@ from typing import Any
 from vftwin.errors import InfeasibleError, InputError
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
-from vftwin.planner import reuse
+from vftwin.planner import explain, reuse
 from vftwin.planner.planfile import plan_document
 from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.search import SearchResult, Termination, best_first
@@ -141,6 +141,7 @@ def plan(
         node_budget=node_budget,
         started=t0,
     )
+    explain.explain(problem, result)  # without a plan: why (the start, the cuts), one line
     doc = plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
     doc["stats"].update(plan_stats(problem.primitives, [c.name for c in problem.constraints],
                                    heuristic, result.actions))
@@ -167,7 +168,8 @@ def replay(problem: Problem, actions: Sequence[str]) -> tuple[list, str | None]:
             raise InfeasibleError(f"step {i}: unknown primitive {a!r}")
         child = prims[a].successor(problem, states[-1])
         if child is None:
-            return states, f"step {i} ({a}): infeasible in our model (kinematics or limits)"
+            why = explain.own_reason(problem, prims[a], states[-1])
+            return states, f"step {i} ({a}): infeasible in our model: {why}"
         for c in problem.constraints:
             why = c.check(problem, states[-1], a, child, last)
             if why:

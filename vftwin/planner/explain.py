@@ -9,22 +9,30 @@ The search (search.py) counts every successor it cuts, keyed by what cut it (`pr
 * `"dead end (heuristic h = inf)"`: the heuristic proved that no plan continues from a
   generated state (or from the start, which is then never expanded).
 
-The lattice never rejects a state (it only snaps), so it has no key. For a result without a
-plan (infeasible, or partial when the budget ran out) the statistics also carry
-`blocked_at_start` (each primitive that cannot be applied at the start: by what, and why, in
-one line: a constraint's reason or the primitive's optional `blocked(problem, state)`),
-`allowed_at_start`, `pruned_examples` (one reason for each key of `pruned_by`) and `closest`
-(the reached state with the most overlap with the goals). `one_line` says it in one line.
+The lattice never rejects a state (it only snaps), so it has no key. A result without a
+plan (infeasible, or partial when the budget ran out) also carries `closest` (the reached
+state with the most overlap with the goals), found after the search from memoised overlaps.
+
+What a person needs on top is added by `explain` (called by `api.plan`, so by `vftwin plan`,
+plan files and campaigns; not by `api.solve`, which re-planning controllers and the benchmark
+call): `blocked_at_start` (each primitive that cannot be applied at the start: by what, and
+why in one line: a constraint's reason or the primitive's optional `blocked(problem,
+state)`), `allowed_at_start`, `pruned_examples` (one reason for each key of `pruned_by`),
+`unreachable_goals`, and `one_line` as the message of an infeasible result.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
 from vftwin.plugin_calls import plugin_call
+
+if TYPE_CHECKING:
+    from vftwin.planner.search import SearchResult
 
 DEAD_END = "dead end (heuristic h = inf)"
 OWN_RULE = " (own rule)"
@@ -79,18 +87,22 @@ def examples(problem: Problem, first_cut: Mapping[str, Any]) -> dict[str, str]:
 
 def closest_key(problem: Problem, g_best: Mapping[Any, float]) -> tuple[Any, float]:
     """The reached node with the most goal overlap (the two fingers' sum), ties to the lower
-    cost, then the lower paper's objective; and its cost. Found after the search, from the
-    overlaps it has already computed (memoised), so the search itself pays nothing."""
-    best: tuple[float, float, float] | None = None
-    best_key = None
+    cost, then the lower paper's objective; and its cost. Found after the search from the
+    overlaps it has already computed (memoised), so the search itself pays nothing; the
+    objective is computed for the ties only."""
+    overlap = problem.overlap
+    best_ov, ties = -1.0, []
     for key, g in g_best.items():
         s = key[0]
-        ov = (problem.overlap(s.grasp, "left", s.d_left, s.z)
-              + problem.overlap(s.grasp, "right", s.d_right, s.z))
-        rank = (-ov, g, problem.objective(s, g))
-        if best is None or rank < best:
-            best, best_key = rank, key
-    return best_key, g_best[best_key]
+        ov = overlap(s.grasp, "left", s.d_left, s.z) + overlap(s.grasp, "right", s.d_right, s.z)
+        if ov > best_ov + 1e-12:
+            best_ov, ties = ov, [(g, key)]
+        elif ov >= best_ov - 1e-12:
+            ties.append((g, key))
+    g_min = min(g for g, _ in ties)
+    cheapest = [k for g, k in ties if g <= g_min + 1e-9]
+    key = min(cheapest, key=lambda k: problem.objective(k[0], g_best[k]))
+    return key, g_best[key]
 
 
 def closest_record(problem: Problem, s: GraspState, actions: list[str], cost: float
@@ -133,6 +145,26 @@ def unreachable_goals(problem: Problem, start: GraspState) -> dict[str, Any] | N
     goals = {name: problem.obj.regions[name].face for name in problem.task.goals
              if problem.obj.regions[name].face not in faces}
     return {"goals": goals, "touchable_faces": faces} if goals else None
+
+
+def explain(problem: Problem, result: SearchResult) -> None:
+    """Add to a result without a plan what a person needs to see why (module docstring):
+    `blocked_at_start`, `allowed_at_start`, `pruned_examples`, `unreachable_goals`, and for an
+    infeasible one the one line as its message. `explain_s` is its time (after the plan,
+    not in `time_s`). A solved result is left as it is."""
+    if result.status == "solved":
+        return
+    t = time.perf_counter()
+    st = result.stats
+    start = result.states[0]
+    st["blocked_at_start"], st["allowed_at_start"] = start_primitives(problem, start)
+    st["pruned_examples"] = examples(problem, result.cuts)
+    u = unreachable_goals(problem, start)
+    if u:
+        st["unreachable_goals"] = u
+    if result.status == "infeasible":
+        result.message = one_line(st)
+    st["explain_s"] = time.perf_counter() - t
 
 
 # -- the one line ---------------------------------------------------------------------------
@@ -235,11 +267,16 @@ def closest_clause(stats: Mapping[str, Any]) -> str | None:
             f"step{'s' * (steps != 1)}")
 
 
-def one_line(stats: Mapping[str, Any], proved_at_start: bool = False) -> str:
-    """What stopped the search, in one line: the families blocked at the start, the
-    search's largest cuts, the closest state."""
+def proved_at_start(stats: Mapping[str, Any]) -> bool:
+    """The heuristic's bound was infinite at the start: nothing was expanded."""
+    return not stats.get("expanded") and DEAD_END in stats.get("pruned_by", {})
+
+
+def one_line(stats: Mapping[str, Any]) -> str:
+    """What stopped the search, in one line: the goals no pad can touch, the families
+    blocked at the start, the search's cuts, the closest state."""
     head = ("infeasible (the heuristic's lower bound is infinite at the start: no search "
-            "needed)" if proved_at_start else "infeasible")
+            "needed)" if proved_at_start(stats) else "infeasible")
     parts = goal_clauses(stats) + start_clauses(stats)
     s = search_clause(stats)
     if s:

@@ -50,6 +50,9 @@ class SearchResult:
     cost: float
     stats: dict[str, Any] = field(default_factory=dict)
     message: str = ""
+    # without a plan: the first cut of each `stats.pruned_by` key (a constraint's reason, or
+    # the primitive and the state it had no successor from), for explain.explain
+    cuts: dict[str, Any] = field(default_factory=dict)
 
     @property
     def final(self) -> GraspState:
@@ -228,31 +231,24 @@ class _Tree:
             out[explain.DEAD_END] = dead
         return out
 
-    def explained(self, r: SearchResult) -> SearchResult:
-        """`r` with the explanation of a result without a plan (explain.py): the start's
-        blocked primitives, an example of each kind of cut, the closest state reached; its
-        time is in `time_s` too (and alone in `explain_s`)."""
-        t = time.perf_counter()
-        p = self.problem
-        blocked, allowed = explain.start_primitives(p, self.k0[0])
-        r.stats["blocked_at_start"] = blocked
-        r.stats["allowed_at_start"] = allowed
-        r.stats["pruned_examples"] = explain.examples(p, self.first_cut)
-        u = explain.unreachable_goals(p, self.k0[0])
-        if u:
-            r.stats["unreachable_goals"] = u
-        best, g = explain.closest_key(p, self.g_best)
-        r.stats["closest"] = explain.closest_record(p, best[0], self.path(best), g)
-        now = time.perf_counter()
-        r.stats["explain_s"] = now - t
-        r.stats["time_s"] = now - self.t0
+    def no_plan(self, r: SearchResult) -> SearchResult:
+        """`r`, a result without a plan, with the closest state reached (`stats.closest`) and
+        the first cut of each kind (`cuts`, for explain.explain)."""
+        best, g = explain.closest_key(self.problem, self.g_best)
+        r.stats["closest"] = explain.closest_record(self.problem, best[0], self.path(best), g)
+        r.cuts = dict(self.first_cut)
+        r.stats["time_s"] = time.perf_counter() - self.t0
         return r
 
     def infeasible(self) -> SearchResult:
-        """No plan: the start as the result; why, and the closest state, in the statistics."""
-        r = self.explained(self.result(INFEASIBLE, self.k0))
-        r.message = explain.one_line(r.stats, proved_at_start=self.h0 == INF)
-        return r
+        """No plan: the start as the result, the closest state found in the statistics."""
+        msg = "search space exhausted: no sequence of primitives reaches the goal regions"
+        if self.h0 == INF:
+            msg = ("no sequence of primitives reaches the goal regions: the heuristic's lower "
+                   "bound is infinite at the start (no search needed)")
+        elif self.dead_ends:
+            msg += f" ({self.dead_ends} states cut by the heuristic's proof that no plan continues)"
+        return self.no_plan(self.result(INFEASIBLE, self.k0, msg))
 
 
 def best_first(
@@ -274,6 +270,6 @@ def best_first(
         stop_reason = term.reason(tree.expanded, t0)
         if stop_reason:
             msg = f"{stop_reason}; returning the best state by the paper's objective"
-            return tree.explained(tree.result(PARTIAL, tree.best_partial[1], msg))
+            return tree.no_plan(tree.result(PARTIAL, tree.best_partial[1], msg))
         tree.expand(key, g)
     return tree.infeasible()

@@ -1,0 +1,236 @@
+"""Infeasible, and why (issue 9): what the search cut (`pruned_by`), the start's blocked
+primitives with their reasons, the closest state, and the one line of `vftwin plan`.
+
+Objects authored here: a 45 mm cube (too short for moves and the pivot) and a 70 mm tall
+hexagonal prism, 30 mm across flats (moves need 40 mm, the pivot 60 mm, the pads start at
+35 mm); plus the catalog's `rectangular_prism_large/2` (infeasible in the paper too). Only the
+reasons of the slides, moves and pivot are pinned word for word: the rotations' reasons and
+constraints belong to the rotation model.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vftwin.model.grasp import GraspState
+from vftwin.model.hand import Hand
+from vftwin.model.objects import object_from_spec
+from vftwin.planner import bench_objects as bo
+from vftwin.planner import explain
+from vftwin.planner.api import make_problem, plan, replay, solve
+from vftwin.planner.problem import build_problem
+from vftwin.planner.search import history_memory
+from vftwin.schemas import PlanFile, parse
+from vftwin.storage import atomic_write_text
+
+MOVES_45 = ("a move needs the pad centre 40 mm above the table; it is at 22.5 mm and this "
+            "45 mm tall object allows at most 30 mm")
+PIVOT_45 = ("the pivot needs the pad centre 60 mm above the table; it is at 22.5 mm and this "
+            "45 mm tall object allows at most 30 mm")
+MOVES_70 = "a move needs the pad centre 40 mm above the table; it is at 35 mm"
+PIVOT_70 = ("the pivot needs the pad centre 60 mm above the table; it is at 35 mm and this "
+            "70 mm tall object allows at most 55 mm")
+MOVES_LARGE = ("a move needs the pad centre 40 mm above the table; it is at 20 mm and this "
+               "40 mm tall object allows at most 25 mm")
+SLIDES = ["slide_left_up", "slide_left_down", "slide_right_up", "slide_right_down"]
+
+
+def _write(catalog: Path, spec: dict) -> None:
+    folder = catalog / spec["name"]
+    folder.mkdir(parents=True)
+    atomic_write_text(folder / "object.json", json.dumps(spec, indent=1) + "\n")
+
+
+def _top_goal_task(spec: dict) -> dict:
+    """A goal on the top face (no pad touches it: the start's rotations go round the sides)."""
+    obj = object_from_spec(json.loads(json.dumps(spec)))
+    top = next(f for f, face in obj.faces.items() if face.normal[2] > 0.9)
+    poly = [[round(float(x), 9), round(float(y), 9)]
+            for x, y in obj.faces[top].polygon.exterior.coords[:-1]]
+    st = spec["tasks"]["full"]["start"]
+    return bo.add_task(spec, "top", st["left_face"], np.array(st["distal"]),
+                       (st["d_left"], st["d_right"]), st["z"], {"top_goal": (top, poly)})
+
+
+@pytest.fixture(scope="module")
+def why_catalog(tmp_path_factory) -> Path:
+    from vftwin.authoring.build import regular_prism_shape
+
+    cat = tmp_path_factory.mktemp("why_catalog")
+    box = bo.box_spec("box_45", 0.045, 0.045, 0.045)
+    box = bo.neighbour_task(box, "full")  # goals: the whole neighbouring faces
+    box = bo.neighbour_task(box, "upper", t_lim=(0.0, 1.0))  # their upper halves
+    _write(cat, _top_goal_task(box))
+    hexa = bo._build("hex_70", regular_prism_shape(6, 0.03 * math.tan(math.pi / 6), 0.07, None))
+    _write(cat, bo.neighbour_task(hexa, "upper", t_lim=(0.0, 1.0)))
+    return cat
+
+
+def test_a_45_mm_box_is_too_short_for_moves_and_the_pivot(why_catalog):
+    doc = plan("box_45/upper", catalog_dirs=[why_catalog])
+    st = doc["stats"]
+    assert doc["status"] == "infeasible"
+    b = st["blocked_at_start"]
+    assert b["move_up"] == {"family": "move", "by": "own rule", "reason": MOVES_45}
+    assert b["move_down"] == {"family": "move", "by": "own rule", "reason": MOVES_45}
+    assert b["pivot"] == {"family": "pivot", "by": "own rule", "reason": PIVOT_45}
+    assert set(SLIDES) <= set(st["allowed_at_start"])
+    assert st["pruned_by"] == {explain.DEAD_END: 1}  # unfold proves it at the start
+    assert doc["message"].startswith("infeasible (the heuristic's lower bound is infinite")
+    assert f"every move from the start is blocked by its own rule: {MOVES_45};" in doc["message"]
+    assert f"the pivot is blocked at the start by its own rule: {PIVOT_45}" in doc["message"]
+    assert doc["message"].endswith("closest: overlap 0.00/0.00 after 0 steps")
+    assert st["closest"]["steps"] == 0 and st["closest"]["overlap"] == {"left": 0.0, "right": 0.0}
+
+
+def test_a_70_mm_hexagonal_prism_cannot_raise_its_pads_to_pivot(why_catalog):
+    doc = plan("hex_70/upper", catalog_dirs=[why_catalog])
+    b = doc["stats"]["blocked_at_start"]
+    assert doc["status"] == "infeasible"
+    assert b["pivot"]["reason"] == PIVOT_70 and b["move_up"]["reason"] == MOVES_70
+    assert f"every move from the start is blocked by its own rule: {MOVES_70};" in doc["message"]
+    assert PIVOT_70 in doc["message"]
+    # what blocks is the height of the pads, not the slides
+    assert not set(SLIDES) & set(b)
+
+
+def test_rectangular_prism_large_2_is_blocked_in_every_state(capsys):
+    doc = plan("rectangular_prism_large/2")
+    st = doc["stats"]
+    n = st["expanded"]
+    assert doc["status"] == "infeasible" and n > 100
+    for prim in ("move_up", "move_down", "pivot"):  # in every state the search expanded
+        assert st["pruned_by"][explain.own_rule(prim)] == n
+    assert st["blocked_at_start"]["move_up"]["reason"] == MOVES_LARGE
+    assert {"rotate_cw", "rotate_ccw"} <= set(st["blocked_at_start"])
+    assert st["pruned_examples"]["workspace"].startswith("d_")
+    assert f"the search expanded {n} states, in all: every move, the pivot" in doc["message"]
+    assert "every rotation from the start is blocked" in doc["message"]
+
+
+def test_a_goal_on_a_face_no_pad_touches(why_catalog):
+    doc = plan("box_45/top", catalog_dirs=[why_catalog])
+    u = doc["stats"]["unreachable_goals"]
+    assert doc["status"] == "infeasible"
+    assert u == {"goals": {"top_goal": "5"}, "touchable_faces": ["1", "2", "3", "4"]}
+    assert ("no pad can ever touch the face of goal top_goal on face 5 (the start's rotations "
+            "reach faces 1, 2, 3, 4 only);") in doc["message"]
+    # the side goals of the same box are on touchable faces: no such clause
+    assert "unreachable_goals" not in plan("box_45/full", catalog_dirs=[why_catalog])["stats"]
+
+
+def _brute_force(problem) -> tuple[dict[str, int], dict]:
+    """Every node reachable from the start (state, what its last action leaves in memory),
+    each expanded once, every primitive tried: the cuts counted as the search counts them."""
+    memory = history_memory(problem)
+    k0 = (problem.start, memory(None))
+    last = {k0: None}
+    cost = {k0: 0.0}
+    counts: dict[str, int] = {}
+    q = deque([k0])
+    while q:
+        key = q.popleft()
+        for prim in problem.primitives:
+            child = prim.successor(problem, key[0])
+            if child is None:
+                counts[prim.name + " (own rule)"] = counts.get(prim.name + " (own rule)", 0) + 1
+                continue
+            bad = next((c.name for c in problem.constraints
+                        if c.check(problem, key[0], prim.name, child, last[key])), None)
+            if bad:
+                counts[bad] = counts.get(bad, 0) + 1
+                continue
+            ck = (child, memory(prim.name))
+            if ck not in last:
+                last[ck] = prim.name
+                cost[ck] = cost[key] + prim.cost(problem)
+                q.append(ck)
+    return counts, cost
+
+
+@pytest.mark.parametrize("task", ["box_45/full", "hex_70/upper"])
+def test_pruned_by_counts_match_a_brute_force_count(why_catalog, task):
+    problem = make_problem(task, catalog_dirs=[why_catalog])
+    r = solve(problem, strategy="dijkstra", heuristic="zero")  # expands every reachable node
+    counts, reached = _brute_force(make_problem(task, catalog_dirs=[why_catalog]))
+    assert r.status == "infeasible" and r.stats["expanded"] == len(reached)
+    assert r.stats["pruned_by"] == dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+    assert sum(counts.values()) + r.stats["generated"] == 9 * len(reached)
+    # closest: no reached state has more goal overlap; its actions replay to its overlap
+    c = r.stats["closest"]
+    best = max(sum(problem.overlaps(k[0]).values()) for k in reached)
+    assert sum(c["overlap"].values()) == pytest.approx(best, abs=1e-6)
+    states, failure = replay(problem, c["actions"])
+    assert failure is None
+    assert problem.overlaps(states[-1]) == pytest.approx(c["overlap"], abs=1e-6)
+    if task == "hex_70/upper":  # rotations reach the goals' faces: half of each pad in goal
+        assert best > 0.5
+
+
+def test_slide_blocked_names_the_joint_angle_it_would_need(why_catalog):
+    problem = make_problem("box_45/full", catalog_dirs=[why_catalog])
+    slide = next(p for p in problem.primitives if p.name == "slide_left_down")
+    s = problem.start
+    free = GraspState(s.grasp, 0.085, s.d_right, s.z)
+    assert slide.successor(problem, free) is not None and slide.blocked(problem, free) is None
+    at = GraspState(s.grasp, 0.075, s.d_right, s.z)
+    assert slide.successor(problem, at) is None
+    why = slide.blocked(problem, at)
+    assert why.startswith("slide_left_down to d_left = 70 mm: holding this 45 mm wide object "
+                          "at d_left = 70 mm, d_right = 100 mm (the object fixed to the right "
+                          "pad) needs theta_left = ")
+    assert why.endswith(", above its limit 2.37 rad")
+    need = float(why.split("theta_left = ")[1].split(" rad")[0])
+    assert need > problem.hand.theta_left_max
+    # a hand whose limit is that angle (+ its rounding) slides there: the limit is the reason
+    wider = Hand.from_spec({**problem.hand.spec, "theta_left_max": need + 0.006})
+    problem2 = build_problem(problem.obj, problem.task, wider)
+    assert slide.successor(problem2, at) is not None
+
+
+def test_blocked_is_none_where_the_primitive_applies(why_catalog):
+    problem = make_problem("hex_70/upper", catalog_dirs=[why_catalog])
+    by = {p.name: p for p in problem.primitives}
+    s = problem.start
+    mid = GraspState(s.grasp, s.d_left, s.d_right, 0.015)  # pad centre 50 mm up
+    high = GraspState(s.grasp, s.d_left, s.d_right, 0.025)  # 60 mm: the pad's top 5 mm over
+    for name, at in (("move_up", mid), ("move_down", mid), ("slide_left_up", mid),
+                     ("pivot", high)):
+        assert by[name].successor(problem, at) is not None
+        assert by[name].blocked(problem, at) is None
+    top = GraspState(s.grasp, s.d_left, s.d_right, 0.02)  # pad top at the object's top
+    assert by["move_up"].blocked(problem, top) == ("move_up would put the pad past the object's "
+                                                   "top (its top edge 5 mm above it)")
+    low = GraspState(s.grasp, s.d_left, s.d_right, 0.005)  # 40 mm: moving down leaves 35 mm
+    assert by["move_down"].blocked(problem, low) == ("move_down would bring the pad centre to "
+                                                     "35 mm above the table; moves need 40 mm")
+
+
+def test_partial_results_carry_the_explanation_too():
+    doc = plan("square_prism/1", node_budget=3)
+    st = doc["stats"]
+    assert doc["status"] == "partial"
+    assert {"pruned_by", "closest", "blocked_at_start", "allowed_at_start"} <= set(st)
+    assert st["closest"]["steps"] == len(st["closest"]["actions"])
+    assert sum(st["pruned_by"].values()) + st["generated"] == 9 * st["expanded"]
+
+
+def test_vftwin_plan_prints_one_line_and_json(cli, tmp_path):
+    code, out, err = cli("plan", "rectangular_prism_large/2")
+    assert code == 3 and out.count("\n") == 1
+    assert out.startswith("rectangular_prism_large/2: infeasible: every rotation from the start")
+    assert MOVES_LARGE in out and "closest: overlap 0.00/0.00 after 0 steps" in out
+    f = tmp_path / "plan.json"
+    code, out, err = cli("plan", "rectangular_prism_large/2", "--json", "-o", f)
+    doc = json.loads(out)
+    assert code == 3 and doc["status"] == "infeasible" and doc["message"].startswith("infeasible")
+    assert {"pruned_by", "blocked_at_start", "allowed_at_start", "pruned_examples",
+            "closest"} <= set(doc["stats"])
+    written = json.loads(f.read_text())
+    assert parse(PlanFile, written, str(f)).stats["pruned_by"] == doc["stats"]["pruned_by"]
