@@ -161,7 +161,7 @@ def test_pruned_by_counts_match_a_brute_force_count(why_catalog, task):
     counts, reached = _brute_force(make_problem(task, catalog_dirs=[why_catalog]))
     assert r.status == "infeasible" and r.stats["expanded"] == len(reached)
     assert r.stats["pruned_by"] == dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
-    assert sum(counts.values()) + r.stats["generated"] == 9 * len(reached)
+    assert sum(counts.values()) + r.stats["generated"] == len(problem.primitives) * len(reached)
     # closest: no reached state has more goal overlap; its actions replay to its overlap
     c = r.stats["closest"]
     best = max(sum(problem.overlaps(k[0]).values()) for k in reached)
@@ -218,7 +218,9 @@ def test_partial_results_carry_the_explanation_too():
     assert doc["status"] == "partial"
     assert {"pruned_by", "closest", "blocked_at_start", "allowed_at_start"} <= set(st)
     assert st["closest"]["steps"] == len(st["closest"]["actions"])
-    assert sum(st["pruned_by"].values()) + st["generated"] == 9 * st["expanded"]
+    n_prims = len(st["blocked_at_start"]) + len(st["allowed_at_start"])
+    cuts = sum(n for k, n in st["pruned_by"].items() if k != explain.DEAD_END)
+    assert cuts + st["generated"] == n_prims * st["expanded"]  # dead ends are generated
 
 
 def test_vftwin_plan_prints_one_line_and_json(cli, tmp_path):

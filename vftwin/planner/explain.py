@@ -7,7 +7,7 @@ The search (search.py) counts every successor it cuts, keyed by what cut it (`pr
 * `"<primitive> (own rule)"`: the primitive's `successor` returned None (its own limits: a
   slide's joint limits, a move's or the pivot's clearance above the table, ...);
 * `"dead end (heuristic h = inf)"`: the heuristic proved that no plan continues from a
-  generated state (or from the start, which is then never expanded).
+  generated state (counted in `generated` too; or from the start, then never expanded).
 
 The lattice never rejects a state (it only snaps), so it has no key. A result without a
 plan (infeasible, or partial when the budget ran out) also carries `closest` (the reached
@@ -101,23 +101,17 @@ def closest_key(problem: Problem, g_best: Mapping[Any, float]) -> tuple[Any, flo
             ties.append((g, key))
     g_min = min(g for g, _ in ties)
     cheapest = [k for g, k in ties if g <= g_min + 1e-9]
-    key = min(cheapest, key=lambda k: problem.objective(k[0], g_best[k]))
+    key = cheapest[0] if len(cheapest) == 1 else min(
+        cheapest, key=lambda k: problem.objective(k[0], g_best[k]))
     return key, g_best[key]
 
 
-def closest_record(problem: Problem, s: GraspState, actions: list[str], cost: float
-                   ) -> dict[str, Any]:
-    ov = problem.overlaps(s)
-    return {
-        "by": "goal overlap (sum of both fingers), then cost, then the paper's objective",
-        "actions": actions,
-        "steps": len(actions),
-        "cost": round(float(cost), 9),
-        "overlap": {k: round(v, 6) for k, v in ov.items()},
-        "objective": round(problem.objective(s, cost), 6),
-        "state": {**problem.space.grasps[s.grasp].describe(), "d_left": s.d_left,
-                  "d_right": s.d_right, "z": s.z},
-    }
+def describe_closest(problem: Problem, closest: dict[str, Any], s: GraspState) -> None:
+    """`stats.closest` completed for a person: how it was chosen, the objective, the state."""
+    closest["by"] = "goal overlap (sum of both fingers), then cost, then the paper's objective"
+    closest["objective"] = round(problem.objective(s, closest["cost"]), 6)
+    closest["state"] = {**problem.space.grasps[s.grasp].describe(), "d_left": s.d_left,
+                        "d_right": s.d_right, "z": s.z}
 
 
 BUILT_IN_FAMILIES = frozenset({"slide", "move", "rotate", "pivot"})
@@ -159,6 +153,8 @@ def explain(problem: Problem, result: SearchResult) -> None:
     start = result.states[0]
     st["blocked_at_start"], st["allowed_at_start"] = start_primitives(problem, start)
     st["pruned_examples"] = examples(problem, result.cuts)
+    if result.closest is not None and "closest" in st:
+        describe_closest(problem, st["closest"], result.closest)
     u = unreachable_goals(problem, start)
     if u:
         st["unreachable_goals"] = u

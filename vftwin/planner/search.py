@@ -53,6 +53,7 @@ class SearchResult:
     # without a plan: the first cut of each `stats.pruned_by` key (a constraint's reason, or
     # the primitive and the state it had no successor from), for explain.explain
     cuts: dict[str, Any] = field(default_factory=dict)
+    closest: GraspState | None = None  # the state of stats.closest
 
     @property
     def final(self) -> GraspState:
@@ -91,11 +92,13 @@ class _Tree:
         self.heap: list[tuple[float, float, int, Key]] = []
         self.counter = 0
         self.expanded = self.generated = self.reopened = self.dead_ends = 0
-        # successors cut during the search, by what cut them (explain.py: pruned_by), and the
-        # first cut of each kind (a constraint's reason, or the primitive and its state)
+        # successors cut during the search (explain.py: pruned_by) by a constraint (by name)
+        # and by a primitive's own rule (by the primitive's name), and the first cut of each
+        # (the constraint's reason; the primitive and its state)
         self.pruned: dict[str, int] = {}
+        self.own_pruned: dict[str, int] = {}
         self.first_cut: dict[str, Any] = {}
-        self.own_rules = [explain.own_rule(p.name) for p in self.prims]
+        self.first_own: dict[str, Any] = {}
         self.best_partial: tuple[float, Key] = (problem.objective(problem.start, 0.0), self.k0)
         self.h0 = self.h_of(problem.start, None, None)
         if self.h0 != INF:  # h = inf proves that no plan continues (a dead end): never queued
@@ -119,10 +122,9 @@ class _Tree:
                 return key, -neg_g
         return None
 
-    def child(self, prim: Any, own_rule: str, state: GraspState, last: str | None
-              ) -> GraspState | None:
+    def child(self, prim: Any, state: GraspState, last: str | None) -> GraspState | None:
         """The successor of `state` by `prim` if it exists and every constraint allows it;
-        a cut is counted under the constraint's name or `own_rule` (the primitive's rule)."""
+        each cut is counted, under the constraint or the primitive (its own rule)."""
         problem = self.problem
         try:
             child = prim.successor(problem, state)
@@ -131,7 +133,7 @@ class _Tree:
                 f"primitive {prim.name!r} raised on {state}: {type(e).__name__}: {e}"
             ) from e
         if child is None:
-            self.cut(own_rule, (prim, state))
+            self.cut(self.own_pruned, self.first_own, prim.name, (prim, state))
             return None
         for con in problem.constraints:
             try:
@@ -141,18 +143,19 @@ class _Tree:
                     f"constraint {con.name!r} raised: {type(e).__name__}: {e}"
                 ) from e
             if why is not None:
-                self.cut(con.name, why)
+                self.cut(self.pruned, self.first_cut, con.name, why)
                 return None
         return child
 
-    def cut(self, by: str, example: Any) -> None:
+    @staticmethod
+    def cut(counts: dict[str, int], first: dict[str, Any], by: str, example: Any) -> None:
         """Count one successor cut by `by`; keep the first cut's example."""
-        n = self.pruned.get(by)
+        n = counts.get(by)
         if n is None:
-            self.pruned[by] = 1
-            self.first_cut[by] = example
+            counts[by] = 1
+            first[by] = example
         else:
-            self.pruned[by] = n + 1
+            counts[by] = n + 1
 
     def expand(self, key: Key, g: float) -> None:
         """Generate every allowed child of `key`, queue those that improve on what is known."""
@@ -162,8 +165,8 @@ class _Tree:
         g_best, parent, last_of, memory = self.g_best, self.parent, self.last_of, self.memory
         objective, h_of, prio, w = self.problem.objective, self.h_of, self.prio, self.weight
         heap, push = self.heap, heapq.heappush
-        for prim, c, own in zip(self.prims, self.costs, self.own_rules, strict=True):
-            child = self.child(prim, own, state, last)
+        for prim, c in zip(self.prims, self.costs, strict=True):
+            child = self.child(prim, state, last)
             if child is None:
                 continue
             self.generated += 1
@@ -225,7 +228,8 @@ class _Tree:
     def pruned_by(self) -> dict[str, int]:
         """The search's cuts, most first, and the heuristic's dead ends (the start included
         when its bound is already infinite)."""
-        out = dict(sorted(self.pruned.items(), key=lambda kv: (-kv[1], kv[0])))
+        cuts = {**self.pruned, **{explain.own_rule(k): n for k, n in self.own_pruned.items()}}
+        out = dict(sorted(cuts.items(), key=lambda kv: (-kv[1], kv[0])))
         dead = self.dead_ends + (self.h0 == INF)
         if dead:
             out[explain.DEAD_END] = dead
@@ -235,8 +239,13 @@ class _Tree:
         """`r`, a result without a plan, with the closest state reached (`stats.closest`) and
         the first cut of each kind (`cuts`, for explain.explain)."""
         best, g = explain.closest_key(self.problem, self.g_best)
-        r.stats["closest"] = explain.closest_record(self.problem, best[0], self.path(best), g)
-        r.cuts = dict(self.first_cut)
+        actions = self.path(best)
+        ov = self.problem.overlaps(best[0])
+        r.stats["closest"] = {"actions": actions, "steps": len(actions), "cost": round(g, 9),
+                              "overlap": {k: round(v, 6) for k, v in ov.items()}}
+        r.closest = best[0]
+        r.cuts = {**self.first_cut,
+                  **{explain.own_rule(k): ex for k, ex in self.first_own.items()}}
         r.stats["time_s"] = time.perf_counter() - self.t0
         return r
 
