@@ -15,6 +15,7 @@ from typing import Any
 
 from vftwin.errors import PluginError
 from vftwin.model.grasp import GraspState
+from vftwin.planner import explain
 from vftwin.planner.problem import Problem
 from vftwin.plugin_calls import plugin_call
 from vftwin.plugin_types import HeuristicFn, Strategy
@@ -49,6 +50,10 @@ class SearchResult:
     cost: float
     stats: dict[str, Any] = field(default_factory=dict)
     message: str = ""
+    # without a plan: the first cut of each `stats.pruned_by` key (a constraint's reason, or
+    # the primitive and the state it had no successor from), for explain.explain
+    cuts: dict[str, Any] = field(default_factory=dict)
+    closest: GraspState | None = None  # the state of stats.closest
 
     @property
     def final(self) -> GraspState:
@@ -87,6 +92,13 @@ class _Tree:
         self.heap: list[tuple[float, float, int, Key]] = []
         self.counter = 0
         self.expanded = self.generated = self.reopened = self.dead_ends = 0
+        # successors cut during the search (explain.py: pruned_by) by a constraint (by name)
+        # and by a primitive's own rule (by the primitive's name), and the first cut of each
+        # (the constraint's reason; the primitive and its state)
+        self.pruned: dict[str, int] = {}
+        self.own_pruned: dict[str, int] = {}
+        self.first_cut: dict[str, Any] = {}
+        self.first_own: dict[str, Any] = {}
         self.best_partial: tuple[float, Key] = (problem.objective(problem.start, 0.0), self.k0)
         self.h0 = self.h_of(problem.start, None, None)
         if self.h0 != INF:  # h = inf proves that no plan continues (a dead end): never queued
@@ -111,7 +123,8 @@ class _Tree:
         return None
 
     def child(self, prim: Any, state: GraspState, last: str | None) -> GraspState | None:
-        """The successor of `state` by `prim` if it exists and every constraint allows it."""
+        """The successor of `state` by `prim` if it exists and every constraint allows it;
+        each cut is counted, under the constraint or the primitive (its own rule)."""
         problem = self.problem
         try:
             child = prim.successor(problem, state)
@@ -120,6 +133,7 @@ class _Tree:
                 f"primitive {prim.name!r} raised on {state}: {type(e).__name__}: {e}"
             ) from e
         if child is None:
+            self.cut(self.own_pruned, self.first_own, prim.name, (prim, state))
             return None
         for con in problem.constraints:
             try:
@@ -129,8 +143,19 @@ class _Tree:
                     f"constraint {con.name!r} raised: {type(e).__name__}: {e}"
                 ) from e
             if why is not None:
+                self.cut(self.pruned, self.first_cut, con.name, why)
                 return None
         return child
+
+    @staticmethod
+    def cut(counts: dict[str, int], first: dict[str, Any], by: str, example: Any) -> None:
+        """Count one successor cut by `by`; keep the first cut's example."""
+        n = counts.get(by)
+        if n is None:
+            counts[by] = 1
+            first[by] = example
+        else:
+            counts[by] = n + 1
 
     def expand(self, key: Key, g: float) -> None:
         """Generate every allowed child of `key`, queue those that improve on what is known."""
@@ -185,9 +210,44 @@ class _Tree:
             "generated": self.generated,
             "reopened": self.reopened,
             "dead_ends": self.dead_ends,
+            "pruned_by": self.pruned_by(),
             "time_s": time.perf_counter() - self.t0,
         }
         return SearchResult(status, actions, states, self.g_best[key], stats, message)
+
+    def path(self, key: Key) -> list[str]:
+        """The actions from the start to `key`."""
+        actions: list[str] = []
+        link = self.parent[key]
+        while link is not None:
+            key, a = link
+            actions.append(a)
+            link = self.parent[key]
+        return actions[::-1]
+
+    def pruned_by(self) -> dict[str, int]:
+        """The search's cuts, most first, and the heuristic's dead ends (the start included
+        when its bound is already infinite)."""
+        cuts = {**self.pruned, **{explain.own_rule(k): n for k, n in self.own_pruned.items()}}
+        out = dict(sorted(cuts.items(), key=lambda kv: (-kv[1], kv[0])))
+        dead = self.dead_ends + (self.h0 == INF)
+        if dead:
+            out[explain.DEAD_END] = dead
+        return out
+
+    def no_plan(self, r: SearchResult) -> SearchResult:
+        """`r`, a result without a plan, with the closest state reached (`stats.closest`) and
+        the first cut of each kind (`cuts`, for explain.explain)."""
+        best, g = explain.closest_key(self.problem, self.g_best)
+        actions = self.path(best)
+        ov = self.problem.overlaps(best[0])
+        r.stats["closest"] = {"actions": actions, "steps": len(actions), "cost": round(g, 9),
+                              "overlap": {k: round(v, 6) for k, v in ov.items()}}
+        r.closest = best[0]
+        r.cuts = {**self.first_cut,
+                  **{explain.own_rule(k): ex for k, ex in self.first_own.items()}}
+        r.stats["time_s"] = time.perf_counter() - self.t0
+        return r
 
     def infeasible(self) -> SearchResult:
         """No plan: the start as the result, the closest state found in the statistics."""
@@ -197,14 +257,7 @@ class _Tree:
                    "bound is infinite at the start (no search needed)")
         elif self.dead_ends:
             msg += f" ({self.dead_ends} states cut by the heuristic's proof that no plan continues)"
-        closest = self.result(INFEASIBLE, self.best_partial[1], msg)
-        r = self.result(INFEASIBLE, self.k0, msg)
-        r.stats["closest"] = {
-            "actions": closest.actions,
-            "cost": closest.cost,
-            "overlap": self.problem.overlaps(closest.final),
-        }
-        return r
+        return self.no_plan(self.result(INFEASIBLE, self.k0, msg))
 
 
 def best_first(
@@ -226,6 +279,6 @@ def best_first(
         stop_reason = term.reason(tree.expanded, t0)
         if stop_reason:
             msg = f"{stop_reason}; returning the best state by the paper's objective"
-            return tree.result(PARTIAL, tree.best_partial[1], msg)
+            return tree.no_plan(tree.result(PARTIAL, tree.best_partial[1], msg))
         tree.expand(key, g)
     return tree.infeasible()
