@@ -5,7 +5,7 @@ against the twin's outcome (success, or drop / slid_out / no_roll / joint_limit 
 off_target), with the landing errors of the successes.
 
     python tools/feasibility_atlas.py OBJECT|FOLDER ... [--catalog DIR] [--hand reference]
-        [--budget 8] [--seed 0] [--family rotate ...] [--params pad_mu_high=1.6 ...]
+        [--model physics|reference] [--budget 8] [--seed 0] [--family rotate ...] [--params pad_mu_high=1.6 ...]
         [--workers 1] [--json] [--out FILE.json]
 
 OBJECT is a catalog name, FOLDER an object's folder (one with object.json); no target: the
@@ -69,6 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--catalog", action="append", default=[], metavar="DIR",
                     help="extra catalog folder (repeatable)")
     ap.add_argument("--hand", default="reference", help="hand name or hand file")
+    ap.add_argument("--model", default=None,
+                    help="planner model whose verdicts are checked (default: physics)")
     ap.add_argument("--arm", default="panda")
     ap.add_argument("--budget", type=int, default=8, help="samples per primitive family")
     ap.add_argument("--seed", type=int, default=0)
@@ -114,6 +116,9 @@ def run(a: argparse.Namespace) -> int:
     if bad:
         raise InputError(f"--family {', '.join(bad)}: no such primitive family "
                          f"(known: {', '.join(known)})")
+    from vftwin.model.rules import DEFAULT_MODEL, load_model
+
+    model = load_model(a.model or DEFAULT_MODEL).name  # an unknown name fails here
     params = parse_params(a.params)
     hand = load_hand(a.hand)
     TwinParams.from_dict(a.seed, hand.spec, params)  # unknown or bad names fail before any run
@@ -125,7 +130,8 @@ def run(a: argparse.Namespace) -> int:
 
     doc = atlas(objects, hand, budget=a.budget, seed=a.seed, arm=a.arm, params=params or None,
                 resolution=a.resolution, families=a.family or None, workers=a.workers,
-                tol=Tolerances(a.tol_d_mm, a.tol_z_mm, a.tol_deg), progress=progress)
+                tol=Tolerances(a.tol_d_mm, a.tol_z_mm, a.tol_deg), progress=progress,
+                model=model)
     if a.out:
         atomic_write_json(a.out, doc)
     if a.json:

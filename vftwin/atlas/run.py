@@ -15,6 +15,7 @@ from vftwin.atlas.summary import by_family
 from vftwin.errors import VftwinError
 from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
+from vftwin.model.rules import DEFAULT_MODEL
 
 ATLAS_SCHEMA = "vftwin-atlas/1"
 Progress = Callable[[str], None]
@@ -66,11 +67,12 @@ def atlas_object(obj: ObjectModel, hand: Hand, *, budget: int, seed: int = 0,
                  arm: str = "panda", params: dict[str, Any] | None = None,
                  resolution: float = 0.005, families: Sequence[str] | None = None,
                  workers: int = 1, tol: Tolerances | None = None,
-                 progress: Progress | None = None) -> dict[str, Any]:
+                 progress: Progress | None = None, model: str = DEFAULT_MODEL
+                 ) -> dict[str, Any]:
     """One object's atlas record: samples, their outcomes and the per-family summary."""
     tol = tol or Tolerances()
     t0 = time.perf_counter()
-    lat = Lattice(obj, hand, resolution)
+    lat = Lattice(obj, hand, resolution, model)
     smps = lat.samples(random.Random(f"{seed}:{obj.name}"), budget,
                        list(families) if families else None)
     plans = [lat.plan_for(s) for s in smps]
@@ -99,12 +101,13 @@ def atlas_object(obj: ObjectModel, hand: Hand, *, budget: int, seed: int = 0,
 def atlas(objects: Sequence[ObjectModel], hand: Hand, *, budget: int, seed: int = 0,
           arm: str = "panda", params: dict[str, Any] | None = None, resolution: float = 0.005,
           families: Sequence[str] | None = None, workers: int = 1,
-          tol: Tolerances | None = None, progress: Progress | None = None) -> dict[str, Any]:
+          tol: Tolerances | None = None, progress: Progress | None = None,
+          model: str = DEFAULT_MODEL) -> dict[str, Any]:
     """The atlas document (schema vftwin-atlas/1) of several objects."""
     tol = tol or Tolerances()
     t0 = time.perf_counter()
     out: dict[str, Any] = {
-        "schema": ATLAS_SCHEMA, "hand": hand.name, "arm": arm, "seed": seed,
+        "schema": ATLAS_SCHEMA, "hand": hand.name, "model": model, "arm": arm, "seed": seed,
         "budget_per_family": budget, "resolution": resolution,
         "params_overrides": dict(params or {}), "tolerances": tol.record(),
         "unchecked_command": UNCHECKED, "objects": {},
@@ -112,7 +115,7 @@ def atlas(objects: Sequence[ObjectModel], hand: Hand, *, budget: int, seed: int 
     for obj in objects:
         rec = atlas_object(obj, hand, budget=budget, seed=seed, arm=arm, params=params,
                            resolution=resolution, families=families, workers=workers, tol=tol,
-                           progress=progress)
+                           progress=progress, model=model)
         out["objects"][obj.name] = rec
         if out.get("params") is None:
             out["params"] = rec["params"]

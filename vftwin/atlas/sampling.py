@@ -28,6 +28,7 @@ from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import any_angles
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
+from vftwin.model.rules import DEFAULT_MODEL
 from vftwin.planner.planfile import plan_document, snapshot
 from vftwin.planner.problem import build_problem
 from vftwin.planner.search import SearchResult
@@ -92,15 +93,16 @@ class Lattice:
     """The model problem of an object and hand, its relaxed twin for unchecked commands, and
     the samples."""
 
-    def __init__(self, obj: ObjectModel, hand: Hand, resolution: float = 0.005) -> None:
+    def __init__(self, obj: ObjectModel, hand: Hand, resolution: float = 0.005,
+                 model: str = DEFAULT_MODEL) -> None:
         self.obj = with_goal(obj)
         self.hand = hand
         task = self._task()
-        self.problem = build_problem(self.obj, task, hand, resolution=resolution)
+        self.problem = build_problem(self.obj, task, hand, resolution=resolution, model=model)
         relaxed = dataclasses.replace(hand, theta_left_max=math.pi - 1e-3, theta_right_min=1e-3,
                                       d_min=0.0, d_max=hand.finger_length,
                                       move_clearance=-1.0, pivot_clearance=-1.0)
-        self.relaxed = build_problem(self.obj, task, relaxed, resolution=resolution)
+        self.relaxed = build_problem(self.obj, task, relaxed, resolution=resolution, model=model)
         self.relaxed.constraints = []
         self.primitives: list[Primitive] = list(self.problem.primitives)
         self._plans: dict[Sample, dict[str, Any] | None] = {}

@@ -57,6 +57,15 @@ DisableConstraintOpt = Annotated[
         "`vftwin plugins list` names them.",
     ),
 ]
+ModelOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--model",
+        metavar="NAME",
+        help="Planner model (vftwin/data/models/NAME.json): physics (default) or reference "
+        "(the paper's); docs/model.md, \"Named models\".",
+    ),
+]
 JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print exactly one JSON object on stdout, nothing else.")
 ]

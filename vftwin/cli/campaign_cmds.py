@@ -25,6 +25,7 @@ from vftwin.cli.app import (
     CatalogOpt,
     DisableConstraintOpt,
     JsonOpt,
+    ModelOpt,
     app,
     at_least,
     catalog,
@@ -212,6 +213,7 @@ def validate(
         typer.Option("--plans-from", help="Reuse the plans of another campaign folder."),
     ] = None,
     disable_constraint: DisableConstraintOpt = None,
+    model: ModelOpt = None,
     fail_on: Annotated[
         str | None,
         typer.Option("--fail-on", metavar="LEVEL", help=f"Exit {GATE_FAILED_EXIT} if any task's "
@@ -255,7 +257,7 @@ def validate(
         from vftwin.campaign.ray_pool import import_ray
 
         import_ray()  # fail before planning anything
-    planner = _planner_options(search, heuristic, weight, time_limit, disable_constraint,
+    planner = _planner_options(search, heuristic, weight, time_limit, disable_constraint, model,
                                announce=not resume)
     cfg = CampaignConfig(
         out=out,
@@ -319,13 +321,17 @@ def _exit_on_gate(gate: dict[str, Any] | None) -> None:
 
 def _planner_options(search: str | None, heuristic: str | None, weight: float | None,
                      time_limit: float | None, disable_constraint: list[str] | None,
-                     announce: bool) -> dict[str, Any]:
+                     model: str | None, announce: bool) -> dict[str, Any]:
     """The planner options given (a campaign's defaults fill the rest: planner/settings.py);
     a recommended weight is announced, unknown constraints fail before anything runs."""
     given = {"strategy": search, "heuristic": heuristic, "weight": weight,
              "time_limit": time_limit,
              "disabled_constraints": sorted(set(disable_constraint)) if disable_constraint
-             else None}
+             else None, "model": model}
+    if model is not None:
+        from vftwin.model.rules import load_model
+
+        load_model(model)  # an unknown model fails before anything runs
     if weight is None and announce:
         note = PlannerSettings(strategy=search or DEFAULTS.strategy,
                                heuristic=heuristic or DEFAULTS.heuristic).recommendation()

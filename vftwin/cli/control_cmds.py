@@ -10,7 +10,7 @@ from typing import Annotated, Any
 
 import typer
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, at_least, emit_json
+from vftwin.cli.app import CatalogOpt, JsonOpt, ModelOpt, app, at_least, emit_json
 from vftwin.errors import InputError
 from vftwin.storage import read_json
 
@@ -51,6 +51,7 @@ def next_step(
         "--max-steps", help="Step budget: stop after this many primitives.",
         callback=at_least(0))] = 60,
     catalog_dirs: CatalogOpt = None,
+    model: ModelOpt = None,
     json_out: JsonOpt = True,  # the answer is always one JSON object; accepted like elsewhere
 ) -> None:
     """Read a measured state, print the next primitive and its command as one JSON object.
@@ -72,7 +73,7 @@ def next_step(
     res = float((doc or {}).get("resolution") or 0.005)
     settings = ControlSettings(position_m=threshold_mm * 1e-3,
                                angle_rad=math.radians(threshold_deg), max_steps=max_steps,
-                               resolutions=resolutions_for(res))
+                               resolutions=resolutions_for(res), model=model)
     if doc is not None:
         ctl = Controller.from_plan(doc, settings)
     else:

@@ -13,6 +13,7 @@ from vftwin.cli.app import (
     CatalogOpt,
     DisableConstraintOpt,
     JsonOpt,
+    ModelOpt,
     app,
     at_least,
     emit_json,
@@ -39,6 +40,7 @@ def plan_summary(doc: dict) -> dict:
         },
         "strategy": doc["strategy"],
         "heuristic": doc["heuristic"],
+        "model": doc.get("model"),
     }
 
 
@@ -70,6 +72,7 @@ def plan_cmd(
                           callback=at_least(1))
     ] = DEFAULTS.node_budget,
     disable_constraint: DisableConstraintOpt = None,
+    model: ModelOpt = None,
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="write the plan file here")
     ] = None,
@@ -91,6 +94,7 @@ def plan_cmd(
         strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
         time_limit=time_limit, node_budget=node_budget,
         disabled_constraints=tuple(disable_constraint or ()),
+        model=model or DEFAULTS.model,
     )
     note = settings.recommendation()
     if note:

@@ -12,6 +12,7 @@ from vftwin.cli.app import (
     CatalogOpt,
     DisableConstraintOpt,
     JsonOpt,
+    ModelOpt,
     app,
     at_least,
     emit_json,
@@ -19,6 +20,7 @@ from vftwin.cli.app import (
     stdout,
 )
 from vftwin.errors import InfeasibleError
+from vftwin.planner.settings import DEFAULTS
 from vftwin.storage import atomic_write_json, read_json
 from vftwin.twin.arms import arm_help
 
@@ -174,6 +176,7 @@ def demo(
     time_limit: Annotated[float, typer.Option(
         "--time-limit", help="Planner time limit, s.", callback=at_least(0, above=True))] = 120.0,
     disable_constraint: DisableConstraintOpt = None,
+    model: ModelOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Plan a task, simulate it, write plan.json, trial.json, execution.gif, final.png and
@@ -186,7 +189,8 @@ def demo(
     if not json_out:
         stderr.print(f"planning {task} ...", markup=False)
     plan = make_plan(task, catalog_dirs=catalog_dirs, time_limit=time_limit,
-                     disabled_constraints=tuple(disable_constraint or ()))
+                     disabled_constraints=tuple(disable_constraint or ()),
+                     model=model or DEFAULTS.model)
     atomic_write_json(out / "plan.json", plan)
     if plan.get("status") == "infeasible" or not plan.get("steps"):
         raise InfeasibleError(f"the planner found no plan for {task}: "

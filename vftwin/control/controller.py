@@ -58,6 +58,7 @@ class ControlSettings:
     weight: float = 1.0
     time_limit_s: float = 5.0  # per re-plan attempt (a plan in the loop is fast or none)
     node_budget: int = 500_000
+    model: str | None = None  # planner model of re-plans; None: the plan file's, else physics
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -133,9 +134,13 @@ class Controller:
         # goals were reached on stay reachable (a start 0.3 mm off every grid point the goal
         # regions fit would make every goal test miss)
         from vftwin.model.lattice import Lattice
+        from vftwin.model.rules import DEFAULT_MODEL, load_model
 
+        self.model = self.settings.model or str((plan or {}).get("model") or DEFAULT_MODEL)
+        rolling = load_model(self.model).rules.rolling
         start0 = self.space.start_state(task.start)
-        self.lattices = {r: Lattice(self.space, r, start0) for r in self.settings.resolutions}
+        self.lattices = {r: Lattice(self.space, r, start0, rolling)
+                         for r in self.settings.resolutions}
         self.memory = Memory()
         if plan is not None:
             self.memory.steps = list(plan.get("steps") or [])
@@ -260,7 +265,8 @@ class Controller:
                                snapped.d_left, snapped.d_right, snapped.z)  # type: ignore[arg-type]
             task = Task(self.task.object, self.task.name, start, self.task.goals)
             try:
-                problem = build_problem(self.obj, task, self.hand, resolution=res)
+                problem = build_problem(self.obj, task, self.hand, resolution=res,
+                                        model=self.model)
                 r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
                           weight=cfg.weight, time_limit=cfg.time_limit_s,
                           node_budget=cfg.node_budget)

@@ -180,6 +180,7 @@ class GraspSpace:
         self._pivot_consts: dict[int, tuple | None] = {}
         self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
         self._tables: dict[str, dict] = {"contact": {}, "rotation": {}, "pivoted": {}}
+        self._roll_shift: dict[tuple[int, bool], tuple[float, float] | None] = {}
         self._disk_contact: dict[tuple, tuple] = {}
         self._disk_pivoted: dict[tuple, tuple | None] = {}
         self._memos()
@@ -237,6 +238,7 @@ class GraspSpace:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+        self.__dict__.setdefault("_roll_shift", {})  # a cache written before it existed
         self._memos()
 
     # -- grasps ---------------------------------------------------------------------------
@@ -467,6 +469,61 @@ class GraspSpace:
         ngid = self.grasp_id(new_left, new_distal)
         lo, hi = self.obj.faces[new_left].extent(self.grasps[ngid].distal)
         return Rotation(ngid, alpha, hi - lo)
+
+    def roll_pivots(self, gid: int, ccw: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The two corners (object frame) a rotation rolls about (twin/rolling.py): the end of
+        the position pad's face toward the new face and the opposite end of the torque pad's
+        face. cw: the left face's proximal corner and the right face's distal corner; ccw: the
+        right face's proximal corner and the left face's distal corner. Returns (left, right)."""
+        g = self.grasps[gid]
+
+        def corner(side: str, distal_end: bool) -> np.ndarray:
+            v = self.obj.faces[g.face(side)].vertices
+            s = v @ g.distal
+            pick = s >= s.max() - 1e-9 if distal_end else s <= s.min() + 1e-9
+            return v[pick].mean(axis=0)
+
+        return corner(LEFT, ccw), corner(RIGHT, not ccw)
+
+    def roll_shift(self, gid: int, ccw: bool) -> tuple[float, float] | None:
+        """(d_left, d_right) shift of a rotation by rolling without slip (docs/model.md).
+
+        Both pads high: the object rolls about one corner on each pad (roll_pivots) and the
+        corners do not move on the pads, so each pad's corner keeps its distance from the
+        joint. Before, a corner lies `c = V.u - s0` beyond the proximal edge of its face
+        (u: distal, s0: the face's proximal edge along u); after, `c' = V.u' - s0'` beyond the
+        new face's. So d' = d + c - c', the same for every d. For a convex cross-section this
+        is cw: d_left - l(new left), d_right + l(old right); ccw: d_left + l(old left),
+        d_right - l(new right); the reference `d +- l` uses the new left face's length for
+        both, which agrees only when the old and new faces have equal length."""
+        k = (gid, ccw)
+        if k in self._roll_shift:
+            return self._roll_shift[k]
+        r = self.rotation(gid, ccw)
+        out = None
+        if r is not None:
+            g, ng = self.grasps[gid], self.grasps[r.grasp]
+            pivots = dict(zip(SIDES, self.roll_pivots(gid, ccw), strict=True))
+            sh = []
+            for side in SIDES:
+                v = pivots[side]
+                c_old = float(v @ g.distal) - self.proximal_edge(gid, side)
+                c_new = float(v @ ng.distal) - self.proximal_edge(r.grasp, side)
+                sh.append(c_old - c_new)
+            out = (sh[0], sh[1])
+        self._roll_shift[k] = out
+        return out
+
+    def rotation_d_shift(self, gid: int, ccw: bool, rolling: bool) -> tuple[float, float] | None:
+        """(d_left, d_right) shift of a rotation under a model's landing rule: `rolling`
+        (roll_shift) or the reference's d_left +- l, d_right -+ l (MODEL.md §3)."""
+        if rolling:
+            return self.roll_shift(gid, ccw)
+        r = self.rotation(gid, ccw)
+        if r is None:
+            return None
+        sign = 1.0 if ccw else -1.0
+        return sign * r.length, -sign * r.length
 
     # -- pivoting about the contact normal ------------------------------------------------
     def pivot_angle(self, gid: int) -> float | None:

@@ -35,6 +35,10 @@ class Hand:
     move_clearance: float  # m: pad centre above the table needed for move up/down
     pivot_clearance: float  # m: pad centre above the table needed to pivot
     spec: dict[str, Any] = field(hash=False, compare=False, repr=False)
+    # the physics model's thresholds (the hand file's "physics" block, docs/model.md)
+    roll_friction_margin: float = 1.0
+    roll_end_margin: float = 0.05  # rad
+    pivot_engagement: float = 0.015  # m
 
     @property
     def pad_area(self) -> float:
@@ -71,6 +75,9 @@ def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
         move_clearance=rec.move_clearance,
         pivot_clearance=rec.pivot_clearance,
         spec=spec,
+        roll_friction_margin=rec.physics.roll_friction_margin,
+        roll_end_margin=rec.physics.roll_end_margin,
+        pivot_engagement=rec.physics.pivot_engagement,
     )
 
 

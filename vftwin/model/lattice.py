@@ -12,8 +12,9 @@ along the hand normal in the object frame, `t_centre + z`; rotations keep it): g
 
 * The start grasp is anchored at the start state (a measured, off-grid start works as it is).
 * Grasps reached from it by rotations (breadth-first, ccw before cw) take the anchor the
-  rotation transports exactly (`d_left + l`, `d_right - l`, same t), so on the paper's objects
-  (all lengths multiples of 5 mm) nothing is ever snapped.
+  rotation transports exactly (the model's landing rule: `d_left + l`, `d_right - l` in the
+  reference, the rolling shift in the physics model; same t; GraspSpace.rotation_d_shift),
+  so on the paper's objects (all lengths multiples of 5 mm) nothing is ever snapped.
 * Any other belt of grasps (reached by a pivot or a plugin primitive) has its root grasp (the
   least by face id and distal direction) anchored at its face's edges, `d` counted in steps
   from the proximal edge and the pad height in steps above the table, and the rest of the
@@ -64,8 +65,10 @@ def _grid(x: float, anchor: float, res: float) -> float:
 class Lattice:
     """One grid per grasp, anchored at the start state, transported by rotations."""
 
-    def __init__(self, space: GraspSpace, resolution: float, start: GraspState) -> None:
+    def __init__(self, space: GraspSpace, resolution: float, start: GraspState,
+                 rolling: bool = False) -> None:
         self.space = space
+        self.rolling = rolling  # the rotation landing rule (GraspSpace.rotation_d_shift)
         self.res = resolution
         self.start = start
         g0 = space.grasps[start.grasp]
@@ -78,7 +81,8 @@ class Lattice:
         """What this lattice depends on besides the object, hand and resolution: the start
         grasp and its anchor modulo the step (equal keys, equal grids everywhere)."""
         a = self.anchors[self.start.grasp]
-        return (self.start.grasp, self.res) + tuple(round(x / self.res % 1.0, 6) % 1.0 for x in a)
+        return (self.start.grasp, self.res, self.rolling) + tuple(
+            round(x / self.res % 1.0, 6) % 1.0 for x in a)
 
     def _component(self, gid: int) -> list[int]:
         """The grasps rotations reach from `gid` (either way), breadth-first."""
@@ -102,8 +106,9 @@ class Lattice:
                 r = self.space.rotation(g, ccw)
                 if r is None or r[0] in self.anchors:
                     continue
-                sign = 1.0 if ccw else -1.0
-                self.anchors[r[0]] = (adl + sign * r[2], adr - sign * r[2], at)
+                sh = self.space.rotation_d_shift(g, ccw, self.rolling)
+                assert sh is not None  # a rotation exists
+                self.anchors[r[0]] = (adl + sh[0], adr + sh[1], at)
                 q.append(r[0])
 
     def anchor(self, gid: int) -> tuple[float, float, float]:
@@ -159,13 +164,13 @@ class Lattice:
         """(new grasp, d_left shift, d_right shift) of a rotation from any grid state of `gid`,
         snap included: the same for every state on the grid."""
         r = self.space.rotation(gid, ccw)
-        if r is None:
+        sh = self.space.rotation_d_shift(gid, ccw, self.rolling)
+        if r is None or sh is None:
             return None
-        sign = 1.0 if ccw else -1.0
         adl, adr, _ = self.anchor(gid)
         ndl, ndr, _ = self.anchor(r[0])
         return (
             r[0],
-            _grid(adl + sign * r[2], ndl, self.res) - adl,
-            _grid(adr - sign * r[2], ndr, self.res) - adr,
+            _grid(adl + sh[0], ndl, self.res) - adl,
+            _grid(adr + sh[1], ndr, self.res) - adr,
         )

@@ -29,11 +29,13 @@ def make_problem(
     hand: str = DEFAULTS.hand,
     resolution: float = DEFAULTS.resolution,
     disabled_constraints: Sequence[str] = DEFAULTS.disabled_constraints,
+    model: str = DEFAULTS.model,
 ) -> Problem:
     obj, task, obj_again = reuse.catalog_task(task_id, catalog_dirs)
     the_hand, hand_again = reuse.hand(hand)
     p = build_problem(
-        obj, task, the_hand, resolution=resolution, disabled_constraints=disabled_constraints
+        obj, task, the_hand, resolution=resolution, disabled_constraints=disabled_constraints,
+        model=model,
     )
     p.reused[:0] = [obj_again] * bool(obj_again) + ["hand"] * hand_again
     return p
@@ -119,6 +121,7 @@ def plan(
     node_budget: int | None = DEFAULTS.node_budget,
     hand: str = DEFAULTS.hand,
     disabled_constraints: Sequence[str] = DEFAULTS.disabled_constraints,
+    model: str = DEFAULTS.model,
 ) -> dict[str, Any]:
     """Plan a catalog task; returns the plan-file document (docs/formats.md). The defaults
     and the weight left open (None): vftwin.planner.settings."""
@@ -131,6 +134,7 @@ def plan(
         hand=hand,
         resolution=resolution,
         disabled_constraints=disabled_constraints,
+        model=model,
     )
     result = solve(
         problem,

@@ -75,6 +75,7 @@ def plan_document(
         "object": problem.obj.name,
         "task": problem.task.id,
         "hand": problem.hand.name,
+        "model": problem.model,
         "strategy": strategy,
         "heuristic": heuristic,
         "weight": weight,

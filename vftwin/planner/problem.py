@@ -11,6 +11,13 @@ from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.model.lattice import Lattice
 from vftwin.model.objects import ObjectModel, Region, Task
+from vftwin.model.rules import (
+    DEFAULT_MODEL,
+    REFERENCE_MODEL,
+    REFERENCE_RULES,
+    ModelRules,
+    load_model,
+)
 from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
 
@@ -32,6 +39,9 @@ class Problem:
     objective_weight: float = 0.01  # w of the paper's objective E + w sum g (E in cm^2)
     primitives: list[Primitive] = field(default_factory=list)
     constraints: list[Constraint] = field(default_factory=list)
+    # the planner model (vftwin/data/models/): its name and the rules primitives follow
+    model: str = REFERENCE_MODEL
+    rules: ModelRules = REFERENCE_RULES
 
     def __post_init__(self) -> None:
         if not (0 < self.resolution <= 0.05):
@@ -46,7 +56,7 @@ class Problem:
         self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
         self.start = self.space.start_state(self.task.start)
         # the state lattice (vftwin/model/lattice.py): primitives landing on a new grasp snap
-        self.lattice = Lattice(self.space, self.resolution, self.start)
+        self.lattice = Lattice(self.space, self.resolution, self.start, self.rules.rolling)
         # actions after which no primitive may follow (their landings are never snapped)
         self.terminal_actions = frozenset(
             a for c in self.constraints for a in getattr(c, "ends_plan", ())
@@ -69,6 +79,7 @@ class Problem:
             self.lattice.key(),
             tuple(sorted(self.step_costs.items())),
             tuple(sorted(c.name for c in self.constraints)),
+            self.rules.key(),
             self.min_contact_area,
             self.goal_tol,
             self.hand.d_min,
@@ -200,15 +211,21 @@ def build_problem(
     enabled_constraints: Sequence[str] = (),
     reg: Registry | None = None,
     min_contact_area: float | None = None,
+    model: str = DEFAULT_MODEL,
 ) -> Problem:
+    """The problem of a task under the named planner model (vftwin/data/models/): its rules,
+    and its constraints less those it or the caller switch off (unknown names fail here)."""
     reg = reg or registry()
+    pm = load_model(model)
     for n in list(disabled_constraints) + list(enabled_constraints):
         reg.get("constraint", n)  # unknown names fail here, clearly
+    known = {c.name for c in reg.all("constraint")}
+    off = (set(disabled_constraints) | (set(pm.disabled_constraints) & known)) - set(
+        enabled_constraints)
     cons = [
         c
         for c in reg.all("constraint")
-        if (c.default_enabled or c.name in enabled_constraints)
-        and c.name not in disabled_constraints
+        if (c.default_enabled or c.name in enabled_constraints) and c.name not in off
     ]
     p = Problem(
         obj=obj,
@@ -217,6 +234,8 @@ def build_problem(
         resolution=resolution,
         primitives=reg.all("primitive"),
         constraints=cons,
+        model=pm.name,
+        rules=pm.rules,
     )
     if min_contact_area is not None:
         p.min_contact_area = min_contact_area

@@ -27,6 +27,7 @@ class PlannerSettings:
     node_budget: int | None = 2_000_000  # expansions; past it, the best partial plan
     hand: str = "reference"
     disabled_constraints: tuple[str, ...] = ()
+    model: str = "physics"  # the planner model, vftwin/data/models/NAME.json (docs/model.md)
 
     @property
     def effective_weight(self) -> float:

@@ -25,17 +25,20 @@ class Rotate:
         return problem.step_costs[self.family]
 
     def landing(self, problem: Problem, state: GraspState) -> GraspState | None:
-        """Where the model's rule puts the object, before the lattice snap."""
+        """Where the model's rule puts the object, before the lattice snap: the reference's
+        d +- l, or rolling without slip about one corner on each pad (problem.rules,
+        GraspSpace.roll_shift)."""
         r = problem.space.rotation(state.grasp, self.ccw)
         if r is None:
             return None
-        gid, length = r.grasp, r.length
-        sign = 1.0 if self.ccw else -1.0
-        old, new = problem.space.grasps[state.grasp], problem.space.grasps[gid]
+        sh = problem.space.rotation_d_shift(state.grasp, self.ccw, problem.rules.rolling)
+        if sh is None:
+            return None
+        old, new = problem.space.grasps[state.grasp], problem.space.grasps[r.grasp]
         return GraspState(
-            gid,
-            rnd(state.d_left + sign * length),
-            rnd(state.d_right - sign * length),
+            r.grasp,
+            rnd(state.d_left + sh[0]),
+            rnd(state.d_right + sh[1]),
             # the pads keep their height in the hand; z is measured from the new left face
             rnd(state.z + old.t_centre - new.t_centre),
         )
@@ -48,6 +51,21 @@ class Rotate:
         if problem.angles(nxt) is None:
             return None
         return nxt
+
+    def blocked(self, problem: Problem, state: GraspState) -> str | None:
+        """Why `successor` returns None here (None when it does not)."""
+        if problem.space.rotation(state.grasp, self.ccw) is None:
+            return "no neighbouring pair of parallel faces to rotate onto"
+        raw = self.landing(problem, state)
+        if raw is None:
+            return "the rotation has no landing"
+        nxt = problem.snap(raw, self.name)
+        if problem.angles(nxt) is None:
+            w = problem.space.grasps[nxt.grasp].width
+            return (f"after it no finger angles within the joint limits hold the object "
+                    f"{w * 1e3:.1f} mm wide at d_left = {nxt.d_left * 1e3:.1f} mm, d_right = "
+                    f"{nxt.d_right * 1e3:.1f} mm")
+        return None
 
     def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
         r = problem.space.rotation(before.grasp, self.ccw)

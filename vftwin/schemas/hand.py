@@ -18,6 +18,20 @@ class PadFriction(Record):
     low: Friction
 
 
+class PhysicsLimits(Record):
+    """Thresholds of the physics model's constraints (docs/model.md, "Named models")."""
+
+    roll_friction_margin: number("", lo=0.0, lo_open=True) = Field(  # type: ignore[valid-type]
+        default=1.0, description="a rotation needs mu_high x object friction >= this x the "
+        "slope of the line between the two corners it rolls about")
+    roll_end_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
+        default=0.05, description="a rotation must end at least this far inside the joint "
+        "limits (the twin stops short of a limit); unit: rad")
+    pivot_engagement: number("m", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
+        default=0.015, description="a pivot needs each contact to reach at least this far "
+        "in from the fingertip (objects held on the last mm slide out); unit: m")
+
+
 class HandFile(Record):
     schema_: Literal["vftwin-hand/1"] = Field(alias="schema")
     name: Name = "unnamed"
@@ -35,6 +49,8 @@ class HandFile(Record):
         description="pad centre above the table needed to move the contact up/down; unit: m")
     pivot_clearance: PositiveMetres = Field(
         description="pad centre above the table needed to pivot; unit: m")
+    physics: PhysicsLimits = Field(default_factory=PhysicsLimits,
+                                   description="thresholds of the physics model's constraints")
 
     @model_validator(mode="after")
     def _ranges(self) -> HandFile:

@@ -194,6 +194,8 @@ class PlanFile(Record):
     object: Name
     task: TaskId | None = None
     hand: Name | None = None
+    model: Name | None = Field(default=None, description="the planner model the plan was "
+                               "made with (vftwin/data/models/NAME.json)")
     strategy: Label | None = None
     heuristic: Label | None = None
     weight: number("", lo=0.0, hi=1e9) | None = None  # type: ignore[valid-type]
