@@ -5,8 +5,8 @@ against the twin's outcome (success, or drop / slid_out / no_roll / joint_limit 
 off_target), with the landing errors of the successes.
 
     python tools/feasibility_atlas.py OBJECT|FOLDER ... [--catalog DIR] [--hand reference]
-        [--model physics|reference] [--budget 8] [--seed 0] [--family rotate ...] [--params pad_mu_high=1.6 ...]
-        [--workers 1] [--json] [--out FILE.json]
+        [--model physics|reference] [--budget 8] [--seed 0] [--family rotate ...]
+        [--params pad_mu_high=1.6 ...] [--workers 1] [--json] [--out FILE.json]
 
 OBJECT is a catalog name, FOLDER an object's folder (one with object.json); no target: the
 six shipped objects. Prints a table per object and family (or, with --json, one JSON object

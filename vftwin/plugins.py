@@ -28,6 +28,7 @@ BUILTIN_PLUGINS: tuple[str, ...] = (
     "vftwin.plugins_builtin.moves",
     "vftwin.plugins_builtin.pivot",
     "vftwin.plugins_builtin.constraints",
+    "vftwin.plugins_builtin.physics",
     "vftwin.plugins_builtin.heuristics",
     "vftwin.plugins_builtin.strategies",
 )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import product
@@ -151,6 +152,10 @@ class _UnfoldBound:
         self.order_cache: dict[tuple[int, int], list[int]] = {}  # belt positions, nearest first
         self.landing_cache: dict[int, dict[float, tuple[list[float], list[float]]]] = {}
         self.terminal_pivot = any(c.name == "nothing_after_pivot" for c in problem.constraints)
+        # constraints that cut every rotation of a grasp one way, whatever d and z are
+        # (`cuts_rotation(problem, grasp, ccw)`, e.g. roll_friction): walks never take them
+        self.rotation_cuts = [c for c in problem.constraints if hasattr(c, "cuts_rotation")]
+        self.allowed: list[list[tuple[bool, bool]]] = []  # per belt, per position: ccw, cw
         self.workspace = any(c.name == "workspace" for c in problem.constraints)
 
     # the belt: grasps reached by repeated ccw rotations, in order
@@ -180,6 +185,9 @@ class _UnfoldBound:
                 [(r[1], r[2]) for r in lcw] if ok_cw else None,  # type: ignore[index]
             )
         )
+        self.allowed.append([
+            tuple(not any(c.cuts_rotation(self.p, g, ccw) for c in self.rotation_cuts)
+                  for ccw in (True, False)) for g in belt])  # type: ignore[misc]
         for i, g in enumerate(self.belts[bid]):
             self.pos[g] = (bid, i)
         return self.pos[gid]
@@ -291,10 +299,11 @@ class _UnfoldBound:
             return self.route_cache[key]
         sccw, scw = self.shifts[bid]
         m = len(self.belts[bid])
+        allowed = self.allowed[bid]
         out: list[tuple[int, float, float]]
         if sccw is None or scw is None:
-            k = min((j - i) % m, (i - j) % m)
-            out = [(k, 0.0, 0.0) if k == 0 else (k, math.nan, math.nan)]
+            k = self._fewest_rotations(bid, i, j)
+            out = [] if k is None else [(k, 0.0, 0.0) if k == 0 else (k, math.nan, math.nan)]
         else:
             best: dict[tuple[float, float], int] = {}
             frontier = {(i, 0.0, 0.0)}
@@ -306,18 +315,39 @@ class _UnfoldBound:
                 nxt = set()
                 for pos, shl, shr in frontier:
                     a, b = sccw[pos], scw[pos]
-                    for n in (
-                        ((pos + 1) % m, rnd(shl + a[0]), rnd(shr + a[1])),
-                        ((pos - 1) % m, rnd(shl + b[0]), rnd(shr + b[1])),
+                    for ok, n in (
+                        (allowed[pos][0], ((pos + 1) % m, rnd(shl + a[0]), rnd(shr + a[1]))),
+                        (allowed[pos][1], ((pos - 1) % m, rnd(shl + b[0]), rnd(shr + b[1]))),
                     ):
-                        if n not in seen:
+                        if ok and n not in seen:
                             seen.add(n)
                             nxt.add(n)
                 frontier = nxt
             out = sorted(((r, sh[0], sh[1]) for sh, r in best.items()))
-            out.append((MAX_WALK + 1, math.nan, math.nan))
+            far = self._fewest_rotations(bid, i, j)
+            if far is not None:  # walks longer than MAX_WALK exist only if j is reachable
+                out.append((MAX_WALK + 1, math.nan, math.nan))
         self.route_cache[key] = out
         return out
+
+    def _first_walk(self, bid: int, i: int, j: int) -> float:
+        r = self._routes(bid, i, j)
+        return r[0][0] if r else INF
+
+    def _fewest_rotations(self, bid: int, i: int, j: int) -> int | None:
+        """Fewest rotations from belt position i to j over the rotations no constraint cuts
+        whatever the state (None: j cannot be reached)."""
+        m, allowed = len(self.belts[bid]), self.allowed[bid]
+        dist, q = {i: 0}, deque([i])
+        while q:
+            pos = q.popleft()
+            if pos == j:
+                return dist[pos]
+            for ok, n in ((allowed[pos][0], (pos + 1) % m), (allowed[pos][1], (pos - 1) % m)):
+                if ok and m > 1 and n not in dist:
+                    dist[n] = dist[pos] + 1
+                    q.append(n)
+        return None
 
     def __call__(self, s: GraspState, a: str | None, pa: str | None) -> float:
         v = self.h_cache.get(s)
@@ -364,7 +394,7 @@ class _UnfoldBound:
         order = self.order_cache.get((bid, i))
         if order is None:
             order = self.order_cache[(bid, i)] = sorted(
-                range(len(belt)), key=lambda q: self._routes(bid, i, q)[0][0])
+                range(len(belt)), key=lambda q: self._first_walk(bid, i, q))
         for j in order:
             gj = belt[j]
             if gj not in self.cache:

@@ -1,0 +1,141 @@
+"""The physics model's constraints (docs/model.md, "Named models"): a rotation must roll
+inside the pads' friction cones and within the joint limits along the whole roll, and a pivot
+needs the pads engaged far enough from the fingertips. Thresholds: the hand file's
+"physics" block; the reference model (vftwin/data/models/reference.json) switches them off."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from vftwin.hookspecs import hookimpl
+from vftwin.model.grasp import SIDES, GraspSpace, GraspState
+from vftwin.model.rolling import roll_angles, roll_slope
+from vftwin.planner.problem import Problem
+
+EPS = 1e-9
+
+
+def rotation_sense(problem: Problem, action: str) -> bool | None:
+    """ccw (True/False) when `action` is a rotation of the built-in kind, else None."""
+    for p in problem.primitives:
+        if p.name == action and p.family == "rotate" and hasattr(p, "ccw"):
+            return bool(p.ccw)
+    return None
+
+
+def _cache(space: GraspSpace, name: str) -> dict:
+    """A per-grasp-space table (it is per object and hand, like the results it holds)."""
+    return space.__dict__.setdefault(name, {})
+
+
+@dataclass(frozen=True)
+class RollFriction:
+    name: str = "roll_friction"
+    description: str = (
+        "a rotation rolls about one corner on each pad only if the line between them lies in "
+        "both friction cones: mu_high x object friction >= roll_friction_margin x its slope "
+        "(hand file physics block)")
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def cuts_rotation(self, problem: Problem, gid: int, ccw: bool) -> bool:
+        """Whether this constraint cuts every rotation `ccw` from grasp `gid` (it does not
+        depend on d or z: the unfold heuristic's walks skip such rotations)."""
+        return self._need(problem, gid, ccw) > problem.hand.mu_high * problem.obj.friction + EPS
+
+    @staticmethod
+    def _need(problem: Problem, gid: int, ccw: bool) -> float:
+        tab = _cache(problem.space, "_roll_slope")
+        k = (gid, ccw)
+        if k not in tab:
+            tab[k] = roll_slope(problem.space, gid, ccw)
+        return problem.hand.roll_friction_margin * tab[k]
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        ccw = rotation_sense(problem, action)
+        if ccw is None:
+            return None
+        sp, hand = problem.space, problem.hand
+        need = self._need(problem, parent.grasp, ccw)
+        mu = hand.mu_high * problem.obj.friction
+        if mu + EPS >= need:
+            return None
+        g = sp.grasps[parent.grasp]
+        length = need / hand.roll_friction_margin * g.width
+        return (f"rolling this {length * 1e3:.0f} x {g.width * 1e3:.0f} mm cross-section needs "
+                f"mu >= {need:.2f}, the pads have {mu:.2f}")
+
+
+@dataclass(frozen=True)
+class RollJointLimits:
+    name: str = "roll_joint_limits"
+    description: str = (
+        "a rotation keeps both fingers within the joint limits along the whole roll (the "
+        "four-bar of the two corners it rolls about) and ends at least roll_end_margin (rad, "
+        "hand file physics block) inside them")
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        ccw = rotation_sense(problem, action)
+        if ccw is None:
+            return None
+        tab = _cache(problem.space, "_roll_limits")
+        k = (parent.grasp, parent.d_left, parent.d_right, ccw)
+        if k not in tab:
+            tab[k] = self._why(problem, parent, ccw)
+        return tab[k]
+
+    @staticmethod
+    def _why(problem: Problem, s: GraspState, ccw: bool) -> str | None:
+        hand = problem.hand
+        theta = problem.angles(s)
+        if theta is None:
+            return "no finger angles hold the object before the roll"
+        path = roll_angles(problem.space, s, ccw, theta)
+        if path is None:
+            return "the corners cannot stay on both pads along the roll (the linkage locks)"
+        lmax, rmin = float(path.theta_left.max()), float(path.theta_right.min())
+        if lmax > hand.theta_left_max + EPS or rmin < hand.theta_right_min - EPS:
+            which = (f"left finger reaches {lmax:.2f} rad > {hand.theta_left_max}"
+                     if lmax > hand.theta_left_max + EPS
+                     else f"right finger reaches {rmin:.2f} rad < {hand.theta_right_min}")
+            return f"along the roll the {which}"
+        m = hand.roll_end_margin
+        el, er = float(path.theta_left[-1]), float(path.theta_right[-1])
+        if el > hand.theta_left_max - m + EPS or er < hand.theta_right_min + m - EPS:
+            return (f"the roll ends within {m:.2f} rad of a joint limit (left {el:.2f}, "
+                    f"right {er:.2f} rad)")
+        return None
+
+
+@dataclass(frozen=True)
+class PivotEngagement:
+    name: str = "pivot_engagement"
+    description: str = (
+        "a pivot needs each pad's contact to reach at least pivot_engagement (m, hand file "
+        "physics block) in from the fingertip: objects held on the pads' last millimetres "
+        "slide out in the pivot's low stage")
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        if action != "pivot":
+            return None
+        hand = problem.hand
+        for side in SIDES:
+            reach = hand.finger_length - parent.d(side)
+            if reach < hand.pivot_engagement - EPS:
+                return (f"the {side} contact reaches {reach * 1e3:.0f} mm in from the fingertip,"
+                        f" a pivot needs {hand.pivot_engagement * 1e3:.0f} mm")
+        return None
+
+
+@hookimpl
+def vftwin_register_constraints(register) -> None:
+    register(RollFriction())
+    register(RollJointLimits())
+    register(PivotEngagement())
