@@ -145,8 +145,8 @@ def _time_paper_tasks(a: argparse.Namespace, configs: list, tasks: list[str], au
     reuse.clear()
     for ti, tid in enumerate(tasks):
         for c in configs:
-            first = run(lambda t=tid: make_problem(t), c, a.time_limit)
-            warm = [run(lambda t=tid: make_problem(t), c, a.time_limit)["time_s"]
+            first = run(lambda t=tid: make_problem(t, model=a.model), c, a.time_limit)
+            warm = [run(lambda t=tid: make_problem(t, model=a.model), c, a.time_limit)["time_s"]
                     for _ in range(max(0, a.repeats - 1))]
             rows.append({"task": tid, "config": cname(c), "status": first["status"],
                          "cost": first["cost"], "expanded": first["expanded"],
@@ -167,7 +167,7 @@ def _cold_times(a: argparse.Namespace, tasks: list[str]) -> dict[str, float]:
     disk_cache.switch_off()
     for tid in tasks if not a.disk_child else ():
         reuse.clear()
-        cold[tid] = run(lambda t=tid: make_problem(t), TARGET, a.time_limit)["time_s"]
+        cold[tid] = run(lambda t=tid: make_problem(t, model=a.model), TARGET, a.time_limit)["time_s"]
     disk_cache.switch_off(False)
     return cold
 
@@ -262,7 +262,8 @@ def disk_warm_process(a: argparse.Namespace, tasks: list[str], authors: dict) ->
         js = Path(tmp) / "child.json"
         cmd = [sys.executable, str(Path(__file__).resolve()), "--disk-child", "--tasks", *tasks,
                "--repeats", str(a.repeats), "--configs", cname(TARGET), "--time-limit",
-               str(a.time_limit), "--cache-dir", str(a.cache_dir), "--json", str(js)]
+               str(a.time_limit), "--cache-dir", str(a.cache_dir), "--json", str(js),
+               "--model", a.model]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         child = json.loads(js.read_text())
     rows = [r for r in child["rows"] if r["config"] == cname(TARGET)]
@@ -313,7 +314,8 @@ def author_random_objects(a: argparse.Namespace, hand: Any) -> list[tuple[str, d
 
 
 def plan_random_tasks(objects: list[tuple[str, dict]], configs: list, hand: Any,
-                      time_limit: float) -> tuple[list[dict], list[str], dict]:
+                      time_limit: float, model: str = "physics"
+                      ) -> tuple[list[dict], list[str], dict]:
     """(one row per task and configuration, task ids, runs per planner for the OMPL log)."""
     from vftwin.model.objects import object_from_spec
     from vftwin.planner.problem import build_problem
@@ -326,7 +328,8 @@ def plan_random_tasks(objects: list[tuple[str, dict]], configs: list, hand: Any,
             tid = f"{obj.name}/{tname}"
             tasks.append(tid)
             for c in configs:
-                r = run(lambda o=obj, t=task: build_problem(o, t, hand), c, time_limit)
+                r = run(lambda o=obj, t=task: build_problem(o, t, hand, model=model), c,
+                        time_limit)
                 rows.append({"task": tid, "family": fam, "config": cname(c), **r})
                 per_planner[cname(c)].append({**r, "task_index": len(tasks) - 1})
             tgt = rows[-len(configs)]
@@ -386,7 +389,8 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
 
     hand = load_hand()
     objects = author_random_objects(a, hand)
-    rows, tasks, per_planner = plan_random_tasks(objects, configs, hand, a.time_limit)
+    rows, tasks, per_planner = plan_random_tasks(objects, configs, hand, a.time_limit,
+                                                 a.model)
     summary = summarise_random(rows, configs)
     print_random_summary(summary)
     rss = None
@@ -395,7 +399,7 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
         worst = max(tgt_rows, key=lambda r: r["time_s"])
         oname, tname = worst["task"].split("/")
         spec = next(s for _, s in objects if s["name"] == oname)
-        rss = worst_task_rss(spec, tname, a.time_limit)
+        rss = worst_task_rss(spec, tname, a.time_limit, a.model)
         rss["task"] = worst["task"]
         print(f"worst astar+unfold task {worst['task']}: {worst['time_s'] * 1e3:.1f} ms; alone in "
               f"a fresh process: peak RSS {rss['peak_rss_mb']:.0f} MB "
@@ -404,19 +408,21 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
              "summary": summary, "worst_task_rss": rss, "rows": rows}, tasks, per_planner)
 
 
-def worst_task_rss(spec: dict, task: str, time_limit: float) -> dict[str, Any]:
+def worst_task_rss(spec: dict, task: str, time_limit: float, model: str = "physics"
+                   ) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "object.json"
         f.write_text(json.dumps(spec))
         out = subprocess.run(
-            [sys.executable, __file__, "--rss-of", str(f), task, "--time-limit", str(time_limit)],
+            [sys.executable, __file__, "--rss-of", str(f), task, "--time-limit", str(time_limit),
+             "--model", model],
             capture_output=True, text=True, check=True,
             env={**os.environ, disk_cache.ENV_SWITCH: "off"},
         )
     return json.loads(out.stdout)
 
 
-def rss_of(path: str, task: str, time_limit: float) -> int:
+def rss_of(path: str, task: str, time_limit: float, model: str = "physics") -> int:
     from vftwin.model.hand import load_hand
     from vftwin.model.objects import object_from_spec
     from vftwin.planner.problem import build_problem
@@ -425,7 +431,7 @@ def rss_of(path: str, task: str, time_limit: float) -> int:
     hand = load_hand()
     registry()
     before = _status_mb("VmHWM")
-    r = run(lambda: build_problem(obj, obj.tasks[task], hand), TARGET, time_limit)
+    r = run(lambda: build_problem(obj, obj.tasks[task], hand, model=model), TARGET, time_limit)
     print(json.dumps({"before_rss_mb": before, "peak_rss_mb": _status_mb("VmHWM"), **r}))
     return 0
 
@@ -450,6 +456,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--time-limit", type=float, default=10.0, help="seconds per plan")
     ap.add_argument("--no-rss", action="store_true", help="skip the worst task's RSS run")
     ap.add_argument("--json", type=Path, help="also write the JSON here")
+    ap.add_argument("--model", default="physics",
+                    help="planner model (vftwin/data/models/NAME.json); tools/compare_models.py "
+                    "times two models in one run")
     ap.add_argument("--ompl-log", type=Path, help="also write OMPL's benchmark log here")
     ap.add_argument("--rss-of", nargs=2, metavar=("OBJECT_JSON", "TASK"), help=argparse.SUPPRESS)
     ap.add_argument("--cache-dir", type=Path,
@@ -473,7 +482,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main(a: argparse.Namespace, configs: list) -> int:
     if a.rss_of:
-        return rss_of(a.rss_of[0], a.rss_of[1], a.time_limit)
+        return rss_of(a.rss_of[0], a.rss_of[1], a.time_limit, a.model)
     registry()  # imports and plugin discovery: process start-up, never timed
     t0 = time.perf_counter()
     out, tasks, per_planner = random_mode(a, configs) if a.random else paper_mode(a, configs)

@@ -14,16 +14,22 @@ from vftwin.planner.exact import exact_costs_to_go
 from vftwin.plugins import registry
 
 CASES = [
-    "rectangular_prism_small/4",  # slides only
-    "square_prism/3",  # rotation and pivot
-    "hexagonal_prism_tall/2",  # hexagonal prism: 60-degree rotations, moves
-    "rectangular_prism_curved/2",  # moves down and a rotation
+    ("rectangular_prism_small/4", "reference"),  # slides only
+    ("square_prism/3", "reference"),  # rotation and pivot
+    ("hexagonal_prism_tall/2", "reference"),  # hexagonal prism: 60-degree rotations, moves
+    ("rectangular_prism_curved/2", "reference"),  # moves down and a rotation
+    # the physics model: rolling landings (d shifts by the old face's length on one pad),
+    # rotations cut by roll_friction and by joint limits along the roll
+    ("square_prism/3", "physics"),
+    ("hexagonal_prism_tall/2", "physics"),
+    ("rectangular_prism_large/2", "physics"),  # 30 x 40 mm faces: rolling != d +- l
+    ("rectangular_prism_curved/1", "physics"),  # 20 x 30 mm: one rotation way is cut
 ]
 
 
-@pytest.mark.parametrize("tid", CASES)
-def test_unfold_is_admissible(tid):
-    p = make_problem(tid)
+@pytest.mark.parametrize(("tid", "model"), CASES)
+def test_unfold_is_admissible(tid, model):
+    p = make_problem(tid, model=model)
     exact = exact_costs_to_go(p)
     h = registry().get("heuristic", "unfold").make(p)
     assert len(exact) > 100
@@ -38,7 +44,7 @@ def test_unfold_is_admissible(tid):
 
 
 def test_paper_heuristic_is_not_admissible_somewhere():
-    p = make_problem("rectangular_prism_small/4")
+    p = make_problem("rectangular_prism_small/4", model="reference")
     exact = exact_costs_to_go(p)
     h = registry().get("heuristic", "paper").make(p)
     assert any(h(s, None, None) > c + 1e-9 for (s, _m), c in exact.items() if math.isfinite(c))
@@ -58,8 +64,9 @@ UNTUNED = [
 ]
 
 
+@pytest.mark.parametrize("model", ["reference", "physics"])
 @pytest.mark.parametrize(("tid", "d_range"), UNTUNED)
-def test_unfold_is_admissible_on_untuned_objects(untuned_catalog, tid, d_range):
+def test_unfold_is_admissible_on_untuned_objects(untuned_catalog, tid, d_range, model):
     from vftwin.model.catalog import Catalog
     from vftwin.model.hand import hand_from_spec, load_hand
     from vftwin.planner.problem import build_problem
@@ -68,7 +75,7 @@ def test_unfold_is_admissible_on_untuned_objects(untuned_catalog, tid, d_range):
     if d_range is not None:
         hand = hand_from_spec({**hand.spec, "d_min": d_range[0], "d_max": d_range[1]})
     obj, task = Catalog([untuned_catalog]).task(tid)
-    p = build_problem(obj, task, hand)
+    p = build_problem(obj, task, hand, model=model)
     exact = exact_costs_to_go(p, max_nodes=60_000)
     h = registry().get("heuristic", "unfold").make(p)
     finite = 0

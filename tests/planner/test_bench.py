@@ -120,7 +120,10 @@ def random_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("bench")
     log, js = d / "bench.log", d / "bench.json"
     rc = _bench().main([
+        # the reference model: under physics Dijkstra cannot exhaust one of these infeasible
+        # tasks in 5 s (A* + unfold proves it infeasible at once)
         "--random", "6", "--seed", "5", "--objects", "2", "--time-limit", "5", "--no-rss",
+        "--model", "reference",
         "--configs", "astar+unfold(w=1)", "dijkstra+zero(w=1)",
         "--ompl-log", str(log), "--json", str(js),
     ])
@@ -169,7 +172,7 @@ def test_random_objects_are_decided_and_astar_equals_dijkstra(random_run):
 def test_paper_mode_compares_with_the_authors_planner(tmp_path):
     js = tmp_path / "paper.json"
     rc = _bench().main([
-        "--tasks", "rectangular_prism_small/1", "--repeats", "3",
+        "--tasks", "rectangular_prism_small/1", "--repeats", "3", "--model", "reference",
         "--configs", "astar+unfold(w=1)", "--json", str(js),
     ])
     assert rc == 0

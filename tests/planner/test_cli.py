@@ -66,8 +66,19 @@ def test_json_outputs_are_single_objects(capsys):
 
 
 def test_infeasible_task_exit_code(capsys):
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2", "--model", "reference"])
+    assert rc == 3 and doc["status"] == "infeasible" and doc["model"] == "reference"
+    # the physics model rolls the 30 x 40 mm box where the reference's d +- l cannot reach
     rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2"])
+    assert rc == 0 and doc["status"] == "solved" and doc["model"] == "physics"
+    # and at pad friction 1.0 it cannot roll the 20 x 30 mm box at all
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_small/1"])
     assert rc == 3 and doc["status"] == "infeasible"
+
+
+def test_unknown_model_is_one_line(capsys):
+    rc, _, err = run_cli(capsys, ["plan", "square_prism/1", "--model", "nope"])
+    assert rc != 0 and "no planner model 'nope' (known: physics, reference)" in err
 
 
 def test_bad_option_values(capsys):
@@ -82,5 +93,5 @@ def test_bad_option_values(capsys):
 
 
 def test_human_output(capsys):
-    rc, out, _ = run_cli(capsys, ["plan", "rectangular_prism_small/2"])
+    rc, out, _ = run_cli(capsys, ["plan", "rectangular_prism_small/2", "--model", "reference"])
     assert rc == 0 and "solved" in out and "rotate_cw" in out

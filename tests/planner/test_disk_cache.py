@@ -149,11 +149,13 @@ def test_switched_off_by_the_environment_and_by_plan_no_cache(monkeypatch, tmp_p
     from vftwin.cli.main import app
 
     try:
-        r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--no-cache", "--json"])
+        r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--no-cache", "--json",
+                                    "--model", "reference"])
         assert r.exit_code == 0, r.output
         reuse.flush()
         assert not _files()
-        r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--json"])
+        r = CliRunner().invoke(app, ["plan", "rectangular_prism_small/1", "--json", "--model",
+                                    "reference"])
         assert r.exit_code == 0, r.output
         reuse.flush()
         assert len(_files()) == 2

@@ -88,20 +88,31 @@ def test_plan_file_records_each_snap_and_the_polygon_it_tests(untuned_catalog):
             )
 
 
-@pytest.mark.parametrize("tid", ["rectangular_prism_small/1", "hexagonal_prism_tall/1"])
-def test_paper_objects_never_snap(tid):
-    doc = plan(tid)
+@pytest.mark.parametrize(("tid", "model"), [
+    ("rectangular_prism_small/1", "reference"), ("hexagonal_prism_tall/1", "reference"),
+    ("hexagonal_prism_tall/1", "physics"), ("square_prism/1", "physics"),
+    ("rectangular_prism_large/2", "physics"),  # rotations of a 30 x 40 mm box, rolled
+])
+def test_paper_objects_never_snap(tid, model):
+    doc = plan(tid, model=model)
+    assert any(st["family"] == "rotate" for st in doc["steps"])
     assert doc["status"] == "solved"
     assert all(v == 0.0 for st in doc["steps"] for v in st["snap"].values())
 
 
-@pytest.mark.parametrize("task", ["full", "upper", "offgrid"])
-def test_scanned_box_gives_the_exact_boxs_answer(untuned_catalog, task):
+# offgrid under physics: the exact box's best rotation ends 0.048 rad from the right joint
+# limit, inside roll_end_margin (0.05), the scanned box's 0.051 rad, outside: a knife edge of
+# the margin, not of the lattice, so that case runs with the reference model only
+@pytest.mark.parametrize(("task", "model"), [
+    ("full", "reference"), ("upper", "reference"), ("offgrid", "reference"),
+    ("full", "physics"), ("upper", "physics"),
+])
+def test_scanned_box_gives_the_exact_boxs_answer(untuned_catalog, task, model):
     """Faces tilted ~0.1 degrees make one belt of four grasps, as on the exact box, and the
     search is decided well within a node budget (a lattice that did not close would not)."""
     out = {}
     for name in ("scanned_box", "exact_box"):
-        p = _problem(untuned_catalog, f"{name}/{task}")
+        p = make_problem(f"{name}/{task}", catalog_dirs=[untuned_catalog], model=model)
         r = solve(p, node_budget=20_000)
         assert r.status in ("solved", "infeasible")
         out[name] = (r.status, r.cost)

@@ -52,7 +52,7 @@ def reference(tid: str) -> dict:
 @pytest.mark.parametrize("tid", TASKS)
 def test_astar_unfold_solves_at_most_reference_cost(tid):
     ref = reference(tid)
-    r = solve(make_problem(tid))
+    r = solve(make_problem(tid, model="reference"))
     if ref.get("status") == "solved":
         assert r.status == "solved"
         if tid in COSTLIER_BECAUSE_OF_PIVOT:
@@ -65,8 +65,8 @@ def test_astar_unfold_solves_at_most_reference_cost(tid):
 
 @pytest.mark.parametrize("tid", TASKS)
 def test_astar_is_as_cheap_as_dijkstra(tid):
-    a = solve(make_problem(tid), strategy="astar", heuristic="unfold")
-    d = solve(make_problem(tid), strategy="dijkstra")
+    a = solve(make_problem(tid, model="reference"), strategy="astar", heuristic="unfold")
+    d = solve(make_problem(tid, model="reference"), strategy="dijkstra")
     assert a.status == d.status
     if a.status == "solved":
         assert a.cost == pytest.approx(d.cost)
@@ -75,7 +75,7 @@ def test_astar_is_as_cheap_as_dijkstra(tid):
 
 @pytest.mark.parametrize("tid", [t for t in TASKS if reference(t).get("actions")])
 def test_reference_plan_replay(tid):
-    p = make_problem(tid)
+    p = make_problem(tid, model="reference")
     states, failure = replay(p, reference(tid)["actions"])
     assert failure is None, failure  # every reference step is feasible in our model
     ov = p.overlaps(states[-1])
@@ -85,26 +85,26 @@ def test_reference_plan_replay(tid):
 
 def test_other_strategies_return_plans():
     tid = "rectangular_prism_small/4"
-    best = solve(make_problem(tid)).cost
+    best = solve(make_problem(tid, model="reference")).cost
     for strat, heur, w in [
         ("weighted-astar", "unfold", 3.0),
         ("greedy", "unfold", 1.0),
         ("weighted-astar", "paper", 100.0),
         ("astar", "zero", 1.0),
     ]:
-        r = solve(make_problem(tid), strategy=strat, heuristic=heur, weight=w)
+        r = solve(make_problem(tid, model="reference"), strategy=strat, heuristic=heur, weight=w)
         assert r.status == "solved" and r.cost >= best
         assert r.cost <= (w if strat == "weighted-astar" and heur == "unfold" else 1e9) * best
 
 
 def test_partial_when_budget_runs_out():
-    r = solve(make_problem("square_prism/1"), node_budget=50)
+    r = solve(make_problem("square_prism/1", model="reference"), node_budget=50)
     assert r.status == "partial" and "node budget" in r.message
     assert r.stats["expanded"] == 50
 
 
 def test_time_limit_is_honoured():
-    r = solve(make_problem("square_prism/1"), strategy="dijkstra", time_limit=0.05)
+    r = solve(make_problem("square_prism/1", model="reference"), strategy="dijkstra", time_limit=0.05)
     assert r.status == "partial" and "time limit" in r.message
     assert r.stats["time_s"] < 1.0
 
@@ -113,6 +113,6 @@ def test_time_limit_is_honoured():
 def test_finer_resolution_is_never_costlier(tid):
     """Costs are per metre for slides and moves (a 5 mm slide costs 1): halving the resolution
     keeps every coarse plan available at the same cost, so the optimum cannot rise."""
-    coarse = solve(make_problem(tid)).cost
-    fine = solve(make_problem(tid, resolution=0.0025)).cost
+    coarse = solve(make_problem(tid, model="reference")).cost
+    fine = solve(make_problem(tid, resolution=0.0025, model="reference")).cost
     assert fine <= coarse + 1e-9

@@ -36,6 +36,7 @@ ND = 9  # state values are rounded to 1e-9 m so equal states hash equal
 FACE_ANGLE_TOL = math.radians(1.0)
 SIN_TOL = math.sin(FACE_ANGLE_TOL)
 COS_TOL = math.cos(FACE_ANGLE_TOL)
+ROLL_CORNER_TOL = 2e-4  # m: a rolling corner this close to a face's plane is on that face
 
 
 def memo(data: dict, fn: Callable, on_miss: Callable[[], None] | None = None) -> Callable:
@@ -504,11 +505,22 @@ class GraspSpace:
         if r is not None:
             g, ng = self.grasps[gid], self.grasps[r.grasp]
             pivots = dict(zip(SIDES, self.roll_pivots(gid, ccw), strict=True))
+            # the pivot ends the old face toward the new one: distal on the left pad for
+            # ccw and on the right pad for cw, proximal otherwise
+            distal_old = {LEFT: ccw, RIGHT: not ccw}
             sh = []
             for side in SIDES:
                 v = pivots[side]
-                c_old = float(v @ g.distal) - self.proximal_edge(gid, side)
-                c_new = float(v @ ng.distal) - self.proximal_edge(r.grasp, side)
+                lo, hi = self.obj.faces[g.face(side)].extent(g.distal)
+                c_old = hi - lo if distal_old[side] else 0.0
+                nf = self.obj.faces[ng.face(side)]
+                nlo, nhi = nf.extent(ng.distal)
+                if abs(float((v - nf.centroid) @ nf.normal)) <= ROLL_CORNER_TOL:
+                    # the corner is an end of the new face too (any centrally symmetric
+                    # section): its near end on the old face's side
+                    c_new = 0.0 if distal_old[side] else nhi - nlo
+                else:  # it is not on the new face: where it projects along the new distal
+                    c_new = float(v @ ng.distal) - nlo
                 sh.append(c_old - c_new)
             out = (sh[0], sh[1])
         self._roll_shift[k] = out
