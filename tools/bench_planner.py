@@ -167,7 +167,8 @@ def _cold_times(a: argparse.Namespace, tasks: list[str]) -> dict[str, float]:
     disk_cache.switch_off()
     for tid in tasks if not a.disk_child else ():
         reuse.clear()
-        cold[tid] = run(lambda t=tid: make_problem(t, model=a.model), TARGET, a.time_limit)["time_s"]
+        cold[tid] = run(lambda t=tid: make_problem(t, model=a.model), TARGET,
+                        a.time_limit)["time_s"]
     disk_cache.switch_off(False)
     return cold
 

@@ -124,12 +124,16 @@ def octagon_ends():
     return object_from_spec(spec)
 
 
-@pytest.mark.parametrize("task", ["upper", "upper_offgrid", "sides"])
-def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task):
+# "sides" under physics has no plan: rolling the 72 x 40 mm section needs mu >= 1.81
+@pytest.mark.parametrize(("task", "model"), [
+    ("upper", "reference"), ("upper_offgrid", "reference"), ("sides", "reference"),
+    ("upper", "physics"), ("upper_offgrid", "physics"),
+])
+def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task, model):
     from vftwin.model.hand import load_hand
     from vftwin.planner.problem import build_problem
 
-    p = build_problem(octagon_ends, octagon_ends.tasks[task], load_hand())
+    p = build_problem(octagon_ends, octagon_ends.tasks[task], load_hand(), model=model)
     g = p.space.grasps[p.start.grasp]
     assert {g.left_face, g.right_face} == {"9", "10"}
     assert all(p.space.face_st_box(p.start.grasp, side) is None for side in ("left", "right"))

@@ -104,7 +104,8 @@ def test_partial_when_budget_runs_out():
 
 
 def test_time_limit_is_honoured():
-    r = solve(make_problem("square_prism/1", model="reference"), strategy="dijkstra", time_limit=0.05)
+    r = solve(make_problem("square_prism/1", model="reference"), strategy="dijkstra",
+              time_limit=0.05)
     assert r.status == "partial" and "time limit" in r.message
     assert r.stats["time_s"] < 1.0
 
