@@ -2,6 +2,7 @@
 
     ObjectFile       objects/<name>/object.json        vftwin-object/1
     HandFile         vftwin/data/hands/<name>.json     vftwin-hand/1
+    ModelFile        vftwin/data/models/<name>.json    vftwin-model/1
     PlanFile         plan files (PlanStep, StepCommand, Snapshot)   vftwin-plan/1
     TrialResult      `vftwin simulate --json`          vftwin-trial/1
     MeasuredState    per step of a trial result (and a robot driver's report)
@@ -18,6 +19,7 @@ from __future__ import annotations
 from vftwin.schemas.campaign import CampaignSettings, CampaignTrial
 from vftwin.schemas.hand import HandFile
 from vftwin.schemas.measured import MeasuredState
+from vftwin.schemas.model import ModelFile
 from vftwin.schemas.noise import NoiseFile
 from vftwin.schemas.object import ObjectFile
 from vftwin.schemas.plan import PlanFile, PlanStep, Snapshot, StepCommand
@@ -28,6 +30,7 @@ from vftwin.schemas.validate import parse
 FILE_SCHEMAS = {
     "object.schema.json": ObjectFile,
     "hand.schema.json": HandFile,
+    "model.schema.json": ModelFile,
     "plan.schema.json": PlanFile,
     "trial.schema.json": TrialResult,
     "measured-state.schema.json": MeasuredState,
@@ -42,6 +45,7 @@ __all__ = [
     "CampaignTrial",
     "HandFile",
     "MeasuredState",
+    "ModelFile",
     "NoiseFile",
     "ObjectFile",
     "PlanFile",
