@@ -21,9 +21,10 @@ class ModelRulesRecord(Record):
     rotation_landing: Literal["rolling", "reference"] = Field(
         description="where a rotation puts d: `reference` d +- l (MODEL.md §3), `rolling` "
         "from the two corners the object rolls about, which do not move on the pads")
-    closed_chain: Literal["touching_corner", "reference"] = Field(
+    closed_chain: Literal["reference"] = Field(
         description="which corner the sliding pad touches when the fingers are not parallel: "
-        "`reference` the proximal corner, `touching_corner` the one really touching")
+        "`reference` the proximal corner (the only rule so far; the corner really touching "
+        "is not modelled yet)")
 
 
 class ModelFile(Record):
