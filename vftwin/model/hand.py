@@ -38,6 +38,7 @@ class Hand:
     # the physics model's thresholds (the hand file's "physics" block, docs/model.md)
     roll_friction_margin: float = 1.0
     roll_end_margin: float = 0.05  # rad
+    roll_path_margin: float = 0.02  # rad
     pivot_engagement: float = 0.015  # m
 
     @property
@@ -77,6 +78,7 @@ def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
         spec=spec,
         roll_friction_margin=rec.physics.roll_friction_margin,
         roll_end_margin=rec.physics.roll_end_margin,
+        roll_path_margin=rec.physics.roll_path_margin,
         pivot_engagement=rec.physics.pivot_engagement,
     )
 

@@ -71,9 +71,9 @@ class RollFriction:
 class RollJointLimits:
     name: str = "roll_joint_limits"
     description: str = (
-        "a rotation keeps both fingers within the joint limits along the whole roll (the "
-        "four-bar of the two corners it rolls about) and ends at least roll_end_margin (rad, "
-        "hand file physics block) inside them")
+        "a rotation keeps both fingers roll_path_margin inside the joint limits along the "
+        "whole roll (the four-bar of the two corners it rolls about) and ends at least "
+        "roll_end_margin inside them (rad, hand file physics block)")
     default_enabled: bool = True
     uses_last_action: bool = False
 
@@ -98,10 +98,13 @@ class RollJointLimits:
         if path is None:
             return "the corners cannot stay on both pads along the roll (the linkage locks)"
         lmax, rmin = float(path.theta_left.max()), float(path.theta_right.min())
-        if lmax > hand.theta_left_max + EPS or rmin < hand.theta_right_min - EPS:
-            which = (f"left finger reaches {lmax:.2f} rad > {hand.theta_left_max}"
-                     if lmax > hand.theta_left_max + EPS
-                     else f"right finger reaches {rmin:.2f} rad < {hand.theta_right_min}")
+        pm = hand.roll_path_margin
+        lmax_ok, rmin_ok = hand.theta_left_max - pm, hand.theta_right_min + pm
+        if lmax > lmax_ok + EPS or rmin < rmin_ok - EPS:
+            which = (f"left finger reaches {lmax:.3f} rad (limit {hand.theta_left_max}, margin "
+                     f"{pm:g})" if lmax > lmax_ok + EPS else
+                     f"right finger reaches {rmin:.3f} rad (limit {hand.theta_right_min}, "
+                     f"margin {pm:g})")
             return f"along the roll the {which}"
         m = hand.roll_end_margin
         el, er = float(path.theta_left[-1]), float(path.theta_right[-1])

@@ -27,6 +27,9 @@ class PhysicsLimits(Record):
     roll_end_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
         default=0.05, description="a rotation must end at least this far inside the joint "
         "limits (the twin stops short of a limit); unit: rad")
+    roll_path_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
+        default=0.02, description="a rotation's fingers must stay at least this far inside "
+        "the joint limits along the whole roll (a finger at its stop cannot follow); unit: rad")
     pivot_engagement: number("m", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
         default=0.015, description="a pivot needs each contact to reach at least this far "
         "in from the fingertip (objects held on the last mm slide out); unit: m")
