@@ -22,7 +22,7 @@ CASES = [
     # rotations cut by roll_friction and by joint limits along the roll
     ("square_prism/3", "physics"),
     ("hexagonal_prism_tall/2", "physics"),
-    ("rectangular_prism_large/2", "physics"),  # 30 x 40 mm faces: rolling != d +- l
+    ("hexagonal_prism_short/1", "physics"),  # rotations cut by joint limits along the roll
     ("rectangular_prism_curved/1", "physics"),  # 20 x 30 mm: one rotation way is cut
 ]
 

@@ -68,9 +68,13 @@ def test_json_outputs_are_single_objects(capsys):
 def test_infeasible_task_exit_code(capsys):
     rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2", "--model", "reference"])
     assert rc == 3 and doc["status"] == "infeasible" and doc["model"] == "reference"
-    # the physics model rolls the 30 x 40 mm box where the reference's d +- l cannot reach
+    # rolling (the physics model's landing) reaches it; the joints along the roll forbid it
     rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2"])
-    assert rc == 0 and doc["status"] == "solved" and doc["model"] == "physics"
+    assert rc == 3 and doc["model"] == "physics"
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2", "--disable-constraint",
+                                "roll_joint_limits"])
+    assert rc == 0 and doc["status"] == "solved"
+    assert "rotate_cw" in doc["actions"] or "rotate_ccw" in doc["actions"]
     # and at pad friction 1.0 it cannot roll the 20 x 30 mm box at all
     rc, doc = run_json(capsys, ["plan", "rectangular_prism_small/1"])
     assert rc == 3 and doc["status"] == "infeasible"

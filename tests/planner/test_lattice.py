@@ -91,7 +91,7 @@ def test_plan_file_records_each_snap_and_the_polygon_it_tests(untuned_catalog):
 @pytest.mark.parametrize(("tid", "model"), [
     ("rectangular_prism_small/1", "reference"), ("hexagonal_prism_tall/1", "reference"),
     ("hexagonal_prism_tall/1", "physics"), ("square_prism/1", "physics"),
-    ("rectangular_prism_large/2", "physics"),  # rotations of a 30 x 40 mm box, rolled
+    ("rectangular_prism_curved/1", "physics"),  # a rotation of a 20 x 30 mm box, rolled
 ])
 def test_paper_objects_never_snap(tid, model):
     doc = plan(tid, model=model)
