@@ -13,7 +13,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 # Two tasks the planner solves in well under a second (short twin trials, too).
-SMALL_TASKS = ["hexagonal_prism_short/3", "hexagonal_prism_tall/2"]
+# short/3 has no plan in the physics model at pad friction 1.0 (roll_friction): short/2 instead
+SMALL_TASKS = ["hexagonal_prism_short/2", "hexagonal_prism_tall/2"]
 VOLATILE = ("wall_time_s",)  # the only fields allowed to differ between equal trials
 
 

@@ -26,7 +26,7 @@ def campaign(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
     out = tmp_path_factory.mktemp("campaign") / "c"
     rc = main(["validate", TASK, "--trials", "2", "--noise", "stress", "--workers", "1",
-               "--out", str(out), "--json"])  # fmt: skip
+               "--out", str(out), "--json", "--model", "reference"])  # fmt: skip
     assert rc == 0
     return out
 
@@ -102,7 +102,7 @@ def test_step_numbers_agree_between_plan_and_simulate(campaign, capsys) -> None:
     """Plan table, simulate table and the progress line all number steps 1..n (0 = grasp)."""
     plan = campaign / "plans" / (TASK.replace("/", "__") + ".json")
     n = len(json.loads(plan.read_text())["steps"])
-    rc, out, err = run_cli(capsys, ["plan", TASK])
+    rc, out, err = run_cli(capsys, ["plan", TASK, "--model", "reference"])
     assert rc == 0
     plan_rows = [ln.split("│")[1].strip() for ln in out.splitlines() if ln.startswith("│")]
     for args in ([], ["--json"]):

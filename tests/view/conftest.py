@@ -96,10 +96,12 @@ def views(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
     run("view", "square_prism", "-o", str(d / "object.html"))
     out["object"] = d / "object.html"
-    run("plan", PLAN_TASK, "-o", str(d / "plan.json"))
+    # the paper's model: the plans these views were written for (DROP_TASK has no plan in
+    # the physics model at pad friction 1.0)
+    run("plan", PLAN_TASK, "-o", str(d / "plan.json"), "--model", "reference")
     run("view", str(d / "plan.json"), "-o", str(d / "plan.html"))
     out["plan"] = d / "plan.html"
-    run("plan", DROP_TASK, "-o", str(d / "drop_plan.json"))
+    run("plan", DROP_TASK, "-o", str(d / "drop_plan.json"), "--model", "reference")
     from vftwin.twin.trial import run_trial
 
     plan = json.loads((d / "drop_plan.json").read_text())
@@ -110,7 +112,8 @@ def views(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         str(d / "trial.html"))
     out["trial"] = d / "trial.html"
     camp = d / "campaign"
-    run("validate", PLAN_TASK, DROP_TASK, "--trials", "2", "--workers", "1", "--out", str(camp))
+    run("validate", PLAN_TASK, DROP_TASK, "--trials", "2", "--workers", "1", "--out", str(camp),
+        "--model", "reference")
     run("view", str(camp), "-o", str(d / "campaign.html"))
     out["campaign"] = d / "campaign.html"
     return out

@@ -19,7 +19,7 @@ from .conftest import DROP_TASK, PLAN_TASK, SLIPPERY, cli
 def plan() -> dict:
     from vftwin.planner.api import plan as make_plan
 
-    return make_plan(PLAN_TASK, time_limit=60)
+    return make_plan(PLAN_TASK, time_limit=60, model="reference")
 
 
 def test_one_palette_in_every_picture():
@@ -148,7 +148,7 @@ def test_pictures_caption_every_frame_and_label_a_drop(tmp_path: Path):
     from vftwin.twin import render
     from vftwin.twin.trial import run_trial
 
-    p = make_plan(DROP_TASK, time_limit=60)
+    p = make_plan(DROP_TASK, time_limit=60, model="reference")
     rec = render.Recorder(gif_path=tmp_path / "run.gif", png_path=tmp_path / "final.png",
                           goals=list(p["goals"]), every_s=0.5)
     res = run_trial(p, arm="floating", params=SLIPPERY, recorder=rec,
