@@ -21,7 +21,7 @@ class PadFriction(Record):
 class PhysicsLimits(Record):
     """Thresholds of the physics model's constraints (docs/model.md, "Named models")."""
 
-    roll_friction_margin: number("", lo=0.0, lo_open=True) = Field(  # type: ignore[valid-type]
+    roll_friction_margin: number("", lo=0.0, lo_open=True, hi=100.0) = Field(  # type: ignore[valid-type]
         default=1.0, description="a rotation needs mu_high x object friction >= this x the "
         "slope of the line between the two corners it rolls about")
     roll_end_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
