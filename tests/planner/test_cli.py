@@ -66,8 +66,23 @@ def test_json_outputs_are_single_objects(capsys):
 
 
 def test_infeasible_task_exit_code(capsys):
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2", "--model", "reference"])
+    assert rc == 3 and doc["status"] == "infeasible" and doc["model"] == "reference"
+    # rolling (the physics model's landing) reaches it; the joints along the roll forbid it
     rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2"])
+    assert rc == 3 and doc["model"] == "physics"
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2", "--disable-constraint",
+                                "roll_joint_limits"])
+    assert rc == 0 and doc["status"] == "solved"
+    assert "rotate_cw" in doc["actions"] or "rotate_ccw" in doc["actions"]
+    # and at pad friction 1.0 it cannot roll the 20 x 30 mm box at all
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_small/1"])
     assert rc == 3 and doc["status"] == "infeasible"
+
+
+def test_unknown_model_is_one_line(capsys):
+    rc, _, err = run_cli(capsys, ["plan", "square_prism/1", "--model", "nope"])
+    assert rc != 0 and "no planner model 'nope' (known: physics, reference)" in err
 
 
 def test_bad_option_values(capsys):
@@ -82,5 +97,5 @@ def test_bad_option_values(capsys):
 
 
 def test_human_output(capsys):
-    rc, out, _ = run_cli(capsys, ["plan", "rectangular_prism_small/2"])
+    rc, out, _ = run_cli(capsys, ["plan", "rectangular_prism_small/2", "--model", "reference"])
     assert rc == 0 and "solved" in out and "rotate_cw" in out

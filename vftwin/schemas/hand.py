@@ -32,6 +32,23 @@ class PadTwin(Record):
         None, description="pad contact stiffness (0: rigid); unit: N/m")
 
 
+class PhysicsLimits(Record):
+    """Thresholds of the physics model's constraints (docs/model.md, "Named models")."""
+
+    roll_friction_margin: number("", lo=0.0, lo_open=True, hi=100.0) = Field(  # type: ignore[valid-type]
+        default=1.0, description="a rotation needs mu_high x object friction >= this x the "
+        "slope of the line between the two corners it rolls about")
+    roll_end_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
+        default=0.05, description="a rotation must end at least this far inside the joint "
+        "limits (the twin stops short of a limit); unit: rad")
+    roll_path_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
+        default=0.02, description="a rotation's fingers must stay at least this far inside "
+        "the joint limits along the whole roll (a finger at its stop cannot follow); unit: rad")
+    pivot_engagement: number("m", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
+        default=0.015, description="a pivot needs each contact to reach at least this far "
+        "in from the fingertip (objects held on the last mm slide out); unit: m")
+
+
 class HandFile(Record):
     schema_: Literal["vftwin-hand/1"] = Field(alias="schema")
     name: Name = "unnamed"
@@ -53,6 +70,10 @@ class HandFile(Record):
     evidence: dict[str, FreeText] = Field(
         default_factory=dict, description="why each value is what it is, keyed by its field "
         "(friction.high, pads.pad_stiffness, ...); docs/calibration.md has the measurements")
+
+
+    physics: PhysicsLimits = Field(default_factory=PhysicsLimits,
+                                   description="thresholds of the physics model's constraints")
 
     @model_validator(mode="after")
     def _ranges(self) -> HandFile:
