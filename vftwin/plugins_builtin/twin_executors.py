@@ -168,7 +168,14 @@ def move(ex: Execution, step: PlanStep) -> None:
 
 
 # -- pivot ------------------------------------------------------------------------------
-PIVOT_TILT = np.radians(20.0)  # stage 1: hand and object tilted together onto an edge
+PIVOT_TILT = np.radians(20.0)  # stage 1: at most this tilt, hand and object together
+PIVOT_TILT_MIN = np.radians(3.0)
+# stage 1 tilts no further than where gravity still tips the object back toward its face
+# by this lever (m, the centre of mass inside the edge it stands on, horizontally): with the
+# pads low in stage 2 only ~0.1 N of pad friction acts in the pads' plane, so an object tilted
+# past its tipping angle (20 deg is past it for an 80 mm prism 25 mm deep: 17.4 deg) topples
+# away from the arc and off the pads (issue 9, tools/pivot_probe.py)
+TIP_LEVER = 0.003
 PRESS_STEP = 0.0005  # m: how much the arc is lowered per check while the table is lost
 PRESS_MAX = 0.01
 
@@ -178,6 +185,28 @@ def _contact_centre(ex: Execution) -> np.ndarray:
     if not pts:
         raise InputError("pivot: the object is not in contact with the pads")
     return np.mean(np.array(pts), axis=0)
+
+
+def _stable_tilt(ex: Execution, axis: np.ndarray, centre: np.ndarray) -> float:
+    """The largest stage-1 tilt (PIVOT_TILT_MIN..PIVOT_TILT, 1 deg steps) about `axis`
+    through `centre` after which the object, standing on its lowest edge, is tipped back
+    toward its face by gravity with a lever of at least TIP_LEVER; else the most stable."""
+    op = ex.object_pose()
+    verts = op.apply((ex.obj.vertices - ex.obj.centroid) * ex.params.size_scale)
+    best, best_tq = PIVOT_TILT_MIN, np.inf
+    for deg in np.arange(np.degrees(PIVOT_TILT), np.degrees(PIVOT_TILT_MIN) - 1e-9, -1.0):
+        t = float(np.radians(deg))
+        R = rot_about(axis, t)
+        v = (verts - centre) @ R.T + centre
+        g = R @ (op.t - centre) + centre
+        edge = v[v[:, 2] < v[:, 2].min() + 1e-4].mean(axis=0)
+        # gravity's torque about the edge, along `axis` per unit weight: < 0 turns it back
+        tq = float(np.cross(g - edge, np.array([0.0, 0.0, -1.0])) @ axis)
+        if tq <= -TIP_LEVER:
+            return t
+        if tq < best_tq:
+            best, best_tq = t, tq
+    return best
 
 
 def pivot(ex: Execution, step: PlanStep) -> None:
@@ -200,7 +229,7 @@ def pivot(ex: Execution, step: PlanStep) -> None:
     ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
     axis = rotation_axis(dR)
     c0 = _contact_centre(ex)
-    tilt = PIVOT_TILT
+    tilt = _stable_tilt(ex, axis, c0)
     # stage 1, pads high: hand + object turn by `tilt` about the contact axis, then come down
     # until the object's lowest edge meets the table
     w.set_pads("high", "high")
