@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pybullet as pb
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -59,7 +60,6 @@ class Probe:
             row[f"Nz_{side}"] = sum(f * float(-n @ up) for _, n, f in cts)
             row[f"n_{side}"] = len(cts)
         tab = w.table_contacts()
-        import pybullet as pb
         ht = pb.getContactPoints(w.hand_id, w.table_id, physicsClientId=w.client)
         row["N_hand_table"] = sum(float(p[9]) for p in ht)
         pts = [p for s in ("left", "right") for p, _, _ in w.contacts(s)]
@@ -77,34 +77,34 @@ class Probe:
         self.rows.append(row)
 
 
+def _drift_mm(pts: list[list[float]]) -> list[float] | None:
+    return [round((a - b) * 1e3, 1) for a, b in zip(pts[-1], pts[0], strict=True)] if pts \
+        else None
+
+
 def stage_summary(rows: list[dict[str, Any]], weight: float) -> dict[str, Any]:
+    """One stage's numbers: forces (N), the weight's share on the table, motions (mm)."""
     if not rows:
         return {}
     y = np.array([r["obj_in_hand"][1] for r in rows])
-    x = np.array([r["obj_in_hand"][0] for r in rows])
     tab = np.array([r["N_table"] for r in rows])
-    nl = np.array([r["N_left"] for r in rows])
-    nr = np.array([r["N_right"] for r in rows])
-    lost = np.array([r["n_table_lost"] for r in rows]) if "n_table_lost" in rows[0] else None
-    ch = [r["contact_in_hand"] for r in rows if "contact_in_hand" in r]
-    co = [r["contact_in_obj"] for r in rows if "contact_in_obj" in r]
     ht = np.array([r["N_hand_table"] for r in rows])
-    out = {
-        "hand_table_N_max": round(float(ht.max()), 2),
-        "hand_table_share": round(float((ht > 0).mean()), 3),
-        "contact_hand_drift_mm": [round((a - b) * 1e3, 1) for a, b in zip(ch[-1], ch[0])] if ch else None,
-        "contact_obj_drift_mm": [round((a - b) * 1e3, 1) for a, b in zip(co[-1], co[0])] if co else None,
+    out: dict[str, Any] = {
         "seconds": round(rows[-1]["t"] - rows[0]["t"], 3),
-        "dy_mm": round(float(y[-1] - y[0]) * 1e3, 2), "max_dy_mm": round(float((y - y[0]).max()) * 1e3, 2),
-        "dx_mm": round(float(x[-1] - x[0]) * 1e3, 2),
-        "table_N_median": round(float(np.median(tab)), 3),
+        "centroid_dy_mm": round(float(y[-1] - y[0]) * 1e3, 2),
+        "contact_hand_drift_mm": _drift_mm([r["contact_in_hand"] for r in rows
+                                            if "contact_in_hand" in r]),
+        "contact_obj_drift_mm": _drift_mm([r["contact_in_obj"] for r in rows
+                                           if "contact_in_obj" in r]),
         "table_share_median": round(float(np.median(tab)) / weight, 3),
         "table_lost_share": round(float((tab <= 1e-6).mean()), 3),
-        "N_left_median": round(float(np.median(nl)), 3), "N_right_median": round(float(np.median(nr)), 3),
-        "N_left_max": round(float(nl.max()), 3), "N_right_max": round(float(nr.max()), 3),
+        "hand_table_N_max": round(float(ht.max()), 2),
         "distal_z_end": round(rows[-1]["distal_z"], 3),
     }
-    del lost
+    for side in ("left", "right"):
+        n = np.array([r[f"N_{side}"] for r in rows])
+        out[f"N_{side}_median"] = round(float(np.median(n)), 3)
+        out[f"N_{side}_max"] = round(float(n.max()), 3)
     return out
 
 
