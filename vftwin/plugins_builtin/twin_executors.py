@@ -218,13 +218,13 @@ def pivot(ex: Execution, step: PlanStep) -> None:
     object resting where it stood; the arc turns the palm upward (fingers end pointing down).
     """
     w = ex
-    after = step.after.state
     ex.to_air()
-    op = w.object_pose()
     hp0 = w.hand_pose()
-    y1 = op.R @ np.asarray(after.distal, dtype=float)
-    z1 = op.R @ np.asarray(after.hand_normal, dtype=float)
-    R_final = np.column_stack([np.cross(y1, z1), y1, z1])
+    # the hand's final orientation: the one that grasps the object, as it stands now, as the
+    # after-state says. The plan's `distal` lies along the finger (e(theta)), not along the
+    # hand's y axis: taking it for the hand's y turned the hand about an axis up to 17 deg off
+    # the contact normal whenever the fingers were not at 90 deg (issue 9, tools/pivot_probe.py)
+    R_final = ex.hand_pose_for(step.after).R
     dR = R_final @ hp0.R.T
     ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
     axis = rotation_axis(dR)
