@@ -1,0 +1,34 @@
+"""The pivot in the twin, where the fingers are far from 90 deg (issue 9): the hand must turn
+about the contact normal by the planned angle. It used to take the plan's `distal` (along the
+finger) for the hand's y axis, which turned the hand about an axis 12-17 deg off the contact
+normal by 92-95 deg: this square-prism pivot (fingers at 115 deg) landed 23 deg off target."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from vftwin.atlas.classify import classify
+from vftwin.atlas.sampling import Lattice
+from vftwin.model.catalog import Catalog
+from vftwin.model.hand import load_hand
+from vftwin.twin.trial import run_trial
+
+
+@pytest.mark.slow
+def test_square_prism_pivot_with_tilted_fingers_lands_on_target() -> None:
+    obj = Catalog([]).load("square_prism")
+    lat = Lattice(obj, load_hand("reference"), 0.005)
+    smps = lat.samples(random.Random(f"0:{obj.name}"), 10, ["pivot"])
+    smp = next(s for s in smps if s.feasible and abs(s.state.d_left - 0.09) < 1e-6
+               and abs(s.state.d_right - 0.115) < 1e-6)
+    plan = lat.plan_for(smp)
+    assert plan is not None
+    fa = plan["start"]["finger_angles"]
+    assert abs(fa["left"] - 1.5708) > 0.4  # far from 90 deg: the case the fix is about
+    res = run_trial(plan, seed=0)
+    out = classify(res, plan)
+    assert out["twin"] == "success", out
+    assert out["errors"]["deg"] < 10.0
+    assert 80.0 < out["turned_deg"] < 100.0
