@@ -1,6 +1,6 @@
-"""The pivot's stage-1 tilt stays inside the object's tipping angle (issue 9): with the pads
-low in stage 2 only the pads' small friction acts in their plane, so an object tilted past the
-angle at which its centre of mass crosses the edge it stands on topples off the pads."""
+"""The pivot's stage-1 tilt stays small and inside the object's tipping angle (issue 9): with
+the pads low in stage 2 only the pads' small friction acts in their plane, so an object tilted
+past the angle at which its centre of mass crosses the edge it stands on topples off the pads."""
 
 from __future__ import annotations
 
@@ -31,16 +31,17 @@ def _tipping_lever(depth: float, height: float, tilt: float) -> float:
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
-def test_tall_prism_is_tilted_less_than_its_tipping_angle(sign: float) -> None:
-    depth, height = 0.025, 0.08  # the square prism upright: tips over at 17.4 deg
+def test_slender_object_is_tilted_less_than_its_tipping_angle(sign: float) -> None:
+    depth, height = 0.01, 0.4  # tips over at 1.43 deg: the full tilt would leave 1.5 mm
+    assert _tipping_lever(depth, height, PIVOT_TILT) < TIP_LEVER
     ex = _box_ex(depth, height)
-    centre = np.array([0.0, 0.0, 0.07])  # grasped near the top
+    centre = np.array([0.0, 0.0, 0.3])
     tilt = _stable_tilt(ex, np.array([sign, 0.0, 0.0]), centre)
-    assert np.degrees(tilt) < np.degrees(np.arctan(depth / height))
+    assert 0.0 < tilt < PIVOT_TILT
     assert _tipping_lever(depth, height, tilt) >= TIP_LEVER - 1e-9
 
 
 def test_squat_box_keeps_the_full_tilt() -> None:
-    ex = _box_ex(0.04, 0.03)  # tips over at 53 deg
+    ex = _box_ex(0.04, 0.03)  # tips over at 53 deg: the full (small) tilt
     tilt = _stable_tilt(ex, np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.015]))
     assert tilt == pytest.approx(PIVOT_TILT)

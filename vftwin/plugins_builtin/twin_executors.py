@@ -168,13 +168,19 @@ def move(ex: Execution, step: PlanStep) -> None:
 
 
 # -- pivot ------------------------------------------------------------------------------
-PIVOT_TILT = np.radians(20.0)  # stage 1: at most this tilt, hand and object together
-PIVOT_TILT_MIN = np.radians(3.0)
-# stage 1 tilts no further than where gravity still tips the object back toward its face
-# by this lever (m, the centre of mass inside the edge it stands on, horizontally): with the
-# pads low in stage 2 only ~0.1 N of pad friction acts in the pads' plane, so an object tilted
-# past its tipping angle (20 deg is past it for an 80 mm prism 25 mm deep: 17.4 deg) topples
-# away from the arc and off the pads (issue 9, tools/pivot_probe.py)
+# Stage 1 tilts the object onto an edge by a small angle only. With the pads low in stage 2
+# only ~0.1 N of pad friction acts in the pads' plane (move grip ~1 N x mu 0.05 x 2 pads), so
+# the hand cannot guide the object back from a tilt: gravity lays it flat within ~0.2 s, long
+# before the 3 s arc, and the pads are left r * tilt from it (~17 mm at 16 deg, 60 mm above
+# the table: the pad is 30 mm tall). Measured (tools/pivot_probe.py, atlas budget 10, seed 0):
+# 20 deg (the tilt before issue 9): square 1/5, curved 0/5 model-feasible pivots succeed;
+# 1 deg: 5/5 and 3/5. An object tilted past its tipping angle topples: the tilt is also kept
+# below it (TIP_LEVER).
+PIVOT_TILT = np.radians(1.0)
+PIVOT_TILT_MIN = np.radians(0.25)
+TILT_STEP = np.radians(0.25)
+# the centre of mass stays at least this far (m, horizontally) inside the edge the object
+# stands on after the tilt, so that gravity tips it back toward its face
 TIP_LEVER = 0.003
 PRESS_STEP = 0.0005  # m: how much the arc is lowered per check while the table is lost
 PRESS_MAX = 0.01
@@ -188,18 +194,18 @@ def _contact_centre(ex: Execution) -> np.ndarray:
 
 
 def _stable_tilt(ex: Execution, axis: np.ndarray, centre: np.ndarray) -> float:
-    """The largest stage-1 tilt (PIVOT_TILT_MIN..PIVOT_TILT, 1 deg steps) about `axis`
+    """The largest stage-1 tilt (PIVOT_TILT down to PIVOT_TILT_MIN by TILT_STEP) about `axis`
     through `centre` after which the object, standing on its lowest edge, is tipped back
     toward its face by gravity with a lever of at least TIP_LEVER; else the most stable."""
     op = ex.object_pose()
     verts = op.apply((ex.obj.vertices - ex.obj.centroid) * ex.params.size_scale)
     best, best_tq = PIVOT_TILT_MIN, np.inf
-    for deg in np.arange(np.degrees(PIVOT_TILT), np.degrees(PIVOT_TILT_MIN) - 1e-9, -1.0):
-        t = float(np.radians(deg))
+    for t in np.arange(PIVOT_TILT, PIVOT_TILT_MIN - 1e-9, -TILT_STEP):
+        t = float(t)
         R = rot_about(axis, t)
         v = (verts - centre) @ R.T + centre
         g = R @ (op.t - centre) + centre
-        edge = v[v[:, 2] < v[:, 2].min() + 1e-4].mean(axis=0)
+        edge = v[v[:, 2] < v[:, 2].min() + 1e-5].mean(axis=0)
         # gravity's torque about the edge, along `axis` per unit weight: < 0 turns it back
         tq = float(np.cross(g - edge, np.array([0.0, 0.0, -1.0])) @ axis)
         if tq <= -TIP_LEVER:
