@@ -17,8 +17,8 @@ from vftwin.twin.trial import run_trial
 
 CONE = ("rotation cannot start at mu = 1: the pivot line makes atan(l/w) > 45 deg with the "
         "pad normal, the object slides along the left pad instead of rolling (test_rolling)")
-PIVOT_TIPS = ("pivot stage 2, both pads low: the object is held on the last ~10 mm of the pads "
-              "(d + l beyond the fingertips, as the plan's state has it) and slides out of them")
+PIVOT_TIPS = ("the pivot keeps the object since issue 9 (it slid out of the low pads before) but "
+              "lands 14 mm off in d: the left overlap ends at 0.59 of the predicted 1.0")
 TASKS = [
     "square_prism/1",  # slides, rotate_ccw, slides, pivot
     "square_prism/2",  # move_down, slides, rotate_ccw, slides
