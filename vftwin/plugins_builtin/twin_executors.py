@@ -168,7 +168,20 @@ def move(ex: Execution, step: PlanStep) -> None:
 
 
 # -- pivot ------------------------------------------------------------------------------
-PIVOT_TILT = np.radians(20.0)  # stage 1: hand and object tilted together onto an edge
+# Stage 1 tilts the object onto an edge by a small angle only. With the pads low in stage 2
+# only ~0.1 N of pad friction acts in the pads' plane (move grip ~1 N x mu 0.05 x 2 pads), so
+# the hand cannot guide the object back from a tilt: gravity lays it flat within ~0.2 s, long
+# before the 3 s arc, and the pads are left r * tilt from it (~17 mm at 16 deg, 60 mm above
+# the table: the pad is 30 mm tall). Measured (tools/pivot_probe.py, atlas budget 10, seed 0):
+# 20 deg (the tilt before issue 9): square 1/5, curved 0/5 model-feasible pivots succeed;
+# 1 deg: 5/5 and 3/5. An object tilted past its tipping angle topples: the tilt is also kept
+# below it (TIP_LEVER).
+PIVOT_TILT = np.radians(1.0)
+PIVOT_TILT_MIN = np.radians(0.25)
+TILT_STEP = np.radians(0.25)
+# the centre of mass stays at least this far (m, horizontally) inside the edge the object
+# stands on after the tilt, so that gravity tips it back toward its face
+TIP_LEVER = 0.003
 PRESS_STEP = 0.0005  # m: how much the arc is lowered per check while the table is lost
 PRESS_MAX = 0.01
 
@@ -180,6 +193,28 @@ def _contact_centre(ex: Execution) -> np.ndarray:
     return np.mean(np.array(pts), axis=0)
 
 
+def _stable_tilt(ex: Execution, axis: np.ndarray, centre: np.ndarray) -> float:
+    """The largest stage-1 tilt (PIVOT_TILT down to PIVOT_TILT_MIN by TILT_STEP) about `axis`
+    through `centre` after which the object, standing on its lowest edge, is tipped back
+    toward its face by gravity with a lever of at least TIP_LEVER; else the most stable."""
+    op = ex.object_pose()
+    verts = op.apply((ex.obj.vertices - ex.obj.centroid) * ex.params.size_scale)
+    best, best_tq = PIVOT_TILT_MIN, np.inf
+    for t in np.arange(PIVOT_TILT, PIVOT_TILT_MIN - 1e-9, -TILT_STEP):
+        t = float(t)
+        R = rot_about(axis, t)
+        v = (verts - centre) @ R.T + centre
+        g = R @ (op.t - centre) + centre
+        edge = v[v[:, 2] < v[:, 2].min() + 1e-5].mean(axis=0)
+        # gravity's torque about the edge, along `axis` per unit weight: < 0 turns it back
+        tq = float(np.cross(g - edge, np.array([0.0, 0.0, -1.0])) @ axis)
+        if tq <= -TIP_LEVER:
+            return t
+        if tq < best_tq:
+            best, best_tq = t, tq
+    return best
+
+
 def pivot(ex: Execution, step: PlanStep) -> None:
     """Two stages (the paper's): pads high, hand and object tilt together about the contact
     normal until the object stands on an edge on the table; pads low, the hand follows an arc
@@ -189,18 +224,18 @@ def pivot(ex: Execution, step: PlanStep) -> None:
     object resting where it stood; the arc turns the palm upward (fingers end pointing down).
     """
     w = ex
-    after = step.after.state
     ex.to_air()
-    op = w.object_pose()
     hp0 = w.hand_pose()
-    y1 = op.R @ np.asarray(after.distal, dtype=float)
-    z1 = op.R @ np.asarray(after.hand_normal, dtype=float)
-    R_final = np.column_stack([np.cross(y1, z1), y1, z1])
+    # the hand's final orientation: the one that grasps the object, as it stands now, as the
+    # after-state says. The plan's `distal` lies along the finger (e(theta)), not along the
+    # hand's y axis: taking it for the hand's y turned the hand about an axis up to 17 deg off
+    # the contact normal whenever the fingers were not at 90 deg (issue 9, tools/pivot_probe.py)
+    R_final = ex.hand_pose_for(step.after).R
     dR = R_final @ hp0.R.T
     ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
     axis = rotation_axis(dR)
     c0 = _contact_centre(ex)
-    tilt = PIVOT_TILT
+    tilt = _stable_tilt(ex, axis, c0)
     # stage 1, pads high: hand + object turn by `tilt` about the contact axis, then come down
     # until the object's lowest edge meets the table
     w.set_pads("high", "high")
