@@ -14,7 +14,7 @@ from vftwin.planner.api import make_problem, plan
 from vftwin.planner.problem import build_problem
 from vftwin.schemas import PlanFile, parse
 
-PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement")
+PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement", "pivot_finger_skew")
 
 
 def _length(sp, gid: int, side: str) -> float:
@@ -105,14 +105,18 @@ def test_the_roll_ends_where_the_closed_chain_holds_the_rolling_landing(tid):
 
 
 def test_roll_friction_says_what_it_needs_and_a_stickier_hand_plans():
-    doc = plan("rectangular_prism_small/1", model="physics")
+    # the hand before calibration (friction.high 1.0) cannot roll it; the calibrated one can
+    doc = plan("rectangular_prism_small/1", model="physics", hand="reference-uncalibrated")
     assert doc["status"] == "infeasible"
-    p = make_problem("rectangular_prism_small/1", model="physics")
+    assert "roll_friction" in doc["stats"]["pruned_by"] or doc["stats"].get("blocked_at_start")
+    assert plan("rectangular_prism_small/1", model="physics")["status"] == "solved"
+    p = make_problem("rectangular_prism_small/1", model="physics", hand="reference-uncalibrated")
     con = next(c for c in p.constraints if c.name == "roll_friction")
     rot = next(x for x in p.primitives if x.name == "rotate_cw")
     why = con.check(p, p.start, "rotate_cw", rot.successor(p, p.start), None)
     assert why == "rolling this 30 x 20 mm cross-section needs mu >= 1.50, the pads have 1.00"
-    sticky = hand_from_spec({**load_hand().spec, "friction": {"high": 1.6, "low": 0.05}})
+    sticky = hand_from_spec({**load_hand("reference-uncalibrated").spec,
+                             "friction": {"high": 1.6, "low": 0.05}})
     obj, task = Catalog().task("rectangular_prism_small/1")
     q = build_problem(obj, task, sticky, model="physics")
     assert con.check(q, q.start, "rotate_cw", rot.successor(q, q.start), None) is None

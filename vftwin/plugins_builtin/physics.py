@@ -5,6 +5,7 @@ needs the pads engaged far enough from the fingertips. Thresholds: the hand file
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from vftwin.hookspecs import hookimpl
@@ -137,8 +138,32 @@ class PivotEngagement:
         return None
 
 
+@dataclass(frozen=True)
+class PivotFingerSkew:
+    name: str = "pivot_finger_skew"
+    description: str = (
+        "a pivot needs the fingers within pivot_max_skew (rad, hand file physics block) of "
+        "parallel: two low pads at a larger angle wedge the object out in the low stage")
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        if action != "pivot":
+            return None
+        a = problem.angles(parent)
+        if a is None:
+            return None  # the pivot's own rule refuses a state the hand cannot hold
+        skew = abs(a[0] - a[1])
+        if skew > problem.hand.pivot_max_skew + EPS:
+            return (f"the fingers are {math.degrees(skew):.1f} deg from parallel, a pivot needs "
+                    f"at most {math.degrees(problem.hand.pivot_max_skew):.1f} deg")
+        return None
+
+
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     register(RollFriction())
     register(RollJointLimits())
     register(PivotEngagement())
+    register(PivotFingerSkew())

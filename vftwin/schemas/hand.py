@@ -47,6 +47,9 @@ class PhysicsLimits(Record):
     pivot_engagement: number("m", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
         default=0.015, description="a pivot needs each contact to reach at least this far "
         "in from the fingertip (objects held on the last mm slide out); unit: m")
+    pivot_max_skew: number("rad", lo=0.0, hi=1.6) = Field(  # type: ignore[valid-type]
+        default=0.15, description="a pivot needs the fingers within this angle of parallel "
+        "(two low pads at a larger angle wedge the object out toward the fingertips); unit: rad")
 
 
 class HandFile(Record):
