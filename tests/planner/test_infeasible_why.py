@@ -110,7 +110,10 @@ def test_rectangular_prism_large_2_is_blocked_in_every_state(capsys):
     assert st["blocked_at_start"]["move_up"]["reason"] == MOVES_LARGE
     assert {"rotate_cw", "rotate_ccw"} <= set(st["blocked_at_start"])
     assert st["pruned_examples"]["workspace"].startswith("d_")
-    assert f"the search expanded {n} states, in all: every move, the pivot" in doc["message"]
+    # under the physics model some rotations are cut by roll_joint_limits (or workspace),
+    # the rest by their own rule: no single cause cuts every rotation
+    assert st["pruned_by"]["roll_joint_limits"] > 0
+    assert f"the search expanded {n} states, in all: every move and the pivot" in doc["message"]
     assert "every rotation from the start is blocked" in doc["message"]
 
 

@@ -108,7 +108,10 @@ def test_roll_friction_says_what_it_needs_and_a_stickier_hand_plans():
     # the hand before calibration (friction.high 1.0) cannot roll it; the calibrated one can
     doc = plan("rectangular_prism_small/1", model="physics", hand="reference-uncalibrated")
     assert doc["status"] == "infeasible"
-    assert "roll_friction" in doc["stats"]["pruned_by"] or doc["stats"].get("blocked_at_start")
+    assert ("every rotation from the start is blocked by roll_friction: rolling this 30 x 20 mm"
+            " cross-section needs mu >= 1.50, the pads have 1.00") in doc["message"]
+    assert {b["by"] for n, b in doc["stats"]["blocked_at_start"].items()
+            if n.startswith("rotate")} == {"roll_friction"}
     assert plan("rectangular_prism_small/1", model="physics")["status"] == "solved"
     p = make_problem("rectangular_prism_small/1", model="physics", hand="reference-uncalibrated")
     con = next(c for c in p.constraints if c.name == "roll_friction")

@@ -52,6 +52,24 @@ def own_reason(problem: Problem, prim: Any, state: GraspState) -> str:
     return str(why) if why else f"{prim.name}: no successor here (its own rule gives no reason)"
 
 
+def grasp_wide_cut(problem: Problem, prim: Any, start: GraspState) -> tuple[str, str] | None:
+    """(constraint, reason) when a constraint cuts this rotation from the start's grasp for
+    every d and z (its optional `cuts_rotation`, which the unfold heuristic uses too), so no
+    slide or move first can help; None otherwise."""
+    ccw = getattr(prim, "ccw", None)
+    if prim.family != "rotate" or ccw is None:
+        return None
+    for con in problem.constraints:
+        cuts = getattr(con, "cuts_rotation", None)
+        if cuts is None or not plugin_call(f"constraint {con.name!r} cuts_rotation()", cuts,
+                                           problem, start.grasp, bool(ccw)):
+            continue
+        why = plugin_call(f"constraint {con.name!r} check()", con.check, problem, start,
+                          prim.name, start, None)
+        return con.name, f"{why or con.description} (from this grasp, whatever d and z)"
+    return None
+
+
 def start_primitives(problem: Problem, start: GraspState
                      ) -> tuple[dict[str, dict[str, str]], dict[str, str]]:
     """({primitive: {"family", "by", "reason"}} for those blocked at `start`, {the others:
@@ -61,6 +79,10 @@ def start_primitives(problem: Problem, start: GraspState
     for prim in problem.primitives:
         child = plugin_call(f"primitive {prim.name!r} successor()", prim.successor, problem,
                             start)
+        whole = grasp_wide_cut(problem, prim, start)
+        if whole is not None:  # cut from this grasp whatever d and z: the deeper reason
+            blocked[prim.name] = {"family": prim.family, "by": whole[0], "reason": whole[1]}
+            continue
         if child is None:
             blocked[prim.name] = {"family": prim.family, "by": "own rule",
                                   "reason": own_reason(problem, prim, start)}

@@ -12,7 +12,7 @@ from typing import Annotated, Any
 
 from pydantic import Field, PrivateAttr
 
-from vftwin.schemas.base import Label, Point2, Point3, Record, integer, number
+from vftwin.schemas.base import Label, Point2, Record, integer, number
 
 Newtons = number("N", lo=0.0, hi=1e6)
 TiltDeg = number("deg", lo=0.0, hi=180.0)
@@ -55,8 +55,14 @@ class MeasuredFingers(Record):
         return self.left if side == "left" else self.right
 
 
+# A trial whose physics blew up can throw the object tens of metres (measured: 17 m in an
+# atlas trial at a stiff pad setting): that is a measurement too, and the trial a drop.
+FarMetres = number("m", lo=-1e6, hi=1e6)
+
+
 class PoseInHand(Record):
-    position: Annotated[Point3, Field(description="object origin in the hand frame, m")]
+    position: Annotated[list[FarMetres], Field(  # type: ignore[valid-type]
+        min_length=3, max_length=3, description="object origin in the hand frame, m")]
     R: Annotated[list[Annotated[list[RotationEntry], Field(min_length=3, max_length=3)]],
                  Field(min_length=3, max_length=3, description="object-to-hand rotation")]
 
