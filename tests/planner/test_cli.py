@@ -75,9 +75,13 @@ def test_infeasible_task_exit_code(capsys):
                                 "roll_joint_limits"])
     assert rc == 0 and doc["status"] == "solved"
     assert "rotate_cw" in doc["actions"] or "rotate_ccw" in doc["actions"]
-    # and at pad friction 1.0 it cannot roll the 20 x 30 mm box at all
-    rc, doc = run_json(capsys, ["plan", "rectangular_prism_small/1"])
+    # the hand before calibration (pad friction 1.0) cannot roll the 20 x 30 mm box at all;
+    # the calibrated one (1.6) can
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_small/1", "--hand",
+                                "reference-uncalibrated"])
     assert rc == 3 and doc["status"] == "infeasible"
+    rc, doc = run_json(capsys, ["plan", "rectangular_prism_small/1"])
+    assert rc == 0 and doc["status"] == "solved"
 
 
 def test_unknown_model_is_one_line(capsys):
