@@ -1,7 +1,8 @@
 """The pivot in the twin, where the fingers are far from 90 deg (issue 9): the hand must turn
 about the contact normal by the planned angle. It used to take the plan's `distal` (along the
 finger) for the hand's y axis, which turned the hand about an axis 12-17 deg off the contact
-normal by 92-95 deg: this square-prism pivot (fingers at 115 deg) landed 23 deg off target."""
+normal by 92-95 deg: this square-prism pivot (fingers at 115 deg) landed 23 deg off target.
+The sample is drawn with the hand it was measured with (before calibration)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from vftwin.twin.trial import run_trial
 @pytest.mark.slow
 def test_square_prism_pivot_with_tilted_fingers_lands_on_target() -> None:
     obj = Catalog([]).load("square_prism")
-    lat = Lattice(obj, load_hand("reference"), 0.005)
+    lat = Lattice(obj, load_hand("reference-uncalibrated"), 0.005)  # the hand it was measured with
     smps = lat.samples(random.Random(f"0:{obj.name}"), 10, ["pivot"])
     smp = next(s for s in smps if s.feasible and abs(s.state.d_left - 0.09) < 1e-6
                and abs(s.state.d_right - 0.115) < 1e-6)
