@@ -97,21 +97,29 @@ def roll_angles(space: GraspSpace, s: GraspState, ccw: bool, theta: tuple[float,
     delta, vp0, dj = Q0 - P0, P0 - jp, jp - jt
     ang_dj, ndj = math.atan2(dj[1], dj[0]), float(np.hypot(*dj))
     psis = np.linspace(0.0, psi_end, n + 1)
+    # the coupler's position-pivot-to-torque-pivot vector turned by each psi, all at once
+    cs, sn = np.cos(sgn * psis), np.sin(sgn * psis)
+    wx = vp0[0] + cs * delta[0] - sn * delta[1]
+    wy = vp0[1] + sn * delta[0] + cs * delta[1]
+    nw = np.hypot(wx, wy)
+    c = (rho * rho - ndj * ndj - nw * nw) / (2.0 * ndj * nw)
+    if np.any(np.abs(c) > 1.0):
+        return None
+    base = ang_dj - np.arctan2(wy, wx)
+    ac = np.arccos(c)
     tp, tt, prev = [], [], 0.0
-    for psi in psis:
-        w = vp0 + _rot(sgn * psi) @ delta
-        nw = float(np.hypot(*w))
-        c = (rho * rho - ndj * ndj - nw * nw) / (2.0 * ndj * nw)
-        if abs(c) > 1.0:
-            return None
-        base = ang_dj - math.atan2(w[1], w[0])
-        cands = [base + math.acos(c), base - math.acos(c)]
-        dth = min(cands, key=lambda x: abs(math.remainder(x - prev, 2 * math.pi)))
-        dth = prev + math.remainder(dth - prev, 2 * math.pi)
+    off = math.atan2(fw, b)
+    two_pi = 2 * math.pi
+    for i in range(len(psis)):  # the branch nearest the previous one: sequential, on floats
+        c1, c2 = float(base[i] + ac[i]), float(base[i] - ac[i])
+        near1 = abs(math.remainder(c1 - prev, two_pi))
+        dth = c1 if near1 <= abs(math.remainder(c2 - prev, two_pi)) else c2
+        dth = prev + math.remainder(dth - prev, two_pi)
         prev = dth
-        q = dj + _rot(dth) @ w  # the torque pivot, from the torque joint
-        beta = math.atan2(q[1], q[0])
-        off = math.atan2(fw, b)
+        cd, sd = math.cos(dth), math.sin(dth)
+        qx = dj[0] + cd * wx[i] - sd * wy[i]  # the torque pivot, from the torque joint
+        qy = dj[1] + sd * wx[i] + cd * wy[i]
+        beta = math.atan2(qy, qx)
         tp.append(th[pos] + dth)
         tt.append(beta - off if tq == RIGHT else beta + off)
     tl, tr = (tp, tt) if pos == LEFT else (tt, tp)
