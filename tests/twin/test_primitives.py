@@ -94,7 +94,8 @@ def test_rotation_and_pivot_land_on_predicted_faces(planned, task: str, pinned: 
         if s["primitive"] == "pivot":
             assert s["rotation_error_deg"] - before < PIVOT_ADDS_DEG, (task, before, s)
         before = s["rotation_error_deg"]
-    assert seen
+    assert seen, (task, plan["status"], [st["primitive"] for st in plan["steps"]],
+                  [st["primitive"] for st in res["steps"]], res["events"])
     assert not any("no rolling path" in e for e in res["events"]), res["events"]
     if task in EXPECTED_EVENTS:  # the twin reports why the face did not end flat
         assert any(EXPECTED_EVENTS[task] in e for e in res["events"]), res["events"]
