@@ -24,6 +24,11 @@ def rotation_sense(problem: Problem, action: str) -> bool | None:
     return None
 
 
+def is_pivot(problem: Problem, action: str) -> bool:
+    """Whether `action` is a primitive of the pivot family (a plugin's pivot included)."""
+    return any(p.name == action and p.family == "pivot" for p in problem.primitives)
+
+
 def _cache(space: GraspSpace, name: str) -> dict:
     """A per-grasp-space table (it is per object and hand, like the results it holds)."""
     return space.__dict__.setdefault(name, {})
@@ -127,7 +132,7 @@ class PivotEngagement:
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        if action != "pivot":
+        if not is_pivot(problem, action):
             return None
         hand = problem.hand
         for side in SIDES:
@@ -149,7 +154,7 @@ class PivotFingerSkew:
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        if action != "pivot":
+        if not is_pivot(problem, action):
             return None
         a = problem.angles(parent)
         if a is None:
