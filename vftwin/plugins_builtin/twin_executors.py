@@ -177,6 +177,7 @@ def move(ex: Execution, step: PlanStep) -> None:
 # 1 deg: 5/5 and 3/5. An object tilted past its tipping angle topples: the tilt is also kept
 # below it (TIP_LEVER).
 PIVOT_TILT = np.radians(1.0)
+PIVOT_CORRECT_S = 0.5  # s: the final slide of the low pads onto the after-state's grasp
 PIVOT_TILT_MIN = np.radians(0.25)
 TILT_STEP = np.radians(0.25)
 # the centre of mass stays at least this far (m, horizontally) inside the edge the object
@@ -281,6 +282,12 @@ def pivot(ex: Execution, step: PlanStep) -> None:
 
     ex.move_hand(arc, 3.0)
     ex.note(f"pivot: arc lowered {press['dz'] * 1e3:.1f} mm to keep the table")
+    # the arc's end was worked out from where the object stood before the pivot; the object
+    # has since moved (it stood on an edge and was laid back). The pads, still low, slide on to
+    # the grasp the after-state asks for on the object as it lies now (a sensed pose, as the
+    # final orientation above): measured on the paper tasks with a pivot, 28 -> 45 of 48 runs
+    # within 10 points of the prediction (square prism 1: d off by 4.9 mm before)
+    ex.move_hand(ex.hand_pose_for(step.after), PIVOT_CORRECT_S)
     w.run(SETTLE_S)
     w.set_pads("high", "high")
     ex.hold_fingers()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
@@ -46,6 +47,9 @@ class TwinParams:
     arm_kp: float = 0.3
     arm_force: float = 500.0  # N: force limit of the hand's mount constraint (panda, floating)
     air_gap: float = 0.02  # m: object's clearance above the table during in-air primitives
+    # rad: the start hand's distal direction in the world, about the vertical from +x (away
+    # from the robot); the object is placed in front of the hand's fingertips either way
+    hand_heading: float = -math.pi / 2
 
     @classmethod
     def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None,

@@ -71,7 +71,8 @@ def grasp_poses(obj: ObjectModel, start: Snapshot, hand: Hand, params: TwinParam
 
     Hand frame in the world: distal along +x (away from the robot), n_h up, palm line along -y.
     """
-    R_hw = rot_about(np.array([0, 0, 1.0]), -np.pi / 2)
+    up = np.array([0, 0, 1.0])
+    R_hw = rot_about(up, params.hand_heading - np.pi / 2)
     oh = object_in_hand(obj, start, hand, align="left")
     oh = Pose(oh.R, oh.t + np.asarray(params.grasp_offset, dtype=float))
     R_ow = R_hw @ oh.R
@@ -79,7 +80,9 @@ def grasp_poses(obj: ObjectModel, start: Snapshot, hand: Hand, params: TwinParam
     lift = -float((verts @ R_ow.T)[:, 2].min())
     # hand origin so that the palm centre is at HAND_XY
     palm_c = R_hw @ np.array([hand.palm_width / 2, 0.0, 0.0])
-    t_hw_xy = np.array([HAND_XY[0], HAND_XY[1], 0.0]) - palm_c
+    centre = np.array([*TABLE_CENTRE_XY, 0.0])
+    t_hw_xy = centre + rot_about(up, params.hand_heading) @ (
+        np.array([*HAND_XY, 0.0]) - centre) - palm_c
     t_ow = t_hw_xy + R_hw @ oh.t
     t_ow[2] = lift
     t_hw = t_ow - R_hw @ oh.t
