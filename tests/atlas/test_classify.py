@@ -131,3 +131,36 @@ def test_summary_shares_kinds_and_medians():
     assert s["infeasible_success_share"] == 0.5
     assert s["feasible_failures"] == {"drop": 1} and s["infeasible_failures"] == {"drop": 1}
     assert s["median_landing_error"]["d_mm"] == 3.0  # median of 1, 3, 8
+
+
+def test_the_turn_a_rotation_must_show_is_the_one_the_plan_predicts_in_the_hand():
+    """Fingers that swing far carry the object round with them: a 90 deg roll of the large
+    prism from fingers at 127/119 deg to 68/53 deg turns it in the hand by only ~16 deg
+    (the atlas once called such rotations no_roll at 20 deg turned)."""
+    import random
+
+    from tests.twin.handplans import ROOT
+    from vftwin.atlas.classify import predicted_turn_deg
+    from vftwin.atlas.sampling import Lattice
+    from vftwin.model.hand import load_hand
+    from vftwin.model.objects import load_object_file
+
+    obj = load_object_file(ROOT / "objects" / "rectangular_prism_large" / "object.json")
+    lat = Lattice(obj, load_hand("reference"), 0.005)
+    smps = [s for s in lat.samples(random.Random(f"0:{obj.name}"), 10, ["rotate"])
+            if s.feasible]
+    plans = [p for p in map(lat.plan_for, smps) if p is not None]
+    assert plans
+    for p in plans:
+        # flat on the left pad before, on the position pad after: the exterior angle less the
+        # angle between the two pads' directions
+        th0, th1 = p["start"]["finger_angles"], p["steps"][0]["after"]["finger_angles"]
+        pos = "right" if p["steps"][0]["primitive"] == "rotate_ccw" else "left"
+        want = abs(90.0 - abs(math.degrees(th1[pos] - th0["left"])))
+        assert predicted_turn_deg(p) == pytest.approx(want, abs=1.0)
+        assert predicted_turn_deg(p) < 45.0
+    p = plans[0]
+    turned = step(deg=3.0, meas=measured(R=rot_z(0.8 * predicted_turn_deg(p))))
+    assert classify(result(turned), p)["kind"] != "no_roll"
+    barely = step(deg=3.0, meas=measured(R=rot_z(0.1 * predicted_turn_deg(p))))
+    assert classify(result(barely), p)["kind"] == "no_roll"

@@ -7,7 +7,10 @@ Kinds, checked in this order:
   face than the plan's start, before the primitive ran);
 - `slid_out`: a pad lost the object after it moved toward the fingertips by more than
   `SLID_OUT_M` in the hand (it slid out of the pads), `drop` otherwise;
-- `no_roll` (rotations): the object turned by less than `NO_ROLL_FRACTION` of the angle;
+- `no_roll` (rotations): the object turned in the hand by less than `NO_ROLL_FRACTION` of the
+  turn the plan predicts there (between its start and after snapshots, each with its finger
+  angles: the object turns relative to the palm by the exterior angle plus the fingers'
+  swing, which for fingers that swing far is much less than the exterior angle);
 - `joint_limit`: an event says a finger stopped at its joint limit, or a finger ends within
   `LIMIT_TOL_RAD` of the model's joint limit;
 - `off_target`: held, but a face, a finger's d, z or the orientation is off by more than
@@ -55,6 +58,25 @@ def landing_errors(step: dict[str, Any]) -> dict[str, float | None]:
             "deg": float(step["rotation_error_deg"])}
 
 
+def predicted_turn_deg(plan: dict[str, Any]) -> float:
+    """The object's turn in the hand frame (deg) that a one-step plan predicts: its start
+    snapshot against its step's after snapshot, the object flat on the pad the model has it
+    on (vftwin.twin.measure.compare's predicted orientation)."""
+    from vftwin.model.hand import hand_from_spec
+    from vftwin.model.objects import object_from_spec
+    from vftwin.schemas.plan import PlanStep, Snapshot
+    from vftwin.twin.grasp_frames import object_in_hand
+    from vftwin.twin.measure import model_align
+
+    obj = object_from_spec(plan["object_spec"])
+    hand = hand_from_spec(plan["hand_spec"])
+    step = PlanStep.model_validate(plan["steps"][0])
+    start = Snapshot.model_validate(plan["start"])
+    R0 = object_in_hand(obj, start, hand).R
+    R1 = object_in_hand(obj, step.after, hand, align=model_align(step)).R
+    return _angle_deg(R0, R1)
+
+
 def _at_limit(measured: dict[str, Any], hand_spec: dict[str, Any]) -> bool:
     th = {s: measured["fingers"][s].get("theta") for s in ("left", "right")}
     return ((th["left"] is not None
@@ -96,7 +118,8 @@ def classify(result: dict[str, Any], plan: dict[str, Any], tol: Tolerances | Non
     out["errors"] = errs
     rot = pstep.get("rotation")
     if rot and abs(float(rot.get("angle", 0.0))) > 0:
-        want = abs(float(np.degrees(float(rot["angle"]))))
+        want = (predicted_turn_deg(plan) if "object_spec" in plan  # hand-made: the angle
+                else abs(float(np.degrees(float(rot["angle"])))))
         if out["turned_deg"] < NO_ROLL_FRACTION * want:
             return {**out, "kind": "no_roll", "why": f"turned {out['turned_deg']:.1f} of "
                     f"{want:.1f} deg"}
