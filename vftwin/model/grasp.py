@@ -182,6 +182,7 @@ class GraspSpace:
         self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
         self._tables: dict[str, dict] = {"contact": {}, "rotation": {}, "pivoted": {}}
         self._roll_shift: dict[tuple[int, bool], tuple[float, float] | None] = {}
+        self._roll_pivots: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray]] = {}
         self._disk_contact: dict[tuple, tuple] = {}
         self._disk_pivoted: dict[tuple, tuple | None] = {}
         self._memos()
@@ -240,6 +241,7 @@ class GraspSpace:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self.__dict__.setdefault("_roll_shift", {})  # a cache written before it existed
+        self.__dict__.setdefault("_roll_pivots", {})
         self._memos()
 
     # -- grasps ---------------------------------------------------------------------------
@@ -476,15 +478,22 @@ class GraspSpace:
         the position pad's face toward the new face and the opposite end of the torque pad's
         face. cw: the left face's proximal corner and the right face's distal corner; ccw: the
         right face's proximal corner and the left face's distal corner. Returns (left, right)."""
+        k = (gid, ccw)
+        got = self._roll_pivots.get(k)
+        if got is not None:
+            return got
         g = self.grasps[gid]
 
         def corner(side: str, distal_end: bool) -> np.ndarray:
             v = self.obj.faces[g.face(side)].vertices
             s = v @ g.distal
             pick = s >= s.max() - 1e-9 if distal_end else s <= s.min() + 1e-9
-            return v[pick].mean(axis=0)
+            c = v[pick].mean(axis=0)
+            c.flags.writeable = False  # shared by every caller
+            return c
 
-        return corner(LEFT, ccw), corner(RIGHT, not ccw)
+        got = self._roll_pivots[k] = (corner(LEFT, ccw), corner(RIGHT, not ccw))
+        return got
 
     def roll_shift(self, gid: int, ccw: bool) -> tuple[float, float] | None:
         """(d_left, d_right) shift of a rotation by rolling without slip (docs/model.md).

@@ -23,6 +23,8 @@ import numpy as np
 from vftwin.model.grasp import LEFT, RIGHT, GraspSpace, GraspState
 from vftwin.model.kinematics import FIXED_LEFT, finger_angles
 
+TWO_PI = 2.0 * math.pi
+
 
 def _e(t: float) -> np.ndarray:
     return np.array([math.cos(t), math.sin(t)])
@@ -107,20 +109,42 @@ def roll_angles(space: GraspSpace, s: GraspState, ccw: bool, theta: tuple[float,
         return None
     base = ang_dj - np.arctan2(wy, wx)
     ac = np.arccos(c)
-    tp, tt, prev = [], [], 0.0
+    dth = _branch(base + ac, base - ac)
+    cd, sd = np.cos(dth), np.sin(dth)
+    qx = dj[0] + cd * wx - sd * wy  # the torque pivot, from the torque joint
+    qy = dj[1] + sd * wx + cd * wy
+    beta = np.arctan2(qy, qx)
     off = math.atan2(fw, b)
-    two_pi = 2 * math.pi
-    for i in range(len(psis)):  # the branch nearest the previous one: sequential, on floats
-        c1, c2 = float(base[i] + ac[i]), float(base[i] - ac[i])
-        near1 = abs(math.remainder(c1 - prev, two_pi))
-        dth = c1 if near1 <= abs(math.remainder(c2 - prev, two_pi)) else c2
-        dth = prev + math.remainder(dth - prev, two_pi)
-        prev = dth
-        cd, sd = math.cos(dth), math.sin(dth)
-        qx = dj[0] + cd * wx[i] - sd * wy[i]  # the torque pivot, from the torque joint
-        qy = dj[1] + sd * wx[i] + cd * wy[i]
-        beta = math.atan2(qy, qx)
-        tp.append(th[pos] + dth)
-        tt.append(beta - off if tq == RIGHT else beta + off)
+    tp = th[pos] + dth
+    tt = beta - off if tq == RIGHT else beta + off
     tl, tr = (tp, tt) if pos == LEFT else (tt, tp)
-    return RollAngles(psis, np.array(tl), np.array(tr))
+    return RollAngles(psis, np.asarray(tl, dtype=float), np.asarray(tr, dtype=float))
+
+
+def _wrap(x: np.ndarray) -> np.ndarray:
+    """x - 2 pi round(x / 2 pi): math.remainder(x, 2 pi), elementwise."""
+    return x - TWO_PI * np.round(x / TWO_PI)
+
+
+def _branch(c1: np.ndarray, c2: np.ndarray) -> np.ndarray:
+    """The position finger's turn along the roll: at every sample the one of the linkage's
+    two solutions nearest the previous sample's (the first: nearest 0; c1 on a tie),
+    unwrapped. Vectorised for the usual case, a path that keeps to one branch; a path that
+    switches is followed sample by sample."""
+    first_c1 = abs(math.remainder(float(c1[0]), TWO_PI)) <= abs(
+        math.remainder(float(c2[0]), TWO_PI))
+    a, other = (c1, c2) if first_c1 else (c2, c1)
+    u = np.empty_like(a)
+    u[0] = _wrap(a[:1])[0]
+    u[1:] = u[0] + np.cumsum(_wrap(np.diff(a)))
+    near_a = np.abs(_wrap(a[1:] - u[:-1]))
+    near_o = np.abs(_wrap(other[1:] - u[:-1]))
+    if np.all(near_a <= near_o) if first_c1 else np.all(near_a < near_o):
+        return u
+    out, prev = np.empty_like(c1), 0.0
+    for i in range(len(c1)):
+        x1, x2 = float(c1[i]), float(c2[i])
+        pick = x1 if abs(math.remainder(x1 - prev, TWO_PI)) <= abs(
+            math.remainder(x2 - prev, TWO_PI)) else x2
+        prev = out[i] = prev + math.remainder(pick - prev, TWO_PI)
+    return out

@@ -16,17 +16,26 @@ from vftwin.planner.problem import Problem
 EPS = 1e-9
 
 
+def _kinds(problem: Problem) -> tuple[dict[str, bool], frozenset[str]]:
+    """(rotation name -> ccw for the built-in kind, pivot-family names) of the problem's
+    primitives, worked out once per problem (every successor asks)."""
+    got = problem.__dict__.get("_physics_kinds")
+    if got is None:
+        rot = {p.name: bool(p.ccw) for p in problem.primitives
+               if p.family == "rotate" and hasattr(p, "ccw")}
+        piv = frozenset(p.name for p in problem.primitives if p.family == "pivot")
+        got = problem.__dict__["_physics_kinds"] = (rot, piv)
+    return got
+
+
 def rotation_sense(problem: Problem, action: str) -> bool | None:
     """ccw (True/False) when `action` is a rotation of the built-in kind, else None."""
-    for p in problem.primitives:
-        if p.name == action and p.family == "rotate" and hasattr(p, "ccw"):
-            return bool(p.ccw)
-    return None
+    return _kinds(problem)[0].get(action)
 
 
 def is_pivot(problem: Problem, action: str) -> bool:
     """Whether `action` is a primitive of the pivot family (a plugin's pivot included)."""
-    return any(p.name == action and p.family == "pivot" for p in problem.primitives)
+    return action in _kinds(problem)[1]
 
 
 def _cache(space: GraspSpace, name: str) -> dict:
