@@ -4,39 +4,43 @@ pinned as a strict xfail with the measured reason.
 
 Nominal outcomes are chaotic: a 10 µm change of the start grasp flips some tasks
 (`python tools/twin_robustness.py` runs every paper task nominally and with five 10 µm grasp
-offsets). The tasks pinned here passed in all 6 variants and the xfails failed in all 6;
-hexagonal_prism_tall/1 (4 of 6 pass, the nominal drops at the pivot), square_prism/3 (4 of 6)
-and hexagonal_prism_short/3 (4 of 6) are left out: their outcome is not a property of the plan.
-These outcomes were measured with the hand before calibration, and are pinned with its twin
-parameters (reference-uncalibrated.json; docs/calibration.md).
+offsets). The tasks pinned here passed in all 6 variants and the xfails failed in all 6, with
+the calibrated hand (vftwin/data/hands/reference.json) and the plans of the paper's model
+(`--model reference`, tests/twin/conftest.py). Left out, their outcome not a property of the
+plan: hexagonal_prism_tall/3, /4 and /5 (4 of 6 pass), hexagonal_prism_short/3 (0 of 6 pass,
+1 of 6 held), hexagonal_prism_short/4 (1 of 6), rectangular_prism_curved/1 (1 of 6).
 """
 
 from __future__ import annotations
 
 import pytest
 
-from tests.twin.handplans import uncalibrated_params
 from vftwin.twin.trial import run_trial
 
-CONE = ("rotation cannot start at mu = 1: the pivot line makes atan(l/w) > 45 deg with the "
-        "pad normal, the object slides along the left pad instead of rolling (test_rolling)")
-PIVOT_TIPS = ("the pivot keeps the object since issue 9 (it slid out of the low pads before) but "
-              "lands 14 mm off in d: the left overlap ends at 0.59 of the predicted 1.0")
+ROUNDED_ROLL = ("the rounded-edge prism's ccw rotation lands ~15 deg short of flat with both "
+                "contacts ~15 mm nearer the palm than the model's rolling landing; the pivot "
+                "after it loses the object")
+FIRST_SLIDE = ("each finger's first slide falls ~4-5 mm short of the commanded 5 mm (the rest "
+               "are within 1 mm), so both contacts end one step short: 87 / 85 % of the "
+               "predicted 100 %")
 TASKS = [
-    "square_prism/1",  # slides, rotate_ccw, slides, pivot
+    "square_prism/1",  # moves, slides, rotate_ccw, slides, pivot
     "square_prism/2",  # move_down, slides, rotate_ccw, slides
+    "square_prism/3",  # rotate_ccw, slides, pivot
     "square_prism/4",  # move_up, slides, pivot
-    "hexagonal_prism_tall/3",  # rotate_cw, slides, pivot
-    "hexagonal_prism_tall/5",  # rotate_cw, slides, pivot
+    "hexagonal_prism_tall/1",  # slides, rotate_cw, slides, pivot
+    "hexagonal_prism_tall/2",  # move_down, rotate_ccw
     "hexagonal_prism_short/1",  # slides, rotate_cw
     "hexagonal_prism_short/2",  # rotate_cw
     "rectangular_prism_curved/2",  # move_down, rotate_cw
     "rectangular_prism_curved/4",  # move_up, slides, pivot
+    "rectangular_prism_small/1",  # rotate_cw (rolls at the calibrated mu 1.6)
     "rectangular_prism_small/4",  # slides
-    pytest.param("rectangular_prism_small/1", marks=pytest.mark.xfail(strict=True, reason=CONE)),
-    pytest.param("rectangular_prism_large/1", marks=pytest.mark.xfail(strict=True, reason=CONE)),
-    pytest.param("rectangular_prism_curved/1",
-                 marks=pytest.mark.xfail(strict=True, reason=PIVOT_TIPS)),
+    "rectangular_prism_large/1",  # rotate_cw, slides
+    pytest.param("rectangular_prism_curved/3",
+                 marks=pytest.mark.xfail(strict=True, reason=ROUNDED_ROLL)),
+    pytest.param("rectangular_prism_large/4",
+                 marks=pytest.mark.xfail(strict=True, reason=FIRST_SLIDE)),
 ]
 
 
@@ -46,7 +50,7 @@ def test_task_end_to_end(planned, task: str) -> None:
     plan = planned(task)
     if plan["status"] != "solved":
         pytest.skip(f"planner: {plan['status']}")
-    res = run_trial(plan, arm="panda", params=uncalibrated_params())
+    res = run_trial(plan, arm="panda")
     assert not res["dropped"], res["drop_reason"]
     pred = res["final"]["predicted_overlap"]
     for side in ("left", "right"):

@@ -53,35 +53,32 @@ def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: in
 # Rotations and pivots from the planner's plans, on the Panda: the steps land on the predicted
 # faces and the object's orientation in the hand is within 3 degrees of the model's (the object
 # flat on the pad the model has it on). Where the measured error is above 3 degrees it is
-# pinned here, at the worst of 6 runs (nominal and five 10 um grasp offsets,
-# tools/twin_robustness.py's variants); the comments give nominal and range. Measured with the
-# hand before calibration and run with its twin parameters (uncalibrated_params). The rubber pads
-# (800 N/m) let the object sink up to ~3 mm into them, most on the torque pad, which touches
-# the object's corner (as the model's closed chain says).
-# * curved/2: the plan ends the roll at theta_L = 2.326 rad, 2.5 deg inside the left finger's
-#   limit (2.370); the sunk, rounded-edged prism needs more travel, the finger stops at its
-#   limit and the face stays 1.6-10.9 deg off flat on the pad.
-# * curved/4: the pivot itself changes the error by under 1 deg (checked below for every
-#   pivot); the error is the in-hand turn the mesh prism accumulates over the 15 moves and
-#   slides before it (0.5-9.7 deg).
+# pinned here, above the worst of 6 runs (nominal and five 10 um grasp offsets,
+# tools/twin_robustness.py's variants), with the calibrated hand (the default twin parameters).
+# The rubber pads (800 N/m) let the object sink up to ~3 mm into them, most on the torque pad,
+# which touches the object's corner (as the model's closed chain says).
+# * curved/2: the plan ends the roll 2.5 deg inside the left finger's limit; the sunk,
+#   rounded-edged prism needs more travel and the face stays up to ~10 deg off flat.
 LANDING = [
-    ("hexagonal_prism_short/2", {}),  # rotate_cw onto the hexagon's end faces: 2.2 (2.1-3.2)
-    ("hexagonal_prism_tall/2", {"rotate_ccw": 5.0}),  # after three move_down: 2.7 (1.7-4.7)
-    ("hexagonal_prism_tall/3", {"rotate_cw": 5.5}),  # 5.0 (4.0-5.1); the pivot 1.5 (1.0-2.1)
-    ("square_prism/1", {"rotate_ccw": 4.5}),  # 3.8 (3.7-4.0); slides, pivot 1.1 (1.1-2.3)
-    ("square_prism/4", {}),  # moves, slides, pivot: 0.5 (0.5-0.9)
-    ("rectangular_prism_curved/2", {"rotate_cw": 14.0}),  # 13.5 (4.3-13.5), see above
-    ("rectangular_prism_curved/4", {"pivot": 10.0}),  # 9.6 (1.0-9.6), before the pivot 9.7
+    ("hexagonal_prism_short/2", {"rotate_cw": 5.0}),  # rotate_cw onto the end faces: worst 4.2
+    ("hexagonal_prism_tall/1", {"rotate_cw": 5.0}),  # slides, rotate_cw 4.1, slides, pivot 2.5
+    ("hexagonal_prism_tall/2", {"rotate_ccw": 6.0}),  # after three move_down: worst 5.0
+    ("square_prism/1", {"rotate_ccw": 5.0, "pivot": 5.0}),  # 4.2; slides, pivot 4.0
+    ("square_prism/4", {}),  # moves, slides, pivot: worst 0.9
+    ("rectangular_prism_curved/2", {"rotate_cw": 12.0}),  # worst 10.1, see above
+    ("rectangular_prism_curved/4", {}),  # moves and slides, pivot: worst 2.5
 ]
-PIVOT_ADDS_DEG = 1.5  # worst measured: +0.9 (square_prism/1, 1.4 -> 2.3)
-EXPECTED_EVENTS = {"rectangular_prism_curved/2": "stopped at its joint limit"}
+# worst measured: +2.9 (square_prism/3), +2.7 (square_prism/1): the pivot's final slide onto
+# the after-state's grasp (docs/pivot_twin.md) turns the object a little on the table
+PIVOT_ADDS_DEG = 3.5
+EXPECTED_EVENTS: dict[str, str] = {}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("task,pinned", LANDING)
 def test_rotation_and_pivot_land_on_predicted_faces(planned, task: str, pinned: dict) -> None:
     plan = planned(task)
-    res = run_trial(plan, arm="panda", params=uncalibrated_params())
+    res = run_trial(plan, arm="panda")
     assert not res["dropped"], res["drop_reason"]
     seen = 0
     before = res["start"]["rotation_error_deg"]
