@@ -64,3 +64,24 @@ def test_simulate_checks_the_plan_once_and_steps_reach_executors_as_records(
     assert given[0].arm.motion == "translate" and given[0].arm.distance == 0.005
     res = json.loads(out)
     assert res["executed_steps"] == 1 and res["steps"][0]["primitive"] == "move_up"
+
+
+# one default-noise trial of hexagonal_prism_tall/3 (campaign seed 0, trial 1): the left finger
+# stopped at its noisy planned angle 0.6 mm short of the 0.4 % smaller object, and the right pad
+# wedged the object against the table (5.9 N) instead of squeezing it against the left pad
+WEDGED_SEED = 453083167
+WEDGED = {"pad_mu_high": 1.7032850066532461, "pad_mu_low": 0.0480773371700262,
+          "object_mu": 1.203474684403292, "mass_scale": 0.9233548924762446,
+          "size_scale": 0.9958972095305783,
+          "grasp_offset": [0.000541617996498633, -0.002154899081339757, 0.0019323607166153482],
+          "finger_noise": 0.005, "arm_noise": 0.0005}
+
+
+@pytest.mark.slow
+def test_the_start_grasp_closes_the_position_finger_onto_an_object_it_stopped_short_of(planned):
+    plan = dict(planned("hexagonal_prism_tall/3"))
+    plan["steps"] = plan["steps"][:1]
+    res = run_trial(plan, seed=WEDGED_SEED, params=WEDGED)
+    assert res["drop_step"] != -1, res["drop_reason"]
+    forces = {s: f["normal_force"] for s, f in res["start"]["measured"]["fingers"].items()}
+    assert min(forces.values()) > 0.5, forces

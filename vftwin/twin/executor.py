@@ -57,6 +57,9 @@ from vftwin.twin.world import FingerCommand, World
 __all__ = ["Execution", "FingerCommand", "Pose", "SIDES", "execute_step", "smooth"]
 
 GRASP_OPEN = 0.3  # rad: how far each finger is opened for the approach
+TOUCH_N = 0.2  # N: a pad bearing less than this on the object does not hold it
+CLOSE_ON_MAX = 0.1  # rad: how far a position finger closes on past its planned angle
+CLOSE_ON_PRESS = 0.005  # rad past touching: the pad sinks ~0.5 mm, as under the grip
 APPROACH_HEIGHT = 0.03  # m above the grasp pose
 SETTLE_S = 0.3
 FINGER_SPEED = 0.4  # rad/s: mean speed of a position-controlled finger during a primitive
@@ -299,8 +302,26 @@ def establish_grasp(ex: Execution, start: Snapshot, grasp: Pose) -> None:
     ex.drive_fingers({"left": th["left"], "right": th["right"]},
                      {"left": "position", "right": "torque"}, 0.8, speed=0.5)
     w.run(0.2)
+    _close_onto(ex, "left", start.state.left_face)
     ex.on_table = True
     ex.planned_angles = _angles(start)
+
+
+def _close_onto(ex: Execution, side: str, face: str) -> None:
+    """A position finger that stopped at its planned angle short of the object (the start
+    grasp is off by a millimetre: the other pad then wedges the object against the table
+    instead of squeezing it against this one) closes on until its pad touches, as a tactile
+    close would. Nothing changes when the pad already bears on the object."""
+    w = ex.world
+    if sum(f for _, _, f in w.contacts(side)) >= TOUCH_N:
+        return
+    now = w.finger_angle(side)
+    closing = -1.0 if side == "left" else 1.0
+    far = now + closing * CLOSE_ON_MAX
+    lo, hi = (far, now) if side == "left" else (now, far)
+    th = touching_angle(ex, side, face, lo, hi) + closing * CLOSE_ON_PRESS
+    w.command_finger(side, FingerCommand("position", th))
+    w.run(0.3)
 
 
 def touching_angle(ex: Execution, side: str, face: str, lo: float, hi: float) -> float:
