@@ -17,7 +17,8 @@ from vftwin.errors import InputError
 from vftwin.schemas.plan import PlanStep, StepCommand, Translate
 from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, FingerCommand, smooth
 from vftwin.twin.grasp_frames import SIDES, Pose, pad_normal, rot_about, rotation_axis
-from vftwin.twin.rolling import cross_section, roll_path
+from vftwin.twin.rolling import contact_height, cross_section, roll_path
+from vftwin.twin.shapes import object_shape
 
 
 def _turns_ccw(step: StepCommand) -> bool:
@@ -83,9 +84,11 @@ def rotate(ex: Execution, step: PlanStep) -> None:
     new_face = str(getattr(step.after.state, f"{pos}_face"))
     w.set_pads("high", "high")
     oh = w.object_in_hand()
-    verts = (w.obj.vertices - w.obj.centroid) * w.params.size_scale
+    # the solid the twin simulates (the curved prism's rounded edges, not the planner's box)
+    verts = object_shape(w.obj, w.params.size_scale).true_vertices
     theta = {s: w.finger_angle(s) for s in SIDES}
-    path = roll_path(w.hand, cross_section(verts, oh), theta, ccw,
+    section = cross_section(verts, oh, contact_height(verts, oh, w.hand.pad_height))
+    path = roll_path(w.hand, section, theta, ccw,
                      oh.R @ w.obj.faces[new_face].normal, overshoot=ROLL_OVERSHOOT)
     if path is None:
         ex.note(f"step {step.index}: no rolling path, driving to plan angles")

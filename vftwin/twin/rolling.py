@@ -31,6 +31,8 @@ from vftwin.model.hand import Hand
 from vftwin.twin.grasp_frames import Pose, finger_dir, joint_origin, pad_normal
 
 FACE_ANGLE = math.radians(25.0)  # an outline edge this close to a pad's direction is a face
+# outline edges shorter than this fraction of the face they follow belong to a rounded corner
+ROUND_EDGE_FRACTION = 0.3
 
 
 def _rot2(a: float) -> np.ndarray:
@@ -56,6 +58,20 @@ def cross_section(obj_vertices: np.ndarray, obj_in_hand: Pose, height: float = 0
     arr = np.array(pts)
     hull = ConvexHull(arr)
     return arr[hull.vertices]
+
+
+def contact_height(obj_vertices: np.ndarray, obj_in_hand: Pose, pad_height: float) -> float:
+    """The height along the hand normal at which to slice the object for its outline: the
+    middle of the span the pads (centred on the hand plane, `pad_height` tall) and the object
+    share. Near an end of the object (a grasp at z = H/2 has half the pad past the end) the
+    hand plane misses the object or grazes its end face, and the slice there is a sliver
+    (measured: 3-point outlines a few mm across, whose corners are no corners of the
+    object's section)."""
+    z = obj_in_hand.apply(obj_vertices)[:, 2]
+    lo, hi = max(float(z.min()), -pad_height / 2), min(float(z.max()), pad_height / 2)
+    if lo >= hi:  # no overlap: the object's own middle
+        return 0.5 * float(z.min() + z.max())
+    return 0.5 * (lo + hi)
 
 
 def _pad_coords(side: str, theta: float, hand: Hand, pts: np.ndarray
@@ -96,13 +112,12 @@ def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: boo
     pt = _pivot(hand, section, tq, theta[tq], distal_end=True)
     if pp is None or pt is None:
         return None
-    p_pos, a, g_pos = pp
-    p_tq, _, g_tq = pt
+    a = pp.along
     # where the torque pad meets its pivot once it has closed on it
     j_t = joint_origin(tq, hand)[:2]
-    rel = p_tq - j_t
+    rel = pt.centre - j_t
     r = float(np.hypot(*rel))
-    fw_t = hand.finger_width + g_tq
+    fw_t = hand.finger_width + pt.gap + pt.radius
     if r <= fw_t:
         return None
     b = math.sqrt(r * r - fw_t * fw_t)
@@ -113,17 +128,25 @@ def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: boo
         return np.column_stack([pad_normal("left", th)[:2], finger_dir(th)[:2]])
 
     F0 = frame(pos, theta[pos])
-    delta = F0.T @ (p_tq - p_pos)
+    delta = F0.T @ (pt.centre - pp.centre)
     normal_angle = math.degrees(math.atan2(abs(delta[1]), abs(delta[0])))
     j_pos, j_tq = joint_origin(pos, hand)[:2], joint_origin(tq, hand)[:2]
-    fw_pos, fw_tq = hand.finger_width + g_pos, hand.finger_width + g_tq
+    fw_pos = hand.finger_width + pp.gap + pp.radius
+    # a rounded corner rolls: its centre moves r * phi along the pad (phi: the object's
+    # ccw turn relative to that pad), by (z x n) . e = +1 on the left pad, -1 on the right
+    roll_p = pp.radius * (1.0 if pos == "left" else -1.0)
+    roll_t = pt.radius * (1.0 if tq == "left" else -1.0)
+    th_p0, th_t0 = theta[pos], theta[tq]
 
     def resid(x: np.ndarray, psi: float) -> np.ndarray:
         tp, tt = float(x[0]), float(x[1])
-        P = j_pos + a * finger_dir(tp)[:2] + fw_pos * pad_normal(pos, tp)[:2]
+        P = (j_pos + (a + roll_p * sgn * psi) * finger_dir(tp)[:2]
+             + fw_pos * pad_normal(pos, tp)[:2])
         Q = P + frame(pos, tp) @ (_rot2(sgn * psi) @ delta)
         rel = Q - j_tq
-        return np.array([rel @ pad_normal(tq, tt)[:2] - fw_tq, rel @ finger_dir(tt)[:2] - b])
+        phi_t = (tp - th_p0) + sgn * psi - (tt - th_t0)
+        return np.array([rel @ pad_normal(tq, tt)[:2] - fw_t,
+                         rel @ finger_dir(tt)[:2] - b - roll_t * phi_t])
 
     # rotation (relative to the position finger) that turns new_normal onto -pad normal
     m = F0.T @ np.asarray(new_normal, dtype=float)[:2]
@@ -142,23 +165,75 @@ def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: boo
     return RollPath(pos, tq, alpha, psis, traced[0], traced[1], a, b, normal_angle)
 
 
+@dataclass(frozen=True)
+class Pivot:
+    """Where a pad bears on the object's outline at the start of a roll."""
+
+    centre: np.ndarray  # 2-D: the corner, or the centre of its rounding
+    along: float  # m: the centre's coordinate along the finger
+    gap: float  # m (<= 0): how far the corner has sunk into the pad
+    radius: float  # m: the corner's rounding (0: a sharp corner)
+
+
+def _corner_radius(section: np.ndarray, o: int, m: int, face_len: float
+                   ) -> tuple[float, np.ndarray]:
+    """The rounding at the end `m` of the face edge o -> m of a convex outline: the short
+    edges past `m` (shorter than ROUND_EDGE_FRACTION of the face) are an arc, which meets the
+    next long edge (the neighbouring face). Returns (radius, unit inward normal of the face);
+    radius 0 for a sharp corner. From the tangent point T = section[m], the faces' lines meet
+    at the virtual corner V, and a rounding of radius r with exterior angle beta has
+    |V - T| = r tan(beta / 2)."""
+    n = len(section)
+    step = 1 if m == (o + 1) % n else -1
+    u = m
+    for _ in range(n - 2):
+        nxt = (u + step) % n
+        if float(np.hypot(*(section[nxt] - section[u]))) >= ROUND_EDGE_FRACTION * face_len:
+            break
+        u = nxt
+    a_dir = section[m] - section[o]
+    a_dir = a_dir / np.hypot(*a_dir)
+    inward = np.array([-a_dir[1], a_dir[0]])
+    if inward @ (section.mean(axis=0) - section[m]) < 0:
+        inward = -inward
+    if u == m:
+        return 0.0, inward
+    b_dir = section[(u + step) % n] - section[u]
+    b_dir = b_dir / np.hypot(*b_dir)
+    beta = math.atan2(abs(a_dir[0] * b_dir[1] - a_dir[1] * b_dir[0]), float(a_dir @ b_dir))
+    # V = T + s a_dir = U + t b_dir (U = section[u])
+    A = np.column_stack([a_dir, -b_dir])
+    try:
+        s_t = np.linalg.solve(A, section[u] - section[m])
+    except np.linalg.LinAlgError:
+        return 0.0, inward
+    if beta < 1e-6 or s_t[0] <= 0:
+        return 0.0, inward
+    return float(s_t[0] / math.tan(beta / 2)), inward
+
+
 def _pivot(hand: Hand, section: np.ndarray, side: str, theta: float, distal_end: bool
-           ) -> tuple[np.ndarray, float, float] | None:
-    """The corner a pad pivots on: (point, its coordinate along the pad, its gap below the
-    pad, <= 0), or None when no outline edge lies along the pad.
+           ) -> Pivot | None:
+    """The corner a pad pivots on, or None when no outline edge lies along the pad.
 
     The face each pad bears on is the outline edge nearly parallel to the pad (within
-    FACE_ANGLE) with the smallest mean height above it; the pivot is its proximal end on the
+    FACE_ANGLE) with the smallest mean height above it, among the edges not shorter than
+    ROUND_EDGE_FRACTION of the longest (on a face tilted by a degree or two, the first piece of
+    the rounding past its low end lies lower than the face); the pivot is its proximal end on the
     position pad and its distal end on the torque pad (cw: left proximal + right distal
     corner; ccw: mirrored). A gap under the pivot (a pad touching the face's other end, as the
-    plan's non-parallel finger angles give) closes as the torque finger follows."""
+    plan's non-parallel finger angles give) closes as the torque finger follows. A rounded
+    corner (the curved prism's) is described by its centre and radius: it rolls on the pad."""
     along, height = _pad_coords(side, theta, hand, section)
     n = len(section)
+    lengths = np.hypot(*(np.roll(section, -1, axis=0) - section).T)
     best = None
     for i in range(n):
         k = (i + 1) % n
         da, dh = along[k] - along[i], height[k] - height[i]
         if abs(math.atan2(dh, da)) > FACE_ANGLE and abs(math.atan2(-dh, -da)) > FACE_ANGLE:
+            continue
+        if lengths[i] < ROUND_EDGE_FRACTION * lengths.max():  # a piece of a rounded corner
             continue
         mean_h = 0.5 * (height[i] + height[k])
         if best is None or mean_h < best[0]:
@@ -167,7 +242,11 @@ def _pivot(hand: Hand, section: np.ndarray, side: str, theta: float, distal_end:
         return None
     i, k = best[1], best[2]
     m = (i if along[i] > along[k] else k) if distal_end else (i if along[i] < along[k] else k)
-    return section[m], float(along[m]), min(float(height[m]), 0.0)
+    o = k if m == i else i
+    radius, inward = _corner_radius(section, o, m, float(np.hypot(*(section[k] - section[i]))))
+    centre = section[m] + radius * inward
+    c_along, _ = _pad_coords(side, theta, hand, centre[None, :])
+    return Pivot(centre, float(c_along[0]), min(float(height[m]), 0.0), radius)
 
 
 def _trace(resid: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, psis: np.ndarray
