@@ -59,17 +59,25 @@ FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
 CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
 
 
-def _flat_on(ex: Execution, side: str, face: str) -> bool:
-    """Is `face` of the object lying flat on `side`'s pad (tactile check: the pad touches it
-    and its normal is antiparallel to the pad's within FLAT_TOL_DEG)?"""
+def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
+    """How much further (deg, in the hand plane, in the rotation's sense) `face` has to turn
+    to lie flat on `side`'s pad: < 0 once it has turned past flat. In the plane, not in 3-D:
+    the roll turns the object about the hand normal only, and an object tilted a degree or
+    two about the finger (a grasp near its end) never comes within FLAT_TOL_DEG in 3-D
+    (measured: the small prism's face 4 passed 2.3 deg from flat and was rolled 21 deg on)."""
     w = ex
-    cts = w.contacts(side)
-    if not cts:
+    n = w.object_in_hand().R @ w.obj.faces[face].normal
+    p = -pad_normal(side, w.finger_angle(side))
+    turn = float(np.arctan2(n[0] * p[1] - n[1] * p[0], n[0] * p[0] + n[1] * p[1]))
+    return float(np.degrees(turn if ccw else -turn))
+
+
+def _flat_on(ex: Execution, side: str, face: str, ccw: bool) -> bool:
+    """Has `face` come down flat on `side`'s pad (tactile check: the pad touches the object
+    and the face lies within FLAT_TOL_DEG of flat in the hand plane, or has turned past it)?"""
+    if not ex.contacts(side):
         return False
-    oh = w.object_in_hand()
-    n = oh.R @ w.obj.faces[face].normal
-    p = pad_normal(side, w.finger_angle(side))
-    return bool(float(n @ -p) >= np.cos(np.radians(FLAT_TOL_DEG)))
+    return _to_flat_deg(ex, side, face, ccw) <= FLAT_TOL_DEG
 
 
 def rotate(ex: Execution, step: PlanStep) -> None:
@@ -108,7 +116,7 @@ def rotate(ex: Execution, step: PlanStep) -> None:
 
     def update(s: float) -> None:
         if not state["done"]:
-            if w.ticks % CHECK_EVERY == 0 and s > 0.5 and _flat_on(ex, pos, new_face):
+            if w.ticks % CHECK_EVERY == 0 and s > 0.5 and _flat_on(ex, pos, new_face, ccw):
                 state["done"] = True
             else:
                 state["psi"] = smooth(s) * path.psi_end
@@ -117,27 +125,20 @@ def rotate(ex: Execution, step: PlanStep) -> None:
     w.run(duration, update)
     psi_max = path.psi_end + ROLL_OVERSHOOT
     while not state["done"] and state["psi"] < psi_max - 1e-9:
-        if _flat_on(ex, pos, new_face):
+        if _flat_on(ex, pos, new_face, ccw):
             break
         state["psi"] = min(psi_max, state["psi"] + rate * CHECK_EVERY * w.params.dt * 0.5)
         command(state["psi"])
         w.step(CHECK_EVERY)
     w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
     w.run(SETTLE_S)
-    if not _flat_on(ex, pos, new_face):
+    if not _flat_on(ex, pos, new_face, ccw):
         th = w.finger_angle(pos)
         why = (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
                if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out")
         ex.note(f"step {step.index}: {step.primitive} ended with face "
-                         f"{new_face} {_off_flat_deg(ex, pos, new_face):.1f} deg off flat on "
-                         f"the {pos} pad: {why}")
-
-
-def _off_flat_deg(ex: Execution, side: str, face: str) -> float:
-    w = ex
-    n = w.object_in_hand().R @ w.obj.faces[face].normal
-    p = pad_normal(side, w.finger_angle(side))
-    return float(np.degrees(np.arccos(np.clip(float(n @ -p), -1.0, 1.0))))
+                f"{new_face} {_to_flat_deg(ex, pos, new_face, ccw):.1f} deg short of flat on "
+                f"the {pos} pad: {why}")
 
 
 def move(ex: Execution, step: PlanStep) -> None:
