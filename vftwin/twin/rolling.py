@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial import ConvexHull
@@ -94,9 +94,21 @@ class RollPath:
     lever_position: float  # m: pivot distance along the position finger
     lever_torque: float  # m: pivot distance along the torque finger
     cone_angle_deg: float  # angle between the pivot line and the position pad normal at start
+    radius_position: float = 0.0  # m: rounding of the position pad's corner (0: sharp)
+    radius_torque: float = 0.0
+    # (position finger angle, psi) -> (R, t): where the linkage puts the object, x -> R x + t
+    # from its outline at the start (hand plane)
+    motion: Callable[[float, float], tuple[np.ndarray, np.ndarray]] | None = field(
+        default=None, repr=False, compare=False)
 
     def theta_at(self, psi: float) -> float:
         return float(np.interp(psi, self.psi, self.theta_position))
+
+    def placement(self, psi: float) -> tuple[np.ndarray, np.ndarray]:
+        """The object's planar motion from the start to `psi` along the path: (R, t) with
+        x_then = R @ x_start + t (hand plane, m)."""
+        assert self.motion is not None
+        return self.motion(self.theta_at(psi), psi)
 
 
 def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: bool,
@@ -138,10 +150,17 @@ def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: boo
     roll_t = pt.radius * (1.0 if tq == "left" else -1.0)
     th_p0, th_t0 = theta[pos], theta[tq]
 
+    def centre(tp: float, psi: float) -> np.ndarray:  # the position pad's pivot
+        return (j_pos + (a + roll_p * sgn * psi) * finger_dir(tp)[:2]
+                + fw_pos * pad_normal(pos, tp)[:2])
+
+    def motion(tp: float, psi: float) -> tuple[np.ndarray, np.ndarray]:
+        R = frame(pos, tp) @ _rot2(sgn * psi) @ F0.T
+        return R, centre(tp, psi) - R @ centre(th_p0, 0.0)
+
     def resid(x: np.ndarray, psi: float) -> np.ndarray:
         tp, tt = float(x[0]), float(x[1])
-        P = (j_pos + (a + roll_p * sgn * psi) * finger_dir(tp)[:2]
-             + fw_pos * pad_normal(pos, tp)[:2])
+        P = centre(tp, psi)
         Q = P + frame(pos, tp) @ (_rot2(sgn * psi) @ delta)
         rel = Q - j_tq
         phi_t = (tp - th_p0) + sgn * psi - (tt - th_t0)
@@ -162,7 +181,8 @@ def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: boo
     traced = _trace(resid, x, psis)
     if traced is None:
         return None
-    return RollPath(pos, tq, alpha, psis, traced[0], traced[1], a, b, normal_angle)
+    return RollPath(pos, tq, alpha, psis, traced[0], traced[1], a, b, normal_angle,
+                    pp.radius, pt.radius, motion)
 
 
 @dataclass(frozen=True)
