@@ -11,6 +11,8 @@ follows from contact, gravity and the table.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from vftwin.errors import InputError
@@ -57,6 +59,8 @@ def slide(ex: Execution, step: PlanStep) -> None:
 ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
 FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
 CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
+SEAT_S = 0.25  # s: the new face stays flat this long before the roll ends
+SEAT_MAX_S = 3.0  # s: the longest the roll goes on after its nominal duration
 
 
 def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
@@ -78,6 +82,29 @@ def _flat_on(ex: Execution, side: str, face: str, ccw: bool) -> bool:
     if not ex.contacts(side):
         return False
     return _to_flat_deg(ex, side, face, ccw) <= FLAT_TOL_DEG
+
+
+def _seat(ex: Execution, flat: Callable[[], bool], command: Callable[[float], None],
+          psi: float, psi_max: float, dpsi: float) -> None:
+    """Continue the roll under tactile feedback until the new face has stayed flat on the
+    position pad for SEAT_S: while it is not flat, the position finger goes on along the path
+    by `dpsi` per check, up to `psi_max`; while it is, the finger holds. Bounded by psi_max
+    and SEAT_MAX_S. A face that comes flat and is then turned back by the torque finger's
+    push (measured on the curved prism's plan 3: 7 deg back within 0.6 s of the stop) is
+    rolled on again instead of being left short."""
+    w = ex
+    held, t_end = 0.0, w.time_s + SEAT_MAX_S
+    tick = CHECK_EVERY * w.params.dt
+    while held < SEAT_S - 1e-9 and w.time_s < t_end:
+        if flat():
+            held += tick
+        else:
+            held = 0.0
+            if psi >= psi_max - 1e-9:
+                return
+            psi = min(psi_max, psi + dpsi)
+        command(psi)
+        w.step(CHECK_EVERY)
 
 
 def rotate(ex: Execution, step: PlanStep) -> None:
@@ -123,13 +150,8 @@ def rotate(ex: Execution, step: PlanStep) -> None:
         command(state["psi"])
 
     w.run(duration, update)
-    psi_max = path.psi_end + ROLL_OVERSHOOT
-    while not state["done"] and state["psi"] < psi_max - 1e-9:
-        if _flat_on(ex, pos, new_face, ccw):
-            break
-        state["psi"] = min(psi_max, state["psi"] + rate * CHECK_EVERY * w.params.dt * 0.5)
-        command(state["psi"])
-        w.step(CHECK_EVERY)
+    _seat(ex, lambda: _flat_on(ex, pos, new_face, ccw), command, state["psi"],
+          path.psi_end + ROLL_OVERSHOOT, rate * CHECK_EVERY * w.params.dt * 0.5)
     w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
     w.run(SETTLE_S)
     if not _flat_on(ex, pos, new_face, ccw):
