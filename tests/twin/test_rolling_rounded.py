@@ -5,6 +5,8 @@ corner rolls on the pad rather than pivoting. Pinned here, from the geometry alo
   * along the whole path both pads touch the outline without cutting into it, and the
     object's point in contact with each pad does not slide on it (rolling, both pads high);
   * at the path's end the new face lies flat on the position pad (both its ends on the pad);
+  * the statics' line (friction cones) joins the points where the pads bear, 2 r in from the
+    box's corners, not the roundings' centres;
   * near an object's end the outline is sliced where the pads bear on it, not in the hand
     plane (which there grazes the end face and gives a sliver);
   * on a face tilted a degree or two, the first piece of the rounding past its low end is not
@@ -105,6 +107,15 @@ def test_the_new_face_ends_flat_on_the_position_pad(grasp, new_face) -> None:
     # the face's vertices are the bounding box's corners: 4 mm (r) outside the rounded
     # outline along each neighbouring face, so on the pad plane both ends lie on it
     assert np.abs(h).max() < 3e-4
+
+
+@pytest.mark.parametrize("grasp,new_face,along,across", [(GRASPS[0][0], GRASPS[0][1], 0.02, 0.03),
+                                                         (GRASPS[1][0], GRASPS[1][1], 0.03, 0.02)])
+def test_the_statics_line_joins_the_tangent_points(grasp, new_face, along, across) -> None:
+    # the pads bear where the flat faces end: 2 r in from the box's corners along the face
+    path = _path(grasp, new_face)[3]
+    assert path.cone_angle_deg == pytest.approx(
+        math.degrees(math.atan((along - 2 * 0.004) / across)), abs=0.2)
 
 
 def test_near_the_objects_end_the_outline_is_sliced_where_the_pads_bear() -> None:

@@ -141,7 +141,10 @@ def roll_path(hand: Hand, section: np.ndarray, theta: dict[str, float], ccw: boo
 
     F0 = frame(pos, theta[pos])
     delta = F0.T @ (pt.centre - pp.centre)
-    normal_angle = math.degrees(math.atan2(abs(delta[1]), abs(delta[0])))
+    # statics: the line between the points where the pads bear (a rounding's tangent point,
+    # not its centre: the two forces pass through the contacts)
+    touch = F0.T @ (pt.point - pp.point)
+    normal_angle = math.degrees(math.atan2(abs(touch[1]), abs(touch[0])))
     j_pos, j_tq = joint_origin(pos, hand)[:2], joint_origin(tq, hand)[:2]
     fw_pos = hand.finger_width + pp.gap + pp.radius
     # a rounded corner rolls: its centre moves r * phi along the pad (phi: the object's
@@ -190,6 +193,7 @@ class Pivot:
     """Where a pad bears on the object's outline at the start of a roll."""
 
     centre: np.ndarray  # 2-D: the corner, or the centre of its rounding
+    point: np.ndarray  # 2-D: where the pad bears: the corner, or the rounding's tangent point
     along: float  # m: the centre's coordinate along the finger
     gap: float  # m (<= 0): how far the corner has sunk into the pad
     radius: float  # m: the corner's rounding (0: a sharp corner)
@@ -266,7 +270,7 @@ def _pivot(hand: Hand, section: np.ndarray, side: str, theta: float, distal_end:
     radius, inward = _corner_radius(section, o, m, float(np.hypot(*(section[k] - section[i]))))
     centre = section[m] + radius * inward
     c_along, _ = _pad_coords(side, theta, hand, centre[None, :])
-    return Pivot(centre, float(c_along[0]), min(float(height[m]), 0.0), radius)
+    return Pivot(centre, section[m], float(c_along[0]), min(float(height[m]), 0.0), radius)
 
 
 def _trace(resid: Callable[[np.ndarray, float], np.ndarray], x: np.ndarray, psis: np.ndarray
