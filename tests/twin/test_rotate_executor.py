@@ -12,6 +12,7 @@ with the calibrated hand; it must land within the atlas's tolerances.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from vftwin.atlas.classify import classify
@@ -21,17 +22,31 @@ from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
 from vftwin.twin.trial import run_trial
 
+# object, primitive, (left face, right face, distal (object frame)), d_left, d_right, z
 CASES = [
-    ("hexagonal_prism_tall", "rotate_cw", GraspState(4, 0.095, 0.09, 0.04)),
-    ("rectangular_prism_small", "rotate_ccw", GraspState(3, 0.085, 0.115, 0.02)),
-    ("rectangular_prism_curved", "rotate_ccw", GraspState(3, 0.07, 0.085, 0.04)),
-    ("rectangular_prism_curved", "rotate_ccw", GraspState(1, 0.05, 0.08, 0.005)),
+    ("hexagonal_prism_tall", "rotate_cw", ("3", "6", (0.5, -0.866025404, 0.0)), 0.095, 0.09,
+     0.04),
+    ("rectangular_prism_small", "rotate_ccw", ("3", "1", (1, 0, 0)), 0.085, 0.115, 0.02),
+    ("rectangular_prism_curved", "rotate_ccw", ("2", "4", (0, -1, 0)), 0.07, 0.085, 0.04),
+    ("rectangular_prism_curved", "rotate_ccw", ("3", "1", (1, 0, 0)), 0.05, 0.08, 0.005),
 ]
 
 
-@pytest.mark.parametrize("name,primitive,state", CASES)
-def test_the_roll_lands_on_the_new_face(name, primitive, state) -> None:
+def _grasp_id(lat: Lattice, faces: tuple) -> int:
+    """The grasp's index by its faces and distal direction (the order of the grasp space is
+    not the same in every process)."""
+    left, right, distal = faces
+    ids = [i for i, g in enumerate(lat.problem.space.grasps)
+           if (g.left_face, g.right_face) == (left, right)
+           and np.allclose(g.distal, distal, atol=1e-6)]
+    assert len(ids) == 1, ids
+    return ids[0]
+
+
+@pytest.mark.parametrize("name,primitive,faces,d_left,d_right,z", CASES)
+def test_the_roll_lands_on_the_new_face(name, primitive, faces, d_left, d_right, z) -> None:
     lat = Lattice(Catalog().load(name), load_hand("reference"), 0.005)
+    state = GraspState(_grasp_id(lat, faces), d_left, d_right, z)
     plan = lat.plan_for(Sample("rotate", primitive, state, True, None))
     assert plan is not None
     result = run_trial(plan, seed=0)
