@@ -11,13 +11,16 @@ follows from contact, gravity and the table.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from vftwin.errors import InputError
 from vftwin.schemas.plan import PlanStep, StepCommand, Translate
 from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, FingerCommand, smooth
 from vftwin.twin.grasp_frames import SIDES, Pose, pad_normal, rot_about, rotation_axis
-from vftwin.twin.rolling import cross_section, roll_path
+from vftwin.twin.rolling import contact_height, cross_section, roll_path
+from vftwin.twin.shapes import object_shape
 
 
 def _turns_ccw(step: StepCommand) -> bool:
@@ -56,19 +59,52 @@ def slide(ex: Execution, step: PlanStep) -> None:
 ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
 FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
 CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
+SEAT_S = 0.25  # s: the new face stays flat this long before the roll ends
+SEAT_MAX_S = 3.0  # s: the longest the roll goes on after its nominal duration
 
 
-def _flat_on(ex: Execution, side: str, face: str) -> bool:
-    """Is `face` of the object lying flat on `side`'s pad (tactile check: the pad touches it
-    and its normal is antiparallel to the pad's within FLAT_TOL_DEG)?"""
+def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
+    """How much further (deg, in the hand plane, in the rotation's sense) `face` has to turn
+    to lie flat on `side`'s pad: < 0 once it has turned past flat. In the plane, not in 3-D:
+    the roll turns the object about the hand normal only, and an object tilted a degree or
+    two about the finger (a grasp near its end) never comes within FLAT_TOL_DEG in 3-D
+    (measured: the small prism's face 4 passed 2.3 deg from flat and was rolled 21 deg on)."""
     w = ex
-    cts = w.contacts(side)
-    if not cts:
+    n = w.object_in_hand().R @ w.obj.faces[face].normal
+    p = -pad_normal(side, w.finger_angle(side))
+    turn = float(np.arctan2(n[0] * p[1] - n[1] * p[0], n[0] * p[0] + n[1] * p[1]))
+    return float(np.degrees(turn if ccw else -turn))
+
+
+def _flat_on(ex: Execution, side: str, face: str, ccw: bool) -> bool:
+    """Has `face` come down flat on `side`'s pad (tactile check: the pad touches the object
+    and the face lies within FLAT_TOL_DEG of flat in the hand plane, or has turned past it)?"""
+    if not ex.contacts(side):
         return False
-    oh = w.object_in_hand()
-    n = oh.R @ w.obj.faces[face].normal
-    p = pad_normal(side, w.finger_angle(side))
-    return bool(float(n @ -p) >= np.cos(np.radians(FLAT_TOL_DEG)))
+    return _to_flat_deg(ex, side, face, ccw) <= FLAT_TOL_DEG
+
+
+def _seat(ex: Execution, flat: Callable[[], bool], command: Callable[[float], None],
+          psi: float, psi_max: float, dpsi: float) -> None:
+    """Continue the roll under tactile feedback until the new face has stayed flat on the
+    position pad for SEAT_S: while it is not flat, the position finger goes on along the path
+    by `dpsi` per check, up to `psi_max`; while it is, the finger holds. Bounded by psi_max
+    and SEAT_MAX_S. A face that comes flat and is then turned back by the torque finger's
+    push (measured on the curved prism's plan 3: 7 deg back within 0.6 s of the stop) is
+    rolled on again instead of being left short."""
+    w = ex
+    held, t_end = 0.0, w.time_s + SEAT_MAX_S
+    tick = CHECK_EVERY * w.params.dt
+    while held < SEAT_S - 1e-9 and w.time_s < t_end:
+        if flat():
+            held += tick
+        else:
+            held = 0.0
+            if psi >= psi_max - 1e-9:
+                return
+            psi = min(psi_max, psi + dpsi)
+        command(psi)
+        w.step(CHECK_EVERY)
 
 
 def rotate(ex: Execution, step: PlanStep) -> None:
@@ -83,9 +119,11 @@ def rotate(ex: Execution, step: PlanStep) -> None:
     new_face = str(getattr(step.after.state, f"{pos}_face"))
     w.set_pads("high", "high")
     oh = w.object_in_hand()
-    verts = (w.obj.vertices - w.obj.centroid) * w.params.size_scale
+    # the solid the twin simulates (the curved prism's rounded edges, not the planner's box)
+    verts = object_shape(w.obj, w.params.size_scale).true_vertices
     theta = {s: w.finger_angle(s) for s in SIDES}
-    path = roll_path(w.hand, cross_section(verts, oh), theta, ccw,
+    section = cross_section(verts, oh, contact_height(verts, oh, w.hand.pad_height))
+    path = roll_path(w.hand, section, theta, ccw,
                      oh.R @ w.obj.faces[new_face].normal, overshoot=ROLL_OVERSHOOT)
     if path is None:
         ex.note(f"step {step.index}: no rolling path, driving to plan angles")
@@ -105,36 +143,24 @@ def rotate(ex: Execution, step: PlanStep) -> None:
 
     def update(s: float) -> None:
         if not state["done"]:
-            if w.ticks % CHECK_EVERY == 0 and s > 0.5 and _flat_on(ex, pos, new_face):
+            if w.ticks % CHECK_EVERY == 0 and s > 0.5 and _flat_on(ex, pos, new_face, ccw):
                 state["done"] = True
             else:
                 state["psi"] = smooth(s) * path.psi_end
         command(state["psi"])
 
     w.run(duration, update)
-    psi_max = path.psi_end + ROLL_OVERSHOOT
-    while not state["done"] and state["psi"] < psi_max - 1e-9:
-        if _flat_on(ex, pos, new_face):
-            break
-        state["psi"] = min(psi_max, state["psi"] + rate * CHECK_EVERY * w.params.dt * 0.5)
-        command(state["psi"])
-        w.step(CHECK_EVERY)
+    _seat(ex, lambda: _flat_on(ex, pos, new_face, ccw), command, state["psi"],
+          path.psi_end + ROLL_OVERSHOOT, rate * CHECK_EVERY * w.params.dt * 0.5)
     w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
     w.run(SETTLE_S)
-    if not _flat_on(ex, pos, new_face):
+    if not _flat_on(ex, pos, new_face, ccw):
         th = w.finger_angle(pos)
         why = (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
                if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out")
         ex.note(f"step {step.index}: {step.primitive} ended with face "
-                         f"{new_face} {_off_flat_deg(ex, pos, new_face):.1f} deg off flat on "
-                         f"the {pos} pad: {why}")
-
-
-def _off_flat_deg(ex: Execution, side: str, face: str) -> float:
-    w = ex
-    n = w.object_in_hand().R @ w.obj.faces[face].normal
-    p = pad_normal(side, w.finger_angle(side))
-    return float(np.degrees(np.arccos(np.clip(float(n @ -p), -1.0, 1.0))))
+                f"{new_face} {_to_flat_deg(ex, pos, new_face, ccw):.1f} deg short of flat on "
+                f"the {pos} pad: {why}")
 
 
 def move(ex: Execution, step: PlanStep) -> None:
