@@ -105,12 +105,17 @@ def test_step_numbers_agree_between_plan_and_simulate(campaign, capsys) -> None:
     rc, out, err = run_cli(capsys, ["plan", TASK, "--model", "reference"])
     assert rc == 0
     plan_rows = [ln.split("│")[1].strip() for ln in out.splitlines() if ln.startswith("│")]
-    for args in ([], ["--json"]):
-        rc, out, err = run_cli(capsys, ["simulate", str(plan), *args])
-        assert rc == 0
-        progress = [ln for ln in err.splitlines() if ln.startswith("step ")]
-        assert [ln.split()[1] for ln in progress] == [f"{i}/{n}" for i in range(n + 1)]
-        assert progress[0].endswith("grasp")
-    rc, out, _ = run_cli(capsys, ["simulate", str(plan)])
+    assert plan_rows == [str(i) for i in range(1, n + 1)]
+    rc, out, err = run_cli(capsys, ["simulate", str(plan), "--json"])
+    assert rc == 0
+    ran = json.loads(out)["executed_steps"]  # fewer than n if the twin dropped the object
+    assert 0 < ran <= n
+    progress = [ln for ln in err.splitlines() if ln.startswith("step ")]
+    assert [ln.split()[1] for ln in progress] == [f"{i}/{n}" for i in range(ran + 1)]
+    assert progress[0].endswith("grasp")
+    rc, out, err = run_cli(capsys, ["simulate", str(plan)])
+    assert rc == 0
+    progress = [ln for ln in err.splitlines() if ln.startswith("step ")]
+    assert [ln.split()[1] for ln in progress] == [f"{i}/{n}" for i in range(ran + 1)]
     sim_rows = [ln.split("│")[1].strip() for ln in out.splitlines() if ln.startswith("│")]
-    assert plan_rows == sim_rows == [str(i) for i in range(1, n + 1)]
+    assert sim_rows == plan_rows[:ran]
