@@ -12,6 +12,8 @@ from vftwin.schemas.plan import PLAN_SCHEMA
 
 
 def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[str, Any]:
+    """The plan's record of state `s`: its finger angles are those of the closed chain with
+    the object flat on the `fixed` pad (None: either chain, the left tried first)."""
     g = problem.space.grasps[s.grasp]
     ang = problem.angles(s, fixed) or problem.angles(s)
     ov = problem.overlaps(s)
@@ -25,6 +27,12 @@ def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[
         "contact": contact,
         "overlap": {k: round(v, 6) for k, v in ov.items()},
     }
+
+
+def _chain(prim: Any) -> str | None:
+    """The pad a primitive keeps the object flat on (its `fixed`, e.g. a slide's), or None."""
+    fixed = getattr(prim, "fixed", None)
+    return fixed if fixed in SIDES else None
 
 
 def step_snap(problem: Problem, prim: Any, before: GraspState, after: GraspState) -> dict:
@@ -66,7 +74,11 @@ def plan_document(
                                                 problem)), 9),
                 **cmd,
                 "snap": step_snap(problem, prim, before, after),
-                "after": snapshot(problem, after),
+                # the after state's finger angles from the chain the step keeps (a slide: the
+                # object flat on its high-friction pad, as its command's angles): with either
+                # chain, a slide along the left finger was predicted flat on the right pad at
+                # the left chain's angles, 20-27 deg from where the object lies (issue 9)
+                "after": snapshot(problem, after, _chain(prim)),
             }
         )
     final = problem.overlaps(result.final)

@@ -42,6 +42,9 @@ def _in_hand(ex: Execution, step: StepCommand, duration: float,
     w.run(SETTLE_S)
 
 
+SLIDE_S = 0.6  # s: the shortest slide
+
+
 def slide(ex: Execution, step: PlanStep) -> None:
     """The plan's finger-angle change of this step, applied to the angles the fingers have
     now: a slide is a step of `resolution` along the low pad from wherever the grasp is, so
@@ -50,7 +53,16 @@ def slide(ex: Execution, step: PlanStep) -> None:
     w = ex
     prev = ex.planned_angles or step.finger_angles
     targets = {s: w.finger_angle(s) + step.finger_angles.side(s) - prev.side(s) for s in SIDES}
-    _in_hand(ex, step, 0.6, targets)
+    ex.to_air()
+    # the grip torque is read from the contacts before the pads switch: a pad switch drops
+    # the object's contact points until the next tick, and the lever read then was the 0.1 m
+    # default, 2.5 x the grip at a 40 mm lever (issue 9)
+    torques = {s: ex.grip_torque(s) for s in SIDES}
+    swing = max(abs(targets[s] - w.finger_angle(s)) for s in SIDES)
+    w.set_pads(step.pads.left, step.pads.right)
+    ex.drive_fingers(targets, step.control.by_side(), max(SLIDE_S, swing / FINGER_SPEED),
+                     torques=torques)
+    w.run(SETTLE_S)
 
 
 ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue

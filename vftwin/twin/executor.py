@@ -202,12 +202,15 @@ class Execution:
                 w.command_finger(side, FingerCommand("position", w.finger_angle(side)))
 
     def drive_fingers(self, targets: dict[str, float], control: dict[str, str], duration: float,
-                      torque_force: float | None = None, speed: float = 2.0) -> None:
-        """Position fingers move smoothly to their targets; torque fingers keep contact."""
+                      torque_force: float | None = None, speed: float = 2.0,
+                      torques: dict[str, float] | None = None) -> None:
+        """Position fingers move smoothly to their targets; torque fingers keep contact, with
+        `torques` (N m) if given, else the grip torque read from the contacts now."""
         w = self.world
         start = {s: w.finger_angle(s) for s in SIDES}
         goal = {s: self.noisy(float(targets[s])) for s in SIDES}
-        torques = {s: self.grip_torque(s, torque_force) for s in SIDES}
+        if torques is None:
+            torques = {s: self.grip_torque(s, torque_force) for s in SIDES}
 
         def update(s: float) -> None:
             k = smooth(s)
