@@ -14,7 +14,6 @@ from __future__ import annotations
 import numpy as np
 
 from vftwin.errors import InputError
-from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, finger_angles
 from vftwin.schemas.plan import PlanStep, StepCommand, Translate
 from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, FingerCommand, smooth
 from vftwin.twin.grasp_frames import SIDES, Pose, pad_normal, rot_about, rotation_axis
@@ -44,46 +43,17 @@ def _in_hand(ex: Execution, step: StepCommand, duration: float,
 
 
 SLIDE_S = 0.6  # s: the shortest slide
-FLAT_ON_TOL_DEG = 3.0  # a face lies flat on a pad within this angle (tactile)
-
-
-def _flat_side(ex: Execution, step: PlanStep) -> str | None:
-    """The pad the object lies flat on now (its face's normal within FLAT_ON_TOL_DEG of the
-    pad's), the flatter one if both, None if neither: which closed chain holds it."""
-    st = step.after.state
-    off = {s: _off_flat_deg(ex, s, str(getattr(st, f"{s}_face"))) for s in SIDES
-           if ex.contacts(s)}
-    flat = [s for s in off if off[s] <= FLAT_ON_TOL_DEG]
-    return min(flat, key=lambda s: off[s]) if flat else None
-
-
-def _chain_before(ex: Execution, step: PlanStep, fixed: str) -> dict[str, float] | None:
-    """The finger angles of the state before `step` (its after state less its slide) in the
-    closed chain with the object flat on the `fixed` pad; None without the data."""
-    st, sl = step.after.state, step.slide
-    if sl is None or st.width is None:
-        return None
-    d = {"left": st.d_left, "right": st.d_right}
-    d[sl.finger] -= sl.distance
-    ang = finger_angles(ex.hand, d["left"], d["right"], st.width, fixed)
-    return None if ang is None else {"left": ang[0], "right": ang[1]}
 
 
 def slide(ex: Execution, step: PlanStep) -> None:
     """The plan's finger-angle change of this step, applied to the angles the fingers have
     now: a slide is a step of `resolution` along the low pad from wherever the grasp is, so
     an earlier disagreement with the plan (a rotation that ends elsewhere) is not turned into
-    a jump by an absolute target. The change is counted from the closed chain the object is
-    in (the pad it lies flat on, by touch), not the one the plan had before the step: a grasp
-    flat on the other pad than planned would otherwise turn by the angle between the chains
-    (hexagonal_prism_short, atlas: the left finger driven into its joint limit)."""
+    a jump by an absolute target."""
     w = ex
-    ex.to_air()
     prev = ex.planned_angles or step.finger_angles
-    flat = _flat_side(ex, step)
-    base = (_chain_before(ex, step, FIXED_LEFT if flat == "left" else FIXED_RIGHT)
-            if flat is not None else None) or prev.by_side()
-    targets = {s: w.finger_angle(s) + step.finger_angles.side(s) - base[s] for s in SIDES}
+    targets = {s: w.finger_angle(s) + step.finger_angles.side(s) - prev.side(s) for s in SIDES}
+    ex.to_air()
     # the grip torque is read from the contacts before the pads switch: a pad switch drops
     # the object's contact points until the next tick, and the lever read then was the 0.1 m
     # default, 2.5 x the grip at a 40 mm lever (issue 9)
