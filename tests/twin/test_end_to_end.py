@@ -7,8 +7,8 @@ Nominal outcomes are chaotic: a 10 µm change of the start grasp flips some task
 offsets). The tasks pinned here passed in all 6 variants and the xfails failed in all 6, with
 the calibrated hand (vftwin/data/hands/reference.json) and the plans of the paper's model
 (`--model reference`, tests/twin/conftest.py). Left out, their outcome not a property of the
-plan: hexagonal_prism_tall/3, /4 and /5 (4 of 6 pass), hexagonal_prism_short/3 (0 of 6 pass,
-1 of 6 held), hexagonal_prism_short/4 (1 of 6), rectangular_prism_curved/1 (1 of 6).
+plan: hexagonal_prism_tall/1, /3 and /5 (5 of 6 pass), hexagonal_prism_short/3 (3 of 6),
+hexagonal_prism_short/4 (2 of 6), rectangular_prism_curved/1 (3 of 6).
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ TASKS = [
     "square_prism/2",  # move_down, slides, rotate_ccw, slides
     "square_prism/3",  # rotate_ccw, slides, pivot
     "square_prism/4",  # move_up, slides, pivot
-    "hexagonal_prism_tall/1",  # slides, rotate_cw, slides, pivot
     "hexagonal_prism_tall/2",  # move_down, rotate_ccw
+    "hexagonal_prism_tall/4",  # moves, slides, pivot
     "hexagonal_prism_short/1",  # slides, rotate_cw
     "hexagonal_prism_short/2",  # rotate_cw
     "rectangular_prism_curved/2",  # move_down, rotate_cw

@@ -58,17 +58,18 @@ def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: in
 # The rubber pads (800 N/m) let the object sink up to ~3 mm into them, most on the torque pad,
 # which touches the object's corner (as the model's closed chain says).
 # * curved/2: the plan ends the roll 2.5 deg inside the left finger's limit; the sunk,
-#   rounded-edged prism needs more travel and the face stays up to ~10 deg off flat.
+#   rounded-edged prism ends up to 7 deg off (10 before the rotate executor rolled rounded
+#   edges, docs/rotation_twin.md).
 LANDING = [
     ("hexagonal_prism_short/2", {"rotate_cw": 5.0}),  # rotate_cw onto the end faces: worst 4.2
-    ("hexagonal_prism_tall/1", {"rotate_cw": 5.0}),  # slides, rotate_cw 4.1, slides, pivot 2.5
+    ("hexagonal_prism_tall/4", {}),  # moves, slides, pivot: worst 1.7
     ("hexagonal_prism_tall/2", {"rotate_ccw": 6.0}),  # after three move_down: worst 5.0
-    ("square_prism/1", {"rotate_ccw": 5.0, "pivot": 5.0}),  # 4.2; slides, pivot 4.0
+    ("square_prism/1", {"rotate_ccw": 5.0, "pivot": 5.0}),  # 4.1; slides, pivot 4.1
     ("square_prism/4", {}),  # moves, slides, pivot: worst 0.9
-    ("rectangular_prism_curved/2", {"rotate_cw": 12.0}),  # worst 10.1, see above
+    ("rectangular_prism_curved/2", {"rotate_cw": 8.0}),  # worst 7.0, see above
     ("rectangular_prism_curved/4", {}),  # moves and slides, pivot: worst 2.5
 ]
-# worst measured: +2.9 (square_prism/3), +2.7 (square_prism/1): the pivot's final slide onto
+# worst measured: +3.2 (square_prism/3), +2.7 (square_prism/1): the pivot's final slide onto
 # the after-state's grasp (docs/pivot_twin.md) turns the object a little on the table
 PIVOT_ADDS_DEG = 3.5
 EXPECTED_EVENTS: dict[str, str] = {}
