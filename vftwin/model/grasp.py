@@ -8,6 +8,7 @@ adds the finger offsets `d_left`, `d_right` and the pad elevation `z` (MODEL.md 
 from __future__ import annotations
 
 import math
+import uuid
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache, partial
@@ -173,6 +174,9 @@ class GraspSpace:
     def __init__(self, obj: ObjectModel, hand: Hand) -> None:
         self.obj = obj
         self.hand = hand
+        # names this space's grasp numbering, which depends on the order grasps were met:
+        # tables keyed by grasp id (a task's goal tables, heuristics) are valid with it only
+        self.token = uuid.uuid4().hex
         self.grasps: list[Grasp] = []
         self._index: dict[tuple, int] = {}
         self._by_face: dict[str, list[int]] = {}
@@ -242,6 +246,7 @@ class GraspSpace:
         self.__dict__.update(state)
         self.__dict__.setdefault("_roll_shift", {})  # a cache written before it existed
         self.__dict__.setdefault("_roll_pivots", {})
+        self.__dict__.setdefault("token", uuid.uuid4().hex)
         self._memos()
 
     # -- grasps ---------------------------------------------------------------------------

@@ -61,7 +61,11 @@ class Problem:
         self.terminal_actions = frozenset(
             a for c in self.constraints for a in getattr(c, "ends_plan", ())
         )
-        key = (reuse.object_key(self.obj), reuse.hand_key(self.hand), reuse.goals_key(self.goals))
+        # the goal tables are keyed by grasp id: they belong to this grasp space (a space
+        # rebuilt after the cache evicted it numbers its grasps in another order; tables of
+        # the old one gave wrong overlaps, and plans without their rotation or with no step)
+        key = (reuse.object_key(self.obj), reuse.hand_key(self.hand), reuse.goals_key(self.goals),
+               self.space.token)
         tables, tables_reused = reuse.task_tables(key)
         if "overlap" not in tables:  # new, or loaded from the disk cache (plain data only)
             tables["overlap"] = memo(tables["overlap_data"], self._overlap)

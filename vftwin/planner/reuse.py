@@ -193,7 +193,7 @@ def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace |
     except Exception:  # not a bundle of ours: ignored (and overwritten after the plan)
         return None
     for tk, t in tables.items():
-        if tk[:2] == k and tk not in TASK_TABLES.data:
+        if tk[:2] == k and tk[3:] == (space.token,) and tk not in TASK_TABLES.data:
             TASK_TABLES.put(tk, t)
             FROM_DISK.add(tk)
     for hk, blob in heuristics.items():
@@ -256,7 +256,7 @@ def save(obj: ObjectModel, hand: Hand) -> int:
         except Exception:  # e.g. a closure: that heuristic is not cached on disk
             continue
     tables = {tk: {"overlap_data": t["overlap_data"], "goal_boxes": t["goal_boxes"]}
-              for tk, t in TASK_TABLES.data.items() if tk[:2] == k}
+              for tk, t in TASK_TABLES.data.items() if tk[:2] == k and tk[3:] == (space.token,)}
     n = disk_cache.write(disk_cache.file_key(*k),
                          {"space": space, "tables": tables, "heuristics": heur},
                          {ObjectModel: "obj", Hand: "hand"})
