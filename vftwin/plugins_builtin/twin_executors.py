@@ -40,8 +40,12 @@ def _in_hand(ex: Execution, step: StepCommand, duration: float,
     goal = targets if targets is not None else step.finger_angles.by_side()
     swing = max(abs(goal[s] - w.finger_angle(s)) for s in SIDES)
     duration = max(duration, swing / FINGER_SPEED)
+    # the grip torque is read from the contacts before the pads switch: a pad switch drops
+    # the object's contact points until the next tick, and the lever read then was the 0.1 m
+    # default, 2.5 x the grip at a 40 mm lever (issue 9, docs/slide_twin.md)
+    torques = {s: ex.grip_torque(s) for s in SIDES}
     w.set_pads(step.pads.left, step.pads.right)
-    ex.drive_fingers(goal, step.control.by_side(), duration)
+    ex.drive_fingers(goal, step.control.by_side(), duration, torques=torques)
     w.run(SETTLE_S)
 
 
@@ -56,16 +60,7 @@ def slide(ex: Execution, step: PlanStep) -> None:
     w = ex
     prev = ex.planned_angles or step.finger_angles
     targets = {s: w.finger_angle(s) + step.finger_angles.side(s) - prev.side(s) for s in SIDES}
-    ex.to_air()
-    # the grip torque is read from the contacts before the pads switch: a pad switch drops
-    # the object's contact points until the next tick, and the lever read then was the 0.1 m
-    # default, 2.5 x the grip at a 40 mm lever (issue 9)
-    torques = {s: ex.grip_torque(s) for s in SIDES}
-    swing = max(abs(targets[s] - w.finger_angle(s)) for s in SIDES)
-    w.set_pads(step.pads.left, step.pads.right)
-    ex.drive_fingers(targets, step.control.by_side(), max(SLIDE_S, swing / FINGER_SPEED),
-                     torques=torques)
-    w.run(SETTLE_S)
+    _in_hand(ex, step, SLIDE_S, targets)
 
 
 ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
