@@ -85,3 +85,13 @@ def test_the_start_grasp_closes_the_position_finger_onto_an_object_it_stopped_sh
     assert res["drop_step"] != -1, res["drop_reason"]
     forces = {s: f["normal_force"] for s, f in res["start"]["measured"]["fingers"].items()}
     assert min(forces.values()) > 0.5, forces
+
+
+@pytest.mark.parametrize("params", [{"hand_heading": "abc"}, {"pad_mu_high": [1.0]},
+                                    {"grasp_offset": [0.0, "x", 0.0]}, {"seed": "one"}])
+def test_a_twin_parameter_that_is_not_a_number_is_the_users_error(params):
+    from vftwin.errors import InputError
+    from vftwin.twin.params import TwinParams
+
+    with pytest.raises(InputError, match=next(iter(params))):
+        TwinParams.from_dict(0, {}, params)

@@ -13,6 +13,16 @@ PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_s
                  "grasp_offset", "finger_noise", "arm_noise")
 
 
+def _number(name: str, v: Any) -> float:
+    """A numeric twin parameter's value, or an InputError that names it."""
+    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+        raise InputError(f"twin parameter {name} must be a number (got {v!r})")
+    try:
+        return float(v)
+    except ValueError:
+        raise InputError(f"twin parameter {name} must be a number (got {v!r})") from None
+
+
 @dataclass(frozen=True)
 class TwinParams:
     seed: int = 0
@@ -74,9 +84,9 @@ class TwinParams:
             if k == "grasp_offset":
                 if not isinstance(v, (list, tuple)) or len(v) != 3:
                     raise InputError("grasp_offset must be 3 numbers (m)")
-                vals[k] = tuple(float(x) for x in v)
+                vals[k] = tuple(_number(k, x) for x in v)
             elif k in ("seed", "solver_iterations"):
-                vals[k] = int(v)
+                vals[k] = int(_number(k, v))
             elif k in ("friction_anchor", "pad_renew"):
                 vals[k] = bool(v)
             elif k == "pad_model":
@@ -85,7 +95,7 @@ class TwinParams:
                                      f"(got {v!r})")
                 vals[k] = str(v)
             else:
-                vals[k] = float(v)
+                vals[k] = _number(k, v)
         if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:
             raise InputError("mass_scale and size_scale must be > 0")
         return cls(**vals)
