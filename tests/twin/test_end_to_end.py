@@ -20,9 +20,10 @@ from vftwin.twin.trial import run_trial
 ROUNDED_ROLL = ("the rounded-edge prism's ccw rotation lands ~15 deg short of flat with both "
                 "contacts ~15 mm nearer the palm than the model's rolling landing; the pivot "
                 "after it loses the object")
-FIRST_SLIDE = ("each finger's first slide falls ~4-5 mm short of the commanded 5 mm (the rest "
-               "are within 1 mm), so both contacts end one step short: 87 / 85 % of the "
-               "predicted 100 %")
+FIRST_SLIDE = ("each finger's first slide switches closed chains, so its finger-angle change is "
+               "~0 and the model expects the switch alone to move the contact 5 mm; the soft "
+               "pads hold the object between the chains and it moves ~1 mm, so both contacts "
+               "end one step short: 87 / 85 % of the predicted 100 % (docs/slide_twin.md)")
 TASKS = [
     "square_prism/1",  # moves, slides, rotate_ccw, slides, pivot
     "square_prism/2",  # move_down, slides, rotate_ccw, slides
