@@ -69,7 +69,9 @@ def grasp_poses(obj: ObjectModel, start: Snapshot, hand: Hand, params: TwinParam
     """Hand and object world poses of the `start` grasp (the plan's), object resting on the
     table.
 
-    Hand frame in the world: distal along +x (away from the robot), n_h up, palm line along -y.
+    Hand frame in the world: distal along `params.hand_heading` about the vertical from +x
+    (0: away from the robot; the default -90 deg: from the side), n_h up, the whole grasp
+    turned about the table centre with it.
     """
     up = np.array([0, 0, 1.0])
     R_hw = rot_about(up, params.hand_heading - np.pi / 2)
