@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import tempfile
 from collections.abc import Callable
 
 os.environ["VFTWIN_PLUGINS"] = "none"
+
+
+def _scratch(prefix: str) -> str:
+    """A temporary folder removed when this process exits (each xdist worker has its own)."""
+    path = tempfile.mkdtemp(prefix=prefix)
+    atexit.register(shutil.rmtree, path, ignore_errors=True)
+    return path
+
+
 # Objects the tests create never land in the real per-user data folder.
-os.environ["VFTWIN_DATA_DIR"] = tempfile.mkdtemp(prefix="vftwin-test-data-")
-os.environ["VFTWIN_CACHE_DIR"] = tempfile.mkdtemp(prefix="vftwin-test-cache-")  # planner disk cache
+os.environ["VFTWIN_DATA_DIR"] = _scratch("vftwin-test-data-")
+os.environ["VFTWIN_CACHE_DIR"] = _scratch("vftwin-test-cache-")  # planner disk cache
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest  # noqa: E402

@@ -81,6 +81,23 @@ def test_replans_above_the_threshold(plan_doc: dict[str, Any]) -> None:
     assert ctl.memory.steps != plan_doc["steps"]
 
 
+def test_follows_the_plan_once_the_planning_budget_is_spent(plan_doc: dict[str, Any]) -> None:
+    """3 mm off, but no re-planning time left: the current plan's next step, recorded why;
+    with time left the same measurement re-plans."""
+    m = measured_from(plan_doc, plan_doc["start"], dd=0.003)
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001,
+                                                         planning_budget_s=0.0))
+    d = ctl.next(m)
+    assert d.action == "step" and d.record["replanned"] is False
+    assert d.step is not None and d.step.primitive == plan_doc["steps"][0]["primitive"]
+    assert "budget" in d.record["kept_plan"] and ctl.memory.replans == 0
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001,
+                                                         planning_budget_s=30.0))
+    assert ctl.next(m).record["replanned"] is True
+    with pytest.raises(InputError):
+        ControlSettings(planning_budget_s=-1.0)
+
+
 def test_stops_inside_the_goals_and_after_the_budget(plan_doc: dict[str, Any]) -> None:
     last = plan_doc["steps"][-1]["after"]
     ctl = Controller.from_plan(plan_doc)

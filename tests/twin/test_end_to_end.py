@@ -17,9 +17,10 @@ import pytest
 
 from vftwin.twin.trial import run_trial
 
-ROUNDED_ROLL = ("the rounded-edge prism's ccw rotation lands ~15 deg short of flat with both "
-                "contacts ~15 mm nearer the palm than the model's rolling landing; the pivot "
-                "after it loses the object")
+ROUNDED_ROLL = ("the slides before the rounded-edge prism's ccw rotation leave it tilted 3-6 deg "
+                "in the pads; the rotation ends ~19 deg off (it swivels about the grasp axis, "
+                "contacts ~20 mm nearer the palm than the model's landing) and the slide after "
+                "it drops the object (docs/rotation_twin.md, last section)")
 FIRST_SLIDE = ("each finger's first slide switches closed chains, so its finger-angle change is "
                "~0 and the model expects the switch alone to move the contact 5 mm; the soft "
                "pads hold the object between the chains and it moves ~1 mm, so both contacts "

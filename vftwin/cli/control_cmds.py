@@ -50,6 +50,10 @@ def next_step(
     max_steps: Annotated[int, typer.Option(
         "--max-steps", help="Step budget: stop after this many primitives.",
         callback=at_least(0))] = 60,
+    planning_budget: Annotated[float, typer.Option(
+        "--planning-budget", metavar="S", help="Total re-planning time over the calls of one "
+        "--memory, s; once spent, the current plan is followed without re-planning.",
+        callback=at_least(0))] = 20.0,
     catalog_dirs: CatalogOpt = None,
     model: ModelOpt = None,
     json_out: JsonOpt = True,  # the answer is always one JSON object; accepted like elsewhere
@@ -73,6 +77,7 @@ def next_step(
     res = float((doc or {}).get("resolution") or 0.005)
     settings = ControlSettings(position_m=threshold_mm * 1e-3,
                                angle_rad=math.radians(threshold_deg), max_steps=max_steps,
+                               planning_budget_s=planning_budget,
                                resolutions=resolutions_for(res), model=model)
     if doc is not None:
         ctl = Controller.from_plan(doc, settings)

@@ -59,12 +59,18 @@ class ControlSettings:
     heuristic: str = "unfold"
     weight: float = 1.0
     time_limit_s: float = 5.0  # per re-plan attempt (a plan in the loop is fast or none)
+    # total re-planning time of one run (a trial): once spent, the current plan is followed
+    # to its end without re-planning (measured before the budget: median 0.17 s per trial,
+    # worst 51.3 s: rectangular_prism_curved/1, 31 re-plans in one trial)
+    planning_budget_s: float = 20.0
     node_budget: int = 500_000
     model: str | None = None  # planner model of re-plans; None: the plan file's, else physics
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
             raise InputError("the re-planning thresholds must be > 0")
+        if self.time_limit_s <= 0 or self.planning_budget_s < 0:
+            raise InputError("the re-planning time limit must be > 0 and its budget >= 0")
         if not 0 < self.goal_overlap <= 1:
             raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
         if self.max_steps < 0:
@@ -183,7 +189,12 @@ class Controller:
             rec["deviation"] = dev
             if why is not None:
                 rec["why_replan"] = why
-                stop = self._replan(est, rec)
+                left = self.settings.planning_budget_s - mem.planning_time_s
+                if left <= 0:
+                    stop = (f"re-planning budget of {self.settings.planning_budget_s:g} s "
+                            "spent")
+                else:
+                    stop = self._replan(est, rec, left)
                 if stop is not None and dev is not None and mem.next_index < len(mem.steps):
                     # the faces are the predicted ones and the current plan has steps left:
                     # it stays the best plan there is (recorded), rather than stopping
@@ -248,9 +259,9 @@ class Controller:
                         f"{math.degrees(self.settings.angle_rad):.2f} deg)"
         return dev, None
 
-    def _replan(self, est: Estimate, rec: dict[str, Any]) -> str | None:
-        """Plan from the estimate; the new plan replaces the current one. A reason to stop
-        when no resolution finds a plan reaching the goals."""
+    def _replan(self, est: Estimate, rec: dict[str, Any], budget_s: float) -> str | None:
+        """Plan from the estimate within `budget_s` seconds in all; the new plan replaces the
+        current one. A reason to stop when no resolution finds a plan reaching the goals."""
         from vftwin.errors import InfeasibleError
         from vftwin.planner.api import solve
         from vftwin.planner.planfile import plan_document
@@ -264,6 +275,11 @@ class Controller:
         spent = mem.next_index >= len(mem.steps) and bool(mem.steps)
         tol = cfg.final_position_m if spent else cfg.position_m
         for res in self._resolutions_for(est, tol):
+            t_try = time.perf_counter()
+            left = budget_s - (t_try - t0)
+            if left <= 0:
+                why = why or "the re-planning budget ran out"
+                break
             snapped, snap = self.lattices[res].snap(self._in_range(est.state, res))
             g = self.space.grasps[snapped.grasp]
             start = StartGrasp(g.left_face, g.right_face, tuple(float(x) for x in g.distal),
@@ -273,8 +289,8 @@ class Controller:
                 problem = build_problem(self.obj, task, self.hand, resolution=res,
                                         model=self.model)
                 r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
-                          weight=cfg.weight, time_limit=cfg.time_limit_s,
-                          node_budget=cfg.node_budget)
+                          weight=cfg.weight, time_limit=min(cfg.time_limit_s, left),
+                          node_budget=cfg.node_budget, started=t_try)
             except InfeasibleError as e:
                 why = f"the measured state is not a feasible start: {e}"
                 attempts.append({"resolution": res, "status": "infeasible"})
