@@ -150,3 +150,40 @@ def test_a_face_slid_behind_the_joint_is_a_state(plan_doc: dict[str, Any]) -> No
     d = Controller.from_plan(plan_doc).next(m)
     assert d.record["estimate"]["state"]["d_left"] == -0.002
     assert d.record["replanned"] is True
+
+
+
+def _switches(steps: list[dict[str, Any]]) -> int:
+    """Chain switches (consecutive slides along different fingers) in a plan's steps."""
+    n, last = 0, None
+    for s in steps:
+        finger = (s.get("slide") or {}).get("finger")
+        n += finger is not None and last is not None and finger != last
+        last = finger
+    return n
+
+
+
+def test_replans_group_their_slides_by_finger() -> None:
+    """square_prism/1: a slide along the left finger falls 3 mm short; the re-plan (the same
+    cost in any order of its slides) switches fingers less with grouping than in the search's
+    own order, which alternates after the rotation (vftwin/planner/grouping.py)."""
+    from vftwin.planner.api import plan
+
+    doc = plan("square_prism/1", time_limit=60)
+    k = 5
+    assert doc["steps"][k]["primitive"].startswith("slide_left_")
+    got = {}
+    for group in (True, False):
+        ctl = Controller.from_plan(copy.deepcopy(doc), ControlSettings(group_slides=group))
+        snap = doc["start"]
+        for step in doc["steps"][:k + 1]:
+            ctl.next(measured_from(doc, snap))
+            snap = step["after"]
+        short = copy.deepcopy(snap)
+        short["state"]["d_left"] = float(short["state"]["d_left"]) - 0.003
+        d = ctl.next(measured_from(doc, short))
+        assert d.record["replanned"] is True
+        got[group] = (d.record["plan_cost"], _switches(ctl.memory.steps))
+    assert got[True][0] == got[False][0]  # the same cost
+    assert got[True][1] < got[False][1]

@@ -9,6 +9,13 @@ pinned.
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
 import pytest
 
 from tests.twin.handplans import make_plan, uncalibrated_params
@@ -123,3 +130,24 @@ def test_rotation_of_the_large_prism_rolls_with_rubber_friction(planned) -> None
     rot = next(s for s in res["steps"] if s["primitive"].startswith("rotate"))
     assert rot["face_match"]
     assert min(res["final"]["overlap"].values()) > 0.9
+
+
+@pytest.mark.slow
+def test_the_roll_stops_going_on_when_the_object_twists_out_of_the_hand_plane() -> None:
+    """rectangular_prism_curved/3 (physics model): the roll's continuation used to push the
+    object 3 -> 19 deg out of the hand plane (a swivel about the grasp axis) and the slide
+    after it dropped the object. It now stops once the object twists 3 deg further, says so,
+    and the slide after the rotation holds (docs/rotation_twin.md)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "plan.json"
+        subprocess.run([sys.executable, "-m", "vftwin", "plan", "rectangular_prism_curved/3",
+                        "--time-limit", "60", "--json", "-o", str(out)],
+                       capture_output=True, text=True, check=False,
+                       env={**os.environ, "VFTWIN_CACHE": "off"})
+        plan = json.loads(out.read_text())
+    k = next(i for i, s in enumerate(plan["steps"]) if s["family"] == "rotate")
+    plan["steps"] = plan["steps"][:k + 2]  # the rotation and the slide after it
+    res = run_trial(plan, arm="panda")
+    assert not res["dropped"], res["drop_reason"]
+    assert any("twisted" in e for e in res["events"]), res["events"]
+    assert res["steps"][k]["rotation_error_deg"] < 10.0

@@ -19,6 +19,7 @@ The controller never imports PyBullet.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import asdict, dataclass, field
@@ -65,6 +66,9 @@ class ControlSettings:
     planning_budget_s: float = 20.0
     node_budget: int = 500_000
     model: str | None = None  # planner model of re-plans; None: the plan file's, else physics
+    # a re-plan's runs of slides grouped by finger, the finger just slid along first: the same
+    # cost with fewer chain switches (vftwin/planner/grouping.py)
+    group_slides: bool = True
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -264,6 +268,7 @@ class Controller:
         current one. A reason to stop when no resolution finds a plan reaching the goals."""
         from vftwin.errors import InfeasibleError
         from vftwin.planner.api import solve
+        from vftwin.planner.grouping import regroup_slides
         from vftwin.planner.planfile import plan_document
         from vftwin.planner.problem import build_problem
 
@@ -302,6 +307,10 @@ class Controller:
                 attempts[-1]["status"] = "solved by the snap alone: finer"
                 continue
             if r.status == "solved":
+                if cfg.group_slides:
+                    acts, sts = regroup_slides(problem, r.actions, r.states,
+                                               first=self._last_slide_finger())
+                    r = dataclasses.replace(r, actions=acts, states=sts)
                 doc = plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
                                     weight=cfg.weight)
                 break
@@ -326,6 +335,16 @@ class Controller:
         mem.last_replan_cost = float(doc["totals"]["cost"])
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
+
+    def _last_slide_finger(self) -> str | None:
+        """The finger of the step just executed when it was a slide (its chain still holds
+        the object), else None."""
+        mem = self.memory
+        if mem.next_index <= 0 or mem.next_index > len(mem.steps):
+            return None
+        slide = mem.steps[mem.next_index - 1].get("slide") or {}
+        finger = slide.get("finger")
+        return finger if finger in ("left", "right") else None
 
     def _in_range(self, s: GraspState, res: float) -> GraspState:
         """`s` with d_left and d_right kept inside the hand's range by at least half a grid

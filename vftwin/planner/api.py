@@ -145,6 +145,14 @@ def plan(
         node_budget=node_budget,
         started=t0,
     )
+    if result.status == "solved" and result.actions:
+        # the same cost with fewer chain switches (vftwin/planner/grouping.py)
+        from vftwin.planner.grouping import regroup_slides
+
+        acts, states = regroup_slides(problem, result.actions, result.states)
+        if acts != result.actions:
+            result.stats["regrouped_slides"] = True
+            result.actions, result.states = acts, states
     explain.explain(problem, result)  # without a plan: why (the start, the cuts), one line
     doc = plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
     doc["stats"].update(plan_stats(problem.primitives, [c.name for c in problem.constraints],

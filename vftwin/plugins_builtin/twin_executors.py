@@ -68,6 +68,11 @@ FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
 CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
 SEAT_S = 0.25  # s: the new face stays flat this long before the roll ends
 SEAT_MAX_S = 3.0  # s: the longest the roll goes on after its nominal duration
+# the continuation stops once the object has twisted this much further out of the hand plane
+# than at the end of the nominal roll: it no longer rolls, it turns about the grasp axis
+# (measured on rectangular_prism_curved/3: 3 -> 19 deg while the fingers went on 0.15 rad and
+# the face came no nearer flat; the slide after it dropped the object)
+SEAT_TWIST_DEG = 3.0
 
 
 def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
@@ -91,27 +96,41 @@ def _flat_on(ex: Execution, side: str, face: str, ccw: bool) -> bool:
     return _to_flat_deg(ex, side, face, ccw) <= FLAT_TOL_DEG
 
 
+def _twist_deg(ex: Execution, start: Pose) -> float:
+    """How far (deg) the object has turned out of the hand plane since `start` (its pose in
+    the hand then): the angle between the hand normal and where the object has taken the
+    direction that lay along it."""
+    R = ex.object_in_hand().R @ start.R.T
+    return float(np.degrees(np.arccos(np.clip(R[2, 2], -1.0, 1.0))))
+
+
 def _seat(ex: Execution, flat: Callable[[], bool], command: Callable[[float], None],
-          psi: float, psi_max: float, dpsi: float) -> None:
+          psi: float, psi_max: float, dpsi: float, start: Pose | None = None) -> str | None:
     """Continue the roll under tactile feedback until the new face has stayed flat on the
     position pad for SEAT_S: while it is not flat, the position finger goes on along the path
     by `dpsi` per check, up to `psi_max`; while it is, the finger holds. Bounded by psi_max
     and SEAT_MAX_S. A face that comes flat and is then turned back by the torque finger's
     push (measured on the curved prism's plan 3: 7 deg back within 0.6 s of the stop) is
-    rolled on again instead of being left short."""
+    rolled on again instead of being left short. It stops going on (and says why) once the
+    object has twisted SEAT_TWIST_DEG further out of the hand plane than at `start`."""
     w = ex
     held, t_end = 0.0, w.time_s + SEAT_MAX_S
     tick = CHECK_EVERY * w.params.dt
+    base = _twist_deg(ex, start) if start is not None else 0.0
     while held < SEAT_S - 1e-9 and w.time_s < t_end:
         if flat():
             held += tick
         else:
             held = 0.0
             if psi >= psi_max - 1e-9:
-                return
+                return None
+            if start is not None and _twist_deg(ex, start) - base > SEAT_TWIST_DEG:
+                return (f"the object twisted {_twist_deg(ex, start) - base:.1f} deg out of "
+                        "the hand plane instead of rolling on")
             psi = min(psi_max, psi + dpsi)
         command(psi)
         w.step(CHECK_EVERY)
+    return None
 
 
 def rotate(ex: Execution, step: PlanStep) -> None:
@@ -157,14 +176,15 @@ def rotate(ex: Execution, step: PlanStep) -> None:
         command(state["psi"])
 
     w.run(duration, update)
-    _seat(ex, lambda: _flat_on(ex, pos, new_face, ccw), command, state["psi"],
-          path.psi_end + ROLL_OVERSHOOT, rate * CHECK_EVERY * w.params.dt * 0.5)
+    twisted = _seat(ex, lambda: _flat_on(ex, pos, new_face, ccw), command, state["psi"],
+                    path.psi_end + ROLL_OVERSHOOT, rate * CHECK_EVERY * w.params.dt * 0.5,
+                    start=oh)
     w.command_finger(pos, FingerCommand("position", w.finger_angle(pos)))
     w.run(SETTLE_S)
     if not _flat_on(ex, pos, new_face, ccw):
         th = w.finger_angle(pos)
-        why = (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
-               if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out")
+        why = (twisted or (f"the {pos} finger stopped at its joint limit ({th:.3f} rad)"
+                           if min(abs(th - lo), abs(th - hi)) < 2e-3 else "the roll ran out"))
         ex.note(f"step {step.index}: {step.primitive} ended with face "
                 f"{new_face} {_to_flat_deg(ex, pos, new_face, ccw):.1f} deg short of flat on "
                 f"the {pos} pad: {why}")
