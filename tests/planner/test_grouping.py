@@ -5,6 +5,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import pytest
+
+from vftwin.errors import PluginError
 from vftwin.planner.api import make_problem, replay
 from vftwin.planner.grouping import regroup_slides, switches
 
@@ -63,3 +66,24 @@ def test_a_run_the_constraints_refuse_stays_as_it_was() -> None:
     p.constraints = [*p.constraints[:-1], Refuse(((s0.d_left + 2 * step, s0.d_right),))]
     acts, _ = regroup_slides(p, ALTERNATING, states)
     assert acts[1:5] == ["slide_right_up", "slide_right_up", "slide_left_up", "slide_left_up"]
+
+
+@dataclass(frozen=True)
+class Raises:
+    name: str = "test_raises"
+    description: str = "raises"
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def check(self, problem, parent, action, child, parent_action):  # type: ignore[no-untyped-def]
+        raise ValueError("boom")
+
+
+def test_a_constraint_that_raises_is_a_plugin_error_naming_it() -> None:
+    p = make_problem("square_prism/2")
+    states, why = replay(p, ALTERNATING)
+    assert why is None
+    p.constraints = [*p.constraints, Raises()]
+    with pytest.raises(PluginError, match="constraint 'test_raises' check\\(\\) raised "
+                                          "ValueError: boom"):
+        regroup_slides(p, ALTERNATING, states)

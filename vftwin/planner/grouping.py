@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
+from vftwin.plugin_calls import plugin_call
 
 
 def switches(sides: Sequence[str | None], first: str | None = None) -> int:
@@ -49,14 +50,22 @@ def _replay(problem: Problem, start: GraspState, actions: Sequence[str],
     prims = {p.name: p for p in problem.primitives}
     states, s = [], start
     for a in actions:
-        child = prims[a].successor(problem, s)
+        child = plugin_call(f"primitive {a!r} successor()", prims[a].successor, problem, s)
         if child is None:
             return None
-        if any(c.check(problem, s, a, child, last) for c in problem.constraints):
+        if _refused(problem, s, a, child, last):
             return None
         states.append(child)
         s, last = child, a
     return states
+
+
+def _refused(problem: Problem, parent: GraspState, action: str, child: GraspState,
+             last: str | None) -> bool:
+    """Whether any constraint refuses this step (a constraint plugin that raises is a
+    PluginError, as in the search)."""
+    return any(plugin_call(f"constraint {c.name!r} check()", c.check, problem, parent, action,
+                           child, last) for c in problem.constraints)
 
 
 def _next_accepts(problem: Problem, actions: Sequence[str], states: Sequence[GraspState],
@@ -65,8 +74,7 @@ def _next_accepts(problem: Problem, actions: Sequence[str], states: Sequence[Gra
     that `last` precedes it (a constraint may read the previous action)."""
     if j >= len(actions):
         return True
-    return not any(c.check(problem, states[j], actions[j], states[j + 1], last)
-                   for c in problem.constraints)
+    return not _refused(problem, states[j], actions[j], states[j + 1], last)
 
 
 def regroup_slides(problem: Problem, actions: Sequence[str], states: Sequence[GraspState],
