@@ -9,12 +9,13 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from vftwin.errors import InfeasibleError, InputError
+from vftwin.errors import InputError
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
 from vftwin.planner import explain, reuse
 from vftwin.planner.planfile import plan_document
 from vftwin.planner.problem import Problem, build_problem
+from vftwin.planner.replay import replay  # noqa: F401  (part of this module's API)
 from vftwin.planner.search import SearchResult, Termination, best_first
 from vftwin.planner.settings import DEFAULTS, recommended_weight
 from vftwin.plugins import plan_stats, registry
@@ -165,27 +166,3 @@ def check_start(obj: ObjectModel, start: StartGrasp, hand_name: str = "reference
     probe = Task(obj.name, "_check", start, goals=())
     # a problem without goals: only the start is examined
     Problem(obj=obj, hand=load_hand(hand_name), task=probe).check_start(where=f"object {obj.name}")
-
-
-def replay(problem: Problem, actions: Sequence[str]) -> tuple[list, str | None]:
-    """Apply `actions` from the start state through the transition model and constraints.
-
-    Returns (states, failure) where failure names the first infeasible step, or None.
-    """
-    prims = {p.name: p for p in problem.primitives}
-    states = [problem.start]
-    last = None
-    for i, a in enumerate(actions):
-        if a not in prims:
-            raise InfeasibleError(f"step {i}: unknown primitive {a!r}")
-        child = prims[a].successor(problem, states[-1])
-        if child is None:
-            why = explain.own_reason(problem, prims[a], states[-1])
-            return states, f"step {i} ({a}): infeasible in our model: {why}"
-        for c in problem.constraints:
-            why = c.check(problem, states[-1], a, child, last)
-            if why:
-                return states, f"step {i} ({a}): constraint {c.name}: {why}"
-        states.append(child)
-        last = a
-    return states, None

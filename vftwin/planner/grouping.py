@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
-from vftwin.plugin_calls import plugin_call
+from vftwin.planner.replay import replay
 
 
 def switches(sides: Sequence[str | None], first: str | None = None) -> int:
@@ -41,40 +41,6 @@ def _slide_side(problem: Problem, action: str) -> str | None:
         return None
     side = getattr(prim, "side", None)
     return side if side in ("left", "right") else None
-
-
-def _replay(problem: Problem, start: GraspState, actions: Sequence[str],
-            last: str | None) -> list[GraspState] | None:
-    """The states `actions` visit from `start` (through successors and every constraint), or
-    None where one refuses."""
-    prims = {p.name: p for p in problem.primitives}
-    states, s = [], start
-    for a in actions:
-        child = plugin_call(f"primitive {a!r} successor()", prims[a].successor, problem, s)
-        if child is None:
-            return None
-        if _refused(problem, s, a, child, last):
-            return None
-        states.append(child)
-        s, last = child, a
-    return states
-
-
-def _refused(problem: Problem, parent: GraspState, action: str, child: GraspState,
-             last: str | None) -> bool:
-    """Whether any constraint refuses this step (a constraint plugin that raises is a
-    PluginError, as in the search)."""
-    return any(plugin_call(f"constraint {c.name!r} check()", c.check, problem, parent, action,
-                           child, last) for c in problem.constraints)
-
-
-def _next_accepts(problem: Problem, actions: Sequence[str], states: Sequence[GraspState],
-                  j: int, last: str) -> bool:
-    """Whether the step after a regrouped run (if any) still passes every constraint now
-    that `last` precedes it (a constraint may read the previous action)."""
-    if j >= len(actions):
-        return True
-    return not _refused(problem, states[j], actions[j], states[j + 1], last)
 
 
 def regroup_slides(problem: Problem, actions: Sequence[str], states: Sequence[GraspState],
@@ -107,11 +73,12 @@ def regroup_slides(problem: Problem, actions: Sequence[str], states: Sequence[Gr
             n = switches([side[a] for a in cand], before)
             if n >= best_n:
                 continue
-            got = _replay(problem, out_s[-1], cand, out_a[-1] if out_a else None)
-            if got is None or got[-1] != states[j] or not _next_accepts(
-                    problem, actions, states, j, cand[-1]):
+            # the run, and the step after it (a constraint may read its previous action)
+            got, why = replay(problem, [*cand, *actions[j:j + 1]], start=out_s[-1],
+                              last=out_a[-1] if out_a else None)
+            if why is not None or got[len(cand)] != states[j]:
                 continue
-            best, best_states, best_n = cand, got, n
+            best, best_states, best_n = cand, got[1:len(cand) + 1], n
         out_a += best
         out_s += best_states
         i = j

@@ -124,9 +124,10 @@ def _seat(ex: Execution, flat: Callable[[], bool], command: Callable[[float], No
             held = 0.0
             if psi >= psi_max - 1e-9:
                 return None
-            if start is not None and _twist_deg(ex, start) - base > SEAT_TWIST_DEG:
-                return (f"the object twisted {_twist_deg(ex, start) - base:.1f} deg out of "
-                        "the hand plane instead of rolling on")
+            twist = _twist_deg(ex, start) - base if start is not None else 0.0
+            if twist > SEAT_TWIST_DEG:
+                return (f"the object twisted {twist:.1f} deg out of the hand plane instead "
+                        "of rolling on")
             psi = min(psi_max, psi + dpsi)
         command(psi)
         w.step(CHECK_EVERY)
