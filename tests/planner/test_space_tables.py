@@ -37,3 +37,25 @@ def test_a_rebuilt_grasp_space_gets_its_own_goal_tables() -> None:
     assert p2.overlaps(p2.start) == want
     assert p2.reuse_key != p1.reuse_key  # heuristics are per space too
     reuse.clear()
+
+
+def test_a_distal_within_the_angle_tolerance_of_a_face_direction_is_that_direction() -> None:
+    """Which of two nearly equal distals became the grasp depended on which was asked for
+    first: a closed-loop re-plan from a measured distal 0.018 deg off left that distal in the
+    grasp space cached on disk, and later plans of the task started from it."""
+    import numpy as np
+
+    from vftwin.model.catalog import Catalog
+    from vftwin.model.hand import load_hand
+
+    obj = Catalog([]).load("hexagonal_prism_short")
+    measured = (-0.99999995, 0.0, 0.00031535)
+    for order in ((measured, (-1.0, 0.0, 0.0)), ((-1.0, 0.0, 0.0), measured)):
+        space = GraspSpace(obj, load_hand("reference"))
+        ids = [space.grasp_id("1", d) for d in order]
+        assert ids[0] == ids[1]
+        assert space.grasps[ids[0]].distal.tolist() == [-1.0, 0.0, 0.0]
+    # a direction of no edge's stays as asked (45 deg to the face's edges)
+    space = GraspSpace(obj, load_hand("reference"))
+    g = space.grasps[space.grasp_id("1", (-np.sqrt(0.5), 0.0, np.sqrt(0.5)))]
+    assert abs(abs(float(g.distal[0])) - np.sqrt(0.5)) < 1e-9

@@ -268,6 +268,11 @@ class GraspSpace:
             )
         if abs(off) > 1e-12:
             u = unit(u - off * fl.normal)  # within FACE_ANGLE_TOL: projected into the face
+        # a direction of the face's own (along an edge or across one) within FACE_ANGLE_TOL
+        # is that direction: otherwise which of two nearly equal distals became the grasp
+        # depended on which was asked for first, and a grasp space cached on disk after a
+        # measured distal (0.018 deg off, a closed-loop re-plan) gave later plans that distal
+        u = _face_direction(fl.normal, fl.vertices, u)
         for other in self._by_face.get(left_face, ()):
             if float(self.grasps[other].distal @ u) > COS_TOL:
                 self._index[k] = other  # the same grasp up to the model's angle tolerance
@@ -618,3 +623,22 @@ class GraspSpace:
         t_pad = g.t_centre + s.z
         z_new = c_new_t + (t_pad - tc) - k.new_t_centre
         return GraspState(k.grasp, rnd(d_new[LEFT]), rnd(d_new[RIGHT]), rnd(z_new)), k.angle
+
+
+def _face_direction(normal: np.ndarray, vertices: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """`u`, or the face's own direction nearest it within FACE_ANGLE_TOL: an edge's
+    direction or the perpendicular to an edge in the face, either sense."""
+    best, out = COS_TOL, u
+    for i in range(len(vertices)):
+        e = vertices[(i + 1) % len(vertices)] - vertices[i]
+        e = e - float(e @ normal) * normal
+        n_e = float(np.linalg.norm(e))
+        if n_e < 1e-12:
+            continue
+        e = e / n_e
+        p = np.cross(normal, e)
+        for c in (e, -e, p, -p):
+            dot = float(c @ u)
+            if dot > best:
+                best, out = dot, c
+    return out if out is u else unit(out) + 0.0  # + 0.0: no -0.0 in the files
