@@ -17,11 +17,10 @@ import pytest
 
 from vftwin.twin.trial import run_trial
 
-ROUNDED_ROLL = ("the rounded-edge prism's ccw rotation ends 4 deg short of flat (the roll stops "
-                "going on once the object twists out of the hand plane), and the pivot at the "
-                "end, from both contacts at d_max, is out of the Panda's reach at the default "
-                "hand heading by ~120 mm (joint 2 at its limit): the hand is not where the "
-                "pivot needs it and the object drops (docs/rotation_twin.md, last section)")
+ROUNDED_ROLL = ("the paper model's plan rolls the rounded-edge prism ccw from the start (both "
+                "contacts end at d 120 / 80 mm) and its first slide after the roll, the left pad "
+                "carrying the object 10 mm in from its tip, loses it (nominal, measured: lost "
+                "contact with the left pad at step 2; docs/rotation_twin.md, last sections)")
 FIRST_SLIDE = ("each finger's first slide switches closed chains, so its finger-angle change is "
                "~0 and the model expects the switch alone to move the contact 5 mm; the soft "
                "pads hold the object between the chains and it moves ~1 mm, so both contacts "

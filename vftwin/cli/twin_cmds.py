@@ -68,6 +68,9 @@ def summary_lines(res: dict[str, Any]) -> list[str]:
         f"sim {res['sim_time_s']:.2f} s in {res['wall_time_s']:.2f} s wall "
         f"({res['sim_time_s'] / max(res['wall_time_s'], 1e-9):.1f}x real time)",
     ]
+    from vftwin.twin.placement import SETUP_EVENT
+
+    lines += [e for e in res.get("events", []) if e.startswith(SETUP_EVENT)]
     reach = res.get("arm_reach")
     if reach is not None and not reach["in_reach"]:
         lines.append(f"ARM OUT OF REACH: a hand target was missed by up to "

@@ -8,6 +8,7 @@ measured and answers with the next step, re-planning when the measurement has le
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 from vftwin.control.controller import Controller, ControlSettings
@@ -38,16 +39,24 @@ def run_closed_loop_trial(plan: dict[str, Any] | PlanFile, *,
     """`run_trial` (same keyword arguments) with the re-planning controller seeded by
     `plan`; the result gains `loop: "closed"` and `control` (re-plans, steps, planning time,
     every decision). A plan given as a dict is checked once, here."""
+    from vftwin.twin.placement import run_set_up
     from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
     rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
-    ctl = Controller.from_plan(rec.model_dump(mode="json", by_alias=True, exclude_unset=True),
-                               settings)
-    res = run_trial(rec, steps=ControllerSteps(ctl), **kwargs)
-    res["loop"] = "closed"
-    res["control"] = control_record(ctl, res.get("sim_time_s"))
-    return res
+    doc = rec.model_dump(mode="json", by_alias=True, exclude_unset=True)
+
+    def run(params: dict[str, Any] | None) -> dict[str, Any]:
+        ctl = Controller.from_plan(copy.deepcopy(doc), settings)  # a fresh one per run
+        res = run_trial(rec, steps=ControllerSteps(ctl), **{**kwargs, "params": params})
+        res["loop"] = "closed"
+        res["control"] = control_record(ctl, res.get("sim_time_s"))
+        return res
+
+    # set up where the Panda can follow the plan's hand path, as an open-loop trial is
+    repeatable = kwargs.get("recorder") is None and not kwargs.get("gui")
+    return run_set_up(run, rec, str(kwargs.get("arm", "panda")), kwargs.get("params"),
+                      repeatable)
 
 
 def closed_loop_job(payload: dict[str, Any]) -> dict[str, Any]:

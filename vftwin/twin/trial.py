@@ -192,12 +192,28 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     open loop; vftwin/control re-plans).
 
     A plan given as a dict is checked here (`check_plan`, once); a `PlanFile` record has
-    been checked already."""
+    been checked already.
+
+    On the Panda, unless `params` set `hand_heading`, the task is set up where the arm can
+    follow the plan's hand path (vftwin/twin/placement.py): a trial that left the arm's reach
+    at the default heading is run again at the first heading in reach, and says so in its
+    events. A step source (closed loop) cannot be replayed: its caller repeats the trial."""
     rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
     check_arm(arm)
     # before PyBullet starts: every primitive has its executor
     check_executors({"steps": [{"primitive": s.primitive} for s in rec.steps],
                      "stats": rec.stats})
+    if steps is not None:
+        return _run_trial(rec, arm, seed, params, gui, progress, recorder, steps)
+    from vftwin.twin.placement import run_set_up
+
+    return run_set_up(lambda p: _run_trial(rec, arm, seed, p, gui, progress, recorder, None),
+                      rec, arm, params, repeatable=recorder is None and not gui)
+
+
+def _run_trial(rec: PlanFile, arm: str, seed: int, params: dict[str, Any] | None, gui: bool,
+               progress: Progress | None, recorder: Any | None, steps: StepSource | None
+               ) -> dict[str, Any]:
     t_wall = time.perf_counter()
     obj = object_from_spec(_dump(rec.object_spec))
     hand_spec = _dump(rec.hand_spec)
