@@ -8,11 +8,12 @@ leaves the Panda's reach at the default heading (`rectangular_prism_curved/3`'s 
 out with joint 2 at its limit) is set up at the first candidate heading whose path it can
 follow.
 
-The path is measured, not guessed: one nominal dry run of the plan on the floating hand (no
-arm, the same commands and contacts) records the hand target every IK tick; that path, turned
-about the table centre for each candidate heading, is replayed through the Panda's kinematic
-arm as a trial drives it (`KinematicArm.reach`, warm-started, joint limits kept). Nothing here
-looks at whether the plan then passes: the choice is the arm's reach alone.
+The path is measured, not guessed: one dry run of the trial (its own parameters) on the
+floating hand (no arm, the same commands and contacts) records the hand target every IK tick;
+that path, turned about the table centre for each candidate heading, is replayed through the
+Panda's kinematic arm as a trial drives it (`KinematicArm.reach`, warm-started, joint limits
+kept). Nothing here looks at whether the plan then passes: the choice is the arm's reach
+alone.
 """
 
 from __future__ import annotations
@@ -71,12 +72,6 @@ class Reach:
     @property
     def in_reach(self) -> bool:
         return bool(self.max_error_m <= REACH_TOL_M and self.max_error_rad <= REACH_TOL_RAD)
-
-    def record(self) -> dict[str, Any]:
-        return {"hand_heading_deg": round(math.degrees(self.heading), 3),
-                "max_error_mm": round(self.max_error_m * 1e3, 3),
-                "max_error_deg": round(math.degrees(self.max_error_rad), 3),
-                "in_reach": self.in_reach}
 
 
 def turned(pose: Pose, angle: float) -> Pose:
