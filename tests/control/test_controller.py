@@ -187,3 +187,39 @@ def test_replans_group_their_slides_by_finger() -> None:
         got[group] = (d.record["plan_cost"], _switches(ctl.memory.steps))
     assert got[True][0] == got[False][0]  # the same cost
     assert got[True][1] < got[False][1]
+
+
+def _turned_start(angle_deg: float):
+    """hexagonal_prism_short/1 held on lateral faces 6 / 3 with the distal turned `angle_deg`
+    in face 6 from the prism's axis: where a roll onto the end faces that did not finish
+    leaves it under default noise (measured 11.6 deg)."""
+    from vftwin.control.estimate import Estimate
+    from vftwin.model.objects import StartGrasp
+
+    ctl = Controller("hexagonal_prism_short/1")
+    n = ctl.obj.faces["6"].normal
+    across = np.cross(n, np.array([0.0, 0.0, 1.0]))
+    a = math.radians(angle_deg)
+    u = math.cos(a) * np.array([0.0, 0.0, 1.0]) + math.sin(a) * across / np.linalg.norm(across)
+    start = StartGrasp("6", "3", tuple(float(x) for x in u), 0.087, 0.115, -0.002)
+    return ctl, Estimate(start, ctl.space.start_state(start))
+
+
+def test_no_plan_from_a_turned_distal_replans_from_the_faces_own_direction() -> None:
+    ctl, est = _turned_start(11.6)
+    rec: dict[str, Any] = {}
+    assert ctl._replan(est, rec, 20.0) is None  # a plan
+    assert rec["face_snap_deg"] == pytest.approx(11.6, abs=0.01)
+    assert ctl.memory.steps[0]["primitive"].startswith("rotate_")
+    assert ctl.memory.expected["state"]["distal"] == pytest.approx([0.0, 0.0, 1.0], abs=1e-9)
+    # switched off: no plan from there, as before
+    ctl, est = _turned_start(11.6)
+    ctl.settings = ControlSettings(face_snap_rad=0.0)
+    rec = {}
+    assert ctl._replan(est, rec, 20.0).startswith("re-plan found no plan")
+    assert "face_snap_deg" not in rec
+    # beyond the angle: not turned
+    ctl, est = _turned_start(30.0)
+    assert len(ctl._starts(est)) == 1
+    with pytest.raises(InputError):
+        ControlSettings(face_snap_rad=1.0)

@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 
 from vftwin.control.estimate import Estimate, as_measured, estimate_state
-from vftwin.errors import InputError
-from vftwin.model.grasp import GraspSpace, GraspState
+from vftwin.errors import InfeasibleError, InputError
+from vftwin.model.grasp import GraspSpace, GraspState, face_direction
 from vftwin.model.hand import Hand, hand_from_spec
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
 from vftwin.schemas.measured import MeasuredState
@@ -69,6 +69,11 @@ class ControlSettings:
     # a re-plan's runs of slides grouped by finger, the finger just slid along first: the same
     # cost with fewer chain switches (vftwin/planner/grouping.py)
     group_slides: bool = True
+    # when no plan exists from a measured distal that none of the planner's grasps has (the
+    # object turned in the face plane, e.g. a roll that did not finish), re-plan from the
+    # face's own direction nearest it (an edge's, or across one) within this angle; 0: never
+    # (hexagonal_prism_short/1 under default noise: 11.6 deg off, no plan from there)
+    face_snap_rad: float = math.radians(20.0)
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -77,6 +82,8 @@ class ControlSettings:
             raise InputError("the re-planning time limit must be > 0 and its budget >= 0")
         if not 0 < self.goal_overlap <= 1:
             raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
+        if not 0 <= self.face_snap_rad <= math.pi / 4:
+            raise InputError("the face snap angle must be in [0, 45] deg")
         if self.max_steps < 0:
             raise InputError(f"the step budget must be >= 0, got {self.max_steps}")
         if not self.resolutions or any(not 0 < r <= 0.05 for r in self.resolutions):
@@ -266,12 +273,6 @@ class Controller:
     def _replan(self, est: Estimate, rec: dict[str, Any], budget_s: float) -> str | None:
         """Plan from the estimate within `budget_s` seconds in all; the new plan replaces the
         current one. A reason to stop when no resolution finds a plan reaching the goals."""
-        from vftwin.errors import InfeasibleError
-        from vftwin.planner.api import solve
-        from vftwin.planner.grouping import regroup_slides
-        from vftwin.planner.planfile import plan_document
-        from vftwin.planner.problem import build_problem
-
         cfg, mem = self.settings, self.memory
         assert est.state is not None
         t0 = time.perf_counter()
@@ -279,42 +280,12 @@ class Controller:
         doc = None
         spent = mem.next_index >= len(mem.steps) and bool(mem.steps)
         tol = cfg.final_position_m if spent else cfg.position_m
-        for res in self._resolutions_for(est, tol):
-            t_try = time.perf_counter()
-            left = budget_s - (t_try - t0)
-            if left <= 0:
-                why = why or "the re-planning budget ran out"
+        for start_est, turned in self._starts(est):
+            if turned is not None:
+                rec["face_snap_deg"] = round(math.degrees(turned), 3)
+            doc, why = self._search(start_est, tol, t0, budget_s, attempts, why)
+            if doc is not None:
                 break
-            snapped, snap = self.lattices[res].snap(self._in_range(est.state, res))
-            g = self.space.grasps[snapped.grasp]
-            start = StartGrasp(g.left_face, g.right_face, tuple(float(x) for x in g.distal),
-                               snapped.d_left, snapped.d_right, snapped.z)  # type: ignore[arg-type]
-            task = Task(self.task.object, self.task.name, start, self.task.goals)
-            try:
-                problem = build_problem(self.obj, task, self.hand, resolution=res,
-                                        model=self.model)
-                r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
-                          weight=cfg.weight, time_limit=min(cfg.time_limit_s, left),
-                          node_budget=cfg.node_budget, started=t_try)
-            except InfeasibleError as e:
-                why = f"the measured state is not a feasible start: {e}"
-                attempts.append({"resolution": res, "status": "infeasible"})
-                break
-            attempts.append({"resolution": res, "snap_m": round(snap.size, 9), "status": r.status,
-                             "steps": len(r.actions)})
-            if r.status == "solved" and not r.actions and res != cfg.resolutions[-1]:
-                # the snap put the start inside the goals, the measurement is not: finer
-                attempts[-1]["status"] = "solved by the snap alone: finer"
-                continue
-            if r.status == "solved":
-                if cfg.group_slides:
-                    acts, sts = regroup_slides(problem, r.actions, r.states,
-                                               first=self._last_slide_finger())
-                    r = dataclasses.replace(r, actions=acts, states=sts)
-                doc = plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
-                                    weight=cfg.weight)
-                break
-            why = f"no plan at {res * 1e3:g} mm: {r.message or r.status}"
         dt = time.perf_counter() - t0
         mem.planning_time_s += dt
         mem.replans += 1
@@ -335,6 +306,76 @@ class Controller:
         mem.last_replan_cost = float(doc["totals"]["cost"])
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
+
+    def _starts(self, est: Estimate) -> list[tuple[Estimate, float | None]]:
+        """Where a re-plan starts, in turn: the estimate; then, when its distal is none of
+        the face's own directions (an edge's, or across one) but one is within
+        `face_snap_rad`, that direction (with the angle turned, rad)."""
+        out: list[tuple[Estimate, float | None]] = [(est, None)]
+        s = est.state
+        if s is None or self.settings.face_snap_rad <= 0:
+            return out
+        g = self.space.grasps[s.grasp]
+        fl = self.obj.faces[g.left_face]
+        u = face_direction(fl.normal, fl.vertices, g.distal, self.settings.face_snap_rad)
+        if u is g.distal:
+            return out
+        try:
+            state = self.space.start_state(StartGrasp(
+                g.left_face, g.right_face, (float(u[0]), float(u[1]), float(u[2])),
+                s.d_left, s.d_right, s.z))
+        except InfeasibleError:
+            return out
+        if state.grasp == s.grasp:
+            return out
+        angle = math.acos(max(-1.0, min(1.0, float(u @ g.distal))))
+        return [*out, (dataclasses.replace(est, state=state), angle)]
+
+    def _search(self, est: Estimate, tol: float, t0: float, budget_s: float,
+                attempts: list[dict[str, Any]], why: str) -> tuple[dict[str, Any] | None, str]:
+        """The resolutions of `_resolutions_for` in turn from `est`: the first plan found
+        (a plan document), or None and why not; every attempt appended to `attempts`."""
+        from vftwin.planner.api import solve
+        from vftwin.planner.grouping import regroup_slides
+        from vftwin.planner.planfile import plan_document
+        from vftwin.planner.problem import build_problem
+
+        cfg = self.settings
+        assert est.state is not None
+        for res in self._resolutions_for(est, tol):
+            t_try = time.perf_counter()
+            left = budget_s - (t_try - t0)
+            if left <= 0:
+                return None, why or "the re-planning budget ran out"
+            snapped, snap = self.lattices[res].snap(self._in_range(est.state, res))
+            g = self.space.grasps[snapped.grasp]
+            start = StartGrasp(g.left_face, g.right_face, tuple(float(x) for x in g.distal),
+                               snapped.d_left, snapped.d_right, snapped.z)  # type: ignore[arg-type]
+            task = Task(self.task.object, self.task.name, start, self.task.goals)
+            try:
+                problem = build_problem(self.obj, task, self.hand, resolution=res,
+                                        model=self.model)
+                r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
+                          weight=cfg.weight, time_limit=min(cfg.time_limit_s, left),
+                          node_budget=cfg.node_budget, started=t_try)
+            except InfeasibleError as e:
+                attempts.append({"resolution": res, "status": "infeasible"})
+                return None, f"the measured state is not a feasible start: {e}"
+            attempts.append({"resolution": res, "snap_m": round(snap.size, 9), "status": r.status,
+                             "steps": len(r.actions)})
+            if r.status == "solved" and not r.actions and res != cfg.resolutions[-1]:
+                # the snap put the start inside the goals, the measurement is not: finer
+                attempts[-1]["status"] = "solved by the snap alone: finer"
+                continue
+            if r.status == "solved":
+                if cfg.group_slides:
+                    acts, sts = regroup_slides(problem, r.actions, r.states,
+                                               first=self._last_slide_finger())
+                    r = dataclasses.replace(r, actions=acts, states=sts)
+                return plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
+                                     weight=cfg.weight), why
+            why = f"no plan at {res * 1e3:g} mm: {r.message or r.status}"
+        return None, why
 
     def _last_slide_finger(self) -> str | None:
         """The finger of the step just executed when it was a slide (its chain still holds

@@ -272,7 +272,7 @@ class GraspSpace:
         # is that direction: otherwise which of two nearly equal distals became the grasp
         # depended on which was asked for first, and a grasp space cached on disk after a
         # measured distal (0.018 deg off, a closed-loop re-plan) gave later plans that distal
-        u = _face_direction(fl.normal, fl.vertices, u)
+        u = face_direction(fl.normal, fl.vertices, u)
         for other in self._by_face.get(left_face, ()):
             if float(self.grasps[other].distal @ u) > COS_TOL:
                 self._index[k] = other  # the same grasp up to the model's angle tolerance
@@ -625,10 +625,11 @@ class GraspSpace:
         return GraspState(k.grasp, rnd(d_new[LEFT]), rnd(d_new[RIGHT]), rnd(z_new)), k.angle
 
 
-def _face_direction(normal: np.ndarray, vertices: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """`u`, or the face's own direction nearest it within FACE_ANGLE_TOL: an edge's
+def face_direction(normal: np.ndarray, vertices: np.ndarray, u: np.ndarray,
+                   max_angle: float = FACE_ANGLE_TOL) -> np.ndarray:
+    """`u`, or the face's own direction nearest it within `max_angle`: an edge's
     direction or the perpendicular to an edge in the face, either sense."""
-    best, out = COS_TOL, u
+    best, out = math.cos(max_angle), u
     for i in range(len(vertices)):
         e = vertices[(i + 1) % len(vertices)] - vertices[i]
         e = e - float(e @ normal) * normal
