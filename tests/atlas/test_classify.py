@@ -131,6 +131,21 @@ def test_summary_shares_kinds_and_medians():
     assert s["infeasible_success_share"] == 0.5
     assert s["feasible_failures"] == {"drop": 1} and s["infeasible_failures"] == {"drop": 1}
     assert s["median_landing_error"]["d_mm"] == 3.0  # median of 1, 3, 8
+    lo, hi = s["feasible_success_interval"]
+    assert 0.0 < lo < 2 / 3 < hi < 1.0  # 2 of 3: a wide interval around the share
+    assert by_family([_rec("pivot", False, True)])["pivot"]["feasible_success_interval"] is None
+
+
+def test_the_atlas_table_gives_each_share_its_interval():
+    """Five successes in five say only that the share is above 57 %: the table says so
+    beside the share (the issue's 95 % target needs far more samples to be shown)."""
+    from vftwin.atlas.summary import table
+
+    recs = [_rec("rotate", True, True) for _ in range(5)]
+    doc = {"objects": {"box": {"seconds": 1.0, "samples": recs,
+                               "families": by_family(recs)}}}
+    row = next(line for line in table(doc).splitlines() if line.startswith("rotate"))
+    assert "100%" in row and "57-100" in row
 
 
 def test_the_turn_a_rotation_must_show_is_the_one_the_plan_predicts_in_the_hand():

@@ -7,10 +7,17 @@ from collections import Counter
 from typing import Any
 
 from vftwin.atlas.classify import KINDS
+from vftwin.campaign.stats import wilson_interval
 
 
 def _share(k: int, n: int) -> float | None:
     return round(k / n, 4) if n else None
+
+
+def _interval(k: int, n: int) -> list[float] | None:
+    """The 95 % Wilson interval of the share k / n (None for no sample): five samples that
+    all succeed say only that the share is above 57 %."""
+    return [round(x, 4) for x in wilson_interval(k, n)] if n else None
 
 
 def _median(xs: list[float]) -> float | None:
@@ -36,6 +43,7 @@ def summarise(samples: list[dict[str, Any]]) -> dict[str, Any]:
         kinds = Counter(s["outcome"]["kind"] for s in grp if s["outcome"]["kind"])
         out[f"{name}_success"] = len(good)
         out[f"{name}_success_share"] = _share(len(good), len(grp))
+        out[f"{name}_success_interval"] = _interval(len(good), len(grp))
         out[f"{name}_failures"] = {k: kinds[k] for k in KINDS if kinds[k]}
     errs = [s["outcome"]["errors"] for s in ok]
     out["median_landing_error"] = {
@@ -57,6 +65,10 @@ def _pct(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.0f}%"
 
 
+def _ci(x: list[float] | None) -> str:
+    return "-" if x is None else f"{100 * x[0]:.0f}-{100 * x[1]:.0f}"
+
+
 def _num(x: float | None) -> str:
     return "-" if x is None else f"{x:.1f}"
 
@@ -68,8 +80,9 @@ def _kinds(d: dict[str, int]) -> str:
 def table(doc: dict[str, Any]) -> str:
     """The printed atlas: one block per object, one row per family."""
     lines = []
-    head = (f"{'family':8s} {'n':>3s} {'feas':>4s} {'ok':>5s} {'infeas':>6s} {'ok':>5s} "
-            f"{'d mm':>5s} {'z mm':>5s} {'deg':>5s}  failures (model feasible | infeasible)")
+    head = (f"{'family':8s} {'n':>3s} {'feas':>4s} {'ok':>5s} {'95% CI':>7s} {'infeas':>6s} "
+            f"{'ok':>5s} {'d mm':>5s} {'z mm':>5s} {'deg':>5s}  "
+            "failures (model feasible | infeasible)")
     for name, rec in doc["objects"].items():
         lines.append(f"{name}  ({rec['seconds']:.0f} s, {len(rec['samples'])} samples)")
         lines.append(head)
@@ -77,13 +90,14 @@ def table(doc: dict[str, Any]) -> str:
             m = s["median_landing_error"]
             lines.append(
                 f"{fam:8s} {s['samples']:3d} {s['model_feasible']:4d} "
-                f"{_pct(s['feasible_success_share']):>5s} {s['model_infeasible']:6d} "
+                f"{_pct(s['feasible_success_share']):>5s} "
+                f"{_ci(s.get('feasible_success_interval')):>7s} {s['model_infeasible']:6d} "
                 f"{_pct(s['infeasible_success_share']):>5s} {_num(m['d_mm']):>5s} "
                 f"{_num(m['z_mm']):>5s} {_num(m['deg']):>5s}  "
                 f"{_kinds(s['feasible_failures'])} | {_kinds(s['infeasible_failures'])}"
                 + (f"; not executable {s['not_executable']} (model feasible "
                    f"{s['not_executable_model_feasible']})" if s["not_executable"] else ""))
         lines.append("")
-    lines.append("ok = share that succeeds in the twin; d, z, deg = median landing errors of "
-                 "the successes")
+    lines.append("ok = share that succeeds in the twin (95% CI: its Wilson interval, %); d, z, "
+                 "deg = median landing errors of the successes")
     return "\n".join(lines)
