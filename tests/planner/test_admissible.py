@@ -134,10 +134,6 @@ def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task, model):
     from vftwin.planner.problem import build_problem
 
     p = build_problem(octagon_ends, octagon_ends.tasks[task], load_hand(), model=model)
-    # this 174 g octagon can hardly slide under slide_torsion (4 states with a finite cost
-    # to go): the test is of the heuristic on polygonal faces, so the physics model's rules
-    # stay and that one constraint, which only removes edges, is left out
-    p.constraints = [c for c in p.constraints if c.name != "slide_torsion"]
     g = p.space.grasps[p.start.grasp]
     assert {g.left_face, g.right_face} == {"9", "10"}
     assert all(p.space.face_st_box(p.start.grasp, side) is None for side in ("left", "right"))

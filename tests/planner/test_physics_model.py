@@ -14,8 +14,7 @@ from vftwin.planner.api import make_problem, plan
 from vftwin.planner.problem import build_problem
 from vftwin.schemas import PlanFile, parse
 
-PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement", "pivot_finger_skew",
-           "slide_torsion")
+PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement", "pivot_finger_skew")
 
 
 def _length(sp, gid: int, side: str) -> float:
@@ -151,34 +150,3 @@ def test_roll_joint_limits_cut_rolls_whose_end_state_the_chain_accepts():
                 if why:
                     assert "joint limit" in why or "finger reaches" in why or "linkage" in why
     assert cut > 0 and kept > 0
-
-
-def test_slide_torsion_cuts_slides_whose_pad_holds_the_object_far_from_its_centre_of_mass():
-    """The tall hexagonal prism (83 g) held along its axis: the high pad's contact runs from
-    the face's proximal edge to the fingertip, so the further the face reaches past the tip,
-    the further the centre of mass lies from the contact centre along the finger. At d = 100
-    mm that is 25 mm, 20.4 mN m against the 13.4 the pad holds (0.0084 x 1.6 x 1.0); at 60
-    mm, 5 mm. The limit scales with the friction, and a hand file without it has none."""
-    import dataclasses
-
-    from vftwin.model.grasp import GraspState
-    from vftwin.plugins_builtin.physics import weight_torque
-
-    p = make_problem("hexagonal_prism_tall/1", model="physics")
-    con = next(c for c in p.constraints if c.name == "slide_torsion")
-    gid = p.space.grasp_id("4", (0.0, 0.0, 1.0))
-    far, near = GraspState(gid, 0.08, 0.10, 0.0), GraspState(gid, 0.08, 0.06, 0.0)
-    # slide_left_*: the right pad holds the object
-    assert weight_torque(p, far, "right") == pytest.approx(0.0831384 * 9.81 * 0.025, rel=1e-6)
-    why = con.check(p, far, "slide_left_up", far, None)
-    assert why == ("the right pad holds the object 25 mm from its centre of mass along the "
-                   "finger: its weight turns it with 20.4 mN m, the pad holds 13.4 mN m")
-    assert con.check(p, near, "slide_left_up", near, None) is None
-    # slide_right_*: the left pad (d 80 mm) holds it 15 mm off, 12.2 mN m: within the limit
-    assert con.check(p, far, "slide_right_up", far, None) is None
-    assert con.check(p, far, "rotate_cw", far, None) is None  # slides only
-    p.hand = dataclasses.replace(p.hand, mu_high=2.5)
-    p.space.__dict__.pop("_weight_torque", None)
-    assert con.check(p, far, "slide_left_up", far, None) is None
-    p.hand = dataclasses.replace(p.hand, mu_high=1.6, slide_torsion=None)
-    assert con.check(p, far, "slide_left_up", far, None) is None

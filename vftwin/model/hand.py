@@ -41,7 +41,6 @@ class Hand:
     roll_path_margin: float = 0.02  # rad
     pivot_engagement: float = 0.015  # m
     pivot_max_skew: float = 0.15  # rad
-    slide_torsion: float | None = None  # N m per unit friction coefficient (None: no limit)
 
     @property
     def pad_area(self) -> float:
@@ -83,7 +82,6 @@ def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
         roll_path_margin=rec.physics.roll_path_margin,
         pivot_engagement=rec.physics.pivot_engagement,
         pivot_max_skew=rec.physics.pivot_max_skew,
-        slide_torsion=rec.physics.slide_torsion,
     )
 
 

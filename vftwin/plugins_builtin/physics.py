@@ -1,38 +1,30 @@
 """The physics model's constraints (docs/model.md, "Named models"): a rotation must roll
-inside the pads' friction cones and within the joint limits along the whole roll, a pivot
-needs the pads engaged far enough from the fingertips, and a slide needs the high pad to
-hold the object's weight torque. Thresholds: the hand file's "physics" block; the reference
-model (vftwin/data/models/reference.json) switches them off."""
+inside the pads' friction cones and within the joint limits along the whole roll, and a pivot
+needs the pads engaged far enough from the fingertips. Thresholds: the hand file's
+"physics" block; the reference model (vftwin/data/models/reference.json) switches them off."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from vftwin.hookspecs import hookimpl
-from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
-from vftwin.model.kinematics import FIXED_LEFT
+from vftwin.model.grasp import SIDES, GraspSpace, GraspState
 from vftwin.model.rolling import roll_angles, roll_slope
 from vftwin.planner.problem import Problem
 
 EPS = 1e-9
-GRAVITY = 9.81  # m/s^2
 
 
-def _kinds(problem: Problem) -> tuple[dict[str, bool], frozenset[str], dict[str, str]]:
-    """(rotation name -> ccw for the built-in kind, pivot-family names, slide name -> the
-    side whose high pad holds the object, for the built-in kind) of the problem's
+def _kinds(problem: Problem) -> tuple[dict[str, bool], frozenset[str]]:
+    """(rotation name -> ccw for the built-in kind, pivot-family names) of the problem's
     primitives, worked out once per problem (every successor asks)."""
     got = problem.__dict__.get("_physics_kinds")
     if got is None:
         rot = {p.name: bool(p.ccw) for p in problem.primitives
                if p.family == "rotate" and hasattr(p, "ccw")}
         piv = frozenset(p.name for p in problem.primitives if p.family == "pivot")
-        held = {p.name: (LEFT if p.fixed == FIXED_LEFT else RIGHT) for p in problem.primitives
-                if p.family == "slide" and hasattr(p, "fixed")}
-        got = problem.__dict__["_physics_kinds"] = (rot, piv, held)
+        got = problem.__dict__["_physics_kinds"] = (rot, piv)
     return got
 
 
@@ -183,57 +175,9 @@ class PivotFingerSkew:
         return None
 
 
-def weight_torque(problem: Problem, s: GraspState, side: str) -> float:
-    """N m: the object's weight about the normal of `side`'s pad at `s`, the hand normal
-    vertical (as for every in-hand primitive): the weight times the horizontal distance along
-    the finger between the centre of mass and the pad's contact centre."""
-    sp, obj = problem.space, problem.obj
-    g = sp.grasps[s.grasp]
-    c = sp.contact(s.grasp, side, s.d(side), s.z)
-    if c.area <= 0:
-        return 0.0  # no contact: min_contact_area's case, not this one's
-    if c.st_box is not None:
-        centre = 0.5 * (c.st_box[0] + c.st_box[2])
-    else:
-        p = c.polygon.centroid
-        centre = float(obj.faces[c.face].to_3d(np.array([[p.x, p.y]]))[0] @ g.distal)
-    com = np.asarray(obj.spec.get("center_of_mass", obj.centroid), dtype=float)
-    return obj.mass * GRAVITY * abs(float(com @ g.distal) - centre)
-
-
-@dataclass(frozen=True)
-class SlideTorsion:
-    name: str = "slide_torsion"
-    description: str = (
-        "a slide needs the high pad to hold the object's weight torque about its normal "
-        "(weight x the centre of mass's offset along the finger from that pad's contact "
-        "centre) within mu_high x object friction x slide_torsion (N m, hand file physics "
-        "block): an object held far from its centre of mass swivels on the pad")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        cap = problem.hand.slide_torsion
-        side = _kinds(problem)[2].get(action)
-        if cap is None or side is None:
-            return None
-        tab = _cache(problem.space, "_weight_torque")
-        k = (parent.grasp, side, parent.d(side), parent.z)
-        if k not in tab:
-            tab[k] = weight_torque(problem, parent, side)
-        need, have = tab[k], cap * problem.hand.mu_high * problem.obj.friction
-        if need <= have + EPS:
-            return None
-        return (f"the {side} pad holds the object {need / (problem.obj.mass * GRAVITY) * 1e3:.0f}"
-                f" mm from its centre of mass along the finger: its weight turns it with "
-                f"{need * 1e3:.1f} mN m, the pad holds {have * 1e3:.1f} mN m")
-
-
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     register(RollFriction())
     register(RollJointLimits())
     register(PivotEngagement())
     register(PivotFingerSkew())
-    register(SlideTorsion())

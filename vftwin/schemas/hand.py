@@ -50,11 +50,6 @@ class PhysicsLimits(Record):
     pivot_max_skew: number("rad", lo=0.0, hi=1.6) = Field(  # type: ignore[valid-type]
         default=0.15, description="a pivot needs the fingers within this angle of parallel "
         "(two low pads at a larger angle wedge the object out toward the fingertips); unit: rad")
-    slide_torsion: number("N m", lo=0.0, lo_open=True, hi=10.0) | None = Field(  # type: ignore[valid-type]
-        default=None, description="the torque about its normal the high pad resists per unit of "
-        "friction coefficient while the other pad slides: a slide needs the object's weight "
-        "times its centre of mass's offset along the finger from that pad's contact centre at "
-        "most mu_high x object friction x this (none: no limit); unit: N m")
 
 
 class HandFile(Record):
@@ -104,5 +99,5 @@ def _names_field(key: str) -> bool:
         return False
     if not rest:
         return True
-    sub = {"friction": PadFriction, "pads": PadTwin, "physics": PhysicsLimits}.get(head)
+    sub = {"friction": PadFriction, "pads": PadTwin}.get(head)
     return sub is not None and rest in sub.model_fields
