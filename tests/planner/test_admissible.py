@@ -24,6 +24,9 @@ CASES = [
     ("hexagonal_prism_tall/2", "physics"),
     ("hexagonal_prism_short/1", "physics"),  # rotations cut by joint limits along the roll
     ("rectangular_prism_curved/1", "physics"),  # 20 x 30 mm: one rotation way is cut
+    # the touching closed chain: other finger angles, so other states within the limits
+    ("square_prism/3", "physics-touching"),
+    ("hexagonal_prism_short/1", "physics-touching"),
 ]
 
 

@@ -86,7 +86,8 @@ def test_infeasible_task_exit_code(capsys):
 
 def test_unknown_model_is_one_line(capsys):
     rc, _, err = run_cli(capsys, ["plan", "square_prism/1", "--model", "nope"])
-    assert rc != 0 and "no planner model 'nope' (known: physics, reference)" in err
+    assert rc != 0
+    assert "no planner model 'nope' (known: physics, physics-touching, reference)" in err
 
 
 def test_bad_option_values(capsys):

@@ -24,11 +24,11 @@ def _length(sp, gid: int, side: str) -> float:
 
 
 def test_models_are_data_and_reference_switches_the_physics_off():
-    assert known_models() == ["physics", "reference"]
+    assert known_models() == ["physics", "physics-touching", "reference"]
     ref, phy = load_model("reference"), load_model("physics")
     assert ref.rules.rotation_landing == "reference" and phy.rules.rotation_landing == "rolling"
     assert set(ref.disabled_constraints) == set(PHYSICS) and phy.disabled_constraints == ()
-    with pytest.raises(NotFoundError, match="known: physics, reference"):
+    with pytest.raises(NotFoundError, match="known: physics, physics-touching, reference"):
         load_model("nope")
     names = {m: {c.name for c in make_problem("square_prism/1", model=m).constraints}
              for m in ("reference", "physics")}

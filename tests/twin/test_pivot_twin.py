@@ -6,13 +6,12 @@ The sample is drawn with the hand it was measured with (before calibration)."""
 
 from __future__ import annotations
 
-import random
-
 import pytest
 
 from vftwin.atlas.classify import classify
-from vftwin.atlas.sampling import Lattice
+from vftwin.atlas.sampling import Lattice, Sample
 from vftwin.model.catalog import Catalog
+from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
 from vftwin.twin.trial import run_trial
 
@@ -21,9 +20,13 @@ from vftwin.twin.trial import run_trial
 def test_square_prism_pivot_with_tilted_fingers_lands_on_target() -> None:
     obj = Catalog([]).load("square_prism")
     lat = Lattice(obj, load_hand("reference-uncalibrated"), 0.005)  # the hand it was measured with
-    smps = lat.samples(random.Random(f"0:{obj.name}"), 10, ["pivot"])
-    smp = next(s for s in smps if s.feasible and abs(s.state.d_left - 0.09) < 1e-6
-               and abs(s.state.d_right - 0.115) < 1e-6)
+    # the atlas sample of the measurement (seed 0), given by its state: which states the
+    # sampler's walks meet depends on the model's finger angles
+    gid = lat.problem.space.grasp_id("1", (-1.0, 0.0, 0.0))
+    state = GraspState(gid, 0.09, 0.115, 0.035)
+    pivot = next(p for p in lat.primitives if p.name == "pivot")
+    assert lat.verdict(pivot, state)[1] is None
+    smp = Sample("pivot", "pivot", state, True, None)
     plan = lat.plan_for(smp)
     assert plan is not None
     fa = plan["start"]["finger_angles"]

@@ -46,10 +46,13 @@ def test_the_replayed_path_measures_the_shortfall_of_a_trial_out_of_reach() -> N
     fixed = run_trial(plan, params={"hand_heading": 0.0})
     assert not fixed["arm_reach"]["in_reach"]
     heading, tried = placement.choose_heading(plan, candidates=(0.0, math.pi / 2))
-    # measured 299 mm by the replay, 344 mm by the trial, which dropped the object at the
-    # pivot and went on pressing the arc down after the lost table: both far out of reach
-    assert not tried[0].in_reach and tried[0].max_error_m > 0.1
-    assert fixed["arm_reach"]["max_error_mm"] > 100.0
+    # out of reach both ways. Measured on one convex hull: 299 mm by the replay, 344 mm by
+    # the trial, which dropped the object at the pivot and went on pressing the arc down
+    # after the lost table. On slabs (the default since 2026-12-22): 5.9 mm by the replay of
+    # the floating dry run (which keeps the object), 1717 mm by the Panda trial (which drops
+    # it at the pivot). How far the path leaves the reach depends on what happens after it
+    # leaves it; that it leaves it does not.
+    assert not tried[0].in_reach
     assert heading == pytest.approx(math.pi / 2) and tried[-1].in_reach
     assert tried[-1].max_error_m < 1e-4
 
@@ -69,7 +72,7 @@ def test_a_run_out_of_reach_is_run_again_where_the_arm_follows_it(monkeypatch) -
     far = placement.Reach(placement.DEFAULT_HEADING, 0.1198, 0.17)
     near = placement.Reach(math.pi / 2, 6e-6, 0.0)
     monkeypatch.setattr(placement, "choose_heading",
-                        lambda plan, params: (math.pi / 2, [far, near]))
+                        lambda plan, params, seed=0: (math.pi / 2, [far, near]))
     res = placement.run_set_up(run, {}, "panda", None, repeatable=True)
     assert [p and p["hand_heading"] for p in ran] == [None, pytest.approx(math.pi / 2)]
     assert res["arm_reach"]["in_reach"] and res["events"][1:] == ["e"]
@@ -88,3 +91,40 @@ def test_a_plan_in_reach_runs_once_at_the_default_heading(monkeypatch) -> None:
     res = run_trial(_plan("square_prism/2"))
     assert res["arm_reach"]["in_reach"]
     assert res["params"]["hand_heading"] == pytest.approx(placement.DEFAULT_HEADING)
+
+
+def test_the_dry_run_is_the_trials_own_seed_and_parameters(monkeypatch) -> None:
+    """The seed draws a noisy trial's finger and arm noise: a dry run at seed 0 measured a
+    campaign trial of rectangular_prism_curved/1 in reach (0.0 mm) while the trial itself left
+    the reach by 88 mm at its pivot, so it was never set up elsewhere."""
+    seen: list[tuple] = []
+
+    def path(plan, params=None, seed=0):
+        seen.append((params, seed))
+        return [], placement.DEFAULT_HEADING
+
+    monkeypatch.setattr(placement, "hand_path", path)
+    monkeypatch.setattr(placement, "reach_along", lambda path, hand, angle: (0.0, 0.0))
+
+    def run(params):
+        return {"arm_reach": {"in_reach": False}, "events": [], "params": params or {}}
+
+    placement.run_set_up(run, _plan("square_prism/2"), "panda", {"mass_scale": 0.95},
+                         repeatable=True, seed=796555019)
+    assert seen == [({"mass_scale": 0.95}, 796555019)]
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_trials_hand_their_seed_to_the_set_up(monkeypatch, closed: bool) -> None:
+    from vftwin.control.closed_loop import run_closed_loop_trial
+
+    got: dict = {}
+
+    def set_up(run, plan, arm, params, repeatable, seed=0):
+        got.update(seed=seed, params=params)
+        return {}
+
+    monkeypatch.setattr(placement, "run_set_up", set_up)
+    go = run_closed_loop_trial if closed else run_trial
+    go(_plan("square_prism/2"), seed=41, params={"mass_scale": 1.05})
+    assert got == {"seed": 41, "params": {"mass_scale": 1.05}}

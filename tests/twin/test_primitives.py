@@ -67,14 +67,16 @@ def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: in
 # * curved/2: the plan ends the roll 2.5 deg inside the left finger's limit; the sunk,
 #   rounded-edged prism ends up to 7 deg off (10 before the rotate executor rolled rounded
 #   edges, docs/rotation_twin.md).
+# * the mesh objects on slabs (`object_slab`, 2026-12-22): the hexagons' rotations land within
+#   1.6 deg (4.2 and 5.0 on one hull), the curved prism's rotate_cw up to 9.6 (7.0 on one hull).
 LANDING = [
-    ("hexagonal_prism_short/2", {"rotate_cw": 5.0}),  # rotate_cw onto the end faces: worst 4.2
-    ("hexagonal_prism_tall/4", {}),  # moves, slides, pivot: worst 1.7
-    ("hexagonal_prism_tall/2", {"rotate_ccw": 6.0}),  # after three move_down: worst 5.0
-    ("square_prism/1", {"rotate_ccw": 5.0, "pivot": 5.0}),  # 4.1; slides, pivot 4.1
+    ("hexagonal_prism_short/2", {}),  # rotate_cw onto the end faces: worst 1.5
+    ("hexagonal_prism_tall/4", {}),  # moves, slides, pivot: worst 1.2
+    ("hexagonal_prism_tall/2", {}),  # after three move_down: worst 1.6
+    ("square_prism/1", {"rotate_ccw": 5.0, "pivot": 5.0}),  # 4.2; slides, pivot 4.1
     ("square_prism/4", {}),  # moves, slides, pivot: worst 0.9
-    ("rectangular_prism_curved/2", {"rotate_cw": 8.0}),  # worst 7.0, see above
-    ("rectangular_prism_curved/4", {}),  # moves and slides, pivot: worst 2.5
+    ("rectangular_prism_curved/2", {"rotate_cw": 10.5}),  # worst 9.6, see above
+    ("rectangular_prism_curved/4", {}),  # moves and slides, pivot: worst 1.6
 ]
 # worst measured: +3.2 (square_prism/3), +2.7 (square_prism/1): the pivot's final slide onto
 # the after-state's grasp (docs/pivot_twin.md) turns the object a little on the table
@@ -137,7 +139,9 @@ def test_the_roll_stops_going_on_when_the_object_twists_out_of_the_hand_plane() 
     """rectangular_prism_curved/3 (physics model): the roll's continuation used to push the
     object 3 -> 19 deg out of the hand plane (a swivel about the grasp axis) and the slide
     after it dropped the object. It now stops once the object twists 3 deg further and says
-    so (docs/rotation_twin.md). Whether the slide after it then holds depends on the machine:
+    so (docs/rotation_twin.md). It is run on one convex hull (`object_slab` 0), where the roll
+    twists; with the default slabs it does not. Whether the slide after it then holds depends on
+    the machine:
     it held on the machines before 2026-12-22 and drops on that stop's (the roll lands 14.5 deg
     off: the rounded edges, docs/rotation_twin.md), so only the stop itself is pinned."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -149,7 +153,9 @@ def test_the_roll_stops_going_on_when_the_object_twists_out_of_the_hand_plane() 
         plan = json.loads(out.read_text())
     k = next(i for i, s in enumerate(plan["steps"]) if s["family"] == "rotate")
     plan["steps"] = plan["steps"][:k + 2]  # the rotation and the slide after it
-    res = run_trial(plan, arm="panda")
+    # on one convex hull (object_slab 0), as measured: cut into slabs, the default since
+    # 2026-12-22, the prism holds on more contact points and this roll no longer twists
+    res = run_trial(plan, arm="panda", params={"object_slab": 0.0})
     assert len(res["steps"]) > k, res["drop_reason"]  # the rotation itself ran to its end
     assert any(e.startswith(f"step {k}: ") and "twisted" in e for e in res["events"]), \
         res["events"]

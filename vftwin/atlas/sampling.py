@@ -295,7 +295,7 @@ class Lattice:
             return None
         try:
             check_plan(doc)
-        except VftwinError as e:  # e.g. a rotation of half a turn, which no plan may hold
+        except VftwinError as e:  # a plan the plan schema refuses
             self.why_not[smp] = f"its plan is not a valid plan file: {e}"
             return None
         return doc

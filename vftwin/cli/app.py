@@ -62,8 +62,8 @@ ModelOpt = Annotated[
     typer.Option(
         "--model",
         metavar="NAME",
-        help="Planner model (vftwin/data/models/NAME.json): physics (default) or reference "
-        "(the paper's); docs/model.md, \"Named models\".",
+        help="Planner model (vftwin/data/models/NAME.json): physics (default), reference "
+        "(the paper's) or physics-touching; docs/model.md, \"Named models\".",
     ),
 ]
 JsonOpt = Annotated[

@@ -22,7 +22,7 @@ from shapely.affinity import affine_transform
 from vftwin.errors import InfeasibleError
 from vftwin.model.geometry import key, rotation_about, unit
 from vftwin.model.hand import Hand
-from vftwin.model.kinematics import any_angles, finger_angles
+from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, closed_chain_angles
 from vftwin.model.objects import ObjectModel, StartGrasp
 
 MISSING = object()
@@ -430,20 +430,31 @@ class GraspSpace:
         return p
 
     def angles(
-        self, gid: int, d_left: float, d_right: float, fixed: str | None = None
+        self, gid: int, d_left: float, d_right: float, fixed: str | None = None,
+        chain: str = "reference",
     ) -> tuple[float, float] | None:
         """Finger angles holding grasp `gid` at these offsets (kinematics.py), cached here so
-        the hand is not hashed on every call; `fixed` None: either closed chain."""
-        k = (gid, d_left, d_right, fixed)
+        the hand is not hashed on every call; `fixed` None: either closed chain (the left
+        first); `chain`: the model's closed-chain rule, `reference` (through the proximal
+        corner) or `touching` (through the end of the overlap that touches)."""
+        k = (gid, d_left, d_right, fixed, chain)
         a = self._angles.get(k, MISSING)
         if a is MISSING:
-            w = self.grasps[gid].width
-            if fixed is None:
-                a = any_angles(self.hand, d_left, d_right, w)
-            else:
-                a = finger_angles(self.hand, d_left, d_right, w, fixed)
+            a = self.chain_angles(self.hand, gid, d_left, d_right, fixed, chain)
             self._angles[k] = a
         return a  # type: ignore[return-value]
+
+    def chain_angles(self, hand: Hand, gid: int, d_left: float, d_right: float,
+                     fixed: str | None, chain: str) -> tuple[float, float] | None:
+        """`angles` for any hand (e.g. one without joint limits), uncached."""
+        lengths: dict[str, float] = {}
+        if chain == "touching":  # the face on the pad the object is not flat on
+            g = self.grasps[gid]
+            for f, side in ((FIXED_LEFT, RIGHT), (FIXED_RIGHT, LEFT)):
+                lo, hi = self.obj.faces[g.face(side)].extent(g.distal)
+                lengths[f] = hi - lo
+        return closed_chain_angles(hand, d_left, d_right, self.grasps[gid].width, fixed, chain,
+                                   lengths)
 
     def contacts(self, s: GraspState) -> tuple[Contact, Contact]:
         return (
@@ -457,7 +468,11 @@ class GraspSpace:
 
         ccw turns the object right-handedly about the hand normal; in the object frame the
         hand turns the other way, so the left pad reaches the neighbour on the distal side of
-        its face (cw: the proximal side). The angle is the cross-section's exterior angle.
+        its face (cw: the proximal side). The angle is the cross-section's exterior angle, less
+        than half a turn: the opposite face is no neighbour. (On a grasp turned in its face's
+        plane, e.g. measured after the object turned on a pad, no neighbour lies along the
+        hand normal, and the opposite face was taken for one: a half-turn 'rotation' swapping
+        the two faces, which no plan file may hold.)
         """
         g = self.grasps[gid]
         nl = self.obj.faces[g.left_face].normal
@@ -469,7 +484,7 @@ class GraspSpace:
             # signed angle from nl to f.normal about normal_h
             ang = math.atan2(float(np.cross(nl, f.normal) @ g.normal_h), float(nl @ f.normal))
             a = sign * ang
-            if a > 1e-6 and (best is None or a < best[0]):
+            if 1e-6 < a < math.pi - 1e-6 and (best is None or a < best[0]):
                 best = (a, fid)
         if best is None:
             return None

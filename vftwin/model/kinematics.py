@@ -5,10 +5,19 @@ surface lies `f_w` from its joint axis line, toward the object. The object touch
 fixed (high-friction) finger flat; the other finger touches the object's proximal corner on
 its contacted face at distance `d` from its joint. Both cases have closed forms (the
 authors used a numerical root finder from 31 starting guesses).
+
+That is the paper's chain (`reference`). When the fingers are not parallel, the pad is
+tilted against the face and only one end of their overlap touches: the proximal corner
+when the fingers open toward their tips, else the far end, the face's distal corner or the
+pad's tip, which the reference chain leaves up to 3 mm inside the pad. `touching_angles` (the
+`touching` closed-chain rule) closes the chain through the end that really touches: the same
+closed form through the point `k` beyond the face's proximal edge, which lies `d + k` along the
+pad (to within `k (1 - cos tilt)`, 0.03 mm for 25 mm at 3 deg).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from functools import lru_cache
 
@@ -16,6 +25,7 @@ from vftwin.model.hand import Hand
 
 FIXED_LEFT = "left"  # object fixed to the left pad, sliding on the right one
 FIXED_RIGHT = "right"  # object fixed to the right pad, sliding on the left one
+CHAINS = ("reference", "touching")  # the closed-chain rules (a model's `closed_chain`)
 
 
 def _in_limits(hand: Hand, t1: float, t2: float) -> bool:
@@ -78,3 +88,65 @@ def any_angles(
     return finger_angles(hand, d_left, d_right, width, FIXED_LEFT) or finger_angles(
         hand, d_left, d_right, width, FIXED_RIGHT
     )
+
+
+TOUCH_TOL = 1e-7  # m: a gap this small counts as touching
+
+
+def _gap(hand: Hand, d_left: float, d_right: float, width: float, fixed: str, k: float,
+         th: tuple[float, float]) -> float:
+    """How far (m, < 0: inside) the sliding pad's surface lies from the point of the object's
+    sliding face `k` beyond its proximal edge, at finger angles `th`, the object flat on the
+    `fixed` pad."""
+    tl, tr = th
+    fw, wp = hand.finger_width, hand.palm_width
+    if fixed == FIXED_LEFT:
+        a, c = d_left + k, fw + width
+        px, py = a * math.cos(tl) + c * math.sin(tl), a * math.sin(tl) - c * math.cos(tl)
+        return (px - wp) * -math.sin(tr) + py * math.cos(tr) - fw
+    a, c = d_right + k, fw + width
+    px = wp + a * math.cos(tr) - c * math.sin(tr)
+    py = a * math.sin(tr) + c * math.cos(tr)
+    return px * math.sin(tl) - py * math.cos(tl) - fw
+
+
+@lru_cache(maxsize=200_000)
+def touching_angles(
+    hand: Hand, d_left: float, d_right: float, width: float, fixed: str, length: float
+) -> tuple[float, float] | None:
+    """(theta_left, theta_right) of the chain through the end of the sliding pad's overlap
+    with its face (`length` along the finger) that really touches (the module's text); None
+    when that chain leaves the joint limits."""
+    ref = finger_angles(hand, d_left, d_right, width, fixed)
+    d_slide = d_right if fixed == FIXED_LEFT else d_left
+    far = min(length, hand.finger_length - d_slide)  # the overlap's far end beyond the edge
+    if far <= TOUCH_TOL:
+        return ref
+    free = ref if ref is not None else finger_angles(
+        unlimited(hand), d_left, d_right, width, fixed)
+    if free is None or _gap(hand, d_left, d_right, width, fixed, far, free) >= -TOUCH_TOL:
+        return ref  # the proximal corner touches (or no chain closes at all)
+    return finger_angles(hand, d_left + far, d_right + far, width, fixed)
+
+
+def closed_chain_angles(hand: Hand, d_left: float, d_right: float, width: float,
+                        fixed: str | None, chain: str, lengths: dict[str, float]
+                        ) -> tuple[float, float] | None:
+    """The finger angles of a model's closed-chain rule (`reference` | `touching`); `fixed`
+    None: either chain, the left first; `lengths`: the sliding face's length along the finger
+    for each `fixed` (the touching rule's)."""
+    if chain == "touching":
+        for f in (FIXED_LEFT, FIXED_RIGHT) if fixed is None else (fixed,):
+            a = touching_angles(hand, d_left, d_right, width, f, lengths[f])
+            if a is not None:
+                return a
+        return None
+    if fixed is None:
+        return any_angles(hand, d_left, d_right, width)
+    return finger_angles(hand, d_left, d_right, width, fixed)
+
+
+@lru_cache(maxsize=16)
+def unlimited(hand: Hand) -> Hand:
+    """The hand with its joint limits lifted (the angles a chain would need)."""
+    return dataclasses.replace(hand, theta_left_max=math.pi, theta_right_min=0.0)

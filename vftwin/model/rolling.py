@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vftwin.model.grasp import LEFT, RIGHT, GraspSpace, GraspState
-from vftwin.model.kinematics import FIXED_LEFT, finger_angles
+from vftwin.model.kinematics import CHAINS, FIXED_LEFT
 
 TWO_PI = 2.0 * math.pi
 
@@ -55,12 +55,19 @@ class RollAngles:
     theta_right: np.ndarray
 
 
+def flat_on_left(space: GraspSpace, s: GraspState, theta: tuple[float, float]) -> bool:
+    """Whether the finger angles `theta` at `s` hold the object flat on the left pad: they are
+    the angles of a chain fixed to the left pad (either closed-chain rule's)."""
+    return any(space.angles(s.grasp, s.d_left, s.d_right, FIXED_LEFT, chain) == theta
+               for chain in CHAINS)
+
+
 def placed(space: GraspSpace, s: GraspState, theta: tuple[float, float], point: np.ndarray
            ) -> np.ndarray:
     """An object point (object frame) in the hand plane at state `s` and these angles: the
     object flat on the pad whose closed chain gives them (the left one if both do)."""
     hand, g = space.hand, space.grasps[s.grasp]
-    fixed_left = finger_angles(hand, s.d_left, s.d_right, g.width, FIXED_LEFT) == theta
+    fixed_left = flat_on_left(space, s, theta)
     side = LEFT if fixed_left else RIGHT
     face = space.obj.faces[g.face(side)]
     along = float(point @ g.distal) - space.proximal_edge(s.grasp, side)
@@ -90,8 +97,7 @@ def roll_angles(space: GraspSpace, s: GraspState, ccw: bool, theta: tuple[float,
         return None
     b = math.sqrt(rho * rho - fw * fw)
     sgn = 1.0 if ccw else -1.0
-    g = space.grasps[s.grasp]
-    fixed_left = finger_angles(hand, s.d_left, s.d_right, g.width, FIXED_LEFT) == theta
+    fixed_left = flat_on_left(space, s, theta)
     eps = 0.0 if (fixed_left == (pos == LEFT)) else th[LEFT if fixed_left else RIGHT] - th[pos]
     psi_end = r.angle - sgn * eps
     if psi_end <= 0:

@@ -26,7 +26,7 @@ class ModelRules:
     """The rules of a model that live inside primitives (not constraints)."""
 
     rotation_landing: str = "reference"  # "reference" (d +- l) | "rolling"
-    closed_chain: str = "reference"  # "reference" (the only closed-chain rule so far)
+    closed_chain: str = "reference"  # "reference" (proximal corner) | "touching"
 
     @property
     def rolling(self) -> bool:

@@ -155,7 +155,8 @@ class Problem:
 
     # -- kinematics -----------------------------------------------------------------------
     def angles(self, s: GraspState, fixed: str | None = None) -> tuple[float, float] | None:
-        return self.space.angles(s.grasp, s.d_left, s.d_right, fixed)
+        return self.space.angles(s.grasp, s.d_left, s.d_right, fixed,
+                                 self.rules.closed_chain)
 
     def check_start(self, where: str | None = None) -> None:
         where = where or self.task.id

@@ -254,7 +254,8 @@ class _UnfoldBound:
                      if any(a - tol <= d <= b + tol for a, b in iv)]  # type: ignore[union-attr]
                     for side, iv in zip(SIDES, ivs, strict=True)
                 ]
-                v = any(p.space.angles(gid, dl, dr) is not None for dl in ds[0] for dr in ds[1])
+                v = any(p.space.angles(gid, dl, dr, None, p.rules.closed_chain) is not None
+                        for dl in ds[0] for dr in ds[1])
             self.pair_cache[gid] = v
         return v
 

@@ -7,12 +7,8 @@ in rad in the text, as the hand file gives them.
 
 from __future__ import annotations
 
-import dataclasses
-import math
-
 from vftwin.model.grasp import GraspState
-from vftwin.model.hand import Hand
-from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, any_angles, finger_angles
+from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, unlimited
 from vftwin.planner.problem import Problem
 
 CHAIN = {FIXED_LEFT: "the object fixed to the left pad", FIXED_RIGHT:
@@ -23,11 +19,6 @@ def mm(x: float) -> str:
     return f"{x * 1e3:.3g} mm"
 
 
-def unlimited(hand: Hand) -> Hand:
-    """The hand with its joint limits lifted (the angles a chain would need)."""
-    return dataclasses.replace(hand, theta_left_max=math.pi, theta_right_min=0.0)
-
-
 def joint_limit_reason(problem: Problem, s: GraspState, fixed: str | None = None) -> str:
     """Why no finger angles within the joint limits hold `s` (with `fixed`'s chain, or
     either): the angle the chain would need against the limit it passes, or that no chain
@@ -35,10 +26,8 @@ def joint_limit_reason(problem: Problem, s: GraspState, fixed: str | None = None
     h = problem.hand
     w = problem.space.grasps[s.grasp].width
     free = unlimited(h)
-    if fixed is None:
-        a = any_angles(free, s.d_left, s.d_right, w)
-    else:
-        a = finger_angles(free, s.d_left, s.d_right, w, fixed)
+    a = problem.space.chain_angles(free, s.grasp, s.d_left, s.d_right, fixed,
+                                   problem.rules.closed_chain)
     at = f"d_left = {mm(s.d_left)}, d_right = {mm(s.d_right)}"
     if a is None:
         return (f"no closed chain ({CHAIN[fixed]}) holds this {mm(w)} wide object at {at}, "

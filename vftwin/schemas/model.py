@@ -21,10 +21,10 @@ class ModelRulesRecord(Record):
     rotation_landing: Literal["rolling", "reference"] = Field(
         description="where a rotation puts d: `reference` d +- l (MODEL.md §3), `rolling` "
         "from the two corners the object rolls about, which do not move on the pads")
-    closed_chain: Literal["reference"] = Field(
-        description="which corner the sliding pad touches when the fingers are not parallel: "
-        "`reference` the proximal corner (the only rule so far; the corner really touching "
-        "is not modelled yet)")
+    closed_chain: Literal["reference", "touching"] = Field(
+        description="which point of its face the sliding pad touches when the fingers are not "
+        "parallel: `reference` the proximal corner (MODEL.md), `touching` the end of the "
+        "pad's overlap with the face that really touches (vftwin/model/kinematics.py)")
 
 
 class ModelFile(Record):

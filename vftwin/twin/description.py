@@ -20,6 +20,8 @@ import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
+
 from vftwin.model.hand import Hand
 from vftwin.storage import atomic_write_text
 
@@ -227,3 +229,13 @@ def cached_urdf(text: str, stem: str) -> Path:
     if not path.is_file():
         atomic_write_text(path, text)
     return path
+
+
+def obj_text(vertices: np.ndarray) -> str:
+    """A convex shape's vertices as an OBJ file's text (its hull's triangles)."""
+    import trimesh
+
+    hull = trimesh.convex.convex_hull(np.asarray(vertices, dtype=float))
+    lines = [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in hull.vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in hull.faces]
+    return "\n".join(lines) + "\n"

@@ -53,6 +53,12 @@ class TwinParams:
     # 0.26 on a pad switched to 0.05: tests/twin/test_pad_models.py)
     pad_renew: bool = True
     pad_stiffness: float = 800.0  # N/m: rubber pad contact stiffness (0 = rigid)
+    # m: a mesh object's collision hull is cut across its z axis into slabs about this thick,
+    # one convex shape (and one contact manifold) each; 0: one hull. On one hull a pad pressed
+    # on a face gets 1 contact point at first touch and 2-3 after a second where a box gets 4,
+    # and the curved prism dropped in 40 % of the default campaign's trials, a sharp copy
+    # simulated as a box in 6 %: vftwin/twin/shapes.py `slabs`, docs/rotation_twin.md
+    object_slab: float = 0.01
     finger_kp: float = 0.3
     arm_kp: float = 0.3
     arm_force: float = 500.0  # N: force limit of the hand's mount constraint (panda, floating)
@@ -98,6 +104,8 @@ class TwinParams:
                 vals[k] = _number(k, v)
         if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:
             raise InputError("mass_scale and size_scale must be > 0")
+        if not vals["object_slab"] >= 0:
+            raise InputError("object_slab must be a thickness >= 0 m (0: one convex hull)")
         return cls(**vals)
 
     def record(self) -> dict[str, Any]:

@@ -81,13 +81,15 @@ def turned(pose: Pose, angle: float) -> Pose:
     return Pose(R @ pose.R, c + R @ (pose.t - c))
 
 
-def hand_path(plan: Any, params: dict[str, Any] | None = None) -> tuple[list[list[Any]], float]:
+def hand_path(plan: Any, params: dict[str, Any] | None = None, seed: int = 0
+              ) -> tuple[list[list[Any]], float]:
     """The hand targets of one dry run of `plan` on the floating hand (nominal unless
-    `params`), and the heading it ran at."""
+    `params`; `seed`: the trial's, which draws its finger and arm noise), and the heading it
+    ran at."""
     from vftwin.twin.trial import run_trial
 
     rec = PathRecorder()
-    res = run_trial(plan, arm="floating", params=params, recorder=rec)
+    res = run_trial(plan, arm="floating", seed=seed, params=params, recorder=rec)
     return rec.path, float(res["params"]["hand_heading"])
 
 
@@ -112,10 +114,11 @@ def reach_along(path: list[list[Any]], hand: Any, angle: float) -> tuple[float, 
 
 
 def choose_heading(plan: Any, params: dict[str, Any] | None = None,
-                   candidates: tuple[float, ...] = CANDIDATES) -> tuple[float, list[Reach]]:
+                   candidates: tuple[float, ...] = CANDIDATES, seed: int = 0
+                   ) -> tuple[float, list[Reach]]:
     """The first of `candidates` (the default first) whose hand path the Panda can follow
-    (the path of a dry run with the trial's `params`), with the reach measured at each
-    heading tried; the default when none can."""
+    (the path of a dry run with the trial's `params` and `seed`), with the reach measured at
+    each heading tried; the default when none can."""
     from vftwin.model.hand import Hand
     from vftwin.schemas.plan import PlanFile
     from vftwin.twin.plan_check import check_plan
@@ -123,7 +126,7 @@ def choose_heading(plan: Any, params: dict[str, Any] | None = None,
     rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
     hand = Hand.from_spec(rec.hand_spec.model_dump(mode="json", by_alias=True,
                                                    exclude_unset=True))
-    path, ran_at = hand_path(rec, params)
+    path, ran_at = hand_path(rec, params, seed)
     tried: list[Reach] = []
     for h in candidates:
         r = Reach(h, *reach_along(path, hand, h - ran_at))
@@ -146,14 +149,18 @@ def setup_event(heading: float, tried: list[Reach]) -> str:
 
 
 def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any, arm: str,
-               params: dict[str, Any] | None, repeatable: bool) -> dict[str, Any]:
+               params: dict[str, Any] | None, repeatable: bool, seed: int = 0
+               ) -> dict[str, Any]:
     """`run(params)` (one trial) with the task set up where the Panda can follow the plan's
     hand path, unless `params` set the heading or the arm is not the kinematic Panda.
 
     `repeatable`: the trial is run at the default heading and, only if it left the arm's
     reach, again at the heading `choose_heading` finds (most plans: one trial, no dry run).
     Otherwise (a GIF or a window records it) the heading is chosen before the one trial.
-    The path is the plan's own (open loop) even when `run` re-plans. A trial set up elsewhere
+    The path is the plan's own (open loop) even when `run` re-plans, from a dry run with the
+    trial's `params` and `seed` (the seed draws the finger and arm noise: with seed 0 instead,
+    a noisy campaign trial of `curved/1` measured its path in reach while the trial left it by
+    88 mm at the pivot and dropped the object). A trial set up elsewhere
     reports the wall time of all of it (the discarded run and the dry run included)."""
     if arm not in SET_UP_ARMS or _given(params):
         return run(params)
@@ -163,9 +170,9 @@ def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any
         reach = res.get("arm_reach")
         if reach is None or reach.get("in_reach", True):
             return res
-        heading, tried = choose_heading(plan, params)
+        heading, tried = choose_heading(plan, params, seed=seed)
     else:
-        heading, tried = choose_heading(plan, params)
+        heading, tried = choose_heading(plan, params, seed=seed)
         res = None
     if heading == DEFAULT_HEADING:
         return res if res is not None else run(params)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import trimesh
-from shapely.geometry import Polygon, box
+from shapely.geometry import MultiPoint, Polygon, box
 
 from vftwin.model.objects import ObjectModel
 from vftwin.twin.grasp_frames import quat_from_matrix
@@ -56,23 +56,34 @@ def shrink_convex(vertices: np.ndarray, normals: list[np.ndarray], offsets: list
     return np.array(out)
 
 
+ROUND_QUAD_SEGS = 6  # arc segments per quarter turn of a rounded edge
+
+
 def _rounded_prism(obj: ObjectModel, radius: float) -> np.ndarray | None:
-    """Vertices of a box whose edges along its longest axis are rounded (the curved prism)."""
+    """Vertices of the solid whose long (z) edges are rounded with `radius`, as `vftwin objects
+    new --round-edges` authors it (the prism is extruded along z): the cross-section inset by
+    the radius and grown back round. None when the faces are not a prism along z. A box is
+    built from its extents (the curved prism's collision shape, unchanged since it was
+    measured); any other prism from its top face's outline, in the frame of
+    `obj.vertices - obj.centroid`."""
     hb = _axis_box(obj)
-    if hb is None:
+    if hb is not None:  # z, whichever axis is the longest (it rounded the longest before)
+        a, b = hb[0], hb[1]
+        sec = box(-a + radius, -b + radius, a - radius, b - radius).buffer(
+            radius, quad_segs=ROUND_QUAD_SEGS)
+        ring = np.asarray(Polygon(sec).exterior.coords[:-1])
+        return np.array([[u, w, z] for z in (-hb[2], hb[2]) for u, w in ring])
+    if any(1e-9 < abs(float(f.normal[2])) < 1 - 1e-9 for f in obj.faces.values()):
+        return None  # a face neither along z nor across it: not a prism along z
+    v = obj.vertices - obj.centroid
+    lo, hi = float(v[:, 2].min()), float(v[:, 2].max())
+    top = MultiPoint(v[np.abs(v[:, 2] - hi) < 1e-9][:, :2]).convex_hull
+    sec = top.buffer(-radius, join_style="mitre")
+    if sec.is_empty or sec.geom_type != "Polygon":
         return None
-    long_axis = int(np.argmax(hb))
-    others = [i for i in range(3) if i != long_axis]
-    a, b = hb[others[0]], hb[others[1]]
-    sec = box(-a + radius, -b + radius, a - radius, b - radius).buffer(radius, quad_segs=6)
-    ring = np.asarray(Polygon(sec).exterior.coords[:-1])
-    pts = []
-    for s in (-hb[long_axis], hb[long_axis]):
-        for u, w in ring:
-            p = np.zeros(3)
-            p[others[0]], p[others[1]], p[long_axis] = u, w, s
-            pts.append(p)
-    return np.array(pts)
+    sec = sec.buffer(radius, quad_segs=ROUND_QUAD_SEGS)
+    ring = np.asarray(sec.exterior.coords[:-1])
+    return np.array([[u, w, z] for z in (lo, hi) for u, w in ring])
 
 
 def object_shape(obj: ObjectModel, size_scale: float = 1.0) -> ObjectShape:
@@ -110,3 +121,27 @@ def object_shape(obj: ObjectModel, size_scale: float = 1.0) -> ObjectShape:
             offsets.append(float(n @ hull.vertices[tri[0]]))
     shrunk = shrink_convex(np.asarray(hull.vertices), normals, offsets, MESH_MARGIN)
     return ObjectShape("mesh", None, shrunk, true_v, diag, quat)  # type: ignore[arg-type]
+
+
+def slabs(vertices: np.ndarray, thickness: float) -> list[np.ndarray]:
+    """The convex hull of `vertices` cut across its z axis into slabs about `thickness` thick
+    (at least one), each slab's vertices: a mesh object's collision shape (`TwinParams.
+    object_slab`). Bullet makes one contact manifold per convex shape: a pad pressed on one
+    hull's face gets a single point at first touch and 2-3 after a second, where a box gets
+    4, so the object turns about the line of two points; one hull per slab gives each slab its
+    own manifold. Cut from the shrunk hull: every slab's margin grows back the same outer
+    surface, and the union of the grown slabs is the grown hull exactly."""
+    hull = trimesh.convex.convex_hull(np.asarray(vertices, dtype=float))
+    z0, z1 = float(hull.vertices[:, 2].min()), float(hull.vertices[:, 2].max())
+    k = max(1, int(round((z1 - z0) / thickness))) if thickness > 0 else 1
+    out = []
+    for i in range(k):
+        m = hull
+        if i > 0:
+            m = trimesh.intersections.slice_mesh_plane(
+                m, [0.0, 0.0, 1.0], [0.0, 0.0, z0 + i * (z1 - z0) / k], cap=True)
+        if i < k - 1:
+            m = trimesh.intersections.slice_mesh_plane(
+                m, [0.0, 0.0, -1.0], [0.0, 0.0, z0 + (i + 1) * (z1 - z0) / k], cap=True)
+        out.append(np.asarray(trimesh.convex.convex_hull(m.vertices).vertices, dtype=float))
+    return out

@@ -208,7 +208,7 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     from vftwin.twin.placement import run_set_up
 
     return run_set_up(lambda p: _run_trial(rec, arm, seed, p, gui, progress, recorder, None),
-                      rec, arm, params, repeatable=recorder is None and not gui)
+                      rec, arm, params, repeatable=recorder is None and not gui, seed=seed)
 
 
 def _run_trial(rec: PlanFile, arm: str, seed: int, params: dict[str, Any] | None, gui: bool,

@@ -10,8 +10,10 @@ After the initial placement nothing touches the object but contact and gravity.
 
 from __future__ import annotations
 
+import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -23,7 +25,7 @@ from vftwin.twin import description as desc
 from vftwin.twin.arms import ArmDriver, link_indices, make_arm
 from vftwin.twin.grasp_frames import SIDES, Pose, matrix_from_quat, quat_from_matrix
 from vftwin.twin.params import TwinParams
-from vftwin.twin.shapes import object_shape
+from vftwin.twin.shapes import object_shape, slabs
 
 TABLE_HALF = (0.35, 0.35, 0.02)
 TABLE_CENTRE_XY = (0.45, 0.0)
@@ -109,8 +111,12 @@ class World:
             vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=shp.half_extents,
                                        rgbaColor=(0.2, 0.5, 0.9, 1), physicsClientId=c)
         else:
-            col = pb.createCollisionShape(pb.GEOM_MESH, vertices=shp.vertices.tolist(),
-                                          physicsClientId=c)
+            parts = slabs(shp.vertices, p.object_slab) if p.object_slab > 0 else [shp.vertices]
+            if len(parts) == 1:
+                col = pb.createCollisionShape(pb.GEOM_MESH, vertices=parts[0].tolist(),
+                                              physicsClientId=c)
+            else:  # one convex shape per slab, each its own contact manifold
+                col = _slab_shapes(c, parts)
             vis = _hull_visual(c, shp.true_vertices)
         mass = self.obj.mass * p.mass_scale
         self.object_id = pb.createMultiBody(
@@ -302,6 +308,20 @@ class World:
         self.driver.close()
         if pb.isConnected(self.client):
             pb.disconnect(self.client)
+
+
+def _slab_shapes(client: int, parts: list[np.ndarray]) -> int:
+    """One compound collision shape of convex slabs. PyBullet takes a compound's meshes only
+    from files, and reads them here: they live in a temporary folder for the call (a noisy
+    trial's scaled object would leave a new set behind every time)."""
+    with tempfile.TemporaryDirectory(prefix="vftwin-slabs-") as tmp:
+        files = []
+        for i, v in enumerate(parts):
+            f = Path(tmp) / f"slab{i}.obj"
+            f.write_text(desc.obj_text(v))
+            files.append(str(f))
+        return pb.createCollisionShapeArray(shapeTypes=[pb.GEOM_MESH] * len(files),
+                                            fileNames=files, physicsClientId=client)
 
 
 def _hull_visual(client: int, verts: np.ndarray) -> int:
