@@ -14,7 +14,8 @@ from vftwin.planner.api import make_problem, plan
 from vftwin.planner.problem import build_problem
 from vftwin.schemas import PlanFile, parse
 
-PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement", "pivot_finger_skew")
+PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement", "pivot_finger_skew",
+           "slide_finger_skew")
 
 
 def _length(sp, gid: int, side: str) -> float:

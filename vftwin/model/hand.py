@@ -41,6 +41,7 @@ class Hand:
     roll_path_margin: float = 0.02  # rad
     pivot_engagement: float = 0.015  # m
     pivot_max_skew: float = 0.15  # rad
+    slide_max_skew: float = 0.4  # rad
 
     @property
     def pad_area(self) -> float:
@@ -82,6 +83,7 @@ def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
         roll_path_margin=rec.physics.roll_path_margin,
         pivot_engagement=rec.physics.pivot_engagement,
         pivot_max_skew=rec.physics.pivot_max_skew,
+        slide_max_skew=rec.physics.slide_max_skew,
     )
 
 

@@ -16,15 +16,16 @@ from vftwin.planner.problem import Problem
 EPS = 1e-9
 
 
-def _kinds(problem: Problem) -> tuple[dict[str, bool], frozenset[str]]:
-    """(rotation name -> ccw for the built-in kind, pivot-family names) of the problem's
-    primitives, worked out once per problem (every successor asks)."""
+def _kinds(problem: Problem) -> tuple[dict[str, bool], frozenset[str], frozenset[str]]:
+    """(rotation name -> ccw for the built-in kind, pivot-family names, slide-family names) of
+    the problem's primitives, worked out once per problem (every successor asks)."""
     got = problem.__dict__.get("_physics_kinds")
     if got is None:
         rot = {p.name: bool(p.ccw) for p in problem.primitives
                if p.family == "rotate" and hasattr(p, "ccw")}
         piv = frozenset(p.name for p in problem.primitives if p.family == "pivot")
-        got = problem.__dict__["_physics_kinds"] = (rot, piv)
+        sli = frozenset(p.name for p in problem.primitives if p.family == "slide")
+        got = problem.__dict__["_physics_kinds"] = (rot, piv, sli)
     return got
 
 
@@ -36,6 +37,11 @@ def rotation_sense(problem: Problem, action: str) -> bool | None:
 def is_pivot(problem: Problem, action: str) -> bool:
     """Whether `action` is a primitive of the pivot family (a plugin's pivot included)."""
     return action in _kinds(problem)[1]
+
+
+def is_slide(problem: Problem, action: str) -> bool:
+    """Whether `action` is a primitive of the slide family (a plugin's slide included)."""
+    return action in _kinds(problem)[2]
 
 
 def _cache(space: GraspSpace, name: str) -> dict:
@@ -175,9 +181,36 @@ class PivotFingerSkew:
         return None
 
 
+@dataclass(frozen=True)
+class SlideFingerSkew:
+    name: str = "slide_finger_skew"
+    description: str = (
+        "a slide needs the fingers within slide_max_skew (rad, hand file physics block) of "
+        "parallel, before and after it: far from parallel the object slides out or the slide "
+        "lands off target (atlas)")
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        if not is_slide(problem, action):
+            return None
+        lim = problem.hand.slide_max_skew
+        for when, s in (("before", parent), ("after", child)):
+            a = problem.angles(s)
+            if a is None:
+                continue  # the slide's own rule refuses a state the hand cannot hold
+            skew = abs(a[0] - a[1])
+            if skew > lim + EPS:
+                return (f"{when} the slide the fingers are {math.degrees(skew):.1f} deg from "
+                        f"parallel, a slide needs at most {math.degrees(lim):.1f} deg")
+        return None
+
+
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     register(RollFriction())
     register(RollJointLimits())
     register(PivotEngagement())
     register(PivotFingerSkew())
+    register(SlideFingerSkew())

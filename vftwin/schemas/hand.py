@@ -50,6 +50,9 @@ class PhysicsLimits(Record):
     pivot_max_skew: number("rad", lo=0.0, hi=1.6) = Field(  # type: ignore[valid-type]
         default=0.15, description="a pivot needs the fingers within this angle of parallel "
         "(two low pads at a larger angle wedge the object out toward the fingertips); unit: rad")
+    slide_max_skew: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
+        default=0.4, description="a slide needs the fingers within this angle of parallel, "
+        "before and after it (far from parallel the object slides out); unit: rad")
 
 
 class HandFile(Record):
@@ -99,5 +102,5 @@ def _names_field(key: str) -> bool:
         return False
     if not rest:
         return True
-    sub = {"friction": PadFriction, "pads": PadTwin}.get(head)
+    sub = {"friction": PadFriction, "pads": PadTwin, "physics": PhysicsLimits}.get(head)
     return sub is not None and rest in sub.model_fields
