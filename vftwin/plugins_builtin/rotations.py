@@ -8,6 +8,7 @@ from typing import Any
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState, rnd
+from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
@@ -23,6 +24,13 @@ class Rotate:
 
     def cost(self, problem: Problem) -> float:
         return problem.step_costs[self.family]
+
+    @property
+    def fixed(self) -> str:
+        """The pad the roll leaves the object flat on: the position finger's (the left for
+        cw, the right for ccw; the twin's roll ends when the new face lies flat on it). The
+        plan records the after-state's finger angles of that closed chain."""
+        return FIXED_RIGHT if self.ccw else FIXED_LEFT
 
     def landing(self, problem: Problem, state: GraspState) -> GraspState | None:
         """Where the model's rule puts the object, before the lattice snap: the reference's
@@ -77,6 +85,7 @@ class Rotate:
             ("high", "high"),
             control,
             NO_ARM,
+            fixed=self.fixed,
             rotation={
                 "axis": "hand_normal",
                 "angle": round((1 if self.ccw else -1) * alpha, 6),
