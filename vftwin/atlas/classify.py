@@ -65,14 +65,14 @@ def predicted_turn_deg(plan: dict[str, Any]) -> float:
     from vftwin.model.hand import hand_from_spec
     from vftwin.model.objects import object_from_spec
     from vftwin.schemas.plan import PlanStep, Snapshot
-    from vftwin.twin.grasp_frames import object_in_hand
+    from vftwin.twin.grasp_frames import object_in_hand, snapshot_chain
     from vftwin.twin.measure import model_align
 
     obj = object_from_spec(plan["object_spec"])
     hand = hand_from_spec(plan["hand_spec"])
     step = PlanStep.model_validate(plan["steps"][0])
     start = Snapshot.model_validate(plan["start"])
-    R0 = object_in_hand(obj, start, hand).R
+    R0 = object_in_hand(obj, start, hand, align=snapshot_chain(obj, start, hand)).R
     R1 = object_in_hand(obj, step.after, hand, align=model_align(step)).R
     return _angle_deg(R0, R1)
 

@@ -87,6 +87,34 @@ def rotation_axis(dR: np.ndarray) -> np.ndarray:
     return v[:, int(np.argmax(w))]
 
 
+def snapshot_chain(obj: ObjectModel, snap: Snapshot, hand: Hand) -> str:
+    """The pad a snapshot's finger angles hold the object flat on: "right" when they are a
+    closed chain fixed to the right pad and not one fixed to the left (a start whose left
+    chain leaves the joint limits: the plan takes the left chain when it can), else "left".
+    For `object_in_hand`'s `align`."""
+    from vftwin.model.kinematics import CHAINS, FIXED_LEFT, FIXED_RIGHT, closed_chain_angles
+
+    st, fa = snap.state, snap.finger_angles
+    if fa is None or st.width is None:
+        return "left"
+    th = (fa.left, fa.right)
+    a = np.asarray(st.distal, dtype=float)
+    lengths = {}
+    for fixed, face in ((FIXED_LEFT, st.right_face), (FIXED_RIGHT, st.left_face)):
+        s = obj.faces[face].vertices @ a
+        lengths[fixed] = float(s.max() - s.min())
+
+    def holds(fixed: str) -> bool:
+        for chain in CHAINS:
+            got = closed_chain_angles(hand, st.d_left, st.d_right, st.width, fixed, chain,
+                                      lengths)
+            if got is not None and max(abs(got[0] - th[0]), abs(got[1] - th[1])) < 1e-5:
+                return True
+        return False
+
+    return "right" if not holds(FIXED_LEFT) and holds(FIXED_RIGHT) else "left"
+
+
 def object_in_hand(obj: ObjectModel, snap: Snapshot, hand: Hand,
                    align: str = "left") -> Pose:
     """Predicted object pose in the hand frame (object -> hand) of a plan snapshot.

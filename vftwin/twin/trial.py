@@ -29,7 +29,7 @@ from vftwin.twin.executor import (
     handover_grasp,
     rests_stably,
 )
-from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about
+from vftwin.twin.grasp_frames import SIDES, Pose, object_in_hand, rot_about, snapshot_chain
 from vftwin.twin.params import TwinParams
 from vftwin.twin.plan_check import PLAN_SCHEMA, check_plan  # noqa: F401 (re-exported)
 from vftwin.twin.world import TABLE_CENTRE_XY, World
@@ -75,7 +75,11 @@ def grasp_poses(obj: ObjectModel, start: Snapshot, hand: Hand, params: TwinParam
     """
     up = np.array([0, 0, 1.0])
     R_hw = rot_about(up, params.hand_heading - np.pi / 2)
-    oh = object_in_hand(obj, start, hand, align="left")
+    # the object flat on the pad the start's chain fixes it to (the left unless only the
+    # right chain holds it): placed flat on the left at a right chain's angles, the right pad
+    # closed onto it elsewhere and the start was not the plan's (issue 9: the large prism's
+    # cw rolls from such starts landed the torque pad 5-12 mm off, their mirror images not)
+    oh = object_in_hand(obj, start, hand, align=snapshot_chain(obj, start, hand))
     oh = Pose(oh.R, oh.t + np.asarray(params.grasp_offset, dtype=float))
     R_ow = R_hw @ oh.R
     verts = (obj.vertices - obj.centroid) * params.size_scale
@@ -148,7 +152,8 @@ def _execute(ex: Execution, plan: PlanFile, hand: Hand, goals: list[str],
         establish_grasp(ex, plan.start, grasp[0])
     meas = measure.measure_state(world)
     run.start = Comparison.model_validate(
-        {**measure.compare(obj, hand, plan.start, meas, goals), "measured": meas})
+        {**measure.compare(obj, hand, plan.start, meas, goals,
+                           align=snapshot_chain(obj, plan.start, hand)), "measured": meas})
     run.measured(meas, -1)
     i = -1
     while not run.dropped:
