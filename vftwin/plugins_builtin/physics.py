@@ -1,6 +1,7 @@
 """The physics model's constraints (docs/model.md, "Named models"): a rotation must roll
-inside the pads' friction cones and within the joint limits along the whole roll, and a pivot
-needs the pads engaged far enough from the fingertips. Thresholds: the hand file's
+inside the pads' friction cones and within the joint limits along the whole roll, a pivot
+needs the pads engaged far enough from the fingertips, and pivots and slides need the fingers
+near parallel. Thresholds: the hand file's
 "physics" block; the reference model (vftwin/data/models/reference.json) switches them off."""
 
 from __future__ import annotations
