@@ -159,6 +159,8 @@ def test_the_turn_a_rotation_must_show_is_the_one_the_plan_predicts_in_the_hand(
     from vftwin.atlas.sampling import Lattice
     from vftwin.model.hand import load_hand
     from vftwin.model.objects import load_object_file
+    from vftwin.schemas import Snapshot
+    from vftwin.twin.grasp_frames import snapshot_chain
 
     obj = load_object_file(ROOT / "objects" / "rectangular_prism_large" / "object.json")
     lat = Lattice(obj, load_hand("reference"), 0.005)
@@ -166,12 +168,15 @@ def test_the_turn_a_rotation_must_show_is_the_one_the_plan_predicts_in_the_hand(
             if s.feasible]
     plans = [p for p in map(lat.plan_for, smps) if p is not None]
     assert plans
+    hand = load_hand("reference")
     for p in plans:
-        # flat on the left pad before, on the position pad after: the exterior angle less the
-        # angle between the two pads' directions
+        # flat on the start chain's pad before (the left unless only the right chain holds
+        # the start), on the position pad after: the exterior angle less the angle between
+        # the two pads' directions
         th0, th1 = p["start"]["finger_angles"], p["steps"][0]["after"]["finger_angles"]
         pos = "right" if p["steps"][0]["primitive"] == "rotate_ccw" else "left"
-        want = abs(90.0 - abs(math.degrees(th1[pos] - th0["left"])))
+        before = snapshot_chain(obj, Snapshot.model_validate(p["start"]), hand)
+        want = abs(90.0 - abs(math.degrees(th1[pos] - th0[before])))
         assert predicted_turn_deg(p) == pytest.approx(want, abs=1.0)
         assert predicted_turn_deg(p) < 45.0
     p = plans[0]

@@ -1,5 +1,5 @@
 """`slide_finger_skew` agrees with the twin: slides from grasps whose fingers are far from
-parallel (across the prisms' length: 48 and 36 deg) slide out in the twin, and the
+parallel (across the prisms' length) slide out in the twin, and the
 constraint refuses them; near-parallel slides on the same objects succeed, and it keeps
 them. The four samples come from the atlas (`tools/feasibility_atlas.py --budget 40 --seed
 0`, 2026-12-22), where every model-feasible slide with the fingers more than 20.7 deg from
@@ -20,7 +20,7 @@ from vftwin.model.hand import load_hand
 from vftwin.twin.trial import run_trial
 
 CASES = [  # object, primitive, left face, distal, d_left, d_right, z, refused
-    ("square_prism", "slide_left_up", "6", (0, 1, 0), 0.07, 0.03, 0.01, True),
+    ("square_prism", "slide_left_up", "5", (0, -1, 0), 0.115, 0.1, 0.01, True),
     ("rectangular_prism_curved", "slide_left_up", "5", (0, 1, 0), 0.075, 0.08, 0.01, True),
     ("square_prism", "slide_left_up", "1", (-1, 0, 0), 0.085, 0.115, 0.035, False),
     ("rectangular_prism_curved", "slide_right_down", "3", (1, 0, 0), 0.075, 0.06, 0.03, False),
