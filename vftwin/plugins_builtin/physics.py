@@ -45,6 +45,13 @@ def is_slide(problem: Problem, action: str) -> bool:
     return action in _kinds(problem)[2]
 
 
+def finger_skew(problem: Problem, s: GraspState) -> float | None:
+    """How far (rad) the fingers are from parallel in `s`, or None when no finger angles hold
+    it (the primitive's own rule refuses such a state)."""
+    a = problem.angles(s)
+    return None if a is None else abs(a[0] - a[1])
+
+
 def _cache(space: GraspSpace, name: str) -> dict:
     """A per-grasp-space table (it is per object and hand, like the results it holds)."""
     return space.__dict__.setdefault(name, {})
@@ -172,11 +179,8 @@ class PivotFingerSkew:
               parent_action: str | None) -> str | None:
         if not is_pivot(problem, action):
             return None
-        a = problem.angles(parent)
-        if a is None:
-            return None  # the pivot's own rule refuses a state the hand cannot hold
-        skew = abs(a[0] - a[1])
-        if skew > problem.hand.pivot_max_skew + EPS:
+        skew = finger_skew(problem, parent)
+        if skew is not None and skew > problem.hand.pivot_max_skew + EPS:
             return (f"the fingers are {math.degrees(skew):.1f} deg from parallel, a pivot needs "
                     f"at most {math.degrees(problem.hand.pivot_max_skew):.1f} deg")
         return None
@@ -198,11 +202,8 @@ class SlideFingerSkew:
             return None
         lim = problem.hand.slide_max_skew
         for when, s in (("before", parent), ("after", child)):
-            a = problem.angles(s)
-            if a is None:
-                continue  # the slide's own rule refuses a state the hand cannot hold
-            skew = abs(a[0] - a[1])
-            if skew > lim + EPS:
+            skew = finger_skew(problem, s)
+            if skew is not None and skew > lim + EPS:
                 return (f"{when} the slide the fingers are {math.degrees(skew):.1f} deg from "
                         f"parallel, a slide needs at most {math.degrees(lim):.1f} deg")
         return None
