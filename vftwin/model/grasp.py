@@ -73,6 +73,17 @@ class GraspState:
         return GraspState, (self.grasp, self.d_left, self.d_right, self.z)
 
 
+def sliding_lengths(obj: ObjectModel, left_face: str, right_face: str,
+                    distal: np.ndarray | tuple) -> dict[str, float]:
+    """For each closed chain (`fixed`), the length along `distal` of the face on the pad the
+    object is not flat on (the `touching` rule's `lengths`)."""
+    out = {}
+    for fixed, face in ((FIXED_LEFT, right_face), (FIXED_RIGHT, left_face)):
+        lo, hi = obj.faces[face].extent(np.asarray(distal, dtype=float))
+        out[fixed] = hi - lo
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class Grasp:
     id: int
@@ -447,12 +458,9 @@ class GraspSpace:
     def chain_angles(self, hand: Hand, gid: int, d_left: float, d_right: float,
                      fixed: str | None, chain: str) -> tuple[float, float] | None:
         """`angles` for any hand (e.g. one without joint limits), uncached."""
-        lengths: dict[str, float] = {}
-        if chain == "touching":  # the face on the pad the object is not flat on
-            g = self.grasps[gid]
-            for f, side in ((FIXED_LEFT, RIGHT), (FIXED_RIGHT, LEFT)):
-                lo, hi = self.obj.faces[g.face(side)].extent(g.distal)
-                lengths[f] = hi - lo
+        g = self.grasps[gid]
+        lengths = (sliding_lengths(self.obj, g.left_face, g.right_face, g.distal)
+                   if chain == "touching" else {})
         return closed_chain_angles(hand, d_left, d_right, self.grasps[gid].width, fixed, chain,
                                    lengths)
 

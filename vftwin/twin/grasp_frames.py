@@ -92,17 +92,14 @@ def snapshot_chain(obj: ObjectModel, snap: Snapshot, hand: Hand) -> str:
     closed chain fixed to the right pad and not one fixed to the left (a start whose left
     chain leaves the joint limits: the plan takes the left chain when it can), else "left".
     For `object_in_hand`'s `align`."""
+    from vftwin.model.grasp import sliding_lengths
     from vftwin.model.kinematics import CHAINS, FIXED_LEFT, FIXED_RIGHT, closed_chain_angles
 
     st, fa = snap.state, snap.finger_angles
     if fa is None or st.width is None:
         return "left"
     th = (fa.left, fa.right)
-    a = np.asarray(st.distal, dtype=float)
-    lengths = {}
-    for fixed, face in ((FIXED_LEFT, st.right_face), (FIXED_RIGHT, st.left_face)):
-        s = obj.faces[face].vertices @ a
-        lengths[fixed] = float(s.max() - s.min())
+    lengths = sliding_lengths(obj, st.left_face, st.right_face, st.distal)
 
     def holds(fixed: str) -> bool:
         for chain in CHAINS:
