@@ -42,6 +42,8 @@ class Hand:
     pivot_engagement: float = 0.015  # m
     pivot_max_skew: float = 0.15  # rad
     slide_max_skew: float = 0.4  # rad
+    move_grip_fraction: float = 0.2  # of the weight the two low pads' friction carries
+    move_tip_margin: float = 1.0
 
     @property
     def pad_area(self) -> float:
@@ -84,6 +86,8 @@ def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
         pivot_engagement=rec.physics.pivot_engagement,
         pivot_max_skew=rec.physics.pivot_max_skew,
         slide_max_skew=rec.physics.slide_max_skew,
+        move_grip_fraction=rec.physics.move_grip_fraction,
+        move_tip_margin=rec.physics.move_tip_margin,
     )
 
 

@@ -1,13 +1,16 @@
 """The physics model's constraints (docs/model.md, "Named models"): a rotation must roll
 inside the pads' friction cones and within the joint limits along the whole roll, a pivot
-needs the pads engaged far enough from the fingertips, and pivots and slides need the fingers
-near parallel. Thresholds: the hand file's
-"physics" block; the reference model (vftwin/data/models/reference.json) switches them off."""
+needs the pads engaged far enough from the fingertips, pivots and slides need the fingers
+near parallel, and a move must not tip the object over with the low pads' wedge. Thresholds:
+the hand file's "physics" block; the reference model (vftwin/data/models/reference.json)
+switches them off."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspSpace, GraspState
@@ -17,16 +20,17 @@ from vftwin.planner.problem import Problem
 EPS = 1e-9
 
 
-def _kinds(problem: Problem) -> tuple[dict[str, bool], frozenset[str], frozenset[str]]:
-    """(rotation name -> ccw for the built-in kind, pivot-family names, slide-family names) of
+def _kinds(problem: Problem
+           ) -> tuple[dict[str, bool], frozenset[str], frozenset[str], frozenset[str]]:
+    """(rotation name -> ccw for the built-in kind, pivot-, slide- and move-family names) of
     the problem's primitives, worked out once per problem (every successor asks)."""
     got = problem.__dict__.get("_physics_kinds")
     if got is None:
         rot = {p.name: bool(p.ccw) for p in problem.primitives
                if p.family == "rotate" and hasattr(p, "ccw")}
-        piv = frozenset(p.name for p in problem.primitives if p.family == "pivot")
-        sli = frozenset(p.name for p in problem.primitives if p.family == "slide")
-        got = problem.__dict__["_physics_kinds"] = (rot, piv, sli)
+        piv, sli, mov = (frozenset(p.name for p in problem.primitives if p.family == f)
+                         for f in ("pivot", "slide", "move"))
+        got = problem.__dict__["_physics_kinds"] = (rot, piv, sli, mov)
     return got
 
 
@@ -43,6 +47,11 @@ def is_pivot(problem: Problem, action: str) -> bool:
 def is_slide(problem: Problem, action: str) -> bool:
     """Whether `action` is a primitive of the slide family (a plugin's slide included)."""
     return action in _kinds(problem)[2]
+
+
+def is_move(problem: Problem, action: str) -> bool:
+    """Whether `action` is a primitive of the move family (a plugin's move included)."""
+    return action in _kinds(problem)[3]
 
 
 def finger_skew(problem: Problem, s: GraspState) -> float | None:
@@ -209,6 +218,76 @@ class SlideFingerSkew:
         return None
 
 
+def base_lever(problem: Problem, gid: int, toward: int) -> float:
+    """How far (m) the object's base edge lies from its centre of mass along the grasp's
+    distal direction (`toward` +1) or against it (-1), the object standing on the table (its
+    face at t_min along the hand normal): the lever of gravity against tipping that way. 0 when
+    the object stands on an edge there."""
+    tab = _cache(problem.space, "_base_lever")
+    k = (gid, toward)
+    if k not in tab:
+        g, obj = problem.space.grasps[gid], problem.obj
+        V = obj.vertices
+        base = V[np.abs(V @ g.normal_h - g.t_min) < 1e-6]
+        com = np.asarray(obj.spec.get("center_of_mass") or obj.centroid, dtype=float)
+        u = toward * g.distal
+        tab[k] = max(0.0, float((base @ u).max() - com @ u)) if len(base) else 0.0
+    return tab[k]
+
+
+def tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
+    """The wedge's tipping moment over gravity's in a move from `s` (both pads low, the
+    object standing on the table), and the way it tips (+1 toward the fingertips), or None
+    when no finger angles hold `s`. Fingers `skew` from parallel squeezing with F push the
+    object toward the opening with 2 F sin(skew/2) (the low pads' friction is spent along the
+    move), at the contact's height h above the table; gravity holds it with m g b about the
+    base edge (`base_lever`). F is the move grip, move_grip_fraction x m g / (2 mu_low mu_obj),
+    so the mass cancels."""
+    a = problem.angles(s)
+    if a is None:
+        return None
+    skew = a[0] - a[1]  # > 0: the fingers open toward their tips
+    if abs(skew) < EPS:
+        return 0.0, 1
+    hand, g = problem.hand, problem.space.grasps[s.grasp]
+    toward = 1 if skew > 0 else -1
+    t = g.t_centre + s.z
+    lo, hi = max(g.t_min, t - hand.pad_height / 2), min(g.t_max, t + hand.pad_height / 2)
+    h = max(0.0, (lo + hi) / 2 - g.t_min)
+    grip = hand.move_grip_fraction / (2.0 * max(hand.mu_low * problem.obj.friction, 1e-6))
+    b = base_lever(problem, s.grasp, toward)
+    push = 2.0 * grip * math.sin(abs(skew) / 2.0) * h
+    return (math.inf if b <= EPS else push / b), toward
+
+
+@dataclass(frozen=True)
+class MoveTipping:
+    name: str = "move_tipping"
+    description: str = (
+        "a move squeezes the object standing on the table between two low pads: fingers off "
+        "parallel push it toward their opening at the contact's height, and that moment must "
+        "stay within move_tip_margin x gravity's about the base edge (move grip: "
+        "move_grip_fraction x weight / (2 mu_low); hand file physics block)")
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        if not is_move(problem, action):
+            return None
+        lim = problem.hand.move_tip_margin
+        for when, s in (("before", parent), ("after", child)):
+            got = tip_ratio(problem, s)
+            if got is not None and got[0] > lim + EPS:
+                way = "fingertips" if got[1] > 0 else "palm"
+                skew = finger_skew(problem, s) or 0.0
+                return (f"{when} the move the fingers are {math.degrees(skew):.1f} deg from "
+                        f"parallel: the low pads' wedge tips the object toward the {way} "
+                        f"({got[0]:.2f} x gravity's moment about its base edge, at most "
+                        f"{lim:g})")
+        return None
+
+
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     register(RollFriction())
@@ -216,3 +295,4 @@ def vftwin_register_constraints(register) -> None:
     register(PivotEngagement())
     register(PivotFingerSkew())
     register(SlideFingerSkew())
+    register(MoveTipping())

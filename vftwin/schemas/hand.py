@@ -53,6 +53,13 @@ class PhysicsLimits(Record):
     slide_max_skew: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
         default=0.4, description="a slide needs the fingers within this angle of parallel, "
         "before and after it (far from parallel the object slides out); unit: rad")
+    move_grip_fraction: number("", lo=0.0, lo_open=True, hi=1.0) = Field(  # type: ignore[valid-type]
+        default=0.2, description="in a move the hand squeezes with the force at which the two "
+        "low pads' friction carries this share of the object's weight (the twin's move grip)")
+    move_tip_margin: number("", lo=0.0, lo_open=True, hi=100.0) = Field(  # type: ignore[valid-type]
+        default=1.0, description="a move's wedge (fingers off parallel, both pads low) may "
+        "push the object with at most this x gravity's moment about the base edge it would "
+        "tip over")
 
 
 class HandFile(Record):

@@ -42,7 +42,9 @@ class TwinParams:
     # but the curved prism's clockwise rotation lands 16 deg off (5 deg at 0): off by default.
     solver_residual: float = 0.0
     grip_force: float = 3.0  # N: pad normal force held by the torque-controlled finger
-    move_grip_fraction: float = 0.2  # of the force at which low pads would lift the object
+    # of the force at which low pads would lift the object (the hand file's physics block,
+    # where the planner's move_tipping constraint reads it too)
+    move_grip_fraction: float = 0.2
     friction_anchor: bool = True  # anchor on a pad exactly while it is high (TWIN.md)
     # how a pad changes friction: "dual-surface" (a high pad and a low insert, coincident,
     # switched by collision filters) or "friction" (one surface whose lateralFriction is
@@ -77,7 +79,9 @@ class TwinParams:
         base = cls(seed=seed, pad_mu_high=float(fr.get("high", 1.0)),
                    pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu),
                    pad_model=str(pads.get("pad_model", cls.pad_model)),
-                   pad_stiffness=float(pads.get("pad_stiffness", cls.pad_stiffness)))
+                   pad_stiffness=float(pads.get("pad_stiffness", cls.pad_stiffness)),
+                   move_grip_fraction=float((hand_spec.get("physics") or {}).get(
+                       "move_grip_fraction", cls.move_grip_fraction)))
         if not params:
             return base
         known = {f.name for f in fields(cls)}
