@@ -71,8 +71,11 @@ def test_infeasible_task_exit_code(capsys):
     # rolling (the physics model's landing) reaches it; the joints along the roll forbid it
     rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2"])
     assert rc == 3 and doc["model"] == "physics"
+    # (and the slides that take it there switch between chains 8-14 deg apart: 30 x 40 mm
+    # between a 30 mm palm's fingers, never parallel)
     rc, doc = run_json(capsys, ["plan", "rectangular_prism_large/2", "--disable-constraint",
-                                "roll_joint_limits"])
+                                "roll_joint_limits", "--disable-constraint",
+                                "slide_chain_switch"])
     assert rc == 0 and doc["status"] == "solved"
     assert "rotate_cw" in doc["actions"] or "rotate_ccw" in doc["actions"]
     # the hand before calibration (pad friction 1.0) cannot roll the 20 x 30 mm box at all;

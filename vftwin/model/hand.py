@@ -44,6 +44,7 @@ class Hand:
     slide_max_skew: float = 0.4  # rad
     move_grip_fraction: float = 0.2  # of the weight the two low pads' friction carries
     move_tip_margin: float = 1.0
+    slide_switch_max: float = 0.14  # rad
 
     @property
     def pad_area(self) -> float:
@@ -88,6 +89,7 @@ def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
         slide_max_skew=rec.physics.slide_max_skew,
         move_grip_fraction=rec.physics.move_grip_fraction,
         move_tip_margin=rec.physics.move_tip_margin,
+        slide_switch_max=rec.physics.slide_switch_max,
     )
 
 

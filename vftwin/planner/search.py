@@ -65,11 +65,20 @@ Key = tuple[GraspState, Hashable]
 
 def history_memory(problem: Problem) -> Callable[[str | None], Hashable]:
     """What of the last action a node must remember: only what history-dependent
-    constraints ask for (`memory(action)`), so nodes are not split by irrelevant history."""
+    constraints ask for (`memory(action)`, or `memory_for(problem)` returning such a function
+    when the answer depends on the problem's primitives), so nodes are not split by
+    irrelevant history."""
     cons = [c for c in problem.constraints if c.uses_last_action]
     if not cons:
         return lambda a: None
-    fns = [getattr(c, "memory", None) or (lambda a: a) for c in cons]
+    fns = []
+    for c in cons:
+        make = getattr(c, "memory_for", None)
+        fns.append(make(problem) if make is not None
+                   else getattr(c, "memory", None) or (lambda a: a))
+    if len(fns) == 1:
+        f0 = fns[0]
+        return lambda a: (f0(a),)
     return lambda a: tuple(f(a) for f in fns)
 
 

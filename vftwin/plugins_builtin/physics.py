@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vftwin.hookspecs import hookimpl
-from vftwin.model.grasp import SIDES, GraspSpace, GraspState
+from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
 from vftwin.model.rolling import roll_angles, roll_slope
 from vftwin.planner.problem import Problem
 
@@ -288,6 +288,72 @@ class MoveTipping:
         return None
 
 
+def chain_of(problem: Problem, action: str | None) -> str | None:
+    """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
+    pad, a rotation's position pad), or None for primitives without one and for the start."""
+    tab = problem.__dict__.get("_physics_chains")
+    if tab is None:
+        tab = problem.__dict__["_physics_chains"] = {
+            p.name: p.fixed for p in problem.primitives
+            if getattr(p, "fixed", None) in SIDES}
+    return tab.get(action) if action is not None else None
+
+
+def held_chain(problem: Problem, s: GraspState, last: str | None) -> str | None:
+    """The chain the object lies in at `s` after `last`: the pad `last` left it flat on, or,
+    after the start and primitives without one (moves, pivots), the left chain when its
+    angles exist, else the right one: the plan file's and the twin's start rule
+    (vftwin.planner.planfile.snapshot, vftwin.twin.grasp_frames.snapshot_chain)."""
+    got = chain_of(problem, last)
+    if got is not None:
+        return got
+    if problem.angles(s, LEFT) is not None:
+        return LEFT
+    return RIGHT if problem.angles(s, RIGHT) is not None else None
+
+
+def chain_gap(problem: Problem, s: GraspState) -> float | None:
+    """How far apart (rad, the larger finger) the two closed chains put the fingers at `s`:
+    the turn the object makes when the pad it lies flat on changes; None unless both exist."""
+    a, b = problem.angles(s, LEFT), problem.angles(s, RIGHT)
+    if a is None or b is None:
+        return None
+    return max(abs(a[0] - b[0]), abs(a[1] - b[1]))
+
+
+@dataclass(frozen=True)
+class SlideChainSwitch:
+    name: str = "slide_chain_switch"
+    description: str = (
+        "a slide keeps the object flat on its high pad; when the step before left it flat on "
+        "the other pad, the slide starts by turning it over to the high one, and the two "
+        "chains' finger angles must then lie within slide_switch_max (rad, hand file physics "
+        "block; atlas)")
+    default_enabled: bool = True
+    uses_last_action: bool = True
+
+    def memory_for(self, problem: Problem):
+        """A node remembers the chain its last action left the object in (None: the start's
+        rule, as after a move or a pivot)."""
+        return lambda action: chain_of(problem, action)
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        keep = chain_of(problem, action) if is_slide(problem, action) else None
+        if keep is None:
+            return None
+        before = held_chain(problem, parent, parent_action)
+        if before is None or before == keep:
+            return None
+        gap = chain_gap(problem, parent)
+        lim = problem.hand.slide_switch_max
+        if gap is not None and gap > lim + EPS:
+            return (f"the object lies flat on the {before} pad and this slide keeps it on the "
+                    f"{keep} one: the chains are {math.degrees(gap):.1f} deg apart, a slide "
+                    f"may switch at most {math.degrees(lim):.1f} deg")
+        return None
+
+
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     register(RollFriction())
@@ -296,3 +362,4 @@ def vftwin_register_constraints(register) -> None:
     register(PivotFingerSkew())
     register(SlideFingerSkew())
     register(MoveTipping())
+    register(SlideChainSwitch())

@@ -60,6 +60,9 @@ class PhysicsLimits(Record):
         default=1.0, description="a move's wedge (fingers off parallel, both pads low) may "
         "push the object with at most this x gravity's moment about the base edge it would "
         "tip over")
+    slide_switch_max: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
+        default=0.14, description="a slide that takes the object over from the other pad's "
+        "chain needs the two chains' finger angles within this; unit: rad")
 
 
 class HandFile(Record):

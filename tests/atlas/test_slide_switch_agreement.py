@@ -1,0 +1,79 @@
+"""`slide_chain_switch` agrees with the twin. The rectangular prism 30 x 40 mm is wider than
+the palm, so its fingers are never parallel and the two closed chains (the object flat on
+the left pad, or on the right one) are far apart. A slide along the left finger keeps the
+object flat on the right (high) pad; from a grasp held in the left chain (the start's rule)
+it first turns the object over to that pad. Where the chains lie more than slide_switch_max
+apart the twin drops it or lands it off target, and the constraint refuses those slides; the
+slide along the other finger from the same kind of grasp (no switch) and a switch between
+chains close together land, and it keeps them. Samples: the atlas (`tools/feasibility_atlas.py
+--budget 40`, seeds 0 and 1, 2026-12-22), where such switches more than 8 deg apart failed 5 of
+16 times, closer ones 3 of 82, and slides without a switch 4 of 141."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vftwin.atlas.classify import Tolerances, classify
+from vftwin.atlas.sampling import Lattice, Sample
+from vftwin.model.catalog import Catalog
+from vftwin.model.grasp import GraspState
+from vftwin.model.hand import load_hand
+from vftwin.plugins_builtin.physics import chain_gap, held_chain
+from vftwin.twin.trial import run_trial
+
+LARGE = "rectangular_prism_large"
+CASES = [  # primitive, left face, distal, d_left, d_right, z, refused
+    ("slide_left_up", "6", (0, -1, 0), 0.105, 0.085, 0.015, True),
+    ("slide_left_up", "5", (0, 1, 0), 0.065, 0.06, 0.005, True),
+    ("slide_right_up", "6", (0, -1, 0), 0.1, 0.09, 0.015, False),
+    ("slide_left_up", "1", (1, 0, 0), 0.085, 0.07, 0.0, False),
+]
+
+
+@pytest.mark.parametrize("case", CASES,
+                         ids=lambda c: f"{c[0]}-{c[1]}-{'refused' if c[6] else 'kept'}")
+def test_the_constraint_refuses_the_chain_switches_the_twin_loses(case):
+    prim_name, left, distal, dl, dr, z, refused = case
+    lat = Lattice(Catalog().load(LARGE), load_hand("reference"))
+    p = lat.problem
+    s = GraspState(p.space.grasp_id(left, np.array(distal, dtype=float)), dl, dr, z)
+    prim = next(x for x in lat.primitives if x.name == prim_name)
+    _, why = lat.verdict(prim, s)
+    gap = math.degrees(chain_gap(p, s))
+    assert held_chain(p, s, None) == "left"  # the start's rule: the left chain exists
+    if refused:
+        assert why and why.startswith("constraint slide_chain_switch"), why
+        assert gap > math.degrees(p.hand.slide_switch_max)
+    else:
+        assert why is None
+    plan = lat.plan_for(Sample("slide", prim_name, s, why is None, why))
+    assert plan is not None
+    out = classify(run_trial(plan, arm="panda", seed=0), plan, Tolerances())
+    if refused:
+        assert out["twin"] == "failure", out
+    else:
+        assert out["twin"] == "success", out
+
+
+def test_the_chain_is_remembered_by_the_search():
+    """After a slide along the left finger the object lies on the right pad: a second one
+    switches nothing (allowed however far apart the chains are), a slide along the right
+    finger then switches back (refused where they are far apart)."""
+    lat = Lattice(Catalog().load(LARGE), load_hand("reference"))
+    p = lat.problem
+    s = GraspState(p.space.grasp_id("6", np.array([0.0, -1.0, 0.0])), 0.1, 0.09, 0.015)
+    con = next(c for c in p.constraints if c.name == "slide_chain_switch")
+    child = GraspState(s.grasp, s.d_left + 0.005, s.d_right, s.z)
+    assert chain_gap(p, s) > p.hand.slide_switch_max
+    assert held_chain(p, s, "slide_left_up") == "right"
+    assert con.check(p, s, "slide_left_up", child, "slide_left_down") is None
+    assert con.check(p, s, "slide_left_up", child, None) is not None
+    back = GraspState(s.grasp, s.d_left, s.d_right + 0.005, s.z)
+    assert con.check(p, s, "slide_right_up", back, "slide_left_up") is not None
+    assert con.check(p, s, "slide_right_up", back, "rotate_cw") is None  # cw: left pad
+    memory = con.memory_for(p)
+    assert [memory(a) for a in (None, "move_up", "slide_left_up", "rotate_ccw")] == [
+        None, None, "right", "right"]
