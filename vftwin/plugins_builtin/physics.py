@@ -152,6 +152,37 @@ class RollJointLimits:
         return None
 
 
+def pad_band(problem: Problem, s: GraspState) -> float:
+    """How much of the pads' height (m, along the hand normal) lies on the object at `s`:
+    the pad's extent about its centre clipped to the object's."""
+    g, h = problem.space.grasps[s.grasp], problem.hand.pad_height
+    t = g.t_centre + s.z
+    return max(0.0, min(g.t_max, t + h / 2) - max(g.t_min, t - h / 2))
+
+
+@dataclass(frozen=True)
+class RollEngagement:
+    name: str = "roll_engagement"
+    description: str = (
+        "a rotation needs more than roll_min_engagement of each pad's height on the object "
+        "(hand file physics block): rolling on the corner lines of a pad half off the object's "
+        "end, the object twists out of the hand plane and lands off target (atlas)")
+    default_enabled: bool = True
+    uses_last_action: bool = False
+
+    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
+        if rotation_sense(problem, action) is None:
+            return None
+        hand = problem.hand
+        band = pad_band(problem, parent)
+        need = hand.roll_min_engagement * hand.pad_height
+        if band <= need + EPS:
+            return (f"{band * 1e3:.1f} mm of the pads' {hand.pad_height * 1e3:.0f} mm height "
+                    f"lie on the object, a rotation needs more than {need * 1e3:.1f} mm")
+        return None
+
+
 @dataclass(frozen=True)
 class PivotEngagement:
     name: str = "pivot_engagement"
@@ -358,6 +389,7 @@ class SlideChainSwitch:
 def vftwin_register_constraints(register) -> None:
     register(RollFriction())
     register(RollJointLimits())
+    register(RollEngagement())
     register(PivotEngagement())
     register(PivotFingerSkew())
     register(SlideFingerSkew())

@@ -63,6 +63,9 @@ class PhysicsLimits(Record):
     slide_switch_max: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
         default=0.14, description="a slide that takes the object over from the other pad's "
         "chain needs the two chains' finger angles within this; unit: rad")
+    roll_min_engagement: number("", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
+        default=0.5, description="a rotation needs more than this share of each pad's "
+        "height on the object (along the hand normal)")
 
 
 class HandFile(Record):
