@@ -77,3 +77,22 @@ def test_the_chain_is_remembered_by_the_search():
     memory = con.memory_for(p)
     assert [memory(a) for a in (None, "move_up", "slide_left_up", "rotate_ccw")] == [
         None, None, "right", "right"]
+
+
+def test_a_replan_starts_in_the_chain_of_the_step_just_done():
+    """The closed loop sets `start_chain` from its last executed step: after a slide along the
+    left finger the object lies on the right pad, so the re-plan's first slide along the left
+    finger switches nothing."""
+    from vftwin.model.objects import StartGrasp, Task
+    from vftwin.planner.problem import build_problem
+
+    obj = Catalog().load(LARGE)
+    task = Task(obj.name, "replan", StartGrasp("6", "5", (0.0, -1.0, 0.0), 0.105, 0.085, 0.015),
+                obj.tasks[sorted(obj.tasks)[0]].goals)
+    p = build_problem(obj, task, load_hand("reference"))
+    con = next(c for c in p.constraints if c.name == "slide_chain_switch")
+    s = p.start
+    child = GraspState(s.grasp, s.d_left + 0.005, s.d_right, s.z)
+    assert con.check(p, s, "slide_left_up", child, None) is not None
+    p.start_chain = "right"
+    assert con.check(p, s, "slide_left_up", child, None) is None

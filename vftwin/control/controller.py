@@ -355,6 +355,7 @@ class Controller:
             try:
                 problem = build_problem(self.obj, task, self.hand, resolution=res,
                                         model=self.model)
+                problem.start_chain = self._last_chain(problem)
                 r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
                           weight=cfg.weight, time_limit=min(cfg.time_limit_s, left),
                           node_budget=cfg.node_budget, started=t_try)
@@ -376,6 +377,17 @@ class Controller:
                                      weight=cfg.weight), why
             why = f"no plan at {res * 1e3:g} mm: {r.message or r.status}"
         return None, why
+
+    def _last_chain(self, problem: Any) -> str | None:
+        """The pad the step just executed left the object flat on (a slide's high pad, a
+        rotation's position pad), or None (no step yet, or one without such a pad): where a
+        re-plan's first slide starts from (the slide_chain_switch constraint)."""
+        from vftwin.plugins_builtin.physics import chain_of
+
+        mem = self.memory
+        if mem.next_index <= 0 or mem.next_index > len(mem.steps):
+            return None
+        return chain_of(problem, mem.steps[mem.next_index - 1].get("primitive"))
 
     def _last_slide_finger(self) -> str | None:
         """The finger of the step just executed when it was a slide (its chain still holds

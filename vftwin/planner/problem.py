@@ -42,6 +42,9 @@ class Problem:
     # the planner model (vftwin/data/models/): its name and the rules primitives follow
     model: str = REFERENCE_MODEL
     rules: ModelRules = REFERENCE_RULES
+    # the pad the object lies flat on at the start when something before the plan says so
+    # (a re-plan: the step just executed); None: the start's rule (the left chain first)
+    start_chain: str | None = None
 
     def __post_init__(self) -> None:
         if not (0 < self.resolution <= 0.05):

@@ -373,7 +373,8 @@ class SlideChainSwitch:
         keep = chain_of(problem, action) if is_slide(problem, action) else None
         if keep is None:
             return None
-        before = held_chain(problem, parent, parent_action)
+        before = (problem.start_chain if parent_action is None and problem.start_chain in SIDES
+                  and parent == problem.start else held_chain(problem, parent, parent_action))
         if before is None or before == keep:
             return None
         gap = chain_gap(problem, parent)
