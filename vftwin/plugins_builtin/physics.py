@@ -1,13 +1,16 @@
 """The physics model's constraints (docs/model.md, "Named models"): a rotation must roll
-inside the pads' friction cones and within the joint limits along the whole roll, a pivot
-needs the pads engaged far enough from the fingertips, pivots and slides need the fingers
-near parallel, and a move must not tip the object over with the low pads' wedge. Thresholds:
-the hand file's "physics" block; the reference model (vftwin/data/models/reference.json)
-switches them off."""
+inside the pads' friction cones, within the joint limits along the whole roll and on more
+than half of each pad, a pivot needs the pads engaged far enough from the fingertips, pivots
+and slides need the fingers near parallel, a move must not tip the object over with the low
+pads' wedge, and a slide that takes the object over from the other pad needs the two closed
+chains close together (the one constraint that remembers the last action's chain).
+Thresholds: the hand file's "physics" block; the reference model
+(vftwin/data/models/reference.json) switches them off."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -363,7 +366,7 @@ class SlideChainSwitch:
     default_enabled: bool = True
     uses_last_action: bool = True
 
-    def memory_for(self, problem: Problem):
+    def memory_for(self, problem: Problem) -> Callable[[str | None], str | None]:
         """A node remembers the chain its last action left the object in (None: the start's
         rule, as after a move or a pivot)."""
         return lambda action: chain_of(problem, action)
