@@ -75,8 +75,12 @@ def test_the_chain_is_remembered_by_the_search():
     assert con.check(p, s, "slide_right_up", back, "slide_left_up") is not None
     assert con.check(p, s, "slide_right_up", back, "rotate_cw") is None  # cw: left pad
     memory = con.memory_for(p)
-    assert [memory(a) for a in (None, "move_up", "slide_left_up", "rotate_ccw")] == [
+    assert [memory(a, s) for a in (None, "move_up", "slide_left_up", "rotate_ccw")] == [
         None, None, "right", "right"]
+    # where the chains are close no slide is refused: paths in either chain are one node
+    near = GraspState(p.space.grasp_id("1", np.array([1.0, 0.0, 0.0])), 0.085, 0.07, 0.0)
+    assert chain_gap(p, near) < p.hand.slide_switch_max
+    assert memory("slide_left_up", near) is None
 
 
 def test_a_replan_starts_in_the_chain_of_the_step_just_done():

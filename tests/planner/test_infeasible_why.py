@@ -101,7 +101,13 @@ def test_a_70_mm_hexagonal_prism_cannot_raise_its_pads_to_pivot(why_catalog):
 
 
 def test_rectangular_prism_large_2_is_blocked_in_every_state(capsys):
+    # the 30 x 40 mm prism's chains lie 9.5 deg apart at the start: slide_chain_switch cuts
+    # the slides along the left finger there, and the search ends after a few states
     doc = plan("rectangular_prism_large/2")
+    assert doc["status"] == "infeasible"
+    assert doc["stats"]["blocked_at_start"]["slide_left_up"]["by"] == "slide_chain_switch"
+    assert "slide_chain_switch blocked" in doc["message"]
+    doc = plan("rectangular_prism_large/2", disabled_constraints=["slide_chain_switch"])
     st = doc["stats"]
     n = st["expanded"]
     assert doc["status"] == "infeasible" and n > 100
@@ -132,7 +138,7 @@ def _brute_force(problem) -> tuple[dict[str, int], dict]:
     """Every node reachable from the start (state, what its last action leaves in memory),
     each expanded once, every primitive tried: the cuts counted as the search counts them."""
     memory = history_memory(problem)
-    k0 = (problem.start, memory(None))
+    k0 = (problem.start, memory(None, problem.start))
     last = {k0: None}
     cost = {k0: 0.0}
     counts: dict[str, int] = {}
@@ -149,7 +155,7 @@ def _brute_force(problem) -> tuple[dict[str, int], dict]:
             if bad:
                 counts[bad] = counts.get(bad, 0) + 1
                 continue
-            ck = (child, memory(prim.name))
+            ck = (child, memory(prim.name, child))
             if ck not in last:
                 last[ck] = prim.name
                 cost[ck] = cost[key] + prim.cost(problem)

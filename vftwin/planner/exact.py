@@ -22,7 +22,7 @@ def reachable_graph(
     memory = history_memory(problem)
     costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
              for p in problem.primitives]
-    start: Key = (problem.start, memory(None))
+    start: Key = (problem.start, memory(None, problem.start))
     edges: dict[Key, list[tuple[Key, float]]] = {}
     last_of: dict[Key, str | None] = {start: None}
     q = deque([start])
@@ -42,7 +42,7 @@ def reachable_graph(
                 con.check(problem, state, prim.name, child, last) for con in problem.constraints
             ):
                 continue
-            ck: Key = (child, memory(prim.name))
+            ck: Key = (child, memory(prim.name, child))
             out.append((ck, c))
             if ck not in seen:
                 seen.add(ck)

@@ -63,23 +63,27 @@ class SearchResult:
 Key = tuple[GraspState, Hashable]
 
 
-def history_memory(problem: Problem) -> Callable[[str | None], Hashable]:
-    """What of the last action a node must remember: only what history-dependent
-    constraints ask for (`memory(action)`, or `memory_for(problem)` returning such a function
-    when the answer depends on the problem's primitives), so nodes are not split by
+def history_memory(problem: Problem) -> Callable[[str | None, GraspState], Hashable]:
+    """What of the last action a node must remember, given the action and the state it led
+    to: only what history-dependent constraints ask for (`memory(action)`, or
+    `memory_for(problem)` returning a function of the action and the state, for an answer
+    that depends on the problem or on where the action led), so nodes are not split by
     irrelevant history."""
     cons = [c for c in problem.constraints if c.uses_last_action]
     if not cons:
-        return lambda a: None
-    fns = []
+        return lambda a, s: None
+    fns: list[Callable[[str | None, GraspState], Hashable]] = []
     for c in cons:
         make = getattr(c, "memory_for", None)
-        fns.append(make(problem) if make is not None
-                   else getattr(c, "memory", None) or (lambda a: a))
+        if make is not None:
+            fns.append(make(problem))
+        else:
+            m = getattr(c, "memory", None) or (lambda a: a)
+            fns.append(lambda a, s, m=m: m(a))
     if len(fns) == 1:
         f0 = fns[0]
-        return lambda a: (f0(a),)
-    return lambda a: tuple(f(a) for f in fns)
+        return lambda a, s: (f0(a, s),)
+    return lambda a, s: tuple(f(a, s) for f in fns)
 
 
 class _Tree:
@@ -94,7 +98,7 @@ class _Tree:
         self.costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
                       for p in self.prims]
         self.memory = history_memory(problem)
-        self.k0: Key = (problem.start, self.memory(None))
+        self.k0: Key = (problem.start, self.memory(None, problem.start))
         self.g_best: dict[Key, float] = {self.k0: 0.0}
         self.last_of: dict[Key, str | None] = {self.k0: None}
         self.parent: dict[Key, tuple[Key, str] | None] = {self.k0: None}
@@ -180,7 +184,7 @@ class _Tree:
                 continue
             self.generated += 1
             action = prim.name
-            ck: Key = (child, memory(action))
+            ck: Key = (child, memory(action, child))
             ng = g + c
             old = g_best.get(ck)
             if old is not None and ng >= old - 1e-9:

@@ -366,10 +366,21 @@ class SlideChainSwitch:
     default_enabled: bool = True
     uses_last_action: bool = True
 
-    def memory_for(self, problem: Problem) -> Callable[[str | None], str | None]:
-        """A node remembers the chain its last action left the object in (None: the start's
-        rule, as after a move or a pivot)."""
-        return lambda action: chain_of(problem, action)
+    def memory_for(self, problem: Problem) -> Callable[[str | None, GraspState], str | None]:
+        """A node remembers the chain its last action left the object in, where it matters:
+        at states whose two chains lie more than slide_switch_max apart (elsewhere no slide
+        is refused, so paths that arrive in either chain are one node); None: the start's
+        rule, as after a move or a pivot."""
+        lim = problem.hand.slide_switch_max
+
+        def memory(action: str | None, s: GraspState) -> str | None:
+            chain = chain_of(problem, action)
+            if chain is None:
+                return None
+            gap = chain_gap(problem, s)
+            return chain if gap is not None and gap > lim + EPS else None
+
+        return memory
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
