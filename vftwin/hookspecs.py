@@ -49,8 +49,9 @@ def vftwin_register_constraints(register: Register) -> None:
     `uses_last_action: bool`, `check(problem, parent, action, child, parent_action)
     -> str | None` returning the reason a transition is not allowed (None = allowed).
     A constraint with `uses_last_action` may say what a search node must remember of its last
-    action: `memory(action)`, or `memory_for(problem)` returning such a function (default:
-    the action itself, which splits nodes by every last action).
+    action: `memory(action)`, or `memory_for(problem)` returning a function of the action and
+    the state it led to (default: the action itself, which splits nodes by every last
+    action).
     See `vftwin.plugin_types.Constraint`."""
 
 
