@@ -348,11 +348,16 @@ def held_chain(problem: Problem, s: GraspState, last: str | None) -> str | None:
 
 def chain_gap(problem: Problem, s: GraspState) -> float | None:
     """How far apart (rad, the larger finger) the two closed chains put the fingers at `s`:
-    the turn the object makes when the pad it lies flat on changes; None unless both exist."""
-    a, b = problem.angles(s, LEFT), problem.angles(s, RIGHT)
-    if a is None or b is None:
-        return None
-    return max(abs(a[0] - b[0]), abs(a[1] - b[1]))
+    the turn the object makes when the pad it lies flat on changes; None unless both exist.
+    Cached per grasp space and (grasp, d_left, d_right): the search asks for every child."""
+    tab = _cache(problem.space, "_chain_gap")
+    k = (s.grasp, s.d_left, s.d_right, problem.rules.closed_chain)
+    got = tab.get(k, tab)
+    if got is tab:
+        a, b = problem.angles(s, LEFT), problem.angles(s, RIGHT)
+        got = tab[k] = (None if a is None or b is None
+                        else max(abs(a[0] - b[0]), abs(a[1] - b[1])))
+    return got
 
 
 @dataclass(frozen=True)
