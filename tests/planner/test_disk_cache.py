@@ -176,3 +176,31 @@ def test_the_key_follows_the_model_code():
         disk_cache.MODEL_MODULES = orig
         disk_cache.model_version.cache_clear()
     assert disk_cache.model_version() == v
+
+
+def test_a_space_reloaded_after_its_eviction_never_serves_the_old_instance_tables():
+    """In a long-lived process (a campaign, a test worker) the grasp space can leave memory
+    while its task's goal tables stay: the space read back from the disk is another instance,
+    and the grasps it meets next get ids the evicted one never had. Its tables must not be the
+    evicted instance's (they raised IndexError, or gave another grasp's overlap)."""
+    import numpy as np
+
+    from vftwin.model.grasp import GraspState
+    from vftwin.planner.api import make_problem
+
+    reuse.clear()
+    p1 = make_problem("square_prism/1")
+    p1.overlaps(p1.start)
+    assert reuse.save(p1.obj, p1.hand) > 0
+    reuse.SPACES.clear()  # the LRU evicted the space; the task tables stay in memory
+    p2 = make_problem("square_prism/1")
+    assert p2.space is not p1.space and "grasp_space:disk" in p2.reused
+    assert p2.space.token != p1.space.token
+    n = len(p1.space.grasps)
+    new = [p2.space.grasp_id(f, np.array(u, dtype=float)) for f, u in
+           (("2", (0, 1, 0)), ("4", (0, -1, 0)), ("5", (0, -1, 0)), ("6", (0, 1, 0)))]
+    s = GraspState(max(new), 0.06, 0.06, 0.0)
+    assert s.grasp >= n  # a grasp the evicted instance never met
+    ov = p2.overlaps(s)  # computed on p2's own space
+    assert ov == make_problem("square_prism/1").overlaps(s)
+    reuse.clear()

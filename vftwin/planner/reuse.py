@@ -25,6 +25,7 @@ import hashlib
 import json
 import math
 import time
+import uuid
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
@@ -192,12 +193,21 @@ def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace |
             return None
     except Exception:  # not a bundle of ours: ignored (and overwritten after the plan)
         return None
+    # a new name for this instance's grasp numbering: the instance evicted from SPACES may
+    # have written this file and still be held by tables in memory (a task's overlap
+    # function, a heuristic) under the old token; those must never serve this instance,
+    # whose grasps are numbered from the file on (grasps met after the load get ids the old
+    # instance never had: an IndexError in a long-lived process, or wrong overlaps)
+    old, space.token = space.token, uuid.uuid4().hex
     for tk, t in tables.items():
-        if tk[:2] == k and tk[3:] == (space.token,) and tk not in TASK_TABLES.data:
-            TASK_TABLES.put(tk, t)
-            FROM_DISK.add(tk)
+        if tk[:2] == k and tk[3:] == (old,):
+            nk = (*tk[:3], space.token)
+            TASK_TABLES.put(nk, t)
+            FROM_DISK.add(nk)
     for hk, blob in heuristics.items():
-        DISK_HEURISTICS.put(hk, blob)
+        name, rk = hk  # type: ignore[misc]
+        if isinstance(rk, tuple) and len(rk) > 3 and rk[3] == old:
+            DISK_HEURISTICS.put((name, (*rk[:3], space.token, *rk[4:])), blob)
     return space
 
 
