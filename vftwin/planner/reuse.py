@@ -199,13 +199,16 @@ def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace |
     # whose grasps are numbered from the file on (grasps met after the load get ids the old
     # instance never had: an IndexError in a long-lived process, or wrong overlaps)
     old, space.token = space.token, uuid.uuid4().hex
+    # entries of another shape (a file from another version of these keys) are skipped
     for tk, t in tables.items():
-        if tk[:2] == k and tk[3:] == (old,):
+        if isinstance(tk, tuple) and len(tk) == 4 and tk[:2] == k and tk[3] == old:
             nk = (*tk[:3], space.token)
             TASK_TABLES.put(nk, t)
             FROM_DISK.add(nk)
     for hk, blob in heuristics.items():
-        name, rk = hk  # type: ignore[misc]
+        if not (isinstance(hk, tuple) and len(hk) == 2):
+            continue
+        name, rk = hk
         if isinstance(rk, tuple) and len(rk) > 3 and rk[3] == old:
             DISK_HEURISTICS.put((name, (*rk[:3], space.token, *rk[4:])), blob)
     return space
