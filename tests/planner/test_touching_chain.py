@@ -5,6 +5,7 @@ paper's chain, through the proximal corner, leaves the far corner inside the pad
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -118,3 +119,23 @@ def test_the_grasp_space_caches_each_chain_apart() -> None:
     b = sp.angles(gid, 0.1, 0.1, None, "reference")
     assert a != b
     assert sp.angles(gid, 0.1, 0.1, None, "touching") == a
+
+
+def test_a_roll_verdict_of_one_chain_never_serves_the_other() -> None:
+    """The models share a grasp space; roll_joint_limits' table once held the verdict of
+    whichever chain asked first (a physics plan made the touching model's curved/2 plan
+    differ from its plan in a new process)."""
+    from vftwin.plugins_builtin.physics import RollJointLimits
+
+    con = RollJointLimits()
+    touch = make_problem("square_prism/1", model="physics-touching")
+    ref = make_problem("square_prism/1", model="physics")
+    assert touch.space is ref.space
+    s = replace(touch.start, d_left=0.08, d_right=0.07)
+    # this cw roll ends within the margin of a joint limit on one chain only
+    fresh_touch, fresh_ref = con._why(touch, s, False), con._why(ref, s, False)
+    assert (fresh_touch is None) != (fresh_ref is None)
+    for first, second, want in ((ref, touch, fresh_touch), (touch, ref, fresh_ref)):
+        touch.space.__dict__.pop("_roll_limits", None)
+        con.check(first, s, "rotate_cw", s, None)
+        assert con.check(second, s, "rotate_cw", s, None) == want

@@ -123,8 +123,10 @@ class RollJointLimits:
         ccw = rotation_sense(problem, action)
         if ccw is None:
             return None
+        # the models share a grasp space (and its disk file), and the start's finger angles
+        # follow the model's closed-chain rule: the key carries it
         tab = _cache(problem.space, "_roll_limits")
-        k = (parent.grasp, parent.d_left, parent.d_right, ccw)
+        k = (parent.grasp, parent.d_left, parent.d_right, ccw, problem.rules.closed_chain)
         if k not in tab:
             tab[k] = self._why(problem, parent, ccw)
         return tab[k]
