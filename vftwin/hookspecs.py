@@ -51,7 +51,8 @@ def vftwin_register_constraints(register: Register) -> None:
     A constraint with `uses_last_action` may say what a search node must remember of its last
     action: `memory(action)`, or `memory_for(problem)` returning a function of the action and
     the state it led to (default: the action itself, which splits nodes by every last
-    action).
+    action). Optionally `families: frozenset[str]`, the primitive families whose successors
+    it can cut: the search then asks it about those only (default: about every primitive).
     See `vftwin.plugin_types.Constraint`."""
 
 

@@ -186,6 +186,31 @@ def test_primitive_that_raises_is_reported():
         best_first(p, reg.get("heuristic", "zero").make(p), reg.get("strategy", "astar"))
 
 
+def test_a_constraint_with_families_is_asked_about_those_primitives_only():
+    class Counting:
+        uses_last_action = False
+
+        def __init__(self, name, families=None):
+            self.name, self.asked, self.refuses = name, set(), families is not None
+            if families is not None:
+                self.families = families
+
+        def check(self, problem, parent, action, child, parent_action):
+            self.asked.add(action)
+            return "refused" if self.refuses and action.startswith("rotate") else None
+
+    rot, every = Counting("only_rotations", frozenset({"rotate"})), Counting("every")
+    p = make_problem("square_prism/1")
+    p.constraints = [*p.constraints, every, rot]
+    reg = registry()
+    r = best_first(p, reg.get("heuristic", "zero").make(p), reg.get("strategy", "astar"))
+    assert rot.asked == {"rotate_ccw", "rotate_cw"}
+    assert {"slide_left_up", "move_up", "rotate_cw"} <= every.asked
+    # its cuts count as any constraint's, and the plan has no rotation
+    assert r.stats["pruned_by"]["only_rotations"] > 0
+    assert not any(a.startswith("rotate") for a in r.actions)
+
+
 def test_switching_off_nothing_after_pivot(capsys):
     rc, out, _ = run_cli(
         capsys, ["plan", "square_prism/3", "--disable-constraint", "nothing_after_pivot", "--json"]

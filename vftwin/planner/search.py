@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -86,6 +86,14 @@ def history_memory(problem: Problem) -> Callable[[str | None, GraspState], Hasha
     return lambda a, s: tuple(f(a, s) for f in fns)
 
 
+def constraints_for(constraints: Sequence[Any], prim: Any) -> list[Any]:
+    """The constraints that judge `prim`'s successors: those without `families` (every
+    primitive) and those whose `families` hold the primitive's family."""
+    fam = getattr(prim, "family", None)
+    return [c for c in constraints
+            if getattr(c, "families", None) is None or fam in c.families]
+
+
 class _Tree:
     """The search tree of one best-first search: best costs, parents, the last action of each
     node, the open heap and the counters reported in the result's statistics."""
@@ -97,6 +105,9 @@ class _Tree:
         self.prims = problem.primitives
         self.costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
                       for p in self.prims]
+        # per primitive, the constraints that can cut its successors: a constraint's optional
+        # `families` names the primitive families it judges (it allows every other one)
+        self.cons = [constraints_for(problem.constraints, p) for p in self.prims]
         self.memory = history_memory(problem)
         self.k0: Key = (problem.start, self.memory(None, problem.start))
         self.g_best: dict[Key, float] = {self.k0: 0.0}
@@ -135,9 +146,11 @@ class _Tree:
                 return key, -neg_g
         return None
 
-    def child(self, prim: Any, state: GraspState, last: str | None) -> GraspState | None:
-        """The successor of `state` by `prim` if it exists and every constraint allows it;
-        each cut is counted, under the constraint or the primitive (its own rule)."""
+    def child(self, prim: Any, state: GraspState, last: str | None, cons: Sequence[Any]
+              ) -> GraspState | None:
+        """The successor of `state` by `prim` if it exists and every constraint that judges
+        `prim` (`cons`) allows it; each cut is counted, under the constraint or the primitive
+        (its own rule)."""
         problem = self.problem
         try:
             child = prim.successor(problem, state)
@@ -148,7 +161,7 @@ class _Tree:
         if child is None:
             self.cut(self.own_pruned, self.first_own, prim.name, (prim, state))
             return None
-        for con in problem.constraints:
+        for con in cons:
             try:
                 why = con.check(problem, state, prim.name, child, last)
             except Exception as e:
@@ -178,8 +191,8 @@ class _Tree:
         g_best, parent, last_of, memory = self.g_best, self.parent, self.last_of, self.memory
         objective, h_of, prio, w = self.problem.objective, self.h_of, self.prio, self.weight
         heap, push = self.heap, heapq.heappush
-        for prim, c in zip(self.prims, self.costs, strict=True):
-            child = self.child(prim, state, last)
+        for prim, c, cons in zip(self.prims, self.costs, self.cons, strict=True):
+            child = self.child(prim, state, last, cons)
             if child is None:
                 continue
             self.generated += 1

@@ -21,6 +21,7 @@ from vftwin.model.rolling import roll_angles, roll_slope
 from vftwin.planner.problem import Problem
 
 EPS = 1e-9
+_MISSING = object()
 
 
 def _kinds(problem: Problem
@@ -78,6 +79,7 @@ class RollFriction:
         "(hand file physics block)")
     default_enabled: bool = True
     uses_last_action: bool = False
+    families: frozenset[str] = frozenset({"rotate"})  # it judges only these
 
     def cuts_rotation(self, problem: Problem, gid: int, ccw: bool) -> bool:
         """Whether this constraint cuts every rotation `ccw` from grasp `gid` (it does not
@@ -117,6 +119,7 @@ class RollJointLimits:
         "roll_end_margin inside them (rad, hand file physics block)")
     default_enabled: bool = True
     uses_last_action: bool = False
+    families: frozenset[str] = frozenset({"rotate"})  # it judges only these
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -174,6 +177,7 @@ class RollEngagement:
         "end, the object twists out of the hand plane and lands off target (atlas)")
     default_enabled: bool = True
     uses_last_action: bool = False
+    families: frozenset[str] = frozenset({"rotate"})  # it judges only these
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -197,6 +201,7 @@ class PivotEngagement:
         "slide out in the pivot's low stage")
     default_enabled: bool = True
     uses_last_action: bool = False
+    families: frozenset[str] = frozenset({"pivot"})  # it judges only these
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -219,6 +224,7 @@ class PivotFingerSkew:
         "parallel: two low pads at a larger angle wedge the object out in the low stage")
     default_enabled: bool = True
     uses_last_action: bool = False
+    families: frozenset[str] = frozenset({"pivot"})  # it judges only these
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -240,6 +246,7 @@ class SlideFingerSkew:
         "lands off target (atlas)")
     default_enabled: bool = True
     uses_last_action: bool = False
+    families: frozenset[str] = frozenset({"slide"})  # it judges only these
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -278,7 +285,16 @@ def tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
     object toward the opening with 2 F sin(skew/2) (the low pads' friction is spent along the
     move), at the contact's height h above the table; gravity holds it with m g b about the
     base edge (`base_lever`). F is the move grip, move_grip_fraction x m g / (2 mu_low mu_obj),
-    so the mass cancels."""
+    so the mass cancels. Cached per grasp space and closed-chain rule (every move asks)."""
+    tab = _cache(problem.space, "_tip_ratio")
+    k = (s, problem.rules.closed_chain)
+    got = tab.get(k, _MISSING)
+    if got is _MISSING:
+        got = tab[k] = _tip_ratio(problem, s)
+    return got  # type: ignore[return-value]
+
+
+def _tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
     a = problem.angles(s)
     if a is None:
         return None
@@ -306,6 +322,7 @@ class MoveTipping:
         "move_grip_fraction x weight / (2 mu_low); hand file physics block)")
     default_enabled: bool = True
     uses_last_action: bool = False
+    families: frozenset[str] = frozenset({"move"})  # it judges only these
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -372,6 +389,7 @@ class SlideChainSwitch:
         "block; atlas)")
     default_enabled: bool = True
     uses_last_action: bool = True
+    families: frozenset[str] = frozenset({"slide"})  # it judges only these
 
     def memory_for(self, problem: Problem) -> Callable[[str | None, GraspState], str | None]:
         """A node remembers the chain its last action left the object in, where it matters:
