@@ -61,3 +61,26 @@ def test_the_tool_refuses_bad_input_in_one_line(args, named):
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and r.stdout == ""
     assert named in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_an_unchecked_command_lifts_the_joint_limits():
+    """A slide the joint limits refuse still has an unchecked command: the relaxed problem
+    has a grasp space of its own (the two hands once shared one, whose finger angles obey
+    the file hand's limits, so no such slide was ever executed)."""
+    from vftwin.atlas.sampling import Lattice
+    from vftwin.model.grasp import GraspState
+
+    lat = Lattice(Catalog().load("square_prism"), load_hand("reference"))
+    assert lat.relaxed.space is not lat.problem.space
+    p, s0 = lat.problem, lat.problem.start
+    refused = lifted = 0
+    for prim in (q for q in lat.primitives if q.family == "slide"):
+        for dl in (0.04, 0.07, 0.1):
+            for dr in (0.05, 0.08, 0.11):
+                s = GraspState(s0.grasp, dl, dr, s0.z)
+                if p.angles(s) is None or prim.successor(p, s) is not None:
+                    continue
+                refused += 1
+                assert lat.refusal(prim, s).startswith("joint limits")
+                lifted += lat.unchecked(prim, lat._to_relaxed(s)) is not None
+    assert refused > 0 and lifted == refused

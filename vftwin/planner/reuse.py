@@ -21,6 +21,7 @@ after a plan that built something new. What came from disk is named with a ":dis
 from __future__ import annotations
 
 import atexit
+import dataclasses
 import hashlib
 import json
 import math
@@ -119,7 +120,11 @@ def object_key(obj: ObjectModel) -> str:
 
 
 def hand_key(hand: Hand) -> str:
-    return _digest(hand.spec or hand.__dict__)
+    """The content key of a hand: its file and every value it holds, so a hand changed in
+    code (`dataclasses.replace`, e.g. the atlas's hand with its limits lifted) never shares
+    a grasp space, whose finger angles obey its hand's joint limits, with its file's hand."""
+    values = {f.name: getattr(hand, f.name) for f in dataclasses.fields(hand) if f.name != "spec"}
+    return _digest([hand.spec, values])
 
 
 def goals_key(goals: list[Region]) -> str:
