@@ -107,6 +107,39 @@ def test_joint_limits_from_the_events_or_the_measured_angles():
     assert classify(result(step(d=(9.0, 0.0))), plan())["kind"] == "off_target"
 
 
+def slide_plan(finger: str = "left", mm: float = 5.0) -> dict[str, Any]:
+    st = {"d_left": 0.08, "d_right": 0.09, "z": 0.0}
+    after = {**st, f"d_{finger}": st[f"d_{finger}"] + mm / 1e3}
+    return {"steps": [{"primitive": f"slide_{finger}_up", "slide": {"finger": finger,
+                                                                    "distance": mm / 1e3},
+                       "after": {"state": after}}],
+            "start": {"state": st}, "hand_spec": HAND}
+
+
+def with_start_errors(res: dict[str, Any], d: tuple[float, float]) -> dict[str, Any]:
+    for side, e in zip(("left", "right"), d, strict=True):
+        res["start"]["fingers"][side]["d_error_mm"] = e
+    return res
+
+
+@pytest.mark.parametrize("start_err, after_err, done", [
+    ((0.0, 0.0), (-4.7, 0.0), False),  # carried 0.3 of 5 mm: within 5 mm, not done
+    ((0.0, 0.0), (-2.0, 0.0), True),  # 3 of 5 mm
+    ((1.5, 0.0), (-1.2, 0.0), False),  # from 1.5 mm past its start to 1.2 short: 2.3 mm
+    ((-1.0, 0.0), (-1.0, 0.0), True),  # started 1 mm short, slid the whole step
+])
+def test_a_slide_that_carries_its_contact_less_than_half_its_step_is_off_target(
+        start_err, after_err, done):
+    res = with_start_errors(result(step(d=after_err)), start_err)
+    out = classify(res, slide_plan())
+    assert out["twin"] == ("success" if done else "failure"), out
+    if not done:
+        assert out["kind"] == "off_target" and out["why"].startswith("the slide carried d_left")
+    # the right finger's slide is judged by the right finger's d
+    assert classify(with_start_errors(result(step(d=after_err[::-1])), start_err[::-1]),
+                    slide_plan("right"))["twin"] == out["twin"]
+
+
 def test_an_executor_error_is_its_own_kind():
     out = classify({"error": "pivot: the object is not in contact with the pads"}, plan())
     assert out["kind"] == "twin_error" and "not in contact" in out["why"]

@@ -2,12 +2,14 @@
 the palm, so its fingers are never parallel and the two closed chains (the object flat on
 the left pad, or on the right one) are far apart. A slide along the left finger keeps the
 object flat on the right (high) pad; from a grasp held in the left chain (the start's rule)
-it first turns the object over to that pad. Where the chains lie more than slide_switch_max
-apart the twin drops it or lands it off target, and the constraint refuses those slides; the
-slide along the other finger from the same kind of grasp (no switch) and a switch between
-chains close together land, and it keeps them. Samples: the atlas (`tools/feasibility_atlas.py
---budget 40`, seeds 0 and 1, 2026-12-22), where such switches more than 8 deg apart failed 5 of
-16 times, closer ones 3 of 82, and slides without a switch 4 of 141."""
+it first turns the object over to that pad. Toward the fingertip, where the chains lie more
+than slide_switch_max_tipward apart, the twin drops it, lands it off target or barely moves
+it, and the constraint refuses those slides; the same switch toward the palm from the same
+state lands (slide_switch_max, wider), as does a slide along the other finger (no switch),
+and it keeps them. Samples: the atlas (`tools/feasibility_atlas.py --budget 40`, seeds 0-2,
+2026-12-22), where switches toward the fingertip more than 2.6 deg apart failed 23 of 30
+times, closer ones 0 of 29, and switches toward the palm 0 of 55 (docs/model.md, section
+7)."""
 
 from __future__ import annotations
 
@@ -28,8 +30,9 @@ LARGE = "rectangular_prism_large"
 CASES = [  # primitive, left face, distal, d_left, d_right, z, refused
     ("slide_left_up", "6", (0, -1, 0), 0.105, 0.085, 0.015, True),
     ("slide_left_up", "5", (0, 1, 0), 0.065, 0.06, 0.005, True),
-    ("slide_right_up", "6", (0, -1, 0), 0.1, 0.09, 0.015, False),
-    ("slide_left_up", "1", (1, 0, 0), 0.085, 0.07, 0.0, False),
+    ("slide_left_up", "2", (0, 1, 0), 0.09, 0.055, 0.0, True),  # 6.8 deg: carries 0.6 mm
+    ("slide_left_down", "2", (0, 1, 0), 0.09, 0.055, 0.0, False),  # the same, to the palm
+    ("slide_right_up", "6", (0, 1, 0), 0.085, 0.07, 0.0, False),  # no switch
 ]
 
 
@@ -46,7 +49,9 @@ def test_the_constraint_refuses_the_chain_switches_the_twin_loses(case):
     assert held_chain(p, s, None) == "left"  # the start's rule: the left chain exists
     if refused:
         assert why and why.startswith("constraint slide_chain_switch"), why
-        assert gap > math.degrees(p.hand.slide_switch_max)
+        lim = (p.hand.slide_switch_max_tipward if prim_name.endswith("_up")
+               else p.hand.slide_switch_max)
+        assert gap > math.degrees(lim)
     else:
         assert why is None
     plan = lat.plan_for(Sample("slide", prim_name, s, why is None, why))
@@ -78,9 +83,13 @@ def test_the_chain_is_remembered_by_the_search():
     assert [memory(a, s) for a in (None, "move_up", "slide_left_up", "rotate_ccw")] == [
         None, None, "right", "right"]
     # where the chains are close no slide is refused: paths in either chain are one node
-    near = GraspState(p.space.grasp_id("1", np.array([1.0, 0.0, 0.0])), 0.085, 0.07, 0.0)
-    assert chain_gap(p, near) < p.hand.slide_switch_max
-    assert memory("slide_left_up", near) is None
+    # (the square prism's start: the chains 1.2 deg apart, within both limits)
+    from vftwin.planner.api import make_problem
+
+    sq = make_problem("square_prism/1")
+    assert chain_gap(sq, sq.start) < min(sq.hand.slide_switch_max,
+                                         sq.hand.slide_switch_max_tipward)
+    assert con.memory_for(sq)("slide_left_up", sq.start) is None
 
 
 def test_a_replan_starts_in_the_chain_of_the_step_just_done():

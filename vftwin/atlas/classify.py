@@ -14,7 +14,9 @@ Kinds, checked in this order:
 - `joint_limit`: an event says a finger stopped at its joint limit, or a finger ends within
   `LIMIT_TOL_RAD` of the model's joint limit;
 - `off_target`: held, but a face, a finger's d, z or the orientation is off by more than
-  the tolerances.
+  the tolerances, or a slide or move carried its contact less than `SHORT_FRACTION` of its
+  planned step (the sliding finger's d, or z; measured from the start's landing errors to
+  the step's, so a slide that did not slide is no success however small its step).
 A success records its landing errors: d (the worse finger) and z in mm, orientation in deg.
 """
 
@@ -28,6 +30,7 @@ import numpy as np
 SLID_OUT_M = 0.01
 NO_ROLL_FRACTION = 0.3
 LIMIT_TOL_RAD = 2e-3
+SHORT_FRACTION = 0.5
 KINDS = ("twin_error", "no_start_grasp", "drop", "slid_out", "no_roll", "joint_limit", "off_target")
 
 
@@ -75,6 +78,33 @@ def predicted_turn_deg(plan: dict[str, Any]) -> float:
     R0 = object_in_hand(obj, start, hand, align=snapshot_chain(obj, start, hand)).R
     R1 = object_in_hand(obj, step.after, hand, align=model_align(step)).R
     return _angle_deg(R0, R1)
+
+
+def stopped_short(result: dict[str, Any], plan: dict[str, Any]) -> str | None:
+    """Why a slide or move counts as not done (it carried its contact less than
+    SHORT_FRACTION of the planned change), or None: done, not a slide or move, or not
+    measurable (a face off, a hand-made plan without snapshots)."""
+    pstep, start = plan["steps"][0], plan.get("start")
+    slide, arm = pstep.get("slide"), pstep.get("arm") or {}
+    if slide:
+        key, side, err = f"d_{slide['finger']}", slide["finger"], "d_error_mm"
+    elif arm.get("motion") == "translate":
+        key, side, err = "z", "left", "z_error_mm"
+    else:
+        return None
+    after = (pstep.get("after") or {}).get("state")
+    if not start or not after or not result["steps"]:
+        return None
+    want = (float(after[key]) - float(start["state"][key])) * 1e3
+    e0 = result["start"]["fingers"][side].get(err)
+    e1 = result["steps"][0]["fingers"][side].get(err)
+    if e0 is None or e1 is None or abs(want) < 1e-6:
+        return None
+    moved = want + float(e1) - float(e0)
+    if moved / want >= SHORT_FRACTION:
+        return None
+    what = "slide" if slide else "move"
+    return f"the {what} carried {key} {moved:.1f} of its {want:.1f} mm"
 
 
 def _at_limit(measured: dict[str, Any], hand_spec: dict[str, Any]) -> bool:
@@ -125,12 +155,15 @@ def classify(result: dict[str, Any], plan: dict[str, Any], tol: Tolerances | Non
                     f"{want:.1f} deg"}
     ok = (errs is not None and errs["d_mm"] is not None and errs["z_mm"] is not None
           and errs["d_mm"] <= tol.d_mm and errs["z_mm"] <= tol.z_mm and errs["deg"] <= tol.deg)
-    if ok:
+    short = stopped_short(result, plan) if ok else None
+    if ok and short is None:
         return {**out, "twin": "success", "why": "landed within the tolerances"}
     limit_event = any("joint limit" in e for e in result.get("events", []))
     if limit_event or _at_limit(step["measured"], plan["hand_spec"]):
         return {**out, "kind": "joint_limit", "why": "a finger stopped at its joint limit"}
-    if errs is None:
+    if short is not None:
+        why = short
+    elif errs is None:
         faces = {s: step["fingers"][s]["measured_face"] for s in ("left", "right")}
         why = f"pads on faces {faces['left']}/{faces['right']}, planned " + "/".join(
             str(step["fingers"][s]["predicted_face"]) for s in ("left", "right"))

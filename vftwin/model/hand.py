@@ -45,6 +45,7 @@ class Hand:
     move_grip_fraction: float = 0.2  # of the weight the two low pads' friction carries
     move_tip_margin: float = 1.0
     slide_switch_max: float = 0.14  # rad
+    slide_switch_max_tipward: float = 0.045  # rad: for a slide toward the fingertip
     roll_min_engagement: float = 0.5  # of the pad height
 
     @property
@@ -91,6 +92,7 @@ def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
         move_grip_fraction=rec.physics.move_grip_fraction,
         move_tip_margin=rec.physics.move_tip_margin,
         slide_switch_max=rec.physics.slide_switch_max,
+        slide_switch_max_tipward=rec.physics.slide_switch_max_tipward,
         roll_min_engagement=rec.physics.roll_min_engagement,
     )
 

@@ -365,6 +365,16 @@ def held_chain(problem: Problem, s: GraspState, last: str | None) -> str | None:
     return RIGHT if problem.angles(s, RIGHT) is not None else None
 
 
+def slide_sign(problem: Problem, action: str) -> int:
+    """+1 when the slide `action` moves its finger's contact toward the fingertip (d grows),
+    -1 toward the palm, 0 for a primitive that does not say (`sign`)."""
+    tab = problem.__dict__.get("_physics_slide_signs")
+    if tab is None:
+        tab = problem.__dict__["_physics_slide_signs"] = {
+            p.name: int(getattr(p, "sign", 0) or 0) for p in problem.primitives}
+    return tab.get(action, 0)
+
+
 def chain_gap(problem: Problem, s: GraspState) -> float | None:
     """How far apart (rad, the larger finger) the two closed chains put the fingers at `s`:
     the turn the object makes when the pad it lies flat on changes; None unless both exist.
@@ -385,7 +395,8 @@ class SlideChainSwitch:
     description: str = (
         "a slide keeps the object flat on its high pad; when the step before left it flat on "
         "the other pad, the slide starts by turning it over to the high one, and the two "
-        "chains' finger angles must then lie within slide_switch_max (rad, hand file physics "
+        "chains' finger angles must then lie within slide_switch_max, or "
+        "slide_switch_max_tipward for a slide toward the fingertip (rad, hand file physics "
         "block; atlas)")
     default_enabled: bool = True
     uses_last_action: bool = True
@@ -393,10 +404,10 @@ class SlideChainSwitch:
 
     def memory_for(self, problem: Problem) -> Callable[[str | None, GraspState], str | None]:
         """A node remembers the chain its last action left the object in, where it matters:
-        at states whose two chains lie more than slide_switch_max apart (elsewhere no slide
-        is refused, so paths that arrive in either chain are one node); None: the start's
-        rule, as after a move or a pivot."""
-        lim = problem.hand.slide_switch_max
+        at states whose two chains lie further apart than the smaller of the two limits
+        (elsewhere no slide is refused, so paths that arrive in either chain are one node);
+        None: the start's rule, as after a move or a pivot."""
+        lim = min(problem.hand.slide_switch_max, problem.hand.slide_switch_max_tipward)
 
         def memory(action: str | None, s: GraspState) -> str | None:
             chain = chain_of(problem, action)
@@ -417,11 +428,15 @@ class SlideChainSwitch:
         if before is None or before == keep:
             return None
         gap = chain_gap(problem, parent)
-        lim = problem.hand.slide_switch_max
+        sign, hand = slide_sign(problem, action), problem.hand
+        lim = (hand.slide_switch_max_tipward if sign > 0 else hand.slide_switch_max if sign < 0
+               else min(hand.slide_switch_max, hand.slide_switch_max_tipward))
         if gap is not None and gap > lim + EPS:
+            way = ("toward the fingertip" if sign > 0 else "toward the palm" if sign < 0
+                   else "of unknown direction")
             return (f"the object lies flat on the {before} pad and this slide keeps it on the "
                     f"{keep} one: the chains are {math.degrees(gap):.1f} deg apart, a slide "
-                    f"may switch at most {math.degrees(lim):.1f} deg")
+                    f"{way} may switch at most {math.degrees(lim):.1f} deg")
         return None
 
 
