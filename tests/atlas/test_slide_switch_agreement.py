@@ -2,14 +2,12 @@
 the palm, so its fingers are never parallel and the two closed chains (the object flat on
 the left pad, or on the right one) are far apart. A slide along the left finger keeps the
 object flat on the right (high) pad; from a grasp held in the left chain (the start's rule)
-it first turns the object over to that pad. Toward the fingertip, where the chains lie more
-than slide_switch_max_tipward apart, the twin drops it, lands it off target or barely moves
-it, and the constraint refuses those slides; the same switch toward the palm from the same
-state lands (slide_switch_max, wider), as does a slide along the other finger (no switch),
-and it keeps them. Samples: the atlas (`tools/feasibility_atlas.py --budget 40`, seeds 0-2,
-2026-12-22), where switches toward the fingertip more than 2.6 deg apart failed 23 of 30
-times, closer ones 0 of 29, and switches toward the palm 0 of 55 (docs/model.md, section
-7)."""
+it first turns the object over to that pad. Where the chains lie more than slide_switch_max
+apart the twin drops it or lands it off target, and the constraint refuses those slides; a
+switch between chains closer together (here toward the palm) and a slide along the other
+finger (no switch) land, and it keeps them. Samples: the atlas (`tools/feasibility_atlas.py
+--budget 40`, seeds 0-2, 2026-12-22; its counts, and why switches toward the fingertip keep
+the same limit: docs/model.md, section 7)."""
 
 from __future__ import annotations
 
@@ -30,8 +28,7 @@ LARGE = "rectangular_prism_large"
 CASES = [  # primitive, left face, distal, d_left, d_right, z, refused
     ("slide_left_up", "6", (0, -1, 0), 0.105, 0.085, 0.015, True),
     ("slide_left_up", "5", (0, 1, 0), 0.065, 0.06, 0.005, True),
-    ("slide_left_up", "2", (0, 1, 0), 0.09, 0.055, 0.0, True),  # 6.8 deg: carries 0.6 mm
-    ("slide_left_down", "2", (0, 1, 0), 0.09, 0.055, 0.0, False),  # the same, to the palm
+    ("slide_left_down", "2", (0, 1, 0), 0.09, 0.055, 0.0, False),  # 6.8 deg apart
     ("slide_right_up", "6", (0, 1, 0), 0.085, 0.07, 0.0, False),  # no switch
 ]
 

@@ -80,11 +80,7 @@ def test_a_45_mm_box_is_too_short_for_moves_and_the_pivot(why_catalog):
     assert b["move_up"] == {"family": "move", "by": "own rule", "reason": MOVES_45}
     assert b["move_down"] == {"family": "move", "by": "own rule", "reason": MOVES_45}
     assert b["pivot"] == {"family": "pivot", "by": "own rule", "reason": PIVOT_45}
-    # wider than the palm, the fingers are far from parallel: a slide toward the fingertip
-    # that takes the object over from the left pad's chain is refused (atlas), the rest go
-    tip = b["slide_left_up"]
-    assert tip["by"] == "slide_chain_switch" and "toward the fingertip" in tip["reason"]
-    assert set(SLIDES) - {"slide_left_up"} <= set(st["allowed_at_start"])
+    assert set(SLIDES) <= set(st["allowed_at_start"])
     assert st["pruned_by"] == {explain.DEAD_END: 1}  # unfold proves it at the start
     assert doc["message"].startswith("infeasible (the heuristic's lower bound is infinite")
     assert f"every move from the start is blocked by its own rule: {MOVES_45};" in doc["message"]

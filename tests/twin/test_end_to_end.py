@@ -21,11 +21,10 @@ ROUNDED_ROLL = ("the paper model's plan rolls the rounded-edge prism ccw from th
                 "contacts end at d 120 / 80 mm) and its first slide after the roll, the left pad "
                 "carrying the object 10 mm in from its tip, loses it (nominal, measured: lost "
                 "contact with the left pad at step 2; docs/rotation_twin.md, last sections)")
-FIRST_SLIDE = ("the plan slides the right finger up seven times, then the left one: that first "
-               "left slide takes the object over from the left pad's chain where the right "
-               "pad's chain does not exist yet (slide_chain_switch has no gap to judge), and "
-               "it carries the contact ~1 mm instead of 5, so the left contact ends one step "
-               "short: 87 / 100 % of the predicted 100 % (docs/slide_twin.md)")
+FIRST_SLIDE = ("each finger's first slide switches closed chains, so its finger-angle change is "
+               "~0 and the model expects the switch alone to move the contact 5 mm; the soft "
+               "pads hold the object between the chains and it moves ~1 mm, so both contacts "
+               "end one step short: 87 / 85 % of the predicted 100 % (docs/slide_twin.md)")
 TASKS = [
     "square_prism/1",  # moves, slides, rotate_ccw, slides, pivot
     "square_prism/2",  # move_down, slides, rotate_ccw, slides

@@ -45,7 +45,7 @@ class Hand:
     move_grip_fraction: float = 0.2  # of the weight the two low pads' friction carries
     move_tip_margin: float = 1.0
     slide_switch_max: float = 0.14  # rad
-    slide_switch_max_tipward: float = 0.045  # rad: for a slide toward the fingertip
+    slide_switch_max_tipward: float = 0.14  # rad: for a slide toward the fingertip
     roll_min_engagement: float = 0.5  # of the pad height
 
     @property

@@ -123,8 +123,13 @@ def hand_key(hand: Hand) -> str:
     """The content key of a hand: its file and every value it holds, so a hand changed in
     code (`dataclasses.replace`, e.g. the atlas's hand with its limits lifted) never shares
     a grasp space, whose finger angles obey its hand's joint limits, with its file's hand."""
-    values = {f.name: getattr(hand, f.name) for f in dataclasses.fields(hand) if f.name != "spec"}
-    return _digest([hand.spec, values])
+    k = hand.__dict__.get("_vftwin_content_key")
+    if k is None:  # computed once per hand (frozen: its values never change)
+        values = {f.name: getattr(hand, f.name) for f in dataclasses.fields(hand)
+                  if f.name != "spec"}
+        k = _digest([hand.spec, values])
+        object.__setattr__(hand, "_vftwin_content_key", k)
+    return k
 
 
 def goals_key(goals: list[Region]) -> str:

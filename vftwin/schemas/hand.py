@@ -64,7 +64,7 @@ class PhysicsLimits(Record):
         default=0.14, description="a slide toward the palm that takes the object over from "
         "the other pad's chain needs the two chains' finger angles within this; unit: rad")
     slide_switch_max_tipward: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
-        default=0.045, description="the same for a slide toward the fingertip; unit: rad")
+        default=0.14, description="the same for a slide toward the fingertip; unit: rad")
     roll_min_engagement: number("", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
         default=0.5, description="a rotation needs more than this share of each pad's "
         "height on the object (along the hand normal)")
