@@ -106,3 +106,29 @@ def test_a_replan_starts_in_the_chain_of_the_step_just_done():
     assert con.check(p, s, "slide_left_up", child, None) is not None
     p.start_chain = "right"
     assert con.check(p, s, "slide_left_up", child, None) is None
+
+
+def test_a_hand_may_limit_switches_toward_the_fingertip_apart():
+    """slide_switch_max_tipward (hand file) judges a switching slide toward the fingertip, the
+    palm's limit one toward the palm: at 0.045 rad the large prism's switch 6.8 deg apart is
+    refused toward the fingertip and kept toward the palm (docs/model.md, section 7)."""
+    import dataclasses
+
+    from vftwin.planner.problem import build_problem
+
+    obj = Catalog().load(LARGE)
+    base = Lattice(obj, load_hand("reference")).problem
+    hand = dataclasses.replace(load_hand("reference"), slide_switch_max_tipward=0.045)
+    p = build_problem(base.obj, base.task, hand)
+    con = next(c for c in p.constraints if c.name == "slide_chain_switch")
+    s = GraspState(p.space.grasp_id("2", np.array([0.0, 1.0, 0.0])), 0.09, 0.055, 0.0)
+    assert math.radians(2.6) < chain_gap(p, s) < hand.slide_switch_max
+    up = GraspState(s.grasp, s.d_left + 0.005, s.d_right, s.z)
+    down = GraspState(s.grasp, s.d_left - 0.005, s.d_right, s.z)
+    why = con.check(p, s, "slide_left_up", up, None)
+    assert why is not None and "toward the fingertip may switch at most 2.6 deg" in why
+    assert con.check(p, s, "slide_left_down", down, None) is None
+    # the reference hand keeps one limit both ways
+    g = base.space.grasp_id("2", np.array([0.0, 1.0, 0.0]))
+    sb, ub = (GraspState(g, x.d_left, x.d_right, x.z) for x in (s, up))
+    assert con.check(base, sb, "slide_left_up", ub, None) is None
