@@ -10,13 +10,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vftwin.atlas.classify import Tolerances, classify
-from vftwin.atlas.sampling import Lattice, Sample
+from tests.atlas.agreement import in_twin, sample
+from vftwin.atlas.sampling import Lattice
 from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
 from vftwin.plugins_builtin.physics import tip_ratio
-from vftwin.twin.trial import run_trial
 
 CASES = [  # object, primitive, left face, distal, d_left, d_right, z, refused
     ("rectangular_prism_curved", "move_down", "4", (0, -1, 0), 0.045, 0.085, 0.025, True),
@@ -29,20 +28,15 @@ CASES = [  # object, primitive, left face, distal, d_left, d_right, z, refused
 @pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c[0]}-{'refused' if c[7] else 'kept'}")
 def test_the_constraint_refuses_the_moves_that_tip_in_the_twin(case):
     name, prim_name, left, distal, dl, dr, z, refused = case
-    lat = Lattice(Catalog().load(name), load_hand("reference"))
+    lat, s, why = sample(name, prim_name, left, distal, dl, dr, z)
     p = lat.problem
-    s = GraspState(p.space.grasp_id(left, np.array(distal, dtype=float)), dl, dr, z)
-    prim = next(x for x in lat.primitives if x.name == prim_name)
-    _, why = lat.verdict(prim, s)
     ratio = tip_ratio(p, s)[0]
     if refused:
         assert why and why.startswith("constraint move_tipping"), why
         assert ratio > 1.5
     else:
         assert why is None and ratio < 0.6
-    plan = lat.plan_for(Sample("move", prim_name, s, why is None, why))
-    assert plan is not None
-    out = classify(run_trial(plan, arm="panda", seed=0), plan, Tolerances())
+    _, out = in_twin(lat, prim_name, s, why)
     if refused:
         assert out["twin"] == "failure", out
     else:

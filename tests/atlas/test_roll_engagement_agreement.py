@@ -12,13 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from vftwin.atlas.classify import Tolerances, classify
-from vftwin.atlas.sampling import Lattice, Sample
-from vftwin.model.catalog import Catalog
-from vftwin.model.grasp import GraspState
-from vftwin.model.hand import load_hand
+from tests.atlas.agreement import in_twin, sample
 from vftwin.plugins_builtin.physics import pad_band
-from vftwin.twin.trial import run_trial
 
 CURVED = "rectangular_prism_curved"
 CASES = [  # primitive, d_left, d_right, z, refused (left face 1, distal -x)
@@ -40,21 +35,15 @@ def _twist_deg(res: dict) -> float:
 @pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c[0]}-z{c[3]}")
 def test_the_constraint_refuses_the_rolls_that_twist_in_the_twin(case):
     prim_name, dl, dr, z, refused = case
-    lat = Lattice(Catalog().load(CURVED), load_hand("reference"))
+    lat, s, why = sample(CURVED, prim_name, "1", (-1.0, 0.0, 0.0), dl, dr, z)
     p = lat.problem
-    s = GraspState(p.space.grasp_id("1", np.array([-1.0, 0.0, 0.0])), dl, dr, z)
-    prim = next(x for x in lat.primitives if x.name == prim_name)
-    _, why = lat.verdict(prim, s)
     band = pad_band(p, s)
     if refused:
         assert why and why.startswith("constraint roll_engagement"), why
         assert band == pytest.approx(p.hand.pad_height / 2)
     else:
         assert why is None and band > 0.6 * p.hand.pad_height
-    plan = lat.plan_for(Sample("rotate", prim_name, s, why is None, why))
-    assert plan is not None
-    res = run_trial(plan, arm="panda", seed=0)
-    out = classify(res, plan, Tolerances())
+    res, out = in_twin(lat, prim_name, s, why)
     if refused:
         assert out["twin"] == "failure" and _twist_deg(res) > 6.0, (out, _twist_deg(res))
     else:

@@ -12,12 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from vftwin.atlas.classify import Tolerances, classify
-from vftwin.atlas.sampling import Lattice, Sample
-from vftwin.model.catalog import Catalog
-from vftwin.model.grasp import GraspState
-from vftwin.model.hand import load_hand
-from vftwin.twin.trial import run_trial
+from tests.atlas.agreement import in_twin, sample
 
 CASES = [  # object, primitive, left face, distal, d_left, d_right, z, refused
     ("square_prism", "slide_left_up", "5", (0, -1, 0), 0.115, 0.1, 0.01, True),
@@ -30,20 +25,15 @@ CASES = [  # object, primitive, left face, distal, d_left, d_right, z, refused
 @pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c[0]}-{'refused' if c[7] else 'kept'}")
 def test_the_constraint_refuses_the_slides_the_twin_loses(case):
     name, prim_name, left, distal, dl, dr, z, refused = case
-    lat = Lattice(Catalog().load(name), load_hand("reference"))
+    lat, s, why = sample(name, prim_name, left, distal, dl, dr, z)
     p = lat.problem
-    s = GraspState(p.space.grasp_id(left, np.array(distal, dtype=float)), dl, dr, z)
-    prim = next(x for x in lat.primitives if x.name == prim_name)
-    _, why = lat.verdict(prim, s)
     skew = math.degrees(abs(np.subtract(*p.angles(s))))
     if refused:
         assert why and why.startswith("constraint slide_finger_skew"), why
         assert skew > math.degrees(p.hand.slide_max_skew)
     else:
         assert why is None and skew < 10
-    plan = lat.plan_for(Sample("slide", prim_name, s, why is None, why))
-    assert plan is not None
-    out = classify(run_trial(plan, arm="panda", seed=0), plan, Tolerances())
+    _, out = in_twin(lat, prim_name, s, why)
     if refused:
         assert out["twin"] == "failure" and out["kind"] in ("slid_out", "drop"), out
     else:

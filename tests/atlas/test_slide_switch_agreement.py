@@ -16,13 +16,12 @@ import math
 import numpy as np
 import pytest
 
-from vftwin.atlas.classify import Tolerances, classify
-from vftwin.atlas.sampling import Lattice, Sample
+from tests.atlas.agreement import in_twin, sample
+from vftwin.atlas.sampling import Lattice
 from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
 from vftwin.plugins_builtin.physics import chain_gap, held_chain
-from vftwin.twin.trial import run_trial
 
 LARGE = "rectangular_prism_large"
 CASES = [  # primitive, left face, distal, d_left, d_right, z, refused
@@ -37,11 +36,8 @@ CASES = [  # primitive, left face, distal, d_left, d_right, z, refused
                          ids=lambda c: f"{c[0]}-{c[1]}-{'refused' if c[6] else 'kept'}")
 def test_the_constraint_refuses_the_chain_switches_the_twin_loses(case):
     prim_name, left, distal, dl, dr, z, refused = case
-    lat = Lattice(Catalog().load(LARGE), load_hand("reference"))
+    lat, s, why = sample(LARGE, prim_name, left, distal, dl, dr, z)
     p = lat.problem
-    s = GraspState(p.space.grasp_id(left, np.array(distal, dtype=float)), dl, dr, z)
-    prim = next(x for x in lat.primitives if x.name == prim_name)
-    _, why = lat.verdict(prim, s)
     gap = math.degrees(chain_gap(p, s))
     assert held_chain(p, s, None) == "left"  # the start's rule: the left chain exists
     if refused:
@@ -51,9 +47,7 @@ def test_the_constraint_refuses_the_chain_switches_the_twin_loses(case):
         assert gap > math.degrees(lim)
     else:
         assert why is None
-    plan = lat.plan_for(Sample("slide", prim_name, s, why is None, why))
-    assert plan is not None
-    out = classify(run_trial(plan, arm="panda", seed=0), plan, Tolerances())
+    _, out = in_twin(lat, prim_name, s, why)
     if refused:
         assert out["twin"] == "failure", out
     else:
