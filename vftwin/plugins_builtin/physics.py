@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -21,21 +22,30 @@ from vftwin.model.rolling import roll_angles, roll_slope
 from vftwin.planner.problem import Problem
 
 EPS = 1e-9
+T = TypeVar("T")
 _MISSING = object()
+
+
+def _per_problem(problem: Problem, name: str, build: Callable[[], T]) -> T:
+    """A table of the problem's primitives, built once per problem (every successor asks)."""
+    got = problem.__dict__.get(name)
+    if got is None:
+        got = problem.__dict__[name] = build()
+    return got
 
 
 def _kinds(problem: Problem
            ) -> tuple[dict[str, bool], frozenset[str], frozenset[str], frozenset[str]]:
     """(rotation name -> ccw for the built-in kind, pivot-, slide- and move-family names) of
-    the problem's primitives, worked out once per problem (every successor asks)."""
-    got = problem.__dict__.get("_physics_kinds")
-    if got is None:
-        rot = {p.name: bool(p.ccw) for p in problem.primitives
-               if p.family == "rotate" and hasattr(p, "ccw")}
-        piv, sli, mov = (frozenset(p.name for p in problem.primitives if p.family == f)
+    the problem's primitives."""
+    def build() -> tuple[dict[str, bool], frozenset[str], frozenset[str], frozenset[str]]:
+        prims = problem.primitives
+        rot = {p.name: bool(p.ccw) for p in prims if p.family == "rotate" and hasattr(p, "ccw")}
+        piv, sli, mov = (frozenset(p.name for p in prims if p.family == f)
                          for f in ("pivot", "slide", "move"))
-        got = problem.__dict__["_physics_kinds"] = (rot, piv, sli, mov)
-    return got
+        return rot, piv, sli, mov
+
+    return _per_problem(problem, "_physics_kinds", build)
 
 
 def rotation_sense(problem: Problem, action: str) -> bool | None:
@@ -344,11 +354,8 @@ class MoveTipping:
 def chain_of(problem: Problem, action: str | None) -> str | None:
     """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
     pad, a rotation's position pad), or None for primitives without one and for the start."""
-    tab = problem.__dict__.get("_physics_chains")
-    if tab is None:
-        tab = problem.__dict__["_physics_chains"] = {
-            p.name: p.fixed for p in problem.primitives
-            if getattr(p, "fixed", None) in SIDES}
+    tab = _per_problem(problem, "_physics_chains", lambda: {
+        p.name: p.fixed for p in problem.primitives if getattr(p, "fixed", None) in SIDES})
     return tab.get(action) if action is not None else None
 
 
@@ -368,10 +375,8 @@ def held_chain(problem: Problem, s: GraspState, last: str | None) -> str | None:
 def slide_sign(problem: Problem, action: str) -> int:
     """+1 when the slide `action` moves its finger's contact toward the fingertip (d grows),
     -1 toward the palm, 0 for a primitive that does not say (`sign`)."""
-    tab = problem.__dict__.get("_physics_slide_signs")
-    if tab is None:
-        tab = problem.__dict__["_physics_slide_signs"] = {
-            p.name: int(getattr(p, "sign", 0) or 0) for p in problem.primitives}
+    tab = _per_problem(problem, "_physics_slide_signs", lambda: {
+        p.name: int(getattr(p, "sign", 0) or 0) for p in problem.primitives})
     return tab.get(action, 0)
 
 
