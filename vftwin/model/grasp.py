@@ -24,8 +24,8 @@ from vftwin.model.geometry import key, rotation_about, unit
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, closed_chain_angles
 from vftwin.model.objects import ObjectModel, StartGrasp
+from vftwin.model.tables import MISSING, Table
 
-MISSING = object()
 LEFT, RIGHT = "left", "right"
 SIDES = (LEFT, RIGHT)
 ND = 9  # state values are rounded to 1e-9 m so equal states hash equal
@@ -40,14 +40,14 @@ COS_TOL = math.cos(FACE_ANGLE_TOL)
 ROLL_CORNER_TOL = 2e-4  # m: a rolling corner this close to a face's plane is on that face
 
 
-def memo(data: dict, fn: Callable, on_miss: Callable[[], None] | None = None) -> Callable:
-    """`fn` cached in `data` (plain data, so it can be pickled to the disk cache:
+def memo(data: Table, fn: Callable, on_miss: Callable[[], None] | None = None) -> Callable:
+    """`fn` cached in `data` (a Table of plain data, which the disk cache stores:
     vftwin/planner/disk_cache.py) behind a C-speed lru_cache for the hits."""
 
     def fill(*k):
-        v = data.get(k, MISSING)
+        v = data[k]
         if v is MISSING:
-            v = data[k] = fn(*k)
+            v = data.put(k, fn(*k))
             if on_miss is not None:
                 on_miss()
         return v
@@ -69,7 +69,7 @@ class GraspState:
     def d(self, side: str) -> float:
         return self.d_left if side == LEFT else self.d_right
 
-    def __reduce__(self) -> tuple:  # pickled as its four values (the disk cache holds many)
+    def __reduce__(self) -> tuple:  # pickled (process pools) as its four values
         return GraspState, (self.grasp, self.d_left, self.d_right, self.z)
 
 
@@ -191,15 +191,18 @@ class GraspSpace:
         self.grasps: list[Grasp] = []
         self._index: dict[tuple, int] = {}
         self._by_face: dict[str, list[int]] = {}
-        self._angles: dict[tuple, tuple[float, float] | None] = {}
+        # tables keyed by grasp (vftwin/model/tables.py): the disk cache reads them per grasp
+        self._angles: Table = Table()  # (gid, d_left, d_right, fixed, chain) -> angles
         self._proximal: dict[tuple[int, str], float] = {}
         self._pivot_consts: dict[int, tuple | None] = {}
         self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
-        self._tables: dict[str, dict] = {"contact": {}, "rotation": {}, "pivoted": {}}
+        self._tables: dict[str, Table] = {"contact": Table(), "rotation": Table(),
+                                          "pivoted": Table()}
         self._roll_shift: dict[tuple[int, bool], tuple[float, float] | None] = {}
         self._roll_pivots: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray]] = {}
-        self._disk_contact: dict[tuple, tuple] = {}
-        self._disk_pivoted: dict[tuple, tuple | None] = {}
+        # contacts and pivot landings as plain tuples, the disk cache's form of them
+        self._disk_contact: Table = Table()  # (gid, side, d, z) -> (face, area, box, wkb)
+        self._disk_pivoted: Table = Table()  # (gid, d_left, d_right, z) -> landing
         self._memos()
 
     def _memos(self) -> None:
@@ -215,9 +218,10 @@ class GraspSpace:
     # the disk cache (vftwin/planner/disk_cache.py) stores contacts and pivots as plain
     # tuples, turned back into objects when a plan first asks for them (most never are)
     def _contact_or_disk(self, gid: int, side: str, d: float, z: float) -> Contact:
-        raw = self._disk_contact.pop((gid, side, d, z), None) if self._disk_contact else None
-        if raw is None:
+        raw = self._disk_contact.take((gid, side, d, z))
+        if raw is MISSING:
             self.misses += 1
+            self._disk_contact.dirty.add(gid)
             return self._contact(gid, side, d, z)
         face, area, b, wkb = raw
         if b is not None:
@@ -225,16 +229,17 @@ class GraspSpace:
         return Contact(face, area, shapely.from_wkb(wkb) if wkb is not None else Polygon())
 
     def _pivoted_or_disk(self, s: GraspState) -> tuple[GraspState, float] | None:
-        k = (s.grasp, s.d_left, s.d_right, s.z)
-        if self._disk_pivoted and k in self._disk_pivoted:
-            raw = self._disk_pivoted.pop(k)
+        raw = self._disk_pivoted.take((s.grasp, s.d_left, s.d_right, s.z))
+        if raw is not MISSING:
             return None if raw is None else (GraspState(*raw[:4]), raw[4])
         self.misses += 1
+        self._disk_pivoted.dirty.add(s.grasp)
         return self._pivoted(s)
 
     def __getstate__(self) -> dict:
-        """Everything but the lru_cache wrappers (rebuilt on loading), contacts and pivots
-        as plain tuples (the entries loaded from disk and never used included)."""
+        """For the disk cache: everything but the lru_cache wrappers (rebuilt on loading),
+        contacts and pivots as plain tuples (the entries loaded from disk and never used
+        included), in tables that share the live ones' bookkeeping (Table.derive)."""
         st = {k: v for k, v in self.__dict__.items()
               if k not in ("contact", "rotation", "pivoted", "misses", "_tables",
                            "_disk_contact", "_disk_pivoted")}
@@ -249,12 +254,15 @@ class GraspSpace:
         for (s,), r in self._tables["pivoted"].items():
             pivoted[(s.grasp, s.d_left, s.d_right, s.z)] = (
                 None if r is None else (r[0].grasp, r[0].d_left, r[0].d_right, r[0].z, r[1]))
-        st["_tables"] = {"rotation": self._tables["rotation"], "contact": {}, "pivoted": {}}
-        st["_disk_contact"], st["_disk_pivoted"] = contact, pivoted
+        st["_rotations"] = dict(self._tables["rotation"])
+        st["_disk_contact"] = self._disk_contact.derive(contact)
+        st["_disk_pivoted"] = self._disk_pivoted.derive(pivoted)
         return st
 
     def __setstate__(self, state: dict) -> None:
+        rotations = state.pop("_rotations", None) or {}
         self.__dict__.update(state)
+        self._tables = {"contact": Table(), "rotation": Table(rotations), "pivoted": Table()}
         self.__dict__.setdefault("_roll_shift", {})  # a cache written before it existed
         self.__dict__.setdefault("_roll_pivots", {})
         self.__dict__.setdefault("token", uuid.uuid4().hex)
@@ -449,10 +457,10 @@ class GraspSpace:
         first); `chain`: the model's closed-chain rule, `reference` (through the proximal
         corner) or `touching` (through the end of the overlap that touches)."""
         k = (gid, d_left, d_right, fixed, chain)
-        a = self._angles.get(k, MISSING)
+        a = self._angles[k]
         if a is MISSING:
-            a = self.chain_angles(self.hand, gid, d_left, d_right, fixed, chain)
-            self._angles[k] = a
+            a = self._angles.put(k, self.chain_angles(self.hand, gid, d_left, d_right, fixed,
+                                                      chain))
         return a  # type: ignore[return-value]
 
     def chain_angles(self, hand: Hand, gid: int, d_left: float, d_right: float,

@@ -18,6 +18,7 @@ from vftwin.model.rules import (
     ModelRules,
     load_model,
 )
+from vftwin.model.tables import MISSING, Table
 from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
 
@@ -73,7 +74,7 @@ class Problem:
         if "overlap" not in tables:  # new, or loaded from the disk cache (plain data only)
             tables["overlap"] = memo(tables["overlap_data"], self._overlap)
         self.overlap = tables["overlap"]
-        self._goal_boxes: dict[tuple[int, str], list | None] = tables["goal_boxes"]
+        self._goal_boxes: Table = tables["goal_boxes"]  # (grasp, side) -> boxes or None
         if tables_reused:
             self.reused.append(tables_reused)
         self._tables_key = key
@@ -103,14 +104,15 @@ class Problem:
     def goal_boxes(self, grasp: int, side: str) -> list[tuple[float, float, float, float]] | None:
         """The goals on this finger's face as (s, t) boxes, or None if any is not a box."""
         k = (grasp, side)
-        if k not in self._goal_boxes:
+        got = self._goal_boxes[k]
+        if got is MISSING:
             g = self.space.grasps[grasp]
             boxes = [
                 self.space.st_box_of(grasp, self.obj.region_3d(r))
                 for r in self.goals_on(g.face(side))
             ]
-            self._goal_boxes[k] = None if any(b is None for b in boxes) else boxes
-        return self._goal_boxes[k]
+            got = self._goal_boxes.put(k, None if any(b is None for b in boxes) else boxes)
+        return got
 
     def _overlap(self, grasp: int, side: str, d: float, z: float) -> float:
         """area(contact ∩ best goal) / area(contact) for one finger."""

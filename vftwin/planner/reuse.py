@@ -13,9 +13,11 @@ limit. A plan says what it reused in `stats["reused"]`; `time_s` counts everythi
 Changing a file changes its content key, so a cache can never serve a stale object or hand.
 
 The grasp space, goal tables and heuristic tables of an (object, hand) are also kept on disk
-(vftwin/planner/disk_cache.py): loaded the first time a process meets the object, written
-after a plan that built something new. What came from disk is named with a ":disk" suffix in
-`stats["reused"]` ("grasp_space:disk", "goal_tables:disk", "heuristic:unfold:disk").
+(vftwin/planner/disk_cache.py): the space's record read the first time a process meets the
+object, its tables' entries one grasp at a time as the search first asks for them
+(vftwin/model/tables.py), written back after a plan that built something new. What came
+from disk is named with a ":disk" suffix in `stats["reused"]` ("grasp_space:disk",
+"goal_tables:disk", "heuristic:unfold:disk").
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import sqlite3
 import time
 import uuid
 from collections import OrderedDict
@@ -32,13 +35,15 @@ from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
+import numpy
 import numpy.ma  # noqa: F401  (np.unique imports it on first use: start-up, not planning)
 
 from vftwin.model.catalog import Catalog, check_name
-from vftwin.model.grasp import GraspSpace
+from vftwin.model.grasp import GraspSpace, rnd
 from vftwin.model.hand import HANDS_DIR, Hand, load_hand
 from vftwin.model.objects import ObjectModel, Region, Task, load_object_file
-from vftwin.planner import disk_cache
+from vftwin.model.tables import Table
+from vftwin.planner import cache_codec, disk_cache
 from vftwin.storage import max_file_bytes
 
 if TYPE_CHECKING:
@@ -92,7 +97,7 @@ TASK_TABLES = LRU(32)
 
 def _keep_for_disk(hk: Hashable, h: Any) -> None:
     """A heuristic leaving memory: kept (bounded) until its object's disk cache file is next
-    written, so the file holds it (pickled then, outside any plan's time)."""
+    written, so the file holds it (written then, outside any plan's time)."""
     if disk_cache.enabled():
         EVICTED.put(hk, h)
 
@@ -100,8 +105,8 @@ def _keep_for_disk(hk: Hashable, h: Any) -> None:
 EVICTED = LRU(32)
 HEURISTICS = LRU(16, _keep_for_disk)
 disk_cache.model_version()  # the model's source read once, at start-up (never timed)
-DISK_HEURISTICS = LRU(64)  # heuristic key -> its pickled tables, read from disk, not yet used
-FROM_DISK: set[Hashable] = set()  # TASK_TABLES keys read from disk and not yet used
+FILES = LRU(64)  # grasp space token -> the disk cache file its tables are read from
+_SIGNATURES: dict[str, tuple] = {}  # token -> the sizes of the space's record when stored
 
 
 def _digest(x: Any) -> str:
@@ -151,17 +156,38 @@ def grasp_space(obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, str | None]:
 
 
 def task_tables(key: tuple) -> tuple[dict, str | None]:
-    """A task's goal tables (plain data: `overlap_data`, `goal_boxes`) and where they came
-    from; the Problem adds its `overlap` function over them."""
+    """A task's goal tables (`overlap_data`, `goal_boxes`: Tables keyed by grasp) and where
+    they came from; the Problem adds its `overlap` function over them."""
     t = TASK_TABLES.get(key)
-    if t is None:
-        t = {"overlap_data": {}, "goal_boxes": {}}
-        TASK_TABLES.put(key, t)
-        return t, None
-    if key in FROM_DISK:
-        FROM_DISK.discard(key)
+    if t is not None:
+        return t, "goal_tables"
+    cf = FILES.get(key[3])
+    names = _task_names(key[2])
+    t = {k: Table(source=cf, name=n) for k, n in names.items()}
+    TASK_TABLES.put(key, t)
+    if cf is not None and cf.has_table(names["overlap_data"]):
         return t, "goal_tables:disk"
-    return t, "goal_tables"
+    return t, None
+
+
+def _task_names(goals: str) -> dict[str, str]:
+    return {"overlap_data": f"task:{goals}:overlap_data", "goal_boxes": f"task:{goals}:goal_boxes"}
+
+
+def _heuristic_name(name: str, problem: Problem) -> str:
+    """The disk cache's name for a heuristic's tables: its reuse key but the space's token
+    (the file is the space's own)."""
+    rk = problem.reuse_key
+    return f"heur:{name}:{_digest([*rk[:3], *rk[4:]])}"
+
+
+def _heuristic_refs(problem: Problem) -> dict[str, Any]:
+    """What a stored heuristic may refer to: the problem's own objects, by name."""
+    refs: dict[str, Any] = {"problem": problem, "obj": problem.obj, "hand": problem.hand,
+                            "space": problem.space}
+    refs.update({f"c:{c.name}": c for c in problem.constraints})
+    refs.update({f"p:{p.name}": p for p in problem.primitives})
+    return refs
 
 
 def heuristic(name: str, problem: Problem, make: Callable[[], T]) -> tuple[T, str | None]:
@@ -171,13 +197,9 @@ def heuristic(name: str, problem: Problem, make: Callable[[], T]) -> tuple[T, st
     h = HEURISTICS.get(k)
     if h is not None:
         return h, f"heuristic:{name}"
-    blob = DISK_HEURISTICS.data.pop(k, None)
-    if blob is not None:
-        try:
-            h = disk_cache.loads(blob, {"problem": problem, "obj": problem.obj,
-                                        "hand": problem.hand, "space": problem.space})
-        except Exception:  # a corrupt entry: rebuilt
-            h = None
+    cf = FILES.get(problem.space.token)
+    if cf is not None:
+        h = _load_object(cf, _heuristic_name(name, problem), _heuristic_refs(problem))
         if h is not None:
             HEURISTICS.put(k, h)
             return h, f"heuristic:{name}:disk"
@@ -186,42 +208,58 @@ def heuristic(name: str, problem: Problem, make: Callable[[], T]) -> tuple[T, st
     return h, None
 
 
-def _refs() -> dict[type, str]:
-    from vftwin.planner.problem import Problem
-
-    return {ObjectModel: "obj", Hand: "hand", Problem: "problem", GraspSpace: "space"}
+def _load_object(cf: disk_cache.CacheFile, name: str, refs: dict[str, Any]) -> Any | None:
+    """The object stored as record `name` (its tables bound to the file), or None."""
+    rec = cf.blob(name, refs)
+    try:
+        cls, state, tables = rec  # type: ignore[misc]
+        if not (isinstance(state, dict) and isinstance(tables, list)
+                and all(type(t) is str for t in tables)):
+            return None
+        for t in tables:
+            state[t] = Table(source=cf, name=f"{name}:{t}")
+        return cache_codec.rebuild(cls, state)
+    except Exception:  # not a record of ours (a corrupt entry is computed again)
+        return None
 
 
 def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace | None:
-    if not disk_cache.enabled():
+    cf = disk_cache.CacheFile.open(disk_cache.file_key(*k))
+    if cf is None:
         return None
-    b = disk_cache.read(disk_cache.file_key(*k), {"obj": obj, "hand": hand})
+    rec = cf.blob("space", {"obj": obj, "hand": hand})
     try:
-        space = b["space"]  # type: ignore[index]
-        tables, heuristics = dict(b["tables"]), dict(b["heuristics"])  # type: ignore[index]
-        if not isinstance(space, GraspSpace) or space.obj is not obj:
+        _, state, tables = rec  # type: ignore[misc]
+        template = GraspSpace(obj, hand).__getstate__()
+        for t in tables:
+            state[t] = Table(source=cf, name=f"space:{t}")
+        # a record of another shape (another version of these keys) is not used
+        if not all(type(state.get(a)) is type(v) for a, v in template.items()):
             return None
-    except Exception:  # not a bundle of ours: ignored (and overwritten after the plan)
+        if state["obj"] is not obj or state["hand"] is not hand:
+            return None
+        space = object.__new__(GraspSpace)
+        space.__setstate__(state)
+    except Exception:  # not a record of ours: the space is built, the file written again
         return None
     # a new name for this instance's grasp numbering: the instance evicted from SPACES may
-    # have written this file and still be held by tables in memory (a task's overlap
-    # function, a heuristic) under the old token; those must never serve this instance,
-    # whose grasps are numbered from the file on (grasps met after the load get ids the old
-    # instance never had: an IndexError in a long-lived process, or wrong overlaps)
-    old, space.token = space.token, uuid.uuid4().hex
-    # entries of another shape (a file from another version of these keys) are skipped
-    for tk, t in tables.items():
-        if isinstance(tk, tuple) and len(tk) == 4 and tk[:2] == k and tk[3] == old:
-            nk = (*tk[:3], space.token)
-            TASK_TABLES.put(nk, t)
-            FROM_DISK.add(nk)
-    for hk, blob in heuristics.items():
-        if not (isinstance(hk, tuple) and len(hk) == 2):
-            continue
-        name, rk = hk
-        if isinstance(rk, tuple) and len(rk) > 3 and rk[3] == old:
-            DISK_HEURISTICS.put((name, (*rk[:3], space.token, *rk[4:])), blob)
+    # still be held by tables in memory (a task's overlap function, a heuristic) under the
+    # old token; those must never serve this instance
+    space.token = uuid.uuid4().hex
+    FILES.put(space.token, cf)
+    _SIGNATURES[space.token] = _signature(state)
     return space
+
+
+def _signature(state: dict) -> tuple:
+    """The sizes of a space record's parts: when they grow, the record is stored again."""
+    return tuple((k, len(v)) for k, v in sorted(state.items())
+                 if type(v) is not Table and hasattr(v, "__len__"))
+
+
+def _grasp_ids(space: GraspSpace) -> list:
+    """What identifies each grasp of a space, in its numbering."""
+    return [[g.left_face, g.right_face, [rnd(x) for x in g.distal]] for g in space.grasps]
 
 
 WRITE_INTERVAL_S = 1.0  # at most one write of a file per second; the rest at exit
@@ -255,42 +293,131 @@ def flush() -> None:
 
 
 def save(obj: ObjectModel, hand: Hand) -> int:
-    """Write the disk cache file of (object, hand): its grasp space and every goal and
-    heuristic table this process holds for it. Returns the bytes written (0: none)."""
+    """Write what this process built for (object, hand) to its disk cache file: the grasp
+    space's record and the entries of its tables (per grasp) that the file lacks, and every
+    goal and heuristic table of it. Returns the bytes the file grew by (0: nothing)."""
     if not disk_cache.enabled():
         return 0
     k = (object_key(obj), hand_key(hand))
     space = SPACES.get(k)
     if space is None:
         return 0
-    refs = _refs()
-    heur: dict[Hashable, bytes] = {
-        hk: blob for hk, blob in DISK_HEURISTICS.data.items() if hk[1][:2] == k  # type: ignore[index]
-    }
+    n = _save_object_file(obj)
+    try:
+        n += _save_space(space, k)
+    except (OSError, sqlite3.Error):  # full, read-only, locked: no cache
+        pass
+    space.misses = 0
+    _dirty.pop(k, None)
+    _written[k] = time.monotonic()
+    disk_cache.prune()
+    return n
+
+
+def _save_space(space: GraspSpace, k: tuple[str, str]) -> int:
+    cf = FILES.get(space.token)
+    fresh = cf is None or cf.bad
+    if fresh:
+        cf = disk_cache.CacheFile.create(disk_cache.file_key(*k))
+        if cf is None:
+            return 0
+        FILES.put(space.token, cf)
+    before = cf.size()
+    state = space.__getstate__()
+    tables = {a: v for a, v in state.items() if type(v) is Table}
+    record = {a: v for a, v in state.items() if type(v) is not Table}
+    ours = _grasp_ids(space)
+    live = [(f"space:{a}", v) for a, v in space.__dict__.items() if type(v) is Table]
+    live += [(f"space:{a}", space.__dict__[a]) for a in ("_disk_contact", "_disk_pivoted")]
+    with cf.writing() as w:
+        stored = None if fresh else cf.blob("grasp_ids")
+        if isinstance(stored, list) and stored != ours[:len(stored)]:
+            # another process numbered grasps after the common ones otherwise: only the
+            # entries of the grasps both agree on are added, its records are kept
+            common = next((i for i, (a, b) in enumerate(zip(stored, ours, strict=False))
+                           if a != b), min(len(stored), len(ours)))
+            for a, t in tables.items():
+                _write_table(w, cf, f"space:{a}", t, fresh, common)
+            return cf.size() - before
+        sig = _signature(state)
+        if fresh or stored is None or sig != _SIGNATURES.get(space.token):
+            w.blob("space", ("space", record, sorted(tables)), {id(space.obj): "obj",
+                                                               id(space.hand): "hand"})
+            w.blob("grasp_ids", ours)
+        for a, t in tables.items():
+            _write_table(w, cf, f"space:{a}", t, fresh, len(ours))
+        for tk, t in TASK_TABLES.data.items():
+            if tk[:2] == k and tk[3] == space.token:
+                for field, name in _task_names(tk[2]).items():
+                    _write_table(w, cf, name, t[field], fresh, len(ours))
+                    live.append((name, t[field]))
+        for hk, h in _heuristics_of(space, k):
+            live += _write_heuristic(w, cf, hk, h, fresh, len(ours))
+    _SIGNATURES[space.token] = sig
+    for name, t in live:  # later lookups read from this file, later saves add to it
+        t.bind(cf, name)
+    return max(0, cf.size() - before)
+
+
+def _heuristics_of(space: GraspSpace, k: tuple[str, str]) -> list[tuple[Hashable, Any]]:
     mine = [(hk, h) for hk, h in [*EVICTED.data.items(), *HEURISTICS.data.items()]
             if hk[1][:2] == k]  # type: ignore[index]
     for hk, _ in mine:
         EVICTED.data.pop(hk, None)
-    for hk, h in mine:
-        if getattr(getattr(h, "p", None), "space", space) is not space:
+    return [(hk, h) for hk, h in mine if getattr(h, "p", None) is not None
+            and h.p.space is space]
+
+
+def _write_heuristic(w: disk_cache.Writer, cf: disk_cache.CacheFile, hk: Hashable, h: Any,
+                     fresh: bool, limit: int) -> list[tuple[str, Table]]:
+    """Store a heuristic's record and tables; returns its live tables by their names."""
+    name = _heuristic_name(hk[0], h.p)  # type: ignore[index]
+    try:
+        cls = cache_codec.name_of(h)
+        state = cache_codec.state_of(h)
+    except cache_codec.EncodeError:  # e.g. a closure: that heuristic is not cached on disk
+        return []
+    tables = {a: v for a, v in state.items() if type(v) is Table}
+    record = {a: v for a, v in state.items() if type(v) is not Table}
+    refs = {id(v): r for r, v in _heuristic_refs(h.p).items()}
+    if not w.blob(name, (cls, record, sorted(tables)), refs):
+        return []
+    for a, t in tables.items():
+        _write_table(w, cf, f"{name}:{a}", t, fresh, limit)
+    return [(f"{name}:{a}", h.__dict__[a]) for a in tables if type(h.__dict__.get(a)) is Table]
+
+
+def _write_table(w: disk_cache.Writer, cf: disk_cache.CacheFile, name: str, t: Table,
+                 fresh: bool, limit: int) -> None:
+    """The entries of `t` the file lacks, per grasp (below `limit`); all of them for a new
+    file or a table that was never read from this one."""
+    groups = t.by_grasp()
+    every = fresh or t.source is not cf
+    done = set()
+    for gid, entries in groups.items():
+        if gid is None or gid >= limit or not (every or gid in t.dirty):
             continue
-        try:
-            heur[hk] = disk_cache.dumps(h, refs)
-        except Exception:  # e.g. a closure: that heuristic is not cached on disk
-            continue
-    tables = {tk: {"overlap_data": t["overlap_data"], "goal_boxes": t["goal_boxes"]}
-              for tk, t in TASK_TABLES.data.items() if tk[:2] == k and tk[3:] == (space.token,)}
-    n = disk_cache.write(disk_cache.file_key(*k),
-                         {"space": space, "tables": tables, "heuristics": heur},
-                         {ObjectModel: "obj", Hand: "hand"})
+        if w.chunk(name, gid, entries):
+            done.add(gid)
+    t.dirty.difference_update(done)
+    t.dirty.discard(None)
+
+
+def _save_object_file(obj: ObjectModel) -> int:
+    """The parsed object file, once (its own cache file)."""
     fk = getattr(obj, "_vftwin_file_key", None)
-    if fk is not None:  # the parsed object file, once
-        n += disk_cache.write(fk, obj, {})
-        obj._vftwin_file_key = None  # type: ignore[attr-defined]
-    space.misses = 0
-    _dirty.pop(k, None)
-    _written[k] = time.monotonic()
-    return n
+    if fk is None:
+        return 0
+    obj._vftwin_file_key = None  # type: ignore[attr-defined]
+    cf = disk_cache.CacheFile.create(fk)
+    if cf is None:
+        return 0
+    try:
+        with cf.writing() as w:
+            w.blob("object", obj)
+    except (OSError, sqlite3.Error):
+        return 0
+    return cf.size()
 
 
 def catalog_task(
@@ -318,12 +445,20 @@ def catalog_task(
     obj, label = OBJECTS.get(key), "object"
     if obj is None:
         fk = disk_cache.object_key(*key)
-        obj, label = disk_cache.read(fk, {}), "object:disk"
-        if not isinstance(obj, ObjectModel) or obj.name != oname:
+        cf = disk_cache.CacheFile.open(fk)
+        obj, label = (cf.blob("object") if cf is not None else None), "object:disk"
+        if not isinstance(obj, ObjectModel) or obj.name != oname or not _whole(obj):
             obj, label = load_object_file(f), None
             obj._vftwin_file_key = fk  # type: ignore[attr-defined]  (saved with the tables)
         OBJECTS.put(key, obj)
     return obj, obj.task(tname), label
+
+
+def _whole(obj: ObjectModel) -> bool:
+    """Whether an object read from the disk cache has every part a parsed one has."""
+    parts = {"faces": dict, "regions": dict, "tasks": dict, "vertices": numpy.ndarray,
+             "adjacency": dict, "spec": dict}
+    return all(isinstance(obj.__dict__.get(a), t) for a, t in parts.items())
 
 
 def hand(name_or_path: str = "reference") -> tuple[Hand, bool]:
@@ -344,6 +479,6 @@ def clear() -> None:
     (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
     flush()
     _written.clear()
-    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, DISK_HEURISTICS, EVICTED):
+    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, EVICTED, FILES):
         c.clear()
-    FROM_DISK.clear()
+    _SIGNATURES.clear()

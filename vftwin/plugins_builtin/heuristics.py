@@ -13,7 +13,9 @@ from shapely import Point, Polygon, box
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState, rnd
+from vftwin.model.tables import MISSING, Table
 from vftwin.model.unfolding import net
+from vftwin.planner import cache_codec
 from vftwin.planner.problem import Problem
 from vftwin.plugin_types import HeuristicFn
 
@@ -120,6 +122,7 @@ class Unfold:
         return out
 
 
+@cache_codec.allow  # stored in the disk cache as its state (data, never code)
 class _UnfoldBound:
     """Lower bound on the cost-to-go from the belt of grasps that rotations reach.
 
@@ -144,7 +147,8 @@ class _UnfoldBound:
         self.slide_cache: dict[tuple, float] = {}
         self.d_iv_cache: dict[tuple, list[tuple[float, float]] | None] = {}
         self.h_cache: dict[GraspState, float] = {}
-        self.h_disk: dict[tuple, float] = {}  # read from the disk cache, not yet asked for
+        # estimates in the disk cache's form, read per grasp (vftwin/model/tables.py)
+        self.h_disk: Table = Table()
         self.pivot_cache: dict[tuple, float] = {}
         self.move_windows: dict[int, tuple[float, float]] = {}
         self.pair_cache: dict[int, bool] = {}
@@ -353,9 +357,10 @@ class _UnfoldBound:
     def __call__(self, s: GraspState, a: str | None, pa: str | None) -> float:
         v = self.h_cache.get(s)
         if v is None:
-            v = self.h_disk.pop((s.grasp, s.d_left, s.d_right, s.z), None) if self.h_disk else None
-            if v is None:
+            v = self.h_disk.take((s.grasp, s.d_left, s.d_right, s.z))
+            if v is MISSING:
                 v = self._estimate(s)
+                self.h_disk.dirty.add(s.grasp)
             self.h_cache[s] = v
         return v
 
@@ -363,8 +368,9 @@ class _UnfoldBound:
         """For the disk cache: the estimates keyed by plain tuples (made into states only
         when a plan asks for them)."""
         st = {k: v for k, v in self.__dict__.items() if k not in ("h_cache", "h_disk")}
-        st["h_disk"] = {**self.h_disk, **{(s.grasp, s.d_left, s.d_right, s.z): v
-                                          for s, v in self.h_cache.items()}}
+        st["h_disk"] = self.h_disk.derive({
+            **self.h_disk, **{(s.grasp, s.d_left, s.d_right, s.z): v
+                              for s, v in self.h_cache.items()}})
         return st
 
     def __setstate__(self, state: dict) -> None:

@@ -19,11 +19,11 @@ import numpy as np
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
 from vftwin.model.rolling import roll_angles, roll_slope
+from vftwin.model.tables import MISSING, Table
 from vftwin.planner.problem import Problem
 
 EPS = 1e-9
 T = TypeVar("T")
-_MISSING = object()
 
 
 def _per_problem(problem: Problem, name: str, build: Callable[[], T]) -> T:
@@ -75,9 +75,13 @@ def finger_skew(problem: Problem, s: GraspState) -> float | None:
     return None if a is None else abs(a[0] - a[1])
 
 
-def _cache(space: GraspSpace, name: str) -> dict:
-    """A per-grasp-space table (it is per object and hand, like the results it holds)."""
-    return space.__dict__.setdefault(name, {})
+def _cache(space: GraspSpace, name: str) -> Table:
+    """A per-grasp-space table (it is per object and hand, like the results it holds; the
+    disk cache stores it with the space, per grasp: vftwin/model/tables.py)."""
+    tab = space.__dict__.get(name)
+    if tab is None:
+        tab = space.__dict__[name] = Table()
+    return tab
 
 
 @dataclass(frozen=True)
@@ -100,9 +104,10 @@ class RollFriction:
     def _need(problem: Problem, gid: int, ccw: bool) -> float:
         tab = _cache(problem.space, "_roll_slope")
         k = (gid, ccw)
-        if k not in tab:
-            tab[k] = roll_slope(problem.space, gid, ccw)
-        return problem.hand.roll_friction_margin * tab[k]
+        v = tab[k]
+        if v is MISSING:
+            v = tab.put(k, roll_slope(problem.space, gid, ccw))
+        return problem.hand.roll_friction_margin * v
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -140,9 +145,10 @@ class RollJointLimits:
         # follow the model's closed-chain rule: the key carries it
         tab = _cache(problem.space, "_roll_limits")
         k = (parent.grasp, parent.d_left, parent.d_right, ccw, problem.rules.closed_chain)
-        if k not in tab:
-            tab[k] = self._why(problem, parent, ccw)
-        return tab[k]
+        v = tab[k]
+        if v is MISSING:
+            v = tab.put(k, self._why(problem, parent, ccw))
+        return v
 
     @staticmethod
     def _why(problem: Problem, s: GraspState, ccw: bool) -> str | None:
@@ -278,14 +284,15 @@ def base_lever(problem: Problem, gid: int, toward: int) -> float:
     the object stands on an edge there."""
     tab = _cache(problem.space, "_base_lever")
     k = (gid, toward)
-    if k not in tab:
+    v = tab[k]
+    if v is MISSING:
         g, obj = problem.space.grasps[gid], problem.obj
         V = obj.vertices
         base = V[np.abs(V @ g.normal_h - g.t_min) < 1e-6]
         com = np.asarray(obj.spec.get("center_of_mass") or obj.centroid, dtype=float)
         u = toward * g.distal
-        tab[k] = max(0.0, float((base @ u).max() - com @ u)) if len(base) else 0.0
-    return tab[k]
+        v = tab.put(k, max(0.0, float((base @ u).max() - com @ u)) if len(base) else 0.0)
+    return v
 
 
 def tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
@@ -298,9 +305,9 @@ def tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
     so the mass cancels. Cached per grasp space and closed-chain rule (every move asks)."""
     tab = _cache(problem.space, "_tip_ratio")
     k = (s, problem.rules.closed_chain)
-    got = tab.get(k, _MISSING)
-    if got is _MISSING:
-        got = tab[k] = _tip_ratio(problem, s)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _tip_ratio(problem, s))
     return got  # type: ignore[return-value]
 
 
@@ -386,11 +393,11 @@ def chain_gap(problem: Problem, s: GraspState) -> float | None:
     Cached per grasp space and (grasp, d_left, d_right): the search asks for every child."""
     tab = _cache(problem.space, "_chain_gap")
     k = (s.grasp, s.d_left, s.d_right, problem.rules.closed_chain)
-    got = tab.get(k, tab)
-    if got is tab:
+    got = tab[k]
+    if got is MISSING:
         a, b = problem.angles(s, LEFT), problem.angles(s, RIGHT)
-        got = tab[k] = (None if a is None or b is None
-                        else max(abs(a[0] - b[0]), abs(a[1] - b[1])))
+        got = tab.put(k, None if a is None or b is None
+                      else max(abs(a[0] - b[0]), abs(a[1] - b[1])))
     return got
 
 

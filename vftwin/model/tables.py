@@ -1,0 +1,107 @@
+"""Tables of results keyed by grasp, whose entries may also lie in a store (the planner's disk
+cache, vftwin/planner/disk_cache.py), read one grasp at a time when a lookup first misses.
+
+A `Table` is a dict: a hit costs what a dict lookup costs. `table[key]` on a key it does not
+hold asks its source for the entries of the key's grasp (once per grasp), then answers from
+those, or returns `MISSING` (it never raises KeyError). Code that wants the store's entries
+looks up with `table[key]` (or `take`); `get` and `in` see only what is in memory, which is
+always correct, only slower (the entry is computed again).
+
+The source is anything with `chunk(table_name, gid) -> dict | None` (duck-typed: the model
+layer knows nothing of the planner's store).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable
+from typing import Any, Protocol
+
+
+class _Missing:
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "MISSING"
+
+    def __bool__(self) -> bool:
+        return False
+
+
+MISSING: Any = _Missing()
+
+
+class ChunkSource(Protocol):
+    def chunk(self, table: str, gid: int) -> dict | None: ...
+
+
+def grasp_of(key: Hashable) -> int | None:
+    """The grasp id a table key belongs to: the first element of a tuple key (an int, or a
+    state's grasp), an int key itself, a state's grasp; None when the key has none."""
+    k0 = key[0] if type(key) is tuple and key else key
+    if type(k0) is int:
+        return k0
+    g = getattr(k0, "grasp", None)
+    return g if type(g) is int else None
+
+
+class Table(dict):
+    """A dict of results by grasp; entries not in memory may come from `source`, per grasp."""
+
+    __slots__ = ("source", "name", "loaded", "dirty")
+
+    def __init__(self, *args: Any, source: ChunkSource | None = None, name: str = "",
+                 **kw: Any) -> None:
+        super().__init__(*args, **kw)
+        self.source = source
+        self.name = name
+        self.loaded: set[int] = set()  # grasps whose stored entries were asked for
+        self.dirty: set[int | None] = set()  # grasps with entries the store may lack
+
+    def bind(self, source: ChunkSource | None, name: str) -> Table:
+        self.source, self.name = source, name
+        return self
+
+    def __missing__(self, key: Hashable) -> Any:
+        src = self.source
+        if src is None:
+            return MISSING
+        gid = grasp_of(key)
+        if gid is None or gid in self.loaded:
+            return MISSING
+        self.loaded.add(gid)
+        got = src.chunk(self.name, gid)
+        if got:
+            for k, v in got.items():  # what this process computed already stays
+                if k not in self:
+                    dict.__setitem__(self, k, v)
+        return dict.get(self, key, MISSING)
+
+    def put(self, key: Hashable, value: Any) -> Any:
+        """Store a newly computed entry (its grasp is then written back): returns it."""
+        dict.__setitem__(self, key, value)
+        self.dirty.add(grasp_of(key))
+        return value
+
+    def derive(self, entries: dict) -> Table:
+        """A table of other `entries` with this one's store, name and bookkeeping (shared,
+        so writing the derived table back marks this one written too)."""
+        t = Table(entries, source=self.source, name=self.name)
+        t.loaded, t.dirty = self.loaded, self.dirty
+        return t
+
+    def take(self, key: Hashable) -> Any:
+        """The entry (from memory or the store), removed from memory; MISSING if none."""
+        v = self[key]
+        if v is not MISSING:
+            dict.__delitem__(self, key)
+        return v
+
+    def by_grasp(self) -> dict[int | None, dict]:
+        """The entries in memory, grouped by grasp (None: keys of no grasp)."""
+        out: dict[int | None, dict] = {}
+        for k, v in self.items():
+            out.setdefault(grasp_of(k), {})[k] = v
+        return out
+
+    def __reduce__(self) -> tuple:  # a plain dict when copied or pickled (no source)
+        return (Table, (dict(self),))
