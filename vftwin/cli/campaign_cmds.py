@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -102,6 +103,39 @@ def progress_bar(enabled: bool) -> Iterator[Callable[[Any], None]]:
 
 SHORT = {"Planning time (s)": "Plan (s)", "Execution time (s)": "Exec (s)",
          "Overlap left": "Overlap L", "Overlap right": "Overlap R"}  # fmt: skip
+
+
+DISK_FULL = (errno.ENOSPC, errno.EDQUOT)  # no space left, quota exceeded
+
+
+@contextmanager
+def disk_full_is_one_line(out: Path) -> Iterator[None]:
+    """A full disk while the campaign writes (trials.jsonl, summary, report): one line and
+    exit 1, not a traceback. What was recorded stays (whole lines), so --resume continues."""
+    try:
+        yield
+    except OSError as e:
+        if e.errno not in DISK_FULL:
+            raise
+        where = e.filename or f"in {out}"
+        stderr.print(f"error: disk full writing {where}; free space and rerun with --resume",
+                     markup=False, soft_wrap=True)
+        raise typer.Exit(1) from None
+
+
+def set_aside_invalid_lines(out: Path) -> None:
+    """--resume: lines of trials.jsonl that are no valid record of the campaign (not JSON,
+    wrong types, a trial number past --trials, a task it does not have) go to rejected.jsonl
+    with a warning each; they are not counted and their trials run again."""
+    from vftwin.campaign.store import CampaignStore
+
+    store = CampaignStore(out)
+    if store.read_settings() is None or not store.has_trials():
+        return
+    with store.locked():
+        notes = store.set_aside_invalid()
+    for note in notes:
+        stderr.print(f"warning: {note}", markup=False, soft_wrap=True)
 
 
 def _table(title: str, columns: tuple[str, ...], rows: list[list[str]], left: set[str]) -> Table:
@@ -280,7 +314,7 @@ def validate(
     if compare_loops:
         from vftwin.control.campaigns import compare_campaigns
 
-        with progress_bar(not json_out) as on_progress:
+        with disk_full_is_one_line(out), progress_bar(not json_out) as on_progress:
             doc = compare_campaigns(cfg, on_progress=on_progress)
         if json_out:
             emit_json(doc)
@@ -289,8 +323,11 @@ def validate(
             stdout.print(f"report: {doc['files']['comparison']}", markup=False)
         return
     cfg.loop = "closed" if closed_loop else None
-    with progress_bar(not json_out) as on_progress:
-        summary = run_campaign(cfg, on_progress=on_progress)
+    with disk_full_is_one_line(out):
+        if resume:
+            set_aside_invalid_lines(out)
+        with progress_bar(not json_out) as on_progress:
+            summary = run_campaign(cfg, on_progress=on_progress)
     gate = campaign_gate(summary, fail_on) if fail_on else None
     if gate is not None:
         summary["gate"] = gate

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
 from vftwin.errors import InputError
+
+if TYPE_CHECKING:
+    from vftwin.view.markup import Html
 
 
 def default_output(kind: str, target: str) -> Path:
@@ -26,7 +29,9 @@ def default_output(kind: str, target: str) -> Path:
 
 
 def _page(kind: str, thing: Any, target: str, plan_file: Path | None
-          ) -> tuple[str, str, dict[str, Any]]:
+          ) -> tuple[str, Html, dict[str, Any]]:
+    """(title, body, figures) of the page; the body is markup.Html, escaped by construction
+    (vftwin/view/markup.py), and every file read went through its schema."""
     from vftwin.view import build
 
     if kind == "task":

@@ -1,21 +1,56 @@
-"""Hand file (schema vftwin-hand/1): the dimensions and pad frictions of a two-finger hand."""
+"""Hand file (schema vftwin-hand/1): the dimensions and pad frictions of a two-finger hand.
+
+Besides types, the schema holds a hand to what is physically plausible, for a hand file and
+for a plan's `hand_spec` alike (both are this record): pad frictions in (0, PAD_MU_MAX] with the
+high state above the low one, every length in (0, HAND_LENGTH_MAX], and joint limits that
+leave each finger a range of motion and the two fingers a common angle (so they can be
+parallel). A value outside is one error line naming the file and the field.
+"""
 
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
-from vftwin.schemas.base import FreeText, Friction, Name, PositiveMetres, Record, number
+from vftwin.schemas.base import FreeText, Name, Record, number
 
 HAND_SCHEMA = "vftwin-hand/1"
-JointAngle = number("rad", lo=0.0, hi=math.pi)
+# Generous bounds around the shipped hands (vftwin/data/hands: friction 1.0-1.6 high, 0.05
+# low; palm 60 mm, fingers 130 mm, pads 30 mm): rubber on plastic stays below ~2, and a hand
+# longer than half a metre is a unit mistake (millimetres written as metres) more likely than
+# a hand.
+PAD_MU_MAX = 3.0
+HAND_LENGTH_MAX = 0.5  # m
+# The joint stops the twin gives each finger on its other side (vftwin/twin/description.py):
+# the left finger turns in [JOINT_STOP, theta_left_max], the right in
+# [theta_right_min, pi - JOINT_STOP].
+JOINT_STOP = 0.2  # rad
+PadMu = number(lo=0.0, lo_open=True, hi=PAD_MU_MAX, noun="a friction coefficient")
+HandLength = number("m", lo=0.0, lo_open=True, hi=HAND_LENGTH_MAX)
+LeftJointMax = number("rad", lo=JOINT_STOP, lo_open=True, hi=math.pi,
+                      doc="upper joint limit of the left finger (its lower one is 0.2 rad)")
+RightJointMin = number("rad", lo=0.0, hi=math.pi - JOINT_STOP,
+                       doc="lower joint limit of the right finger (its upper one is pi - 0.2 rad)")
+
+
+def _implausible(what: str, got: Any) -> PydanticCustomError:
+    return PydanticCustomError("vftwin", "expected {e}, got {g}", {"e": what, "g": got})
 
 
 class PadFriction(Record):
-    high: Friction
-    low: Friction
+    high: PadMu  # type: ignore[valid-type]
+    low: PadMu  # type: ignore[valid-type]
+
+    @field_validator("low")
+    @classmethod
+    def _below_high(cls, v: float, info: ValidationInfo) -> float:
+        high = info.data.get("high")
+        if high is not None and not v < high:
+            raise _implausible(f"a low friction below the high one ({high:g})", f"{v:g}")
+        return v
 
 
 PadModel = Literal["dual-surface", "friction"]
@@ -74,18 +109,18 @@ class HandFile(Record):
     schema_: Literal["vftwin-hand/1"] = Field(alias="schema")
     name: Name = "unnamed"
     description: FreeText = ""
-    palm_width: PositiveMetres = Field(description="between the two finger joint axes; unit: m")
-    finger_width: PositiveMetres = Field(description="joint axis line to pad surface; unit: m")
-    finger_length: PositiveMetres = Field(description="pad length along the finger; unit: m")
-    pad_height: PositiveMetres = Field(description="pad extent along the hand normal; unit: m")
-    d_min: PositiveMetres
-    d_max: PositiveMetres
-    theta_left_max: JointAngle
-    theta_right_min: JointAngle
+    palm_width: HandLength = Field(description="between the two finger joint axes; unit: m")  # type: ignore[valid-type]
+    finger_width: HandLength = Field(description="joint axis line to pad surface; unit: m")  # type: ignore[valid-type]
+    finger_length: HandLength = Field(description="pad length along the finger; unit: m")  # type: ignore[valid-type]
+    pad_height: HandLength = Field(description="pad extent along the hand normal; unit: m")  # type: ignore[valid-type]
+    d_min: HandLength  # type: ignore[valid-type]
+    d_max: HandLength  # type: ignore[valid-type]
+    theta_left_max: LeftJointMax  # type: ignore[valid-type]
+    theta_right_min: RightJointMin  # type: ignore[valid-type]
     friction: PadFriction
-    move_clearance: PositiveMetres = Field(
+    move_clearance: HandLength = Field(  # type: ignore[valid-type]
         description="pad centre above the table needed to move the contact up/down; unit: m")
-    pivot_clearance: PositiveMetres = Field(
+    pivot_clearance: HandLength = Field(  # type: ignore[valid-type]
         description="pad centre above the table needed to pivot; unit: m")
     pads: PadTwin | None = Field(None, description="the twin's pad model and pad stiffness")
     evidence: dict[str, FreeText] = Field(
@@ -96,13 +131,28 @@ class HandFile(Record):
     physics: PhysicsLimits = Field(default_factory=PhysicsLimits,
                                    description="thresholds of the physics model's constraints")
 
+    @field_validator("d_max")
+    @classmethod
+    def _d_range(cls, v: float, info: ValidationInfo) -> float:
+        d_min, length = info.data.get("d_min"), info.data.get("finger_length")
+        if d_min is not None and not d_min < v:
+            raise _implausible(f"a d_max above d_min ({d_min:g} m)", f"{v:g}")
+        if length is not None and v > length:
+            raise _implausible(f"a d_max of at most finger_length ({length:g} m)", f"{v:g}")
+        return v
+
+    @field_validator("theta_right_min")
+    @classmethod
+    def _fingers_can_be_parallel(cls, v: float, info: ValidationInfo) -> float:
+        left = info.data.get("theta_left_max")
+        if left is not None and not v < left:
+            raise _implausible(
+                f"theta_right_min below theta_left_max ({left:g} rad): inverted joint limits "
+                "leave the two fingers no common angle", f"{v:g}")
+        return v
+
     @model_validator(mode="after")
     def _ranges(self) -> HandFile:
-        if not self.d_min < self.d_max:
-            raise ValueError(f"d_min must be < d_max (got {self.d_min:g} and {self.d_max:g})")
-        if self.d_max > self.finger_length:
-            raise ValueError(f"d_max must be <= finger_length (got {self.d_max:g} and "
-                             f"{self.finger_length:g})")
         bad = sorted(k for k in self.evidence if not _names_field(k))
         if bad:
             raise ValueError(f"evidence for unknown field(s): {', '.join(bad)}")

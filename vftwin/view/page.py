@@ -3,17 +3,20 @@
 Figures are drawn by `Plotly.newPlot` from their JSON when the page loads, or, for the ones in a
 closed `<details>` (the plans of a campaign page), when it is first opened. Errors thrown by
 scripts are kept in `window.vftwinErrors` (the browser tests read it).
+
+Every text reaches the page through `vftwin.view.markup` (escaped by construction): the body
+must be `markup.Html`, the figures' JSON is made safe for its `<script>` element there.
 """
 
 from __future__ import annotations
 
-import html
-import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from vftwin import palette
 from vftwin.storage import atomic_write_text
+from vftwin.view.markup import Html, html, join, script_json
 
 STYLE = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:1.2em;color:#222}
@@ -65,23 +68,18 @@ DRAW = """
 """
 
 
-def esc(s: Any) -> str:
-    return html.escape(str(s), quote=True)
-
-
-def legend_html(items: list[str]) -> str:
+def legend_html(items: list[str]) -> Html:
     """Swatches for the named palette entries (keys of `palette.LEGEND`)."""
-    spans = [f'<span><i class="sw" style="background:{palette.LEGEND[k]}"></i>{esc(k)}</span>'
+    spans = [html('<span><i class="sw" style="background:{}"></i>{}</span>', palette.LEGEND[k], k)
              for k in items]
-    return '<div class="legend">' + "".join(spans) + "</div>"
+    return html('<div class="legend">{}</div>', join(spans))
 
 
-def table_html(header: list[str], rows: list[list[str]], raw: bool = False) -> str:
-    """An HTML table; cells are escaped unless `raw` (then they are trusted HTML)."""
-    head = "".join(f"<th>{esc(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{c if raw else esc(c)}</td>" for c in r) + "</tr>"
-                   for r in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+def table_html(header: Sequence[Any], rows: Sequence[Sequence[Any]]) -> Html:
+    """An HTML table; every cell is escaped unless it is `Html` (markup made by markup.html)."""
+    head = join(html("<th>{}</th>", h) for h in header)
+    body = join(html("<tr>{}</tr>", join(html("<td>{}</td>", c) for c in r)) for r in rows)
+    return html("<table><thead><tr>{}</tr></thead><tbody>{}</tbody></table>", head, body)
 
 
 def plotly_js() -> str:
@@ -90,19 +88,22 @@ def plotly_js() -> str:
     return get_plotlyjs()
 
 
-def render(title: str, body: str, figures: dict[str, dict[str, Any]]) -> str:
-    """The whole page. `figures` maps a div id in `body` to a plotly figure dict."""
-    data = json.dumps(figures, separators=(",", ":"), allow_nan=False)
-    data = data.replace("</", "<\\/")  # nothing in the JSON can close the script element
-    return (
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-        f"<title>{esc(title)}</title><style>{STYLE}</style><script>{BOOT}</script>"
-        f"<script>{plotly_js()}</script></head><body>\n{body}\n"
-        f'<script type="application/json" id="vftwin-figures">{data}</script>'
-        f"<script>{DRAW}</script></body></html>\n"
-    )
+def render(title: str, body: Html, figures: dict[str, dict[str, Any]]) -> str:
+    """The whole page. `figures` maps a div id in `body` to a plotly figure dict; `body` is
+    markup.Html (a plain str is refused: it may hold data that was never escaped)."""
+    if not isinstance(body, Html):
+        raise TypeError("the page body must be markup.Html (build it with vftwin.view.markup)")
+    page = html(
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        "<title>{title}</title><style>{style}</style><script>{boot}</script>"
+        "<script>{plotly}</script></head><body>\n{body}\n"
+        '<script type="application/json" id="vftwin-figures">{data}</script>'
+        "<script>{draw}</script></body></html>\n",
+        title=title, style=Html(STYLE), boot=Html(BOOT), plotly=Html(plotly_js()), body=body,
+        data=script_json(figures), draw=Html(DRAW))
+    return str(page)
 
 
-def write(path: Path, title: str, body: str, figures: dict[str, dict[str, Any]]) -> Path:
+def write(path: Path, title: str, body: Html, figures: dict[str, dict[str, Any]]) -> Path:
     atomic_write_text(path, render(title, body, figures))
     return path

@@ -13,6 +13,7 @@ from typing import Any
 from vftwin import palette
 from vftwin.model.objects import ObjectModel
 from vftwin.view import scene
+from vftwin.view.markup import Html, html, join
 
 SIDES = ("left", "right")
 
@@ -73,34 +74,38 @@ def step_rows(plan: dict[str, Any], trial: dict[str, Any] | None) -> list[dict[s
     return rows
 
 
-def caption(row: dict[str, Any], trial: dict[str, Any] | None) -> str:
+def caption(row: dict[str, Any], trial: dict[str, Any] | None) -> Html:
+    """The frame's caption, in plotly's text markup (every value from the files escaped)."""
     k, n = row["k"], row["n"]
-    head = f"<b>step {k} of {n}</b>: {row['primitive']}" if k else f"<b>start grasp</b> ({n} steps)"
+    head = (html("<b>step {} of {}</b>: {}", k, n, row["primitive"]) if k
+            else html("<b>start grasp</b> ({} steps)", n))
     pads = row["pads"]
-    pad_txt = " / ".join(
-        f'{s[0].upper()} <span style="color:{palette.pad(pads.get(s))}">&#9632;</span> '
-        f"{pads.get(s, '?')}" for s in SIDES)
-    lines = [head, f"pads: {pad_txt} friction",
-             f"control: {_lr(row['control'])}",
-             f"predicted goal overlap: L {_pct(row['predicted_overlap'].get('left'))}"
-             f" / R {_pct(row['predicted_overlap'].get('right'))}"]
+    pad_txt = join((html('{} <span style="color:{}">&#9632;</span> {}', s[0].upper(),
+                         palette.pad(pads.get(s)), pads.get(s, "?")) for s in SIDES), " / ")
+    lines = [head, html("pads: {} friction", pad_txt),
+             html("control: {}", _lr(row["control"])),
+             html("predicted goal overlap: L {} / R {}",
+                  _pct(row["predicted_overlap"].get("left")),
+                  _pct(row["predicted_overlap"].get("right")))]
     if trial is not None:
         rec = row.get("compare")
         if rec is None:
-            lines.append(f'<span style="color:{palette.DROPPED}">not executed: the object was '
-                         "dropped</span>")
+            lines.append(html('<span style="color:{}">not executed: the object was '
+                              "dropped</span>", palette.DROPPED))
         else:
             f = rec.get("fingers", {})
-            lines.append(f"measured goal overlap: L {_pct(f.get('left', {}).get('overlap'))}"
-                         f" / R {_pct(f.get('right', {}).get('overlap'))}")
-            lines.append(f"centroid error {_num(rec.get('centroid_error_mm'))} mm, rotation "
-                         f"error {_num(rec.get('rotation_error_deg'))} deg, IoU "
-                         f"{_num(rec.get('iou'), '{:.3f}')}"
-                         + ("" if rec.get("face_match", True) else ", FACE MISMATCH"))
+            lines.append(html("measured goal overlap: L {} / R {}",
+                              _pct(f.get("left", {}).get("overlap")),
+                              _pct(f.get("right", {}).get("overlap"))))
+            lines.append(html("centroid error {} mm, rotation error {} deg, IoU {}{}",
+                              _num(rec.get("centroid_error_mm")),
+                              _num(rec.get("rotation_error_deg")),
+                              _num(rec.get("iou"), "{:.3f}"),
+                              "" if rec.get("face_match", True) else ", FACE MISMATCH"))
         if row.get("dropped_here"):
-            lines.append(f'<b style="color:{palette.DROPPED}">DROPPED at step {k}: '
-                         f"{trial.get('drop_reason') or ''}</b>")
-    return "<br>".join(lines)
+            lines.append(html('<b style="color:{}">DROPPED at step {}: {}</b>', palette.DROPPED,
+                              k, trial.get("drop_reason") or ""))
+    return join(lines, "<br>")
 
 
 def _frame_traces(obj: ObjectModel, row: dict[str, Any], hand: dict[str, Any],
@@ -113,7 +118,8 @@ def _frame_traces(obj: ObjectModel, row: dict[str, Any], hand: dict[str, Any],
         state = row["pads"].get(side)
         tr = scene.outline([rect], palette.pad(state), f"{side} pad", width=7, legend=False)
         tr["hoverinfo"] = "text"
-        tr["text"] = f"{side} pad: {state} friction, {row['control'].get(side)} control"
+        tr["text"] = html("{} pad: {} friction, {} control", side, state,
+                          row["control"].get(side))
         out.append(tr)
     pred = [scene.face_polygon_3d(obj, c["face"], c.get("polygon", []), 2 * scene.LIFT)
             for c in (snap.get("contact") or {}).values()]
