@@ -72,26 +72,63 @@ def parse_json_text(text: str | bytes) -> Any:
 
 def read_json(path: Path | str, what: str = "file") -> Any:
     """Parse a JSON file; unreadable, oversized or malformed files raise InputError naming it."""
+    path = Path(path)
+    return read_json_text(read_bytes_limited(path, what), what, str(path))
+
+
+def read_stream_limited(stream: Any, what: str = "input", where: str | None = None,
+                        limit: int | None = None) -> bytes:
+    """At most `limit` bytes (default: max_file_bytes()) of a stream such as sys.stdin, read
+    to its end; more is refused (InputError naming `where`) like a file over the limit."""
     from vftwin.errors import InputError
 
-    path = Path(path)
-    data = read_bytes_limited(path, what)
+    limit = max_file_bytes() if limit is None else limit
+    if stream is None:  # Python's sys.stdin when file descriptor 0 is closed
+        raise InputError(f"cannot read {what}: no input stream (stdin is closed)", where)
+    raw = getattr(stream, "buffer", stream)  # a text stream's bytes underneath, when it has any
     try:
-        text = data.decode("utf-8")
+        data = raw.read(limit + 1)
+    except UnicodeDecodeError as e:  # a text stream without bytes underneath
+        raise InputError(f"cannot read {what}: not UTF-8 text ({e.reason})", where) from None
+    except (OSError, ValueError) as e:  # closed, or not readable (pytest's captured stdin)
+        raise InputError(f"cannot read {what}: {e}", where) from None
+    if isinstance(data, str):
+        data = data.encode("utf-8", "surrogateescape")
+    if len(data) > limit:
+        raise InputError(
+            f"{what} is larger than the limit of {limit / 2**20:g} MB that vftwin reads "
+            f"(set {MAX_FILE_ENV} to raise it)", where)
+    return bytes(data)
+
+
+def read_json_text(data: bytes | str, what: str = "file", where: str | None = None) -> Any:
+    """Parse JSON text by the rules of read_json (the one reader of files and of stdin): the
+    size limit, UTF-8, duplicate keys and NaN literals (parse_json_text), nesting too deep
+    for the parser; each an InputError naming `where`."""
+    from vftwin.errors import InputError
+
+    raw = data.encode("utf-8", "surrogateescape") if isinstance(data, str) else data
+    limit = max_file_bytes()
+    if len(raw) > limit:
+        raise InputError(
+            f"{what} is larger than the limit of {limit / 2**20:g} MB that vftwin reads "
+            f"(set {MAX_FILE_ENV} to raise it)", where)
+    try:
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise InputError(
-            f"not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})", str(path)
+            f"not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start})", where
         ) from None
     try:
         return parse_json_text(text)
     except json.JSONDecodeError as e:
         raise InputError(
-            f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", str(path)
+            f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})", where
         ) from None
     except RecursionError:
-        raise InputError("not valid JSON: nested too deeply", str(path)) from None
+        raise InputError("not valid JSON: nested too deeply", where) from None
     except ValueError as e:  # duplicate keys, a number of too many digits
-        raise InputError(f"not valid JSON: {e}", str(path)) from None
+        raise InputError(f"not valid JSON: {e}", where) from None
 
 
 def _umask() -> int:

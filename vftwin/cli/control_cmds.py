@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
@@ -12,16 +11,17 @@ import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, ModelOpt, app, at_least, emit_json
 from vftwin.errors import InputError
-from vftwin.storage import read_json
+from vftwin.storage import read_json, read_json_text, read_stream_limited
+
+STDIN_WHERE = "measured state on stdin"
 
 
 def _read_state(src: str) -> Any:
+    """The measured state's JSON from a file or (`-`) stdin, by the one reader of both
+    (vftwin/storage.py: the size limit, UTF-8, duplicate keys, NaN literals, nesting)."""
     if src == "-":
-        text = sys.stdin.read()
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as e:
-            raise InputError(f"not JSON: {e}", "measured state on stdin") from None
+        data = read_stream_limited(sys.stdin, "the measured state", STDIN_WHERE)
+        return read_json_text(data, "the measured state", STDIN_WHERE)
     return read_json(src, "measured state")
 
 
@@ -63,7 +63,12 @@ def next_step(
     `action` is "step" (execute `step`: primitive, pads, control, targets, and `after`, the
     state it should reach) or "stop" (`reason`: goal reached, no plan and why, budget spent).
     """
-    from vftwin.control.controller import Controller, ControlSettings, resolutions_for
+    from vftwin.control.controller import (
+        Controller,
+        ControlSettings,
+        memory_lock,
+        resolutions_for,
+    )
 
     if (task is None) == (plan is None):
         raise InputError("give a TASK or --plan (one of them)")
@@ -85,9 +90,13 @@ def next_step(
         assert task is not None
         ctl = Controller(task, hand, catalog_dirs=[str(d) for d in catalog_dirs or []],
                          settings=settings)
-    if memory is not None and memory.exists():
-        ctl.load_memory(memory)
-    decision = ctl.next(_read_state(state))
-    if memory is not None:
-        ctl.save_memory(memory)
+    measured = _read_state(state)  # before the lock: a slow driver's pipe holds no one up
+    if memory is None:
+        decision = ctl.next(measured)
+    else:
+        with memory_lock(memory):  # load -> decide -> save as one update of the file
+            if memory.exists():
+                ctl.load_memory(memory)
+            decision = ctl.next(measured)
+            ctl.save_memory(memory)
     emit_json(decision.to_json())

@@ -15,13 +15,23 @@ steps left, it keeps that plan instead and records why: `kept_plan`), when the m
 already has the estimate in the goals, when a pad lost contact, or after `max_steps`
 primitives. Every decision is recorded (`decisions`).
 The controller never imports PyBullet.
+
+A measured state is checked against its schema and against the object and the hand before
+it is used (vftwin/control/estimate.py, `check_plausible`). Between calls of `vftwin next`
+the memory file (vftwin/schemas/memory.py) is read back through its schema and consistency
+checks, and `memory_lock` holds an exclusive lock on it from the load to the save, so two
+calls on one file apply one after the other.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import fcntl
 import math
+import os
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,11 +44,15 @@ from vftwin.model.grasp import GraspSpace, GraspState, face_direction
 from vftwin.model.hand import Hand, hand_from_spec
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
 from vftwin.schemas.measured import MeasuredState
+from vftwin.schemas.memory import MEMORY_SCHEMA, ControllerMemory, check_memory
 from vftwin.schemas.plan import PlanStep
 from vftwin.schemas.validate import parse
 
 DECISION_SCHEMA = "vftwin-next/1"
-MEMORY_SCHEMA = "vftwin-controller/1"
+MEMORY_MAX_DEPTH = 64  # nesting levels of a memory file (what the controller writes: under 12)
+LOCK_TIMEOUT_S = 300.0  # waiting for another `vftwin next` on the same memory file, at most
+LOCK_POLL_S = 0.01
+DISTAL_TOL = 1e-3  # |length - 1| of a memory's predicted distal direction (written: 1e-9)
 
 
 @dataclass(frozen=True)
@@ -347,7 +361,9 @@ class Controller:
             left = budget_s - (t_try - t0)
             if left <= 0:
                 return None, why or "the re-planning budget ran out"
-            snapped, snap = self.lattices[res].snap(self._in_range(est.state, res))
+            held = self._in_range(est.state, res)
+            snapped, snap = self.lattices[res].snap(held)
+            clamp = max(abs(held.d_left - est.state.d_left), abs(held.d_right - est.state.d_right))
             g = self.space.grasps[snapped.grasp]
             start = StartGrasp(g.left_face, g.right_face, tuple(float(x) for x in g.distal),
                                snapped.d_left, snapped.d_right, snapped.z)  # type: ignore[arg-type]
@@ -364,6 +380,8 @@ class Controller:
                 return None, f"the measured state is not a feasible start: {e}"
             attempts.append({"resolution": res, "snap_m": round(snap.size, 9), "status": r.status,
                              "steps": len(r.actions)})
+            if clamp > 0:  # a pad measured past the hand's d range was planned from its limit
+                attempts[-1]["clamp_m"] = round(clamp, 9)
             if r.status == "solved" and not r.actions and res != cfg.resolutions[-1]:
                 # the snap put the start inside the goals, the measurement is not: finer
                 attempts[-1]["status"] = "solved by the snap alone: finer"
@@ -437,25 +455,102 @@ class Controller:
         }
 
     def save_memory(self, path: Path) -> None:
+        """Write the memory file atomically (a reader sees the old file or the new one)."""
         from vftwin.storage import atomic_write_json
 
-        atomic_write_json(path, {"schema": MEMORY_SCHEMA, "task": self.task.id,
-                                 **asdict(self.memory)})
+        try:
+            atomic_write_json(path, {"schema": MEMORY_SCHEMA, "task": self.task.id,
+                                     **asdict(self.memory)})
+        except OSError as e:
+            raise InputError(f"cannot write the controller memory: {e.strerror or e}",
+                             str(path)) from None
 
     def load_memory(self, path: Path) -> None:
+        """Read a memory file written by `save_memory`: its schema (vftwin/schemas/memory.py),
+        its consistency, and its faces against this controller's object; InputError in one
+        line naming the file and the field otherwise (the controller's memory unchanged)."""
         from vftwin.storage import read_json
 
+        where = str(path)
         doc = read_json(path, "controller memory")
         if not isinstance(doc, dict) or doc.get("schema") != MEMORY_SCHEMA:
-            raise InputError(f"not a controller memory file (schema {MEMORY_SCHEMA})", str(path))
+            raise InputError(f"not a controller memory file (schema {MEMORY_SCHEMA})", where)
         if doc.get("task") != self.task.id:
             raise InputError(f"memory is for task {doc.get('task')!r}, not {self.task.id!r}",
-                             str(path))
-        known = set(Memory.__dataclass_fields__)
-        try:
-            self.memory = Memory(**{k: v for k, v in doc.items() if k in known})
-        except TypeError as e:
-            raise InputError(f"malformed controller memory: {e}", str(path)) from None
+                             where)
+        if _depth(doc, MEMORY_MAX_DEPTH) > MEMORY_MAX_DEPTH:
+            raise InputError(f"nested deeper than {MEMORY_MAX_DEPTH} levels", where)
+        rec = parse(ControllerMemory, doc, where)
+        why = check_memory(rec, doc)
+        if why is None:
+            why = self._memory_faces(rec)
+        if why is not None:
+            raise InputError(why, where)
+        self.memory = Memory(**{k: doc[k] for k in Memory.__dataclass_fields__})
+
+    def _memory_faces(self, rec: ControllerMemory) -> str | None:
+        """What is wrong with the first of a memory's predictions (`expected`, the steps'
+        `after`) that no grasp of this object has: a face it does not have, pads on faces
+        that are not opposite, a distal direction that is not one."""
+        snaps = [("expected", rec.expected)] + [(f"steps.{i}.after", s.after)
+                                                for i, s in enumerate(rec.steps)]
+        for path, snap in snaps:
+            if snap is None:
+                continue
+            for k in ("left_face", "right_face"):
+                fid = getattr(snap.state, k)
+                if fid not in self.obj.faces:
+                    return f"{path}.state.{k}: {fid!r} is not a face of {self.obj.name}"
+            left, right = snap.state.left_face, snap.state.right_face
+            if self.space.opposite(left) != right:
+                return (f"{path}.state: faces {left} and {right} of {self.obj.name} are not "
+                        "opposite (no grasp)")
+            norm = math.sqrt(sum(x * x for x in snap.state.distal))
+            if abs(norm - 1.0) > DISTAL_TOL:
+                return f"{path}.state.distal: not a unit vector (length {norm:.6g})"
+        return None
+
+
+def _depth(v: Any, limit: int) -> int:
+    """Nesting depth of a JSON value, counted up to `limit` + 1 (no recursion)."""
+    deepest, stack = 0, [(v, 0)]
+    while stack:
+        x, d = stack.pop()
+        if isinstance(x, (dict, list)):
+            d += 1
+            if d > limit:
+                return d
+            deepest = max(deepest, d)
+            stack.extend((y, d) for y in (x.values() if isinstance(x, dict) else x))
+    return deepest
+
+
+@contextmanager
+def memory_lock(path: Path, timeout_s: float = LOCK_TIMEOUT_S) -> Iterator[None]:
+    """Hold an exclusive lock on the memory file `path` (an flock on the sidecar
+    `PATH.lock`, which stays: removing it would race with a waiting caller) for a whole
+    load -> decide -> save; another caller waits up to `timeout_s`, then gets InputError."""
+    lock = path.with_name(path.name + ".lock")
+    try:
+        lock.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as e:
+        raise InputError(f"cannot lock the controller memory: {e.strerror or e}",
+                         str(lock)) from None
+    try:
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise InputError(f"another `vftwin next` has held this memory file for "
+                                     f"{timeout_s:g} s", str(path)) from None
+                time.sleep(LOCK_POLL_S)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def resolutions_for(res: float) -> tuple[float, ...]:

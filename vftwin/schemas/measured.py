@@ -18,20 +18,28 @@ Newtons = number("N", lo=0.0, hi=1e6)
 TiltDeg = number("deg", lo=0.0, hi=180.0)
 SquareMetres = number("m^2", lo=0.0, hi=100.0)
 RotationEntry = number("", lo=-1.0 - 1e-6, hi=1.0 + 1e-6)
+# points per list (contact points, footprint): a pad's contact has a handful (PyBullet keeps at
+# most 4 per pair; a footprint is the pad rectangle clipped to a face: the catalog's faces have
+# at most 6 vertices). The bound is checked by the schema, before any geometry, and keeps a
+# driver's report from costing seconds of it (issue 29: a 20,000-point footprint took 70-109 s
+# and 6.4 GB in shapely).
+MAX_POINTS = 256
 
 
 class MeasuredFinger(Record):
     face: Label | None = Field(description="face the pad touches; null: no contact")
     normal_force: Newtons
-    n_points: integer(lo=0)  # type: ignore[valid-type]
+    n_points: integer(lo=0, hi=10**6)  # type: ignore[valid-type]
     theta: number("rad", lo=-2 * math.pi, hi=2 * math.pi)  # type: ignore[valid-type]
     # signed: a face whose proximal edge slid behind the finger's joint has d < 0
     d: number("m", lo=-10.0, hi=10.0) | None = None  # type: ignore[valid-type]
     z: number("m", lo=-10.0, hi=10.0) | None = None  # type: ignore[valid-type]
     tilt_deg: TiltDeg | None = None
-    points: list[Point2] | None = Field(None, description="contact points, face frame, m")
+    points: list[Point2] | None = Field(None, max_length=MAX_POINTS,
+                                        description="contact points, face frame, m")
     points_hull_area: SquareMetres | None = None
-    footprint: list[Point2] | None = Field(None, description="pad footprint, face frame, m")
+    footprint: list[Point2] | None = Field(None, max_length=MAX_POINTS,
+                                           description="pad footprint, face frame, m")
     area: SquareMetres | None = None
     # the footprint and the contact points' hull as measured (shapely, face frame, unrounded):
     # the twin's metrics use them; they are not part of the file
