@@ -270,6 +270,8 @@ class CacheFile:
         if d is None:
             return None
         p = d / f"{key}{SUFFIX}"
+        if os.path.lexists(p) and not _own_file(p):
+            return None  # another user's file (or not a file): left as it is, never opened
         try:
             fd, tmp = tempfile.mkstemp(dir=d, prefix=f".{key}.", suffix=".tmp")
             os.close(fd)
