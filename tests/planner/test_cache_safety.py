@@ -68,17 +68,12 @@ def test_a_planted_pickle_is_never_run_and_the_plan_is_the_same(tmp_path):
     assert DISK <= set(_fresh()["stats"]["reused"])  # rebuilt, and served again
 
 
-def _hostile_record(path: Path, key: str, record: bytes) -> None:
-    """A file that looks like one of the cache's own (its header, meta, CRC) but holds
-    `record` as its grasp space."""
-    path.unlink(missing_ok=True)
+def _hostile_record(path: Path, record: bytes) -> None:
+    """The cache's own file (its header, meta, CRCs) with `record` in place of every record
+    and every table entry."""
     c = sqlite3.connect(path)
-    c.execute(f"PRAGMA application_id = {disk_cache.APPLICATION_ID}")
-    for s in disk_cache._SCHEMA:
-        c.execute(s)
-    c.executemany("INSERT INTO meta VALUES (?, ?)", disk_cache._meta(key).items())
-    c.execute("INSERT INTO blob VALUES (?, ?, ?)", ("space", record, zlib.crc32(record)))
-    c.execute("INSERT INTO blob VALUES (?, ?, ?)", ("object", record, zlib.crc32(record)))
+    c.execute("UPDATE blob SET data = ?, crc = ?", (record, zlib.crc32(record)))
+    c.execute("UPDATE chunk SET data = ?, crc = ?", (record, zlib.crc32(record)))
     c.commit()
     c.close()
 
@@ -97,7 +92,7 @@ def test_a_hostile_record_in_a_well_formed_file_is_refused(tmp_path, record):
     marker = tmp_path / "ran"
     record = record.replace(b"MARKER", str(marker).encode())
     for f in _files():
-        _hostile_record(f, f.stem, record)
+        _hostile_record(f, record)
     again = _fresh()
     assert not marker.exists()
     assert _steps(again) == _steps(cold)
@@ -208,7 +203,7 @@ def test_another_objects_file_under_this_ones_key_is_not_used():
         shutil.copyfile(fb, fa)
     again = _fresh("square_prism/1")
     assert _steps(again) == _steps(cold_a)
-    assert not ({"object:disk", "grasp_space:disk"} & set(again["stats"]["reused"]))
+    assert not (DISK & set(again["stats"]["reused"]))
 
 
 @pytest.mark.parametrize("limit", ["inf", "Infinity", "nan", "-1", "lots", "", "0"])
@@ -249,3 +244,36 @@ def test_the_folder_is_made_owner_only(tmp_path, monkeypatch):
     reuse.flush()
     assert d.is_dir() and (d.stat().st_mode & 0o777) == 0o700
     assert _files(d) and all((f.stat().st_mode & 0o077) == 0 for f in _files(d))
+
+
+def test_processes_that_numbered_grasps_differently_never_mix_their_tables(monkeypatch):
+    """Two processes start from one file and meet new grasps in different orders (their
+    numberings diverge); the second to write adds only the entries of the grasps both agree
+    on. Every later plan is the cold plan."""
+    tasks = ["hexagonal_prism_tall/2", "hexagonal_prism_tall/1", "hexagonal_prism_tall/4"]
+    disk_cache.switch_off()
+    try:
+        cold = {t: _steps(_fresh(t)) for t in tasks}
+    finally:
+        disk_cache.switch_off(False)
+    _fresh(tasks[0])
+    reuse.flush()
+    (f,) = _files()
+    start = f.read_bytes()
+    _fresh(tasks[1])  # process A: from the file, meets the grasps of task 1
+    reuse.flush()
+    after_a = f.read_bytes()
+    f.write_bytes(start)
+    reuse.clear()
+    monkeypatch.setattr(reuse, "built", lambda obj, hand: 0)
+    doc = plan(tasks[2])  # process B: from the same start, meets those of task 4 first
+    assert _steps(doc) == cold[tasks[2]]
+    f.write_bytes(after_a)  # A wrote first
+    space = next(iter(reuse.SPACES.data.values()))
+    reuse.save(space.obj, space.hand)  # then B
+    monkeypatch.undo()
+    for t in tasks:
+        assert _steps(_fresh(t)) == cold[t], t
+        reuse.flush()
+    for t in reversed(tasks):
+        assert _steps(_fresh(t)) == cold[t], t

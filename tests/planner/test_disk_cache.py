@@ -91,7 +91,7 @@ def test_a_corrupt_cache_file_is_ignored_and_rebuilt(damage):
     task = "hexagonal_prism_short/2"
     cold = _fresh(task)
     files = _files()
-    assert len(files) == 2  # the parsed object file, and the tables of (object, hand)
+    assert len(files) == 1  # the object file's: the parsed object, its hand and their tables
     for f in files:
         data = f.read_bytes()
         f.write_bytes({"garbage": os.urandom(2000), "truncated": data[: len(data) // 2],
@@ -110,7 +110,7 @@ def test_two_processes_writing_at_once_leave_a_whole_file():
     procs = [subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, env=env)
              for _ in range(2)]
     assert [p.wait(timeout=120) for p in procs] == [0, 0]
-    assert len(_files()) == 2 and not list(disk_cache.folder().glob(".*.tmp"))
+    assert len(_files()) == 1 and not list(disk_cache.folder().glob(".*.tmp"))
     for t in ("rectangular_prism_small/1", "rectangular_prism_small/2"):
         assert DISK <= set(_fresh(t)["stats"]["reused"]), t
 
@@ -158,7 +158,7 @@ def test_switched_off_by_the_environment_and_by_plan_no_cache(monkeypatch, tmp_p
                                     "reference"])
         assert r.exit_code == 0, r.output
         reuse.flush()
-        assert len(_files()) == 2
+        assert len(_files()) == 1
     finally:
         disk_cache.switch_off(False)
 

@@ -132,7 +132,8 @@ def test_plugin_heuristic_that_raises(tmp_path):
     """,
     )
     r = _vftwin(["plan", "rectangular_prism_small/4", "--heuristic", "bad"], site)
-    assert r.returncode == 4 and "heuristic raised" in r.stderr and "bad heuristic" in r.stderr
+    assert r.returncode == 4 and "heuristic 'bad' raised" in r.stderr
+    assert "bad heuristic" in r.stderr
 
 
 def test_plugin_with_unknown_hook(tmp_path):

@@ -145,8 +145,11 @@ def author(
         raise InputError(f"object name {name!r} must be lower-case letters, digits and _")
     if mass is not None and density is not None:
         raise InputError("give --mass or --density, not both")
-    if friction < 0:
-        raise InputError(f"--friction must be >= 0, got {friction}")
+    from vftwin.units import check_density, check_friction, check_mass
+
+    check_mass(mass)
+    check_density(density)
+    check_friction(friction)
     check_watertight_convex(shape.mesh)
     if mass is None and density is None:
         density = DEFAULT_DENSITY

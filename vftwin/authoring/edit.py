@@ -51,6 +51,9 @@ def add_region(
         raise InputError(f"face {face!r} does not exist (faces: {', '.join(obj.faces)})")
     if name in obj.regions and not replace:
         raise InputError(f"region {name} already exists on {obj.name}; pass --force to replace it")
+    from vftwin.units import check_coordinates
+
+    check_coordinates((x for p in points for x in p), f"region {name}")
     poly = region_polygon(obj.faces[face], points, f"region {name}")
     new = copy.deepcopy(spec)
     coords = np.asarray(poly.exterior.coords[:-1])
@@ -70,8 +73,12 @@ def remove_region(obj: ObjectModel, spec: dict[str, Any], name: str) -> dict[str
         )
     users = [t.name for t in obj.tasks.values() if name in t.goals]
     if users:
+        first = users[0]
         raise InputError(
-            f"region {name} is a goal of task(s) {', '.join(users)}; remove or change them first"
+            f"region {name} is a goal of task(s) {', '.join(users)}: remove them first "
+            f"(`vftwin tasks remove {obj.name}/{first}`) or give them other goals "
+            f"(`vftwin tasks add {obj.name} {first} ... --goal OTHER --force`), then remove "
+            "the region"
         )
     new = copy.deepcopy(spec)
     del new["regions"][name]

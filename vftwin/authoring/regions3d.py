@@ -24,9 +24,12 @@ SAME_REGION_AREA = 1e-9  # m^2: symmetric difference below which two regions are
 
 def parse_points_3d(text: str, what: str = "--points3d") -> np.ndarray:
     """'x1,y1,z1 x2,y2,z2 ...' (metres) -> (n, 3) array, at least 3 points."""
+    from vftwin.units import check_coordinates
+
     arr = parse_points(text, 3, what)
     if len(arr) < 3:
         raise InputError(f"{what}: a region needs at least 3 points, got {len(arr)}")
+    check_coordinates(arr.ravel(), what)
     return arr
 
 

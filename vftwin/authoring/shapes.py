@@ -22,12 +22,9 @@ MAX_SIZE = 1.0  # m: larger ones are probably millimetres
 
 
 def check_length(value: float, what: str) -> float:
-    v = float(value)
-    if not math.isfinite(v) or v < MIN_SIZE:
-        raise InputError(f"{what} must be at least {MIN_SIZE} m, got {value!r}")
-    if v > MAX_SIZE:
-        raise InputError(f"{what} = {v} m is larger than {MAX_SIZE} m: sizes are in metres")
-    return v
+    from vftwin.units import check_length as length  # the one units policy
+
+    return length(value, what)
 
 
 def parse_points(text: str, dim: int, what: str) -> np.ndarray:
@@ -75,7 +72,9 @@ def check_cross_section(pts: np.ndarray, what: str = "--prism") -> np.ndarray:
     if scale < MIN_SIZE:
         raise InputError(f"{what}: the cross-section is degenerate (all points together)")
     if scale > MAX_SIZE:
-        raise InputError(f"{what}: coordinates up to {scale} m: sizes are in metres")
+        from vftwin.units import check_coordinates
+
+        check_coordinates([scale], what, MAX_SIZE)
     if signed_area(pts) < 0:
         pts = pts[::-1]
     n = len(pts)

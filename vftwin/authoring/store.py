@@ -6,7 +6,7 @@ import fcntl
 import json
 import os
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
@@ -24,26 +24,48 @@ def spec_text(spec: dict[str, Any]) -> str:
     return json.dumps(spec, indent=1) + "\n"
 
 
-def write_new_object(catalog_dir: Path, authored: Authored, replace: bool = False) -> Path:
-    """Create `catalog_dir/<name>/` with object.json, mesh.obj and preview.png, all or nothing."""
+def write_new_object(
+    catalog_dir: Path,
+    authored: Authored,
+    replace: bool = False,
+    merge: Callable[[dict[str, Any]], dict[str, Any]] | None = None,
+) -> Path:
+    """Create `catalog_dir/<name>/` with object.json, mesh.obj and preview.png, all or nothing.
+
+    Replacing an entry, `merge(old_spec)` (called under the entry's lock with the spec on disk)
+    gives the spec to write instead of `authored.spec`: how the old regions and tasks are kept.
+    """
     name = authored.spec["name"]
     final = Path(catalog_dir) / name
-    object_from_spec(json.loads(json.dumps(authored.spec)), final)  # what is written loads
-    png = render_png(authored.model, authored.mesh)
     replacing = replace and (final / "object.json").is_file()
     try:
-        with locked_entry(final) if replacing else nullcontext(), \
-                atomic_dir(final, replace=replace) as tmp:
-            (tmp / MESH_FILE).write_text(obj_text(authored.mesh, name))
-            (tmp / PREVIEW_FILE).write_bytes(png)
-            (tmp / "object.json").write_text(spec_text(authored.spec))
+        with locked_entry(final) if replacing else nullcontext():
+            spec = merge(read_spec(final)) if (replacing and merge) else authored.spec
+            model = object_from_spec(json.loads(json.dumps(spec)), final)  # what is written loads
+            png = render_png(model, authored.mesh)
+            with atomic_dir(final, replace=replace) as tmp:
+                (tmp / MESH_FILE).write_text(obj_text(authored.mesh, name))
+                (tmp / PREVIEW_FILE).write_bytes(png)
+                (tmp / "object.json").write_text(spec_text(spec))
     except OSError:  # FileExistsError, or ENOTEMPTY: another process renamed it in first
         if replace or not final.exists():
             raise
-        raise InputError(
-            f"object {name} already exists in {catalog_dir}; pass --force to replace it"
-        ) from None
+        raise InputError(already_exists(name, catalog_dir)) from None
     return final
+
+
+def already_exists(name: str, catalog_dir: Path, spec: dict[str, Any] | None = None) -> str:
+    """The "already exists" message: what is there, and what each way on does to it."""
+    from vftwin.authoring.lifecycle import content_summary
+
+    has = content_summary(spec or {})
+    return (
+        f"object {name} already exists in {catalog_dir}"
+        + (f" with {has}" if has else "")
+        + f"; `vftwin objects edit {name}` changes its mass or friction; --force replaces its "
+        "shape, keeping the regions and tasks that still fit and refusing if any would be "
+        "lost (add --discard-tasks to drop those)"
+    )
 
 
 def read_spec(folder: Path) -> dict[str, Any]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -23,7 +24,7 @@ from vftwin.campaign.report import (
 from vftwin.campaign.seeds import trial_seed
 from vftwin.campaign.stats import RUNNABLE, summarise
 from vftwin.campaign.store import CampaignStore
-from vftwin.errors import InputError
+from vftwin.errors import InputError, PluginError
 from vftwin.planner.settings import campaign_planner
 from vftwin.storage import atomic_write_json
 
@@ -172,6 +173,18 @@ def trial_record(
     return rec
 
 
+_AT = re.compile(r" \(at [^()]*:\d+ in [^()]*\)$")  # where pool.error_line says it was raised
+
+
+def plugin_error(res: JobResult) -> str | None:
+    """The message of a job that failed with a PluginError (a plugin raised, returned a wrong
+    result or did not return within the time limit), without where it was raised."""
+    prefix = f"{PluginError.__name__}: "
+    if res.ok or not res.error or not res.error.startswith(prefix):
+        return None
+    return _AT.sub("", res.error[len(prefix):])
+
+
 class Campaign:
     """One run over a campaign folder. `trial_job`/`plan_job` are what the workers call."""
 
@@ -312,6 +325,9 @@ class Campaign:
         }
 
     def _on_plan(self, ex: Pool, task: str, res: JobResult, done: set, pending: dict) -> None:
+        plugin_failure = plugin_error(res)
+        if plugin_failure is not None:  # a plugin's fault: stop (exit 4), as `vftwin plan` does
+            raise PluginError(plugin_failure, f"planning {task}")
         if res.ok and res.value is not None:
             self.store.save_plan(task, res.value)
             self.plans[task] = res.value

@@ -62,6 +62,29 @@ def _conflicts(asked: Any, on_disk: Any) -> bool:
     return bool(asked != on_disk)
 
 
+def brief(v: Any, limit: int = 60) -> str:
+    """A value in a few words: a list as its first items and how many more, never a JSON dump
+    cut mid-string."""
+    if isinstance(v, list):
+        items = [brief(x, 20) for x in v[:3]]
+        more = f" and {len(v) - 3} more" if len(v) > 3 else ""
+        return f"{len(v)}: " + ", ".join(items) + more if v else "none"
+    if isinstance(v, dict):
+        return "{" + ", ".join(sorted(map(str, v)))[:limit] + "}"
+    text = json.dumps(v) if not isinstance(v, str) else v
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def conflict_text(asked: Any, on_disk: Any) -> str:
+    """'asked X, on disk Y', per differing key for mappings."""
+    if isinstance(asked, dict) and isinstance(on_disk, dict):
+        keys = [k for k, v in asked.items() if on_disk.get(k) != v]
+        return "; ".join(f"{k}: asked {brief(asked[k])}, on disk {brief(on_disk.get(k))}"
+                         for k in keys[:3]) + (f"; and {len(keys) - 3} more" if len(keys) > 3
+                                               else "")
+    return f"asked {brief(asked)}, on disk {brief(on_disk)}"
+
+
 def plan_file_name(task_id: str) -> str:
     return task_id.replace("/", "__") + ".json"
 
@@ -128,7 +151,8 @@ class CampaignStore:
                 if _conflicts(settings.get(k), old.get(k)):
                     raise InputError(
                         f"--resume with a different {k!r} than the campaign was started with "
-                        f"(on disk: {json.dumps(old.get(k))[:200]})",
+                        f"({conflict_text(settings.get(k), old.get(k))}): drop that option to "
+                        "finish the campaign as started, or give another --out",
                         str(self.root),
                     )
             return old

@@ -109,3 +109,30 @@ def _json_default(o: Any) -> Any:
     if isinstance(o, Path):
         return str(o)
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def version_text() -> str:
+    """'vftwin 0.1.0 (Python 3.x, /path/to/vftwin)': the installed distribution's version."""
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        v = version("vftwin")
+    except PackageNotFoundError:
+        v = "unknown (not installed)"
+    return f"vftwin {v} (Python {platform.python_version()}, {Path(__file__).parents[1]})"
+
+
+def _version(value: bool) -> None:
+    if value:
+        sys.stdout.write(version_text() + "\n")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option(
+        "--version", help="Print vftwin's version and exit.", is_eager=True,
+        callback=_version)] = False,
+) -> None:
+    """Plan and validate within-hand manipulation for a variable-friction hand."""

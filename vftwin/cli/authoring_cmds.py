@@ -29,6 +29,21 @@ def say(text: str) -> None:
 ForceOpt = Annotated[bool, typer.Option("--force", help="Replace an existing entry of that name.")]
 
 
+def save_edited_checked(folder: Path, spec: dict[str, Any], name: str, face: str) -> Any:
+    """save_edited, after the typed region is checked against the planner's minimum contact."""
+    import json
+
+    from vftwin.authoring.regions3d import min_goal_area
+    from vftwin.authoring.store import save_edited
+    from vftwin.model.objects import object_from_spec
+    from vftwin.units import check_min_area
+
+    model = object_from_spec(json.loads(json.dumps(spec)), folder)
+    check_min_area(model.regions[name].polygon.area, min_goal_area(),
+                   f"region {name} on face {face}")
+    return save_edited(folder, spec)
+
+
 def _folder(cat, name: str) -> Path:  # noqa: ANN001
     obj = cat.load(name)
     assert obj.folder is not None
@@ -83,8 +98,11 @@ def objects_new(
         float | None, typer.Option("--density", help="Density, kg/m^3, when --mass is not given "
                                    "[default: 1000].")
     ] = None,
-    friction: Annotated[float, typer.Option("--friction", help="Object lateral friction.")] = 1.0,
-    description: Annotated[str, typer.Option("--description", help="Free text.")] = "",
+    friction: Annotated[float | None, typer.Option(
+        "--friction", help="Object lateral friction [default: 1.0; with --force: the old "
+        "object's].")] = None,
+    description: Annotated[str | None, typer.Option(
+        "--description", help="Free text [with --force: the old object's].")] = None,
     scale: Annotated[
         float, typer.Option("--scale", help="--from-mesh: factor to metres (0.001 for mm).")
     ] = 1.0,
@@ -95,7 +113,13 @@ def objects_new(
         float,
         typer.Option("--min-face-area", help="--from-mesh: smallest face, fraction of the area."),
     ] = 0.01,
-    force: ForceOpt = False,
+    force: Annotated[bool, typer.Option(
+        "--force", help="Replace an existing object's shape, keeping its regions and tasks "
+        "that still fit the new one (refused if any would be lost: see --discard-tasks) and "
+        "its density, friction and description unless given.")] = False,
+    discard_tasks: Annotated[bool, typer.Option(
+        "--discard-tasks", help="With --force: drop the regions and tasks that no longer fit "
+        "the new shape instead of refusing.")] = False,
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
@@ -103,7 +127,8 @@ def objects_new(
 
     It goes into the first --catalog folder (or VFTWIN_CATALOG's), else into your own
     catalog in the per-user data folder (`vftwin objects list` shows where), never into
-    the shipped catalog. A shipped object's name is refused.
+    the shipped catalog. A shipped object's name is refused. To change only the mass or the
+    friction, use `vftwin objects edit`.
     """
     from vftwin.authoring import build
     from vftwin.authoring.describe import describe_object
@@ -133,9 +158,11 @@ def objects_new(
             "that name would hide it and its tasks, even with --force: choose another name"
         )
     if existing is not None and not force:
-        raise InputError(
-            f"object {name} already exists in {existing.parent.parent}; pass --force to replace it"
-        )
+        from vftwin.authoring.store import already_exists, read_spec
+
+        raise InputError(already_exists(name, existing.parent.parent, read_spec(existing.parent)))
+    if discard_tasks and not force:
+        raise InputError("--discard-tasks goes with --force")
     if existing is not None and existing.parent.parent.resolve() != cat.user_dir.resolve():
         from vftwin.cli.app import stderr
 
@@ -159,19 +186,53 @@ def objects_new(
             if side is None:
                 raise InputError("--regular-prism needs --side S")
             shape = build.regular_prism_shape(regular_prism or 0, side, height, round_edges)
+    if existing is not None and existing.parent.parent.resolve() == cat.user_dir.resolve():
+        # a new shape for the same object: what was not given again stays as it was
+        from vftwin.authoring.store import read_spec
+
+        old = read_spec(existing.parent)
+        if friction is None:
+            friction = float(old.get("friction", 1.0))
+        if description is None:
+            description = str(old.get("description", ""))
+        if mass is None and density is None and old.get("mass") and old.get("volume"):
+            density = float(old["mass"]) / float(old["volume"])
     authored = build.author(
-        name, shape, mass=mass, density=density, friction=friction, description=description
+        name, shape, mass=mass, density=density,
+        friction=1.0 if friction is None else friction, description=description or "",
     )
-    folder = write_new_object(cat.user_dir, authored, replace=force)
+    from vftwin.authoring.lifecycle import Carried, carry_over
+
+    carried: list[Carried] = []
+
+    def merge(old: dict[str, Any]) -> dict[str, Any]:
+        c = carry_over(old, authored.spec)
+        if c.loses and not discard_tasks:
+            raise InputError(
+                f"replacing {name}'s shape would lose {c.lost_text()}; nothing was changed: "
+                "add --discard-tasks to replace it and drop them"
+            )
+        carried.append(c)
+        return c.spec
+
+    folder = write_new_object(cat.user_dir, authored, replace=force, merge=merge)
     model = load_object_file(folder / "object.json")
+    kept = carried[0] if carried else None
     if json_out:
-        emit_json({"created": str(folder), **describe_object(model)})
+        extra = {} if kept is None else {
+            "kept_regions": kept.kept_regions, "kept_tasks": kept.kept_tasks,
+            "discarded_regions": kept.lost_regions, "discarded_tasks": kept.lost_tasks}
+        emit_json({"created": str(folder), **describe_object(model), **extra})
         return
     pairs = ", ".join(f"{a}-{b}" for a, b in model.parallel_pairs())
     say(
-        f"created {name} in {folder}: {len(model.faces)} faces, grasp pairs {pairs}, "
+        f"{'replaced' if kept is not None else 'created'} {name} in {folder}: "
+        f"{len(model.faces)} faces, grasp pairs {pairs}, "
         f"mass {model.mass * 1e3:.1f} g; mesh.obj, preview.png"
     )
+    if kept is not None:
+        say(f"kept {len(kept.kept_regions)} region(s) and {len(kept.kept_tasks)} task(s)"
+            + (f"; discarded {kept.lost_text()}" if kept.loses else ""))
 
 
 @objects_app.command("render")
@@ -296,7 +357,7 @@ def regions_add(
     A task's goal is reached when both contact regions lie in goal regions: docs/model.md.
     """
     from vftwin.authoring.edit import add_region, region_points
-    from vftwin.authoring.store import edit_entry, save_edited
+    from vftwin.authoring.store import edit_entry
 
     cat = catalog(catalog_dirs)
     folder = _folder(cat, obj_name)
@@ -317,7 +378,7 @@ def regions_add(
                 "give --face F with --rect or --polygon, or --points3d, or --from-points"
             )
         spec = add_region(obj, spec, name, face, region_points(rect, polygon), force)
-        model = save_edited(folder, spec)
+        model = save_edited_checked(folder, spec, name, face)
     r = model.regions[name]
     if json_out:
         emit_json({"object": obj_name, "region": name, "face": face, "area_m2": r.polygon.area,
@@ -691,3 +752,122 @@ def _goal_regions_3d(  # noqa: ANN001
         made.append((f"{task}_goal{k}", fp.face, fp.polygon))
     spec = add_generated_regions(obj, spec, made, force, "--goal-points3d")
     return object_from_spec(copy.deepcopy(spec), folder), spec, [n for n, _, _ in made]
+
+
+def _own_folder(cat: Any, name: str, verb: str) -> Path:
+    """The folder of an object the user may change: not a shipped one."""
+    folder = _folder(cat, name)
+    if cat.is_shipped(folder):
+        raise InputError(
+            f"{name} is a shipped object ({folder}): it cannot be {verb}; create your own with "
+            f"`vftwin objects new` under another name"
+        )
+    return folder
+
+
+@objects_app.command("edit")
+def objects_edit(
+    name: Annotated[str, typer.Argument(help="Object name.")],
+    mass: Annotated[float | None, typer.Option(
+        "--mass", help="New mass, kg (the inertia scales with it; the shape stays).")] = None,
+    friction: Annotated[float | None, typer.Option(
+        "--friction", help="New object lateral friction.")] = None,
+    description: Annotated[str | None, typer.Option(
+        "--description", help="New free text.")] = None,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Change an object's mass, friction or description; its shape, regions and tasks stay.
+
+    To change the shape, `vftwin objects new NAME ... --force` (it keeps what still fits).
+    """
+    from vftwin.authoring.store import edit_entry, save_edited
+    from vftwin.units import check_friction, check_mass
+
+    if mass is None and friction is None and description is None:
+        raise InputError("give at least one of --mass KG, --friction MU, --description TEXT")
+    check_mass(mass)
+    check_friction(friction)
+    cat = catalog(catalog_dirs)
+    folder = _own_folder(cat, name, "edited")
+    changed: dict[str, Any] = {}
+    with edit_entry(folder) as (obj, spec):
+        if mass is not None:
+            k = float(mass) / float(spec["mass"])
+            spec["mass"] = float(mass)
+            spec["inertia"] = [[float(f"{x * k:.6g}") + 0.0 for x in row]
+                               for row in spec["inertia"]]
+            changed["mass_kg"] = float(mass)
+        if friction is not None:
+            spec["friction"] = float(friction)
+            changed["friction"] = float(friction)
+        if description is not None:
+            spec["description"] = description
+            changed["description"] = description
+        save_edited(folder, spec)
+    if json_out:
+        emit_json({"object": name, "folder": str(folder), "changed": changed})
+        return
+    say(f"edited {name}: " + ", ".join(f"{k} {v}" for k, v in changed.items()))
+
+
+@objects_app.command("remove")
+def objects_remove(
+    name: Annotated[str, typer.Argument(help="Object name.")],
+    yes: Annotated[bool, typer.Option(
+        "--yes", help="Also when it has regions or tasks: they are deleted with it.")] = False,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Delete one of your objects (its folder). One with regions or tasks needs --yes.
+
+    Shipped objects cannot be removed. An object of that name later on the search path
+    (e.g. a shipped one hidden by yours) becomes visible again.
+    """
+    import shutil
+
+    from vftwin.authoring.lifecycle import content_summary
+    from vftwin.authoring.store import locked_entry, read_spec
+
+    cat = catalog(catalog_dirs)
+    folder = _own_folder(cat, name, "removed")
+    with locked_entry(folder):
+        has = content_summary(read_spec(folder))
+        if has and not yes:
+            raise InputError(
+                f"{name} has {has}; they would be deleted with it: pass --yes to remove it"
+            )
+        # one rename is the commit point: the entry is gone at once, never half deleted
+        trash = folder.with_name(f".{folder.name}.removed")
+        shutil.rmtree(trash, ignore_errors=True)
+        folder.rename(trash)
+    shutil.rmtree(trash, ignore_errors=True)
+    if json_out:
+        emit_json({"removed": name, "folder": str(folder)})
+        return
+    say(f"removed {name} ({folder})" + (f" with {has}" if has else ""))
+
+
+@tasks_app.command("remove")
+def tasks_remove(
+    task_id: Annotated[str, typer.Argument(metavar="OBJECT/TASK", help="Task id.")],
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Remove a task; its goal regions stay (`vftwin regions remove` removes those)."""
+    from vftwin.authoring.store import edit_entry, save_edited
+
+    cat = catalog(catalog_dirs)
+    obj0, task = cat.task(task_id)
+    folder = _own_folder(cat, obj0.name, "changed")
+    with edit_entry(folder) as (obj, spec):
+        if task.name not in (spec.get("tasks") or {}):
+            from vftwin.errors import NotFoundError
+
+            raise NotFoundError(f"no task {task_id} (it was removed meanwhile)")
+        del spec["tasks"][task.name]
+        save_edited(folder, spec)
+    if json_out:
+        emit_json({"removed": task_id, "goals_kept": list(task.goals)})
+        return
+    say(f"removed task {task_id}; its goal regions {', '.join(task.goals)} stay")

@@ -273,6 +273,8 @@ def validate(
     from vftwin.campaign.runner import POOLS
     from vftwin.twin.arms import check_arm
 
+    if resume:
+        check_resumable(out, compare_loops)
     if strategy is not None:
         if search is not None and search != strategy:
             raise InputError("--strategy is the old name of --search: give only --search")
@@ -314,7 +316,8 @@ def validate(
     if compare_loops:
         from vftwin.control.campaigns import compare_campaigns
 
-        with disk_full_is_one_line(out), progress_bar(not json_out) as on_progress:
+        with resume_hint_on_interrupt(out, " --compare-loops"), disk_full_is_one_line(out), \
+                progress_bar(not json_out) as on_progress:
             doc = compare_campaigns(cfg, on_progress=on_progress)
         if json_out:
             emit_json(doc)
@@ -323,7 +326,7 @@ def validate(
             stdout.print(f"report: {doc['files']['comparison']}", markup=False)
         return
     cfg.loop = "closed" if closed_loop else None
-    with disk_full_is_one_line(out):
+    with resume_hint_on_interrupt(out), disk_full_is_one_line(out):
         if resume:
             set_aside_invalid_lines(out)
         with progress_bar(not json_out) as on_progress:
@@ -349,6 +352,36 @@ def validate(
         out_console.print(f"gate --fail-on {fail_on}: "
                           + (f"FAILED: {failing}" if failing else "PASSED"), markup=False)
     _exit_on_gate(gate)
+
+
+INTERRUPTED_EXIT = 130  # 128 + SIGINT, as a shell reports Ctrl-C
+
+
+def check_resumable(out: Path, compare_loops: bool = False) -> None:
+    """--resume needs a campaign to finish: a missing folder or one without campaign.json
+    is an error, not a new campaign started silently."""
+    from vftwin.campaign.store import SETTINGS_FILE
+
+    if not out.is_dir():
+        raise InputError(f"--resume: {out} does not exist; run without --resume to start a "
+                         "campaign there")
+    roots = [out / "open", out / "closed"] if compare_loops else [out]
+    if not any((r / SETTINGS_FILE).is_file() for r in roots):
+        raise InputError(f"--resume: {out} holds no campaign (no {SETTINGS_FILE}); run without "
+                         "--resume to start one")
+
+
+@contextmanager
+def resume_hint_on_interrupt(out: Path, extra: str = "") -> Iterator[None]:
+    """Ctrl-C: one line saying how to finish the campaign, exit 130 (the finished trials are
+    on disk, whole lines)."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        stderr.print(f"interrupted: the finished trials are kept in {out}; "
+                     f"`vftwin validate --out {out} --resume{extra}` runs the rest", markup=False,
+                     soft_wrap=True)
+        raise typer.Exit(INTERRUPTED_EXIT) from None
 
 
 def _exit_on_gate(gate: dict[str, Any] | None) -> None:

@@ -1,4 +1,4 @@
-"""`plugins list`, `plugins new`, `plugins install`."""
+"""`plugins list`, `plugins new`, `plugins install`, `plugins uninstall`."""
 
 from __future__ import annotations
 
@@ -107,9 +107,26 @@ def plugins_new(
 def _pip_install(path: Path) -> subprocess.CompletedProcess:
     cmd = [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--editable",
            str(path)]
-    if importlib.util.find_spec("setuptools") is not None:
+    if _can_build_here():
         cmd.insert(-2, "--no-build-isolation")  # build with this environment's setuptools
     return subprocess.run(cmd, capture_output=True, text=True)
+
+
+def _can_build_here() -> bool:
+    """Can this environment's setuptools build a wheel without build isolation? It needs
+    `bdist_wheel`: the `wheel` package, or setuptools >= 70.1 (which has it built in). A plain
+    venv's setuptools 65 has neither: then pip builds in an isolated environment."""
+    if importlib.util.find_spec("setuptools") is None:
+        return False
+    if importlib.util.find_spec("wheel") is not None:
+        return True
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        major, minor = (int(x) for x in version("setuptools").split(".")[:2])
+    except (PackageNotFoundError, ValueError):
+        return False
+    return (major, minor) >= (70, 1)
 
 
 def _registered_by(dist_name: str) -> list[dict[str, Any]]:
@@ -172,3 +189,51 @@ def plugins_install(
     if not rows:
         stdout.print("  (it registers nothing: check its [project.entry-points.vftwin])",
                      markup=False)
+
+
+def find_plugin_dist(name: str) -> tuple[str, list[str]]:
+    """The installed distribution NAME names (its own name, or vftwin-NAME, or the one
+    registering a plugin NAME) and the entry points it registers under `vftwin`."""
+    from importlib.metadata import distributions
+
+    def norm(x: str) -> str:
+        return x.lower().replace("_", "-")
+
+    found: list[tuple[str, list[str]]] = []
+    for d in distributions():
+        dist = d.metadata["Name"] or ""
+        eps = [ep.name for ep in d.entry_points if ep.group == "vftwin"]
+        if not eps:
+            continue
+        if norm(name) in (norm(dist), norm("vftwin-" + name)) or name in eps:
+            found.append((dist, eps))
+    if norm(name) == "vftwin":
+        raise InputError("vftwin itself is no plugin: uninstall it with pip")
+    if not found:
+        raise InputError(f"no installed plugin distribution {name!r} (`vftwin plugins list` "
+                         "names the installed plugins and their distributions)")
+    if len({d for d, _ in found}) > 1:
+        raise InputError(f"{name!r} names several distributions ({', '.join(d for d, _ in found)})"
+                         ": give the distribution's name")
+    return found[0]
+
+
+@plugins_app.command("uninstall")
+def plugins_uninstall(
+    name: Annotated[str, typer.Argument(
+        help="The plugin distribution (vftwin-NAME), or NAME, as `plugins new` made it.")],
+    as_json: JsonOpt = False,
+) -> None:
+    """Uninstall a plugin distribution from vftwin's environment (pip uninstall); its source
+    folder stays. Plans made with its primitives then no longer replay."""
+    dist, eps = find_plugin_dist(name)
+    r = subprocess.run([sys.executable, "-m", "pip", "uninstall", "--yes", "--quiet", dist],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        last = (r.stderr.strip().splitlines() or ["pip failed"])[-1]
+        raise PluginError(f"pip could not uninstall {dist}: {last}")
+    if as_json:
+        emit_json({"uninstalled": dist, "environment": sys.prefix, "entry_points": eps})
+        return
+    stdout.print(f"uninstalled {dist} from {sys.prefix} (it registered {', '.join(eps)})",
+                 markup=False)

@@ -19,7 +19,7 @@ from vftwin.cli.app import (
     stderr,
     stdout,
 )
-from vftwin.errors import InfeasibleError
+from vftwin.errors import InfeasibleError, InputError
 from vftwin.planner.settings import DEFAULTS
 from vftwin.storage import atomic_write_json, read_json
 from vftwin.twin.arms import arm_help
@@ -28,6 +28,19 @@ ArmOpt = Annotated[str, typer.Option("--arm", help=arm_help() + ".")]
 SeedOpt = Annotated[int, typer.Option(
     "--seed", help="Seed of the trial's random draws (and of --noise), at least 0.",
     callback=at_least(0))]
+
+
+def check_display() -> None:
+    """--gui needs a window: on Linux without DISPLAY or WAYLAND_DISPLAY, one clean error
+    (PyBullet would print its own lines on stdout and exit 1)."""
+    import os
+    import sys
+
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
+        raise InputError("--gui needs a display, and this machine has none (DISPLAY is not "
+                         "set): use --gif FILE.gif, or `vftwin view` on the trial")
 
 
 def _load_plan(path: Path) -> Any:
@@ -117,8 +130,8 @@ def simulate(
         "--gate", help=f"Exit {GATE_FAILED_EXIT} unless the plan passed: no drop, every step run, "
         "each finger's final overlap at most --tolerance below the prediction.")] = False,
     tolerance: Annotated[float, typer.Option(
-        "--tolerance", help="--gate: overlap (0-1) the twin may fall short of the prediction.",
-        callback=at_least(0))] = DEFAULT_TOLERANCE,
+        "--tolerance", help="--gate: overlap (a fraction, 0-1) the twin may fall short of the "
+        "prediction.")] = DEFAULT_TOLERANCE,
     closed_loop: Annotated[bool, typer.Option(
         "--closed-loop", help="Re-plan from the measured state after every primitive "
         "(vftwin/control): the controller chooses each next step.")] = False,
@@ -130,6 +143,14 @@ def simulate(
     5 when the plan did not pass. A campaign's report prints, beside each trial, the command
     that replays it exactly (--noise CAMPAIGN/noise.json --seed S); add --gui or --gif.
     """
+    from vftwin.units import check_fraction
+
+    check_fraction(tolerance, "--tolerance", allow_zero=True)
+    if gif is not None and gif.suffix.lower() != ".gif":
+        raise InputError(f"--gif {gif}: the animation is written as GIF: name it *.gif, not "
+                         f"{gif.suffix or 'a file without a suffix'!r}")
+    if gui:
+        check_display()
     plan = _load_plan(plan_file)
     params = None
     if noise is not None:

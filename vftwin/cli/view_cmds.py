@@ -69,6 +69,10 @@ def view(
 
     from vftwin.view import build
 
+    if out is not None and out.suffix.lower() not in (".html", ".htm"):
+        raise InputError(f"-o {out}: the view is an HTML page: name it *.html, not "
+                         f"{out.suffix or 'a file without a suffix'!r} (a picture of an object: "
+                         "`vftwin objects render NAME -o FILE.png`)")
     t0 = time.perf_counter()
     kind, thing = build.resolve(target, catalog_dirs)
     if kind == "task":

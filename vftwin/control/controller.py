@@ -372,6 +372,7 @@ class Controller:
                 problem = build_problem(self.obj, task, self.hand, resolution=res,
                                         model=self.model)
                 problem.start_chain = self._last_chain(problem)
+                problem.start_measured = True  # where the object is: no pad-height rule
                 r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
                           weight=cfg.weight, time_limit=min(cfg.time_limit_s, left),
                           node_budget=cfg.node_budget, started=t_try)

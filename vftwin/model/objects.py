@@ -233,11 +233,16 @@ def object_from_record(rec: ObjectFile, spec: dict[str, Any], folder: Path | Non
             if fid is not None and fid not in faces:
                 raise InputError(f"face {fid!r} does not exist (faces: {', '.join(faces)})",
                                  f"{w}.start.{k}")
-        rf = st.right_face if st.right_face is not None else obj.opposite_face(st.left_face)
-        if rf is None:
-            raise InputError(f"face {st.left_face} has no opposite face", f"{w}.start.left_face")
-        if float(np.linalg.norm(st.distal)) < 1e-9:
-            raise InputError("expected a non-zero direction", f"{w}.start.distal")
+        # the distal in the left face, the right face the opposite one: the rules every
+        # reader of a start applies (vftwin/model/start_checks.py)
+        from vftwin.model.start_checks import opposite_within_tol, start_face_reason
+
+        bad = start_face_reason(obj, st.left_face, st.right_face, st.distal)
+        if bad is not None:
+            raise InputError(bad[1], f"{w}.start.{bad[0]}")
+        rf = st.right_face if st.right_face is not None else opposite_within_tol(obj,
+                                                                                 st.left_face)
+        assert rf is not None  # start_face_reason says when there is none
         distal = (st.distal[0], st.distal[1], st.distal[2])
         start = StartGrasp(st.left_face, rf, distal, st.d_left, st.d_right, st.z)
         for g in ts.goals:

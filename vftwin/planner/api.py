@@ -9,7 +9,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from vftwin.errors import InputError
+from vftwin.errors import InputError, PluginError, VftwinError
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
 from vftwin.planner import explain, reuse
@@ -18,6 +18,7 @@ from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.replay import replay  # noqa: F401  (part of this module's API)
 from vftwin.planner.search import SearchResult, Termination, best_first
 from vftwin.planner.settings import DEFAULTS, recommended_weight
+from vftwin.plugin_calls import plugin_call, watchdog
 from vftwin.plugins import plan_stats, registry
 
 DEFAULT_TASK = "square_prism/1"
@@ -33,12 +34,12 @@ def make_problem(
     model: str = DEFAULTS.model,
 ) -> Problem:
     obj, task, obj_again = reuse.catalog_task(task_id, catalog_dirs)
-    the_hand, hand_again = reuse.hand(hand)
+    the_hand, hand_again = reuse.hand(hand, obj)
     p = build_problem(
         obj, task, the_hand, resolution=resolution, disabled_constraints=disabled_constraints,
         model=model,
     )
-    p.reused[:0] = [obj_again] * bool(obj_again) + ["hand"] * hand_again
+    p.reused[:0] = [x for x in (obj_again, hand_again) if x]
     return p
 
 
@@ -60,8 +61,13 @@ def solve(
         raise InputError(f"--weight must be > 0, got {weight}")
     t0 = started if started is not None else time.perf_counter()
     problem.check_start()
-    with gc_paused():
+    # a plugin call that does not return is cut off past the time limit (plugin_calls.py)
+    with gc_paused(), watchdog(_deadline(t0, time_limit), time_limit):
         return _solve(problem, heur, heuristic, strat, weight, node_budget, time_limit, t0)
+
+
+def _deadline(t0: float, time_limit: float | None) -> float | None:
+    return None if time_limit is None else t0 + time_limit
 
 
 @contextmanager
@@ -90,18 +96,24 @@ def _solve(
     t0: float,
 ) -> SearchResult:
     reused = list(problem.reused)
+    what = f"heuristic {heuristic!r} make()"
     try:
         if getattr(heur, "reusable", False):
-            hfn, again = reuse.heuristic(heuristic, problem, lambda: heur.make(problem))
+            hfn, again = reuse.heuristic(heuristic, problem,
+                                         lambda: plugin_call(what, heur.make, problem))
             if again:
                 reused.append(again)
         else:
-            hfn = heur.make(problem)
+            hfn = plugin_call(what, heur.make, problem)
+    except VftwinError:
+        raise
     except Exception as e:
-        from vftwin.errors import PluginError
-
         raise PluginError(f"heuristic {heuristic!r} raised while preparing: {e}") from e
-    r = best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0)
+    if not callable(hfn):
+        raise PluginError(f"{what} returned {hfn!r}: expected a function of (state, action, "
+                          "parent action)")
+    r = best_first(problem, hfn, strat, weight, Termination(node_budget, time_limit), t0,
+                   heuristic_name=heuristic)
     r.stats["reused"] = reused
     if problem.space.misses or not any(x.startswith("heuristic:") for x in reused):
         t = time.perf_counter()  # for later processes, after this plan: not in time_s
@@ -129,6 +141,16 @@ def plan(
     registry()  # plugin discovery and imports: process start-up, not this task's time
     t0 = time.perf_counter()
     weight = recommended_weight(strategy, heuristic) if weight is None else weight
+    # the plan's plugin calls (the commands after the search too) end within the time limit
+    with watchdog(_deadline(t0, time_limit), time_limit):
+        return _plan(task_id, catalog_dirs, strategy, heuristic, weight, resolution,
+                     time_limit, node_budget, hand, disabled_constraints, model, t0)
+
+
+def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str,
+          heuristic: str, weight: float, resolution: float, time_limit: float | None,
+          node_budget: int | None, hand: str, disabled_constraints: Sequence[str], model: str,
+          t0: float) -> dict[str, Any]:
     problem = make_problem(
         task_id,
         catalog_dirs=catalog_dirs,

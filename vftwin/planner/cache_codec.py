@@ -252,15 +252,16 @@ def _array(v: Any) -> np.ndarray:
     return np.frombuffer(bytearray(raw), dtype=dtype).reshape(dims)
 
 
+_SMALL_DTYPES = {np.dtype(t).str: np.dtype(t) for t in ("<f8", "<i8")}
+
+
 def _small_array(v: Any) -> np.ndarray:
-    dt, shape, values = _list(v, 3)
-    dtype = np.dtype(_str(dt))
-    if dtype.kind not in "fi" or type(shape) is not list or type(values) is not list:
+    # anything else than what the encoder writes fails inside numpy (-> DecodeError)
+    dt, shape, values = v
+    if type(values) is not list or type(shape) is not list:
         raise DecodeError("not a numeric array")
-    dims = [int(s) for s in shape]
-    if any(s < 0 for s in dims) or math.prod(dims) != len(values):
-        raise DecodeError("a bad array shape")
-    return np.array(values, dtype=dtype).reshape(dims)
+    a = np.array(values, dtype=_SMALL_DTYPES[dt])
+    return a if len(shape) == 1 and shape[0] == len(values) else a.reshape(shape)
 
 
 def _namedtuple(v: Any) -> Any:
@@ -287,7 +288,7 @@ def rebuild(name: Any, state: Any) -> Any:
     cls = ALLOWED.get(name) if type(name) is str else None
     if cls is None:
         raise DecodeError(f"type {name!r} is not one the disk cache stores")
-    if not isinstance(state, dict) or not all(type(k) is str for k in state):
+    if not isinstance(state, dict) or not set(map(type, state)) <= {str}:
         raise DecodeError(f"the state of {name} is not a dict of names")
     obj = object.__new__(cls)
     setter = getattr(cls, "__setstate__", None)
@@ -343,9 +344,10 @@ def _allow_model() -> None:
     """The model's classes the cache stores (the planner's own register where they live)."""
     from vftwin.model.geometry import Face
     from vftwin.model.grasp import Grasp, PivotFrame, Rotation
+    from vftwin.model.hand import Hand
     from vftwin.model.objects import ObjectModel, Region, StartGrasp, Task
 
-    for cls in (Face, Grasp, PivotFrame, Rotation, ObjectModel, Region, StartGrasp, Task):
+    for cls in (Face, Grasp, PivotFrame, Rotation, Hand, ObjectModel, Region, StartGrasp, Task):
         allow(cls)
 
 

@@ -70,6 +70,7 @@ MODEL_MODULES = (
     "vftwin/planner/problem.py",
     "vftwin/planner/reuse.py",
     "vftwin/planner/cache_codec.py",
+    "vftwin/schemas/*.py",  # what a parsed object or hand file was checked against
     "vftwin/planner/disk_cache.py",
 )
 

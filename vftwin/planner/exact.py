@@ -13,14 +13,15 @@ from collections import deque
 from vftwin.errors import VftwinError
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import Key, history_memory
-from vftwin.plugin_calls import plugin_call
+from vftwin.plugin_calls import plugin_call, plugin_number
 
 
 def reachable_graph(
     problem: Problem, max_nodes: int = 500_000
 ) -> dict[Key, list[tuple[Key, float]]]:
     memory = history_memory(problem)
-    costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
+    costs = [plugin_number(f"primitive {p.name!r} cost()",
+                           plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
              for p in problem.primitives]
     start: Key = (problem.start, memory(None, problem.start))
     edges: dict[Key, list[tuple[Key, float]]] = {}

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
+from vftwin.errors import InputError, PluginError
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
-from vftwin.plugin_calls import plugin_call
-from vftwin.schemas.plan import PLAN_SCHEMA
+from vftwin.plugin_calls import plugin_call, plugin_number
+from vftwin.schemas.plan import PLAN_SCHEMA, PlanStep, StepCommand
+from vftwin.schemas.validate import parse
 
 
 def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[str, Any]:
@@ -50,6 +53,30 @@ def step_snap(problem: Problem, prim: Any, before: GraspState, after: GraspState
     }
 
 
+def as_json(what: str, value: Any) -> Any:
+    """`value` as the plan file will hold it (through JSON: what `vftwin simulate` reads);
+    PluginError naming `what` when JSON cannot hold it (NaN, inf, objects, keys not strings)."""
+    try:
+        return json.loads(json.dumps(value, allow_nan=False))
+    except (TypeError, ValueError, RecursionError) as e:
+        raise PluginError(f"{what} returned a value the plan file cannot hold: "
+                          f"{type(e).__name__}: {e}") from None
+
+
+def checked_command(prim: Any, problem: Problem, before: GraspState, after: GraspState
+                    ) -> dict[str, Any]:
+    """The primitive's command for one step, checked as the twin checks a plan file's step
+    (vftwin.schemas.plan.StepCommand: pads high or low, control modes, ...): a plan never
+    holds a command that `vftwin simulate` refuses."""
+    what = f"primitive {prim.name!r} command()"
+    cmd = as_json(what, plugin_call(what, prim.command, problem, before, after))
+    try:
+        parse(StepCommand, cmd, None)
+    except InputError as e:
+        raise PluginError(f"{what} returned a command the twin refuses: {e}") from None
+    return cmd
+
+
 def plan_document(
     problem: Problem,
     result: SearchResult,
@@ -63,15 +90,15 @@ def plan_document(
     for i, a in enumerate(result.actions):
         before, after = result.states[i], result.states[i + 1]
         prim = by_name[a]
-        cmd = plugin_call(f"primitive {prim.name!r} command()", prim.command, problem, before,
-                          after)
+        cmd = checked_command(prim, problem, before, after)
+        cost = plugin_number(f"primitive {prim.name!r} cost()",
+                             plugin_call(f"primitive {prim.name!r} cost()", prim.cost, problem))
         steps.append(
             {
                 "index": i,
                 "primitive": a,
                 "family": prim.family,
-                "cost": round(float(plugin_call(f"primitive {prim.name!r} cost()", prim.cost,
-                                                problem)), 9),
+                "cost": round(cost, 9),
                 **cmd,
                 "snap": step_snap(problem, prim, before, after),
                 # the after state's finger angles from the chain the step keeps (a slide: the
@@ -81,6 +108,11 @@ def plan_document(
                 "after": snapshot(problem, after, _chain(prim)),
             }
         )
+        try:  # the rest of the step comes from the primitive too (its family, its landing)
+            parse(PlanStep, as_json(f"primitive {prim.name!r}", steps[-1]), None)
+        except InputError as e:
+            raise PluginError(f"primitive {prim.name!r} makes a plan step the twin refuses: "
+                              f"{e}") from None
     final = problem.overlaps(result.final)
     return {
         "schema": PLAN_SCHEMA,

@@ -18,6 +18,7 @@ from vftwin.model.rules import (
     ModelRules,
     load_model,
 )
+from vftwin.model.start_checks import pad_height_reason
 from vftwin.model.tables import MISSING, Table
 from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
@@ -46,6 +47,9 @@ class Problem:
     # the pad the object lies flat on at the start when something before the plan says so
     # (a re-plan: the step just executed); None: the start's rule (the left chain first)
     start_chain: str | None = None
+    # a start measured on the hand (a closed-loop re-plan): where the object is, so not held
+    # to the pad-height rule of a start a person states (vftwin/model/start_checks.py)
+    start_measured: bool = False
 
     def __post_init__(self) -> None:
         if not (0 < self.resolution <= 0.05):
@@ -181,6 +185,10 @@ class Problem:
                     f"start grasp: the {side} pad does not touch face {c.face} (z = {s.z} m)",
                     where,
                 )
+        if not self.start_measured:
+            why = pad_height_reason(self.space, s.grasp, s.z)
+            if why is not None:
+                raise InfeasibleError(f"start grasp: {why}", where)
         if self.angles(s) is None:
             w = self.space.grasps[s.grasp].width
             raise InfeasibleError(

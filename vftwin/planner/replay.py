@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from vftwin.errors import InfeasibleError
+from vftwin.errors import InfeasibleError, PluginError
 from vftwin.model.grasp import GraspState
 from vftwin.planner import explain
 from vftwin.planner.problem import Problem
@@ -28,6 +28,9 @@ def replay(problem: Problem, actions: Sequence[str], start: GraspState | None = 
         if child is None:
             why = explain.own_reason(problem, prims[a], states[-1])
             return states, f"step {i} ({a}): infeasible in our model: {why}"
+        if not isinstance(child, GraspState):
+            raise PluginError(f"primitive {a!r} successor() returned {child!r} of type "
+                              f"{type(child).__name__}: expected a GraspState or None")
         for c in problem.constraints:
             why = plugin_call(f"constraint {c.name!r} check()", c.check, problem, states[-1],
                               a, child, last)

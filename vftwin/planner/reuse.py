@@ -107,6 +107,33 @@ HEURISTICS = LRU(16, _keep_for_disk)
 disk_cache.model_version()  # the model's source read once, at start-up (never timed)
 FILES = LRU(64)  # grasp space token -> the disk cache file its tables are read from
 _SIGNATURES: dict[str, tuple] = {}  # token -> the sizes of the space's record when stored
+OPENED = LRU(16)  # cache file key -> the file (None: there is none), once per process
+_OBJECT_FILES: dict[str, str] = {}  # object content key -> its catalog file's cache key
+_HAND_FILES: dict[str, str] = {}  # hand content key -> its file's digest (parsed here)
+
+
+def _open(key: str) -> disk_cache.CacheFile | None:
+    """The cache file of `key`, opened once per process."""
+    if key in OPENED.data:
+        cf = OPENED.get(key)
+        if cf is None or not cf.bad:
+            return cf
+    cf = disk_cache.CacheFile.open(key)
+    OPENED.put(key, cf)
+    return cf
+
+
+def _file_key(obj: ObjectModel, hand: Hand) -> str:
+    """The cache file of (object, hand): its catalog file's (one file per object file, with
+    the object, its hands and every hand's grasp space), else its geometry's and the hand's
+    (an object made in code)."""
+    return (_OBJECT_FILES.get(object_key(obj))
+            or disk_cache.file_key(object_key(obj), hand_key(hand)))
+
+
+def _hk(hand: Hand) -> str:
+    """The short name of a hand in its object's cache file (records and tables)."""
+    return hand_key(hand)[:16]
 
 
 def _digest(x: Any) -> str:
@@ -162,7 +189,7 @@ def task_tables(key: tuple) -> tuple[dict, str | None]:
     if t is not None:
         return t, "goal_tables"
     cf = FILES.get(key[3])
-    names = _task_names(key[2])
+    names = _task_names(key[1], key[2])
     t = {k: Table(source=cf, name=n) for k, n in names.items()}
     TASK_TABLES.put(key, t)
     if cf is not None and cf.has_table(names["overlap_data"]):
@@ -170,8 +197,9 @@ def task_tables(key: tuple) -> tuple[dict, str | None]:
     return t, None
 
 
-def _task_names(goals: str) -> dict[str, str]:
-    return {"overlap_data": f"task:{goals}:overlap_data", "goal_boxes": f"task:{goals}:goal_boxes"}
+def _task_names(hand: str, goals: str) -> dict[str, str]:
+    t = f"task:{hand[:16]}:{goals}"
+    return {"overlap_data": f"{t}:overlap_data", "goal_boxes": f"{t}:goal_boxes"}
 
 
 def _heuristic_name(name: str, problem: Problem) -> str:
@@ -224,15 +252,16 @@ def _load_object(cf: disk_cache.CacheFile, name: str, refs: dict[str, Any]) -> A
 
 
 def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace | None:
-    cf = disk_cache.CacheFile.open(disk_cache.file_key(*k))
+    cf = _open(_file_key(obj, hand))
     if cf is None:
         return None
-    rec = cf.blob("space", {"obj": obj, "hand": hand})
+    name = f"space:{_hk(hand)}"
+    rec = cf.blob(name, {"obj": obj, "hand": hand})
     try:
         _, state, tables = rec  # type: ignore[misc]
         template = GraspSpace(obj, hand).__getstate__()
         for t in tables:
-            state[t] = Table(source=cf, name=f"space:{t}")
+            state[t] = Table(source=cf, name=f"{name}:{t}")
         # a record of another shape (another version of these keys) is not used
         if not all(type(state.get(a)) is type(v) for a, v in template.items()):
             return None
@@ -302,9 +331,9 @@ def save(obj: ObjectModel, hand: Hand) -> int:
     space = SPACES.get(k)
     if space is None:
         return 0
-    n = _save_object_file(obj)
+    n = 0
     try:
-        n += _save_space(space, k)
+        n = _save_space(space, k)
     except (OSError, sqlite3.Error):  # full, read-only, locked: no cache
         pass
     space.misses = 0
@@ -315,40 +344,51 @@ def save(obj: ObjectModel, hand: Hand) -> int:
 
 
 def _save_space(space: GraspSpace, k: tuple[str, str]) -> int:
+    obj, hand = space.obj, space.hand
+    fk = _file_key(obj, hand)
     cf = FILES.get(space.token)
+    if cf is None or cf.bad or cf.key != fk:
+        cf = _open(fk)
     fresh = cf is None or cf.bad
     if fresh:
-        cf = disk_cache.CacheFile.create(disk_cache.file_key(*k))
+        cf = disk_cache.CacheFile.create(fk)
+        OPENED.put(fk, cf)
         if cf is None:
             return 0
-        FILES.put(space.token, cf)
+    FILES.put(space.token, cf)
     before = cf.size()
     state = space.__getstate__()
     tables = {a: v for a, v in state.items() if type(v) is Table}
     record = {a: v for a, v in state.items() if type(v) is not Table}
     ours = _grasp_ids(space)
-    live = [(f"space:{a}", v) for a, v in space.__dict__.items() if type(v) is Table]
-    live += [(f"space:{a}", space.__dict__[a]) for a in ("_disk_contact", "_disk_pivoted")]
+    sname = f"space:{_hk(hand)}"
+    live = [(f"{sname}:{a}", v) for a, v in space.__dict__.items() if type(v) is Table]
+    live += [(f"{sname}:{a}", space.__dict__[a]) for a in ("_disk_contact", "_disk_pivoted")]
     with cf.writing() as w:
-        stored = None if fresh else cf.blob("grasp_ids")
+        if fresh or getattr(obj, "_vftwin_file_key", None) == fk:  # the object, once
+            obj._vftwin_file_key = None  # type: ignore[attr-defined]
+            w.blob("object", obj)
+        digest = _HAND_FILES.pop(hand_key(hand), None)
+        if digest is not None:
+            w.blob(f"hand:{digest}", hand)
+        stored = None if fresh else cf.blob(f"grasp_ids:{_hk(hand)}")
         if isinstance(stored, list) and stored != ours[:len(stored)]:
             # another process numbered grasps after the common ones otherwise: only the
             # entries of the grasps both agree on are added, its records are kept
             common = next((i for i, (a, b) in enumerate(zip(stored, ours, strict=False))
                            if a != b), min(len(stored), len(ours)))
             for a, t in tables.items():
-                _write_table(w, cf, f"space:{a}", t, fresh, common)
+                _write_table(w, cf, f"{sname}:{a}", t, fresh, common)
             return cf.size() - before
         sig = _signature(state)
         if fresh or stored is None or sig != _SIGNATURES.get(space.token):
-            w.blob("space", ("space", record, sorted(tables)), {id(space.obj): "obj",
-                                                               id(space.hand): "hand"})
-            w.blob("grasp_ids", ours)
+            w.blob(sname, ("space", record, sorted(tables)), {id(obj): "obj", id(hand): "hand"})
+            w.blob(f"grasp_ids:{_hk(hand)}", ours)
         for a, t in tables.items():
-            _write_table(w, cf, f"space:{a}", t, fresh, len(ours))
+            _write_table(w, cf, f"{sname}:{a}", t, fresh, len(ours))
         for tk, t in TASK_TABLES.data.items():
             if tk[:2] == k and tk[3] == space.token:
-                for field, name in _task_names(tk[2]).items():
+                for field, name in _task_names(tk[1], tk[2]).items():
                     _write_table(w, cf, name, t[field], fresh, len(ours))
                     live.append((name, t[field]))
         for hk, h in _heuristics_of(space, k):
@@ -403,23 +443,6 @@ def _write_table(w: disk_cache.Writer, cf: disk_cache.CacheFile, name: str, t: T
     t.dirty.discard(None)
 
 
-def _save_object_file(obj: ObjectModel) -> int:
-    """The parsed object file, once (its own cache file)."""
-    fk = getattr(obj, "_vftwin_file_key", None)
-    if fk is None:
-        return 0
-    obj._vftwin_file_key = None  # type: ignore[attr-defined]
-    cf = disk_cache.CacheFile.create(fk)
-    if cf is None:
-        return 0
-    try:
-        with cf.writing() as w:
-            w.blob("object", obj)
-    except (OSError, sqlite3.Error):
-        return 0
-    return cf.size()
-
-
 def catalog_task(
     task_id: str, catalog_dirs: Sequence[Path | str] | None = None
 ) -> tuple[ObjectModel, Task, str | None]:
@@ -445,11 +468,12 @@ def catalog_task(
     obj, label = OBJECTS.get(key), "object"
     if obj is None:
         fk = disk_cache.object_key(*key)
-        cf = disk_cache.CacheFile.open(fk)
+        cf = _open(fk)
         obj, label = (cf.blob("object") if cf is not None else None), "object:disk"
         if not isinstance(obj, ObjectModel) or obj.name != oname or not _whole(obj):
             obj, label = load_object_file(f), None
             obj._vftwin_file_key = fk  # type: ignore[attr-defined]  (saved with the tables)
+        _OBJECT_FILES[object_key(obj)] = fk
         OBJECTS.put(key, obj)
     return obj, obj.task(tname), label
 
@@ -461,16 +485,29 @@ def _whole(obj: ObjectModel) -> bool:
     return all(isinstance(obj.__dict__.get(a), t) for a, t in parts.items())
 
 
-def hand(name_or_path: str = "reference") -> tuple[Hand, bool]:
-    """A hand file, parsed once per content (vftwin.model.hand.load_hand for the rules)."""
+def hand(name_or_path: str = "reference", obj: ObjectModel | None = None
+         ) -> tuple[Hand, str | None]:
+    """A hand file, parsed once per content (vftwin.model.hand.load_hand for the rules), and
+    where it came from: "hand" (memory), "hand:disk" (the cache file of `obj`, which holds the
+    hands planned with it) or None (parsed now)."""
     p = Path(name_or_path)
     if not p.suffix:
         p = HANDS_DIR / f"{name_or_path}.json"
     if not p.is_file():
-        return load_hand(name_or_path), False  # its error
-    return HANDS.get_or_make(
-        hashlib.sha1(p.read_bytes()).hexdigest(), lambda: load_hand(name_or_path)
-    )
+        return load_hand(name_or_path), None  # its error
+    digest = hashlib.sha1(p.read_bytes()).hexdigest()
+    h = HANDS.get(digest)
+    if h is not None:
+        return h, "hand"
+    fk = _OBJECT_FILES.get(object_key(obj)) if obj is not None else None
+    cf = _open(fk) if fk is not None else None
+    h = cf.blob(f"hand:{digest}") if cf is not None else None
+    label: str | None = "hand:disk"
+    if not (isinstance(h, Hand) and all(f.name in h.__dict__ for f in dataclasses.fields(Hand))):
+        h, label = load_hand(name_or_path), None
+        _HAND_FILES[hand_key(h)] = digest  # written with its object's tables
+    HANDS.put(digest, h)
+    return h, label
 
 
 def clear() -> None:
@@ -479,6 +516,7 @@ def clear() -> None:
     (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
     flush()
     _written.clear()
-    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, EVICTED, FILES):
+    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, EVICTED, FILES, OPENED):
         c.clear()
-    _SIGNATURES.clear()
+    for m in (_SIGNATURES, _OBJECT_FILES, _HAND_FILES):
+        m.clear()

@@ -8,16 +8,25 @@ plan), and re-opened when a cheaper path to it turns up (inconsistent heuristics
 from __future__ import annotations
 
 import heapq
+import math
+import numbers
 import time
 from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from vftwin.errors import PluginError
+from vftwin.errors import PluginError, VftwinError
 from vftwin.model.grasp import GraspState
 from vftwin.planner import explain
 from vftwin.planner.problem import Problem
-from vftwin.plugin_calls import plugin_call
+from vftwin.plugin_calls import (
+    PluginTimeout,
+    call_site,
+    late,
+    plugin_call,
+    plugin_number,
+    timed_out,
+)
 from vftwin.plugin_types import HeuristicFn, Strategy
 
 SOLVED, PARTIAL, INFEASIBLE = "solved", "partial", "infeasible"
@@ -94,16 +103,32 @@ def constraints_for(constraints: Sequence[Any], prim: Any) -> list[Any]:
             if getattr(c, "families", None) is None or fam in c.families]
 
 
+def _expansion_began(frame: Any) -> float | None:
+    """For the watchdog (vftwin/plugin_calls.py): when the expansion that a `_Tree` method's
+    plugin call belongs to began."""
+    tree = frame.f_locals.get("self")
+    return getattr(tree, "t_exp", None)
+
+
 class _Tree:
     """The search tree of one best-first search: best costs, parents, the last action of each
-    node, the open heap and the counters reported in the result's statistics."""
+    node, the open heap and the counters reported in the result's statistics.
+
+    Every plugin result is checked where the plugin returns it (a cost: a finite number >= 0;
+    a heuristic's estimate: a number >= 0, inf for a dead end; a successor: a GraspState or
+    None), so a wrong one is blamed on its plugin, not on the next one to meet it."""
 
     def __init__(self, problem: Problem, heuristic: HeuristicFn, strategy: Strategy,
-                 weight: float, t0: float) -> None:
+                 weight: float, t0: float, heuristic_name: str | None = None) -> None:
         self.problem, self.heuristic, self.weight, self.t0 = problem, heuristic, weight, t0
+        self.h_what = f"heuristic {heuristic_name!r}" if heuristic_name else "heuristic"
+        self.t_exp = time.perf_counter()  # when the current expansion began (the watchdog's)
+        self.late = late()  # without a signal watchdog: the deadline checked after each call
         self.prio = strategy.priority
+        self.s_what = f"strategy {getattr(strategy, 'name', '?')!r} priority()"
         self.prims = problem.primitives
-        self.costs = [float(plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
+        self.costs = [plugin_number(f"primitive {p.name!r} cost()",
+                                    plugin_call(f"primitive {p.name!r} cost()", p.cost, problem))
                       for p in self.prims]
         # per primitive, the constraints that can cut its successors: a constraint's optional
         # `families` names the primitive families it judges (it allows every other one)
@@ -128,15 +153,46 @@ class _Tree:
         if self.h0 != INF:  # h = inf proves that no plan continues (a dead end): never queued
             self.push(self.k0, 0.0, self.h0)
 
+    @call_site(_expansion_began)
     def h_of(self, s: GraspState, a: str | None, pa: str | None) -> float:
         try:
-            return float(self.heuristic(s, a, pa))
+            h = self.heuristic(s, a, pa)
+        except PluginTimeout:
+            raise timed_out(f"{self.h_what} (its estimate of a state)") from None
+        except VftwinError:
+            raise
         except Exception as e:
-            raise PluginError(f"heuristic raised on {s}: {type(e).__name__}: {e}") from e
+            raise PluginError(f"{self.h_what} raised on {s}: {type(e).__name__}: {e}") from e
+        if self.late is not None and time.perf_counter() > self.late:
+            raise timed_out(f"{self.h_what} (its estimate of a state)")
+        cls = h.__class__
+        if (cls is float or cls is int) and h >= 0:  # the usual case (NaN fails the test)
+            return float(h)
+        return plugin_number(f"{self.h_what} on {s}", h, allow_inf=True, tol=1e-9)
 
     def push(self, key: Key, g: float, h: float) -> None:
-        heapq.heappush(self.heap, (self.prio(g, h, self.weight), -g, self.counter, key))
+        heapq.heappush(self.heap, (self.priority(g, h), -g, self.counter, key))
         self.counter += 1
+
+    @call_site(_expansion_began)
+    def priority(self, g: float, h: float) -> float:
+        """The strategy's priority of a node (lowest first), checked: a number, not NaN."""
+        try:
+            pr = self.prio(g, h, self.weight)
+        except PluginTimeout:
+            raise timed_out(self.s_what) from None
+        except VftwinError:
+            raise
+        except Exception as e:
+            raise PluginError(f"{self.s_what} raised {type(e).__name__}: {e}") from e
+        if self.late is not None and time.perf_counter() > self.late:
+            raise timed_out(self.s_what)
+        if pr.__class__ is float and pr == pr:  # the usual case (NaN is not equal to itself)
+            return pr
+        if isinstance(pr, numbers.Real) and not isinstance(pr, bool) and not math.isnan(pr):
+            return float(pr)
+        raise PluginError(f"{self.s_what} returned {pr!r} of type {type(pr).__name__}: "
+                          "expected a number (not NaN)")
 
     def pop(self) -> tuple[Key, float] | None:
         """The next open node and its cost, skipping stale entries; None when none is left."""
@@ -146,6 +202,7 @@ class _Tree:
                 return key, -neg_g
         return None
 
+    @call_site(_expansion_began)
     def child(self, prim: Any, state: GraspState, last: str | None, cons: Sequence[Any]
               ) -> GraspState | None:
         """The successor of `state` by `prim` if it exists and every constraint that judges
@@ -154,21 +211,44 @@ class _Tree:
         problem = self.problem
         try:
             child = prim.successor(problem, state)
+        except PluginTimeout:
+            raise timed_out(f"primitive {prim.name!r} successor()") from None
+        except VftwinError:
+            raise
         except Exception as e:
             raise PluginError(
-                f"primitive {prim.name!r} raised on {state}: {type(e).__name__}: {e}"
+                f"primitive {prim.name!r} raised in successor() on {state}: "
+                f"{type(e).__name__}: {e}"
             ) from e
+        if self.late is not None and time.perf_counter() > self.late:
+            raise timed_out(f"primitive {prim.name!r} successor()")
         if child is None:
             self.cut(self.own_pruned, self.first_own, prim.name, (prim, state))
             return None
+        if child.__class__ is not GraspState and not isinstance(child, GraspState):
+            raise PluginError(
+                f"primitive {prim.name!r} successor() returned {child!r} of type "
+                f"{type(child).__name__} on {state}: expected a GraspState or None"
+            )
         for con in cons:
             try:
                 why = con.check(problem, state, prim.name, child, last)
+            except PluginTimeout:
+                raise timed_out(f"constraint {con.name!r} check()") from None
+            except VftwinError:
+                raise
             except Exception as e:
                 raise PluginError(
-                    f"constraint {con.name!r} raised: {type(e).__name__}: {e}"
+                    f"constraint {con.name!r} check() raised {type(e).__name__}: {e}"
                 ) from e
+            if self.late is not None and time.perf_counter() > self.late:
+                raise timed_out(f"constraint {con.name!r} check()")
             if why is not None:
+                if not isinstance(why, str):
+                    raise PluginError(
+                        f"constraint {con.name!r} check() returned {why!r} of type "
+                        f"{type(why).__name__}: expected a reason (a string) or None"
+                    )
                 self.cut(self.pruned, self.first_cut, con.name, why)
                 return None
         return child
@@ -189,7 +269,7 @@ class _Tree:
         last = self.last_of[key]
         state = key[0]
         g_best, parent, last_of, memory = self.g_best, self.parent, self.last_of, self.memory
-        objective, h_of, prio, w = self.problem.objective, self.h_of, self.prio, self.weight
+        objective, h_of, priority = self.problem.objective, self.h_of, self.priority
         heap, push = self.heap, heapq.heappush
         for prim, c, cons in zip(self.prims, self.costs, self.cons, strict=True):
             child = self.child(prim, state, last, cons)
@@ -214,7 +294,7 @@ class _Tree:
             if hc == INF:
                 self.dead_ends += 1
                 continue
-            push(heap, (prio(ng, hc, w), -ng, self.counter, ck))  # as self.push, inlined
+            push(heap, (priority(ng, hc), -ng, self.counter, ck))  # as self.push, inlined
             self.counter += 1
 
     def result(self, status: str, key: Key, message: str = "") -> SearchResult:
@@ -224,6 +304,8 @@ class _Tree:
         k: Key | None = key
         while k is not None:
             states.append(k[0])
+            if len(states) > len(self.parent):  # costs are checked >= 0: never a cycle
+                raise RuntimeError("the search tree's parent links form a cycle")
             link = self.parent[k]
             if link is None:
                 break
@@ -248,6 +330,8 @@ class _Tree:
         while link is not None:
             key, a = link
             actions.append(a)
+            if len(actions) > len(self.parent):  # costs are checked >= 0: never a cycle
+                raise RuntimeError("the search tree's parent links form a cycle")
             link = self.parent[key]
         return actions[::-1]
 
@@ -293,11 +377,13 @@ def best_first(
     weight: float = 1.0,
     termination: Termination | None = None,
     started: float | None = None,
+    heuristic_name: str | None = None,
 ) -> SearchResult:
-    """Best-first search ordered by `strategy.priority(g, h, weight)`, goal-tested on pop."""
+    """Best-first search ordered by `strategy.priority(g, h, weight)`, goal-tested on pop.
+    `heuristic_name` names the heuristic in its errors."""
     term = termination or Termination()
     t0 = started if started is not None else time.perf_counter()
-    tree = _Tree(problem, heuristic, strategy, weight, t0)
+    tree = _Tree(problem, heuristic, strategy, weight, t0, heuristic_name)
     while (node := tree.pop()) is not None:
         key, g = node
         if problem.is_goal(key[0]):
@@ -306,5 +392,6 @@ def best_first(
         if stop_reason:
             msg = f"{stop_reason}; returning the best state by the paper's objective"
             return tree.no_plan(tree.result(PARTIAL, tree.best_partial[1], msg))
+        tree.t_exp = time.perf_counter()
         tree.expand(key, g)
     return tree.infeasible()

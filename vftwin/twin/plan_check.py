@@ -2,7 +2,8 @@
 
 The whole plan is validated against the plan schema (vftwin.schemas.plan: every step's
 command and snapshot typed, unknown keys refused), then what a schema cannot say: the
-object and hand specs build a valid model, the goals and the faces the steps name exist.
+object and hand specs build a valid model, the goals and the faces the steps name exist, and
+the start grasp is one the hand can hold (vftwin/model/start_checks.py).
 """
 
 from __future__ import annotations
@@ -18,11 +19,12 @@ def check_plan(plan: Any, where: str | None = None) -> PlanFile:
     """The validated plan record; InputError naming `where`, the field and what was expected."""
     from vftwin.model.hand import hand_from_spec
     from vftwin.model.objects import object_from_spec
+    from vftwin.model.start_checks import check_plan_start
 
     rec = parse(PlanFile, plan, where)
     src = f"{where}: " if where else ""
     obj = object_from_spec(plan["object_spec"], where=f"{src}object_spec")
-    hand_from_spec(plan["hand_spec"], f"{src}hand_spec")
+    hand = hand_from_spec(plan["hand_spec"], f"{src}hand_spec")
     if rec.object != obj.name:
         raise InputError(f"expected the object_spec's name {obj.name!r}, got {rec.object!r}",
                          f"{src}object")
@@ -38,6 +40,10 @@ def check_plan(plan: Any, where: str | None = None) -> PlanFile:
             if fid not in obj.faces:
                 raise InputError(f"face {fid!r} is not a face of {obj.name}",
                                  f"{src}{path}.state.{k}")
+    # the start grasp held to the rules of every start (vftwin/model/start_checks.py)
+    st = rec.start.state
+    check_plan_start(obj, hand, st.left_face, st.right_face, st.distal,
+                     {"left": st.d_left, "right": st.d_right}, st.z, f"{src}start.state")
     for i, step in enumerate(rec.steps):
         if step.index != i:
             raise InputError(f"expected step index {i}, got {step.index}", f"{src}steps.{i}.index")

@@ -1,0 +1,136 @@
+"""The rules every reader of a start grasp applies (issue 28): an object.json's tasks, `plan`,
+`tasks add` and a plan file's start for `simulate` refuse the same starts with the same reason.
+
+Two kinds of rule:
+
+* **Faces and distal** (no hand needed; `start_face_reason`): the distal direction is non-zero
+  and lies in the left face (within the model's FACE_ANGLE_TOL, as GraspSpace.grasp_id takes
+  it); the left face has an opposite face and the right face is that one.
+* **The pad's height** (`pad_height_reason`): along the hand normal the pad centre is at least
+  half the pad height above the table (the pad's lower edge is not inside the table) and not
+  above the object's top (more than half the pad past it). On an object shorter than the pad
+  (along the hand normal) the pad cannot keep out of the table and on the object at once:
+  there the lower bound is half the object's height, the pad centred on it (the paper's
+  rectangular_prism_small/2: a 20 mm tall prism, a 30 mm pad at z = 0).
+
+A start measured on the hand (a closed-loop re-plan, Problem.start_measured) is where the
+object is, and is not held to the pad-height rule.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from vftwin.errors import InfeasibleError, InputError
+from vftwin.model.grasp import COS_TOL, SIDES, SIN_TOL, GraspSpace
+from vftwin.model.hand import Hand
+from vftwin.model.objects import ObjectModel
+
+HEIGHT_TOL = 1e-6  # m: a pad centre this close to a bound is on it (catalog rounding)
+
+
+def mm(x: float) -> str:
+    return f"{x * 1e3:.1f} mm"
+
+
+def opposite_within_tol(obj: ObjectModel, face: str) -> str | None:
+    """The face opposite `face` as the grasp space finds it (GraspSpace.opposite): exactly
+    antiparallel, else the nearest within FACE_ANGLE_TOL."""
+    exact = obj.opposite_face(face)
+    if exact is not None:
+        return exact
+    n = -obj.faces[face].normal
+    best, fid = COS_TOL, None
+    for f_id, f in obj.faces.items():
+        c = float(f.normal @ n)
+        if c > best:
+            best, fid = c, f_id
+    return fid
+
+
+def start_face_reason(obj: ObjectModel, left_face: str, right_face: str | None,
+                      distal: Sequence[float]) -> tuple[str, str] | None:
+    """(field, reason) when these faces and distal make no grasp of `obj`, else None. The
+    field is the start's key at fault: `left_face`, `right_face` or `distal`."""
+    if left_face not in obj.faces:
+        return "left_face", f"face {left_face!r} does not exist (faces: {', '.join(obj.faces)})"
+    if right_face is not None and right_face not in obj.faces:
+        return "right_face", (f"face {right_face!r} does not exist "
+                              f"(faces: {', '.join(obj.faces)})")
+    v = np.asarray(distal, dtype=float)
+    n = float(np.linalg.norm(v)) if v.shape == (3,) and np.all(np.isfinite(v)) else 0.0
+    if n < 1e-9:
+        return "distal", "expected a non-zero direction (palm to fingertip, in the left face)"
+    normal = obj.faces[left_face].normal
+    off = float((v / n) @ normal)
+    if abs(off) > SIN_TOL:
+        along = " (it is along the face's normal)" if abs(off) > COS_TOL else ""
+        return "distal", (
+            f"distal {[round(float(x), 6) for x in v]} is not in the plane of face {left_face} "
+            f"(normal {[round(float(x), 6) + 0.0 for x in normal]}){along}: it must be "
+            "perpendicular to the normal (`vftwin objects show OBJECT --json` lists the "
+            "directions)")
+    opp = opposite_within_tol(obj, left_face)
+    if opp is None:
+        return "left_face", (f"face {left_face} has no parallel face with the opposing normal: "
+                             "the two fingers cannot hold it there")
+    if right_face is not None and right_face != opp:
+        return "right_face", (f"right face {right_face} is not the face opposite left face "
+                              f"{left_face} (that is face {opp})")
+    return None
+
+
+def pad_height_reason(space: GraspSpace, gid: int, z: float) -> str | None:
+    """Why the pads at `z` on grasp `gid` cannot start there (the table, the object's top),
+    or None."""
+    g = space.grasps[gid]
+    h = space.hand.pad_height
+    t = g.t_centre + z
+    above = t - g.t_min
+    if g.height < h:
+        need = g.height / 2
+        why = (f"{mm(need)}, half this {mm(g.height)} tall object's height (a pad taller "
+               f"than the object, {mm(h)}, is centred on it at the lowest)")
+    else:
+        need = h / 2
+        why = f"{mm(need)}, half the pad height ({mm(h)})"
+    if above < need - HEIGHT_TOL:
+        return (f"the pads reach into the table: the pad centre is {mm(above)} above the "
+                f"table (z = {z} m), less than {why}")
+    if t > g.t_max + HEIGHT_TOL:
+        return (f"the pads are past the object's top: the pad centre is {mm(above)} above the "
+                f"table (z = {z} m), above the top of this {mm(g.height)} tall object")
+    return None
+
+
+def check_plan_start(obj: ObjectModel, hand: Hand, left_face: str, right_face: str,
+                     distal: Sequence[float], d: dict[str, float], z: float,
+                     where: str) -> None:
+    """A plan file's start grasp, as `simulate` reads it: InputError for values no start can
+    have (a zero distal, one off the face, faces that are not opposite, d <= 0),
+    InfeasibleError for a start this hand cannot hold (d outside its range, the pad in the
+    table or past the top, a pad off its face)."""
+    bad = start_face_reason(obj, left_face, right_face, distal)
+    if bad is not None:
+        raise InputError(f"start grasp: {bad[1]}", f"{where}.{bad[0]}")
+    for side in SIDES:
+        if not d[side] > 0:
+            raise InputError(f"start grasp: expected d_{side} > 0 m, got {d[side]} m",
+                             f"{where}.d_{side}")
+        if not hand.d_in_range(d[side]):
+            raise InfeasibleError(
+                f"start grasp: d_{side} = {d[side]:.4f} m is outside the hand's range "
+                f"[{hand.d_min}, {hand.d_max}] m", f"{where}.d_{side}")
+    space = GraspSpace(obj, hand)
+    gid = space.grasp_id(left_face, np.asarray(distal, dtype=float))
+    for side in SIDES:
+        c = space.contact(gid, side, float(d[side]), float(z))
+        if c.area <= 0:
+            raise InfeasibleError(
+                f"start grasp: the {side} pad does not touch face {c.face} (z = {z} m)",
+                f"{where}.z")
+    why = pad_height_reason(space, gid, float(z))
+    if why is not None:
+        raise InfeasibleError(f"start grasp: {why}", f"{where}.z")
