@@ -31,7 +31,7 @@ from vftwin.errors import PluginError, VftwinError
 T = TypeVar("T")
 F = TypeVar("F", bound=Callable[..., Any])
 
-GRACE_S = 0.5  # s: a plugin call still running this long past the time limit is cut off
+GRACE_S = 0.25  # s: a plugin call still running this long past the time limit is cut off
 TICK_S = 0.05  # s: how often the watchdog looks again once the deadline has passed
 
 

@@ -24,7 +24,7 @@ from vftwin.model.geometry import key, rotation_about, unit
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, closed_chain_angles
 from vftwin.model.objects import ObjectModel, StartGrasp
-from vftwin.model.tables import MISSING, Table
+from vftwin.model.tables import DL, DL_Z, MISSING, SIDE_D_Z, Table
 
 LEFT, RIGHT = "left", "right"
 SIDES = (LEFT, RIGHT)
@@ -192,7 +192,7 @@ class GraspSpace:
         self._index: dict[tuple, int] = {}
         self._by_face: dict[str, list[int]] = {}
         # tables keyed by grasp (vftwin/model/tables.py): the disk cache reads them per grasp
-        self._angles: Table = Table()  # (gid, d_left, d_right, fixed, chain) -> angles
+        self._angles = Table(cells=DL)  # (gid, d_left, d_right, fixed, chain) -> angles
         self._proximal: dict[tuple[int, str], float] = {}
         self._pivot_consts: dict[int, tuple | None] = {}
         self._face_box: dict[tuple[int, str], tuple[float, float, float, float] | None] = {}
@@ -201,8 +201,8 @@ class GraspSpace:
         self._roll_shift: dict[tuple[int, bool], tuple[float, float] | None] = {}
         self._roll_pivots: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray]] = {}
         # contacts and pivot landings as plain tuples, the disk cache's form of them
-        self._disk_contact: Table = Table()  # (gid, side, d, z) -> (face, area, box, wkb)
-        self._disk_pivoted: Table = Table()  # (gid, d_left, d_right, z) -> landing
+        self._disk_contact = Table(cells=SIDE_D_Z)  # (gid, side, d, z) -> (face, area, box, wkb)
+        self._disk_pivoted = Table(cells=DL_Z)  # (gid, d_left, d_right, z) -> landing
         self._memos()
 
     def _memos(self) -> None:

@@ -185,23 +185,7 @@ class Decoder:
 
     def __init__(self, objs: dict[str, Any] | None = None) -> None:
         self.objs = objs or {}
-        self.tags: dict[str, Callable[[Any], Any]] = {
-            "t": lambda v: tuple(_list(v)),
-            "d": _dict,
-            "T": _rows,
-            "J": _json,
-            "g": _state,
-            "a": _array,
-            "v": _small_array,
-            "s": lambda v: set(_list(v)),
-            "z": lambda v: frozenset(_list(v)),
-            "b": lambda v: base64.b64decode(_str(v), validate=True),
-            "p": lambda v: Path(_str(v)),
-            "w": lambda v: shapely.from_wkb(base64.b64decode(_str(v), validate=True)),
-            "r": self._ref,
-            "n": _namedtuple,
-            "o": lambda v: rebuild(*_list(v, 2)),
-        }
+        self.tags = {**_TAGS, "r": self._ref} if objs else _TAGS
 
     def __call__(self, node: dict) -> Any:
         if len(node) != 1:
@@ -217,6 +201,10 @@ class Decoder:
             return self.objs[name]
         except (KeyError, TypeError):
             raise DecodeError(f"a reference to {name!r}, which the reader has not") from None
+
+
+def _no_ref(name: Any) -> Any:
+    raise DecodeError(f"a reference to {name!r}, which the reader has not")
 
 
 def _list(v: Any, n: int | None = None) -> list:
@@ -270,6 +258,26 @@ def _namedtuple(v: Any) -> Any:
     if cls is None or not issubclass(cls, tuple):
         raise DecodeError(f"{name!r} is not a named tuple the disk cache stores")
     return cls(*values)
+
+
+_TAGS: dict[str, Callable[[Any], Any]] = {
+    "t": lambda v: tuple(_list(v)),
+    "d": _dict,
+    "T": _rows,
+    "J": _json,
+    "g": _state,
+    "a": _array,
+    "v": _small_array,
+    "s": lambda v: set(_list(v)),
+    "z": lambda v: frozenset(_list(v)),
+    "b": lambda v: base64.b64decode(_str(v), validate=True),
+    "p": lambda v: Path(_str(v)),
+    "w": lambda v: shapely.from_wkb(base64.b64decode(_str(v), validate=True)),
+    "r": _no_ref,
+    "n": _namedtuple,
+    "o": lambda v: rebuild(*_list(v, 2)),
+}
+_PLAIN = Decoder()
 
 
 def state_of(x: Any) -> dict:
@@ -333,7 +341,7 @@ def dumps(x: Any, refs: dict[int, str] | None = None) -> bytes:
 def loads(data: bytes, objs: dict[str, Any] | None = None) -> Any:
     """The value `data` encodes; DecodeError for anything that is not what dumps wrote."""
     try:
-        return json.loads(data, object_hook=Decoder(objs))
+        return json.loads(data, object_hook=Decoder(objs) if objs else _PLAIN)
     except DecodeError:
         raise
     except Exception as e:  # malformed text, wrong shapes, bad base64, deep nesting ...

@@ -54,7 +54,7 @@ ENV_MAX_MB = "VFTWIN_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 256.0
 SUFFIX = ".vfcache"
 NAME = re.compile(r"^[0-9a-f]{40}\.vfcache$")
-FORMAT = "vftwin-planner-cache/2"
+FORMAT = "vftwin-planner-cache/3"
 APPLICATION_ID = 0x76667477  # "vftw": SQLite's header field naming the application
 BUSY_TIMEOUT_S = 2.0
 _switched_off = False  # `vftwin plan --no-cache`
@@ -200,7 +200,8 @@ _SCHEMA = (
     "CREATE TABLE IF NOT EXISTS blob (name TEXT PRIMARY KEY, data BLOB NOT NULL, "
     "crc INTEGER NOT NULL)",
     "CREATE TABLE IF NOT EXISTS chunk (tab TEXT NOT NULL, gid INTEGER NOT NULL, "
-    "data BLOB NOT NULL, crc INTEGER NOT NULL, PRIMARY KEY (tab, gid)) WITHOUT ROWID",
+    "cell TEXT NOT NULL, data BLOB NOT NULL, crc INTEGER NOT NULL, "
+    "PRIMARY KEY (tab, gid, cell)) WITHOUT ROWID",
 )
 
 
@@ -325,9 +326,10 @@ class CacheFile:
             self.bad = True
             return None
 
-    def chunk(self, table: str, gid: int) -> dict | None:
-        """The stored entries of `table` for grasp `gid` (a dict), or None."""
-        data = self._row("SELECT data, crc FROM chunk WHERE tab = ? AND gid = ?", (table, gid))
+    def chunk(self, table: str, gid: int, cell: str = "") -> dict | None:
+        """The stored entries of `table` for grasp `gid` in `cell` (a dict), or None."""
+        data = self._row("SELECT data, crc FROM chunk WHERE tab = ? AND gid = ? AND cell = ?",
+                         (table, gid, cell))
         if data is None:
             return None
         try:
@@ -384,11 +386,11 @@ class Writer:
                        (name, data, zlib.crc32(data)))
         return True
 
-    def chunk(self, table: str, gid: int, entries: dict) -> bool:
-        """Store the entries of `table` for grasp `gid`, merged with those already stored
-        (another process may have added some since this one read them)."""
-        row = self.c.execute("SELECT data, crc FROM chunk WHERE tab = ? AND gid = ?",
-                             (table, gid)).fetchone()
+    def chunk(self, table: str, gid: int, cell: str, entries: dict) -> bool:
+        """Store the entries of `table` for grasp `gid` in `cell`, merged with those already
+        stored (another process may have added some since this one read them)."""
+        row = self.c.execute("SELECT data, crc FROM chunk WHERE tab = ? AND gid = ? AND cell = ?",
+                             (table, gid, cell)).fetchone()
         if row is not None and zlib.crc32(row[0]) == row[1]:
             try:
                 old = cache_codec.loads(row[0], self.f.objs)
@@ -400,8 +402,8 @@ class Writer:
             data = cache_codec.dumps(entries)
         except cache_codec.EncodeError:
             return False
-        self.c.execute("INSERT OR REPLACE INTO chunk VALUES (?, ?, ?, ?)",
-                       (table, gid, data, zlib.crc32(data)))
+        self.c.execute("INSERT OR REPLACE INTO chunk VALUES (?, ?, ?, ?, ?)",
+                       (table, gid, cell, data, zlib.crc32(data)))
         return True
 
 

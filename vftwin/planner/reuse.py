@@ -42,7 +42,7 @@ from vftwin.model.catalog import Catalog, check_name
 from vftwin.model.grasp import GraspSpace, rnd
 from vftwin.model.hand import HANDS_DIR, Hand, load_hand
 from vftwin.model.objects import ObjectModel, Region, Task, load_object_file
-from vftwin.model.tables import Table
+from vftwin.model.tables import SIDE_D_Z, Cells, Table
 from vftwin.planner import cache_codec, disk_cache
 from vftwin.storage import max_file_bytes
 
@@ -190,7 +190,8 @@ def task_tables(key: tuple) -> tuple[dict, str | None]:
         return t, "goal_tables"
     cf = FILES.get(key[3])
     names = _task_names(key[1], key[2])
-    t = {k: Table(source=cf, name=n) for k, n in names.items()}
+    t = {"overlap_data": Table(source=cf, name=names["overlap_data"], cells=SIDE_D_Z),
+         "goal_boxes": Table(source=cf, name=names["goal_boxes"])}
     TASK_TABLES.put(key, t)
     if cf is not None and cf.has_table(names["overlap_data"]):
         return t, "goal_tables:disk"
@@ -241,11 +242,9 @@ def _load_object(cf: disk_cache.CacheFile, name: str, refs: dict[str, Any]) -> A
     rec = cf.blob(name, refs)
     try:
         cls, state, tables = rec  # type: ignore[misc]
-        if not (isinstance(state, dict) and isinstance(tables, list)
-                and all(type(t) is str for t in tables)):
+        if not isinstance(state, dict):
             return None
-        for t in tables:
-            state[t] = Table(source=cf, name=f"{name}:{t}")
+        _bind_tables(state, tables, cf, name)
         return cache_codec.rebuild(cls, state)
     except Exception:  # not a record of ours (a corrupt entry is computed again)
         return None
@@ -260,8 +259,7 @@ def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace |
     try:
         _, state, tables = rec  # type: ignore[misc]
         template = GraspSpace(obj, hand).__getstate__()
-        for t in tables:
-            state[t] = Table(source=cf, name=f"{name}:{t}")
+        _bind_tables(state, tables, cf, name)
         # a record of another shape (another version of these keys) is not used
         if not all(type(state.get(a)) is type(v) for a, v in template.items()):
             return None
@@ -278,6 +276,19 @@ def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace |
     FILES.put(space.token, cf)
     _SIGNATURES[space.token] = _signature(state)
     return space
+
+
+def _bind_tables(state: dict, tables: Any, cf: disk_cache.CacheFile, name: str) -> None:
+    """The record's tables, read from `cf` on demand: {attribute: its cells' layout}."""
+    for a, cells in tables.items():
+        if type(a) is not str:
+            raise TypeError("a table's name is not a string")
+        state[a] = Table(source=cf, name=f"{name}:{a}",
+                         cells=tuple((int(i), float(size)) for i, size in cells))
+
+
+def _tables_of(state: dict) -> dict[str, Cells]:
+    return {a: v.cells for a, v in state.items() if type(v) is Table}
 
 
 def _signature(state: dict) -> tuple:
@@ -382,7 +393,8 @@ def _save_space(space: GraspSpace, k: tuple[str, str]) -> int:
             return cf.size() - before
         sig = _signature(state)
         if fresh or stored is None or sig != _SIGNATURES.get(space.token):
-            w.blob(sname, ("space", record, sorted(tables)), {id(obj): "obj", id(hand): "hand"})
+            w.blob(sname, ("space", record, _tables_of(state)), {id(obj): "obj",
+                                                               id(hand): "hand"})
             w.blob(f"grasp_ids:{_hk(hand)}", ours)
         for a, t in tables.items():
             _write_table(w, cf, f"{sname}:{a}", t, fresh, len(ours))
@@ -420,7 +432,7 @@ def _write_heuristic(w: disk_cache.Writer, cf: disk_cache.CacheFile, hk: Hashabl
     tables = {a: v for a, v in state.items() if type(v) is Table}
     record = {a: v for a, v in state.items() if type(v) is not Table}
     refs = {id(v): r for r, v in _heuristic_refs(h.p).items()}
-    if not w.blob(name, (cls, record, sorted(tables)), refs):
+    if not w.blob(name, (cls, record, _tables_of(state)), refs):
         return []
     for a, t in tables.items():
         _write_table(w, cf, f"{name}:{a}", t, fresh, limit)
@@ -431,15 +443,13 @@ def _write_table(w: disk_cache.Writer, cf: disk_cache.CacheFile, name: str, t: T
                  fresh: bool, limit: int) -> None:
     """The entries of `t` the file lacks, per grasp (below `limit`); all of them for a new
     file or a table that was never read from this one."""
-    groups = t.by_grasp()
     every = fresh or t.source is not cf
-    done = set()
-    for gid, entries in groups.items():
+    done, failed = set(), set()
+    for (gid, cell), entries in t.by_cell().items():
         if gid is None or gid >= limit or not (every or gid in t.dirty):
             continue
-        if w.chunk(name, gid, entries):
-            done.add(gid)
-    t.dirty.difference_update(done)
+        (done if w.chunk(name, gid, cell, entries) else failed).add(gid)
+    t.dirty.difference_update(done - failed)
     t.dirty.discard(None)
 
 

@@ -13,7 +13,7 @@ from shapely import Point, Polygon, box
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState, rnd
-from vftwin.model.tables import MISSING, Table
+from vftwin.model.tables import DL_Z, MISSING, Table
 from vftwin.model.unfolding import net
 from vftwin.planner import cache_codec
 from vftwin.planner.problem import Problem
@@ -148,7 +148,7 @@ class _UnfoldBound:
         self.d_iv_cache: dict[tuple, list[tuple[float, float]] | None] = {}
         self.h_cache: dict[GraspState, float] = {}
         # estimates in the disk cache's form, read per grasp (vftwin/model/tables.py)
-        self.h_disk: Table = Table()
+        self.h_disk = Table(cells=DL_Z)
         self.pivot_cache: dict[tuple, float] = {}
         self.move_windows: dict[int, tuple[float, float]] = {}
         self.pair_cache: dict[int, bool] = {}

@@ -19,7 +19,7 @@ import numpy as np
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
 from vftwin.model.rolling import roll_angles, roll_slope
-from vftwin.model.tables import MISSING, Table
+from vftwin.model.tables import DL, DL_Z, MISSING, Cells, Table
 from vftwin.planner.problem import Problem
 
 EPS = 1e-9
@@ -75,12 +75,12 @@ def finger_skew(problem: Problem, s: GraspState) -> float | None:
     return None if a is None else abs(a[0] - a[1])
 
 
-def _cache(space: GraspSpace, name: str) -> Table:
+def _cache(space: GraspSpace, name: str, cells: Cells = ()) -> Table:
     """A per-grasp-space table (it is per object and hand, like the results it holds; the
     disk cache stores it with the space, per grasp: vftwin/model/tables.py)."""
     tab = space.__dict__.get(name)
     if tab is None:
-        tab = space.__dict__[name] = Table()
+        tab = space.__dict__[name] = Table(cells=cells)
     return tab
 
 
@@ -143,7 +143,7 @@ class RollJointLimits:
             return None
         # the models share a grasp space (and its disk file), and the start's finger angles
         # follow the model's closed-chain rule: the key carries it
-        tab = _cache(problem.space, "_roll_limits")
+        tab = _cache(problem.space, "_roll_limits", DL)
         k = (parent.grasp, parent.d_left, parent.d_right, ccw, problem.rules.closed_chain)
         v = tab[k]
         if v is MISSING:
@@ -303,8 +303,8 @@ def tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
     move), at the contact's height h above the table; gravity holds it with m g b about the
     base edge (`base_lever`). F is the move grip, move_grip_fraction x m g / (2 mu_low mu_obj),
     so the mass cancels. Cached per grasp space and closed-chain rule (every move asks)."""
-    tab = _cache(problem.space, "_tip_ratio")
-    k = (s, problem.rules.closed_chain)
+    tab = _cache(problem.space, "_tip_ratio", DL_Z)
+    k = (s.grasp, s.d_left, s.d_right, s.z, problem.rules.closed_chain)
     got = tab[k]
     if got is MISSING:
         got = tab.put(k, _tip_ratio(problem, s))
@@ -391,7 +391,7 @@ def chain_gap(problem: Problem, s: GraspState) -> float | None:
     """How far apart (rad, the larger finger) the two closed chains put the fingers at `s`:
     the turn the object makes when the pad it lies flat on changes; None unless both exist.
     Cached per grasp space and (grasp, d_left, d_right): the search asks for every child."""
-    tab = _cache(problem.space, "_chain_gap")
+    tab = _cache(problem.space, "_chain_gap", DL)
     k = (s.grasp, s.d_left, s.d_right, problem.rules.closed_chain)
     got = tab[k]
     if got is MISSING:
