@@ -265,7 +265,7 @@ def test_processes_that_numbered_grasps_differently_never_mix_their_tables(monke
     after_a = f.read_bytes()
     f.write_bytes(start)
     reuse.clear()
-    monkeypatch.setattr(reuse, "built", lambda obj, hand: 0)
+    monkeypatch.setattr(reuse.DEFAULT, "built", lambda obj, hand: 0)
     doc = plan(tasks[2])  # process B: from the same start, meets those of task 4 first
     assert _steps(doc) == cold[tasks[2]]
     f.write_bytes(after_a)  # A wrote first

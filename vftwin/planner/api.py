@@ -32,12 +32,16 @@ def make_problem(
     resolution: float = DEFAULTS.resolution,
     disabled_constraints: Sequence[str] = DEFAULTS.disabled_constraints,
     model: str = DEFAULTS.model,
+    context: reuse.PlanningContext | None = None,
 ) -> Problem:
-    obj, task, obj_again = reuse.catalog_task(task_id, catalog_dirs)
-    the_hand, hand_again = reuse.hand(hand, obj)
+    """The problem of a catalog task; what it reuses comes from `context` (None: the
+    process's default, vftwin/planner/reuse.py)."""
+    ctx = reuse.context(context)
+    obj, task, obj_again = ctx.catalog_task(task_id, catalog_dirs)
+    the_hand, hand_again = ctx.hand(hand, obj)
     p = build_problem(
         obj, task, the_hand, resolution=resolution, disabled_constraints=disabled_constraints,
-        model=model,
+        model=model, context=ctx,
     )
     p.reused[:0] = [x for x in (obj_again, hand_again) if x]
     return p
@@ -99,7 +103,7 @@ def _solve(
     what = f"heuristic {heuristic!r} make()"
     try:
         if getattr(heur, "reusable", False):
-            hfn, again = reuse.heuristic(heuristic, problem,
+            hfn, again = problem.context.heuristic(heuristic, problem,
                                          lambda: plugin_call(what, heur.make, problem))
             if again:
                 reused.append(again)
@@ -117,7 +121,7 @@ def _solve(
     r.stats["reused"] = reused
     if problem.space.misses or not any(x.startswith("heuristic:") for x in reused):
         t = time.perf_counter()  # for later processes, after this plan: not in time_s
-        if reuse.built(problem.obj, problem.hand):
+        if problem.context.built(problem.obj, problem.hand):
             r.stats["cache_write_s"] = round(time.perf_counter() - t, 6)
     return r
 
@@ -135,22 +139,24 @@ def plan(
     hand: str = DEFAULTS.hand,
     disabled_constraints: Sequence[str] = DEFAULTS.disabled_constraints,
     model: str = DEFAULTS.model,
+    context: reuse.PlanningContext | None = None,
 ) -> dict[str, Any]:
     """Plan a catalog task; returns the plan-file document (docs/formats.md). The defaults
-    and the weight left open (None): vftwin.planner.settings."""
+    and the weight left open (None): vftwin.planner.settings; what it reuses: `context`
+    (None: the process's default)."""
     registry()  # plugin discovery and imports: process start-up, not this task's time
     t0 = time.perf_counter()
     weight = recommended_weight(strategy, heuristic) if weight is None else weight
     # the plan's plugin calls (the commands after the search too) end within the time limit
     with watchdog(_deadline(t0, time_limit), time_limit):
         return _plan(task_id, catalog_dirs, strategy, heuristic, weight, resolution,
-                     time_limit, node_budget, hand, disabled_constraints, model, t0)
+                     time_limit, node_budget, hand, disabled_constraints, model, t0, context)
 
 
 def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str,
           heuristic: str, weight: float, resolution: float, time_limit: float | None,
           node_budget: int | None, hand: str, disabled_constraints: Sequence[str], model: str,
-          t0: float) -> dict[str, Any]:
+          t0: float, context: reuse.PlanningContext | None) -> dict[str, Any]:
     problem = make_problem(
         task_id,
         catalog_dirs=catalog_dirs,
@@ -158,6 +164,7 @@ def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str
         resolution=resolution,
         disabled_constraints=disabled_constraints,
         model=model,
+        context=context,
     )
     result = solve(
         problem,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from vftwin.errors import InfeasibleError, InputError, PluginError
 from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspState, memo
@@ -50,13 +51,16 @@ class Problem:
     # a start measured on the hand (a closed-loop re-plan): where the object is, so not held
     # to the pad-height rule of a start a person states (vftwin/model/start_checks.py)
     start_measured: bool = False
+    # what planning reuses (vftwin/planner/reuse.py: PlanningContext); None: the process's
+    context: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not (0 < self.resolution <= 0.05):
             raise InputError(f"resolution {self.resolution} m must be in (0, 0.05]")
         from vftwin.planner import reuse
 
-        self.space, space_reused = reuse.grasp_space(self.obj, self.hand)
+        ctx = self.context = reuse.context(self.context)
+        self.space, space_reused = ctx.grasp_space(self.obj, self.hand)
         self.reused: list[str] = [space_reused] if space_reused else []
         # cost of one step of each family, in the reference's units: slides and moves are
         # priced per distance (MODEL.md §4: a slide step costs its resolution)
@@ -72,9 +76,9 @@ class Problem:
         # the goal tables are keyed by grasp id: they belong to this grasp space (a space
         # rebuilt after the cache evicted it numbers its grasps in another order; tables of
         # the old one gave wrong overlaps, and plans without their rotation or with no step)
-        key = (reuse.object_key(self.obj), reuse.hand_key(self.hand), reuse.goals_key(self.goals),
+        key = (ctx.object_key(self.obj), ctx.hand_key(self.hand), reuse.goals_key(self.goals),
                self.space.token)
-        tables, tables_reused = reuse.task_tables(key)
+        tables, tables_reused = ctx.task_tables(key)
         if "overlap" not in tables:  # new, or loaded from the disk cache (plain data only)
             tables["overlap"] = memo(tables["overlap_data"], self._overlap)
         self.overlap = tables["overlap"]
@@ -230,6 +234,7 @@ def build_problem(
     reg: Registry | None = None,
     min_contact_area: float | None = None,
     model: str = DEFAULT_MODEL,
+    context: Any = None,
 ) -> Problem:
     """The problem of a task under the named planner model (vftwin/data/models/): its rules,
     and its constraints less those it or the caller switch off (unknown names fail here)."""
@@ -254,6 +259,7 @@ def build_problem(
         constraints=cons,
         model=pm.name,
         rules=pm.rules,
+        context=context,
     )
     if min_contact_area is not None:
         p.min_contact_area = min_contact_area

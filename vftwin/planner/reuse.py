@@ -1,5 +1,9 @@
 """What planning reuses between plans: everything that depends only on the object, the hand
-and the model is built once per process and shared, keyed by content (not by name).
+and the model is built once and shared, keyed by content (not by name). A `PlanningContext`
+owns it all (its memory caches and the disk cache files it reads and writes); a process has
+one by default (`DEFAULT`, which this module's functions use), and a caller that wants its own
+(a test, a server holding several robots' caches apart) makes one and passes it to
+`vftwin.planner.api` (`context=`). Nothing is kept on the model's objects.
 
 * `catalog_task`, `hand`: the parsed object and hand files, keyed by the files' bytes.
 * `grasp_space`: the grasps of an object by a hand with their cached contact regions,
@@ -30,6 +34,7 @@ import math
 import sqlite3
 import time
 import uuid
+import weakref
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
@@ -89,113 +94,380 @@ class LRU:
         self.data.clear()
 
 
-OBJECTS = LRU(64)
-HANDS = LRU(8)
-SPACES = LRU(16)
-TASK_TABLES = LRU(32)
+class PlanningContext:
+    """The caches planning reuses (in memory, bounded) and the disk cache files behind them."""
+
+    WRITE_INTERVAL_S = 1.0  # at most one write of a file per second; the rest at flush/exit
+
+    def __init__(self) -> None:
+        self.objects = LRU(64)  # (file digest, folder) -> parsed object
+        self.hands = LRU(8)  # file digest -> parsed hand
+        self.spaces = LRU(16)  # (object key, hand key) -> GraspSpace
+        self.task_tables_lru = LRU(32)  # (object key, hand key, goals key, token) -> tables
+        self.evicted = LRU(32)  # heuristics left memory, kept until their file is written
+        self.heuristics = LRU(16, self._keep_for_disk)
+        self.files = LRU(64)  # grasp space token -> the disk cache file its tables come from
+        self.opened = LRU(16)  # cache file key -> the file (None: there is none)
+        self._signatures: dict[str, tuple] = {}  # token -> its record's sizes when stored
+        self._object_files: dict[str, str] = {}  # object content key -> its file's cache key
+        self._hand_files: dict[str, str] = {}  # hand content key -> its file's digest
+        self._parsed: weakref.WeakKeyDictionary[ObjectModel, str] = weakref.WeakKeyDictionary()
+        self._object_keys: weakref.WeakKeyDictionary[ObjectModel, str] = (
+            weakref.WeakKeyDictionary())
+        self._hand_keys: dict[int, tuple[weakref.ref, str]] = {}
+        self._dirty: dict[tuple[str, str], tuple[ObjectModel, Hand]] = {}
+        self._written: dict[tuple[str, str], float] = {}
+        _CONTEXTS.add(self)
+
+    # -- content keys ------------------------------------------------------------------------
+    def object_key(self, obj: ObjectModel) -> str:
+        """The content key of an object's geometry (its faces), computed once per object."""
+        k = self._object_keys.get(obj)
+        if k is None:
+            faces = {fid: (f.normal.round(12).tolist(), f.vertices.round(12).tolist())
+                     for fid, f in obj.faces.items()}
+            k = self._object_keys[obj] = _digest(faces)
+        return k
+
+    def hand_key(self, hand: Hand) -> str:
+        """The content key of a hand: its file and every value it holds, so a hand changed in
+        code (`dataclasses.replace`, e.g. the atlas's hand with its limits lifted) never
+        shares a grasp space, whose finger angles obey its hand's joint limits, with its
+        file's hand. Computed once per hand (frozen: its values never change)."""
+        got = self._hand_keys.get(id(hand))
+        if got is not None and got[0]() is hand:
+            return got[1]
+        values = {f.name: getattr(hand, f.name) for f in dataclasses.fields(hand)
+                  if f.name != "spec"}
+        k = _digest([hand.spec, values])
+        self._hand_keys[id(hand)] = (weakref.ref(hand), k)
+        return k
+
+    # -- what plans reuse --------------------------------------------------------------------
+    def grasp_space(self, obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, str | None]:
+        """The grasp space of (object, hand) and where it came from: "grasp_space" (memory),
+        "grasp_space:disk" or None (built now)."""
+        k = (self.object_key(obj), self.hand_key(hand))
+        space = self.spaces.get(k)
+        if space is not None:
+            return space, "grasp_space"
+        space, label = self._from_disk(obj, hand), "grasp_space:disk"
+        if space is None:
+            space, label = GraspSpace(obj, hand), None
+        self.spaces.put(k, space)
+        return space, label
+
+    def task_tables(self, key: tuple) -> tuple[dict, str | None]:
+        """A task's goal tables (`overlap_data`, `goal_boxes`: Tables keyed by grasp) and
+        where they came from; the Problem adds its `overlap` function over them."""
+        t = self.task_tables_lru.get(key)
+        if t is not None:
+            return t, "goal_tables"
+        cf = self.files.get(key[3])
+        names = _task_names(key[1], key[2])
+        t = {"overlap_data": Table(source=cf, name=names["overlap_data"], cells=SIDE_D_Z),
+             "goal_boxes": Table(source=cf, name=names["goal_boxes"])}
+        self.task_tables_lru.put(key, t)
+        if cf is not None and cf.has_table(names["overlap_data"]):
+            return t, "goal_tables:disk"
+        return t, None
+
+    def heuristic(self, name: str, problem: Problem, make: Callable[[], T]
+                  ) -> tuple[T, str | None]:
+        """A reusable heuristic's prepared function for this problem's reuse_key, and where
+        it came from: "heuristic:NAME", "heuristic:NAME:disk" or None (made now)."""
+        k = (name, problem.reuse_key)
+        h = self.heuristics.get(k)
+        if h is not None:
+            return h, f"heuristic:{name}"
+        cf = self.files.get(problem.space.token)
+        if cf is not None:
+            h = _load_object(cf, _heuristic_name(name, problem), _heuristic_refs(problem))
+            if h is not None:
+                self.heuristics.put(k, h)
+                return h, f"heuristic:{name}:disk"
+        h = make()
+        self.heuristics.put(k, h)
+        return h, None
+
+    def catalog_task(self, task_id: str, catalog_dirs: Sequence[Path | str] | None = None
+                     ) -> tuple[ObjectModel, Task, str | None]:
+        """(object, task, reused) of a catalog task; the parsed object is kept per file
+        content (in memory and in the disk cache), so an edited object.json is parsed again
+        and an unchanged one is not. `reused`: "object", "object:disk" or None."""
+        cat = Catalog(catalog_dirs)
+        if "/" not in task_id:
+            obj, task = cat.task(task_id)  # the catalog's own error
+            return obj, task, None
+        oname, tname = task_id.split("/", 1)
+        check_name(oname, "object name")  # names, never paths (before any file is touched)
+        check_name(tname, "task name")
+        f = cat.locate(oname)
+        if f is None:
+            obj, task = cat.task(task_id)  # the catalog's own error for what is missing
+            return obj, task, None
+        data = f.read_bytes()
+        if len(data) > max_file_bytes():
+            obj, task = cat.task(task_id)  # the catalog's own error names the size limit
+            return obj, task, None
+        key = (hashlib.sha1(data).hexdigest(), str(f.parent))
+        obj, label = self.objects.get(key), "object"
+        if obj is None:
+            fk = disk_cache.object_key(*key)
+            cf = self._open(fk)
+            rec = cf.blob("object") if cf is not None else None
+            obj, label = _object_record(rec, oname), "object:disk"
+            if obj is None:
+                obj, label = load_object_file(f), None
+                self._parsed[obj] = fk  # written with its tables
+            else:
+                self._object_keys[obj] = rec[2]  # type: ignore[index]
+            self._object_files[self.object_key(obj)] = fk
+            self.objects.put(key, obj)
+        return obj, obj.task(tname), label
+
+    def hand(self, name_or_path: str = "reference", obj: ObjectModel | None = None
+             ) -> tuple[Hand, str | None]:
+        """A hand file, parsed once per content (vftwin.model.hand.load_hand for the rules),
+        and where it came from: "hand" (memory), "hand:disk" (the cache file of `obj`, which
+        holds the hands planned with it) or None (parsed now)."""
+        p = Path(name_or_path)
+        if not p.suffix:
+            p = HANDS_DIR / f"{name_or_path}.json"
+        if not p.is_file():
+            return load_hand(name_or_path), None  # its error
+        digest = hashlib.sha1(p.read_bytes()).hexdigest()
+        h = self.hands.get(digest)
+        if h is not None:
+            return h, "hand"
+        fk = self._object_files.get(self.object_key(obj)) if obj is not None else None
+        cf = self._open(fk) if fk is not None else None
+        rec = cf.blob(f"hand:{digest}") if cf is not None else None
+        h, label = _hand_record(rec), "hand:disk"
+        if h is None:
+            h, label = load_hand(name_or_path), None
+            self._hand_files[self.hand_key(h)] = digest  # written with its object's tables
+        else:
+            self._hand_keys[id(h)] = (weakref.ref(h), rec[2])  # type: ignore[index]
+        self.hands.put(digest, h)
+        return h, label
+
+    # -- the disk cache ----------------------------------------------------------------------
+    def _keep_for_disk(self, hk: Hashable, h: Any) -> None:
+        """A heuristic leaving memory: kept (bounded) until its object's disk cache file is
+        next written, so the file holds it (written then, outside any plan's time)."""
+        if disk_cache.enabled():
+            self.evicted.put(hk, h)
+
+    def _open(self, key: str) -> disk_cache.CacheFile | None:
+        """The cache file of `key`, opened once."""
+        if key in self.opened.data:
+            cf = self.opened.get(key)
+            if cf is None or not cf.bad:
+                return cf
+        cf = disk_cache.CacheFile.open(key)
+        self.opened.put(key, cf)
+        return cf
+
+    def _file_key(self, obj: ObjectModel, hand: Hand) -> str:
+        """The cache file of (object, hand): its catalog file's (one file per object file,
+        with the object, its hands and every hand's grasp space), else its geometry's and
+        the hand's (an object made in code)."""
+        ok = self.object_key(obj)
+        return self._object_files.get(ok) or disk_cache.file_key(ok, self.hand_key(hand))
+
+    def _hk(self, hand: Hand) -> str:
+        """The short name of a hand in its object's cache file (records and tables)."""
+        return self.hand_key(hand)[:16]
+
+    def _from_disk(self, obj: ObjectModel, hand: Hand) -> GraspSpace | None:
+        cf = self._open(self._file_key(obj, hand))
+        if cf is None:
+            return None
+        name = f"space:{self._hk(hand)}"
+        rec = cf.blob(name, {"obj": obj, "hand": hand})
+        try:
+            _, state, tables = rec  # type: ignore[misc]
+            template = GraspSpace(obj, hand).__getstate__()
+            _bind_tables(state, tables, cf, name)
+            # a record of another shape (another version of these keys) is not used
+            if not all(type(state.get(a)) is type(v) for a, v in template.items()):
+                return None
+            if state["obj"] is not obj or state["hand"] is not hand:
+                return None
+            space = object.__new__(GraspSpace)
+            space.__setstate__(state)
+        except Exception:  # not a record of ours: the space is built, the file written again
+            return None
+        # a new name for this instance's grasp numbering: the instance evicted from the LRU
+        # may still be held by tables in memory (a task's overlap function, a heuristic)
+        # under the old token; those must never serve this instance
+        space.token = uuid.uuid4().hex
+        self.files.put(space.token, cf)
+        self._signatures[space.token] = _signature(state)
+        return space
+
+    def built(self, obj: ObjectModel, hand: Hand) -> int:
+        """A plan built tables for (object, hand): write its disk cache file now, or at flush
+        (exit) if it was written less than WRITE_INTERVAL_S ago (a re-planning controller).
+        Returns the bytes written now."""
+        if not disk_cache.enabled():
+            return 0
+        self._dirty[(self.object_key(obj), self.hand_key(hand))] = (obj, hand)
+        n, now = 0, time.monotonic()
+        for k, (o, h) in list(self._dirty.items()):  # this one, and others left waiting
+            if now - self._written.get(k, -math.inf) >= self.WRITE_INTERVAL_S:
+                n += self.save(o, h)
+        return n
+
+    def flush(self) -> None:
+        """Write every disk cache file with tables built since it was last written."""
+        for obj, hand in list(self._dirty.values()):
+            try:
+                self.save(obj, hand)
+            except Exception:  # the cache is optional: never an error, not even at exit
+                pass
+        self._dirty.clear()
+
+    def save(self, obj: ObjectModel, hand: Hand) -> int:
+        """Write what was built for (object, hand) to its disk cache file: the grasp space's
+        record and the entries of its tables (per grasp and cell) that the file lacks, and
+        every goal and heuristic table of it. Returns the bytes the file grew by."""
+        if not disk_cache.enabled():
+            return 0
+        k = (self.object_key(obj), self.hand_key(hand))
+        space = self.spaces.get(k)
+        if space is None:
+            return 0
+        n = 0
+        try:
+            n = self._save_space(space, k)
+        except (OSError, sqlite3.Error):  # full, read-only, locked: no cache
+            pass
+        space.misses = 0
+        self._dirty.pop(k, None)
+        self._written[k] = time.monotonic()
+        disk_cache.prune()
+        return n
+
+    def _save_space(self, space: GraspSpace, k: tuple[str, str]) -> int:
+        obj, hand = space.obj, space.hand
+        fk = self._file_key(obj, hand)
+        cf = self.files.get(space.token)
+        if cf is None or cf.bad or cf.key != fk:
+            cf = self._open(fk)
+        fresh = cf is None or cf.bad
+        if fresh:
+            cf = disk_cache.CacheFile.create(fk)
+            self.opened.put(fk, cf)
+            if cf is None:
+                return 0
+        self.files.put(space.token, cf)
+        before = cf.size()
+        state = space.__getstate__()
+        tables = {a: v for a, v in state.items() if type(v) is Table}
+        record = {a: v for a, v in state.items() if type(v) is not Table}
+        ours = _grasp_ids(space)
+        hk = self._hk(hand)
+        sname = f"space:{hk}"
+        live = [(f"{sname}:{a}", v) for a, v in space.__dict__.items() if type(v) is Table]
+        live += [(f"{sname}:{a}", space.__dict__[a]) for a in ("_disk_contact", "_disk_pivoted")]
+        with cf.writing() as w:
+            if fresh or self._parsed.get(obj) == fk:  # the object, once
+                self._parsed.pop(obj, None)
+                w.blob("object", ("object", obj, self.object_key(obj)))
+            digest = self._hand_files.pop(self.hand_key(hand), None)
+            if digest is not None:
+                w.blob(f"hand:{digest}", ("hand", hand, self.hand_key(hand)))
+            stored = None if fresh else cf.blob(f"grasp_ids:{hk}")
+            if isinstance(stored, list) and stored != ours[:len(stored)]:
+                # another process numbered grasps after the common ones otherwise: only the
+                # entries of the grasps both agree on are added, its records are kept
+                common = next((i for i, (a, b) in enumerate(zip(stored, ours, strict=False))
+                               if a != b), min(len(stored), len(ours)))
+                for a, t in tables.items():
+                    _write_table(w, cf, f"{sname}:{a}", t, fresh, common)
+                return cf.size() - before
+            sig = _signature(state)
+            if fresh or stored is None or sig != self._signatures.get(space.token):
+                w.blob(sname, ("space", record, _tables_of(state)), {id(obj): "obj",
+                                                                   id(hand): "hand"})
+                w.blob(f"grasp_ids:{hk}", ours)
+            for a, t in tables.items():
+                _write_table(w, cf, f"{sname}:{a}", t, fresh, len(ours))
+            for tk, t in self.task_tables_lru.data.items():
+                if tk[:2] == k and tk[3] == space.token:
+                    for field, name in _task_names(tk[1], tk[2]).items():
+                        _write_table(w, cf, name, t[field], fresh, len(ours))
+                        live.append((name, t[field]))
+            for hkey, h in self._heuristics_of(space, k):
+                live += _write_heuristic(w, cf, hkey, h, fresh, len(ours))
+        self._signatures[space.token] = sig
+        for name, t in live:  # later lookups read from this file, later saves add to it
+            t.bind(cf, name)
+        return max(0, cf.size() - before)
+
+    def _heuristics_of(self, space: GraspSpace, k: tuple[str, str]
+                       ) -> list[tuple[Hashable, Any]]:
+        mine = [(hk, h) for hk, h in [*self.evicted.data.items(), *self.heuristics.data.items()]
+                if hk[1][:2] == k]  # type: ignore[index]
+        for hk, _ in mine:
+            self.evicted.data.pop(hk, None)
+        return [(hk, h) for hk, h in mine if getattr(h, "p", None) is not None
+                and h.p.space is space]
+
+    def clear(self) -> None:
+        """Forget everything in memory, as a new process would (tests, benchmarks of cold
+        planning), after writing what the disk cache lacks (flush); the disk cache stays
+        (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
+        self.flush()
+        for c in (self.objects, self.hands, self.spaces, self.task_tables_lru, self.heuristics,
+                  self.evicted, self.files, self.opened):
+            c.clear()
+        for m in (self._signatures, self._object_files, self._hand_files, self._written,
+                  self._hand_keys):
+            m.clear()
+        self._parsed.clear()
+        self._object_keys.clear()
 
 
-def _keep_for_disk(hk: Hashable, h: Any) -> None:
-    """A heuristic leaving memory: kept (bounded) until its object's disk cache file is next
-    written, so the file holds it (written then, outside any plan's time)."""
-    if disk_cache.enabled():
-        EVICTED.put(hk, h)
+_CONTEXTS: weakref.WeakSet[PlanningContext] = weakref.WeakSet()
 
 
-EVICTED = LRU(32)
-HEURISTICS = LRU(16, _keep_for_disk)
-disk_cache.model_version()  # the model's source read once, at start-up (never timed)
-FILES = LRU(64)  # grasp space token -> the disk cache file its tables are read from
-_SIGNATURES: dict[str, tuple] = {}  # token -> the sizes of the space's record when stored
-OPENED = LRU(16)  # cache file key -> the file (None: there is none), once per process
-_OBJECT_FILES: dict[str, str] = {}  # object content key -> its catalog file's cache key
-_HAND_FILES: dict[str, str] = {}  # hand content key -> its file's digest (parsed here)
-
-
-def _open(key: str) -> disk_cache.CacheFile | None:
-    """The cache file of `key`, opened once per process."""
-    if key in OPENED.data:
-        cf = OPENED.get(key)
-        if cf is None or not cf.bad:
-            return cf
-    cf = disk_cache.CacheFile.open(key)
-    OPENED.put(key, cf)
-    return cf
-
-
-def _file_key(obj: ObjectModel, hand: Hand) -> str:
-    """The cache file of (object, hand): its catalog file's (one file per object file, with
-    the object, its hands and every hand's grasp space), else its geometry's and the hand's
-    (an object made in code)."""
-    return (_OBJECT_FILES.get(object_key(obj))
-            or disk_cache.file_key(object_key(obj), hand_key(hand)))
-
-
-def _hk(hand: Hand) -> str:
-    """The short name of a hand in its object's cache file (records and tables)."""
-    return hand_key(hand)[:16]
+@atexit.register
+def _flush_all() -> None:
+    for ctx in list(_CONTEXTS):
+        ctx.flush()
 
 
 def _digest(x: Any) -> str:
     return hashlib.sha1(json.dumps(x, sort_keys=True, default=str).encode()).hexdigest()
 
 
-def object_key(obj: ObjectModel) -> str:
-    """The content key of an object's geometry (its faces), computed once per model."""
-    k = getattr(obj, "_vftwin_content_key", None)
-    if k is None:
-        faces = {fid: (f.normal.round(12).tolist(), f.vertices.round(12).tolist())
-                 for fid, f in obj.faces.items()}
-        k = _digest(faces)
-        obj._vftwin_content_key = k  # type: ignore[attr-defined]
-    return k
-
-
-def hand_key(hand: Hand) -> str:
-    """The content key of a hand: its file and every value it holds, so a hand changed in
-    code (`dataclasses.replace`, e.g. the atlas's hand with its limits lifted) never shares
-    a grasp space, whose finger angles obey its hand's joint limits, with its file's hand."""
-    k = hand.__dict__.get("_vftwin_content_key")
-    if k is None:  # computed once per hand (frozen: its values never change)
-        values = {f.name: getattr(hand, f.name) for f in dataclasses.fields(hand)
-                  if f.name != "spec"}
-        k = _digest([hand.spec, values])
-        object.__setattr__(hand, "_vftwin_content_key", k)
-    return k
-
-
 def goals_key(goals: list[Region]) -> str:
     return _digest([(g.name, g.face, list(g.polygon.exterior.coords)) for g in goals])
 
 
-def grasp_space(obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, str | None]:
-    """The grasp space of (object, hand) and where it came from: "grasp_space" (memory),
-    "grasp_space:disk" or None (built now)."""
-    k = (object_key(obj), hand_key(hand))
-    space = SPACES.get(k)
-    if space is not None:
-        return space, "grasp_space"
-    space, label = _from_disk(obj, hand, k), "grasp_space:disk"
-    if space is None:
-        space, label = GraspSpace(obj, hand), None
-    SPACES.put(k, space)
-    return space, label
+def _object_record(rec: Any, name: str) -> ObjectModel | None:
+    """The object of a cache record ("object", obj, content key), if it is a whole one."""
+    if not (type(rec) is tuple and len(rec) == 3 and rec[0] == "object"
+            and isinstance(rec[1], ObjectModel) and type(rec[2]) is str):
+        return None
+    obj = rec[1]
+    parts = {"faces": dict, "regions": dict, "tasks": dict, "vertices": numpy.ndarray,
+             "adjacency": dict, "spec": dict}
+    if obj.name != name or not all(isinstance(obj.__dict__.get(a), t) for a, t in parts.items()):
+        return None
+    return obj
 
 
-def task_tables(key: tuple) -> tuple[dict, str | None]:
-    """A task's goal tables (`overlap_data`, `goal_boxes`: Tables keyed by grasp) and where
-    they came from; the Problem adds its `overlap` function over them."""
-    t = TASK_TABLES.get(key)
-    if t is not None:
-        return t, "goal_tables"
-    cf = FILES.get(key[3])
-    names = _task_names(key[1], key[2])
-    t = {"overlap_data": Table(source=cf, name=names["overlap_data"], cells=SIDE_D_Z),
-         "goal_boxes": Table(source=cf, name=names["goal_boxes"])}
-    TASK_TABLES.put(key, t)
-    if cf is not None and cf.has_table(names["overlap_data"]):
-        return t, "goal_tables:disk"
-    return t, None
+def _hand_record(rec: Any) -> Hand | None:
+    """The hand of a cache record ("hand", hand, content key), if it is a whole one."""
+    if not (type(rec) is tuple and len(rec) == 3 and rec[0] == "hand"
+            and isinstance(rec[1], Hand) and type(rec[2]) is str):
+        return None
+    h = rec[1]
+    return h if all(f.name in h.__dict__ for f in dataclasses.fields(Hand)) else None
 
 
 def _task_names(hand: str, goals: str) -> dict[str, str]:
@@ -219,24 +491,6 @@ def _heuristic_refs(problem: Problem) -> dict[str, Any]:
     return refs
 
 
-def heuristic(name: str, problem: Problem, make: Callable[[], T]) -> tuple[T, str | None]:
-    """A reusable heuristic's prepared function for this problem's reuse_key, and where it
-    came from: "heuristic:NAME", "heuristic:NAME:disk" or None (made now)."""
-    k = (name, problem.reuse_key)
-    h = HEURISTICS.get(k)
-    if h is not None:
-        return h, f"heuristic:{name}"
-    cf = FILES.get(problem.space.token)
-    if cf is not None:
-        h = _load_object(cf, _heuristic_name(name, problem), _heuristic_refs(problem))
-        if h is not None:
-            HEURISTICS.put(k, h)
-            return h, f"heuristic:{name}:disk"
-    h = make()
-    HEURISTICS.put(k, h)
-    return h, None
-
-
 def _load_object(cf: disk_cache.CacheFile, name: str, refs: dict[str, Any]) -> Any | None:
     """The object stored as record `name` (its tables bound to the file), or None."""
     rec = cf.blob(name, refs)
@@ -248,34 +502,6 @@ def _load_object(cf: disk_cache.CacheFile, name: str, refs: dict[str, Any]) -> A
         return cache_codec.rebuild(cls, state)
     except Exception:  # not a record of ours (a corrupt entry is computed again)
         return None
-
-
-def _from_disk(obj: ObjectModel, hand: Hand, k: tuple[str, str]) -> GraspSpace | None:
-    cf = _open(_file_key(obj, hand))
-    if cf is None:
-        return None
-    name = f"space:{_hk(hand)}"
-    rec = cf.blob(name, {"obj": obj, "hand": hand})
-    try:
-        _, state, tables = rec  # type: ignore[misc]
-        template = GraspSpace(obj, hand).__getstate__()
-        _bind_tables(state, tables, cf, name)
-        # a record of another shape (another version of these keys) is not used
-        if not all(type(state.get(a)) is type(v) for a, v in template.items()):
-            return None
-        if state["obj"] is not obj or state["hand"] is not hand:
-            return None
-        space = object.__new__(GraspSpace)
-        space.__setstate__(state)
-    except Exception:  # not a record of ours: the space is built, the file written again
-        return None
-    # a new name for this instance's grasp numbering: the instance evicted from SPACES may
-    # still be held by tables in memory (a task's overlap function, a heuristic) under the
-    # old token; those must never serve this instance
-    space.token = uuid.uuid4().hex
-    FILES.put(space.token, cf)
-    _SIGNATURES[space.token] = _signature(state)
-    return space
 
 
 def _bind_tables(state: dict, tables: Any, cf: disk_cache.CacheFile, name: str) -> None:
@@ -302,124 +528,6 @@ def _grasp_ids(space: GraspSpace) -> list:
     return [[g.left_face, g.right_face, [rnd(x) for x in g.distal]] for g in space.grasps]
 
 
-WRITE_INTERVAL_S = 1.0  # at most one write of a file per second; the rest at exit
-_dirty: dict[tuple[str, str], tuple[ObjectModel, Hand]] = {}
-_written: dict[tuple[str, str], float] = {}
-
-
-def built(obj: ObjectModel, hand: Hand) -> int:
-    """A plan built tables for (object, hand): write its disk cache file now, or at exit if
-    it was written less than WRITE_INTERVAL_S ago (a re-planning controller). Returns the
-    bytes written now."""
-    if not disk_cache.enabled():
-        return 0
-    _dirty[(object_key(obj), hand_key(hand))] = (obj, hand)
-    n, now = 0, time.monotonic()
-    for k, (o, h) in list(_dirty.items()):  # this one, and others left waiting
-        if now - _written.get(k, -math.inf) >= WRITE_INTERVAL_S:
-            n += save(o, h)
-    return n
-
-
-@atexit.register
-def flush() -> None:
-    """Write every disk cache file with tables built since it was last written."""
-    for obj, hand in list(_dirty.values()):
-        try:
-            save(obj, hand)
-        except Exception:  # the cache is optional: never an error, not even at exit
-            pass
-    _dirty.clear()
-
-
-def save(obj: ObjectModel, hand: Hand) -> int:
-    """Write what this process built for (object, hand) to its disk cache file: the grasp
-    space's record and the entries of its tables (per grasp) that the file lacks, and every
-    goal and heuristic table of it. Returns the bytes the file grew by (0: nothing)."""
-    if not disk_cache.enabled():
-        return 0
-    k = (object_key(obj), hand_key(hand))
-    space = SPACES.get(k)
-    if space is None:
-        return 0
-    n = 0
-    try:
-        n = _save_space(space, k)
-    except (OSError, sqlite3.Error):  # full, read-only, locked: no cache
-        pass
-    space.misses = 0
-    _dirty.pop(k, None)
-    _written[k] = time.monotonic()
-    disk_cache.prune()
-    return n
-
-
-def _save_space(space: GraspSpace, k: tuple[str, str]) -> int:
-    obj, hand = space.obj, space.hand
-    fk = _file_key(obj, hand)
-    cf = FILES.get(space.token)
-    if cf is None or cf.bad or cf.key != fk:
-        cf = _open(fk)
-    fresh = cf is None or cf.bad
-    if fresh:
-        cf = disk_cache.CacheFile.create(fk)
-        OPENED.put(fk, cf)
-        if cf is None:
-            return 0
-    FILES.put(space.token, cf)
-    before = cf.size()
-    state = space.__getstate__()
-    tables = {a: v for a, v in state.items() if type(v) is Table}
-    record = {a: v for a, v in state.items() if type(v) is not Table}
-    ours = _grasp_ids(space)
-    sname = f"space:{_hk(hand)}"
-    live = [(f"{sname}:{a}", v) for a, v in space.__dict__.items() if type(v) is Table]
-    live += [(f"{sname}:{a}", space.__dict__[a]) for a in ("_disk_contact", "_disk_pivoted")]
-    with cf.writing() as w:
-        if fresh or getattr(obj, "_vftwin_file_key", None) == fk:  # the object, once
-            obj._vftwin_file_key = None  # type: ignore[attr-defined]
-            w.blob("object", obj)
-        digest = _HAND_FILES.pop(hand_key(hand), None)
-        if digest is not None:
-            w.blob(f"hand:{digest}", hand)
-        stored = None if fresh else cf.blob(f"grasp_ids:{_hk(hand)}")
-        if isinstance(stored, list) and stored != ours[:len(stored)]:
-            # another process numbered grasps after the common ones otherwise: only the
-            # entries of the grasps both agree on are added, its records are kept
-            common = next((i for i, (a, b) in enumerate(zip(stored, ours, strict=False))
-                           if a != b), min(len(stored), len(ours)))
-            for a, t in tables.items():
-                _write_table(w, cf, f"{sname}:{a}", t, fresh, common)
-            return cf.size() - before
-        sig = _signature(state)
-        if fresh or stored is None or sig != _SIGNATURES.get(space.token):
-            w.blob(sname, ("space", record, _tables_of(state)), {id(obj): "obj",
-                                                               id(hand): "hand"})
-            w.blob(f"grasp_ids:{_hk(hand)}", ours)
-        for a, t in tables.items():
-            _write_table(w, cf, f"{sname}:{a}", t, fresh, len(ours))
-        for tk, t in TASK_TABLES.data.items():
-            if tk[:2] == k and tk[3] == space.token:
-                for field, name in _task_names(tk[1], tk[2]).items():
-                    _write_table(w, cf, name, t[field], fresh, len(ours))
-                    live.append((name, t[field]))
-        for hk, h in _heuristics_of(space, k):
-            live += _write_heuristic(w, cf, hk, h, fresh, len(ours))
-    _SIGNATURES[space.token] = sig
-    for name, t in live:  # later lookups read from this file, later saves add to it
-        t.bind(cf, name)
-    return max(0, cf.size() - before)
-
-
-def _heuristics_of(space: GraspSpace, k: tuple[str, str]) -> list[tuple[Hashable, Any]]:
-    mine = [(hk, h) for hk, h in [*EVICTED.data.items(), *HEURISTICS.data.items()]
-            if hk[1][:2] == k]  # type: ignore[index]
-    for hk, _ in mine:
-        EVICTED.data.pop(hk, None)
-    return [(hk, h) for hk, h in mine if getattr(h, "p", None) is not None
-            and h.p.space is space]
-
-
 def _write_heuristic(w: disk_cache.Writer, cf: disk_cache.CacheFile, hk: Hashable, h: Any,
                      fresh: bool, limit: int) -> list[tuple[str, Table]]:
     """Store a heuristic's record and tables; returns its live tables by their names."""
@@ -441,8 +549,8 @@ def _write_heuristic(w: disk_cache.Writer, cf: disk_cache.CacheFile, hk: Hashabl
 
 def _write_table(w: disk_cache.Writer, cf: disk_cache.CacheFile, name: str, t: Table,
                  fresh: bool, limit: int) -> None:
-    """The entries of `t` the file lacks, per grasp (below `limit`); all of them for a new
-    file or a table that was never read from this one."""
+    """The entries of `t` the file lacks, per grasp and cell (below grasp `limit`); all of
+    them for a new file or a table that was never read from this one."""
     every = fresh or t.source is not cf
     done, failed = set(), set()
     for (gid, cell), entries in t.by_cell().items():
@@ -453,80 +561,47 @@ def _write_table(w: disk_cache.Writer, cf: disk_cache.CacheFile, name: str, t: T
     t.dirty.discard(None)
 
 
-def catalog_task(
-    task_id: str, catalog_dirs: Sequence[Path | str] | None = None
-) -> tuple[ObjectModel, Task, str | None]:
-    """(object, task, reused) of a catalog task; the parsed object is kept per file content
-    (in memory and in the disk cache), so an edited object.json is parsed again and an
-    unchanged one is not. `reused`: "object", "object:disk" or None."""
-    cat = Catalog(catalog_dirs)
-    if "/" not in task_id:
-        obj, task = cat.task(task_id)  # the catalog's own error
-        return obj, task, None
-    oname, tname = task_id.split("/", 1)
-    check_name(oname, "object name")  # names, never paths (before any file is touched)
-    check_name(tname, "task name")
-    f = cat.locate(oname)
-    if f is None:
-        obj, task = cat.task(task_id)  # the catalog's own error for what is missing
-        return obj, task, None
-    data = f.read_bytes()
-    if len(data) > max_file_bytes():
-        obj, task = cat.task(task_id)  # the catalog's own error names the size limit
-        return obj, task, None
-    key = (hashlib.sha1(data).hexdigest(), str(f.parent))
-    obj, label = OBJECTS.get(key), "object"
-    if obj is None:
-        fk = disk_cache.object_key(*key)
-        cf = _open(fk)
-        obj, label = (cf.blob("object") if cf is not None else None), "object:disk"
-        if not isinstance(obj, ObjectModel) or obj.name != oname or not _whole(obj):
-            obj, label = load_object_file(f), None
-            obj._vftwin_file_key = fk  # type: ignore[attr-defined]  (saved with the tables)
-        _OBJECT_FILES[object_key(obj)] = fk
-        OBJECTS.put(key, obj)
-    return obj, obj.task(tname), label
+disk_cache.model_version()  # the model's source read once, at start-up (never timed)
+DEFAULT = PlanningContext()  # the process's own (this module's functions)
+# the default context's caches and operations, by their former module-level names
+OBJECTS, HANDS, SPACES = DEFAULT.objects, DEFAULT.hands, DEFAULT.spaces
+TASK_TABLES, HEURISTICS, EVICTED = DEFAULT.task_tables_lru, DEFAULT.heuristics, DEFAULT.evicted
 
 
-def _whole(obj: ObjectModel) -> bool:
-    """Whether an object read from the disk cache has every part a parsed one has."""
-    parts = {"faces": dict, "regions": dict, "tasks": dict, "vertices": numpy.ndarray,
-             "adjacency": dict, "spec": dict}
-    return all(isinstance(obj.__dict__.get(a), t) for a, t in parts.items())
+def context(ctx: PlanningContext | None = None) -> PlanningContext:
+    """`ctx`, or the process's default context."""
+    return DEFAULT if ctx is None else ctx
+
+
+def object_key(obj: ObjectModel) -> str:
+    return DEFAULT.object_key(obj)
+
+
+def hand_key(hand: Hand) -> str:
+    return DEFAULT.hand_key(hand)
+
+
+def grasp_space(obj: ObjectModel, hand: Hand) -> tuple[GraspSpace, str | None]:
+    return DEFAULT.grasp_space(obj, hand)
+
+
+def catalog_task(task_id: str, catalog_dirs: Sequence[Path | str] | None = None
+                 ) -> tuple[ObjectModel, Task, str | None]:
+    return DEFAULT.catalog_task(task_id, catalog_dirs)
 
 
 def hand(name_or_path: str = "reference", obj: ObjectModel | None = None
          ) -> tuple[Hand, str | None]:
-    """A hand file, parsed once per content (vftwin.model.hand.load_hand for the rules), and
-    where it came from: "hand" (memory), "hand:disk" (the cache file of `obj`, which holds the
-    hands planned with it) or None (parsed now)."""
-    p = Path(name_or_path)
-    if not p.suffix:
-        p = HANDS_DIR / f"{name_or_path}.json"
-    if not p.is_file():
-        return load_hand(name_or_path), None  # its error
-    digest = hashlib.sha1(p.read_bytes()).hexdigest()
-    h = HANDS.get(digest)
-    if h is not None:
-        return h, "hand"
-    fk = _OBJECT_FILES.get(object_key(obj)) if obj is not None else None
-    cf = _open(fk) if fk is not None else None
-    h = cf.blob(f"hand:{digest}") if cf is not None else None
-    label: str | None = "hand:disk"
-    if not (isinstance(h, Hand) and all(f.name in h.__dict__ for f in dataclasses.fields(Hand))):
-        h, label = load_hand(name_or_path), None
-        _HAND_FILES[hand_key(h)] = digest  # written with its object's tables
-    HANDS.put(digest, h)
-    return h, label
+    return DEFAULT.hand(name_or_path, obj)
+
+
+def save(obj: ObjectModel, hand: Hand) -> int:
+    return DEFAULT.save(obj, hand)
+
+
+def flush() -> None:
+    DEFAULT.flush()
 
 
 def clear() -> None:
-    """Forget everything in memory, as a new process would (tests, benchmarks of cold
-    planning), after writing what the disk cache lacks (flush); the disk cache stays
-    (vftwin.planner.disk_cache.switch_off, or another VFTWIN_CACHE_DIR, for that)."""
-    flush()
-    _written.clear()
-    for c in (OBJECTS, HANDS, SPACES, TASK_TABLES, HEURISTICS, EVICTED, FILES, OPENED):
-        c.clear()
-    for m in (_SIGNATURES, _OBJECT_FILES, _HAND_FILES):
-        m.clear()
+    DEFAULT.clear()
