@@ -24,7 +24,9 @@ regular and irregular convex prisms, rounded prisms, hulls of noisy point clouds
 0.1 mm steps, random goal regions and off-lattice start grasps (vftwin/planner/bench_objects.py)
 and plans every task with every configuration. It prints, per family and configuration:
 decided (solved or infeasible), partial, median and worst time_s, expansions, and for solved
-tasks the cost against Dijkstra's. The peak RSS of the worst astar+unfold task is measured by
+tasks the cost against Dijkstra's; then astar + unfold checked against Dijkstra on every task
+(status and cost: false infeasibles, costlier plans, per family, each one listed; JSON
+`agreement`). The peak RSS of the worst astar+unfold task is measured by
 planning it again alone in a fresh process.
 """
 
@@ -78,7 +80,7 @@ def run(problem_of, config, time_limit: float) -> dict[str, Any]:
     r = solve(
         problem_of(), strategy=strat, heuristic=heur, weight=w, started=t0, time_limit=time_limit
     )
-    return {
+    out = {
         "status": r.status,
         "cost": r.cost,
         "expanded": r.stats["expanded"],
@@ -86,6 +88,9 @@ def run(problem_of, config, time_limit: float) -> dict[str, Any]:
         "time_s": r.stats["time_s"],
         "reused": r.stats.get("reused", []),
     }
+    if r.status != "solved" and r.message:  # why: for the agreement check's listing
+        out["message"] = r.message[:400]
+    return out
 
 
 def authors_times() -> tuple[dict[str, float], str | None]:
@@ -296,8 +301,9 @@ def author_random_objects(a: argparse.Namespace, hand: Any) -> list[tuple[str, d
     per = [a.random // n_obj + (1 if i < a.random % n_obj else 0) for i in range(n_obj)]
     objects = []
     t_author = time.perf_counter()
+    fams = a.families or bo.FAMILIES
     for i in range(n_obj):
-        fam = bo.FAMILIES[i % len(bo.FAMILIES)]
+        fam = fams[i % len(fams)]
         for _ in range(20):
             try:
                 spec = bo.random_object(f"r{i:03d}_{fam}", fam, rng)
@@ -346,7 +352,7 @@ def summarise_random(rows: list[dict], configs: list) -> dict[str, Any]:
 
     summary: dict[str, Any] = {}
     base = {r["task"]: r for r in rows if r["config"] == cname(BASELINE)}
-    for fam in [*bo.FAMILIES, "all"]:
+    for fam in [*dict.fromkeys([*bo.FAMILIES, *(r["family"] for r in rows)]), "all"]:
         for c in configs:
             sel = [r for r in rows if r["config"] == cname(c) and fam in ("all", r["family"])]
             if not sel:
@@ -373,6 +379,78 @@ def summarise_random(rows: list[dict], configs: list) -> dict[str, Any]:
     return summary
 
 
+COST_TOL = 1e-6  # relative: costs this close are equal
+
+
+def agreement(rows: list[dict]) -> dict[str, Any] | None:
+    """astar + unfold (TARGET) checked against Dijkstra (BASELINE) on every task both ran:
+    status and cost. Disagreements: `false_infeasible` (A* says infeasible, Dijkstra solves),
+    `costlier` (both solve, A*'s plan costs more), `cheaper` (A* cheaper than Dijkstra: the
+    baseline is not optimal, a bug either way), `other` (any other status pair of decided
+    runs); a task where either run is partial (a limit reached) is `undecided`, not compared.
+    Per family and in all; None when the run lacks one of the two configurations."""
+    from vftwin.planner import bench_objects as bo
+
+    tgt = {r["task"]: r for r in rows if r["config"] == cname(TARGET)}
+    base = {r["task"]: r for r in rows if r["config"] == cname(BASELINE)}
+    both = [t for t in tgt if t in base]
+    if not both:
+        return None
+    kinds = ("false_infeasible", "costlier", "cheaper", "other")
+    fams = [f for f in (*bo.FAMILIES, *sorted({tgt[t]["family"] for t in both}))
+            if any(tgt[t]["family"] == f for t in both)]
+    per = {f: {"tasks": 0, "compared": 0, "agree": 0, "undecided": 0, **dict.fromkeys(kinds, 0)}
+           for f in dict.fromkeys([*fams, "all"])}
+    listing = []
+    for t in both:
+        a, d = tgt[t], base[t]
+        if "partial" in (a["status"], d["status"]):
+            kind = "undecided"
+        elif a["status"] == d["status"] == "solved":
+            tol = COST_TOL * max(1.0, abs(d["cost"]))
+            kind = ("costlier" if a["cost"] > d["cost"] + tol else
+                    "cheaper" if a["cost"] < d["cost"] - tol else "agree")
+        elif a["status"] == d["status"]:
+            kind = "agree"
+        elif a["status"] == "infeasible" and d["status"] == "solved":
+            kind = "false_infeasible"
+        else:
+            kind = "other"
+        for f in (a["family"], "all"):
+            c = per[f]
+            c["tasks"] += 1
+            c["compared"] += kind != "undecided"
+            c[kind] += 1
+        if kind in kinds:
+            listing.append({"task": t, "family": a["family"], "kind": kind,
+                            "astar_status": a["status"], "astar_cost": a["cost"],
+                            "dijkstra_status": d["status"], "dijkstra_cost": d["cost"],
+                            "astar_message": a.get("message", "")})
+    return {"target": cname(TARGET), "baseline": cname(BASELINE), "per_family": per,
+            "disagreements": listing}
+
+
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:g}"
+
+
+def print_agreement(ag: dict[str, Any] | None) -> None:
+    if ag is None:
+        print(f"\nagreement: not checked (needs both {cname(TARGET)} and {cname(BASELINE)})")
+        return
+    print(f"\n{ag['target']} against {ag['baseline']} (status and cost):")
+    print(f"{'family':16s} {'tasks':>6s} {'agree':>6s} {'false inf':>9s} {'costlier':>8s} "
+          f"{'cheaper':>7s} {'other':>6s} {'undecided':>9s}")
+    for f, c in ag["per_family"].items():
+        print(f"{f:16s} {c['tasks']:>6d} {c['agree']:>6d} {c['false_infeasible']:>9d} "
+              f"{c['costlier']:>8d} {c['cheaper']:>7d} {c['other']:>6d} {c['undecided']:>9d}")
+    for x in ag["disagreements"]:
+        print(f"  {x['kind']:16s} {x['task']:28s} astar {x['astar_status']} "
+              f"{_num(x['astar_cost'])}, dijkstra {x['dijkstra_status']} "
+              f"{_num(x['dijkstra_cost'])}"
+              + (f": {x['astar_message'][:160]}" if x["astar_message"] else ""))
+
+
 def print_random_summary(summary: dict[str, Any]) -> None:
     print(f"\n{'family':16s} {'configuration':28s} {'decided':>9s} {'partial':>7s} "
           f"{'median ms':>9s} {'worst ms':>9s} {'med exp':>8s} {'= dijkstra':>11s} "
@@ -394,6 +472,8 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
                                                  a.model)
     summary = summarise_random(rows, configs)
     print_random_summary(summary)
+    agree = agreement(rows)
+    print_agreement(agree)
     rss = None
     tgt_rows = [r for r in rows if r["config"] == cname(TARGET)]
     if tgt_rows and not a.no_rss:
@@ -406,7 +486,8 @@ def random_mode(a: argparse.Namespace, configs: list) -> tuple[dict, list[str], 
               f"a fresh process: peak RSS {rss['peak_rss_mb']:.0f} MB "
               f"({rss['before_rss_mb']:.0f} MB before planning)")
     return ({"mode": "random", "n": len(tasks), "seed": a.seed, "objects": len(objects),
-             "summary": summary, "worst_task_rss": rss, "rows": rows}, tasks, per_planner)
+             "summary": summary, "agreement": agree, "worst_task_rss": rss, "rows": rows},
+            tasks, per_planner)
 
 
 def worst_task_rss(spec: dict, task: str, time_limit: float, model: str = "physics"
@@ -453,6 +534,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--random", type=int, metavar="N", help="N random tasks instead")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--objects", type=int, help="random objects (default max(20, N/10))")
+    ap.add_argument("--families", nargs="*", metavar="FAMILY",
+                    help="random objects: draw these families in turn (default: "
+                    "box regular_prism irregular_prism rounded_prism scanned; also "
+                    "truncated_triangle)")
     ap.add_argument("--configs", nargs="*", help="strategy+heuristic(w=W) names to run")
     ap.add_argument("--time-limit", type=float, default=10.0, help="seconds per plan")
     ap.add_argument("--no-rss", action="store_true", help="skip the worst task's RSS run")
@@ -473,6 +558,11 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--configs: none of {a.configs} is one of {[cname(c) for c in CONFIGS]}")
     if a.random is not None and a.random < 1:
         ap.error("--random N needs N >= 1")
+    from vftwin.planner import bench_objects as bo
+
+    unknown = [f for f in a.families or () if f not in (*bo.FAMILIES, *bo.EXTRA_FAMILIES)]
+    if unknown:
+        ap.error(f"--families: unknown {unknown}; known: {[*bo.FAMILIES, *bo.EXTRA_FAMILIES]}")
     # random objects are authored for this run only: nothing for the disk cache to keep
     disk_cache.switch_off(bool(a.random or a.rss_of))
     try:

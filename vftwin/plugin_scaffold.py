@@ -93,7 +93,7 @@ class Primitive:
         a = problem.angles(after, FIXED_LEFT)
         return {{
             "pads": {{"left": "high", "right": "low"}},
-            "control": {{"left": "position", "right": "torque"}},  # MODEL.md §3
+            "control": {{"left": "position", "right": "torque"}},  # docs/model.md §3
             "finger_angles": {{"left": round(a[0], 6), "right": round(a[1], 6)}},
             "arm": {{"motion": "none"}},
             "params": {{"finger": "right", "distance": round(STEPS * problem.resolution, 9)}},

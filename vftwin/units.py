@@ -49,6 +49,34 @@ def check_coordinates(values: Iterable[float], what: str, limit: float = COORD_M
         )
 
 
+def check_offset(value: float, what: str, limit: float = LENGTH_MAX) -> float:
+    """A signed distance in metres (a grasp's d or z): |value| above `limit` reads as mm."""
+    v = float(value)
+    if not math.isfinite(v):
+        raise InputError(f"{what} must be a finite distance in m, got {value!r}")
+    if abs(v) > limit:
+        raise InputError(
+            f"{what} {_g(v)} m is larger than {limit:g} m: distances are in metres; "
+            f"did you mean {_g(v)} mm? pass {what} {_g(v / 1000)}"
+        )
+    return v
+
+
+def check_tolerance(value: float | None, what: str, limit: float = 0.01) -> float | None:
+    """A distance tolerance in metres, >= 0 and at most `limit` (a larger one reads as mm)."""
+    if value is None:
+        return None
+    v = float(value)
+    if not math.isfinite(v) or v < 0:
+        raise InputError(f"{what} must be a distance >= 0 in m, got {value!r}")
+    if v > limit:
+        raise InputError(
+            f"{what} {_g(v)} m is larger than {limit:g} m: tolerances are in metres; "
+            f"did you mean {_g(v)} mm? pass {what} {_g(v / 1000)}"
+        )
+    return v
+
+
 def check_mass(value: float | None, what: str = "--mass") -> float | None:
     """A mass in kg within [MASS_MIN, MASS_MAX]; the grams slip is named. None passes."""
     if value is None:

@@ -1,11 +1,11 @@
 """The physics model's rotations agree with the twin: every rotation the model calls feasible
 on the square and the curved prism (seed 0, two of each) rolls in the twin and lands within
 the atlas's tolerances. Under the reference model the curved prism's feasible rotations all
-failed in the full atlas (0 of 5; README, "Where our model differs").
+failed in the full atlas (0 of 5; docs/planner.md, "Where our model differs").
 
 Pinned with the hand before calibration (friction.high 1.0), where it was measured. With the
 calibrated hand (1.6, friction pads) the curved prism's model-feasible rotations succeed 2 of 5
-in the full atlas (off target): an open disagreement, README "Feasibility atlas"."""
+in the full atlas (off target): an open disagreement, docs/benchmarks.md "Feasibility atlas"."""
 
 from __future__ import annotations
 

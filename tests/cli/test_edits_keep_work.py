@@ -204,3 +204,34 @@ def test_units_module_fraction() -> None:
     assert check_fraction(0.1, "--tolerance") == 0.1
     with pytest.raises(InputError, match="did you mean 10 %"):
         check_fraction(10, "--tolerance")
+
+
+def test_grasp_distances_and_tolerances_in_mm_get_a_hint(capsys, data_dir: Path) -> None:
+    ok(capsys, ["objects", "new", "cube", *BOX])
+    ok(capsys, ["regions", "add", "cube", "top1", "--face", "1", "--rect", "-0.015", "0.02",
+                "0.015", "0.04"])
+    line = fails(capsys, ["tasks", "add", "cube", "t", "--left-face", "4", "--distal", "0,1,0",
+                          "--d-left", "100", "--d-right", "0.1", "--goal", "top1"])
+    assert "did you mean 100 mm? pass --d-left 0.1" in line
+    line = fails(capsys, ["tasks", "add", "cube", "t", *TASK, "--z", "20", "--goal", "top1"])
+    assert "did you mean 20 mm? pass --z 0.02" in line
+    line = fails(capsys, ["regions", "add", "cube", "q", "--points3d",
+                          "0.015,0,0 0.015,0.01,0 0.015,0,0.01", "--tolerance", "2"])
+    assert "did you mean 2 mm? pass --tolerance 0.002" in line
+
+
+def test_plugins_install_builds_in_isolation_without_bdist_wheel(monkeypatch) -> None:
+    """A plain venv's setuptools 65 without `wheel` has no bdist_wheel: no
+    --no-build-isolation there (pip then builds with its own setuptools and wheel)."""
+    import importlib.metadata
+    import importlib.util
+
+    from vftwin.cli import plugin_cmds
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda n, *a: None if n == "wheel" else real(n, *a))
+    monkeypatch.setattr(importlib.metadata, "version", lambda n: "65.5.0")
+    assert plugin_cmds._can_build_here() is False
+    monkeypatch.setattr(importlib.metadata, "version", lambda n: "70.1.0")
+    assert plugin_cmds._can_build_here() is True

@@ -169,6 +169,38 @@ def test_random_objects_are_decided_and_astar_equals_dijkstra(random_run):
     assert fams == {"box", "regular_prism"}
 
 
+def test_the_random_run_checks_astar_against_dijkstra(random_run):
+    out, _ = random_run
+    ag = out["agreement"]
+    assert ag["target"] == "astar+unfold(w=1)" and ag["baseline"] == "dijkstra+zero(w=1)"
+    c = ag["per_family"]["all"]
+    assert c["tasks"] == 6 and c["agree"] + c["undecided"] + len(ag["disagreements"]) == 6
+    assert set(ag["per_family"]) == {"box", "regular_prism", "all"}
+
+
+def test_agreement_counts_false_infeasibles_and_costlier_plans():
+    bench = _bench()
+    a, d = "astar+unfold(w=1)", "dijkstra+zero(w=1)"
+
+    def row(task, config, status, cost, fam="box"):
+        return {"task": task, "family": fam, "config": config, "status": status, "cost": cost}
+
+    rows = [row("o/1", a, "infeasible", 0.0), row("o/1", d, "solved", 15.0),
+            row("o/2", a, "solved", 18.0), row("o/2", d, "solved", 15.0),
+            row("o/3", a, "solved", 4.0), row("o/3", d, "solved", 4.0),
+            row("p/1", a, "infeasible", 0.0, "scanned"), row("p/1", d, "infeasible", 0.0,
+                                                              "scanned"),
+            row("p/2", a, "solved", 3.0, "scanned"), row("p/2", d, "partial", 9.0, "scanned")]
+    ag = bench.agreement(rows)
+    box, sc, al = (ag["per_family"][k] for k in ("box", "scanned", "all"))
+    assert (box["false_infeasible"], box["costlier"], box["agree"]) == (1, 1, 1)
+    assert (sc["agree"], sc["undecided"], sc["compared"]) == (1, 1, 1)
+    assert al["tasks"] == 5 and al["compared"] == 4
+    assert [(x["task"], x["kind"]) for x in ag["disagreements"]] == [
+        ("o/1", "false_infeasible"), ("o/2", "costlier")]
+    assert bench.agreement([r for r in rows if r["config"] == a]) is None
+
+
 def test_paper_mode_compares_with_the_authors_planner(tmp_path):
     js = tmp_path / "paper.json"
     rc = _bench().main([
@@ -189,3 +221,24 @@ def test_paper_mode_compares_with_the_authors_planner(tmp_path):
     assert dw["from_disk"] == 1 and dw["rows"][0]["cost"] == 3.0
     assert dw["speedup_first"]["median"] > 0 and dw["speedup_warm"]["median"] > 0
     assert not Path(a["disk_cache"]["folder"]).exists()  # the run's own folder, removed
+
+
+def test_the_truncated_triangle_has_unequal_opposite_faces():
+    """The opt-in family (--families truncated_triangle): three parallel pairs of unequal
+    widths whose opposite faces differ in length."""
+    import math
+
+    from vftwin.planner import bench_objects as bo
+
+    ring = bo.truncated_triangle_ring(0.045, (0.004, 0.008, 0.012))
+    edges = [ring[(i + 1) % 6] - ring[i] for i in range(6)]
+    lengths = [float(math.hypot(*e)) for e in edges]
+    widths = []
+    for i in range(3):  # edge i and edge i + 3 are antiparallel
+        a, b = edges[i] / lengths[i], edges[i + 3] / lengths[i + 3]
+        assert float(a @ b) == pytest.approx(-1.0, abs=1e-12)
+        n = (a[1], -a[0])
+        widths.append(abs(float((ring[i + 3] - ring[i]) @ n)))
+        assert abs(lengths[i] - lengths[i + 3]) > 0.01
+    assert len({round(w, 6) for w in widths}) == 3
+    assert "truncated_triangle" not in bo.FAMILIES  # default draws unchanged

@@ -1,6 +1,6 @@
 """Small hand-written plan files (vftwin-plan/1) for the twin's tests, independent of the planner.
 
-Finger angles come from MODEL.md's closed-chain equations; contact polygons are the pad
+Finger angles come from docs/model.md's closed-chain equations; contact polygons are the pad
 rectangle intersected with the face, as the model defines them.
 """
 

@@ -1,4 +1,4 @@
-"""Start-grasp geometry: the pads' contact regions on their faces (MODEL.md section 2)."""
+"""Start-grasp geometry: the pads' contact regions on their faces (docs/model.md, section 2)."""
 
 from __future__ import annotations
 

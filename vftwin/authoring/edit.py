@@ -100,6 +100,10 @@ def make_start(
     obj: ObjectModel, left_face: str, distal: str, d_left: float, d_right: float, z: float
 ) -> StartGrasp:
     """A start grasp on `left_face` and the parallel face opposite it."""
+    from vftwin.units import check_offset
+
+    for what, value in (("--d-left", d_left), ("--d-right", d_right), ("--z", z)):
+        check_offset(value, what)  # 100 for 0.1 m: the mm slip named
     if left_face not in obj.faces:
         raise InputError(
             f"--left-face {left_face!r} does not exist (faces: {', '.join(obj.faces)})"

@@ -66,7 +66,7 @@ def brief(v: Any, limit: int = 60) -> str:
     """A value in a few words: a list as its first items and how many more, never a JSON dump
     cut mid-string."""
     if isinstance(v, list):
-        items = [brief(x, 20) for x in v[:3]]
+        items = [brief(x, 40) for x in v[:3]]
         more = f" and {len(v) - 3} more" if len(v) > 3 else ""
         return f"{len(v)}: " + ", ".join(items) + more if v else "none"
     if isinstance(v, dict):

@@ -358,7 +358,9 @@ def regions_add(
     """
     from vftwin.authoring.edit import add_region, region_points
     from vftwin.authoring.store import edit_entry
+    from vftwin.units import check_tolerance
 
+    check_tolerance(tolerance, "--tolerance")
     cat = catalog(catalog_dirs)
     folder = _folder(cat, obj_name)
     with edit_entry(folder) as (obj, spec):

@@ -4,7 +4,7 @@ planner's grasp state, with the residual of the fit.
 What is read: per pad the face it touches, its finger angle `theta`, `d` and `z`, its
 footprint on the face (face frame, m); and the object's rotation in the hand frame. The
 distal direction is the left finger's direction e(theta_left) = (cos, sin, 0) in the hand
-frame (MODEL.md §2; vftwin/twin/grasp_frames.py), turned into the object frame and projected
+frame (docs/model.md §2; vftwin/twin/grasp_frames.py), turned into the object frame and projected
 into the left face; the grasp is the planner's grasp of that face and direction (directions
 within the model's face-angle tolerance are one grasp). `d_left`, `d_right`, `z` are the
 measured ones; `z` is the left pad's (both pads share one z in the model).

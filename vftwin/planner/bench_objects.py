@@ -28,6 +28,11 @@ from vftwin.model.objects import ObjectModel, object_from_spec
 
 AXIS = np.array([0.0, 0.0, 1.0])
 FAMILIES = ("box", "regular_prism", "irregular_prism", "rounded_prism", "scanned")
+# families drawn only when asked for (tools/bench_planner.py --families): the default draws
+# of a seed stay what they were. truncated_triangle: an equilateral triangle cut unevenly at
+# its corners, three parallel face pairs of unequal widths whose opposite faces differ in
+# length and position (issue 28's shape on which the unfold heuristic lied)
+EXTRA_FAMILIES = ("truncated_triangle",)
 
 
 def _build(name: str, shape: Any) -> dict[str, Any]:
@@ -228,6 +233,9 @@ def random_object(name: str, family: str, rng: np.random.Generator) -> dict[str,
             (min(x0, x2) - bulge_l, 0.0),
         ]
         return _build(name, _ring_shape(np.array(ring), h))
+    if family == "truncated_triangle":
+        return _build(name, _ring_shape(truncated_triangle_ring(
+            mm(40, 50), (mm(3, 15), mm(3, 15), mm(3, 15))), h))
     if family == "scanned":
         if rng.uniform() < 0.5:
             size = (mm(15, 45), mm(15, 45), h)
@@ -236,6 +244,23 @@ def random_object(name: str, family: str, rng: np.random.Generator) -> dict[str,
         ring = _regular_ring(6, width * math.tan(math.pi / 6))
         return scanned_spec(name, prism_cloud(ring, h, rng, 0.1, 2e-5))
     raise VftwinError(f"unknown family {family!r}")
+
+
+def truncated_triangle_ring(side: float, cuts: tuple[float, float, float]) -> np.ndarray:
+    """The cross-section (counter-clockwise, m) of an equilateral triangle of `side` with
+    corner i cut `cuts[i]` along both its edges: each cut is parallel to the opposite edge,
+    so three parallel pairs, of widths side sqrt(3)/2 - cut sqrt(3)/2 and lengths cut against
+    side - the other two cuts."""
+    r = side / math.sqrt(3.0)  # circumradius
+    corners = [np.array([r * math.cos(a), r * math.sin(a)])
+               for a in (math.pi / 2, math.pi / 2 + 2 * math.pi / 3,
+                         math.pi / 2 + 4 * math.pi / 3)]
+    ring = []
+    for i, p in enumerate(corners):
+        prev, nxt = corners[i - 1], corners[(i + 1) % 3]
+        ring.append(p + cuts[i] * (prev - p) / side)
+        ring.append(p + cuts[i] * (nxt - p) / side)
+    return np.array(ring)
 
 
 def _regular_ring(n: int, side: float) -> np.ndarray:

@@ -4,7 +4,7 @@ Per pad: the face it touches (from PyBullet contact points: force-weighted vote 
 normals, expressed in the object frame), the contact points on that face (face 2-D frame) and
 their convex hull, and the pad's *footprint*: the pad rectangle, placed where the sim has the
 finger and the object, projected on that face and clipped to it. The footprint is the contact
-region in the model's sense (MODEL.md §2) and drives the metrics; the contact-point hull is
+region in the model's sense (docs/model.md §2) and drives the metrics; the contact-point hull is
 reported beside it (a pad touching an edge has a footprint but a hull of zero area).
 """
 
@@ -140,7 +140,7 @@ def goal_overlap(obj: ObjectModel, goals: list[str], face: str | None, region: A
 
 
 def model_align(step: StepCommand | None) -> str:
-    """The pad the model has the object lying flat on after `step` (MODEL.md §3), read from
+    """The pad the model has the object lying flat on after `step` (docs/model.md §3), read from
     the step's command: a step that slides (`slide` in its command) keeps it flat on the
     high-friction pad, a rotation (`rotation`) on the position-controlled pad (the other
     finger touches a vertex); otherwise the left pad (the closed chain tried first)."""

@@ -1,6 +1,6 @@
 """The finger path of an in-hand rotation: the object rolls about one corner on each pad.
 
-How the real hand rotates (MODEL.md §3): both pads high, one finger position-controlled, the
+How the real hand rotates (docs/model.md §3): both pads high, one finger position-controlled, the
 other torque-controlled keeping contact. With both contacts sticking, the object, the two
 fingers and the palm form a four-bar linkage whose coupler is the object between its two
 pivot corners: the corner at the end of the position pad's face toward the new face (cw: the
