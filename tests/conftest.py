@@ -25,6 +25,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest  # noqa: E402
 
+from vftwin.planner import disk_cache  # noqa: E402
 from vftwin.plugins import reset_registry  # noqa: E402
 
 
@@ -34,6 +35,14 @@ def _no_external_plugins(monkeypatch):
     reset_registry()
     yield
     reset_registry()
+
+
+@pytest.fixture(autouse=True)
+def _disk_cache_back_on():
+    """`vftwin plan --no-cache` run in-process switches the disk cache off for the process;
+    the next test (on the same xdist worker) starts with it on again."""
+    yield
+    disk_cache.switch_off(False)
 
 
 @pytest.fixture
