@@ -234,9 +234,10 @@ def test_partial_results_carry_the_explanation_too():
 
 def test_vftwin_plan_prints_one_line_and_json(cli, tmp_path):
     code, out, err = cli("plan", "rectangular_prism_large/2")
-    assert code == 3 and out.count("\n") == 1
-    assert out.startswith("rectangular_prism_large/2: infeasible: every rotation from the start")
-    assert MOVES_LARGE in out and "closest: overlap 0.00/0.00 after 0 steps" in out
+    assert code == 3 and out == "" and err.count("\n") == 1  # the answer is an error line
+    assert err.startswith("error: rectangular_prism_large/2: infeasible: every rotation from "
+                          "the start")
+    assert MOVES_LARGE in err and "closest: overlap 0.00/0.00 after 0 steps" in err
     f = tmp_path / "plan.json"
     code, out, err = cli("plan", "rectangular_prism_large/2", "--json", "-o", f)
     doc = json.loads(out)

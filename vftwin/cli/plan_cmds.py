@@ -114,8 +114,8 @@ def plan_cmd(
         if output is not None:
             summary["plan_file"] = str(output)
         emit_json(summary)
-    elif doc["status"] == "infeasible":  # one line: what stopped it (planner/explain.py)
-        stdout.print(f"{doc['task']}: {doc['message']}", markup=False, soft_wrap=True)
+    elif doc["status"] == "infeasible":  # one line on stderr: what stopped it (explain.py)
+        stderr.print(f"error: {doc['task']}: {doc['message']}", markup=False, soft_wrap=True)
         if output is not None:
             stderr.print(f"plan written to {output}")
     else:

@@ -43,11 +43,26 @@ def check_display() -> None:
                          "set): use --gif FILE.gif, or `vftwin view` on the trial")
 
 
+def _warn_if_stale(doc: dict[str, Any], path: Path) -> None:
+    """The catalog's object changed since the plan was made: say what, on stderr (the twin
+    runs the copy the plan carries, which is what was planned)."""
+    from vftwin.model.identity import catalog_changes
+
+    changes = catalog_changes(doc)
+    if changes:
+        stderr.print(f"warning: {path}: the catalog's object {doc['object']!r} has changed since "
+                     f"this plan was made ({', '.join(changes)}); simulating the plan's own copy "
+                     f"of it. Plan again for the current object: vftwin plan {doc.get('task')} "
+                     f"-o {path}", markup=False, soft_wrap=True)
+
+
 def _load_plan(path: Path) -> Any:
     """The plan file validated in full (a PlanFile record), before the twin starts."""
     from vftwin.twin.plan_check import check_plan
 
-    plan = check_plan(read_json(path, "plan"), str(path))
+    doc = read_json(path, "plan")
+    plan = check_plan(doc, str(path))
+    _warn_if_stale(doc, path)
     if plan.status == "infeasible" or not plan.steps:
         # `plan -o` records an infeasible search too; there is nothing to execute in it.
         raise InfeasibleError(f"the plan is {plan.status!r} with {len(plan.steps)} "

@@ -43,6 +43,7 @@ from shapely.geometry import Polygon
 from vftwin.errors import InputError
 from vftwin.model.grasp import SIDES, GraspSpace, GraspState, rnd
 from vftwin.model.hand import Hand
+from vftwin.model.identity import object_digest
 from vftwin.model.objects import ObjectModel, StartGrasp
 from vftwin.schemas.measured import MeasuredFinger, MeasuredState
 
@@ -98,6 +99,14 @@ def check_plausible(m: MeasuredState, obj: ObjectModel, hand: Hand,
     """Refuse (InputError naming the field) a measured state that no grasp of `obj` by
     `hand` can produce (module docstring). Cheap: numpy on the schema's bounded lists
     (MAX_POINTS points at most), one vectorised point-to-face distance per list."""
+    if m.object is not None and m.object != obj.name:
+        raise InputError(f"object: the state was measured on {m.object!r}, the plan is for "
+                         f"{obj.name!r}", where)
+    if m.object_digest is not None and m.object_digest != object_digest(obj.spec):
+        raise InputError(f"object_digest: the state was measured on another version of "
+                         f"{obj.name!r} than the plan was made for ({m.object_digest}, the "
+                         f"plan's is {object_digest(obj.spec)}); plan again for the object "
+                         "as it is", where)
     R = np.asarray(m.object_in_hand.R, dtype=float)
     off = float(np.abs(R @ R.T - np.eye(3)).max())
     if off > ROTATION_TOL:

@@ -12,7 +12,7 @@ from typing import Annotated, Any
 
 from pydantic import Field, PrivateAttr
 
-from vftwin.schemas.base import Label, Point2, Record, integer, number
+from vftwin.schemas.base import Label, Name, Point2, Record, integer, number
 
 Newtons = number("N", lo=0.0, hi=1e6)
 TiltDeg = number("deg", lo=0.0, hi=180.0)
@@ -78,6 +78,11 @@ class PoseInHand(Record):
 class MeasuredState(Record):
     fingers: MeasuredFingers
     object_in_hand: PoseInHand
+    object: Name | None = Field(None, description="the object measured (its catalog name); "
+                                "when given, a plan for another object refuses the state")
+    object_digest: Annotated[str, Field(pattern=r"^[0-9a-f]{16}$")] | None = Field(
+        None, description="the measured object's version (vftwin/model/identity.py); when "
+        "given, a plan made for another version of it refuses the state")
 
     def lost_contact(self) -> str | None:
         """The first pad that touches nothing, or None."""

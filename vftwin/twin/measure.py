@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from shapely.geometry import MultiPoint, Point, Polygon
 
+from vftwin.model.identity import object_digest
 from vftwin.model.objects import ObjectModel
 from vftwin.schemas.measured import MeasuredFinger, MeasuredState
 from vftwin.schemas.plan import Snapshot, StepCommand
@@ -109,7 +110,8 @@ def measure_state(world: World) -> MeasuredState:
     return MeasuredState.model_validate({
         "fingers": fingers,
         "object_in_hand": {"position": [_r(x) for x in oh.t],
-                           "R": [[_r(x) for x in row] for row in oh.R]}})
+                           "R": [[_r(x) for x in row] for row in oh.R]},
+        "object": obj.name, "object_digest": object_digest(obj.spec)})
 
 
 def _region_iou(a: Polygon, b: Polygon) -> float:
