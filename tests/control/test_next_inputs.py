@@ -291,7 +291,9 @@ def test_impossible_geometry_is_refused(cli: Cli, monkeypatch: pytest.MonkeyPatc
     assert "fingers.left" in _refused(cli, monkeypatch, tmp_path, dumps(m))
 
 
-@pytest.mark.parametrize(("n", "limit_s"), [(20_000, 0.5), (200_000, 2.5)])
+# the bound (no hang over 5 s), not a timing: the machines are shared and noisy (a
+# loaded CI worker took 0.6 s for 20,000 points); what keeps it quick is the schema's bound
+@pytest.mark.parametrize(("n", "limit_s"), [(20_000, CASE_LIMIT_S), (200_000, CASE_LIMIT_S)])
 def test_huge_footprint_is_refused_quickly(cli: Cli, monkeypatch: pytest.MonkeyPatch,
                                            tmp_path: Path, plan_doc: dict[str, Any],
                                            n: int, limit_s: float) -> None:
