@@ -179,7 +179,12 @@ def simulate(
     from vftwin.twin.render import Recorder
     from vftwin.twin.trial import run_trial
 
-    rec = Recorder(gif_path=gif, goals=list(plan.goals)) if gif else None
+    rec = None
+    if gif:  # a closed loop re-plans: the plan's predictions are not its steps' targets
+        from vftwin.twin.render import plan_snapshots
+
+        rec = Recorder(gif_path=gif, goals=list(plan.goals),
+                       predicted=[] if closed_loop else plan_snapshots(plan))
     run: Any = run_trial
     if closed_loop:
         from vftwin.control.closed_loop import run_closed_loop_trial as run
@@ -237,8 +242,10 @@ def demo(
     from vftwin.plugins import check_executors
 
     check_executors(plan)
+    from vftwin.twin.render import plan_snapshots
+
     rec = Recorder(gif_path=out / "execution.gif", png_path=out / "final.png",
-                   goals=list(plan["goals"]))
+                   goals=list(plan["goals"]), predicted=plan_snapshots(plan))
     res = run_trial(plan, arm=arm, progress=rec.chain(_progress(json_out)), recorder=rec)
     atomic_write_json(out / "trial.json", res)
     from vftwin.view import build

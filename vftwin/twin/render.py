@@ -1,9 +1,11 @@
 """Pictures of a trial, headless: GIF frames while it runs, a final PNG with the goal regions.
 
 Pictures that explain themselves: every frame has a caption (step k of N, the primitive, each
-pad's friction state) and a legend, the goal regions drawn on the object, the camera follows
-the hand and the object (a dropped object stays in view) from the fingertips' side, so the arm
-is behind the hand and never hides the grasp, and a failed run ends on "DROPPED at step k".
+pad's friction state) and a legend, the goal regions drawn on the object, the pads' measured
+contacts filled and the plan's predicted contacts for the step being run outlined, the camera
+follows the hand and the object (a dropped object stays in view) from the side away from the
+arm, with the arm ghosted where it would hide the grasp, and a failed run ends on "DROPPED at
+step k".
 Colours come from `vftwin.palette`, as in every other picture.
 
 TinyRenderer works in DIRECT mode. Frames and pictures are encoded in memory and written with
@@ -25,14 +27,18 @@ from PIL import Image, ImageDraw, ImageFont
 
 from vftwin import palette
 from vftwin.schemas.measured import MeasuredState
-from vftwin.schemas.plan import PlanFile
+from vftwin.schemas.plan import PlanFile, Snapshot
 from vftwin.storage import atomic_write_bytes
 from vftwin.twin.grasp_frames import SIDES
+from vftwin.twin.measure import measure_state
 from vftwin.twin.world import World
 
 GOAL_RGBA = palette.rgba(palette.GOAL, 0.55)
 CONTACT_RGBA = palette.rgba(palette.MEASURED, 0.6)
 CAPTION_H = 64  # px: the caption band under the scene
+# a GIF frame's legend: the prediction is the step's target, outlined; the contact now, filled
+# (the pads' colours are in the line above it: "left pad low", "right pad high")
+FRAME_LEGEND = ["goal region", "predicted contact", "measured contact"]
 DROP_HOLD_FRAMES = 6  # a dropped run's GIF holds its last frame, labelled, this many frames
 
 
@@ -200,6 +206,39 @@ def draw_goals(img: Image.Image, world: World, goals: list[str], view: Any, proj
     return Image.alpha_composite(img.convert("RGBA"), over)
 
 
+def draw_contacts(img: Image.Image, world: World, view: Any, proj: Any, cam: Camera,
+                  measured: MeasuredState | None, predicted: Snapshot | None = None
+                  ) -> Image.Image:
+    """The pads' contacts on the object: the measured footprints filled, the predicted
+    contact regions (the plan's, for the step being run) outlined, each on its face where
+    the twin has the object now."""
+    over = Image.new("RGBA", img.size, (0, 0, 0, 0))
+    draw = ImageDraw.Draw(over)
+    op = world.object_pose()
+    obj = world.obj
+
+    def face_points(face: str, coords: Any) -> list[tuple[float, float]]:
+        pts = op.apply(obj.faces[face].to_3d(np.asarray(coords, dtype=float)))
+        return project(pts, view, proj, cam.width, cam.height)
+
+    if measured is not None:
+        for side in SIDES:
+            f = measured.fingers.side(side)
+            poly = f.footprint_region
+            if f.face is None or poly is None or poly.is_empty or f.face not in obj.faces:
+                continue
+            draw.polygon(face_points(f.face, poly.exterior.coords[:-1]), fill=CONTACT_RGBA,
+                         outline=palette.rgba(palette.MEASURED))
+    if predicted is not None:
+        for side in SIDES:
+            pc = predicted.contact.side(side)
+            if len(pc.polygon) < 3 or pc.face not in obj.faces:
+                continue
+            pts = face_points(pc.face, pc.polygon)
+            draw.line(pts + pts[:1], fill=palette.rgba(palette.PREDICTED), width=3)
+    return Image.alpha_composite(img.convert("RGBA"), over)
+
+
 def _swatch(draw: ImageDraw.ImageDraw, x: float, y: float, colour: str, label: str,
             font: Any) -> float:
     draw.rectangle((x, y + 2, x + 14, y + 14), fill=palette.rgb(colour), outline=(60, 60, 60))
@@ -251,6 +290,8 @@ class Recorder:
     camera: Camera = field(default_factory=Camera)
     frames: list[Image.Image] = field(default_factory=list)
     goals: list[str] = field(default_factory=list)
+    # the plan's predicted grasp: [start, after step 1, ...] (empty: frames show no prediction)
+    predicted: list[Snapshot] = field(default_factory=list)
     step: tuple[int, int, str] = (0, 0, "grasp")
     _next: float = 0.0
     _target: np.ndarray | None = None
@@ -294,9 +335,13 @@ class Recorder:
             paint_scene(world)
             img, view, proj = ghosted_snapshot(self.camera, world, self._target)
             img = draw_goals(img, world, self.goals, view, proj, self.camera.eye(self._target))
+            i = self.step[0]
+            target_state = self.predicted[i] if 0 <= i < len(self.predicted) else None
+            img = draw_contacts(img, world, view, proj, self.camera, measure_state(world),
+                                target_state)
             self.frames.append(captioned(img, [self._caption()], dict(world.pad_state),
-                                         ["goal region", "pad high friction",
-                                          "pad low friction"]))
+                                         FRAME_LEGEND if self.predicted else
+                                         [k for k in FRAME_LEGEND if k != "predicted contact"]))
 
     def finish(self, world: World, plan: PlanFile, measured: MeasuredState | None
                ) -> None:
@@ -320,6 +365,12 @@ class Recorder:
                                                             step=self.step, banner=banner))
 
 
+def plan_snapshots(plan: PlanFile | dict[str, Any]) -> list[Snapshot]:
+    """A plan's predicted grasp before its first step and after each (Recorder.predicted)."""
+    rec = plan if isinstance(plan, PlanFile) else PlanFile.model_validate(plan)
+    return [rec.start, *(s.after for s in rec.steps)]
+
+
 def _dropped(measured: MeasuredState | None) -> bool:
     return measured is not None and measured.lost_contact() is not None
 
@@ -336,20 +387,8 @@ def final_picture(world: World, plan: PlanFile, measured: MeasuredState | None,
     img, view, proj = ghosted_snapshot(cam, world, target, always=True)
     eye = cam.eye(target)
     img = draw_goals(img, world, list(plan.goals), view, proj, eye)
-    over = Image.new("RGBA", img.size, (0, 0, 0, 0))
-    draw = ImageDraw.Draw(over)
-    op = world.object_pose()
-    obj = world.obj
     fingers = {s: measured.fingers.side(s) for s in SIDES} if measured is not None else {}
-    for f in fingers.values():
-        poly = f.footprint_region
-        if f.face is None or poly is None or poly.is_empty:
-            continue
-        face = obj.faces[f.face]
-        pts = op.apply(face.to_3d(np.asarray(poly.exterior.coords[:-1])))
-        draw.polygon(project(pts, view, proj, cam.width, cam.height), fill=CONTACT_RGBA,
-                     outline=palette.rgba(palette.MEASURED))
-    out = Image.alpha_composite(img, over)
+    out = draw_contacts(img, world, view, proj, cam, measured)
     i, n, what = step or (len(plan.steps), len(plan.steps), "")
     head = (f"final grasp after step {i} of {n}" + (f" ({what})" if what else "")
             if not banner else f"after step {i} of {n} ({what})")
