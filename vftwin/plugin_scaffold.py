@@ -74,6 +74,7 @@ class Primitive:
     family: str = "{name}"  # a family of its own: its cost is stated here
     reference_cost: float = 1.8  # FILL IN: cost of one step at the reference 5 mm resolution
     per_metre: bool = True  # True: the cost scales with the resolution like a slide's
+    keeps_faces: bool = True  # FILL IN: False if it changes the faces the pads touch
 
     def cost(self, problem: Any) -> float:
         return problem.step_costs[self.family]

@@ -26,6 +26,10 @@ class Primitive(Protocol):
       the search. Without it the explanation says the primitive gave no reason.
     * `landing(self, problem, state) -> GraspState | None`: where the model puts the object
       before the lattice snap (the plan file's `snap`).
+    * `keeps_faces: bool`: True when the primitive never changes the faces the pads touch
+      (as slides and moves do). An infeasible task's explanation names goals on faces no
+      pad can ever touch only when every primitive of a family the planner does not know
+      declares it (`vftwin/planner/explain.py`).
     """
 
     name: str

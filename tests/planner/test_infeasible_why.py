@@ -246,3 +246,63 @@ def test_vftwin_plan_prints_one_line_and_json(cli, tmp_path):
             "closest"} <= set(doc["stats"])
     written = json.loads(f.read_text())
     assert parse(PlanFile, written, str(f)).stats["pruned_by"] == doc["stats"]["pruned_by"]
+
+
+def test_a_plugin_primitive_keeps_the_goal_clause_when_it_keeps_faces(why_catalog):
+    """A primitive of a family the planner does not know may change the faces (a regrasp
+    does): the unreachable-goal rule then says nothing, unless it declares keeps_faces."""
+    from dataclasses import dataclass
+
+    from vftwin.planner.api import make_problem
+
+    problem = make_problem("box_45/top", catalog_dirs=[why_catalog])
+    start = problem.start
+
+    @dataclass(frozen=True)
+    class Nudge:
+        keeps_faces: bool
+        name: str = "nudge"
+        family: str = "nudge"
+
+    base = list(problem.primitives)
+    found = explain.unreachable_goals(problem, start)
+    assert found is not None and found["goals"] == {"top_goal": "5"}
+    try:
+        problem.primitives = [*base, Nudge(keeps_faces=True)]
+        assert explain.unreachable_goals(problem, start) == found
+        problem.primitives = [*base, Nudge(keeps_faces=False)]
+        assert explain.unreachable_goals(problem, start) is None
+    finally:
+        problem.primitives = base
+
+
+def test_goals_that_no_grasp_can_reach_are_named(tmp_path):
+    """A single goal region (both pads must end in goals, on opposite faces) and goal regions
+    too small for any contact the planner allows: said in the one line, whatever the start."""
+    box = bo.box_spec("box_45", 0.045, 0.045, 0.045)
+    box = bo.neighbour_task(box, "full")
+    st = box["tasks"]["full"]["start"]
+    goals = [box["regions"][g] for g in box["tasks"]["full"]["goals"]]
+    goal_faces = [g["face"] for g in goals]
+
+    def tiny(region: dict) -> list[list[float]]:  # 4 x 4 mm at the region's centre: 16 mm²
+        cx, cy = np.mean(np.asarray(region["polygon"], dtype=float), axis=0)
+        return [[cx + dx, cy + dy] for dx, dy in ((0, 0), (0.004, 0), (0.004, 0.004),
+                                                  (0, 0.004))]
+
+    args = (st["left_face"], np.array(st["distal"]), (st["d_left"], st["d_right"]), st["z"])
+    box = bo.add_task(box, "one", *args, {"only": (goal_faces[0], goals[0]["polygon"])})
+    box = bo.add_task(box, "tiny", *args, {"t1": (goal_faces[0], tiny(goals[0])),
+                                           "t2": (goal_faces[1], tiny(goals[1]))})
+    _write(tmp_path, box)
+    one = plan("box_45/one", catalog_dirs=[tmp_path])
+    assert one["status"] == "infeasible"
+    assert one["stats"]["goal_problems"] == {"no_opposite_pair": [goal_faces[0]]}
+    assert (f"the goals are on face {goal_faces[0]} only: both pads must end in goal regions on "
+            "opposite faces") in one["message"]
+    small = plan("box_45/tiny", catalog_dirs=[tmp_path])
+    assert small["status"] == "infeasible"
+    assert set(small["stats"]["goal_problems"]["too_small"]["regions"]) == {"t1", "t2"}
+    assert "goal regions t1 (16 mm²), t2 (16 mm²) cannot hold a contact" in small["message"]
+    full = plan("box_45/full", catalog_dirs=[tmp_path])
+    assert "goal_problems" not in full["stats"]

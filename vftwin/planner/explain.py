@@ -143,10 +143,14 @@ def unreachable_goals(problem: Problem, start: GraspState) -> dict[str, Any] | N
     """Goals on faces no pad can touch: with the built-in families and nothing after a
     pivot, the pads only ever touch the faces of the grasps rotations reach from the start
     (slides and moves keep the faces, a pivot keeps them too and ends the plan). None when
-    that does not hold here (a plugin primitive, or pivots followed by more)."""
-    fams = {p.family for p in problem.primitives}
+    that does not hold here: a plugin primitive of another family that does not declare
+    `keeps_faces = True` (it may change the faces: a regrasp does), or pivots followed by
+    more."""
+    unknown = [p.name for p in problem.primitives
+               if p.family not in BUILT_IN_FAMILIES
+               and getattr(p, "keeps_faces", False) is not True]
     pivots = {p.name for p in problem.primitives if p.family == "pivot"}
-    if not fams <= BUILT_IN_FAMILIES or not pivots <= problem.terminal_actions:
+    if unknown or not pivots <= problem.terminal_actions:
         return None
     sp = problem.space
     seen, todo = {start.grasp}, [start.grasp]
@@ -161,6 +165,25 @@ def unreachable_goals(problem: Problem, start: GraspState) -> dict[str, Any] | N
     goals = {name: problem.obj.regions[name].face for name in problem.task.goals
              if problem.obj.regions[name].face not in faces}
     return {"goals": goals, "touchable_faces": faces} if goals else None
+
+
+def goal_problems(problem: Problem) -> dict[str, Any] | None:
+    """What makes the goals unreachable by themselves, whatever the start: goal regions too
+    small to hold `1 - goal_tol` of the smallest contact the planner allows, and goals with
+    no region on the face opposite (both pads must end in goal regions, on opposite faces).
+    None when neither."""
+    obj, sp = problem.obj, problem.space
+    need = (1.0 - problem.goal_tol) * problem.min_contact_area
+    small = {g: obj.regions[g].polygon.area for g in problem.task.goals
+             if obj.regions[g].polygon.area < need}
+    faces = {obj.regions[g].face for g in problem.task.goals if g not in small}
+    paired = any(sp.opposite(f) in faces for f in faces)
+    out: dict[str, Any] = {}
+    if small:
+        out["too_small"] = {"regions": small, "needed_m2": need}
+    if not paired:
+        out["no_opposite_pair"] = sorted(faces)
+    return out or None
 
 
 def explain(problem: Problem, result: SearchResult) -> None:
@@ -180,6 +203,9 @@ def explain(problem: Problem, result: SearchResult) -> None:
     u = unreachable_goals(problem, start)
     if u:
         st["unreachable_goals"] = u
+    gp = goal_problems(problem)
+    if gp:
+        st["goal_problems"] = gp
     if result.status == "infeasible":
         result.message = one_line(st)
     st["explain_s"] = time.perf_counter() - t
@@ -267,12 +293,27 @@ def search_clause(stats: Mapping[str, Any], top: int = 3) -> str | None:
 
 
 def goal_clauses(stats: Mapping[str, Any]) -> list[str]:
+    out = []
+    gp = stats.get("goal_problems") or {}
+    small = gp.get("too_small")
+    if small:
+        each = ", ".join(f"{g} ({a * 1e6:.0f} mm²)" for g, a in small["regions"].items())
+        out.append(f"goal region{'s' * (len(small['regions']) > 1)} {each} cannot hold a "
+                   f"contact (at least {small['needed_m2'] * 1e6:.0f} mm² of the smallest "
+                   "contact the planner allows must lie in a goal)")
+    if "no_opposite_pair" in gp:
+        faces = gp["no_opposite_pair"]
+        on = (f"face{'s' * (len(faces) > 1)} {', '.join(faces)} only" if faces
+              else "no face that can hold a contact")
+        out.append(f"the goals are on {on}: both pads must end in goal regions on opposite "
+                   "faces (add a goal region on the opposite face)")
     u = stats.get("unreachable_goals")
-    if not u:
-        return []
-    each = ", ".join(f"{g} on face {f}" for g, f in u["goals"].items())
-    return [f"no pad can ever touch the face of goal{'s' * (len(u['goals']) > 1)} {each} "
-            f"(the start's rotations reach faces {', '.join(u['touchable_faces'])} only)"]
+    if u:
+        each = ", ".join(f"{g} on face {f}" for g, f in u["goals"].items())
+        out.append(f"no pad can ever touch the face of goal{'s' * (len(u['goals']) > 1)} "
+                   f"{each} (the start's rotations reach faces "
+                   f"{', '.join(u['touchable_faces'])} only)")
+    return out
 
 
 def closest_clause(stats: Mapping[str, Any]) -> str | None:
