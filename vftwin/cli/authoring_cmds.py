@@ -1,4 +1,5 @@
-"""Authoring commands: `objects new|render`, `regions add|list|remove|grid`, `tasks add|import`."""
+"""Authoring commands: `objects new|render`, `regions add|list|remove|grid`,
+`tasks add|suggest|import`."""
 
 from __future__ import annotations
 
@@ -218,11 +219,15 @@ def objects_new(
     folder = write_new_object(cat.user_dir, authored, replace=force, merge=merge)
     model = load_object_file(folder / "object.json")
     kept = carried[0] if carried else None
+    from vftwin.authoring.suggest import hold_report
+
+    hold, hold_line, hold_warning = hold_report(model)
     if json_out:
         extra = {} if kept is None else {
             "kept_regions": kept.kept_regions, "kept_tasks": kept.kept_tasks,
             "discarded_regions": kept.lost_regions, "discarded_tasks": kept.lost_tasks}
-        emit_json({"created": str(folder), **describe_object(model), **extra})
+        emit_json({"created": str(folder), **describe_object(model), **extra,
+                   "holdable_pairs": hold, "hold_warning": hold_warning})
         return
     pairs = ", ".join(f"{a}-{b}" for a, b in model.parallel_pairs())
     say(
@@ -233,6 +238,11 @@ def objects_new(
     if kept is not None:
         say(f"kept {len(kept.kept_regions)} region(s) and {len(kept.kept_tasks)} task(s)"
             + (f"; discarded {kept.lost_text()}" if kept.loses else ""))
+    say(hold_line)
+    if hold_warning:
+        from vftwin.cli.app import stderr
+
+        stderr.print(hold_warning, markup=False, soft_wrap=True)
 
 
 @objects_app.command("render")
@@ -510,6 +520,36 @@ def tasks_add(
         f"task {obj_name}/{name}: fingers on faces {start.left_face} and "
         f"{start.right_face}, goals {', '.join(goal)}"
     )
+
+
+@tasks_app.command("suggest")
+def tasks_suggest(
+    obj_name: Annotated[str, typer.Argument(metavar="OBJECT", help="Object name.")],
+    goal: Annotated[list[str], typer.Option("--goal", metavar="REGION",
+                                            help="Goal region (repeatable).")],
+    d: Annotated[list[float] | None, typer.Option(
+        "--d", help="Candidate d for both fingers, m (repeatable) [default: 0.04, 0.07, 0.1].")
+    ] = None,
+    z: Annotated[list[float] | None, typer.Option(
+        "--z", help="Candidate z, m (repeatable) [default: every 10 mm the pads may start at].")
+    ] = None,
+    time_limit: Annotated[float, typer.Option(
+        "--time-limit", help="Planning time limit for each candidate, s.")] = 2.0,
+    max_plans: Annotated[int, typer.Option(
+        "--max-plans", help="Plan at most this many candidates.")] = 400,
+    top: Annotated[int, typer.Option("--top", help="Show this many feasible starts.")] = 10,
+    hand: Annotated[str, typer.Option("--hand", help="Hand to plan with.")] = "reference",
+    add: Annotated[str | None, typer.Option(
+        "--add", metavar="NAME", help="Add the cheapest start as task OBJECT/NAME.")] = None,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Start grasps from which a task with these goals is feasible, cheapest first, and why
+    the other faces are ruled out (each candidate planned with a small time limit)."""
+    from vftwin.cli.suggest_cmd import run_suggest
+
+    run_suggest(catalog(catalog_dirs), obj_name, goal, d, z, time_limit, max_plans, top,
+                hand, add, json_out)
 
 
 def _scan_lines(fit: Any, from_points: Path, color: Any, color_tolerance: float, tol: float,
