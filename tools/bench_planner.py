@@ -299,23 +299,8 @@ def author_random_objects(a: argparse.Namespace, hand: Any) -> list[tuple[str, d
     rng = np.random.default_rng(a.seed)
     n_obj = a.objects or max(20, -(-a.random // 10))
     per = [a.random // n_obj + (1 if i < a.random % n_obj else 0) for i in range(n_obj)]
-    objects = []
     t_author = time.perf_counter()
-    fams = a.families or bo.FAMILIES
-    for i in range(n_obj):
-        fam = fams[i % len(fams)]
-        for _ in range(20):
-            try:
-                spec = bo.random_object(f"r{i:03d}_{fam}", fam, rng)
-                spec = bo.random_tasks(spec, per[i], rng, hand)
-            except Exception as e:  # an unlucky draw (no usable grasp): draw again
-                log(f"  object {i} ({fam}): {type(e).__name__}: {e}; drawing again")
-                continue
-            if len(spec.get("tasks", {})) == per[i]:
-                break
-        objects.append((fam, spec))
-        log(f"object {i + 1}/{n_obj}: {spec['name']} ({len(spec['faces'])} faces, "
-            f"{len(spec.get('tasks', {}))} tasks)")
+    objects = bo.random_specs(n_obj, per, rng, hand, a.families or bo.FAMILIES, log)
     log(f"authored {n_obj} objects in {time.perf_counter() - t_author:.1f} s")
     return objects
 

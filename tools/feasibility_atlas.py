@@ -8,9 +8,17 @@ off_target), with the landing errors of the successes.
         [--model physics|reference] [--budget 8] [--seed 0] [--family rotate ...]
         [--params pad_mu_high=1.6 ...] [--workers 1] [--json] [--out FILE.json]
 
+    python tools/feasibility_atlas.py --random N --seed S [--classes box ...]
+        [--tasks-per-object 2] [--write DIR] [--budget 3] ...
+
 OBJECT is a catalog name, FOLDER an object's folder (one with object.json); no target: the
-six shipped objects. Prints a table per object and family (or, with --json, one JSON object
-on stdout); progress goes to stderr. Exit 2 on bad input, 4 when a plugin fails.
+six shipped objects. `--random N` draws N objects instead, from the random-object generator
+of tools/bench_planner.py (vftwin/planner/bench_objects.py: boxes, regular and irregular
+prisms, rounded prisms, scanned hulls; `--classes` also truncated_triangle), with random
+tasks (their starts seed the atlas's walks), writes them to --write DIR (a catalog folder)
+when given, and reports agreement per object class and primitive family as well.
+Prints a table per object and family (or, with --json, one JSON object on stdout);
+progress goes to stderr. Exit 2 on bad input, 4 when a plugin fails.
 """
 
 from __future__ import annotations
@@ -84,6 +92,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tol-d-mm", type=float, default=5.0)
     ap.add_argument("--tol-z-mm", type=float, default=5.0)
     ap.add_argument("--tol-deg", type=float, default=10.0)
+    ap.add_argument("--random", type=int, metavar="N", help="N random objects instead")
+    ap.add_argument("--classes", nargs="*", metavar="CLASS",
+                    help="--random: draw these object classes in turn (default: box "
+                    "regular_prism irregular_prism rounded_prism scanned; also "
+                    "truncated_triangle)")
+    ap.add_argument("--tasks-per-object", type=int, default=2,
+                    help="--random: random tasks per object")
+    ap.add_argument("--write", type=Path, metavar="DIR",
+                    help="--random: also write the objects (with their tasks) to this "
+                    "catalog folder")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
     ap.add_argument("--out", type=Path, help="also write the JSON document here")
@@ -124,7 +142,11 @@ def run(a: argparse.Namespace) -> int:
     params = parse_params(a.params)
     hand = load_hand(a.hand)
     TwinParams.from_dict(a.seed, hand.spec, params)  # unknown or bad names fail before any run
-    objects = load_objects(a.targets, a.catalog)
+    classes: dict[str, str] = {}
+    if a.random is not None:
+        objects, classes = random_objects(a, hand)
+    else:
+        objects = load_objects(a.targets, a.catalog)
     t0 = time.perf_counter()
 
     def progress(msg: str) -> None:
@@ -134,13 +156,69 @@ def run(a: argparse.Namespace) -> int:
                 resolution=a.resolution, families=a.family or None, workers=a.workers,
                 tol=Tolerances(a.tol_d_mm, a.tol_z_mm, a.tol_deg), progress=progress,
                 model=model)
+    if classes:
+        from vftwin.atlas.summary import by_class
+
+        doc["random"] = {"n": a.random, "seed": a.seed, "tasks_per_object": a.tasks_per_object,
+                         "classes": classes}
+        doc["by_class"] = by_class(doc, classes)
     if a.out:
         atomic_write_json(a.out, doc)
     if a.json:
         print(json.dumps(doc))
     else:
         print(table(doc))
+        if classes:
+            from vftwin.atlas.summary import class_table
+
+            print()
+            print(class_table(doc["by_class"]))
     return 0
+
+
+def random_objects(a: argparse.Namespace, hand: Any) -> tuple[list[Any], dict[str, str]]:
+    """The --random objects (with their tasks) and each one's class; written to --write."""
+    import numpy as np
+
+    from vftwin.model.objects import load_object_file, object_from_spec
+    from vftwin.planner import bench_objects as bo
+    from vftwin.storage import atomic_write_text
+
+    if a.targets:
+        raise InputError("give objects or --random N, not both")
+    if a.random < 1 or a.tasks_per_object < 1:
+        raise InputError("--random and --tasks-per-object must be >= 1")
+    known = (*bo.FAMILIES, *bo.EXTRA_FAMILIES)
+    bad = sorted(set(a.classes or ()) - set(known))
+    if bad:
+        raise InputError(f"--classes {', '.join(bad)}: no such object class "
+                         f"(known: {', '.join(known)})")
+    if a.write is not None:
+        taken = [p.name for p in a.write.glob("r[0-9][0-9][0-9]_*") if p.is_dir()]
+        if taken:
+            raise InputError(f"--write {a.write}: random object folder(s) exist already: "
+                             f"{', '.join(sorted(taken))}")
+
+    def log(msg: str) -> None:
+        print(f"[atlas] {msg}", file=sys.stderr, flush=True)
+
+    specs = bo.random_specs(a.random, [a.tasks_per_object] * a.random,
+                            np.random.default_rng(a.seed), hand, a.classes or None, log)
+    objects, classes = [], {}
+    for cls, spec in specs:
+        if not spec.get("tasks"):
+            log(f"{spec.get('name')}: no task after 20 draws; left out")
+            continue
+        if a.write is not None:
+            folder = a.write / spec["name"]
+            folder.mkdir(parents=True)
+            atomic_write_text(folder / "object.json", json.dumps(spec, indent=1) + "\n")
+            obj = load_object_file(folder / "object.json")
+        else:
+            obj = object_from_spec(json.loads(json.dumps(spec)))
+        objects.append(obj)
+        classes[obj.name] = cls
+    return objects, classes
 
 
 if __name__ == "__main__":

@@ -101,3 +101,35 @@ def table(doc: dict[str, Any]) -> str:
     lines.append("ok = share that succeeds in the twin (95% CI: its Wilson interval, %); d, z, "
                  "deg = median landing errors of the successes")
     return "\n".join(lines)
+
+
+def by_class(doc: dict[str, Any], classes: dict[str, str]) -> dict[str, dict[str, Any]]:
+    """The per-family summary of every object class (`classes`: object name -> class) pooled
+    over its objects, and of all objects pooled ("all")."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for name, rec in doc["objects"].items():
+        groups.setdefault(classes.get(name, "other"), []).extend(rec["samples"])
+    out = {c: by_family(groups[c]) for c in sorted(groups)}
+    out["all"] = by_family([s for g in groups.values() for s in g])
+    return out
+
+
+def class_table(summary: dict[str, dict[str, Any]]) -> str:
+    """Model-feasible primitives that succeed in the twin, per object class (rows) and
+    primitive family (columns): successes / model feasible, share and Wilson interval."""
+    fams = sorted({f for rec in summary.values() for f in rec if f != "all"}) + ["all"]
+    lines = ["model-feasible primitives that succeed in the twin (ok/feasible share "
+             "[95% Wilson CI]), per object class and primitive family"]
+    lines.append(f"{'class':18s} " + " ".join(f"{f:>22s}" for f in fams))
+    for cls, rec in summary.items():
+        cells = []
+        for f in fams:
+            s = rec.get(f)
+            if s is None or not s["model_feasible"]:
+                cells.append(f"{'-':>22s}")
+                continue
+            cells.append(f"{s['feasible_success']:>3d}/{s['model_feasible']:<3d} "
+                         f"{_pct(s['feasible_success_share']):>4s} "
+                         f"[{_ci(s['feasible_success_interval'])}]".rjust(22))
+        lines.append(f"{cls:18s} " + " ".join(cells))
+    return "\n".join(lines)

@@ -15,6 +15,7 @@ import copy
 import json
 import math
 import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -329,6 +330,35 @@ def random_tasks(
         out = new
         made += 1
     return out
+
+
+def random_specs(n_obj: int, tasks: list[int], rng: np.random.Generator, hand: Hand,
+                 families: Sequence[str] | None = None,
+                 log: Callable[[str], None] | None = None) -> list[tuple[str, dict[str, Any]]]:
+    """(family, object spec with `tasks[i]` random tasks) of `n_obj` random objects, the
+    families drawn in turn (default FAMILIES); an unlucky draw (no usable grasp, too few
+    tasks) is drawn again, up to 20 times. tools/bench_planner.py --random and
+    tools/feasibility_atlas.py --random draw their objects here."""
+    fams = tuple(families or FAMILIES)
+    objects = []
+    for i in range(n_obj):
+        fam = fams[i % len(fams)]
+        spec: dict[str, Any] = {}
+        for _ in range(20):
+            try:
+                spec = random_object(f"r{i:03d}_{fam}", fam, rng)
+                spec = random_tasks(spec, tasks[i], rng, hand)
+            except Exception as e:  # an unlucky draw (no usable grasp): draw again
+                if log:
+                    log(f"  object {i} ({fam}): {type(e).__name__}: {e}; drawing again")
+                continue
+            if len(spec.get("tasks", {})) == tasks[i]:
+                break
+        objects.append((fam, spec))
+        if log:
+            log(f"object {i + 1}/{n_obj}: {spec.get('name')} ({len(spec.get('faces', {}))} "
+                f"faces, {len(spec.get('tasks', {}))} tasks)")
+    return objects
 
 
 # -- objects the catalog does not ship, with tasks ------------------------------------------
