@@ -152,3 +152,48 @@ def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task, model):
     assert 0 < h(p.start, None, None) <= start
     if task != "sides":  # three moves up: the height bound on the octagon is exact here
         assert h(p.start, None, None) == start == 3 * p.step_costs["move"]
+
+
+# A prism whose opposite faces differ in length and position (issue 28): an equilateral
+# triangle cut unevenly at its corners (the benchmark's truncated_triangle), three parallel
+# pairs of unequal widths, each face's proximal edge elsewhere along the finger than its
+# opposite's. Tasks drawn by the benchmark's generator (seed 7): "3" and "4" have plans (cost
+# 6), "5" has none (its exact cost-to-go is infinite at the start, and so must unfold's be
+# nowhere it is finite).
+@pytest.fixture(scope="module")
+def truncated_triangle():
+    from vftwin.model.hand import load_hand
+    from vftwin.model.objects import object_from_spec
+    from vftwin.planner import bench_objects as bo
+
+    ring = bo.truncated_triangle_ring(0.045, (0.004, 0.008, 0.012))
+    spec = bo._build("tt_adm", bo._ring_shape(ring, 0.06))
+    return object_from_spec(bo.random_tasks(spec, 6, np.random.default_rng(7), load_hand()))
+
+
+@pytest.mark.parametrize(("task", "model"), [
+    ("3", "reference"), ("3", "physics"), ("4", "physics"), ("5", "physics"),
+])
+def test_unfold_is_admissible_on_unequal_opposite_faces(truncated_triangle, task, model):
+    from vftwin.model.hand import load_hand
+    from vftwin.planner.problem import build_problem
+
+    obj = truncated_triangle
+    p = build_problem(obj, obj.tasks[task], load_hand(), model=model)
+    g = p.space.grasps[p.start.grasp]
+    lengths = {f: np.ptp(obj.faces[f].vertices @ g.distal) for f in (g.left_face, g.right_face)}
+    offset = p.space.proximal_edge(g.id, "right") - p.space.proximal_edge(g.id, "left")
+    assert abs(lengths[g.left_face] - lengths[g.right_face]) > 1e-3 and abs(offset) > 1e-3
+    exact = exact_costs_to_go(p, max_nodes=60_000)
+    h = registry().get("heuristic", "unfold").make(p)
+    assert len(exact) > 300
+    finite = 0
+    for (state, _mem), cost in exact.items():
+        est = h(state, None, None)
+        assert est <= cost + 1e-9, (state, est, cost)
+        finite += math.isfinite(cost)
+    start = min(c for (s, _m), c in exact.items() if s == p.start)
+    if task == "5":
+        assert finite == 0 and math.isinf(start)
+    else:
+        assert finite > 300 and 0 < h(p.start, None, None) <= start < math.inf
