@@ -16,7 +16,9 @@ six shipped objects. `--random N` draws N objects instead, from the random-objec
 of tools/bench_planner.py (vftwin/planner/bench_objects.py: boxes, regular and irregular
 prisms, rounded prisms, scanned hulls; `--classes` also truncated_triangle), with random
 tasks (their starts seed the atlas's walks), writes them to --write DIR (a catalog folder)
-when given, and reports agreement per object class and primitive family as well.
+when given, and reports agreement per object class and primitive family as well (also
+when the targets are all such objects, e.g. `--catalog DIR` and the names it wrote: the same
+objects again under another model or code).
 Prints a table per object and family (or, with --json, one JSON object on stdout);
 progress goes to stderr. Exit 2 on bad input, 4 when a plugin fails.
 """
@@ -147,6 +149,7 @@ def run(a: argparse.Namespace) -> int:
         objects, classes = random_objects(a, hand)
     else:
         objects = load_objects(a.targets, a.catalog)
+        classes = random_classes([o.name for o in objects])
     t0 = time.perf_counter()
 
     def progress(msg: str) -> None:
@@ -160,7 +163,7 @@ def run(a: argparse.Namespace) -> int:
         from vftwin.atlas.summary import by_class
 
         doc["random"] = {"n": a.random, "seed": a.seed, "tasks_per_object": a.tasks_per_object,
-                         "classes": classes}
+                         "classes": classes, "drawn": a.random is not None}
         doc["by_class"] = by_class(doc, classes)
     if a.out:
         atomic_write_json(a.out, doc)
@@ -174,6 +177,23 @@ def run(a: argparse.Namespace) -> int:
             print()
             print(class_table(doc["by_class"]))
     return 0
+
+
+def random_classes(names: list[str]) -> dict[str, str]:
+    """Each object's class when every name is a --random object's (r000_box, as --write
+    wrote them: the same set again, e.g. under another model), else {}."""
+    import re
+
+    from vftwin.planner import bench_objects as bo
+
+    known = (*bo.FAMILIES, *bo.EXTRA_FAMILIES)
+    out = {}
+    for n in names:
+        m = re.fullmatch(r"r\d{3}_(\w+)", n)
+        if m is None or m.group(1) not in known:
+            return {}
+        out[n] = m.group(1)
+    return out
 
 
 def random_objects(a: argparse.Namespace, hand: Any) -> tuple[list[Any], dict[str, str]]:

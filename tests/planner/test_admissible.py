@@ -157,22 +157,32 @@ def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task, model):
 # A prism whose opposite faces differ in length and position (issue 28): an equilateral
 # triangle cut unevenly at its corners (the benchmark's truncated_triangle), three parallel
 # pairs of unequal widths, each face's proximal edge elsewhere along the finger than its
-# opposite's. Tasks drawn by the benchmark's generator (seed 7): "3" and "4" have plans (cost
-# 6), "5" has none (its exact cost-to-go is infinite at the start, and so must unfold's be
-# nowhere it is finite).
+# opposite's. Tasks: a start on side face LEFT (distal SIGN x the face's in-plane direction),
+# goals the whole faces K pairs around the belt; costs 3 to 7.
+TT_TASKS = {"a": ("2", 1, 1, (0.09, 0.06)), "b": ("3", -1, 2, (0.05, 0.08)),
+            "c": ("5", 1, 1, (0.07, 0.07))}
+
+
 @pytest.fixture(scope="module")
 def truncated_triangle():
-    from vftwin.model.hand import load_hand
     from vftwin.model.objects import object_from_spec
     from vftwin.planner import bench_objects as bo
 
     ring = bo.truncated_triangle_ring(0.045, (0.004, 0.008, 0.012))
     spec = bo._build("tt_adm", bo._ring_shape(ring, 0.06))
-    return object_from_spec(bo.random_tasks(spec, 6, np.random.default_rng(7), load_hand()))
+    obj = object_from_spec(spec)
+    sides = bo.side_faces(obj)
+    for name, (left, sign, k, d) in TT_TASKS.items():
+        u = sign * bo.unit(np.cross(obj.faces[left].normal, bo.AXIS))
+        nb = sides[(sides.index(left) + k) % len(sides)]
+        goals = {f"{name}{j}": (f, bo.face_box_region(obj, f, (0.0, 1.0), (-1.0, 1.0)))
+                 for j, f in enumerate((nb, obj.opposite_face(nb)))}
+        spec = bo.add_task(spec, name, left, u, d, 0.0, goals)
+    return object_from_spec(spec)
 
 
 @pytest.mark.parametrize(("task", "model"), [
-    ("3", "reference"), ("3", "physics"), ("4", "physics"), ("5", "physics"),
+    ("a", "reference"), ("a", "physics"), ("b", "physics"), ("c", "physics-touching"),
 ])
 def test_unfold_is_admissible_on_unequal_opposite_faces(truncated_triangle, task, model):
     from vftwin.model.hand import load_hand
@@ -193,7 +203,4 @@ def test_unfold_is_admissible_on_unequal_opposite_faces(truncated_triangle, task
         assert est <= cost + 1e-9, (state, est, cost)
         finite += math.isfinite(cost)
     start = min(c for (s, _m), c in exact.items() if s == p.start)
-    if task == "5":
-        assert finite == 0 and math.isinf(start)
-    else:
-        assert finite > 300 and 0 < h(p.start, None, None) <= start < math.inf
+    assert finite > 300 and 0 < h(p.start, None, None) <= start < math.inf

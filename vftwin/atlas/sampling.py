@@ -26,7 +26,7 @@ from vftwin.errors import InputError, VftwinError
 from vftwin.model.geometry import key, unit
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.model.hand import Hand
-from vftwin.model.kinematics import any_angles
+from vftwin.model.kinematics import closed_chain_angles
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
 from vftwin.model.rules import DEFAULT_MODEL
 from vftwin.planner.planfile import plan_document, snapshot
@@ -187,8 +187,11 @@ class Lattice:
                if not (h.d_min - EPS <= raw.d(sd) <= h.d_max + EPS)]
         if bad:
             return "workspace: " + ", ".join(bad)
-        g = self.relaxed.space.grasps[raw.grasp]
-        if any_angles(h, raw.d_left, raw.d_right, g.width) is None:
+        sp = self.relaxed.space
+        g = sp.grasps[raw.grasp]
+        off = sp.proximal_edge(g.id, "right") - sp.proximal_edge(g.id, "left")
+        if closed_chain_angles(h, raw.d_left, raw.d_right, g.width, None, "reference", {},
+                               off) is None:
             return "joint limits: no finger angles within them close the chain"
         if prim.family == "slide":
             return "joint limits: the chain that keeps the object on the high pad is outside them"

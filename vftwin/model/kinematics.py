@@ -13,19 +13,34 @@ pad's tip, which the reference chain leaves up to 3 mm inside the pad. `touching
 `touching` closed-chain rule) closes the chain through the end that really touches: the same
 closed form through the point `k` beyond the face's proximal edge, which lies `d + k` along the
 pad (to within `k (1 - cos tilt)`, 0.03 mm for 25 mm at 3 deg).
+
+**General convex prisms** (issue 28). `d_left` and `d_right` count from each contacted face's
+own proximal edge. On the paper's objects (boxes, regular hexagons: centrally symmetric
+sections) the two edges lie at the same place along the distal direction; on a general prism
+(a truncated triangle, an irregular hexagon) the right face's proximal edge lies `offset` =
+`proximal_offset(...)` beyond the left face's (negative: before it). The object flat on the
+left pad puts the right face's corner `d_left + offset` along the left finger; flat on the
+right pad, the left face's corner lies `d_right - offset` along the right finger. Every
+chain here takes that `offset` (0: the symmetric case, exactly the chains before).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from functools import lru_cache
 
+import numpy as np
+
 from vftwin.model.hand import Hand
+from vftwin.model.objects import ObjectModel
 
 FIXED_LEFT = "left"  # object fixed to the left pad, sliding on the right one
 FIXED_RIGHT = "right"  # object fixed to the right pad, sliding on the left one
 CHAINS = ("reference", "touching")  # the closed-chain rules (a model's `closed_chain`)
+OFFSET_TOL = 1e-5  # m: proximal edges this close along distal line up (the catalog rounds
+# vertices to 1e-6 m: the paper's hexagons keep the symmetric chain, and their plans)
 
 
 def _in_limits(hand: Hand, t1: float, t2: float) -> bool:
@@ -129,21 +144,46 @@ def touching_angles(
     return finger_angles(hand, d_left + far, d_right + far, width, fixed)
 
 
+def chain_offsets(d_left: float, d_right: float, fixed: str, offset: float
+                  ) -> tuple[float, float]:
+    """(d_left, d_right) as the symmetric chain fixed to `fixed` reads them: the fixed pad's
+    d moved to where the other face's proximal corner lies along that pad (module text)."""
+    if offset == 0.0:
+        return d_left, d_right
+    if fixed == FIXED_LEFT:
+        return round(d_left + offset, 12), d_right
+    return d_left, round(d_right - offset, 12)
+
+
 def closed_chain_angles(hand: Hand, d_left: float, d_right: float, width: float,
-                        fixed: str | None, chain: str, lengths: dict[str, float]
-                        ) -> tuple[float, float] | None:
+                        fixed: str | None, chain: str, lengths: dict[str, float],
+                        offset: float = 0.0) -> tuple[float, float] | None:
     """The finger angles of a model's closed-chain rule (`reference` | `touching`); `fixed`
     None: either chain, the left first; `lengths`: the sliding face's length along the finger
-    for each `fixed` (the touching rule's)."""
-    if chain == "touching":
-        for f in (FIXED_LEFT, FIXED_RIGHT) if fixed is None else (fixed,):
-            a = touching_angles(hand, d_left, d_right, width, f, lengths[f])
-            if a is not None:
-                return a
-        return None
-    if fixed is None:
-        return any_angles(hand, d_left, d_right, width)
-    return finger_angles(hand, d_left, d_right, width, fixed)
+    for each `fixed` (the touching rule's); `offset`: the right face's proximal edge beyond
+    the left face's along distal (`proximal_offset`; 0 on centrally symmetric sections)."""
+    if abs(offset) < OFFSET_TOL:
+        offset = 0.0
+    fixes = (FIXED_LEFT, FIXED_RIGHT) if fixed is None else (fixed,)
+    for f in fixes:
+        dl, dr = chain_offsets(d_left, d_right, f, offset)
+        if chain == "touching":
+            a = touching_angles(hand, dl, dr, width, f, lengths[f])
+        else:
+            a = finger_angles(hand, dl, dr, width, f)
+        if a is not None:
+            return a
+    return None
+
+
+def proximal_offset(obj: ObjectModel, left_face: str, right_face: str,
+                    distal: np.ndarray | Sequence[float]) -> float:
+    """How far (m) the right face's proximal edge lies beyond the left face's along `distal`
+    (module text): 0 where the section is centrally symmetric."""
+    u = np.asarray(distal, dtype=float)
+    u = u / float(np.linalg.norm(u))
+    off = obj.faces[right_face].extent(u)[0] - obj.faces[left_face].extent(u)[0]
+    return 0.0 if abs(off) < OFFSET_TOL else float(off)
 
 
 @lru_cache(maxsize=16)
