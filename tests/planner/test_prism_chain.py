@@ -102,3 +102,21 @@ def test_offset_zero_is_the_symmetric_chain():
     assert o is not None
     u = np.cross(box.faces[f].normal, bo.AXIS)
     assert proximal_offset(box, f, o, u) == 0.0
+
+
+@pytest.mark.xfail(strict=True, reason="GraspSpace.chain_angles (vftwin/model/grasp.py, owned "
+                   "by another helper) does not pass the offset yet: a 2-line change, in the "
+                   "prisms helper's report; remove this mark when it is merged")
+def test_the_grasp_space_closes_the_chain_on_the_real_corner(tt):
+    from vftwin.model.grasp import GraspSpace
+
+    hand = load_hand()
+    sp = GraspSpace(tt, hand)
+    f, o, u, w = _grasps(tt)[0]
+    gid = sp.grasp_id(f, u)
+    off = sp.proximal_edge(gid, "right") - sp.proximal_edge(gid, "left")
+    assert abs(off) > 1e-3
+    for fixed in (FIXED_LEFT, FIXED_RIGHT):
+        want = closed_chain_angles(hand, 0.07, 0.07, w, fixed, "reference", {}, off)
+        assert want is not None
+        assert sp.angles(gid, 0.07, 0.07, fixed, "reference") == want
