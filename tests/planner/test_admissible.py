@@ -152,3 +152,55 @@ def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task, model):
     assert 0 < h(p.start, None, None) <= start
     if task != "sides":  # three moves up: the height bound on the octagon is exact here
         assert h(p.start, None, None) == start == 3 * p.step_costs["move"]
+
+
+# A prism whose opposite faces differ in length and position (issue 28): an equilateral
+# triangle cut unevenly at its corners (the benchmark's truncated_triangle), three parallel
+# pairs of unequal widths, each face's proximal edge elsewhere along the finger than its
+# opposite's. Tasks: a start on side face LEFT (distal SIGN x the face's in-plane direction),
+# goals the whole faces K pairs around the belt; costs 3 to 7.
+TT_TASKS = {"a": ("2", 1, 1, (0.09, 0.06)), "b": ("3", -1, 2, (0.05, 0.08)),
+            "c": ("5", 1, 1, (0.07, 0.07))}
+
+
+@pytest.fixture(scope="module")
+def truncated_triangle():
+    from vftwin.model.objects import object_from_spec
+    from vftwin.planner import bench_objects as bo
+
+    ring = bo.truncated_triangle_ring(0.045, (0.004, 0.008, 0.012))
+    spec = bo._build("tt_adm", bo._ring_shape(ring, 0.06))
+    obj = object_from_spec(spec)
+    sides = bo.side_faces(obj)
+    for name, (left, sign, k, d) in TT_TASKS.items():
+        u = sign * bo.unit(np.cross(obj.faces[left].normal, bo.AXIS))
+        nb = sides[(sides.index(left) + k) % len(sides)]
+        goals = {f"{name}{j}": (f, bo.face_box_region(obj, f, (0.0, 1.0), (-1.0, 1.0)))
+                 for j, f in enumerate((nb, obj.opposite_face(nb)))}
+        spec = bo.add_task(spec, name, left, u, d, 0.0, goals)
+    return object_from_spec(spec)
+
+
+@pytest.mark.parametrize(("task", "model"), [
+    ("a", "reference"), ("a", "physics"), ("b", "physics"), ("c", "physics-touching"),
+])
+def test_unfold_is_admissible_on_unequal_opposite_faces(truncated_triangle, task, model):
+    from vftwin.model.hand import load_hand
+    from vftwin.planner.problem import build_problem
+
+    obj = truncated_triangle
+    p = build_problem(obj, obj.tasks[task], load_hand(), model=model)
+    g = p.space.grasps[p.start.grasp]
+    lengths = {f: np.ptp(obj.faces[f].vertices @ g.distal) for f in (g.left_face, g.right_face)}
+    offset = p.space.proximal_edge(g.id, "right") - p.space.proximal_edge(g.id, "left")
+    assert abs(lengths[g.left_face] - lengths[g.right_face]) > 1e-3 and abs(offset) > 1e-3
+    exact = exact_costs_to_go(p, max_nodes=60_000)
+    h = registry().get("heuristic", "unfold").make(p)
+    assert len(exact) > 300
+    finite = 0
+    for (state, _mem), cost in exact.items():
+        est = h(state, None, None)
+        assert est <= cost + 1e-9, (state, est, cost)
+        finite += math.isfinite(cost)
+    start = min(c for (s, _m), c in exact.items() if s == p.start)
+    assert finite > 300 and 0 < h(p.start, None, None) <= start < math.inf
