@@ -104,9 +104,6 @@ def test_offset_zero_is_the_symmetric_chain():
     assert proximal_offset(box, f, o, u) == 0.0
 
 
-@pytest.mark.xfail(strict=True, reason="GraspSpace.chain_angles (vftwin/model/grasp.py, owned "
-                   "by another helper) does not pass the offset yet: a 2-line change, in the "
-                   "prisms helper's report; remove this mark when it is merged")
 def test_the_grasp_space_closes_the_chain_on_the_real_corner(tt):
     from vftwin.model.grasp import GraspSpace
 

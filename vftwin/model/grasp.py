@@ -469,8 +469,8 @@ class GraspSpace:
         g = self.grasps[gid]
         lengths = (sliding_lengths(self.obj, g.left_face, g.right_face, g.distal)
                    if chain == "touching" else {})
-        return closed_chain_angles(hand, d_left, d_right, self.grasps[gid].width, fixed, chain,
-                                   lengths)
+        return closed_chain_angles(hand, d_left, d_right, g.width, fixed, chain, lengths,
+                                   self.proximal_edge(gid, RIGHT) - self.proximal_edge(gid, LEFT))
 
     def contacts(self, s: GraspState) -> tuple[Contact, Contact]:
         return (

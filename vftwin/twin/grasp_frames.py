@@ -93,18 +93,25 @@ def snapshot_chain(obj: ObjectModel, snap: Snapshot, hand: Hand) -> str:
     chain leaves the joint limits: the plan takes the left chain when it can), else "left".
     For `object_in_hand`'s `align`."""
     from vftwin.model.grasp import sliding_lengths
-    from vftwin.model.kinematics import CHAINS, FIXED_LEFT, FIXED_RIGHT, closed_chain_angles
+    from vftwin.model.kinematics import (
+        CHAINS,
+        FIXED_LEFT,
+        FIXED_RIGHT,
+        closed_chain_angles,
+        proximal_offset,
+    )
 
     st, fa = snap.state, snap.finger_angles
     if fa is None or st.width is None:
         return "left"
     th = (fa.left, fa.right)
     lengths = sliding_lengths(obj, st.left_face, st.right_face, st.distal)
+    offset = proximal_offset(obj, st.left_face, st.right_face, st.distal)
 
     def holds(fixed: str) -> bool:
         for chain in CHAINS:
             got = closed_chain_angles(hand, st.d_left, st.d_right, st.width, fixed, chain,
-                                      lengths)
+                                      lengths, offset)
             if got is not None and max(abs(got[0] - th[0]), abs(got[1] - th[1])) < 1e-5:
                 return True
         return False
