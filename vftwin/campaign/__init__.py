@@ -5,9 +5,33 @@ Layers: noise (profiles, sampling), seeds, store (the campaign folder), pool /
 ray_pool (worker processes), jobs (what a worker runs), stats, plots, report, runner.
 """
 
-from vftwin.campaign.noise import NoiseProfile, load_profile, profile_names, sample_params
-from vftwin.campaign.runner import Campaign, CampaignConfig, Progress, run_campaign
-from vftwin.campaign.seeds import trial_seed
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+# name -> its module, imported on first use: `vftwin.campaign.gate` (the CLI's exit codes)
+# then loads neither the runner nor the twin.
+_HOMES = {
+    "Campaign": "runner",
+    "CampaignConfig": "runner",
+    "NoiseProfile": "noise",
+    "Progress": "runner",
+    "load_profile": "noise",
+    "profile_names": "noise",
+    "run_campaign": "runner",
+    "sample_params": "noise",
+    "trial_seed": "seeds",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _HOMES:
+        value = getattr(import_module(f"vftwin.campaign.{_HOMES[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "Campaign",

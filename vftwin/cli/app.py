@@ -5,19 +5,44 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.console import Console
 
-from vftwin.model.catalog import Catalog
+from vftwin.cli.lazy_group import LazyRoot
 
-# Not a terminal (a pipe, a file, a test): wide enough that tables are not cut.
-stdout = Console(highlight=False, width=None if sys.stdout.isatty() else 120)
-stderr = Console(stderr=True, highlight=False)
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from vftwin.model.catalog import Catalog
 
 
-def make_group(help_text: str) -> typer.Typer:
+class _LazyConsole:
+    """A rich `Console` made on first use: `vftwin --help` and `vftwin next` never load rich."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        self._kwargs = kwargs
+        self._console: Console | None = None
+
+    def __getattr__(self, name: str) -> Any:
+        if self._console is None:
+            from rich.console import Console
+
+            kwargs = dict(self._kwargs)
+            if not kwargs.pop("stderr_console", False):
+                # Not a terminal (a pipe, a file, a test): wide enough that tables are not cut.
+                kwargs["width"] = None if sys.stdout.isatty() else 120
+            else:
+                kwargs["stderr"] = True
+            self._console = Console(**kwargs)
+        return getattr(self._console, name)
+
+
+stdout: Any = _LazyConsole(highlight=False)
+stderr: Any = _LazyConsole(stderr_console=True, highlight=False)
+
+
+def make_group(help_text: str, cls: type | None = None) -> typer.Typer:
     """One factory for every typer group, so all share the same settings."""
     return typer.Typer(
         help=help_text,
@@ -25,10 +50,13 @@ def make_group(help_text: str) -> typer.Typer:
         add_completion=False,
         pretty_exceptions_enable=False,
         rich_markup_mode=None,
+        cls=cls,
     )
 
 
-app = make_group("Plan and validate within-hand manipulation for a variable-friction hand.")
+# The root builds its commands on demand (vftwin/cli/main.py, "Commands are loaded lazily").
+app = make_group("Plan and validate within-hand manipulation for a variable-friction hand.",
+                 cls=LazyRoot)
 objects_app = make_group("Objects in the catalog: list, show, create, render.")
 tasks_app = make_group("Tasks (start grasp + goal regions) of catalog objects.")
 regions_app = make_group("Named regions on an object's faces.")
@@ -72,8 +100,15 @@ JsonOpt = Annotated[
 
 
 def catalog(dirs: list[Path] | None, must_exist: bool = True) -> Catalog:
+    from vftwin.model.catalog import Catalog
+
     return Catalog(dirs or [], must_exist=must_exist)
 
+
+# The built-in arm drivers (vftwin/twin/arms.py `arm_help()`, which imports PyBullet), as
+# light data for the --arm help texts; tests/cli/test_startup.py checks the two agree.
+ARM_HELP = ("panda (hand on the Franka Panda, kinematic arm), panda-dynamic (the arm's joint "
+            "servos simulated too, slower) or floating (the hand's base driven directly)")
 
 # The hand, d, z, the primitives, the goal test, costs and limits, for help texts to point at.
 MODEL_DOC = "docs/model.md"

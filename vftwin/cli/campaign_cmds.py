@@ -23,6 +23,7 @@ from rich.table import Table
 
 from vftwin.campaign.gate import FAIL_ON_LEVELS, GATE_FAILED_EXIT
 from vftwin.cli.app import (
+    ARM_HELP,
     CatalogOpt,
     DisableConstraintOpt,
     JsonOpt,
@@ -36,7 +37,6 @@ from vftwin.cli.app import (
 )
 from vftwin.errors import InputError
 from vftwin.planner.settings import CAMPAIGN_TIME_LIMIT, DEFAULTS, PlannerSettings
-from vftwin.twin.arms import arm_help
 
 
 def default_workers() -> int:
@@ -212,7 +212,7 @@ def validate(
     ] = False,
     arm: Annotated[
         str | None, typer.Option(
-            "--arm", help=arm_help() + " [default: panda].")
+            "--arm", help=ARM_HELP + " [default: panda].")
     ] = None,
     search: Annotated[
         str | None, typer.Option("--search", help="Planner search: astar, weighted-astar, "

@@ -1,8 +1,21 @@
-"""Entry point: `vftwin`. Known errors become one line on stderr and a non-zero exit."""
+"""Entry point: `vftwin`. Known errors become one line on stderr and a non-zero exit.
+
+Commands are loaded lazily. `COMMAND_MODULES` below says which modules of vftwin/cli register
+each top-level command or group (with `@app.command` or `@objects_app.command` etc., as
+always); `vftwin NAME ...` imports only NAME's modules and builds only NAME's click command
+(vftwin/cli/lazy_group.py), so `vftwin plan` loads neither the twin nor authoring. `SHORT_HELP`
+is NAME's line in `vftwin --help`, which therefore imports no command module at all.
+A new command module: add its row to `COMMAND_MODULES` (and to an existing group's tuple if
+it adds commands to that group) and its line to `SHORT_HELP`; tests/cli/test_startup.py
+checks both tables against what the modules register. Command modules keep heavy imports
+(numpy, pydantic schemas, the planner, PyBullet, rich) inside the command functions.
+`command()` is the whole tree (every module imported), for tests and `CliRunner(app)`.
+"""
 
 from __future__ import annotations
 
 import functools
+import importlib
 import os
 import sys
 from typing import Any
@@ -10,20 +23,95 @@ from typing import Any
 import typer
 import typer.main
 
-# Importing a command module registers its commands on the groups in app.py.
-from vftwin.cli import (  # noqa: F401
-    authoring_cmds,
-    campaign_cmds,
-    catalog_cmds,
-    control_cmds,
-    plan_cmds,
-    plugin_cmds,
-    twin_cmds,
-    view_cmds,
-)
-from vftwin.cli.app import app, stderr
+from vftwin.cli.app import stderr
 from vftwin.cli.help_format import plain_help
+from vftwin.cli.lazy_group import LazyCommands
 from vftwin.errors import VftwinError
+
+# Top-level name -> the vftwin/cli modules that register it (in this order).
+COMMAND_MODULES: dict[str, tuple[str, ...]] = {
+    "validate": ("campaign_cmds",),
+    "next": ("control_cmds",),
+    "plan": ("plan_cmds",),
+    "simulate": ("twin_cmds",),
+    "demo": ("twin_cmds",),
+    "view": ("view_cmds",),
+    "objects": ("authoring_cmds", "catalog_cmds"),
+    "tasks": ("authoring_cmds", "catalog_cmds"),
+    "regions": ("authoring_cmds",),
+    "plugins": ("plugin_cmds",),
+}
+
+# Top-level name -> its line in `vftwin --help` (the first paragraph of its help).
+SHORT_HELP: dict[str, str] = {
+    "validate": "Run N randomised twin trials of each task's plan and report which plans to "
+    "trust.",
+    "next": "Read a measured state, print the next primitive and its command as one JSON "
+    "object.",
+    "plan": "Plan a task: the cheapest sequence of primitives moving both contacts into goal "
+    "regions.",
+    "simulate": "Execute a plan in the PyBullet twin; report predicted vs measured contact "
+    "per step.",
+    "demo": "Plan a task, simulate it, write plan.json, trial.json, execution.gif, final.png "
+    "and view.html (the interactive view of the trial).",
+    "view": "Write an interactive, offline HTML view: the object with faces numbered and "
+    "regions, a plan step by step (pads, friction states, control modes, contact regions), a "
+    "trial's measured contacts beside the predicted ones, or a campaign's verdicts linked to "
+    "its plans.",
+    "objects": "Objects in the catalog: list, show, create, render.",
+    "tasks": "Tasks (start grasp + goal regions) of catalog objects.",
+    "regions": "Named regions on an object's faces.",
+    "plugins": "Planner plugins: primitives, constraints, heuristics, strategies.",
+}
+
+
+def import_commands(names: list[str] | None = None) -> None:
+    """Import the modules that register `names` (default: every command)."""
+    for name in COMMAND_MODULES if names is None else names:
+        for module in COMMAND_MODULES[name]:
+            importlib.import_module(f"vftwin.cli.{module}")
+
+
+def _build(name: str) -> Any:
+    """The click command (or group) `name` from what its modules registered on `app`."""
+    from vftwin.cli.app import app
+
+    import_commands([name])
+    for info in app.registered_commands:
+        if info.callback is not None and (
+                info.name or typer.main.get_command_name(info.callback.__name__)) == name:
+            cmd = typer.main.get_command_from_info(
+                info, pretty_exceptions_short=app.pretty_exceptions_short,
+                rich_markup_mode=app.rich_markup_mode)
+            return plain_help(cmd)
+    for group in app.registered_groups:
+        if group.name == name:
+            return plain_help(typer.main.get_group_from_info(
+                group, pretty_exceptions_short=app.pretty_exceptions_short,
+                suggest_commands=app.suggest_commands, rich_markup_mode=app.rich_markup_mode))
+    return None
+
+
+@functools.lru_cache(maxsize=1)
+def lazy_command() -> Any:
+    """The root group with no command built yet; `vftwin NAME` builds NAME alone."""
+    from vftwin.cli.app import app
+
+    root = typer.main.get_group(app)
+    plain_help(root)  # its own options; then the (unbuilt) commands
+    root.commands = LazyCommands(list(COMMAND_MODULES), _build, SHORT_HELP)
+    return root
+
+
+def __getattr__(name: str) -> Any:
+    # `from vftwin.cli.main import app` (CliRunner in tests): the app with every command.
+    if name == "app":
+        from vftwin.cli.app import app
+
+        import_commands()
+        return app
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 DEBUG_ENV = "VFTWIN_DEBUG"
 
@@ -49,14 +137,18 @@ def _click_exception_types() -> tuple[type[BaseException], ...]:
 
 @functools.lru_cache(maxsize=1)
 def command() -> Any:
-    """The click command tree of `app`, with help in click's plain words (built once per
-    process: typer rebuilds the whole tree on every call, about 0.1 s)."""
+    """The whole click command tree of `app` (every command module imported), with help in
+    click's plain words (built once per process: typer rebuilds the whole tree on every
+    call, about 0.1 s)."""
+    from vftwin.cli.app import app
+
+    import_commands()
     return plain_help(typer.main.get_command(app))
 
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        rv = command().main(args=argv, prog_name="vftwin", standalone_mode=False)
+        rv = lazy_command().main(args=argv, prog_name="vftwin", standalone_mode=False)
         if isinstance(rv, int):
             return rv
     except VftwinError as e:

@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from vftwin.cli.app import (
     MODEL_DOC,
@@ -127,6 +126,8 @@ def plan_cmd(
         )
         if doc["message"]:
             stdout.print(doc["message"])
+        from rich.table import Table
+
         t = Table()
         for c in (
             "#",

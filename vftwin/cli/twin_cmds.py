@@ -9,6 +9,7 @@ import typer
 
 from vftwin.campaign.gate import DEFAULT_TOLERANCE, GATE_FAILED_EXIT
 from vftwin.cli.app import (
+    ARM_HELP,
     CatalogOpt,
     DisableConstraintOpt,
     JsonOpt,
@@ -22,9 +23,8 @@ from vftwin.cli.app import (
 from vftwin.errors import InfeasibleError, InputError
 from vftwin.planner.settings import DEFAULTS
 from vftwin.storage import atomic_write_json, read_json
-from vftwin.twin.arms import arm_help
 
-ArmOpt = Annotated[str, typer.Option("--arm", help=arm_help() + ".")]
+ArmOpt = Annotated[str, typer.Option("--arm", help=ARM_HELP + ".")]
 SeedOpt = Annotated[int, typer.Option(
     "--seed", help="Seed of the trial's random draws (and of --noise), at least 0.",
     callback=at_least(0))]

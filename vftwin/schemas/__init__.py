@@ -16,28 +16,51 @@ generated from these models live in docs/schemas/ (`python -m vftwin.schemas` re
 
 from __future__ import annotations
 
-from vftwin.schemas.campaign import CampaignSettings, CampaignTrial
-from vftwin.schemas.hand import HandFile
-from vftwin.schemas.measured import MeasuredState
-from vftwin.schemas.model import ModelFile
-from vftwin.schemas.noise import NoiseFile
-from vftwin.schemas.object import ObjectFile
-from vftwin.schemas.plan import PlanFile, PlanStep, Snapshot, StepCommand
-from vftwin.schemas.trial import TrialResult
-from vftwin.schemas.validate import parse
+from importlib import import_module
+from typing import Any
 
-# file name in docs/schemas/ -> model
-FILE_SCHEMAS = {
-    "object.schema.json": ObjectFile,
-    "hand.schema.json": HandFile,
-    "model.schema.json": ModelFile,
-    "plan.schema.json": PlanFile,
-    "trial.schema.json": TrialResult,
-    "measured-state.schema.json": MeasuredState,
-    "noise.schema.json": NoiseFile,
-    "campaign.schema.json": CampaignSettings,
-    "campaign-trial.schema.json": CampaignTrial,
+# name -> the module defining it. Imported on first use (module __getattr__): importing one
+# schema module (`vftwin.schemas.hand`) does not load every schema, which `vftwin plan` and
+# `vftwin next` would pay at start-up.
+_HOMES = {
+    "CampaignSettings": "campaign",
+    "CampaignTrial": "campaign",
+    "HandFile": "hand",
+    "MeasuredState": "measured",
+    "ModelFile": "model",
+    "NoiseFile": "noise",
+    "ObjectFile": "object",
+    "PlanFile": "plan",
+    "PlanStep": "plan",
+    "Snapshot": "plan",
+    "StepCommand": "plan",
+    "TrialResult": "trial",
+    "parse": "validate",
 }
+
+# file name in docs/schemas/ -> model name
+_FILE_SCHEMA_NAMES = {
+    "object.schema.json": "ObjectFile",
+    "hand.schema.json": "HandFile",
+    "model.schema.json": "ModelFile",
+    "plan.schema.json": "PlanFile",
+    "trial.schema.json": "TrialResult",
+    "measured-state.schema.json": "MeasuredState",
+    "noise.schema.json": "NoiseFile",
+    "campaign.schema.json": "CampaignSettings",
+    "campaign-trial.schema.json": "CampaignTrial",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name == "FILE_SCHEMAS":  # file name in docs/schemas/ -> model
+        return {f: __getattr__(m) for f, m in _FILE_SCHEMA_NAMES.items()}
+    if name in _HOMES:
+        value = getattr(import_module(f"vftwin.schemas.{_HOMES[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "FILE_SCHEMAS",

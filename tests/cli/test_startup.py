@@ -1,0 +1,143 @@
+"""`vftwin` imports only what the command needs (not timed: tools/bench_cli.py times it).
+
+Each check runs the CLI in a fresh interpreter, in-process (`main([...])`), and lists which
+heavy libraries and vftwin layers ended up in `sys.modules`. The tables of
+vftwin/cli/main.py (`COMMAND_MODULES`, `SHORT_HELP`) are checked against what the command
+modules register, so a new module or command cannot be left out of them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+STATE = Path(__file__).parents[1] / "control" / "data" / "square_prism_2_measured.json"
+HEAVY = ("pybullet", "open3d", "trimesh", "matplotlib", "plotly", "scipy", "PIL", "ray")
+LAYERS = ("vftwin.twin", "vftwin.authoring", "vftwin.view", "vftwin.campaign", "vftwin.atlas")
+
+
+def loaded_after(argv: list[str], stdin: str = "") -> tuple[int, list[str]]:
+    """Exit code of `vftwin ARGV` run in a fresh interpreter, and the heavy modules it loaded
+    (the CLI's own output is discarded)."""
+    code = (
+        "import contextlib, io, json, sys\n"
+        "from vftwin.cli.main import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        f"    rc = main({argv!r})\n"
+        f"heavy = {HEAVY!r}; layers = {LAYERS!r}\n"
+        "print(json.dumps([rc, sorted(m for m in sys.modules if m.split('.')[0] in heavy\n"
+        "    or any(m == p or m.startswith(p + '.') for p in layers)\n"
+        "    or m in ('rich', 'pydantic', 'numpy', 'pluggy'))]))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], input=stdin, capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    rc, mods = json.loads(r.stdout.strip().splitlines()[-1])
+    return rc, mods
+
+
+def test_help_imports_no_command_module() -> None:
+    rc, mods = loaded_after(["--help"])
+    assert rc == 0
+    # Not even numpy, pydantic, rich or pluggy: the help is light data in main.py.
+    assert mods == []
+
+
+def test_plan_imports_neither_the_twin_nor_authoring() -> None:
+    rc, mods = loaded_after(["plan", "rectangular_prism_small/3", "--model", "reference",
+                             "--json"])
+    assert rc == 0
+    assert "numpy" in mods and "pydantic" in mods  # it did plan
+    assert [m for m in mods if m.split(".")[0] in HEAVY] == []
+    assert [m for m in mods if m.startswith(LAYERS)] == []
+    assert "rich" not in mods  # --json prints with json alone
+
+
+def test_next_imports_no_twin() -> None:
+    rc, mods = loaded_after(["next", "square_prism/2", "--state", str(STATE)])
+    assert rc == 0
+    assert [m for m in mods if m.split(".")[0] in HEAVY] == []
+    assert [m for m in mods if m.startswith(LAYERS)] == []
+
+
+def test_simulate_help_imports_no_pybullet() -> None:
+    rc, mods = loaded_after(["simulate", "--help"])
+    assert rc == 0
+    assert "pybullet" not in mods
+
+
+def _registered() -> dict[str, list[str]]:
+    """Top-level name -> the modules whose functions it runs (a group: its subcommands')."""
+    from vftwin.cli.app import app
+    from vftwin.cli.main import import_commands
+
+    import_commands()
+    out: dict[str, list[str]] = {}
+    for info in app.registered_commands:
+        assert info.callback is not None
+        name = info.name or info.callback.__name__.replace("_", "-")
+        out.setdefault(name, []).append(info.callback.__module__)
+    for group in app.registered_groups:
+        assert group.name and group.typer_instance
+        mods = [c.callback.__module__ for c in group.typer_instance.registered_commands
+                if c.callback is not None]
+        out[group.name] = list(dict.fromkeys(mods))
+    return out
+
+
+def test_the_command_table_lists_every_command_and_its_modules() -> None:
+    from vftwin.cli.main import COMMAND_MODULES
+
+    registered = _registered()
+    assert list(registered) == list(COMMAND_MODULES), (
+        "vftwin/cli/main.py COMMAND_MODULES must list every top-level command and group, "
+        "in the order they are registered")
+    for name, mods in registered.items():
+        missing = sorted({m.rsplit(".", 1)[-1] for m in mods} - set(COMMAND_MODULES[name]))
+        assert not missing, f"COMMAND_MODULES[{name!r}] must also name {missing}"
+    listed = {m for mods in COMMAND_MODULES.values() for m in mods}
+    on_disk = {p.stem for p in (Path(__file__).parents[2] / "vftwin" / "cli").glob("*_cmds.py")}
+    assert on_disk <= listed, f"command modules missing from COMMAND_MODULES: {on_disk - listed}"
+
+
+def test_short_help_is_each_commands_own() -> None:
+    from vftwin.cli.main import COMMAND_MODULES, SHORT_HELP, command
+
+    full = command()
+    assert list(SHORT_HELP) == list(COMMAND_MODULES)
+    for name, text in SHORT_HELP.items():
+        assert full.commands[name].get_short_help_str(1000) == text, (
+            f"SHORT_HELP[{name!r}] in vftwin/cli/main.py: the first paragraph of its help")
+
+
+@pytest.mark.parametrize("argv", [["--help"], [], ["objects", "--help"], ["plan", "--help"],
+                                  ["next", "--help"], ["nope"]])
+def test_lazy_root_says_what_the_whole_tree_says(argv: list[str]) -> None:
+    from vftwin.cli.main import command, lazy_command
+
+    def run(cmd: object) -> tuple[str, str]:
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                cmd.main(args=list(argv), prog_name="vftwin", standalone_mode=True)  # type: ignore[attr-defined]
+            except SystemExit:
+                pass
+        return out.getvalue(), err.getvalue()
+
+    lazy_command.cache_clear()
+    lazy = run(lazy_command())
+    assert lazy == run(command())
+    assert any(lazy)
+
+
+def test_arm_help_is_the_registrys() -> None:
+    from vftwin.cli.app import ARM_HELP
+    from vftwin.twin.arms import arm_help
+
+    assert ARM_HELP == arm_help()
