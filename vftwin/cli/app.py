@@ -25,6 +25,16 @@ class _LazyConsole:
         self._console: Console | None = None
 
     def __getattr__(self, name: str) -> Any:
+        return getattr(self.real(), name)
+
+    def __enter__(self) -> Any:
+        return self.real().__enter__()
+
+    def __exit__(self, *exc: Any) -> None:
+        self.real().__exit__(*exc)
+
+    def real(self) -> Console:
+        """The rich Console itself (to hand to rich: Progress(console=...))."""
         if self._console is None:
             from rich.console import Console
 
@@ -35,7 +45,7 @@ class _LazyConsole:
             else:
                 kwargs["stderr"] = True
             self._console = Console(**kwargs)
-        return getattr(self._console, name)
+        return self._console
 
 
 stdout: Any = _LazyConsole(highlight=False)

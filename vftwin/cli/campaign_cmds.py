@@ -87,7 +87,7 @@ def progress_bar(enabled: bool) -> Iterator[Callable[[Any], None]]:
                 TimeElapsedColumn(),
                 TextColumn("ETA"),
                 TimeRemainingColumn(),
-                console=stderr,
+                console=stderr.real(),
             )
             bar.start()
             tid = bar.add_task("validate", total=p.total, completed=p.done,

@@ -32,6 +32,7 @@ from vftwin.errors import VftwinError
 COMMAND_MODULES: dict[str, tuple[str, ...]] = {
     "validate": ("campaign_cmds",),
     "next": ("control_cmds",),
+    "serve": ("control_cmds",),
     "plan": ("plan_cmds",),
     "simulate": ("twin_cmds",),
     "demo": ("twin_cmds",),
@@ -48,6 +49,7 @@ SHORT_HELP: dict[str, str] = {
     "trust.",
     "next": "Read a measured state, print the next primitive and its command as one JSON "
     "object.",
+    "serve": "Serve `next` over HTTP with the controller kept warm: POST /next, POST /reset.",
     "plan": "Plan a task: the cheapest sequence of primitives moving both contacts into goal "
     "regions.",
     "simulate": "Execute a plan in the PyBullet twin; report predicted vs measured contact "
