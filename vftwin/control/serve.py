@@ -142,19 +142,29 @@ def make_handler(service: NextService) -> type[BaseHTTPRequestHandler]:
                             "POST /reset or GET /health")
 
         def do_POST(self) -> None:  # noqa: N802
+            if self.headers.get("Transfer-Encoding"):
+                self.close_connection = True
+                self._error(HTTPStatus.LENGTH_REQUIRED, "send the body with a Content-Length "
+                            "(not chunked)")
+                return
             try:
-                length = int(self.headers.get("Content-Length", ""))
+                length = int(self.headers.get("Content-Length", "0"))  # none: no body
                 if length < 0:
                     raise ValueError
             except ValueError:
                 self.close_connection = True
-                self._error(HTTPStatus.LENGTH_REQUIRED, "a request needs a Content-Length")
+                self._error(HTTPStatus.BAD_REQUEST, "Content-Length is not a byte count: "
+                            f"{self.headers.get('Content-Length')!r}")
                 return
             if length > max_file_bytes():
                 self.close_connection = True  # the rest of the body is not read
             try:
                 data = read_stream_limited(_Body(self.rfile, length), "the measured state",
                                            BODY_WHERE)
+            except VftwinError as e:  # over the size limit of the files
+                self._error(HTTPStatus.REQUEST_ENTITY_TOO_LARGE, str(e))
+                return
+            try:
                 if self.path == "/next":
                     measured = read_json_text(data, "the measured state", BODY_WHERE)
                     self._send(HTTPStatus.OK, service.next(measured))
