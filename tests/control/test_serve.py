@@ -201,3 +201,22 @@ def test_the_server_module_imports_no_pybullet() -> None:
                        check=True)
     assert r.stdout.strip() == "False"
 
+
+
+def test_an_idle_connection_does_not_hold_up_the_stop() -> None:
+    import threading
+    import time
+
+    from vftwin.control.controller import Controller
+    from vftwin.control.serve import NextService, make_server
+
+    server = make_server(NextService(Controller(TASK)))
+    t = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05})
+    t.start()
+    c = Client(f"http://127.0.0.1:{server.server_address[1]}")
+    assert c.request("GET", "/health")[0] == 200  # the connection stays open (keep-alive)
+    t0 = time.perf_counter()
+    server.shutdown()
+    server.server_close()
+    t.join()
+    assert time.perf_counter() - t0 < 5

@@ -185,8 +185,38 @@ def make_handler(service: NextService) -> type[BaseHTTPRequestHandler]:
 
 
 class Server(ThreadingHTTPServer):
-    daemon_threads = False  # server_close() waits for the request under way
+    """Threads per connection; `server_close()` ends idle keep-alive connections and waits
+    for the request under way."""
+
+    daemon_threads = False
     block_on_close = True
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self._open: set[Any] = set()
+        self._open_lock = threading.Lock()
+        super().__init__(*args, **kwargs)
+
+    def process_request(self, request: Any, client_address: Any) -> None:
+        with self._open_lock:
+            self._open.add(request)
+        super().process_request(request, client_address)
+
+    def shutdown_request(self, request: Any) -> None:
+        with self._open_lock:
+            self._open.discard(request)
+        super().shutdown_request(request)
+
+    def server_close(self) -> None:
+        import socket
+
+        with self._open_lock:
+            conns = list(self._open)
+        for c in conns:  # a handler waiting for a next request reads end-of-file and ends
+            try:
+                c.shutdown(socket.SHUT_RD)
+            except OSError:
+                pass
+        super().server_close()
 
 
 def make_server(service: NextService, host: str = "127.0.0.1", port: int = 0) -> Server:
