@@ -1,7 +1,9 @@
 """Wall times of the CLI beside `python -c "import numpy"`, in one run, and `vftwin serve`'s
 latency per `next` request beside `vftwin next` as a process.
 
-    python tools/bench_cli.py [--repeat 5] [--requests 20] [--json]
+    python tools/bench_cli.py [--repeat 5] [--requests 20] [--no-serve] [--json]
+
+(`PYTHONPATH=CHECKOUT python tools/bench_cli.py --no-serve` times another checkout's CLI.)
 
 Every command runs --repeat times, the commands interleaved (one round of each, then the next
 round) so that a change in the machine's load hits all alike; the median of each is divided by
@@ -116,6 +118,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=5, help="runs of each command (median)")
     ap.add_argument("--requests", type=int, default=20, help="timed serve requests")
+    ap.add_argument("--no-serve", action="store_true",
+                    help="skip serve (e.g. timing a checkout that has no `vftwin serve`)")
     ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
     a = ap.parse_args()
     times = time_commands(a.repeat)
@@ -126,10 +130,11 @@ def main() -> int:
     for name, limit in TARGETS.items():
         rows[name]["target"] = limit
         rows[name]["met"] = rows[name]["ratio"] <= limit
-    lat = serve_latency(a.requests)
-    rows["serve: POST /next"] = {"median_s": round(statistics.median(lat), 4),
-                                 "worst_s": round(max(lat), 4),
-                                 "ratio": round(statistics.median(lat) / base, 2)}
+    if not a.no_serve:
+        lat = serve_latency(a.requests)
+        rows["serve: POST /next"] = {"median_s": round(statistics.median(lat), 4),
+                                     "worst_s": round(max(lat), 4),
+                                     "ratio": round(statistics.median(lat) / base, 2)}
     doc = {"repeat": a.repeat, "requests": a.requests,
            "load_average": list(os.getloadavg()), "cpus": os.cpu_count(), "rows": rows}
     if a.json:

@@ -95,9 +95,8 @@ def test_the_command_table_lists_every_command_and_its_modules() -> None:
     from vftwin.cli.main import COMMAND_MODULES
 
     registered = _registered()
-    assert list(registered) == list(COMMAND_MODULES), (
-        "vftwin/cli/main.py COMMAND_MODULES must list every top-level command and group, "
-        "in the order they are registered")
+    assert sorted(registered) == sorted(COMMAND_MODULES), (
+        "vftwin/cli/main.py COMMAND_MODULES must list every top-level command and group")
     for name, mods in registered.items():
         missing = sorted({m.rsplit(".", 1)[-1] for m in mods} - set(COMMAND_MODULES[name]))
         assert not missing, f"COMMAND_MODULES[{name!r}] must also name {missing}"

@@ -28,7 +28,8 @@ from vftwin.cli.help_format import plain_help
 from vftwin.cli.lazy_group import LazyCommands
 from vftwin.errors import VftwinError
 
-# Top-level name -> the vftwin/cli modules that register it (in this order).
+# Top-level name -> the vftwin/cli modules that register it (imported in this order), in
+# the order `vftwin --help` lists them.
 COMMAND_MODULES: dict[str, tuple[str, ...]] = {
     "validate": ("campaign_cmds",),
     "next": ("control_cmds",),
@@ -145,7 +146,12 @@ def command() -> Any:
     from vftwin.cli.app import app
 
     import_commands()
-    return plain_help(typer.main.get_command(app))
+    root = plain_help(typer.main.get_command(app))
+    # listed in the table's order, as `vftwin --help` lists them (registration order would
+    # depend on which command module some caller imported first)
+    root.commands = {**{n: root.commands[n] for n in COMMAND_MODULES if n in root.commands},
+                     **root.commands}
+    return root
 
 
 def main(argv: list[str] | None = None) -> int:
