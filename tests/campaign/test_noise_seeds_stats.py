@@ -128,11 +128,35 @@ def test_verdicts() -> None:
         recs += [{"status": "ok", "dropped": True}] * dropped
         return group_stats([plan], recs)
 
-    assert verdict(stats(0, [0.9, 0.6]), plan) == "trust"
-    assert verdict(stats(0, [0.9, 0.4]), plan) == "check"  # one trial ends below 50 %
+    # two drop-free trials: the failure rate's 95 % upper bound is 66 %, not trust
+    assert verdict(stats(0, [0.9, 0.6]), plan) == "check"
+    assert verdict(stats(0, [0.9, 0.6] * 5), plan) == "trust"  # 10 trials: bound 28 % < 30 %
+    assert verdict(stats(0, [0.9, 0.6] * 5), plan, trust_max_failure=0.25) == "check"
+    assert verdict(stats(0, [0.9, 0.4] * 5), plan) == "check"  # a trial ends below 50 %
     assert verdict(stats(1, [0.9, 0.9]), plan) == "check"
     assert verdict(stats(2, [0.9, 0.9]), plan) == "avoid"  # 50 % dropped
     assert verdict(stats(0, [0.1, 0.2]), plan) == "avoid"  # misses the goal
     assert verdict(stats(0, []), plan) == "untested"
     assert verdict(stats(0, [1.0]), {"status": "infeasible"}) == "no plan"
     assert verdict(stats(0, [1.0]), None) == "no plan"
+
+
+def test_one_trial_is_never_trust_and_the_verdict_states_its_interval() -> None:
+    from vftwin.campaign.stats import check_trust_max_failure, summarise, trials_for_trust
+
+    plan = {"status": "solved", "steps": [], "totals": {"overlap": {"left": 1, "right": 1}}}
+    held = {"status": "ok", "dropped": False, "overlap": {"left": 1.0, "right": 1.0}}
+    one = summarise({"tasks": ["a/1"]}, {"a/1": plan}, [{**held, "task": "a/1", "trial": 0,
+                                                         "seed": 0}])
+    row = one["tasks"][0]
+    assert row["verdict"] == "check"
+    assert "0/1 dropped" in row["verdict_basis"] and "0-79 %" in row["verdict_basis"]
+    assert "more trials" in row["verdict_basis"]
+    assert one["verdict_rule"]["trust_max_failure"] == 0.3
+    loose = summarise({"tasks": ["a/1"]}, {"a/1": plan},
+                      [{**held, "task": "a/1", "trial": 0, "seed": 0}], trust_max_failure=0.99)
+    assert loose["tasks"][0]["verdict"] == "trust"  # the threshold decides: 79 % < 99 %
+    assert trials_for_trust(0.3) == 9 and trials_for_trust(0.2) == 16
+    for bad in (0.0, 1.5, float("nan"), -0.1):
+        with pytest.raises(ValueError):
+            check_trust_max_failure(bad)

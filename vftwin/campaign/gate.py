@@ -40,12 +40,13 @@ def trial_gate(res: dict[str, Any], tolerance: float = DEFAULT_TOLERANCE) -> dic
 
 
 def campaign_gate(summary: dict[str, Any], fail_on: str) -> dict[str, Any]:
-    """{"passed", "fail_on", "failing": [{task, verdict}]} for a campaign summary."""
+    """{"passed", "fail_on", "failing": [{task, verdict, basis}]} for a campaign summary
+    (basis: the verdict with its failure count and 95 % interval)."""
     if fail_on not in FAIL_ON_LEVELS:
         raise ValueError(f"fail_on must be one of {FAIL_ON_LEVELS}, not {fail_on!r}")
     limit = VERDICT_ORDER.index(fail_on)
     failing = [
-        {"task": r["task"], "verdict": r["verdict"]}
+        {"task": r["task"], "verdict": r["verdict"], "basis": r.get("verdict_basis")}
         for r in summary["tasks"]
         if VERDICT_ORDER.index(r["verdict"]) >= limit
     ]

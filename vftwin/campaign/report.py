@@ -7,7 +7,13 @@ from pathlib import Path
 from typing import Any
 
 from vftwin.campaign import plots
-from vftwin.campaign.stats import AVOID_FAILURE_RATE, AVOID_MEAN_OVERLAP, TRUST_MIN_OVERLAP
+from vftwin.campaign.stats import (
+    AVOID_FAILURE_RATE,
+    AVOID_MEAN_OVERLAP,
+    TRUST_MAX_FAILURE,
+    TRUST_MIN_OVERLAP,
+    trials_for_trust,
+)
 from vftwin.storage import atomic_write_json, atomic_write_text
 
 SUMMARY_SCHEMA = "vftwin-campaign-summary/1"
@@ -125,6 +131,11 @@ def _md_table(header: tuple[str, ...], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
+def _trust_max(summary: dict[str, Any]) -> float:
+    return float((summary.get("verdict_rule") or {}).get("trust_max_failure",
+                                                          TRUST_MAX_FAILURE))
+
+
 def markdown(summary: dict[str, Any]) -> str:
     st = summary["settings"]
     noise = st["noise"]
@@ -164,8 +175,11 @@ def markdown(summary: dict[str, Any]) -> str:
         "",
         "## Per task",
         "",
-        f"Verdict: **trust** = no drop, no error, and every trial ends with at least "
-        f"{100 * TRUST_MIN_OVERLAP:.0f} % of each finger's contact in its goal; "
+        f"Verdict: **trust** = no drop, no error, every trial ends with at least "
+        f"{100 * TRUST_MIN_OVERLAP:.0f} % of each finger's contact in its goal, and the "
+        f"failure rate's 95 % upper bound is below {100 * _trust_max(summary):.0f} % "
+        "(`--trust-max-failure`; with no drop that takes "
+        f"{trials_for_trust(_trust_max(summary))} trials); "
         f"**avoid** = failure rate at least {100 * AVOID_FAILURE_RATE:.0f} %, or a finger "
         f"whose mean overlap is below {100 * AVOID_MEAN_OVERLAP:.0f} %; **check** = anything "
         "between. Predicted: the overlap the planner expected.",

@@ -22,7 +22,7 @@ from vftwin.campaign.report import (
     write_report,
 )
 from vftwin.campaign.seeds import trial_seed
-from vftwin.campaign.stats import RUNNABLE, summarise
+from vftwin.campaign.stats import RUNNABLE, TRUST_MAX_FAILURE, summarise
 from vftwin.campaign.store import CampaignStore
 from vftwin.errors import InputError, PluginError
 from vftwin.planner.settings import campaign_planner
@@ -60,6 +60,7 @@ class CampaignConfig:
     job_timeout_s: float | None = 1800.0
     plans_from: Path | None = None  # another campaign folder whose plans are reused
     loop: str | None = None  # "closed": the re-planning controller runs each trial (vftwin/control)
+    trust_max_failure: float = TRUST_MAX_FAILURE  # "trust": the 95 % upper bound below this
 
 
 def _settings(cfg: CampaignConfig) -> dict[str, Any]:
@@ -235,7 +236,7 @@ class Campaign:
             "ran_trials": ran,
             "resumed_trials": self._found,
             "retried_errors": retried,
-            **summarise(self.settings, self.plans, records),
+            **summarise(self.settings, self.plans, records, self.cfg.trust_max_failure),
             "files": {k: str(Path(self.cfg.out) / v) for k, v in FILES.items()},
         }
         summary["replay"] = self._replays(tasks, records)

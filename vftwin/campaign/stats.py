@@ -14,6 +14,11 @@ from typing import Any
 Z95 = 1.959963984540054
 TRUST_MIN_OVERLAP = 0.5  # overlap of each finger that every trial of a trusted plan reaches
 AVOID_FAILURE_RATE = 0.5
+# "trust" needs the failure rate's Wilson 95 % upper bound below this (a fraction; the user
+# sets it with `vftwin validate --trust-max-failure`). With no drop the bound is
+# 3.84 / (n + 3.84): 0.79 for one trial, 0.43 for 5, 0.30 for 9, 0.16 for 20, so 9 drop-free
+# trials are the fewest that give "trust" at 0.3, and one trial never does.
+TRUST_MAX_FAILURE = 0.3
 AVOID_MEAN_OVERLAP = 0.25  # a finger whose contact ends mostly outside its goal
 RUNNABLE = ("solved", "partial")  # plan statuses whose steps are executed
 
@@ -81,8 +86,12 @@ def group_stats(plans: Sequence[dict[str, Any] | None], records: Sequence[dict])
     }
 
 
-def verdict(s: dict[str, Any], plan: dict[str, Any] | None) -> str:
-    """trust | check | avoid | no plan | untested, for one task's statistics."""
+def verdict(s: dict[str, Any], plan: dict[str, Any] | None,
+            trust_max_failure: float = TRUST_MAX_FAILURE) -> str:
+    """trust | check | avoid | no plan | untested, for one task's statistics.
+
+    trust: no drop, no error, every trial's overlap at least TRUST_MIN_OVERLAP per finger, and
+    the failure rate's 95 % Wilson upper bound below `trust_max_failure` (enough trials)."""
     if plan is None or plan.get("status") not in RUNNABLE:
         return "no plan"
     if s["completed"] == 0:
@@ -97,15 +106,51 @@ def verdict(s: dict[str, Any], plan: dict[str, Any] | None) -> str:
         s["failures"] == 0
         and s["errors"] == 0
         and all(m is not None and m >= TRUST_MIN_OVERLAP for m in lows)
+        and s["failure_ci95"][1] < trust_max_failure
     ):
         return "trust"
     return "check"
 
 
+def verdict_basis(s: dict[str, Any], v: str, trust_max_failure: float = TRUST_MAX_FAILURE
+                  ) -> str:
+    """The verdict with the confidence it has: the failure count, its 95 % interval and, for
+    a task that is not "trust" only for want of trials, how far the bound is from trust."""
+    if not s.get("failure_ci95"):
+        return v
+    lo, hi = s["failure_ci95"]
+    text = (f"{v}: {s['failures']}/{s['completed']} dropped, failure rate 95 % CI "
+            f"{100 * lo:.0f}-{100 * hi:.0f} %")
+    if v == "trust":
+        return text + f" (upper bound below {100 * trust_max_failure:.0f} %)"
+    if v == "check" and s["failures"] == 0 and s["errors"] == 0 and hi >= trust_max_failure:
+        return text + (f" (trust needs the upper bound below {100 * trust_max_failure:.0f} %: "
+                       f"more trials)")
+    return text
+
+
+def trials_for_trust(trust_max_failure: float = TRUST_MAX_FAILURE, limit: int = 100_000) -> int:
+    """The fewest drop-free trials whose failure-rate upper bound is below the threshold."""
+    n = 1
+    while wilson_interval(0, n)[1] >= trust_max_failure and n < limit:
+        n += 1
+    return n
+
+
+def check_trust_max_failure(value: float, what: str = "trust_max_failure") -> float:
+    """The trust threshold is a fraction in (0, 1]; anything else is a ValueError."""
+    v = float(value)
+    if not math.isfinite(v) or not 0.0 < v <= 1.0:
+        raise ValueError(f"{what} must be a fraction in (0, 1], got {value!r}")
+    return v
+
+
 def summarise(
-    settings: dict[str, Any], plans: dict[str, dict | None], records: Sequence[dict]
+    settings: dict[str, Any], plans: dict[str, dict | None], records: Sequence[dict],
+    trust_max_failure: float = TRUST_MAX_FAILURE,
 ) -> dict[str, Any]:
     """The campaign summary: per task, per object, all objects (JSON-ready)."""
+    check_trust_max_failure(trust_max_failure)
     tasks = list(settings["tasks"])
     by_task: dict[str, list[dict]] = {t: [] for t in tasks}
     for r in records:
@@ -128,7 +173,8 @@ def summarise(
                 "plan_steps": len(plan.get("steps", [])) if plan else None,
                 "plan_cost": ((plan or {}).get("totals") or {}).get("cost"),
                 **s,
-                "verdict": verdict(s, plan),
+                "verdict": (v := verdict(s, plan, trust_max_failure)),
+                "verdict_basis": verdict_basis(s, v, trust_max_failure),
                 "dropped_seeds": [r["seed"] for r in by_task[t] if r.get("dropped")],
                 "error_messages": sorted({r["error"] for r in by_task[t] if r.get("error")}),
             }
@@ -142,7 +188,11 @@ def summarise(
             {"object": o, **group_stats([plans.get(t) for t in ts], _cat(by_task, ts))}
         )
     overall = group_stats([plans.get(t) for t in tasks], _cat(by_task, tasks))
-    return {"tasks": task_rows, "objects": object_rows, "all": overall}
+    return {"tasks": task_rows, "objects": object_rows, "all": overall,
+            "verdict_rule": {"trust_max_failure": trust_max_failure,
+                             "trust_min_overlap": TRUST_MIN_OVERLAP,
+                             "avoid_failure_rate": AVOID_FAILURE_RATE,
+                             "avoid_mean_overlap": AVOID_MEAN_OVERLAP}}
 
 
 def _cat(by_task: dict[str, list[dict]], tasks: Iterable[str]) -> list[dict]:

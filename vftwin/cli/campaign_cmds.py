@@ -22,6 +22,7 @@ from rich.progress import (
 from rich.table import Table
 
 from vftwin.campaign.gate import FAIL_ON_LEVELS, GATE_FAILED_EXIT
+from vftwin.campaign.stats import TRUST_MAX_FAILURE, trials_for_trust
 from vftwin.cli.app import (
     CatalogOpt,
     DisableConstraintOpt,
@@ -37,6 +38,7 @@ from vftwin.cli.app import (
 from vftwin.errors import InputError
 from vftwin.planner.settings import CAMPAIGN_TIME_LIMIT, DEFAULTS, PlannerSettings
 from vftwin.twin.arms import arm_help
+from vftwin.units import check_fraction
 
 
 def default_workers() -> int:
@@ -254,6 +256,10 @@ def validate(
                      "verdict is LEVEL or worse: check (anything but trust fails) or avoid "
                      "(only avoid, untested and no plan fail) [default: always exit 0]."),
     ] = None,
+    trust_max_failure: Annotated[float | None, typer.Option(
+        "--trust-max-failure", help="A task is trust only if its failure rate's 95 % Wilson "
+        "upper bound is below this fraction (so one trial is never trust) [default: "
+        f"{TRUST_MAX_FAILURE:g}: {trials_for_trust()} drop-free trials].")] = None,
     closed_loop: Annotated[bool, typer.Option(
         "--closed-loop", help="Every trial re-plans from the measured state after each "
         "primitive (vftwin/control).")] = False,
@@ -283,6 +289,7 @@ def validate(
     if fail_on is not None and fail_on not in FAIL_ON_LEVELS:
         raise InputError(f"--fail-on must be one of {', '.join(FAIL_ON_LEVELS)}, not {fail_on!r}")
     check_planner_names(search, heuristic)
+    check_fraction(trust_max_failure, "--trust-max-failure")
     if executor not in POOLS:
         raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
     if arm is not None:
@@ -310,6 +317,7 @@ def validate(
         address=address,
         job_timeout_s=timeout,
         plans_from=plans_from,
+        trust_max_failure=TRUST_MAX_FAILURE if trust_max_failure is None else trust_max_failure,
     )
     if closed_loop and compare_loops:
         raise InputError("give --closed-loop or --compare-loops, not both")
@@ -348,7 +356,8 @@ def validate(
         markup=False,
     )
     if gate is not None:
-        failing = ", ".join(f"{f['task']} ({f['verdict']})" for f in gate["failing"])
+        failing = "; ".join(f"{f['task']} ({f.get('basis') or f['verdict']})"
+                            for f in gate["failing"])
         out_console.print(f"gate --fail-on {fail_on}: "
                           + (f"FAILED: {failing}" if failing else "PASSED"), markup=False)
     _exit_on_gate(gate)
