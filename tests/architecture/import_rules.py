@@ -26,6 +26,7 @@ RULES: dict[str, tuple[str, ...]] = {
     "vftwin/authoring": ("pybullet", "vftwin.twin", "vftwin.campaign", "vftwin.cli",
                          "vftwin.view"),
     "vftwin/campaign": ("vftwin.cli", "vftwin.view"),
+    "vftwin/robot": ("vftwin.cli", "vftwin.view", "vftwin.authoring"),
     "vftwin/view": ("pybullet", "vftwin.cli"),
     "vftwin/plugins_builtin": ("vftwin.cli", "vftwin.campaign", "vftwin.view"),
     "plugins": ("vftwin.cli",),

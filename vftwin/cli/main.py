@@ -18,6 +18,7 @@ from vftwin.cli import (  # noqa: F401
     control_cmds,
     plan_cmds,
     plugin_cmds,
+    robot_cmds,
     twin_cmds,
     view_cmds,
 )

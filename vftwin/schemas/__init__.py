@@ -9,6 +9,7 @@
     NoiseFile        noise profiles                    vftwin-noise/1
     CampaignSettings campaign.json                     vftwin-campaign/1
     CampaignTrial    one line of trials.jsonl          vftwin-campaign-trial/1
+    RobotRecord      one line of a robot trials file   vftwin-robot-trials/1
 
 `parse(Model, data, where)` validates and raises InputError in one line. JSON Schema files
 generated from these models live in docs/schemas/ (`python -m vftwin.schemas` rewrites them).
@@ -23,6 +24,7 @@ from vftwin.schemas.model import ModelFile
 from vftwin.schemas.noise import NoiseFile
 from vftwin.schemas.object import ObjectFile
 from vftwin.schemas.plan import PlanFile, PlanStep, Snapshot, StepCommand
+from vftwin.schemas.robot import RobotRecord
 from vftwin.schemas.trial import TrialResult
 from vftwin.schemas.validate import parse
 
@@ -37,6 +39,7 @@ FILE_SCHEMAS = {
     "noise.schema.json": NoiseFile,
     "campaign.schema.json": CampaignSettings,
     "campaign-trial.schema.json": CampaignTrial,
+    "robot-trials.schema.json": RobotRecord,
 }
 
 __all__ = [
@@ -50,6 +53,7 @@ __all__ = [
     "ObjectFile",
     "PlanFile",
     "PlanStep",
+    "RobotRecord",
     "Snapshot",
     "StepCommand",
     "TrialResult",
