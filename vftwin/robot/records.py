@@ -21,6 +21,25 @@ from vftwin.storage import atomic_write_text, parse_json_text, read_bytes_limite
 Record = RobotTrial | RobotTotals
 
 
+def shipped_robot_dir() -> Path:
+    return Path(__file__).resolve().parents[1] / "data" / "robot"
+
+
+def resolve_dataset(name_or_path: str | Path) -> Path:
+    """A robot trials file by path, or a shipped dataset by name (`paper`)."""
+    p = Path(name_or_path)
+    if p.exists() or p.suffix or len(p.parts) > 1:
+        if not p.is_file():
+            raise InputError("no such robot trials file", str(p))
+        return p
+    f = shipped_robot_dir() / f"{p}.jsonl"
+    if not f.is_file():
+        known = sorted(x.stem for x in shipped_robot_dir().glob("*.jsonl"))
+        raise InputError(f"no robot trials file {str(p)!r} and no shipped dataset of that name "
+                         f"(shipped: {', '.join(known)})")
+    return f
+
+
 def plan_sha256(path: Path | str) -> str:
     """The content hash a record uses for a plan: SHA-256 of the file's bytes."""
     return hashlib.sha256(read_bytes_limited(path, "plan file")).hexdigest()
@@ -89,8 +108,8 @@ def object_counts(records: Sequence[Record]) -> dict[str, dict[str, Any]]:
 
     def row(obj: str) -> dict[str, Any]:
         return out.setdefault(obj, {"trials": 0, "dropped": 0, "aborted": 0, "overlaps": [],
-                                    "overlap_mean": None, "by_task": {}, "tasks": set(),
-                                    "any_task": False})
+                                    "overlap_mean": None, "overlap_of": "object",
+                                    "by_task": {}, "tasks": set(), "any_task": False})
 
     for r in records:
         if isinstance(r, RobotTotals):
@@ -99,7 +118,7 @@ def object_counts(records: Sequence[Record]) -> dict[str, dict[str, Any]]:
             o["dropped"] += r.dropped
             o["aborted"] += r.aborted
             if r.overlap_mean is not None:
-                o["overlap_mean"] = r.overlap_mean
+                o["overlap_mean"], o["overlap_of"] = r.overlap_mean, r.overlap_of
             if r.tasks:
                 o["tasks"].update(r.tasks)
             else:

@@ -96,6 +96,9 @@ class RobotTotals(Record):
     aborted: Count = 0  # type: ignore[valid-type]
     overlap_mean: Fraction | None = Field(None, description="mean final goal overlap of the "
                                           "held trials, both fingers")
+    overlap_of: Literal["object", "all"] = Field(
+        "object", description="object: overlap_mean is this object's; all: it is one figure "
+        "for every record of the file that says all (a published pooled mean)")
     source: FreeText = ""
     notes: FreeText = ""
 
