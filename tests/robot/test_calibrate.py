@@ -1,0 +1,124 @@
+"""Calibration on a fake twin: a synthetic robot with hidden parameter values is recovered
+inside the reported 95 % intervals, and a study killed mid-run and resumed is the same study."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.robot import fakes
+from vftwin.campaign.noise import NoiseProfile, load_profile, load_profile_file, sample_params
+from vftwin.campaign.seeds import trial_seed
+from vftwin.robot.calibrate import SerialPool, Setup, calibrate, history, open_study
+from vftwin.robot.params import apply
+from vftwin.robot.records import trial_record, write_records
+
+ROOT = Path(__file__).resolve().parents[2]
+HIDDEN = {"finger_noise": 0.012, "arm_noise": 0.001}
+TASKS = {"obj_a/1": 3, "obj_a/2": 6, "obj_b/1": 10, "obj_c/1": 15, "obj_c/2": 20, "obj_b/2": 8}
+
+
+def synthetic_robot(tmp: Path, n: int = 150) -> Path:
+    """n trial records of the fake twin under the hidden values (seeds the study never uses)."""
+    plans = tmp / "plans"
+    plans.mkdir()
+    base = load_profile("default")
+    prof = NoiseProfile("hidden", "", apply(base.params, HIDDEN))
+    recs = []
+    tasks = list(TASKS)
+    for i in range(n):
+        task = tasks[i % len(tasks)]
+        plan = fakes.fake_plan(task, TASKS[task])
+        (plans / (task.replace("/", "__") + ".json")).write_text(json.dumps(plan))
+        seed = trial_seed(999, task, i)
+        res = fakes.fake_trial({"plan": plan, "seed": seed,
+                                "params": sample_params(prof, seed, plan)})
+        if res["dropped"]:
+            recs.append(trial_record(task=task, trial=i, outcome="dropped"))
+        else:
+            ov = res["final"]["overlap"]
+            recs.append(trial_record(task=task, trial=i, outcome="completed", overlap=ov))
+    path = tmp / "robot.jsonl"
+    write_records(path, recs)
+    return path
+
+
+def setup_for(records: Path, out: Path, budget: int) -> Setup:
+    return Setup(records_path=records, params=list(HIDDEN), out=out, budget=budget,
+                 plans_dir=records.parent / "plans", base=load_profile("default"),
+                 trials_per_plan=10, seed=3, trial_job=fakes.fake_trial, make_pool=SerialPool)
+
+
+def test_a_synthetic_robot_is_recovered_inside_the_intervals(tmp_path: Path) -> None:
+    records = synthetic_robot(tmp_path)
+    fit = calibrate(setup_for(records, tmp_path / "cal", budget=15))
+    for p, hidden in HIDDEN.items():
+        lo, hi = fit["params"][p]["ci95"]
+        assert lo <= hidden <= hi, (p, hidden, fit["params"][p])
+        assert hi - lo < 0.5 * (fit["params"][p]["range"][1] - fit["params"][p]["range"][0])
+    assert set(fit["loo"]) == {"obj_a", "obj_b", "obj_c"}
+    prof = load_profile_file(fit["files"]["profile"])  # what --noise FILE reads
+    assert prof.params["finger_noise"]["value"] == pytest.approx(
+        fit["params"]["finger_noise"]["value"])
+    report = Path(fit["files"]["report"]).read_text()
+    assert "Leave one object out" in report and "(base)" in report
+
+
+RUN = """
+import sys
+from pathlib import Path
+from tests.robot.test_calibrate import setup_for
+from vftwin.robot.calibrate import calibrate
+calibrate(setup_for(Path(sys.argv[1]), Path(sys.argv[2]), int(sys.argv[3])))
+"""
+
+
+def _complete(db: Path) -> int:
+    if not db.is_file():
+        return 0
+    try:
+        with sqlite3.connect(db, timeout=5) as c:
+            return c.execute("SELECT COUNT(*) FROM trials WHERE state = 'COMPLETE'").fetchone()[0]
+    except sqlite3.OperationalError:  # tables not made yet
+        return 0
+
+
+def _study(out: Path) -> list[tuple]:
+    s = setup_for(out.parent / "robot.jsonl", out, 1)
+    from vftwin.robot.calibrate import load
+
+    return [(h["values"], h["loglik"], h["base"]) for h in history(open_study(load(s)))]
+
+
+def test_a_killed_and_resumed_study_is_the_same_study(tmp_path: Path) -> None:
+    records = synthetic_robot(tmp_path, n=30)
+    budget = 5
+    calibrate(setup_for(records, tmp_path / "whole", budget))
+    env = {**os.environ, "PYTHONPATH": str(ROOT), fakes.SLEEP_ENV: "0.03"}
+    proc = subprocess.Popen([sys.executable, "-c", RUN, str(records), str(tmp_path / "cut"),
+                             str(budget)], cwd=ROOT, env=env)
+    db = tmp_path / "cut" / "study.db"
+    deadline = time.monotonic() + 60
+    while _complete(db) < 2 and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    time.sleep(0.2)  # into the next trial's twin campaign
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    cut = _complete(db)
+    assert 2 <= cut < budget, cut
+    with sqlite3.connect(db) as c:
+        running = c.execute("SELECT COUNT(*) FROM trials WHERE state = 'RUNNING'").fetchone()[0]
+    assert running == 1  # the kill left a trial half done
+    calibrate(setup_for(records, tmp_path / "cut", budget))  # the same command resumes
+    whole, resumed = _study(tmp_path / "whole"), _study(tmp_path / "cut")
+    assert len(whole) == len(resumed) == budget
+    assert whole == resumed
+    assert whole[0][2] and not any(b for _, _, b in whole[1:])  # the base profile first

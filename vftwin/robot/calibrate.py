@@ -1,0 +1,329 @@
+"""Calibrate the noise profile's physical parameters against robot trial records (optuna).
+
+Each optuna trial proposes values for the chosen parameters (robot/params.py), puts them into
+the base profile, runs a small twin campaign of the dataset's plans (`trials_per_plan` twin
+trials of every plan, through the campaign pool, the same trial seeds in every optuna trial:
+common random numbers) and scores the robot's outcomes (robot/likelihood.py). The study lives
+in DIR/study.db (SQLite): the same command again resumes it up to `budget` trials; a trial a
+killed run left RUNNING is marked failed and proposed again. Proposals are deterministic in
+(seed, number of finished trials, their history), so a killed and resumed study finishes as
+the same study an uninterrupted run gives. The first trial is the base profile unchanged.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vftwin.campaign import jobs
+from vftwin.campaign.noise import NoiseProfile, sample_params
+from vftwin.campaign.pool import JobFn, JobResult, call_job
+from vftwin.campaign.seeds import trial_seed
+from vftwin.errors import InputError
+from vftwin.robot.likelihood import loglik
+from vftwin.robot.params import CAL_PARAMS, apply, base_value, check_params
+from vftwin.robot.records import Record, object_counts, read_records
+from vftwin.schemas.robot import RobotTrial
+from vftwin.storage import read_bytes_limited, read_json
+
+STUDY_NAME = "vftwin-calibrate"
+STUDY_FILE = "study.db"
+RUNNABLE = ("solved", "partial")
+
+
+class SerialPool:
+    """Jobs run one after the other in this process (tests, and a fake twin)."""
+
+    def __init__(self) -> None:
+        self._queue: list[tuple[str, JobFn, dict[str, Any]]] = []
+
+    def submit(self, job_id: str, fn: JobFn, payload: dict[str, Any]) -> None:
+        self._queue.append((job_id, fn, payload))
+
+    def wait_one(self) -> JobResult:
+        job_id, fn, payload = self._queue.pop(0)
+        ok, value, err = call_job(fn, payload)
+        return JobResult(job_id, ok, value, err)
+
+    @property
+    def outstanding(self) -> int:
+        return len(self._queue)
+
+    def close(self) -> None:
+        self._queue.clear()
+
+
+@dataclass
+class Setup:
+    """What a calibration fits and how it runs the twin."""
+
+    records_path: Path
+    params: list[str]
+    out: Path
+    budget: int = 20
+    plans_dir: Path | None = None
+    base: NoiseProfile | None = None
+    trials_per_plan: int = 2
+    seed: int = 0
+    arm: str = "panda"
+    workers: int = 1
+    pool: str = "local"
+    job_timeout_s: float | None = 600.0
+    trial_job: JobFn = jobs.twin_trial
+    make_pool: Callable[[], Any] | None = None  # tests: a SerialPool
+    on_trial: Callable[[dict[str, Any]], None] | None = None
+    records: list[Record] = field(default_factory=list)
+    plans: dict[str, dict[str, Any]] = field(default_factory=dict)
+    robot: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+def plan_file_for(task: str, rec: Record | None, setup: Setup) -> Path:
+    if isinstance(rec, RobotTrial) and rec.plan is not None and rec.plan.file:
+        p = Path(rec.plan.file)
+        return p if p.is_absolute() else setup.records_path.parent / p
+    name = task.replace("/", "__") + ".json"
+    for d in ([setup.plans_dir] if setup.plans_dir else []) + [setup.records_path.parent /
+                                                                "plans"]:
+        if (d / name).is_file():
+            return d / name
+    where = f"--plans {setup.plans_dir}" if setup.plans_dir else "no --plans folder"
+    raise InputError(f"no plan file for task {task} ({where}; a folder of plan files named "
+                     "OBJECT__N.json, e.g. `python tools/paper_plans.py DIR` writes the "
+                     "authors' plans of the paper's tasks)")
+
+
+def load(setup: Setup) -> Setup:
+    """Read the records, the robot's counts and every plan the likelihood needs."""
+    from vftwin.model.catalog import Catalog
+
+    setup.records = read_records(setup.records_path)
+    setup.robot = object_counts(setup.records)
+    check_params(setup.params)
+    first_rec: dict[str, Record] = {}
+    for r in setup.records:
+        if isinstance(r, RobotTrial):
+            first_rec.setdefault(r.task, r)
+    for obj, c in setup.robot.items():
+        tasks = c["tasks"] if c["tasks"] is not None else Catalog([]).task_ids(obj)
+        if c["by_task"]:
+            tasks = sorted(c["by_task"])
+        c["plan_tasks"] = tasks
+        for task in tasks:
+            path = plan_file_for(task, first_rec.get(task), setup)
+            rec = first_rec.get(task)
+            if isinstance(rec, RobotTrial) and rec.plan is not None and rec.plan.sha256:
+                got = hashlib.sha256(read_bytes_limited(path, "plan file")).hexdigest()
+                if got != rec.plan.sha256:
+                    raise InputError(f"plan of {task} is not the one the robot ran (its sha256 "
+                                     f"is {got[:12]}..., the record's {rec.plan.sha256[:12]}...)",
+                                     str(path))
+            plan = read_json(path, "plan file")
+            if not isinstance(plan, dict) or plan.get("task") != task:
+                raise InputError(f"not the plan of {task}", str(path))
+            if plan.get("status") not in RUNNABLE:
+                raise InputError(f"the plan of {task} has status {plan.get('status')!r}; the "
+                                 "twin runs solved or partial plans", str(path))
+            setup.plans[task] = plan
+    setup.robot = {o: c for o, c in setup.robot.items() if c["trials"] > 0}
+    if not setup.robot:
+        raise InputError("no trials that completed or dropped", str(setup.records_path))
+    return setup
+
+
+def _pool(setup: Setup) -> Any:
+    if setup.make_pool is not None:
+        return setup.make_pool()
+    from vftwin.campaign.runner import make_pool
+
+    return make_pool(setup.pool, setup.workers, None, setup.job_timeout_s)
+
+
+def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str, Any]:
+    """Per object: per plan trials and drops, the held trials' mean overlap and its standard
+    error, under the base profile with `values` put in."""
+    base = setup.base.params if setup.base else {}
+    profile = NoiseProfile("calibrating", "", apply(base, values))
+    tasks = {t: o for o, c in setup.robot.items() for t in c["plan_tasks"]}
+    for task in tasks:
+        plan = setup.plans[task]
+        for i in range(setup.trials_per_plan):
+            seed = trial_seed(setup.seed, task, i)
+            pool.submit(f"{task}#{i}", setup.trial_job,
+                        {"plan": plan, "arm": setup.arm, "seed": seed,
+                         "params": sample_params(profile, seed, plan)})
+    out: dict[str, Any] = {o: {"plans": {t: {"trials": 0, "dropped": 0} for t in c["plan_tasks"]},
+                               "overlaps": [], "errors": 0, "wall_s": []}
+                           for o, c in setup.robot.items()}
+    first_error = None
+    while pool.outstanding:
+        r = pool.wait_one()
+        task = r.job_id.rsplit("#", 1)[0]
+        o = out[tasks[task]]
+        if not r.ok or r.value is None:
+            o["errors"] += 1
+            first_error = first_error or f"{task}: {r.error}"
+            continue
+        v = r.value
+        o["plans"][task]["trials"] += 1
+        if v.get("wall_time_s") is not None:
+            o["wall_s"].append(float(v["wall_time_s"]))
+        if v.get("dropped"):
+            o["plans"][task]["dropped"] += 1
+            continue
+        ov = ((v.get("final") or {}).get("overlap") or {})
+        sides = [float(ov[s]) for s in ("left", "right") if ov.get(s) is not None]
+        if sides:
+            o["overlaps"].append(sum(sides) / len(sides))
+    for name, o in out.items():
+        o["plans"] = {t: p for t, p in o["plans"].items() if p["trials"] > 0}
+        if not o["plans"]:
+            raise InputError(f"every twin trial of {name} failed (first: {first_error})")
+        xs = o.pop("overlaps")
+        o["held"] = len(xs)
+        o["overlap_mean"] = float(np.mean(xs)) if xs else None
+        o["overlap_se"] = (float(np.std(xs, ddof=1) / math.sqrt(len(xs))) if len(xs) > 1
+                           else 0.1)
+        ws = o.pop("wall_s")
+        o["wall_per_trial_s"] = float(np.mean(ws)) if ws else None
+    return out
+
+
+def _settings(setup: Setup) -> dict[str, Any]:
+    data = read_bytes_limited(setup.records_path, "robot trials file")
+    return {
+        "records_sha256": hashlib.sha256(data).hexdigest(),
+        "params": setup.params,
+        "ranges": {p: [CAL_PARAMS[p].low, CAL_PARAMS[p].high] for p in setup.params},
+        "base": setup.base.to_json() if setup.base else None,
+        "trials_per_plan": setup.trials_per_plan,
+        "seed": setup.seed,
+        "arm": setup.arm,
+        "plans_sha256": {t: hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()
+                         for t, p in sorted(setup.plans.items())},
+    }
+
+
+def sqlite_storage(path: Path) -> Any:
+    """optuna's SQLite storage in WAL mode with normal syncing: a commit per trial step
+    without an fsync each (a crash loses at most the last commits, which a resume re-runs);
+    several processes may share it."""
+    from optuna.storages import RDBStorage
+    from sqlalchemy import event
+    from sqlalchemy.engine import Engine
+
+    def _pragmas(conn: Any, _record: Any) -> None:
+        cur = conn.cursor()
+        cur.execute("PRAGMA journal_mode=WAL")
+        cur.execute("PRAGMA synchronous=NORMAL")
+        cur.close()
+
+    url = f"sqlite:///{path.resolve()}"
+    storage = RDBStorage(url, engine_kwargs={"connect_args": {"timeout": 60}})
+    engine: Engine = storage.engine
+    event.listen(engine, "connect", _pragmas)
+    engine.dispose()  # connections made before the listener get the pragmas on reconnect
+    return storage
+
+
+def open_study(setup: Setup) -> Any:
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    setup.out.mkdir(parents=True, exist_ok=True)
+    storage = sqlite_storage(setup.out / STUDY_FILE)
+    study = optuna.create_study(study_name=STUDY_NAME, storage=storage, direction="maximize",
+                                load_if_exists=True)
+    want = _settings(setup)
+    have = study.user_attrs.get("settings")
+    if have is None:
+        study.set_user_attr("settings", want)
+    elif have != want:
+        diff = sorted(k for k in want if want[k] != have.get(k))
+        raise InputError(f"holds a calibration with other settings ({', '.join(diff)} differ): "
+                         "use another --out, or the same options to resume it",
+                         str(setup.out))
+    return study
+
+
+def _distributions(setup: Setup) -> dict[str, Any]:
+    from optuna.distributions import FloatDistribution
+
+    return {p: FloatDistribution(CAL_PARAMS[p].low, CAL_PARAMS[p].high) for p in setup.params}
+
+
+def run_study(setup: Setup) -> Any:
+    """Run (or resume) the study up to `budget` finished trials; returns the optuna study."""
+    from optuna.samplers import TPESampler
+    from optuna.trial import TrialState
+
+    study = open_study(setup)
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        study.tell(t.number, state=TrialState.FAIL)  # left by a killed run: proposed again
+    dists = _distributions(setup)
+    base = setup.base.params if setup.base else {}
+    pool = _pool(setup)
+    try:
+        while True:
+            done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+            if len(done) >= setup.budget:
+                break
+            waiting = study.get_trials(deepcopy=False, states=(TrialState.WAITING,))
+            if not done and not waiting:
+                study.enqueue_trial({p: base_value(p, base) for p in setup.params},
+                                    user_attrs={"base": True})
+            study.sampler = TPESampler(seed=setup.seed * 100_003 + len(done),
+                                       n_startup_trials=max(3, min(10, setup.budget // 3)))
+            trial = study.ask(dists)
+            values = {p: float(trial.params[p]) for p in setup.params}
+            t0 = time.perf_counter()
+            twin = twin_campaign(setup, values, pool)
+            ll = loglik(setup.robot, twin)
+            trial.set_user_attr("twin", twin)
+            trial.set_user_attr("loglik", ll)
+            trial.set_user_attr("wall_s", time.perf_counter() - t0)
+            study.tell(trial, ll["total"])
+            if setup.on_trial:
+                setup.on_trial({"number": trial.number, "values": values, "loglik": ll["total"],
+                                "done": len(done) + 1, "budget": setup.budget})
+    finally:
+        pool.close()
+    return study
+
+
+def history(study: Any) -> list[dict[str, Any]]:
+    """The finished trials in order: values, log-likelihood, twin results."""
+    from optuna.trial import TrialState
+
+    return [{"number": t.number, "values": dict(t.params), "loglik": float(t.value),
+             "terms": t.user_attrs["loglik"], "twin": t.user_attrs["twin"],
+             "wall_s": t.user_attrs.get("wall_s"), "base": bool(t.user_attrs.get("base"))}
+            for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))]
+
+
+def calibrate(setup: Setup) -> dict[str, Any]:
+    """Load, run (or resume) the study, and write DIR/profile.json, fit.json, report.md and
+    calibration.png; returns the fit with the files."""
+    from vftwin.campaign.noise import load_profile_file
+    from vftwin.robot import fit as fitting
+    from vftwin.robot.report import write_outputs
+
+    load(setup)
+    study = run_study(setup)
+    hist = history(study)
+    base_doc = setup.base.to_json() if setup.base else None
+    result = fitting.summary(setup.robot, hist, setup.params, base_doc)
+    meta = {"records": str(setup.records_path), "base": setup.base.name if setup.base else "none",
+            "budget": setup.budget, "trials_per_plan": setup.trials_per_plan, "arm": setup.arm,
+            "seed": setup.seed, "workers": setup.workers, "out": str(setup.out),
+            "profile_name": f"calibrated-{setup.records_path.stem}", "history": hist}
+    files = write_outputs(setup.out, result, meta)
+    load_profile_file(files["profile"])  # what --noise FILE reads: it must take it
+    return {**result, "files": files}
