@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from vftwin.cli.app import app, make_group, stdout
+from vftwin.cli.app import app, make_group, stderr, stdout
 
 robot_app = make_group("Robot trial records (vftwin-robot-trials/1): import a lab's results.")
 app.add_typer(robot_app, name="robot")
@@ -62,3 +62,71 @@ def import_bag_cmd(
     n = write_records(out, recs)
     steps = sum(len(r.steps or []) for r in recs)
     stdout.print(f"{n} trials, {steps} measured steps -> {out}", markup=False)
+
+
+@app.command(context_settings={"allow_extra_args": True})
+def calibrate(
+    ctx: typer.Context,
+    robot_trials: Annotated[str, typer.Argument(
+        metavar="ROBOT_TRIALS", help="A robot trials file (vftwin-robot-trials/1) or a shipped "
+        "dataset's name (paper).")],
+    params: Annotated[list[str], typer.Option(
+        "--params", metavar="P [P ...]", help="Parameters to fit: finger_noise, arm_noise, "
+        "grasp_offset (spreads), pad_mu_high, pad_mu_low, object_mu, mass_scale, size_scale "
+        "(factors on the base profile); docs/robot.md.")],
+    budget: Annotated[int, typer.Option("--budget", help="Study trials (each one twin "
+                                        "campaign of the dataset's plans).", min=1)] = 20,
+    out: Annotated[Path, typer.Option("--out", "-o", help="Folder: study.db (resumable: the "
+                                      "same command continues it), profile.json, fit.json, "
+                                      "report.md.")] = Path("calibration"),
+    plans: Annotated[Path | None, typer.Option(
+        "--plans", help="Folder of the plans the robot ran, OBJECT__N.json (`python "
+        "tools/paper_plans.py DIR` writes the authors' plans).")] = None,
+    base: Annotated[str, typer.Option("--base", help="The noise profile the fitted values go "
+                                      "into (name or file).")] = "default",
+    trials_per_plan: Annotated[int, typer.Option("--trials-per-plan", help="Twin trials of "
+                                                 "each plan per study trial.", min=1)] = 2,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the twin trials and of the "
+                                      "search.", min=0)] = 0,
+    arm: Annotated[str, typer.Option("--arm", help="Arm driver of the twin trials.")] = "panda",
+    workers: Annotated[int | None, typer.Option("--workers", help="Parallel twin trials "
+                                                "[default: one per core].", min=1)] = None,
+    executor: Annotated[str, typer.Option("--executor", help="local (process pool) or "
+                                          "ray.")] = "local",
+) -> None:
+    """Fit the noise profile's physical parameters to robot trials (optuna, SQLite storage)."""
+    import os
+
+    from vftwin.campaign.noise import load_profile
+    from vftwin.campaign.runner import POOLS
+    from vftwin.errors import InputError
+    from vftwin.robot.calibrate import Setup
+    from vftwin.robot.calibrate import calibrate as run_calibration
+    from vftwin.robot.params import check_params
+    from vftwin.robot.records import resolve_dataset
+    from vftwin.twin.arms import check_arm
+
+    extra = list(ctx.args)
+    if any(a.startswith("-") for a in extra):
+        raise InputError(f"unknown option {next(a for a in extra if a.startswith('-'))!r}")
+    names = [n for p in [*params, *extra] for n in p.split(",") if n]
+    check_params(names)
+    if executor not in POOLS:
+        raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
+    check_arm(arm, "--arm")
+    setup = Setup(records_path=resolve_dataset(robot_trials), params=names, out=out,
+                  budget=budget, plans_dir=plans, base=load_profile(base),
+                  trials_per_plan=trials_per_plan, seed=seed, arm=arm,
+                  workers=workers or os.cpu_count() or 1, pool=executor,
+                  on_trial=lambda t: stderr.print(
+                      f"study trial {t['done']}/{t['budget']}: "
+                      + ", ".join(f"{k} {v:.4g}" for k, v in t["values"].items())
+                      + f"; log-likelihood {t['loglik']:.2f}", markup=False))
+    fit = run_calibration(setup)
+    for p, v in fit["params"].items():
+        stdout.print(f"{p}: {v['value']:.4g} {v['unit']} (95 % {v['ci95'][0]:.4g}-"
+                     f"{v['ci95'][1]:.4g})", markup=False)
+    stdout.print(f"leave one object out: robot inside the 95 % predictive interval for "
+                 f"{fit['loo_inside']} of {len(fit['loo'])} objects", markup=False)
+    stdout.print(f"profile: {fit['files']['profile']}  report: {fit['files']['report']}",
+                 markup=False)

@@ -51,7 +51,9 @@ def fitted_values(hist: list[dict[str, Any]], params: list[str]) -> dict[str, An
 
 def _prediction(robot: dict[str, Any], twin: dict[str, Any], seed: int) -> dict[str, Any]:
     lo, hi = predictive_interval(twin, robot["trials"], seed=seed)
-    return {"rate": object_rate(twin), "pi95": [lo, hi],
+    plans = list(twin["plans"].values())
+    return {"rate": float(np.mean([p["dropped"] / p["trials"] for p in plans])),
+            "rate_jeffreys": object_rate(twin), "pi95": [lo, hi],
             "inside": bool(lo <= robot["dropped"] <= hi),
             "overlap": twin["overlap_mean"],
             "twin_trials": sum(p["trials"] for p in twin["plans"].values()),

@@ -51,8 +51,9 @@ def markdown(fit: dict[str, Any], meta: dict[str, Any]) -> str:
         f"Time: {_s(fit['wall_per_twin_trial_s'])} per twin trial (inside the worker), "
         f"{_s(fit['wall_per_study_trial_s'])} per study trial (one twin campaign, "
         f"{meta['workers']} worker(s)).", "",
-        "Likelihood: binomial drop counts per object (the twin's rate mixes the object's plans "
-        "with equal weight; each plan's rate is (drops + 0.5) / (trials + 1)) and the mean "
+        "Likelihood: the robot's drop count per object as a beta-binomial (the twin's rate "
+        "of each plan Beta(drops + 0.5, held + 0.5) from its trials, the object's plans mixed "
+        "with equal weight: which plan the robot ran is not known from totals) and the mean "
         f"overlap of held trials as a normal (robot figure read ± {100 * OVERLAP_SIGMA:.0f} "
         "points, plus the twin's standard error).", "",
         "## Fitted values", "",
@@ -69,9 +70,11 @@ def markdown(fit: dict[str, Any], meta: dict[str, Any]) -> str:
         + (f"; the base profile's {fit['base_loglik']:.2f} (trial {fit['base_trial']})."
            if fit["base_loglik"] is not None else "."), "",
         "## Per object: predicted against robot", "",
-        "Each cell: the twin's failure rate (drops/twin trials), the 95 % predictive interval "
-        "of the robot's drop count in its number of trials (✓ the robot's count inside), and "
-        "the twin's mean overlap of held trials. Leave one object out: the study trial that "
+        "Each cell: the twin's failure rate (mean over the object's plans of drops / twin "
+        "trials; the twin's drops and trials in brackets), the 95 % predictive interval of "
+        "the robot's drop count in its number of trials (✓ the robot's count inside), and "
+        "the twin's mean overlap of held trials. The interval carries the twin's own sampling "
+        "error: with few twin trials per plan it is wide, and inside it says little. Leave one object out: the study trial that "
         "best explains the other objects predicts this one (see fit.py for what that does and "
         "does not hold out).", "",
         *_table(["Object", "Robot", "Fitted: rate", "PI", "overlap", "Default: rate", "PI",

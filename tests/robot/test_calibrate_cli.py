@@ -1,0 +1,24 @@
+"""`vftwin calibrate`: bad input is one line and exit 2 before any twin trial runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tests.planner.helpers import run_cli
+
+
+def test_calibrate_refuses_bad_input_in_one_line(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "cal"
+    cases = [
+        (["paper", "--params", "drop_probability"], "unknown parameter 'drop_probability'"),
+        (["paper", "--params", "finger_noise", "finger_noise"], "named twice"),
+        (["nothing-here", "--params", "finger_noise"], "no shipped dataset"),
+        (["paper", "--params", "finger_noise", "--plans", str(tmp_path)],
+         "no plan file for task"),
+        (["paper", "--params", "finger_noise", "--executor", "cloud"], "--executor"),
+    ]
+    for args, says in cases:
+        rc, _, err = run_cli(capsys, ["calibrate", *args, "--out", str(out)])
+        assert rc == 2, (args, err)
+        assert len(err.strip().splitlines()) == 1 and says in err, (args, err)
+    assert not (out / "study.db").exists()
