@@ -74,9 +74,9 @@ def markdown(fit: dict[str, Any], meta: dict[str, Any]) -> str:
         "trials; the twin's drops and trials in brackets), the 95 % predictive interval of "
         "the robot's drop count in its number of trials (✓ the robot's count inside), and "
         "the twin's mean overlap of held trials. The interval carries the twin's own sampling "
-        "error: with few twin trials per plan it is wide, and inside it says little. Leave one object out: the study trial that "
-        "best explains the other objects predicts this one (see fit.py for what that does and "
-        "does not hold out).", "",
+        "error: with few twin trials per plan it is wide, and inside it says little. Leave "
+        "one object out: the study trial that best explains the other objects predicts this "
+        "one (see fit.py for what that does and does not hold out).", "",
         *_table(["Object", "Robot", "Fitted: rate", "PI", "overlap", "Default: rate", "PI",
                  "overlap", "LOO: rate", "PI", "overlap"], [
             [o, f"{r['dropped']}/{r['trials']}, overlap {_pct(r['overlap_mean'])}"
