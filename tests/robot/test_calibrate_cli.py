@@ -22,3 +22,11 @@ def test_calibrate_refuses_bad_input_in_one_line(tmp_path: Path, capsys) -> None
         assert rc == 2, (args, err)
         assert len(err.strip().splitlines()) == 1 and says in err, (args, err)
     assert not (out / "study.db").exists()
+
+
+def test_validate_checks_the_trust_threshold(tmp_path: Path, capsys) -> None:
+    for bad, says in (("1.5", "must be a fraction in (0, 1]"), ("30", "did you mean 30 %")):
+        rc, _, err = run_cli(capsys, ["validate", "square_prism/1", "--trust-max-failure", bad,
+                                      "--out", str(tmp_path / "c")])
+        assert rc == 2 and len(err.strip().splitlines()) == 1 and says in err, err
+    assert not (tmp_path / "c").exists()
