@@ -42,6 +42,8 @@ COMMAND_MODULES: dict[str, tuple[str, ...]] = {
     "tasks": ("authoring_cmds", "catalog_cmds"),
     "regions": ("authoring_cmds",),
     "plugins": ("plugin_cmds",),
+    "robot": ("robot_cmds",),
+    "calibrate": ("robot_cmds",),
 }
 
 # Top-level name -> its line in `vftwin --help` (the first paragraph of its help).
@@ -65,6 +67,9 @@ SHORT_HELP: dict[str, str] = {
     "tasks": "Tasks (start grasp + goal regions) of catalog objects.",
     "regions": "Named regions on an object's faces.",
     "plugins": "Planner plugins: primitives, constraints, heuristics, strategies.",
+    "robot": "Robot trial records (vftwin-robot-trials/1): import a lab's results.",
+    "calibrate": "Fit the noise profile's physical parameters to robot trials (optuna, SQLite "
+    "storage).",
 }
 
 

@@ -9,6 +9,7 @@
     NoiseFile        noise profiles                    vftwin-noise/1
     CampaignSettings campaign.json                     vftwin-campaign/1
     CampaignTrial    one line of trials.jsonl          vftwin-campaign-trial/1
+    RobotRecord      one line of a robot trials file   vftwin-robot-trials/1
 
 `parse(Model, data, where)` validates and raises InputError in one line. JSON Schema files
 generated from these models live in docs/schemas/ (`python -m vftwin.schemas` rewrites them).
@@ -34,6 +35,7 @@ _HOMES = {
     "PlanStep": "plan",
     "Snapshot": "plan",
     "StepCommand": "plan",
+    "RobotRecord": "robot",
     "TrialResult": "trial",
     "parse": "validate",
 }
@@ -49,6 +51,7 @@ _FILE_SCHEMA_NAMES = {
     "noise.schema.json": "NoiseFile",
     "campaign.schema.json": "CampaignSettings",
     "campaign-trial.schema.json": "CampaignTrial",
+    "robot-trials.schema.json": "RobotRecord",
 }
 
 
@@ -73,6 +76,7 @@ __all__ = [
     "ObjectFile",
     "PlanFile",
     "PlanStep",
+    "RobotRecord",
     "Snapshot",
     "StepCommand",
     "TrialResult",
