@@ -181,6 +181,19 @@ def add_task(
     return new
 
 
+def goal_pair_problem(obj: ObjectModel, goals: list[str]) -> str | None:
+    """Why no state can reach these goals, or None: the pads touch opposite faces and both
+    contacts must end in a goal region, so the goals must cover both faces of an opposite pair."""
+    faces = sorted({obj.regions[g].face for g in goals if g in obj.regions})
+    if not faces or any(obj.opposite_face(f) in faces for f in faces):
+        return None
+    want = [o for f in faces if (o := obj.opposite_face(f)) is not None]
+    return (f"the goal region(s) {', '.join(goals)} lie on face(s) {', '.join(faces)} only, and "
+            "the pads touch opposite faces, so the two contacts can never both be in a goal: "
+            "add a goal region on " + (f"face {' or '.join(want)}" if want else
+                                       "a face opposite one of them"))
+
+
 def planner_check(obj: ObjectModel, start: StartGrasp, hand_name: str) -> bool:
     """The planner's feasibility check (InfeasibleError with the reason); False if absent."""
     try:

@@ -75,6 +75,26 @@ def catalog(dirs: list[Path] | None, must_exist: bool = True) -> Catalog:
     return Catalog(dirs or [], must_exist=must_exist)
 
 
+def known_task(task_id: str, dirs: list[Path] | None) -> None:
+    """Name the nearest thing for the two usual slips in a task id: an object's name alone
+    (its tasks listed) and a mistyped object name ("did you mean"); the rest is the planner's."""
+    import difflib
+
+    from vftwin.errors import NotFoundError
+
+    cat = catalog(dirs)
+    oname, slash, _ = task_id.partition("/")
+    names = cat.names()
+    if not slash and oname in names:
+        ids = ", ".join(cat.task_ids(oname)) or f"none yet: `vftwin tasks add {oname} ...`"
+        raise NotFoundError(f"task id {task_id!r} must look like OBJECT/TASK; {oname}'s "
+                            f"tasks: {ids}")
+    near = difflib.get_close_matches(oname, names, n=1) if oname not in names else []
+    if near:
+        raise NotFoundError(f"no object {oname!r} in the catalog: did you mean {near[0]}? "
+                            "(`vftwin objects list` shows what there is)")
+
+
 # The hand, d, z, the primitives, the goal test, costs and limits, for help texts to point at.
 MODEL_DOC = "docs/model.md"
 

@@ -488,8 +488,9 @@ def tasks_add(
 
     What d and z measure, and the limits a start grasp must keep: docs/model.md.
     """
-    from vftwin.authoring.edit import add_task, make_start
+    from vftwin.authoring.edit import add_task, goal_pair_problem, make_start
     from vftwin.authoring.store import edit_entry, save_edited
+    from vftwin.cli.app import stderr
 
     cat = catalog(catalog_dirs)
     folder = _folder(cat, obj_name)
@@ -501,6 +502,10 @@ def tasks_add(
             goal += made
         spec = add_task(obj, spec, name, start, goal, hand, force)
         save_edited(folder, spec)
+        unreachable = goal_pair_problem(obj, goal)
+    if unreachable:
+        stderr.print(f"warning: task {obj_name}/{name}: {unreachable}", markup=False,
+                     soft_wrap=True)
     if json_out:
         emit_json({"task": f"{obj_name}/{name}", "left_face": start.left_face,
                    "right_face": start.right_face, "d_left": d_left, "d_right": d_right, "z": z,

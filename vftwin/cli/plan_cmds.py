@@ -16,7 +16,9 @@ from vftwin.cli.app import (
     ModelOpt,
     app,
     at_least,
+    catalog,
     emit_json,
+    known_task,
     stderr,
     stdout,
 )
@@ -24,6 +26,7 @@ from vftwin.planner import disk_cache
 from vftwin.planner.api import DEFAULT_TASK, plan
 from vftwin.planner.settings import DEFAULTS, PlannerSettings
 from vftwin.storage import atomic_write_json
+from vftwin.units import check_offset
 
 
 def plan_summary(doc: dict) -> dict:
@@ -94,6 +97,8 @@ def plan_cmd(
     `vftwin simulate` refuses it with exit 3.
     """
     disk_cache.switch_off(no_cache)
+    check_offset(resolution, "--resolution", limit=0.05)  # 5 -> "did you mean 5 mm?"
+    known_task(task_id, catalog_dirs)
     settings = PlannerSettings(
         strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
         time_limit=time_limit, node_budget=node_budget,
@@ -115,7 +120,12 @@ def plan_cmd(
             summary["plan_file"] = str(output)
         emit_json(summary)
     elif doc["status"] == "infeasible":  # one line on stderr: what stopped it (explain.py)
-        stderr.print(f"error: {doc['task']}: {doc['message']}", markup=False, soft_wrap=True)
+        from vftwin.authoring.edit import goal_pair_problem
+
+        obj, task = catalog(catalog_dirs).task(task_id)
+        goals = goal_pair_problem(obj, list(task.goals))  # first: no search can help there
+        stderr.print(f"error: {doc['task']}: {goals + '; ' if goals else ''}{doc['message']}",
+                     markup=False, soft_wrap=True)
         if output is not None:
             stderr.print(f"plan written to {output}")
     else:

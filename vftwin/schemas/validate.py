@@ -91,9 +91,32 @@ def describe_error(err: dict[str, Any], data: Any = None) -> str:
     return f"{field_path(loc)}: {msg}, got {shown(got)}"
 
 
+def misspelt_key(errs: list[Any], data: Any = None) -> str | None:
+    """An unknown key next to a missing required one it resembles: a misspelt key."""
+    import difflib
+
+    missing: dict[tuple, list[str]] = {}
+    for err in errs:
+        loc = data_loc(tuple(err["loc"]), data) if err["type"] == "missing" else ()
+        if loc:
+            missing.setdefault(loc[:-1], []).append(str(loc[-1]))
+    for err in errs:
+        loc = data_loc(tuple(err["loc"]), data) if err["type"] == "extra_forbidden" else ()
+        near = difflib.get_close_matches(str(loc[-1]), missing.get(loc[:-1], []), n=1) if (
+            loc) else []
+        if near:
+            return (f"{field_path(loc)}: unknown key {loc[-1]!r}: did you mean {near[0]!r} "
+                    "(a required key, missing)?")
+    return None
+
+
 def first_error(e: ValidationError, data: Any = None) -> str:
     errs = e.errors(include_url=False)
     more = f" (and {len(errs) - 1} more)" if len(errs) > 1 else ""
+    typo = misspelt_key(errs, data)
+    if typo:
+        more = f" (and {len(errs) - 2} more)" if len(errs) > 2 else ""
+        return typo + more
     return describe_error(errs[0], data) + more
 
 

@@ -1,0 +1,54 @@
+"""Issue 34: the 50 mistakes a new user makes, re-run through the real CLI
+(tools/new_user_mistakes.py): none bad (no wrong exit, traceback or lost file), >= 48 clean."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+TOOL = Path(__file__).resolve().parents[2] / "tools" / "new_user_mistakes.py"
+
+
+@pytest.fixture(scope="module")
+def tool():  # noqa: ANN201
+    spec = importlib.util.spec_from_file_location("new_user_mistakes", TOOL)
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_fifty_mistakes_are_answered_cleanly(tool, tmp_path: Path, capsys) -> None:  # noqa: ANN001
+    out = tmp_path / "mistakes.json"
+    rc = tool.main(["--json", str(out)])
+    printed = capsys.readouterr().out
+    doc = json.loads(out.read_text())
+    tot = doc["totals"]
+    bad = [(c["name"], c["why"], c["stderr"][:300]) for c in doc["cases"] if c["outcome"] == "bad"]
+    assert tot["total"] == 50 and len({c["name"] for c in doc["cases"]}) == 50
+    assert bad == [] and rc == 0, bad
+    assert tot["clean"] >= 48, [(c["name"], c["why"]) for c in doc["cases"]
+                                if c["outcome"] != "clean"]
+    assert f"{tot['clean']} clean, {tot['unclear']} unclear, 0 bad of 50" in printed
+    for c in doc["cases"]:  # every refusal left the data folder and the given files as they were
+        assert c["changed"] == [] or c["outcome"] == "bad"
+
+
+def test_the_classifier_can_fail(tool) -> None:  # noqa: ANN001
+    case = tool.Case("x", "x", ["plan"], ("did you mean",))
+    assert tool.classify(case, 0, "", "", [], None)[0] == "bad"
+    assert tool.classify(case, 1, "", "error: internal error KeyError\n", [], None)[0] == "bad"
+    assert tool.classify(case, 3, "", "error: did you mean 5 mm\n", [], None)[0] == "bad"
+    assert tool.classify(case, 2, "", "error: did you mean 5 mm\n", ["added f"], None)[0] == "bad"
+    assert tool.classify(case, 2, "", "error: no such thing\n", [], None)[0] == "unclear"
+    assert tool.classify(case, 2, "", "error: a\nerror: did you mean\n", [], None)[0] == "unclear"
+    assert tool.classify(case, 2, "", "error: did you mean 5 mm\n", [], None)[0] == "clean"
+    warn = tool.Case("w", "w", ["simulate"], ("changed",), proceed=True, warn=True)
+    assert tool.classify(warn, 0, "ok", "", [], None)[0] == "unclear"
+    assert tool.classify(warn, 0, "", "warning: it changed\n", [], "lost task t")[0] == "bad"
+    assert tool.classify(warn, 0, "", "warning: it changed\n", [], None)[0] == "clean"
