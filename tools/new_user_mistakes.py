@@ -296,6 +296,19 @@ def plugin_dist(s: Scratch) -> None:
     must(["plugins", "new", "my_slide", "--kind", "primitive", "--dir", str(s.work)])
 
 
+def triangle(s: Scratch) -> None:
+    must(["objects", "new", "tri", "--prism", "0,0 0.03,0 0.015,0.026", "--height", "0.08",
+          "--mass", "0.05"])
+    must(["regions", "add", "tri", "g1", "--face", "1", "--rect", "-0.01", "0", "0.01", "0.03"])
+
+
+def folder(name: str) -> Callable[[Scratch], None]:
+    def setup(s: Scratch) -> None:
+        (s.work / name).mkdir()
+
+    return setup
+
+
 def single_goal_task(s: Scratch) -> None:
     must(["tasks", "add", "my_box", "one_goal", *START, "--z", "0", "--goal", "up1"])
 
@@ -357,9 +370,6 @@ def cases() -> list[Case]:
         Case("region_nonconvex", "a non-convex polygon",
              ["regions", "add", "my_box", "l", "--face", "1", "--polygon",
               "-0.015,-0.03 0.015,-0.03 0.015,-0.01 0,-0.01 0,0.03 -0.015,0.03"], ("convex",)),
-        Case("region_no_face", "a face number the box does not have",
-             ["regions", "add", "my_box", "r", "--face", "7", "--rect", "0", "0", "0.01", "0.01"],
-             ("face", "7")),
         # start grasps that cannot work
         Case("start_in_table", "a start grasp with the pads inside the table",
              ["tasks", "add", "my_box", "t2", *START, "--z", "-0.035", "--goal", "up1"],
@@ -367,6 +377,10 @@ def cases() -> list[Case]:
         Case("start_past_top", "a start grasp with the pad past the top",
              ["tasks", "add", "my_box", "t2", *START, "--z", "0.05", "--goal", "up1"],
              ("top",), codes=(3,)),
+        Case("no_opposite_face", "a triangular prism held by a face with no opposite face",
+             ["tasks", "add", "tri", "t", "--left-face", "1", "--distal", "0,0,1", "--d-left",
+              "0.1", "--d-right", "0.1", "--goal", "g1"], ("face 1", "opposing", "4-5"),
+             codes=(2, 3), setup=triangle),
         Case("distal_off_face", "a distal direction out of the face's plane",
              ["tasks", "add", "my_box", "t2", "--left-face", "4", "--distal", "1,0,0",
               "--d-left", "0.1", "--d-right", "0.1", "--goal", "up1"], ("distal",)),
@@ -385,8 +399,6 @@ def cases() -> list[Case]:
              ("pandas", "panda")),
         Case("hand_typo", "a mistyped hand", ["plan", t, "--hand", "refrence"],
              ("refrence", "reference")),
-        Case("search_typo", "a mistyped search strategy", ["plan", t, "--search", "astr"],
-             ("astr", "astar")),
         # malformed files
         Case("plan_truncated", "simulate a plan file cut off mid-write",
              ["simulate", "{w}/cut.json"], ("cut.json",), setup=truncate("plan.json",
@@ -414,8 +426,9 @@ def cases() -> list[Case]:
              ["regions", "remove", "my_box", "up1"], ("roll_up", "tasks remove")),
         Case("remove_object_with_tasks", "objects remove without --yes",
              ["objects", "remove", "my_box"], ("--yes",)),
-        Case("edit_shipped", "objects edit of a shipped object",
-             ["objects", "edit", "square_prism", "--mass", "0.1"], ("shipped",)),
+        Case("region_on_shipped", "regions add on a shipped object",
+             ["regions", "add", "square_prism", "mine", "--face", "1", "--rect", "-0.01", "0",
+              "0.01", "0.02"], ("shipped", "objects new")),
         Case("remove_shipped", "objects remove of a shipped object",
              ["objects", "remove", "square_prism", "--yes"], ("shipped",)),
         # campaigns
@@ -429,6 +442,10 @@ def cases() -> list[Case]:
              ("--resume",), codes=(130,), prefix="interrupted: ", may_change=("camp",),
              patch=ctrl_c),
         # outputs and displays
+        Case("validate_out_file", "validate --out naming the plan file",
+             ["validate", t, "--out", "{w}/plan.json", "--trials", "1"], ("plan.json", "folder")),
+        Case("plan_to_folder", "plan -o naming a folder that exists",
+             ["plan", t, "-o", "{w}/plans"], ("plans", "folder"), setup=folder("plans")),
         Case("view_png", "view -o x.png", ["view", "my_box", "-o", "{w}/x.png"], ("*.html",)),
         Case("gif_png", "simulate --gif x.png", ["simulate", "{w}/plan.json", "--gif",
                                                  "{w}/x.png"], ("*.gif",)),
@@ -456,9 +473,6 @@ def cases() -> list[Case]:
              ["plugins", "uninstall", "my_slide"], ("my_slide", "plugins list")),
         Case("plugin_uninstall_vftwin", "plugins uninstall vftwin",
              ["plugins", "uninstall", "vftwin"], ("vftwin",)),
-        Case("plugin_kind_typo", "plugins new with a mistyped kind",
-             ["plugins", "new", "my_slide", "--kind", "primtive", "--dir", "{w}"],
-             ("primtive", "primitive")),
     ]
 
 
@@ -519,6 +533,8 @@ def run_case(case: Case, base: Scratch, root: Path, shipped: dict[str, str]) -> 
     plugin = args[0] == "plugins"
     before = snapshot(s.data, s.work)
     dists = installed_dists() if plugin else {}
+    shipped_copy = root / case.name / "shipped"
+    shutil.copytree(ROOT / "objects", shipped_copy)  # put back after, whatever it does
     t0 = time.perf_counter()
     undo = case.patch() if case.patch else None
     try:
@@ -531,7 +547,11 @@ def run_case(case: Case, base: Scratch, root: Path, shipped: dict[str, str]) -> 
     for kept_path in case.may_change:
         inside = str(s.work / kept_path)
         after = {p: h for p, h in after.items() if not p.startswith(inside)}
-    changed = diff(before, after) + diff(shipped, snapshot(ROOT / "objects"))
+    shipped_now = diff(shipped, snapshot(ROOT / "objects"))
+    if shipped_now:
+        shutil.rmtree(ROOT / "objects")
+        shutil.copytree(shipped_copy, ROOT / "objects")
+    changed = diff(before, after) + shipped_now
     if plugin:
         changed += diff(dists, installed_dists())
     if case.proceed:

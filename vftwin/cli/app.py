@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import json
 import sys
 from pathlib import Path
@@ -10,6 +11,7 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
+from vftwin.errors import NotFoundError
 from vftwin.model.catalog import Catalog
 
 # Not a terminal (a pipe, a file, a test): wide enough that tables are not cut.
@@ -71,28 +73,43 @@ JsonOpt = Annotated[
 ]
 
 
+class _Catalog(Catalog):
+    """The catalog as the commands see it: a mistyped object name gets a "did you mean"."""
+
+    def load(self, name: str) -> Any:
+        try:
+            return super().load(name)
+        except NotFoundError as e:
+            near = difflib.get_close_matches(name, self.names(), n=1)
+            if not near or not str(e).startswith("no object"):
+                raise
+            raise NotFoundError(f"no object {name!r} in the catalog: did you mean {near[0]}? "
+                                "(`vftwin objects list` shows what there is)") from None
+
+
 def catalog(dirs: list[Path] | None, must_exist: bool = True) -> Catalog:
-    return Catalog(dirs or [], must_exist=must_exist)
+    return _Catalog(dirs or [], must_exist=must_exist)
+
+
+def output_file(path: Path | None, option: str, example: str) -> None:
+    """An output file the user named must not be a folder (atomic writes replace files)."""
+    from vftwin.errors import InputError
+
+    if path is not None and path.is_dir():
+        raise InputError(f"{option} {path} is a folder: name a file, e.g. {path / example}")
 
 
 def known_task(task_id: str, dirs: list[Path] | None) -> None:
     """Name the nearest thing for the two usual slips in a task id: an object's name alone
     (its tasks listed) and a mistyped object name ("did you mean"); the rest is the planner's."""
-    import difflib
-
-    from vftwin.errors import NotFoundError
-
     cat = catalog(dirs)
     oname, slash, _ = task_id.partition("/")
-    names = cat.names()
-    if not slash and oname in names:
+    if not slash and oname in cat.names():
         ids = ", ".join(cat.task_ids(oname)) or f"none yet: `vftwin tasks add {oname} ...`"
         raise NotFoundError(f"task id {task_id!r} must look like OBJECT/TASK; {oname}'s "
                             f"tasks: {ids}")
-    near = difflib.get_close_matches(oname, names, n=1) if oname not in names else []
-    if near:
-        raise NotFoundError(f"no object {oname!r} in the catalog: did you mean {near[0]}? "
-                            "(`vftwin objects list` shows what there is)")
+    if slash:
+        cat.task(task_id)  # its names checked, then a mistyped object: "did you mean"
 
 
 # The hand, d, z, the primitives, the goal test, costs and limits, for help texts to point at.

@@ -15,6 +15,7 @@ from vftwin.cli.app import (
     catalog,
     emit_json,
     objects_app,
+    output_file,
     regions_app,
     tasks_app,
 )
@@ -261,6 +262,7 @@ def objects_render(
     if fmt is None:
         raise InputError(f"-o {target}: the picture is written as PNG (.png) or JPEG (.jpg, "
                          f".jpeg), not {target.suffix or 'a file without a suffix'!r}")
+    output_file(target, "-o", f"{name}.png")
     obj = catalog(catalog_dirs).load(name)
     data = render_png(obj, object_mesh(obj), task, region_names=names)
     if fmt == "JPEG":
@@ -362,7 +364,7 @@ def regions_add(
 
     check_tolerance(tolerance, "--tolerance")
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     with edit_entry(folder) as (obj, spec):
         if points3d is not None or from_points is not None:
             lines, _report = _regions_add_3d(
@@ -438,7 +440,7 @@ def regions_remove(
     from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     with edit_entry(folder) as (obj, spec):
         save_edited(folder, remove_region(obj, spec, name))
     if json_out:
@@ -493,7 +495,7 @@ def tasks_add(
     from vftwin.cli.app import stderr
 
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     goal = list(goal or [])
     with edit_entry(folder) as (obj, spec):
         start = make_start(obj, left_face, distal, d_left, d_right, z)
@@ -642,7 +644,7 @@ def regions_grid(
     if bool(face) == all_faces:
         raise InputError("give --face F (repeatable) or --all-faces")
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     with edit_entry(folder) as (obj, spec):
         faces = list(obj.faces) if all_faces else list(dict.fromkeys(face or []))
         cells = object_grid(obj, faces, rows, cols, prefix)
@@ -706,7 +708,11 @@ def tasks_import(
     from vftwin.authoring.store import locked_entry, save_edited
     from vftwin.authoring.task_import import plan_import
 
-    imports = plan_import(catalog(catalog_dirs), task_file, only, hand, tolerance, force)
+    cat = catalog(catalog_dirs)
+    imports = plan_import(cat, task_file, only, hand, tolerance, force)
+    for imp in imports:  # the shipped catalog stays as shipped
+        if imp.changed:
+            _own_folder(cat, imp.name, "changed")
     with ExitStack() as locks:
         # every entry it writes locked (in one order: no deadlock), then planned again from
         # what is on disk under the locks, so a concurrent edit is neither lost nor overwritten

@@ -283,6 +283,9 @@ def validate(
     if fail_on is not None and fail_on not in FAIL_ON_LEVELS:
         raise InputError(f"--fail-on must be one of {', '.join(FAIL_ON_LEVELS)}, not {fail_on!r}")
     check_planner_names(search, heuristic)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out} is a file: a campaign is a folder (trials.jsonl, "
+                         "report.md, ...): give another --out")
     if executor not in POOLS:
         raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
     if arm is not None:

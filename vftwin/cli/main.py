@@ -66,6 +66,14 @@ def main(argv: list[str] | None = None) -> int:
         return e.exit_code
     except SystemExit as e:  # typer.Exit inside standalone_mode=False
         return int(e.code or 0)
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, FileExistsError,
+            PermissionError) as e:  # a path the user gave that cannot be read or written
+        if os.environ.get(DEBUG_ENV):
+            raise
+        where = e.filename2 or e.filename
+        stderr.print(f"error: {where}: {e.strerror or e}" if where else f"error: {e}",
+                     markup=False, soft_wrap=True)
+        return 2
     except KeyboardInterrupt:
         stderr.print("interrupted", markup=False)
         return 130

@@ -19,6 +19,7 @@ from vftwin.cli.app import (
     catalog,
     emit_json,
     known_task,
+    output_file,
     stderr,
     stdout,
 )
@@ -99,6 +100,7 @@ def plan_cmd(
     disk_cache.switch_off(no_cache)
     check_offset(resolution, "--resolution", limit=0.05)  # 5 -> "did you mean 5 mm?"
     known_task(task_id, catalog_dirs)
+    output_file(output, "-o", "plan.json")
     settings = PlannerSettings(
         strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
         time_limit=time_limit, node_budget=node_budget,

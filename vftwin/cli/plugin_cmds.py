@@ -95,6 +95,8 @@ def plugins_new(
     simulates) with it. Install it with `vftwin plugins install DIR`."""
     if kind not in SCAFFOLD_KINDS:
         raise InputError(f"--kind must be one of {', '.join(SCAFFOLD_KINDS)}, not {kind!r}")
+    if parent.exists() and not parent.is_dir():
+        raise InputError(f"--dir {parent} is a file: give the folder to create vftwin-{name} in")
     root = scaffold(name, kind, parent)
     files = sorted(str(p.relative_to(root)) for p in root.rglob("*") if p.is_file())
     if as_json:

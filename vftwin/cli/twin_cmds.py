@@ -16,6 +16,7 @@ from vftwin.cli.app import (
     app,
     at_least,
     emit_json,
+    output_file,
     stderr,
     stdout,
 )
@@ -164,6 +165,7 @@ def simulate(
     if gif is not None and gif.suffix.lower() != ".gif":
         raise InputError(f"--gif {gif}: the animation is written as GIF: name it *.gif, not "
                          f"{gif.suffix or 'a file without a suffix'!r}")
+    output_file(gif, "--gif", "execution.gif")
     if gui:
         check_display()
     plan = _load_plan(plan_file)

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, stderr, stdout
+from vftwin.cli.app import CatalogOpt, JsonOpt, app, emit_json, output_file, stderr, stdout
 from vftwin.errors import InputError
 
 if TYPE_CHECKING:
@@ -73,6 +73,7 @@ def view(
         raise InputError(f"-o {out}: the view is an HTML page: name it *.html, not "
                          f"{out.suffix or 'a file without a suffix'!r} (a picture of an object: "
                          "`vftwin objects render NAME -o FILE.png`)")
+    output_file(out, "-o", "view.html")
     t0 = time.perf_counter()
     kind, thing = build.resolve(target, catalog_dirs)
     if kind == "task":

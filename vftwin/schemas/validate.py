@@ -95,6 +95,8 @@ def misspelt_key(errs: list[Any], data: Any = None) -> str | None:
     """An unknown key next to a missing required one it resembles: a misspelt key."""
     import difflib
 
+    if sum(err["type"] == "extra_forbidden" for err in errs) > 2:
+        return None  # many unknown keys: another kind of file, not a typo
     missing: dict[tuple, list[str]] = {}
     for err in errs:
         loc = data_loc(tuple(err["loc"]), data) if err["type"] == "missing" else ()
@@ -102,7 +104,8 @@ def misspelt_key(errs: list[Any], data: Any = None) -> str | None:
             missing.setdefault(loc[:-1], []).append(str(loc[-1]))
     for err in errs:
         loc = data_loc(tuple(err["loc"]), data) if err["type"] == "extra_forbidden" else ()
-        near = difflib.get_close_matches(str(loc[-1]), missing.get(loc[:-1], []), n=1) if (
+        near = difflib.get_close_matches(str(loc[-1]), missing.get(loc[:-1], []), n=1,
+                                          cutoff=0.8) if (
             loc) else []
         if near:
             return (f"{field_path(loc)}: unknown key {loc[-1]!r}: did you mean {near[0]!r} "
