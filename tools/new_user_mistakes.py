@@ -18,7 +18,7 @@ Outcomes:
   expected words encode that judgement per case);
 * **bad**: a wrong exit code, a traceback or internal error, files changed or lost.
 
-    python tools/new_user_mistakes.py [--json FILE] [--only NAME ...]
+    python tools/new_user_mistakes.py [--json FILE] [--markdown FILE] [--only NAME ...]
 
 prints the table and the totals; exit 1 if any case is bad.
 """
@@ -601,6 +601,15 @@ def table(results: list[Outcome]) -> str:
     return "\n".join(out)
 
 
+def markdown(results: list[Outcome]) -> str:
+    """The list and its outcomes as a Markdown table (for a closing note)."""
+    rows = ["| # | case | the mistake | command | exit | outcome |", "|---|---|---|---|---|---|"]
+    for i, r in enumerate(results, 1):
+        out = r.outcome if r.outcome == "clean" else f"{r.outcome}: {r.why}"
+        rows.append(f"| {i} | {r.name} | {r.what} | `{r.command}` | {r.exit} | {out} |")
+    return "\n".join(rows) + "\n"
+
+
 def totals(results: list[Outcome]) -> dict[str, int]:
     t = {"clean": 0, "unclear": 0, "bad": 0}
     for r in results:
@@ -612,6 +621,8 @@ def totals(results: list[Outcome]) -> dict[str, int]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", metavar="FILE", type=Path, help="write every case's outcome")
+    ap.add_argument("--markdown", metavar="FILE", type=Path,
+                    help="write the list and its outcomes as a Markdown table")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these cases")
     ap.add_argument("--keep", metavar="DIR", type=Path,
                     help="scratch folder to use and keep (default: a temporary one)")
@@ -622,11 +633,13 @@ def main(argv: list[str] | None = None) -> int:
     print(table(results))
     print(f"\n{tot['clean']} clean, {tot['unclear']} unclear, {tot['bad']} bad of {tot['total']}"
           f" ({time.perf_counter() - t0:.1f} s)")
-    if a.json:
-        doc = {"totals": tot, "cases": [copy.deepcopy(r.__dict__) for r in results]}
-        from vftwin.storage import atomic_write_json
+    from vftwin.storage import atomic_write_json, atomic_write_text
 
-        atomic_write_json(a.json, doc)
+    if a.json:
+        atomic_write_json(a.json, {"totals": tot,
+                                   "cases": [copy.deepcopy(r.__dict__) for r in results]})
+    if a.markdown:
+        atomic_write_text(a.markdown, markdown(results))
     return 1 if tot["bad"] else 0
 
 
