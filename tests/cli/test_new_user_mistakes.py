@@ -52,3 +52,34 @@ def test_the_classifier_can_fail(tool) -> None:  # noqa: ANN001
     assert tool.classify(warn, 0, "ok", "", [], None)[0] == "unclear"
     assert tool.classify(warn, 0, "", "warning: it changed\n", [], "lost task t")[0] == "bad"
     assert tool.classify(warn, 0, "", "warning: it changed\n", [], None)[0] == "clean"
+
+
+def test_a_misspelt_key_is_named_only_when_it_is_a_near_miss() -> None:
+    from vftwin.errors import InputError
+    from vftwin.schemas.hand import HandFile
+    from vftwin.schemas.validate import parse
+
+    ref = json.loads((TOOL.parents[1] / "vftwin" / "data" / "hands" / "reference.json").read_text())
+    typo = {**ref, "finger_lenght": ref["finger_length"]}
+    del typo["finger_length"]
+    with pytest.raises(InputError) as e:
+        parse(HandFile, typo, "hand.json")
+    assert "unknown key 'finger_lenght': did you mean 'finger_length'" in str(e.value)
+    far = {**ref, "object_digest": "x"}
+    del far["finger_length"]
+    with pytest.raises(InputError) as e:
+        parse(HandFile, far, "hand.json")
+    assert "did you mean" not in str(e.value)  # two unrelated slips, each named as it is
+
+
+def test_goals_on_one_face_only_are_named() -> None:
+    from vftwin.authoring.edit import goal_pair_problem
+    from vftwin.model.catalog import Catalog
+
+    obj = Catalog().load("square_prism")
+    on1 = [g for g, r in obj.regions.items() if r.face == "1"]
+    on3 = [g for g, r in obj.regions.items() if r.face == "3"]
+    assert on1 and on3
+    said = goal_pair_problem(obj, on1[:1])
+    assert said and "face(s) 1 only" in said and "add a goal region on face 3" in said
+    assert goal_pair_problem(obj, on1[:1] + on3[:1]) is None

@@ -104,9 +104,10 @@ def misspelt_key(errs: list[Any], data: Any = None) -> str | None:
             missing.setdefault(loc[:-1], []).append(str(loc[-1]))
     for err in errs:
         loc = data_loc(tuple(err["loc"]), data) if err["type"] == "extra_forbidden" else ()
+        if not loc:
+            continue
         near = difflib.get_close_matches(str(loc[-1]), missing.get(loc[:-1], []), n=1,
-                                          cutoff=0.8) if (
-            loc) else []
+                                         cutoff=0.8)
         if near:
             return (f"{field_path(loc)}: unknown key {loc[-1]!r}: did you mean {near[0]!r} "
                     "(a required key, missing)?")
