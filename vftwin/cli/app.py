@@ -86,6 +86,13 @@ class _Catalog(Catalog):
             raise NotFoundError(f"no object {name!r} in the catalog: did you mean {near[0]}? "
                                 "(`vftwin objects list` shows what there is)") from None
 
+    def task(self, task_id: str) -> Any:
+        if "/" not in task_id and task_id in self.names():  # an object's name: its tasks
+            ids = ", ".join(self.task_ids(task_id)) or f"none yet: `vftwin tasks add {task_id}`"
+            raise NotFoundError(f"task id {task_id!r} must look like OBJECT/TASK; {task_id}'s "
+                                f"tasks: {ids}")
+        return super().task(task_id)
+
 
 def catalog(dirs: list[Path] | None, must_exist: bool = True) -> Catalog:
     return _Catalog(dirs or [], must_exist=must_exist)
@@ -100,16 +107,10 @@ def output_file(path: Path | None, option: str, example: str) -> None:
 
 
 def known_task(task_id: str, dirs: list[Path] | None) -> None:
-    """Name the nearest thing for the two usual slips in a task id: an object's name alone
-    (its tasks listed) and a mistyped object name ("did you mean"); the rest is the planner's."""
-    cat = catalog(dirs)
-    oname, slash, _ = task_id.partition("/")
-    if not slash and oname in cat.names():
-        ids = ", ".join(cat.task_ids(oname)) or f"none yet: `vftwin tasks add {oname} ...`"
-        raise NotFoundError(f"task id {task_id!r} must look like OBJECT/TASK; {oname}'s "
-                            f"tasks: {ids}")
-    if slash:
-        cat.task(task_id)  # its names checked, then a mistyped object: "did you mean"
+    """A task id the planner will find, checked first by the commands' catalog, which names
+    the nearest thing for the usual slips: an object's name alone (its tasks listed), a
+    mistyped object ("did you mean")."""
+    catalog(dirs).task(task_id)
 
 
 # The hand, d, z, the primitives, the goal test, costs and limits, for help texts to point at.

@@ -283,6 +283,8 @@ def validate(
     if fail_on is not None and fail_on not in FAIL_ON_LEVELS:
         raise InputError(f"--fail-on must be one of {', '.join(FAIL_ON_LEVELS)}, not {fail_on!r}")
     check_planner_names(search, heuristic)
+    if plans_from is not None and not (plans_from / "campaign.json").is_file():
+        raise InputError("--plans-from: not a campaign folder (no campaign.json)", str(plans_from))
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} is a file: a campaign is a folder (trials.jsonl, "
                          "report.md, ...): give another --out")
