@@ -214,16 +214,9 @@ def measured_state(plan: dict[str, Any]) -> dict[str, Any]:
 
 # ---------------------------------------------------------------- setups and checks
 
-def write(name: str, text: str) -> Callable[[Scratch], None]:
-    def setup(s: Scratch) -> None:
-        (s.work / name).write_text(text)
-
-    return setup
-
-
 def truncate(src: str, dst: str, frac: float = 0.5) -> Callable[[Scratch], None]:
     def setup(s: Scratch) -> None:
-        text = (s.work / src).read_text() if not src.startswith("/") else Path(src).read_text()
+        text = (s.work / src).read_text()
         (s.work / dst).write_text(text[: int(len(text) * frac)])
 
     return setup
@@ -275,7 +268,7 @@ def broken_object(s: Scratch) -> None:
     (dst / "object.json").write_text(text[: len(text) // 2])
 
 
-def hand_typo(s: Scratch) -> None:
+def misspelt_hand(s: Scratch) -> None:
     hand = json.loads((ROOT / "vftwin" / "data" / "hands" / "reference.json").read_text())
     hand["finger_lenght"] = hand.pop("finger_length")
     (s.work / "hand.json").write_text(json.dumps(hand, indent=1))
@@ -314,7 +307,9 @@ def single_goal_task(s: Scratch) -> None:
 
 
 def ctrl_c() -> Callable[[], None]:
-    """Ctrl-C while the campaign runs: KeyboardInterrupt out of the campaign runner."""
+    """Ctrl-C while the campaign runs: KeyboardInterrupt out of the campaign runner (as the
+    signal arrives in-process; a real SIGINT to a `vftwin validate` process mid-campaign gives
+    the same exit 130 and `interrupted: ... --resume` line)."""
     import vftwin.campaign
 
     orig = vftwin.campaign.run_campaign
@@ -404,7 +399,7 @@ def cases() -> list[Case]:
              ["simulate", "{w}/object_copy.json"], ("object_copy.json", "plan"),
              setup=plan_of_object),
         Case("hand_file_typo", "a hand file with a misspelt key",
-             ["plan", t, "--hand", "{w}/hand.json"], ("finger_lenght",), setup=hand_typo),
+             ["plan", t, "--hand", "{w}/hand.json"], ("finger_lenght",), setup=misspelt_hand),
         Case("noise_file_bad", "a noise profile with low > high",
              ["simulate", "{w}/plan.json", "--noise", "{w}/noise.json"], ("pad_mu_low",),
              setup=noise_bad),
