@@ -336,6 +336,12 @@ def validate(
             set_aside_invalid_lines(out)
         with progress_bar(not json_out) as on_progress:
             summary = run_campaign(cfg, on_progress=on_progress)
+    for t in summary["tasks"]:  # said where a script sees it, not only in the tables
+        if t.get("verdict") == "no plan":
+            why = t.get("plan_error") or t.get("plan_status")
+            stderr.print(f"warning: no plan for {t['task']} ({why}): none of its trials ran; "
+                         f"`vftwin plan {t['task']}` says why (--fail-on avoid exits 5 on it)",
+                         markup=False, soft_wrap=True)
     gate = campaign_gate(summary, fail_on) if fail_on else None
     if gate is not None:
         summary["gate"] = gate
