@@ -297,9 +297,10 @@ def test_goals_that_no_grasp_can_reach_are_named(tmp_path):
     _write(tmp_path, box)
     one = plan("box_45/one", catalog_dirs=[tmp_path])
     assert one["status"] == "infeasible"
-    assert one["stats"]["goal_problems"] == {"no_opposite_pair": [goal_faces[0]]}
+    assert one["stats"]["goal_problems"] == {"no_opposite_pair": {"faces": [goal_faces[0]],
+                                                                  "opposite": [goal_faces[1]]}}
     assert (f"the goals are on face {goal_faces[0]} only: both pads must end in goal regions on "
-            "opposite faces") in one["message"]
+            f"opposite faces (add a goal region on face {goal_faces[1]})") in one["message"]
     small = plan("box_45/tiny", catalog_dirs=[tmp_path])
     assert small["status"] == "infeasible"
     assert set(small["stats"]["goal_problems"]["too_small"]["regions"]) == {"t1", "t2"}

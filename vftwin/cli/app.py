@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import difflib
+import functools
 import json
 import sys
 from pathlib import Path
@@ -109,10 +111,53 @@ JsonOpt = Annotated[
 ]
 
 
-def catalog(dirs: list[Path] | None, must_exist: bool = True) -> Catalog:
+@functools.lru_cache(maxsize=1)
+def _catalog_class() -> type:
+    """The catalog as the commands see it: a mistyped object name gets a "did you mean"
+    (made on first use: `vftwin --help` does not load the model)."""
+    from vftwin.errors import NotFoundError
     from vftwin.model.catalog import Catalog
 
-    return Catalog(dirs or [], must_exist=must_exist)
+    class CommandCatalog(Catalog):
+        def load(self, name: str) -> Any:
+            try:
+                return super().load(name)
+            except NotFoundError as e:
+                near = difflib.get_close_matches(name, self.names(), n=1)
+                if not near or not str(e).startswith("no object"):
+                    raise
+                raise NotFoundError(f"no object {name!r} in the catalog: did you mean "
+                                    f"{near[0]}? (`vftwin objects list` shows what there is)"
+                                    ) from None
+
+        def task(self, task_id: str) -> Any:
+            if "/" not in task_id and task_id in self.names():  # an object's name: its tasks
+                ids = (", ".join(self.task_ids(task_id))
+                       or f"none yet: `vftwin tasks add {task_id}`")
+                raise NotFoundError(f"task id {task_id!r} must look like OBJECT/TASK; "
+                                    f"{task_id}'s tasks: {ids}")
+            return super().task(task_id)
+
+    return CommandCatalog
+
+
+def catalog(dirs: list[Path] | None, must_exist: bool = True) -> Catalog:
+    return _catalog_class()(dirs or [], must_exist=must_exist)
+
+
+def output_file(path: Path | None, option: str, example: str) -> None:
+    """An output file the user named must not be a folder (atomic writes replace files)."""
+    from vftwin.errors import InputError
+
+    if path is not None and path.is_dir():
+        raise InputError(f"{option} {path} is a folder: name a file, e.g. {path / example}")
+
+
+def known_task(task_id: str, dirs: list[Path] | None) -> None:
+    """A task id the planner will find, checked first by the commands' catalog, which names
+    the nearest thing for the usual slips: an object's name alone (its tasks listed), a
+    mistyped object ("did you mean")."""
+    catalog(dirs).task(task_id)
 
 
 # The built-in arm drivers (vftwin/twin/arms.py `arm_help()`, which imports PyBullet), as

@@ -16,6 +16,7 @@ from vftwin.cli.app import (
     catalog,
     emit_json,
     objects_app,
+    output_file,
     regions_app,
     tasks_app,
 )
@@ -271,6 +272,7 @@ def objects_render(
     if fmt is None:
         raise InputError(f"-o {target}: the picture is written as PNG (.png) or JPEG (.jpg, "
                          f".jpeg), not {target.suffix or 'a file without a suffix'!r}")
+    output_file(target, "-o", f"{name}.png")
     obj = catalog(catalog_dirs).load(name)
     data = render_png(obj, object_mesh(obj), task, region_names=names)
     if fmt == "JPEG":
@@ -372,7 +374,7 @@ def regions_add(
 
     check_tolerance(tolerance, "--tolerance")
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     with edit_entry(folder) as (obj, spec):
         if points3d is not None or from_points is not None:
             lines, _report = _regions_add_3d(
@@ -448,7 +450,7 @@ def regions_remove(
     from vftwin.authoring.store import edit_entry, save_edited
 
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     with edit_entry(folder) as (obj, spec):
         save_edited(folder, remove_region(obj, spec, name))
     if json_out:
@@ -498,11 +500,12 @@ def tasks_add(
 
     What d and z measure, and the limits a start grasp must keep: docs/model.md.
     """
-    from vftwin.authoring.edit import add_task, make_start
+    from vftwin.authoring.edit import add_task, goal_pair_problem, make_start
     from vftwin.authoring.store import edit_entry, save_edited
+    from vftwin.cli.app import stderr
 
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     goal = list(goal or [])
     with edit_entry(folder) as (obj, spec):
         start = make_start(obj, left_face, distal, d_left, d_right, z)
@@ -511,6 +514,10 @@ def tasks_add(
             goal += made
         spec = add_task(obj, spec, name, start, goal, hand, force)
         save_edited(folder, spec)
+        unreachable = goal_pair_problem(obj, goal)
+    if unreachable:
+        stderr.print(f"warning: task {obj_name}/{name}: {unreachable}", markup=False,
+                     soft_wrap=True)
     if json_out:
         emit_json({"task": f"{obj_name}/{name}", "left_face": start.left_face,
                    "right_face": start.right_face, "d_left": d_left, "d_right": d_right, "z": z,
@@ -677,7 +684,7 @@ def regions_grid(
     if bool(face) == all_faces:
         raise InputError("give --face F (repeatable) or --all-faces")
     cat = catalog(catalog_dirs)
-    folder = _folder(cat, obj_name)
+    folder = _own_folder(cat, obj_name, "changed")  # the shipped catalog stays as shipped
     with edit_entry(folder) as (obj, spec):
         faces = list(obj.faces) if all_faces else list(dict.fromkeys(face or []))
         cells = object_grid(obj, faces, rows, cols, prefix)
@@ -741,7 +748,11 @@ def tasks_import(
     from vftwin.authoring.store import locked_entry, save_edited
     from vftwin.authoring.task_import import plan_import
 
-    imports = plan_import(catalog(catalog_dirs), task_file, only, hand, tolerance, force)
+    cat = catalog(catalog_dirs)
+    imports = plan_import(cat, task_file, only, hand, tolerance, force)
+    for imp in imports:  # the shipped catalog stays as shipped
+        if imp.changed:
+            _own_folder(cat, imp.name, "changed")
     with ExitStack() as locks:
         # every entry it writes locked (in one order: no deadlock), then planned again from
         # what is on disk under the locks, so a concurrent edit is neither lost nor overwritten

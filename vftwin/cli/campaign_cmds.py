@@ -290,6 +290,11 @@ def validate(
         raise InputError(f"--fail-on must be one of {', '.join(FAIL_ON_LEVELS)}, not {fail_on!r}")
     check_planner_names(search, heuristic)
     check_fraction(trust_max_failure, "--trust-max-failure")
+    if plans_from is not None and not (plans_from / "campaign.json").is_file():
+        raise InputError("--plans-from: not a campaign folder (no campaign.json)", str(plans_from))
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out} is a file: a campaign is a folder (trials.jsonl, "
+                         "report.md, ...): give another --out")
     if executor not in POOLS:
         raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
     if arm is not None:
@@ -339,6 +344,12 @@ def validate(
             set_aside_invalid_lines(out)
         with progress_bar(not json_out) as on_progress:
             summary = run_campaign(cfg, on_progress=on_progress)
+    for t in summary["tasks"]:  # said where a script sees it, not only in the tables
+        if t.get("verdict") == "no plan":
+            why = t.get("plan_error") or t.get("plan_status")
+            stderr.print(f"warning: no plan for {t['task']} ({why}): none of its trials ran; "
+                         f"`vftwin plan {t['task']}` says why (--fail-on avoid exits 5 on it)",
+                         markup=False, soft_wrap=True)
     gate = campaign_gate(summary, fail_on) if fail_on else None
     if gate is not None:
         summary["gate"] = gate

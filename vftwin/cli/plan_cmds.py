@@ -16,6 +16,8 @@ from vftwin.cli.app import (
     app,
     at_least,
     emit_json,
+    known_task,
+    output_file,
     stderr,
     stdout,
 )
@@ -23,6 +25,7 @@ from vftwin.planner import disk_cache
 from vftwin.planner.api import DEFAULT_TASK, plan
 from vftwin.planner.settings import DEFAULTS, PlannerSettings
 from vftwin.storage import atomic_write_json
+from vftwin.units import check_offset
 
 
 def plan_summary(doc: dict) -> dict:
@@ -93,6 +96,9 @@ def plan_cmd(
     `vftwin simulate` refuses it with exit 3.
     """
     disk_cache.switch_off(no_cache)
+    check_offset(resolution, "--resolution", limit=0.05)  # 5 -> "did you mean 5 mm?"
+    known_task(task_id, catalog_dirs)
+    output_file(output, "-o", "plan.json")
     settings = PlannerSettings(
         strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
         time_limit=time_limit, node_budget=node_budget,

@@ -182,7 +182,9 @@ def goal_problems(problem: Problem) -> dict[str, Any] | None:
     if small:
         out["too_small"] = {"regions": small, "needed_m2": need}
     if not paired:
-        out["no_opposite_pair"] = sorted(faces)
+        out["no_opposite_pair"] = {
+            "faces": sorted(faces),
+            "opposite": sorted({o for f in faces if (o := sp.opposite(f)) is not None})}
     return out or None
 
 
@@ -302,11 +304,12 @@ def goal_clauses(stats: Mapping[str, Any]) -> list[str]:
                    f"contact (at least {small['needed_m2'] * 1e6:.0f} mm² of the smallest "
                    "contact the planner allows must lie in a goal)")
     if "no_opposite_pair" in gp:
-        faces = gp["no_opposite_pair"]
+        faces, opp = gp["no_opposite_pair"]["faces"], gp["no_opposite_pair"]["opposite"]
         on = (f"face{'s' * (len(faces) > 1)} {', '.join(faces)} only" if faces
               else "no face that can hold a contact")
+        where = f"face {' or '.join(opp)}" if opp else "a face opposite one of them"
         out.append(f"the goals are on {on}: both pads must end in goal regions on opposite "
-                   "faces (add a goal region on the opposite face)")
+                   f"faces (add a goal region on {where})")
     u = stats.get("unreachable_goals")
     if u:
         each = ", ".join(f"{g} on face {f}" for g, f in u["goals"].items())
