@@ -266,7 +266,7 @@ def test_the_same_plugins_behaving_plan_as_usual(faulty: Callable[[str], None],
     assert code == 0, err
     faulty("h:inf")  # a heuristic's inf is its proof that no plan continues: allowed
     code, out, err = cli("plan", TASK, "--time-limit", 5, "--heuristic", "faulty_h")
-    assert code == 3 and "lower bound is infinite at the start" in out, (code, out, err)
+    assert code == 3 and "lower bound is infinite at the start" in err, (code, out, err)
 
 
 def _vftwin(site: Path, fault: str, *args: object) -> tuple[subprocess.CompletedProcess, float]:

@@ -7,23 +7,16 @@ from dataclasses import dataclass
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState
 from vftwin.planner.problem import Problem
+from vftwin.plugins_builtin.constraint_base import ConstraintBase
 
 
 @dataclass(frozen=True)
-class Workspace:
+class Workspace(ConstraintBase):
     name: str = "workspace"
     description: str = "each finger's d within the hand's [d_min, d_max]"
-    default_enabled: bool = True
-    uses_last_action: bool = False
 
-    def check(
-        self,
-        problem: Problem,
-        parent: GraspState,
-        action: str,
-        child: GraspState,
-        parent_action: str | None,
-    ) -> str | None:
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
         h = problem.hand
         for side in SIDES:
             d = child.d(side)
@@ -33,21 +26,14 @@ class Workspace:
 
 
 @dataclass(frozen=True)
-class NothingAfterPivot:
+class NothingAfterPivot(ConstraintBase):
     name: str = "nothing_after_pivot"
     description: str = "the authors allow no primitive after a pivot"
-    default_enabled: bool = True
     uses_last_action: bool = True
     ends_plan: tuple[str, ...] = ("pivot",)  # nothing follows: the lattice need not snap it
 
-    def check(
-        self,
-        problem: Problem,
-        parent: GraspState,
-        action: str,
-        child: GraspState,
-        parent_action: str | None,
-    ) -> str | None:
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
         return "no primitive after a pivot" if parent_action == "pivot" else None
 
     def memory(self, action: str | None) -> bool:
@@ -56,20 +42,12 @@ class NothingAfterPivot:
 
 
 @dataclass(frozen=True)
-class MinContactArea:
+class MinContactArea(ConstraintBase):
     name: str = "min_contact_area"
     description: str = "each pad keeps at least problem.min_contact_area (m^2) of contact"
-    default_enabled: bool = True
-    uses_last_action: bool = False
 
-    def check(
-        self,
-        problem: Problem,
-        parent: GraspState,
-        action: str,
-        child: GraspState,
-        parent_action: str | None,
-    ) -> str | None:
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+              parent_action: str | None) -> str | None:
         for c in problem.space.contacts(child):
             if c.area < problem.min_contact_area:
                 return f"contact on face {c.face} is {c.area * 1e6:.0f} mm^2"

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
 
 import numpy as np
 
@@ -21,51 +20,17 @@ from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
 from vftwin.model.rolling import roll_angles, roll_slope
 from vftwin.model.tables import DL, DL_Z, MISSING, Cells, Table
 from vftwin.planner.problem import Problem
+from vftwin.plugins_builtin.constraint_base import ConstraintBase, per_problem
 
 EPS = 1e-9
-T = TypeVar("T")
-
-
-def _per_problem(problem: Problem, name: str, build: Callable[[], T]) -> T:
-    """A table of the problem's primitives, built once per problem (every successor asks)."""
-    got = problem.__dict__.get(name)
-    if got is None:
-        got = problem.__dict__[name] = build()
-    return got
-
-
-def _kinds(problem: Problem
-           ) -> tuple[dict[str, bool], frozenset[str], frozenset[str], frozenset[str]]:
-    """(rotation name -> ccw for the built-in kind, pivot-, slide- and move-family names) of
-    the problem's primitives."""
-    def build() -> tuple[dict[str, bool], frozenset[str], frozenset[str], frozenset[str]]:
-        prims = problem.primitives
-        rot = {p.name: bool(p.ccw) for p in prims if p.family == "rotate" and hasattr(p, "ccw")}
-        piv, sli, mov = (frozenset(p.name for p in prims if p.family == f)
-                         for f in ("pivot", "slide", "move"))
-        return rot, piv, sli, mov
-
-    return _per_problem(problem, "_physics_kinds", build)
 
 
 def rotation_sense(problem: Problem, action: str) -> bool | None:
     """ccw (True/False) when `action` is a rotation of the built-in kind, else None."""
-    return _kinds(problem)[0].get(action)
-
-
-def is_pivot(problem: Problem, action: str) -> bool:
-    """Whether `action` is a primitive of the pivot family (a plugin's pivot included)."""
-    return action in _kinds(problem)[1]
-
-
-def is_slide(problem: Problem, action: str) -> bool:
-    """Whether `action` is a primitive of the slide family (a plugin's slide included)."""
-    return action in _kinds(problem)[2]
-
-
-def is_move(problem: Problem, action: str) -> bool:
-    """Whether `action` is a primitive of the move family (a plugin's move included)."""
-    return action in _kinds(problem)[3]
+    rot = per_problem(problem, "_physics_rotations", lambda: {
+        p.name: bool(p.ccw) for p in problem.primitives
+        if p.family == "rotate" and hasattr(p, "ccw")})
+    return rot.get(action)
 
 
 def finger_skew(problem: Problem, s: GraspState) -> float | None:
@@ -85,15 +50,13 @@ def _cache(space: GraspSpace, name: str, cells: Cells = ()) -> Table:
 
 
 @dataclass(frozen=True)
-class RollFriction:
+class RollFriction(ConstraintBase):
     name: str = "roll_friction"
     description: str = (
         "a rotation rolls about one corner on each pad only if the line between them lies in "
         "both friction cones: mu_high x object friction >= roll_friction_margin x its slope "
         "(hand file physics block)")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-    families: frozenset[str] = frozenset({"rotate"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"rotate"})
 
     def cuts_rotation(self, problem: Problem, gid: int, ccw: bool) -> bool:
         """Whether this constraint cuts every rotation `ccw` from grasp `gid` (it does not
@@ -109,7 +72,7 @@ class RollFriction:
             v = tab.put(k, roll_slope(problem.space, gid, ccw))
         return problem.hand.roll_friction_margin * v
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
         ccw = rotation_sense(problem, action)
         if ccw is None:
@@ -126,17 +89,15 @@ class RollFriction:
 
 
 @dataclass(frozen=True)
-class RollJointLimits:
+class RollJointLimits(ConstraintBase):
     name: str = "roll_joint_limits"
     description: str = (
         "a rotation keeps both fingers roll_path_margin inside the joint limits along the "
         "whole roll (the four-bar of the two corners it rolls about) and ends at least "
         "roll_end_margin inside them (rad, hand file physics block)")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-    families: frozenset[str] = frozenset({"rotate"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"rotate"})
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
         ccw = rotation_sense(problem, action)
         if ccw is None:
@@ -185,20 +146,16 @@ def pad_band(problem: Problem, s: GraspState) -> float:
 
 
 @dataclass(frozen=True)
-class RollEngagement:
+class RollEngagement(ConstraintBase):
     name: str = "roll_engagement"
     description: str = (
         "a rotation needs more than roll_min_engagement of each pad's height on the object "
         "(hand file physics block): rolling on the corner lines of a pad half off the object's "
         "end, the object twists out of the hand plane and lands off target (atlas)")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-    families: frozenset[str] = frozenset({"rotate"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"rotate"})
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        if rotation_sense(problem, action) is None:
-            return None
         hand = problem.hand
         band = pad_band(problem, parent)
         need = hand.roll_min_engagement * hand.pad_height
@@ -209,20 +166,16 @@ class RollEngagement:
 
 
 @dataclass(frozen=True)
-class PivotEngagement:
+class PivotEngagement(ConstraintBase):
     name: str = "pivot_engagement"
     description: str = (
         "a pivot needs each pad's contact to reach at least pivot_engagement (m, hand file "
         "physics block) in from the fingertip: objects held on the pads' last millimetres "
         "slide out in the pivot's low stage")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-    families: frozenset[str] = frozenset({"pivot"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"pivot"})
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        if not is_pivot(problem, action):
-            return None
         hand = problem.hand
         for side in SIDES:
             reach = hand.finger_length - parent.d(side)
@@ -233,19 +186,15 @@ class PivotEngagement:
 
 
 @dataclass(frozen=True)
-class PivotFingerSkew:
+class PivotFingerSkew(ConstraintBase):
     name: str = "pivot_finger_skew"
     description: str = (
         "a pivot needs the fingers within pivot_max_skew (rad, hand file physics block) of "
         "parallel: two low pads at a larger angle wedge the object out in the low stage")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-    families: frozenset[str] = frozenset({"pivot"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"pivot"})
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        if not is_pivot(problem, action):
-            return None
         skew = finger_skew(problem, parent)
         if skew is not None and skew > problem.hand.pivot_max_skew + EPS:
             return (f"the fingers are {math.degrees(skew):.1f} deg from parallel, a pivot needs "
@@ -254,20 +203,16 @@ class PivotFingerSkew:
 
 
 @dataclass(frozen=True)
-class SlideFingerSkew:
+class SlideFingerSkew(ConstraintBase):
     name: str = "slide_finger_skew"
     description: str = (
         "a slide needs the fingers within slide_max_skew (rad, hand file physics block) of "
         "parallel, before and after it: far from parallel the object slides out or the slide "
         "lands off target (atlas)")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-    families: frozenset[str] = frozenset({"slide"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"slide"})
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        if not is_slide(problem, action):
-            return None
         lim = problem.hand.slide_max_skew
         for when, s in (("before", parent), ("after", child)):
             skew = finger_skew(problem, s)
@@ -330,21 +275,17 @@ def _tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
 
 
 @dataclass(frozen=True)
-class MoveTipping:
+class MoveTipping(ConstraintBase):
     name: str = "move_tipping"
     description: str = (
         "a move squeezes the object standing on the table between two low pads: fingers off "
         "parallel push it toward their opening at the contact's height, and that moment must "
         "stay within move_tip_margin x gravity's about the base edge (move grip: "
         "move_grip_fraction x weight / (2 mu_low); hand file physics block)")
-    default_enabled: bool = True
-    uses_last_action: bool = False
-    families: frozenset[str] = frozenset({"move"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"move"})
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        if not is_move(problem, action):
-            return None
         lim = problem.hand.move_tip_margin
         for when, s in (("before", parent), ("after", child)):
             got = tip_ratio(problem, s)
@@ -361,7 +302,7 @@ class MoveTipping:
 def chain_of(problem: Problem, action: str | None) -> str | None:
     """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
     pad, a rotation's position pad), or None for primitives without one and for the start."""
-    tab = _per_problem(problem, "_physics_chains", lambda: {
+    tab = per_problem(problem, "_physics_chains", lambda: {
         p.name: p.fixed for p in problem.primitives if getattr(p, "fixed", None) in SIDES})
     return tab.get(action) if action is not None else None
 
@@ -382,7 +323,7 @@ def held_chain(problem: Problem, s: GraspState, last: str | None) -> str | None:
 def slide_sign(problem: Problem, action: str) -> int:
     """+1 when the slide `action` moves its finger's contact toward the fingertip (d grows),
     -1 toward the palm, 0 for a primitive that does not say (`sign`)."""
-    tab = _per_problem(problem, "_physics_slide_signs", lambda: {
+    tab = per_problem(problem, "_physics_slide_signs", lambda: {
         p.name: int(getattr(p, "sign", 0) or 0) for p in problem.primitives})
     return tab.get(action, 0)
 
@@ -402,7 +343,7 @@ def chain_gap(problem: Problem, s: GraspState) -> float | None:
 
 
 @dataclass(frozen=True)
-class SlideChainSwitch:
+class SlideChainSwitch(ConstraintBase):
     name: str = "slide_chain_switch"
     description: str = (
         "a slide keeps the object flat on its high pad; when the step before left it flat on "
@@ -410,9 +351,8 @@ class SlideChainSwitch:
         "chains' finger angles must then lie within slide_switch_max, or "
         "slide_switch_max_tipward for a slide toward the fingertip (rad, hand file physics "
         "block; atlas)")
-    default_enabled: bool = True
     uses_last_action: bool = True
-    families: frozenset[str] = frozenset({"slide"})  # it judges only these
+    families: frozenset[str] | None = frozenset({"slide"})
 
     def memory_for(self, problem: Problem) -> Callable[[str | None, GraspState], str | None]:
         """A node remembers the chain its last action left the object in, where it matters:
@@ -430,9 +370,9 @@ class SlideChainSwitch:
 
         return memory
 
-    def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
+    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
-        keep = chain_of(problem, action) if is_slide(problem, action) else None
+        keep = chain_of(problem, action)
         if keep is None:
             return None
         before = (problem.start_chain if parent_action is None and problem.start_chain in SIDES
