@@ -16,6 +16,7 @@ from vftwin.cli import (  # noqa: F401
     campaign_cmds,
     catalog_cmds,
     control_cmds,
+    design_cmds,
     plan_cmds,
     plugin_cmds,
     twin_cmds,

@@ -1,0 +1,181 @@
+"""`vftwin design sweep|optimize`: hand parameters as study axes (vftwin.design).
+
+Top-level imports stay light (typer and the CLI's own helpers): the planner, the twin, optuna
+and matplotlib are imported inside the commands.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from vftwin.cli.app import (
+    CatalogOpt,
+    DisableConstraintOpt,
+    JsonOpt,
+    ModelOpt,
+    app,
+    at_least,
+    catalog,
+    emit_json,
+    make_group,
+    stderr,
+    stdout,
+)
+from vftwin.errors import InputError
+
+design_app = make_group("Design the hand: sweeps and optimisation over hand-file values.")
+app.add_typer(design_app, name="design")
+
+HandOpt = Annotated[str | None, typer.Option(
+    "--hand", help="Base hand: a name in vftwin/data/hands or a hand file [default: reference].")]
+AxisOpt = Annotated[list[str] | None, typer.Option(
+    "--axis", metavar="PATH=SPEC", help="A hand value to vary (repeatable): PATH a dotted path "
+    "into the hand file (palm_width, friction.high, physics.pivot_max_skew), SPEC LO:HI:N "
+    "(N factors of the base value, e.g. 0.5:1.5:7) or a comma list of values in SI units.")]
+ObjectOpt = Annotated[list[str] | None, typer.Option(
+    "--object", metavar="NAME", help="Every task of this object (repeatable).")]
+TaskOpt = Annotated[list[str] | None, typer.Option(
+    "--task", metavar="OBJ/N", help="One task (repeatable).")]
+TrialsOpt = Annotated[int | None, typer.Option(
+    "--trials", help="Twin trials per solved task; 0 plans only [default: 0].",
+    callback=at_least(0))]
+NoiseOpt = Annotated[str | None, typer.Option(
+    "--noise", help="Noise profile of the twin trials, as in `vftwin validate` "
+    "[default: default].")]
+NoiseDirOpt = Annotated[list[Path] | None, typer.Option(
+    "--noise-dir", help="Folder of your own noise profiles (repeatable).")]
+SeedOpt = Annotated[int | None, typer.Option(
+    "--seed", help="Campaign seed of every hand's trials [default: 0].", callback=at_least(0))]
+WorkersOpt = Annotated[int | None, typer.Option(
+    "--workers", help="Parallel plans and trials, at least 1 [default: one per core].",
+    callback=at_least(1))]
+ExecutorOpt = Annotated[str, typer.Option("--executor", help="local (process pool) or ray.")]
+AddressOpt = Annotated[str | None, typer.Option(
+    "--address", help="Ray cluster address (--executor ray).")]
+ResumeOpt = Annotated[bool, typer.Option(
+    "--resume", help="Finish the study in --out: nothing that finished runs again.")]
+ArmOpt = Annotated[str | None, typer.Option("--arm", help="Twin arm [default: panda].")]
+SearchOpt = Annotated[str | None, typer.Option("--search", help="Planner search.")]
+HeuristicOpt = Annotated[str | None, typer.Option("--heuristic", help="Planner heuristic.")]
+TimeLimitOpt = Annotated[float | None, typer.Option(
+    "--plan-time-limit", help="Planning time limit per task, s [default: 120].",
+    callback=at_least(0, above=True))]
+
+
+def targets(objects: list[str] | None, tasks: list[str] | None,
+            catalog_dirs: list[Path] | None) -> list[str] | None:
+    """Task ids of --object (every task) and --task, in order, once each; None: none given."""
+    if not objects and not tasks:
+        return None
+    cat = catalog(catalog_dirs)
+    out: list[str] = []
+    for o in objects or []:
+        out += [t for t in cat.task_ids(o) if t not in out]
+    for t in tasks or []:
+        if "/" not in t:
+            raise InputError(f"--task {t!r}: expected OBJECT/TASK (square_prism/1)")
+        cat.task(t)  # NotFoundError with a hint
+        if t not in out:
+            out.append(t)
+    return out
+
+
+def _common(hand: str | None, axis: list[str] | None, objects: list[str] | None,
+            task: list[str] | None, trials: int | None, noise: str | None,
+            noise_dir: list[Path] | None, seed: int | None, arm: str | None,
+            search: str | None, heuristic: str | None, time_limit: float | None,
+            disable_constraint: list[str] | None, model: str | None, executor: str,
+            address: str | None, resume: bool, catalog_dirs: list[Path] | None,
+            workers: int | None, out: Path) -> Any:
+    from vftwin.campaign.noise import load_profile
+    from vftwin.campaign.runner import POOLS
+    from vftwin.cli.campaign_cmds import _planner_options, check_planner_names, default_workers
+    from vftwin.design.sweep import SweepConfig, load_base
+
+    if executor not in POOLS:
+        raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
+    if address and executor != "ray":
+        raise InputError("--address is for --executor ray")
+    if arm is not None:
+        from vftwin.twin.arms import check_arm
+
+        check_arm(arm, "--arm")
+    check_planner_names(search, heuristic)
+    planner = _planner_options(search, heuristic, None, time_limit, disable_constraint, model,
+                               announce=False)
+    base = load_base(hand or "reference") if hand is not None or not resume else None
+    if base is not None and axis:
+        from vftwin.design.axes import parse_axes
+
+        parse_axes(axis, base)  # a bad axis fails before anything is written
+    tasks = targets(objects, task, catalog_dirs)
+    if tasks is None and not resume:
+        raise InputError("give the tasks: --object NAME (every task of it) or --task OBJ/N")
+    return SweepConfig(
+        out=out, base=base, base_name=hand or ("reference" if not resume else None),
+        axes=axis, tasks=tasks, trials=trials,
+        noise=load_profile(noise, noise_dir).to_json() if noise else None, seed=seed, arm=arm,
+        planner=None if resume and not planner else planner,
+        catalog_dirs=[str(d) for d in catalog_dirs or []], resume=resume,
+        workers=workers or default_workers(), pool=executor, address=address)
+
+
+def _note(msg: str) -> None:
+    stderr.print(msg, markup=False, soft_wrap=True)
+
+
+@design_app.command("sweep")
+def sweep_cmd(
+    hand: HandOpt = None,
+    axis: AxisOpt = None,
+    objects: ObjectOpt = None,
+    task: TaskOpt = None,
+    trials: TrialsOpt = None,
+    noise: NoiseOpt = None,
+    noise_dir: NoiseDirOpt = None,
+    seed: SeedOpt = None,
+    workers: WorkersOpt = None,
+    executor: ExecutorOpt = "local",
+    address: AddressOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="Sweep folder.")] = Path("sweep"),
+    resume: ResumeOpt = False,
+    arm: ArmOpt = None,
+    search: SearchOpt = None,
+    heuristic: HeuristicOpt = None,
+    time_limit: TimeLimitOpt = None,
+    disable_constraint: DisableConstraintOpt = None,
+    model: ModelOpt = None,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Plan every task with every hand of a grid over the base hand's values, run a twin
+    campaign of each hand's solved plans, and write sweep.json, table.csv, plots/ and
+    index.html into --out (docs/design.md)."""
+    from vftwin.cli.campaign_cmds import disk_full_is_one_line
+    from vftwin.design.sweep import run_sweep
+
+    if axis is None and not resume:
+        raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5:7)")
+    cfg = _common(hand, axis, objects, task, trials, noise, noise_dir, seed, arm, search,
+                  heuristic, time_limit, disable_constraint, model, executor, address, resume,
+                  catalog_dirs, workers, out)
+    try:
+        with disk_full_is_one_line(out):
+            doc = run_sweep(cfg, on_note=_note if not json_out else (lambda s: None))
+    except KeyboardInterrupt:
+        _note(f"interrupted: what finished is kept in {out}; `vftwin design sweep --out {out} "
+              "--resume` runs the rest")
+        raise typer.Exit(130) from None
+    if json_out:
+        emit_json(doc)
+        return
+    from vftwin.design.report import table_csv
+    from vftwin.design.sweep import axes_from_json
+
+    stdout.print(table_csv(doc, axes_from_json(doc["settings"]["axes"])), markup=False,
+                 end="")
+    stdout.print(f"{len(doc['hands'])} hands in {doc['wall_time_s']:.1f} s; "
+                 f"view: {out / 'index.html'}", markup=False)
