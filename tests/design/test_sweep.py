@@ -17,6 +17,7 @@ import pytest
 
 from vftwin.campaign import load_profile
 from vftwin.design.sweep import SweepConfig, load_base, run_sweep
+from vftwin.errors import InputError
 
 from . import fakes
 
@@ -96,6 +97,10 @@ def test_sweep_with_a_fake_twin(tmp_path, monkeypatch) -> None:
     log.unlink()
     again = run_sweep(SweepConfig(out=out, resume=True, workers=2), **fakes.FAKES)
     assert log_lines(log) == [] and again["hands"] == doc["hands"]
+    with pytest.raises(InputError, match="holds a sweep already"):
+        run_sweep(config(out), **fakes.FAKES)
+    with pytest.raises(InputError, match="different 'trials'"):
+        run_sweep(config(out, trials=3, resume=True), **fakes.FAKES)
 
 
 def test_a_killed_sweep_resumes_without_repeating(tmp_path, monkeypatch) -> None:
@@ -135,14 +140,3 @@ def test_a_killed_sweep_resumes_without_repeating(tmp_path, monkeypatch) -> None
                 .splitlines()]
         assert sorted((r["task"], r["trial"]) for r in recs) == [
             (t, i) for t in ("a/1", "a/2") for i in range(4)]  # none lost, none twice
-
-
-def test_resume_with_other_settings_is_refused(tmp_path) -> None:
-    from vftwin.errors import InputError
-
-    out = tmp_path / "s"
-    run_sweep(config(out, trials=0), **fakes.FAKES)
-    with pytest.raises(InputError, match="holds a sweep already"):
-        run_sweep(config(out, trials=0), **fakes.FAKES)
-    with pytest.raises(InputError, match="different 'trials'"):
-        run_sweep(config(out, trials=3, resume=True), **fakes.FAKES)

@@ -179,3 +179,73 @@ def sweep_cmd(
                  end="")
     stdout.print(f"{len(doc['hands'])} hands in {doc['wall_time_s']:.1f} s; "
                  f"view: {out / 'index.html'}", markup=False)
+
+
+@design_app.command("optimize")
+def optimize_cmd(
+    hand: HandOpt = None,
+    axis: Annotated[list[str] | None, typer.Option(
+        "--axis", metavar="PATH=SPEC", help="A hand value the study chooses (repeatable): "
+        "PATH=LO:HI (factors of the base value, continuous), or PATH=LO:HI:N / PATH=V1,V2,... "
+        "(those values only).")] = None,
+    objects: ObjectOpt = None,
+    task: TaskOpt = None,
+    second: Annotated[str | None, typer.Option(
+        "--second", help="Second objective, minimised: change (normalised distance from the "
+        "base hand) or cost (mean plan cost of the feasible tasks) [default: change].")] = None,
+    n_trials: Annotated[int, typer.Option(
+        "--n-trials", help="Hands the study evaluates in all (a resumed study runs the rest).",
+        callback=at_least(1))] = 20,
+    trials: TrialsOpt = None,
+    noise: NoiseOpt = None,
+    noise_dir: NoiseDirOpt = None,
+    seed: SeedOpt = None,
+    workers: WorkersOpt = None,
+    executor: ExecutorOpt = "local",
+    address: AddressOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="Study folder.")] = Path("study"),
+    resume: ResumeOpt = False,
+    arm: ArmOpt = None,
+    search: SearchOpt = None,
+    heuristic: HeuristicOpt = None,
+    time_limit: TimeLimitOpt = None,
+    disable_constraint: DisableConstraintOpt = None,
+    model: ModelOpt = None,
+    catalog_dirs: CatalogOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Search the hand values with optuna (multi-objective, SQLite storage in --out): maximise
+    the tasks twin-confirmed (feasible with --trials 0), minimise --second; writes
+    pareto.md, pareto.png and study.json (docs/design.md)."""
+    from vftwin.cli.campaign_cmds import disk_full_is_one_line
+    from vftwin.design.optimize import SECONDS, OptimizeConfig, parse_param, run_study
+
+    if axis is None and not resume:
+        raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5)")
+    if second is not None and second not in SECONDS:
+        raise InputError(f"--second must be one of {', '.join(SECONDS)}, not {second!r}")
+    sc = _common(hand, None, objects, task, trials, noise, noise_dir, seed, arm, search,
+                 heuristic, time_limit, disable_constraint, model, executor, address, resume,
+                 catalog_dirs, workers, out)
+    if sc.base is not None:
+        for a in axis or []:
+            parse_param(a, sc.base)  # a bad axis fails before anything is written
+    cfg = OptimizeConfig(out=out, base=sc.base, axes=axis, tasks=sc.tasks, trials=sc.trials,
+                         noise=sc.noise, seed=sc.seed, arm=sc.arm, planner=sc.planner,
+                         second=second, n_trials=n_trials, catalog_dirs=sc.catalog_dirs,
+                         resume=resume, workers=sc.workers, pool=sc.pool, address=sc.address)
+    try:
+        with disk_full_is_one_line(out):
+            doc = run_study(cfg, on_note=_note if not json_out else (lambda s: None))
+    except KeyboardInterrupt:
+        _note(f"interrupted: what finished is kept in {out}; `vftwin design optimize --out "
+              f"{out} --resume` continues the study")
+        raise typer.Exit(130) from None
+    if json_out:
+        emit_json(doc)
+        return
+    from vftwin.design.optimize import pareto_markdown
+
+    stdout.print(pareto_markdown(doc), markup=False, end="")
+    stdout.print(f"{len(doc['trials'])} hands evaluated ({doc['ran_trials']} in this run) in "
+                 f"{doc['wall_time_s']:.1f} s; {out / 'pareto.md'}", markup=False)

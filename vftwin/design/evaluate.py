@@ -63,8 +63,56 @@ def campaign_dir(root: Path, point: HandPoint) -> Path:
     return hand_dir(root, point) / CAMPAIGN_DIR
 
 
-def evaluate(root: Path, points: Sequence[HandPoint], ev: Evaluation) -> list[dict[str, Any]]:
-    """The result of every hand (results on disk are read, not made again), in order."""
+class SharedPool:
+    """One pool for every plan and campaign of a sweep or study (workers started once, their
+    memory caches kept across hands): a campaign's close() leaves it open."""
+
+    def __init__(self, ev: Evaluation) -> None:
+        self.ev = ev
+        self._pool: Any = None
+
+    def _get(self) -> Any:
+        if self._pool is None:
+            from vftwin.campaign.runner import make_pool
+
+            self._pool = make_pool(self.ev.pool, self.ev.workers, self.ev.address,
+                                   self.ev.job_timeout_s)
+        return self._pool
+
+    def submit(self, job_id: str, fn: JobFn, payload: dict[str, Any]) -> None:
+        self._get().submit(job_id, fn, payload)
+
+    def wait_one(self) -> Any:
+        return self._get().wait_one()
+
+    @property
+    def outstanding(self) -> int:
+        return 0 if self._pool is None else self._pool.outstanding
+
+    def close(self) -> None:  # a campaign's close: the pool stays for the next hand
+        pass
+
+    def shutdown(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
+
+
+def evaluate(root: Path, points: Sequence[HandPoint], ev: Evaluation,
+             pool: SharedPool | None = None) -> list[dict[str, Any]]:
+    """The result of every hand (results on disk are read, not made again), in order.
+    `pool`: shared with other calls (the caller shuts it down), else one of its own."""
+    own = pool is None
+    shared = pool or SharedPool(ev)
+    try:
+        return _evaluate(root, points, ev, shared)
+    finally:
+        if own:
+            shared.shutdown()
+
+
+def _evaluate(root: Path, points: Sequence[HandPoint], ev: Evaluation,
+              pool: SharedPool) -> list[dict[str, Any]]:
     results: dict[str, dict[str, Any]] = {}
     todo: list[HandPoint] = []
     for p in points:
@@ -80,11 +128,12 @@ def evaluate(root: Path, points: Sequence[HandPoint], ev: Evaluation) -> list[di
             atomic_write_json(d / HAND_FILE, p.spec)
     runnable = [p for p in todo if p.problem is None]
     t0 = time.perf_counter()
-    plans = _plan_all(root, runnable, ev)
+    plans = _plan_all(root, runnable, ev, pool)
     plan_s = time.perf_counter() - t0
     for p in todo:
         t1 = time.perf_counter()
-        summary = _campaign(root, p, plans.get(p.id, {}), ev) if p.problem is None else None
+        summary = (_campaign(root, p, plans.get(p.id, {}), ev, pool) if p.problem is None
+                   else None)
         res = _result(root, p, plans.get(p.id, {}), summary, ev)
         res["wall_time_s"] = {"plan_all_hands": round(plan_s, 3),
                               "campaign": round(time.perf_counter() - t1, 3)}
@@ -99,11 +148,11 @@ def _planner_for(root: Path, p: HandPoint, ev: Evaluation) -> dict[str, Any]:
     return {**ev.planner, "hand": str((hand_dir(root, p) / HAND_FILE).resolve())}
 
 
-def _plan_all(root: Path, points: Sequence[HandPoint],
-              ev: Evaluation) -> dict[str, dict[str, dict[str, Any]]]:
+def _plan_all(root: Path, points: Sequence[HandPoint], ev: Evaluation,
+              ex: SharedPool) -> dict[str, dict[str, dict[str, Any]]]:
     """Every (hand, task) plan: from the hand's campaign store, else planned in the pool and
     saved there (a plan that failed to run is not saved: planned again next time)."""
-    from vftwin.campaign.runner import make_pool, plugin_error
+    from vftwin.campaign.runner import plugin_error
 
     plans: dict[str, dict[str, dict[str, Any]]] = {p.id: {} for p in points}
     missing: list[tuple[HandPoint, str]] = []
@@ -118,29 +167,25 @@ def _plan_all(root: Path, points: Sequence[HandPoint],
     if not missing:
         return plans
     by_job = {f"plan:{p.id}:{t}": (p, t) for p, t in missing}
-    ex = make_pool(ev.pool, ev.workers, ev.address, ev.job_timeout_s)
-    try:
-        for job_id, (p, t) in by_job.items():
-            ex.submit(job_id, ev.plan_job, {"task": t, "catalog_dirs": ev.catalog_dirs or None,
-                                            "planner": _planner_for(root, p, ev)})
-        while ex.outstanding:
-            res = ex.wait_one()
-            p, t = by_job[res.job_id]
-            failure = plugin_error(res)
-            if failure is not None:
-                raise PluginError(failure, f"planning {t} with hand {p.id}")
-            if res.ok and res.value is not None:
-                CampaignStore(campaign_dir(root, p)).save_plan(t, res.value)
-                plans[p.id][t] = res.value
-            else:
-                plans[p.id][t] = {"status": "error", "message": f"planning failed: {res.error}"}
-    finally:
-        ex.close()
+    for job_id, (p, t) in by_job.items():
+        ex.submit(job_id, ev.plan_job, {"task": t, "catalog_dirs": ev.catalog_dirs or None,
+                                        "planner": _planner_for(root, p, ev)})
+    while ex.outstanding:
+        res = ex.wait_one()
+        p, t = by_job[res.job_id]
+        failure = plugin_error(res)
+        if failure is not None:
+            raise PluginError(failure, f"planning {t} with hand {p.id}")
+        if res.ok and res.value is not None:
+            CampaignStore(campaign_dir(root, p)).save_plan(t, res.value)
+            plans[p.id][t] = res.value
+        else:
+            plans[p.id][t] = {"status": "error", "message": f"planning failed: {res.error}"}
     return plans
 
 
 def _campaign(root: Path, p: HandPoint, plans: dict[str, dict[str, Any]],
-              ev: Evaluation) -> dict[str, Any] | None:
+              ev: Evaluation, pool: SharedPool) -> dict[str, Any] | None:
     """The twin campaign of the hand's solved plans (resumed when its folder holds one)."""
     solved = [t for t in ev.tasks if (plans.get(t) or {}).get("status") == "solved"]
     if ev.trials <= 0 or not solved:
@@ -156,7 +201,7 @@ def _campaign(root: Path, p: HandPoint, plans: dict[str, dict[str, Any]],
         catalog_dirs=ev.catalog_dirs, resume=(out / SETTINGS_FILE).is_file(),
         workers=ev.workers, pool=ev.pool, address=ev.address, job_timeout_s=ev.job_timeout_s)
     ev.on_note(f"{p.id}: twin campaign of {len(solved)} plans x {ev.trials} trials")
-    return run_campaign(cfg, trial_job=ev.trial_job, plan_job=ev.plan_job)
+    return run_campaign(cfg, trial_job=ev.trial_job, plan_job=ev.plan_job, pool=pool)
 
 
 def _result(root: Path, p: HandPoint, plans: dict[str, dict[str, Any]],
