@@ -27,6 +27,7 @@ RULES: dict[str, tuple[str, ...]] = {
                          "vftwin.view"),
     "vftwin/campaign": ("vftwin.cli", "vftwin.view"),
     "vftwin/view": ("pybullet", "vftwin.cli"),
+    "vftwin/design": ("pybullet", "vftwin.cli"),
     "vftwin/plugins_builtin": ("vftwin.cli", "vftwin.campaign", "vftwin.view"),
     "plugins": ("vftwin.cli",),
 }

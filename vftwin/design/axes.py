@@ -83,7 +83,7 @@ def parse_axis(text: str, base: dict[str, Any]) -> Axis:
         factors = tuple(lo if n == 1 else lo + (hi - lo) * i / (n - 1) for i in range(n))
         factors = tuple(round(f, 10) for f in factors)
         ref = base_value(base, path)
-        return Axis(path, tuple(round(ref * f, 12) for f in factors), factors)
+        return Axis(path, tuple(float(f"{ref * f:.10g}") for f in factors), factors)
     if _LIST.match(spec):
         values = tuple(float(v) for v in spec.split(","))
         if any(not math.isfinite(v) for v in values):

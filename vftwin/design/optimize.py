@@ -138,7 +138,7 @@ def _values(trial: Any, params: list[Param], base: dict[str, Any]) -> dict[str, 
             out[p.path] = float(trial.suggest_categorical(p.path, list(p.choices)))
         else:
             f = trial.suggest_float(p.path, p.lo, p.hi)
-            out[p.path] = round(base_value(base, p.path) * round(f, FACTOR_DIGITS), 12)
+            out[p.path] = float(f"{base_value(base, p.path) * round(f, FACTOR_DIGITS):.10g}")
     return out
 
 
