@@ -93,6 +93,9 @@ def test_sweep_with_a_fake_twin(tmp_path, monkeypatch) -> None:
     html = (out / "index.html").read_text()
     assert 'href="hands/palm_width-0.06/campaign/"' in html and "confirmed" in html
     assert (out / "plots" / "palm_width-confirmed.png").is_file()
+    md = (out / "summary.md").read_text().splitlines()
+    assert md[2] == "| object | palm_width 0.03 | palm_width 0.06 | palm_width 0.09 |"
+    assert md[4] == f"| a | 0/2 (0) | 2/2 ({len(trusted)}) | 2/2 ({wide['confirmed']}) |"
     # run again with --resume: nothing is planned or tried again
     log.unlink()
     again = run_sweep(SweepConfig(out=out, resume=True, workers=2), **fakes.FAKES)

@@ -130,6 +130,24 @@ def index_html(doc: dict[str, Any], axes: list[Axis], plots: list[str]) -> str:
                        f"sweep {doc['base_hand']}", Html(STYLE), body)))
 
 
+def summary_markdown(doc: dict[str, Any]) -> str:
+    """Objects (rows) x hands (columns): feasible/tasks, and confirmed with trials."""
+    trials = doc["settings"]["trials"]
+    names = [", ".join(f"{p} {v:g}" for p, v in h["values"].items()) or "base"
+             for h in doc["hands"]]
+    what = "feasible (confirmed) of the object's tasks" if trials else "feasible of the tasks"
+    lines = [f"# Sweep of {doc['base_hand']}: tasks {what}", "",
+             "| object | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    for o in object_names(doc):
+        cells = []
+        for h in doc["hands"]:
+            s = h["objects"].get(o)
+            cells.append("" if s is None else f"{s['feasible']}/{s['tasks']}"
+                         + (f" ({s['confirmed']})" if trials else ""))
+        lines.append(f"| {o} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def write_outputs(root: Path, doc: dict[str, Any], axes: list[Axis]) -> dict[str, str]:
     plots = []
     for a in axes:
@@ -137,8 +155,9 @@ def write_outputs(root: Path, doc: dict[str, Any], axes: list[Axis]) -> dict[str
             rel = f"plots/{a.path}-{what}.png"
             atomic_write_bytes(root / rel, heatmap_png(doc, a, what))
             plots.append(rel)
-    files = {"sweep": "sweep.json", "table": "table.csv", "index": "index.html",
-             "plots": plots}
+    files = {"sweep": "sweep.json", "table": "table.csv", "summary": "summary.md",
+             "index": "index.html", "plots": plots}
+    atomic_write_text(root / "summary.md", summary_markdown(doc))
     atomic_write_text(root / "table.csv", table_csv(doc, axes))
     atomic_write_text(root / "index.html", index_html(doc, axes, plots))
     atomic_write_json(root / "sweep.json", {**doc, "files": files})
