@@ -2,8 +2,9 @@
 
 The fake planner follows the hand it is given: a task is solved when the hand file's palm is
 at least PALM_MIN wide (cost 1000 x palm width), else infeasible naming the palm; tasks
-ending in /infeasible never are. The fake twin is tests/campaign/fakes.py's. Every call is
-logged (one line, appended) to the file named by LOG_ENV, so tests count what ran.
+ending in /infeasible never are, and /nostart ones are refused at the start. The fake twin
+is tests/campaign/fakes.py's. Every call is logged (one line, appended) to the file named by
+LOG_ENV, so tests count what ran.
 """
 
 from __future__ import annotations
@@ -29,6 +30,10 @@ def fake_plan(payload: dict[str, Any]) -> dict[str, Any]:
     with open(payload["planner"]["hand"]) as fh:
         hand = json.load(fh)
     _log(f"plan {hand['palm_width']:g} {payload['task']}")
+    if payload["task"].endswith("/nostart"):
+        from vftwin.errors import InfeasibleError
+
+        raise InfeasibleError(f"{payload['task']}: start grasp: the fake hand cannot hold it")
     doc = campaign_fakes.fake_plan(payload)
     doc["hand_spec"] = hand
     if doc["status"] == "solved" and hand["palm_width"] < PALM_MIN:

@@ -143,3 +143,31 @@ def test_a_killed_sweep_resumes_without_repeating(tmp_path, monkeypatch) -> None
                 .splitlines()]
         assert sorted((r["task"], r["trial"]) for r in recs) == [
             (t, i) for t in ("a/1", "a/2") for i in range(4)]  # none lost, none twice
+
+
+def test_a_refused_start_is_infeasible_and_kept(tmp_path, monkeypatch) -> None:
+    log = tmp_path / "log"
+    monkeypatch.setenv(fakes.LOG_ENV, str(log))
+    out = tmp_path / "s"
+    doc = run_sweep(SweepConfig(out=out, base=load_base("reference"), axes=["palm_width=0.07"],
+                                tasks=["c/nostart"], workers=1), **fakes.FAKES)
+    (t,) = doc["hands"][0]["tasks"]
+    assert t["status"] == "infeasible" and t["confirmed"] is None
+    assert t["reason"] == "infeasible start: c/nostart: start grasp: the fake hand cannot hold it"
+    assert (out / "hands" / "palm_width-0.07" / "result.json").is_file()
+    (out / "hands" / "palm_width-0.07" / "result.json").unlink()  # as if killed before the end
+    log.unlink()
+    again = run_sweep(SweepConfig(out=out, resume=True, workers=1), **fakes.FAKES)
+    assert again["hands"][0]["tasks"] == doc["hands"][0]["tasks"] and log_lines(log) == []
+
+
+def test_an_implausible_hand_is_reported_not_planned(tmp_path, monkeypatch) -> None:
+    log = tmp_path / "log"
+    monkeypatch.setenv(fakes.LOG_ENV, str(log))
+    doc = run_sweep(SweepConfig(out=tmp_path / "s", base=load_base("reference"),
+                                axes=["palm_width=0.6"], tasks=["a/1"], workers=1),
+                    **fakes.FAKES)
+    (h,) = doc["hands"]
+    assert "palm_width" in h["problem"] and h["tasks"][0]["status"] == "invalid hand"
+    assert log_lines(log) == []  # nothing planned
+    assert "Implausible hands" in (tmp_path / "s" / "index.html").read_text()

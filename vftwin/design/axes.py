@@ -28,7 +28,7 @@ class Axis:
     factors: tuple[float, ...] | None = None  # relative axes: the factors of the base value
 
     def label(self, i: int) -> str:
-        return f"{self.factors[i]:g}x" if self.factors is not None else f"{self.values[i]:g}"
+        return f"{self.factors[i]:.3g}x" if self.factors is not None else f"{self.values[i]:g}"
 
 
 def numeric_paths(base: dict[str, Any]) -> list[str]:

@@ -4,11 +4,13 @@ solved plans, one campaign folder per hand (vftwin.campaign: store, runner, pool
 A hand's folder holds its hand file (hand.json), its campaign (campaign/: plans/ as the
 campaign store keeps them, campaign.json, trials.jsonl, report.md) and, once everything of
 it has finished, result.json. What is on disk is never done again: a plan file is reused, a
-recorded trial is not run again (the campaign's --resume), a hand with result.json is read.
+recorded trial is not run again (the campaign's --resume), a hand with result.json is read
+(unless a plan of it crashed: that plan is made again).
 """
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -22,9 +24,11 @@ from vftwin.errors import PluginError
 from vftwin.storage import atomic_write_json, read_json
 
 RESULT_FILE = "result.json"
+REFUSED_FILE = "refused.json"  # task -> why the planner refused its start grasp with this hand
 HAND_FILE = "hand.json"
 CAMPAIGN_DIR = "campaign"
 CONFIRMED = "trust"  # a task is twin-confirmed when its campaign verdict is trust
+_AT = re.compile(r" \(at [^()]*:\d+ in [^()]*\)$")  # where the pool's error line says it was
 
 
 @dataclass
@@ -117,9 +121,10 @@ def _evaluate(root: Path, points: Sequence[HandPoint], ev: Evaluation,
     todo: list[HandPoint] = []
     for p in points:
         done = hand_dir(root, p) / RESULT_FILE
-        if done.is_file():
-            results[p.id] = read_json(done, "hand result")
-        else:
+        res = read_json(done, "hand result") if done.is_file() else None
+        if res is not None and not any(t["status"] == "error" for t in res["tasks"]):
+            results[p.id] = res
+        else:  # not finished, or a plan crashed (planned again, as a campaign reruns errors)
             todo.append(p)
     for p in todo:
         d = hand_dir(root, p)
@@ -155,12 +160,17 @@ def _plan_all(root: Path, points: Sequence[HandPoint], ev: Evaluation,
     from vftwin.campaign.runner import plugin_error
 
     plans: dict[str, dict[str, dict[str, Any]]] = {p.id: {} for p in points}
+    refused: dict[str, dict[str, str]] = {}
     missing: list[tuple[HandPoint, str]] = []
     for p in points:
         store = CampaignStore(campaign_dir(root, p))
+        rf = hand_dir(root, p) / REFUSED_FILE
+        refused[p.id] = read_json(rf, "refused starts") if rf.is_file() else {}
         for t in ev.tasks:
             plan = store.load_plan(t)
-            if plan is None:
+            if t in refused[p.id]:
+                plans[p.id][t] = {"status": "infeasible", "message": refused[p.id][t]}
+            elif plan is None:
                 missing.append((p, t))
             else:
                 plans[p.id][t] = plan
@@ -176,12 +186,28 @@ def _plan_all(root: Path, points: Sequence[HandPoint], ev: Evaluation,
         failure = plugin_error(res)
         if failure is not None:
             raise PluginError(failure, f"planning {t} with hand {p.id}")
+        why = refused_start(res)
         if res.ok and res.value is not None:
             CampaignStore(campaign_dir(root, p)).save_plan(t, res.value)
             plans[p.id][t] = res.value
+        elif why is not None:  # the hand cannot hold the start grasp: infeasible, kept
+            refused[p.id][t] = why
+            atomic_write_json(hand_dir(root, p) / REFUSED_FILE, refused[p.id])
+            plans[p.id][t] = {"status": "infeasible", "message": why}
         else:
             plans[p.id][t] = {"status": "error", "message": f"planning failed: {res.error}"}
     return plans
+
+
+def refused_start(res: Any) -> str | None:
+    """The planner's reason when it refused the task's start grasp (InfeasibleError, exit 3
+    of `vftwin plan`): this hand cannot hold the object as the task starts."""
+    from vftwin.errors import InfeasibleError
+
+    prefix = f"{InfeasibleError.__name__}: "
+    if res.ok or not res.error or not res.error.startswith(prefix):
+        return None
+    return "infeasible start: " + _AT.sub("", res.error[len(prefix):])
 
 
 def _campaign(root: Path, p: HandPoint, plans: dict[str, dict[str, Any]],
