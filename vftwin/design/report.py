@@ -114,7 +114,7 @@ def index_html(doc: dict[str, Any], axes: list[Axis], plots: list[str]) -> str:
     s = doc["settings"]
     body = join([
         html("<h1>{}</h1>", f"Hand design sweep of {doc['base_hand']}"),
-        html('<p class="note">{} hands x {} tasks; {}; wall time {} s with {} worker(s). '
+        html('<p class="note">{} hands x {} tasks; {}; this run took {} s with {} worker(s). '
              "A cell: the tasks of the object the hand plans (feasible) and, with trials, those "
              "whose twin campaign verdict is trust (confirmed); it opens the hand's campaign "
              "folder.</p>", len(doc["hands"]), len(s["tasks"]),
@@ -124,6 +124,8 @@ def index_html(doc: dict[str, Any], axes: list[Axis], plots: list[str]) -> str:
         html("<h2>{}</h2><ul>{}</ul>", "Implausible hands (not planned)", join(problems))
         if problems else Html(""),
         join(html('<h2>{}</h2><img src="{}" alt="{}">', p, p, p) for p in plots),
+        html("<h2>{}</h2>", "Per hand and task"),
+        join(_hand_details(h) for h in doc["hands"]),
     ])
     return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             + str(html("<title>{}</title><style>{}</style></head><body>\n{}\n</body></html>\n",
@@ -146,6 +148,18 @@ def summary_markdown(doc: dict[str, Any]) -> str:
                          + (f" ({s['confirmed']})" if trials else ""))
         lines.append(f"| {o} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _hand_details(h: dict[str, Any]) -> Any:
+    """A closed <details> per hand: each task's status, cost, verdict and reason."""
+    from vftwin.view.markup import html
+    from vftwin.view.page import table_html
+
+    rows = [[t["task"], t["status"], "" if t["cost"] is None else f"{t['cost']:g}",
+             t["verdict"] or "", t["reason"] or ""] for t in h["tasks"]]
+    return html('<details id="{}"><summary>{}: {} feasible, {} confirmed</summary>{}'
+                "</details>", h["id"], h["id"], h["feasible"], h["confirmed"],
+                table_html(["task", "status", "cost", "verdict", "reason"], rows))
 
 
 def write_outputs(root: Path, doc: dict[str, Any], axes: list[Axis]) -> dict[str, str]:
