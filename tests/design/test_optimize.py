@@ -34,6 +34,9 @@ def test_study_front_and_resume_after_an_interruption(tmp_path, monkeypatch) -> 
     out = tmp_path / "o"
     doc = run_study(config(out, n_trials=3, second="change"), **fakes.FAKES)
     assert len(doc["trials"]) == 3 and doc["first"] == "feasible"
+    base = doc["trials"][0]  # the base hand is the first trial: on the front (change 0)
+    assert base["params"] == {"palm_width": 1.0} and base["change"] == 0.0
+    assert base in doc["pareto"] and base["hand"] == "palm_width-0.06"
     for t in doc["trials"]:
         res = json.loads((out / "hands" / t["hand"] / "result.json").read_text())
         palm = res["values"]["palm_width"]

@@ -142,6 +142,18 @@ def _values(trial: Any, params: list[Param], base: dict[str, Any]) -> dict[str, 
     return out
 
 
+def _base_params(params: list[Param], base: dict[str, Any]) -> dict[str, float]:
+    """The base hand as study parameters (factor 1, or its value where it is a choice)."""
+    out = {}
+    for p in params:
+        if p.choices is None:
+            if p.lo is not None and p.hi is not None and p.lo <= 1.0 <= p.hi:
+                out[p.path] = 1.0
+        elif base_value(base, p.path) in p.choices:
+            out[p.path] = base_value(base, p.path)
+    return out
+
+
 def _params(settings: dict[str, Any]) -> list[Param]:
     return [Param(d["path"], d.get("lo"), d.get("hi"),
                   tuple(d["choices"]) if d.get("choices") is not None else None)
@@ -193,6 +205,8 @@ def run_study(cfg: OptimizeConfig, **kw: Any) -> dict[str, Any]:
             directions=["maximize", "minimize"], load_if_exists=True,
             sampler=optuna.samplers.TPESampler(seed=settings["seed"]))
         requeued = _fail_stale(study)
+        if not study.trials:  # the base hand first: the front always shows where one starts
+            study.enqueue_trial(_base_params(params, base))
         first = "confirmed" if settings["trials"] else "feasible"
 
         def objective(trial: Any) -> tuple[float, float]:
