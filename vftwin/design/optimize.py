@@ -276,7 +276,8 @@ def pareto_png(doc: dict[str, Any]) -> bytes:
     ax.scatter(xs, [t[first] for t in doc["trials"]], s=14, color="#999", label="trials")
     front = sorted(doc["pareto"], key=lambda t: t[kind])
     ax.plot([t[kind] for t in front], [t[first] for t in front], "o-", color="#c0392b",
-            label="Pareto front")
+            drawstyle="steps-post", label="Pareto front")
+    ax.yaxis.get_major_locator().set_params(integer=True)
     ax.set_xlabel(kind if kind != "change" else "normalised change from the base hand")
     ax.set_ylabel(f"tasks {first}")
     if any(math.isfinite(x) for x in xs):
