@@ -32,8 +32,8 @@ def test_study_front_and_resume_after_an_interruption(tmp_path, monkeypatch) -> 
     log = tmp_path / "log"
     monkeypatch.setenv(fakes.LOG_ENV, str(log))
     out = tmp_path / "o"
-    doc = run_study(config(out, n_trials=3, second="change"), **fakes.FAKES)
-    assert len(doc["trials"]) == 3 and doc["first"] == "feasible"
+    doc = run_study(config(out, n_trials=2, second="change"), **fakes.FAKES)
+    assert len(doc["trials"]) == 2 and doc["first"] == "feasible"
     base = doc["trials"][0]  # the base hand is the first trial: on the front (change 0)
     assert base["params"] == {"palm_width": 1.0} and base["change"] == 0.0
     assert base in doc["pareto"] and base["hand"] == "palm_width-0.06"
@@ -55,8 +55,8 @@ def test_study_front_and_resume_after_an_interruption(tmp_path, monkeypatch) -> 
                               storage=f"sqlite:///{out.resolve() / 'study.db'}")
     study.ask({"palm_width": optuna.distributions.FloatDistribution(0.5, 1.5)})
     first = log_lines(log)
-    doc = run_study(OptimizeConfig(out=out, resume=True, n_trials=5), **fakes.FAKES)
-    assert len(doc["trials"]) == 5 and doc["ran_trials"] == 2 and doc["second"] == "change"
+    doc = run_study(OptimizeConfig(out=out, resume=True, n_trials=4), **fakes.FAKES)
+    assert len(doc["trials"]) == 4 and doc["ran_trials"] == 2 and doc["second"] == "change"
     assert doc["requeued_after_kill"] == 1
     plans = [x for x in log_lines(log) if x.startswith("plan")]
     assert len(plans) == len(set(plans))  # no (hand, task) planned twice

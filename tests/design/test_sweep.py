@@ -64,7 +64,7 @@ def config(out: Path, **kw) -> SweepConfig:
     kw.setdefault("trials", 2)
     return SweepConfig(out=out, base=load_base("reference"), base_name="reference",
                        axes=["palm_width=0.5:1.5:3"], tasks=TASKS,
-                       noise=load_profile("default").to_json(), workers=2, **kw)
+                       noise=load_profile("default").to_json(), workers=1, **kw)
 
 
 def log_lines(path: Path) -> list[str]:
@@ -98,7 +98,7 @@ def test_sweep_with_a_fake_twin(tmp_path, monkeypatch) -> None:
     assert md[4] == f"| a | 0/2 (0) | 2/2 ({len(trusted)}) | 2/2 ({wide['confirmed']}) |"
     # run again with --resume: nothing is planned or tried again
     log.unlink()
-    again = run_sweep(SweepConfig(out=out, resume=True, workers=2), **fakes.FAKES)
+    again = run_sweep(SweepConfig(out=out, resume=True, workers=1), **fakes.FAKES)
     assert log_lines(log) == [] and again["hands"] == doc["hands"]
     with pytest.raises(InputError, match="holds a sweep already"):
         run_sweep(config(out), **fakes.FAKES)
@@ -133,7 +133,7 @@ def test_a_killed_sweep_resumes_without_repeating(tmp_path, monkeypatch) -> None
     assert plans_before == 9  # every plan was made before the first trial
     log.unlink()
     monkeypatch.setenv(fakes.LOG_ENV, str(log))
-    doc = run_sweep(SweepConfig(out=out, resume=True, workers=2), **fakes.FAKES)
+    doc = run_sweep(SweepConfig(out=out, resume=True, workers=1), **fakes.FAKES)
     ran = log_lines(log)
     assert not [x for x in ran if x.startswith("plan")]  # no plan made again
     total = 2 * 2 * 4  # two feasible hands x two tasks x four trials

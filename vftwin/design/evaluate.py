@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ from typing import Any
 from vftwin.campaign import jobs
 from vftwin.campaign.pool import JobFn
 from vftwin.campaign.store import SETTINGS_FILE, CampaignStore
-from vftwin.errors import PluginError
+from vftwin.errors import InputError, PluginError
 from vftwin.storage import atomic_write_json, read_json
 
 RESULT_FILE = "result.json"
@@ -57,6 +58,21 @@ class HandPoint:
     values: dict[str, float]  # axis path -> value
     spec: dict[str, Any]  # the derived hand file
     problem: str | None = None  # why the hand file is implausible (then nothing runs)
+
+
+@contextmanager
+def folder_lock(root: Path, command: str) -> Iterator[None]:
+    """Hold ROOT/.lock: one sweep or study process per folder at a time."""
+    import fcntl
+
+    root.mkdir(parents=True, exist_ok=True)
+    with (root / ".lock").open("w") as fh:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputError(f"another `{command}` is running on this folder",
+                             str(root)) from None
+        yield
 
 
 def hand_dir(root: Path, point: HandPoint) -> Path:

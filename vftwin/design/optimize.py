@@ -187,13 +187,13 @@ def run_study(cfg: OptimizeConfig, **kw: Any) -> dict[str, Any]:
     import optuna
     from optuna.trial import TrialState
 
-    from vftwin.campaign.store import CampaignStore
     from vftwin.design import sweep
+    from vftwin.design.evaluate import folder_lock
 
     t0 = time.perf_counter()
     root = Path(cfg.out)
     root.mkdir(parents=True, exist_ok=True)
-    with CampaignStore(root).locked():
+    with folder_lock(root, "vftwin design optimize"):
         settings = _start(cfg)
         base, params, kind = settings["base"], _params(settings), settings["second"]
         ev = sweep.evaluation(settings, sweep.SweepConfig(

@@ -137,13 +137,13 @@ def evaluation(settings: dict[str, Any], cfg: SweepConfig, **kw: Any) -> Evaluat
 def run_sweep(cfg: SweepConfig, **kw: Any) -> dict[str, Any]:
     """Run (or finish) the sweep in cfg.out; the sweep document (sweep.json). `kw`: the
     Evaluation's plan_job, trial_job, on_note (tests pass fakes)."""
-    from vftwin.campaign.store import CampaignStore
+    from vftwin.design.evaluate import folder_lock
     from vftwin.design.report import write_outputs
 
     t0 = time.perf_counter()
     root = Path(cfg.out)
     root.mkdir(parents=True, exist_ok=True)
-    with CampaignStore(root).locked():  # one process per sweep folder
+    with folder_lock(root, "vftwin design sweep"):
         settings = start(cfg)
         pts = points(settings)
         results = evaluate(root / HANDS_DIR, pts, evaluation(settings, cfg, **kw))
