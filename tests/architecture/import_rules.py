@@ -28,6 +28,7 @@ RULES: dict[str, tuple[str, ...]] = {
     "vftwin/campaign": ("vftwin.cli", "vftwin.view"),
     "vftwin/robot": ("vftwin.cli", "vftwin.view", "vftwin.authoring"),
     "vftwin/view": ("pybullet", "vftwin.cli"),
+    "vftwin/design": ("pybullet", "vftwin.cli"),
     "vftwin/plugins_builtin": ("vftwin.cli", "vftwin.campaign", "vftwin.view"),
     "plugins": ("vftwin.cli",),
 }

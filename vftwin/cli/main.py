@@ -44,6 +44,7 @@ COMMAND_MODULES: dict[str, tuple[str, ...]] = {
     "plugins": ("plugin_cmds",),
     "robot": ("robot_cmds",),
     "calibrate": ("robot_cmds",),
+    "design": ("design_cmds",),
 }
 
 # Top-level name -> its line in `vftwin --help` (the first paragraph of its help).
@@ -70,6 +71,7 @@ SHORT_HELP: dict[str, str] = {
     "robot": "Robot trial records (vftwin-robot-trials/1): import a lab's results.",
     "calibrate": "Fit the noise profile's physical parameters to robot trials (optuna, SQLite "
     "storage).",
+    "design": "Design the hand: sweeps and optimisation over hand-file values.",
 }
 
 
