@@ -70,3 +70,12 @@ def vftwin_register_strategies(register: Register) -> None:
     """Call `register(strategy)` for each search strategy: `name`, `description`,
     `priority(g, h, weight) -> float` ordering the one best-first loop (lowest first), and
     `optimal_with_admissible: bool`. See `vftwin.plugin_types.Strategy`."""
+
+
+@hookspec
+def vftwin_register_step_costs(register: Register) -> None:
+    """Call `register(step_cost)` for each cost a plan may add to its primitives' costs: an
+    object with `name`, `description` and `make(problem, weight) -> Callable[[primitive,
+    before, after], float]`, built once per planning problem, returning a finite cost >= 0
+    per step (so an admissible heuristic stays admissible). The planner uses one only when
+    asked (`vftwin plan --risk L` uses "risk": vftwin/plugins_builtin/risk.py)."""

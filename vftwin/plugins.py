@@ -31,8 +31,9 @@ BUILTIN_PLUGINS: tuple[str, ...] = (
     "vftwin.plugins_builtin.physics",
     "vftwin.plugins_builtin.heuristics",
     "vftwin.plugins_builtin.strategies",
+    "vftwin.plugins_builtin.risk",
 )
-KINDS = ("primitive", "executor", "constraint", "heuristic", "strategy")
+KINDS = ("primitive", "executor", "constraint", "heuristic", "strategy", "step_cost")
 
 
 @dataclass(frozen=True)
@@ -129,6 +130,7 @@ def _registry_for(env_value: str) -> Registry:
         "constraint": "vftwin_register_constraints",
         "heuristic": "vftwin_register_heuristics",
         "strategy": "vftwin_register_strategies",
+        "step_cost": "vftwin_register_step_costs",
     }
     for kind, hook in hooks.items():
         caller = getattr(pm.hook, hook)

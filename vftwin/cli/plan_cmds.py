@@ -41,6 +41,7 @@ def plan_summary(doc: dict) -> dict:
         "strategy": doc["strategy"],
         "heuristic": doc["heuristic"],
         "model": doc.get("model"),
+        "predicted_success": doc["totals"].get("predicted_success"),
     }
 
 
@@ -82,6 +83,11 @@ def plan_cmd(
     ] = None,
     catalog_dirs: CatalogOpt = None,
     as_json: JsonOpt = False,
+    risk: Annotated[
+        float, typer.Option("--risk", help="lambda of the risk cost lambda * -log p_success "
+                            "per step (the hand's success model, vftwin/risk); 0: the paper's "
+                            "costs", callback=at_least(0))
+    ] = DEFAULTS.risk,
     no_cache: Annotated[
         bool, typer.Option("--no-cache", help="neither read nor write the planner's disk cache "
                            "(also VFTWIN_CACHE=off)")
@@ -98,7 +104,7 @@ def plan_cmd(
         strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
         time_limit=time_limit, node_budget=node_budget,
         disabled_constraints=tuple(disable_constraint or ()), hand=hand,
-        model=model or DEFAULTS.model,
+        model=model or DEFAULTS.model, risk=risk,
     )
     note = settings.recommendation()
     if note:
@@ -138,6 +144,7 @@ def plan_cmd(
             "z m",
             "faces",
             "overlap",
+            "p success",
         ):
             t.add_column(c, no_wrap=True)
         for s in doc["steps"]:
@@ -153,10 +160,14 @@ def plan_cmd(
                 f"{a['state']['z']:.4f}",
                 f"{a['state']['left_face']}/{a['state']['right_face']}",
                 f"{a['overlap']['left']:.2f}/{a['overlap']['right']:.2f}",
+                "-" if s.get("predicted_success") is None else f"{s['predicted_success']:.3f}",
             )
         stdout.print(t)
         ov = doc["totals"]["overlap"]
         stdout.print(f"predicted final overlap: left {ov['left']:.3f}, right {ov['right']:.3f}")
+        if doc["totals"].get("predicted_success") is not None:
+            stdout.print(f"predicted success: {doc['totals']['predicted_success']:.3f} "
+                         f"(risk lambda {doc['totals']['risk']:g})")
         if output is not None:
             stderr.print(f"plan written to {output}")
     if doc["status"] != "solved":

@@ -140,6 +140,7 @@ def plan(
     disabled_constraints: Sequence[str] = DEFAULTS.disabled_constraints,
     model: str = DEFAULTS.model,
     context: reuse.PlanningContext | None = None,
+    risk: float = DEFAULTS.risk,
 ) -> dict[str, Any]:
     """Plan a catalog task; returns the plan-file document (docs/formats.md). The defaults
     and the weight left open (None): vftwin.planner.settings; what it reuses: `context`
@@ -150,13 +151,15 @@ def plan(
     # the plan's plugin calls (the commands after the search too) end within the time limit
     with watchdog(_deadline(t0, time_limit), time_limit):
         return _plan(task_id, catalog_dirs, strategy, heuristic, weight, resolution,
-                     time_limit, node_budget, hand, disabled_constraints, model, t0, context)
+                     time_limit, node_budget, hand, disabled_constraints, model, t0, context,
+                     risk)
 
 
 def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str,
           heuristic: str, weight: float, resolution: float, time_limit: float | None,
           node_budget: int | None, hand: str, disabled_constraints: Sequence[str], model: str,
-          t0: float, context: reuse.PlanningContext | None) -> dict[str, Any]:
+          t0: float, context: reuse.PlanningContext | None, risk: float = 0.0
+          ) -> dict[str, Any]:
     problem = make_problem(
         task_id,
         catalog_dirs=catalog_dirs,
@@ -166,6 +169,8 @@ def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str
         model=model,
         context=context,
     )
+    if risk:  # lambda * -log p_success per step (vftwin/plugins_builtin/risk.py)
+        problem.step_cost = registry().get("step_cost", "risk").make(problem, risk)
     result = solve(
         problem,
         strategy=strategy,
@@ -187,7 +192,9 @@ def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str
     doc = plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
     doc["stats"].update(plan_stats(problem.primitives, [c.name for c in problem.constraints],
                                    heuristic, result.actions))
-    return doc
+    from vftwin.risk.cost import annotate  # each step's predicted success and the plan's
+
+    return annotate(problem, doc, risk)
 
 
 def check_start(obj: ObjectModel, start: StartGrasp, hand_name: str = "reference") -> None:

@@ -44,7 +44,8 @@ def reachable_graph(
             ):
                 continue
             ck: Key = (child, memory(prim.name, child))
-            out.append((ck, c))
+            extra = problem.step_cost  # a step-cost plugin's term, as the search adds it
+            out.append((ck, c if extra is None else c + float(extra(prim, state, child))))
             if ck not in seen:
                 seen.add(ck)
                 last_of[ck] = prim.name

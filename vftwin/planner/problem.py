@@ -53,6 +53,9 @@ class Problem:
     start_measured: bool = False
     # what planning reuses (vftwin/planner/reuse.py: PlanningContext); None: the process's
     context: Any = field(default=None, repr=False, compare=False)
+    # a cost the search adds to each step's primitive cost, f(primitive, before, after) >= 0
+    # (a step-cost plugin's, e.g. the risk term: vftwin/risk); None: the primitives' costs only
+    step_cost: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not (0 < self.resolution <= 0.05):

@@ -133,6 +133,7 @@ class _Tree:
         # per primitive, the constraints that can cut its successors: a constraint's optional
         # `families` names the primitive families it judges (it allows every other one)
         self.cons = [constraints_for(problem.constraints, p) for p in self.prims]
+        self.extra = problem.step_cost  # a step-cost plugin's term (None: none)
         self.memory = history_memory(problem)
         self.k0: Key = (problem.start, self.memory(None, problem.start))
         self.g_best: dict[Key, float] = {self.k0: 0.0}
@@ -253,6 +254,12 @@ class _Tree:
                 return None
         return child
 
+    @call_site(_expansion_began)
+    def extra_cost(self, prim: Any, state: GraspState, child: GraspState) -> float:
+        """The problem's step cost of this step, checked: a finite number >= 0."""
+        what = f"step cost of {prim.name!r}"
+        return plugin_number(what, plugin_call(what, self.extra, prim, state, child))
+
     @staticmethod
     def cut(counts: dict[str, int], first: dict[str, Any], by: str, example: Any) -> None:
         """Count one successor cut by `by`; keep the first cut's example."""
@@ -278,7 +285,7 @@ class _Tree:
             self.generated += 1
             action = prim.name
             ck: Key = (child, memory(action, child))
-            ng = g + c
+            ng = g + c if self.extra is None else g + c + self.extra_cost(prim, state, child)
             old = g_best.get(ck)
             if old is not None and ng >= old - 1e-9:
                 continue

@@ -28,6 +28,9 @@ class PlannerSettings:
     hand: str = "reference"
     disabled_constraints: tuple[str, ...] = ()
     model: str = "physics"  # the planner model, vftwin/data/models/NAME.json (docs/model.md)
+    # lambda of the risk cost lambda * -log p_success added per step (vftwin/risk: the hand's
+    # success model); 0: the primitives' (paper's) costs only
+    risk: float = 0.0
 
     @property
     def effective_weight(self) -> float:

@@ -184,6 +184,8 @@ class PlanStep(StepCommand):
     cost: Cost | None = None
     snap: Snap | None = None
     after: Snapshot
+    predicted_success: Fraction | None = Field(
+        None, description="the success model's p that the twin executes this step (vftwin/risk)")
 
     def command(self) -> StepCommand:
         return StepCommand.model_validate(self.model_dump(include=set(StepCommand.model_fields)))
@@ -194,6 +196,12 @@ class Totals(Record):
     steps: integer(lo=0) | None = None  # type: ignore[valid-type]
     overlap: Overlaps | None = None
     goal_reached: Flag | None = None
+    predicted_success: Fraction | None = Field(
+        None, description="the product of the steps' predicted success")
+    risk: number("", lo=0.0, hi=1e9) | None = Field(  # type: ignore[valid-type]
+        None, description="lambda of the risk cost lambda * -log p per step the plan was made with")
+    risk_cost: Cost | None = Field(None, description="the plan's risk terms summed (cost: the "
+                                   "primitives' costs only)")
 
 
 class PlanFile(Record):

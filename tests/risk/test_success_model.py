@@ -1,0 +1,104 @@
+"""The success model: data, not code (its JSON read back and checked), fitted by
+scikit-learn from dataset rows, held out by seed or object, rebuilt by the tool."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vftwin.errors import InputError
+from vftwin.risk import fit
+from vftwin.risk.features import FAMILIES, FEATURES
+from vftwin.risk.model import DATA_DIR, load_success_model, model_from_doc
+
+ROOT = Path(__file__).resolve().parents[2]
+DATASET = DATA_DIR / "atlas_samples.jsonl"
+
+
+def _tool():
+    spec = importlib.util.spec_from_file_location("fit_success_model",
+                                                  ROOT / "tools" / "fit_success_model.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _rows(n: int, seed: int) -> list[dict]:
+    """Synthetic rows: slides fail when the contact is near the fingertip, the rest succeed
+    nine times in ten."""
+    rng = random.Random(seed)
+    out = []
+    for i in range(n):
+        fam = FAMILIES[i % 4]
+        f = {k: rng.uniform(0, 40) for k in FEATURES}
+        ok = (f["tip_margin_mm"] > 10) if fam == "slide" else rng.random() < 0.9
+        out.append({"seed": i % 3, "object": f"o{i % 2}", "family": fam, "primitive": fam,
+                    "success": int(ok), "features": f})
+    return out
+
+
+def test_fit_learns_a_failure_feature_and_beats_the_base_rate_held_out():
+    rows = _rows(600, 0)
+    m = fit.fit(rows, "reference", "physics")
+    near = {k: 20.0 for k in FEATURES} | {"tip_margin_mm": 2.0}
+    far = near | {"tip_margin_mm": 35.0}
+    assert m.p_success("slide", near) < 0.2 < 0.8 < m.p_success("slide", far)
+    # other families: near their rate, whatever the tip margin
+    assert abs(m.p_success("move", near) - 0.9) < 0.1
+    ho = fit.held_out(rows, "seed", "reference", "physics")
+    s = ho["scores"]
+    assert s["slide"]["brier"] < 0.5 * s["slide"]["brier_base_rate"]
+    assert s["all"]["brier"] < s["all"]["brier_base_rate"]
+    assert len(ho["predictions"]) == len(rows)  # every row predicted once, out of its fold
+
+
+def test_model_document_round_trips_and_bad_ones_are_refused():
+    m = fit.fit(_rows(200, 1), "reference", "physics")
+    again = model_from_doc(json.loads(json.dumps(m.doc)), "x.json")
+    f = {k: 7.0 for k in FEATURES}
+    assert again.p_success("rotate", f) == m.p_success("rotate", f)
+    assert again.p_success("regrasp", f) == pytest.approx(m.base_rate)  # unseen family
+    for bad in ({**m.doc, "schema": "other"}, {**m.doc, "coef": m.doc["coef"][:-1]},
+                {**m.doc, "columns": ["x"]}, {**m.doc, "scale": [0.0] * len(m.doc["scale"])},
+                {k: v for k, v in m.doc.items() if k != "intercept"}, [1, 2]):
+        with pytest.raises(InputError):
+            model_from_doc(bad, "bad.json")
+
+
+def test_shipped_model_is_rebuilt_by_the_tool_from_the_shipped_dataset(tmp_path, capsys):
+    out, png = tmp_path / "m.json", tmp_path / "r.png"
+    shipped = load_success_model("reference").doc
+    by = shipped["held_out"]["by"]
+    assert _tool().main(["--from-dataset", str(DATASET), "--out", str(out),
+                         "--png", str(png), "--by", by]) == 0
+    printed = capsys.readouterr().out
+    assert f"held out by {by}" in printed and "Brier" in printed
+    new = json.loads(out.read_text())
+    assert np.allclose(new["coef"], shipped["coef"], atol=1e-6)
+    assert new["held_out"] == shipped["held_out"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the held-out scores are the ones the fold really gives: the base rate's is the
+    # training share's squared error, never made up
+    rows = _tool().read_rows(DATASET)
+    y = np.array([r["success"] for r in rows])
+    assert shipped["samples"] == len(rows) and shipped["successes"] == int(y.sum())
+
+
+def test_tool_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"family": "slide"}\n')
+    out = tmp_path / "m.json"
+    assert _tool().main(["--from-dataset", str(bad), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("fit_success_model:") and "bad.jsonl:1" in err and "\n" not in err
+    assert not out.exists()
+    assert _tool().main([]) == 2  # neither atlases nor a dataset
+    atlas = tmp_path / "a.json"
+    atlas.write_text('{"schema": "other"}')
+    assert _tool().main([str(atlas), "--out", str(out)]) == 2
+    assert not out.exists()

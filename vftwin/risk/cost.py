@@ -1,0 +1,89 @@
+"""The risk term of a plan's cost, `lambda * (-log p_success)` per step, and the predicted
+success of a plan's steps.
+
+-log p >= 0 for every p <= 1, so the term only adds to a step's cost: a heuristic that is a
+lower bound of the primitives' costs stays one of the total (unfold stays admissible).
+p is clipped to [P_MIN, 1 - P_MIN] (vftwin/risk/model.py), so the term is finite.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+from vftwin.errors import InputError
+from vftwin.model.grasp import GraspState
+from vftwin.planner.problem import Problem
+from vftwin.risk.features import step_features
+from vftwin.risk.model import SuccessModel, find_success_model, load_success_model
+
+StepCost = Callable[[Any, GraspState, GraspState], float]
+
+
+def step_success(problem: Problem, model: SuccessModel) -> StepCost:
+    """p_success(primitive, before, after) of one problem, remembered per step."""
+    memo: dict[tuple[str, GraspState, GraspState], float] = {}
+
+    def p(prim: Any, before: GraspState, after: GraspState) -> float:
+        k = (prim.name, before, after)
+        v = memo.get(k)
+        if v is None:
+            v = memo[k] = model.p_success(prim.family,
+                                          step_features(problem, before, after))
+        return v
+
+    return p
+
+
+def risk_cost(problem: Problem, weight: float) -> StepCost:
+    """The step cost `weight * -log p_success` (weight = lambda >= 0) of the problem's hand's
+    success model; NotFoundError when the hand has none."""
+    if not (math.isfinite(weight) and weight >= 0):
+        raise InputError(f"--risk must be a finite number >= 0, got {weight}")
+    p = step_success(problem, load_success_model(problem.hand.name))
+
+    def cost(prim: Any, before: GraspState, after: GraspState) -> float:
+        return weight * -math.log(p(prim, before, after))
+
+    return cost
+
+
+def annotate(problem: Problem, doc: dict[str, Any], weight: float) -> dict[str, Any]:
+    """The plan document with each step's predicted success and the plan's (their product),
+    and `risk` (lambda) in its totals; unchanged when the hand has no success model.
+    With weight > 0 the totals' cost stays the primitives' costs and `risk_cost` is the sum
+    of the risk terms."""
+    model = find_success_model(problem.hand.name)
+    if model is None or not doc["steps"]:
+        return doc
+    p = step_success(problem, model)
+    by_name = {q.name: q for q in problem.primitives}
+    states = _states(problem, doc)
+    total, minus_log = 1.0, 0.0
+    for step, (before, after) in zip(doc["steps"], states, strict=True):
+        ps = p(by_name[step["primitive"]], before, after)
+        step["predicted_success"] = round(ps, 6)
+        total *= ps
+        minus_log += -math.log(ps)
+    tot = doc["totals"]
+    tot["predicted_success"] = round(total, 6)
+    tot["risk"] = weight
+    if weight > 0:  # the search's g held both; the plan's cost stays the primitives'
+        tot["cost"] = round(sum(float(s["cost"]) for s in doc["steps"]), 9)
+        tot["risk_cost"] = round(weight * minus_log, 9)
+    return doc
+
+
+def _states(problem: Problem, doc: dict[str, Any]) -> list[tuple[GraspState, GraspState]]:
+    """(before, after) grasp states of each step, from the plan document's snapshots."""
+    import numpy as np
+
+    def state(snap: dict[str, Any]) -> GraspState:
+        st = snap["state"]
+        gid = problem.space.grasp_id(st["left_face"], np.asarray(st["distal"], dtype=float))
+        return GraspState(gid, float(st["d_left"]), float(st["d_right"]), float(st["z"]))
+
+    snaps = [doc["start"], *(s["after"] for s in doc["steps"])]
+    ss = [state(s) for s in snaps]
+    return list(zip(ss[:-1], ss[1:], strict=True))
