@@ -3,7 +3,7 @@
     python tools/fit_success_model.py ATLAS.json ... [--dataset OUT.jsonl]
     python tools/fit_success_model.py --from-dataset vftwin/data/success/atlas_samples.jsonl
         [--out vftwin/data/success/reference.json] [--png docs/img/success_reliability.png]
-        [--by seed|object] [--json]
+        [--by seed|object] [--c 1.0] [--json]
 
 ATLAS.json: documents of `tools/feasibility_atlas.py --out` (one per seed). Their samples
 the planner's model calls feasible become rows (the step's features recomputed from the
@@ -64,6 +64,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--png", type=Path, help="write the reliability diagram here")
     ap.add_argument("--by", choices=["seed", "object"], default="seed",
                     help="held-out groups (default: seed)")
+    ap.add_argument("--c", type=float, default=None,
+                    help="inverse L2 strength of the logistic regression (default 1.0)")
     ap.add_argument("--json", action="store_true", help="the scores as JSON on stdout")
     a = ap.parse_args(argv)
     try:
@@ -77,6 +79,9 @@ def run(a: argparse.Namespace) -> int:
     from vftwin.risk import fit
     from vftwin.storage import atomic_write_json, atomic_write_text, read_json
 
+    c_reg = fit.C_REG if a.c is None else a.c
+    if not c_reg > 0:
+        raise InputError(f"--c must be > 0, got {a.c}")
     if bool(a.atlases) == bool(a.from_dataset):
         raise InputError("give atlas documents or --from-dataset FILE (one of the two)")
     t0 = time.perf_counter()
@@ -105,7 +110,7 @@ def run(a: argparse.Namespace) -> int:
     if a.dataset:
         atomic_write_text(a.dataset, "".join(json.dumps(r, sort_keys=True) + "\n"
                                              for r in rows))
-    ho = fit.held_out(rows, a.by, hand, pmodel)
+    ho = fit.held_out(rows, a.by, hand, pmodel, c_reg)
     preds = ho.pop("predictions")
     if a.png:
         fit.reliability_png(preds, a.png, f"success model, held out by {a.by} "
@@ -114,7 +119,7 @@ def run(a: argparse.Namespace) -> int:
     model = fit.fit(rows, hand, pmodel, meta={
         "fitted_on": {"seeds": seeds, "objects": sorted({r["object"] for r in rows})},
         "held_out": {"by": a.by, **ho["scores"]},
-    })
+    }, c_reg=c_reg)
     if a.out:
         atomic_write_json(a.out, model.doc)
     if a.json:

@@ -8,6 +8,7 @@ DIR/lambda0 and DIR/riskL are ordinary campaign folders (`vftwin validate` ones:
 trials.jsonl, the plans); --resume-like: trials already there are not run again. Prints per
 task and in total: drops, mean overlap per finger of the held trials, plan cost (the
 primitives' costs) and the plan's predicted success against the measured share held.
+`--sweep 0,5,10` plans only (no twin): per lambda the total plan cost and predicted success.
 Exit 2 on bad input.
 """
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -65,9 +67,31 @@ def total(rows: dict[str, Any]) -> dict[str, Any]:
             "steps": sum(r["steps"] for r in rows.values())}
 
 
+def sweep(lambdas: list[float], tasks: list[str] | None) -> list[dict[str, Any]]:
+    """Plans only (no twin): per lambda, the paper tasks' total plan cost, steps and summed
+    -log predicted success (what the risk term trades against the cost)."""
+    from vftwin.model.catalog import Catalog
+    from vftwin.planner.api import plan
+
+    tasks = tasks or Catalog().task_ids()
+    out = []
+    for lam in lambdas:
+        docs = [plan(t, risk=lam) for t in tasks]
+        ok = [d for d in docs if d["status"] == "solved"]
+        out.append({"risk": lam, "solved": len(ok),
+                    "cost": round(sum(d["totals"]["cost"] for d in ok), 6),
+                    "steps": sum(len(d["steps"]) for d in ok),
+                    "minus_log_p": round(sum(-math.log(d["totals"]["predicted_success"])
+                                             for d in ok if d["steps"]), 4),
+                    "mean_p": round(sum(d["totals"].get("predicted_success", 1.0) for d in ok)
+                                    / max(1, len(ok)), 4),
+                    })
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--risk", type=float, required=True, help="lambda of the risk-aware side")
+    ap.add_argument("--risk", type=float, default=None, help="lambda of the risk-aware side")
     ap.add_argument("--trials", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--noise", default="default")
@@ -75,9 +99,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", type=Path, default=Path("risk_campaign"))
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--sweep", help="plans only: comma-separated lambdas (0,2,5,10)")
     a = ap.parse_args(argv)
+    if a.sweep:
+        try:
+            lams = [float(x) for x in a.sweep.split(",")]
+        except ValueError:
+            print(f"risk_campaign: --sweep {a.sweep!r}: expected numbers, e.g. 0,5,10",
+                  file=sys.stderr)
+            return 2
+        for r in sweep(lams, a.tasks):
+            print(f"lambda {r['risk']:g}: {r['solved']} solved, cost {r['cost']:g}, steps "
+                  f"{r['steps']}, sum -log P {r['minus_log_p']:.3f}, "
+                  f"mean P per plan {r['mean_p']:.4f}")
+        return 0
     try:
-        if not a.risk > 0 or a.trials < 1 or a.workers < 1:
+        if a.risk is None or not a.risk > 0 or a.trials < 1 or a.workers < 1:
             raise InputError("--risk must be > 0, --trials and --workers >= 1")
         sides = {"lambda0": side(a.out / "lambda0", a.tasks, a.trials, a.seed, a.noise,
                                  a.workers, 0.0),

@@ -75,7 +75,7 @@ def test_shipped_model_is_rebuilt_by_the_tool_from_the_shipped_dataset(tmp_path,
     shipped = load_success_model("reference").doc
     by = shipped["held_out"]["by"]
     assert _tool().main(["--from-dataset", str(DATASET), "--out", str(out),
-                         "--png", str(png), "--by", by]) == 0
+                         "--png", str(png), "--by", by, "--c", str(shipped["c_reg"])]) == 0
     printed = capsys.readouterr().out
     assert f"held out by {by}" in printed and "Brier" in printed
     new = json.loads(out.read_text())

@@ -70,7 +70,7 @@ def _xy(rows: Sequence[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fit(rows: Sequence[dict[str, Any]], hand: str, planner_model: str,
-        meta: dict[str, Any] | None = None) -> SuccessModel:
+        meta: dict[str, Any] | None = None, c_reg: float = C_REG) -> SuccessModel:
     """A logistic regression on standardised columns (one intercept and slope set per
     family); a training set of one class only gives a constant model at its rate."""
     from sklearn.linear_model import LogisticRegression
@@ -85,14 +85,14 @@ def fit(rows: Sequence[dict[str, Any]], hand: str, planner_model: str,
     if len(set(y.tolist())) < 2:
         coef, icpt = np.zeros(X.shape[1]), _logit(base)
     else:
-        lr = LogisticRegression(C=C_REG, max_iter=5000).fit((X - sc.mean_) / scale, y)
+        lr = LogisticRegression(C=c_reg, max_iter=5000).fit((X - sc.mean_) / scale, y)
         coef, icpt = lr.coef_[0], float(lr.intercept_[0])
     fams = sorted({r["family"] for r in rows})
     doc = {
         "schema": SUCCESS_SCHEMA, "hand": hand, "planner_model": planner_model,
-        "method": f"scikit-learn LogisticRegression(C={C_REG}) on standardised columns; "
+        "method": f"scikit-learn LogisticRegression(C={c_reg}) on standardised columns; "
                   "one intercept and one slope per feature for each family",
-        "features": FEATURES, "families": fams, "columns": column_names(),
+        "c_reg": c_reg, "features": FEATURES, "families": fams, "columns": column_names(),
         "mean": [round(float(v), 9) for v in sc.mean_],
         "scale": [round(float(v), 9) for v in scale],
         "coef": [round(float(v), 9) for v in coef], "intercept": round(icpt, 9),
@@ -115,8 +115,8 @@ def brier(p: np.ndarray, y: np.ndarray) -> float:
     return float(np.mean((p - y) ** 2)) if len(y) else float("nan")
 
 
-def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: str
-             ) -> dict[str, Any]:
+def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: str,
+             c_reg: float = C_REG) -> dict[str, Any]:
     """Train on every group of `by` ("seed" or "object") but one, predict that one; the
     out-of-group predictions pooled: the model's Brier score and the training base rate's,
     overall and per family."""
@@ -128,7 +128,7 @@ def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: 
     for gval in groups:
         train = [r for r in rows if r[by] != gval]
         test = [r for r in rows if r[by] == gval]
-        m = fit(train, hand, planner_model)
+        m = fit(train, hand, planner_model, c_reg=c_reg)
         p = predict(m, test)
         y = np.array([r["success"] for r in test], dtype=float)
         base = np.full(len(test), m.base_rate)
