@@ -7,7 +7,7 @@ tasks, trial seeds and noise, one planned with lambda 0 and one with --risk L, s
 DIR/lambda0 and DIR/riskL are ordinary campaign folders (`vftwin validate` ones: report.md,
 trials.jsonl, the plans); --resume-like: trials already there are not run again. Prints per
 task and in total: drops, mean overlap per finger of the held trials, plan cost (the
-primitives' costs) and the plan's predicted success against the measured share held.
+primitives' costs) and the plan's predicted success (by the success model installed now).
 `--sweep 0,5,10` plans only (no twin): per lambda the total plan cost and predicted success.
 Exit 2 on bad input.
 """
@@ -49,8 +49,23 @@ def side(out: Path, tasks: list[str] | None, trials: int, seed: int, noise: str,
                    "overlap": {s: _mean([float(r["overlap"][s]) for r in held])
                                for s in ("left", "right")},
                    "cost": tot.get("cost"), "steps": len(plan.get("steps", [])),
-                   "predicted_success": tot.get("predicted_success")}
+                   "predicted_success": predicted(t, plan)}
     return rows
+
+
+def predicted(task: str, plan: dict[str, Any]) -> float | None:
+    """The plan's predicted success by the success model installed now (the plan file's own
+    may come from an earlier model)."""
+    import copy
+
+    from vftwin.planner.api import make_problem
+    from vftwin.risk.cost import annotate
+
+    if plan.get("status") != "solved" or not plan.get("steps"):
+        return None
+    p = make_problem(task, hand=plan.get("hand") or "reference",
+                     model=plan.get("model") or "physics")
+    return annotate(p, copy.deepcopy(plan), 0.0)["totals"].get("predicted_success")
 
 
 def _mean(xs: list[float]) -> float | None:

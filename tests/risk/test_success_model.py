@@ -102,3 +102,14 @@ def test_tool_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     atlas.write_text('{"schema": "other"}')
     assert _tool().main([str(atlas), "--out", str(out)]) == 2
     assert not out.exists()
+
+
+def test_risk_campaign_tool_refuses_bad_input(capsys):
+    spec = importlib.util.spec_from_file_location("risk_campaign",
+                                                  ROOT / "tools" / "risk_campaign.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--sweep", "0,x"]) == 2
+    assert "--sweep" in capsys.readouterr().err
+    assert mod.main(["--risk", "0"]) == 2  # the risk-aware side needs lambda > 0
+    assert "--risk must be > 0" in capsys.readouterr().err
