@@ -344,7 +344,7 @@ def validate(
             set_aside_invalid_lines(out)
         with progress_bar(not json_out) as on_progress:
             summary = run_campaign(cfg, on_progress=on_progress)
-    for t in summary["tasks"]:  # said where a script sees it, not only in the tables
+    for t in summary.get("tasks", []):  # said where a script sees it, not only in tables
         if t.get("verdict") == "no plan":
             why = t.get("plan_error") or t.get("plan_status")
             stderr.print(f"warning: no plan for {t['task']} ({why}): none of its trials ran; "
