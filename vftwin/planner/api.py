@@ -13,6 +13,7 @@ from vftwin.errors import InputError, PluginError, VftwinError
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
 from vftwin.planner import explain, reuse
+from vftwin.planner.grouping import regroup_slides
 from vftwin.planner.planfile import plan_document
 from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.replay import replay  # noqa: F401  (part of this module's API)
@@ -147,8 +148,10 @@ def plan(
     registry()  # plugin discovery and imports: process start-up, not this task's time
     t0 = time.perf_counter()
     weight = recommended_weight(strategy, heuristic) if weight is None else weight
-    # the plan's plugin calls (the commands after the search too) end within the time limit
-    with watchdog(_deadline(t0, time_limit), time_limit):
+    # the plan's plugin calls (the commands after the search too) end within the time limit;
+    # the collector paused from the start (reading the disk cache allocates thousands of small
+    # containers, and a fresh process's first full collection traverses every import)
+    with gc_paused(), watchdog(_deadline(t0, time_limit), time_limit):
         return _plan(task_id, catalog_dirs, strategy, heuristic, weight, resolution,
                      time_limit, node_budget, hand, disabled_constraints, model, t0, context)
 
@@ -177,8 +180,6 @@ def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str
     )
     if result.status == "solved" and result.actions:
         # the same cost with fewer chain switches (vftwin/planner/grouping.py)
-        from vftwin.planner.grouping import regroup_slides
-
         acts, states = regroup_slides(problem, result.actions, result.states)
         if acts != result.actions:
             result.stats["regrouped_slides"] = True

@@ -158,6 +158,8 @@ def _plain(x: Any) -> bool:
 
 def _tupled(v: Any) -> Any:
     if type(v) is list:
+        if list not in map(type, v):  # flat (the usual row): tuple() in C
+            return tuple(v)
         return tuple([_tupled(e) if type(e) is list else e for e in v])
     return v
 
@@ -166,13 +168,10 @@ def _rows(v: Any) -> dict:
     items = _list(v)
     if len(items) % 2:
         raise DecodeError("a table with an odd number of items")
-    it = iter(items)
-    out = {}
-    for k, e in zip(it, it, strict=True):
-        if type(k) is not list:
-            raise DecodeError("a table row's key is not a tuple")
-        out[_tupled(k)] = _tupled(e) if type(e) is list else e
-    return out
+    keys, values = items[0::2], items[1::2]
+    if any(type(k) is not list for k in keys):
+        raise DecodeError("a table row's key is not a tuple")
+    return dict(zip(map(_tupled, keys), map(_tupled, values), strict=True))
 
 
 def _json(v: Any) -> Any:
@@ -338,10 +337,15 @@ def dumps(x: Any, refs: dict[int, str] | None = None) -> bytes:
         raise EncodeError(str(e)) from e
 
 
+_PLAIN_TEXT = json.JSONDecoder(object_hook=_PLAIN)  # made once (json.loads makes one a call)
+
+
 def loads(data: bytes, objs: dict[str, Any] | None = None) -> Any:
     """The value `data` encodes; DecodeError for anything that is not what dumps wrote."""
     try:
-        return json.loads(data, object_hook=Decoder(objs) if objs else _PLAIN)
+        text = data.decode() if type(data) is bytes else data  # what dumps writes is ASCII
+        dec = json.JSONDecoder(object_hook=Decoder(objs)) if objs else _PLAIN_TEXT
+        return dec.decode(text)  # type: ignore[union-attr]
     except DecodeError:
         raise
     except Exception as e:  # malformed text, wrong shapes, bad base64, deep nesting ...

@@ -13,8 +13,9 @@ the first time a process meets the object and writes back after a plan built som
   is not used (the file is rebuilt, the entry computed again), never an error.
 * **Read what the search touches.** Small tables (the grasps, their rotations and frames) are
   one entry; large tables keyed by grasp (`vftwin.model.tables.Table`: contacts, pivot
-  landings, finger angles, goal overlaps, heuristic estimates) are one entry per (table,
-  grasp), read when a lookup first misses on that grasp.
+  landings, finger angles, goal overlaps, heuristic estimates) are one entry per (grasp,
+  table, cell of its offsets and elevations): a lookup that first misses on a grasp reads that
+  grasp's entries (one query, stored together), each decoded only when a lookup asks for it.
 * **Where, and whose.** `$VFTWIN_CACHE_DIR`, else platformdirs' per-user cache folder
   (`user_cache_dir("vftwin")/planner`), created owner-only (0700). A folder that another user
   owns or can write (or one inside such a folder without the sticky bit) is refused: the
@@ -54,7 +55,7 @@ ENV_MAX_MB = "VFTWIN_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 256.0
 SUFFIX = ".vfcache"
 NAME = re.compile(r"^[0-9a-f]{40}\.vfcache$")
-FORMAT = "vftwin-planner-cache/3"
+FORMAT = "vftwin-planner-cache/4"
 APPLICATION_ID = 0x76667477  # "vftw": SQLite's header field naming the application
 BUSY_TIMEOUT_S = 2.0
 _switched_off = False  # `vftwin plan --no-cache`
@@ -199,9 +200,11 @@ _SCHEMA = (
     "CREATE TABLE IF NOT EXISTS meta (k TEXT PRIMARY KEY, v TEXT NOT NULL)",
     "CREATE TABLE IF NOT EXISTS blob (name TEXT PRIMARY KEY, data BLOB NOT NULL, "
     "crc INTEGER NOT NULL)",
-    "CREATE TABLE IF NOT EXISTS chunk (tab TEXT NOT NULL, gid INTEGER NOT NULL, "
+    # a grasp's entries of every table lie together (one query reads them: `CacheFile.chunk`)
+    "CREATE TABLE IF NOT EXISTS chunk (gid INTEGER NOT NULL, tab TEXT NOT NULL, "
     "cell TEXT NOT NULL, data BLOB NOT NULL, crc INTEGER NOT NULL, "
-    "PRIMARY KEY (tab, gid, cell)) WITHOUT ROWID",
+    "PRIMARY KEY (gid, tab, cell)) WITHOUT ROWID",
+    "CREATE INDEX IF NOT EXISTS chunk_tab ON chunk (tab)",
 )
 
 
@@ -235,6 +238,8 @@ class CacheFile:
         self.path, self.key, self._conn, self._pid = path, key, conn, os.getpid()
         self.objs: dict[str, Any] = {}  # what chunk entries may refer to (none today)
         self.bad = False  # an entry did not decode: the file is rewritten at the next save
+        # per grasp, its stored chunks not yet asked for, as read (decoded when asked for)
+        self._rows: dict[int, dict[tuple[str, str], tuple[Any, Any]]] = {}
 
     # -- opening ----------------------------------------------------------------------------
     @classmethod
@@ -327,10 +332,24 @@ class CacheFile:
             return None
 
     def chunk(self, table: str, gid: int, cell: str = "") -> dict | None:
-        """The stored entries of `table` for grasp `gid` in `cell` (a dict), or None."""
-        data = self._row("SELECT data, crc FROM chunk WHERE tab = ? AND gid = ? AND cell = ?",
-                         (table, gid, cell))
-        if data is None:
+        """The stored entries of `table` for grasp `gid` in `cell` (a dict), or None. The
+        first ask about a grasp reads all its chunks (of every table) in one query; each is
+        checked and decoded only when asked for."""
+        rows = self._rows.get(gid)
+        if rows is None:
+            try:
+                got = self.conn.execute("SELECT tab, cell, data, crc FROM chunk WHERE gid = ?",
+                                        (gid,)).fetchall()
+            except sqlite3.Error:
+                self.bad = True
+                return None
+            rows = self._rows[gid] = {(t, c): (d, crc) for t, c, d, crc in got}
+        row = rows.pop((table, cell), None)
+        if row is None:
+            return None
+        data, crc = row
+        if type(data) is not bytes or zlib.crc32(data) != crc:
+            self.bad = True
             return None
         try:
             got = cache_codec.loads(data, self.objs)
@@ -362,6 +381,7 @@ class CacheFile:
             c.rollback()
             raise
         c.commit()
+        self._rows.clear()  # read again from the file as it is now
 
     def size(self) -> int:
         try:
@@ -389,8 +409,8 @@ class Writer:
     def chunk(self, table: str, gid: int, cell: str, entries: dict) -> bool:
         """Store the entries of `table` for grasp `gid` in `cell`, merged with those already
         stored (another process may have added some since this one read them)."""
-        row = self.c.execute("SELECT data, crc FROM chunk WHERE tab = ? AND gid = ? AND cell = ?",
-                             (table, gid, cell)).fetchone()
+        row = self.c.execute("SELECT data, crc FROM chunk WHERE gid = ? AND tab = ? AND cell = ?",
+                             (gid, table, cell)).fetchone()
         if row is not None and zlib.crc32(row[0]) == row[1]:
             try:
                 old = cache_codec.loads(row[0], self.f.objs)
@@ -403,7 +423,7 @@ class Writer:
         except cache_codec.EncodeError:
             return False
         self.c.execute("INSERT OR REPLACE INTO chunk VALUES (?, ?, ?, ?, ?)",
-                       (table, gid, cell, data, zlib.crc32(data)))
+                       (gid, table, cell, data, zlib.crc32(data)))
         return True
 
 

@@ -24,6 +24,8 @@ from vftwin.model.tables import MISSING, Table
 from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
 
+load_model(DEFAULT_MODEL)  # the default model read at start-up (as the imports), not per task
+
 REFERENCE_RESOLUTION = 0.005  # m: the reference unit (a slide step of 5 mm costs 1)
 # each primitive states its family's cost (`reference_cost`, `per_metre`); `costs` overrides
 GOAL_TOL = 1e-3  # relative: area(contact ∩ goal) >= (1 - tol) area(contact); the paper's
