@@ -86,6 +86,15 @@ def _hostile_record(path: Path, record: bytes) -> None:
     b'[' * 100000 + b']' * 100000,
     b'{"a":["<f8",[1000000000000],""]}',
     b'{"r":"__builtins__"}',
+    # tables by columns: columns of unequal length, objects in a column, a bad row order,
+    # binary columns that are not whole numbers or not base64
+    b'{"C":[null,[[[0,0],0,[[1,2],[3],[4,5]]]]]}',
+    b'{"C":[null,[[[0],0,[[{"o":["posix:system",{"d":["command","touch MARKER"]}]}],[2]]]]]}',
+    b'{"C":[null,[[[0],0,[[{"t":[1]}],[2]]]]]}',
+    b'{"C":[[0,0,1],[[[0],0,[[1,2],[3,4]]]]]}',
+    b'{"C":[null,[[[0],0,["fAAAAAAAAPA",[1]]]]]}',
+    b'{"C":[null,[[[0],0,["f!!!!!!!!!!!",[1]]]]]}',
+    b'{"C":[null,[[' + b'[' * 100000 + b'0' + b']' * 100000 + b',0,[[1],[2]]]]]}',
 ])
 def test_a_hostile_record_in_a_well_formed_file_is_refused(tmp_path, record):
     cold = _fresh()

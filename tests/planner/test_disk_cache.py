@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from vftwin.model.catalog import Catalog
-from vftwin.planner import disk_cache, reuse
+from vftwin.planner import cache_codec, disk_cache, reuse
 from vftwin.planner.api import plan
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -204,3 +204,25 @@ def test_a_space_reloaded_after_its_eviction_never_serves_the_old_instance_table
     ov = p2.overlaps(s)  # computed on p2's own space
     assert ov == make_problem("square_prism/1").overlaps(s)
     reuse.clear()
+
+
+@pytest.mark.parametrize("table", [
+    {(1, "left", 0.1, 0.0): 0.5, (1, "right", -0.0, 0.0): 1.0, (2, "left", 0.2, 0.1): True,
+     (3, "right", 0.3, 0.1): 2.0},
+    {(2, 0.01, (0.08, 0.08)): 70.0, (2, 0.01, (-0.02, 0.18)): 95.0, (3, 0.0, (1e300, 5e-324)): 1.0,
+     (4, 0.01, (float("inf"), -0.0)): float("inf")},
+    {(0, 0.1, 0.1, None, "reference"): (1.0, 2.0), (0, 0.1, 0.2, "left", "touching"): None,
+     (1, 0.1, 0.1, None, "reference"): (3.0, 4.0), (5,): 7},
+    {(1, "l", 0.1, 0.0): ("3", 0.001, (0.0, 0.1, 0.2, 0.3), None), (1, "r", 0.1, 0.0): ("4", 0.0,
+     None, None), (2, "l", 0.1, 0.0): ("3", 0.001, (0.0, 0.1, 0.2, 0.3), None)},
+    {(2**70, 1, 2, 3): 1, (True, 2, 3, 4): False, (1, 2, 3, 5): 3, (1, 2, 3, 6): 4,
+     (7, 8, 9, 10): 5},
+    {(1, ()): 2.0, (2, 3): 4},
+])
+def test_tables_by_columns_come_back_exactly(table):
+    """A table (tuple keys) stored by columns is read back with its rows in their order, every
+    key and value of its type (bools, ints beyond 64 bits, -0.0, inf, None, nested tuples)."""
+    back = cache_codec.loads(cache_codec.dumps(table))
+    assert list(back.items()) == list(table.items())
+    for (k0, v0), (k1, v1) in zip(table.items(), back.items(), strict=True):
+        assert repr(k0) == repr(k1) and repr(v0) == repr(v1)  # -0.0, True, 1 vs 1.0

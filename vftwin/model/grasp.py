@@ -55,7 +55,18 @@ def memo(data: Table, fn: Callable, on_miss: Callable[[], None] | None = None) -
     return lru_cache(maxsize=None)(fill)
 
 
+_RND: dict[float, float] = {}  # rnd's answers (round with digits formats and parses a string)
+MEMO_MAX = 1 << 16  # entries kept in such a memo of a pure function (then started again)
+
+
 def rnd(x: float) -> float:
+    if type(x) is float:
+        r = _RND.get(x)
+        if r is None:
+            if len(_RND) >= MEMO_MAX:
+                _RND.clear()
+            r = _RND[x] = round(x, ND) + 0.0
+        return r
     return round(float(x), ND) + 0.0
 
 

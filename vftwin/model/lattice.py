@@ -33,7 +33,7 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
-from vftwin.model.grasp import GraspSpace, GraspState, rnd
+from vftwin.model.grasp import MEMO_MAX, GraspSpace, GraspState, rnd
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,11 +55,20 @@ class Snap:
 NO_SNAP = Snap()
 
 
+_GRID: dict[tuple[float, float, float], float] = {}  # _grid's answers (a pure function)
+
+
 def _grid(x: float, anchor: float, res: float) -> float:
     """The grid value nearest x (ties upward), rounded like every state value: one float
     per grid point, so equal states reached along different paths hash equal."""
-    k = math.floor(round((x - anchor) / res, 4) + 0.5)
-    return rnd(anchor + k * res)
+    key = (x, anchor, res)
+    g = _GRID.get(key)
+    if g is None:
+        if len(_GRID) >= MEMO_MAX:
+            _GRID.clear()
+        k = math.floor(round((x - anchor) / res, 4) + 0.5)
+        g = _GRID[key] = rnd(anchor + k * res)
+    return g
 
 
 class Lattice:

@@ -3,6 +3,7 @@
 A value is written as JSON text in which JSON's own lists, numbers (non-finite ones included),
 strings, booleans and null stand for themselves and everything else is a one-key JSON object
 naming what it is: `{"t": [...]}` a tuple, `{"d": [k, v, ...]}` a dict with any keys,
+`{"C": [...]}` a table (tuple keys, values of scalars and tuples) by columns,
 `{"a": [dtype, shape, base64]}` a numeric numpy array, `{"w": base64}` a shapely geometry as
 WKB, `{"g": [grasp, d_left, d_right, z]}` a grasp state, ... Objects are written as their
 state and rebuilt only for the classes in `ALLOWED`, which the code registers (`allow`): a
@@ -87,7 +88,7 @@ class Encoder:
         if isinstance(x, dict) and (t is dict or _name(t) not in ALLOWED):
             if x and all(type(k) is tuple and _tuple_tree(k) and _tuple_tree(v)
                          for k, v in x.items()):
-                return {"T": [e for kv in x.items() for e in kv]}  # a table of rows
+                return _columns_of(x)  # a table of rows
             if _plain(x):
                 return {"J": json.dumps(x, separators=(",", ":"))}
             out: list[Any] = []
@@ -145,6 +146,64 @@ def _tuple_tree(x: Any) -> bool:
     return t in _SCALARS
 
 
+def _shape(x: Any) -> Any:
+    """The nesting of a table row's key or value: 0 for a scalar, a tuple of its parts'."""
+    return tuple([_shape(v) for v in x]) if type(x) is tuple else 0
+
+
+def _leaves(x: Any, out: list) -> list:
+    if type(x) is tuple:
+        for v in x:
+            _leaves(v, out)
+    else:
+        out.append(x)
+    return out
+
+
+def _has_empty(shape: Any) -> bool:
+    return shape == () or (type(shape) is tuple and any(map(_has_empty, shape)))
+
+
+def _columns_of(x: dict) -> dict:
+    """A table of rows (tuple keys, values of scalars and tuples) by columns: the rows of
+    each shape of (key, value) as one list per scalar position, read back by zip (C code
+    builds the tuples); `order` the shape group of each row when there are several (None: one),
+    so the table comes back in its order. A table with an empty tuple is written by rows."""
+    groups: dict[tuple, list] = {}
+    order = []
+    for k, v in x.items():
+        sh = (_shape(k), _shape(v))
+        g = groups.get(sh)
+        if g is None:
+            if _has_empty(sh[0]) or _has_empty(sh[1]):
+                return {"T": [e for kv in x.items() for e in kv]}
+            g = groups[sh] = [len(groups), []]
+        order.append(g[0])
+        g[1].append(_leaves(v, _leaves(k, [])))
+    out = [[_shape_json(sk), _shape_json(sv), [_column(c) for c in zip(*rows, strict=True)]]
+           for (sk, sv), (_, rows) in groups.items()]
+    return {"C": [order if len(groups) > 1 else None, out]}
+
+
+_INT64 = (-(1 << 63), (1 << 63) - 1)
+
+
+def _column(c: tuple) -> Any:
+    """A column as JSON: its numbers as 8-byte little-endian binary in base64 ("f" floats,
+    "i" integers: read back exactly, by numpy, without parsing decimal text), else a list."""
+    if len(c) >= 4:
+        types = set(map(type, c))
+        if types == {float}:
+            return "f" + base64.b64encode(np.array(c, dtype="<f8").tobytes()).decode()
+        if types == {int} and _INT64[0] <= min(c) and max(c) <= _INT64[1]:
+            return "i" + base64.b64encode(np.array(c, dtype="<i8").tobytes()).decode()
+    return list(c)
+
+
+def _shape_json(shape: Any) -> Any:
+    return [_shape_json(s) for s in shape] if type(shape) is tuple else 0
+
+
 def _plain(x: Any) -> bool:
     """JSON's own values only (dicts with string keys, lists, scalars): written as JSON text,
     read back by the C parser alone."""
@@ -172,6 +231,49 @@ def _rows(v: Any) -> dict:
     if any(type(k) is not list for k in keys):
         raise DecodeError("a table row's key is not a tuple")
     return dict(zip(map(_tupled, keys), map(_tupled, values), strict=True))
+
+
+_COLUMN_TYPES = frozenset((type(None), bool, int, float, str))
+_BINARY_COLUMNS = {"f": np.dtype("<f8"), "i": np.dtype("<i8")}
+
+
+def _zipped(shape: Any, cols: Any) -> Any:
+    """The rows' keys or values of one shape: a column, or tuples zipped from columns."""
+    if shape == 0 and type(shape) is int:
+        col = next(cols)
+        if type(col) is str and col[:1] in _BINARY_COLUMNS:
+            raw = base64.b64decode(col[1:], validate=True)
+            return np.frombuffer(raw, dtype=_BINARY_COLUMNS[col[0]]).tolist()
+        if type(col) is not list or not set(map(type, col)) <= _COLUMN_TYPES:
+            raise DecodeError("a table's column is not a list of scalars")
+        return col
+    if type(shape) is not list or not shape:
+        raise DecodeError("a bad table row shape")
+    return zip(*[_zipped(s, cols) for s in shape], strict=True)
+
+
+def _by_columns(v: Any) -> dict:
+    order, groups = _list(v, 2)
+    parts = []
+    for g in _list(groups):
+        sk, sv, cols = _list(g, 3)
+        if type(sk) is not list:
+            raise DecodeError("a table row's key is not a tuple")
+        it = iter(_list(cols))
+        keys = _zipped(sk, it)
+        values = _zipped(sv, it)
+        if next(it, None) is not None:
+            raise DecodeError("a table with columns of no row")
+        parts.append(list(zip(keys, values, strict=True)))
+    if order is None:
+        if len(parts) != 1:
+            raise DecodeError("a table of several shapes without their order")
+        return dict(parts[0])
+    if (type(order) is not list or len(order) != sum(map(len, parts))
+            or any(order.count(i) != len(p) for i, p in enumerate(parts))):
+        raise DecodeError("a table's row order does not match its rows")
+    its = [iter(p) for p in parts]
+    return dict(map(next, map(its.__getitem__, order)))
 
 
 def _json(v: Any) -> Any:
@@ -263,6 +365,7 @@ _TAGS: dict[str, Callable[[Any], Any]] = {
     "t": lambda v: tuple(_list(v)),
     "d": _dict,
     "T": _rows,
+    "C": _by_columns,
     "J": _json,
     "g": _state,
     "a": _array,
