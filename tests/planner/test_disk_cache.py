@@ -219,10 +219,15 @@ def test_a_space_reloaded_after_its_eviction_never_serves_the_old_instance_table
      (7, 8, 9, 10): 5},
     {(1, ()): 2.0, (2, 3): 4},
 ])
-def test_tables_by_columns_come_back_exactly(table):
-    """A table (tuple keys) stored by columns is read back with its rows in their order, every
-    key and value of its type (bools, ints beyond 64 bits, -0.0, inf, None, nested tuples)."""
+@pytest.mark.parametrize("copies", [1, cache_codec.COLUMNS_FROM])
+def test_tables_by_columns_come_back_exactly(table, copies):
+    """A table (tuple keys) stored by rows or columns is read back with its rows in their
+    order, every key and value of its type (bools, ints beyond 64 bits, -0.0, inf, None,
+    nested tuples)."""
+    table = {(i, *k): v for i in range(copies) for k, v in table.items()}
     back = cache_codec.loads(cache_codec.dumps(table))
+    assert (b'"C"' in cache_codec.dumps(table)) == (copies > 1 and () not in
+                                                   [k[2] for k in table if len(k) > 2])
     assert list(back.items()) == list(table.items())
     for (k0, v0), (k1, v1) in zip(table.items(), back.items(), strict=True):
         assert repr(k0) == repr(k1) and repr(v0) == repr(v1)  # -0.0, True, 1 vs 1.0

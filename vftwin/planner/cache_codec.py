@@ -38,6 +38,7 @@ ALLOWED: dict[str, type] = {}
 _NUMERIC_KINDS = frozenset("biuf")
 MAX_DIM = 1 << 26  # elements in one array (a hostile shape cannot ask for terabytes)
 SMALL_ARRAY = 64  # elements: an array this small is written as its numbers
+COLUMNS_FROM = 24  # rows: a table this long is written by columns, a shorter one by rows
 
 
 class EncodeError(TypeError):
@@ -87,8 +88,10 @@ class Encoder:
             return [self(v) for v in x]
         if isinstance(x, dict) and (t is dict or _name(t) not in ALLOWED):
             if x and all(type(k) is tuple and _tuple_tree(k) and _tuple_tree(v)
-                         for k, v in x.items()):
-                return _columns_of(x)  # a table of rows
+                         for k, v in x.items()):  # a table of rows
+                if len(x) < COLUMNS_FROM:  # a few rows: by rows (less to set up)
+                    return {"T": [e for kv in x.items() for e in kv]}
+                return _columns_of(x)
             if _plain(x):
                 return {"J": json.dumps(x, separators=(",", ":"))}
             out: list[Any] = []
@@ -191,7 +194,7 @@ _INT64 = (-(1 << 63), (1 << 63) - 1)
 def _column(c: tuple) -> Any:
     """A column as JSON: its numbers as 8-byte little-endian binary in base64 ("f" floats,
     "i" integers: read back exactly, by numpy, without parsing decimal text), else a list."""
-    if len(c) >= 4:
+    if len(c) >= COLUMNS_FROM:
         types = set(map(type, c))
         if types == {float}:
             return "f" + base64.b64encode(np.array(c, dtype="<f8").tobytes()).decode()
