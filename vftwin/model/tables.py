@@ -98,9 +98,10 @@ class Table(dict):
         self.loaded.add(where)
         got = src.chunk(self.name, *where)
         if got:
-            for k, v in got.items():  # what this process computed already stays
-                if k not in self:
-                    dict.__setitem__(self, k, v)
+            if self:  # what this process computed already stays
+                for k in got.keys() & self.keys():
+                    del got[k]
+            dict.update(self, got)
         return dict.get(self, key, MISSING)
 
     def put(self, key: Hashable, value: Any) -> Any:

@@ -13,10 +13,12 @@ reader supplies (the object, the hand, the problem, its constraints) are written
 references (`{"r": name}`) and resolved against the reader's own. Anything else cannot be
 encoded (`EncodeError`): that entry is not cached.
 
-Reading is json.loads with an object hook: the C parser builds the lists and numbers, the
-hook only the tagged values (a grasp space's record of a few hundred grasps in about a
-millisecond). Decoding a malformed or hostile text raises `DecodeError` (any failure inside
-is turned into it): the cache treats the entry as absent.
+Reading is one JSON decoder with an object hook: the C parser builds the lists and numbers,
+the hook only the tagged values (a grasp space's record of a few hundred grasps in about a
+millisecond). A long table (a heuristic's memo of thousands of rows) is written by columns,
+its numbers as 8-byte binary: zip and numpy (C code) build its rows, never a parse of
+decimal text or a Python call per row. Decoding a malformed or hostile text raises
+`DecodeError` (any failure inside is turned into it): the cache treats the entry as absent.
 """
 
 from __future__ import annotations
@@ -231,9 +233,13 @@ def _rows(v: Any) -> dict:
     if len(items) % 2:
         raise DecodeError("a table with an odd number of items")
     keys, values = items[0::2], items[1::2]
-    if any(type(k) is not list for k in keys):
+    if keys and set(map(type, keys)) != {list}:
         raise DecodeError("a table row's key is not a tuple")
-    return dict(zip(map(_tupled, keys), map(_tupled, values), strict=True))
+    vals = values if list not in map(type, values) else map(_tupled, values)
+    try:  # flat keys (the usual rows): tuple() in C
+        return dict(zip(map(tuple, keys), vals, strict=True))
+    except TypeError:  # a key with a tuple in it (a list, unhashable, until converted)
+        return dict(zip(map(_tupled, keys), map(_tupled, values), strict=True))
 
 
 _COLUMN_TYPES = frozenset((type(None), bool, int, float, str))

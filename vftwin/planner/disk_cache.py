@@ -411,7 +411,7 @@ class Writer:
         stored (another process may have added some since this one read them)."""
         row = self.c.execute("SELECT data, crc FROM chunk WHERE gid = ? AND tab = ? AND cell = ?",
                              (gid, table, cell)).fetchone()
-        if row is not None and zlib.crc32(row[0]) == row[1]:
+        if row is not None and type(row[0]) is bytes and zlib.crc32(row[0]) == row[1]:
             try:
                 old = cache_codec.loads(row[0], self.f.objs)
             except cache_codec.DecodeError:
