@@ -3,6 +3,7 @@
 A value is written as JSON text in which JSON's own lists, numbers (non-finite ones included),
 strings, booleans and null stand for themselves and everything else is a one-key JSON object
 naming what it is: `{"t": [...]}` a tuple, `{"d": [k, v, ...]}` a dict with any keys,
+`{"C": [...]}` a table (tuple keys, values of scalars and tuples) by columns,
 `{"a": [dtype, shape, base64]}` a numeric numpy array, `{"w": base64}` a shapely geometry as
 WKB, `{"g": [grasp, d_left, d_right, z]}` a grasp state, ... Objects are written as their
 state and rebuilt only for the classes in `ALLOWED`, which the code registers (`allow`): a
@@ -12,10 +13,12 @@ reader supplies (the object, the hand, the problem, its constraints) are written
 references (`{"r": name}`) and resolved against the reader's own. Anything else cannot be
 encoded (`EncodeError`): that entry is not cached.
 
-Reading is json.loads with an object hook: the C parser builds the lists and numbers, the
-hook only the tagged values (a grasp space's record of a few hundred grasps in about a
-millisecond). Decoding a malformed or hostile text raises `DecodeError` (any failure inside
-is turned into it): the cache treats the entry as absent.
+Reading is one JSON decoder with an object hook: the C parser builds the lists and numbers,
+the hook only the tagged values (a grasp space's record of a few hundred grasps in about a
+millisecond). A long table (a heuristic's memo of thousands of rows) is written by columns,
+its numbers as 8-byte binary: zip and numpy (C code) build its rows, never a parse of
+decimal text or a Python call per row. Decoding a malformed or hostile text raises
+`DecodeError` (any failure inside is turned into it): the cache treats the entry as absent.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ ALLOWED: dict[str, type] = {}
 _NUMERIC_KINDS = frozenset("biuf")
 MAX_DIM = 1 << 26  # elements in one array (a hostile shape cannot ask for terabytes)
 SMALL_ARRAY = 64  # elements: an array this small is written as its numbers
+COLUMNS_FROM = 24  # rows: a table this long is written by columns, a shorter one by rows
 
 
 class EncodeError(TypeError):
@@ -86,8 +90,10 @@ class Encoder:
             return [self(v) for v in x]
         if isinstance(x, dict) and (t is dict or _name(t) not in ALLOWED):
             if x and all(type(k) is tuple and _tuple_tree(k) and _tuple_tree(v)
-                         for k, v in x.items()):
-                return {"T": [e for kv in x.items() for e in kv]}  # a table of rows
+                         for k, v in x.items()):  # a table of rows
+                if len(x) < COLUMNS_FROM:  # a few rows: by rows (less to set up)
+                    return {"T": [e for kv in x.items() for e in kv]}
+                return _columns_of(x)
             if _plain(x):
                 return {"J": json.dumps(x, separators=(",", ":"))}
             out: list[Any] = []
@@ -145,6 +151,64 @@ def _tuple_tree(x: Any) -> bool:
     return t in _SCALARS
 
 
+def _shape(x: Any) -> Any:
+    """The nesting of a table row's key or value: 0 for a scalar, a tuple of its parts'."""
+    return tuple([_shape(v) for v in x]) if type(x) is tuple else 0
+
+
+def _leaves(x: Any, out: list) -> list:
+    if type(x) is tuple:
+        for v in x:
+            _leaves(v, out)
+    else:
+        out.append(x)
+    return out
+
+
+def _has_empty(shape: Any) -> bool:
+    return shape == () or (type(shape) is tuple and any(map(_has_empty, shape)))
+
+
+def _columns_of(x: dict) -> dict:
+    """A table of rows (tuple keys, values of scalars and tuples) by columns: the rows of
+    each shape of (key, value) as one list per scalar position, read back by zip (C code
+    builds the tuples); `order` the shape group of each row when there are several (None: one),
+    so the table comes back in its order. A table with an empty tuple is written by rows."""
+    groups: dict[tuple, list] = {}
+    order = []
+    for k, v in x.items():
+        sh = (_shape(k), _shape(v))
+        g = groups.get(sh)
+        if g is None:
+            if _has_empty(sh[0]) or _has_empty(sh[1]):
+                return {"T": [e for kv in x.items() for e in kv]}
+            g = groups[sh] = [len(groups), []]
+        order.append(g[0])
+        g[1].append(_leaves(v, _leaves(k, [])))
+    out = [[_shape_json(sk), _shape_json(sv), [_column(c) for c in zip(*rows, strict=True)]]
+           for (sk, sv), (_, rows) in groups.items()]
+    return {"C": [order if len(groups) > 1 else None, out]}
+
+
+_INT64 = (-(1 << 63), (1 << 63) - 1)
+
+
+def _column(c: tuple) -> Any:
+    """A column as JSON: its numbers as 8-byte little-endian binary in base64 ("f" floats,
+    "i" integers: read back exactly, by numpy, without parsing decimal text), else a list."""
+    if len(c) >= COLUMNS_FROM:
+        types = set(map(type, c))
+        if types == {float}:
+            return "f" + base64.b64encode(np.array(c, dtype="<f8").tobytes()).decode()
+        if types == {int} and _INT64[0] <= min(c) and max(c) <= _INT64[1]:
+            return "i" + base64.b64encode(np.array(c, dtype="<i8").tobytes()).decode()
+    return list(c)
+
+
+def _shape_json(shape: Any) -> Any:
+    return [_shape_json(s) for s in shape] if type(shape) is tuple else 0
+
+
 def _plain(x: Any) -> bool:
     """JSON's own values only (dicts with string keys, lists, scalars): written as JSON text,
     read back by the C parser alone."""
@@ -158,6 +222,8 @@ def _plain(x: Any) -> bool:
 
 def _tupled(v: Any) -> Any:
     if type(v) is list:
+        if list not in map(type, v):  # flat (the usual row): tuple() in C
+            return tuple(v)
         return tuple([_tupled(e) if type(e) is list else e for e in v])
     return v
 
@@ -166,13 +232,57 @@ def _rows(v: Any) -> dict:
     items = _list(v)
     if len(items) % 2:
         raise DecodeError("a table with an odd number of items")
-    it = iter(items)
-    out = {}
-    for k, e in zip(it, it, strict=True):
-        if type(k) is not list:
+    keys, values = items[0::2], items[1::2]
+    if keys and set(map(type, keys)) != {list}:
+        raise DecodeError("a table row's key is not a tuple")
+    vals = values if list not in map(type, values) else map(_tupled, values)
+    try:  # flat keys (the usual rows): tuple() in C
+        return dict(zip(map(tuple, keys), vals, strict=True))
+    except TypeError:  # a key with a tuple in it (a list, unhashable, until converted)
+        return dict(zip(map(_tupled, keys), map(_tupled, values), strict=True))
+
+
+_COLUMN_TYPES = frozenset((type(None), bool, int, float, str))
+_BINARY_COLUMNS = {"f": np.dtype("<f8"), "i": np.dtype("<i8")}
+
+
+def _zipped(shape: Any, cols: Any) -> Any:
+    """The rows' keys or values of one shape: a column, or tuples zipped from columns."""
+    if shape == 0 and type(shape) is int:
+        col = next(cols)
+        if type(col) is str and col[:1] in _BINARY_COLUMNS:
+            raw = base64.b64decode(col[1:], validate=True)
+            return np.frombuffer(raw, dtype=_BINARY_COLUMNS[col[0]]).tolist()
+        if type(col) is not list or not set(map(type, col)) <= _COLUMN_TYPES:
+            raise DecodeError("a table's column is not a list of scalars")
+        return col
+    if type(shape) is not list or not shape:
+        raise DecodeError("a bad table row shape")
+    return zip(*[_zipped(s, cols) for s in shape], strict=True)
+
+
+def _by_columns(v: Any) -> dict:
+    order, groups = _list(v, 2)
+    parts = []
+    for g in _list(groups):
+        sk, sv, cols = _list(g, 3)
+        if type(sk) is not list:
             raise DecodeError("a table row's key is not a tuple")
-        out[_tupled(k)] = _tupled(e) if type(e) is list else e
-    return out
+        it = iter(_list(cols))
+        keys = _zipped(sk, it)
+        values = _zipped(sv, it)
+        if next(it, None) is not None:
+            raise DecodeError("a table with columns of no row")
+        parts.append(list(zip(keys, values, strict=True)))
+    if order is None:
+        if len(parts) != 1:
+            raise DecodeError("a table of several shapes without their order")
+        return dict(parts[0])
+    if (type(order) is not list or len(order) != sum(map(len, parts))
+            or any(order.count(i) != len(p) for i, p in enumerate(parts))):
+        raise DecodeError("a table's row order does not match its rows")
+    its = [iter(p) for p in parts]
+    return dict(map(next, map(its.__getitem__, order)))
 
 
 def _json(v: Any) -> Any:
@@ -264,6 +374,7 @@ _TAGS: dict[str, Callable[[Any], Any]] = {
     "t": lambda v: tuple(_list(v)),
     "d": _dict,
     "T": _rows,
+    "C": _by_columns,
     "J": _json,
     "g": _state,
     "a": _array,
@@ -338,10 +449,15 @@ def dumps(x: Any, refs: dict[int, str] | None = None) -> bytes:
         raise EncodeError(str(e)) from e
 
 
+_PLAIN_TEXT = json.JSONDecoder(object_hook=_PLAIN)  # made once (json.loads makes one a call)
+
+
 def loads(data: bytes, objs: dict[str, Any] | None = None) -> Any:
     """The value `data` encodes; DecodeError for anything that is not what dumps wrote."""
     try:
-        return json.loads(data, object_hook=Decoder(objs) if objs else _PLAIN)
+        text = data.decode() if type(data) is bytes else data  # what dumps writes is ASCII
+        dec = json.JSONDecoder(object_hook=Decoder(objs)) if objs else _PLAIN_TEXT
+        return dec.decode(text)  # type: ignore[union-attr]
     except DecodeError:
         raise
     except Exception as e:  # malformed text, wrong shapes, bad base64, deep nesting ...
