@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from vftwin.cli.app import app, make_group, stderr, stdout
+from vftwin.cli.app import app, at_least, make_group, stderr, stdout
 
 robot_app = make_group("Robot trial records (vftwin-robot-trials/1): import a lab's results.")
 app.add_typer(robot_app, name="robot")
@@ -48,7 +48,7 @@ def import_bag_cmd(
         "message.")] = None,
     drop_step: Annotated[int | None, typer.Option(
         "--drop-step", help="dropped: the step it dropped at (1 = first, 0 = grasping).",
-        min=0)] = None,
+        callback=at_least(0))] = None,
     topic: Annotated[str, typer.Option("--topic", help="The measured-state topic "
                                        "(std_msgs/String, one MeasuredState JSON a step).")]
     = "/vftwin/measured_state",
@@ -74,8 +74,9 @@ def calibrate(
         "--params", metavar="P [P ...]", help="Parameters to fit: finger_noise, arm_noise, "
         "grasp_offset (spreads), pad_mu_high, pad_mu_low, object_mu, mass_scale, size_scale "
         "(factors on the base profile); docs/robot.md.")],
-    budget: Annotated[int, typer.Option("--budget", help="Study trials (each one twin "
-                                        "campaign of the dataset's plans).", min=1)] = 20,
+    budget: Annotated[int, typer.Option(
+        "--budget", help="Study trials (each one twin campaign of the dataset's plans).",
+        callback=at_least(1))] = 20,
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder: study.db (resumable: the "
                                       "same command continues it), profile.json, fit.json, "
                                       "report.md.")] = Path("calibration"),
@@ -84,13 +85,15 @@ def calibrate(
         "tools/paper_plans.py DIR` writes the authors' plans).")] = None,
     base: Annotated[str, typer.Option("--base", help="The noise profile the fitted values go "
                                       "into (name or file).")] = "default",
-    trials_per_plan: Annotated[int, typer.Option("--trials-per-plan", help="Twin trials of "
-                                                 "each plan per study trial.", min=1)] = 2,
+    trials_per_plan: Annotated[int, typer.Option(
+        "--trials-per-plan", help="Twin trials of each plan per study trial.",
+        callback=at_least(1))] = 2,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the twin trials and of the "
-                                      "search.", min=0)] = 0,
+                                      "search.", callback=at_least(0))] = 0,
     arm: Annotated[str, typer.Option("--arm", help="Arm driver of the twin trials.")] = "panda",
-    workers: Annotated[int | None, typer.Option("--workers", help="Parallel twin trials "
-                                                "[default: one per core].", min=1)] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", help="Parallel twin trials [default: one per core].",
+        callback=at_least(1))] = None,
     executor: Annotated[str, typer.Option("--executor", help="local (process pool) or "
                                           "ray.")] = "local",
 ) -> None:
