@@ -27,9 +27,10 @@ def test_targets_expand_objects_and_keep_order() -> None:
     "args, message",
     [
         (["--noise", "nope"], "no noise profile 'nope'"),
-        (["--executor", "dask"], "--executor must be one of local, ray"),
+        (["--executor", "dask"], "--executor must be one of local, ray"),  # the old name
+        (["--pool", "dask"], "--pool must be one of local, ray"),
         (["--arm", "ur5"], "--arm must be one of panda, panda-dynamic, floating"),
-        (["--address", "x:1"], "--address is for --executor ray"),
+        (["--address", "x:1"], "--address is for --pool ray"),
         (["no_such_object"], "no object 'no_such_object'"),
     ],
 )
@@ -52,7 +53,7 @@ def test_ray_missing_is_a_clear_error(tmp_path, monkeypatch) -> None:
 def test_help_lists_the_options() -> None:
     r = cli("validate", "--help", timeout=120)
     assert r.returncode == 0
-    for opt in ("--trials", "--noise", "--workers", "--executor", "--address", "--out",
+    for opt in ("--trials", "--noise", "--workers", "--pool", "--address", "--out",
                 "--resume", "--json", "--arm", "--noise-dir", "--seed"):  # fmt: skip
         assert opt in r.stdout, opt
 

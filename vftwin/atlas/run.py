@@ -16,6 +16,7 @@ from vftwin.errors import VftwinError
 from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
 from vftwin.model.rules import DEFAULT_MODEL
+from vftwin.planner.settings import RESOLUTION
 
 ATLAS_SCHEMA = "vftwin-atlas/1"
 Progress = Callable[[str], None]
@@ -65,7 +66,7 @@ def measured_state(measured: dict[str, Any]) -> dict[str, Any]:
 
 def atlas_object(obj: ObjectModel, hand: Hand, *, budget: int, seed: int = 0,
                  arm: str = "panda", params: dict[str, Any] | None = None,
-                 resolution: float = 0.005, families: Sequence[str] | None = None,
+                 resolution: float = RESOLUTION, families: Sequence[str] | None = None,
                  workers: int = 1, tol: Tolerances | None = None,
                  progress: Progress | None = None, model: str = DEFAULT_MODEL
                  ) -> dict[str, Any]:
@@ -99,7 +100,7 @@ def atlas_object(obj: ObjectModel, hand: Hand, *, budget: int, seed: int = 0,
 
 
 def atlas(objects: Sequence[ObjectModel], hand: Hand, *, budget: int, seed: int = 0,
-          arm: str = "panda", params: dict[str, Any] | None = None, resolution: float = 0.005,
+          arm: str = "panda", params: dict[str, Any] | None = None, resolution: float = RESOLUTION,
           families: Sequence[str] | None = None, workers: int = 1,
           tol: Tolerances | None = None, progress: Progress | None = None,
           model: str = DEFAULT_MODEL) -> dict[str, Any]:

@@ -32,6 +32,7 @@ from vftwin.model.rules import DEFAULT_MODEL
 from vftwin.planner.planfile import plan_document, snapshot
 from vftwin.planner.problem import build_problem
 from vftwin.planner.search import SearchResult
+from vftwin.planner.settings import RESOLUTION
 from vftwin.plugin_types import Primitive
 from vftwin.twin.plan_check import check_plan
 
@@ -93,7 +94,7 @@ class Lattice:
     """The model problem of an object and hand, its relaxed twin for unchecked commands, and
     the samples."""
 
-    def __init__(self, obj: ObjectModel, hand: Hand, resolution: float = 0.005,
+    def __init__(self, obj: ObjectModel, hand: Hand, resolution: float = RESOLUTION,
                  model: str = DEFAULT_MODEL) -> None:
         self.obj = with_goal(obj)
         self.hand = hand

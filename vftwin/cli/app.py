@@ -106,6 +106,28 @@ ModelOpt = Annotated[
         "(the paper's) or physics-touching; docs/model.md, \"Named models\".",
     ),
 ]
+# Where twin trials run: "pool" (docs/architecture.md keeps "executor" for the twin's
+# primitive executors); --executor, the option's old name, still works and is not shown.
+PoolOpt = Annotated[str, typer.Option(
+    "--pool", help="Where the trials run: local (a process pool) or ray.")]
+PoolAliasOpt = Annotated[str | None, typer.Option("--executor", hidden=True)]
+
+
+def chosen_pool(pool: str, executor: str | None, address: str | None = None) -> str:
+    """The pool named by --pool (or its old name --executor), checked: one line if unknown,
+    and --address only with ray."""
+    from vftwin.campaign.runner import POOLS
+    from vftwin.errors import InputError
+
+    name = executor if executor is not None else pool
+    flag = "--executor" if executor is not None else "--pool"
+    if name not in POOLS:
+        raise InputError(f"{flag} must be one of {', '.join(POOLS)}, not {name!r}")
+    if address and name != "ray":
+        raise InputError(f"--address is for {flag} ray")
+    return name
+
+
 JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print exactly one JSON object on stdout, nothing else.")
 ]

@@ -29,9 +29,12 @@ from vftwin.cli.app import (
     DisableConstraintOpt,
     JsonOpt,
     ModelOpt,
+    PoolAliasOpt,
+    PoolOpt,
     app,
     at_least,
     catalog,
+    chosen_pool,
     emit_json,
     stderr,
     stdout,
@@ -196,12 +199,11 @@ def validate(
         typer.Option("--workers", help="Parallel trials, at least 1 [default: one per core].",
                      callback=at_least(1)),
     ] = None,
-    executor: Annotated[
-        str, typer.Option("--executor", help="local (process pool) or ray.")
-    ] = "local",
+    pool: PoolOpt = "local",
+    executor: PoolAliasOpt = None,
     address: Annotated[
         str | None,
-        typer.Option("--address", help="Ray cluster address (--executor ray); default: local."),
+        typer.Option("--address", help="Ray cluster address (--pool ray); default: local."),
     ] = None,
     out: Annotated[
         Path, typer.Option("--out", help="Campaign folder: trials.jsonl, report.md, plots.")
@@ -276,7 +278,6 @@ def validate(
     """
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
     from vftwin.campaign.gate import campaign_gate
-    from vftwin.campaign.runner import POOLS
     from vftwin.twin.arms import check_arm
 
     if resume:
@@ -295,13 +296,10 @@ def validate(
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} is a file: a campaign is a folder (trials.jsonl, "
                          "report.md, ...): give another --out")
-    if executor not in POOLS:
-        raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
+    pool = chosen_pool(pool, executor, address)
     if arm is not None:
         check_arm(arm, "--arm")
-    if address and executor != "ray":
-        raise InputError("--address is for --executor ray")
-    if executor == "ray":
+    if pool == "ray":
         from vftwin.campaign.ray_pool import import_ray
 
         import_ray()  # fail before planning anything
@@ -318,7 +316,7 @@ def validate(
         catalog_dirs=[str(d) for d in catalog_dirs or []],
         resume=resume,
         workers=workers or default_workers(),
-        pool=executor,
+        pool=pool,
         address=address,
         job_timeout_s=timeout,
         plans_from=plans_from,

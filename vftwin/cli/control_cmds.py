@@ -64,7 +64,9 @@ def _controller(task: str | None, plan: Path | None, hand: str, threshold_mm: fl
 
         doc = check_plan(read_json(plan, "plan"), str(plan)).model_dump(
             mode="json", by_alias=True, exclude_unset=True)
-    res = float((doc or {}).get("resolution") or 0.005)
+    from vftwin.planner.settings import RESOLUTION
+
+    res = float((doc or {}).get("resolution") or RESOLUTION)
     settings = ControlSettings(position_m=threshold_mm * 1e-3,
                                angle_rad=math.radians(threshold_deg), max_steps=max_steps,
                                planning_budget_s=planning_budget,

@@ -16,9 +16,12 @@ from vftwin.cli.app import (
     DisableConstraintOpt,
     JsonOpt,
     ModelOpt,
+    PoolAliasOpt,
+    PoolOpt,
     app,
     at_least,
     catalog,
+    chosen_pool,
     emit_json,
     make_group,
     stderr,
@@ -52,9 +55,8 @@ SeedOpt = Annotated[int | None, typer.Option(
 WorkersOpt = Annotated[int | None, typer.Option(
     "--workers", help="Parallel plans and trials, at least 1 [default: one per core].",
     callback=at_least(1))]
-ExecutorOpt = Annotated[str, typer.Option("--executor", help="local (process pool) or ray.")]
 AddressOpt = Annotated[str | None, typer.Option(
-    "--address", help="Ray cluster address (--executor ray).")]
+    "--address", help="Ray cluster address (--pool ray).")]
 ResumeOpt = Annotated[bool, typer.Option(
     "--resume", help="Finish the study in --out: nothing that finished runs again.")]
 ArmOpt = Annotated[str | None, typer.Option("--arm", help="Twin arm [default: panda].")]
@@ -91,14 +93,9 @@ def _common(hand: str | None, axis: list[str] | None, objects: list[str] | None,
             address: str | None, resume: bool, catalog_dirs: list[Path] | None,
             workers: int | None, out: Path) -> Any:
     from vftwin.campaign.noise import load_profile
-    from vftwin.campaign.runner import POOLS
     from vftwin.cli.campaign_cmds import _planner_options, check_planner_names, default_workers
     from vftwin.design.sweep import SweepConfig, load_base
 
-    if executor not in POOLS:
-        raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
-    if address and executor != "ray":
-        raise InputError("--address is for --executor ray")
     if arm is not None:
         from vftwin.twin.arms import check_arm
 
@@ -138,7 +135,8 @@ def sweep_cmd(
     noise_dir: NoiseDirOpt = None,
     seed: SeedOpt = None,
     workers: WorkersOpt = None,
-    executor: ExecutorOpt = "local",
+    pool: PoolOpt = "local",
+    executor: PoolAliasOpt = None,
     address: AddressOpt = None,
     out: Annotated[Path, typer.Option("--out", help="Sweep folder.")] = Path("sweep"),
     resume: ResumeOpt = False,
@@ -159,8 +157,9 @@ def sweep_cmd(
 
     if axis is None and not resume:
         raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5:7)")
+    where = chosen_pool(pool, executor, address)
     cfg = _common(hand, axis, objects, task, trials, noise, noise_dir, seed, arm, search,
-                  heuristic, time_limit, disable_constraint, model, executor, address, resume,
+                  heuristic, time_limit, disable_constraint, model, where, address, resume,
                   catalog_dirs, workers, out)
     try:
         with disk_full_is_one_line(out):
@@ -201,7 +200,8 @@ def optimize_cmd(
     noise_dir: NoiseDirOpt = None,
     seed: SeedOpt = None,
     workers: WorkersOpt = None,
-    executor: ExecutorOpt = "local",
+    pool: PoolOpt = "local",
+    executor: PoolAliasOpt = None,
     address: AddressOpt = None,
     out: Annotated[Path, typer.Option("--out", help="Study folder.")] = Path("study"),
     resume: ResumeOpt = False,
@@ -224,8 +224,9 @@ def optimize_cmd(
         raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5)")
     if second is not None and second not in SECONDS:
         raise InputError(f"--second must be one of {', '.join(SECONDS)}, not {second!r}")
+    where = chosen_pool(pool, executor, address)
     sc = _common(hand, None, objects, task, trials, noise, noise_dir, seed, arm, search,
-                 heuristic, time_limit, disable_constraint, model, executor, address, resume,
+                 heuristic, time_limit, disable_constraint, model, where, address, resume,
                  catalog_dirs, workers, out)
     if sc.base is not None:
         for a in axis or []:

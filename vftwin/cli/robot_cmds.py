@@ -9,7 +9,16 @@ from typing import Annotated
 
 import typer
 
-from vftwin.cli.app import app, at_least, make_group, stderr, stdout
+from vftwin.cli.app import (
+    PoolAliasOpt,
+    PoolOpt,
+    app,
+    at_least,
+    chosen_pool,
+    make_group,
+    stderr,
+    stdout,
+)
 
 robot_app = make_group("Robot trial records (vftwin-robot-trials/1): import a lab's results.")
 app.add_typer(robot_app, name="robot")
@@ -94,14 +103,13 @@ def calibrate(
     workers: Annotated[int | None, typer.Option(
         "--workers", help="Parallel twin trials [default: one per core].",
         callback=at_least(1))] = None,
-    executor: Annotated[str, typer.Option("--executor", help="local (process pool) or "
-                                          "ray.")] = "local",
+    pool: PoolOpt = "local",
+    executor: PoolAliasOpt = None,
 ) -> None:
     """Fit the noise profile's physical parameters to robot trials (optuna, SQLite storage)."""
     import os
 
     from vftwin.campaign.noise import load_profile
-    from vftwin.campaign.runner import POOLS
     from vftwin.errors import InputError
     from vftwin.robot.calibrate import Setup
     from vftwin.robot.calibrate import calibrate as run_calibration
@@ -114,13 +122,12 @@ def calibrate(
         raise InputError(f"unknown option {next(a for a in extra if a.startswith('-'))!r}")
     names = [n for p in [*params, *extra] for n in p.split(",") if n]
     check_params(names)
-    if executor not in POOLS:
-        raise InputError(f"--executor must be one of {', '.join(POOLS)}, not {executor!r}")
+    pool = chosen_pool(pool, executor)
     check_arm(arm, "--arm")
     setup = Setup(records_path=resolve_dataset(robot_trials), params=names, out=out,
                   budget=budget, plans_dir=plans, base=load_profile(base),
                   trials_per_plan=trials_per_plan, seed=seed, arm=arm,
-                  workers=workers or os.cpu_count() or 1, pool=executor,
+                  workers=workers or os.cpu_count() or 1, pool=pool,
                   on_trial=lambda t: stderr.print(
                       f"study trial {t['done']}/{t['budget']}: "
                       + ", ".join(f"{k} {v:.4g}" for k, v in t["values"].items())

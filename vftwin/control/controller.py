@@ -43,6 +43,7 @@ from vftwin.errors import InfeasibleError, InputError
 from vftwin.model.grasp import GraspSpace, GraspState, face_direction
 from vftwin.model.hand import Hand, hand_from_spec
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
+from vftwin.planner.settings import RESOLUTION
 from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.memory import MEMORY_SCHEMA, ControllerMemory, check_memory
 from vftwin.schemas.plan import PlanStep
@@ -195,7 +196,7 @@ class Controller:
         name = str(plan.get("task") or f"{obj.name}/plan").split("/", 1)[-1]
         task = Task(obj.name, name, start, tuple(str(g) for g in plan["goals"]))
         s = settings or ControlSettings(resolutions=resolutions_for(float(plan.get("resolution")
-                                                                       or 0.005)))
+                                                                       or RESOLUTION)))
         return cls(task, hand, obj=obj, plan=plan, settings=s)
 
     # -- the loop -------------------------------------------------------------------------

@@ -21,6 +21,7 @@ from vftwin.model.rules import (
 )
 from vftwin.model.start_checks import pad_height_reason
 from vftwin.model.tables import MISSING, Table
+from vftwin.planner.settings import RESOLUTION
 from vftwin.plugin_types import Constraint, Primitive
 from vftwin.plugins import Registry, registry
 
@@ -37,7 +38,7 @@ class Problem:
     obj: ObjectModel
     hand: Hand
     task: Task
-    resolution: float = 0.005
+    resolution: float = RESOLUTION
     costs: dict[str, float] = field(default_factory=dict)  # family -> override of its cost
     min_contact_area: float = 1.0e-4  # m^2, a constraint's parameter
     goal_tol: float = GOAL_TOL
@@ -233,7 +234,7 @@ def build_problem(
     task: Task,
     hand: Hand,
     *,
-    resolution: float = 0.005,
+    resolution: float = RESOLUTION,
     disabled_constraints: Sequence[str] = (),
     enabled_constraints: Sequence[str] = (),
     reg: Registry | None = None,

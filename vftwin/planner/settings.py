@@ -14,6 +14,7 @@ from typing import Any
 RECOMMENDED_WEIGHTS: dict[tuple[str, str], tuple[float, str]] = {
     ("weighted-astar", "paper"): (100.0, "the authors' f = g + 100 h"),
 }
+RESOLUTION = 0.005  # m: the default slide/move step (its one home: every default reads it)
 CAMPAIGN_TIME_LIMIT = 120.0  # s: the paper's slowest plan took 71 s; past this, the best partial
 
 
@@ -22,7 +23,7 @@ class PlannerSettings:
     strategy: str = "astar"
     heuristic: str = "unfold"
     weight: float | None = None  # None: recommended_weight(strategy, heuristic)
-    resolution: float = 0.005  # m: slide/move step
+    resolution: float = RESOLUTION  # m: slide/move step
     time_limit: float | None = None  # s; past it, the best partial plan
     node_budget: int | None = 2_000_000  # expansions; past it, the best partial plan
     hand: str = "reference"
