@@ -160,3 +160,22 @@ def test_one_trial_is_never_trust_and_the_verdict_states_its_interval() -> None:
     for bad in (0.0, 1.5, float("nan"), -0.1):
         with pytest.raises(ValueError):
             check_trust_max_failure(bad)
+
+
+def test_each_task_reports_predicted_success_beside_the_share_held() -> None:
+    """Issue 32: a plan's predicted success (its totals, vftwin/risk) beside the measured
+    share of its trials held, per task, in the summary and the report's table."""
+    from vftwin.campaign.report import TASK_COLUMNS, task_cells
+    from vftwin.campaign.stats import summarise
+
+    plan = {"status": "solved", "steps": [],
+            "totals": {"overlap": {"left": 1, "right": 1}, "predicted_success": 0.65}}
+    ok = {"status": "ok", "dropped": False, "overlap": {"left": 1.0, "right": 1.0}}
+    recs = [{**ok, "task": "a/1", "trial": i, "seed": i} for i in range(3)]
+    recs.append({"status": "ok", "dropped": True, "task": "a/1", "trial": 3, "seed": 3})
+    row = summarise({"tasks": ["a/1"]}, {"a/1": plan}, recs)["tasks"][0]
+    assert row["predicted_success"] == 0.65 and row["failure_rate"] == 0.25
+    cell = task_cells(row)[TASK_COLUMNS.index("Success pred./held")]
+    assert cell == "0.65 / 0.75"
+    old = summarise({"tasks": ["a/1"]}, {"a/1": {**plan, "totals": {}}}, [])["tasks"][0]
+    assert task_cells(old)[TASK_COLUMNS.index("Success pred./held")] == "– / –"

@@ -33,7 +33,8 @@ OBJECT_COLUMNS = (
 )  # fmt: skip
 TASK_COLUMNS = (
     "Task", "Plan", "Steps", "Planning time (s)", "Execution time (s)", "Failure rate",
-    "95 % CI", "Overlap left", "Overlap right", "Predicted L/R", "Errors", "Verdict",
+    "95 % CI", "Overlap left", "Overlap right", "Predicted L/R", "Success pred./held",
+    "Errors", "Verdict",
 )  # fmt: skip
 
 
@@ -65,6 +66,13 @@ def _rate(s: dict[str, Any]) -> str:
     if s["failure_rate"] is None:
         return "–"
     return f"{100 * s['failure_rate']:.0f} % ({s['failures']}/{s['completed']})"
+
+
+def _success(row: dict[str, Any]) -> str:
+    """The plan's predicted success (vftwin/risk) and the share of its trials held."""
+    pred, rate = row.get("predicted_success"), row.get("failure_rate")
+    held = "–" if rate is None else f"{1 - rate:.2f}"
+    return f"{_num(pred, '{:.2f}')} / {held}"
 
 
 def _ci(s: dict[str, Any]) -> str:
@@ -113,6 +121,7 @@ def task_cells(row: dict[str, Any]) -> list[str]:
         _ov(row["overlap"]["left"]),
         _ov(row["overlap"]["right"]),
         _pred(row["predicted_overlap"]),
+        _success(row),
         str(row["errors"]),
         row["verdict"],
     ]
