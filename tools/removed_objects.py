@@ -7,6 +7,9 @@ CLI, docs/first-object.md), into a catalog folder, so that a design sweep can in
   "Thin prisms ... could not be manipulated at all" (Sahin, Spiers and Calli).
 * box_60: a 60 mm cube, 100 g (a 3-D print at about half infill; solid it would be 216 g),
   one of the "moderately large objects" the paper removed.
+* slab_15: 15 x 50 x 70 mm, 52.5 g: a thin prism of another length-to-width ratio (the paper:
+  "for objects with certain length to width ratios, it is not always possible to exert
+  enough moment to initiate the within-hand rotation").
 
 Tasks: rotate a quarter turn onto the other pair of side faces (both ways for the thin prism),
 and a quarter turn with the fingers pointing down onto the top and bottom faces. A face's
@@ -32,6 +35,8 @@ OBJECTS: list[tuple[str, tuple[float, float, float], float, str]] = [
      "thin prism 10 x 40 x 60 mm (removed from the paper's experiments: too thin)"),
     ("box_60", (0.06, 0.06, 0.06), 0.1,
      "60 mm cube, 100 g (removed from the paper's experiments: too large)"),
+    ("slab_15", (0.015, 0.05, 0.07), 0.0525,
+     "thin prism 15 x 50 x 70 mm (removed from the paper's experiments: too thin)"),
 ]
 
 

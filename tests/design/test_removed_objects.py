@@ -21,7 +21,7 @@ def load_tool():
 def test_removed_objects_in_a_palm_sweep(cli, tmp_path) -> None:
     cat = tmp_path / "cat"
     tasks = load_tool().author(cat)
-    assert tasks == [f"{o}/{t}" for o in ("thin_prism", "box_60")
+    assert tasks == [f"{o}/{t}" for o in ("thin_prism", "box_60", "slab_15")
                      for t in ("across", "along", "down")]
     assert load_tool().author(cat) == tasks  # a second run leaves them as they are
     out = tmp_path / "s"
