@@ -26,6 +26,12 @@ RULES: dict[str, tuple[str, ...]] = {
     "vftwin/authoring": ("pybullet", "vftwin.twin", "vftwin.campaign", "vftwin.cli",
                          "vftwin.view"),
     "vftwin/campaign": ("vftwin.cli", "vftwin.view"),
+    # the closed loop (a controller over the planner, run in the twin and in campaigns) and the
+    # feasibility atlas (model verdicts against twin runs): above the planner and the twin
+    "vftwin/control": ("open3d", "vftwin.authoring", "vftwin.cli", "vftwin.view",
+                       "vftwin.atlas", "vftwin.design", "vftwin.robot"),
+    "vftwin/atlas": ("open3d", "vftwin.authoring", "vftwin.cli", "vftwin.view",
+                     "vftwin.control", "vftwin.design", "vftwin.robot"),
     "vftwin/robot": ("vftwin.cli", "vftwin.view", "vftwin.authoring"),
     "vftwin/view": ("pybullet", "vftwin.cli"),
     "vftwin/design": ("pybullet", "vftwin.cli"),
