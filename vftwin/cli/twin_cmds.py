@@ -166,6 +166,9 @@ def simulate(
         raise InputError(f"--gif {gif}: the animation is written as GIF: name it *.gif, not "
                          f"{gif.suffix or 'a file without a suffix'!r}")
     output_file(gif, "--gif", "execution.gif")
+    if noise_dir and noise is None:  # it would be ignored: the run would be nominal
+        raise InputError("--noise-dir names where --noise PROFILE is looked up: give --noise "
+                         "too (without it the run is nominal)")
     if gui:
         check_display()
     plan = _load_plan(plan_file)

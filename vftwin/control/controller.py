@@ -532,6 +532,9 @@ def memory_lock(path: Path, timeout_s: float = LOCK_TIMEOUT_S) -> Iterator[None]
     """Hold an exclusive lock on the memory file `path` (an flock on the sidecar
     `PATH.lock`, which stays: removing it would race with a waiting caller) for a whole
     load -> decide -> save; another caller waits up to `timeout_s`, then gets InputError."""
+    if path.is_dir():  # refused before a lock file is made beside it
+        raise InputError("the controller memory must be a file, not a folder: name a file, "
+                         f"e.g. {path / 'memory.json'}", str(path))
     lock = path.with_name(path.name + ".lock")
     try:
         lock.parent.mkdir(parents=True, exist_ok=True)
