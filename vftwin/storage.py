@@ -131,6 +131,26 @@ def read_json_text(data: bytes | str, what: str = "file", where: str | None = No
         raise InputError(f"not valid JSON: {e}", where) from None
 
 
+def flock_waiting(fd: int, timeout_s: float, busy: str, where: str,
+                  poll_s: float = 0.01) -> None:
+    """Take an exclusive flock on `fd`, waiting up to `timeout_s` for whoever holds it;
+    then InputError(`busy`, `where`). Released when `fd` is closed."""
+    import fcntl
+    import time
+
+    from vftwin.errors import InputError
+
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return
+        except BlockingIOError:
+            if time.monotonic() > deadline:
+                raise InputError(busy, where) from None
+            time.sleep(poll_s)
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

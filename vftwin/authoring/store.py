@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import fcntl
 import json
 import os
-import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
@@ -17,7 +15,13 @@ from vftwin.authoring.objfile import load_mesh
 from vftwin.authoring.render import render_png
 from vftwin.errors import InputError
 from vftwin.model.objects import ObjectModel, object_from_spec
-from vftwin.storage import atomic_dir, atomic_write_bytes, atomic_write_text, read_json
+from vftwin.storage import (
+    atomic_dir,
+    atomic_write_bytes,
+    atomic_write_text,
+    flock_waiting,
+    read_json,
+)
 
 
 def spec_text(spec: dict[str, Any]) -> str:
@@ -88,17 +92,8 @@ def locked_entry(folder: Path) -> Iterator[None]:
     """
     fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
     try:
-        deadline = time.monotonic() + LOCK_TIMEOUT_S
-        while True:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                if time.monotonic() > deadline:
-                    raise InputError(
-                        f"another vftwin command has held the lock on this object for "
-                        f"{LOCK_TIMEOUT_S:g} s", str(folder)) from None
-                time.sleep(LOCK_POLL_S)
+        flock_waiting(fd, LOCK_TIMEOUT_S, "another vftwin command has held the lock on this "
+                      f"object for {LOCK_TIMEOUT_S:g} s", str(folder), LOCK_POLL_S)
         yield
     finally:
         os.close(fd)  # releases the lock

@@ -26,7 +26,6 @@ calls on one file apply one after the other.
 from __future__ import annotations
 
 import dataclasses
-import fcntl
 import math
 import os
 import time
@@ -48,6 +47,7 @@ from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.memory import MEMORY_SCHEMA, ControllerMemory, check_memory
 from vftwin.schemas.plan import PlanStep
 from vftwin.schemas.validate import parse
+from vftwin.storage import flock_waiting
 
 DECISION_SCHEMA = "vftwin-next/1"
 MEMORY_MAX_DEPTH = 64  # nesting levels of a memory file (what the controller writes: under 12)
@@ -543,16 +543,8 @@ def memory_lock(path: Path, timeout_s: float = LOCK_TIMEOUT_S) -> Iterator[None]
         raise InputError(f"cannot lock the controller memory: {e.strerror or e}",
                          str(lock)) from None
     try:
-        deadline = time.monotonic() + timeout_s
-        while True:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                if time.monotonic() > deadline:
-                    raise InputError(f"another `vftwin next` has held this memory file for "
-                                     f"{timeout_s:g} s", str(path)) from None
-                time.sleep(LOCK_POLL_S)
+        flock_waiting(fd, timeout_s, f"another `vftwin next` has held this memory file for "
+                      f"{timeout_s:g} s", str(path), LOCK_POLL_S)
         yield
     finally:
         os.close(fd)  # releases the lock
