@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import re
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +27,7 @@ from vftwin.design.axes import (
     parse_axis,
 )
 from vftwin.design.evaluate import HandPoint, SharedPool, evaluate
+from vftwin.design.sweep import SweepConfig
 from vftwin.errors import InputError
 from vftwin.storage import atomic_write_bytes, atomic_write_json, atomic_write_text, read_json
 
@@ -74,24 +75,11 @@ def parse_param(text: str, base: dict[str, Any]) -> Param:
 
 
 @dataclass
-class OptimizeConfig:
-    out: Path
-    base: dict[str, Any] | None = None
-    axes: list[str] | None = None
-    tasks: list[str] | None = None
-    trials: int | None = None
-    noise: dict[str, Any] | None = None
-    seed: int | None = None
-    arm: str | None = None
-    planner: dict[str, Any] | None = None
-    second: str | None = None
+class OptimizeConfig(SweepConfig):
+    """A sweep's settings (the hand, the tasks, the campaign, the pools) and the study's."""
+
+    second: str | None = None  # the second objective (SECONDS); None: "change"
     n_trials: int = 20
-    catalog_dirs: list[str] = field(default_factory=list)
-    resume: bool = False
-    workers: int = 1
-    pool: str = "local"
-    address: str | None = None
-    job_timeout_s: float | None = 1800.0
 
 
 def _start(cfg: OptimizeConfig) -> dict[str, Any]:
