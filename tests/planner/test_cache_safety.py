@@ -6,6 +6,7 @@ cache's own files."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import pickle
 import random
@@ -257,8 +258,9 @@ def test_the_folder_is_made_owner_only(tmp_path, monkeypatch):
 
 def test_processes_that_numbered_grasps_differently_never_mix_their_tables(monkeypatch):
     """Two processes start from one file and meet new grasps in different orders (their
-    numberings diverge); the second to write adds only the entries of the grasps both agree
-    on. Every later plan is the cold plan."""
+    numberings diverge); the second to write adds nothing (even an entry of a grasp both
+    number alike may name one they do not: a pivot's landing). Every later plan is the cold
+    plan."""
     tasks = ["hexagonal_prism_tall/2", "hexagonal_prism_tall/1", "hexagonal_prism_tall/4"]
     disk_cache.switch_off()
     try:
@@ -286,3 +288,61 @@ def test_processes_that_numbered_grasps_differently_never_mix_their_tables(monke
         reuse.flush()
     for t in reversed(tasks):
         assert _steps(_fresh(t)) == cold[t], t
+
+
+def test_a_process_never_reads_what_another_numbered_past_the_grasps_they_share():
+    """B reads the file, numbers grasps of its own; A, from the same file, numbers others and
+    writes first; B's next plan reads the file again (table entries are read when the search
+    first needs them). Entries written with A's numbering name A's grasps by ids that are B's
+    other grasps: B must not use them (it used to plan otherwise, or fail in a pivot with an
+    IndexError). Every plan, B's and the later ones, is the cold plan, search included."""
+    tasks = ["hexagonal_prism_tall/2", "hexagonal_prism_tall/1", "hexagonal_prism_tall/4"]
+    seed, a_task, b_task = tasks
+
+    def sig(doc: dict) -> tuple:
+        return _steps(doc), doc["stats"]["expanded"]
+
+    disk_cache.switch_off()
+    try:
+        cold = {t: sig(_fresh(t)) for t in tasks}
+    finally:
+        disk_cache.switch_off(False)
+    reuse.clear()
+    first = reuse.PlanningContext()
+    plan(seed, context=first)
+    first.flush()
+    b = reuse.PlanningContext()
+    b.WRITE_INTERVAL_S = math.inf  # B writes nothing until it is done
+    assert sig(plan(b_task, context=b)) == cold[b_task]
+    a = reuse.PlanningContext()
+    plan(a_task, context=a)
+    a.flush()  # A's numbering is the file's now
+    assert sig(plan(a_task, context=b)) == cold[a_task]
+    b.flush()
+    later = reuse.PlanningContext()
+    for t in tasks:
+        later.clear()
+        assert sig(plan(t, context=later)) == cold[t], t
+
+
+def test_a_file_busy_in_another_process_is_a_miss_never_deleted(monkeypatch):
+    """A file another connection holds (SQLite's exclusive lock, as a writer's commit does)
+    cannot be read now: no cache this time, and the file is neither deleted nor replaced (it
+    used to be, under the other process's open connection)."""
+    _fresh()
+    reuse.flush()
+    (f,) = _files()
+    inode = f.stat().st_ino
+    monkeypatch.setattr(disk_cache, "BUSY_TIMEOUT_S", 0.05)
+    holder = sqlite3.connect(f, isolation_level=None)
+    holder.execute("BEGIN EXCLUSIVE")
+    try:
+        reuse.clear()
+        doc = plan(TASK)
+        reuse.flush()
+        assert not (DISK & set(doc["stats"]["reused"]))
+        assert f.exists() and f.stat().st_ino == inode
+    finally:
+        holder.rollback()
+        holder.close()
+    assert DISK <= set(_fresh()["stats"]["reused"])

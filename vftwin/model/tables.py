@@ -7,9 +7,11 @@ those, or returns `MISSING` (it never raises KeyError). Code that wants the stor
 looks up with `table[key]` (or `take`); `get` and `in` see only what is in memory, which is
 always correct, only slower (the entry is computed again).
 
-The source is anything with `chunk(table_name, gid, cell) -> dict | None` (duck-typed: the
-model layer knows nothing of the planner's store). A table's `cells` grid its keys' offsets and
-elevations (`cell_of`), so a grasp's entries are read a cell at a time.
+The source is anything with `chunk(table_name, gid, cell, trusted) -> dict | None` (duck-typed:
+the model layer knows nothing of the planner's store). A table's `cells` grid its keys' offsets
+and elevations (`cell_of`), so a grasp's entries are read a cell at a time. `trusted`: how many
+grasps of this process's numbering the store's numbering shares (its first `trusted` grasp ids
+name the same grasps here and there); the store serves only entries that name no other.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ MISSING: Any = _Missing()
 
 
 class ChunkSource(Protocol):
-    def chunk(self, table: str, gid: int, cell: str) -> dict | None: ...
+    def chunk(self, table: str, gid: int, cell: str, trusted: int) -> dict | None: ...
 
 
 def grasp_of(key: Hashable) -> int | None:
@@ -70,19 +72,20 @@ class Table(dict):
     """A dict of results by grasp; entries not in memory may come from `source`, one cell of
     a grasp at a time (the search of one task touches a few cells of the grasps it meets)."""
 
-    __slots__ = ("source", "name", "loaded", "dirty", "cells")
+    __slots__ = ("source", "name", "loaded", "dirty", "cells", "trusted")
 
     def __init__(self, *args: Any, source: ChunkSource | None = None, name: str = "",
-                 cells: Cells = (), **kw: Any) -> None:
+                 cells: Cells = (), trusted: int = 0, **kw: Any) -> None:
         super().__init__(*args, **kw)
         self.source = source
         self.name = name
         self.cells = cells
+        self.trusted = trusted  # grasps numbered alike here and in the source
         self.loaded: set[tuple[int, str]] = set()  # (grasp, cell)s asked of the store
         self.dirty: set[int | None] = set()  # grasps with entries the store may lack
 
-    def bind(self, source: ChunkSource | None, name: str) -> Table:
-        self.source, self.name = source, name
+    def bind(self, source: ChunkSource | None, name: str, trusted: int = 0) -> Table:
+        self.source, self.name, self.trusted = source, name, trusted
         return self
 
     def __missing__(self, key: Hashable) -> Any:
@@ -96,7 +99,7 @@ class Table(dict):
         if where in self.loaded:
             return MISSING
         self.loaded.add(where)
-        got = src.chunk(self.name, *where)
+        got = src.chunk(self.name, *where, self.trusted)
         if got:
             if self:  # what this process computed already stays
                 for k in got.keys() & self.keys():
@@ -113,7 +116,8 @@ class Table(dict):
     def derive(self, entries: dict) -> Table:
         """A table of other `entries` with this one's store, name, layout and bookkeeping
         (shared, so writing the derived table back marks this one written too)."""
-        t = Table(entries, source=self.source, name=self.name, cells=self.cells)
+        t = Table(entries, source=self.source, name=self.name, cells=self.cells,
+                  trusted=self.trusted)
         t.loaded, t.dirty = self.loaded, self.dirty
         return t
 

@@ -147,6 +147,7 @@ def plan(
     and the weight left open (None): vftwin.planner.settings; what it reuses: `context`
     (None: the process's default)."""
     registry()  # plugin discovery and imports: process start-up, not this task's time
+    _start_up(hand)
     t0 = time.perf_counter()
     weight = recommended_weight(strategy, heuristic) if weight is None else weight
     # the plan's plugin calls (the commands after the search too) end within the time limit;
@@ -156,6 +157,15 @@ def plan(
         return _plan(task_id, catalog_dirs, strategy, heuristic, weight, resolution,
                      time_limit, node_budget, hand, disabled_constraints, model, t0, context,
                      risk)
+
+
+def _start_up(hand: str) -> None:
+    """What a process loads once for every plan, not for this task: the success model's
+    module and, for a shipped hand named by name, its success model file (vftwin/risk)."""
+    from vftwin.risk.cost import find_success_model
+
+    if not Path(hand).suffix:
+        find_success_model(hand)
 
 
 def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str,

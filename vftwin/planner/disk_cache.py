@@ -55,7 +55,7 @@ ENV_MAX_MB = "VFTWIN_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 256.0
 SUFFIX = ".vfcache"
 NAME = re.compile(r"^[0-9a-f]{40}\.vfcache$")
-FORMAT = "vftwin-planner-cache/4"
+FORMAT = "vftwin-planner-cache/5"
 APPLICATION_ID = 0x76667477  # "vftw": SQLite's header field naming the application
 BUSY_TIMEOUT_S = 2.0
 _switched_off = False  # `vftwin plan --no-cache`
@@ -200,9 +200,10 @@ _SCHEMA = (
     "CREATE TABLE IF NOT EXISTS meta (k TEXT PRIMARY KEY, v TEXT NOT NULL)",
     "CREATE TABLE IF NOT EXISTS blob (name TEXT PRIMARY KEY, data BLOB NOT NULL, "
     "crc INTEGER NOT NULL)",
-    # a grasp's entries of every table lie together (one query reads them: `CacheFile.chunk`)
+    # a grasp's entries of every table lie together (one query reads them: `CacheFile.chunk`);
+    # `n`: how many grasps the writer's numbering had (its entries name grasp ids below it)
     "CREATE TABLE IF NOT EXISTS chunk (gid INTEGER NOT NULL, tab TEXT NOT NULL, "
-    "cell TEXT NOT NULL, data BLOB NOT NULL, crc INTEGER NOT NULL, "
+    "cell TEXT NOT NULL, data BLOB NOT NULL, crc INTEGER NOT NULL, n INTEGER NOT NULL, "
     "PRIMARY KEY (gid, tab, cell)) WITHOUT ROWID",
     "CREATE INDEX IF NOT EXISTS chunk_tab ON chunk (tab)",
 )
@@ -210,6 +211,13 @@ _SCHEMA = (
 
 def _meta(key: str) -> dict[str, str]:
     return {"format": FORMAT, "key": key, "model": model_version()}
+
+
+def _busy(e: BaseException) -> bool:
+    """Whether an SQLite error says another connection holds the file (SQLITE_BUSY or
+    SQLITE_LOCKED): the file is fine, only not readable now."""
+    code = getattr(e, "sqlite_errorcode", None)
+    return type(code) is int and code & 0xFF in (5, 6)
 
 
 def _own_file(p: Path) -> bool:
@@ -258,8 +266,9 @@ class CacheFile:
             conn = _connect(p)
             meta = dict(conn.execute("SELECT k, v FROM meta").fetchall())
             app = conn.execute("PRAGMA application_id").fetchone()[0]
-        except (sqlite3.Error, ValueError):
-            _discard(p)
+        except (sqlite3.Error, ValueError) as e:
+            if not _busy(e):  # busy: another process writes it (never deleted then)
+                _discard(p)
             return None
         if app != APPLICATION_ID or meta != _meta(key):
             conn.close()
@@ -309,8 +318,8 @@ class CacheFile:
     def _row(self, sql: str, args: tuple) -> bytes | None:
         try:
             row = self.conn.execute(sql, args).fetchone()
-        except sqlite3.Error:
-            self.bad = True
+        except sqlite3.Error as e:
+            self.bad = self.bad or not _busy(e)  # busy: a miss this time, the file is not bad
             return None
         if row is None:
             return None
@@ -331,23 +340,30 @@ class CacheFile:
             self.bad = True
             return None
 
-    def chunk(self, table: str, gid: int, cell: str = "") -> dict | None:
+    def chunk(self, table: str, gid: int, cell: str = "", trusted: int = 0) -> dict | None:
         """The stored entries of `table` for grasp `gid` in `cell` (a dict), or None. The
         first ask about a grasp reads all its chunks (of every table) in one query; each is
-        checked and decoded only when asked for."""
+        checked and decoded only when asked for. Entries written by a process whose grasp
+        numbering had more than `trusted` grasps are not used: another process may number
+        its grasps past the ones this one shares with the file otherwise (grasp ids in their
+        keys and values would name other grasps here)."""
+        if gid >= trusted:
+            return None
         rows = self._rows.get(gid)
         if rows is None:
             try:
-                got = self.conn.execute("SELECT tab, cell, data, crc FROM chunk WHERE gid = ?",
-                                        (gid,)).fetchall()
-            except sqlite3.Error:
-                self.bad = True
+                got = self.conn.execute("SELECT tab, cell, data, crc, n FROM chunk "
+                                        "WHERE gid = ?", (gid,)).fetchall()
+            except sqlite3.Error as e:
+                self.bad = self.bad or not _busy(e)  # busy: a miss this time
                 return None
-            rows = self._rows[gid] = {(t, c): (d, crc) for t, c, d, crc in got}
+            rows = self._rows[gid] = {(t, c): (d, crc, n) for t, c, d, crc, n in got}
         row = rows.pop((table, cell), None)
         if row is None:
             return None
-        data, crc = row
+        data, crc, n = row
+        if type(n) is not int or n > trusted:
+            return None
         if type(data) is not bytes or zlib.crc32(data) != crc:
             self.bad = True
             return None
@@ -365,8 +381,8 @@ class CacheFile:
         try:
             return self.conn.execute("SELECT 1 FROM chunk WHERE tab = ? LIMIT 1",
                                      (table,)).fetchone() is not None
-        except sqlite3.Error:
-            self.bad = True
+        except sqlite3.Error as e:
+            self.bad = self.bad or not _busy(e)
             return False
 
     # -- writing ----------------------------------------------------------------------------
@@ -406,12 +422,15 @@ class Writer:
                        (name, data, zlib.crc32(data)))
         return True
 
-    def chunk(self, table: str, gid: int, cell: str, entries: dict) -> bool:
+    def chunk(self, table: str, gid: int, cell: str, entries: dict, n: int) -> bool:
         """Store the entries of `table` for grasp `gid` in `cell`, merged with those already
-        stored (another process may have added some since this one read them)."""
-        row = self.c.execute("SELECT data, crc FROM chunk WHERE gid = ? AND tab = ? AND cell = ?",
-                             (gid, table, cell)).fetchone()
-        if row is not None and type(row[0]) is bytes and zlib.crc32(row[0]) == row[1]:
+        stored (another process may have added some since this one read them); `n`: the
+        grasps of the writer's numbering, which the file's numbering then is (the file's
+        older entries were written with a prefix of it: CacheFile.chunk)."""
+        row = self.c.execute("SELECT data, crc, n FROM chunk WHERE gid = ? AND tab = ? "
+                             "AND cell = ?", (gid, table, cell)).fetchone()
+        if (row is not None and type(row[0]) is bytes and zlib.crc32(row[0]) == row[1]
+                and type(row[2]) is int and row[2] <= n):
             try:
                 old = cache_codec.loads(row[0], self.f.objs)
             except cache_codec.DecodeError:
@@ -422,8 +441,8 @@ class Writer:
             data = cache_codec.dumps(entries)
         except cache_codec.EncodeError:
             return False
-        self.c.execute("INSERT OR REPLACE INTO chunk VALUES (?, ?, ?, ?, ?)",
-                       (gid, table, cell, data, zlib.crc32(data)))
+        self.c.execute("INSERT OR REPLACE INTO chunk VALUES (?, ?, ?, ?, ?, ?)",
+                       (gid, table, cell, data, zlib.crc32(data), n))
         return True
 
 

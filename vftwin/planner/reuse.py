@@ -31,6 +31,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import sqlite3
 import time
 import uuid
@@ -109,6 +110,9 @@ class PlanningContext:
         self.files = LRU(64)  # grasp space token -> the disk cache file its tables come from
         self.opened = LRU(16)  # cache file key -> the file (None: there is none)
         self._signatures: dict[str, tuple] = {}  # token -> its record's sizes when stored
+        # token -> how many of its grasps its file numbers alike (entries naming no other
+        # grasp are served: disk_cache.CacheFile.chunk); 0 for a space the file never had
+        self._trusted: dict[str, int] = {}
         self._object_files: dict[str, str] = {}  # object content key -> its file's cache key
         self._hand_files: dict[str, str] = {}  # hand content key -> its file's digest
         self._parsed: weakref.WeakKeyDictionary[ObjectModel, str] = weakref.WeakKeyDictionary()
@@ -165,8 +169,10 @@ class PlanningContext:
             return t, "goal_tables"
         cf = self.files.get(key[3])
         names = _task_names(key[1], key[2])
-        t = {"overlap_data": Table(source=cf, name=names["overlap_data"], cells=SIDE_D_Z),
-             "goal_boxes": Table(source=cf, name=names["goal_boxes"])}
+        n = self._trusted.get(key[3], 0)
+        t = {"overlap_data": Table(source=cf, name=names["overlap_data"], cells=SIDE_D_Z,
+                                   trusted=n),
+             "goal_boxes": Table(source=cf, name=names["goal_boxes"], trusted=n)}
         self.task_tables_lru.put(key, t)
         if cf is not None and cf.has_table(names["overlap_data"]):
             return t, "goal_tables:disk"
@@ -182,7 +188,8 @@ class PlanningContext:
             return h, f"heuristic:{name}"
         cf = self.files.get(problem.space.token)
         if cf is not None:
-            h = _load_object(cf, _heuristic_name(name, problem), _heuristic_refs(problem))
+            h = _load_object(cf, _heuristic_name(name, problem), _heuristic_refs(problem),
+                             self._trusted.get(problem.space.token, 0))
             if h is not None:
                 self.heuristics.put(k, h)
                 return h, f"heuristic:{name}:disk"
@@ -289,7 +296,8 @@ class PlanningContext:
         try:
             _, state, tables = rec  # type: ignore[misc]
             template = GraspSpace(obj, hand).__getstate__()
-            _bind_tables(state, tables, cf, name)
+            trusted = len(state["grasps"])  # the record's numbering is the file's
+            _bind_tables(state, tables, cf, name, trusted)
             # a record of another shape (another version of these keys) is not used
             if not all(type(state.get(a)) is type(v) for a, v in template.items()):
                 return None
@@ -305,6 +313,7 @@ class PlanningContext:
         space.token = uuid.uuid4().hex
         self.files.put(space.token, cf)
         self._signatures[space.token] = _signature(state)
+        self._trusted[space.token] = trusted
         return space
 
     def built(self, obj: ObjectModel, hand: Hand) -> int:
@@ -356,8 +365,10 @@ class PlanningContext:
         cf = self.files.get(space.token)
         if cf is None or cf.bad or cf.key != fk:
             cf = self._open(fk)
+        if cf is None and os.path.lexists(disk_cache.path_of(fk)):
+            return 0  # there but not opened (busy, or not this user's): never replaced
         fresh = cf is None or cf.bad
-        if fresh:
+        if fresh:  # none, or an entry of it did not decode: a new file
             cf = disk_cache.CacheFile.create(fk)
             self.opened.put(fk, cf)
             if cf is None:
@@ -381,13 +392,10 @@ class PlanningContext:
                 w.blob(f"hand:{digest}", ("hand", hand, self.hand_key(hand)))
             stored = None if fresh else cf.blob(f"grasp_ids:{hk}")
             if isinstance(stored, list) and stored != ours[:len(stored)]:
-                # another process numbered grasps after the common ones otherwise: only the
-                # entries of the grasps both agree on are added, its records are kept
-                common = next((i for i, (a, b) in enumerate(zip(stored, ours, strict=False))
-                               if a != b), min(len(stored), len(ours)))
-                for a, t in tables.items():
-                    _write_table(w, cf, f"{sname}:{a}", t, fresh, common)
-                return cf.size() - before
+                # another process numbered grasps otherwise (after those both had from the
+                # file): nothing of this one's is added, since even an entry of a grasp both
+                # number alike may name one they do not (a rotation's or a pivot's landing)
+                return 0
             sig = _signature(state)
             if fresh or stored is None or sig != self._signatures.get(space.token):
                 w.blob(sname, ("space", record, _tables_of(state)), {id(obj): "obj",
@@ -403,8 +411,9 @@ class PlanningContext:
             for hkey, h in self._heuristics_of(space, k):
                 live += _write_heuristic(w, cf, hkey, h, fresh, len(ours))
         self._signatures[space.token] = sig
+        self._trusted[space.token] = len(ours)  # the file's numbering is now this one's
         for name, t in live:  # later lookups read from this file, later saves add to it
-            t.bind(cf, name)
+            t.bind(cf, name, len(ours))
         return max(0, cf.size() - before)
 
     def _heuristics_of(self, space: GraspSpace, k: tuple[str, str]
@@ -424,8 +433,8 @@ class PlanningContext:
         for c in (self.objects, self.hands, self.spaces, self.task_tables_lru, self.heuristics,
                   self.evicted, self.files, self.opened):
             c.clear()
-        for m in (self._signatures, self._object_files, self._hand_files, self._written,
-                  self._hand_keys):
+        for m in (self._signatures, self._trusted, self._object_files, self._hand_files,
+                  self._written, self._hand_keys):
             m.clear()
         self._parsed.clear()
         self._object_keys.clear()
@@ -491,25 +500,29 @@ def _heuristic_refs(problem: Problem) -> dict[str, Any]:
     return refs
 
 
-def _load_object(cf: disk_cache.CacheFile, name: str, refs: dict[str, Any]) -> Any | None:
-    """The object stored as record `name` (its tables bound to the file), or None."""
+def _load_object(cf: disk_cache.CacheFile, name: str, refs: dict[str, Any], trusted: int
+                 ) -> Any | None:
+    """The object stored as record `name` (its tables bound to the file), or None; None too
+    when it was written with a grasp numbering of more than `trusted` grasps (it may name
+    grasps this process numbers otherwise)."""
     rec = cf.blob(name, refs)
     try:
-        cls, state, tables = rec  # type: ignore[misc]
-        if not isinstance(state, dict):
+        cls, state, tables, n = rec  # type: ignore[misc]
+        if not isinstance(state, dict) or type(n) is not int or n > trusted:
             return None
-        _bind_tables(state, tables, cf, name)
+        _bind_tables(state, tables, cf, name, trusted)
         return cache_codec.rebuild(cls, state)
     except Exception:  # not a record of ours (a corrupt entry is computed again)
         return None
 
 
-def _bind_tables(state: dict, tables: Any, cf: disk_cache.CacheFile, name: str) -> None:
+def _bind_tables(state: dict, tables: Any, cf: disk_cache.CacheFile, name: str, trusted: int
+                 ) -> None:
     """The record's tables, read from `cf` on demand: {attribute: its cells' layout}."""
     for a, cells in tables.items():
         if type(a) is not str:
             raise TypeError("a table's name is not a string")
-        state[a] = Table(source=cf, name=f"{name}:{a}",
+        state[a] = Table(source=cf, name=f"{name}:{a}", trusted=trusted,
                          cells=tuple((int(i), float(size)) for i, size in cells))
 
 
@@ -540,7 +553,7 @@ def _write_heuristic(w: disk_cache.Writer, cf: disk_cache.CacheFile, hk: Hashabl
     tables = {a: v for a, v in state.items() if type(v) is Table}
     record = {a: v for a, v in state.items() if type(v) is not Table}
     refs = {id(v): r for r, v in _heuristic_refs(h.p).items()}
-    if not w.blob(name, (cls, record, _tables_of(state)), refs):
+    if not w.blob(name, (cls, record, _tables_of(state), limit), refs):
         return []
     for a, t in tables.items():
         _write_table(w, cf, f"{name}:{a}", t, fresh, limit)
@@ -556,7 +569,7 @@ def _write_table(w: disk_cache.Writer, cf: disk_cache.CacheFile, name: str, t: T
     for (gid, cell), entries in t.by_cell().items():
         if gid is None or gid >= limit or not (every or gid in t.dirty):
             continue
-        (done if w.chunk(name, gid, cell, entries) else failed).add(gid)
+        (done if w.chunk(name, gid, cell, entries, limit) else failed).add(gid)
     t.dirty.difference_update(done - failed)
     t.dirty.discard(None)
 
