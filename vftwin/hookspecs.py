@@ -2,7 +2,9 @@
 
 Each hook receives a `register` callback; the host keeps names, duplicates and sources under
 its control (llm's `register_models(register)` pattern). A plugin module implements any
-subset of these with `@vftwin.hookimpl`.
+subset of these with `@vftwin.hookimpl`. A plugin's planner half implements the
+primitive, constraint, heuristic, strategy and step-cost hooks, its twin half the executor
+hook (vftwin/plugins.py, docs/architecture.md "Two-half plugins").
 """
 
 from __future__ import annotations
@@ -40,7 +42,10 @@ def vftwin_register_executors(register: Register) -> None:
     finger angles, contacts, the sensed object pose) and `step` the plan step record
     (`vftwin.schemas.plan.PlanStep`: `step.pads.left`, `step.finger_angles.right`, `step.arm`,
     `step.rotation`, `step.slide`, `step.params`, `step.after`).
-    An executor never sets the object's pose. See `vftwin.plugin_types.Executor`."""
+    An executor never sets the object's pose. See `vftwin.plugin_types.Executor`.
+    This is the twin half's hook: the twin builds its registry from the modules that
+    implement it (`vftwin.plugins.twin_registry`; an entry point in group `vftwin.twin`, or
+    a one-module plugin's `vftwin` module), never from a planner half."""
 
 
 @hookspec

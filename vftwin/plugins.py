@@ -1,9 +1,20 @@
-"""The one plugin manager and the registry built from it.
+"""The plugin managers and the registries built from them.
 
-Built-in plugins are a plain tuple of module names, registered next to the external ones
-found in the entry-point group `vftwin`. `VFTWIN_PLUGINS` controls external plugins:
-unset or `all` loads every installed one, `none` (or `0`) blocks them all, and a
-comma-separated list of entry-point names loads only those. Tests set it to `none`.
+A plugin comes in two halves. The planner half registers primitives, constraints, heuristics,
+strategies and step costs; the twin half registers executors. Built-in halves are plain
+tuples of module names (`BUILTIN_PLUGINS`, `BUILTIN_TWIN_PLUGINS`), external ones entry
+points: the planner half (or a whole one-module plugin) in group `vftwin`, the twin half in
+group `vftwin.twin`.
+
+* `registry()`: both halves of every plugin (planning, `vftwin plugins list`).
+* `twin_registry()`: executors only, from the twin halves: the built-in one, every
+  `vftwin.twin` entry point, and the `vftwin` module of a distribution that declares no
+  `vftwin.twin` entry point (a one-module plugin, as before: only its executor hook is
+  called). A twin trial loads no planner half, so never the planner.
+
+`VFTWIN_PLUGINS` controls external plugins: unset or `all` loads every installed one, `none`
+(or `0`) blocks them all, and a comma-separated list of entry-point names loads only those
+(in both groups). Tests set it to `none`.
 """
 
 from __future__ import annotations
@@ -33,6 +44,9 @@ BUILTIN_PLUGINS: tuple[str, ...] = (
     "vftwin.plugins_builtin.strategies",
     "vftwin.plugins_builtin.risk",
 )
+# the twin halves: executors registered by "module:function" path (no PyBullet until used)
+BUILTIN_TWIN_PLUGINS: tuple[str, ...] = ("vftwin.plugins_builtin.executors",)
+TWIN_GROUP = f"{hookspecs.PROJECT}.twin"
 KINDS = ("primitive", "executor", "constraint", "heuristic", "strategy", "step_cost")
 
 
@@ -89,30 +103,52 @@ def _allowed_external() -> set[str] | None:
     return {p.strip() for p in v.split(",") if p.strip()}
 
 
-def make_manager() -> tuple[pluggy.PluginManager, dict[str, str]]:
+def _external(group: str) -> list[metadata.EntryPoint]:
+    allowed = _allowed_external()
+    if allowed == set():
+        return []
+    return [ep for ep in metadata.entry_points(group=group)
+            if allowed is None or ep.name in allowed]
+
+
+def _dist_name(ep: metadata.EntryPoint) -> str | None:
+    dist = getattr(ep, "dist", None)
+    return dist.name if dist is not None else None
+
+
+def _load(ep: metadata.EntryPoint, where: str) -> Any:
+    try:
+        return ep.load()
+    except Exception as e:  # a broken plugin must not take the host down silently
+        raise PluginError(
+            f"plugin {ep.name!r} ({where}) failed to load: {type(e).__name__}: {e}; "
+            f"set {ENV_PLUGINS}=none to run without external plugins"
+        ) from e
+
+
+def make_manager(twin_only: bool = False) -> tuple[pluggy.PluginManager, dict[str, str]]:
+    """The plugin manager of both halves, or (`twin_only`) of the twin halves alone."""
     pm = pluggy.PluginManager(hookspecs.PROJECT)
     pm.add_hookspecs(hookspecs)
     sources: dict[str, str] = {}
-    for modname in BUILTIN_PLUGINS:
-        mod = importlib.import_module(modname)
-        pm.register(mod, name=modname)
+    builtin = BUILTIN_TWIN_PLUGINS if twin_only else (*BUILTIN_PLUGINS, *BUILTIN_TWIN_PLUGINS)
+    for modname in builtin:
+        pm.register(importlib.import_module(modname), name=modname)
         sources[modname] = "builtin"
-    allowed = _allowed_external()
-    if allowed != set():
-        for ep in metadata.entry_points(group=hookspecs.PROJECT):
-            if allowed is not None and ep.name not in allowed:
-                continue
+    twin_eps = _external(TWIN_GROUP)
+    with_twin_half = {_dist_name(ep) for ep in twin_eps}
+    main_eps = [ep for ep in _external(hookspecs.PROJECT)
+                if not twin_only or _dist_name(ep) not in with_twin_half]
+    for group, eps in ((hookspecs.PROJECT, main_eps), (TWIN_GROUP, twin_eps)):
+        for ep in eps:
             dist = getattr(ep, "dist", None)
             where = f"{dist.name} {dist.version}" if dist else "unknown distribution"
-            try:
-                mod = ep.load()
-            except Exception as e:  # a broken plugin must not take the host down silently
-                raise PluginError(
-                    f"plugin {ep.name!r} ({where}) failed to load: {type(e).__name__}: {e}; "
-                    f"set {ENV_PLUGINS}=none to run without external plugins"
-                ) from e
-            pm.register(mod, name=ep.name)
-            sources[ep.name] = f"{where} (entry point {ep.name})"
+            mod = _load(ep, where)
+            if pm.is_registered(mod):  # both groups name one module
+                continue
+            name = ep.name if group == hookspecs.PROJECT else f"{ep.name} ({group})"
+            pm.register(mod, name=name)
+            sources[name] = f"{where} (entry point {ep.name})"
     try:
         pm.check_pending()
     except pluggy.PluginValidationError as e:
@@ -120,19 +156,23 @@ def make_manager() -> tuple[pluggy.PluginManager, dict[str, str]]:
     return pm, sources
 
 
-@lru_cache(maxsize=4)
-def _registry_for(env_value: str) -> Registry:
-    pm, sources = make_manager()
+HOOKS = {
+    "primitive": "vftwin_register_primitives",
+    "executor": "vftwin_register_executors",
+    "constraint": "vftwin_register_constraints",
+    "heuristic": "vftwin_register_heuristics",
+    "strategy": "vftwin_register_strategies",
+    "step_cost": "vftwin_register_step_costs",
+}
+
+
+@lru_cache(maxsize=8)
+def _registry_for(env_value: str, twin_only: bool = False) -> Registry:
+    pm, sources = make_manager(twin_only)
     reg = Registry()
-    hooks = {
-        "primitive": "vftwin_register_primitives",
-        "executor": "vftwin_register_executors",
-        "constraint": "vftwin_register_constraints",
-        "heuristic": "vftwin_register_heuristics",
-        "strategy": "vftwin_register_strategies",
-        "step_cost": "vftwin_register_step_costs",
-    }
-    for kind, hook in hooks.items():
+    for kind, hook in HOOKS.items():
+        if twin_only and kind != "executor":
+            continue
         caller = getattr(pm.hook, hook)
         for impl in caller.get_hookimpls():
             plugin_name = impl.plugin_name
@@ -174,16 +214,19 @@ def plan_stats(primitives: Sequence[Any], constraints: Sequence[str], heuristic:
 
 def missing_executors(plan: dict[str, Any]) -> list[tuple[str, str]]:
     """(primitive, where it comes from) for every primitive of the plan that no installed
-    plugin gives the twin an executor for. Imports no PyBullet."""
-    reg = registry()
+    plugin gives the twin an executor for. Imports no PyBullet, and no planner half unless
+    one is missing and the plan does not say where its primitive comes from."""
+    twin = twin_registry()
     sources = (plan.get("stats") or {}).get("primitive_sources") or {}
+    missing = list(dict.fromkeys(str(step.get("primitive")) for step in plan.get("steps", [])
+                                 if twin.executor_for(str(step.get("primitive"))) is None))
     out: dict[str, str] = {}
-    for step in plan.get("steps", []):
-        prim = str(step.get("primitive"))
-        if reg.executor_for(prim) is None and prim not in out:
-            where = sources.get(prim) or (reg.source("primitive", prim)
-                                          if prim in reg.entries["primitive"] else None)
-            out[prim] = where or "a plugin that is not installed here"
+    for prim in missing:
+        where = sources.get(prim)
+        if where is None:
+            reg = registry()
+            where = reg.source("primitive", prim) if prim in reg.entries["primitive"] else None
+        out[prim] = where or "a plugin that is not installed here"
     return list(out.items())
 
 
@@ -200,7 +243,13 @@ def check_executors(plan: dict[str, Any]) -> None:
 
 
 def registry() -> Registry:
+    """Both halves of every plugin."""
     return _registry_for(os.environ.get(ENV_PLUGINS, "all"))
+
+
+def twin_registry() -> Registry:
+    """The executors alone, from the plugins' twin halves (no planner half is imported)."""
+    return _registry_for(os.environ.get(ENV_PLUGINS, "all"), True)
 
 
 def reset_registry() -> None:

@@ -82,6 +82,17 @@ def test_external_plugin_is_listed_and_plans(installed_plugin):
     assert out["status"] == "solved" and out["cost"] == 12.0 and out["heuristic"] == "goal-faces"
 
 
+def test_a_one_module_plugin_gives_the_twin_its_executors(installed_plugin):
+    """vftwin-goal-faces has one module in group `vftwin` and no `vftwin.twin` entry point:
+    the twin registry loads that module and takes only its executors (as before)."""
+    from tests.plugins.conftest import twin_probe
+
+    got = twin_probe(installed_plugin)
+    assert list(got["executors"]) == ["hold"]
+    assert got["executors"]["hold"].startswith("vftwin-goal-faces 0.1.0 (entry point goal_faces)")
+    assert got["modules"] == ["vftwin_goal_faces"]
+
+
 def test_blocking_external_plugins(installed_plugin):
     r = _vftwin(["plugins", "list", "--json"], installed_plugin, plugins="none")
     names = {p["name"] for p in json.loads(r.stdout)["plugins"]}

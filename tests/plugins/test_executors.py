@@ -20,21 +20,35 @@ from vftwin.model.hand import load_hand
 from vftwin.planner.api import make_problem, plan
 from vftwin.planner.problem import build_problem, family_costs
 from vftwin.plugin_types import StepExecutor
-from vftwin.plugins import check_executors, missing_executors, plan_stats, registry
+from vftwin.plugins import (
+    BUILTIN_PLUGINS,
+    BUILTIN_TWIN_PLUGINS,
+    KINDS,
+    check_executors,
+    missing_executors,
+    plan_stats,
+    registry,
+    twin_registry,
+)
 from vftwin.schemas.plan import StepCommand
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE_PRIMITIVES = ("hold", "regrasp_ccw", "regrasp_cw")
 
 
-def test_every_builtin_primitive_brings_its_executor_from_its_own_module():
-    reg = registry()
+def test_every_builtin_primitive_has_a_planner_half_and_a_twin_half():
+    """The planner halves register the nine primitives, the twin half their executors (by
+    path into twin_executors.py); the twin registry holds the executors and nothing else."""
+    reg, twin = registry(), twin_registry()
     assert len(reg.names("primitive")) == 9
-    for name, e in reg.entries["primitive"].items():
-        ex = reg.entries["executor"][name]
-        assert ex.module == e.module  # registered beside the model and the cost
-        assert ex.obj.run.startswith("vftwin.plugins_builtin.twin_executors:")
     assert set(reg.names("executor")) == set(reg.names("primitive"))
+    for name, e in reg.entries["primitive"].items():
+        assert e.module in BUILTIN_PLUGINS
+        ex = reg.entries["executor"][name]
+        assert ex.module in BUILTIN_TWIN_PLUGINS and ex.source == "builtin"
+        assert ex.obj.run.startswith("vftwin.plugins_builtin.twin_executors:")
+        assert twin.entries["executor"][name] == ex
+    assert all(not twin.entries[k] for k in KINDS if k != "executor")
     assert vftwin.hookimpl is vftwin.hookspecs.hookimpl
 
 
@@ -102,7 +116,7 @@ def test_a_third_party_command_reaches_its_executor_as_a_record():
     assert isinstance(rec.arm, CustomArm) and rec.arm.table_contact is True
     assert rec.params == {"turns": 2, "speed": {"rad_s": 0.5}, "mode": "fast"}
     seen = []
-    reg = registry()  # the conftest rebuilds it after the test
+    reg = twin_registry()  # the conftest rebuilds it after the test
     reg.add("executor", StepExecutor("spin", lambda twin, s: seen.append(s)),
             "vftwin-spin 0.1 (entry point spin)", "spin")
     from vftwin.twin.executor import execute_step

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 
-from tests.plugins.conftest import vftwin
+from tests.plugins.conftest import twin_probe, vftwin
 
 TASK = "rectangular_prism_large/2"
 
@@ -59,3 +59,14 @@ def test_unfold_says_it_is_not_admissible_with_a_regrasp(regrasp_site):
     doc = json.loads(r.stdout)
     assert doc["stats"]["heuristic_admissible"] is False
     assert doc["stats"]["heuristic_assumptions_unmet"]
+
+
+def test_the_twin_loads_only_the_regrasp_twin_half(regrasp_site):
+    """Two entry points: the twin registry imports `vftwin_regrasp.executors` (group
+    `vftwin.twin`), never the planner half (`vftwin_regrasp.planner`, the model) nor the
+    planner; both halves name the same primitives (`plugins list` above)."""
+    got = twin_probe(regrasp_site, plugins="regrasp")
+    assert set(got["executors"]) == {"regrasp_ccw", "regrasp_cw"}
+    assert all(s.startswith("vftwin-regrasp 0.1.0") for s in got["executors"].values())
+    assert got["modules"] == ["vftwin_regrasp", "vftwin_regrasp.executors"]
+    assert twin_probe(regrasp_site, plugins="none")["executors"] == {}

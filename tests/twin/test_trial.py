@@ -43,7 +43,7 @@ def test_simulate_checks_the_plan_once_and_steps_reach_executors_as_records(
         cli, tmp_path, monkeypatch) -> None:
     """`simulate` validates the plan file once (the CLI's check; run_trial takes the record),
     and every executor is given the step as a `PlanStep` record, not a dict."""
-    from vftwin.plugins import registry
+    from vftwin.plugins import twin_registry
     from vftwin.schemas.plan import PlanFile, PlanStep
     from vftwin.twin import plan_check
 
@@ -51,7 +51,7 @@ def test_simulate_checks_the_plan_once_and_steps_reach_executors_as_records(
     parse = plan_check.parse
     monkeypatch.setattr(plan_check, "parse", lambda m, *a: checked.append(m) or parse(m, *a))
     given: list[object] = []
-    executors = registry().entries["executor"]
+    executors = twin_registry().entries["executor"]
     real = executors["move_up"].obj
     spy = type(real)(real.name, lambda twin, step: (given.append(step), real.execute(twin, step)))
     monkeypatch.setitem(executors, "move_up", dataclasses.replace(executors["move_up"], obj=spy))

@@ -8,7 +8,6 @@ from typing import Any
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
-from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
 from vftwin.plugins_builtin.reasons import clearance_reason, mm, pad_height
 
@@ -90,8 +89,3 @@ def vftwin_register_primitives(register) -> None:
     for m in MOVES:
         register(m)
 
-
-@hookimpl
-def vftwin_register_executors(register) -> None:
-    for p in MOVES:
-        register(StepExecutor(p.name, "vftwin.plugins_builtin.twin_executors:move"))

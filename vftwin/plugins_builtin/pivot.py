@@ -9,7 +9,6 @@ from typing import Any
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState
 from vftwin.planner.problem import Problem
-from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
 from vftwin.plugins_builtin.reasons import clearance_reason, joint_limit_reason, mm, pad_height
 
@@ -107,7 +106,3 @@ PIVOT = Pivot()
 def vftwin_register_primitives(register) -> None:
     register(PIVOT)
 
-
-@hookimpl
-def vftwin_register_executors(register) -> None:
-    register(StepExecutor(PIVOT.name, "vftwin.plugins_builtin.twin_executors:pivot"))

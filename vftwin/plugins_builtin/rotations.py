@@ -10,7 +10,6 @@ from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState, rnd
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.planner.problem import Problem
-from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
 
 
@@ -102,8 +101,3 @@ def vftwin_register_primitives(register) -> None:
     for r in ROTATIONS:
         register(r)
 
-
-@hookimpl
-def vftwin_register_executors(register) -> None:
-    for p in ROTATIONS:
-        register(StepExecutor(p.name, "vftwin.plugins_builtin.twin_executors:rotate"))

@@ -9,7 +9,6 @@ from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.planner.problem import Problem
-from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
 from vftwin.plugins_builtin.reasons import joint_limit_reason, mm
 
@@ -80,8 +79,3 @@ def vftwin_register_primitives(register) -> None:
     for s in SLIDES:
         register(s)
 
-
-@hookimpl
-def vftwin_register_executors(register) -> None:
-    for p in SLIDES:
-        register(StepExecutor(p.name, "vftwin.plugins_builtin.twin_executors:slide"))

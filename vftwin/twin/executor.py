@@ -397,10 +397,10 @@ def _angles(start: Snapshot) -> FingerAngles:
 # -- executing a step -------------------------------------------------------------------
 def execute_step(ex: Execution, step: PlanStep) -> None:
     """Run `step` (a plan step record) with its primitive's executor."""
-    from vftwin.plugins import check_executors, registry
+    from vftwin.plugins import check_executors, twin_registry
 
     prim = step.primitive
-    fn = registry().executor_for(prim)
+    fn = twin_registry().executor_for(prim)
     if fn is None:
         check_executors({"steps": [{"primitive": prim}]})
     try:
