@@ -12,6 +12,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 OTHER_LAYERS = ("vftwin.authoring", "vftwin.campaign", "vftwin.cli", "vftwin.view")
+# the built-in plugins' two halves (docs/architecture.md, "Two-half plugins"): every module of
+# vftwin/plugins_builtin is in one of them (a test checks)
+_BUILTIN = "vftwin.plugins_builtin."
+PLANNER_HALVES = tuple(_BUILTIN + m for m in (
+    "slides", "rotations", "moves", "pivot", "constraints", "constraint_base", "physics",
+    "heuristics", "strategies", "risk", "reasons", "_common"))
+TWIN_HALVES = (_BUILTIN + "executors", _BUILTIN + "twin_executors")
 # layer (a path under the repository) -> module prefixes it must not import
 RULES: dict[str, tuple[str, ...]] = {
     "vftwin/errors.py": ("vftwin.model", "vftwin.planner", "vftwin.twin", *OTHER_LAYERS),
@@ -22,7 +29,16 @@ RULES: dict[str, tuple[str, ...]] = {
     "vftwin/model": ("pybullet", "open3d", "vftwin.planner", "vftwin.twin",
                      "vftwin.plugins_builtin", *OTHER_LAYERS),
     "vftwin/planner": ("pybullet", "open3d", "vftwin.twin", *OTHER_LAYERS),
-    "vftwin/twin": ("open3d", "vftwin.planner", *OTHER_LAYERS),
+    "vftwin/twin": ("open3d", "vftwin.planner", *PLANNER_HALVES, *OTHER_LAYERS),
+    # the twin halves: the executors' registration (light: no PyBullet, not even the twin, it
+    # names its functions by path) and the executors themselves
+    "vftwin/plugins_builtin/executors.py": ("pybullet", "vftwin.planner", "vftwin.twin",
+                                            *PLANNER_HALVES, *OTHER_LAYERS),
+    "vftwin/plugins_builtin/twin_executors.py": ("vftwin.planner", *PLANNER_HALVES,
+                                                 *OTHER_LAYERS),
+    "plugins/vftwin-regrasp/vftwin_regrasp/executors.py": (
+        "pybullet", "vftwin.planner", "vftwin.twin", "vftwin_regrasp.planner",
+        "vftwin_regrasp.model"),
     "vftwin/authoring": ("pybullet", "vftwin.twin", "vftwin.campaign", "vftwin.cli",
                          "vftwin.view"),
     "vftwin/campaign": ("vftwin.cli", "vftwin.view"),

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tests.architecture.import_rules import RULES, violations
+from tests.architecture.import_rules import PLANNER_HALVES, RULES, TWIN_HALVES, violations
+from vftwin.plugins import BUILTIN_PLUGINS, BUILTIN_TWIN_PLUGINS
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -17,6 +18,17 @@ def test_the_tree_keeps_the_import_rules() -> None:
 
 def test_every_rule_names_a_layer_that_exists() -> None:
     assert all((ROOT / layer).exists() for layer in RULES)
+
+
+def test_every_builtin_plugin_module_is_in_one_half() -> None:
+    """A new module under vftwin/plugins_builtin must be put in a half (and so under the
+    twin's rules); the registered halves are the ones the rules name."""
+    mods = {f"vftwin.plugins_builtin.{p.stem}"
+            for p in (ROOT / "vftwin" / "plugins_builtin").glob("*.py") if p.stem != "__init__"}
+    assert mods == set(PLANNER_HALVES) | set(TWIN_HALVES)
+    assert not set(PLANNER_HALVES) & set(TWIN_HALVES)
+    assert set(BUILTIN_PLUGINS) <= set(PLANNER_HALVES)
+    assert set(BUILTIN_TWIN_PLUGINS) <= set(TWIN_HALVES)
 
 
 def _tree(tmp_path: Path, files: dict[str, str]) -> Path:
