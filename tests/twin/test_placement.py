@@ -45,7 +45,8 @@ def test_the_replayed_path_measures_the_shortfall_of_a_trial_out_of_reach() -> N
     plan = _plan("hexagonal_prism_tall/3")
     fixed = run_trial(plan, params={"hand_heading": 0.0})
     assert not fixed["arm_reach"]["in_reach"]
-    heading, tried = placement.choose_heading(plan, candidates=(0.0, math.pi / 2))
+    heading, tried = placement.choose_heading(plan, candidates=(0.0, math.pi / 2),
+                                             dry_run=run_trial)
     # out of reach both ways. Measured on one convex hull: 299 mm by the replay, 344 mm by
     # the trial, which dropped the object at the pivot and went on pressing the arc down
     # after the lost table. On slabs (the default since 2026-12-22): 5.9 mm by the replay of
@@ -72,14 +73,15 @@ def test_a_run_out_of_reach_is_run_again_where_the_arm_follows_it(monkeypatch) -
     far = placement.Reach(placement.DEFAULT_HEADING, 0.1198, 0.17)
     near = placement.Reach(math.pi / 2, 6e-6, 0.0)
     monkeypatch.setattr(placement, "choose_heading",
-                        lambda plan, params, seed=0: (math.pi / 2, [far, near]))
-    res = placement.run_set_up(run, {}, "panda", None, repeatable=True)
+                        lambda plan, params, seed=0, dry_run=None: (math.pi / 2, [far, near]))
+    res = placement.run_set_up(run, {}, "panda", None, repeatable=True, dry_run=run_trial)
     assert [p and p["hand_heading"] for p in ran] == [None, pytest.approx(math.pi / 2)]
     assert res["arm_reach"]["in_reach"] and res["events"][1:] == ["e"]
     assert res["events"][0].startswith(placement.SETUP_EVENT + " +90 deg")
     assert "119.8 mm" in res["events"][0]
     ran.clear()
-    placement.run_set_up(run, {}, "panda", {"hand_heading": placement.DEFAULT_HEADING}, True)
+    placement.run_set_up(run, {}, "panda", {"hand_heading": placement.DEFAULT_HEADING}, True,
+                         dry_run=run_trial)
     assert len(ran) == 1
 
 
@@ -99,7 +101,7 @@ def test_the_dry_run_is_the_trials_own_seed_and_parameters(monkeypatch) -> None:
     the reach by 88 mm at its pivot, so it was never set up elsewhere."""
     seen: list[tuple] = []
 
-    def path(plan, params=None, seed=0):
+    def path(plan, params=None, seed=0, dry_run=None):
         seen.append((params, seed))
         return [], placement.DEFAULT_HEADING
 
@@ -110,7 +112,7 @@ def test_the_dry_run_is_the_trials_own_seed_and_parameters(monkeypatch) -> None:
         return {"arm_reach": {"in_reach": False}, "events": [], "params": params or {}}
 
     placement.run_set_up(run, _plan("square_prism/2"), "panda", {"mass_scale": 0.95},
-                         repeatable=True, seed=796555019)
+                         repeatable=True, seed=796555019, dry_run=run_trial)
     assert seen == [({"mass_scale": 0.95}, 796555019)]
 
 
@@ -120,11 +122,11 @@ def test_trials_hand_their_seed_to_the_set_up(monkeypatch, closed: bool) -> None
 
     got: dict = {}
 
-    def set_up(run, plan, arm, params, repeatable, seed=0):
-        got.update(seed=seed, params=params)
+    def set_up(run, plan, arm, params, repeatable, seed=0, dry_run=None):
+        got.update(seed=seed, params=params, dry_run=dry_run)
         return {}
 
     monkeypatch.setattr(placement, "run_set_up", set_up)
     go = run_closed_loop_trial if closed else run_trial
     go(_plan("square_prism/2"), seed=41, params={"mass_scale": 1.05})
-    assert got == {"seed": 41, "params": {"mass_scale": 1.05}}
+    assert got == {"seed": 41, "params": {"mass_scale": 1.05}, "dry_run": run_trial}

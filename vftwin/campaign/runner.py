@@ -187,7 +187,10 @@ def plugin_error(res: JobResult) -> str | None:
 
 
 class Campaign:
-    """One run over a campaign folder. `trial_job`/`plan_job` are what the workers call."""
+    """One run over a campaign folder. `trial_job`/`plan_job` are what the workers call;
+    `closed_loop_job` the trial of a closed-loop campaign (`loop: "closed"`, given or resumed):
+    the controller's, `vftwin.control.closed_loop.closed_loop_job`, passed in by the caller
+    (the CLI, `vftwin.control.campaigns`) because the controller sits above campaigns."""
 
     def __init__(
         self,
@@ -195,12 +198,14 @@ class Campaign:
         *,
         trial_job: JobFn = jobs.twin_trial,
         plan_job: JobFn = jobs.plan_task,
+        closed_loop_job: JobFn | None = None,
         pool: Pool | None = None,
         on_progress: Callable[[Progress], None] | None = None,
     ) -> None:
         self.cfg = cfg
         self.store = CampaignStore(cfg.out)
         self.trial_job, self.plan_job = trial_job, plan_job
+        self.closed_loop_job = closed_loop_job
         self._pool = pool
         self.on_progress = on_progress or (lambda p: None)
         self.plans: dict[str, dict[str, Any] | None] = {}
@@ -212,6 +217,7 @@ class Campaign:
     def _run(self) -> dict[str, Any]:
         t0 = time.perf_counter()
         tasks, done, retried = self._prepare()
+        self._trial_job()  # a closed-loop campaign without its job: one line, before planning
         atomic_write_json(Path(self.cfg.out) / FILES["noise"], self.settings["noise"])
         ex = self._pool or make_pool(
             self.cfg.pool, self.cfg.workers, self.cfg.address, self.cfg.job_timeout_s
@@ -360,9 +366,11 @@ class Campaign:
     def _trial_job(self) -> JobFn:
         """The closed-loop trial when the campaign's loop is closed and no job was injected."""
         if self.settings.get("loop") == "closed" and self.trial_job is jobs.twin_trial:
-            from vftwin.control.closed_loop import closed_loop_job
-
-            return closed_loop_job
+            if self.closed_loop_job is None:
+                raise InputError("this campaign is closed loop: run it with `vftwin campaign "
+                                 "--closed-loop` (from Python: closed_loop_job="
+                                 "vftwin.control.closed_loop.closed_loop_job)")
+            return self.closed_loop_job
         return self.trial_job
 
     def _progress(self, message: str) -> None:

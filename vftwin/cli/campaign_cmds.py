@@ -341,7 +341,8 @@ def validate(
         if resume:
             set_aside_invalid_lines(out)
         with progress_bar(not json_out) as on_progress:
-            summary = run_campaign(cfg, on_progress=on_progress)
+            summary = run_campaign(cfg, on_progress=on_progress,
+                                   closed_loop_job=_closed_loop_job())
     for t in summary.get("tasks", []):  # said where a script sees it, not only in tables
         if t.get("verdict") == "no plan":
             why = t.get("plan_error") or t.get("plan_status")
@@ -373,6 +374,13 @@ def validate(
 
 
 INTERRUPTED_EXIT = 130  # 128 + SIGINT, as a shell reports Ctrl-C
+
+
+def _closed_loop_job() -> Any:
+    """The controller's trial job, for a campaign that is (or, resumed, was) closed loop."""
+    from vftwin.control.closed_loop import closed_loop_job
+
+    return closed_loop_job
 
 
 def check_resumable(out: Path, compare_loops: bool = False) -> None:

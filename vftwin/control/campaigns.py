@@ -14,6 +14,7 @@ from typing import Any
 
 from vftwin.campaign.runner import CampaignConfig, run_campaign
 from vftwin.campaign.store import CampaignStore
+from vftwin.control.closed_loop import closed_loop_job
 from vftwin.control.report import compare_loops, markdown, write_comparison
 
 
@@ -25,7 +26,8 @@ def compare_campaigns(cfg: CampaignConfig, on_progress: Callable[[Any], None] | 
     closed_cfg = dataclasses.replace(cfg, out=root / "closed", loop="closed",
                                      plans_from=root / "open")
     open_sum = run_campaign(open_cfg, on_progress=on_progress)
-    closed_sum = run_campaign(closed_cfg, on_progress=on_progress)
+    closed_sum = run_campaign(closed_cfg, on_progress=on_progress,
+                              closed_loop_job=closed_loop_job)
     o_store, c_store = CampaignStore(open_cfg.out), CampaignStore(closed_cfg.out)
     tasks = set(open_sum["settings"]["tasks"])
     o_recs = [r for r in o_store.records() if r["task"] in tasks]

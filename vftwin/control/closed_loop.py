@@ -56,7 +56,7 @@ def run_closed_loop_trial(plan: dict[str, Any] | PlanFile, *,
     # set up where the Panda can follow the plan's hand path, as an open-loop trial is
     repeatable = kwargs.get("recorder") is None and not kwargs.get("gui")
     return run_set_up(run, rec, str(kwargs.get("arm", "panda")), kwargs.get("params"),
-                      repeatable, seed=int(kwargs.get("seed", 0)))
+                      repeatable, seed=int(kwargs.get("seed", 0)), dry_run=run_trial)
 
 
 def closed_loop_job(payload: dict[str, Any]) -> dict[str, Any]:

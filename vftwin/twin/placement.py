@@ -81,15 +81,18 @@ def turned(pose: Pose, angle: float) -> Pose:
     return Pose(R @ pose.R, c + R @ (pose.t - c))
 
 
-def hand_path(plan: Any, params: dict[str, Any] | None = None, seed: int = 0
-              ) -> tuple[list[list[Any]], float]:
+# runs one trial as `vftwin.twin.trial.run_trial` does (plan, arm=, seed=, params=, recorder=):
+# passed in by the trial, so that this module, which the trial uses, does not import it back
+DryRun = Callable[..., dict[str, Any]]
+
+
+def hand_path(plan: Any, params: dict[str, Any] | None = None, seed: int = 0, *,
+              dry_run: DryRun) -> tuple[list[list[Any]], float]:
     """The hand targets of one dry run of `plan` on the floating hand (nominal unless
     `params`; `seed`: the trial's, which draws its finger and arm noise), and the heading it
-    ran at."""
-    from vftwin.twin.trial import run_trial
-
+    ran at. `dry_run`: `run_trial`."""
     rec = PathRecorder()
-    res = run_trial(plan, arm="floating", seed=seed, params=params, recorder=rec)
+    res = dry_run(plan, arm="floating", seed=seed, params=params, recorder=rec)
     return rec.path, float(res["params"]["hand_heading"])
 
 
@@ -114,8 +117,8 @@ def reach_along(path: list[list[Any]], hand: Any, angle: float) -> tuple[float, 
 
 
 def choose_heading(plan: Any, params: dict[str, Any] | None = None,
-                   candidates: tuple[float, ...] = CANDIDATES, seed: int = 0
-                   ) -> tuple[float, list[Reach]]:
+                   candidates: tuple[float, ...] = CANDIDATES, seed: int = 0, *,
+                   dry_run: DryRun) -> tuple[float, list[Reach]]:
     """The first of `candidates` (the default first) whose hand path the Panda can follow
     (the path of a dry run with the trial's `params` and `seed`), with the reach measured at
     each heading tried; the default when none can."""
@@ -126,7 +129,7 @@ def choose_heading(plan: Any, params: dict[str, Any] | None = None,
     rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
     hand = Hand.from_spec(rec.hand_spec.model_dump(mode="json", by_alias=True,
                                                    exclude_unset=True))
-    path, ran_at = hand_path(rec, params, seed)
+    path, ran_at = hand_path(rec, params, seed, dry_run=dry_run)
     tried: list[Reach] = []
     for h in candidates:
         r = Reach(h, *reach_along(path, hand, h - ran_at))
@@ -149,8 +152,8 @@ def setup_event(heading: float, tried: list[Reach]) -> str:
 
 
 def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any, arm: str,
-               params: dict[str, Any] | None, repeatable: bool, seed: int = 0
-               ) -> dict[str, Any]:
+               params: dict[str, Any] | None, repeatable: bool, seed: int = 0, *,
+               dry_run: DryRun) -> dict[str, Any]:
     """`run(params)` (one trial) with the task set up where the Panda can follow the plan's
     hand path, unless `params` set the heading or the arm is not the kinematic Panda.
 
@@ -160,7 +163,8 @@ def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any
     The path is the plan's own (open loop) even when `run` re-plans, from a dry run with the
     trial's `params` and `seed` (the seed draws the finger and arm noise: with seed 0 instead,
     a noisy campaign trial of `curved/1` measured its path in reach while the trial left it by
-    88 mm at the pivot and dropped the object). A trial set up elsewhere
+    88 mm at the pivot and dropped the object). `dry_run`: `run_trial` (see `DryRun`). A
+    trial set up elsewhere
     reports the wall time of all of it (the discarded run and the dry run included)."""
     if arm not in SET_UP_ARMS or _given(params):
         return run(params)
@@ -170,9 +174,9 @@ def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any
         reach = res.get("arm_reach")
         if reach is None or reach.get("in_reach", True):
             return res
-        heading, tried = choose_heading(plan, params, seed=seed)
+        heading, tried = choose_heading(plan, params, seed=seed, dry_run=dry_run)
     else:
-        heading, tried = choose_heading(plan, params, seed=seed)
+        heading, tried = choose_heading(plan, params, seed=seed, dry_run=dry_run)
         res = None
     if heading == DEFAULT_HEADING:
         return res if res is not None else run(params)

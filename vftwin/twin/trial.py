@@ -213,7 +213,8 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     from vftwin.twin.placement import run_set_up
 
     return run_set_up(lambda p: _run_trial(rec, arm, seed, p, gui, progress, recorder, None),
-                      rec, arm, params, repeatable=recorder is None and not gui, seed=seed)
+                      rec, arm, params, repeatable=recorder is None and not gui, seed=seed,
+                      dry_run=run_trial)
 
 
 def _run_trial(rec: PlanFile, arm: str, seed: int, params: dict[str, Any] | None, gui: bool,
