@@ -68,7 +68,8 @@ def plugins_list(as_json: JsonOpt = False) -> None:
             if k not in r:
                 continue
             if k == "executor":
-                where = ("same plugin" if r["executor_source"] == r["source"]
+                # the same plugin: its twin half's module (or its own, one-module plugin)
+                where = (r["executor_module"] if r["executor_source"] == r["source"]
                          else r["executor_source"])
                 notes.append(f"twin executor: yes ({where})" if r[k] else "twin executor: NONE")
             elif k == "assumptions_unmet":
