@@ -136,7 +136,7 @@ def make_manager(twin_only: bool = False) -> tuple[pluggy.PluginManager, dict[st
         pm.register(importlib.import_module(modname), name=modname)
         sources[modname] = "builtin"
     twin_eps = _external(TWIN_GROUP)
-    with_twin_half = {_dist_name(ep) for ep in twin_eps}
+    with_twin_half = {n for n in map(_dist_name, twin_eps) if n is not None}
     main_eps = [ep for ep in _external(hookspecs.PROJECT)
                 if not twin_only or _dist_name(ep) not in with_twin_half]
     for group, eps in ((hookspecs.PROJECT, main_eps), (TWIN_GROUP, twin_eps)):

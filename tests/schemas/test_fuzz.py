@@ -160,7 +160,7 @@ def test_noise_mutations(cli, catalog: Path, tmp_path: Path,
                          monkeypatch: pytest.MonkeyPatch) -> None:
     import vftwin.campaign as campaign
 
-    monkeypatch.setattr(campaign, "run_campaign", lambda cfg, on_progress=None: {"fake": True})
+    monkeypatch.setattr(campaign, "run_campaign", lambda cfg, **kw: {"fake": True})
     text = (ROOT / "vftwin" / "data" / "noise" / "default.json").read_text()
     doc = json.loads(text)
     rng = random.Random(SEED + 3)
