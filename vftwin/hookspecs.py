@@ -24,9 +24,11 @@ def vftwin_register_primitives(register: Register) -> None:
     """Called once when the registry is built. Call `register(primitive)` for each
     manipulation primitive: an object with `name: str`, `family: str`,
     `cost(problem) -> float`, `successor(problem, state) -> GraspState | None` (None when the
-    primitive is infeasible from `state`) and `command(problem, before, after) -> dict`
-    (pads' friction states, control modes, arm motion; primitive-specific data under
-    `"params"`) for the plan file. The primitive states its family's cost itself:
+    primitive is infeasible from `state`) and `command(problem, before, after) ->
+    StepCommand` (`vftwin.schemas.plan`: pads' friction states, control modes, arm motion;
+    primitive-specific data under `params`) for the plan file; a mapping of the record's
+    fields is accepted too, and validated into one (an invalid one is the plugin's error).
+    The primitive states its family's cost itself:
     `reference_cost` (in the reference's units) and `per_metre` (True when the cost scales with
     the resolution, like slides and moves). See `vftwin.plugin_types.Primitive`."""
 

@@ -24,12 +24,16 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from types import CodeType, FrameType
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from vftwin.errors import PluginError, VftwinError
 
+if TYPE_CHECKING:
+    from pydantic import BaseModel
+
 T = TypeVar("T")
 F = TypeVar("F", bound=Callable[..., Any])
+M = TypeVar("M", bound="BaseModel")
 
 GRACE_S = 0.25  # s: a plugin call still running this long past the time limit is cut off
 TICK_S = 0.05  # s: how often the watchdog looks again once the deadline has passed
@@ -186,3 +190,37 @@ def plugin_number(what: str, value: Any, *, allow_inf: bool = False, tol: float 
     need = "a number >= 0" if allow_inf else "a finite number >= 0"
     raise PluginError(f"{what} returned {value!r} of type {type(value).__name__}: "
                       f"expected {need}")
+
+
+def plugin_json(what: str, value: Any) -> Any:
+    """`value` as a file will hold it (through JSON: what `vftwin simulate` reads);
+    PluginError naming `what` when JSON cannot hold it (NaN, inf, objects, keys not strings)."""
+    import json
+
+    try:
+        return json.loads(json.dumps(value, allow_nan=False))
+    except (TypeError, ValueError, RecursionError) as e:
+        raise PluginError(f"{what} returned a value the plan file cannot hold: "
+                          f"{type(e).__name__}: {e}") from None
+
+
+def plugin_record(what: str, value: Any, model: type[M], noun: str) -> M:
+    """A plugin's result as a `model` record: a record of it (the built-ins') or a mapping
+    of its fields (a third-party plugin's), checked through JSON (`plugin_json`) and
+    against the schema, as `vftwin simulate` checks the file. The record's set fields are
+    the keys the plugin gave. Anything else is the plugin's error, naming `what`; `noun`
+    says what the result is ("a command")."""
+    from pydantic import BaseModel
+
+    from vftwin.errors import InputError
+    from vftwin.schemas.validate import parse
+
+    if isinstance(value, BaseModel):
+        value = value.model_dump(by_alias=True, exclude_unset=True)
+    elif not isinstance(value, dict):
+        raise PluginError(f"{what} returned {type(value).__name__}: expected {noun} (a "
+                          f"{model.__name__} record or a mapping of its fields)")
+    try:
+        return parse(model, plugin_json(what, value), None)
+    except InputError as e:
+        raise PluginError(f"{what} returned {noun} the twin refuses: {e}") from None

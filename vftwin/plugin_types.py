@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 if TYPE_CHECKING:
     from vftwin.model.grasp import GraspState
     from vftwin.planner.problem import Problem
-    from vftwin.schemas.plan import PlanStep
+    from vftwin.schemas.plan import PlanStep, StepCommand
     from vftwin.twin.executor import Execution
 
 
@@ -26,6 +26,8 @@ class Primitive(Protocol):
       the search. Without it the explanation says the primitive gave no reason.
     * `landing(self, problem, state) -> GraspState | None`: where the model puts the object
       before the lattice snap (the plan file's `snap`).
+    * `command` returns the step's `StepCommand` record (the built-ins do) or a mapping of
+      its fields (validated into one; an invalid one is the plugin's error, naming it).
     * `keeps_faces: bool`: True when the primitive never changes the faces the pads touch
       (as slides and moves do). An infeasible task's explanation names goals on faces no
       pad can ever touch only when every primitive of a family the planner does not know
@@ -43,7 +45,7 @@ class Primitive(Protocol):
 
     def command(
         self, problem: Problem, before: GraspState, after: GraspState
-    ) -> dict[str, Any]: ...
+    ) -> StepCommand | dict[str, Any]: ...
 
 
 @runtime_checkable

@@ -80,7 +80,8 @@ class FaultySlide(Slide):
     def command(self, problem, before, after):
         how = fault("command")
         misbehave(how)
-        cmd = super().command(problem, before, after)
+        # a mapping of the record's fields, as a third-party primitive may return
+        cmd = super().command(problem, before, after).model_dump(exclude_unset=True)
         if how == "unserialisable":
             cmd["params"] = {"handle": object()}
         elif how == "medium":

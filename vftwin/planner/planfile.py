@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from vftwin.errors import InputError, PluginError
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
-from vftwin.plugin_calls import plugin_call, plugin_number
+from vftwin.plugin_calls import plugin_call, plugin_json, plugin_number, plugin_record
 from vftwin.schemas.plan import PLAN_SCHEMA, PlanStep, StepCommand
 from vftwin.schemas.validate import parse
 
@@ -53,28 +52,15 @@ def step_snap(problem: Problem, prim: Any, before: GraspState, after: GraspState
     }
 
 
-def as_json(what: str, value: Any) -> Any:
-    """`value` as the plan file will hold it (through JSON: what `vftwin simulate` reads);
-    PluginError naming `what` when JSON cannot hold it (NaN, inf, objects, keys not strings)."""
-    try:
-        return json.loads(json.dumps(value, allow_nan=False))
-    except (TypeError, ValueError, RecursionError) as e:
-        raise PluginError(f"{what} returned a value the plan file cannot hold: "
-                          f"{type(e).__name__}: {e}") from None
-
-
 def checked_command(prim: Any, problem: Problem, before: GraspState, after: GraspState
-                    ) -> dict[str, Any]:
+                    ) -> StepCommand:
     """The primitive's command for one step, checked as the twin checks a plan file's step
     (vftwin.schemas.plan.StepCommand: pads high or low, control modes, ...): a plan never
-    holds a command that `vftwin simulate` refuses."""
+    holds a command that `vftwin simulate` refuses. A third-party primitive may return a
+    mapping of the record's fields (`plugin_record`)."""
     what = f"primitive {prim.name!r} command()"
-    cmd = as_json(what, plugin_call(what, prim.command, problem, before, after))
-    try:
-        parse(StepCommand, cmd, None)
-    except InputError as e:
-        raise PluginError(f"{what} returned a command the twin refuses: {e}") from None
-    return cmd
+    return plugin_record(what, plugin_call(what, prim.command, problem, before, after),
+                         StepCommand, "a command")
 
 
 def plan_document(
@@ -90,7 +76,7 @@ def plan_document(
     for i, a in enumerate(result.actions):
         before, after = result.states[i], result.states[i + 1]
         prim = by_name[a]
-        cmd = checked_command(prim, problem, before, after)
+        cmd = checked_command(prim, problem, before, after).model_dump(exclude_unset=True)
         cost = plugin_number(f"primitive {prim.name!r} cost()",
                              plugin_call(f"primitive {prim.name!r} cost()", prim.cost, problem))
         steps.append(
@@ -109,7 +95,7 @@ def plan_document(
             }
         )
         try:  # the rest of the step comes from the primitive too (its family, its landing)
-            parse(PlanStep, as_json(f"primitive {prim.name!r}", steps[-1]), None)
+            parse(PlanStep, plugin_json(f"primitive {prim.name!r}", steps[-1]), None)
         except InputError as e:
             raise PluginError(f"primitive {prim.name!r} makes a plan step the twin refuses: "
                               f"{e}") from None

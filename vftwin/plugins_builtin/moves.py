@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState
@@ -11,6 +10,7 @@ from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
 from vftwin.plugins_builtin.reasons import clearance_reason, mm, pad_height
+from vftwin.schemas.plan import StepCommand
 
 EPS = 1e-9
 
@@ -66,7 +66,7 @@ class Move:
                     f"moves need {mm(need)}")
         return f"{self.name} would put the pad past the object's top ({top_excess(problem, new)})"
 
-    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> StepCommand:
         return command(
             problem,
             after,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import SIDES, GraspState
@@ -12,6 +11,7 @@ from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import command
 from vftwin.plugins_builtin.reasons import clearance_reason, joint_limit_reason, mm, pad_height
+from vftwin.schemas.plan import StepCommand
 
 EPS = 1e-9
 
@@ -72,7 +72,7 @@ class Pivot:
                         "(the turned face must reach the fingertip)")
         return "after the pivot " + joint_limit_reason(problem, new)
 
-    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> StepCommand:
         sp = problem.space
         g = sp.grasps[before.grasp]
         r = sp.pivoted(before)

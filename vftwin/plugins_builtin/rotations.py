@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState, rnd
@@ -12,6 +11,7 @@ from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
+from vftwin.schemas.plan import StepCommand
 
 
 @dataclass(frozen=True)
@@ -75,7 +75,7 @@ class Rotate:
                     f"{nxt.d_right * 1e3:.1f} mm")
         return None
 
-    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> StepCommand:
         r = problem.space.rotation(before.grasp, self.ccw)
         alpha = r.angle if r else 0.0
         control = ("torque", "position") if self.ccw else ("position", "torque")

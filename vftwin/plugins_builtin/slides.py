@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState
@@ -12,6 +11,7 @@ from vftwin.planner.problem import Problem
 from vftwin.plugin_types import StepExecutor
 from vftwin.plugins_builtin._common import NO_ARM, command
 from vftwin.plugins_builtin.reasons import joint_limit_reason, mm
+from vftwin.schemas.plan import StepCommand
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class Slide:
         return f"{self.name} to d_{self.side} = {mm(new.d(self.side))}: " + joint_limit_reason(
             problem, new, self.fixed)
 
-    def command(self, problem: Problem, before: GraspState, after: GraspState) -> dict[str, Any]:
+    def command(self, problem: Problem, before: GraspState, after: GraspState) -> StepCommand:
         pads = ("low", "high") if self.side == "left" else ("high", "low")
         # MODEL.md §3: which finger is position-controlled for each slide
         position = {
