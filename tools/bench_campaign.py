@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from vftwin.planner.api import plan
 
-    plans = {t: plan(t, time_limit=120) for t in a.tasks}
+    plans = {t: plan(t, time_limit=120).to_json() for t in a.tasks}  # as the store holds them
     runs = [bench(a.tasks, a.trials, a.noise, w, plans) for w in (1, 2)]
     ratio = runs[1]["trials_per_min"] / runs[0]["trials_per_min"]
     key = "trials_per_min_trial_phase"

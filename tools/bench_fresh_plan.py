@@ -64,7 +64,9 @@ def in_process_warm(tasks: list[str], env: dict[str, str]) -> dict[str, float]:
         "out = {}\n"
         "for t in sys.argv[1:]:\n"
         "    plan(t)\n"
-        "    out[t] = min(plan(t)['stats']['time_s'] for _ in range(3))\n"
+        "    # a PlanFile record (a checkout older than issue 30: a dict)\n"
+        "    stats = lambda p: p['stats'] if isinstance(p, dict) else p.stats\n"
+        "    out[t] = min(stats(plan(t))['time_s'] for _ in range(3))\n"
         "print(json.dumps(out))\n"
     )
     r = subprocess.run([sys.executable, "-c", code, *tasks], env=env, cwd=ROOT,

@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         from vftwin.planner.api import plan as make_plan
 
-        plan = make_plan(a.task, time_limit=120)
+        plan = make_plan(a.task, time_limit=120).to_json()
     rtf: dict[str, list[float]] = {x: [] for x in arms}
     cpu_rtf: dict[str, list[float]] = {x: [] for x in arms}
     sim_time = 0.0

@@ -31,9 +31,9 @@ def plan_once(task: str, model: str, time_limit: float) -> dict[str, Any]:
     from vftwin.planner.api import plan
 
     doc = plan(task, model=model, time_limit=time_limit)
-    return {"status": doc["status"], "cost": doc["totals"]["cost"],
-            "actions": [s["primitive"] for s in doc["steps"]],
-            "time_s": doc["stats"]["time_s"], "message": doc["message"]}
+    return {"status": doc.status, "cost": doc.totals.cost if doc.totals else None,
+            "actions": [s.primitive for s in doc.steps],
+            "time_s": doc.stats["time_s"], "message": doc.message}
 
 
 def compare(tasks: list[str], models: list[str], repeats: int, time_limit: float

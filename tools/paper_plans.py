@@ -25,7 +25,7 @@ PAPER = ROOT / "tests" / "data" / "paper_tasks.json"  # the copy of ../shared/be
 
 def main(argv: list[str] | None = None) -> int:
     from vftwin.planner.api import make_problem, replay
-    from vftwin.planner.planfile import plan_document
+    from vftwin.planner.planfile import build_plan
     from vftwin.planner.search import SearchResult
     from vftwin.storage import atomic_write_json, read_json
 
@@ -50,9 +50,9 @@ def main(argv: list[str] | None = None) -> int:
             by_name = {x.name: x for x in p.primitives}
             cost = sum(float(by_name[x].cost(p)) for x in actions)
             res = SearchResult("solved", actions, states, cost, {}, "the authors' plan, replayed")
-            plan = plan_document(p, res, strategy="authors", heuristic="none", weight=1.0)
+            plan = build_plan(p, res, strategy="authors", heuristic="none", weight=1.0)
             path = a.out / (t["id"].replace("/", "__") + ".json")
-            atomic_write_json(path, plan)
+            atomic_write_json(path, plan.to_json())
             print(f"{t['id']}: {len(actions)} steps, cost {cost:g} -> {path}")
     except (VftwinError, KeyError, TypeError) as e:
         print(f"error: {e}", file=sys.stderr)

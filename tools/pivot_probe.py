@@ -163,10 +163,10 @@ def main(argv: list[str] | None = None) -> int:
                             progress=probe.chain(None))
         except VftwinError as e:
             res = {"error": str(e)}
-        oc = classify(res, plan)
+        oc = classify(res, plan.to_json())
         weight = obj.mass * 9.81
         st = split_pivot(probe.rows, 1)
-        s0 = plan["start"]["state"]
+        s0 = plan.start.state.to_json()
         rec = {"state": {k: s0.get(k) for k in ("d_left", "d_right", "z", "left_face")},
                "feasible": smp.feasible, "outcome": oc["kind"] or oc["twin"],
                "why": oc["why"], "weight_N": round(weight, 3),

@@ -56,8 +56,6 @@ def side(out: Path, tasks: list[str] | None, trials: int, seed: int, noise: str,
 def predicted(task: str, plan: dict[str, Any]) -> float | None:
     """The plan's predicted success by the success model installed now (the plan file's own
     may come from an earlier model)."""
-    import copy
-
     from vftwin.planner.api import make_problem
     from vftwin.risk.cost import annotate
 
@@ -65,7 +63,10 @@ def predicted(task: str, plan: dict[str, Any]) -> float | None:
         return None
     p = make_problem(task, hand=plan.get("hand") or "reference",
                      model=plan.get("model") or "physics")
-    return annotate(p, copy.deepcopy(plan), 0.0)["totals"].get("predicted_success")
+    from vftwin.twin.plan_check import check_plan
+
+    tot = annotate(p, check_plan(plan), 0.0).totals
+    return tot.predicted_success if tot else None
 
 
 def _mean(xs: list[float]) -> float | None:
@@ -87,18 +88,20 @@ def sweep(lambdas: list[float], tasks: list[str] | None) -> list[dict[str, Any]]
     -log predicted success (what the risk term trades against the cost)."""
     from vftwin.model.catalog import Catalog
     from vftwin.planner.api import plan
+    from vftwin.schemas.plan import Totals
 
     tasks = tasks or Catalog().task_ids()
     out = []
     for lam in lambdas:
         docs = [plan(t, risk=lam) for t in tasks]
-        ok = [d for d in docs if d["status"] == "solved"]
+        ok = [(d, d.totals or Totals()) for d in docs if d.status == "solved"]
         out.append({"risk": lam, "solved": len(ok),
-                    "cost": round(sum(d["totals"]["cost"] for d in ok), 6),
-                    "steps": sum(len(d["steps"]) for d in ok),
-                    "minus_log_p": round(sum(-math.log(d["totals"]["predicted_success"])
-                                             for d in ok if d["steps"]), 4),
-                    "mean_p": round(sum(d["totals"].get("predicted_success", 1.0) for d in ok)
+                    "cost": round(sum(t.cost or 0.0 for _, t in ok), 6),
+                    "steps": sum(len(d.steps) for d, _ in ok),
+                    "minus_log_p": round(sum(-math.log(t.predicted_success or 1.0)
+                                             for d, t in ok if d.steps), 4),
+                    "mean_p": round(sum(1.0 if t.predicted_success is None
+                                        else t.predicted_success for _, t in ok)
                                     / max(1, len(ok)), 4),
                     })
     return out

@@ -33,26 +33,26 @@ ROLLING_OBJECTS = ("hexagonal_prism_short", "hexagonal_prism_tall", "rectangular
                    "rectangular_prism_large", "rectangular_prism_small", "square_prism")
 
 
-def _run(job: tuple[dict[str, Any], int, str]) -> dict[str, Any]:
+def _run(job: tuple[Any, int, str]) -> dict[str, Any]:
     from vftwin.campaign.noise import load_profile, sample_params
     from vftwin.twin.trial import run_trial
 
     plan, seed, noise = job
-    params = sample_params(load_profile(noise), seed, plan) if seed > 0 else None
+    params = sample_params(load_profile(noise), seed, plan.to_json()) if seed > 0 else None
     try:
         return run_trial(plan, arm="panda", seed=seed, params=params)
     except VftwinError as e:
         return {"error": str(e)}
 
 
-def two_step_plans(name: str, per: int, d_min: float) -> list[tuple[dict[str, Any], dict]]:
+def two_step_plans(name: str, per: int, d_min: float) -> list[tuple[Any, dict]]:
     """(plan document, description) of rotation + slide pairs of one object, at most `per`
     per (landing d of the torque pad, rotation sense)."""
     from vftwin.atlas.sampling import Lattice
     from vftwin.model.catalog import Catalog
     from vftwin.model.grasp import rnd
     from vftwin.model.hand import load_hand
-    from vftwin.planner.planfile import plan_document, snapshot
+    from vftwin.planner.planfile import build_plan, snapshot
     from vftwin.planner.search import SearchResult
 
     lat = Lattice(Catalog([]).load(name), load_hand("reference"))
@@ -75,8 +75,8 @@ def two_step_plans(name: str, per: int, d_min: float) -> list[tuple[dict[str, An
         for s, child, c2, sl in cands[:per]:
             res = SearchResult("solved", [rot, sl], [s, child, c2],
                                float(prims[rot].cost(p) + prims[sl].cost(p)))
-            doc = plan_document(p, res, strategy="probe", heuristic="none", weight=1.0)
-            doc["start"] = snapshot(p, s)
+            doc = build_plan(p, res, strategy="probe", heuristic="none", weight=1.0)
+            doc = doc.model_copy(update={"start": snapshot(p, s)})
             out.append((doc, {"object": name, "rotation": rot, "slide": sl,
                               "d_torque": d_tq, "before": [s.d_left, s.d_right, s.z]}))
     return out

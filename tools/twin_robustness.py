@@ -30,14 +30,14 @@ OFFSETS = ((0.0, 0.0, 0.0), (1e-5, 0.0, 0.0), (-1e-5, 0.0, 0.0), (0.0, 1e-5, 0.0
            (0.0, -1e-5, 0.0), (0.0, 0.0, 1e-5))
 
 
-def _plan(job: tuple[str, str]) -> dict[str, Any]:
+def _plan(job: tuple[str, str]) -> Any:
     from vftwin.planner.api import plan
 
     task, model = job
     return plan(task, time_limit=120, model=model)
 
 
-def _trial(job: tuple[dict[str, Any], str, int]) -> tuple[str, int, str, float, float]:
+def _trial(job: tuple[Any, str, int]) -> tuple[str, int, str, float, float]:
     from vftwin.twin.trial import run_trial
 
     plan, arm, k = job
@@ -46,7 +46,7 @@ def _trial(job: tuple[dict[str, Any], str, int]) -> tuple[str, int, str, float, 
     ok = not r["dropped"] and all(abs(r["final"]["overlap"][s] - pred[s]) <= 0.10
                                   for s in ("left", "right"))
     mark = "P" if ok else ("D" if r["dropped"] else ".")
-    return str(plan["task"]), k, mark, r["sim_time_s"], r["wall_time_s"]
+    return str(plan.task), k, mark, r["sim_time_s"], r["wall_time_s"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -73,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     with ProcessPoolExecutor(a.workers) as pool:
         plans = [p for p in pool.map(_plan, [(t, model) for t in tasks])
-                 if p.get("status") == "solved"]
+                 if p.status == "solved"]
         jobs = [(p, a.arm, k) for p in plans for k in range(len(OFFSETS))]
         rows = list(pool.map(_trial, jobs))
     marks: dict[str, list[str]] = {}

@@ -10,16 +10,19 @@ from __future__ import annotations
 
 import importlib
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import metadata
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pluggy
 
 from vftwin import hookspecs
 from vftwin.errors import NotFoundError, PluginError
+
+if TYPE_CHECKING:
+    from vftwin.schemas.plan import PlanFile
 
 ENV_PLUGINS = "VFTWIN_PLUGINS"
 BUILTIN_PLUGINS: tuple[str, ...] = (
@@ -172,14 +175,15 @@ def plan_stats(primitives: Sequence[Any], constraints: Sequence[str], heuristic:
     }
 
 
-def missing_executors(plan: dict[str, Any]) -> list[tuple[str, str]]:
-    """(primitive, where it comes from) for every primitive of the plan that no installed
-    plugin gives the twin an executor for. Imports no PyBullet."""
+def missing_executors(primitives: Iterable[str], sources: Mapping[str, Any] | None = None
+                      ) -> list[tuple[str, str]]:
+    """(primitive, where it comes from) for every one of `primitives` that no installed
+    plugin gives the twin an executor for; `sources`: a plan's `stats.primitive_sources`
+    (where the planner found them). Imports no PyBullet."""
     reg = registry()
-    sources = (plan.get("stats") or {}).get("primitive_sources") or {}
+    sources = sources or {}
     out: dict[str, str] = {}
-    for step in plan.get("steps", []):
-        prim = str(step.get("primitive"))
+    for prim in primitives:
         if reg.executor_for(prim) is None and prim not in out:
             where = sources.get(prim) or (reg.source("primitive", prim)
                                           if prim in reg.entries["primitive"] else None)
@@ -187,9 +191,19 @@ def missing_executors(plan: dict[str, Any]) -> list[tuple[str, str]]:
     return list(out.items())
 
 
-def check_executors(plan: dict[str, Any]) -> None:
-    """PluginError naming the first primitive without a twin executor and its plugin."""
-    missing = missing_executors(plan)
+def check_executors(plan: PlanFile) -> None:
+    """PluginError naming the first primitive of the plan without a twin executor and its
+    plugin."""
+    sources = plan.stats.get("primitive_sources")
+    check_primitives([s.primitive for s in plan.steps],
+                     sources if isinstance(sources, dict) else None)
+
+
+def check_primitives(primitives: Sequence[str], sources: Mapping[str, Any] | None = None
+                     ) -> None:
+    """PluginError naming the first of `primitives` without a twin executor and its
+    plugin (`sources`: as for `missing_executors`)."""
+    missing = missing_executors(primitives, sources)
     if missing:
         prim, where = missing[0]
         more = f" (and {len(missing) - 1} more: " + ", ".join(m for m, _ in missing[1:]) + ")" \

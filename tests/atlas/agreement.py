@@ -34,4 +34,4 @@ def in_twin(lat: Lattice, prim_name: str, s: GraspState, why: str | None
     plan = lat.plan_for(Sample(prim.family, prim_name, s, why is None, why))
     assert plan is not None
     res = run_trial(plan, arm="panda", seed=0)
-    return res, classify(res, plan, Tolerances())
+    return res, classify(res, plan.to_json(), Tolerances())

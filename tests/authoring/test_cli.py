@@ -142,7 +142,7 @@ def _plan(cli: Cli, task_id: str, catalog: Path) -> dict:
     if code != 0 and "No such command" in err:  # the plan command has not landed yet
         from vftwin.planner.api import plan
 
-        return plan(task_id, catalog_dirs=[catalog])
+        return plan(task_id, catalog_dirs=[catalog]).to_json()
     assert code == 0, err
     return json.loads(out)
 

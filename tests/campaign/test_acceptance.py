@@ -90,7 +90,7 @@ def test_same_seed_same_trial() -> None:
     """One trial's seed and parameters, run in two fresh workers and once in a used one."""
     from vftwin.planner.api import plan
 
-    p = plan(SMALL_TASKS[1], time_limit=60)
+    p = plan(SMALL_TASKS[1], time_limit=60).to_json()  # a job payload is a document
     prof = load_profile("default")
     seed = trial_seed(0, SMALL_TASKS[1], 3)
     payload = {"plan": p, "arm": "panda", "seed": seed, "params": sample_params(prof, seed, p)}

@@ -79,7 +79,7 @@ def plan_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from vftwin.storage import atomic_write_json
 
     p = tmp_path_factory.mktemp("plan") / "plan.json"
-    atomic_write_json(p, plan("square_prism/1", time_limit=60))
+    atomic_write_json(p, plan("square_prism/1", time_limit=60).to_json())
     return p
 
 

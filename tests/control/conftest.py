@@ -14,7 +14,7 @@ TASK = "square_prism/2"  # 12 steps, about 1 s of wall time in the twin
 def _plan() -> dict[str, Any]:
     from vftwin.planner.api import plan
 
-    return plan(TASK, time_limit=60)
+    return plan(TASK, time_limit=60).to_json()  # the plan file's document
 
 
 @pytest.fixture

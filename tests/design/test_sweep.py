@@ -50,8 +50,8 @@ def test_plan_only_sweep_with_the_real_planner(cli, tmp_path) -> None:
     ref = doc["hands"][1]
     for t in ref["tasks"]:
         today = plan(t["task"], time_limit=120.0)
-        assert t["status"] == today["status"]
-        assert t["cost"] == (today["totals"]["cost"] if today["status"] == "solved" else None)
+        assert t["status"] == today.status
+        assert t["cost"] == (today.totals.cost if today.status == "solved" else None)
     rows = list(csv.DictReader((out / "table.csv").open()))
     assert [(r["hand"], r["feasible"]) for r in rows] == [
         (h["id"], str(h["feasible"])) for h in doc["hands"]]

@@ -33,7 +33,7 @@ def _steps(doc: dict) -> dict:
 
 def _fresh(task: str = TASK) -> dict:
     reuse.clear()  # as a new process: nothing in memory
-    return plan(task)
+    return plan(task).to_json()
 
 
 def _files(d: Path | None = None) -> list[Path]:
@@ -275,7 +275,7 @@ def test_processes_that_numbered_grasps_differently_never_mix_their_tables(monke
     f.write_bytes(start)
     reuse.clear()
     monkeypatch.setattr(reuse.DEFAULT, "built", lambda obj, hand: 0)
-    doc = plan(tasks[2])  # process B: from the same start, meets those of task 4 first
+    doc = plan(tasks[2]).to_json()  # process B: from the same start, meets those of task 4 first
     assert _steps(doc) == cold[tasks[2]]
     f.write_bytes(after_a)  # A wrote first
     space = next(iter(reuse.SPACES.data.values()))

@@ -33,7 +33,7 @@ def _files() -> list[Path]:
 
 def _fresh(task: str, **kw) -> dict:
     reuse.clear()  # a new process: nothing in memory
-    return plan(task, **kw)
+    return plan(task, **kw).to_json()
 
 
 def test_a_disk_hit_plans_exactly_what_a_cold_plan_does_for_every_paper_task():

@@ -73,7 +73,7 @@ def why_catalog(tmp_path_factory) -> Path:
 
 
 def test_a_45_mm_box_is_too_short_for_moves_and_the_pivot(why_catalog):
-    doc = plan("box_45/upper", catalog_dirs=[why_catalog])
+    doc = plan("box_45/upper", catalog_dirs=[why_catalog]).to_json()
     st = doc["stats"]
     assert doc["status"] == "infeasible"
     b = st["blocked_at_start"]
@@ -90,7 +90,7 @@ def test_a_45_mm_box_is_too_short_for_moves_and_the_pivot(why_catalog):
 
 
 def test_a_70_mm_hexagonal_prism_cannot_raise_its_pads_to_pivot(why_catalog):
-    doc = plan("hex_70/upper", catalog_dirs=[why_catalog])
+    doc = plan("hex_70/upper", catalog_dirs=[why_catalog]).to_json()
     b = doc["stats"]["blocked_at_start"]
     assert doc["status"] == "infeasible"
     assert b["pivot"]["reason"] == PIVOT_70 and b["move_up"]["reason"] == MOVES_70
@@ -103,11 +103,11 @@ def test_a_70_mm_hexagonal_prism_cannot_raise_its_pads_to_pivot(why_catalog):
 def test_rectangular_prism_large_2_is_blocked_in_every_state(capsys):
     # the 30 x 40 mm prism's chains lie 9.5 deg apart at the start: slide_chain_switch cuts
     # the slides along the left finger there, and the search ends after a few states
-    doc = plan("rectangular_prism_large/2")
+    doc = plan("rectangular_prism_large/2").to_json()
     assert doc["status"] == "infeasible"
     assert doc["stats"]["blocked_at_start"]["slide_left_up"]["by"] == "slide_chain_switch"
     assert "slide_chain_switch blocked" in doc["message"]
-    doc = plan("rectangular_prism_large/2", disabled_constraints=["slide_chain_switch"])
+    doc = plan("rectangular_prism_large/2", disabled_constraints=["slide_chain_switch"]).to_json()
     st = doc["stats"]
     n = st["expanded"]
     assert doc["status"] == "infeasible" and n > 100
@@ -124,7 +124,7 @@ def test_rectangular_prism_large_2_is_blocked_in_every_state(capsys):
 
 
 def test_a_goal_on_a_face_no_pad_touches(why_catalog):
-    doc = plan("box_45/top", catalog_dirs=[why_catalog])
+    doc = plan("box_45/top", catalog_dirs=[why_catalog]).to_json()
     u = doc["stats"]["unreachable_goals"]
     assert doc["status"] == "infeasible"
     assert u == {"goals": {"top_goal": "5"}, "touchable_faces": ["1", "2", "3", "4"]}
@@ -222,7 +222,7 @@ def test_blocked_is_none_where_the_primitive_applies(why_catalog):
 
 
 def test_partial_results_carry_the_explanation_too():
-    doc = plan("square_prism/1", node_budget=3)
+    doc = plan("square_prism/1", node_budget=3).to_json()
     st = doc["stats"]
     assert doc["status"] == "partial"
     assert {"pruned_by", "closest", "blocked_at_start", "allowed_at_start"} <= set(st)

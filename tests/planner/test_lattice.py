@@ -13,7 +13,7 @@ from vftwin.model.grasp import SIN_TOL
 from vftwin.planner import reuse
 from vftwin.planner.api import make_problem, plan, replay, solve
 from vftwin.planner.exact import reachable_graph
-from vftwin.planner.planfile import plan_document
+from vftwin.planner.planfile import build_plan
 from vftwin.planner.search import SearchResult
 
 RES = 0.005
@@ -65,7 +65,7 @@ def test_plan_file_records_each_snap_and_the_polygon_it_tests(untuned_catalog):
     states, failure = replay(p, actions)
     assert failure is None
     r = SearchResult("partial", actions, states, 0.0, {})
-    doc = plan_document(p, r, strategy="astar", heuristic="unfold", weight=1.0)
+    doc = build_plan(p, r, strategy="astar", heuristic="unfold", weight=1.0).to_json()
     snapped = [st for st in doc["steps"] if any(abs(v) > 1e-9 for v in st["snap"].values())]
     assert snapped and all(st["primitive"] == "rotate_ccw" for st in snapped)
     prims = {pr.name: pr for pr in p.primitives}
@@ -95,9 +95,10 @@ def test_plan_file_records_each_snap_and_the_polygon_it_tests(untuned_catalog):
 ])
 def test_paper_objects_never_snap(tid, model):
     doc = plan(tid, model=model)
-    assert any(st["family"] == "rotate" for st in doc["steps"])
-    assert doc["status"] == "solved"
-    assert all(v == 0.0 for st in doc["steps"] for v in st["snap"].values())
+    assert any(st.family == "rotate" for st in doc.steps)
+    assert doc.status == "solved"
+    assert all(st.snap is not None and st.snap.to_json() == {"d_left": 0.0, "d_right": 0.0,
+                                                             "z": 0.0} for st in doc.steps)
 
 
 # offgrid under physics: the exact box's best rotation ends 0.048 rad from the right joint

@@ -38,7 +38,7 @@ def test_models_are_data_and_reference_switches_the_physics_off():
 
 def test_plan_file_records_the_model():
     for m in ("reference", "physics"):
-        doc = plan("square_prism/3", model=m)
+        doc = plan("square_prism/3", model=m).to_json()
         assert doc["model"] == m
         parse(PlanFile, doc, "plan")  # the schema knows the field
 
@@ -86,7 +86,7 @@ def test_the_roll_ends_where_the_closed_chain_holds_the_rolling_landing(tid):
     rolling landing (an independent check of both: the path knows nothing of d after it)."""
     p = make_problem(tid, model="physics")
     prims = {x.name: x for x in p.primitives}
-    doc = plan(tid, model="physics")
+    doc = plan(tid, model="physics").to_json()
     s, rolled = p.start, 0
     for st in doc["steps"]:
         prim = prims[st["primitive"]]
@@ -107,13 +107,14 @@ def test_the_roll_ends_where_the_closed_chain_holds_the_rolling_landing(tid):
 
 def test_roll_friction_says_what_it_needs_and_a_stickier_hand_plans():
     # the hand before calibration (friction.high 1.0) cannot roll it; the calibrated one can
-    doc = plan("rectangular_prism_small/1", model="physics", hand="reference-uncalibrated")
+    doc = plan("rectangular_prism_small/1", model="physics",
+               hand="reference-uncalibrated").to_json()
     assert doc["status"] == "infeasible"
     assert ("every rotation from the start is blocked by roll_friction: rolling this 30 x 20 mm"
             " cross-section needs mu >= 1.50, the pads have 1.00") in doc["message"]
     assert {b["by"] for n, b in doc["stats"]["blocked_at_start"].items()
             if n.startswith("rotate")} == {"roll_friction"}
-    assert plan("rectangular_prism_small/1", model="physics")["status"] == "solved"
+    assert plan("rectangular_prism_small/1", model="physics").status == "solved"
     p = make_problem("rectangular_prism_small/1", model="physics", hand="reference-uncalibrated")
     con = next(c for c in p.constraints if c.name == "roll_friction")
     rot = next(x for x in p.primitives if x.name == "rotate_cw")

@@ -21,8 +21,8 @@ def test_contexts_keep_their_caches_apart_and_plan_alike():
         first = plan(TASK, context=a)
         again = plan(TASK, context=a)
         other = plan(TASK, context=b)
-        assert {"object", "grasp_space", "heuristic:unfold"} <= set(again["stats"]["reused"])
-        assert other["stats"]["reused"] == []  # nothing of a's
+        assert {"object", "grasp_space", "heuristic:unfold"} <= set(again.stats["reused"])
+        assert other.stats["reused"] == []  # nothing of a's
         assert _steps(first) == _steps(again) == _steps(other)
         assert not reuse.DEFAULT.spaces.data or all(
             s not in reuse.DEFAULT.spaces.data.values() for s in a.spaces.data.values())

@@ -44,7 +44,7 @@ def test_after_angles_are_the_position_pads_chain(primitive: str, fixed: str) ->
     lat = _lattice()
     smp, after = _sample(lat, primitive)
     plan = lat.plan_for(smp)
-    step = plan["steps"][0]
+    step = plan.to_json()["steps"][0]
     want = lat.problem.angles(after, fixed)
     assert step["after"]["finger_angles"] == pytest.approx(
         {"left": want[0], "right": want[1]}, abs=1e-6)
@@ -63,6 +63,6 @@ def test_the_twin_lands_where_the_position_chain_says() -> None:
     lat = _lattice()
     smp, _ = _sample(lat, "rotate_ccw")
     plan = lat.plan_for(smp)
-    out = classify(run_trial(plan, arm="panda", seed=0), plan, Tolerances())
+    out = classify(run_trial(plan, arm="panda", seed=0), plan.to_json(), Tolerances())
     assert out["twin"] == "success", out
     assert out["errors"]["deg"] < 5.0 and out["errors"]["d_mm"] < 3.0, out

@@ -11,7 +11,7 @@ from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.model.rules import DEFAULT_MODEL
-from vftwin.planner.planfile import plan_document
+from vftwin.planner.planfile import build_plan
 from vftwin.planner.search import SearchResult
 
 
@@ -25,7 +25,7 @@ def one_step(primitive: str, d_left: float, d_right: float) -> tuple[dict, objec
     after = prim.successor(prob, before)
     assert after is not None
     res = SearchResult("solved", [primitive], [before, after], 1.0)
-    doc = plan_document(prob, res, strategy="test", heuristic="none", weight=1.0)
+    doc = build_plan(prob, res, strategy="test", heuristic="none", weight=1.0).to_json()
     return doc, prob, after
 
 

@@ -115,7 +115,7 @@ def test_tasks_add_accepts_a_start_on_the_bounds(capsys, catalog: Path) -> None:
 
 @pytest.fixture(scope="module")
 def plan_doc() -> dict[str, Any]:
-    return json.loads(json.dumps(plan("square_prism/1")))
+    return plan("square_prism/1").to_json()
 
 
 @pytest.mark.parametrize(("change", "code", "field", "why"), [
@@ -151,7 +151,7 @@ def test_every_shipped_task_is_still_accepted() -> None:
     for tid in ids:
         p = make_problem(tid)
         p.check_start()
-        doc = plan(tid)
+        doc = plan(tid).to_json()
         check_plan(doc)  # what `simulate` reads
         assert doc["status"] in ("solved", "infeasible"), tid
 

@@ -94,7 +94,7 @@ def test_a_third_party_command_reaches_its_executor_as_a_record():
     from vftwin.schemas.plan import CustomArm, PlanStep
     from vftwin.schemas.validate import parse
 
-    doc = plan("square_prism/1")
+    doc = plan("square_prism/1").to_json()
     step = dict(doc["steps"][0], primitive="spin",
                 arm={"motion": "custom", "table_contact": True, "description": "a spin"},
                 params={"turns": 2, "speed": {"rad_s": 0.5}, "mode": "fast"})
@@ -170,8 +170,7 @@ def test_unfold_checks_the_assumptions_its_admissibility_rests_on():
     assert plan_stats([Teleport()], cons, "paper", [])["heuristic_assumptions_unmet"] == []
     assert plan_stats([Teleport()], cons, "zero", [])["heuristic_admissible"] is True
     assert not plan_stats([Teleport(reference_cost=-1.0)], cons, "zero", [])["heuristic_admissible"]
-    doc = plan("square_prism/3")
-    assert doc["stats"]["heuristic_admissible"] is True
+    assert plan("square_prism/3").stats["heuristic_admissible"] is True
 
 
 def test_disable_constraint_is_general_and_repeatable(capsys, tmp_path):
@@ -203,12 +202,15 @@ def test_plugins_list_shows_each_primitives_executor(capsys):
 
 
 def test_a_missing_executor_is_named_with_its_plugin():
-    doc = plan("square_prism/1")
-    doc["steps"][0]["primitive"] = "spin"
-    doc["steps"][1]["primitive"] = "flip"
-    doc["stats"]["primitive_sources"] = {"spin": "vftwin-spin 1.0 (entry point spin)"}
-    assert missing_executors(doc) == [("spin", "vftwin-spin 1.0 (entry point spin)"),
-                                      ("flip", "a plugin that is not installed here")]
+    rec = plan("square_prism/1")
+    steps = [s.model_copy(update={"primitive": name})
+             for s, name in zip(rec.steps, ["spin", "flip"], strict=False)]
+    sources = {"spin": "vftwin-spin 1.0 (entry point spin)"}
+    doc = rec.model_copy(update={"steps": [*steps, *rec.steps[2:]],
+                                 "stats": {**rec.stats, "primitive_sources": sources}})
+    assert missing_executors([s.primitive for s in doc.steps], sources) == [
+        ("spin", "vftwin-spin 1.0 (entry point spin)"),
+        ("flip", "a plugin that is not installed here")]
     with pytest.raises(PluginError, match=r"no executor for primitive 'spin' \(and 1 more: "
                                           r"flip\); install the plugin .*vftwin-spin 1.0"):
         check_executors(doc)

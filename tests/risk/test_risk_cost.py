@@ -77,7 +77,7 @@ def test_risk_never_lowers_the_predicted_success(tid):
 def test_plan_file_and_cli_show_predicted_success(cli, tmp_path):
     from vftwin.twin.plan_check import check_plan
 
-    doc = plan("square_prism/1", risk=3.0)
+    doc = plan("square_prism/1", risk=3.0).to_json()
     check_plan(doc)
     steps = doc["steps"]
     assert all(0 < s["predicted_success"] < 1 for s in steps)
@@ -102,5 +102,5 @@ def test_risk_needs_the_hands_success_model(cli):
                        "reference-uncalibrated")
     assert code != 0 and "no success model for hand 'reference-uncalibrated'" in err
     # without --risk the plan is made, without a prediction
-    doc = plan("square_prism/1", hand="reference-uncalibrated")
+    doc = plan("square_prism/1", hand="reference-uncalibrated").to_json()
     assert "predicted_success" not in doc["totals"]

@@ -116,7 +116,7 @@ def test_hand_mutations(cli, catalog: Path, tmp_path: Path) -> None:
 def plan_doc() -> dict[str, Any]:
     from vftwin.planner.api import plan
 
-    return json.loads(json.dumps(plan("square_prism/1")))  # no dict shared by two steps
+    return plan("square_prism/1").to_json()  # no dict shared by two steps
 
 
 def test_plan_mutations(cli, plan_doc: dict[str, Any], tmp_path: Path,

@@ -61,7 +61,7 @@ def test_planner_plans_are_plan_files(tmp_path: Path) -> None:
     from vftwin.planner.api import plan
     from vftwin.twin.plan_check import check_plan
 
-    doc = json.loads(json.dumps(plan("hexagonal_prism_short/1")))
+    doc = plan("hexagonal_prism_short/1").to_json()
     rec = check_plan(doc, "plan.json")
     assert isinstance(rec, PlanFile) and len(rec.steps) == len(doc["steps"]) > 0
     assert rec.model_dump(mode="json", by_alias=True, exclude_unset=True) == doc

@@ -29,10 +29,11 @@ def test_square_prism_pivot_with_tilted_fingers_lands_on_target() -> None:
     smp = Sample("pivot", "pivot", state, True, None)
     plan = lat.plan_for(smp)
     assert plan is not None
-    fa = plan["start"]["finger_angles"]
-    assert abs(fa["left"] - 1.5708) > 0.4  # far from 90 deg: the case the fix is about
+    fa = plan.start.finger_angles
+    # far from 90 deg: the case the fix is about
+    assert fa is not None and abs(fa.left - 1.5708) > 0.4
     res = run_trial(plan, seed=0)
-    out = classify(res, plan)
+    out = classify(res, plan.to_json())
     assert out["twin"] == "success", out
     assert out["errors"]["deg"] < 10.0
     assert 80.0 < out["turned_deg"] < 100.0

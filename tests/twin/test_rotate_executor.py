@@ -54,6 +54,6 @@ def test_the_roll_lands_on_the_new_face(name, primitive, faces, d_left, d_right,
     plan = lat.plan_for(Sample("rotate", primitive, state, True, None))
     assert plan is not None
     result = run_trial(plan, seed=0, params={"object_slab": 0.0})
-    out = classify(result, plan)
+    out = classify(result, plan.to_json())
     assert out["twin"] == "success", (out, result["events"])
     assert not any("short of flat" in e for e in result["events"]), result["events"]

@@ -15,13 +15,14 @@ from vftwin.model.catalog import Catalog  # noqa: E402
 from vftwin.model.grasp import GraspState  # noqa: E402
 from vftwin.model.hand import load_hand  # noqa: E402
 from vftwin.model.rules import DEFAULT_MODEL  # noqa: E402
-from vftwin.planner.planfile import plan_document, snapshot  # noqa: E402
+from vftwin.planner.planfile import build_plan, snapshot  # noqa: E402
 from vftwin.planner.search import SearchResult  # noqa: E402
+from vftwin.schemas.plan import PlanFile  # noqa: E402
 from vftwin.twin.params import TwinParams  # noqa: E402
 from vftwin.twin.trial import run_trial  # noqa: E402
 
 
-def one_step_plan(primitive: str, d_left: float, d_right: float) -> dict[str, Any]:
+def one_step_plan(primitive: str, d_left: float, d_right: float) -> PlanFile:
     lat = Lattice(Catalog([]).load("rectangular_prism_large"), load_hand("reference"), 0.005,
                   DEFAULT_MODEL)
     prob = lat.problem
@@ -29,10 +30,9 @@ def one_step_plan(primitive: str, d_left: float, d_right: float) -> dict[str, An
     prim = next(p for p in prob.primitives if p.name == primitive)
     after = prim.successor(prob, before)
     assert after is not None
-    doc = plan_document(prob, SearchResult("solved", [primitive], [before, after], 1.0),
-                        strategy="test", heuristic="none", weight=1.0)
-    doc["start"] = snapshot(prob, before)
-    return doc
+    doc = build_plan(prob, SearchResult("solved", [primitive], [before, after], 1.0),
+                     strategy="test", heuristic="none", weight=1.0)
+    return doc.model_copy(update={"start": snapshot(prob, before)})
 
 
 class TorqueLog:

@@ -15,7 +15,6 @@ from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
-from vftwin.schemas import Snapshot
 from vftwin.twin.grasp_frames import snapshot_chain
 from vftwin.twin.trial import run_trial
 
@@ -44,14 +43,13 @@ def test_the_start_chain_is_read_from_the_angles(case, chain):
     assert lat.problem.angles(s, fixed) is not None
     if chain == "right":
         assert lat.problem.angles(s, other) is None  # the plan takes the left when it can
-    start = Snapshot.model_validate(plan["start"])
-    assert snapshot_chain(lat.obj, start, lat.hand) == chain
+    assert snapshot_chain(lat.obj, plan.start, lat.hand) == chain
 
 
 @pytest.mark.parametrize("case", [CW_RIGHT_CHAIN, CCW_LEFT_CHAIN], ids=["cw", "ccw-mirror"])
 def test_a_roll_from_either_chain_lands(case):
     _, _, plan = _case(case)
     res = run_trial(plan, arm="panda", seed=0)
-    out = classify(res, plan, Tolerances())
+    out = classify(res, plan.to_json(), Tolerances())
     assert out["twin"] == "success", out
     assert out["errors"]["d_mm"] < 3.0 and out["errors"]["deg"] < 5.0, out

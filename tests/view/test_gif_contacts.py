@@ -31,7 +31,7 @@ def test_frames_show_predicted_and_measured_contacts(tmp_path: Path) -> None:
     p = make_plan(PLAN_TASK, time_limit=60)
     shares = {}
     for name, predicted in (("with", render.plan_snapshots(p)), ("without", [])):
-        rec = render.Recorder(gif_path=tmp_path / f"{name}.gif", goals=list(p["goals"]),
+        rec = render.Recorder(gif_path=tmp_path / f"{name}.gif", goals=list(p.goals),
                               every_s=1.0, predicted=predicted)
         res = run_trial(p, arm="floating", recorder=rec, progress=rec.chain(None))
         assert not res["dropped"]

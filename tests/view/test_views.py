@@ -19,7 +19,7 @@ from .conftest import DROP_TASK, PLAN_TASK, SLIPPERY, cli
 def plan() -> dict:
     from vftwin.planner.api import plan as make_plan
 
-    return make_plan(PLAN_TASK, time_limit=60, model="reference")
+    return make_plan(PLAN_TASK, time_limit=60, model="reference").to_json()  # what views read
 
 
 def test_one_palette_in_every_picture():
@@ -150,7 +150,7 @@ def test_pictures_caption_every_frame_and_label_a_drop(tmp_path: Path):
 
     p = make_plan(DROP_TASK, time_limit=60, model="reference")
     rec = render.Recorder(gif_path=tmp_path / "run.gif", png_path=tmp_path / "final.png",
-                          goals=list(p["goals"]), every_s=0.5)
+                          goals=list(p.goals), every_s=0.5)
     res = run_trial(p, arm="floating", params=SLIPPERY, recorder=rec,
                     progress=rec.chain(None))
     assert res["dropped"]

@@ -17,12 +17,13 @@ from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
 from vftwin.model.rules import DEFAULT_MODEL
 from vftwin.planner.settings import RESOLUTION
+from vftwin.schemas.plan import PlanFile
 
 ATLAS_SCHEMA = "vftwin-atlas/1"
 Progress = Callable[[str], None]
 
 
-def _trial(job: tuple[dict[str, Any], str, int, dict[str, Any] | None]) -> dict[str, Any]:
+def _trial(job: tuple[PlanFile, str, int, dict[str, Any] | None]) -> dict[str, Any]:
     from vftwin.twin.trial import run_trial
 
     plan, arm, seed, params = job
@@ -32,7 +33,7 @@ def _trial(job: tuple[dict[str, Any], str, int, dict[str, Any] | None]) -> dict[
         return {"error": str(e)}
 
 
-def sample_record(lat: Lattice, smp: Any, plan: dict[str, Any] | None,
+def sample_record(lat: Lattice, smp: Any, plan: PlanFile | None,
                   result: dict[str, Any] | None, tol: Tolerances) -> dict[str, Any]:
     rec: dict[str, Any] = {
         "family": smp.family, "primitive": smp.primitive, "state": state_record(lat, smp.state),
@@ -43,9 +44,9 @@ def sample_record(lat: Lattice, smp: Any, plan: dict[str, Any] | None,
     if plan is None:
         rec["not_executable"] = lat.why_not.get(smp, "no plan")
         return rec
-    rec["predicted_after"] = plan["steps"][0]["after"]["state"]
+    rec["predicted_after"] = plan.steps[0].after.state.to_json()
     if result is not None:
-        rec["outcome"] = classify(result, plan, tol)
+        rec["outcome"] = classify(result, plan.to_json(), tol)  # documents, as on disk
         if "error" in result:
             return rec
         rec["trial"] = {"dropped": result["dropped"], "drop_reason": result["drop_reason"],
@@ -88,7 +89,7 @@ def atlas_object(obj: ObjectModel, hand: Hand, *, budget: int, seed: int = 0,
     else:
         for i, job in enumerate(jobs):
             if progress:
-                prim = job[0]["steps"][0]["primitive"]
+                prim = job[0].steps[0].primitive
                 progress(f"{obj.name}: trial {i + 1}/{len(jobs)} ({prim})")
             results.append(_trial(job))
     it = iter(results)

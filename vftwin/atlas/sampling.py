@@ -29,11 +29,12 @@ from vftwin.model.hand import Hand
 from vftwin.model.kinematics import closed_chain_angles
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
 from vftwin.model.rules import DEFAULT_MODEL
-from vftwin.planner.planfile import plan_document, snapshot
+from vftwin.planner.planfile import build_plan, snapshot
 from vftwin.planner.problem import build_problem
 from vftwin.planner.search import SearchResult
 from vftwin.planner.settings import RESOLUTION
 from vftwin.plugin_types import Primitive
+from vftwin.schemas.plan import PlanFile
 from vftwin.twin.plan_check import check_plan
 
 ATLAS_TASK = "atlas"
@@ -106,7 +107,7 @@ class Lattice:
         self.relaxed = build_problem(self.obj, task, relaxed, resolution=resolution, model=model)
         self.relaxed.constraints = []
         self.primitives: list[Primitive] = list(self.problem.primitives)
-        self._plans: dict[Sample, dict[str, Any] | None] = {}
+        self._plans: dict[Sample, PlanFile | None] = {}
         self.why_not: dict[Sample, str] = {}  # why a sample has no plan
 
     def _task(self) -> Task:
@@ -269,14 +270,14 @@ class Lattice:
         gid = self.relaxed.space.grasp_id(g.left_face, g.distal)
         return GraspState(gid, s.d_left, s.d_right, s.z)
 
-    def plan_for(self, smp: Sample) -> dict[str, Any] | None:
-        """The one-step plan document of a sample, or None when not even the unchecked
+    def plan_for(self, smp: Sample) -> PlanFile | None:
+        """The one-step plan of a sample, or None when not even the unchecked
         successor exists (the primitive has nowhere to go from there)."""
         if smp not in self._plans:
             self._plans[smp] = self._plan(smp)
         return self._plans[smp]
 
-    def _plan(self, smp: Sample) -> dict[str, Any] | None:
+    def _plan(self, smp: Sample) -> PlanFile | None:
         prim = next(p for p in self.primitives if p.name == smp.primitive)
         if smp.feasible:
             prob, before = self.problem, smp.state
@@ -288,21 +289,23 @@ class Lattice:
             self.why_not[smp] = "no successor even with the limits lifted"
             return None
         res = SearchResult("solved", [prim.name], [before, after], float(prim.cost(prob)))
-        doc = plan_document(prob, res, strategy="atlas", heuristic="none", weight=1.0)
-        doc["start"] = snapshot(self.problem, smp.state)
-        doc["status"] = "solved"
-        doc["message"] = ("one-step atlas plan: model feasible" if smp.feasible else
-                          f"one-step atlas plan: model refuses ({smp.reason}); unchecked command")
-        step = doc["steps"][0]
-        if not step.get("finger_angles") or step["after"].get("finger_angles") is None:
+        if prob.angles(after) is None:  # a command without finger angles
+            self.why_not[smp] = "no finger angles close the chain even without joint limits"
+            return None
+        plan = build_plan(prob, res, strategy="atlas", heuristic="none", weight=1.0)
+        plan = plan.model_copy(update={
+            "start": snapshot(self.problem, smp.state), "status": "solved",
+            "message": ("one-step atlas plan: model feasible" if smp.feasible else
+                        f"one-step atlas plan: model refuses ({smp.reason}); unchecked command")})
+        if plan.steps[0].after.finger_angles is None:
             self.why_not[smp] = "no finger angles close the chain even without joint limits"
             return None
         try:
-            check_plan(doc)
-        except VftwinError as e:  # a plan the plan schema refuses
+            check_plan(plan.to_json())  # what a schema cannot say (faces, the start grasp)
+        except VftwinError as e:
             self.why_not[smp] = f"its plan is not a valid plan file: {e}"
             return None
-        return doc
+        return plan
 
 
 def state_record(lat: Lattice, s: GraspState) -> dict[str, Any]:

@@ -15,8 +15,9 @@ def plan_task(payload: dict[str, Any]) -> dict[str, Any]:
     from vftwin.planner.api import plan
 
     t0 = time.perf_counter()
-    out = plan(payload["task"], catalog_dirs=payload.get("catalog_dirs"), **payload["planner"])
-    out.setdefault("stats", {}).setdefault("time_s", time.perf_counter() - t0)
+    rec = plan(payload["task"], catalog_dirs=payload.get("catalog_dirs"), **payload["planner"])
+    out = rec.to_json()  # what the campaign stores (and a worker pool carries)
+    out["stats"].setdefault("time_s", time.perf_counter() - t0)
     return out
 
 

@@ -344,9 +344,12 @@ class Campaign:
             self._total -= len(missing)
             self._progress(f"{task}: no plan")
             return
-        from vftwin.plugins import check_executors
+        from vftwin.plugins import check_primitives
 
-        check_executors(plan)  # a primitive without a twin executor: stop before any trial
+        # a primitive without a twin executor: stop before any trial (the plan is the
+        # document the store holds and the workers get)
+        check_primitives([str(s.get("primitive")) for s in plan.get("steps") or []],
+                         (plan.get("stats") or {}).get("primitive_sources"))
         for i in missing:
             seed = trial_seed(self.settings["seed"], task, i)
             nominal = self.noise.is_nominal

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -27,23 +27,30 @@ from vftwin.planner.settings import DEFAULTS, PlannerSettings
 from vftwin.storage import atomic_write_json
 from vftwin.units import check_offset
 
+if TYPE_CHECKING:
+    from vftwin.schemas.plan import PlanFile
 
-def plan_summary(doc: dict) -> dict:
+
+def plan_summary(plan: PlanFile) -> dict[str, Any]:
+    """What `vftwin plan --json` prints of a plan."""
+    from vftwin.schemas.plan import Totals
+
+    tot = plan.totals or Totals()
     return {
-        "task": doc["task"],
-        "status": doc["status"],
-        "message": doc["message"],
-        "cost": doc["totals"]["cost"],
-        "actions": [s["primitive"] for s in doc["steps"]],
-        "stats": doc["stats"],
+        "task": plan.task,
+        "status": plan.status,
+        "message": plan.message,
+        "cost": tot.cost,
+        "actions": [s.primitive for s in plan.steps],
+        "stats": plan.stats,
         "final": {
-            "overlap": doc["totals"]["overlap"],
-            "goal_reached": doc["totals"]["goal_reached"],
+            "overlap": tot.overlap.to_json() if tot.overlap else None,
+            "goal_reached": tot.goal_reached,
         },
-        "strategy": doc["strategy"],
-        "heuristic": doc["heuristic"],
-        "model": doc.get("model"),
-        "predicted_success": doc["totals"].get("predicted_success"),
+        "strategy": plan.strategy,
+        "heuristic": plan.heuristic,
+        "model": plan.model,
+        "predicted_success": tot.predicted_success,
     }
 
 
@@ -115,67 +122,65 @@ def plan_cmd(
     if note:
         stderr.print(note, markup=False, soft_wrap=True)
     doc = plan(task_id, catalog_dirs=catalog_dirs, **settings.options())
-    for why in doc["stats"].get("heuristic_assumptions_unmet", []):
-        stderr.print(f"warning: {doc['heuristic']} may not be admissible here: {why}",
+    for why in doc.stats.get("heuristic_assumptions_unmet", []):
+        stderr.print(f"warning: {doc.heuristic} may not be admissible here: {why}",
                      markup=False, soft_wrap=True)
     if output is not None:
-        atomic_write_json(output, doc)
+        atomic_write_json(output, doc.to_json())
     summary = plan_summary(doc)
     if as_json:
         if output is not None:
             summary["plan_file"] = str(output)
         emit_json(summary)
-    elif doc["status"] == "infeasible":  # one line on stderr: what stopped it (explain.py)
-        stderr.print(f"error: {doc['task']}: {doc['message']}", markup=False, soft_wrap=True)
+    elif doc.status == "infeasible":  # one line on stderr: what stopped it (explain.py)
+        stderr.print(f"error: {doc.task}: {doc.message}", markup=False, soft_wrap=True)
         if output is not None:
             stderr.print(f"plan written to {output}")
     else:
-        st = doc["stats"]
-        stdout.print(
-            f"[bold]{doc['task']}[/bold]: {doc['status']}, cost {doc['totals']['cost']:g}, "
-            f"{len(doc['steps'])} steps ({doc['strategy']} + {doc['heuristic']}; "
-            f"{st['expanded']} expanded, {st['generated']} generated, {st['time_s'] * 1e3:.1f} ms)"
-        )
-        if doc["message"]:
-            stdout.print(doc["message"])
-        from rich.table import Table
-
-        t = Table()
-        for c in (
-            "#",
-            "primitive",
-            "pads L/R",
-            "pos. ctl",
-            "d_left m",
-            "d_right m",
-            "z m",
-            "faces",
-            "overlap",
-            "p success",
-        ):
-            t.add_column(c, no_wrap=True)
-        for s in doc["steps"]:
-            a = s["after"]
-            ctl = [k for k, v in s["control"].items() if v == "position"]
-            t.add_row(
-                str(s["index"] + 1),
-                s["primitive"],
-                f"{s['pads']['left']}/{s['pads']['right']}",
-                "+".join(ctl),
-                f"{a['state']['d_left']:.4f}",
-                f"{a['state']['d_right']:.4f}",
-                f"{a['state']['z']:.4f}",
-                f"{a['state']['left_face']}/{a['state']['right_face']}",
-                f"{a['overlap']['left']:.2f}/{a['overlap']['right']:.2f}",
-                "-" if s.get("predicted_success") is None else f"{s['predicted_success']:.3f}",
-            )
-        stdout.print(t)
-        ov = doc["totals"]["overlap"]
-        stdout.print(f"predicted final overlap: left {ov['left']:.3f}, right {ov['right']:.3f}")
-        if doc["totals"].get("predicted_success") is not None:
-            stdout.print(f"predicted success: {doc['totals']['predicted_success']:.3f} "
-                         f"(risk lambda {doc['totals']['risk']:g})")
+        print_plan(doc)
         if output is not None:
             stderr.print(f"plan written to {output}")
-    if doc["status"] != "solved":
+    if doc.status != "solved":
         raise typer.Exit(3)
+
+
+def print_plan(doc: PlanFile) -> None:
+    """The plan's summary line and its steps' table on stdout."""
+    from rich.table import Table
+
+    from vftwin.schemas.plan import Totals
+
+    st, tot = doc.stats, doc.totals or Totals()
+    stdout.print(
+        f"[bold]{doc.task}[/bold]: {doc.status}, cost {tot.cost:g}, "
+        f"{len(doc.steps)} steps ({doc.strategy} + {doc.heuristic}; "
+        f"{st['expanded']} expanded, {st['generated']} generated, {st['time_s'] * 1e3:.1f} ms)"
+    )
+    if doc.message:
+        stdout.print(doc.message)
+    t = Table()
+    for c in ("#", "primitive", "pads L/R", "pos. ctl", "d_left m", "d_right m", "z m", "faces",
+              "overlap", "p success"):
+        t.add_column(c, no_wrap=True)
+    for s in doc.steps:
+        a, ov = s.after.state, s.after.overlap
+        ctl = [k for k, v in s.control.by_side().items() if v == "position"]
+        t.add_row(
+            str(s.index + 1),
+            s.primitive,
+            f"{s.pads.left}/{s.pads.right}",
+            "+".join(ctl),
+            f"{a.d_left:.4f}",
+            f"{a.d_right:.4f}",
+            f"{a.z:.4f}",
+            f"{a.left_face}/{a.right_face}",
+            "-" if ov is None else f"{ov.left:.2f}/{ov.right:.2f}",
+            "-" if s.predicted_success is None else f"{s.predicted_success:.3f}",
+        )
+    stdout.print(t)
+    if tot.overlap is not None:
+        stdout.print(f"predicted final overlap: left {tot.overlap.left:.3f}, "
+                     f"right {tot.overlap.right:.3f}")
+    if tot.predicted_success is not None:
+        stdout.print(f"predicted success: {tot.predicted_success:.3f} "
+                     f"(risk lambda {tot.risk:g})")

@@ -71,7 +71,7 @@ def _load_plan(path: Path) -> Any:
     from vftwin.plugins import check_executors
 
     # every primitive has a twin executor, before PyBullet starts
-    check_executors(plan.model_dump(mode="json", by_alias=True, exclude_unset=True))
+    check_executors(plan)
     return plan
 
 
@@ -240,22 +240,23 @@ def demo(
     plan = make_plan(task, catalog_dirs=catalog_dirs, time_limit=time_limit,
                      disabled_constraints=tuple(disable_constraint or ()),
                      model=model or DEFAULTS.model)
-    atomic_write_json(out / "plan.json", plan)
-    if plan.get("status") == "infeasible" or not plan.get("steps"):
+    doc = plan.to_json()
+    atomic_write_json(out / "plan.json", doc)
+    if plan.status == "infeasible" or not plan.steps:
         raise InfeasibleError(f"the planner found no plan for {task}: "
-                              f"{plan.get('message') or plan.get('status')}")
+                              f"{plan.message or plan.status}")
     from vftwin.plugins import check_executors
 
     check_executors(plan)
     from vftwin.twin.render import plan_snapshots
 
     rec = Recorder(gif_path=out / "execution.gif", png_path=out / "final.png",
-                   goals=list(plan["goals"]), predicted=plan_snapshots(plan))
+                   goals=list(plan.goals), predicted=plan_snapshots(plan))
     res = run_trial(plan, arm=arm, progress=rec.chain(_progress(json_out)), recorder=rec)
     atomic_write_json(out / "trial.json", res)
     from vftwin.view import build
 
-    build.write_view(out / "view.html", "trial", *build.trial_page(res, plan))
+    build.write_view(out / "view.html", "trial", *build.trial_page(res, doc))
     files = {k: str(out / f) for k, f in (("plan", "plan.json"), ("trial", "trial.json"),
                                           ("gif", "execution.gif"), ("png", "final.png"),
                                           ("view", "view.html"))}

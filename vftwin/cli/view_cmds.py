@@ -82,7 +82,9 @@ def view(
             stderr.print(f"planning {obj.name}/{task} ...", markup=False)
         from vftwin.planner.api import plan as make_plan
 
-        p = make_plan(f"{obj.name}/{task}", catalog_dirs=catalog_dirs, time_limit=time_limit)
+        # the view draws documents (what it reads from files, too)
+        p = make_plan(f"{obj.name}/{task}", catalog_dirs=catalog_dirs,
+                      time_limit=time_limit).to_json()
         t0 = time.perf_counter()  # the view's time, not the planner's
         if not p.get("steps") and not json_out:
             stderr.print(f"no plan ({p.get('status')}): showing the task's regions",

@@ -352,7 +352,7 @@ class Controller:
         (a plan document), or None and why not; every attempt appended to `attempts`."""
         from vftwin.planner.api import solve
         from vftwin.planner.grouping import regroup_slides
-        from vftwin.planner.planfile import plan_document
+        from vftwin.planner.planfile import build_plan
         from vftwin.planner.problem import build_problem
 
         cfg = self.settings
@@ -393,8 +393,9 @@ class Controller:
                     acts, sts = regroup_slides(problem, r.actions, r.states,
                                                first=self._last_slide_finger())
                     r = dataclasses.replace(r, actions=acts, states=sts)
-                return plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
-                                     weight=cfg.weight), why
+                plan = build_plan(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
+                                  weight=cfg.weight)
+                return plan.to_json(), why  # the controller's memory holds documents
             why = f"no plan at {res * 1e3:g} mm: {r.message or r.status}"
         return None, why
 

@@ -14,13 +14,14 @@ from vftwin.model.hand import load_hand
 from vftwin.model.objects import ObjectModel, StartGrasp, Task
 from vftwin.planner import explain, reuse
 from vftwin.planner.grouping import regroup_slides
-from vftwin.planner.planfile import plan_document
+from vftwin.planner.planfile import build_plan
 from vftwin.planner.problem import Problem, build_problem
 from vftwin.planner.replay import replay  # noqa: F401  (part of this module's API)
 from vftwin.planner.search import SearchResult, Termination, best_first
 from vftwin.planner.settings import DEFAULTS, recommended_weight
 from vftwin.plugin_calls import plugin_call, watchdog
 from vftwin.plugins import plan_stats, registry
+from vftwin.schemas.plan import PlanFile
 
 DEFAULT_TASK = "square_prism/1"
 
@@ -142,8 +143,9 @@ def plan(
     model: str = DEFAULTS.model,
     context: reuse.PlanningContext | None = None,
     risk: float = DEFAULTS.risk,
-) -> dict[str, Any]:
-    """Plan a catalog task; returns the plan-file document (docs/formats.md). The defaults
+) -> PlanFile:
+    """Plan a catalog task; returns the plan file's record (docs/formats.md; its status,
+    totals and search statistics included; `to_json()` is the file's JSON). The defaults
     and the weight left open (None): vftwin.planner.settings; what it reuses: `context`
     (None: the process's default)."""
     registry()  # plugin discovery and imports: process start-up, not this task's time
@@ -162,7 +164,7 @@ def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str
           heuristic: str, weight: float, resolution: float, time_limit: float | None,
           node_budget: int | None, hand: str, disabled_constraints: Sequence[str], model: str,
           t0: float, context: reuse.PlanningContext | None, risk: float = 0.0
-          ) -> dict[str, Any]:
+          ) -> PlanFile:
     problem = make_problem(
         task_id,
         catalog_dirs=catalog_dirs,
@@ -190,12 +192,13 @@ def _plan(task_id: str, catalog_dirs: Sequence[Path | str] | None, strategy: str
             result.stats["regrouped_slides"] = True
             result.actions, result.states = acts, states
     explain.explain(problem, result)  # without a plan: why (the start, the cuts), one line
-    doc = plan_document(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
-    doc["stats"].update(plan_stats(problem.primitives, [c.name for c in problem.constraints],
-                                   heuristic, result.actions))
+    plan = build_plan(problem, result, strategy=strategy, heuristic=heuristic, weight=weight)
+    stats = plan_stats(problem.primitives, [c.name for c in problem.constraints], heuristic,
+                       result.actions)
+    plan = plan.model_copy(update={"stats": {**plan.stats, **stats}})
     from vftwin.risk.cost import annotate  # each step's predicted success and the plan's
 
-    return annotate(problem, doc, risk)
+    return annotate(problem, plan, risk)
 
 
 def check_start(obj: ObjectModel, start: StartGrasp, hand_name: str = "reference") -> None:

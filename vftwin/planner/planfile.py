@@ -8,12 +8,12 @@ from vftwin.errors import InputError, PluginError
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
-from vftwin.plugin_calls import plugin_call, plugin_json, plugin_number, plugin_record
-from vftwin.schemas.plan import PLAN_SCHEMA, PlanStep, StepCommand
+from vftwin.plugin_calls import plugin_call, plugin_number, plugin_record
+from vftwin.schemas.plan import PLAN_SCHEMA, PlanFile, PlanStep, Snapshot, StepCommand
 from vftwin.schemas.validate import parse
 
 
-def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[str, Any]:
+def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> Snapshot:
     """The plan's record of state `s`: its finger angles are those of the closed chain with
     the object flat on the `fixed` pad (None: either chain, the left tried first)."""
     g = problem.space.grasps[s.grasp]
@@ -23,12 +23,12 @@ def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[
     for side in SIDES:
         c = problem.space.contact(s.grasp, side, s.d(side), s.z)
         contact[side] = {"face": c.face, "polygon": c.coords(), "area": rnd(c.area)}
-    return {
+    return Snapshot.model_validate({
         "state": {**g.describe(), "d_left": s.d_left, "d_right": s.d_right, "z": s.z},
         "finger_angles": {"left": round(ang[0], 6), "right": round(ang[1], 6)} if ang else None,
         "contact": contact,
         "overlap": {k: round(v, 6) for k, v in ov.items()},
-    }
+    })
 
 
 def _chain(prim: Any) -> str | None:
@@ -63,44 +63,43 @@ def checked_command(prim: Any, problem: Problem, before: GraspState, after: Gras
                          StepCommand, "a command")
 
 
-def plan_document(
+def build_plan(
     problem: Problem,
     result: SearchResult,
     *,
     strategy: str,
     heuristic: str,
     weight: float,
-) -> dict[str, Any]:
+) -> PlanFile:
+    """The plan file's record of a search result (its JSON: `PlanFile.to_json()`)."""
     by_name = {p.name: p for p in problem.primitives}
-    steps = []
+    steps: list[PlanStep] = []
     for i, a in enumerate(result.actions):
         before, after = result.states[i], result.states[i + 1]
         prim = by_name[a]
-        cmd = checked_command(prim, problem, before, after).model_dump(exclude_unset=True)
+        cmd = checked_command(prim, problem, before, after)
         cost = plugin_number(f"primitive {prim.name!r} cost()",
                              plugin_call(f"primitive {prim.name!r} cost()", prim.cost, problem))
-        steps.append(
-            {
-                "index": i,
-                "primitive": a,
-                "family": prim.family,
-                "cost": round(cost, 9),
-                **cmd,
-                "snap": step_snap(problem, prim, before, after),
-                # the after state's finger angles from the chain the step keeps (a slide: the
-                # object flat on its high-friction pad, as its command's angles): with either
-                # chain, a slide along the left finger was predicted flat on the right pad at
-                # the left chain's angles, 20-27 deg from where the object lies (issue 9)
-                "after": snapshot(problem, after, _chain(prim)),
-            }
-        )
+        step = {
+            "index": i,
+            "primitive": a,
+            "family": prim.family,
+            "cost": round(cost, 9),
+            **{k: getattr(cmd, k) for k in StepCommand.model_fields if k in cmd.model_fields_set},
+            "snap": step_snap(problem, prim, before, after),
+            # the after state's finger angles from the chain the step keeps (a slide: the
+            # object flat on its high-friction pad, as its command's angles): with either
+            # chain, a slide along the left finger was predicted flat on the right pad at
+            # the left chain's angles, 20-27 deg from where the object lies (issue 9)
+            "after": snapshot(problem, after, _chain(prim)),
+        }
         try:  # the rest of the step comes from the primitive too (its family, its landing)
-            parse(PlanStep, plugin_json(f"primitive {prim.name!r}", steps[-1]), None)
+            steps.append(parse(PlanStep, step, None))
         except InputError as e:
             raise PluginError(f"primitive {prim.name!r} makes a plan step the twin refuses: "
                               f"{e}") from None
     final = problem.overlaps(result.final)
-    return {
+    return PlanFile.model_validate({
         "schema": PLAN_SCHEMA,
         "object": problem.obj.name,
         "task": problem.task.id,
@@ -125,5 +124,4 @@ def plan_document(
             "goal_reached": problem.is_goal(result.final),
         },
         "stats": {k: (round(v, 6) if isinstance(v, float) else v) for k, v in result.stats.items()},
-    }
-
+    })

@@ -17,6 +17,7 @@ from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
 from vftwin.risk.features import step_features
 from vftwin.risk.model import SuccessModel, find_success_model, load_success_model
+from vftwin.schemas.plan import PlanFile, Snapshot, Totals
 
 StepCost = Callable[[Any, GraspState, GraspState], float]
 
@@ -49,41 +50,40 @@ def risk_cost(problem: Problem, weight: float) -> StepCost:
     return cost
 
 
-def annotate(problem: Problem, doc: dict[str, Any], weight: float) -> dict[str, Any]:
-    """The plan document with each step's predicted success and the plan's (their product),
-    and `risk` (lambda) in its totals; unchanged when the hand has no success model.
+def annotate(problem: Problem, plan: PlanFile, weight: float) -> PlanFile:
+    """The plan with each step's predicted success and the plan's (their product), and
+    `risk` (lambda) in its totals; unchanged when the hand has no success model.
     With weight > 0 the totals' cost stays the primitives' costs and `risk_cost` is the sum
     of the risk terms."""
     model = find_success_model(problem.hand.name)
-    if model is None or not doc["steps"]:
-        return doc
+    if model is None or not plan.steps:
+        return plan
     p = step_success(problem, model)
     by_name = {q.name: q for q in problem.primitives}
-    states = _states(problem, doc)
+    states = _states(problem, plan)
     total, minus_log = 1.0, 0.0
-    for step, (before, after) in zip(doc["steps"], states, strict=True):
-        ps = p(by_name[step["primitive"]], before, after)
-        step["predicted_success"] = round(ps, 6)
+    steps = []
+    for step, (before, after) in zip(plan.steps, states, strict=True):
+        ps = p(by_name[step.primitive], before, after)
+        steps.append(step.model_copy(update={"predicted_success": round(ps, 6)}))
         total *= ps
         minus_log += -math.log(ps)
-    tot = doc["totals"]
-    tot["predicted_success"] = round(total, 6)
-    tot["risk"] = weight
+    tot: dict[str, Any] = {"predicted_success": round(total, 6), "risk": weight}
     if weight > 0:  # the search's g held both; the plan's cost stays the primitives'
-        tot["cost"] = round(sum(float(s["cost"]) for s in doc["steps"]), 9)
+        tot["cost"] = round(sum(float(s.cost or 0.0) for s in plan.steps), 9)
         tot["risk_cost"] = round(weight * minus_log, 9)
-    return doc
+    totals = plan.totals or Totals()
+    return plan.model_copy(update={"steps": steps, "totals": totals.model_copy(update=tot)})
 
 
-def _states(problem: Problem, doc: dict[str, Any]) -> list[tuple[GraspState, GraspState]]:
-    """(before, after) grasp states of each step, from the plan document's snapshots."""
+def _states(problem: Problem, plan: PlanFile) -> list[tuple[GraspState, GraspState]]:
+    """(before, after) grasp states of each step, from the plan's snapshots."""
     import numpy as np
 
-    def state(snap: dict[str, Any]) -> GraspState:
-        st = snap["state"]
-        gid = problem.space.grasp_id(st["left_face"], np.asarray(st["distal"], dtype=float))
-        return GraspState(gid, float(st["d_left"]), float(st["d_right"]), float(st["z"]))
+    def state(snap: Snapshot) -> GraspState:
+        st = snap.state
+        gid = problem.space.grasp_id(st.left_face, np.asarray(st.distal, dtype=float))
+        return GraspState(gid, float(st.d_left), float(st.d_right), float(st.z))
 
-    snaps = [doc["start"], *(s["after"] for s in doc["steps"])]
-    ss = [state(s) for s in snaps]
+    ss = [state(s) for s in [plan.start, *(s.after for s in plan.steps)]]
     return list(zip(ss[:-1], ss[1:], strict=True))

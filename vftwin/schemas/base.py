@@ -40,6 +40,11 @@ class Record(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=False, populate_by_name=True)
 
+    def to_json(self) -> dict[str, Any]:
+        """The record as its file holds it: the keys it was read or built with (None
+        included when given), by their file names (aliases)."""
+        return self.model_dump(mode="json", by_alias=True, exclude_unset=True)
+
 
 class OpenRecord(BaseModel):
     """A record that keeps keys it does not declare (free-form annotations of a writer)."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import Field
+from pydantic import Field, SerializerFunctionWrapHandler, model_serializer
 
 from vftwin.schemas.base import (
     Control,
@@ -138,10 +138,10 @@ class SnapState(Record):
     right_face: Label
     distal: Vector3
     hand_normal: Vector3 | None = None
+    width: PositiveMetres | None = None
     d_left: Metres
     d_right: Metres
     z: Metres
-    width: PositiveMetres | None = None
 
 
 class ContactRegion(Record):
@@ -177,6 +177,9 @@ class StepCommand(Record):
         None, description="primitive-specific data of third-party primitives (open mapping)")
 
 
+STEP_HEAD = ("index", "primitive", "family", "cost")
+
+
 class PlanStep(StepCommand):
     index: integer(lo=0)  # type: ignore[valid-type]
     primitive: Label
@@ -189,6 +192,14 @@ class PlanStep(StepCommand):
 
     def command(self) -> StepCommand:
         return StepCommand.model_validate(self.model_dump(include=set(StepCommand.model_fields)))
+
+    @model_serializer(mode="wrap")
+    def _file_order(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """The plan file's key order: what the step is (index, primitive, family, cost),
+        then its command, then what it predicts."""
+        out = handler(self)
+        head = {k: out.pop(k) for k in STEP_HEAD if k in out}
+        return {**head, **out}
 
 
 class Totals(Record):

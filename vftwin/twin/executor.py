@@ -397,12 +397,12 @@ def _angles(start: Snapshot) -> FingerAngles:
 # -- executing a step -------------------------------------------------------------------
 def execute_step(ex: Execution, step: PlanStep) -> None:
     """Run `step` (a plan step record) with its primitive's executor."""
-    from vftwin.plugins import check_executors, registry
+    from vftwin.plugins import check_primitives, registry
 
     prim = step.primitive
     fn = registry().executor_for(prim)
     if fn is None:
-        check_executors({"steps": [{"primitive": prim}]})
+        check_primitives([prim])
     try:
         fn.execute(ex, step)
     except (PluginError, KeyboardInterrupt):

@@ -206,8 +206,7 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
     check_arm(arm)
     # before PyBullet starts: every primitive has its executor
-    check_executors({"steps": [{"primitive": s.primitive} for s in rec.steps],
-                     "stats": rec.stats})
+    check_executors(rec)
     if steps is not None:
         return _run_trial(rec, arm, seed, params, gui, progress, recorder, steps)
     from vftwin.twin.placement import run_set_up
