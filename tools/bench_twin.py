@@ -42,11 +42,13 @@ def main(argv: list[str] | None = None) -> int:
     if bad or not arms:
         ap.error(f"--arms: each of {', '.join(arm_names())}")
     if a.plan:
-        plan = json.loads(a.plan.read_text())
+        from vftwin.twin.plan_check import check_plan
+
+        plan = check_plan(json.loads(a.plan.read_text()), str(a.plan))
     else:
         from vftwin.planner.api import plan as make_plan
 
-        plan = make_plan(a.task, time_limit=120).to_json()
+        plan = make_plan(a.task, time_limit=120)
     rtf: dict[str, list[float]] = {x: [] for x in arms}
     cpu_rtf: dict[str, list[float]] = {x: [] for x in arms}
     sim_time = 0.0
@@ -61,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
             sim_time = res["sim_time_s"]
     base = arms[0]
     out = {
-        "task": plan.get("task"), "hz": 240, "steps": len(plan["steps"]),
+        "task": plan.task, "hz": 240, "steps": len(plan.steps),
         "sim_time_s": sim_time, "repeats": a.repeats, "baseline": base,
         "load_average": [round(x, 2) for x in os.getloadavg()], "cpu_count": os.cpu_count(),
         "arms": {

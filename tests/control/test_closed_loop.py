@@ -18,10 +18,12 @@ DISTURBED = {"grasp_offset": [0.0, -0.005, 0.0]}
 def test_disturbance_open_loop_off_target_closed_loop_recovers(plan_doc: dict[str, Any]
                                                                ) -> None:
     from vftwin.control.closed_loop import run_closed_loop_trial
+    from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
-    opened = run_trial(plan_doc, params=DISTURBED)
-    closed = run_closed_loop_trial(plan_doc, params=DISTURBED)
+    plan = check_plan(plan_doc)
+    opened = run_trial(plan, params=DISTURBED)
+    closed = run_closed_loop_trial(plan, params=DISTURBED)
     assert not opened["dropped"] and not closed["dropped"]
     assert min(opened["final"]["overlap"].values()) < 0.95  # open loop: off target
     assert min(closed["final"]["overlap"].values()) >= 0.99  # closed loop: inside the goals
@@ -54,12 +56,13 @@ class CliSteps:
 
 def test_cli_next_drives_a_task_end_to_end(plan_doc: dict[str, Any], tmp_path: Path,
                                            cli: Any) -> None:
+    from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
     plan_file = tmp_path / "plan.json"
     plan_file.write_text(json.dumps(plan_doc))
     src = CliSteps(cli, plan_file, tmp_path)
-    res = run_trial(plan_doc, params=DISTURBED, steps=src)
+    res = run_trial(check_plan(plan_doc), params=DISTURBED, steps=src)
     assert not res["dropped"]
     assert src.answers[-1]["action"] == "stop"
     assert src.answers[-1]["reason"].startswith("goal reached")

@@ -12,10 +12,11 @@ from vftwin.schemas import CampaignTrial, MeasuredState, TrialResult, parse
 
 @pytest.fixture(scope="module")
 def result() -> dict:
+    from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
     plan = make_plan("square_prism", "1", ["slide_right_up", "move_up"])
-    return json.loads(json.dumps(run_trial(plan, arm="floating", seed=1)))
+    return json.loads(json.dumps(run_trial(check_plan(plan), arm="floating", seed=1)))
 
 
 def test_a_trial_result_validates(result: dict) -> None:

@@ -92,7 +92,7 @@ def test_the_hand_goes_where_the_arm_takes_it() -> None:
 
 @pytest.mark.parametrize("arm", ["panda", "panda-dynamic"])
 def test_panda_mount_holds_the_start_grasp(arm: str) -> None:
-    res = run_trial(make_plan("square_prism", "1", ["move_up"]), arm=arm)
+    res = run_trial(check_plan(make_plan("square_prism", "1", ["move_up"])), arm=arm)
     assert not res["dropped"]
     assert abs(res["steps"][0]["measured"]["fingers"]["left"]["z"] - 0.005) < 1e-3
     assert (res["arm_reach"] is None) == (arm == "panda-dynamic")
@@ -100,7 +100,7 @@ def test_panda_mount_holds_the_start_grasp(arm: str) -> None:
 
 def test_panda_trials_are_deterministic_in_one_process() -> None:
     """The kinematic arm is reused between trials of a process (it is reset each time)."""
-    plan = make_plan("square_prism", "1", ["slide_right_up", "move_up"])
+    plan = check_plan(make_plan("square_prism", "1", ["slide_right_up", "move_up"]))
     a = run_trial(plan, arm="panda", seed=2)
     b = run_trial(plan, arm="panda", seed=2)
     a.pop("wall_time_s")
@@ -120,7 +120,7 @@ def test_recording_the_arm_does_not_change_the_physics() -> None:
         def finish(self, *args: object) -> None:
             pass
 
-    plan = make_plan("square_prism", "1", ["slide_left_up", "move_up"])
+    plan = check_plan(make_plan("square_prism", "1", ["slide_left_up", "move_up"]))
     a = run_trial(plan, arm="panda")
     b = run_trial(plan, arm="panda", recorder=Recorder())
     a.pop("wall_time_s")
@@ -137,7 +137,7 @@ def test_a_trial_out_of_the_arms_reach_says_so(monkeypatch: pytest.MonkeyPatch) 
 
     monkeypatch.setattr(world, "TABLE_CENTRE_XY", (1.3, 0.0))
     monkeypatch.setattr(trial, "HAND_XY", (1.2, 0.0))
-    res = run_trial(make_plan("square_prism", "1", ["move_up"]), arm="panda")
+    res = run_trial(check_plan(make_plan("square_prism", "1", ["move_up"])), arm="panda")
     assert res["dropped"] and res["drop_step"] == -1
     assert not res["arm_reach"]["in_reach"] and res["arm_reach"]["max_error_mm"] > 100
     assert any("out of the Panda's reach" in e for e in res["events"]), res["events"]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import pytest
 
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import run_trial
 
 ROUNDED_ROLL = ("the paper model's plan rolls the rounded-edge prism ccw from the start (both "
@@ -52,7 +53,7 @@ def test_task_end_to_end(planned, task: str) -> None:
     plan = planned(task)
     if plan["status"] != "solved":
         pytest.skip(f"planner: {plan['status']}")
-    res = run_trial(plan, arm="panda")
+    res = run_trial(check_plan(plan), arm="panda")
     assert not res["dropped"], res["drop_reason"]
     pred = res["final"]["predicted_overlap"]
     for side in ("left", "right"):

@@ -10,6 +10,7 @@ import pytest
 from tests.twin.handplans import make_plan
 from vftwin.errors import InputError
 from vftwin.twin.arms import ARM_DRIVERS, MountedHand, arm_help, make_arm, register_arm
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import run_trial
 
 
@@ -31,7 +32,7 @@ def gantry() -> Iterator[None]:
 
 
 def test_a_registered_arm_carries_the_hand_through_a_trial(gantry: None) -> None:
-    res = run_trial(make_plan("square_prism", "1", ["move_up"]), arm="gantry")
+    res = run_trial(check_plan(make_plan("square_prism", "1", ["move_up"])), arm="gantry")
     assert res["arm"] == "gantry" and res["arm_reach"] is None and not res["dropped"]
     assert Gantry.targets > 100
     assert "gantry (a test gantry" in arm_help()

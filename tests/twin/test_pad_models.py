@@ -14,12 +14,14 @@ import pytest
 
 from tests.twin.handplans import make_plan
 from vftwin.twin.pad_probe import FrictionProbe
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import run_trial
 
 
 def _slide(obj: str, prim: str, params: dict) -> tuple[dict, FrictionProbe]:
     probe = FrictionProbe()
-    res = run_trial(make_plan(obj, "1", [prim]), arm="floating", params=params, recorder=probe)
+    res = run_trial(check_plan(make_plan(obj, "1", [prim])), arm="floating", params=params,
+                    recorder=probe)
     return res, probe
 
 

@@ -13,14 +13,23 @@ import math
 import numpy as np
 import pytest
 
+from vftwin.schemas.plan import PlanFile
+from vftwin.schemas.trial import ArmReach, TrialResult
 from vftwin.twin import placement
 from vftwin.twin.grasp_frames import Pose, rot_about
 from vftwin.twin.trial import run_trial
 from vftwin.twin.world import TABLE_CENTRE_XY
 
 
+def _result(in_reach: bool, params: dict, events: list[str]) -> TrialResult:
+    """A stand-in trial result with what run_set_up reads (not validated)."""
+    reach = ArmReach(max_error_mm=0.0 if in_reach else 119.8, max_error_deg=0.0,
+                     in_reach=in_reach)
+    return TrialResult.model_construct(arm_reach=reach, events=events, params=params)
+
+
 @functools.cache
-def _plan(task: str) -> dict:
+def _plan(task: str) -> PlanFile:
     from vftwin.planner.api import plan
 
     return plan(task, time_limit=60)
@@ -66,20 +75,21 @@ def test_a_run_out_of_reach_is_run_again_where_the_arm_follows_it(monkeypatch) -
     def run(params):
         ran.append(params)
         h = (params or {}).get("hand_heading", placement.DEFAULT_HEADING)
-        return {"arm_reach": {"in_reach": h != placement.DEFAULT_HEADING}, "events": ["e"],
-                "params": {"hand_heading": h}}
+        return _result(h != placement.DEFAULT_HEADING, {"hand_heading": h}, ["e"])
 
     far = placement.Reach(placement.DEFAULT_HEADING, 0.1198, 0.17)
     near = placement.Reach(math.pi / 2, 6e-6, 0.0)
     monkeypatch.setattr(placement, "choose_heading",
                         lambda plan, params, seed=0: (math.pi / 2, [far, near]))
-    res = placement.run_set_up(run, {}, "panda", None, repeatable=True)
+    plan = _plan("square_prism/2")  # not run: `run` is the trial
+    res = placement.run_set_up(run, plan, "panda", None, repeatable=True)
     assert [p and p["hand_heading"] for p in ran] == [None, pytest.approx(math.pi / 2)]
-    assert res["arm_reach"]["in_reach"] and res["events"][1:] == ["e"]
-    assert res["events"][0].startswith(placement.SETUP_EVENT + " +90 deg")
-    assert "119.8 mm" in res["events"][0]
+    assert res.arm_reach is not None and res.arm_reach.in_reach and res.events[1:] == ["e"]
+    assert res.events[0].startswith(placement.SETUP_EVENT + " +90 deg")
+    assert "119.8 mm" in res.events[0]
+    assert {"events", "wall_time_s"} <= res.model_fields_set  # what its JSON will hold
     ran.clear()
-    placement.run_set_up(run, {}, "panda", {"hand_heading": placement.DEFAULT_HEADING}, True)
+    placement.run_set_up(run, plan, "panda", {"hand_heading": placement.DEFAULT_HEADING}, True)
     assert len(ran) == 1
 
 
@@ -107,7 +117,7 @@ def test_the_dry_run_is_the_trials_own_seed_and_parameters(monkeypatch) -> None:
     monkeypatch.setattr(placement, "reach_along", lambda path, hand, angle: (0.0, 0.0))
 
     def run(params):
-        return {"arm_reach": {"in_reach": False}, "events": [], "params": params or {}}
+        return _result(False, params or {}, [])
 
     placement.run_set_up(run, _plan("square_prism/2"), "panda", {"mass_scale": 0.95},
                          repeatable=True, seed=796555019)
@@ -122,7 +132,7 @@ def test_trials_hand_their_seed_to_the_set_up(monkeypatch, closed: bool) -> None
 
     def set_up(run, plan, arm, params, repeatable, seed=0):
         got.update(seed=seed, params=params)
-        return {}
+        return TrialResult.model_construct()
 
     monkeypatch.setattr(placement, "run_set_up", set_up)
     go = run_closed_loop_trial if closed else run_trial

@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from tests.twin.handplans import make_plan, uncalibrated_params
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import run_trial
 
 STEP = 0.005
@@ -46,7 +47,7 @@ def test_slide_and_move_step_within_1mm(prim: str, key: str, side: str, sign: in
                                         arm: str) -> None:
     task = "2" if prim == "move_down" else "1"  # task 2 starts at z = 2 cm: room to move down
     obj = "square_prism"
-    res = run_trial(make_plan(obj, task, [prim]), arm=arm)
+    res = run_trial(check_plan(make_plan(obj, task, [prim])), arm=arm)
     assert not res["dropped"]
     step = res["steps"][-1]
     assert step["face_match"]
@@ -88,7 +89,7 @@ EXPECTED_EVENTS: dict[str, str] = {}
 @pytest.mark.parametrize("task,pinned", LANDING)
 def test_rotation_and_pivot_land_on_predicted_faces(planned, task: str, pinned: dict) -> None:
     plan = planned(task)
-    res = run_trial(plan, arm="panda")
+    res = run_trial(check_plan(plan), arm="panda")
     assert not res["dropped"], res["drop_reason"]
     seen = 0
     before = res["start"]["rotation_error_deg"]
@@ -117,7 +118,7 @@ def test_rotation_cannot_start_where_the_pivot_line_leaves_the_friction_cone(pla
     cone at mu = 1, so the object slides along the position pad instead of rolling and does
     not reach the predicted faces. See test_rolling.py."""
     plan = planned(task)
-    res = run_trial(plan, arm="panda", params=uncalibrated_params())
+    res = run_trial(check_plan(plan), arm="panda", params=uncalibrated_params())
     rot = next(s for s in res["steps"] if s["primitive"].startswith("rotate"))
     assert not rot["face_match"]
 
@@ -126,7 +127,7 @@ def test_rotation_cannot_start_where_the_pivot_line_leaves_the_friction_cone(pla
 def test_rotation_of_the_large_prism_rolls_with_rubber_friction(planned) -> None:
     """The same executor with mu_high = 1.6 (> l / w = 1.33): the large prism rolls onto the
     predicted faces and its first task ends without a drop (a what-if, not the default)."""
-    res = run_trial(planned("rectangular_prism_large/1"), arm="panda",
+    res = run_trial(check_plan(planned("rectangular_prism_large/1")), arm="panda",
                     params={**uncalibrated_params(), "pad_mu_high": 1.6})
     assert not res["dropped"], res["drop_reason"]
     rot = next(s for s in res["steps"] if s["primitive"].startswith("rotate"))
@@ -155,7 +156,7 @@ def test_the_roll_stops_going_on_when_the_object_twists_out_of_the_hand_plane() 
     plan["steps"] = plan["steps"][:k + 2]  # the rotation and the slide after it
     # on one convex hull (object_slab 0), as measured: cut into slabs, the default since
     # 2026-12-22, the prism holds on more contact points and this roll no longer twists
-    res = run_trial(plan, arm="panda", params={"object_slab": 0.0})
+    res = run_trial(check_plan(plan), arm="panda", params={"object_slab": 0.0})
     assert len(res["steps"]) > k, res["drop_reason"]  # the rotation itself ran to its end
     assert any(e.startswith(f"step {k}: ") and "twisted" in e for e in res["events"]), \
         res["events"]

@@ -7,6 +7,7 @@ import pytest
 
 from tests.twin.handplans import make_plan
 from vftwin.errors import InputError
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import run_trial
 
 KEYS = {"dropped", "final", "sim_time_s", "wall_time_s", "steps"}
@@ -18,7 +19,7 @@ def _without_wall(res: dict) -> str:
 
 
 def test_same_plan_and_seed_give_identical_json() -> None:
-    plan = make_plan("square_prism", "1", ["slide_right_up", "move_up"])
+    plan = check_plan(make_plan("square_prism", "1", ["slide_right_up", "move_up"]))
     params = {"finger_noise": 0.002, "arm_noise": 0.0002}
     a = run_trial(plan, arm="floating", seed=3, params=params)
     b = run_trial(plan, arm="floating", seed=3, params=params)
@@ -30,13 +31,15 @@ def test_same_plan_and_seed_give_identical_json() -> None:
 
 
 def test_bad_input_is_an_input_error() -> None:
-    plan = make_plan("square_prism", "1", [])
+    plan = check_plan(make_plan("square_prism", "1", []))
     with pytest.raises(InputError):
         run_trial(plan, arm="ur5")
     with pytest.raises(InputError):
         run_trial(plan, arm="floating", params={"gravity": 1})
     with pytest.raises(InputError):
-        run_trial({"schema": "nope"})
+        check_plan({"schema": "nope"})  # a document is checked at the file boundary
+    with pytest.raises(TypeError, match="PlanFile record"):
+        run_trial({"schema": "nope"})  # type: ignore[arg-type]
 
 
 def test_simulate_checks_the_plan_once_and_steps_reach_executors_as_records(
@@ -79,8 +82,8 @@ WEDGED = {"pad_mu_high": 1.7032850066532461, "pad_mu_low": 0.0480773371700262,
 
 @pytest.mark.slow
 def test_the_start_grasp_closes_the_position_finger_onto_an_object_it_stopped_short_of(planned):
-    plan = dict(planned("hexagonal_prism_tall/3"))
-    plan["steps"] = plan["steps"][:1]
+    plan = check_plan(planned("hexagonal_prism_tall/3"))
+    plan = plan.model_copy(update={"steps": plan.steps[:1]})
     res = run_trial(plan, seed=WEDGED_SEED, params=WEDGED)
     assert res["drop_step"] != -1, res["drop_reason"]
     forces = {s: f["normal_force"] for s, f in res["start"]["measured"]["fingers"].items()}

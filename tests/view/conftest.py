@@ -102,10 +102,11 @@ def views(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     run("view", str(d / "plan.json"), "-o", str(d / "plan.html"))
     out["plan"] = d / "plan.html"
     run("plan", DROP_TASK, "-o", str(d / "drop_plan.json"), "--model", "reference")
+    from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
     plan = json.loads((d / "drop_plan.json").read_text())
-    trial = run_trial(plan, arm="floating", params=SLIPPERY)
+    trial = run_trial(check_plan(plan), arm="floating", params=SLIPPERY)
     assert trial["dropped"], "the slippery, heavy trial was meant to drop the object"
     (d / "trial.json").write_text(json.dumps(trial))
     run("view", str(d / "trial.json"), "--plan", str(d / "drop_plan.json"), "-o",

@@ -22,9 +22,12 @@ def plan_task(payload: dict[str, Any]) -> dict[str, Any]:
 
 
 def twin_trial(payload: dict[str, Any]) -> dict[str, Any]:
-    """payload: plan, arm, seed, params (None: the twin's nominal world)."""
+    """payload: plan (the document the campaign stores, checked here), arm, seed, params
+    (None: the twin's nominal world)."""
+    from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
     return run_trial(
-        payload["plan"], arm=payload["arm"], seed=payload["seed"], params=payload["params"]
+        check_plan(payload["plan"]), arm=payload["arm"], seed=payload["seed"],
+        params=payload["params"]
     )

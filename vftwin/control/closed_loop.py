@@ -8,12 +8,12 @@ measured and answers with the next step, re-planning when the measurement has le
 
 from __future__ import annotations
 
-import copy
 from typing import Any
 
 from vftwin.control.controller import Controller, ControlSettings
 from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.plan import PlanFile, PlanStep
+from vftwin.schemas.trial import TrialResult
 
 
 class ControllerSteps:
@@ -33,35 +33,40 @@ def control_record(ctl: Controller, sim_time_s: float | None) -> dict[str, Any]:
     return out
 
 
-def run_closed_loop_trial(plan: dict[str, Any] | PlanFile, *,
-                          settings: ControlSettings | None = None, **kwargs: Any
-                          ) -> dict[str, Any]:
+def run_closed_loop_trial(plan: PlanFile, *, settings: ControlSettings | None = None,
+                          **kwargs: Any) -> dict[str, Any]:
     """`run_trial` (same keyword arguments) with the re-planning controller seeded by
-    `plan`; the result gains `loop: "closed"` and `control` (re-plans, steps, planning time,
-    every decision). A plan given as a dict is checked once, here."""
+    `plan` (a `PlanFile` record); the result gains `loop: "closed"` and `control` (re-plans,
+    steps, planning time, every decision). Its JSON document, as `run_trial`'s."""
+    return closed_loop_record(plan, settings=settings, **kwargs).to_json()
+
+
+def closed_loop_record(plan: PlanFile, *, settings: ControlSettings | None = None,
+                       **kwargs: Any) -> TrialResult:
+    """`run_closed_loop_trial`'s trial as its `TrialResult` record."""
     from vftwin.twin.placement import run_set_up
-    from vftwin.twin.plan_check import check_plan
-    from vftwin.twin.trial import run_trial
+    from vftwin.twin.trial import trial_record
 
-    rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
-    doc = rec.model_dump(mode="json", by_alias=True, exclude_unset=True)
-
-    def run(params: dict[str, Any] | None) -> dict[str, Any]:
-        ctl = Controller.from_plan(copy.deepcopy(doc), settings)  # a fresh one per run
-        res = run_trial(rec, steps=ControllerSteps(ctl), **{**kwargs, "params": params})
-        res["loop"] = "closed"
-        res["control"] = control_record(ctl, res.get("sim_time_s"))
-        return res
+    def run(params: dict[str, Any] | None) -> TrialResult:
+        # a fresh controller per run, from the plan's document (its memory holds documents)
+        ctl = Controller.from_plan(plan.to_json(), settings)
+        res = trial_record(plan, steps=ControllerSteps(ctl), **{**kwargs, "params": params})
+        return res.model_copy(update={"loop": "closed",
+                                      "control": control_record(ctl, res.sim_time_s)})
 
     # set up where the Panda can follow the plan's hand path, as an open-loop trial is
     repeatable = kwargs.get("recorder") is None and not kwargs.get("gui")
-    return run_set_up(run, rec, str(kwargs.get("arm", "panda")), kwargs.get("params"),
+    return run_set_up(run, plan, str(kwargs.get("arm", "panda")), kwargs.get("params"),
                       repeatable, seed=int(kwargs.get("seed", 0)))
 
 
 def closed_loop_job(payload: dict[str, Any]) -> dict[str, Any]:
-    """A campaign worker's closed-loop trial (payload as vftwin.campaign.jobs.twin_trial)."""
-    res = run_closed_loop_trial(payload["plan"], arm=payload["arm"], seed=payload["seed"],
-                                params=payload["params"])
-    res["control"].pop("decisions", None)  # per-step details stay with `vftwin simulate`
-    return res
+    """A campaign worker's closed-loop trial (payload as vftwin.campaign.jobs.twin_trial:
+    the plan is the document the campaign stores, checked here)."""
+    from vftwin.twin.plan_check import check_plan
+
+    res = closed_loop_record(check_plan(payload["plan"]), arm=payload["arm"],
+                             seed=payload["seed"], params=payload["params"])
+    # per-step details stay with `vftwin simulate`
+    control = {k: v for k, v in (res.control or {}).items() if k != "decisions"}
+    return res.model_copy(update={"control": control}).to_json()

@@ -67,7 +67,14 @@ class Hand:
 
 
 def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
-    rec = parse(HandFile, spec, where)
+    """Validate a hand file's document and build the hand."""
+    return hand_from_record(parse(HandFile, spec, where), spec)
+
+
+def hand_from_record(rec: HandFile, spec: dict[str, Any] | None = None) -> Hand:
+    """The hand of a validated hand record (`spec`: its document, kept as `Hand.spec`;
+    None: the record's own JSON)."""
+    spec = rec.to_json() if spec is None else spec
     return Hand(
         name=rec.name,
         palm_width=rec.palm_width,

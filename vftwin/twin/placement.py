@@ -22,7 +22,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -31,6 +31,10 @@ from vftwin.twin.arms import IK_EVERY
 from vftwin.twin.grasp_frames import Pose, rot_about
 from vftwin.twin.params import TwinParams
 from vftwin.twin.world import TABLE_CENTRE_XY
+
+if TYPE_CHECKING:
+    from vftwin.schemas.plan import PlanFile
+    from vftwin.schemas.trial import TrialResult
 
 DEFAULT_HEADING = TwinParams.hand_heading  # -90 deg: from the side
 # tried in this order after the default: from the other side, then away from the robot
@@ -81,16 +85,16 @@ def turned(pose: Pose, angle: float) -> Pose:
     return Pose(R @ pose.R, c + R @ (pose.t - c))
 
 
-def hand_path(plan: Any, params: dict[str, Any] | None = None, seed: int = 0
+def hand_path(plan: PlanFile, params: dict[str, Any] | None = None, seed: int = 0
               ) -> tuple[list[list[Any]], float]:
     """The hand targets of one dry run of `plan` on the floating hand (nominal unless
     `params`; `seed`: the trial's, which draws its finger and arm noise), and the heading it
     ran at."""
-    from vftwin.twin.trial import run_trial
+    from vftwin.twin.trial import trial_record
 
     rec = PathRecorder()
-    res = run_trial(plan, arm="floating", seed=seed, params=params, recorder=rec)
-    return rec.path, float(res["params"]["hand_heading"])
+    res = trial_record(plan, arm="floating", seed=seed, params=params, recorder=rec)
+    return rec.path, float(res.params["hand_heading"])  # type: ignore[arg-type]
 
 
 def reach_along(path: list[list[Any]], hand: Any, angle: float) -> tuple[float, float]:
@@ -113,20 +117,16 @@ def reach_along(path: list[list[Any]], hand: Any, angle: float) -> tuple[float, 
         arm.release()
 
 
-def choose_heading(plan: Any, params: dict[str, Any] | None = None,
+def choose_heading(plan: PlanFile, params: dict[str, Any] | None = None,
                    candidates: tuple[float, ...] = CANDIDATES, seed: int = 0
                    ) -> tuple[float, list[Reach]]:
     """The first of `candidates` (the default first) whose hand path the Panda can follow
     (the path of a dry run with the trial's `params` and `seed`), with the reach measured at
     each heading tried; the default when none can."""
-    from vftwin.model.hand import Hand
-    from vftwin.schemas.plan import PlanFile
-    from vftwin.twin.plan_check import check_plan
+    from vftwin.model.hand import hand_from_record
 
-    rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
-    hand = Hand.from_spec(rec.hand_spec.model_dump(mode="json", by_alias=True,
-                                                   exclude_unset=True))
-    path, ran_at = hand_path(rec, params, seed)
+    hand = hand_from_record(plan.hand_spec)
+    path, ran_at = hand_path(plan, params, seed)
     tried: list[Reach] = []
     for h in candidates:
         r = Reach(h, *reach_along(path, hand, h - ran_at))
@@ -148,9 +148,9 @@ def setup_event(heading: float, tried: list[Reach]) -> str:
             " deg (a dry run on the floating hand, replayed through the arm)")
 
 
-def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any, arm: str,
+def run_set_up(run: Callable[[dict[str, Any] | None], TrialResult], plan: PlanFile, arm: str,
                params: dict[str, Any] | None, repeatable: bool, seed: int = 0
-               ) -> dict[str, Any]:
+               ) -> TrialResult:
     """`run(params)` (one trial) with the task set up where the Panda can follow the plan's
     hand path, unless `params` set the heading or the arm is not the kinematic Panda.
 
@@ -167,8 +167,7 @@ def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any
     t0 = time.perf_counter()
     if repeatable:
         res = run(params)
-        reach = res.get("arm_reach")
-        if reach is None or reach.get("in_reach", True):
+        if res.arm_reach is None or res.arm_reach.in_reach:
             return res
         heading, tried = choose_heading(plan, params, seed=seed)
     else:
@@ -177,6 +176,5 @@ def run_set_up(run: Callable[[dict[str, Any] | None], dict[str, Any]], plan: Any
     if heading == DEFAULT_HEADING:
         return res if res is not None else run(params)
     res = run({**(params or {}), "hand_heading": heading})
-    res["events"] = [setup_event(heading, tried), *res.get("events", [])]
-    res["wall_time_s"] = round(time.perf_counter() - t0, 3)
-    return res
+    return res.model_copy(update={"events": [setup_event(heading, tried), *res.events],
+                                  "wall_time_s": round(time.perf_counter() - t0, 3)})

@@ -13,8 +13,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from vftwin.model.hand import Hand
-from vftwin.model.objects import ObjectModel, object_from_spec
+from vftwin.model.hand import Hand, hand_from_record
+from vftwin.model.objects import ObjectModel, object_from_record
 from vftwin.plugins import check_executors
 from vftwin.schemas.measured import MeasuredState
 from vftwin.schemas.plan import Overlaps, PlanFile, PlanStep, Snapshot
@@ -185,7 +185,7 @@ def _arm_event(arm_reach: dict[str, Any] | None) -> list[str]:
             "deg; the hand went where the arm could take it"]
 
 
-def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int = 0,
+def run_trial(plan: PlanFile, *, arm: str = "panda", seed: int = 0,
               params: dict[str, Any] | None = None, gui: bool = False,
               progress: Progress | None = None,
               recorder: Any | None = None,
@@ -196,32 +196,44 @@ def run_trial(plan: dict[str, Any] | PlanFile, *, arm: str = "panda", seed: int 
     read. `steps`: where the steps come from after the start grasp (default: the plan's own,
     open loop; vftwin/control re-plans).
 
-    A plan given as a dict is checked here (`check_plan`, once); a `PlanFile` record has
-    been checked already.
+    `plan` is a `PlanFile` record: a plan file's document is loaded (and checked, once)
+    by `check_plan` at the file boundary. `trial_record` is the same trial as the record.
 
     On the Panda, unless `params` set `hand_heading`, the task is set up where the arm can
     follow the plan's hand path (vftwin/twin/placement.py): a trial that left the arm's reach
     at the default heading is run again at the first heading in reach, and says so in its
     events. A step source (closed loop) cannot be replayed: its caller repeats the trial."""
-    rec = plan if isinstance(plan, PlanFile) else check_plan(plan)
+    return trial_record(plan, arm=arm, seed=seed, params=params, gui=gui, progress=progress,
+                        recorder=recorder, steps=steps).to_json()
+
+
+def trial_record(plan: PlanFile, *, arm: str = "panda", seed: int = 0,
+                 params: dict[str, Any] | None = None, gui: bool = False,
+                 progress: Progress | None = None, recorder: Any | None = None,
+                 steps: StepSource | None = None) -> TrialResult:
+    """`run_trial`'s trial as its `TrialResult` record."""
+    if not isinstance(plan, PlanFile):
+        raise TypeError(f"a trial runs a PlanFile record, got {type(plan).__name__}: load a "
+                        "plan file's document with vftwin.twin.plan_check.check_plan")
     check_arm(arm)
     # before PyBullet starts: every primitive has its executor
-    check_executors(rec)
+    check_executors(plan)
     if steps is not None:
-        return _run_trial(rec, arm, seed, params, gui, progress, recorder, steps)
+        return _run_trial(plan, arm, seed, params, gui, progress, recorder, steps)
     from vftwin.twin.placement import run_set_up
 
-    return run_set_up(lambda p: _run_trial(rec, arm, seed, p, gui, progress, recorder, None),
-                      rec, arm, params, repeatable=recorder is None and not gui, seed=seed)
+    return run_set_up(lambda p: _run_trial(plan, arm, seed, p, gui, progress, recorder, None),
+                      plan, arm, params, repeatable=recorder is None and not gui, seed=seed)
 
 
 def _run_trial(rec: PlanFile, arm: str, seed: int, params: dict[str, Any] | None, gui: bool,
                progress: Progress | None, recorder: Any | None, steps: StepSource | None
-               ) -> dict[str, Any]:
+               ) -> TrialResult:
     t_wall = time.perf_counter()
-    obj = object_from_spec(_dump(rec.object_spec))
-    hand_spec = _dump(rec.hand_spec)
-    hand = Hand.from_spec(hand_spec)
+    obj = object_from_record(rec.object_spec, rec.object_spec.to_json(), None,
+                             "plan object_spec")
+    hand_spec = rec.hand_spec.to_json()  # the world builders and TwinParams read documents
+    hand = hand_from_record(rec.hand_spec, hand_spec)
     tp = TwinParams.from_dict(seed, hand_spec, params, object_mu=obj.friction)
     goals = list(rec.goals)
     hand_pose, obj_pose, approach, handover = _place(obj, rec.start, hand, tp)
@@ -250,9 +262,4 @@ def _run_trial(rec: PlanFile, arm: str, seed: int, params: dict[str, Any] | None
         executed_steps=len(run.steps), start=run.start, steps=run.steps,
         final=_final(obj, goals, run.last, rec.steps[-1].after if rec.steps else rec.start),
         sim_time_s=round(sim_time, 6), wall_time_s=round(time.perf_counter() - t_wall, 3))
-    return result.model_dump(mode="json", by_alias=True, exclude_unset=True)
-
-
-def _dump(spec: Any) -> dict[str, Any]:
-    """A spec record as the document the model and the world builders read."""
-    return spec.model_dump(mode="json", by_alias=True, exclude_unset=True)
+    return result
