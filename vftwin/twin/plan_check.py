@@ -17,14 +17,15 @@ from vftwin.schemas.validate import parse
 
 def check_plan(plan: Any, where: str | None = None) -> PlanFile:
     """The validated plan record; InputError naming `where`, the field and what was expected."""
-    from vftwin.model.hand import hand_from_spec
-    from vftwin.model.objects import object_from_spec
+    from vftwin.model.hand import hand_from_record
+    from vftwin.model.objects import object_from_record
     from vftwin.model.start_checks import check_plan_start
 
     rec = parse(PlanFile, plan, where)
     src = f"{where}: " if where else ""
-    obj = object_from_spec(plan["object_spec"], where=f"{src}object_spec")
-    hand = hand_from_spec(plan["hand_spec"], f"{src}hand_spec")
+    # the specs validated with the plan: the models from their records (no second parse)
+    obj = object_from_record(rec.object_spec, plan["object_spec"], None, f"{src}object_spec")
+    hand = hand_from_record(rec.hand_spec, plan["hand_spec"])
     if rec.object != obj.name:
         raise InputError(f"expected the object_spec's name {obj.name!r}, got {rec.object!r}",
                          f"{src}object")
