@@ -38,6 +38,7 @@ def test_after_angles_are_the_slides_chain(primitive: str, fixed: str) -> None:
     assert step["after"]["finger_angles"] == pytest.approx(
         {"left": want[0], "right": want[1]}, abs=1e-6)
     assert step["after"]["finger_angles"] == step["finger_angles"]
+    assert step["after"]["flat_on"] == fixed  # the twin places the object by it
 
 
 def test_the_two_chains_differ_here() -> None:

@@ -43,7 +43,10 @@ def test_the_start_chain_is_read_from_the_angles(case, chain):
     assert lat.problem.angles(s, fixed) is not None
     if chain == "right":
         assert lat.problem.angles(s, other) is None  # the plan takes the left when it can
+    assert plan.start.flat_on == chain  # the planner records the chain it solved
     assert snapshot_chain(lat.obj, plan.start, lat.hand) == chain
+    older = plan.start.model_copy(update={"flat_on": None})  # a plan made before it was
+    assert snapshot_chain(lat.obj, older, lat.hand) == chain  # recorded: solved again
 
 
 @pytest.mark.parametrize("case", [CW_RIGHT_CHAIN, CCW_LEFT_CHAIN], ids=["cw", "ccw-mirror"])

@@ -15,9 +15,16 @@ from vftwin.schemas.validate import parse
 
 def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> Snapshot:
     """The plan's record of state `s`: its finger angles are those of the closed chain with
-    the object flat on the `fixed` pad (None: either chain, the left tried first)."""
+    the object flat on the `fixed` pad (None, or no such chain: either chain, the left tried
+    first), and `flat_on` names the pad of the chain they are (the twin places the object
+    by it instead of solving the chains again)."""
     g = problem.space.grasps[s.grasp]
-    ang = problem.angles(s, fixed) or problem.angles(s)
+    flat, ang = None, None
+    for side in ((fixed,) if fixed in SIDES else ()) + SIDES:  # the left chain tried first
+        ang = problem.angles(s, side)
+        if ang is not None:
+            flat = side
+            break
     ov = problem.overlaps(s)
     contact = {}
     for side in SIDES:
@@ -26,6 +33,7 @@ def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> Snaps
     return Snapshot.model_validate({
         "state": {**g.describe(), "d_left": s.d_left, "d_right": s.d_right, "z": s.z},
         "finger_angles": {"left": round(ang[0], 6), "right": round(ang[1], 6)} if ang else None,
+        "flat_on": flat,
         "contact": contact,
         "overlap": {k: round(v, 6) for k, v in ov.items()},
     })

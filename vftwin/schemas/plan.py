@@ -160,6 +160,10 @@ class Snapshot(Record):
 
     state: SnapState
     finger_angles: FingerAngles | None = None
+    flat_on: Side | None = Field(
+        None, description="the pad the finger angles hold the object flat on (the closed "
+        "chain fixed to it), as the planner solved them; absent in plans made before it was "
+        "recorded (the twin then solves the chains again)")
     contact: Contacts
     overlap: Overlaps | None = None
 

@@ -88,10 +88,13 @@ def rotation_axis(dR: np.ndarray) -> np.ndarray:
 
 
 def snapshot_chain(obj: ObjectModel, snap: Snapshot, hand: Hand) -> str:
-    """The pad a snapshot's finger angles hold the object flat on: "right" when they are a
-    closed chain fixed to the right pad and not one fixed to the left (a start whose left
-    chain leaves the joint limits: the plan takes the left chain when it can), else "left".
-    For `object_in_hand`'s `align`."""
+    """The pad a snapshot's finger angles hold the object flat on: the snapshot's `flat_on`
+    (the planner's chain). A plan made before it was recorded (or a hand-made one without
+    it): "right" when the angles are a closed chain fixed to the right pad and not one fixed
+    to the left (a start whose left chain leaves the joint limits: the plan takes the left
+    chain when it can), else "left". For `object_in_hand`'s `align`."""
+    if snap.flat_on is not None:
+        return snap.flat_on
     from vftwin.model.grasp import sliding_lengths
     from vftwin.model.kinematics import (
         CHAINS,
