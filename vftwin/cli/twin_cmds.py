@@ -178,8 +178,7 @@ def simulate(
 
         profile = load_profile(noise, noise_dir)
         if not profile.is_nominal:
-            params = sample_params(
-                profile, seed, plan.model_dump(mode="json", by_alias=True, exclude_unset=True))
+            params = sample_params(profile, seed, plan.to_json())
     from vftwin.campaign.gate import trial_gate
     from vftwin.twin.render import Recorder
     from vftwin.twin.trial import run_trial

@@ -120,8 +120,7 @@ class Decision:
     record: dict[str, Any]
 
     def to_json(self) -> dict[str, Any]:
-        step = (None if self.step is None else
-                self.step.model_dump(mode="json", by_alias=True, exclude_unset=True))
+        step = None if self.step is None else self.step.to_json()
         return {"schema": DECISION_SCHEMA, "action": self.action, "reason": self.reason,
                 "step": step, "decision": self.record}
 
