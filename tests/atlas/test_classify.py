@@ -199,7 +199,8 @@ def test_the_turn_a_rotation_must_show_is_the_one_the_plan_predicts_in_the_hand(
     lat = Lattice(obj, load_hand("reference"), 0.005)
     smps = [s for s in lat.samples(random.Random(f"0:{obj.name}"), 10, ["rotate"])
             if s.feasible]
-    plans = [p for p in map(lat.plan_for, smps) if p is not None]
+    # the documents the classifier reads (as from a plan file)
+    plans = [p.to_json() for p in map(lat.plan_for, smps) if p is not None]
     assert plans
     hand = load_hand("reference")
     for p in plans:

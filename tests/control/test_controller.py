@@ -170,7 +170,7 @@ def test_replans_group_their_slides_by_finger() -> None:
     own order, which alternates after the rotation (vftwin/planner/grouping.py)."""
     from vftwin.planner.api import plan
 
-    doc = plan("square_prism/1", time_limit=60)
+    doc = plan("square_prism/1", time_limit=60).to_json()  # the plan file's document
     k = 5
     assert doc["steps"][k]["primitive"].startswith("slide_left_")
     got = {}

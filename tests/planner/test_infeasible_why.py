@@ -131,7 +131,7 @@ def test_a_goal_on_a_face_no_pad_touches(why_catalog):
     assert ("no pad can ever touch the face of goal top_goal on face 5 (the start's rotations "
             "reach faces 1, 2, 3, 4 only);") in doc["message"]
     # the side goals of the same box are on touchable faces: no such clause
-    assert "unreachable_goals" not in plan("box_45/full", catalog_dirs=[why_catalog])["stats"]
+    assert "unreachable_goals" not in plan("box_45/full", catalog_dirs=[why_catalog]).stats
 
 
 def _brute_force(problem) -> tuple[dict[str, int], dict]:
@@ -295,15 +295,15 @@ def test_goals_that_no_grasp_can_reach_are_named(tmp_path):
     box = bo.add_task(box, "tiny", *args, {"t1": (goal_faces[0], tiny(goals[0])),
                                            "t2": (goal_faces[1], tiny(goals[1]))})
     _write(tmp_path, box)
-    one = plan("box_45/one", catalog_dirs=[tmp_path])
+    one = plan("box_45/one", catalog_dirs=[tmp_path]).to_json()
     assert one["status"] == "infeasible"
     assert one["stats"]["goal_problems"] == {"no_opposite_pair": {"faces": [goal_faces[0]],
                                                                   "opposite": [goal_faces[1]]}}
     assert (f"the goals are on face {goal_faces[0]} only: both pads must end in goal regions on "
             f"opposite faces (add a goal region on face {goal_faces[1]})") in one["message"]
-    small = plan("box_45/tiny", catalog_dirs=[tmp_path])
+    small = plan("box_45/tiny", catalog_dirs=[tmp_path]).to_json()
     assert small["status"] == "infeasible"
     assert set(small["stats"]["goal_problems"]["too_small"]["regions"]) == {"t1", "t2"}
     assert "goal regions t1 (16 mm²), t2 (16 mm²) cannot hold a contact" in small["message"]
     full = plan("box_45/full", catalog_dirs=[tmp_path])
-    assert "goal_problems" not in full["stats"]
+    assert "goal_problems" not in full.stats

@@ -18,11 +18,11 @@ def test_contexts_keep_their_caches_apart_and_plan_alike():
     disk_cache.switch_off()  # memory only: what one context holds, the other never sees
     try:
         a, b = reuse.PlanningContext(), reuse.PlanningContext()
-        first = plan(TASK, context=a)
-        again = plan(TASK, context=a)
-        other = plan(TASK, context=b)
-        assert {"object", "grasp_space", "heuristic:unfold"} <= set(again.stats["reused"])
-        assert other.stats["reused"] == []  # nothing of a's
+        first = plan(TASK, context=a).to_json()
+        again = plan(TASK, context=a).to_json()
+        other = plan(TASK, context=b).to_json()
+        assert {"object", "grasp_space", "heuristic:unfold"} <= set(again["stats"]["reused"])
+        assert other["stats"]["reused"] == []  # nothing of a's
         assert _steps(first) == _steps(again) == _steps(other)
         assert not reuse.DEFAULT.spaces.data or all(
             s not in reuse.DEFAULT.spaces.data.values() for s in a.spaces.data.values())

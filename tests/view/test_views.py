@@ -161,7 +161,7 @@ def test_pictures_caption_every_frame_and_label_a_drop(tmp_path: Path):
     gif.seek(gif.n_frames - 1)
     last = np.asarray(gif.convert("RGB"))
     assert red_band(last[16])  # a row through the band across the top
-    assert rec.step[0] == k and rec.step[1] == len(p["steps"])
+    assert rec.step[0] == k and rec.step[1] == len(p.steps)
     png = np.asarray(Image.open(tmp_path / "final.png").convert("RGB"))
     assert red_band(png[16])
     # the caption band differs between the first frame and the last (the step changed)
