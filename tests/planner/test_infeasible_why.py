@@ -73,7 +73,7 @@ def why_catalog(tmp_path_factory) -> Path:
 
 
 def test_a_45_mm_box_is_too_short_for_moves_and_the_pivot(why_catalog):
-    doc = plan("box_45/upper", catalog_dirs=[why_catalog])
+    doc = plan("box_45/upper", catalog_dirs=[why_catalog]).to_json()
     st = doc["stats"]
     assert doc["status"] == "infeasible"
     b = st["blocked_at_start"]
@@ -90,7 +90,7 @@ def test_a_45_mm_box_is_too_short_for_moves_and_the_pivot(why_catalog):
 
 
 def test_a_70_mm_hexagonal_prism_cannot_raise_its_pads_to_pivot(why_catalog):
-    doc = plan("hex_70/upper", catalog_dirs=[why_catalog])
+    doc = plan("hex_70/upper", catalog_dirs=[why_catalog]).to_json()
     b = doc["stats"]["blocked_at_start"]
     assert doc["status"] == "infeasible"
     assert b["pivot"]["reason"] == PIVOT_70 and b["move_up"]["reason"] == MOVES_70
@@ -103,11 +103,11 @@ def test_a_70_mm_hexagonal_prism_cannot_raise_its_pads_to_pivot(why_catalog):
 def test_rectangular_prism_large_2_is_blocked_in_every_state(capsys):
     # the 30 x 40 mm prism's chains lie 9.5 deg apart at the start: slide_chain_switch cuts
     # the slides along the left finger there, and the search ends after a few states
-    doc = plan("rectangular_prism_large/2")
+    doc = plan("rectangular_prism_large/2").to_json()
     assert doc["status"] == "infeasible"
     assert doc["stats"]["blocked_at_start"]["slide_left_up"]["by"] == "slide_chain_switch"
     assert "slide_chain_switch blocked" in doc["message"]
-    doc = plan("rectangular_prism_large/2", disabled_constraints=["slide_chain_switch"])
+    doc = plan("rectangular_prism_large/2", disabled_constraints=["slide_chain_switch"]).to_json()
     st = doc["stats"]
     n = st["expanded"]
     assert doc["status"] == "infeasible" and n > 100
@@ -124,14 +124,14 @@ def test_rectangular_prism_large_2_is_blocked_in_every_state(capsys):
 
 
 def test_a_goal_on_a_face_no_pad_touches(why_catalog):
-    doc = plan("box_45/top", catalog_dirs=[why_catalog])
+    doc = plan("box_45/top", catalog_dirs=[why_catalog]).to_json()
     u = doc["stats"]["unreachable_goals"]
     assert doc["status"] == "infeasible"
     assert u == {"goals": {"top_goal": "5"}, "touchable_faces": ["1", "2", "3", "4"]}
     assert ("no pad can ever touch the face of goal top_goal on face 5 (the start's rotations "
             "reach faces 1, 2, 3, 4 only);") in doc["message"]
     # the side goals of the same box are on touchable faces: no such clause
-    assert "unreachable_goals" not in plan("box_45/full", catalog_dirs=[why_catalog])["stats"]
+    assert "unreachable_goals" not in plan("box_45/full", catalog_dirs=[why_catalog]).stats
 
 
 def _brute_force(problem) -> tuple[dict[str, int], dict]:
@@ -222,7 +222,7 @@ def test_blocked_is_none_where_the_primitive_applies(why_catalog):
 
 
 def test_partial_results_carry_the_explanation_too():
-    doc = plan("square_prism/1", node_budget=3)
+    doc = plan("square_prism/1", node_budget=3).to_json()
     st = doc["stats"]
     assert doc["status"] == "partial"
     assert {"pruned_by", "closest", "blocked_at_start", "allowed_at_start"} <= set(st)
@@ -295,15 +295,15 @@ def test_goals_that_no_grasp_can_reach_are_named(tmp_path):
     box = bo.add_task(box, "tiny", *args, {"t1": (goal_faces[0], tiny(goals[0])),
                                            "t2": (goal_faces[1], tiny(goals[1]))})
     _write(tmp_path, box)
-    one = plan("box_45/one", catalog_dirs=[tmp_path])
+    one = plan("box_45/one", catalog_dirs=[tmp_path]).to_json()
     assert one["status"] == "infeasible"
     assert one["stats"]["goal_problems"] == {"no_opposite_pair": {"faces": [goal_faces[0]],
                                                                   "opposite": [goal_faces[1]]}}
     assert (f"the goals are on face {goal_faces[0]} only: both pads must end in goal regions on "
             f"opposite faces (add a goal region on face {goal_faces[1]})") in one["message"]
-    small = plan("box_45/tiny", catalog_dirs=[tmp_path])
+    small = plan("box_45/tiny", catalog_dirs=[tmp_path]).to_json()
     assert small["status"] == "infeasible"
     assert set(small["stats"]["goal_problems"]["too_small"]["regions"]) == {"t1", "t2"}
     assert "goal regions t1 (16 mm²), t2 (16 mm²) cannot hold a contact" in small["message"]
     full = plan("box_45/full", catalog_dirs=[tmp_path])
-    assert "goal_problems" not in full["stats"]
+    assert "goal_problems" not in full.stats

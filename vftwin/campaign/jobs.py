@@ -15,15 +15,19 @@ def plan_task(payload: dict[str, Any]) -> dict[str, Any]:
     from vftwin.planner.api import plan
 
     t0 = time.perf_counter()
-    out = plan(payload["task"], catalog_dirs=payload.get("catalog_dirs"), **payload["planner"])
-    out.setdefault("stats", {}).setdefault("time_s", time.perf_counter() - t0)
+    rec = plan(payload["task"], catalog_dirs=payload.get("catalog_dirs"), **payload["planner"])
+    out = rec.to_json()  # what the campaign stores (and a worker pool carries)
+    out["stats"].setdefault("time_s", time.perf_counter() - t0)
     return out
 
 
 def twin_trial(payload: dict[str, Any]) -> dict[str, Any]:
-    """payload: plan, arm, seed, params (None: the twin's nominal world)."""
+    """payload: plan (the document the campaign stores, checked here), arm, seed, params
+    (None: the twin's nominal world)."""
+    from vftwin.twin.plan_check import check_plan
     from vftwin.twin.trial import run_trial
 
     return run_trial(
-        payload["plan"], arm=payload["arm"], seed=payload["seed"], params=payload["params"]
+        check_plan(payload["plan"]), arm=payload["arm"], seed=payload["seed"],
+        params=payload["params"]
     )

@@ -2,34 +2,41 @@
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from vftwin.errors import InputError, PluginError
 from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
-from vftwin.plugin_calls import plugin_call, plugin_number
-from vftwin.schemas.plan import PLAN_SCHEMA, PlanStep, StepCommand
+from vftwin.plugin_calls import plugin_call, plugin_number, plugin_record
+from vftwin.schemas.plan import PLAN_SCHEMA, PlanFile, PlanStep, Snapshot, StepCommand
 from vftwin.schemas.validate import parse
 
 
-def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> dict[str, Any]:
+def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> Snapshot:
     """The plan's record of state `s`: its finger angles are those of the closed chain with
-    the object flat on the `fixed` pad (None: either chain, the left tried first)."""
+    the object flat on the `fixed` pad (None, or no such chain: either chain, the left tried
+    first), and `flat_on` names the pad of the chain they are (the twin places the object
+    by it instead of solving the chains again)."""
     g = problem.space.grasps[s.grasp]
-    ang = problem.angles(s, fixed) or problem.angles(s)
+    flat, ang = None, None
+    for side in ((fixed,) if fixed in SIDES else ()) + SIDES:  # the left chain tried first
+        ang = problem.angles(s, side)
+        if ang is not None:
+            flat = side
+            break
     ov = problem.overlaps(s)
     contact = {}
     for side in SIDES:
         c = problem.space.contact(s.grasp, side, s.d(side), s.z)
         contact[side] = {"face": c.face, "polygon": c.coords(), "area": rnd(c.area)}
-    return {
+    return Snapshot.model_validate({
         "state": {**g.describe(), "d_left": s.d_left, "d_right": s.d_right, "z": s.z},
         "finger_angles": {"left": round(ang[0], 6), "right": round(ang[1], 6)} if ang else None,
+        "flat_on": flat,
         "contact": contact,
         "overlap": {k: round(v, 6) for k, v in ov.items()},
-    }
+    })
 
 
 def _chain(prim: Any) -> str | None:
@@ -53,68 +60,54 @@ def step_snap(problem: Problem, prim: Any, before: GraspState, after: GraspState
     }
 
 
-def as_json(what: str, value: Any) -> Any:
-    """`value` as the plan file will hold it (through JSON: what `vftwin simulate` reads);
-    PluginError naming `what` when JSON cannot hold it (NaN, inf, objects, keys not strings)."""
-    try:
-        return json.loads(json.dumps(value, allow_nan=False))
-    except (TypeError, ValueError, RecursionError) as e:
-        raise PluginError(f"{what} returned a value the plan file cannot hold: "
-                          f"{type(e).__name__}: {e}") from None
-
-
 def checked_command(prim: Any, problem: Problem, before: GraspState, after: GraspState
-                    ) -> dict[str, Any]:
+                    ) -> StepCommand:
     """The primitive's command for one step, checked as the twin checks a plan file's step
     (vftwin.schemas.plan.StepCommand: pads high or low, control modes, ...): a plan never
-    holds a command that `vftwin simulate` refuses."""
+    holds a command that `vftwin simulate` refuses. A third-party primitive may return a
+    mapping of the record's fields (`plugin_record`)."""
     what = f"primitive {prim.name!r} command()"
-    cmd = as_json(what, plugin_call(what, prim.command, problem, before, after))
-    try:
-        parse(StepCommand, cmd, None)
-    except InputError as e:
-        raise PluginError(f"{what} returned a command the twin refuses: {e}") from None
-    return cmd
+    return plugin_record(what, plugin_call(what, prim.command, problem, before, after),
+                         StepCommand, "a command")
 
 
-def plan_document(
+def build_plan(
     problem: Problem,
     result: SearchResult,
     *,
     strategy: str,
     heuristic: str,
     weight: float,
-) -> dict[str, Any]:
+) -> PlanFile:
+    """The plan file's record of a search result (its JSON: `PlanFile.to_json()`)."""
     by_name = {p.name: p for p in problem.primitives}
-    steps = []
+    steps: list[PlanStep] = []
     for i, a in enumerate(result.actions):
         before, after = result.states[i], result.states[i + 1]
         prim = by_name[a]
         cmd = checked_command(prim, problem, before, after)
         cost = plugin_number(f"primitive {prim.name!r} cost()",
                              plugin_call(f"primitive {prim.name!r} cost()", prim.cost, problem))
-        steps.append(
-            {
-                "index": i,
-                "primitive": a,
-                "family": prim.family,
-                "cost": round(cost, 9),
-                **cmd,
-                "snap": step_snap(problem, prim, before, after),
-                # the after state's finger angles from the chain the step keeps (a slide: the
-                # object flat on its high-friction pad, as its command's angles): with either
-                # chain, a slide along the left finger was predicted flat on the right pad at
-                # the left chain's angles, 20-27 deg from where the object lies (issue 9)
-                "after": snapshot(problem, after, _chain(prim)),
-            }
-        )
+        step = {
+            "index": i,
+            "primitive": a,
+            "family": prim.family,
+            "cost": round(cost, 9),
+            **{k: getattr(cmd, k) for k in StepCommand.model_fields if k in cmd.model_fields_set},
+            "snap": step_snap(problem, prim, before, after),
+            # the after state's finger angles from the chain the step keeps (a slide: the
+            # object flat on its high-friction pad, as its command's angles): with either
+            # chain, a slide along the left finger was predicted flat on the right pad at
+            # the left chain's angles, 20-27 deg from where the object lies (issue 9)
+            "after": snapshot(problem, after, _chain(prim)),
+        }
         try:  # the rest of the step comes from the primitive too (its family, its landing)
-            parse(PlanStep, as_json(f"primitive {prim.name!r}", steps[-1]), None)
+            steps.append(parse(PlanStep, step, None))
         except InputError as e:
             raise PluginError(f"primitive {prim.name!r} makes a plan step the twin refuses: "
                               f"{e}") from None
     final = problem.overlaps(result.final)
-    return {
+    return PlanFile.model_validate({
         "schema": PLAN_SCHEMA,
         "object": problem.obj.name,
         "task": problem.task.id,
@@ -139,5 +132,4 @@ def plan_document(
             "goal_reached": problem.is_goal(result.final),
         },
         "stats": {k: (round(v, 6) if isinstance(v, float) else v) for k, v in result.stats.items()},
-    }
-
+    })
