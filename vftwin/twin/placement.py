@@ -88,7 +88,7 @@ def turned(pose: Pose, angle: float) -> Pose:
 # runs one trial as `vftwin.twin.trial.trial_record` does (plan, arm=, seed=, params=,
 # recorder=): passed in by the trial, so that this module, which the trial uses, does not
 # import it back
-DryRun = Callable[..., TrialResult]
+DryRun = Callable[..., "TrialResult"]
 
 
 def hand_path(plan: PlanFile, params: dict[str, Any] | None = None, seed: int = 0, *,
