@@ -11,6 +11,10 @@ off_target), with the landing errors of the successes.
     python tools/feasibility_atlas.py --random N --seed S [--classes box ...]
         [--tasks-per-object 2] [--write DIR] [--budget 3] ...
 
+    python tools/feasibility_atlas.py --summarise A.json B.json ...
+
+`--summarise` pools atlas documents that `--out` wrote (e.g. one `--random` run per seed):
+the per class and family table over all their objects, each named SEED:NAME.
 OBJECT is a catalog name, FOLDER an object's folder (one with object.json); no target: the
 six shipped objects. `--random N` draws N objects instead, from the random-object generator
 of tools/bench_planner.py (vftwin/planner/bench_objects.py: boxes, regular and irregular
@@ -107,8 +111,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
     ap.add_argument("--out", type=Path, help="also write the JSON document here")
+    ap.add_argument("--summarise", nargs="+", type=Path, metavar="ATLAS.json",
+                    help="pool these atlas documents (per class and family) instead of running")
     a = ap.parse_args(argv)
     try:
+        if a.summarise:
+            return summarise_files(a)
         return run(a)
     except VftwinError as e:
         print(f"feasibility_atlas: {e}", file=sys.stderr)
@@ -176,6 +184,50 @@ def run(a: argparse.Namespace) -> int:
 
             print()
             print(class_table(doc["by_class"]))
+    return 0
+
+
+def summarise_files(a: argparse.Namespace) -> int:
+    """The per class and family summary of several atlas documents pooled (objects named
+    SEED:NAME, classes from each document's `random` record or its names)."""
+    from vftwin.atlas.summary import by_class, class_table
+
+    if a.targets or a.random is not None:
+        raise InputError("--summarise reads atlas files: give no objects and no --random")
+    objects: dict[str, Any] = {}
+    classes: dict[str, str] = {}
+    runs = []
+    for f in a.summarise:
+        try:
+            doc = json.loads(f.read_text())
+        except (OSError, json.JSONDecodeError) as e:
+            raise InputError(f"--summarise {f}: not an atlas JSON file ({e})") from None
+        if not isinstance(doc, dict) or doc.get("schema") != "vftwin-atlas/1":
+            raise InputError(f"--summarise {f}: not an atlas document (schema vftwin-atlas/1)")
+        cls = (doc.get("random") or {}).get("classes") or random_classes(list(doc["objects"]))
+        for name, rec in doc["objects"].items():
+            key = f"{doc.get('seed')}:{name}"
+            if key in objects:
+                raise InputError(f"--summarise: object {key} is in two files")
+            objects[key] = rec
+            classes[key] = cls.get(name, "other")
+        runs.append({"file": str(f), "seed": doc.get("seed"), "objects": len(doc["objects"]),
+                     "budget_per_family": doc.get("budget_per_family")})
+    summary = by_class({"objects": objects}, classes)
+    out = {"runs": runs, "objects": len(objects),
+           "classes": sorted(set(classes.values())), "by_class": summary}
+    if a.out:
+        from vftwin.storage import atomic_write_json
+
+        atomic_write_json(a.out, out)
+    if a.json:
+        print(json.dumps(out))
+        return 0
+    for r in runs:
+        print(f"{r['file']}: seed {r['seed']}, {r['objects']} objects, budget "
+              f"{r['budget_per_family']}")
+    print(f"{len(objects)} objects, {len(out['classes'])} classes")
+    print(class_table(summary))
     return 0
 
 

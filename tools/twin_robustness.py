@@ -4,10 +4,14 @@ between them has no reproducible nominal outcome, and only tasks that agree in a
 worth pinning as tests.
 
     python tools/twin_robustness.py [TASK|OBJECT ...] [--arm panda] [--model physics]
-        [--workers 2] [--json]
+        [--workers 2] [--json] [--catalog DIR] [--gate]
 
 Prints one line per task: P = no drop and final overlap within 10 points of the prediction,
 D = dropped, . = kept but off; then the totals and the aggregate real-time factor.
+`--gate`: the nominal run only, judged as `vftwin simulate --gate` judges it (no drop, every
+step run, each finger's final overlap at most 0.1 below the prediction): e.g. every solved
+task of the random objects `tools/feasibility_atlas.py --random N --write DIR` wrote
+(`--catalog DIR r000_box r001_regular_prism ...`, or `--catalog DIR` alone for all of them).
 """
 
 from __future__ import annotations
@@ -37,14 +41,16 @@ def _plan(job: tuple[str, str]) -> dict[str, Any]:
     return plan(task, time_limit=120, model=model)
 
 
-def _trial(job: tuple[dict[str, Any], str, int]) -> tuple[str, int, str, float, float]:
+def _trial(job: tuple[dict[str, Any], str, int, bool]) -> tuple[str, int, str, float, float]:
+    from vftwin.campaign.gate import trial_gate
     from vftwin.twin.trial import run_trial
 
-    plan, arm, k = job
+    plan, arm, k, gate = job
     r = run_trial(plan, arm=arm, params={"grasp_offset": list(OFFSETS[k])})
     pred = r["final"]["predicted_overlap"]
-    ok = not r["dropped"] and all(abs(r["final"]["overlap"][s] - pred[s]) <= 0.10
-                                  for s in ("left", "right"))
+    ok = (trial_gate(r)["passed"] if gate else
+          not r["dropped"] and all(abs(r["final"]["overlap"][s] - pred[s]) <= 0.10
+                                   for s in ("left", "right")))
     mark = "P" if ok else ("D" if r["dropped"] else ".")
     return str(plan["task"]), k, mark, r["sim_time_s"], r["wall_time_s"]
 
@@ -57,7 +63,19 @@ def main(argv: list[str] | None = None) -> int:
                     help="planner model (vftwin/data/models/); default: the planner's default")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--catalog", action="append", default=[], type=Path, metavar="DIR",
+                    help="extra catalog folder (repeatable); no target: its tasks only")
+    ap.add_argument("--gate", action="store_true",
+                    help="the nominal run only, passed as `vftwin simulate --gate` passes it")
     a = ap.parse_args(argv)
+    if a.catalog:  # the plan workers find the objects through the catalog's search path
+        bad = [str(d) for d in a.catalog if not d.is_dir()]
+        if bad:
+            print(f"error: --catalog {', '.join(bad)}: no such folder", file=sys.stderr)
+            return 2
+        os.environ["VFTWIN_CATALOG"] = os.pathsep.join(
+            [str(d.resolve()) for d in a.catalog]
+            + [p for p in os.environ.get("VFTWIN_CATALOG", "").split(os.pathsep) if p])
     from vftwin.errors import VftwinError
     from vftwin.model.rules import DEFAULT_MODEL, load_model
 
@@ -69,12 +87,15 @@ def main(argv: list[str] | None = None) -> int:
     from vftwin.cli.app import catalog
     from vftwin.cli.campaign_cmds import resolve_targets
 
-    tasks = resolve_targets(a.targets, None) or catalog(None).task_ids()
+    targets = a.targets or [p.name for d in a.catalog for p in sorted(d.iterdir())
+                            if (p / "object.json").is_file()]
+    tasks = resolve_targets(targets, None) or catalog(None).task_ids()
+    offsets = OFFSETS[:1] if a.gate else OFFSETS
     t0 = time.perf_counter()
     with ProcessPoolExecutor(a.workers) as pool:
         plans = [p for p in pool.map(_plan, [(t, model) for t in tasks])
                  if p.get("status") == "solved"]
-        jobs = [(p, a.arm, k) for p in plans for k in range(len(OFFSETS))]
+        jobs = [(p, a.arm, k, a.gate) for p in plans for k in range(len(offsets))]
         rows = list(pool.map(_trial, jobs))
     marks: dict[str, list[str]] = {}
     for task, _k, mark, _s, _w in sorted(rows):
@@ -82,7 +103,9 @@ def main(argv: list[str] | None = None) -> int:
     sim = sum(r[3] for r in rows)
     wall = sum(r[4] for r in rows)
     out = {
-        "arm": a.arm, "model": model, "offsets_m": [list(o) for o in OFFSETS],
+        "arm": a.arm, "model": model, "offsets_m": [list(o) for o in offsets],
+        "criterion": "simulate --gate" if a.gate else "no drop, final overlap within 0.10",
+        "planned": len(tasks), "solved": len(plans),
         "tasks": {t: "".join(m) for t, m in marks.items()},
         "reproducible_pass": sorted(t for t, m in marks.items() if set(m) == {"P"}),
         "reproducible_fail": sorted(t for t, m in marks.items() if "P" not in m),
@@ -94,7 +117,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     for t, m in out["tasks"].items():
         print(f"{t:30s} {m}")
-    print(f"{a.arm}, model {model}: {out['passed']}/{out['trials']} trials pass; all 6 pass: "
+    print(f"{len(plans)} of {len(tasks)} tasks solved; criterion: {out['criterion']}")
+    print(f"{a.arm}, model {model}: {out['passed']}/{out['trials']} trials pass; "
+          f"all {len(offsets)} pass: "
           f"{len(out['reproducible_pass'])} tasks, none pass: {len(out['reproducible_fail'])}, "
           f"mixed: {len(marks) - len(out['reproducible_pass']) - len(out['reproducible_fail'])}"
           f"; {out['elapsed_s']} s")

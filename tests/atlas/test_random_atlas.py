@@ -79,3 +79,31 @@ def test_an_existing_random_folder_is_refused(tmp_path, capsys) -> None:
     assert _tool().main(["--random", "1", "--write", str(tmp_path)]) == 2
     assert "exist already" in capsys.readouterr().err
     assert [p.name for p in tmp_path.iterdir()] == ["r000_box"]
+
+
+def test_summarise_pools_runs_of_several_seeds(run, tmp_path, capsys) -> None:
+    doc, _ = run
+    other = {**doc, "seed": 202}  # the same objects under another seed: a second run
+    files = [tmp_path / "a.json", tmp_path / "b.json"]
+    for f, d in zip(files, (doc, other), strict=True):
+        f.write_text(json.dumps(d))
+    out = tmp_path / "pooled.json"
+    assert _tool().main(["--summarise", *map(str, files), "--out", str(out)]) == 0
+    assert "4 objects, 2 classes" in capsys.readouterr().out
+    pooled = json.loads(out.read_text())
+    one, both = doc["by_class"]["all"]["all"], pooled["by_class"]["all"]["all"]
+    assert both["samples"] == 2 * one["samples"]
+    assert both["feasible_success"] == 2 * one["feasible_success"]
+    assert [r["seed"] for r in pooled["runs"]] == [101, 202]
+
+
+def test_summarise_refuses_a_file_twice_and_a_non_atlas(run, tmp_path, capsys) -> None:
+    doc, _ = run
+    f = tmp_path / "a.json"
+    f.write_text(json.dumps(doc))
+    assert _tool().main(["--summarise", str(f), str(f)]) == 2
+    assert "in two files" in capsys.readouterr().err
+    g = tmp_path / "g.json"
+    g.write_text("{}")
+    assert _tool().main(["--summarise", str(g)]) == 2
+    assert "not an atlas document" in capsys.readouterr().err
