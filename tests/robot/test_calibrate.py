@@ -122,3 +122,45 @@ def test_a_killed_and_resumed_study_is_the_same_study(tmp_path: Path) -> None:
     assert len(whole) == len(resumed) == budget
     assert whole == resumed
     assert whole[0][2] and not any(b for _, _, b in whole[1:])  # the base profile first
+
+
+def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Path) -> None:
+    """Each held-out object gets a study of its own: none of its twin trials, none of its
+    likelihood terms; then only its plans run, under that study's best values."""
+    records = synthetic_robot(tmp_path, n=60)
+    ran: list[str] = []
+
+    def job(payload: dict) -> dict:
+        ran.append(payload["plan"]["task"])
+        return fakes.fake_trial(payload)
+
+    setup = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
+    setup.trial_job, setup.loo_budget, setup.loo_trials_per_plan = job, 3, 4
+    fit = calibrate(setup)
+    objs = ["obj_a", "obj_b", "obj_c"]
+    assert fit["loo_refit"] and set(fit["loo"]) == set(objs)
+    main = 3 * 2 * len(TASKS)  # the main study: every plan of every object
+    rest = ran[main:]
+    for obj in objs:
+        own = [t for t in TASKS if t.startswith(obj)]
+        others = [t for t in TASKS if not t.startswith(obj)]
+        study = 3 * 2 * len(others)
+        chunk, rest = rest[:study], rest[study:]
+        assert sorted(set(chunk)) == sorted(others), obj  # the refit never ran the object
+        pred, rest = rest[:4 * len(own)], rest[4 * len(own):]
+        assert sorted(set(pred)) == sorted(own) and len(pred) == 4 * len(own)
+        sub = setup_for(records, tmp_path / "cal" / "loo" / obj, 1, 2)
+        sub.exclude = [obj]
+        from vftwin.robot.calibrate import load
+
+        hist = history(open_study(load(sub)))
+        assert len(hist) == 3
+        for h in hist:
+            assert obj not in h["twin"] and obj not in h["terms"]["drops"]
+        best = max(hist, key=lambda h: h["loglik"])
+        assert fit["loo"][obj]["values"] == best["values"]
+        assert fit["loo"][obj]["fitted_on"] == [o for o in objs if o != obj]
+        assert fit["loo"][obj]["twin_trials"] == 4 * len(own)
+    assert not rest
+    report = Path(fit["files"]["report"]).read_text()
+    assert "refitted" in report and "Refits without each object" in report

@@ -32,7 +32,10 @@ PARAM_KEYS = PERTURBATIONS  # a new one: docs/architecture.md, "Add a noise para
 VECTOR_KEYS = {"grasp_offset": 3}
 # Physical floors: friction cannot be negative, a body cannot vanish.
 FLOORS = {"pad_mu_high": 0.0, "pad_mu_low": 0.0, "object_mu": 0.0,
-          "mass_scale": 0.01, "size_scale": 0.01}  # fmt: skip
+          "mass_scale": 0.01, "size_scale": 0.01,
+          # the failure mechanisms (twin/mechanisms.py): 0 is off, none is negative
+          "pad_switch_delay": 0.0, "pad_switch_residual": 0.0, "finger_backlash": 0.0,
+          "grip_droop": 0.0}  # fmt: skip
 DISTS = {"const": ("value",), "uniform": ("low", "high"), "normal": ("mean", "std")}
 
 

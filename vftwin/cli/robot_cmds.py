@@ -82,7 +82,8 @@ def calibrate(
     params: Annotated[list[str], typer.Option(
         "--params", metavar="P [P ...]", help="Parameters to fit: finger_noise, arm_noise, "
         "grasp_offset (spreads), pad_mu_high, pad_mu_low, object_mu, mass_scale, size_scale "
-        "(factors on the base profile); docs/robot.md.")],
+        "(factors on the base profile), pad_switch_delay, pad_switch_residual, "
+        "finger_backlash, grip_droop (failure mechanisms); docs/robot.md.")],
     budget: Annotated[int, typer.Option(
         "--budget", help="Study trials (each one twin campaign of the dataset's plans).",
         callback=at_least(1))] = 20,
@@ -103,6 +104,12 @@ def calibrate(
     workers: Annotated[int | None, typer.Option(
         "--workers", help="Parallel twin trials [default: one per core].",
         callback=at_least(1))] = None,
+    loo_budget: Annotated[int, typer.Option(
+        "--loo-budget", help="Leave one object out, refitted: study trials of each object's "
+        "own study on the other objects (0: no refit).", callback=at_least(0))] = 0,
+    loo_trials_per_plan: Annotated[int | None, typer.Option(
+        "--loo-trials-per-plan", help="Twin trials of each held-out plan under its refit "
+        "[default: --trials-per-plan].", callback=at_least(1))] = None,
     pool: PoolOpt = "local",
     executor: PoolAliasOpt = None,
 ) -> None:
@@ -128,15 +135,18 @@ def calibrate(
                   budget=budget, plans_dir=plans, base=load_profile(base),
                   trials_per_plan=trials_per_plan, seed=seed, arm=arm,
                   workers=workers or os.cpu_count() or 1, pool=pool,
+                  loo_budget=loo_budget, loo_trials_per_plan=loo_trials_per_plan,
                   on_trial=lambda t: stderr.print(
-                      f"study trial {t['done']}/{t['budget']}: "
+                      (f"[{t['study']}] " if t.get("study") else "")
+                      + f"study trial {t['done']}/{t['budget']}: "
                       + ", ".join(f"{k} {v:.4g}" for k, v in t["values"].items())
                       + f"; log-likelihood {t['loglik']:.2f}", markup=False))
     fit = run_calibration(setup)
     for p, v in fit["params"].items():
         stdout.print(f"{p}: {v['value']:.4g} {v['unit']} (95 % {v['ci95'][0]:.4g}-"
                      f"{v['ci95'][1]:.4g})", markup=False)
-    stdout.print(f"leave one object out: robot inside the 95 % predictive interval for "
+    stdout.print(f"leave one object out ({'refitted' if fit['loo_refit'] else 'selected'}):"
+                 " robot inside the 95 % predictive interval for "
                  f"{fit['loo_inside']} of {len(fit['loo'])} objects", markup=False)
     stdout.print(f"profile: {fit['files']['profile']}  report: {fit['files']['report']}",
                  markup=False)

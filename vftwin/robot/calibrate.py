@@ -17,7 +17,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -80,9 +80,18 @@ class Setup:
     trial_job: JobFn = jobs.twin_trial
     make_pool: Callable[[], Any] | None = None  # tests: a SerialPool
     on_trial: Callable[[dict[str, Any]], None] | None = None
+    # leave one object out, refitted: per object a study of loo_budget trials on the others
+    # (DIR/loo/OBJECT/study.db), then loo_trials_per_plan twin trials of its plans (default:
+    # trials_per_plan) under their best values; 0: no refit
+    loo_budget: int = 0
+    loo_trials_per_plan: int | None = None
+    # objects left out of the fit (a leave-one-object-out refit): their records stay out of
+    # the likelihood and their plans out of the study's twin campaigns
+    exclude: list[str] = field(default_factory=list)
     records: list[Record] = field(default_factory=list)
     plans: dict[str, dict[str, Any]] = field(default_factory=dict)
     robot: dict[str, dict[str, Any]] = field(default_factory=dict)
+    held_out: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 def plan_file_for(task: str, rec: Record | None, setup: Setup) -> Path:
@@ -133,6 +142,12 @@ def load(setup: Setup) -> Setup:
                                  "twin runs solved or partial plans", str(path))
             setup.plans[task] = plan
     setup.robot = {o: c for o, c in setup.robot.items() if c["trials"] > 0}
+    unknown = [o for o in setup.exclude if o not in setup.robot]
+    if unknown:
+        raise InputError(f"cannot leave out {unknown[0]!r}: no trials of it in the records",
+                         str(setup.records_path))
+    setup.held_out = {o: setup.robot[o] for o in setup.exclude}
+    setup.robot = {o: c for o, c in setup.robot.items() if o not in setup.exclude}
     if not setup.robot:
         raise InputError("no trials that completed or dropped", str(setup.records_path))
     return setup
@@ -206,6 +221,7 @@ def _settings(setup: Setup) -> dict[str, Any]:
         "trials_per_plan": setup.trials_per_plan,
         "seed": setup.seed,
         "arm": setup.arm,
+        **({"exclude": sorted(setup.exclude)} if setup.exclude else {}),
         "plans_sha256": {t: hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()
                          for t, p in sorted(setup.plans.items())},
     }
@@ -324,6 +340,73 @@ def calibrate(setup: Setup) -> dict[str, Any]:
             "budget": setup.budget, "trials_per_plan": setup.trials_per_plan, "arm": setup.arm,
             "seed": setup.seed, "workers": setup.workers, "out": str(setup.out),
             "profile_name": f"calibrated-{setup.records_path.stem}", "history": hist}
+    if setup.loo_budget > 0:
+        result["loo_select"] = result["loo"]  # the in-study selection, kept for comparison
+        result["loo"] = refit_leave_one_out(setup)
+        result["loo_inside"] = sum(v["inside"] for v in result["loo"].values())
+        result["pooled_overlap"]["loo"] = _refit_pooled(setup.robot, result["loo"])
+        result["loo_refit"] = True
+    else:
+        result["loo_refit"] = False
     files = write_outputs(setup.out, result, meta)
     load_profile_file(files["profile"])  # what --noise FILE reads: it must take it
     return {**result, "files": files}
+
+
+LOO_DIR = "loo"
+PREDICTION_FILE = "prediction.json"
+
+
+def refit_leave_one_out(setup: Setup) -> dict[str, Any]:
+    """Leave one object out, refitted: for each object, a study of its own (DIR/loo/OBJECT/,
+    `loo_budget` trials, resumable like the main one) on the other objects' records only (the
+    held-out object's records are out of the likelihood and its plans out of the twin
+    campaigns), then a twin campaign of the held-out object's plans under that study's best
+    values predicts its drop count (95 % predictive interval) and overlap.
+
+    The robot's pooled overlap figure (overlap_of "all") is one number over every object: a
+    refit without an object still compares the others with it (the figure cannot be split)."""
+    from vftwin.robot import fit as fitting
+    from vftwin.storage import atomic_write_json
+
+    out: dict[str, Any] = {}
+    for i, obj in enumerate(setup.robot):
+        report = setup.on_trial
+        tell = (None if report is None else
+                lambda t, obj=obj, report=report: report({**t, "study": f"without {obj}"}))
+        sub = load(replace(setup, out=setup.out / LOO_DIR / obj, budget=setup.loo_budget,
+                           exclude=[obj], loo_budget=0, records=[], plans={}, robot={},
+                           held_out={}, on_trial=tell))
+        t0 = time.perf_counter()
+        hist = history(run_study(sub))
+        best = max(hist, key=lambda h: h["loglik"])
+        per = replace(sub, robot=dict(sub.held_out),
+                      trials_per_plan=setup.loo_trials_per_plan or setup.trials_per_plan)
+        cache = sub.out / PREDICTION_FILE
+        key = {"values": best["values"], "trials_per_plan": per.trials_per_plan}
+        have = read_json(cache, "prediction") if cache.is_file() else None
+        if isinstance(have, dict) and have.get("key") == key:
+            twin = have["twin"]
+        else:
+            pool = _pool(per)
+            try:
+                twin = twin_campaign(per, best["values"], pool)
+            finally:
+                pool.close()
+            atomic_write_json(cache, {"key": key, "twin": twin})
+        out[obj] = {"trial": best["number"], "values": best["values"],
+                    "fitted_on": list(sub.robot), "budget": setup.loo_budget,
+                    "loglik_rest": best["loglik"], "wall_s": time.perf_counter() - t0,
+                    **fitting.prediction(setup.robot[obj], twin[obj], 1000 + i)}
+    return out
+
+
+def _refit_pooled(robot: dict[str, Any], loo: dict[str, Any]) -> float | None:
+    """Mean overlap of held trials over the objects, each predicted by its own refit."""
+    pairs = [(max(robot[o]["trials"] - robot[o]["dropped"], 0), v["overlap"])
+             for o, v in loo.items() if v.get("overlap") is not None]
+    if not pairs:
+        return None
+    w = np.array([p[0] for p in pairs], dtype=float)
+    w = np.ones_like(w) if w.sum() <= 0 else w
+    return float(np.dot(w / w.sum(), [p[1] for p in pairs]))

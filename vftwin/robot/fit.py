@@ -8,7 +8,9 @@ far as the trials sampled it), widened on each side to the nearest trial outside
 (reaching a range bound means "not bounded by the data, or not sampled there"). The twin's own
 sampling error (few trials per plan) is inside each trial's likelihood, not removed from it.
 
-Leave one object out: for each object, the trial that best explains the other objects
+Leave one object out, selected (`leave_one_out`; calibrate.refit_leave_one_out refits
+instead, a study per object without it): for each object, the trial that best explains the
+other objects
 (their drops and overlaps; no new twin runs: every trial stored every object's twin results),
 and its prediction of the left-out object's drop count with a 95 % predictive interval
 (likelihood.predictive_interval). The study's proposals were guided by all objects, so the
@@ -49,7 +51,7 @@ def fitted_values(hist: list[dict[str, Any]], params: list[str]) -> dict[str, An
     return out
 
 
-def _prediction(robot: dict[str, Any], twin: dict[str, Any], seed: int) -> dict[str, Any]:
+def prediction(robot: dict[str, Any], twin: dict[str, Any], seed: int) -> dict[str, Any]:
     lo, hi = predictive_interval(twin, robot["trials"], seed=seed)
     plans = list(twin["plans"].values())
     return {"rate": float(np.mean([p["dropped"] / p["trials"] for p in plans])),
@@ -61,7 +63,7 @@ def _prediction(robot: dict[str, Any], twin: dict[str, Any], seed: int) -> dict[
 
 
 def per_object(robot: dict[str, dict[str, Any]], h: dict[str, Any]) -> dict[str, Any]:
-    return {o: _prediction(robot[o], h["twin"][o], i) for i, o in enumerate(robot)}
+    return {o: prediction(robot[o], h["twin"][o], i) for i, o in enumerate(robot)}
 
 
 def leave_one_out(robot: dict[str, dict[str, Any]], hist: list[dict[str, Any]]
@@ -74,7 +76,7 @@ def leave_one_out(robot: dict[str, dict[str, Any]], hist: list[dict[str, Any]]
             break
         best = max(hist, key=lambda h: loglik(robot, h["twin"], rest)["total"])
         out[o] = {"trial": best["number"], "values": best["values"],
-                  **_prediction(robot[o], best["twin"][o], 1000 + i)}
+                  **prediction(robot[o], best["twin"][o], 1000 + i)}
     return out
 
 

@@ -7,6 +7,8 @@ PERTURBATIONS). Its fitted number theta is either
   perturbation (finger_noise: rad on every finger position target, the servo's position error;
   arm_noise: m on every arm waypoint; grasp_offset: m per axis of the start grasp, a normal
   clipped at 3 theta), or
+* a **value** (pad_switch_delay, pad_switch_residual, finger_backlash, grip_droop: the
+  failure mechanisms of twin/mechanisms.py): the parameter's constant value in every trial, or
 * a **factor** (pad_mu_high, pad_mu_low, object_mu, mass_scale, size_scale) applied to the
   base profile's distribution of it: its location (mean, low and high, or value) times theta,
   the shape kept (pad_mu_low 0.8: the low-friction surface grips 0.8x what the base profile
@@ -28,7 +30,7 @@ from vftwin.twin.params import PERTURBATIONS
 @dataclass(frozen=True)
 class CalParam:
     name: str
-    kind: str  # "spread" | "factor"
+    kind: str  # "spread" | "value" | "factor"
     low: float
     high: float
     unit: str
@@ -48,6 +50,14 @@ CAL_PARAMS: dict[str, CalParam] = {p.name: p for p in (
     CalParam("object_mu", "factor", 0.5, 1.5, "x base", "object friction: factor on its draw"),
     CalParam("mass_scale", "factor", 0.7, 1.5, "x base", "object mass: factor on its draw"),
     CalParam("size_scale", "factor", 0.97, 1.03, "x base", "object size: factor on its draw"),
+    # the failure mechanisms (twin/mechanisms.py): the fitted number is the value itself
+    CalParam("pad_switch_delay", "value", 0.0, 0.6, "s",
+             "a pad's friction change takes effect this long after its command"),
+    CalParam("pad_switch_residual", "value", 0.0, 0.5, "fraction",
+             "a low pad keeps up to this share of the way to high friction (per switch)"),
+    CalParam("finger_backlash", "value", 0.0, 0.06, "rad", "gear play of each finger"),
+    CalParam("grip_droop", "value", 0.0, 0.25, "1/s",
+             "grip force decays as exp(-droop t) over the trial"),
 )}
 assert set(CAL_PARAMS) == set(PERTURBATIONS)
 
@@ -71,6 +81,9 @@ def base_value(name: str, base: dict[str, dict[str, Any]]) -> float:
     if p.kind == "factor":
         return 1.0
     spec = base.get(name)
+    if p.kind == "value" and spec is not None and spec["dist"] != "const":
+        raise InputError(f"--params {name}: the base profile draws it ({spec['dist']}); a "
+                         "fitted value replaces a constant only")
     if spec is None:
         return 0.0
     if spec["dist"] == "const":
@@ -96,7 +109,7 @@ def apply(base: dict[str, dict[str, Any]], values: dict[str, float]) -> dict[str
     out = {k: dict(v) for k, v in base.items()}
     for name, theta in values.items():
         p = CAL_PARAMS[name]
-        if p.kind == "spread":
+        if p.kind in ("spread", "value"):
             if name == "grasp_offset":
                 out[name] = {"dist": "normal", "mean": 0.0, "std": theta,
                              "clip": [-3 * theta, 3 * theta]}

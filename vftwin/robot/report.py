@@ -74,9 +74,8 @@ def markdown(fit: dict[str, Any], meta: dict[str, Any]) -> str:
         "trials; the twin's drops and trials in brackets), the 95 % predictive interval of "
         "the robot's drop count in its number of trials (✓ the robot's count inside), and "
         "the twin's mean overlap of held trials. The interval carries the twin's own sampling "
-        "error: with few twin trials per plan it is wide, and inside it says little. Leave "
-        "one object out: the study trial that best explains the other objects predicts this "
-        "one (see fit.py for what that does and does not hold out).", "",
+        "error: with few twin trials per plan it is wide, and inside it says little. "
+        + _loo_text(fit), "",
         *_table(["Object", "Robot", "Fitted: rate", "PI", "overlap", "Default: rate", "PI",
                  "overlap", "LOO: rate", "PI", "overlap"], [
             [o, f"{r['dropped']}/{r['trials']}, overlap {_pct(r['overlap_mean'])}"
@@ -90,7 +89,7 @@ def markdown(fit: dict[str, Any], meta: dict[str, Any]) -> str:
         f"**{fit['loo_inside']} of {len(fit['loo'])}** objects. Mean overlap of held trials "
         f"(weighted by the robot's held trials): fitted {_pct(fit['pooled_overlap']['fitted'])}, "
         f"default {_pct(fit['pooled_overlap']['default'])}, leave-one-out "
-        f"{_pct(fit['pooled_overlap']['loo'])}.", "",
+        f"{_pct(fit['pooled_overlap']['loo'])}.", *_loo_rows(fit), "",
         f"![predicted against robot failure rate]({FILES['plot']})", "",
         "## Study history", "",
         *_table(["Trial", *fit["params"], "log-likelihood", "s"], [
@@ -103,6 +102,28 @@ def markdown(fit: dict[str, Any], meta: dict[str, Any]) -> str:
         "(optuna, SQLite; the same command resumes it).", "",
     ]
     return "\n".join(lines)
+
+
+def _loo_text(fit: dict[str, Any]) -> str:
+    if fit.get("loo_refit"):
+        budgets = {v["budget"] for v in fit["loo"].values()}
+        return ("Leave one object out, refitted: for each object a study of its own "
+                f"({', '.join(map(str, sorted(budgets)))} trials, `loo/OBJECT/study.db`) on "
+                "the other objects' records only, then twin trials of the held-out object's "
+                "plans under that study's best values predict it. The robot's pooled overlap "
+                "figure is one number over all objects, so each refit still sees it.")
+    return ("Leave one object out, selected (not refitted: `--loo-budget N` refits): the "
+            "study trial that best explains the other objects predicts this one; the "
+            "proposals were guided by every object.")
+
+
+def _loo_rows(fit: dict[str, Any]) -> list[str]:
+    if not fit.get("loo_refit"):
+        return []
+    return ["", "Refits without each object: fitted values, study trials, wall time.", "",
+            *_table(["Held out", *fit["params"], "log-likelihood (rest)", "wall"], [
+                [o, *(f"{v['values'][p]:.4g}" for p in fit["params"]),
+                 f"{v['loglik_rest']:.2f}", _s(v["wall_s"])] for o, v in fit["loo"].items()])]
 
 
 def _s(x: float | None) -> str:

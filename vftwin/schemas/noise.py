@@ -83,6 +83,13 @@ class NoiseParams(Record):
     grasp_offset: Distribution | None = Field(None, description="m, 3 axes of the hand frame")
     finger_noise: Distribution | None = Field(None, description="rad std on finger targets")
     arm_noise: Distribution | None = Field(None, description="m std on arm waypoints")
+    # the robot's failure mechanisms (twin/mechanisms.py; issue 31)
+    pad_switch_delay: Distribution | None = Field(
+        None, description="s a pad's friction change lags its command")
+    pad_switch_residual: Distribution | None = Field(
+        None, description="fraction of the high friction a low pad keeps (max, per switch)")
+    finger_backlash: Distribution | None = Field(None, description="rad gear play per finger")
+    grip_droop: Distribution | None = Field(None, description="1/s grip force decay rate")
 
 
 class NoiseFile(Record):

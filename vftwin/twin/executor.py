@@ -52,6 +52,7 @@ from vftwin.twin.grasp_frames import (
     rot_about,
     rotation_axis,
 )
+from vftwin.twin.mechanisms import grip_scale
 from vftwin.twin.world import FingerCommand, World
 
 __all__ = ["Execution", "FingerCommand", "Pose", "SIDES", "execute_step", "smooth"]
@@ -177,6 +178,7 @@ class Execution:
 
     def grip_torque(self, side: str, force: float | None = None) -> float:
         f = self.world.params.grip_force if force is None else force
+        f *= grip_scale(self.world.params.grip_droop, self.world.time_s)  # 1 unless drooping
         return float(min(f * self.lever(side), FINGER_EFFORT))
 
     def move_grip_force(self) -> float:

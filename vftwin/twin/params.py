@@ -9,8 +9,11 @@ from typing import Any
 from vftwin.errors import InputError
 
 PAD_MODELS = ("dual-surface", "friction")
+# The robot's failure mechanisms (issue 31, docs/robot.md "Failure mechanisms"): each one
+# off at 0, so a profile that does not name it runs the twin as before.
+MECHANISMS = ("pad_switch_delay", "pad_switch_residual", "finger_backlash", "grip_droop")
 PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
-                 "grasp_offset", "finger_noise", "arm_noise")
+                 "grasp_offset", "finger_noise", "arm_noise", *MECHANISMS)
 
 
 def _number(name: str, v: Any) -> float:
@@ -34,6 +37,19 @@ class TwinParams:
     grasp_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, object in the hand frame
     finger_noise: float = 0.0  # rad std on every finger position target
     arm_noise: float = 0.0  # m std on every arm waypoint
+    # -- failure mechanisms of the real hand (MECHANISMS; all off at 0) --
+    # s: a pad's friction changes this long after the command (the variable-friction
+    # mechanism's actuation time): until then the pad keeps its old coefficient
+    pad_switch_delay: float = 0.0
+    # fraction: after a switch to low the pad still grips u x this share of the way from low
+    # to high (u uniform in [0, 1], drawn per switch: the high surface partly engaged)
+    pad_switch_residual: float = 0.0
+    # rad: lost motion of each finger's gear train; a position finger stops half of it short
+    # of its target in the direction it last moved
+    finger_backlash: float = 0.0
+    # 1/s: the grip force falls as exp(-grip_droop x t) over the trial (a servo's current
+    # limit as its motor heats)
+    grip_droop: float = 0.0
     # simulation and controller settings (not perturbations)
     dt: float = 1.0 / 240.0
     solver_iterations: int = 50
@@ -108,6 +124,11 @@ class TwinParams:
                 vals[k] = _number(k, v)
         if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:
             raise InputError("mass_scale and size_scale must be > 0")
+        bad_m = [k for k in MECHANISMS if not vals[k] >= 0]
+        if bad_m:
+            raise InputError(f"{bad_m[0]} must be >= 0 (0: off)")
+        if vals["pad_switch_residual"] > 1:
+            raise InputError("pad_switch_residual must be a fraction in [0, 1]")
         if not vals["object_slab"] >= 0:
             raise InputError("object_slab must be a thickness >= 0 m (0: one convex hull)")
         return cls(**vals)

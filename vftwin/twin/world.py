@@ -24,6 +24,7 @@ from vftwin.model.objects import ObjectModel
 from vftwin.twin import description as desc
 from vftwin.twin.arms import ArmDriver, link_indices, make_arm
 from vftwin.twin.grasp_frames import SIDES, Pose, matrix_from_quat, quat_from_matrix
+from vftwin.twin.mechanisms import Backlash, delay_ticks, residual_mu, residual_rng
 from vftwin.twin.params import TwinParams
 from vftwin.twin.shapes import object_shape, slabs
 
@@ -61,6 +62,11 @@ class World:
     on_tick: list[Callable[[World], None]] = field(default_factory=list)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     _sent: dict[str, FingerCommand] = field(default_factory=dict)  # last finger commands sent
+    # failure mechanisms (twin/mechanisms.py): pad switches not yet in effect (side -> state,
+    # tick due), the per-switch residual's stream, each finger's gear play
+    _pad_pending: dict[str, tuple[str, int]] = field(default_factory=dict)
+    _residual_rng: np.random.Generator | None = None
+    _backlash: dict[str, Backlash] = field(default_factory=dict)
 
     @property
     def arm(self) -> str:
@@ -76,6 +82,10 @@ class World:
         client = pb.connect(pb.GUI if gui else pb.DIRECT)
         w = cls(client, obj, Hand.from_spec(hand_spec), params, make_arm(arm))
         w.rng = np.random.default_rng(params.seed)
+        if params.pad_switch_residual > 0:
+            w._residual_rng = residual_rng(params.seed)
+        if params.finger_backlash > 0:
+            w._backlash = {s: Backlash(params.finger_backlash) for s in SIDES}
         c = client
         pb.resetSimulation(physicsClientId=c)
         pb.setPhysicsEngineParameter(
@@ -187,12 +197,20 @@ class World:
 
     # -- state --------------------------------------------------------------------------
     def finger_angle(self, side: str) -> float:
+        """The angle the finger's servo reports (with gear play: its motor's, not the link's)."""
+        link = self.link_angle(side)
+        return self._backlash[side].reading(link) if self._backlash else link
+
+    def link_angle(self, side: str) -> float:
+        """The finger link's true joint angle (rad)."""
         st = pb.getJointState(self.hand_id, self.joint[side], physicsClientId=self.client)
         return float(st[0])
 
     def set_finger_angle(self, side: str, theta: float) -> None:
         """Initial placement of a finger (before any contact), not used during execution."""
         pb.resetJointState(self.hand_id, self.joint[side], theta, physicsClientId=self.client)
+        if self._backlash:
+            self._backlash[side].reset(theta)
 
     def hand_pose(self) -> Pose:
         return self.driver.hand_pose(self)
@@ -221,19 +239,52 @@ class World:
         both, with fresh contact points. `friction`: the pad's own lateralFriction changes
         (changeDynamics), and its contact points with the object are renewed (_renew) so
         that none keeps the coefficient it was made with."""
+        delay = delay_ticks(self.params.pad_switch_delay, self.params.dt)
         for side, state in (("left", left), ("right", right)):
-            if self.pad_state.get(side) != state:
-                if self.params.pad_model == "friction":
-                    self._set_pad_friction(side, state)
-                else:
-                    self._set_pad_surface(side, state)
-            rgba = (0.8, 0.2, 0.2, 1) if state == "high" else (0.55, 0.85, 1.0, 1)
-            pb.changeVisualShape(self.hand_id, self.pad[side], rgbaColor=rgba,
-                                 physicsClientId=self.client)
-            self.pad_state[side] = state
+            if delay and side in self.pad_state:  # pad_switch_delay: in effect later
+                pending = self._pad_pending.get(side)
+                if state == self.pad_state[side]:
+                    self._pad_pending.pop(side, None)  # back to what it is: nothing to do
+                elif pending is None or pending[0] != state:
+                    self._pad_pending[side] = (state, self.ticks + delay)
+                continue
+            self._engage_pad(side, state)
+
+    def pad_command(self, side: str) -> str:
+        """The friction state last commanded on `side` (pad_state is the one in effect)."""
+        pending = self._pad_pending.get(side)
+        return pending[0] if pending else self.pad_state[side]
+
+    def _engage_pad(self, side: str, state: str) -> None:
+        if self.pad_state.get(side) != state:
+            if self.params.pad_model == "friction":
+                self._set_pad_friction(side, state)
+            else:
+                self._set_pad_surface(side, state)
+        rgba = (0.8, 0.2, 0.2, 1) if state == "high" else (0.55, 0.85, 1.0, 1)
+        pb.changeVisualShape(self.hand_id, self.pad[side], rgbaColor=rgba,
+                             physicsClientId=self.client)
+        self.pad_state[side] = state
+
+    def _apply_pending_pads(self) -> None:
+        for side, (state, due) in list(self._pad_pending.items()):
+            if self.ticks >= due:
+                del self._pad_pending[side]
+                self._engage_pad(side, state)
+
+    def _low_mu(self) -> float:
+        """The low coefficient this switch engages (pad_switch_residual: partly high)."""
+        p = self.params
+        if self._residual_rng is None:
+            return p.pad_mu_low
+        return residual_mu(p.pad_mu_low, p.pad_mu_high, p.pad_switch_residual,
+                           self._residual_rng)
 
     def _set_pad_surface(self, side: str, state: str) -> None:
         c, high = self.client, state == "high"
+        if not high and self._residual_rng is not None:
+            pb.changeDynamics(self.hand_id, self.pad_low[side], lateralFriction=self._low_mu(),
+                              physicsClientId=c)
         pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad[side],
                                   int(high), physicsClientId=c)
         pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad_low[side],
@@ -241,7 +292,7 @@ class World:
 
     def _set_pad_friction(self, side: str, state: str) -> None:
         p = self.params
-        mu = p.pad_mu_high if state == "high" else p.pad_mu_low
+        mu = p.pad_mu_high if state == "high" else self._low_mu()
         pb.changeDynamics(self.hand_id, self.pad[side], lateralFriction=mu, frictionAnchor=0,
                           spinningFriction=0.0, physicsClientId=self.client)
         if p.pad_renew:
@@ -266,22 +317,29 @@ class World:
             if self._sent.get(side) == cmd:  # Bullet keeps a motor's settings: send changes only
                 continue
             self._sent[side] = cmd
+            gear = self._backlash.get(side)
             if cmd.mode == "torque":
                 # a torque-limited velocity servo: closes at cmd.speed when free, and
                 # pushes (or yields) with exactly cmd.torque once it meets the object
                 sign = -1.0 if side == "left" else 1.0  # closing: left turns cw, right ccw
+                if gear is not None:
+                    gear.torque(sign if cmd.torque >= 0 else -sign)
                 pb.setJointMotorControl2(self.hand_id, j, pb.VELOCITY_CONTROL,
                                          targetVelocity=sign * cmd.speed,
                                          force=cmd.torque, physicsClientId=c)
             else:
+                target = (cmd.target if gear is None
+                          else gear.position(cmd.target, self.link_angle(side)))
                 pb.setJointMotorControl2(
-                    self.hand_id, j, pb.POSITION_CONTROL, targetPosition=cmd.target,
+                    self.hand_id, j, pb.POSITION_CONTROL, targetPosition=target,
                     force=cmd.effort, positionGain=self.params.finger_kp, velocityGain=1.0,
                     maxVelocity=desc.FINGER_VELOCITY, physicsClientId=c,
                 )
 
     def step(self, n: int = 1) -> None:
         for _ in range(n):
+            if self._pad_pending:
+                self._apply_pending_pads()
             self._apply_fingers()
             if self.hand_target is not None:
                 self.driver.apply(self, self.hand_target)
