@@ -135,7 +135,7 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
         return fakes.fake_trial(payload)
 
     setup = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
-    setup.trial_job, setup.loo_budget, setup.loo_trials_per_plan = job, 3, 4
+    setup.trial_job, setup.loo_budget, setup.loo_trials_per_plan = job, 5, 4
     fit = calibrate(setup)
     objs = ["obj_a", "obj_b", "obj_c"]
     assert fit["loo_refit"] and set(fit["loo"]) == set(objs)
@@ -144,7 +144,8 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
     for obj in objs:
         own = [t for t in TASKS if t.startswith(obj)]
         others = [t for t in TASKS if not t.startswith(obj)]
-        study = 3 * 2 * len(others)
+        # trials 0-2 are the main study's (base, seeded random start: reused), 3-4 its own
+        study = 2 * 2 * len(others)
         chunk, rest = rest[:study], rest[study:]
         assert sorted(set(chunk)) == sorted(others), obj  # the refit never ran the object
         pred, rest = rest[:4 * len(own)], rest[4 * len(own):]
@@ -154,7 +155,9 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
         from vftwin.robot.calibrate import load
 
         hist = history(open_study(load(sub)))
-        assert len(hist) == 3
+        assert len(hist) == 5
+        assert [h["values"] for h in hist[:3]] == [h["values"] for h in history(
+            open_study(load(setup_for(records, tmp_path / "cal", 1, 2))))]
         for h in hist:
             assert obj not in h["twin"] and obj not in h["terms"]["drops"]
         best = max(hist, key=lambda h: h["loglik"])
@@ -164,3 +167,25 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
     assert not rest
     report = Path(fit["files"]["report"]).read_text()
     assert "refitted" in report and "Refits without each object" in report
+    from vftwin.view.calibration import write_html
+
+    page = write_html(tmp_path / "report.html", fit, fit["meta"]).read_text()
+    assert "Study history" in page and "refitted, a study per object without it" in page
+    for obj in objs:
+        assert f"<td>{obj}</td>" in page
+
+
+def test_the_html_report_escapes_what_the_records_hold(tmp_path: Path) -> None:
+    from vftwin.view.calibration import write_html
+
+    p = {"twin_dropped": 1, "twin_trials": 4, "pi95": [0, 3], "inside": True, "overlap": 0.8}
+    fit = {"robot": {"<b>x</b>": {"trials": 5, "dropped": 1}}, "fitted": {"<b>x</b>": p},
+           "default": {"<b>x</b>": p}, "loo": {"<b>x</b>": p}, "loo_inside": 1, "trials": 1,
+           "params": {"grip_droop": {"value": 0.1, "unit": "1/s", "ci95": [0, 0.2],
+                                     "at_bound": True, "range": [0, 0.25], "meaning": "m"}}}
+    meta = {"records": "<script>alert(1)</script>", "base": "default", "trials_per_plan": 1,
+            "arm": "panda", "seed": 0, "history": [
+                {"number": 0, "base": True, "values": {"grip_droop": 0.1}, "loglik": -3.0}]}
+    text = write_html(tmp_path / "r.html", fit, meta).read_text()
+    assert "<script>alert(1)" not in text and "&lt;script&gt;alert(1)" in text
+    assert "<b>x</b>" not in text and "1/5 = 20 % (95 % 4–62 %)" in text

@@ -142,11 +142,14 @@ def calibrate(
                       + ", ".join(f"{k} {v:.4g}" for k, v in t["values"].items())
                       + f"; log-likelihood {t['loglik']:.2f}", markup=False))
     fit = run_calibration(setup)
+    from vftwin.view.calibration import write_html
+
+    html_file = write_html(out / "report.html", fit, fit["meta"])
     for p, v in fit["params"].items():
         stdout.print(f"{p}: {v['value']:.4g} {v['unit']} (95 % {v['ci95'][0]:.4g}-"
                      f"{v['ci95'][1]:.4g})", markup=False)
     stdout.print(f"leave one object out ({'refitted' if fit['loo_refit'] else 'selected'}):"
                  " robot inside the 95 % predictive interval for "
                  f"{fit['loo_inside']} of {len(fit['loo'])} objects", markup=False)
-    stdout.print(f"profile: {fit['files']['profile']}  report: {fit['files']['report']}",
-                 markup=False)
+    stdout.print(f"profile: {fit['files']['profile']}  report: {fit['files']['report']}, "
+                 f"{html_file}", markup=False)

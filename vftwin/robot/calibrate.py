@@ -92,6 +92,10 @@ class Setup:
     plans: dict[str, dict[str, Any]] = field(default_factory=dict)
     robot: dict[str, dict[str, Any]] = field(default_factory=dict)
     held_out: dict[str, dict[str, Any]] = field(default_factory=dict)
+    # twin results already run, per (values, object): a refit's study trial that proposes
+    # values the main study ran (its first trials: the base profile and the same seeded
+    # random start) takes the other objects' results from there instead of running them again
+    memo: dict[tuple[str, str], dict[str, Any]] = field(default_factory=dict)
 
 
 def plan_file_for(task: str, rec: Record | None, setup: Setup) -> Path:
@@ -166,7 +170,9 @@ def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str
     error, under the base profile with `values` put in."""
     base = setup.base.params if setup.base else {}
     profile = NoiseProfile("calibrating", "", apply(base, values))
-    tasks = {t: o for o, c in setup.robot.items() for t in c["plan_tasks"]}
+    key = json.dumps(values, sort_keys=True)
+    known = {o: setup.memo[(key, o)] for o in setup.robot if (key, o) in setup.memo}
+    tasks = {t: o for o, c in setup.robot.items() for t in c["plan_tasks"] if o not in known}
     for task in tasks:
         plan = setup.plans[task]
         for i in range(setup.trials_per_plan):
@@ -176,7 +182,7 @@ def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str
                          "params": sample_params(profile, seed, plan)})
     out: dict[str, Any] = {o: {"plans": {t: {"trials": 0, "dropped": 0} for t in c["plan_tasks"]},
                                "overlaps": [], "errors": 0, "wall_s": []}
-                           for o, c in setup.robot.items()}
+                           for o, c in setup.robot.items() if o not in known}
     first_error = None
     while pool.outstanding:
         r = pool.wait_one()
@@ -208,7 +214,7 @@ def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str
                            else 0.1)
         ws = o.pop("wall_s")
         o["wall_per_trial_s"] = float(np.mean(ws)) if ws else None
-    return out
+    return {**{o: dict(v) for o, v in known.items()}, **out}
 
 
 def _settings(setup: Setup) -> dict[str, Any]:
@@ -342,7 +348,7 @@ def calibrate(setup: Setup) -> dict[str, Any]:
             "profile_name": f"calibrated-{setup.records_path.stem}", "history": hist}
     if setup.loo_budget > 0:
         result["loo_select"] = result["loo"]  # the in-study selection, kept for comparison
-        result["loo"] = refit_leave_one_out(setup)
+        result["loo"] = refit_leave_one_out(setup, hist)
         result["loo_inside"] = sum(v["inside"] for v in result["loo"].values())
         result["pooled_overlap"]["loo"] = _refit_pooled(setup.robot, result["loo"])
         result["loo_refit"] = True
@@ -350,25 +356,32 @@ def calibrate(setup: Setup) -> dict[str, Any]:
         result["loo_refit"] = False
     files = write_outputs(setup.out, result, meta)
     load_profile_file(files["profile"])  # what --noise FILE reads: it must take it
-    return {**result, "files": files}
+    return {**result, "files": files, "meta": meta}
 
 
 LOO_DIR = "loo"
 PREDICTION_FILE = "prediction.json"
 
 
-def refit_leave_one_out(setup: Setup) -> dict[str, Any]:
+def refit_leave_one_out(setup: Setup, main: list[dict[str, Any]] | None = None
+                        ) -> dict[str, Any]:
     """Leave one object out, refitted: for each object, a study of its own (DIR/loo/OBJECT/,
     `loo_budget` trials, resumable like the main one) on the other objects' records only (the
     held-out object's records are out of the likelihood and its plans out of the twin
     campaigns), then a twin campaign of the held-out object's plans under that study's best
-    values predicts its drop count (95 % predictive interval) and overlap.
+    values predicts its drop count (95 % predictive interval) and overlap. A refit's trial
+    whose values the main study ran (`main`, its history) reuses the other objects' results
+    from it (the same trial seeds give the same twin trials): the refits start as the main
+    study did (the base profile, the same seeded random proposals) and then go their own way,
+    TPE guided by the other objects only.
 
     The robot's pooled overlap figure (overlap_of "all") is one number over every object: a
     refit without an object still compares the others with it (the figure cannot be split)."""
     from vftwin.robot import fit as fitting
     from vftwin.storage import atomic_write_json
 
+    memo = {(json.dumps(h["values"], sort_keys=True), o): r for h in (main or [])
+            for o, r in h["twin"].items()}
     out: dict[str, Any] = {}
     for i, obj in enumerate(setup.robot):
         report = setup.on_trial
@@ -376,11 +389,11 @@ def refit_leave_one_out(setup: Setup) -> dict[str, Any]:
                 lambda t, obj=obj, report=report: report({**t, "study": f"without {obj}"}))
         sub = load(replace(setup, out=setup.out / LOO_DIR / obj, budget=setup.loo_budget,
                            exclude=[obj], loo_budget=0, records=[], plans={}, robot={},
-                           held_out={}, on_trial=tell))
+                           held_out={}, on_trial=tell, memo=memo))
         t0 = time.perf_counter()
         hist = history(run_study(sub))
         best = max(hist, key=lambda h: h["loglik"])
-        per = replace(sub, robot=dict(sub.held_out),
+        per = replace(sub, robot=dict(sub.held_out), memo={},
                       trials_per_plan=setup.loo_trials_per_plan or setup.trials_per_plan)
         cache = sub.out / PREDICTION_FILE
         key = {"values": best["values"], "trials_per_plan": per.trials_per_plan}

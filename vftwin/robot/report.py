@@ -1,5 +1,6 @@
 """A calibration's files: DIR/profile.json (a noise profile `--noise FILE` takes), DIR/fit.json,
-DIR/report.md and DIR/calibration.png (predicted against robot failure rate per object)."""
+DIR/report.md and DIR/calibration.png (predicted against robot failure rate per object);
+DIR/report.html is the viewer's (vftwin/view/calibration.py, written by `vftwin calibrate`)."""
 
 from __future__ import annotations
 
