@@ -124,14 +124,28 @@ def test_a_killed_and_resumed_study_is_the_same_study(tmp_path: Path) -> None:
     assert whole[0][2] and not any(b for _, _, b in whole[1:])  # the base profile first
 
 
-def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Path) -> None:
+def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Path,
+                                                                  monkeypatch) -> None:
     """Each held-out object gets a study of its own: none of its twin trials, none of its
     likelihood terms; then only its plans run, under that study's best values."""
+    from vftwin.robot import calibrate as cal
+
     records = synthetic_robot(tmp_path, n=60)
-    ran: list[str] = []
+    ran: list[tuple[str, str]] = []  # (phase, task)
+    phase = {"now": "main"}
+    run_study = cal.run_study
+
+    def study(s: Setup):
+        phase["now"] = f"refit without {s.exclude[0]}" if s.exclude else "main"
+        try:
+            return run_study(s)
+        finally:
+            phase["now"] = f"predict {s.exclude[0]}" if s.exclude else "main"
+
+    monkeypatch.setattr(cal, "run_study", study)
 
     def job(payload: dict) -> dict:
-        ran.append(payload["plan"]["task"])
+        ran.append((phase["now"], payload["plan"]["task"]))
         return fakes.fake_trial(payload)
 
     setup = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
@@ -139,32 +153,27 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
     fit = calibrate(setup)
     objs = ["obj_a", "obj_b", "obj_c"]
     assert fit["loo_refit"] and set(fit["loo"]) == set(objs)
-    main = 3 * 2 * len(TASKS)  # the main study: every plan of every object
-    rest = ran[main:]
+    assert len([t for p, t in ran if p == "main"]) == 3 * 2 * len(TASKS)
+    main_values = [h["values"] for h in history(open_study(load_setup(records, tmp_path)))]
     for obj in objs:
-        own = [t for t in TASKS if t.startswith(obj)]
-        others = [t for t in TASKS if not t.startswith(obj)]
-        # trials 0-2 are the main study's (base, seeded random start: reused), 3-4 its own
-        study = 2 * 2 * len(others)
-        chunk, rest = rest[:study], rest[study:]
-        assert sorted(set(chunk)) == sorted(others), obj  # the refit never ran the object
-        pred, rest = rest[:4 * len(own)], rest[4 * len(own):]
-        assert sorted(set(pred)) == sorted(own) and len(pred) == 4 * len(own)
+        own = sorted(t for t in TASKS if t.startswith(obj))
+        refit = {t for p, t in ran if p == f"refit without {obj}"}
+        assert not refit & set(own), obj  # the refit never ran the held-out object
+        pred = [t for p, t in ran if p == f"predict {obj}"]
+        assert sorted(set(pred)) == own and len(pred) == 4 * len(own)
         sub = setup_for(records, tmp_path / "cal" / "loo" / obj, 1, 2)
         sub.exclude = [obj]
-        from vftwin.robot.calibrate import load
-
-        hist = history(open_study(load(sub)))
+        hist = history(open_study(cal.load(sub)))
         assert len(hist) == 5
-        assert [h["values"] for h in hist[:3]] == [h["values"] for h in history(
-            open_study(load(setup_for(records, tmp_path / "cal", 1, 2))))]
+        assert [h["values"] for h in hist[:3]] == main_values  # the shared seeded start
         for h in hist:
             assert obj not in h["twin"] and obj not in h["terms"]["drops"]
         best = max(hist, key=lambda h: h["loglik"])
         assert fit["loo"][obj]["values"] == best["values"]
         assert fit["loo"][obj]["fitted_on"] == [o for o in objs if o != obj]
         assert fit["loo"][obj]["twin_trials"] == 4 * len(own)
-    assert not rest
+    # trials 3-4 of the first refit were new: it ran them (on the other objects' plans)
+    assert {t for p, t in ran if p == "refit without obj_a"}
     report = Path(fit["files"]["report"]).read_text()
     assert "refitted" in report and "Refits without each object" in report
     from vftwin.view.calibration import write_html
@@ -173,6 +182,12 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
     assert "Study history" in page and "refitted, a study per object without it" in page
     for obj in objs:
         assert f"<td>{obj}</td>" in page
+
+
+def load_setup(records: Path, tmp: Path) -> Setup:
+    from vftwin.robot.calibrate import load
+
+    return load(setup_for(records, tmp / "cal", 1, 2))
 
 
 def test_the_html_report_escapes_what_the_records_hold(tmp_path: Path) -> None:

@@ -370,10 +370,11 @@ def refit_leave_one_out(setup: Setup, main: list[dict[str, Any]] | None = None
     held-out object's records are out of the likelihood and its plans out of the twin
     campaigns), then a twin campaign of the held-out object's plans under that study's best
     values predicts its drop count (95 % predictive interval) and overlap. A refit's trial
-    whose values the main study ran (`main`, its history) reuses the other objects' results
-    from it (the same trial seeds give the same twin trials): the refits start as the main
-    study did (the base profile, the same seeded random proposals) and then go their own way,
-    TPE guided by the other objects only.
+    whose values the main study (`main`, its history) or an earlier refit ran reuses those
+    objects' results (the same trial seeds give the same twin trials) and runs only the
+    objects no one ran at those values: the refits start as the main study did (the base
+    profile, the same seeded random proposals) and then go their own way, TPE guided by the
+    other objects only.
 
     The robot's pooled overlap figure (overlap_of "all") is one number over every object: a
     refit without an object still compares the others with it (the figure cannot be split)."""
@@ -392,6 +393,9 @@ def refit_leave_one_out(setup: Setup, main: list[dict[str, Any]] | None = None
                            held_out={}, on_trial=tell, memo=memo))
         t0 = time.perf_counter()
         hist = history(run_study(sub))
+        # the next refits reuse these objects' results for the values this one ran
+        memo.update({(json.dumps(h["values"], sort_keys=True), o): r for h in hist
+                     for o, r in h["twin"].items()})
         best = max(hist, key=lambda h: h["loglik"])
         per = replace(sub, robot=dict(sub.held_out), memo={},
                       trials_per_plan=setup.loo_trials_per_plan or setup.trials_per_plan)
