@@ -122,3 +122,85 @@ def test_a_killed_and_resumed_study_is_the_same_study(tmp_path: Path) -> None:
     assert len(whole) == len(resumed) == budget
     assert whole == resumed
     assert whole[0][2] and not any(b for _, _, b in whole[1:])  # the base profile first
+
+
+def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Path,
+                                                                  monkeypatch) -> None:
+    """Each held-out object gets a study of its own: none of its twin trials, none of its
+    likelihood terms; then only its plans run, under that study's best values."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    ran: list[tuple[str, str]] = []  # (phase, task)
+    phase = {"now": "main"}
+    run_study = cal.run_study
+
+    def study(s: Setup):
+        phase["now"] = f"refit without {s.exclude[0]}" if s.exclude else "main"
+        try:
+            return run_study(s)
+        finally:
+            phase["now"] = f"predict {s.exclude[0]}" if s.exclude else "main"
+
+    monkeypatch.setattr(cal, "run_study", study)
+
+    def job(payload: dict) -> dict:
+        ran.append((phase["now"], payload["plan"]["task"]))
+        return fakes.fake_trial(payload)
+
+    setup = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
+    setup.trial_job, setup.loo_budget, setup.loo_trials_per_plan = job, 5, 4
+    fit = calibrate(setup)
+    objs = ["obj_a", "obj_b", "obj_c"]
+    assert fit["loo_refit"] and set(fit["loo"]) == set(objs)
+    assert len([t for p, t in ran if p == "main"]) == 3 * 2 * len(TASKS)
+    main_values = [h["values"] for h in history(open_study(load_setup(records, tmp_path)))]
+    for obj in objs:
+        own = sorted(t for t in TASKS if t.startswith(obj))
+        refit = {t for p, t in ran if p == f"refit without {obj}"}
+        assert not refit & set(own), obj  # the refit never ran the held-out object
+        pred = [t for p, t in ran if p == f"predict {obj}"]
+        assert sorted(set(pred)) == own and len(pred) == 4 * len(own)
+        sub = setup_for(records, tmp_path / "cal" / "loo" / obj, 1, 2)
+        sub.exclude = [obj]
+        hist = history(open_study(cal.load(sub)))
+        assert len(hist) == 5
+        assert [h["values"] for h in hist[:3]] == main_values  # the shared seeded start
+        for h in hist:
+            assert obj not in h["twin"] and obj not in h["terms"]["drops"]
+        best = max(hist, key=lambda h: h["loglik"])
+        assert fit["loo"][obj]["values"] == best["values"]
+        assert fit["loo"][obj]["fitted_on"] == [o for o in objs if o != obj]
+        assert fit["loo"][obj]["twin_trials"] == 4 * len(own)
+    # trials 3-4 of the first refit were new: it ran them (on the other objects' plans)
+    assert {t for p, t in ran if p == "refit without obj_a"}
+    report = Path(fit["files"]["report"]).read_text()
+    assert "refitted" in report and "Refits without each object" in report
+    from vftwin.view.calibration import write_html
+
+    page = write_html(tmp_path / "report.html", fit, fit["meta"]).read_text()
+    assert "Study history" in page and "refitted, a study per object without it" in page
+    for obj in objs:
+        assert f"<td>{obj}</td>" in page
+
+
+def load_setup(records: Path, tmp: Path) -> Setup:
+    from vftwin.robot.calibrate import load
+
+    return load(setup_for(records, tmp / "cal", 1, 2))
+
+
+def test_the_html_report_escapes_what_the_records_hold(tmp_path: Path) -> None:
+    from vftwin.view.calibration import write_html
+
+    p = {"twin_dropped": 1, "twin_trials": 4, "pi95": [0, 3], "inside": True, "overlap": 0.8}
+    fit = {"robot": {"<b>x</b>": {"trials": 5, "dropped": 1}}, "fitted": {"<b>x</b>": p},
+           "default": {"<b>x</b>": p}, "loo": {"<b>x</b>": p}, "loo_inside": 1, "trials": 1,
+           "params": {"grip_droop": {"value": 0.1, "unit": "1/s", "ci95": [0, 0.2],
+                                     "at_bound": True, "range": [0, 0.25], "meaning": "m"}}}
+    meta = {"records": "<script>alert(1)</script>", "base": "default", "trials_per_plan": 1,
+            "arm": "panda", "seed": 0, "history": [
+                {"number": 0, "base": True, "values": {"grip_droop": 0.1}, "loglik": -3.0}]}
+    text = write_html(tmp_path / "r.html", fit, meta).read_text()
+    assert "<script>alert(1)" not in text and "&lt;script&gt;alert(1)" in text
+    assert "<b>x</b>" not in text and "1/5 = 20 % (95 % 4–62 %)" in text

@@ -17,7 +17,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -80,9 +80,22 @@ class Setup:
     trial_job: JobFn = jobs.twin_trial
     make_pool: Callable[[], Any] | None = None  # tests: a SerialPool
     on_trial: Callable[[dict[str, Any]], None] | None = None
+    # leave one object out, refitted: per object a study of loo_budget trials on the others
+    # (DIR/loo/OBJECT/study.db), then loo_trials_per_plan twin trials of its plans (default:
+    # trials_per_plan) under their best values; 0: no refit
+    loo_budget: int = 0
+    loo_trials_per_plan: int | None = None
+    # objects left out of the fit (a leave-one-object-out refit): their records stay out of
+    # the likelihood and their plans out of the study's twin campaigns
+    exclude: list[str] = field(default_factory=list)
     records: list[Record] = field(default_factory=list)
     plans: dict[str, dict[str, Any]] = field(default_factory=dict)
     robot: dict[str, dict[str, Any]] = field(default_factory=dict)
+    held_out: dict[str, dict[str, Any]] = field(default_factory=dict)
+    # twin results already run, per (values, object): a refit's study trial that proposes
+    # values the main study ran (its first trials: the base profile and the same seeded
+    # random start) takes the other objects' results from there instead of running them again
+    memo: dict[tuple[str, str], dict[str, Any]] = field(default_factory=dict)
 
 
 def plan_file_for(task: str, rec: Record | None, setup: Setup) -> Path:
@@ -133,6 +146,12 @@ def load(setup: Setup) -> Setup:
                                  "twin runs solved or partial plans", str(path))
             setup.plans[task] = plan
     setup.robot = {o: c for o, c in setup.robot.items() if c["trials"] > 0}
+    unknown = [o for o in setup.exclude if o not in setup.robot]
+    if unknown:
+        raise InputError(f"cannot leave out {unknown[0]!r}: no trials of it in the records",
+                         str(setup.records_path))
+    setup.held_out = {o: setup.robot[o] for o in setup.exclude}
+    setup.robot = {o: c for o, c in setup.robot.items() if o not in setup.exclude}
     if not setup.robot:
         raise InputError("no trials that completed or dropped", str(setup.records_path))
     return setup
@@ -151,7 +170,9 @@ def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str
     error, under the base profile with `values` put in."""
     base = setup.base.params if setup.base else {}
     profile = NoiseProfile("calibrating", "", apply(base, values))
-    tasks = {t: o for o, c in setup.robot.items() for t in c["plan_tasks"]}
+    key = json.dumps(values, sort_keys=True)
+    known = {o: setup.memo[(key, o)] for o in setup.robot if (key, o) in setup.memo}
+    tasks = {t: o for o, c in setup.robot.items() for t in c["plan_tasks"] if o not in known}
     for task in tasks:
         plan = setup.plans[task]
         for i in range(setup.trials_per_plan):
@@ -161,7 +182,7 @@ def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str
                          "params": sample_params(profile, seed, plan)})
     out: dict[str, Any] = {o: {"plans": {t: {"trials": 0, "dropped": 0} for t in c["plan_tasks"]},
                                "overlaps": [], "errors": 0, "wall_s": []}
-                           for o, c in setup.robot.items()}
+                           for o, c in setup.robot.items() if o not in known}
     first_error = None
     while pool.outstanding:
         r = pool.wait_one()
@@ -193,7 +214,7 @@ def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str
                            else 0.1)
         ws = o.pop("wall_s")
         o["wall_per_trial_s"] = float(np.mean(ws)) if ws else None
-    return out
+    return {**{o: dict(v) for o, v in known.items()}, **out}
 
 
 def _settings(setup: Setup) -> dict[str, Any]:
@@ -206,6 +227,7 @@ def _settings(setup: Setup) -> dict[str, Any]:
         "trials_per_plan": setup.trials_per_plan,
         "seed": setup.seed,
         "arm": setup.arm,
+        **({"exclude": sorted(setup.exclude)} if setup.exclude else {}),
         "plans_sha256": {t: hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()
                          for t, p in sorted(setup.plans.items())},
     }
@@ -324,6 +346,84 @@ def calibrate(setup: Setup) -> dict[str, Any]:
             "budget": setup.budget, "trials_per_plan": setup.trials_per_plan, "arm": setup.arm,
             "seed": setup.seed, "workers": setup.workers, "out": str(setup.out),
             "profile_name": f"calibrated-{setup.records_path.stem}", "history": hist}
+    if setup.loo_budget > 0:
+        result["loo_select"] = result["loo"]  # the in-study selection, kept for comparison
+        result["loo"] = refit_leave_one_out(setup, hist)
+        result["loo_inside"] = sum(v["inside"] for v in result["loo"].values())
+        result["pooled_overlap"]["loo"] = _refit_pooled(setup.robot, result["loo"])
+        result["loo_refit"] = True
+    else:
+        result["loo_refit"] = False
     files = write_outputs(setup.out, result, meta)
     load_profile_file(files["profile"])  # what --noise FILE reads: it must take it
-    return {**result, "files": files}
+    return {**result, "files": files, "meta": meta}
+
+
+LOO_DIR = "loo"
+PREDICTION_FILE = "prediction.json"
+
+
+def refit_leave_one_out(setup: Setup, main: list[dict[str, Any]] | None = None
+                        ) -> dict[str, Any]:
+    """Leave one object out, refitted: for each object, a study of its own (DIR/loo/OBJECT/,
+    `loo_budget` trials, resumable like the main one) on the other objects' records only (the
+    held-out object's records are out of the likelihood and its plans out of the twin
+    campaigns), then a twin campaign of the held-out object's plans under that study's best
+    values predicts its drop count (95 % predictive interval) and overlap. A refit's trial
+    whose values the main study (`main`, its history) or an earlier refit ran reuses those
+    objects' results (the same trial seeds give the same twin trials) and runs only the
+    objects no one ran at those values: the refits start as the main study did (the base
+    profile, the same seeded random proposals) and then go their own way, TPE guided by the
+    other objects only.
+
+    The robot's pooled overlap figure (overlap_of "all") is one number over every object: a
+    refit without an object still compares the others with it (the figure cannot be split)."""
+    from vftwin.robot import fit as fitting
+    from vftwin.storage import atomic_write_json
+
+    memo = {(json.dumps(h["values"], sort_keys=True), o): r for h in (main or [])
+            for o, r in h["twin"].items()}
+    out: dict[str, Any] = {}
+    for i, obj in enumerate(setup.robot):
+        report = setup.on_trial
+        tell = (None if report is None else
+                lambda t, obj=obj, report=report: report({**t, "study": f"without {obj}"}))
+        sub = load(replace(setup, out=setup.out / LOO_DIR / obj, budget=setup.loo_budget,
+                           exclude=[obj], loo_budget=0, records=[], plans={}, robot={},
+                           held_out={}, on_trial=tell, memo=memo))
+        t0 = time.perf_counter()
+        hist = history(run_study(sub))
+        # the next refits reuse these objects' results for the values this one ran
+        memo.update({(json.dumps(h["values"], sort_keys=True), o): r for h in hist
+                     for o, r in h["twin"].items()})
+        best = max(hist, key=lambda h: h["loglik"])
+        per = replace(sub, robot=dict(sub.held_out), memo={},
+                      trials_per_plan=setup.loo_trials_per_plan or setup.trials_per_plan)
+        cache = sub.out / PREDICTION_FILE
+        key = {"values": best["values"], "trials_per_plan": per.trials_per_plan}
+        have = read_json(cache, "prediction") if cache.is_file() else None
+        if isinstance(have, dict) and have.get("key") == key:
+            twin = have["twin"]
+        else:
+            pool = _pool(per)
+            try:
+                twin = twin_campaign(per, best["values"], pool)
+            finally:
+                pool.close()
+            atomic_write_json(cache, {"key": key, "twin": twin})
+        out[obj] = {"trial": best["number"], "values": best["values"],
+                    "fitted_on": list(sub.robot), "budget": setup.loo_budget,
+                    "loglik_rest": best["loglik"], "wall_s": time.perf_counter() - t0,
+                    **fitting.prediction(setup.robot[obj], twin[obj], 1000 + i)}
+    return out
+
+
+def _refit_pooled(robot: dict[str, Any], loo: dict[str, Any]) -> float | None:
+    """Mean overlap of held trials over the objects, each predicted by its own refit."""
+    pairs = [(max(robot[o]["trials"] - robot[o]["dropped"], 0), v["overlap"])
+             for o, v in loo.items() if v.get("overlap") is not None]
+    if not pairs:
+        return None
+    w = np.array([p[0] for p in pairs], dtype=float)
+    w = np.ones_like(w) if w.sum() <= 0 else w
+    return float(np.dot(w / w.sum(), [p[1] for p in pairs]))
