@@ -32,8 +32,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
-def signature(doc: dict[str, Any]) -> dict[str, Any]:
+def signature(plan: Any) -> dict[str, Any]:
     """What must not depend on the cache: the answer and the search that found it."""
+    doc = plan.to_json()  # a PlanFile record, as the plan file holds it
     return {"status": doc["status"], "cost": (doc.get("totals") or {}).get("cost"),
             "steps": [s["primitive"] for s in doc.get("steps", [])],
             "expanded": doc["stats"]["expanded"]}
