@@ -2,24 +2,21 @@
 planner reads (`vftwin.plugin_types.Constraint`), with the defaults nearly all of them take,
 and the one place that lets a constraint judge only some families of primitives.
 
-A subclass sets `name` and `description` (and `families`, `uses_last_action` where they
-differ) and writes `judge`, which `check` calls for the primitives of its families only:
+A subclass names itself and its families in the class line, describes itself in its
+docstring (the `description`, on one line) and writes `judge`, which `check` calls for the
+primitives of its families only, with the step asked about as one `Step` record:
 
-    @dataclass(frozen=True)
-    class PadsDry(ConstraintBase):
-        name: str = "pads_dry"
-        description: str = "..."
-        families: frozenset[str] | None = frozenset({"slide"})
+    class PadsDry(ConstraintBase, name="pads_dry", families=("slide",)):
+        \"\"\"a slide needs dry pads\"\"\"
 
-        def judge(self, problem, parent, action, child, parent_action):
+        def judge(self, step: Step) -> str | None:
             return None if ... else "why not, in one line"
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
-from typing import TypeVar
+from collections.abc import Callable, Iterable
+from typing import ClassVar, NamedTuple, TypeVar
 
 from vftwin.model.grasp import GraspState
 from vftwin.planner.problem import Problem
@@ -42,13 +39,49 @@ def family_of(problem: Problem, action: str | None) -> str | None:
     return fams.get(action) if action is not None else None
 
 
-@dataclass(frozen=True)
+class Step(NamedTuple):
+    """The step a constraint judges: from `parent` by the primitive `action` to `child`,
+    `last` the action that reached `parent` (None at the start)."""
+
+    problem: Problem
+    parent: GraspState
+    action: str
+    child: GraspState
+    last: str | None
+
+    def ends(self, label: str) -> tuple[tuple[str | None, GraspState], ...]:
+        """The step's two states, each with the words that say which (`label` the step's
+        family): ("before the slide", parent), ("after the slide", child)."""
+        return (f"before the {label}", self.parent), (f"after the {label}", self.child)
+
+
 class ConstraintBase:
-    name: str = ""
-    description: str = ""
-    default_enabled: bool = True
-    uses_last_action: bool = False  # True: `judge` reads parent_action (the search keys on it)
-    families: frozenset[str] | None = None  # judges only these families; None: every primitive
+    """A constraint whose class line carries its name, families and memory, and whose
+    docstring is its description; equal to any other instance of its class."""
+
+    name: ClassVar[str] = ""
+    description: ClassVar[str] = ""
+    default_enabled: ClassVar[bool] = True
+    uses_last_action: ClassVar[bool] = False  # True: `judge` reads step.last (a search key)
+    families: ClassVar[frozenset[str] | None] = None  # judges only these; None: every primitive
+
+    def __init_subclass__(cls, name: str = "", families: Iterable[str] | None = None,
+                          uses_last_action: bool = False, default_enabled: bool = True,
+                          **kw: object) -> None:
+        super().__init_subclass__(**kw)
+        if name:
+            cls.name, cls.description = name, " ".join((cls.__doc__ or "").split())
+            cls.families = None if families is None else frozenset(families)
+            cls.uses_last_action, cls.default_enabled = uses_last_action, default_enabled
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self)
+
+    def __hash__(self) -> int:
+        return hash(type(self))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r})"
 
     def check(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
               parent_action: str | None) -> str | None:
@@ -57,8 +90,7 @@ class ConstraintBase:
         for them either: vftwin.planner.search.constraints_for; the explanation may)."""
         if self.families is not None and family_of(problem, action) not in self.families:
             return None
-        return self.judge(problem, parent, action, child, parent_action)
+        return self.judge(Step(problem, parent, action, child, parent_action))
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
+    def judge(self, step: Step) -> str | None:
         raise NotImplementedError(f"constraint {self.name!r} writes no judge()")

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,7 +19,7 @@ from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspSpace, GraspState
 from vftwin.model.rolling import roll_angles, roll_slope
 from vftwin.model.tables import DL, DL_Z, MISSING, Cells, Table
 from vftwin.planner.problem import Problem
-from vftwin.plugins_builtin.constraint_base import ConstraintBase, per_problem
+from vftwin.plugins_builtin.constraint_base import ConstraintBase, Step, per_problem
 
 EPS = 1e-9
 
@@ -49,14 +48,10 @@ def _cache(space: GraspSpace, name: str, cells: Cells = ()) -> Table:
     return tab
 
 
-@dataclass(frozen=True)
-class RollFriction(ConstraintBase):
-    name: str = "roll_friction"
-    description: str = (
-        "a rotation rolls about one corner on each pad only if the line between them lies in "
-        "both friction cones: mu_high x object friction >= roll_friction_margin x its slope "
-        "(hand file physics block)")
-    families: frozenset[str] | None = frozenset({"rotate"})
+class RollFriction(ConstraintBase, name="roll_friction", families=("rotate",)):
+    """a rotation rolls about one corner on each pad only if the line between them lies in
+    both friction cones: mu_high x object friction >= roll_friction_margin x its slope
+    (hand file physics block)"""
 
     def cuts_rotation(self, problem: Problem, gid: int, ccw: bool) -> bool:
         """Whether this constraint cuts every rotation `ccw` from grasp `gid` (it does not
@@ -72,9 +67,9 @@ class RollFriction(ConstraintBase):
             v = tab.put(k, roll_slope(problem.space, gid, ccw))
         return problem.hand.roll_friction_margin * v
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        ccw = rotation_sense(problem, action)
+    def judge(self, step: Step) -> str | None:
+        problem, parent = step.problem, step.parent
+        ccw = rotation_sense(problem, step.action)
         if ccw is None:
             return None
         sp, hand = problem.space, problem.hand
@@ -88,18 +83,14 @@ class RollFriction(ConstraintBase):
                 f"mu >= {need:.2f}, the pads have {mu:.2f}")
 
 
-@dataclass(frozen=True)
-class RollJointLimits(ConstraintBase):
-    name: str = "roll_joint_limits"
-    description: str = (
-        "a rotation keeps both fingers roll_path_margin inside the joint limits along the "
-        "whole roll (the four-bar of the two corners it rolls about) and ends at least "
-        "roll_end_margin inside them (rad, hand file physics block)")
-    families: frozenset[str] | None = frozenset({"rotate"})
+class RollJointLimits(ConstraintBase, name="roll_joint_limits", families=("rotate",)):
+    """a rotation keeps both fingers roll_path_margin inside the joint limits along the
+    whole roll (the four-bar of the two corners it rolls about) and ends at least
+    roll_end_margin inside them (rad, hand file physics block)"""
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        ccw = rotation_sense(problem, action)
+    def judge(self, step: Step) -> str | None:
+        problem, parent = step.problem, step.parent
+        ccw = rotation_sense(problem, step.action)
         if ccw is None:
             return None
         # the models share a grasp space (and its disk file), and the start's finger angles
@@ -145,19 +136,14 @@ def pad_band(problem: Problem, s: GraspState) -> float:
     return max(0.0, min(g.t_max, t + h / 2) - max(g.t_min, t - h / 2))
 
 
-@dataclass(frozen=True)
-class RollEngagement(ConstraintBase):
-    name: str = "roll_engagement"
-    description: str = (
-        "a rotation needs more than roll_min_engagement of each pad's height on the object "
-        "(hand file physics block): rolling on the corner lines of a pad half off the object's "
-        "end, the object twists out of the hand plane and lands off target (atlas)")
-    families: frozenset[str] | None = frozenset({"rotate"})
+class RollEngagement(ConstraintBase, name="roll_engagement", families=("rotate",)):
+    """a rotation needs more than roll_min_engagement of each pad's height on the object
+    (hand file physics block): rolling on the corner lines of a pad half off the object's
+    end, the object twists out of the hand plane and lands off target (atlas)"""
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        hand = problem.hand
-        band = pad_band(problem, parent)
+    def judge(self, step: Step) -> str | None:
+        hand = step.problem.hand
+        band = pad_band(step.problem, step.parent)
         need = hand.roll_min_engagement * hand.pad_height
         if band <= need + EPS:
             return (f"{band * 1e3:.1f} mm of the pads' {hand.pad_height * 1e3:.0f} mm height "
@@ -165,61 +151,54 @@ class RollEngagement(ConstraintBase):
         return None
 
 
-@dataclass(frozen=True)
-class PivotEngagement(ConstraintBase):
-    name: str = "pivot_engagement"
-    description: str = (
-        "a pivot needs each pad's contact to reach at least pivot_engagement (m, hand file "
-        "physics block) in from the fingertip: objects held on the pads' last millimetres "
-        "slide out in the pivot's low stage")
-    families: frozenset[str] | None = frozenset({"pivot"})
+class PivotEngagement(ConstraintBase, name="pivot_engagement", families=("pivot",)):
+    """a pivot needs each pad's contact to reach at least pivot_engagement (m, hand file
+    physics block) in from the fingertip: objects held on the pads' last millimetres
+    slide out in the pivot's low stage"""
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        hand = problem.hand
+    def judge(self, step: Step) -> str | None:
+        hand = step.problem.hand
         for side in SIDES:
-            reach = hand.finger_length - parent.d(side)
+            reach = hand.finger_length - step.parent.d(side)
             if reach < hand.pivot_engagement - EPS:
                 return (f"the {side} contact reaches {reach * 1e3:.0f} mm in from the fingertip,"
                         f" a pivot needs {hand.pivot_engagement * 1e3:.0f} mm")
         return None
 
 
-@dataclass(frozen=True)
-class PivotFingerSkew(ConstraintBase):
-    name: str = "pivot_finger_skew"
-    description: str = (
-        "a pivot needs the fingers within pivot_max_skew (rad, hand file physics block) of "
-        "parallel: two low pads at a larger angle wedge the object out in the low stage")
-    families: frozenset[str] | None = frozenset({"pivot"})
+class FingerSkew(ConstraintBase):
+    """The fingers within the hand's `limit` (rad) of parallel at the step's start, or at
+    both its ends (`both_ends`); `families` holds the one family it judges."""
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        skew = finger_skew(problem, parent)
-        if skew is not None and skew > problem.hand.pivot_max_skew + EPS:
-            return (f"the fingers are {math.degrees(skew):.1f} deg from parallel, a pivot needs "
-                    f"at most {math.degrees(problem.hand.pivot_max_skew):.1f} deg")
-        return None
+    limit: str = ""
+    both_ends: bool = False
 
-
-@dataclass(frozen=True)
-class SlideFingerSkew(ConstraintBase):
-    name: str = "slide_finger_skew"
-    description: str = (
-        "a slide needs the fingers within slide_max_skew (rad, hand file physics block) of "
-        "parallel, before and after it: far from parallel the object slides out or the slide "
-        "lands off target (atlas)")
-    families: frozenset[str] | None = frozenset({"slide"})
-
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        lim = problem.hand.slide_max_skew
-        for when, s in (("before", parent), ("after", child)):
-            skew = finger_skew(problem, s)
+    def judge(self, step: Step) -> str | None:
+        (family,) = self.families or ("step",)  # the one family it judges
+        lim = getattr(step.problem.hand, self.limit)
+        ends = step.ends(family) if self.both_ends else ((None, step.parent),)
+        for when, s in ends:
+            skew = finger_skew(step.problem, s)
             if skew is not None and skew > lim + EPS:
-                return (f"{when} the slide the fingers are {math.degrees(skew):.1f} deg from "
-                        f"parallel, a slide needs at most {math.degrees(lim):.1f} deg")
+                where = f"{when} the fingers" if when else "the fingers"
+                return (f"{where} are {math.degrees(skew):.1f} deg from parallel, a {family} "
+                        f"needs at most {math.degrees(lim):.1f} deg")
         return None
+
+
+class PivotFingerSkew(FingerSkew, name="pivot_finger_skew", families=("pivot",)):
+    """a pivot needs the fingers within pivot_max_skew (rad, hand file physics block) of
+    parallel: two low pads at a larger angle wedge the object out in the low stage"""
+
+    limit = "pivot_max_skew"
+
+
+class SlideFingerSkew(FingerSkew, name="slide_finger_skew", families=("slide",)):
+    """a slide needs the fingers within slide_max_skew (rad, hand file physics block) of
+    parallel, before and after it: far from parallel the object slides out or the slide
+    lands off target (atlas)"""
+
+    limit, both_ends = "slide_max_skew", True
 
 
 def base_lever(problem: Problem, gid: int, toward: int) -> float:
@@ -274,25 +253,20 @@ def _tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
     return (math.inf if b <= EPS else push / b), toward
 
 
-@dataclass(frozen=True)
-class MoveTipping(ConstraintBase):
-    name: str = "move_tipping"
-    description: str = (
-        "a move squeezes the object standing on the table between two low pads: fingers off "
-        "parallel push it toward their opening at the contact's height, and that moment must "
-        "stay within move_tip_margin x gravity's about the base edge (move grip: "
-        "move_grip_fraction x weight / (2 mu_low); hand file physics block)")
-    families: frozenset[str] | None = frozenset({"move"})
+class MoveTipping(ConstraintBase, name="move_tipping", families=("move",)):
+    """a move squeezes the object standing on the table between two low pads: fingers off
+    parallel push it toward their opening at the contact's height, and that moment must
+    stay within move_tip_margin x gravity's about the base edge (move grip:
+    move_grip_fraction x weight / (2 mu_low); hand file physics block)"""
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        lim = problem.hand.move_tip_margin
-        for when, s in (("before", parent), ("after", child)):
-            got = tip_ratio(problem, s)
+    def judge(self, step: Step) -> str | None:
+        lim = step.problem.hand.move_tip_margin
+        for when, s in step.ends("move"):
+            got = tip_ratio(step.problem, s)
             if got is not None and got[0] > lim + EPS:
                 way = "fingertips" if got[1] > 0 else "palm"
-                skew = finger_skew(problem, s) or 0.0
-                return (f"{when} the move the fingers are {math.degrees(skew):.1f} deg from "
+                skew = finger_skew(step.problem, s) or 0.0
+                return (f"{when} the fingers are {math.degrees(skew):.1f} deg from "
                         f"parallel: the low pads' wedge tips the object toward the {way} "
                         f"({got[0]:.2f} x gravity's moment about its base edge, at most "
                         f"{lim:g})")
@@ -342,17 +316,13 @@ def chain_gap(problem: Problem, s: GraspState) -> float | None:
     return got
 
 
-@dataclass(frozen=True)
-class SlideChainSwitch(ConstraintBase):
-    name: str = "slide_chain_switch"
-    description: str = (
-        "a slide keeps the object flat on its high pad; when the step before left it flat on "
-        "the other pad, the slide starts by turning it over to the high one, and the two "
-        "chains' finger angles must then lie within slide_switch_max, or "
-        "slide_switch_max_tipward for a slide toward the fingertip (rad, hand file physics "
-        "block; atlas)")
-    uses_last_action: bool = True
-    families: frozenset[str] | None = frozenset({"slide"})
+class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("slide",),
+                       uses_last_action=True):
+    """a slide keeps the object flat on its high pad; when the step before left it flat on
+    the other pad, the slide starts by turning it over to the high one, and the two
+    chains' finger angles must then lie within slide_switch_max, or
+    slide_switch_max_tipward for a slide toward the fingertip (rad, hand file physics
+    block; atlas)"""
 
     def memory_for(self, problem: Problem) -> Callable[[str | None, GraspState], str | None]:
         """A node remembers the chain its last action left the object in, where it matters:
@@ -370,9 +340,9 @@ class SlideChainSwitch(ConstraintBase):
 
         return memory
 
-    def judge(self, problem: Problem, parent: GraspState, action: str, child: GraspState,
-              parent_action: str | None) -> str | None:
-        keep = chain_of(problem, action)
+    def judge(self, step: Step) -> str | None:
+        problem, parent, parent_action = step.problem, step.parent, step.last
+        keep = chain_of(problem, step.action)
         if keep is None:
             return None
         before = (problem.start_chain if parent_action is None and problem.start_chain in SIDES
@@ -380,7 +350,7 @@ class SlideChainSwitch(ConstraintBase):
         if before is None or before == keep:
             return None
         gap = chain_gap(problem, parent)
-        sign, hand = slide_sign(problem, action), problem.hand
+        sign, hand = slide_sign(problem, step.action), problem.hand
         lim = (hand.slide_switch_max_tipward if sign > 0 else hand.slide_switch_max if sign < 0
                else min(hand.slide_switch_max, hand.slide_switch_max_tipward))
         if gap is not None and gap > lim + EPS:
@@ -394,11 +364,6 @@ class SlideChainSwitch(ConstraintBase):
 
 @hookimpl
 def vftwin_register_constraints(register) -> None:
-    register(RollFriction())
-    register(RollJointLimits())
-    register(RollEngagement())
-    register(PivotEngagement())
-    register(PivotFingerSkew())
-    register(SlideFingerSkew())
-    register(MoveTipping())
-    register(SlideChainSwitch())
+    for constraint in (RollFriction, RollJointLimits, RollEngagement, PivotEngagement,
+                       PivotFingerSkew, SlideFingerSkew, MoveTipping, SlideChainSwitch):
+        register(constraint())
