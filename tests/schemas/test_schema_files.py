@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from vftwin.schemas import FILE_SCHEMAS, HandFile, NoiseFile, ObjectFile, PlanFile, parse
-from vftwin.schemas.generate import SCHEMAS_DIR, schema_documents
+from vftwin.schemas.generate import SCHEMAS_DIR, doc_tables, schema_documents
+from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -20,6 +21,13 @@ def test_docs_schemas_are_current() -> None:
     assert sorted(docs) == sorted(p.name for p in SCHEMAS_DIR.glob("*.schema.json"))
     for name, text in docs.items():
         assert (SCHEMAS_DIR / name).read_text() == text, f"docs/schemas/{name} is stale"
+
+
+def test_docs_noise_tables_are_current() -> None:
+    """The docs' noise-parameter tables are the declaration's (`python -m vftwin.schemas`)."""
+    for path, text in doc_tables().items():
+        assert path.read_text() == text, f"docs/{path.name}: the generated table is stale"
+        assert all(f"`{p.name}`" in text for p in NOISE_PARAMETERS), path.name
 
 
 def test_formats_md_references_every_schema() -> None:

@@ -24,15 +24,15 @@ import numpy as np
 
 from vftwin.errors import InputError, NotFoundError
 from vftwin.schemas.noise import NOISE_SCHEMA, NoiseFile
+from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 from vftwin.schemas.validate import parse
 from vftwin.storage import read_json
 from vftwin.twin.params import PERTURBATIONS, TwinParams
 
 PARAM_KEYS = PERTURBATIONS  # a new one: docs/architecture.md, "Add a noise parameter"
-VECTOR_KEYS = {"grasp_offset": 3}
+VECTOR_KEYS = {p.name: p.axes for p in NOISE_PARAMETERS if p.axes > 1}
 # Physical floors: friction cannot be negative, a body cannot vanish.
-FLOORS = {"pad_mu_high": 0.0, "pad_mu_low": 0.0, "object_mu": 0.0,
-          "mass_scale": 0.01, "size_scale": 0.01}  # fmt: skip
+FLOORS = {p.name: p.floor for p in NOISE_PARAMETERS if p.floor is not None}
 DISTS = {"const": ("value",), "uniform": ("low", "high"), "normal": ("mean", "std")}
 
 

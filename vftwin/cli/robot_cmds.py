@@ -19,6 +19,7 @@ from vftwin.cli.app import (
     stderr,
     stdout,
 )
+from vftwin.schemas.noise_parameters import fit_names
 
 robot_app = make_group("Robot trial records (vftwin-robot-trials/1): import a lab's results.")
 app.add_typer(robot_app, name="robot")
@@ -80,9 +81,8 @@ def calibrate(
         metavar="ROBOT_TRIALS", help="A robot trials file (vftwin-robot-trials/1) or a shipped "
         "dataset's name (paper).")],
     params: Annotated[list[str], typer.Option(
-        "--params", metavar="P [P ...]", help="Parameters to fit: finger_noise, arm_noise, "
-        "grasp_offset (spreads), pad_mu_high, pad_mu_low, object_mu, mass_scale, size_scale "
-        "(factors on the base profile); docs/robot.md.")],
+        "--params", metavar="P [P ...]", help=f"Parameters to fit: {fit_names()}; "
+        "docs/robot.md.")],
     budget: Annotated[int, typer.Option(
         "--budget", help="Study trials (each one twin campaign of the dataset's plans).",
         callback=at_least(1))] = 20,

@@ -1,7 +1,7 @@
 """The noise profile's parameters a calibration fits, what each fitted number means, its range.
 
-A calibration parameter is one of the profile's physical parameters (vftwin/twin/params.py's
-PERTURBATIONS). Its fitted number theta is either
+A calibration parameter is one of the profile's physical parameters (the one declaration,
+NOISE_PARAMETERS, vftwin/schemas/noise_parameters.py). Its fitted number theta is either
 
 * a **spread** (finger_noise, arm_noise, grasp_offset): the standard deviation of that
   perturbation (finger_noise: rad on every finger position target, the servo's position error;
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from vftwin.errors import InputError
-from vftwin.twin.params import PERTURBATIONS
+from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 
 
 @dataclass(frozen=True)
@@ -35,21 +35,10 @@ class CalParam:
     meaning: str
 
 
-CAL_PARAMS: dict[str, CalParam] = {p.name: p for p in (
-    CalParam("finger_noise", "spread", 0.0, 0.03, "rad",
-             "servo position error: std of every finger position target"),
-    CalParam("arm_noise", "spread", 0.0, 0.003, "m", "std of every arm waypoint"),
-    CalParam("grasp_offset", "spread", 0.0, 0.004, "m",
-             "std of the start grasp's offset per axis (clipped at 3 std)"),
-    CalParam("pad_mu_high", "factor", 0.5, 1.5, "x base",
-             "high-friction pad surface: factor on the base profile's draw"),
-    CalParam("pad_mu_low", "factor", 0.3, 3.0, "x base",
-             "low-friction pad surface: factor on the base profile's draw"),
-    CalParam("object_mu", "factor", 0.5, 1.5, "x base", "object friction: factor on its draw"),
-    CalParam("mass_scale", "factor", 0.7, 1.5, "x base", "object mass: factor on its draw"),
-    CalParam("size_scale", "factor", 0.97, 1.03, "x base", "object size: factor on its draw"),
-)}
-assert set(CAL_PARAMS) == set(PERTURBATIONS)
+# the search space: the one declaration's fit, range and meaning of each noise parameter
+CAL_PARAMS: dict[str, CalParam] = {
+    p.name: CalParam(p.name, p.fit, *p.fit_range, p.fit_unit, p.fit_doc)
+    for p in sorted(NOISE_PARAMETERS, key=lambda p: p.fit != "spread")}
 
 
 def check_params(names: list[str]) -> list[str]:

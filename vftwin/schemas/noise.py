@@ -5,10 +5,11 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BeforeValidator, Field, model_validator
+from pydantic import BeforeValidator, Field, create_model, model_validator
 from pydantic_core import PydanticCustomError
 
 from vftwin.schemas.base import Flag, FreeText, Record, _number, number
+from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 
 NOISE_SCHEMA = "vftwin-noise/1"
 VALUE_MAX = 1e6
@@ -74,15 +75,11 @@ class Normal(_Dist):
 Distribution = Annotated[Const | Uniform | Normal, Field(discriminator="dist")]
 
 
-class NoiseParams(Record):
-    pad_mu_high: Distribution | None = None
-    pad_mu_low: Distribution | None = None
-    object_mu: Distribution | None = None
-    mass_scale: Distribution | None = None
-    size_scale: Distribution | None = None
-    grasp_offset: Distribution | None = Field(None, description="m, 3 axes of the hand frame")
-    finger_noise: Distribution | None = Field(None, description="rad std on finger targets")
-    arm_noise: Distribution | None = Field(None, description="m std on arm waypoints")
+# one optional distribution per parameter of the one declaration (vftwin.schemas.noise_parameters)
+NoiseParams: type[Record] = create_model(
+    "NoiseParams", __base__=Record, __module__=__name__,
+    **{p.name: (Distribution | None, Field(None, description=p.described))
+       for p in NOISE_PARAMETERS})
 
 
 class NoiseFile(Record):

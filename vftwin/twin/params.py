@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields, make_dataclass
 from typing import Any
 
 from vftwin.errors import InputError
+from vftwin.schemas.noise_parameters import NOISE_BY_NAME, NOISE_PARAMETERS, NoiseParameter
 
 PAD_MODELS = ("dual-surface", "friction")
-PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
-                 "grasp_offset", "finger_noise", "arm_noise")
+PERTURBATIONS = tuple(p.name for p in NOISE_PARAMETERS)
 
 
 def _number(name: str, v: Any) -> float:
@@ -23,17 +23,30 @@ def _number(name: str, v: Any) -> float:
         raise InputError(f"twin parameter {name} must be a number (got {v!r})") from None
 
 
+def _perturbation(p: NoiseParameter, v: Any) -> float | tuple[float, ...]:
+    """A perturbation's value as the twin takes it, or an InputError that names it."""
+    if p.axes > 1:
+        if not isinstance(v, (list, tuple)) or len(v) != p.axes:
+            raise InputError(f"{p.name} must be {p.axes} numbers ({p.unit})")
+        return tuple(_number(p.name, x) for x in v)
+    return _number(p.name, v)
+
+
 @dataclass(frozen=True)
-class TwinParams:
+class _Seeded:
     seed: int = 0
-    pad_mu_high: float = 1.0  # pad lateral friction (contact mu = pad x object)
-    pad_mu_low: float = 0.05
-    object_mu: float = 1.0
-    mass_scale: float = 1.0
-    size_scale: float = 1.0
-    grasp_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, object in the hand frame
-    finger_noise: float = 0.0  # rad std on every finger position target
-    arm_noise: float = 0.0  # m std on every arm waypoint
+
+
+# the trial's seed, then one field per noise parameter (pad_mu_high, ..., arm_noise) at its
+# nominal value: the one declaration, vftwin/schemas/noise_parameters.py
+_Perturbed = make_dataclass(
+    "_Perturbed", [(p.name, tuple[float, ...] if p.axes > 1 else float,
+                    field(default=p.nominal)) for p in NOISE_PARAMETERS],
+    bases=(_Seeded,), frozen=True, namespace={"__module__": __name__})
+
+
+@dataclass(frozen=True)
+class TwinParams(_Perturbed):  # type: ignore[misc, valid-type]
     # simulation and controller settings (not perturbations)
     dt: float = 1.0 / 240.0
     solver_iterations: int = 50
@@ -71,13 +84,14 @@ class TwinParams:
 
     @classmethod
     def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None,
-                  object_mu: float = 1.0) -> TwinParams:
+                  object_mu: float | None = None) -> TwinParams:
         """Nominal values from the hand file (pad friction) and the object (its friction),
         then the perturbations in `params`."""
         fr = hand_spec.get("friction", {}) or {}
         pads = {k: v for k, v in (hand_spec.get("pads") or {}).items() if v is not None}
-        base = cls(seed=seed, pad_mu_high=float(fr.get("high", 1.0)),
-                   pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu),
+        base = cls(seed=seed, pad_mu_high=float(fr.get("high", cls.pad_mu_high)),
+                   pad_mu_low=float(fr.get("low", cls.pad_mu_low)),
+                   object_mu=float(cls.object_mu if object_mu is None else object_mu),
                    pad_model=str(pads.get("pad_model", cls.pad_model)),
                    pad_stiffness=float(pads.get("pad_stiffness", cls.pad_stiffness)),
                    move_grip_fraction=float((hand_spec.get("physics") or {}).get(
@@ -91,10 +105,8 @@ class TwinParams:
                              f"(perturbations: {', '.join(PERTURBATIONS)})")
         vals = asdict(base)
         for k, v in params.items():
-            if k == "grasp_offset":
-                if not isinstance(v, (list, tuple)) or len(v) != 3:
-                    raise InputError("grasp_offset must be 3 numbers (m)")
-                vals[k] = tuple(_number(k, x) for x in v)
+            if k in NOISE_BY_NAME:
+                vals[k] = _perturbation(NOISE_BY_NAME[k], v)
             elif k in ("seed", "solver_iterations"):
                 vals[k] = int(_number(k, v))
             elif k in ("friction_anchor", "pad_renew"):
@@ -106,13 +118,16 @@ class TwinParams:
                 vals[k] = str(v)
             else:
                 vals[k] = _number(k, v)
-        if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:
-            raise InputError("mass_scale and size_scale must be > 0")
+        positive = [p.name for p in NOISE_PARAMETERS if p.positive]
+        if any(vals[k] <= 0 for k in positive):
+            raise InputError(f"{' and '.join(positive)} must be > 0")
         if not vals["object_slab"] >= 0:
             raise InputError("object_slab must be a thickness >= 0 m (0: one convex hull)")
         return cls(**vals)
 
     def record(self) -> dict[str, Any]:
         d = asdict(self)
-        d["grasp_offset"] = list(self.grasp_offset)
+        for p in NOISE_PARAMETERS:
+            if p.axes > 1:
+                d[p.name] = list(d[p.name])
         return d

@@ -1,0 +1,102 @@
+"""The twin's physical parameters a noise profile may draw, declared once.
+
+Each `NoiseParameter` below is the one home of a parameter: the profile schema's field
+(`vftwin.schemas.noise.NoiseParams`), the twin's trial parameter and its reading
+(`vftwin.twin.params.TwinParams`, `PERTURBATIONS`), the campaign's draw (its vector length and
+physical floor: `vftwin.campaign.noise`), the calibration's search space
+(`vftwin.robot.params.CAL_PARAMS`) and the tables in docs/formats.md and docs/robot.md
+(rewritten by `python -m vftwin.schemas`) are all made from it. A new parameter: a line here,
+then its use where the twin applies it (docs/architecture.md, "Add a noise parameter").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+Nominal = float | tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class NoiseParameter:
+    name: str
+    unit: str  # of the value a profile draws: "m", "rad", or "-" (a coefficient or a factor)
+    nominal: Nominal  # the twin's value when no profile draws it
+    doc: str  # what it is
+    fit: Literal["spread", "factor"]  # what a calibration fits (vftwin/robot/params.py)
+    fit_range: tuple[float, float]  # the calibration's search range of that number
+    fit_doc: str  # what the fitted number means
+    floor: float | None = None  # a draw never goes below (friction >= 0, a body never vanishes)
+    positive: bool = False  # the twin refuses a value <= 0
+    axes: int = 1  # a vector of this many numbers (one per axis of the hand frame)
+
+    @property
+    def described(self) -> str:
+        """What it is, with its unit (the schema's description)."""
+        return self.doc if self.unit == "-" else f"{self.unit}: {self.doc}"
+
+    @property
+    def fit_unit(self) -> str:
+        return "x base" if self.fit == "factor" else self.unit
+
+
+NOISE_PARAMETERS: tuple[NoiseParameter, ...] = (
+    NoiseParameter("pad_mu_high", "-", 1.0, "friction coefficient of the pads' high surface "
+                   "(contact mu = pad x object; nominal: the hand file's friction.high)",
+                   "factor", (0.5, 1.5),
+                   "high-friction pad surface: factor on the base profile's draw", floor=0.0),
+    NoiseParameter("pad_mu_low", "-", 0.05, "friction coefficient of the pads' low surface "
+                   "(nominal: the hand file's friction.low)", "factor", (0.3, 3.0),
+                   "low-friction pad surface: factor on the base profile's draw", floor=0.0),
+    NoiseParameter("object_mu", "-", 1.0, "the object's friction coefficient (nominal: the "
+                   "object file's friction)", "factor", (0.5, 1.5),
+                   "object friction: factor on its draw", floor=0.0),
+    NoiseParameter("mass_scale", "-", 1.0, "factor on the object's mass and inertia",
+                   "factor", (0.7, 1.5), "object mass: factor on its draw", floor=0.01,
+                   positive=True),
+    NoiseParameter("size_scale", "-", 1.0, "factor on the object's size", "factor",
+                   (0.97, 1.03), "object size: factor on its draw", floor=0.01, positive=True),
+    NoiseParameter("grasp_offset", "m", (0.0, 0.0, 0.0), "the object's offset in the hand "
+                   "frame at the start grasp, 3 axes", "spread", (0.0, 0.004),
+                   "std of the start grasp's offset per axis (clipped at 3 std)", axes=3),
+    NoiseParameter("finger_noise", "rad", 0.0, "std on every finger position target", "spread",
+                   (0.0, 0.03), "servo position error: std of every finger position target"),
+    NoiseParameter("arm_noise", "m", 0.0, "std on every arm waypoint", "spread", (0.0, 0.003),
+                   "std of every arm waypoint"),
+)
+NOISE_BY_NAME: dict[str, NoiseParameter] = {p.name: p for p in NOISE_PARAMETERS}
+
+
+def _num(v: float) -> str:
+    return f"{v:g}"
+
+
+def profile_table() -> str:
+    """The docs' table of the parameters a profile may draw (docs/formats.md)."""
+    rows = ["| parameter | unit | nominal | what it is |", "|---|---|---|---|"]
+    for p in NOISE_PARAMETERS:
+        nom = p.nominal if isinstance(p.nominal, tuple) else (p.nominal,)
+        rows.append(f"| `{p.name}` | {p.unit} | {', '.join(map(_num, nom))} | {p.doc} |")
+    return "\n".join(rows)
+
+
+def calibration_table() -> str:
+    """The docs' table of what a calibration fits of each parameter (docs/robot.md)."""
+    rows = ["| parameter | kind | range | meaning |", "|---|---|---|---|"]
+    for p in sorted(NOISE_PARAMETERS, key=lambda p: p.fit != "spread"):
+        lo, hi = p.fit_range
+        rows.append(f"| `{p.name}` | {p.fit} | {_num(lo)}-{_num(hi)} {p.fit_unit} | "
+                    f"{p.fit_doc} |")
+    return "\n".join(rows)
+
+
+def fit_names() -> str:
+    """The parameters a calibration may fit, by kind, as a help text says them."""
+    def names(fit: str) -> str:
+        return ", ".join(p.name for p in NOISE_PARAMETERS if p.fit == fit)
+
+    return f"{names('spread')} (spreads), {names('factor')} (factors on the base profile)"
+
+
+DOC_TABLES = {"formats.md": ("noise-parameters", profile_table),
+              "robot.md": ("calibration-parameters", calibration_table)}
