@@ -41,3 +41,40 @@ def test_the_cli_lists_every_registered_arm(capsys) -> None:
         flat = " ".join(out.replace("│", " ").split()).replace("- ", "-")
         assert rc == 0 and all(name in flat for name in ARM_DRIVERS), flat
     assert arm_help().startswith("panda (hand on the Franka Panda")
+
+
+def test_every_noise_parameter_is_made_from_its_one_declaration() -> None:
+    from dataclasses import fields
+
+    from vftwin.campaign.noise import FLOORS, VECTOR_KEYS
+    from vftwin.robot.params import CAL_PARAMS
+    from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
+    from vftwin.twin.params import TwinParams
+
+    names = tuple(p.name for p in NOISE_PARAMETERS)
+    assert names == PERTURBATIONS and set(CAL_PARAMS) == set(names)
+    twin = TwinParams()
+    assert [f.name for f in fields(TwinParams)][1:len(names) + 1] == list(names)
+    assert all(getattr(twin, p.name) == p.nominal for p in NOISE_PARAMETERS)
+    assert VECTOR_KEYS == {"grasp_offset": 3} and FLOORS["mass_scale"] == 0.01
+    assert CAL_PARAMS["pad_mu_low"].low == 0.3 and CAL_PARAMS["arm_noise"].unit == "m"
+
+
+def test_the_controllers_planner_settings_are_planner_settings() -> None:
+    from vftwin.control.settings import ControlSettings
+
+    s = ControlSettings()
+    assert isinstance(s.planner, PlannerSettings)
+    assert (s.planner.strategy, s.planner.heuristic) == (DEFAULTS.strategy, DEFAULTS.heuristic)
+    assert s.resolutions[0] == DEFAULTS.resolution
+    # the record keeps its flat keys: a record written before the planner settings moved
+    # inside reads back as the same settings
+    old = {"position_m": 0.0025, "angle_rad": 0.03490658503988659, "final_position_m": 0.0005,
+           "goal_overlap": 0.99, "max_steps": 60, "resolutions": [0.005, 0.0025, 0.001],
+           "strategy": "astar", "heuristic": "unfold", "weight": 1.0, "time_limit_s": 5.0,
+           "planning_budget_s": 20.0, "node_budget": 500000, "model": None,
+           "group_slides": True, "face_snap_rad": 0.3490658503988659}
+    assert s.record() == old and ControlSettings.from_record(old) == s
+    quick = ControlSettings.from_record({**old, "time_limit_s": 1.0, "strategy": "greedy"})
+    assert quick.time_limit_s == 1.0 and quick.planner.strategy == "greedy"
+    assert quick.record()["time_limit_s"] == 1.0

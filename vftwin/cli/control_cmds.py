@@ -11,10 +11,14 @@ from typing import Annotated, Any
 import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, ModelOpt, app, at_least, emit_json, stderr
+from vftwin.control.settings import ControlSettings
 from vftwin.errors import InputError
 from vftwin.storage import read_json, read_json_text, read_stream_limited
 
 STDIN_WHERE = "measured state on stdin"
+DEFAULT = ControlSettings()  # the options' defaults (in the units the options take)
+THRESHOLD_MM = round(DEFAULT.position_m * 1e3, 9)
+THRESHOLD_DEG = round(math.degrees(DEFAULT.angle_rad), 9)
 
 # The options `next` and `serve` share: what the controller is and how it decides.
 TaskArg = Annotated[str | None, typer.Argument(
@@ -54,7 +58,7 @@ def _controller(task: str | None, plan: Path | None, hand: str, threshold_mm: fl
                 threshold_deg: float, max_steps: int, planning_budget: float,
                 catalog_dirs: list[Path] | None, model: str | None) -> Any:
     """The controller of TASK or --plan with the thresholds and budget given."""
-    from vftwin.control.controller import Controller, ControlSettings, resolutions_for
+    from vftwin.control.controller import Controller, resolutions_for
 
     if (task is None) == (plan is None):
         raise InputError("give a TASK or --plan (one of them)")
@@ -87,10 +91,10 @@ def next_step(
     memory: MemoryOpt = None,
     plan: PlanOpt = None,
     hand: HandOpt = "reference",
-    threshold_mm: ThresholdMmOpt = 2.5,
-    threshold_deg: ThresholdDegOpt = 2.0,
-    max_steps: MaxStepsOpt = 60,
-    planning_budget: BudgetOpt = 20.0,
+    threshold_mm: ThresholdMmOpt = THRESHOLD_MM,
+    threshold_deg: ThresholdDegOpt = THRESHOLD_DEG,
+    max_steps: MaxStepsOpt = DEFAULT.max_steps,
+    planning_budget: BudgetOpt = DEFAULT.planning_budget_s,
     catalog_dirs: CatalogOpt = None,
     model: ModelOpt = None,
     json_out: JsonOpt = True,  # the answer is always one JSON object; accepted like elsewhere
@@ -131,10 +135,10 @@ def serve(
     ] = None,
     plan: PlanOpt = None,
     hand: HandOpt = "reference",
-    threshold_mm: ThresholdMmOpt = 2.5,
-    threshold_deg: ThresholdDegOpt = 2.0,
-    max_steps: MaxStepsOpt = 60,
-    planning_budget: BudgetOpt = 20.0,
+    threshold_mm: ThresholdMmOpt = THRESHOLD_MM,
+    threshold_deg: ThresholdDegOpt = THRESHOLD_DEG,
+    max_steps: MaxStepsOpt = DEFAULT.max_steps,
+    planning_budget: BudgetOpt = DEFAULT.planning_budget_s,
     catalog_dirs: CatalogOpt = None,
     model: ModelOpt = None,
 ) -> None:

@@ -5,7 +5,19 @@ robot's driver (`Controller(task, hand).next(measured_state)`, `vftwin next`). N
 PyBullet: a robot's computer needs only the planner and the model.
 """
 
-from vftwin.control.controller import Controller, Decision
-from vftwin.control.estimate import Estimate, estimate_state
+from __future__ import annotations
 
-__all__ = ["Controller", "Decision", "Estimate", "estimate_state"]
+from importlib import import_module
+from typing import Any
+
+# name -> the module defining it, imported on first use: `vftwin.control.settings` (what the
+# CLI reads its defaults from) loads without the controller
+_HOMES = {"Controller": "controller", "Decision": "controller", "Estimate": "estimate",
+          "estimate_state": "estimate"}
+__all__ = list(_HOMES)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(import_module(f"vftwin.control.{_HOMES[name]}"), name)

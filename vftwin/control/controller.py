@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from vftwin.control.estimate import Estimate, as_measured, estimate_state
+from vftwin.control.settings import ControlSettings, resolutions_for
 from vftwin.errors import InfeasibleError, InputError
 from vftwin.model.grasp import GraspSpace, GraspState, face_direction
 from vftwin.model.hand import Hand, hand_from_spec
@@ -54,60 +55,6 @@ MEMORY_MAX_DEPTH = 64  # nesting levels of a memory file (what the controller wr
 LOCK_TIMEOUT_S = 300.0  # waiting for another `vftwin next` on the same memory file, at most
 LOCK_POLL_S = 0.01
 DISTAL_TOL = 1e-3  # |length - 1| of a memory's predicted distal direction (written: 1e-9)
-
-
-@dataclass(frozen=True)
-class ControlSettings:
-    """Thresholds, budget and the planner's settings for re-planning (SI units)."""
-
-    # re-plan when d_left, d_right or z is off the plan by more: half a 5 mm step, i.e. when
-    # the measured state is nearer another grid point than the predicted one (the twin's
-    # primitives land 1-2 mm off as a rule; a tighter threshold re-plans after every step
-    # and the fine plans it makes spend the budget without converging)
-    position_m: float = 0.0025
-    angle_rad: float = math.radians(2.0)  # ... or the distal direction by more
-    # once the plan is spent outside the goals: the re-plan's lattice snaps at most this
-    final_position_m: float = 0.0005
-    goal_overlap: float = 0.99  # stop when both measured footprints are this much inside
-    max_steps: int = 60  # primitives executed at most
-    resolutions: tuple[float, ...] = (0.005, 0.0025, 0.001)  # tried in turn when re-planning
-    strategy: str = "astar"
-    heuristic: str = "unfold"
-    weight: float = 1.0
-    time_limit_s: float = 5.0  # per re-plan attempt (a plan in the loop is fast or none)
-    # total re-planning time of one run (a trial): once spent, the current plan is followed
-    # to its end without re-planning (measured before the budget: median 0.17 s per trial,
-    # worst 51.3 s: rectangular_prism_curved/1, 31 re-plans in one trial)
-    planning_budget_s: float = 20.0
-    node_budget: int = 500_000
-    model: str | None = None  # planner model of re-plans; None: the plan file's, else physics
-    # a re-plan's runs of slides grouped by finger, the finger just slid along first: the same
-    # cost with fewer chain switches (vftwin/planner/grouping.py)
-    group_slides: bool = True
-    # when no plan exists from a measured distal that none of the planner's grasps has (the
-    # object turned in the face plane, e.g. a roll that did not finish), re-plan from the
-    # face's own direction nearest it (an edge's, or across one) within this angle; 0: never
-    # (hexagonal_prism_short/1 under default noise: 11.6 deg off, no plan from there)
-    face_snap_rad: float = math.radians(20.0)
-
-    def __post_init__(self) -> None:
-        if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
-            raise InputError("the re-planning thresholds must be > 0")
-        if self.time_limit_s <= 0 or self.planning_budget_s < 0:
-            raise InputError("the re-planning time limit must be > 0 and its budget >= 0")
-        if not 0 < self.goal_overlap <= 1:
-            raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
-        if not 0 <= self.face_snap_rad <= math.pi / 4:
-            raise InputError("the face snap angle must be in [0, 45] deg")
-        if self.max_steps < 0:
-            raise InputError(f"the step budget must be >= 0, got {self.max_steps}")
-        if not self.resolutions or any(not 0 < r <= 0.05 for r in self.resolutions):
-            raise InputError("re-planning resolutions must be in (0, 0.05] m")
-
-    def record(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["resolutions"] = list(self.resolutions)
-        return d
 
 
 @dataclass
@@ -356,6 +303,7 @@ class Controller:
         from vftwin.planner.problem import build_problem
 
         cfg = self.settings
+        ps = cfg.planner
         assert est.state is not None
         for res in self._resolutions_for(est, tol):
             t_try = time.perf_counter()
@@ -374,9 +322,9 @@ class Controller:
                                         model=self.model)
                 problem.start_chain = self._last_chain(problem)
                 problem.start_measured = True  # where the object is: no pad-height rule
-                r = solve(problem, strategy=cfg.strategy, heuristic=cfg.heuristic,
-                          weight=cfg.weight, time_limit=min(cfg.time_limit_s, left),
-                          node_budget=cfg.node_budget, started=t_try)
+                r = solve(problem, strategy=ps.strategy, heuristic=ps.heuristic,
+                          weight=ps.effective_weight, time_limit=min(cfg.time_limit_s, left),
+                          node_budget=ps.node_budget, started=t_try)
             except InfeasibleError as e:
                 attempts.append({"resolution": res, "status": "infeasible"})
                 return None, f"the measured state is not a feasible start: {e}"
@@ -393,8 +341,8 @@ class Controller:
                     acts, sts = regroup_slides(problem, r.actions, r.states,
                                                first=self._last_slide_finger())
                     r = dataclasses.replace(r, actions=acts, states=sts)
-                return plan_document(problem, r, strategy=cfg.strategy, heuristic=cfg.heuristic,
-                                     weight=cfg.weight), why
+                return plan_document(problem, r, strategy=ps.strategy, heuristic=ps.heuristic,
+                                     weight=ps.effective_weight), why
             why = f"no plan at {res * 1e3:g} mm: {r.message or r.status}"
         return None, why
 
@@ -550,10 +498,3 @@ def memory_lock(path: Path, timeout_s: float = LOCK_TIMEOUT_S) -> Iterator[None]
         os.close(fd)  # releases the lock
 
 
-def resolutions_for(res: float) -> tuple[float, ...]:
-    """The plan's resolution first, then finer ones (a correction smaller than a step)."""
-    out = [res]
-    for r in (res / 2, 0.001):
-        if r < out[-1] - 1e-12:
-            out.append(r)
-    return tuple(out)

@@ -1,0 +1,109 @@
+"""The re-planning controller's settings: its thresholds and budgets, and the planner's
+settings of its re-plans (a `PlannerSettings`, so each planner default has its one home in
+vftwin/planner/settings.py). Light: the CLI reads its defaults here at start-up."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from vftwin.errors import InputError
+from vftwin.planner.settings import RESOLUTION, PlannerSettings, recommended_weight
+
+# the re-plans' search: the planner's defaults, with a time limit per attempt (a plan in the
+# loop is fast or none) and a smaller node budget
+REPLANNING = PlannerSettings(time_limit=5.0, node_budget=500_000)
+# the record's planner keys (trial results, summaries): their names before the planner
+# settings moved inside, so old records read the same
+_PLANNER_KEYS = {"strategy": "strategy", "heuristic": "heuristic", "weight": "weight",
+                 "time_limit_s": "time_limit", "node_budget": "node_budget"}
+
+
+def resolutions_for(res: float) -> tuple[float, ...]:
+    """The plan's resolution first, then finer ones (a correction smaller than a step)."""
+    out = [res]
+    for r in (res / 2, 0.001):
+        if r < out[-1] - 1e-12:
+            out.append(r)
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class ControlSettings:
+    """Thresholds, budget and the planner's settings for re-planning (SI units)."""
+
+    # re-plan when d_left, d_right or z is off the plan by more: half a 5 mm step, i.e. when
+    # the measured state is nearer another grid point than the predicted one (the twin's
+    # primitives land 1-2 mm off as a rule; a tighter threshold re-plans after every step
+    # and the fine plans it makes spend the budget without converging)
+    position_m: float = RESOLUTION / 2
+    angle_rad: float = math.radians(2.0)  # ... or the distal direction by more
+    # once the plan is spent outside the goals: the re-plan's lattice snaps at most this
+    final_position_m: float = 0.0005
+    goal_overlap: float = 0.99  # stop when both measured footprints are this much inside
+    max_steps: int = 60  # primitives executed at most
+    resolutions: tuple[float, ...] = resolutions_for(RESOLUTION)  # tried in turn
+    planner: PlannerSettings = field(default=REPLANNING)  # each re-plan's search
+    # total re-planning time of one run (a trial): once spent, the current plan is followed
+    # to its end without re-planning (measured before the budget: median 0.17 s per trial,
+    # worst 51.3 s: rectangular_prism_curved/1, 31 re-plans in one trial)
+    planning_budget_s: float = 20.0
+    # planner model of re-plans; None: the plan file's, else the planner settings' (physics)
+    model: str | None = None
+    # a re-plan's runs of slides grouped by finger, the finger just slid along first: the same
+    # cost with fewer chain switches (vftwin/planner/grouping.py)
+    group_slides: bool = True
+    # when no plan exists from a measured distal that none of the planner's grasps has (the
+    # object turned in the face plane, e.g. a roll that did not finish), re-plan from the
+    # face's own direction nearest it (an edge's, or across one) within this angle; 0: never
+    # (hexagonal_prism_short/1 under default noise: 11.6 deg off, no plan from there)
+    face_snap_rad: float = math.radians(20.0)
+
+    def __post_init__(self) -> None:
+        if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
+            raise InputError("the re-planning thresholds must be > 0")
+        if (self.planner.time_limit or 0) <= 0 or self.planning_budget_s < 0:
+            raise InputError("the re-planning time limit must be > 0 and its budget >= 0")
+        if not 0 < self.goal_overlap <= 1:
+            raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
+        if not 0 <= self.face_snap_rad <= math.pi / 4:
+            raise InputError("the face snap angle must be in [0, 45] deg")
+        if self.max_steps < 0:
+            raise InputError(f"the step budget must be >= 0, got {self.max_steps}")
+        if not self.resolutions or any(not 0 < r <= 0.05 for r in self.resolutions):
+            raise InputError("re-planning resolutions must be in (0, 0.05] m")
+
+    @property
+    def time_limit_s(self) -> float:
+        """Each re-plan attempt's time limit (s)."""
+        return float(self.planner.time_limit or 0.0)
+
+    def record(self) -> dict[str, Any]:
+        """The settings as trial results and summaries record them: flat, the planner's
+        under the names they had before they moved inside (`from_record` reads both)."""
+        p, d = self.planner, dataclasses.asdict(self)
+        del d["planner"]
+        d["resolutions"] = list(self.resolutions)
+        planner = {k: getattr(p, name) for k, name in _PLANNER_KEYS.items()}
+        planner["weight"] = p.effective_weight
+        order = ("position_m", "angle_rad", "final_position_m", "goal_overlap", "max_steps",
+                 "resolutions", "strategy", "heuristic", "weight", "time_limit_s",
+                 "planning_budget_s", "node_budget", "model", "group_slides", "face_snap_rad")
+        both = {**d, **planner}
+        return {k: both[k] for k in order}
+
+    @classmethod
+    def from_record(cls, rec: dict[str, Any]) -> ControlSettings:
+        """The settings of a `record()` (or of a record written before the planner settings
+        moved inside: the same keys)."""
+        own = {f.name for f in dataclasses.fields(cls)} - {"planner"}
+        kw = {k: v for k, v in rec.items() if k in own}
+        if "resolutions" in kw:
+            kw["resolutions"] = tuple(kw["resolutions"])
+        planner = dataclasses.replace(
+            REPLANNING, **{name: rec[k] for k, name in _PLANNER_KEYS.items() if k in rec})
+        if planner.weight == recommended_weight(planner.strategy, planner.heuristic):
+            planner = dataclasses.replace(planner, weight=None)  # recorded as resolved
+        return cls(**kw, planner=planner)
