@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import math
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, ModelOpt, app, at_least, emit_json, stderr
+from vftwin.cli.option_groups import grouped
 from vftwin.control.settings import ControlSettings
 from vftwin.errors import InputError
 from vftwin.storage import read_json, read_json_text, read_stream_limited
@@ -54,10 +56,23 @@ def _read_state(src: str) -> Any:
     return read_json(src, "measured state")
 
 
-def _controller(task: str | None, plan: Path | None, hand: str, threshold_mm: float,
-                threshold_deg: float, max_steps: int, planning_budget: float,
-                catalog_dirs: list[Path] | None, model: str | None) -> Any:
+@dataclass
+class ControllerOptions:
+    """The options `next` and `serve` share: what the controller is and how it decides."""
+
+    plan: PlanOpt = None
+    hand: HandOpt = "reference"
+    threshold_mm: ThresholdMmOpt = THRESHOLD_MM
+    threshold_deg: ThresholdDegOpt = THRESHOLD_DEG
+    max_steps: MaxStepsOpt = DEFAULT.max_steps
+    planning_budget: BudgetOpt = DEFAULT.planning_budget_s
+    catalog_dirs: CatalogOpt = None
+    model: ModelOpt = None
+
+
+def _controller(task: str | None, o: ControllerOptions) -> Any:
     """The controller of TASK or --plan with the thresholds and budget given."""
+    plan, hand, catalog_dirs = o.plan, o.hand, o.catalog_dirs
     from vftwin.control.controller import Controller, resolutions_for
 
     if (task is None) == (plan is None):
@@ -71,10 +86,10 @@ def _controller(task: str | None, plan: Path | None, hand: str, threshold_mm: fl
     from vftwin.planner.settings import RESOLUTION
 
     res = float((doc or {}).get("resolution") or RESOLUTION)
-    settings = ControlSettings(position_m=threshold_mm * 1e-3,
-                               angle_rad=math.radians(threshold_deg), max_steps=max_steps,
-                               planning_budget_s=planning_budget,
-                               resolutions=resolutions_for(res), model=model)
+    settings = ControlSettings(position_m=o.threshold_mm * 1e-3,
+                               angle_rad=math.radians(o.threshold_deg), max_steps=o.max_steps,
+                               planning_budget_s=o.planning_budget,
+                               resolutions=resolutions_for(res), model=o.model)
     if doc is not None:
         return Controller.from_plan(doc, settings)
     assert task is not None
@@ -83,20 +98,15 @@ def _controller(task: str | None, plan: Path | None, hand: str, threshold_mm: fl
 
 
 @app.command("next")
+@grouped
 def next_step(
     task: TaskArg = None,
     state: Annotated[str, typer.Option(
         "--state", metavar="FILE", help="Measured state, JSON (docs/formats.md, \"Measured "
         "state\"); - reads stdin.")] = "-",
     memory: MemoryOpt = None,
-    plan: PlanOpt = None,
-    hand: HandOpt = "reference",
-    threshold_mm: ThresholdMmOpt = THRESHOLD_MM,
-    threshold_deg: ThresholdDegOpt = THRESHOLD_DEG,
-    max_steps: MaxStepsOpt = DEFAULT.max_steps,
-    planning_budget: BudgetOpt = DEFAULT.planning_budget_s,
-    catalog_dirs: CatalogOpt = None,
-    model: ModelOpt = None,
+    *,
+    controller: ControllerOptions,
     json_out: JsonOpt = True,  # the answer is always one JSON object; accepted like elsewhere
 ) -> None:
     """Read a measured state, print the next primitive and its command as one JSON object.
@@ -106,8 +116,7 @@ def next_step(
     """
     from vftwin.control.controller import memory_lock
 
-    ctl = _controller(task, plan, hand, threshold_mm, threshold_deg, max_steps,
-                      planning_budget, catalog_dirs, model)
+    ctl = _controller(task, controller)
     measured = _read_state(state)  # before the lock: a slow driver's pipe holds no one up
     if memory is None:
         decision = ctl.next(measured)
@@ -121,6 +130,7 @@ def next_step(
 
 
 @app.command("serve")
+@grouped
 def serve(
     task: TaskArg = None,
     host: Annotated[str, typer.Option(
@@ -133,14 +143,8 @@ def serve(
         "--memory", metavar="FILE", help="Keep the run's memory in this file (as `next "
         "--memory`, which may take turns with the server); default: in the process.")
     ] = None,
-    plan: PlanOpt = None,
-    hand: HandOpt = "reference",
-    threshold_mm: ThresholdMmOpt = THRESHOLD_MM,
-    threshold_deg: ThresholdDegOpt = THRESHOLD_DEG,
-    max_steps: MaxStepsOpt = DEFAULT.max_steps,
-    planning_budget: BudgetOpt = DEFAULT.planning_budget_s,
-    catalog_dirs: CatalogOpt = None,
-    model: ModelOpt = None,
+    *,
+    controller: ControllerOptions,
 ) -> None:
     """Serve `next` over HTTP with the controller kept warm: POST /next, POST /reset.
 
@@ -152,8 +156,7 @@ def serve(
         raise InputError(f"--port must be at most 65535, not {port}")
     from vftwin.control.serve import NextService, make_server, serve_until_signal
 
-    ctl = _controller(task, plan, hand, threshold_mm, threshold_deg, max_steps,
-                      planning_budget, catalog_dirs, model)
+    ctl = _controller(task, controller)
     try:
         server = make_server(NextService(ctl, memory), host, port)
     except OSError as e:

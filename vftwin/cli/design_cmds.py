@@ -6,6 +6,7 @@ and matplotlib are imported inside the commands.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -27,6 +28,7 @@ from vftwin.cli.app import (
     stderr,
     stdout,
 )
+from vftwin.cli.option_groups import grouped
 from vftwin.errors import InputError
 
 design_app = make_group("Design the hand: sweeps and optimisation over hand-file values.")
@@ -85,39 +87,60 @@ def targets(objects: list[str] | None, tasks: list[str] | None,
     return out
 
 
-def _common(hand: str | None, axis: list[str] | None, objects: list[str] | None,
-            task: list[str] | None, trials: int | None, noise: str | None,
-            noise_dir: list[Path] | None, seed: int | None, arm: str | None,
-            search: str | None, heuristic: str | None, time_limit: float | None,
-            disable_constraint: list[str] | None, model: str | None, executor: str,
-            address: str | None, resume: bool, catalog_dirs: list[Path] | None,
-            workers: int | None, out: Path) -> Any:
+@dataclass
+class StudyOptions:
+    """The options `design sweep` and `design optimize` share: each hand's twin campaign,
+    where it runs, and the planner's settings."""
+
+    trials: TrialsOpt = None
+    noise: NoiseOpt = None
+    noise_dir: NoiseDirOpt = None
+    seed: SeedOpt = None
+    workers: WorkersOpt = None
+    pool: PoolOpt = "local"
+    executor: PoolAliasOpt = None
+    address: AddressOpt = None
+    resume: ResumeOpt = False
+    arm: ArmOpt = None
+    search: SearchOpt = None
+    heuristic: HeuristicOpt = None
+    time_limit: TimeLimitOpt = None
+    disable_constraint: DisableConstraintOpt = None
+    model: ModelOpt = None
+    catalog_dirs: CatalogOpt = None
+    json_out: JsonOpt = False
+
+
+def _common(o: StudyOptions, hand: str | None, axis: list[str] | None,
+            objects: list[str] | None, task: list[str] | None, out: Path) -> Any:
     from vftwin.campaign.noise import load_profile
     from vftwin.cli.campaign_cmds import _planner_options, check_planner_names, default_workers
     from vftwin.design.sweep import SweepConfig, load_base
 
-    if arm is not None:
+    where = chosen_pool(o.pool, o.executor, o.address)
+    if o.arm is not None:
         from vftwin.twin.arms import check_arm
 
-        check_arm(arm, "--arm")
-    check_planner_names(search, heuristic)
-    planner = _planner_options(search, heuristic, None, time_limit, disable_constraint, model,
-                               announce=False)
+        check_arm(o.arm, "--arm")
+    check_planner_names(o.search, o.heuristic)
+    planner = _planner_options(o.search, o.heuristic, None, o.time_limit, o.disable_constraint,
+                               o.model, announce=False)
+    resume = o.resume
     base = load_base(hand or "reference") if hand is not None or not resume else None
     if base is not None and axis:
         from vftwin.design.axes import parse_axes
 
         parse_axes(axis, base)  # a bad axis fails before anything is written
-    tasks = targets(objects, task, catalog_dirs)
+    tasks = targets(objects, task, o.catalog_dirs)
     if tasks is None and not resume:
         raise InputError("give the tasks: --object NAME (every task of it) or --task OBJ/N")
     return SweepConfig(
         out=out, base=base, base_name=hand or ("reference" if not resume else None),
-        axes=axis, tasks=tasks, trials=trials,
-        noise=load_profile(noise, noise_dir).to_json() if noise else None, seed=seed, arm=arm,
-        planner=None if resume and not planner else planner,
-        catalog_dirs=[str(d) for d in catalog_dirs or []], resume=resume,
-        workers=workers or default_workers(), pool=executor, address=address)
+        axes=axis, tasks=tasks, trials=o.trials,
+        noise=load_profile(o.noise, o.noise_dir).to_json() if o.noise else None, seed=o.seed,
+        arm=o.arm, planner=None if resume and not planner else planner,
+        catalog_dirs=[str(d) for d in o.catalog_dirs or []], resume=resume,
+        workers=o.workers or default_workers(), pool=where, address=o.address)
 
 
 def _note(msg: str) -> None:
@@ -125,29 +148,15 @@ def _note(msg: str) -> None:
 
 
 @design_app.command("sweep")
+@grouped
 def sweep_cmd(
     hand: HandOpt = None,
     axis: AxisOpt = None,
     objects: ObjectOpt = None,
     task: TaskOpt = None,
-    trials: TrialsOpt = None,
-    noise: NoiseOpt = None,
-    noise_dir: NoiseDirOpt = None,
-    seed: SeedOpt = None,
-    workers: WorkersOpt = None,
-    pool: PoolOpt = "local",
-    executor: PoolAliasOpt = None,
-    address: AddressOpt = None,
     out: Annotated[Path, typer.Option("--out", help="Sweep folder.")] = Path("sweep"),
-    resume: ResumeOpt = False,
-    arm: ArmOpt = None,
-    search: SearchOpt = None,
-    heuristic: HeuristicOpt = None,
-    time_limit: TimeLimitOpt = None,
-    disable_constraint: DisableConstraintOpt = None,
-    model: ModelOpt = None,
-    catalog_dirs: CatalogOpt = None,
-    json_out: JsonOpt = False,
+    *,
+    study: StudyOptions,
 ) -> None:
     """Plan every task with every hand of a grid over the base hand's values, run a twin
     campaign of each hand's solved plans, and write sweep.json, table.csv, plots/ and
@@ -155,12 +164,10 @@ def sweep_cmd(
     from vftwin.cli.campaign_cmds import disk_full_is_one_line
     from vftwin.design.sweep import run_sweep
 
-    if axis is None and not resume:
+    if axis is None and not study.resume:
         raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5:7)")
-    where = chosen_pool(pool, executor, address)
-    cfg = _common(hand, axis, objects, task, trials, noise, noise_dir, seed, arm, search,
-                  heuristic, time_limit, disable_constraint, model, where, address, resume,
-                  catalog_dirs, workers, out)
+    cfg = _common(study, hand, axis, objects, task, out)
+    json_out = study.json_out
     try:
         with disk_full_is_one_line(out):
             doc = run_sweep(cfg, on_note=_note if not json_out else (lambda s: None))
@@ -181,6 +188,7 @@ def sweep_cmd(
 
 
 @design_app.command("optimize")
+@grouped
 def optimize_cmd(
     hand: HandOpt = None,
     axis: Annotated[list[str] | None, typer.Option(
@@ -195,24 +203,9 @@ def optimize_cmd(
     n_trials: Annotated[int, typer.Option(
         "--n-trials", help="Hands the study evaluates in all (a resumed study runs the rest).",
         callback=at_least(1))] = 20,
-    trials: TrialsOpt = None,
-    noise: NoiseOpt = None,
-    noise_dir: NoiseDirOpt = None,
-    seed: SeedOpt = None,
-    workers: WorkersOpt = None,
-    pool: PoolOpt = "local",
-    executor: PoolAliasOpt = None,
-    address: AddressOpt = None,
     out: Annotated[Path, typer.Option("--out", help="Study folder.")] = Path("study"),
-    resume: ResumeOpt = False,
-    arm: ArmOpt = None,
-    search: SearchOpt = None,
-    heuristic: HeuristicOpt = None,
-    time_limit: TimeLimitOpt = None,
-    disable_constraint: DisableConstraintOpt = None,
-    model: ModelOpt = None,
-    catalog_dirs: CatalogOpt = None,
-    json_out: JsonOpt = False,
+    *,
+    study: StudyOptions,
 ) -> None:
     """Search the hand values with optuna (multi-objective, SQLite storage in --out): maximise
     the tasks twin-confirmed (feasible with --trials 0), minimise --second; writes
@@ -220,21 +213,19 @@ def optimize_cmd(
     from vftwin.cli.campaign_cmds import disk_full_is_one_line
     from vftwin.design.optimize import SECONDS, OptimizeConfig, parse_param, run_study
 
-    if axis is None and not resume:
+    if axis is None and not study.resume:
         raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5)")
     if second is not None and second not in SECONDS:
         raise InputError(f"--second must be one of {', '.join(SECONDS)}, not {second!r}")
-    where = chosen_pool(pool, executor, address)
-    sc = _common(hand, None, objects, task, trials, noise, noise_dir, seed, arm, search,
-                 heuristic, time_limit, disable_constraint, model, where, address, resume,
-                 catalog_dirs, workers, out)
+    sc = _common(study, hand, None, objects, task, out)
+    json_out = study.json_out
     if sc.base is not None:
         for a in axis or []:
             parse_param(a, sc.base)  # a bad axis fails before anything is written
     cfg = OptimizeConfig(out=out, base=sc.base, axes=axis, tasks=sc.tasks, trials=sc.trials,
                          noise=sc.noise, seed=sc.seed, arm=sc.arm, planner=sc.planner,
                          second=second, n_trials=n_trials, catalog_dirs=sc.catalog_dirs,
-                         resume=resume, workers=sc.workers, pool=sc.pool, address=sc.address)
+                         resume=study.resume, workers=sc.workers, pool=sc.pool, address=sc.address)
     try:
         with disk_full_is_one_line(out):
             doc = run_study(cfg, on_note=_note if not json_out else (lambda s: None))
