@@ -2,52 +2,35 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from vftwin.hookspecs import hookimpl
 
 
 @dataclass(frozen=True)
-class AStar:
-    name: str = "astar"
-    description: str = "A*: f = g + h (optimal with an admissible heuristic)"
-    optimal_with_admissible: bool = True
+class Strategy:
+    """A built-in strategy: its priority f(g, h, w) of a node (the lowest is expanded
+    first; w the search's weight)."""
 
-    def priority(self, g: float, h: float, weight: float) -> float:
-        return g + h
-
-
-@dataclass(frozen=True)
-class WeightedAStar:
-    name: str = "weighted-astar"
-    description: str = "weighted A*: f = g + w h (cost at most w x optimal)"
-    optimal_with_admissible: bool = False
-
-    def priority(self, g: float, h: float, weight: float) -> float:
-        return g + weight * h
+    name: str
+    description: str
+    optimal_with_admissible: bool
+    priority: Callable[[float, float, float], float]
 
 
-@dataclass(frozen=True)
-class Greedy:
-    name: str = "greedy"
-    description: str = "greedy best-first: f = h"
-    optimal_with_admissible: bool = False
-
-    def priority(self, g: float, h: float, weight: float) -> float:
-        return h
-
-
-@dataclass(frozen=True)
-class Dijkstra:
-    name: str = "dijkstra"
-    description: str = "uniform-cost search: f = g (optimal, ignores the heuristic)"
-    optimal_with_admissible: bool = True
-
-    def priority(self, g: float, h: float, weight: float) -> float:
-        return g
+STRATEGIES = (
+    Strategy("astar", "A*: f = g + h (optimal with an admissible heuristic)", True,
+             lambda g, h, w: g + h),
+    Strategy("weighted-astar", "weighted A*: f = g + w h (cost at most w x optimal)", False,
+             lambda g, h, w: g + w * h),
+    Strategy("greedy", "greedy best-first: f = h", False, lambda g, h, w: h),
+    Strategy("dijkstra", "uniform-cost search: f = g (optimal, ignores the heuristic)", True,
+             lambda g, h, w: g),
+)
 
 
 @hookimpl
 def vftwin_register_strategies(register) -> None:
-    for s in (AStar(), WeightedAStar(), Greedy(), Dijkstra()):
+    for s in STRATEGIES:
         register(s)
