@@ -94,37 +94,21 @@ def _pred(p: dict[str, Any]) -> str:
     return f"{100 * p['left']:.0f}/{100 * p['right']:.0f} %"
 
 
+def _trial_cells(row: dict[str, Any]) -> list[str]:
+    """The columns an object's row and a task's share: times, success rate, overlaps."""
+    return [_num(row["planning_time_s"], "{:.2f}"), _num(row["execution_time_s"]), _rate(row),
+            _ci(row), _ov(row["overlap"]["left"]), _ov(row["overlap"]["right"])]
+
+
 def object_cells(row: dict[str, Any], name: str | None = None) -> list[str]:
-    return [
-        name or row["object"],
-        str(row["tasks"]),
-        str(row["trials"]),
-        _num(row["planning_time_s"], "{:.2f}"),
-        _num(row["execution_time_s"]),
-        _rate(row),
-        _ci(row),
-        _ov(row["overlap"]["left"]),
-        _ov(row["overlap"]["right"]),
-        str(row["errors"]),
-    ]
+    return [name or row["object"], str(row["tasks"]), str(row["trials"]), *_trial_cells(row),
+            str(row["errors"])]
 
 
 def task_cells(row: dict[str, Any]) -> list[str]:
-    return [
-        row["task"],
-        row["plan_status"],
-        _num(row["plan_steps"], "{:d}"),
-        _num(row["planning_time_s"], "{:.2f}"),
-        _num(row["execution_time_s"]),
-        _rate(row),
-        _ci(row),
-        _ov(row["overlap"]["left"]),
-        _ov(row["overlap"]["right"]),
-        _pred(row["predicted_overlap"]),
-        _success(row),
-        str(row["errors"]),
-        row["verdict"],
-    ]
+    return [row["task"], row["plan_status"], _num(row["plan_steps"], "{:d}"),
+            *_trial_cells(row), _pred(row["predicted_overlap"]), _success(row),
+            str(row["errors"]), row["verdict"]]
 
 
 def _code(c: dict[str, Any]) -> str:

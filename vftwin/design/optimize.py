@@ -29,7 +29,7 @@ from vftwin.design.axes import (
 from vftwin.design.evaluate import HandPoint, SharedPool, evaluate
 from vftwin.design.sweep import SweepConfig
 from vftwin.errors import InputError
-from vftwin.storage import atomic_write_bytes, atomic_write_json, atomic_write_text, read_json
+from vftwin.storage import atomic_write_bytes, atomic_write_json, atomic_write_text
 
 OPTIMIZE_SCHEMA = "vftwin-design-optimize/1"
 SETTINGS_FILE = "settings.json"
@@ -91,17 +91,8 @@ def _start(cfg: OptimizeConfig) -> dict[str, Any]:
              "axes": [parse_param(a, cfg.base).to_json() for a in cfg.axes]
              if cfg.axes and cfg.base else None}
     if cfg.resume:
-        if not path.is_file():
-            raise InputError(f"--resume: {cfg.out} holds no study (no {SETTINGS_FILE}); run "
-                             "without --resume to start one")
-        old = read_json(path, "study settings")
-        if not isinstance(old, dict) or old.get("schema") != OPTIMIZE_SCHEMA:
-            raise InputError("not a design study folder", str(path))
-        for k in RESUME_KEYS:
-            if asked[k] is not None and asked[k] != old.get(k):
-                raise InputError(f"--resume with a different {k!r} than the study was started "
-                                 "with: drop that option, or give another --out")
-        return old
+        return sweep.resumed_settings(cfg.out, OPTIMIZE_SCHEMA, "study", "design study folder",
+                                      asked, RESUME_KEYS)
     if (Path(cfg.out) / STUDY_FILE).exists():
         raise InputError("holds a study already: pass --resume to continue it, or another "
                          "--out", str(cfg.out))

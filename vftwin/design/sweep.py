@@ -76,23 +76,31 @@ def _asked(cfg: SweepConfig) -> dict[str, Any]:
             "noise": cfg.noise, "seed": cfg.seed, "arm": cfg.arm, "planner": cfg.planner}
 
 
+def resumed_settings(out: Path | str, schema: str, what: str, folder: str,
+                     asked: dict[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
+    """The settings a --resume finds in OUT/settings.json (`what`: "sweep" or "study", in a
+    `folder` of that kind), the `keys` of `asked` given (not None) agreeing with them."""
+    path = Path(out) / SETTINGS_FILE
+    if not path.is_file():
+        raise InputError(f"--resume: {out} holds no {what} (no {SETTINGS_FILE}); run "
+                         "without --resume to start one")
+    old = read_json(path, f"{what} settings")
+    if not isinstance(old, dict) or old.get("schema") != schema:
+        raise InputError(f"not a {folder}", str(path))
+    for k in keys:
+        if asked[k] is not None and asked[k] != old.get(k):
+            raise InputError(f"--resume with a different {k!r} than the {what} was started "
+                             "with: drop that option, or give another --out")
+    return old
+
+
 def start(cfg: SweepConfig) -> dict[str, Any]:
     """The settings in force: from DIR/settings.json on --resume (options given must agree),
     else the options with their defaults, written there."""
     path = Path(cfg.out) / SETTINGS_FILE
     if cfg.resume:
-        if not path.is_file():
-            raise InputError(f"--resume: {cfg.out} holds no sweep (no {SETTINGS_FILE}); run "
-                             "without --resume to start one")
-        old = read_json(path, "sweep settings")
-        if not isinstance(old, dict) or old.get("schema") != SWEEP_SCHEMA:
-            raise InputError("not a sweep folder", str(path))
-        asked = _asked(cfg)
-        for k in RESUME_KEYS:
-            if asked[k] is not None and asked[k] != old.get(k):
-                raise InputError(f"--resume with a different {k!r} than the sweep was started "
-                                 "with: drop that option, or give another --out")
-        return old
+        return resumed_settings(cfg.out, SWEEP_SCHEMA, "sweep", "sweep folder", _asked(cfg),
+                                RESUME_KEYS)
     if path.is_file() and any((Path(cfg.out) / HANDS_DIR).glob("*/result.json")):
         raise InputError("holds a sweep already: pass --resume to finish it, or another --out",
                          str(cfg.out))

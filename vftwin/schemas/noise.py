@@ -36,10 +36,17 @@ class _Dist(Record):
     clip: Annotated[list[Value], Field(min_length=2, max_length=2)] | None = None
 
     @model_validator(mode="after")
-    def _clip(self) -> Any:
+    def _valid(self) -> Any:
         if self.clip is not None and self.clip[0] > self.clip[1]:
             raise ValueError("clip must be [low, high] with low <= high")
+        why = self._why()
+        if why is not None:
+            raise ValueError(why)
         return self
+
+    def _why(self) -> str | None:
+        """What is wrong with the distribution's own numbers (None: nothing)."""
+        return None
 
 
 class Const(_Dist):
@@ -52,11 +59,9 @@ class Uniform(_Dist):
     low: ValueOrVector
     high: ValueOrVector
 
-    @model_validator(mode="after")
-    def _order(self) -> Any:
-        if np.any(np.asarray(self.low) > np.asarray(self.high)):
-            raise ValueError("uniform needs low <= high")
-        return self
+    def _why(self) -> str | None:
+        bad = np.any(np.asarray(self.low) > np.asarray(self.high))
+        return "uniform needs low <= high" if bad else None
 
 
 class Normal(_Dist):
@@ -64,12 +69,9 @@ class Normal(_Dist):
     mean: ValueOrVector
     std: ValueOrVector
 
-    @model_validator(mode="after")
-    def _std(self) -> Any:
+    def _why(self) -> str | None:
         std = self.std if isinstance(self.std, list) else [self.std]
-        if any(s < 0 for s in std):
-            raise ValueError("normal needs std >= 0")
-        return self
+        return "normal needs std >= 0" if any(s < 0 for s in std) else None
 
 
 Distribution = Annotated[Const | Uniform | Normal, Field(discriminator="dist")]
