@@ -262,6 +262,16 @@ def test_listed():
     assert rows and rows[0]["source"].startswith("{dist} ")
 '''
 
+# a heuristic's or a strategy's test: `vftwin plan` with it solves a task
+PLANS_WITH = '''
+
+def test_plans():
+    r = vftwin("plan", "square_prism/3", "{option}", "{{name}}", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["{key}"] == "{{name}}" and out["status"] == "solved"
+'''
+
 TESTS = {
     "primitive": '''
 
@@ -278,14 +288,7 @@ def test_plans_and_simulates(tmp_path):
     assert res["executed_steps"] == res["n_steps"] or res["dropped"]
     assert "{name}" in [s["primitive"] for s in res["steps"]]
 ''',
-    "heuristic": '''
-
-def test_plans():
-    r = vftwin("plan", "square_prism/3", "--heuristic", "{name}", "--json")
-    assert r.returncode == 0, r.stderr
-    out = json.loads(r.stdout)
-    assert out["heuristic"] == "{name}" and out["status"] == "solved"
-''',
+    "heuristic": PLANS_WITH.format(option="--heuristic", key="heuristic"),
     "constraint": '''
 
 def test_plans_with_and_without(tmp_path):
@@ -296,14 +299,7 @@ def test_plans_with_and_without(tmp_path):
         on = "{name}" in json.loads(plan.read_text())["constraints"]
         assert on is (not extra)
 ''',
-    "strategy": '''
-
-def test_plans():
-    r = vftwin("plan", "square_prism/3", "--search", "{name}", "--json")
-    assert r.returncode == 0, r.stderr
-    out = json.loads(r.stdout)
-    assert out["strategy"] == "{name}" and out["status"] == "solved"
-''',
+    "strategy": PLANS_WITH.format(option="--search", key="strategy"),
 }
 
 MODULES = {"primitive": PRIMITIVE, "heuristic": HEURISTIC, "constraint": CONSTRAINT,

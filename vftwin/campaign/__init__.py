@@ -7,8 +7,7 @@ ray_pool (worker processes), jobs (what a worker runs), stats, plots, report, ru
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import Any
+from vftwin.lazy_exports import lazy_exports
 
 # name -> its module, imported on first use: `vftwin.campaign.gate` (the CLI's exit codes)
 # then loads neither the runner nor the twin.
@@ -25,12 +24,7 @@ _HOMES = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _HOMES:
-        value = getattr(import_module(f"vftwin.campaign.{_HOMES[name]}"), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_exports(__name__, _HOMES)
 
 
 __all__ = [

@@ -7,17 +7,11 @@ PyBullet: a robot's computer needs only the planner and the model.
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import Any
+from vftwin.lazy_exports import lazy_exports
 
 # name -> the module defining it, imported on first use: `vftwin.control.settings` (what the
 # CLI reads its defaults from) loads without the controller
 _HOMES = {"Controller": "controller", "Decision": "controller", "Estimate": "estimate",
           "estimate_state": "estimate"}
 __all__ = list(_HOMES)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _HOMES:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(import_module(f"vftwin.control.{_HOMES[name]}"), name)
+__getattr__ = lazy_exports(__name__, _HOMES)

@@ -17,8 +17,9 @@ generated from these models live in docs/schemas/ (`python -m vftwin.schemas` re
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import Any
+
+from vftwin.lazy_exports import lazy_exports
 
 # name -> the module defining it. Imported on first use (module __getattr__): importing one
 # schema module (`vftwin.schemas.hand`) does not load every schema, which `vftwin plan` and
@@ -55,14 +56,13 @@ _FILE_SCHEMA_NAMES = {
 }
 
 
+_export = lazy_exports(__name__, _HOMES)
+
+
 def __getattr__(name: str) -> Any:
     if name == "FILE_SCHEMAS":  # file name in docs/schemas/ -> model
-        return {f: __getattr__(m) for f, m in _FILE_SCHEMA_NAMES.items()}
-    if name in _HOMES:
-        value = getattr(import_module(f"vftwin.schemas.{_HOMES[name]}"), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+        return {f: _export(m) for f, m in _FILE_SCHEMA_NAMES.items()}
+    return _export(name)
 
 
 __all__ = [
