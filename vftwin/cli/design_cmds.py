@@ -12,27 +12,12 @@ from typing import Annotated, Any
 
 import typer
 
-from vftwin.cli.app import (
-    CatalogOpt,
-    DisableConstraintOpt,
-    JsonOpt,
-    ModelOpt,
-    PoolAliasOpt,
-    PoolOpt,
-    app,
-    at_least,
-    catalog,
-    chosen_pool,
-    emit_json,
-    make_group,
-    stderr,
-    stdout,
-)
+from vftwin.cli import app as cli
 from vftwin.cli.option_groups import grouped
 from vftwin.errors import InputError
 
-design_app = make_group("Design the hand: sweeps and optimisation over hand-file values.")
-app.add_typer(design_app, name="design")
+design_app = cli.make_group("Design the hand: sweeps and optimisation over hand-file values.")
+cli.app.add_typer(design_app, name="design")
 
 HandOpt = Annotated[str | None, typer.Option(
     "--hand", help="Base hand: a name in vftwin/data/hands or a hand file [default: reference].")]
@@ -46,17 +31,18 @@ TaskOpt = Annotated[list[str] | None, typer.Option(
     "--task", metavar="OBJ/N", help="One task (repeatable).")]
 TrialsOpt = Annotated[int | None, typer.Option(
     "--trials", help="Twin trials per solved task; 0 plans only [default: 0].",
-    callback=at_least(0))]
+    callback=cli.at_least(0))]
 NoiseOpt = Annotated[str | None, typer.Option(
     "--noise", help="Noise profile of the twin trials, as in `vftwin validate` "
     "[default: default].")]
 NoiseDirOpt = Annotated[list[Path] | None, typer.Option(
     "--noise-dir", help="Folder of your own noise profiles (repeatable).")]
 SeedOpt = Annotated[int | None, typer.Option(
-    "--seed", help="Campaign seed of every hand's trials [default: 0].", callback=at_least(0))]
+    "--seed", help="Campaign seed of every hand's trials [default: 0].",
+    callback=cli.at_least(0))]
 WorkersOpt = Annotated[int | None, typer.Option(
     "--workers", help="Parallel plans and trials, at least 1 [default: one per core].",
-    callback=at_least(1))]
+    callback=cli.at_least(1))]
 AddressOpt = Annotated[str | None, typer.Option(
     "--address", help="Ray cluster address (--pool ray).")]
 ResumeOpt = Annotated[bool, typer.Option(
@@ -66,7 +52,7 @@ SearchOpt = Annotated[str | None, typer.Option("--search", help="Planner search.
 HeuristicOpt = Annotated[str | None, typer.Option("--heuristic", help="Planner heuristic.")]
 TimeLimitOpt = Annotated[float | None, typer.Option(
     "--plan-time-limit", help="Planning time limit per task, s [default: 120].",
-    callback=at_least(0, above=True))]
+    callback=cli.at_least(0, above=True))]
 
 
 def targets(objects: list[str] | None, tasks: list[str] | None,
@@ -74,7 +60,7 @@ def targets(objects: list[str] | None, tasks: list[str] | None,
     """Task ids of --object (every task) and --task, in order, once each; None: none given."""
     if not objects and not tasks:
         return None
-    cat = catalog(catalog_dirs)
+    cat = cli.catalog(catalog_dirs)
     out: list[str] = []
     for o in objects or []:
         out += [t for t in cat.task_ids(o) if t not in out]
@@ -97,18 +83,18 @@ class StudyOptions:
     noise_dir: NoiseDirOpt = None
     seed: SeedOpt = None
     workers: WorkersOpt = None
-    pool: PoolOpt = "local"
-    executor: PoolAliasOpt = None
+    pool: cli.PoolOpt = "local"
+    executor: cli.PoolAliasOpt = None
     address: AddressOpt = None
     resume: ResumeOpt = False
     arm: ArmOpt = None
     search: SearchOpt = None
     heuristic: HeuristicOpt = None
     time_limit: TimeLimitOpt = None
-    disable_constraint: DisableConstraintOpt = None
-    model: ModelOpt = None
-    catalog_dirs: CatalogOpt = None
-    json_out: JsonOpt = False
+    disable_constraint: cli.DisableConstraintOpt = None
+    model: cli.ModelOpt = None
+    catalog_dirs: cli.CatalogOpt = None
+    json_out: cli.JsonOpt = False
 
 
 def _common(o: StudyOptions, hand: str | None, axis: list[str] | None,
@@ -117,7 +103,7 @@ def _common(o: StudyOptions, hand: str | None, axis: list[str] | None,
     from vftwin.cli.campaign_cmds import _planner_options, check_planner_names, default_workers
     from vftwin.design.sweep import SweepConfig, load_base
 
-    where = chosen_pool(o.pool, o.executor, o.address)
+    where = cli.chosen_pool(o.pool, o.executor, o.address)
     if o.arm is not None:
         from vftwin.twin.arms import check_arm
 
@@ -144,7 +130,7 @@ def _common(o: StudyOptions, hand: str | None, axis: list[str] | None,
 
 
 def _note(msg: str) -> None:
-    stderr.print(msg, markup=False, soft_wrap=True)
+    cli.stderr.print(msg, markup=False, soft_wrap=True)
 
 
 @design_app.command("sweep")
@@ -176,15 +162,15 @@ def sweep_cmd(
               "--resume` runs the rest")
         raise typer.Exit(130) from None
     if json_out:
-        emit_json(doc)
+        cli.emit_json(doc)
         return
     from vftwin.design.report import table_csv
     from vftwin.design.sweep import axes_from_json
 
-    stdout.print(table_csv(doc, axes_from_json(doc["settings"]["axes"])), markup=False,
-                 end="")
-    stdout.print(f"{len(doc['hands'])} hands in {doc['wall_time_s']:.1f} s; "
-                 f"view: {out / 'index.html'}", markup=False)
+    cli.stdout.print(table_csv(doc, axes_from_json(doc["settings"]["axes"])), markup=False,
+                     end="")
+    cli.stdout.print(f"{len(doc['hands'])} hands in {doc['wall_time_s']:.1f} s; "
+                     f"view: {out / 'index.html'}", markup=False)
 
 
 @design_app.command("optimize")
@@ -202,7 +188,7 @@ def optimize_cmd(
         "base hand) or cost (mean plan cost of the feasible tasks) [default: change].")] = None,
     n_trials: Annotated[int, typer.Option(
         "--n-trials", help="Hands the study evaluates in all (a resumed study runs the rest).",
-        callback=at_least(1))] = 20,
+        callback=cli.at_least(1))] = 20,
     out: Annotated[Path, typer.Option("--out", help="Study folder.")] = Path("study"),
     *,
     study: StudyOptions,
@@ -234,10 +220,10 @@ def optimize_cmd(
               f"{out} --resume` continues the study")
         raise typer.Exit(130) from None
     if json_out:
-        emit_json(doc)
+        cli.emit_json(doc)
         return
     from vftwin.design.optimize import pareto_markdown
 
-    stdout.print(pareto_markdown(doc), markup=False, end="")
-    stdout.print(f"{len(doc['trials'])} hands evaluated ({doc['ran_trials']} in this run) in "
-                 f"{doc['wall_time_s']:.1f} s; {out / 'pareto.md'}", markup=False)
+    cli.stdout.print(pareto_markdown(doc), markup=False, end="")
+    cli.stdout.print(f"{len(doc['trials'])} hands evaluated ({doc['ran_trials']} in this run) "
+                     f"in {doc['wall_time_s']:.1f} s; {out / 'pareto.md'}", markup=False)
