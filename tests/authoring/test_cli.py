@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shlex
 from collections.abc import Callable
 from pathlib import Path
 
@@ -213,184 +214,55 @@ def test_bad_objects_give_one_line_and_leave_the_catalog(
     assert not any(p.name.startswith(".") for p in tmp_catalog.iterdir())  # no leftovers
 
 
+def _task_add(
+    task: str = "2",
+    left_face: str = "4",
+    distal: str = "0,1,0",
+    d_left: str = "0.1",
+    d_right: str = "0.1",
+    goal: str = "g1",
+    z: str | None = None,
+) -> str:
+    """The command line adding task `task` to the authored box b, its z only when given."""
+    at = "" if z is None else f" --z {z}"
+    return (
+        f"tasks add b {task} --left-face {left_face} --distal {distal} --d-left {d_left} "
+        f"--d-right {d_right}{at} --goal {goal}"
+    )
+
+
+# each bad edit's command line (shlex-split) and what its one error line says
 BAD_EDIT = {
     "region off its face": (
-        ["regions", "add", "b", "r", "--face", "3", "--rect", "-0.015", "0.02", "0.025", "0.04"],
+        "regions add b r --face 3 --rect -0.015 0.02 0.025 0.04",
         "not inside face 3",
     ),
     "non-convex region": (
-        [
-            "regions",
-            "add",
-            "b",
-            "r",
-            "--face",
-            "3",
-            "--polygon",
-            "-0.01,0 0.01,0 0,0.005 0.01,0.01 -0.01,0.01",
-        ],
+        "regions add b r --face 3 --polygon '-0.01,0 0.01,0 0,0.005 0.01,0.01 -0.01,0.01'",
         "not convex",
     ),
-    "empty region": (
-        ["regions", "add", "b", "r", "--face", "3", "--rect", "0", "0", "0", "0.01"],
-        "empty",
-    ),
-    "unknown face": (
-        ["regions", "add", "b", "r", "--face", "9", "--rect", "0", "0", "0.01", "0.01"],
-        "does not exist",
-    ),
-    "existing region": (
-        ["regions", "add", "b", "g1", "--face", "1", "--rect", "0", "0", "0.01", "0.01"],
-        "already exists",
-    ),
-    "remove used region": (["regions", "remove", "b", "g1"], "goal of task"),
-    "distal not in face": (
-        [
-            "tasks",
-            "add",
-            "b",
-            "2",
-            "--left-face",
-            "4",
-            "--distal",
-            "1,1,0",
-            "--d-left",
-            "0.1",
-            "--d-right",
-            "0.1",
-            "--goal",
-            "g1",
-        ],
-        "not perpendicular",
-    ),
-    "face without opposite": (
-        [
-            "tasks",
-            "add",
-            "b",
-            "2",
-            "--left-face",
-            "9",
-            "--distal",
-            "0,1,0",
-            "--d-left",
-            "0.1",
-            "--d-right",
-            "0.1",
-            "--goal",
-            "g1",
-        ],
-        "does not exist",
-    ),
-    "d out of range": (
-        [
-            "tasks",
-            "add",
-            "b",
-            "2",
-            "--left-face",
-            "4",
-            "--distal",
-            "0,1,0",
-            "--d-left",
-            "0.2",
-            "--d-right",
-            "0.1",
-            "--goal",
-            "g1",
-        ],
-        "outside the hand's range",
-    ),
-    "pads miss the face": (
-        [
-            "tasks",
-            "add",
-            "b",
-            "2",
-            "--left-face",
-            "4",
-            "--distal",
-            "0,1,0",
-            "--d-left",
-            "0.1",
-            "--d-right",
-            "0.1",
-            "--z",
-            "0.07",
-            "--goal",
-            "g1",
-        ],
-        "does not touch",
-    ),
-    "unknown goal": (
-        [
-            "tasks",
-            "add",
-            "b",
-            "2",
-            "--left-face",
-            "4",
-            "--distal",
-            "0,1,0",
-            "--d-left",
-            "0.1",
-            "--d-right",
-            "0.1",
-            "--goal",
-            "nope",
-        ],
-        "not defined",
-    ),
-    "existing task": (
-        [
-            "tasks",
-            "add",
-            "b",
-            "1",
-            "--left-face",
-            "4",
-            "--distal",
-            "0,1,0",
-            "--d-left",
-            "0.1",
-            "--d-right",
-            "0.1",
-            "--goal",
-            "g1",
-        ],
-        "already exists",
-    ),
+    "empty region": ("regions add b r --face 3 --rect 0 0 0 0.01", "empty"),
+    "unknown face": ("regions add b r --face 9 --rect 0 0 0.01 0.01", "does not exist"),
+    "existing region": ("regions add b g1 --face 1 --rect 0 0 0.01 0.01", "already exists"),
+    "remove used region": ("regions remove b g1", "goal of task"),
+    "distal not in face": (_task_add(distal="1,1,0"), "not perpendicular"),
+    "face without opposite": (_task_add(left_face="9"), "does not exist"),
+    "d out of range": (_task_add(d_left="0.2"), "outside the hand's range"),
+    "pads miss the face": (_task_add(z="0.07"), "does not touch"),
+    "unknown goal": (_task_add(goal="nope"), "not defined"),
+    "existing task": (_task_add(task="1"), "already exists"),
 }
 
 
 @pytest.fixture
 def authored_box(cli: Cli, tmp_catalog: Path) -> Path:
     for args in (
-        ["objects", "new", "b", "--box", "0.03", "0.02", "0.08"],
-        ["regions", "add", "b", "g1", "--face", "1", "--rect", "-0.015", "0.02", "0.015", "0.04"],
-        ["regions", "add", "b", "g3", "--face", "3", "--rect", "-0.015", "0.02", "0.015", "0.04"],
-        [
-            "tasks",
-            "add",
-            "b",
-            "1",
-            "--left-face",
-            "4",
-            "--distal",
-            "0,1,0",
-            "--d-left",
-            "0.1",
-            "--d-right",
-            "0.1",
-            "--z",
-            "0",
-            "--goal",
-            "g1",
-            "--goal",
-            "g3",
-        ],
+        "objects new b --box 0.03 0.02 0.08",
+        "regions add b g1 --face 1 --rect -0.015 0.02 0.015 0.04",
+        "regions add b g3 --face 3 --rect -0.015 0.02 0.015 0.04",
+        _task_add(task="1", z="0") + " --goal g3",
     ):
-        code, _, err = cli(*args, "--catalog", tmp_catalog)
+        code, _, err = cli(*shlex.split(args), "--catalog", tmp_catalog)
         assert code == 0, err
     return tmp_catalog
 
@@ -401,7 +273,7 @@ def test_bad_edits_give_one_line_and_leave_the_catalog(
 ) -> None:
     before = snapshot(authored_box)
     args, why = BAD_EDIT[case]
-    code, _, err = cli(*args, "--catalog", authored_box)
+    code, _, err = cli(*shlex.split(args), "--catalog", authored_box)
     assert code != 0
     assert why in err, err
     assert len(err.strip().splitlines()) == 1 and err.startswith("error: ")
