@@ -35,7 +35,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vftwin.errors import InputError, VftwinError  # noqa: E402
+from vftwin.errors import InputError, exit_code  # noqa: E402
 
 
 def parse_params(items: list[str]) -> dict[str, Any]:
@@ -108,11 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
     ap.add_argument("--out", type=Path, help="also write the JSON document here")
     a = ap.parse_args(argv)
-    try:
-        return run(a)
-    except VftwinError as e:
-        print(f"feasibility_atlas: {e}", file=sys.stderr)
-        return e.exit_code
+    return exit_code("feasibility_atlas", lambda: run(a))
 
 
 def run(a: argparse.Namespace) -> int:

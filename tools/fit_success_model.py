@@ -26,7 +26,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vftwin.errors import InputError, VftwinError  # noqa: E402
+from vftwin.errors import InputError, exit_code  # noqa: E402
 
 DEFAULT_DATASET = ROOT / "vftwin" / "data" / "success" / "atlas_samples.jsonl"
 
@@ -68,11 +68,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="inverse L2 strength of the logistic regression (default 1.0)")
     ap.add_argument("--json", action="store_true", help="the scores as JSON on stdout")
     a = ap.parse_args(argv)
-    try:
-        return run(a)
-    except VftwinError as e:
-        print(f"fit_success_model: {e}", file=sys.stderr)
-        return e.exit_code
+    return exit_code("fit_success_model", lambda: run(a))
 
 
 def run(a: argparse.Namespace) -> int:

@@ -47,6 +47,8 @@ except ImportError:  # run from a checkout without PYTHONPATH
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     import vftwin
 
+from vftwin.env_vars import environment  # noqa: E402
+
 ROOT = Path(vftwin.__file__).resolve().parents[1]  # the checkout whose CLI is tried
 
 BOX = ["--box", "0.03", "0.03", "0.08"]
@@ -561,23 +563,17 @@ def run_case(case: Case, base: Scratch, root: Path, shipped: dict[str, str]) -> 
 
 def run_all(only: list[str] | None = None, keep: Path | None = None) -> list[Outcome]:
     root = Path(keep) if keep else Path(tempfile.mkdtemp(prefix="vftwin-mistakes-"))
-    saved = {k: os.environ.get(k) for k in ("VFTWIN_DATA_DIR", "VFTWIN_CACHE_DIR",
-                                            "VFTWIN_CATALOG", "VFTWIN_DEBUG")}
-    os.environ["VFTWIN_CACHE_DIR"] = str(root / "cache")
-    for k in ("VFTWIN_CATALOG", "VFTWIN_DEBUG"):
-        os.environ.pop(k, None)
+    # the cases set VFTWIN_DATA_DIR each; all four are as they were afterwards
+    env = {"VFTWIN_DATA_DIR": os.environ.get("VFTWIN_DATA_DIR"),
+           "VFTWIN_CACHE_DIR": str(root / "cache"), "VFTWIN_CATALOG": None, "VFTWIN_DEBUG": None}
     try:
-        base = Scratch(root / "base" / "data", root / "base" / "work")
-        build_base(base)
-        shipped = snapshot(ROOT / "objects")
-        chosen = [c for c in cases() if not only or c.name in only]
-        return [run_case(c, base, root / "cases", shipped) for c in chosen]
+        with environment(env):
+            base = Scratch(root / "base" / "data", root / "base" / "work")
+            build_base(base)
+            shipped = snapshot(ROOT / "objects")
+            chosen = [c for c in cases() if not only or c.name in only]
+            return [run_case(c, base, root / "cases", shipped) for c in chosen]
     finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
         if not keep:
             shutil.rmtree(root, ignore_errors=True)
 

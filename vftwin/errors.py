@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Callable
+
 
 class VftwinError(Exception):
     """Base class of every error meant for the user (not a bug)."""
@@ -31,3 +34,13 @@ class PluginError(VftwinError):
     """A plugin failed to load or raised while it was called."""
 
     exit_code = 4
+
+
+def exit_code(prog: str, run: Callable[[], int]) -> int:
+    """`run()`'s exit code, or a VftwinError's as one line `PROG: message` on stderr (what a
+    script in tools/ returns from its main)."""
+    try:
+        return run()
+    except VftwinError as e:
+        print(f"{prog}: {e}", file=sys.stderr)
+        return e.exit_code

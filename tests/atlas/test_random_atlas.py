@@ -3,7 +3,6 @@ tasks, in the atlas, and its agreement per object class (tiny budget)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 from types import ModuleType
@@ -11,20 +10,14 @@ from types import ModuleType
 import numpy as np
 import pytest
 
+from tests.tool_loader import load_tool
 from vftwin.model.catalog import Catalog
 from vftwin.model.hand import load_hand
 from vftwin.planner import bench_objects as bo
 
-ROOT = Path(__file__).resolve().parents[2]
-
 
 def _tool() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("feasibility_atlas",
-                                                  ROOT / "tools" / "feasibility_atlas.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("feasibility_atlas")
 
 
 @pytest.fixture(scope="module")

@@ -9,33 +9,18 @@ from pathlib import Path
 
 import pytest
 
+from tests.planner.helpers import one_error as fails
 from tests.planner.helpers import run_cli
-from vftwin.model.catalog import ENV_DATA_DIR, Catalog
+from vftwin.model.catalog import Catalog
 
 BOX = ["--box", "0.03", "0.03", "0.08"]
 TASK = ["--left-face", "4", "--distal", "0,1,0", "--d-left", "0.1", "--d-right", "0.1"]
-
-
-@pytest.fixture
-def data_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    d = tmp_path / "userdata"
-    monkeypatch.setenv(ENV_DATA_DIR, str(d))
-    monkeypatch.delenv("VFTWIN_CATALOG", raising=False)
-    return d
 
 
 def ok(capsys, args: list[str]) -> str:
     rc, out, err = run_cli(capsys, args)
     assert rc == 0, err
     return out
-
-
-def fails(capsys, args: list[str], code: int = 2) -> str:
-    rc, out, err = run_cli(capsys, args)
-    assert rc == code, (out, err)
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
-    return lines[0]
 
 
 def make_cube(capsys) -> None:

@@ -7,17 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from tests.planner.helpers import run_cli
+from tests.planner.helpers import one_error, run_cli
 from vftwin.campaign.store import CampaignStore, brief, conflict_text
 from vftwin.errors import InputError
-
-
-def one_error(capsys, args: list[str], code: int = 2) -> str:
-    rc, out, err = run_cli(capsys, args)
-    assert rc == code, (out, err)
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
-    return lines[0]
 
 
 def test_resume_of_a_missing_folder_is_an_error(capsys, tmp_path: Path) -> None:

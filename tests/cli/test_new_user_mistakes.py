@@ -3,24 +3,19 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
+
+from tests.tool_loader import load_tool
 
 TOOL = Path(__file__).resolve().parents[2] / "tools" / "new_user_mistakes.py"
 
 
 @pytest.fixture(scope="module")
 def tool():  # noqa: ANN201
-    spec = importlib.util.spec_from_file_location("new_user_mistakes", TOOL)
-    assert spec and spec.loader
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("new_user_mistakes")
 
 
 def test_fifty_mistakes_are_answered_cleanly(tool, tmp_path: Path, capsys) -> None:  # noqa: ANN001

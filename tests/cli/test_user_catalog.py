@@ -11,17 +11,9 @@ import numpy as np
 import pytest
 
 from tests.planner.helpers import run_cli
-from vftwin.model.catalog import ENV_DATA_DIR, Catalog, shipped_catalog, user_catalog
+from vftwin.model.catalog import Catalog, shipped_catalog, user_catalog
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture
-def data_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    d = tmp_path / "userdata"
-    monkeypatch.setenv(ENV_DATA_DIR, str(d))
-    monkeypatch.delenv("VFTWIN_CATALOG", raising=False)
-    return d
 
 
 def shipped_snapshot() -> dict[str, float]:

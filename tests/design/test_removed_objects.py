@@ -3,27 +3,21 @@ includes them: the 60 mm box needs a wider palm than the reference one."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.tool_loader import load_tool
 
 
-def load_tool():
-    spec = importlib.util.spec_from_file_location("removed_objects",
-                                                  ROOT / "tools" / "removed_objects.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def _tool():
+    return load_tool("removed_objects")
 
 
 def test_removed_objects_in_a_palm_sweep(cli, tmp_path) -> None:
     cat = tmp_path / "cat"
-    tasks = load_tool().author(cat)
+    tasks = _tool().author(cat)
     assert tasks == [f"{o}/{t}" for o in ("thin_prism", "box_60", "slab_15")
                      for t in ("across", "along", "down")]
-    assert load_tool().author(cat) == tasks  # a second run leaves them as they are
+    assert _tool().author(cat) == tasks  # a second run leaves them as they are
     out = tmp_path / "s"
     code, _, err = cli("design", "sweep", "--axis", "palm_width=1:1.5:2", "--object", "box_60",
                        "--catalog", cat, "--workers", "1", "--out", out)

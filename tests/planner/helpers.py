@@ -18,3 +18,12 @@ def run_cli(capsys, args: list[str]) -> tuple[int, str, str]:
 def run_json(capsys, args: list[str]) -> tuple[int, dict[str, Any]]:
     rc, out, err = run_cli(capsys, args + ["--json"])
     return rc, json.loads(out)
+
+
+def one_error(capsys, args: list[str], code: int = 2) -> str:
+    """The one `error:` line the CLI prints for `args`, after exiting with `code`."""
+    rc, out, err = run_cli(capsys, args)
+    assert rc == code, (out, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    return lines[0]

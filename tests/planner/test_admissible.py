@@ -13,6 +13,20 @@ from vftwin.planner.api import make_problem
 from vftwin.planner.exact import exact_costs_to_go
 from vftwin.plugins import registry
 
+
+def _checked_unfold(p, max_nodes: int = 500_000):
+    """The exact costs-to-go of `p`'s reachable nodes, unfold's estimate function, and how many
+    of the costs are finite, once unfold is checked to estimate none of them above its cost."""
+    exact = exact_costs_to_go(p, max_nodes=max_nodes)
+    h = registry().get("heuristic", "unfold").make(p)
+    finite = 0
+    for (state, _mem), cost in exact.items():
+        est = h(state, None, None)
+        assert est <= cost + 1e-9, (state, est, cost)
+        finite += math.isfinite(cost)
+    return exact, h, finite
+
+
 CASES = [
     ("rectangular_prism_small/4", "reference"),  # slides only
     ("square_prism/3", "reference"),  # rotation and pivot
@@ -33,15 +47,8 @@ CASES = [
 @pytest.mark.parametrize(("tid", "model"), CASES)
 def test_unfold_is_admissible(tid, model):
     p = make_problem(tid, model=model)
-    exact = exact_costs_to_go(p)
-    h = registry().get("heuristic", "unfold").make(p)
-    assert len(exact) > 100
-    finite = 0
-    for (state, _mem), cost in exact.items():
-        est = h(state, None, None)
-        assert est <= cost + 1e-9, (state, est, cost)
-        finite += math.isfinite(cost)
-    assert finite > 10
+    exact, h, finite = _checked_unfold(p)
+    assert len(exact) > 100 and finite > 10
     # and it is informative: exact at the start for these tasks' optimal plans is not 0
     assert h(p.start, None, None) > 0
 
@@ -79,13 +86,7 @@ def test_unfold_is_admissible_on_untuned_objects(untuned_catalog, tid, d_range, 
         hand = hand_from_spec({**hand.spec, "d_min": d_range[0], "d_max": d_range[1]})
     obj, task = Catalog([untuned_catalog]).task(tid)
     p = build_problem(obj, task, hand, model=model)
-    exact = exact_costs_to_go(p, max_nodes=60_000)
-    h = registry().get("heuristic", "unfold").make(p)
-    finite = 0
-    for (state, _mem), cost in exact.items():
-        est = h(state, None, None)
-        assert est <= cost + 1e-9, (state, est, cost)
-        finite += math.isfinite(cost)
+    _, h, finite = _checked_unfold(p, max_nodes=60_000)
     assert finite > 100
     assert h(p.start, None, None) > 0
 
@@ -140,13 +141,7 @@ def test_unfold_is_admissible_on_polygonal_faces(octagon_ends, task, model):
     g = p.space.grasps[p.start.grasp]
     assert {g.left_face, g.right_face} == {"9", "10"}
     assert all(p.space.face_st_box(p.start.grasp, side) is None for side in ("left", "right"))
-    exact = exact_costs_to_go(p, max_nodes=60_000)
-    h = registry().get("heuristic", "unfold").make(p)
-    finite = 0
-    for (state, _mem), cost in exact.items():
-        est = h(state, None, None)
-        assert est <= cost + 1e-9, (state, est, cost)
-        finite += math.isfinite(cost)
+    exact, h, finite = _checked_unfold(p, max_nodes=60_000)
     assert finite > 100
     start = min(c for (s, _m), c in exact.items() if s == p.start)
     assert 0 < h(p.start, None, None) <= start
@@ -194,13 +189,7 @@ def test_unfold_is_admissible_on_unequal_opposite_faces(truncated_triangle, task
     lengths = {f: np.ptp(obj.faces[f].vertices @ g.distal) for f in (g.left_face, g.right_face)}
     offset = p.space.proximal_edge(g.id, "right") - p.space.proximal_edge(g.id, "left")
     assert abs(lengths[g.left_face] - lengths[g.right_face]) > 1e-3 and abs(offset) > 1e-3
-    exact = exact_costs_to_go(p, max_nodes=60_000)
-    h = registry().get("heuristic", "unfold").make(p)
+    exact, h, finite = _checked_unfold(p, max_nodes=60_000)
     assert len(exact) > 300
-    finite = 0
-    for (state, _mem), cost in exact.items():
-        est = h(state, None, None)
-        assert est <= cost + 1e-9, (state, est, cost)
-        finite += math.isfinite(cost)
     start = min(c for (s, _m), c in exact.items() if s == p.start)
     assert finite > 300 and 0 < h(p.start, None, None) <= start < math.inf

@@ -3,24 +3,20 @@ back with the grammar of OMPL's benchmarking docs ("The benchmark logfile format
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.tool_loader import load_tool
+
 FLOAT = r"[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?"
 INT = r"[-+]?\d+"
 
 
 def _bench():
-    path = ROOT / "tools" / "bench_planner.py"
-    spec = importlib.util.spec_from_file_location("bench_planner", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("bench_planner")
 
 
 class Lines:

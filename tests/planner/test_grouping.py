@@ -10,6 +10,7 @@ import pytest
 from vftwin.errors import PluginError
 from vftwin.planner.api import make_problem, replay
 from vftwin.planner.grouping import regroup_slides, switches
+from vftwin.plugins_builtin.constraint_base import ConstraintBase, Step
 
 ALTERNATING = ["move_down", "slide_left_up", "slide_right_up", "slide_left_up",
                "slide_right_up", "move_down"]
@@ -36,17 +37,13 @@ def test_runs_of_slides_are_grouped_by_finger() -> None:
 
 
 @dataclass(frozen=True)
-class Refuse:
-    """A test constraint refusing the listed (d_left, d_right) states."""
+class Refuse(ConstraintBase, name="test_refuse"):
+    """refuses the listed states (a test constraint: `states`, (d_left, d_right) pairs)"""
 
     states: tuple[tuple[float, float], ...]
-    name: str = "test_refuse"
-    description: str = "refuses the listed states"
-    default_enabled: bool = True
-    uses_last_action: bool = False
 
-    def check(self, problem, parent, action, child, parent_action):  # type: ignore[no-untyped-def]
-        hit = any(abs(child.d_left - a) < 1e-9 and abs(child.d_right - b) < 1e-9
+    def judge(self, step: Step) -> str | None:
+        hit = any(abs(step.child.d_left - a) < 1e-9 and abs(step.child.d_right - b) < 1e-9
                   for a, b in self.states)
         return "refused" if hit else None
 
@@ -68,14 +65,10 @@ def test_a_run_the_constraints_refuse_stays_as_it_was() -> None:
     assert acts[1:5] == ["slide_right_up", "slide_right_up", "slide_left_up", "slide_left_up"]
 
 
-@dataclass(frozen=True)
-class Raises:
-    name: str = "test_raises"
-    description: str = "raises"
-    default_enabled: bool = True
-    uses_last_action: bool = False
+class Raises(ConstraintBase, name="test_raises"):
+    """raises"""
 
-    def check(self, problem, parent, action, child, parent_action):  # type: ignore[no-untyped-def]
+    def judge(self, step: Step) -> str | None:
         raise ValueError("boom")
 
 

@@ -3,20 +3,18 @@ physics model's refusal of the ones it cannot execute, with the step and the rea
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 
+from tests.tool_loader import load_tool
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("paper_plans", ROOT / "tools" / "paper_plans.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("paper_plans")
 
 
 def test_authors_plans_replay_into_plan_files(tmp_path: Path,

@@ -94,15 +94,19 @@ def test_blocking_external_plugins(installed_plugin):
     assert r.returncode != 0 and "no heuristic named 'goal-faces'" in r.stderr
 
 
+PLUGIN_HEAD = 'import pluggy\nhookimpl = pluggy.HookimplMarker("vftwin")\n'
+
+
 def _fake_dist(tmp_path: Path, body: str) -> Path:
-    """A minimal installed distribution with an entry point in group vftwin."""
+    """A minimal installed distribution with an entry point in group vftwin: its module the
+    plugin `body` below the lines that make `hookimpl`."""
     site = tmp_path / "site"
     (site / "badplug-0.1.dist-info").mkdir(parents=True)
     (site / "badplug-0.1.dist-info" / "METADATA").write_text(
         "Metadata-Version: 2.1\nName: badplug\nVersion: 0.1\n"
     )
     (site / "badplug-0.1.dist-info" / "entry_points.txt").write_text("[vftwin]\nbad = badplug\n")
-    (site / "badplug.py").write_text(textwrap.dedent(body))
+    (site / "badplug.py").write_text(PLUGIN_HEAD + textwrap.dedent(body))
     return site
 
 
@@ -118,8 +122,6 @@ def test_plugin_heuristic_that_raises(tmp_path):
     site = _fake_dist(
         tmp_path,
         """
-        import pluggy
-        hookimpl = pluggy.HookimplMarker("vftwin")
         class Bad:
             name = "bad"; description = ""; admissible = False
             def make(self, problem):
@@ -140,8 +142,6 @@ def test_plugin_with_unknown_hook(tmp_path):
     site = _fake_dist(
         tmp_path,
         """
-        import pluggy
-        hookimpl = pluggy.HookimplMarker("vftwin")
         @hookimpl
         def vftwin_register_nothing(register):
             pass
@@ -155,8 +155,6 @@ def test_duplicate_name_is_refused(tmp_path):
     site = _fake_dist(
         tmp_path,
         """
-        import pluggy
-        hookimpl = pluggy.HookimplMarker("vftwin")
         class Again:
             name = "astar"; description = ""; optimal_with_admissible = True
             def priority(self, g, h, w):

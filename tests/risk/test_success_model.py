@@ -3,29 +3,23 @@ scikit-learn from dataset rows, held out by seed or object, rebuilt by the tool.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import random
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.tool_loader import load_tool
 from vftwin.errors import InputError
 from vftwin.risk import fit
 from vftwin.risk.features import FAMILIES, FEATURES
 from vftwin.risk.model import DATA_DIR, load_success_model, model_from_doc
 
-ROOT = Path(__file__).resolve().parents[2]
 DATASET = DATA_DIR / "atlas_samples.jsonl"
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("fit_success_model",
-                                                  ROOT / "tools" / "fit_success_model.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("fit_success_model")
 
 
 def _rows(n: int, seed: int) -> list[dict]:
@@ -105,10 +99,7 @@ def test_tool_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
 
 
 def test_risk_campaign_tool_refuses_bad_input(capsys):
-    spec = importlib.util.spec_from_file_location("risk_campaign",
-                                                  ROOT / "tools" / "risk_campaign.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_tool("risk_campaign")
     assert mod.main(["--sweep", "0,x"]) == 2
     assert "--sweep" in capsys.readouterr().err
     assert mod.main(["--risk", "0"]) == 2  # the risk-aware side needs lambda > 0

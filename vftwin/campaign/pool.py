@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from typing import Any, Protocol
 
+from vftwin.env_vars import environment
+
 JobFn = Callable[[dict[str, Any]], dict[str, Any]]
 # Single-threaded maths in workers: with one worker per core, BLAS threads only compete.
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -137,17 +139,9 @@ class LocalPool:
 
     def _spawn(self) -> _Worker:
         parent, child = self._ctx.Pipe()
-        saved = {k: os.environ.get(k) for k in WORKER_ENV}
-        os.environ.update({k: os.environ.get(k) or v for k, v in WORKER_ENV.items()})
-        try:
+        with environment({k: os.environ.get(k) or v for k, v in WORKER_ENV.items()}):
             proc = self._ctx.Process(target=_worker_main, args=(child,), daemon=True)
             proc.start()
-        finally:
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
         child.close()
         return _Worker(proc, parent)
 
