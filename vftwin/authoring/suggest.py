@@ -126,27 +126,19 @@ def hold_report(obj: ObjectModel, hand_name: str = "reference"
 class Candidate:
     """A start grasp tried by `suggest`, and what the planner said."""
 
-    left_face: str
-    right_face: str
-    distal: tuple[float, float, float]
-    d_left: float
-    d_right: float
-    z: float
+    start: StartGrasp
     status: str = ""  # solved | infeasible | partial | refused | at_goal
     cost: float | None = None
     steps: int | None = None
     reason: str | None = None
     time_s: float = 0.0
 
-    def start(self) -> StartGrasp:
-        return StartGrasp(self.left_face, self.right_face, self.distal, self.d_left,
-                          self.d_right, self.z)
-
     def as_dict(self) -> dict[str, Any]:
-        return {"left_face": self.left_face, "right_face": self.right_face,
-                "distal": list(self.distal), "d_left": self.d_left, "d_right": self.d_right,
-                "z": self.z, "status": self.status, "cost": self.cost, "steps": self.steps,
-                "reason": self.reason, "time_s": round(self.time_s, 3)}
+        s = self.start
+        return {"left_face": s.left_face, "right_face": s.right_face, "distal": list(s.distal),
+                "d_left": s.d_left, "d_right": s.d_right, "z": s.z, "status": self.status,
+                "cost": self.cost, "steps": self.steps, "reason": self.reason,
+                "time_s": round(self.time_s, 3)}
 
 
 @dataclass
@@ -209,8 +201,9 @@ def candidates(obj: ObjectModel, hand: Hand, d_values: Sequence[float],
                 dv = _distal_key(distal)
                 gid = space.grasp_id(left, np.asarray(dv))
                 zs = list(z_values) if z_values is not None else z_grid(*z_range(space, gid))
-                per_grasp.append([Candidate(left, right, dv, float(d), float(d), float(z))
-                                  for z in zs for d in d_values])
+                per_grasp.append([
+                    Candidate(StartGrasp(left, right, dv, float(d), float(d), float(z)))
+                    for z in zs for d in d_values])
     # round robin over the grasps: a --max-plans cut leaves no grasp untried
     for k in range(max((len(x) for x in per_grasp), default=0)):
         out.extend(x[k] for x in per_grasp if k < len(x))
@@ -245,16 +238,16 @@ def suggest(obj: ObjectModel, goals: Sequence[str], hand: Hand, *,
     ok_pairs: set[str] = set()
     planned = skipped = 0
     for c in cands:
-        pair = f"{c.left_face}-{c.right_face}"
+        pair = f"{c.start.left_face}-{c.start.right_face}"
         if planned >= max_plans:
             c.status, c.reason = "skipped", f"past --max-plans {max_plans}"
             skipped += 1
             continue
-        task = Task(obj.name, "_suggest", c.start(), tuple(dict.fromkeys(goals)))
+        task = Task(obj.name, "_suggest", c.start, tuple(dict.fromkeys(goals)))
         t0 = time.perf_counter()
         try:
             p = build_problem(obj, task, hand, model=model or DEFAULTS.model)
-            p.check_start(where=f"start {c.left_face}/{list(c.distal)}")
+            p.check_start(where=f"start {c.start.left_face}/{list(c.start.distal)}")
         except InfeasibleError as e:
             c.status, c.reason = "refused", str(e)
             why_pair.setdefault(pair, c.reason)
@@ -274,7 +267,7 @@ def suggest(obj: ObjectModel, goals: Sequence[str], hand: Hand, *,
         if pair not in ok_pairs:
             ruled[pair] = why
     feasible = sorted((c for c in cands if c.status == "solved"),
-                      key=lambda c: (c.cost, c.steps, c.z, abs(c.d_left - 0.07)))
+                      key=lambda c: (c.cost, c.steps, c.start.z, abs(c.start.d_left - 0.07)))
     if keep is not None:
         feasible = feasible[:keep]
     return Suggestion(feasible, ruled, len(cands), planned, skipped, cands)

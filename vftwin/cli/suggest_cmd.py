@@ -21,9 +21,9 @@ def _distal(v: Any) -> str:
 
 def add_command(obj_name: str, name: str, c: Any, goals: list[str]) -> str:
     """The `vftwin tasks add` line that adds candidate `c` as a task."""
-    gl = " ".join(f"--goal {g}" for g in goals)
-    return (f"vftwin tasks add {obj_name} {name} --left-face {c.left_face} --distal "
-            f"'{_distal(c.distal)}' --d-left {c.d_left:g} --d-right {c.d_right:g} --z {c.z:g} "
+    gl, s = " ".join(f"--goal {g}" for g in goals), c.start
+    return (f"vftwin tasks add {obj_name} {name} --left-face {s.left_face} --distal "
+            f"'{_distal(s.distal)}' --d-left {s.d_left:g} --d-right {s.d_right:g} --z {s.z:g} "
             f"{gl}")
 
 
@@ -55,8 +55,9 @@ def run_suggest(cat: Any, obj_name: str, goals: list[str], d: list[float] | None
     say(f"{obj_name}, goals {', '.join(goals)}: {n} feasible start(s) of {got.tried} tried "
         f"({got.planned} planned, {got.skipped} past --max-plans)")
     for c in got.feasible[:top]:
-        say(f"  cost {c.cost:g} ({c.steps} steps): faces {c.left_face}-{c.right_face}, distal "
-            f"{_distal(c.distal)}, d {c.d_left:g} m, z {c.z:g} m")
+        s = c.start
+        say(f"  cost {c.cost:g} ({c.steps} steps): faces {s.left_face}-{s.right_face}, distal "
+            f"{_distal(s.distal)}, d {s.d_left:g} m, z {s.z:g} m")
     if got.feasible:
         say("add the cheapest: " + add_command(obj_name, "NAME", got.feasible[0], goals))
     for pair, why in got.ruled_out.items():
@@ -75,5 +76,5 @@ def _add(cat: Any, obj_name: str, name: str, c: Any, goals: list[str], hand_name
     obj = cat.load(obj_name)
     assert obj.folder is not None
     with edit_entry(obj.folder) as (o, spec):
-        save_edited(obj.folder, add_task(o, spec, name, c.start(), goals, hand_name))
+        save_edited(obj.folder, add_task(o, spec, name, c.start, goals, hand_name))
     return f"{obj_name}/{name}"
