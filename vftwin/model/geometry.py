@@ -45,6 +45,17 @@ def key(v: np.ndarray, nd: int = 6) -> tuple[float, ...]:
     return tuple(float(round(x, nd)) + 0.0 for x in v)
 
 
+def convex_polygon(pts: np.ndarray, what: str, empty: str, where: str | None) -> Polygon:
+    """The polygon of the 2-D points `pts`, checked convex and of an area: an InputError
+    "WHAT is not convex" or "WHAT is EMPTY" (naming `where`) otherwise."""
+    if not is_convex_2d(pts):
+        raise InputError(f"{what} is not convex", where)
+    poly = Polygon(pts)
+    if not poly.is_valid or poly.area <= 1e-12:
+        raise InputError(f"{what} is {empty}", where)
+    return poly
+
+
 def is_convex_2d(pts: np.ndarray, tol: float = 1e-12) -> bool:
     """True if the closed 2-D polygon is strictly convex in either orientation."""
     n = len(pts)
@@ -94,11 +105,7 @@ class Face:
         v = np.cross(n, u)
         c0 = verts.mean(axis=0)
         pts2 = np.column_stack([(verts - c0) @ u, (verts - c0) @ v])
-        if not is_convex_2d(pts2):
-            raise InputError("polygon is not convex", where)
-        poly = Polygon(pts2)
-        if not poly.is_valid or poly.area <= 1e-12:
-            raise InputError("polygon is degenerate", where)
+        poly = convex_polygon(pts2, "polygon", "degenerate", where)
         if not poly.exterior.is_ccw:
             raise InputError(
                 "vertices run clockwise seen from outside (normal points inward?)", where

@@ -10,7 +10,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from vftwin.errors import InputError
-from vftwin.model.geometry import Face, is_convex_2d, key, unit
+from vftwin.model.geometry import Face, convex_polygon, key, unit
 from vftwin.schemas.base import NAME_RE  # noqa: F401 (re-exported)
 from vftwin.schemas.object import OBJECT_SCHEMA, ObjectFile  # noqa: F401
 from vftwin.schemas.validate import parse
@@ -170,11 +170,7 @@ def region_polygon(face: Face, pts: list[list[float]], where: str) -> Polygon:
         raise InputError("region polygon coordinates must be finite numbers of metres", where)
     if len(arr) < 3:
         raise InputError("a region polygon needs at least 3 vertices", where)
-    if not is_convex_2d(arr):
-        raise InputError("region polygon is not convex", where)
-    poly = Polygon(arr)
-    if not poly.is_valid or poly.area <= 1e-12:
-        raise InputError("region polygon is empty or self-intersecting", where)
+    poly = convex_polygon(arr, "region polygon", "empty or self-intersecting", where)
     if not poly.exterior.is_ccw:
         poly = Polygon(arr[::-1])
     outside = poly.difference(face.polygon).area
