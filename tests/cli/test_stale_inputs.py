@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.cli.test_edits_keep_work import data_dir, make_cube, ok  # noqa: F401
+from tests.cli.test_edits_keep_work import make_cube, ok
 from tests.planner.helpers import run_cli
 from vftwin.model.identity import catalog_changes, object_changes, object_digest
 

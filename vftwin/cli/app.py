@@ -54,16 +54,14 @@ stdout: Any = _LazyConsole(highlight=False)
 stderr: Any = _LazyConsole(stderr_console=True, highlight=False)
 
 
+# what every group shares: help when called bare, no completion, errors as one line, plain help
+GROUP_SETTINGS: dict[str, Any] = {"no_args_is_help": True, "add_completion": False,
+                                  "pretty_exceptions_enable": False, "rich_markup_mode": None}
+
+
 def make_group(help_text: str, cls: type | None = None) -> typer.Typer:
     """One factory for every typer group, so all share the same settings."""
-    return typer.Typer(
-        help=help_text,
-        no_args_is_help=True,
-        add_completion=False,
-        pretty_exceptions_enable=False,
-        rich_markup_mode=None,
-        cls=cls,
-    )
+    return typer.Typer(help=help_text, cls=cls, **GROUP_SETTINGS)
 
 
 # The root builds its commands on demand (vftwin/cli/main.py, "Commands are loaded lazily").
@@ -131,6 +129,10 @@ def chosen_pool(pool: str, executor: str | None, address: str | None = None) -> 
 JsonOpt = Annotated[
     bool, typer.Option("--json", help="Print exactly one JSON object on stdout, nothing else.")
 ]
+# `simulate` and `validate` (in every trial)
+ClosedLoopOpt = Annotated[bool, typer.Option(
+    "--closed-loop", help="Re-plan from the measured state after every primitive "
+    "(vftwin/control): the controller chooses each next step.")]
 
 
 @functools.lru_cache(maxsize=1)

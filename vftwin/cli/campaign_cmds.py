@@ -26,6 +26,7 @@ from vftwin.campaign.stats import TRUST_MAX_FAILURE, trials_for_trust
 from vftwin.cli.app import (
     ARM_HELP,
     CatalogOpt,
+    ClosedLoopOpt,
     DisableConstraintOpt,
     JsonOpt,
     ModelOpt,
@@ -42,6 +43,10 @@ from vftwin.cli.app import (
 from vftwin.errors import InputError
 from vftwin.planner.settings import CAMPAIGN_TIME_LIMIT, DEFAULTS, PlannerSettings
 from vftwin.units import check_fraction
+
+CompareLoopsOpt = Annotated[bool, typer.Option(
+    "--compare-loops", help="Run open loop (DIR/open) and closed loop (DIR/closed) on the "
+    "same trial seeds and plans; DIR/compare.md puts them side by side.")]
 
 
 def default_workers() -> int:
@@ -262,12 +267,8 @@ def validate(
         "--trust-max-failure", help="A task is trust only if its failure rate's 95 % Wilson "
         "upper bound is below this fraction (so one trial is never trust) [default: "
         f"{TRUST_MAX_FAILURE:g}: {trials_for_trust()} drop-free trials].")] = None,
-    closed_loop: Annotated[bool, typer.Option(
-        "--closed-loop", help="Every trial re-plans from the measured state after each "
-        "primitive (vftwin/control).")] = False,
-    compare_loops: Annotated[bool, typer.Option(
-        "--compare-loops", help="Run open loop (DIR/open) and closed loop (DIR/closed) on the "
-        "same trial seeds and plans; DIR/compare.md puts them side by side.")] = False,
+    closed_loop: ClosedLoopOpt = False,
+    compare_loops: CompareLoopsOpt = False,
     catalog_dirs: CatalogOpt = None,
     json_out: JsonOpt = False,
 ) -> None:

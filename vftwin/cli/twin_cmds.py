@@ -8,27 +8,18 @@ from typing import Annotated, Any
 import typer
 
 from vftwin.campaign.gate import DEFAULT_TOLERANCE, GATE_FAILED_EXIT
-from vftwin.cli.app import (
-    ARM_HELP,
-    CatalogOpt,
-    DisableConstraintOpt,
-    JsonOpt,
-    ModelOpt,
-    app,
-    at_least,
-    emit_json,
-    output_file,
-    stderr,
-    stdout,
-)
+from vftwin.cli import app as cli
 from vftwin.errors import InfeasibleError, InputError
 from vftwin.planner.settings import DEFAULTS
 from vftwin.storage import atomic_write_json, read_json
 
-ArmOpt = Annotated[str, typer.Option("--arm", help=ARM_HELP + ".")]
+ToleranceOpt = Annotated[float, typer.Option(
+    "--tolerance", help="--gate: overlap (a fraction, 0-1) the twin may fall short of the "
+    "prediction.")]
+ArmOpt = Annotated[str, typer.Option("--arm", help=cli.ARM_HELP + ".")]
 SeedOpt = Annotated[int, typer.Option(
     "--seed", help="Seed of the trial's random draws (and of --noise), at least 0.",
-    callback=at_least(0))]
+    callback=cli.at_least(0))]
 
 
 def check_display() -> None:
@@ -51,10 +42,10 @@ def _warn_if_stale(doc: dict[str, Any], path: Path) -> None:
 
     changes = catalog_changes(doc)
     if changes:
-        stderr.print(f"warning: {path}: the catalog's object {doc['object']!r} has changed since "
-                     f"this plan was made ({', '.join(changes)}); simulating the plan's own copy "
-                     f"of it. Plan again for the current object: vftwin plan {doc.get('task')} "
-                     f"-o {path}", markup=False, soft_wrap=True)
+        cli.stderr.print(f"warning: {path}: the catalog's object {doc['object']!r} has changed "
+                         f"since this plan was made ({', '.join(changes)}); simulating the plan's "
+                         f"own copy of it. Plan again for the current object: vftwin plan "
+                         f"{doc.get('task')} -o {path}", markup=False, soft_wrap=True)
 
 
 def _load_plan(path: Path) -> Any:
@@ -79,7 +70,7 @@ def _progress(quiet: bool) -> Any:
     """Step i of n on stderr, numbered like the plan table: 1..n, the start grasp is 0."""
 
     def report(i: int, n: int, what: str) -> None:
-        stderr.print(f"step {i}/{n} {what}", markup=False)
+        cli.stderr.print(f"step {i}/{n} {what}", markup=False)
 
     return report
 
@@ -121,7 +112,7 @@ def _table(res: dict[str, Any]) -> None:
         t.add_row(str(s["index"] + 1), s["primitive"], "ok" if s["face_match"] else "MISMATCH",
                   "-" if c is None else f"{c:.2f}", f"{s['rotation_error_deg']:.2f}",
                   f"{s['iou']:.3f}")
-    stdout.print(t)
+    cli.stdout.print(t)
 
 
 NoiseOpt = Annotated[str | None, typer.Option(
@@ -131,7 +122,7 @@ NoiseOpt = Annotated[str | None, typer.Option(
     "[default: none, the nominal world]")]
 
 
-@app.command()
+@cli.app.command()
 def simulate(
     plan_file: Annotated[Path, typer.Argument(help="Plan file (vftwin-plan/1).")],
     arm: ArmOpt = "panda",
@@ -145,13 +136,9 @@ def simulate(
     gate: Annotated[bool, typer.Option(
         "--gate", help=f"Exit {GATE_FAILED_EXIT} unless the plan passed: no drop, every step run, "
         "each finger's final overlap at most --tolerance below the prediction.")] = False,
-    tolerance: Annotated[float, typer.Option(
-        "--tolerance", help="--gate: overlap (a fraction, 0-1) the twin may fall short of the "
-        "prediction.")] = DEFAULT_TOLERANCE,
-    closed_loop: Annotated[bool, typer.Option(
-        "--closed-loop", help="Re-plan from the measured state after every primitive "
-        "(vftwin/control): the controller chooses each next step.")] = False,
-    json_out: JsonOpt = False,
+    tolerance: ToleranceOpt = DEFAULT_TOLERANCE,
+    closed_loop: cli.ClosedLoopOpt = False,
+    json_out: cli.JsonOpt = False,
 ) -> None:
     """Execute a plan in the PyBullet twin; report predicted vs measured contact per step.
 
@@ -165,7 +152,7 @@ def simulate(
     if gif is not None and gif.suffix.lower() != ".gif":
         raise InputError(f"--gif {gif}: the animation is written as GIF: name it *.gif, not "
                          f"{gif.suffix or 'a file without a suffix'!r}")
-    output_file(gif, "--gif", "execution.gif")
+    cli.output_file(gif, "--gif", "execution.gif")
     if noise_dir and noise is None:  # it would be ignored: the run would be nominal
         raise InputError("--noise-dir names where --noise PROFILE is looked up: give --noise "
                          "too (without it the run is nominal)")
@@ -198,35 +185,36 @@ def simulate(
               recorder=rec)
     verdict = trial_gate(res, tolerance) if gate else None
     if json_out:
-        emit_json({**res, "gate": verdict} if verdict is not None else res)
+        cli.emit_json({**res, "gate": verdict} if verdict is not None else res)
     else:
         _table(res)
         for line in summary_lines(res):
-            stdout.print(line, markup=False)
+            cli.stdout.print(line, markup=False)
         if res.get("control"):
             from vftwin.control.report import control_line
 
-            stdout.print(control_line(res["control"]), markup=False)
+            cli.stdout.print(control_line(res["control"]), markup=False)
         if gif:
-            stdout.print(f"GIF: {gif}", markup=False)
+            cli.stdout.print(f"GIF: {gif}", markup=False)
         if verdict is not None:
-            stdout.print("gate: " + ("PASSED" if verdict["passed"] else
-                                     "FAILED: " + "; ".join(verdict["reasons"])), markup=False)
+            cli.stdout.print("gate: " + ("PASSED" if verdict["passed"] else
+                                         "FAILED: " + "; ".join(verdict["reasons"])), markup=False)
     if verdict is not None and not verdict["passed"]:
         raise typer.Exit(GATE_FAILED_EXIT)
 
 
-@app.command()
+@cli.app.command()
 def demo(
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("demo"),
     task: Annotated[str, typer.Option("--task", help="Task id to plan.")] = "square_prism/1",
     arm: ArmOpt = "panda",
-    catalog_dirs: CatalogOpt = None,
+    catalog_dirs: cli.CatalogOpt = None,
     time_limit: Annotated[float, typer.Option(
-        "--time-limit", help="Planner time limit, s.", callback=at_least(0, above=True))] = 120.0,
-    disable_constraint: DisableConstraintOpt = None,
-    model: ModelOpt = None,
-    json_out: JsonOpt = False,
+        "--time-limit", help="Planner time limit, s.",
+        callback=cli.at_least(0, above=True))] = 120.0,
+    disable_constraint: cli.DisableConstraintOpt = None,
+    model: cli.ModelOpt = None,
+    json_out: cli.JsonOpt = False,
 ) -> None:
     """Plan a task, simulate it, write plan.json, trial.json, execution.gif, final.png and
     view.html (the interactive view of the trial)."""
@@ -236,7 +224,7 @@ def demo(
 
     out = out.resolve()
     if not json_out:
-        stderr.print(f"planning {task} ...", markup=False)
+        cli.stderr.print(f"planning {task} ...", markup=False)
     plan = make_plan(task, catalog_dirs=catalog_dirs, time_limit=time_limit,
                      disabled_constraints=tuple(disable_constraint or ()),
                      model=model or DEFAULTS.model)
@@ -260,14 +248,14 @@ def demo(
                                           ("gif", "execution.gif"), ("png", "final.png"),
                                           ("view", "view.html"))}
     if json_out:
-        emit_json({"output": str(out), "files": files, "dropped": res["dropped"],
+        cli.emit_json({"output": str(out), "files": files, "dropped": res["dropped"],
                    "final": {"overlap": res["final"]["overlap"],
                              "predicted_overlap": res["final"]["predicted_overlap"]},
                    "sim_time_s": res["sim_time_s"], "wall_time_s": res["wall_time_s"]})
         return
-    stdout.print(f"plan: {len(plan['steps'])} steps "
-                 f"({', '.join(s['primitive'] for s in plan['steps'])})", markup=False)
+    cli.stdout.print(f"plan: {len(plan['steps'])} steps "
+                     f"({', '.join(s['primitive'] for s in plan['steps'])})", markup=False)
     for line in summary_lines(res):
-        stdout.print(line, markup=False)
-    stdout.print(f"wrote {out}/: plan.json trial.json execution.gif final.png view.html",
-                 markup=False)
+        cli.stdout.print(line, markup=False)
+    cli.stdout.print(f"wrote {out}/: plan.json trial.json execution.gif final.png view.html",
+                     markup=False)
