@@ -35,3 +35,12 @@ def in_twin(lat: Lattice, prim_name: str, s: GraspState, why: str | None
     assert plan is not None
     res = run_trial(plan, arm="panda", seed=0)
     return res, classify(res, plan, Tolerances())
+
+
+def twin_agrees(lat: Lattice, prim_name: str, s: GraspState, why: str | None,
+                refused: bool) -> dict[str, Any]:
+    """The twin's classification of the sample's one-step plan, checked to agree with the
+    model: a failure where the constraint refuses the step (`refused`), else a success."""
+    _, out = in_twin(lat, prim_name, s, why)
+    assert out["twin"] == ("failure" if refused else "success"), out
+    return out

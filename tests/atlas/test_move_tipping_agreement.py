@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.atlas.agreement import in_twin, sample
+from tests.atlas.agreement import sample, twin_agrees
 from vftwin.atlas.sampling import Lattice
 from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspState
@@ -36,11 +36,7 @@ def test_the_constraint_refuses_the_moves_that_tip_in_the_twin(case):
         assert ratio > 1.5
     else:
         assert why is None and ratio < 0.6
-    _, out = in_twin(lat, prim_name, s, why)
-    if refused:
-        assert out["twin"] == "failure", out
-    else:
-        assert out["twin"] == "success", out
+    twin_agrees(lat, prim_name, s, why, refused)
 
 
 def test_the_tip_ratio_is_the_wedge_moment_over_gravity():

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.atlas.agreement import in_twin, sample
+from tests.atlas.agreement import sample, twin_agrees
 
 CASES = [  # object, primitive, left face, distal, d_left, d_right, z, refused
     ("square_prism", "slide_left_up", "5", (0, -1, 0), 0.115, 0.1, 0.01, True),
@@ -33,8 +33,5 @@ def test_the_constraint_refuses_the_slides_the_twin_loses(case):
         assert skew > math.degrees(p.hand.slide_max_skew)
     else:
         assert why is None and skew < 10
-    _, out = in_twin(lat, prim_name, s, why)
-    if refused:
-        assert out["twin"] == "failure" and out["kind"] in ("slid_out", "drop"), out
-    else:
-        assert out["twin"] == "success", out
+    out = twin_agrees(lat, prim_name, s, why, refused)
+    assert not refused or out["kind"] in ("slid_out", "drop"), out

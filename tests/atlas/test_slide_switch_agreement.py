@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.atlas.agreement import in_twin, sample
+from tests.atlas.agreement import sample, twin_agrees
 from vftwin.atlas.sampling import Lattice
 from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspState
@@ -47,11 +47,7 @@ def test_the_constraint_refuses_the_chain_switches_the_twin_loses(case):
         assert gap > math.degrees(lim)
     else:
         assert why is None
-    _, out = in_twin(lat, prim_name, s, why)
-    if refused:
-        assert out["twin"] == "failure", out
-    else:
-        assert out["twin"] == "success", out
+    twin_agrees(lat, prim_name, s, why, refused)
 
 
 def test_the_chain_is_remembered_by_the_search():

@@ -9,15 +9,14 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
 
+from tests.killing import kill_at_lines
 from vftwin.campaign import CampaignConfig, load_profile, run_campaign
 from vftwin.campaign.pool import LocalPool
 
@@ -117,15 +116,7 @@ def test_resume_after_the_campaign_is_killed(tmp_path) -> None:
     """)
     env = {**os.environ, fakes.SLOW_ENV: "0.3"}
     proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True)
-    deadline = time.monotonic() + 60
-    trials = out / "trials.jsonl"
-    while time.monotonic() < deadline:
-        if trials.is_file() and len(trials.read_bytes().splitlines()) >= 3:
-            break
-        assert proc.poll() is None, "campaign ended before it could be killed"
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    kill_at_lines(proc, out / "trials.jsonl", 3, "campaign")
     before = len(lines(out))
     assert 3 <= before < 12
     s = run_campaign(CampaignConfig(out=out, resume=True, workers=2), **FAKES)

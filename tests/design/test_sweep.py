@@ -6,15 +6,14 @@ from __future__ import annotations
 import csv
 import json
 import os
-import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
 
+from tests.killing import kill_at_lines
 from vftwin.campaign import load_profile
 from vftwin.design.sweep import SweepConfig, load_base, run_sweep
 from vftwin.errors import InputError
@@ -119,14 +118,7 @@ def test_a_killed_sweep_resumes_without_repeating(tmp_path, monkeypatch) -> None
     env = {**os.environ, fakes.LOG_ENV: str(log), "VFTWIN_FAKE_TRIAL_SLEEP": "0.3"}
     proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True)
     trials = out / "hands" / "palm_width-0.06" / "campaign" / "trials.jsonl"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        if trials.is_file() and len(trials.read_bytes().splitlines()) >= 2:
-            break
-        assert proc.poll() is None, "the sweep ended before it could be killed"
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
+    kill_at_lines(proc, trials, 2, "the sweep")
     before = len(trials.read_bytes().splitlines())
     assert 2 <= before < 8 and not (out / "sweep.json").exists()
     plans_before = len(list(out.glob("hands/*/campaign/plans/*.json")))
