@@ -39,9 +39,12 @@ def grouped(fn: F) -> F:
         own = typing.get_type_hints(kind, include_extras=True)
         fields = dataclasses.fields(kind)
         groups[p.name] = (kind, [f.name for f in fields])
-        params += [inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY,
-                                     annotation=own[f.name], default=f.default)
-                   for f in fields]
+        params += [
+            inspect.Parameter(
+                f.name, inspect.Parameter.KEYWORD_ONLY, annotation=own[f.name], default=f.default
+            )
+            for f in fields
+        ]
 
     @functools.wraps(fn)
     def command(*args: Any, **kwargs: Any) -> Any:

@@ -17,8 +17,13 @@ from vftwin.planner.settings import RESOLUTION, PlannerSettings, recommended_wei
 REPLANNING = PlannerSettings(time_limit=5.0, node_budget=500_000)
 # the record's planner keys (trial results, summaries): their names before the planner
 # settings moved inside, so old records read the same
-_PLANNER_KEYS = {"strategy": "strategy", "heuristic": "heuristic", "weight": "weight",
-                 "time_limit_s": "time_limit", "node_budget": "node_budget"}
+_PLANNER_KEYS = {
+    "strategy": "strategy",
+    "heuristic": "heuristic",
+    "weight": "weight",
+    "time_limit_s": "time_limit",
+    "node_budget": "node_budget",
+}
 
 
 def resolutions_for(res: float) -> tuple[float, ...]:
@@ -88,9 +93,23 @@ class ControlSettings:
         d["resolutions"] = list(self.resolutions)
         planner = {k: getattr(p, name) for k, name in _PLANNER_KEYS.items()}
         planner["weight"] = p.effective_weight
-        order = ("position_m", "angle_rad", "final_position_m", "goal_overlap", "max_steps",
-                 "resolutions", "strategy", "heuristic", "weight", "time_limit_s",
-                 "planning_budget_s", "node_budget", "model", "group_slides", "face_snap_rad")
+        order = (
+            "position_m",
+            "angle_rad",
+            "final_position_m",
+            "goal_overlap",
+            "max_steps",
+            "resolutions",
+            "strategy",
+            "heuristic",
+            "weight",
+            "time_limit_s",
+            "planning_budget_s",
+            "node_budget",
+            "model",
+            "group_slides",
+            "face_snap_rad",
+        )
         both = {**d, **planner}
         return {k: both[k] for k in order}
 
@@ -103,7 +122,8 @@ class ControlSettings:
         if "resolutions" in kw:
             kw["resolutions"] = tuple(kw["resolutions"])
         planner = dataclasses.replace(
-            REPLANNING, **{name: rec[k] for k, name in _PLANNER_KEYS.items() if k in rec})
+            REPLANNING, **{name: rec[k] for k, name in _PLANNER_KEYS.items() if k in rec}
+        )
         if planner.weight == recommended_weight(planner.strategy, planner.heuristic):
             planner = dataclasses.replace(planner, weight=None)  # recorded as resolved
         return cls(**kw, planner=planner)

@@ -41,28 +41,87 @@ class NoiseParameter:
 
 
 NOISE_PARAMETERS: tuple[NoiseParameter, ...] = (
-    NoiseParameter("pad_mu_high", "-", 1.0, "friction coefficient of the pads' high surface "
-                   "(contact mu = pad x object; nominal: the hand file's friction.high)",
-                   "factor", (0.5, 1.5),
-                   "high-friction pad surface: factor on the base profile's draw", floor=0.0),
-    NoiseParameter("pad_mu_low", "-", 0.05, "friction coefficient of the pads' low surface "
-                   "(nominal: the hand file's friction.low)", "factor", (0.3, 3.0),
-                   "low-friction pad surface: factor on the base profile's draw", floor=0.0),
-    NoiseParameter("object_mu", "-", 1.0, "the object's friction coefficient (nominal: the "
-                   "object file's friction)", "factor", (0.5, 1.5),
-                   "object friction: factor on its draw", floor=0.0),
-    NoiseParameter("mass_scale", "-", 1.0, "factor on the object's mass and inertia",
-                   "factor", (0.7, 1.5), "object mass: factor on its draw", floor=0.01,
-                   positive=True),
-    NoiseParameter("size_scale", "-", 1.0, "factor on the object's size", "factor",
-                   (0.97, 1.03), "object size: factor on its draw", floor=0.01, positive=True),
-    NoiseParameter("grasp_offset", "m", (0.0, 0.0, 0.0), "the object's offset in the hand "
-                   "frame at the start grasp, 3 axes", "spread", (0.0, 0.004),
-                   "std of the start grasp's offset per axis (clipped at 3 std)", axes=3),
-    NoiseParameter("finger_noise", "rad", 0.0, "std on every finger position target", "spread",
-                   (0.0, 0.03), "servo position error: std of every finger position target"),
-    NoiseParameter("arm_noise", "m", 0.0, "std on every arm waypoint", "spread", (0.0, 0.003),
-                   "std of every arm waypoint"),
+    NoiseParameter(
+        "pad_mu_high",
+        "-",
+        1.0,
+        "friction coefficient of the pads' high surface "
+        "(contact mu = pad x object; nominal: the hand file's friction.high)",
+        "factor",
+        (0.5, 1.5),
+        "high-friction pad surface: factor on the base profile's draw",
+        floor=0.0,
+    ),
+    NoiseParameter(
+        "pad_mu_low",
+        "-",
+        0.05,
+        "friction coefficient of the pads' low surface (nominal: the hand file's friction.low)",
+        "factor",
+        (0.3, 3.0),
+        "low-friction pad surface: factor on the base profile's draw",
+        floor=0.0,
+    ),
+    NoiseParameter(
+        "object_mu",
+        "-",
+        1.0,
+        "the object's friction coefficient (nominal: the object file's friction)",
+        "factor",
+        (0.5, 1.5),
+        "object friction: factor on its draw",
+        floor=0.0,
+    ),
+    NoiseParameter(
+        "mass_scale",
+        "-",
+        1.0,
+        "factor on the object's mass and inertia",
+        "factor",
+        (0.7, 1.5),
+        "object mass: factor on its draw",
+        floor=0.01,
+        positive=True,
+    ),
+    NoiseParameter(
+        "size_scale",
+        "-",
+        1.0,
+        "factor on the object's size",
+        "factor",
+        (0.97, 1.03),
+        "object size: factor on its draw",
+        floor=0.01,
+        positive=True,
+    ),
+    NoiseParameter(
+        "grasp_offset",
+        "m",
+        (0.0, 0.0, 0.0),
+        "the object's offset in the hand frame at the start grasp, 3 axes",
+        "spread",
+        (0.0, 0.004),
+        "std of the start grasp's offset per axis (clipped at 3 std)",
+        axes=3,
+    ),
+    NoiseParameter(
+        "finger_noise",
+        "rad",
+        0.0,
+        "std on every finger position target",
+        "spread",
+        (0.0, 0.03),
+        "servo position error: std of every finger position target",
+    ),
+    NoiseParameter(
+        "arm_noise",
+        "m",
+        0.0,
+        "std on every arm waypoint",
+        "spread",
+        (0.0, 0.003),
+        "std of every arm waypoint",
+    ),
 )
 NOISE_BY_NAME: dict[str, NoiseParameter] = {p.name: p for p in NOISE_PARAMETERS}
 
@@ -85,18 +144,20 @@ def calibration_table() -> str:
     rows = ["| parameter | kind | range | meaning |", "|---|---|---|---|"]
     for p in sorted(NOISE_PARAMETERS, key=lambda p: p.fit != "spread"):
         lo, hi = p.fit_range
-        rows.append(f"| `{p.name}` | {p.fit} | {_num(lo)}-{_num(hi)} {p.fit_unit} | "
-                    f"{p.fit_doc} |")
+        rows.append(f"| `{p.name}` | {p.fit} | {_num(lo)}-{_num(hi)} {p.fit_unit} | {p.fit_doc} |")
     return "\n".join(rows)
 
 
 def fit_names() -> str:
     """The parameters a calibration may fit, by kind, as a help text says them."""
+
     def names(fit: str) -> str:
         return ", ".join(p.name for p in NOISE_PARAMETERS if p.fit == fit)
 
     return f"{names('spread')} (spreads), {names('factor')} (factors on the base profile)"
 
 
-DOC_TABLES = {"formats.md": ("noise-parameters", profile_table),
-              "robot.md": ("calibration-parameters", calibration_table)}
+DOC_TABLES = {
+    "formats.md": ("noise-parameters", profile_table),
+    "robot.md": ("calibration-parameters", calibration_table),
+}
