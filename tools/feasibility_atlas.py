@@ -39,7 +39,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vftwin.errors import InputError, VftwinError  # noqa: E402
+from vftwin.errors import InputError, exit_code  # noqa: E402
 
 
 def parse_params(items: list[str]) -> dict[str, Any]:
@@ -114,13 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--summarise", nargs="+", type=Path, metavar="ATLAS.json",
                     help="pool these atlas documents (per class and family) instead of running")
     a = ap.parse_args(argv)
-    try:
-        if a.summarise:
-            return summarise_files(a)
-        return run(a)
-    except VftwinError as e:
-        print(f"feasibility_atlas: {e}", file=sys.stderr)
-        return e.exit_code
+    return exit_code("feasibility_atlas", lambda: summarise_files(a) if a.summarise else run(a))
 
 
 def run(a: argparse.Namespace) -> int:

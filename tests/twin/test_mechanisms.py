@@ -21,9 +21,12 @@ import pybullet as pb
 import pytest
 
 from tests.twin.handplans import make_plan
+from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 from vftwin.twin.mechanisms import Backlash, grip_scale
-from vftwin.twin.params import MECHANISMS, TwinParams
+from vftwin.twin.params import TwinParams
 from vftwin.twin.trial import run_trial
+
+MECHANISMS = [p.name for p in NOISE_PARAMETERS if p.fit == "value"]
 
 
 @dataclass

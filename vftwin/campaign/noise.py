@@ -24,18 +24,15 @@ import numpy as np
 
 from vftwin.errors import InputError, NotFoundError
 from vftwin.schemas.noise import NOISE_SCHEMA, NoiseFile
+from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 from vftwin.schemas.validate import parse
 from vftwin.storage import read_json
 from vftwin.twin.params import PERTURBATIONS, TwinParams
 
 PARAM_KEYS = PERTURBATIONS  # a new one: docs/architecture.md, "Add a noise parameter"
-VECTOR_KEYS = {"grasp_offset": 3}
+VECTOR_KEYS = {p.name: p.axes for p in NOISE_PARAMETERS if p.axes > 1}
 # Physical floors: friction cannot be negative, a body cannot vanish.
-FLOORS = {"pad_mu_high": 0.0, "pad_mu_low": 0.0, "object_mu": 0.0,
-          "mass_scale": 0.01, "size_scale": 0.01,
-          # the failure mechanisms (twin/mechanisms.py): 0 is off, none is negative
-          "pad_switch_delay": 0.0, "pad_switch_residual": 0.0, "finger_backlash": 0.0,
-          "grip_droop": 0.0}  # fmt: skip
+FLOORS = {p.name: p.floor for p in NOISE_PARAMETERS if p.floor is not None}
 DISTS = {"const": ("value",), "uniform": ("low", "high"), "normal": ("mean", "std")}
 
 

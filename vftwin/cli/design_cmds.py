@@ -6,31 +6,18 @@ and matplotlib are imported inside the commands.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
-from vftwin.cli.app import (
-    CatalogOpt,
-    DisableConstraintOpt,
-    JsonOpt,
-    ModelOpt,
-    PoolAliasOpt,
-    PoolOpt,
-    app,
-    at_least,
-    catalog,
-    chosen_pool,
-    emit_json,
-    make_group,
-    stderr,
-    stdout,
-)
+from vftwin.cli import app as cli
+from vftwin.cli.option_groups import grouped
 from vftwin.errors import InputError
 
-design_app = make_group("Design the hand: sweeps and optimisation over hand-file values.")
-app.add_typer(design_app, name="design")
+design_app = cli.make_group("Design the hand: sweeps and optimisation over hand-file values.")
+cli.app.add_typer(design_app, name="design")
 
 HandOpt = Annotated[str | None, typer.Option(
     "--hand", help="Base hand: a name in vftwin/data/hands or a hand file [default: reference].")]
@@ -44,17 +31,18 @@ TaskOpt = Annotated[list[str] | None, typer.Option(
     "--task", metavar="OBJ/N", help="One task (repeatable).")]
 TrialsOpt = Annotated[int | None, typer.Option(
     "--trials", help="Twin trials per solved task; 0 plans only [default: 0].",
-    callback=at_least(0))]
+    callback=cli.at_least(0))]
 NoiseOpt = Annotated[str | None, typer.Option(
     "--noise", help="Noise profile of the twin trials, as in `vftwin validate` "
     "[default: default].")]
 NoiseDirOpt = Annotated[list[Path] | None, typer.Option(
     "--noise-dir", help="Folder of your own noise profiles (repeatable).")]
 SeedOpt = Annotated[int | None, typer.Option(
-    "--seed", help="Campaign seed of every hand's trials [default: 0].", callback=at_least(0))]
+    "--seed", help="Campaign seed of every hand's trials [default: 0].",
+    callback=cli.at_least(0))]
 WorkersOpt = Annotated[int | None, typer.Option(
     "--workers", help="Parallel plans and trials, at least 1 [default: one per core].",
-    callback=at_least(1))]
+    callback=cli.at_least(1))]
 AddressOpt = Annotated[str | None, typer.Option(
     "--address", help="Ray cluster address (--pool ray).")]
 ResumeOpt = Annotated[bool, typer.Option(
@@ -64,7 +52,7 @@ SearchOpt = Annotated[str | None, typer.Option("--search", help="Planner search.
 HeuristicOpt = Annotated[str | None, typer.Option("--heuristic", help="Planner heuristic.")]
 TimeLimitOpt = Annotated[float | None, typer.Option(
     "--plan-time-limit", help="Planning time limit per task, s [default: 120].",
-    callback=at_least(0, above=True))]
+    callback=cli.at_least(0, above=True))]
 
 
 def targets(objects: list[str] | None, tasks: list[str] | None,
@@ -72,7 +60,7 @@ def targets(objects: list[str] | None, tasks: list[str] | None,
     """Task ids of --object (every task) and --task, in order, once each; None: none given."""
     if not objects and not tasks:
         return None
-    cat = catalog(catalog_dirs)
+    cat = cli.catalog(catalog_dirs)
     out: list[str] = []
     for o in objects or []:
         out += [t for t in cat.task_ids(o) if t not in out]
@@ -85,69 +73,76 @@ def targets(objects: list[str] | None, tasks: list[str] | None,
     return out
 
 
-def _common(hand: str | None, axis: list[str] | None, objects: list[str] | None,
-            task: list[str] | None, trials: int | None, noise: str | None,
-            noise_dir: list[Path] | None, seed: int | None, arm: str | None,
-            search: str | None, heuristic: str | None, time_limit: float | None,
-            disable_constraint: list[str] | None, model: str | None, executor: str,
-            address: str | None, resume: bool, catalog_dirs: list[Path] | None,
-            workers: int | None, out: Path) -> Any:
+@dataclass
+class StudyOptions:
+    """The options `design sweep` and `design optimize` share: each hand's twin campaign,
+    where it runs, and the planner's settings."""
+
+    trials: TrialsOpt = None
+    noise: NoiseOpt = None
+    noise_dir: NoiseDirOpt = None
+    seed: SeedOpt = None
+    workers: WorkersOpt = None
+    pool: cli.PoolOpt = "local"
+    executor: cli.PoolAliasOpt = None
+    address: AddressOpt = None
+    resume: ResumeOpt = False
+    arm: ArmOpt = None
+    search: SearchOpt = None
+    heuristic: HeuristicOpt = None
+    time_limit: TimeLimitOpt = None
+    disable_constraint: cli.DisableConstraintOpt = None
+    model: cli.ModelOpt = None
+    catalog_dirs: cli.CatalogOpt = None
+    json_out: cli.JsonOpt = False
+
+
+def _common(o: StudyOptions, hand: str | None, axis: list[str] | None,
+            objects: list[str] | None, task: list[str] | None, out: Path) -> Any:
     from vftwin.campaign.noise import load_profile
     from vftwin.cli.campaign_cmds import _planner_options, check_planner_names, default_workers
     from vftwin.design.sweep import SweepConfig, load_base
 
-    if arm is not None:
+    where = cli.chosen_pool(o.pool, o.executor, o.address)
+    if o.arm is not None:
         from vftwin.twin.arms import check_arm
 
-        check_arm(arm, "--arm")
-    check_planner_names(search, heuristic)
-    planner = _planner_options(search, heuristic, None, time_limit, disable_constraint, model,
-                               announce=False)
+        check_arm(o.arm, "--arm")
+    check_planner_names(o.search, o.heuristic)
+    planner = _planner_options(o.search, o.heuristic, None, o.time_limit, o.disable_constraint,
+                               o.model, announce=False)
+    resume = o.resume
     base = load_base(hand or "reference") if hand is not None or not resume else None
     if base is not None and axis:
         from vftwin.design.axes import parse_axes
 
         parse_axes(axis, base)  # a bad axis fails before anything is written
-    tasks = targets(objects, task, catalog_dirs)
+    tasks = targets(objects, task, o.catalog_dirs)
     if tasks is None and not resume:
         raise InputError("give the tasks: --object NAME (every task of it) or --task OBJ/N")
     return SweepConfig(
         out=out, base=base, base_name=hand or ("reference" if not resume else None),
-        axes=axis, tasks=tasks, trials=trials,
-        noise=load_profile(noise, noise_dir).to_json() if noise else None, seed=seed, arm=arm,
-        planner=None if resume and not planner else planner,
-        catalog_dirs=[str(d) for d in catalog_dirs or []], resume=resume,
-        workers=workers or default_workers(), pool=executor, address=address)
+        axes=axis, tasks=tasks, trials=o.trials,
+        noise=load_profile(o.noise, o.noise_dir).to_json() if o.noise else None, seed=o.seed,
+        arm=o.arm, planner=None if resume and not planner else planner,
+        catalog_dirs=[str(d) for d in o.catalog_dirs or []], resume=resume,
+        workers=o.workers or default_workers(), pool=where, address=o.address)
 
 
 def _note(msg: str) -> None:
-    stderr.print(msg, markup=False, soft_wrap=True)
+    cli.stderr.print(msg, markup=False, soft_wrap=True)
 
 
 @design_app.command("sweep")
+@grouped
 def sweep_cmd(
     hand: HandOpt = None,
     axis: AxisOpt = None,
     objects: ObjectOpt = None,
     task: TaskOpt = None,
-    trials: TrialsOpt = None,
-    noise: NoiseOpt = None,
-    noise_dir: NoiseDirOpt = None,
-    seed: SeedOpt = None,
-    workers: WorkersOpt = None,
-    pool: PoolOpt = "local",
-    executor: PoolAliasOpt = None,
-    address: AddressOpt = None,
     out: Annotated[Path, typer.Option("--out", help="Sweep folder.")] = Path("sweep"),
-    resume: ResumeOpt = False,
-    arm: ArmOpt = None,
-    search: SearchOpt = None,
-    heuristic: HeuristicOpt = None,
-    time_limit: TimeLimitOpt = None,
-    disable_constraint: DisableConstraintOpt = None,
-    model: ModelOpt = None,
-    catalog_dirs: CatalogOpt = None,
-    json_out: JsonOpt = False,
+    *,
+    study: StudyOptions,
 ) -> None:
     """Plan every task with every hand of a grid over the base hand's values, run a twin
     campaign of each hand's solved plans, and write sweep.json, table.csv, plots/ and
@@ -155,12 +150,10 @@ def sweep_cmd(
     from vftwin.cli.campaign_cmds import disk_full_is_one_line
     from vftwin.design.sweep import run_sweep
 
-    if axis is None and not resume:
+    if axis is None and not study.resume:
         raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5:7)")
-    where = chosen_pool(pool, executor, address)
-    cfg = _common(hand, axis, objects, task, trials, noise, noise_dir, seed, arm, search,
-                  heuristic, time_limit, disable_constraint, model, where, address, resume,
-                  catalog_dirs, workers, out)
+    cfg = _common(study, hand, axis, objects, task, out)
+    json_out = study.json_out
     try:
         with disk_full_is_one_line(out):
             doc = run_sweep(cfg, on_note=_note if not json_out else (lambda s: None))
@@ -169,18 +162,19 @@ def sweep_cmd(
               "--resume` runs the rest")
         raise typer.Exit(130) from None
     if json_out:
-        emit_json(doc)
+        cli.emit_json(doc)
         return
     from vftwin.design.report import table_csv
     from vftwin.design.sweep import axes_from_json
 
-    stdout.print(table_csv(doc, axes_from_json(doc["settings"]["axes"])), markup=False,
-                 end="")
-    stdout.print(f"{len(doc['hands'])} hands in {doc['wall_time_s']:.1f} s; "
-                 f"view: {out / 'index.html'}", markup=False)
+    cli.stdout.print(table_csv(doc, axes_from_json(doc["settings"]["axes"])), markup=False,
+                     end="")
+    cli.stdout.print(f"{len(doc['hands'])} hands in {doc['wall_time_s']:.1f} s; "
+                     f"view: {out / 'index.html'}", markup=False)
 
 
 @design_app.command("optimize")
+@grouped
 def optimize_cmd(
     hand: HandOpt = None,
     axis: Annotated[list[str] | None, typer.Option(
@@ -194,25 +188,10 @@ def optimize_cmd(
         "base hand) or cost (mean plan cost of the feasible tasks) [default: change].")] = None,
     n_trials: Annotated[int, typer.Option(
         "--n-trials", help="Hands the study evaluates in all (a resumed study runs the rest).",
-        callback=at_least(1))] = 20,
-    trials: TrialsOpt = None,
-    noise: NoiseOpt = None,
-    noise_dir: NoiseDirOpt = None,
-    seed: SeedOpt = None,
-    workers: WorkersOpt = None,
-    pool: PoolOpt = "local",
-    executor: PoolAliasOpt = None,
-    address: AddressOpt = None,
+        callback=cli.at_least(1))] = 20,
     out: Annotated[Path, typer.Option("--out", help="Study folder.")] = Path("study"),
-    resume: ResumeOpt = False,
-    arm: ArmOpt = None,
-    search: SearchOpt = None,
-    heuristic: HeuristicOpt = None,
-    time_limit: TimeLimitOpt = None,
-    disable_constraint: DisableConstraintOpt = None,
-    model: ModelOpt = None,
-    catalog_dirs: CatalogOpt = None,
-    json_out: JsonOpt = False,
+    *,
+    study: StudyOptions,
 ) -> None:
     """Search the hand values with optuna (multi-objective, SQLite storage in --out): maximise
     the tasks twin-confirmed (feasible with --trials 0), minimise --second; writes
@@ -220,21 +199,19 @@ def optimize_cmd(
     from vftwin.cli.campaign_cmds import disk_full_is_one_line
     from vftwin.design.optimize import SECONDS, OptimizeConfig, parse_param, run_study
 
-    if axis is None and not resume:
+    if axis is None and not study.resume:
         raise InputError("give at least one --axis PATH=SPEC (e.g. palm_width=0.5:1.5)")
     if second is not None and second not in SECONDS:
         raise InputError(f"--second must be one of {', '.join(SECONDS)}, not {second!r}")
-    where = chosen_pool(pool, executor, address)
-    sc = _common(hand, None, objects, task, trials, noise, noise_dir, seed, arm, search,
-                 heuristic, time_limit, disable_constraint, model, where, address, resume,
-                 catalog_dirs, workers, out)
+    sc = _common(study, hand, None, objects, task, out)
+    json_out = study.json_out
     if sc.base is not None:
         for a in axis or []:
             parse_param(a, sc.base)  # a bad axis fails before anything is written
     cfg = OptimizeConfig(out=out, base=sc.base, axes=axis, tasks=sc.tasks, trials=sc.trials,
                          noise=sc.noise, seed=sc.seed, arm=sc.arm, planner=sc.planner,
                          second=second, n_trials=n_trials, catalog_dirs=sc.catalog_dirs,
-                         resume=resume, workers=sc.workers, pool=sc.pool, address=sc.address)
+                         resume=study.resume, workers=sc.workers, pool=sc.pool, address=sc.address)
     try:
         with disk_full_is_one_line(out):
             doc = run_study(cfg, on_note=_note if not json_out else (lambda s: None))
@@ -243,10 +220,10 @@ def optimize_cmd(
               f"{out} --resume` continues the study")
         raise typer.Exit(130) from None
     if json_out:
-        emit_json(doc)
+        cli.emit_json(doc)
         return
     from vftwin.design.optimize import pareto_markdown
 
-    stdout.print(pareto_markdown(doc), markup=False, end="")
-    stdout.print(f"{len(doc['trials'])} hands evaluated ({doc['ran_trials']} in this run) in "
-                 f"{doc['wall_time_s']:.1f} s; {out / 'pareto.md'}", markup=False)
+    cli.stdout.print(pareto_markdown(doc), markup=False, end="")
+    cli.stdout.print(f"{len(doc['trials'])} hands evaluated ({doc['ran_trials']} in this run) "
+                     f"in {doc['wall_time_s']:.1f} s; {out / 'pareto.md'}", markup=False)

@@ -5,7 +5,13 @@ robot's driver (`Controller(task, hand).next(measured_state)`, `vftwin next`). N
 PyBullet: a robot's computer needs only the planner and the model.
 """
 
-from vftwin.control.controller import Controller, Decision
-from vftwin.control.estimate import Estimate, estimate_state
+from __future__ import annotations
 
-__all__ = ["Controller", "Decision", "Estimate", "estimate_state"]
+from vftwin.lazy_exports import lazy_exports
+
+# name -> the module defining it, imported on first use: `vftwin.control.settings` (what the
+# CLI reads its defaults from) loads without the controller
+_HOMES = {"Controller": "controller", "Decision": "controller", "Estimate": "estimate",
+          "estimate_state": "estimate"}
+__all__ = list(_HOMES)
+__getattr__ = lazy_exports(__name__, _HOMES)

@@ -5,10 +5,11 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BeforeValidator, Field, model_validator
+from pydantic import BeforeValidator, Field, create_model, model_validator
 from pydantic_core import PydanticCustomError
 
 from vftwin.schemas.base import Flag, FreeText, Record, _number, number
+from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 
 NOISE_SCHEMA = "vftwin-noise/1"
 VALUE_MAX = 1e6
@@ -35,10 +36,17 @@ class _Dist(Record):
     clip: Annotated[list[Value], Field(min_length=2, max_length=2)] | None = None
 
     @model_validator(mode="after")
-    def _clip(self) -> Any:
+    def _valid(self) -> Any:
         if self.clip is not None and self.clip[0] > self.clip[1]:
             raise ValueError("clip must be [low, high] with low <= high")
+        why = self._why()
+        if why is not None:
+            raise ValueError(why)
         return self
+
+    def _why(self) -> str | None:
+        """What is wrong with the distribution's own numbers (None: nothing)."""
+        return None
 
 
 class Const(_Dist):
@@ -51,11 +59,9 @@ class Uniform(_Dist):
     low: ValueOrVector
     high: ValueOrVector
 
-    @model_validator(mode="after")
-    def _order(self) -> Any:
-        if np.any(np.asarray(self.low) > np.asarray(self.high)):
-            raise ValueError("uniform needs low <= high")
-        return self
+    def _why(self) -> str | None:
+        bad = np.any(np.asarray(self.low) > np.asarray(self.high))
+        return "uniform needs low <= high" if bad else None
 
 
 class Normal(_Dist):
@@ -63,33 +69,19 @@ class Normal(_Dist):
     mean: ValueOrVector
     std: ValueOrVector
 
-    @model_validator(mode="after")
-    def _std(self) -> Any:
+    def _why(self) -> str | None:
         std = self.std if isinstance(self.std, list) else [self.std]
-        if any(s < 0 for s in std):
-            raise ValueError("normal needs std >= 0")
-        return self
+        return "normal needs std >= 0" if any(s < 0 for s in std) else None
 
 
 Distribution = Annotated[Const | Uniform | Normal, Field(discriminator="dist")]
 
 
-class NoiseParams(Record):
-    pad_mu_high: Distribution | None = None
-    pad_mu_low: Distribution | None = None
-    object_mu: Distribution | None = None
-    mass_scale: Distribution | None = None
-    size_scale: Distribution | None = None
-    grasp_offset: Distribution | None = Field(None, description="m, 3 axes of the hand frame")
-    finger_noise: Distribution | None = Field(None, description="rad std on finger targets")
-    arm_noise: Distribution | None = Field(None, description="m std on arm waypoints")
-    # the robot's failure mechanisms (twin/mechanisms.py; issue 31)
-    pad_switch_delay: Distribution | None = Field(
-        None, description="s a pad's friction change lags its command")
-    pad_switch_residual: Distribution | None = Field(
-        None, description="fraction of the high friction a low pad keeps (max, per switch)")
-    finger_backlash: Distribution | None = Field(None, description="rad gear play per finger")
-    grip_droop: Distribution | None = Field(None, description="1/s grip force decay rate")
+# one optional distribution per parameter of the one declaration (vftwin.schemas.noise_parameters)
+NoiseParams: type[Record] = create_model(
+    "NoiseParams", __base__=Record, __module__=__name__,
+    **{p.name: (Distribution | None, Field(None, description=p.described))
+       for p in NOISE_PARAMETERS})
 
 
 class NoiseFile(Record):

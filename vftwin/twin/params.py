@@ -3,17 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields, make_dataclass
 from typing import Any
 
 from vftwin.errors import InputError
+from vftwin.schemas.noise_parameters import NOISE_BY_NAME, NOISE_PARAMETERS, NoiseParameter
 
 PAD_MODELS = ("dual-surface", "friction")
-# The robot's failure mechanisms (issue 31, docs/robot.md "Failure mechanisms"): each one
-# off at 0, so a profile that does not name it runs the twin as before.
-MECHANISMS = ("pad_switch_delay", "pad_switch_residual", "finger_backlash", "grip_droop")
-PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
-                 "grasp_offset", "finger_noise", "arm_noise", *MECHANISMS)
+PERTURBATIONS = tuple(p.name for p in NOISE_PARAMETERS)
 
 
 def _number(name: str, v: Any) -> float:
@@ -26,30 +23,30 @@ def _number(name: str, v: Any) -> float:
         raise InputError(f"twin parameter {name} must be a number (got {v!r})") from None
 
 
+def _perturbation(p: NoiseParameter, v: Any) -> float | tuple[float, ...]:
+    """A perturbation's value as the twin takes it, or an InputError that names it."""
+    if p.axes > 1:
+        if not isinstance(v, (list, tuple)) or len(v) != p.axes:
+            raise InputError(f"{p.name} must be {p.axes} numbers ({p.unit})")
+        return tuple(_number(p.name, x) for x in v)
+    return _number(p.name, v)
+
+
 @dataclass(frozen=True)
-class TwinParams:
+class _Seeded:
     seed: int = 0
-    pad_mu_high: float = 1.0  # pad lateral friction (contact mu = pad x object)
-    pad_mu_low: float = 0.05
-    object_mu: float = 1.0
-    mass_scale: float = 1.0
-    size_scale: float = 1.0
-    grasp_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, object in the hand frame
-    finger_noise: float = 0.0  # rad std on every finger position target
-    arm_noise: float = 0.0  # m std on every arm waypoint
-    # -- failure mechanisms of the real hand (MECHANISMS; all off at 0) --
-    # s: a pad's friction changes this long after the command (the variable-friction
-    # mechanism's actuation time): until then the pad keeps its old coefficient
-    pad_switch_delay: float = 0.0
-    # fraction: after a switch to low the pad still grips u x this share of the way from low
-    # to high (u uniform in [0, 1], drawn per switch: the high surface partly engaged)
-    pad_switch_residual: float = 0.0
-    # rad: lost motion of each finger's gear train; a position finger stops half of it short
-    # of its target in the direction it last moved
-    finger_backlash: float = 0.0
-    # 1/s: the grip force falls as exp(-grip_droop x t) over the trial (a servo's current
-    # limit as its motor heats)
-    grip_droop: float = 0.0
+
+
+# the trial's seed, then one field per noise parameter (pad_mu_high, ..., arm_noise) at its
+# nominal value: the one declaration, vftwin/schemas/noise_parameters.py
+_Perturbed = make_dataclass(
+    "_Perturbed", [(p.name, tuple[float, ...] if p.axes > 1 else float,
+                    field(default=p.nominal)) for p in NOISE_PARAMETERS],
+    bases=(_Seeded,), frozen=True, namespace={"__module__": __name__})
+
+
+@dataclass(frozen=True)
+class TwinParams(_Perturbed):  # type: ignore[misc, valid-type]
     # simulation and controller settings (not perturbations)
     dt: float = 1.0 / 240.0
     solver_iterations: int = 50
@@ -87,13 +84,14 @@ class TwinParams:
 
     @classmethod
     def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None,
-                  object_mu: float = 1.0) -> TwinParams:
+                  object_mu: float | None = None) -> TwinParams:
         """Nominal values from the hand file (pad friction) and the object (its friction),
         then the perturbations in `params`."""
         fr = hand_spec.get("friction", {}) or {}
         pads = {k: v for k, v in (hand_spec.get("pads") or {}).items() if v is not None}
-        base = cls(seed=seed, pad_mu_high=float(fr.get("high", 1.0)),
-                   pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu),
+        base = cls(seed=seed, pad_mu_high=float(fr.get("high", cls.pad_mu_high)),
+                   pad_mu_low=float(fr.get("low", cls.pad_mu_low)),
+                   object_mu=float(cls.object_mu if object_mu is None else object_mu),
                    pad_model=str(pads.get("pad_model", cls.pad_model)),
                    pad_stiffness=float(pads.get("pad_stiffness", cls.pad_stiffness)),
                    move_grip_fraction=float((hand_spec.get("physics") or {}).get(
@@ -107,10 +105,8 @@ class TwinParams:
                              f"(perturbations: {', '.join(PERTURBATIONS)})")
         vals = asdict(base)
         for k, v in params.items():
-            if k == "grasp_offset":
-                if not isinstance(v, (list, tuple)) or len(v) != 3:
-                    raise InputError("grasp_offset must be 3 numbers (m)")
-                vals[k] = tuple(_number(k, x) for x in v)
+            if k in NOISE_BY_NAME:
+                vals[k] = _perturbation(NOISE_BY_NAME[k], v)
             elif k in ("seed", "solver_iterations"):
                 vals[k] = int(_number(k, v))
             elif k in ("friction_anchor", "pad_renew"):
@@ -122,18 +118,21 @@ class TwinParams:
                 vals[k] = str(v)
             else:
                 vals[k] = _number(k, v)
-        if vals["mass_scale"] <= 0 or vals["size_scale"] <= 0:
-            raise InputError("mass_scale and size_scale must be > 0")
-        bad_m = [k for k in MECHANISMS if not vals[k] >= 0]
-        if bad_m:
-            raise InputError(f"{bad_m[0]} must be >= 0 (0: off)")
-        if vals["pad_switch_residual"] > 1:
-            raise InputError("pad_switch_residual must be a fraction in [0, 1]")
+        positive = [p.name for p in NOISE_PARAMETERS if p.positive]
+        if any(vals[k] <= 0 for k in positive):
+            raise InputError(f"{' and '.join(positive)} must be > 0")
+        for p in NOISE_PARAMETERS:
+            if p.nonnegative and not vals[p.name] >= 0:
+                raise InputError(f"{p.name} must be >= 0 (0: off)")
+            if p.most is not None and vals[p.name] > p.most:
+                raise InputError(f"{p.name} must be at most {p.most:g}")
         if not vals["object_slab"] >= 0:
             raise InputError("object_slab must be a thickness >= 0 m (0: one convex hull)")
         return cls(**vals)
 
     def record(self) -> dict[str, Any]:
         d = asdict(self)
-        d["grasp_offset"] = list(self.grasp_offset)
+        for p in NOISE_PARAMETERS:
+            if p.axes > 1:
+                d[p.name] = list(d[p.name])
         return d
