@@ -24,6 +24,7 @@ from tests.twin.handplans import make_plan
 from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
 from vftwin.twin.mechanisms import Backlash, grip_scale
 from vftwin.twin.params import TwinParams
+from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import run_trial
 
 MECHANISMS = [p.name for p in NOISE_PARAMETERS if p.fit == "value"]
@@ -59,7 +60,7 @@ class PadLog:
 def _slide(params: dict[str, Any]) -> tuple[dict[str, Any], PadLog]:
     log = PadLog()
     res = run_trial(
-        make_plan("square_prism", "1", ["slide_right_down"]),
+        check_plan(make_plan("square_prism", "1", ["slide_right_down"])),
         arm="floating",
         params=params,
         recorder=log,
@@ -167,7 +168,8 @@ def _torques(params: dict[str, Any]) -> list[tuple[float, float]]:
     world_mod.World.command_finger = spy  # type: ignore[method-assign]
     try:
         run_trial(
-            make_plan("square_prism", "1", ["slide_right_down"]), arm="floating", params=params
+            check_plan(make_plan("square_prism", "1", ["slide_right_down"])), arm="floating",
+            params=params,
         )
     finally:
         world_mod.World.command_finger = orig  # type: ignore[method-assign]
@@ -179,6 +181,6 @@ def test_mechanisms_are_checked() -> None:
 
     with pytest.raises(InputError, match="pad_switch_delay must be >= 0"):
         TwinParams.from_dict(0, {}, {"pad_switch_delay": -0.1})
-    with pytest.raises(InputError, match="fraction"):
+    with pytest.raises(InputError, match="pad_switch_residual must be at most 1"):
         TwinParams.from_dict(0, {}, {"pad_switch_residual": 1.5})
     assert np.isclose(TwinParams.from_dict(0, {}, {"finger_backlash": 0.01}).finger_backlash, 0.01)
