@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,27 @@ D_TOL = 1e-9  # m: a d this far outside [d_min, d_max] (rounding) is still insid
 
 
 @dataclass(frozen=True)
+class PalmDrive:
+    """The hand file's `palm_actuation` block: the palm width's range, speed, force and the
+    width change of one palm primitive (vftwin.schemas.hand.PalmActuation)."""
+
+    lo: float  # m
+    hi: float  # m
+    speed: float  # m/s
+    force: float  # N
+    step: float  # m
+
+    def in_range(self, w: float) -> bool:
+        return self.lo - D_TOL <= w <= self.hi + D_TOL
+
+
+@dataclass(frozen=True)
 class Hand:
+    """The hand file's values, field for field under the file's names (the geometry, the
+    pads' friction as `mu_high`/`mu_low`, the `physics` block's thresholds flattened): built
+    by `hand_from_spec` from the schema's record, so the schema is the one home of every
+    value and its default."""
+
     name: str
     palm_width: float  # m, between the two finger joint axes
     finger_width: float  # m, joint axis line to pad surface
@@ -36,17 +57,22 @@ class Hand:
     pivot_clearance: float  # m: pad centre above the table needed to pivot
     spec: dict[str, Any] = field(hash=False, compare=False, repr=False)
     # the physics model's thresholds (the hand file's "physics" block, docs/model.md)
-    roll_friction_margin: float = 1.0
-    roll_end_margin: float = 0.05  # rad
-    roll_path_margin: float = 0.02  # rad
-    pivot_engagement: float = 0.015  # m
-    pivot_max_skew: float = 0.15  # rad
-    slide_max_skew: float = 0.4  # rad
-    move_grip_fraction: float = 0.2  # of the weight the two low pads' friction carries
-    move_tip_margin: float = 1.0
-    slide_switch_max: float = 0.14  # rad
-    slide_switch_max_tipward: float = 0.14  # rad: for a slide toward the fingertip
-    roll_min_engagement: float = 0.5  # of the pad height
+    roll_friction_margin: float
+    roll_end_margin: float  # rad
+    roll_path_margin: float  # rad
+    pivot_engagement: float  # m
+    pivot_max_skew: float  # rad
+    slide_max_skew: float  # rad
+    move_grip_fraction: float  # of the weight the two low pads' friction carries
+    move_tip_margin: float
+    slide_switch_max: float  # rad
+    slide_switch_max_tipward: float  # rad: for a slide toward the fingertip
+    roll_min_engagement: float  # of the pad height
+    # the twin's pad model and stiffness (the "pads" block; None: the twin's default)
+    pad_model: str | None = None
+    pad_stiffness: float | None = None  # N/m
+    # the palm's width drive (the "palm_actuation" block); None: a fixed palm
+    palm_actuation: PalmDrive | None = None
 
     @property
     def pad_area(self) -> float:
@@ -61,40 +87,37 @@ class Hand:
         lo, hi = self.d_bounds
         return lo <= d <= hi
 
+    @property
+    def actuated(self) -> bool:
+        return self.palm_actuation is not None
+
+    def with_palm(self, width: float) -> Hand:
+        """This hand with its palm at `width` (m): an actuated palm's current width."""
+        return self if width == self.palm_width else dataclasses.replace(self, palm_width=width)
+
     @classmethod
     def from_spec(cls, spec: Any, where: str = "hand spec") -> Hand:
         return hand_from_spec(spec, where)
 
+    @classmethod
+    def from_record(cls, rec: HandFile, spec: Any) -> Hand:
+        """The hand of a parsed hand file: every top-level value under its own name, the
+        friction, the pads and physics blocks flattened (no field copied by hand)."""
+        own = {f.name for f in dataclasses.fields(cls)}
+        vals: dict[str, Any] = {k: getattr(rec, k) for k in HandFile.model_fields
+                                if k in own and k not in ("spec", "palm_actuation")}
+        vals.update(rec.physics.model_dump())
+        if rec.pads is not None:
+            vals.update(rec.pads.model_dump())
+        pa = rec.palm_actuation
+        drive = None if pa is None else PalmDrive(pa.range[0], pa.range[1], pa.speed, pa.force,
+                                                  pa.step)
+        return cls(mu_high=rec.friction.high, mu_low=rec.friction.low, spec=spec,
+                   palm_actuation=drive, **vals)
+
 
 def hand_from_spec(spec: Any, where: str = "hand spec") -> Hand:
-    rec = parse(HandFile, spec, where)
-    return Hand(
-        name=rec.name,
-        palm_width=rec.palm_width,
-        finger_width=rec.finger_width,
-        finger_length=rec.finger_length,
-        pad_height=rec.pad_height,
-        d_min=rec.d_min,
-        d_max=rec.d_max,
-        theta_left_max=rec.theta_left_max,
-        theta_right_min=rec.theta_right_min,
-        mu_high=rec.friction.high,
-        mu_low=rec.friction.low,
-        move_clearance=rec.move_clearance,
-        pivot_clearance=rec.pivot_clearance,
-        spec=spec,
-        roll_friction_margin=rec.physics.roll_friction_margin,
-        roll_end_margin=rec.physics.roll_end_margin,
-        roll_path_margin=rec.physics.roll_path_margin,
-        pivot_engagement=rec.physics.pivot_engagement,
-        pivot_max_skew=rec.physics.pivot_max_skew,
-        slide_max_skew=rec.physics.slide_max_skew,
-        move_grip_fraction=rec.physics.move_grip_fraction,
-        move_tip_margin=rec.physics.move_tip_margin,
-        slide_switch_max=rec.physics.slide_switch_max,
-        slide_switch_max_tipward=rec.physics.slide_switch_max_tipward,
-        roll_min_engagement=rec.physics.roll_min_engagement,
-    )
+    return Hand.from_record(parse(HandFile, spec, where), spec)
 
 
 def load_hand(name_or_path: str = "reference") -> Hand:

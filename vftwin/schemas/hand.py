@@ -105,6 +105,33 @@ class PhysicsLimits(Record):
         "height on the object (along the hand normal)")
 
 
+PalmSpeed = number("m/s", lo=0.0, lo_open=True, hi=1.0)
+PalmForce = number("N", lo=0.0, lo_open=True, hi=1e4)
+
+
+class PalmActuation(Record):
+    """A palm whose width changes during the manipulation (issue 33): the right finger's
+    base on a prismatic joint along the palm, driven in position control. Without this block
+    the palm is fixed at `palm_width`."""
+
+    range: tuple[HandLength, HandLength] = Field(  # type: ignore[valid-type]
+        description="[min, max] palm width the joint reaches; unit: m")
+    speed: PalmSpeed = Field(description="the joint's speed limit; unit: m/s")  # type: ignore[valid-type]
+    force: PalmForce = Field(description="the joint's force limit; unit: N")  # type: ignore[valid-type]
+    step: HandLength = Field(  # type: ignore[valid-type]
+        description="the width change of one palm primitive (palm_widen, palm_narrow); "
+        "unit: m")
+
+    @model_validator(mode="after")
+    def _range(self) -> PalmActuation:
+        lo, hi = self.range
+        if not lo < hi:
+            raise _implausible("a palm range [min, max] with min below max", f"[{lo:g}, {hi:g}]")
+        if self.step > hi - lo:
+            raise _implausible(f"a step of at most the range ({hi - lo:g} m)", f"{self.step:g}")
+        return self
+
+
 class HandFile(Record):
     schema_: Literal["vftwin-hand/1"] = Field(alias="schema")
     name: Name = "unnamed"
@@ -123,6 +150,9 @@ class HandFile(Record):
     pivot_clearance: HandLength = Field(  # type: ignore[valid-type]
         description="pad centre above the table needed to pivot; unit: m")
     pads: PadTwin | None = Field(None, description="the twin's pad model and pad stiffness")
+    palm_actuation: PalmActuation | None = Field(
+        None, description="the palm's width drive (range, speed, force, step); absent: a "
+        "fixed palm")
     evidence: dict[str, FreeText] = Field(
         default_factory=dict, description="why each value is what it is, keyed by its field "
         "(friction.high, pads.pad_stiffness, ...); docs/calibration.md has the measurements")
@@ -156,6 +186,10 @@ class HandFile(Record):
         bad = sorted(k for k in self.evidence if not _names_field(k))
         if bad:
             raise ValueError(f"evidence for unknown field(s): {', '.join(bad)}")
+        pa = self.palm_actuation
+        if pa is not None and not pa.range[0] - 1e-9 <= self.palm_width <= pa.range[1] + 1e-9:
+            raise ValueError(f"palm_width {self.palm_width:g} m is outside palm_actuation.range "
+                             f"[{pa.range[0]:g}, {pa.range[1]:g}] m")
         return self
 
 
@@ -167,5 +201,6 @@ def _names_field(key: str) -> bool:
         return False
     if not rest:
         return True
-    sub = {"friction": PadFriction, "pads": PadTwin, "physics": PhysicsLimits}.get(head)
+    sub = {"friction": PadFriction, "pads": PadTwin, "physics": PhysicsLimits,
+           "palm_actuation": PalmActuation}.get(head)
     return sub is not None and rest in sub.model_fields

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from vftwin.errors import InputError
+from vftwin.model.hand import Hand
 
 PAD_MODELS = ("dual-surface", "friction")
 PERTURBATIONS = ("pad_mu_high", "pad_mu_low", "object_mu", "mass_scale", "size_scale",
@@ -70,18 +71,22 @@ class TwinParams:
     hand_heading: float = -math.pi / 2
 
     @classmethod
-    def from_dict(cls, seed: int, hand_spec: dict[str, Any], params: dict[str, Any] | None,
+    def from_dict(cls, seed: int, hand_spec: dict[str, Any] | Hand, params: dict[str, Any] | None,
                   object_mu: float = 1.0) -> TwinParams:
-        """Nominal values from the hand file (pad friction) and the object (its friction),
-        then the perturbations in `params`."""
-        fr = hand_spec.get("friction", {}) or {}
-        pads = {k: v for k, v in (hand_spec.get("pads") or {}).items() if v is not None}
-        base = cls(seed=seed, pad_mu_high=float(fr.get("high", 1.0)),
-                   pad_mu_low=float(fr.get("low", 0.05)), object_mu=float(object_mu),
-                   pad_model=str(pads.get("pad_model", cls.pad_model)),
-                   pad_stiffness=float(pads.get("pad_stiffness", cls.pad_stiffness)),
-                   move_grip_fraction=float((hand_spec.get("physics") or {}).get(
-                       "move_grip_fraction", cls.move_grip_fraction)))
+        """Nominal values from the hand (pad friction, pad model and stiffness, the move grip:
+        the `Hand` its file makes, the one home of those values; an empty spec: the twin's
+        defaults) and the object (its friction), then the perturbations in `params`."""
+        hand = hand_spec if isinstance(hand_spec, Hand) else (
+            Hand.from_spec(hand_spec) if hand_spec else None)
+        if hand is None:
+            base = cls(seed=seed, object_mu=float(object_mu))
+        else:
+            base = cls(seed=seed, pad_mu_high=hand.mu_high, pad_mu_low=hand.mu_low,
+                       object_mu=float(object_mu),
+                       pad_model=hand.pad_model if hand.pad_model is not None else cls.pad_model,
+                       pad_stiffness=(hand.pad_stiffness if hand.pad_stiffness is not None
+                                      else cls.pad_stiffness),
+                       move_grip_fraction=hand.move_grip_fraction)
         if not params:
             return base
         known = {f.name for f in fields(cls)}
