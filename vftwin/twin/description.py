@@ -36,6 +36,11 @@ MOUNT_OFFSET = 0.01  # m: adapter plate between the flange (panda_link8) and the
 
 HAND_LINK = "vf_palm"
 LEFT_JOINT, RIGHT_JOINT = "vf_left_joint", "vf_right_joint"
+# an actuated palm (the hand file's palm_actuation): the right finger's base is a carriage
+# on a prismatic joint along the palm's x axis whose value *is* the palm width (the left
+# joint stays at the hand frame's origin, as the planner's frame has it)
+PALM_JOINT, PALM_CARRIAGE = "vf_palm_joint", "vf_right_base"
+CARRIAGE_MASS = 0.05
 LEFT_PAD, RIGHT_PAD = "vf_left_pad", "vf_right_pad"  # high-friction surfaces
 LOW_SUFFIX = "_low"  # vf_left_pad_low, vf_right_pad_low: the low-friction inserts
 
@@ -83,8 +88,10 @@ def hand_elements(h: Hand) -> tuple[list[str], list[str]]:
     """URDF link and joint snippets of the hand; the base link is HAND_LINK (inertial at origin)."""
     wp, fw, lf, hf = h.palm_width, h.finger_width, h.finger_length, h.pad_height
     t = PAD_THICKNESS
-    palm_size = (wp + 0.04, 0.02, hf)
-    palm_c = (wp / 2, -0.015, 0.0)
+    drive = h.palm_actuation
+    span = drive.hi if drive is not None else wp  # the palm reaches the widest right joint
+    palm_size = (span + 0.04, 0.02, hf)
+    palm_c = (span / 2, -0.015, 0.0)
     ixx, iyy, izz = _box_inertia(PALM_MASS, *palm_size)
     geom = f'<geometry><box size="{_v(*palm_size)}"/></geometry>'
     org = f'<origin xyz="{_v(*palm_c)}" rpy="0 0 0"/>'
@@ -98,10 +105,24 @@ def hand_elements(h: Hand) -> tuple[list[str], list[str]]:
         f"</visual><collision>{org}{geom}</collision></link>\n"
     )
     links, joints = [palm], []
+    right_parent, right_x = HAND_LINK, wp
+    if drive is not None:
+        # the carriage (drawn as a small block under the right joint) and its lead-screw joint;
+        # the URDF's zero is a width of 0: World sets the joint to the file's palm_width
+        links.append(_link(PALM_CARRIAGE, CARRIAGE_MASS, (0.0, -0.015, 0.0),
+                           (0.02, 0.022, hf * 1.05), "0.35 0.35 0.4 1", collide=False))
+        joints.append(
+            f'<joint name="{PALM_JOINT}" type="prismatic"><parent link="{HAND_LINK}"/>'
+            f'<child link="{PALM_CARRIAGE}"/><origin xyz="0 0 0" rpy="0 0 0"/>'
+            f'<axis xyz="1 0 0"/><limit lower="{_f(drive.lo)}" upper="{_f(drive.hi)}" '
+            f'effort="{_f(drive.force)}" velocity="{_f(drive.speed)}"/>'
+            f'<dynamics damping="0.0" friction="0.0"/></joint>\n'
+        )
+        right_parent, right_x = PALM_CARRIAGE, 0.0
     body_w = fw - t + FINGER_BODY
-    for side, sign, x0, lo, hi in (
-        ("left", -1.0, 0.0, 0.2, h.theta_left_max),
-        ("right", 1.0, wp, h.theta_right_min, 3.14159 - 0.2),
+    for side, sign, parent, x0, lo, hi in (
+        ("left", -1.0, HAND_LINK, 0.0, 0.2, h.theta_left_max),
+        ("right", 1.0, right_parent, right_x, h.theta_right_min, 3.14159 - 0.2),
     ):
         # the pad surface faces the object: -y of the finger for the left, +y for the right
         pad_c = (lf / 2, sign * (fw - t / 2), 0.0)
@@ -119,7 +140,7 @@ def hand_elements(h: Hand) -> tuple[list[str], list[str]]:
                            "0.55 0.85 1.0 1", collide=True,
                            visual_size=(lf / 2, t / 2, hf / 2)))
         joints.append(
-            f'<joint name="vf_{side}_joint" type="revolute"><parent link="{HAND_LINK}"/>'
+            f'<joint name="vf_{side}_joint" type="revolute"><parent link="{parent}"/>'
             f'<child link="vf_{side}_finger"/><origin xyz="{_v(x0, 0, 0)}" rpy="0 0 0"/>'
             f'<axis xyz="0 0 1"/><limit lower="{_f(lo)}" upper="{_f(hi)}" '
             f'effort="{_f(FINGER_EFFORT)}" velocity="{_f(FINGER_VELOCITY)}"/>'

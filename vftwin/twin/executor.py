@@ -18,10 +18,11 @@ rests on the table, kept by `to_air`/`to_table`, and an executor that puts it do
   * finger position or torque targets: `command_finger(side, FingerCommand(...))`,
     `drive_fingers(targets, control, duration)`, `hold_fingers()`, `grip_torque(side)`,
     `move_grip_force()`;
+  * an actuated palm's width: `drive_palm(width, update)` (the file's speed and force);
   * hand pose targets through the arm: `move_hand(pose or path, duration)`,
     `translate_hand(delta, duration)`, `to_air()`, `to_table()`;
   * time: `run(duration, update)` (update(s), s in [0, 1], before each tick) and `step(n)`.
-What it may read: `finger_angle(side)`, `joint_limits(side)`, `contacts(side)` and
+What it may read: `finger_angle(side)`, `palm_width()`, `joint_limits(side)`, `contacts(side)` and
 `table_contacts()` (tactile), `hand_pose()`, `hand_target`, `object_pose()` and
 `object_in_hand()` (the object's pose as a vision or tactile sensor gives it),
 `object_clearance()`, the geometry `obj`, `hand`, `params`, `ticks`, `time_s`,
@@ -226,6 +227,28 @@ class Execution:
                     w.command_finger(side, FingerCommand("position", th))
 
         w.run(duration, update)
+
+    def palm_width(self) -> float:
+        """The palm width (m) now: the actuated palm's joint, or the fixed palm's."""
+        return self.world.palm_width()
+
+    def drive_palm(self, width: float, update: Callable[[float], None] | None = None,
+                   settle: float = SETTLE_S) -> float:
+        """Drive an actuated palm to `width` (m; clamped to the hand file's range) at the
+        file's speed and force, calling `update(s)` (s in [0, 1] of the travel time) before
+        each tick, then `settle` s more; the twin's hand geometry then follows the width the
+        joint reached, which is returned."""
+        w = self.world
+        drive = w.hand.palm_actuation
+        if drive is None:
+            raise InputError(f"hand {w.hand.name!r} has no actuated palm: a palm step cannot run")
+        w.command_palm(width)
+        travel = abs(min(max(width, drive.lo), drive.hi) - w.palm_width()) / drive.speed
+        w.run(max(travel, w.params.dt), update)
+        if settle > 0:
+            w.run(settle)
+        w.sync_palm()
+        return w.palm_width()
 
     def move_hand(self, target: Pose | Callable[[float], Pose], duration: float) -> None:
         """Track a hand pose (or a path s -> pose) with the arm."""

@@ -30,6 +30,7 @@ from vftwin.twin.shapes import object_shape, slabs
 TABLE_HALF = (0.35, 0.35, 0.02)
 TABLE_CENTRE_XY = (0.45, 0.0)
 TABLE_MU = 0.8
+PALM_KP = 0.3  # position gain of the palm carriage's drive (as the fingers' finger_kp)
 
 @dataclass
 class FingerCommand:
@@ -61,6 +62,7 @@ class World:
     on_tick: list[Callable[[World], None]] = field(default_factory=list)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     _sent: dict[str, FingerCommand] = field(default_factory=dict)  # last finger commands sent
+    palm_joint: int = -1  # the actuated palm's prismatic joint (-1: a fixed palm)
 
     @property
     def arm(self) -> str:
@@ -142,6 +144,12 @@ class World:
                     "right": names["link:" + desc.RIGHT_PAD]}
         self.pad_low = {"left": names["link:" + desc.LEFT_PAD + desc.LOW_SUFFIX],
                         "right": names["link:" + desc.RIGHT_PAD + desc.LOW_SUFFIX]}
+        drive = self.hand.palm_actuation
+        if drive is not None:  # the palm's carriage, at the file's width, held by its drive
+            self.palm_joint = names[desc.PALM_JOINT]
+            pb.resetJointState(self.hand_id, self.palm_joint, self.hand.palm_width,
+                               physicsClientId=self.client)
+            self.command_palm(self.hand.palm_width)
         self._set_up_pads()
 
     def _set_up_pads(self) -> None:
@@ -258,6 +266,32 @@ class World:
 
     def command_finger(self, side: str, cmd: FingerCommand) -> None:
         self.fingers[side] = cmd
+
+    # -- the actuated palm (a hand file's palm_actuation; vftwin/twin/description.py) -----
+    def palm_width(self) -> float:
+        """The palm width (m) the carriage's joint is at now (the file's width if fixed)."""
+        if self.palm_joint < 0:
+            return self.hand.palm_width
+        st = pb.getJointState(self.hand_id, self.palm_joint, physicsClientId=self.client)
+        return float(st[0])
+
+    def command_palm(self, width: float) -> None:
+        """Drive the palm toward `width` (m), clamped to the file's range, in position control
+        at the file's speed and force limits; takes effect from the next step."""
+        drive = self.hand.palm_actuation
+        if drive is None:
+            raise ValueError(f"hand {self.hand.name!r} has no actuated palm (palm_actuation)")
+        target = min(max(width, drive.lo), drive.hi)
+        pb.setJointMotorControl2(self.hand_id, self.palm_joint, pb.POSITION_CONTROL,
+                                 targetPosition=target, force=drive.force,
+                                 positionGain=PALM_KP, velocityGain=1.0,
+                                 maxVelocity=drive.speed, physicsClientId=self.client)
+
+    def sync_palm(self) -> None:
+        """Make `hand` (what the twin's geometry reads: joint origins, measurements) the
+        hand at the palm width the joint is at now."""
+        if self.palm_joint >= 0:
+            self.hand = self.hand.with_palm(round(self.palm_width(), 6))
 
     def _apply_fingers(self) -> None:
         c = self.client
