@@ -32,6 +32,8 @@ BUILTIN_PLUGINS: tuple[str, ...] = (
     "vftwin.plugins_builtin.heuristics",
     "vftwin.plugins_builtin.strategies",
     "vftwin.plugins_builtin.risk",
+    "vftwin.plugins_builtin.palm",
+    "vftwin.plugins_builtin.palm_executor",
 )
 KINDS = ("primitive", "executor", "constraint", "heuristic", "strategy", "step_cost")
 

@@ -84,6 +84,34 @@ class GraspState:
         return GraspState, (self.grasp, self.d_left, self.d_right, self.z)
 
 
+@dataclass(frozen=True, slots=True)
+class PalmState(GraspState):
+    """A grasp state of a hand whose palm is actuated (the hand file's palm_actuation): the
+    palm width (m) is part of the state. A fixed palm's states stay `GraspState`s."""
+
+    palm: float = 0.0  # m, between the two finger joint axes
+
+    def __reduce__(self) -> tuple:
+        return PalmState, (self.grasp, self.d_left, self.d_right, self.z, self.palm)
+
+
+def with_palm(s: GraspState, palm: float) -> PalmState:
+    """`s` with the palm at `palm` (m)."""
+    return PalmState(s.grasp, s.d_left, s.d_right, s.z, palm)
+
+
+def plain(s: GraspState) -> GraspState:
+    """`s` without its palm width (what the palm-free tables key on)."""
+    return s if s.__class__ is GraspState else GraspState(s.grasp, s.d_left, s.d_right, s.z)
+
+
+# what a grasp space at another palm width shares with its own (nothing here depends on the
+# palm width: grasps, contacts, rotations, pivots, rolling shifts); the angles do
+PALM_FREE = ("obj", "token", "grasps", "_index", "_by_face", "_proximal", "_pivot_consts",
+             "_face_box", "_tables", "_roll_shift", "_roll_pivots", "_disk_contact",
+             "_disk_pivoted", "contact", "rotation", "pivoted", "misses")
+
+
 def sliding_lengths(obj: ObjectModel, left_face: str, right_face: str,
                     distal: np.ndarray | tuple) -> dict[str, float]:
     """For each closed chain (`fixed`), the length along `distal` of the face on the pad the
@@ -223,6 +251,24 @@ class GraspSpace:
         self.rotation = memo(t["rotation"], self._rotation, self._missed)
         self.pivoted = memo(t["pivoted"], self._pivoted_or_disk)
 
+    def at_palm(self, width: float) -> GraspSpace:
+        """This space for the hand with its palm at `width` (m): the same grasps (numbered
+        alike), contacts, rotations and pivots, its own finger angles (kinematics.py reads
+        `hand.palm_width`) and no table a constraint stored on this space (they may depend on
+        the width)."""
+        if width == self.hand.palm_width:
+            return self
+        views = self.__dict__.setdefault("_palm_views", {})
+        v = views.get(width)
+        if v is None:
+            v = object.__new__(GraspSpace)
+            v.__dict__.update({k: self.__dict__[k] for k in PALM_FREE})
+            v.hand = self.hand.with_palm(width)
+            v._angles = Table(cells=DL)
+            v.__dict__["_palm_views"] = views
+            views[width] = v
+        return v
+
     def _missed(self) -> None:
         self.misses += 1
 
@@ -253,7 +299,7 @@ class GraspSpace:
         included), in tables that share the live ones' bookkeeping (Table.derive)."""
         st = {k: v for k, v in self.__dict__.items()
               if k not in ("contact", "rotation", "pivoted", "misses", "_tables",
-                           "_disk_contact", "_disk_pivoted")}
+                           "_disk_contact", "_disk_pivoted", "_palm_views")}
         contact = dict(self._disk_contact)
         for k, c in self._tables["contact"].items():
             if c.st_box is not None:

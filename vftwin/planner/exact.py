@@ -11,6 +11,7 @@ import math
 from collections import deque
 
 from vftwin.errors import VftwinError
+from vftwin.model.grasp import GraspState, with_palm
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import Key, history_memory
 from vftwin.plugin_calls import plugin_call, plugin_number
@@ -35,12 +36,16 @@ def reachable_graph(
         out = edges.setdefault(key, [])
         if problem.is_goal(state):
             continue  # the search stops at goals; paths through them are never cheaper
+        here = problem.at_state(state)  # an actuated palm: the problem at its width
         for prim, c in zip(problem.primitives, costs, strict=True):
-            child = prim.successor(problem, state)
+            child = prim.successor(here, state)
             if child is None:
                 continue
+            if state.__class__ is not GraspState and child.__class__ is GraspState:
+                child = with_palm(child, state.palm)  # as the search: the width is kept
+            there = problem.at_state(child)
             if any(
-                con.check(problem, state, prim.name, child, last) for con in problem.constraints
+                con.check(there, state, prim.name, child, last) for con in problem.constraints
             ):
                 continue
             ck: Key = (child, memory(prim.name, child))

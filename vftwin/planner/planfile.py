@@ -90,7 +90,8 @@ def plan_document(
     for i, a in enumerate(result.actions):
         before, after = result.states[i], result.states[i + 1]
         prim = by_name[a]
-        cmd = checked_command(prim, problem, before, after)
+        here = problem.at_state(after)  # an actuated palm: the problem at the step's width
+        cmd = checked_command(prim, here, before, after)
         cost = plugin_number(f"primitive {prim.name!r} cost()",
                              plugin_call(f"primitive {prim.name!r} cost()", prim.cost, problem))
         steps.append(
@@ -105,7 +106,7 @@ def plan_document(
                 # object flat on its high-friction pad, as its command's angles): with either
                 # chain, a slide along the left finger was predicted flat on the right pad at
                 # the left chain's angles, 20-27 deg from where the object lies (issue 9)
-                "after": snapshot(problem, after, _chain(prim)),
+                "after": snapshot(here, after, _chain(prim)),
             }
         )
         try:  # the rest of the step comes from the primitive too (its family, its landing)

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from vftwin.errors import InfeasibleError, InputError, PluginError
-from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspState, memo
+from vftwin.model.grasp import LEFT, RIGHT, SIDES, GraspState, memo, with_palm
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT
 from vftwin.model.lattice import Lattice
@@ -73,6 +74,12 @@ class Problem:
         self.step_costs = family_costs(self.primitives, self.resolution, self.costs)
         self.goals: list[Region] = [self.obj.regions[g] for g in self.task.goals]
         self.start = self.space.start_state(self.task.start)
+        # an actuated palm: the width is part of the state (a fixed palm's states are not
+        # touched), the start at the hand file's palm_width; `at(width)` is the problem at
+        # another width (its hand and grasp space), shared by every view
+        self._views: dict[float, Problem] = {}
+        if self.hand.actuated:
+            self.start = with_palm(self.start, self.hand.palm_width)
         # the state lattice (vftwin/model/lattice.py): primitives landing on a new grasp snap
         self.lattice = Lattice(self.space, self.resolution, self.start, self.rules.rolling)
         # actions after which no primitive may follow (their landings are never snapped)
@@ -106,6 +113,23 @@ class Problem:
             self.goal_tol,
             self.hand.d_min,
         )
+
+    def at(self, width: float) -> Problem:
+        """This problem with the palm at `width` (m): the same task, lattice and goal tables,
+        the hand and grasp space at that width (an actuated palm; docs/model.md)."""
+        if width == self.hand.palm_width:
+            return self
+        v = self._views.get(width)
+        if v is None:
+            v = copy.copy(self)
+            v.hand = self.hand.with_palm(width)
+            v.space = self.space.at_palm(width)
+            self._views[width] = v
+        return v
+
+    def at_state(self, s: GraspState) -> Problem:
+        """The problem at `s`'s palm width (itself for a fixed palm's states)."""
+        return self if s.__class__ is GraspState else self.at(s.palm)  # type: ignore[attr-defined]
 
     def snap(self, s: GraspState, action: str) -> GraspState:
         """`s` on the lattice, unless `action` ends every plan (nothing is expanded after it)."""
@@ -174,8 +198,8 @@ class Problem:
 
     # -- kinematics -----------------------------------------------------------------------
     def angles(self, s: GraspState, fixed: str | None = None) -> tuple[float, float] | None:
-        return self.space.angles(s.grasp, s.d_left, s.d_right, fixed,
-                                 self.rules.closed_chain)
+        sp = self.space if s.__class__ is GraspState else self.at_state(s).space
+        return sp.angles(s.grasp, s.d_left, s.d_right, fixed, self.rules.closed_chain)
 
     def check_start(self, where: str | None = None) -> None:
         where = where or self.task.id
@@ -251,17 +275,22 @@ def build_problem(
     known = {c.name for c in reg.all("constraint")}
     off = (set(disabled_constraints) | (set(pm.disabled_constraints) & known)) - set(
         enabled_constraints)
+    # primitives and constraints of an actuated palm (`needs_actuated_palm`) join only the
+    # problems of such hands: a fixed palm's search, plans and stats are as they were
+    def fits(x: Any) -> bool:
+        return hand.actuated or not getattr(x, "needs_actuated_palm", False)
+
     cons = [
         c
         for c in reg.all("constraint")
-        if (c.default_enabled or c.name in enabled_constraints) and c.name not in off
+        if (c.default_enabled or c.name in enabled_constraints) and c.name not in off and fits(c)
     ]
     p = Problem(
         obj=obj,
         hand=hand,
         task=task,
         resolution=resolution,
-        primitives=reg.all("primitive"),
+        primitives=[x for x in reg.all("primitive") if fits(x)],
         constraints=cons,
         model=pm.name,
         rules=pm.rules,

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from vftwin.errors import PluginError, VftwinError
-from vftwin.model.grasp import GraspState
+from vftwin.model.grasp import GraspState, with_palm
 from vftwin.planner import explain
 from vftwin.planner.problem import Problem
 from vftwin.plugin_calls import (
@@ -210,6 +210,8 @@ class _Tree:
         `prim` (`cons`) allows it; each cut is counted, under the constraint or the primitive
         (its own rule)."""
         problem = self.problem
+        if state.__class__ is not GraspState:  # an actuated palm: the problem at its width
+            problem = problem.at_state(state)
         try:
             child = prim.successor(problem, state)
         except PluginTimeout:
@@ -231,6 +233,12 @@ class _Tree:
                 f"primitive {prim.name!r} successor() returned {child!r} of type "
                 f"{type(child).__name__} on {state}: expected a GraspState or None"
             )
+        if state.__class__ is not GraspState:
+            # primitives other than the palm's keep the palm width; constraints judge the
+            # step at the width it ends at
+            if child.__class__ is GraspState:
+                child = with_palm(child, state.palm)  # type: ignore[attr-defined]
+            problem = self.problem.at_state(child)
         for con in cons:
             try:
                 why = con.check(problem, state, prim.name, child, last)

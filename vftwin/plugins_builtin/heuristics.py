@@ -21,6 +21,11 @@ from vftwin.plugin_types import HeuristicFn
 
 INF = math.inf
 UNFOLD_FAMILIES = ("slide", "rotate", "move", "pivot")  # what unfold's bound is exact for
+# the actuated palm's steps (vftwin/plugins_builtin/palm.py): they keep the faces, d and the
+# pad height, so the bound, which ignores joint limits and hence the palm width, counts them
+# as 0 and stays a lower bound (its one width-dependent test, _goal_pair_exists, is skipped
+# for an actuated hand)
+PALM_FAMILY = "palm"
 MAX_WALK = 8  # rotations: walks along the belt enumerated exactly up to this many
 
 
@@ -113,6 +118,8 @@ class Unfold:
         for p in primitives:
             fam = str(getattr(p, "family", ""))
             name = getattr(p, "name", "?")
+            if fam == PALM_FAMILY and type(p).__module__ == "vftwin.plugins_builtin.palm":
+                continue  # bounded by 0: a palm step changes no face, d or height (below)
             if fam not in self.families:
                 out.append(f"primitive {name!r} has family {fam!r}: unfold's bound knows only "
                            f"{', '.join(self.families)}")
@@ -250,7 +257,7 @@ class _UnfoldBound:
             v = True
             p, lat = self.p, self.p.lattice
             ivs = [self._d_intervals(gid, side) for side in SIDES]
-            if self.workspace and all(iv is not None for iv in ivs):
+            if self.workspace and not p.hand.actuated and all(iv is not None for iv in ivs):
                 tol = p.goal_tol * p.hand.finger_length
                 lo, hi = p.hand.d_bounds
                 ds = [
