@@ -103,3 +103,18 @@ def test_palm_path_names_the_width_where_the_chain_breaks() -> None:
     far = PalmState(s0.grasp, s0.d_left, s0.d_right, s0.z, 0.5)
     why = con.judge(p.at(0.5), s0, "palm_widen", far, None)
     assert why is not None and why.startswith("the palm passing ") and "mm" in why
+
+
+def test_an_infeasible_actuated_plan_names_the_palm() -> None:
+    """An actuated hand's reason says which palm widths held the object, against its range;
+    a fixed palm's reason is as it was (no palm clause)."""
+    from vftwin.planner.api import plan
+
+    doc = plan("rectangular_prism_small/3", hand=PALM_HAND)
+    assert doc["status"] == "infeasible"
+    assert "the palm held the object at " in doc["message"]
+    assert "of its range [30, 90] mm" in doc["message"]
+    assert doc["stats"]["palm_widths"][0] >= 0.03
+    fixed = plan("rectangular_prism_small/3")
+    assert fixed["status"] == "infeasible" and "palm" not in fixed["message"]
+    assert "palm_widths" not in fixed["stats"]

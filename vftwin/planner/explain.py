@@ -36,7 +36,8 @@ if TYPE_CHECKING:
 
 DEAD_END = "dead end (heuristic h = inf)"
 OWN_RULE = " (own rule)"
-FAMILY_NOUNS = {"slide": "slide", "rotate": "rotation", "move": "move", "pivot": "pivot"}
+FAMILY_NOUNS = {"slide": "slide", "rotate": "rotation", "move": "move", "pivot": "pivot",
+                "palm": "palm step"}
 
 
 def own_rule(primitive: str) -> str:
@@ -48,6 +49,7 @@ def own_reason(problem: Problem, prim: Any, state: GraspState) -> str:
     """The primitive's one-line reason why it has no successor from `state` (its optional
     `blocked`), or a plain statement when it gives none."""
     fn = getattr(prim, "blocked", None)
+    problem = problem.at_state(state)  # an actuated palm: the problem at the state's width
     why = plugin_call(f"primitive {prim.name!r} blocked()", fn, problem, state) if fn else None
     return str(why) if why else f"{prim.name}: no successor here (its own rule gives no reason)"
 
@@ -209,8 +211,24 @@ def explain(problem: Problem, result: SearchResult) -> None:
     if gp:
         st["goal_problems"] = gp
     if result.status == "infeasible":
-        result.message = one_line(st)
+        result.message = one_line(st) + palm_clause(problem, st)
     st["explain_s"] = time.perf_counter() - t
+
+
+def palm_clause(problem: Problem, stats: Mapping[str, Any]) -> str:
+    """For an actuated palm, the widths the search held the object at against the palm's
+    range (so a reader sees whether the palm was the limit); nothing for a fixed palm."""
+    drive = problem.hand.palm_actuation
+    widths = stats.get("palm_widths")
+    if drive is None or not widths:
+        return ""
+    lo, hi = min(widths), max(widths)
+    at = f"{lo * 1e3:.0f} mm" if lo == hi else f"{lo * 1e3:.0f}-{hi * 1e3:.0f} mm"
+    ends = [e for e, w in (("its narrowest", drive.lo), ("its widest", drive.hi))
+            if abs(w - lo) > 1e-9 and abs(w - hi) > 1e-9]
+    note = f" ({' and '.join(ends)} never held the object)" if ends else " (all of it)"
+    return (f"; the palm held the object at {at} of its range "
+            f"[{drive.lo * 1e3:.0f}, {drive.hi * 1e3:.0f}] mm{note}")
 
 
 # -- the one line ---------------------------------------------------------------------------

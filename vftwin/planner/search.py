@@ -369,6 +369,9 @@ class _Tree:
         r.stats["closest"] = {"actions": actions, "steps": len(actions), "cost": round(g, 9),
                               "overlap": {k: round(v, 6) for k, v in ov.items()}}
         r.closest = best[0]
+        drive = self.problem.hand.palm_actuation
+        if drive is not None:  # an actuated palm: the widths the search held the object at
+            r.stats["palm_widths"] = sorted({k[0].palm for k in self.g_best})
         r.cuts = {**self.first_cut,
                   **{explain.own_rule(k): ex for k, ex in self.first_own.items()}}
         r.stats["time_s"] = time.perf_counter() - self.t0
