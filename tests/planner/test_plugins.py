@@ -24,7 +24,7 @@ PLUGIN = ROOT / "plugins" / "vftwin-goal-faces"
 
 def test_builtins_register_all_kinds():
     reg = registry()
-    assert len(reg.names("primitive")) == 9
+    assert len(reg.names("primitive")) == 11  # the nine of the paper and the actuated palm's two
     assert {"astar", "weighted-astar", "greedy", "dijkstra"} <= set(reg.names("strategy"))
     assert {"unfold", "paper", "zero"} <= set(reg.names("heuristic"))
     assert {"workspace", "nothing_after_pivot", "min_contact_area"} <= set(reg.names("constraint"))

@@ -29,9 +29,15 @@ EXAMPLE_PRIMITIVES = ("hold", "regrasp_ccw", "regrasp_cw")
 
 def test_every_builtin_primitive_brings_its_executor_from_its_own_module():
     reg = registry()
-    assert len(reg.names("primitive")) == 9
+    assert len(reg.names("primitive")) == 11
+    palm = {"palm_widen", "palm_narrow"}  # two halves: the twin's in a module of its own
     for name, e in reg.entries["primitive"].items():
         ex = reg.entries["executor"][name]
+        if name in palm:
+            assert e.module == "vftwin.plugins_builtin.palm"
+            assert ex.module == "vftwin.plugins_builtin.palm_executor"
+            assert ex.obj.run.startswith("vftwin.plugins_builtin.palm_executor:")
+            continue
         assert ex.module == e.module  # registered beside the model and the cost
         assert ex.obj.run.startswith("vftwin.plugins_builtin.twin_executors:")
     assert set(reg.names("executor")) == set(reg.names("primitive"))
@@ -138,7 +144,8 @@ class Teleport:
 def test_each_primitive_states_its_family_cost():
     prims = [*registry().all("primitive"), Teleport()]
     c = family_costs(prims, 0.005)
-    assert c == {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0, "teleport": 7.0}
+    assert c == {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0, "palm": 2.0,
+                 "teleport": 7.0}
     half = family_costs(prims, 0.0025, {"rotate": 4.0})
     assert half["slide"] == 0.5 and half["move"] == 5.0 and half["rotate"] == 4.0
     assert half["teleport"] == 7.0 and half["pivot"] == 25.0
@@ -195,7 +202,7 @@ def test_plugins_list_shows_each_primitives_executor(capsys):
     rc, doc = run_json(capsys, ["plugins", "list"])
     assert rc == 0
     prims = [p for p in doc["plugins"] if p["kind"] == "primitive"]
-    assert len(prims) == 9 and all(p["executor"] and p["executor_source"] == "builtin"
+    assert len(prims) == 11 and all(p["executor"] and p["executor_source"] == "builtin"
                                    for p in prims)
     assert {p["name"]: p["reference_cost"] for p in prims}["pivot"] == 25.0
     unfold = next(p for p in doc["plugins"] if p["name"] == "unfold")
