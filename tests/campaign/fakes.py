@@ -11,6 +11,8 @@ import signal
 import time
 from typing import Any
 
+from tests.hand_spec import HAND_SPEC  # a whole hand file: the twin's values come from a Hand
+
 SLOW_ENV = "VFTWIN_FAKE_TRIAL_SLEEP"  # seconds each fake trial sleeps
 
 
@@ -23,7 +25,7 @@ def fake_plan(payload: dict[str, Any]) -> dict[str, Any]:
         "task": task,
         "status": status,
         "object_spec": {"friction": 1.0},
-        "hand_spec": {"friction": {"high": 1.0, "low": 0.05}},
+        "hand_spec": HAND_SPEC,
         "steps": [] if status == "infeasible" else [{"index": 0, "primitive": "slide_left_up"}],
         "totals": {"overlap": {"left": 1.0, "right": 0.9}},
         "stats": {"time_s": 0.01 * len(task)},

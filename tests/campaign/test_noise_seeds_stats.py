@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from tests.hand_spec import HAND_SPEC  # a whole hand file: the twin's values come from a Hand
 from vftwin.campaign.noise import (
     PARAM_KEYS,
     load_profile,
@@ -18,7 +19,7 @@ from vftwin.campaign.seeds import trial_seed
 from vftwin.campaign.stats import group_stats, mean_std, wilson_interval
 from vftwin.errors import InputError, NotFoundError
 
-PLAN = {"hand_spec": {"friction": {"high": 1.0, "low": 0.05}}, "object_spec": {"friction": 0.8}}
+PLAN = {"hand_spec": HAND_SPEC, "object_spec": {"friction": 0.8}}
 
 
 def test_trial_seeds_are_stable_and_distinct() -> None:

@@ -10,6 +10,8 @@ import os
 import time
 from typing import Any
 
+from tests.hand_spec import HAND_SPEC  # a whole hand file: the twin's values come from a Hand
+
 SLEEP_ENV = "VFTWIN_FAKE_CAL_SLEEP"  # seconds each fake trial sleeps (to kill a run mid-way)
 
 
@@ -35,5 +37,4 @@ def fake_trial(payload: dict[str, Any]) -> dict[str, Any]:
 def fake_plan(task: str, steps: int) -> dict[str, Any]:
     return {"schema": "vftwin-plan/1", "task": task, "object": task.split("/")[0],
             "status": "solved", "steps": [{"index": i} for i in range(steps)],
-            "object_spec": {"friction": 1.0}, "hand_spec": {"friction": {"high": 1.0,
-                                                                           "low": 0.05}}}
+            "object_spec": {"friction": 1.0}, "hand_spec": HAND_SPEC}

@@ -100,16 +100,11 @@ def with_palm(s: GraspState, palm: float) -> PalmState:
     return PalmState(s.grasp, s.d_left, s.d_right, s.z, palm)
 
 
-def plain(s: GraspState) -> GraspState:
-    """`s` without its palm width (what the palm-free tables key on)."""
-    return s if s.__class__ is GraspState else GraspState(s.grasp, s.d_left, s.d_right, s.z)
-
-
 # what a grasp space at another palm width shares with its own (nothing here depends on the
 # palm width: grasps, contacts, rotations, pivots, rolling shifts); the angles do
 PALM_FREE = ("obj", "token", "grasps", "_index", "_by_face", "_proximal", "_pivot_consts",
              "_face_box", "_tables", "_roll_shift", "_roll_pivots", "_disk_contact",
-             "_disk_pivoted", "contact", "rotation", "pivoted", "misses")
+             "_disk_pivoted", "contact", "rotation", "pivoted")
 
 
 def sliding_lengths(obj: ObjectModel, left_face: str, right_face: str,
@@ -265,6 +260,7 @@ class GraspSpace:
             v.__dict__.update({k: self.__dict__[k] for k in PALM_FREE})
             v.hand = self.hand.with_palm(width)
             v._angles = Table(cells=DL)
+            v.misses = 0  # (the shared memos count their misses on the space above)
             v.__dict__["_palm_views"] = views
             views[width] = v
         return v
