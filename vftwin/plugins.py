@@ -46,9 +46,11 @@ BUILTIN_PLUGINS: tuple[str, ...] = (
     "vftwin.plugins_builtin.heuristics",
     "vftwin.plugins_builtin.strategies",
     "vftwin.plugins_builtin.risk",
+    "vftwin.plugins_builtin.palm",
 )
 # the twin halves: executors registered by "module:function" path (no PyBullet until used)
-BUILTIN_TWIN_PLUGINS: tuple[str, ...] = ("vftwin.plugins_builtin.executors",)
+BUILTIN_TWIN_PLUGINS: tuple[str, ...] = ("vftwin.plugins_builtin.executors",
+                                         "vftwin.plugins_builtin.palm_executor")
 TWIN_GROUP = f"{hookspecs.PROJECT}.twin"
 KINDS = ("primitive", "executor", "constraint", "heuristic", "strategy", "step_cost")
 

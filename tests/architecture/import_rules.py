@@ -17,8 +17,8 @@ OTHER_LAYERS = ("vftwin.authoring", "vftwin.campaign", "vftwin.cli", "vftwin.vie
 _BUILTIN = "vftwin.plugins_builtin."
 PLANNER_HALVES = tuple(_BUILTIN + m for m in (
     "slides", "rotations", "moves", "pivot", "constraints", "constraint_base", "physics",
-    "heuristics", "strategies", "risk", "reasons", "_common"))
-TWIN_HALVES = (_BUILTIN + "executors", _BUILTIN + "twin_executors")
+    "heuristics", "strategies", "risk", "reasons", "_common", "palm"))
+TWIN_HALVES = (_BUILTIN + "executors", _BUILTIN + "twin_executors", _BUILTIN + "palm_executor")
 # layer (a path under the repository) -> module prefixes it must not import
 RULES: dict[str, tuple[str, ...]] = {
     "vftwin/errors.py": ("vftwin.model", "vftwin.planner", "vftwin.twin", *OTHER_LAYERS),
@@ -36,6 +36,8 @@ RULES: dict[str, tuple[str, ...]] = {
                                             *PLANNER_HALVES, *OTHER_LAYERS),
     "vftwin/plugins_builtin/twin_executors.py": ("vftwin.planner", *PLANNER_HALVES,
                                                  *OTHER_LAYERS),
+    "vftwin/plugins_builtin/palm_executor.py": ("vftwin.planner", *PLANNER_HALVES,
+                                                *OTHER_LAYERS),
     "plugins/vftwin-regrasp/vftwin_regrasp/executors.py": (
         "pybullet", "vftwin.planner", "vftwin.twin", "vftwin_regrasp.planner",
         "vftwin_regrasp.model"),

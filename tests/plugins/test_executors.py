@@ -37,16 +37,19 @@ EXAMPLE_PRIMITIVES = ("hold", "regrasp_ccw", "regrasp_cw")
 
 
 def test_every_builtin_primitive_has_a_planner_half_and_a_twin_half():
-    """The planner halves register the nine primitives, the twin half their executors (by
-    path into twin_executors.py); the twin registry holds the executors and nothing else."""
+    """The planner halves register the eleven primitives, the twin halves their executors (by
+    path into twin_executors.py, the palm's into palm_executor.py); the twin registry holds
+    the executors and nothing else."""
     reg, twin = registry(), twin_registry()
-    assert len(reg.names("primitive")) == 9
+    assert len(reg.names("primitive")) == 11
+    palm = {"palm_widen", "palm_narrow"}
     assert set(reg.names("executor")) == set(reg.names("primitive"))
     for name, e in reg.entries["primitive"].items():
         assert e.module in BUILTIN_PLUGINS
         ex = reg.entries["executor"][name]
         assert ex.module in BUILTIN_TWIN_PLUGINS and ex.source == "builtin"
-        assert ex.obj.run.startswith("vftwin.plugins_builtin.twin_executors:")
+        where = "palm_executor" if name in palm else "twin_executors"
+        assert ex.obj.run.startswith(f"vftwin.plugins_builtin.{where}:")
         assert twin.entries["executor"][name] == ex
     assert all(not twin.entries[k] for k in KINDS if k != "executor")
     assert vftwin.hookimpl is vftwin.hookspecs.hookimpl
@@ -152,7 +155,8 @@ class Teleport:
 def test_each_primitive_states_its_family_cost():
     prims = [*registry().all("primitive"), Teleport()]
     c = family_costs(prims, 0.005)
-    assert c == {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0, "teleport": 7.0}
+    assert c == {"slide": 1.0, "rotate": 3.0, "move": 10.0, "pivot": 25.0, "palm": 2.0,
+                 "teleport": 7.0}
     half = family_costs(prims, 0.0025, {"rotate": 4.0})
     assert half["slide"] == 0.5 and half["move"] == 5.0 and half["rotate"] == 4.0
     assert half["teleport"] == 7.0 and half["pivot"] == 25.0
@@ -208,7 +212,7 @@ def test_plugins_list_shows_each_primitives_executor(capsys):
     rc, doc = run_json(capsys, ["plugins", "list"])
     assert rc == 0
     prims = [p for p in doc["plugins"] if p["kind"] == "primitive"]
-    assert len(prims) == 9 and all(p["executor"] and p["executor_source"] == "builtin"
+    assert len(prims) == 11 and all(p["executor"] and p["executor_source"] == "builtin"
                                    for p in prims)
     assert {p["name"]: p["reference_cost"] for p in prims}["pivot"] == 25.0
     unfold = next(p for p in doc["plugins"] if p["name"] == "unfold")
