@@ -48,6 +48,7 @@ def test_a_twin_trial_never_imports_the_planner(tmp_path) -> None:
         "vftwin.plugins",
         "vftwin.plugins_builtin",
         "vftwin.plugins_builtin.executors",
+        "vftwin.plugins_builtin.palm_executor",
         "vftwin.plugins_builtin.twin_executors",
     ]
 

@@ -11,6 +11,7 @@ from vftwin.model.grasp import GraspState, PalmState
 from vftwin.planner.api import make_problem, solve
 from vftwin.planner.exact import exact_costs_to_go
 from vftwin.plugins import registry
+from vftwin.plugins_builtin.constraint_base import Step
 from vftwin.plugins_builtin.palm import PALM_STEPS, PalmPath
 
 PALM_HAND = "reference_actuated_palm"
@@ -99,9 +100,9 @@ def test_palm_path_names_the_width_where_the_chain_breaks() -> None:
     con = PalmPath()
     s0 = p.start
     near = PalmState(s0.grasp, s0.d_left, s0.d_right, s0.z, 0.07)
-    assert con.judge(p.at(0.07), s0, "palm_widen", near, None) is None
+    assert con.judge(Step(p.at(0.07), s0, "palm_widen", near, None)) is None
     far = PalmState(s0.grasp, s0.d_left, s0.d_right, s0.z, 0.5)
-    why = con.judge(p.at(0.5), s0, "palm_widen", far, None)
+    why = con.judge(Step(p.at(0.5), s0, "palm_widen", far, None))
     assert why is not None and why.startswith("the palm passing ") and "mm" in why
 
 
@@ -111,10 +112,10 @@ def test_an_infeasible_actuated_plan_names_the_palm() -> None:
     from vftwin.planner.api import plan
 
     doc = plan("rectangular_prism_small/3", hand=PALM_HAND)
-    assert doc["status"] == "infeasible"
-    assert "the palm held the object at " in doc["message"]
-    assert "of its range [30, 90] mm" in doc["message"]
-    assert doc["stats"]["palm_widths"][0] >= 0.03
+    assert doc.status == "infeasible"
+    assert "the palm held the object at " in doc.message
+    assert "of its range [30, 90] mm" in doc.message
+    assert doc.stats["palm_widths"][0] >= 0.03
     fixed = plan("rectangular_prism_small/3")
-    assert fixed["status"] == "infeasible" and "palm" not in fixed["message"]
-    assert "palm_widths" not in fixed["stats"]
+    assert fixed.status == "infeasible" and "palm" not in fixed.message
+    assert "palm_widths" not in fixed.stats

@@ -22,7 +22,7 @@ from vftwin.hookspecs import hookimpl
 from vftwin.model.grasp import GraspState, PalmState, rnd, with_palm
 from vftwin.planner.problem import Problem
 from vftwin.plugins_builtin._common import NO_ARM, command
-from vftwin.plugins_builtin.constraint_base import ConstraintBase
+from vftwin.plugins_builtin.constraint_base import ConstraintBase, Step
 from vftwin.plugins_builtin.reasons import joint_limit_reason, mm
 
 PALM_PATH_CHECKS = 4  # widths checked along one palm step (the end included)
@@ -100,23 +100,14 @@ PALM_STEPS = (PalmStep("palm_widen", +1), PalmStep("palm_narrow", -1))
 
 
 @dataclass(frozen=True)
-class PalmPath(ConstraintBase):
-    name: str = "palm_path"
-    description: str = (
-        "a palm step keeps the object held (a closed chain within the joint limits) at every "
-        "width along the step, not only at its end (checked at quarter steps)"
-    )
-    families: frozenset[str] | None = frozenset({"palm"})
+class PalmPath(ConstraintBase, name="palm_path", families=("palm",)):
+    """a palm step keeps the object held (a closed chain within the joint limits) at every
+    width along the step, not only at its end (checked at quarter steps)"""
+
     needs_actuated_palm: bool = True
 
-    def judge(
-        self,
-        problem: Problem,
-        parent: GraspState,
-        action: str,
-        child: GraspState,
-        parent_action: str | None,
-    ) -> str | None:
+    def judge(self, step: Step) -> str | None:
+        problem, parent, child = step.problem, step.parent, step.child
         w0, w1 = palm_of(parent), palm_of(child)
         if w0 is None or w1 is None or w0 == w1:
             return None

@@ -7,8 +7,8 @@ from dataclasses import asdict, dataclass, field, fields, make_dataclass
 from typing import Any
 
 from vftwin.errors import InputError
-from vftwin.schemas.noise_parameters import NOISE_BY_NAME, NOISE_PARAMETERS, NoiseParameter
 from vftwin.model.hand import Hand
+from vftwin.schemas.noise_parameters import NOISE_BY_NAME, NOISE_PARAMETERS, NoiseParameter
 
 PAD_MODELS = ("dual-surface", "friction")
 PERTURBATIONS = tuple(p.name for p in NOISE_PARAMETERS)
