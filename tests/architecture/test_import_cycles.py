@@ -21,9 +21,13 @@ def _tool():
     return mod
 
 
-def test_no_module_level_import_cycle() -> None:
+def test_no_import_cycle_between_modules() -> None:
+    """None at module level, and none through imports inside functions either (the last,
+    model.grasp -> model.objects -> model.start_checks -> model.grasp, went when the face rules
+    moved below them: vftwin/model/face_rules.py)."""
     found = _tool().cycles()
     assert found["module_level"] == [], found["module_level"]
+    assert found["with_lazy"] == [], found["with_lazy"]
 
 
 def test_the_run_time_cycles_of_issue_30_are_gone() -> None:

@@ -313,16 +313,16 @@ def test_a_process_never_reads_what_another_numbered_past_the_grasps_they_share(
     first.flush()
     b = reuse.PlanningContext()
     b.WRITE_INTERVAL_S = math.inf  # B writes nothing until it is done
-    assert sig(plan(b_task, context=b)) == cold[b_task]
+    assert sig(plan(b_task, context=b).to_json()) == cold[b_task]
     a = reuse.PlanningContext()
     plan(a_task, context=a)
     a.flush()  # A's numbering is the file's now
-    assert sig(plan(a_task, context=b)) == cold[a_task]
+    assert sig(plan(a_task, context=b).to_json()) == cold[a_task]
     b.flush()
     later = reuse.PlanningContext()
     for t in tasks:
         later.clear()
-        assert sig(plan(t, context=later)) == cold[t], t
+        assert sig(plan(t, context=later).to_json()) == cold[t], t
 
 
 def test_a_file_busy_in_another_process_is_a_miss_never_deleted(monkeypatch):
@@ -340,7 +340,7 @@ def test_a_file_busy_in_another_process_is_a_miss_never_deleted(monkeypatch):
         reuse.clear()
         doc = plan(TASK)
         reuse.flush()
-        assert not (DISK & set(doc["stats"]["reused"]))
+        assert not (DISK & set(doc.stats["reused"]))
         assert f.exists() and f.stat().st_ino == inode
     finally:
         holder.rollback()

@@ -20,6 +20,7 @@ from shapely import Polygon, box
 from shapely.affinity import affine_transform
 
 from vftwin.errors import InfeasibleError
+from vftwin.model.face_rules import COS_TOL, FACE_ANGLE_TOL, SIN_TOL  # noqa: F401 (re-exported)
 from vftwin.model.geometry import key, rotation_about, unit
 from vftwin.model.hand import Hand
 from vftwin.model.kinematics import FIXED_LEFT, FIXED_RIGHT, closed_chain_angles
@@ -29,14 +30,6 @@ from vftwin.model.tables import DL, DL_Z, MISSING, SIDE_D_Z, Table
 LEFT, RIGHT = "left", "right"
 SIDES = (LEFT, RIGHT)
 ND = 9  # state values are rounded to 1e-9 m so equal states hash equal
-# Faces whose normals are within this angle of parallel (or of perpendicular) are treated as
-# exactly so: a scan's faces tilted by a few tenths of a degree make one belt, one grasp per
-# face and direction, not a new grasp (and a new lattice) after every rotation. Authoring
-# makes nearly opposite faces exactly antiparallel (vftwin/authoring/hull.py, 3 degrees);
-# this is the model's side of the same tolerance (docs/formats.md, "Lattice and tolerances").
-FACE_ANGLE_TOL = math.radians(1.0)
-SIN_TOL = math.sin(FACE_ANGLE_TOL)
-COS_TOL = math.cos(FACE_ANGLE_TOL)
 ROLL_CORNER_TOL = 2e-4  # m: a rolling corner this close to a face's plane is on that face
 
 

@@ -10,6 +10,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from vftwin.errors import InputError
+from vftwin.model.face_rules import opposite_within_tol, start_face_reason
 from vftwin.model.geometry import Face, convex_polygon, key, unit
 from vftwin.schemas.base import NAME_RE  # noqa: F401 (re-exported)
 from vftwin.schemas.object import OBJECT_SCHEMA, ObjectFile  # noqa: F401
@@ -231,8 +232,6 @@ def object_from_record(rec: ObjectFile, spec: dict[str, Any], folder: Path | Non
                                  f"{w}.start.{k}")
         # the distal in the left face, the right face the opposite one: the rules every
         # reader of a start applies (vftwin/model/start_checks.py)
-        from vftwin.model.start_checks import opposite_within_tol, start_face_reason
-
         bad = start_face_reason(obj, st.left_face, st.right_face, st.distal)
         if bad is not None:
             raise InputError(bad[1], f"{w}.start.{bad[0]}")

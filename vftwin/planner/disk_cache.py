@@ -238,6 +238,14 @@ def _discard(p: Path) -> None:
             pass
 
 
+def _usable_path(key: str) -> Path | None:
+    """Where the file of `key` lies, if the cache is on and its folder usable."""
+    if not enabled():
+        return None
+    d = usable_folder()
+    return None if d is None else d / f"{key}{SUFFIX}"
+
+
 class CacheFile:
     """One cache file: its entries, read on demand. `chunk` is the source of the `Table`s
     bound to it (vftwin.model.tables)."""
@@ -254,13 +262,8 @@ class CacheFile:
     def open(cls, key: str) -> CacheFile | None:
         """The file of `key` if it exists, is this user's own and is a cache file of this key,
         format and model code; None otherwise (a file that is not is deleted)."""
-        if not enabled():
-            return None
-        d = usable_folder()
-        if d is None:
-            return None
-        p = d / f"{key}{SUFFIX}"
-        if not _own_file(p):
+        p = _usable_path(key)
+        if p is None or not _own_file(p):
             return None
         try:
             conn = _connect(p)
@@ -280,16 +283,13 @@ class CacheFile:
     @classmethod
     def create(cls, key: str) -> CacheFile | None:
         """A new, empty file of `key` (replacing any), or None (no usable folder, no space)."""
-        if not enabled():
+        p = _usable_path(key)
+        if p is None:
             return None
-        d = usable_folder()
-        if d is None:
-            return None
-        p = d / f"{key}{SUFFIX}"
         if os.path.lexists(p) and not _own_file(p):
             return None  # another user's file (or not a file): left as it is, never opened
         try:
-            fd, tmp = tempfile.mkstemp(dir=d, prefix=f".{key}.", suffix=".tmp")
+            fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{key}.", suffix=".tmp")
             os.close(fd)
             try:
                 conn = _connect(Path(tmp))

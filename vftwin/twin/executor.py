@@ -72,6 +72,20 @@ def smooth(s: float) -> float:
     return s * s * (3.0 - 2.0 * s)
 
 
+class _WorldValue:
+    """A read-only value of the execution's world under the same name (what a robot could
+    sense, or the trial's settings), documented where the executor API lists it."""
+
+    def __init__(self, doc: str) -> None:
+        self.__doc__ = doc
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, ex: Any, owner: type | None = None) -> Any:
+        return self if ex is None else getattr(ex.world, self.name)
+
+
 @dataclass
 class Execution:
     """The executor API: what an executor may command and read (this module's docstring).
@@ -84,28 +98,11 @@ class Execution:
     planned_angles: FingerAngles | None = None  # the plan's finger angles after the last step
 
     # -- reading: what a robot could sense ------------------------------------------------
-    @property
-    def hand(self) -> Any:
-        """The hand's dimensions (`Hand`)."""
-        return self.world.hand
-
-    @property
-    def obj(self) -> Any:
-        """The object's model (geometry, faces, mass) as the plan describes it."""
-        return self.world.obj
-
-    @property
-    def params(self) -> Any:
-        """The trial's `TwinParams` (dt, grip force, noise, ...)."""
-        return self.world.params
-
-    @property
-    def ticks(self) -> int:
-        return self.world.ticks
-
-    @property
-    def time_s(self) -> float:
-        return self.world.time_s
+    hand = _WorldValue("The hand's dimensions (`Hand`).")
+    obj = _WorldValue("The object's model (geometry, faces, mass) as the plan describes it.")
+    params = _WorldValue("The trial's `TwinParams` (dt, grip force, noise, ...).")
+    ticks = _WorldValue("Simulation ticks so far (int).")
+    time_s = _WorldValue("Simulated time so far, s.")
 
     @property
     def hand_target(self) -> Pose | None:
