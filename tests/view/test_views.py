@@ -172,9 +172,14 @@ def test_pictures_caption_every_frame_and_label_a_drop(tmp_path: Path):
 
 
 def test_demo_writes_the_view_of_its_trial(tmp_path: Path):
-    r = cli("demo", "--task", PLAN_TASK, "--arm", "floating", "--out", str(tmp_path), "--json")
+    """What `./dev demo` prints (the JSON form: tests/schemas/test_names.py) and writes."""
+    r = cli("demo", "--task", PLAN_TASK, "--arm", "floating", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
-    files = json.loads(r.stdout)["files"]
-    html = Path(files["view"]).read_text()
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    steps = ", ".join(s["primitive"] for s in plan["steps"])
+    assert f"plan: {len(plan['steps'])} steps ({steps})" in r.stdout
+    assert f"wrote {tmp_path}/: plan.json trial.json" in r.stdout
+    html = (tmp_path / "view.html").read_text()
     assert "Twin trial of " + PLAN_TASK in html and '"fig-trial"' in html
-    assert Path(files["gif"]).stat().st_size > 0 and Path(files["png"]).stat().st_size > 0
+    assert (tmp_path / "execution.gif").stat().st_size > 0
+    assert (tmp_path / "final.png").stat().st_size > 0

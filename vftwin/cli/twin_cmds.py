@@ -253,8 +253,8 @@ def demo(
                              "predicted_overlap": res["final"]["predicted_overlap"]},
                    "sim_time_s": res["sim_time_s"], "wall_time_s": res["wall_time_s"]})
         return
-    cli.stdout.print(f"plan: {len(plan['steps'])} steps "
-                     f"({', '.join(s['primitive'] for s in plan['steps'])})", markup=False)
+    cli.stdout.print(f"plan: {len(plan.steps)} steps "
+                     f"({', '.join(s.primitive for s in plan.steps)})", markup=False)
     for line in summary_lines(res):
         cli.stdout.print(line, markup=False)
     cli.stdout.print(f"wrote {out}/: plan.json trial.json execution.gif final.png view.html",
