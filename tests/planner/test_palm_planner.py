@@ -3,16 +3,15 @@ hand, palm steps as a plugin, the unfold bound admissible with them, reasons nam
 
 from __future__ import annotations
 
-import math
-
 import pytest
 
 from vftwin.model.grasp import GraspState, PalmState
 from vftwin.planner.api import make_problem, solve
-from vftwin.planner.exact import exact_costs_to_go
 from vftwin.plugins import registry
 from vftwin.plugins_builtin.constraint_base import Step
 from vftwin.plugins_builtin.palm import PALM_STEPS, PalmPath
+
+from .test_admissible import _checked_unfold
 
 PALM_HAND = "reference_actuated_palm"
 
@@ -60,15 +59,9 @@ def test_an_actuated_palm_problem_has_the_width_in_its_state() -> None:
 def test_unfold_is_admissible_with_palm_steps(tid: str, model: str) -> None:
     """Exact costs-to-go over every reachable node (palm widths included) against unfold."""
     p = make_problem(tid, hand=PALM_HAND, model=model)
-    exact = exact_costs_to_go(p, max_nodes=200_000)
+    exact, h, finite = _checked_unfold(p, max_nodes=200_000)
     palms = {s.palm for (s, _m) in exact}
     assert len(palms) >= 3  # the palm steps are in the graph
-    h = registry().get("heuristic", "unfold").make(p)
-    finite = 0
-    for (state, _mem), cost in exact.items():
-        est = h(state, None, None)
-        assert est <= cost + 1e-9, (state, est, cost)
-        finite += math.isfinite(cost)
     assert finite > 10
     assert h(p.start, None, None) > 0
     assert (
