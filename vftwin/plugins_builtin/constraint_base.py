@@ -55,6 +55,9 @@ class Step(NamedTuple):
         return (f"before the {label}", self.parent), (f"after the {label}", self.child)
 
 
+_new = tuple.__new__
+
+
 class ConstraintBase:
     """A constraint whose class line carries its name, families and memory, and whose
     docstring is its description; equal to any other instance of its class."""
@@ -90,7 +93,9 @@ class ConstraintBase:
         for them either: vftwin.planner.search.constraints_for; the explanation may)."""
         if self.families is not None and family_of(problem, action) not in self.families:
             return None
-        return self.judge(Step(problem, parent, action, child, parent_action))
+        # tuple.__new__: the record without NamedTuple's Python-level __new__ (this runs for
+        # every generated state and constraint: 10 000 times in a plan of 400 expansions)
+        return self.judge(_new(Step, (problem, parent, action, child, parent_action)))
 
     def judge(self, step: Step) -> str | None:
         raise NotImplementedError(f"constraint {self.name!r} writes no judge()")
