@@ -223,3 +223,16 @@ def test_no_plan_from_a_turned_distal_replans_from_the_faces_own_direction() -> 
     assert len(ctl._starts(est)) == 1
     with pytest.raises(InputError):
         ControlSettings(face_snap_rad=1.0)
+
+
+def test_a_controller_plans_with_the_context_it_is_given():
+    """The planning context is passed in (issue 30): the controller's grasp space and its
+    re-plans' tables live in the context it was given, not in the process's default one."""
+    from vftwin.planner import reuse
+
+    reuse.clear()
+    ctx = reuse.PlanningContext()
+    ctl = Controller("square_prism/2", context=ctx)
+    assert ctl.context is ctx
+    assert any(s is ctl.space for s in ctx.spaces.data.values())
+    assert not any(s is ctl.space for s in reuse.DEFAULT.spaces.data.values())

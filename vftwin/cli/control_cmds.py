@@ -70,8 +70,9 @@ class ControllerOptions:
     model: ModelOpt = None
 
 
-def _controller(task: str | None, o: ControllerOptions) -> Any:
-    """The controller of TASK or --plan with the thresholds and budget given."""
+def _controller(task: str | None, o: ControllerOptions, context: Any = None) -> Any:
+    """The controller of TASK or --plan with the thresholds and budget given (`context`:
+    what its plans reuse; None: the process's own)."""
     plan, hand, catalog_dirs = o.plan, o.hand, o.catalog_dirs
     from vftwin.control.controller import Controller, resolutions_for
 
@@ -91,10 +92,10 @@ def _controller(task: str | None, o: ControllerOptions) -> Any:
                                planning_budget_s=o.planning_budget,
                                resolutions=resolutions_for(res), model=o.model)
     if doc is not None:
-        return Controller.from_plan(doc, settings)
+        return Controller.from_plan(doc, settings, context=context)
     assert task is not None
     return Controller(task, hand, catalog_dirs=[str(d) for d in catalog_dirs or []],
-                      settings=settings)
+                      settings=settings, context=context)
 
 
 @app.command("next")
@@ -155,8 +156,9 @@ def serve(
     if port > 65535:
         raise InputError(f"--port must be at most 65535, not {port}")
     from vftwin.control.serve import NextService, make_server, serve_until_signal
+    from vftwin.planner.reuse import PlanningContext
 
-    ctl = _controller(task, controller)
+    ctl = _controller(task, controller, PlanningContext())  # the server's own caches
     try:
         server = make_server(NextService(ctl, memory), host, port)
     except OSError as e:

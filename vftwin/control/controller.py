@@ -98,18 +98,20 @@ class Controller:
     def __init__(self, task: str | Task, hand: str | Hand = "reference", *,
                  obj: ObjectModel | None = None, catalog_dirs: list[str] | None = None,
                  plan: dict[str, Any] | None = None,
-                 settings: ControlSettings | None = None) -> None:
+                 settings: ControlSettings | None = None, context: Any = None) -> None:
         from vftwin.planner import reuse
 
+        # what its re-plans reuse (vftwin/planner/reuse.py); None: the process's own
+        self.context = ctx = reuse.context(context)
         if isinstance(task, str):
-            obj, task, _ = reuse.catalog_task(task, catalog_dirs)
+            obj, task, _ = ctx.catalog_task(task, catalog_dirs)
         elif obj is None:
             raise InputError("a Task needs its object (obj=)")
         self.obj: ObjectModel = obj
         self.task: Task = task
-        self.hand: Hand = reuse.hand(hand)[0] if isinstance(hand, str) else hand
+        self.hand: Hand = ctx.hand(hand)[0] if isinstance(hand, str) else hand
         self.settings = settings or ControlSettings()
-        self.space: GraspSpace = reuse.grasp_space(self.obj, self.hand)[0]
+        self.space: GraspSpace = ctx.grasp_space(self.obj, self.hand)[0]
         self.goals = [str(g) for g in task.goals]
         # the task's lattices, anchored at its start (vftwin/model/lattice.py): a re-plan
         # starts from the measured state snapped onto one of them, so the grid points the
@@ -129,8 +131,8 @@ class Controller:
             self.memory.expected = plan.get("start")
 
     @classmethod
-    def from_plan(cls, plan: dict[str, Any], settings: ControlSettings | None = None
-                  ) -> Controller:
+    def from_plan(cls, plan: dict[str, Any], settings: ControlSettings | None = None,
+                  context: Any = None) -> Controller:
         """The controller of a plan file's task, seeded with that plan (what the twin uses:
         the plan carries its object and hand, no catalog needed)."""
         obj = object_from_spec(plan["object_spec"], where="plan object_spec")
@@ -143,7 +145,7 @@ class Controller:
         task = Task(obj.name, name, start, tuple(str(g) for g in plan["goals"]))
         s = settings or ControlSettings(resolutions=resolutions_for(float(plan.get("resolution")
                                                                        or RESOLUTION)))
-        return cls(task, hand, obj=obj, plan=plan, settings=s)
+        return cls(task, hand, obj=obj, plan=plan, settings=s, context=context)
 
     # -- the loop -------------------------------------------------------------------------
     def next(self, measured: dict[str, Any] | MeasuredState) -> Decision:
@@ -318,7 +320,7 @@ class Controller:
             task = Task(self.task.object, self.task.name, start, self.task.goals)
             try:
                 problem = build_problem(self.obj, task, self.hand, resolution=res,
-                                        model=self.model)
+                                        model=self.model, context=self.context)
                 problem.start_chain = self._last_chain(problem)
                 problem.start_measured = True  # where the object is: no pad-height rule
                 r = solve(problem, strategy=ps.strategy, heuristic=ps.heuristic,
