@@ -12,14 +12,16 @@ import pickle
 import random
 import shutil
 import sqlite3
+import struct
 import subprocess
 import sys
 import zlib
 from pathlib import Path
 
+import msgpack
 import pytest
 
-from vftwin.planner import disk_cache, reuse
+from vftwin.planner import cache_codec, disk_cache, reuse
 from vftwin.planner.api import plan
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -79,28 +81,57 @@ def _hostile_record(path: Path, record: bytes) -> None:
     c.close()
 
 
-@pytest.mark.parametrize("record", [
-    b'{"o":["posix:system",{"d":["command","touch MARKER"]}]}',
-    b'{"o":["builtins:eval",{"d":["x",1]}]}',
-    b'{"n":["subprocess:Popen","touch MARKER"]}',
-    b'{"o":["vftwin.model.grasp:GraspSpace",{"J":"{}"}]}',
-    b'[' * 100000 + b']' * 100000,
-    b'{"a":["<f8",[1000000000000],""]}',
-    b'{"r":"__builtins__"}',
-    # tables by columns: columns of unequal length, objects in a column, a bad row order,
-    # binary columns that are not whole numbers or not base64
-    b'{"C":[null,[[[0,0],0,[[1,2],[3],[4,5]]]]]}',
-    b'{"C":[null,[[[0],0,[[{"o":["posix:system",{"d":["command","touch MARKER"]}]}],[2]]]]]}',
-    b'{"C":[null,[[[0],0,[[{"t":[1]}],[2]]]]]}',
-    b'{"C":[[0,0,1],[[[0],0,[[1,2],[3,4]]]]]}',
-    b'{"C":[null,[[[0],0,["fAAAAAAAAPA",[1]]]]]}',
-    b'{"C":[null,[[[0],0,["f!!!!!!!!!!!",[1]]]]]}',
-    b'{"C":[null,[[' + b'[' * 100000 + b'0' + b']' * 100000 + b',0,[[1],[2]]]]]}',
-])
-def test_a_hostile_record_in_a_well_formed_file_is_refused(tmp_path, record):
+def _ext(code: int, x: object) -> msgpack.ExtType:
+    return msgpack.ExtType(code, msgpack.packb(x, use_bin_type=True))
+
+
+def _nested_lists(depth: int) -> msgpack.ExtType:
+    x: object = ()
+    for _ in range(depth):
+        x = _ext(cache_codec.LIST, (x,))
+    return x  # type: ignore[return-value]
+
+
+# hostile records, each a function of the marker file a command would touch; written as
+# MessagePack (the cache's format) so that they are well formed where they claim to be
+HOSTILE = {
+    "object posix:system": lambda m: _ext(cache_codec.OBJECT,
+                                          ("posix:system", {"command": f"touch {m}"})),
+    "object builtins:eval": lambda m: _ext(cache_codec.OBJECT, ("builtins:eval", {"x": 1})),
+    "named tuple subprocess:Popen": lambda m: _ext(cache_codec.NAMEDTUPLE,
+                                                   ("subprocess:Popen", f"touch {m}")),
+    "a space whose state is not a dict": lambda m: _ext(
+        cache_codec.OBJECT, ("vftwin.model.grasp:GraspSpace", msgpack.ExtType(
+            cache_codec.JSON, b"[]"))),
+    "a reference to __builtins__": lambda m: msgpack.ExtType(cache_codec.REF, b"__builtins__"),
+    "an unknown extension": lambda m: msgpack.ExtType(99, b"touch"),
+    "an object array": lambda m: msgpack.ExtType(
+        cache_codec.ARRAY, bytes((3, *b"|O8", 1)) + struct.pack("<q", 1) + b"\0" * 8),
+    "a terabyte array": lambda m: msgpack.ExtType(
+        cache_codec.ARRAY, bytes((3, *b"<f8", 1)) + struct.pack("<q", 10**12)),
+    "an array short of its shape": lambda m: msgpack.ExtType(
+        cache_codec.ARRAY, bytes((3, *b"<f8", 2)) + struct.pack("<2q", 3, 3) + b"\0" * 8),
+    "a grasp state of 3 bytes": lambda m: msgpack.ExtType(cache_codec.STATE, b"abc"),
+    "a geometry of garbage": lambda m: msgpack.ExtType(cache_codec.GEOMETRY, b"\x01\x02"),
+    "an integer that is not one": lambda m: msgpack.ExtType(cache_codec.BIGINT, b"1e999"),
+    "lists nested 5000 deep": lambda m: _nested_lists(5000),
+    "a list holding a map": lambda m: _ext(cache_codec.LIST, {"a": 1}),
+}
+RAW_HOSTILE = {
+    "arrays nested 100000 deep": b"\x91" * 100000 + b"\xc0",
+    "a truncated array": b"\x93\x01",
+    "a string that is not UTF-8": b"\xa2\xff\xfe",
+    "a map keyed by a map": b"\x81\x80\x01",
+    "trailing bytes": b"\xc0\xc0",
+    "JSON text (the old format)": b'{"o":["posix:system",{"d":["command","touch M"]}]}',
+}
+
+
+@pytest.mark.parametrize("name", [*HOSTILE, *RAW_HOSTILE])
+def test_a_hostile_record_in_a_well_formed_file_is_refused(tmp_path, name):
     cold = _fresh()
     marker = tmp_path / "ran"
-    record = record.replace(b"MARKER", str(marker).encode())
+    record = RAW_HOSTILE.get(name) or msgpack.packb(HOSTILE[name](marker), use_bin_type=True)
     for f in _files():
         _hostile_record(f, record)
     again = _fresh()

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from vftwin.model.catalog import Catalog
+from vftwin.model.grasp import GraspState
 from vftwin.planner import cache_codec, disk_cache, reuse
 from vftwin.planner.api import plan
 
@@ -185,7 +186,6 @@ def test_a_space_reloaded_after_its_eviction_never_serves_the_old_instance_table
     evicted instance's (they raised IndexError, or gave another grasp's overlap)."""
     import numpy as np
 
-    from vftwin.model.grasp import GraspState
     from vftwin.planner.api import make_problem
 
     reuse.clear()
@@ -219,15 +219,27 @@ def test_a_space_reloaded_after_its_eviction_never_serves_the_old_instance_table
      (7, 8, 9, 10): 5},
     {(1, ()): 2.0, (2, 3): 4},
 ])
-@pytest.mark.parametrize("copies", [1, cache_codec.COLUMNS_FROM])
-def test_tables_by_columns_come_back_exactly(table, copies):
-    """A table (tuple keys) stored by rows or columns is read back with its rows in their
-    order, every key and value of its type (bools, ints beyond 64 bits, -0.0, inf, None,
-    nested tuples)."""
+@pytest.mark.parametrize("copies", [1, 40])
+def test_tables_come_back_exactly(table, copies):
+    """A table (tuple keys) is read back with its rows in their order, every key and value of
+    its type (bools, ints beyond 64 bits, -0.0, inf, None, nested tuples)."""
     table = {(i, *k): v for i in range(copies) for k, v in table.items()}
     back = cache_codec.loads(cache_codec.dumps(table))
-    assert (b'"C"' in cache_codec.dumps(table)) == (copies > 1 and () not in
-                                                   [k[2] for k in table if len(k) > 2])
     assert list(back.items()) == list(table.items())
     for (k0, v0), (k1, v1) in zip(table.items(), back.items(), strict=True):
         assert repr(k0) == repr(k1) and repr(v0) == repr(v1)  # -0.0, True, 1 vs 1.0
+
+
+def test_a_long_table_is_read_without_a_python_call_per_row(monkeypatch):
+    """Rows of scalars and tuples are MessagePack's own maps and arrays: the unpacker builds
+    them in C, so the extension hook is never called for a table of plain rows."""
+    table = {(g, "left", 0.005 * i, 0.0): ("3", 1e-4 * i, (0.0, 0.1, 0.2, 0.3), None)
+             for g in range(3) for i in range(500)}
+    calls = []
+    ext = cache_codec.Decoder.__call__
+    monkeypatch.setattr(cache_codec.Decoder, "__call__",
+                        lambda self, code, data: calls.append(code) or ext(self, code, data))
+    assert cache_codec.loads(cache_codec.dumps(table)) == table
+    assert calls == []
+    states = {(GraspState(1, 0.1, 0.1, 0.0),): 1.0}  # an extension value: the hook, once
+    assert cache_codec.loads(cache_codec.dumps(states)) == states and len(calls) == 1

@@ -7,7 +7,7 @@ prepared tables, all numbered by that one grasp space. vftwin/planner/reuse.py o
 the first time a process meets the object and writes back after a plan built something new.
 
 * **Data, never code.** A file is an SQLite database of entries encoded by
-  vftwin/planner/cache_codec.py (tagged JSON, numeric arrays, WKB): reading one never imports
+  vftwin/planner/cache_codec.py (MessagePack, numeric arrays, WKB): reading one never imports
   a module or calls a function the file names. Each entry carries its CRC-32, each file its
   key, the format and the model's code version (`meta`): a file or entry that does not match
   is not used (the file is rebuilt, the entry computed again), never an error.
@@ -55,7 +55,7 @@ ENV_MAX_MB = "VFTWIN_CACHE_MAX_MB"
 DEFAULT_MAX_MB = 256.0
 SUFFIX = ".vfcache"
 NAME = re.compile(r"^[0-9a-f]{40}\.vfcache$")
-FORMAT = "vftwin-planner-cache/5"
+FORMAT = "vftwin-planner-cache/6"
 APPLICATION_ID = 0x76667477  # "vftw": SQLite's header field naming the application
 BUSY_TIMEOUT_S = 2.0
 _switched_off = False  # `vftwin plan --no-cache`
