@@ -5,14 +5,14 @@ unpacker), in which MessagePack's own nil, booleans, integers (64-bit), floats (
 non-finite ones included), strings, bytes and maps stand for themselves, arrays stand for
 tuples, and everything else is an extension value whose type code names what it is: a list,
 a numeric numpy array (dtype, shape and its raw bytes), a shapely geometry (WKB), a grasp
-state (one int and three doubles), a set, a path, plain JSON data (an object file's
-document), an integer beyond 64 bits, an allowed object or named tuple. Objects are written
-as their state and rebuilt only for the classes in `ALLOWED`, which the code registers
-(`allow`): a name read from a file is looked up there and nowhere else, so reading never
-imports a module, calls a constructor named by the file, or runs anything but these
-functions. Objects the reader supplies (the object, the hand, the problem, its constraints)
-are written as references and resolved against the reader's own. Anything else cannot be
-encoded (`EncodeError`): that entry is not cached.
+state (one int and three doubles), a set, a path, a JSON document (an object file's: its
+lists as MessagePack arrays, read with no hook), an integer beyond 64 bits, an allowed
+object or named tuple. Objects are written as their state and rebuilt only for the classes
+in `ALLOWED`, which the code registers (`allow`): a name read from a file is looked up there
+and nowhere else, so reading never imports a module, calls a constructor named by the file,
+or runs anything but these functions. Objects the reader supplies (the object, the hand, the
+problem, its constraints) are written as references and resolved against the reader's own.
+Anything else cannot be encoded (`EncodeError`): that entry is not cached.
 
 Reading is the C unpacker with one hook for the extension values: a table of thousands of
 rows (tuple keys, tuples of numbers) comes back as a dict built in C, its numbers read as
@@ -44,8 +44,8 @@ MAX_NESTING = 64  # extension values inside each other (what the cache writes: u
 _INT_RANGE = (-(1 << 63), (1 << 64) - 1)  # what MessagePack holds as an integer
 
 # extension type codes (one byte; part of the cache format, disk_cache.FORMAT)
-LIST, ARRAY, GEOMETRY, STATE, SET, FROZENSET, PATH, JSON, BIGINT, OBJECT, NAMEDTUPLE, REF = (
-    range(1, 13))
+LIST, ARRAY, GEOMETRY, STATE, SET, FROZENSET, PATH, JSON, BIGINT, OBJECT, NAMEDTUPLE, REF, DOC = (
+    range(1, 14))
 _STATE = struct.Struct("<qddd")  # a grasp state: grasp, d_left, d_right, z
 
 
@@ -104,12 +104,12 @@ class Encoder:
         if t is tuple:
             return tuple([self(v) for v in x])
         if t is list:
-            if _nested_plain(x):  # a document's lists and dicts: JSON, read by its C parser
-                return msgpack.ExtType(JSON, json.dumps(x, separators=(",", ":")).encode())
+            if _nested_plain(x):
+                return _document(x)
             return _ext(LIST, tuple([self(v) for v in x]))
         if isinstance(x, dict) and (t is dict or _name(t) not in ALLOWED):
             if _nested_plain(x):
-                return msgpack.ExtType(JSON, json.dumps(x, separators=(",", ":")).encode())
+                return _document(x)
             return {self(k): self(v) for k, v in x.items()}
         if isinstance(x, np.ndarray):
             return msgpack.ExtType(ARRAY, _array_bytes(x))
@@ -131,6 +131,15 @@ class Encoder:
         if _is_namedtuple(x):
             return _ext(NAMEDTUPLE, (name, *map(self, x)))
         return _ext(OBJECT, (name, self(state_of(x))))
+
+
+def _document(x: dict | list) -> msgpack.ExtType:
+    """A JSON document (an object file's, a plan's): MessagePack whose arrays are its lists,
+    unpacked in one call with no hook; JSON text if it holds integers beyond 64 bits."""
+    try:
+        return msgpack.ExtType(DOC, _pack(x))
+    except OverflowError:
+        return msgpack.ExtType(JSON, json.dumps(x, separators=(",", ":")).encode())
 
 
 def _array_bytes(x: np.ndarray) -> bytes:
@@ -251,19 +260,33 @@ def _tuple(v: Any, what: str) -> tuple:
 
 
 def _array(_: Decoder, data: bytes) -> np.ndarray:
-    n = data[0]
-    dtype = np.dtype(data[1:1 + n].decode("ascii"))
+    end = 2 + data[0] + 8 * data[1 + data[0]]  # past the dtype and the shape (_array_bytes)
+    head = data[:end]
+    h = _HEADERS.get(head)
+    if h is None:
+        h = _header(head)
+        if len(_HEADERS) < 1024:  # the few kinds of array a cache holds, parsed once each
+            _HEADERS[head] = h
+    dtype, shape, nbytes = h
+    if len(data) - end != nbytes:
+        raise DecodeError("an array whose bytes do not fill its shape")
+    return np.frombuffer(bytearray(data[end:]), dtype=dtype).reshape(shape)  # writable
+
+
+def _header(head: bytes) -> tuple[np.dtype, tuple[int, ...], int]:
+    n = head[0]
+    dtype = np.dtype(head[1:1 + n].decode("ascii"))
     if dtype.kind not in _NUMERIC_KINDS or dtype.hasobject:
         raise DecodeError("not a numeric array")
-    nd = data[1 + n]
-    shape = struct.unpack_from(f"<{nd}q", data, 2 + n)
+    nd = head[1 + n]
+    shape = struct.unpack_from(f"<{nd}q", head, 2 + n)
     size = math.prod(shape)
     if min(shape, default=0) < 0 or size > MAX_DIM:
         raise DecodeError("a bad array shape")
-    raw = data[2 + n + 8 * nd:]
-    if len(raw) != size * dtype.itemsize:
-        raise DecodeError("an array whose bytes do not fill its shape")
-    return np.frombuffer(bytearray(raw), dtype=dtype).reshape(shape)  # writable, its own
+    return dtype, shape, size * dtype.itemsize
+
+
+_HEADERS: dict[bytes, tuple[np.dtype, tuple[int, ...], int]] = {}
 
 
 def _state(_: Decoder, data: bytes) -> GraspState:
@@ -283,6 +306,10 @@ def _namedtuple(d: Decoder, data: bytes) -> Any:
     return cls(*values)
 
 
+def _no_extension(code: int, data: bytes) -> Any:
+    raise DecodeError("an extension value inside a document")
+
+
 _EXTENSIONS: dict[int, Callable[[Decoder, bytes], Any]] = {
     LIST: lambda d, b: list(_tuple(d.unpack(b), "a list")),
     ARRAY: _array,
@@ -292,6 +319,7 @@ _EXTENSIONS: dict[int, Callable[[Decoder, bytes], Any]] = {
     FROZENSET: lambda d, b: frozenset(_tuple(d.unpack(b), "a set")),
     PATH: lambda d, b: Path(b.decode()),
     JSON: lambda d, b: json.loads(b),  # the C parser alone: lists, dicts, numbers, strings
+    DOC: lambda d, b: msgpack.unpackb(b, raw=False, ext_hook=_no_extension),  # lists as lists
     BIGINT: lambda d, b: int(b.decode("ascii")),
     OBJECT: _object,
     NAMEDTUPLE: _namedtuple,
