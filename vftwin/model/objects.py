@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -68,8 +69,17 @@ class ObjectModel:
         verts = np.vstack([f.vertices for f in self.faces.values()])
         self.vertices = np.unique(np.round(verts, 9), axis=0)
         self.centroid = self.vertices.mean(axis=0)
-        self.adjacency = self._adjacency()
         self._check_closed_convex()
+
+    @cached_property
+    def adjacency(self) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:
+        """face id -> {neighbour id: shared edge (a, b)}: derived from the faces when first
+        asked for (the unfolding heuristic's making, authoring; not a plan read from the disk
+        cache), so neither pickles nor the disk cache store it."""
+        return self._adjacency()
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: v for k, v in self.__dict__.items() if k != "adjacency"}
 
     # -- geometry -----------------------------------------------------------------------
     def _adjacency(self) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:

@@ -464,7 +464,7 @@ def _object_record(rec: Any, name: str) -> ObjectModel | None:
         return None
     obj = rec[1]
     parts = {"faces": dict, "regions": dict, "tasks": dict, "vertices": numpy.ndarray,
-             "adjacency": dict, "spec": dict}
+             "spec": dict}
     if obj.name != name or not all(isinstance(obj.__dict__.get(a), t) for a, t in parts.items()):
         return None
     return obj
