@@ -243,3 +243,18 @@ def test_a_long_table_is_read_without_a_python_call_per_row(monkeypatch):
     assert calls == []
     states = {(GraspState(1, 0.1, 0.1, 0.0),): 1.0}  # an extension value: the hook, once
     assert cache_codec.loads(cache_codec.dumps(states)) == states and len(calls) == 1
+
+
+def test_an_object_read_from_the_cache_derives_the_same_adjacency():
+    """The object record leaves out the faces' adjacency (derived on first use): the object
+    served from the disk cache gives the edges the object file gives."""
+    _fresh("hexagonal_prism_short/1")  # plans and writes the object's cache file
+    reuse.clear()
+    again, _, label = reuse.catalog_task("hexagonal_prism_short/1")
+    assert label == "object:disk" and "adjacency" not in again.__dict__
+    fresh = Catalog().load("hexagonal_prism_short")  # parsed from its file
+    assert again.adjacency.keys() == fresh.adjacency.keys()
+    for f, nbrs in fresh.adjacency.items():
+        assert nbrs.keys() == again.adjacency[f].keys()
+        for n, (a, b) in nbrs.items():
+            assert (again.adjacency[f][n][0] == a).all() and (again.adjacency[f][n][1] == b).all()
