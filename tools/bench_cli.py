@@ -2,8 +2,11 @@
 latency per `next` request beside `vftwin next` as a process.
 
     python tools/bench_cli.py [--repeat 5] [--requests 20] [--no-serve] [--json]
+                              [--baseline CHECKOUT]
 
-(`PYTHONPATH=CHECKOUT python tools/bench_cli.py --no-serve` times another checkout's CLI.)
+`--baseline CHECKOUT` times another checkout's CLI too (e.g. `git worktree add /tmp/base
+COMMIT`), in the same run: its commands are interleaved with this one's, with PYTHONPATH set
+to CHECKOUT, and its rows carry a "(baseline)" suffix, divided by the same `import numpy`.
 
 Every command runs --repeat times, the commands interleaved (one round of each, then the next
 round) so that a change in the machine's load hits all alike; the median of each is divided by
@@ -69,14 +72,28 @@ def run_once(cmd: list[str], env: dict[str, str]) -> float:
     return dt
 
 
-def time_commands(repeat: int) -> dict[str, list[float]]:
+BASELINE = " (baseline)"
+
+
+def runs(baseline: Path | None) -> dict[str, tuple[list[str], dict[str, str]]]:
+    """Row name -> command and its environment: this checkout's, then (with `baseline`)
+    the other checkout's vftwin commands."""
     env = child_env()
-    cmds = commands()
-    for cmd in cmds.values():  # warm-up: bytecode, disk caches
+    out = {name: (cmd, env) for name, cmd in commands().items()}
+    if baseline is not None:
+        other = dict(env, PYTHONPATH=str(baseline.resolve()))
+        out |= {name + BASELINE: (cmd, other) for name, cmd in commands().items()
+                if name.startswith("vftwin")}
+    return out
+
+
+def time_commands(repeat: int, baseline: Path | None = None) -> dict[str, list[float]]:
+    cmds = runs(baseline)
+    for cmd, env in cmds.values():  # warm-up: bytecode, disk caches
         run_once(cmd, env)
     times: dict[str, list[float]] = {name: [] for name in cmds}
     for _ in range(repeat):
-        for name, cmd in cmds.items():
+        for name, (cmd, env) in cmds.items():
             times[name].append(run_once(cmd, env))
     return times
 
@@ -121,32 +138,39 @@ def main() -> int:
     ap.add_argument("--no-serve", action="store_true",
                     help="skip serve (e.g. timing a checkout that has no `vftwin serve`)")
     ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    ap.add_argument("--baseline", type=Path, metavar="CHECKOUT",
+                    help="also time this checkout's CLI in the same run (rows '(baseline)')")
     a = ap.parse_args()
-    times = time_commands(a.repeat)
+    if a.baseline is not None and not (a.baseline / "vftwin" / "cli" / "main.py").is_file():
+        raise SystemExit(f"--baseline {a.baseline}: not a vftwin checkout")
+    times = time_commands(a.repeat, a.baseline)
     base = statistics.median(times["import numpy"])
     rows = {name: {"median_s": round(statistics.median(ts), 4), "worst_s": round(max(ts), 4),
                    "ratio": round(statistics.median(ts) / base, 2)}
             for name, ts in times.items()}
     for name, limit in TARGETS.items():
-        rows[name]["target"] = limit
-        rows[name]["met"] = rows[name]["ratio"] <= limit
+        for row in (name, name + BASELINE):
+            if row in rows:
+                rows[row]["target"] = limit
+                rows[row]["met"] = rows[row]["ratio"] <= limit
     if not a.no_serve:
         lat = serve_latency(a.requests)
         rows["serve: POST /next"] = {"median_s": round(statistics.median(lat), 4),
                                      "worst_s": round(max(lat), 4),
                                      "ratio": round(statistics.median(lat) / base, 2)}
     doc = {"repeat": a.repeat, "requests": a.requests,
+           "baseline": None if a.baseline is None else str(a.baseline),
            "load_average": list(os.getloadavg()), "cpus": os.cpu_count(), "rows": rows}
     if a.json:
         print(json.dumps(doc, indent=1))
         return 0
     print(f"median of {a.repeat} (serve: of {a.requests} requests); load average "
           f"{doc['load_average'][0]:.2f} on {doc['cpus']} CPUs")
-    print(f"{'':40} {'median s':>9} {'worst s':>8} {'x numpy':>8}  target")
+    print(f"{'':50} {'median s':>9} {'worst s':>8} {'x numpy':>8}  target")
     for name, r in rows.items():
         tgt = (f"<= {r['target']:g}x {'met' if r['met'] else 'NOT met'}" if "target" in r
                else "")
-        print(f"{name:40} {r['median_s']:9.3f} {r['worst_s']:8.3f} {r['ratio']:8.2f}  {tgt}")
+        print(f"{name:50} {r['median_s']:9.3f} {r['worst_s']:8.3f} {r['ratio']:8.2f}  {tgt}")
     return 0
 
 
