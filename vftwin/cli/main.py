@@ -10,6 +10,8 @@ it adds commands to that group) and its line to `SHORT_HELP`; tests/cli/test_sta
 checks both tables against what the modules register. Command modules keep heavy imports
 (numpy, pydantic schemas, the planner, PyBullet, rich) inside the command functions.
 `command()` is the whole tree (every module imported), for tests and `CliRunner(app)`.
+The process's own command line starts with the garbage collector off until the command's
+function runs (vftwin/cli/start_up.py).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import typer.main
 from vftwin.cli.app import stderr
 from vftwin.cli.help_format import plain_help
 from vftwin.cli.lazy_group import LazyCommands
+from vftwin.cli.start_up import after_start_up, start_up_done, start_up_paused
 from vftwin.errors import VftwinError
 
 # Top-level name -> the vftwin/cli modules that register it (imported in this order), in
@@ -93,12 +96,12 @@ def _build(name: str) -> Any:
             cmd = typer.main.get_command_from_info(
                 info, pretty_exceptions_short=app.pretty_exceptions_short,
                 rich_markup_mode=app.rich_markup_mode)
-            return plain_help(cmd)
+            return after_start_up(plain_help(cmd))
     for group in app.registered_groups:
         if group.name == name:
-            return plain_help(typer.main.get_group_from_info(
+            return after_start_up(plain_help(typer.main.get_group_from_info(
                 group, pretty_exceptions_short=app.pretty_exceptions_short,
-                suggest_commands=app.suggest_commands, rich_markup_mode=app.rich_markup_mode))
+                suggest_commands=app.suggest_commands, rich_markup_mode=app.rich_markup_mode)))
     return None
 
 
@@ -162,6 +165,17 @@ def command() -> Any:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """`vftwin ARGV` (None: the process's command line, its start-up with the collector
+    paused); the exit code."""
+    if argv is None:
+        start_up_paused()
+    try:
+        return _main(argv)
+    finally:
+        start_up_done()
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         rv = lazy_command().main(args=argv, prog_name="vftwin", standalone_mode=False)
         if isinstance(rv, int):
