@@ -38,7 +38,7 @@ def shown(v: Any) -> str:
 class Record(BaseModel):
     """A typed record of a file: unknown keys are an error, fields are assigned as typed."""
 
-    model_config = ConfigDict(extra="forbid", frozen=False, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=False, populate_by_name=True, defer_build=True)
 
     def to_json(self) -> dict[str, Any]:
         """The record as its file holds it: the keys it was read or built with (None
@@ -49,7 +49,7 @@ class Record(BaseModel):
 class OpenRecord(BaseModel):
     """A record that keeps keys it does not declare (free-form annotations of a writer)."""
 
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="allow", defer_build=True)
 
 
 UNIT_WORDS = {"m": "metres", "kg": "kilograms", "rad": "radians", "s": "seconds",
