@@ -13,6 +13,7 @@ import typer
 
 from vftwin.cli.app import CatalogOpt, JsonOpt, ModelOpt, app, at_least, emit_json, stderr
 from vftwin.cli.option_groups import grouped
+from vftwin.cli.start_up import imports_at_start_up
 from vftwin.control.settings import ControlSettings
 from vftwin.errors import InputError
 from vftwin.storage import read_json, read_json_text, read_stream_limited
@@ -100,6 +101,7 @@ def _controller(task: str | None, o: ControllerOptions, context: Any = None) -> 
 
 @app.command("next")
 @grouped
+@imports_at_start_up("vftwin.control.controller")
 def next_step(
     task: TaskArg = None,
     state: Annotated[str, typer.Option(
@@ -132,6 +134,7 @@ def next_step(
 
 @app.command("serve")
 @grouped
+@imports_at_start_up("vftwin.control.controller", "vftwin.control.serve")
 def serve(
     task: TaskArg = None,
     host: Annotated[str, typer.Option(

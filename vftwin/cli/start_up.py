@@ -7,19 +7,37 @@ one-action `vftwin plan`, which is 0.4 s in all). So the process's own command l
 with the collector off; once the command is built and its arguments parsed, just before the
 command's function runs, everything allocated so far is frozen (`gc.freeze()`: moved to the
 permanent generation, which later collections skip) and the collector is on again, as in any
-process: the command itself (a campaign, `vftwin serve`) runs with it. `vftwin.cli.main.main`
-pauses it only for `main()` without arguments (the console script, `python -m vftwin`), not
-for callers in a process of their own (tests, `main([...])`).
+process: the command itself (a campaign, `vftwin serve`) runs with it. A command whose
+modules it needs only when it runs are imported inside its function (so that its `--help`
+stays light) names them with `@imports_at_start_up(...)`: they are imported just before the
+freeze, as part of the start-up. `vftwin.cli.main.main` pauses the collector only for
+`main()` without arguments (the console script, `python -m vftwin`), not for callers in a
+process of their own (tests, `main([...])`).
 """
 
 from __future__ import annotations
 
 import functools
 import gc
+import importlib
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
+
+F = TypeVar("F", bound=Callable[..., Any])
+IMPORTS = "_start_up_imports"  # the attribute imports_at_start_up sets (wrappers copy it)
 
 _paused = False  # the collector is off because start_up_paused() switched it off
+
+
+def imports_at_start_up(*modules: str) -> Callable[[F], F]:
+    """A command function's decorator: `modules` (what it imports when it runs) are imported
+    before its start-up ends, with the collector still paused."""
+
+    def mark(fn: F) -> F:
+        setattr(fn, IMPORTS, modules)
+        return fn
+
+    return mark
 
 
 def start_up_paused() -> None:
@@ -53,8 +71,13 @@ def after_start_up(cmd: Any) -> Any:
 
 
 def _ending_start_up(fn: Callable[..., Any]) -> Callable[..., Any]:
+    modules: tuple[str, ...] = getattr(fn, IMPORTS, ())
+
     @functools.wraps(fn)
     def run(*args: Any, **kwargs: Any) -> Any:
+        if _paused:
+            for name in modules:
+                importlib.import_module(name)
         start_up_done()
         return fn(*args, **kwargs)
 
