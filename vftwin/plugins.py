@@ -24,7 +24,6 @@ import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
-from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
 import pluggy
@@ -33,6 +32,8 @@ from vftwin import hookspecs
 from vftwin.errors import NotFoundError, PluginError
 
 if TYPE_CHECKING:
+    from importlib import metadata
+
     from vftwin.schemas.plan import PlanFile
 
 ENV_PLUGINS = "VFTWIN_PLUGINS"
@@ -108,12 +109,22 @@ def _allowed_external() -> set[str] | None:
     return {p.strip() for p in v.split(",") if p.strip()}
 
 
-def _external(group: str) -> list[metadata.EntryPoint]:
+def _installed() -> Any:
+    """Every installed entry point, read once for both groups (each read scans every
+    distribution's metadata, several ms), or None when VFTWIN_PLUGINS blocks them all
+    (then importlib.metadata is not even imported)."""
+    if _allowed_external() == set():
+        return None
+    from importlib import metadata
+
+    return metadata.entry_points()
+
+
+def _external(group: str, installed: Any) -> list[metadata.EntryPoint]:
     allowed = _allowed_external()
-    if allowed == set():
+    if installed is None or allowed == set():
         return []
-    return [ep for ep in metadata.entry_points(group=group)
-            if allowed is None or ep.name in allowed]
+    return [ep for ep in installed.select(group=group) if allowed is None or ep.name in allowed]
 
 
 def _dist_name(ep: metadata.EntryPoint) -> str | None:
@@ -140,9 +151,10 @@ def make_manager(twin_only: bool = False) -> tuple[pluggy.PluginManager, dict[st
     for modname in builtin:
         pm.register(importlib.import_module(modname), name=modname)
         sources[modname] = "builtin"
-    twin_eps = _external(TWIN_GROUP)
+    installed = _installed()
+    twin_eps = _external(TWIN_GROUP, installed)
     with_twin_half = {n for n in map(_dist_name, twin_eps) if n is not None}
-    main_eps = [ep for ep in _external(hookspecs.PROJECT)
+    main_eps = [ep for ep in _external(hookspecs.PROJECT, installed)
                 if not twin_only or _dist_name(ep) not in with_twin_half]
     for group, eps in ((hookspecs.PROJECT, main_eps), (TWIN_GROUP, twin_eps)):
         for ep in eps:
