@@ -14,6 +14,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -140,3 +141,75 @@ def test_arm_help_is_the_registrys() -> None:
     from vftwin.twin.arms import arm_help
 
     assert ARM_HELP == arm_help()
+
+
+def _in_fresh_process(code: str) -> Any:
+    """The JSON the last line of `code` prints, run in a fresh interpreter."""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_the_command_runs_with_the_collector_on_and_the_start_up_frozen() -> None:
+    """main() without argv (the console script): the start-up's objects frozen before the
+    command runs, the collector on while it runs; main([...]) leaves both as they were."""
+    code = (
+        "import contextlib, gc, io, json, sys\n"
+        "import vftwin.cli.plan_cmds as pc\n"
+        "seen = []\n"
+        "real = pc.plan\n"
+        "def plan(*a, **k):\n"
+        "    seen.append([gc.isenabled(), gc.get_freeze_count()])\n"
+        "    return real(*a, **k)\n"
+        "pc.plan = plan\n"
+        "from vftwin.cli.main import main\n"
+        "argv = ['plan', 'rectangular_prism_small/3', '--model', 'reference', '--json']\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    rc_args = main(argv)\n"
+        "    sys.argv = ['vftwin', *argv]\n"
+        "    rc = main()\n"
+        "print(json.dumps([rc_args, rc, seen, gc.isenabled()]))\n"
+    )
+    rc_args, rc, seen, enabled_after = _in_fresh_process(code)
+    assert rc_args == rc == 0
+    (on_args, frozen_args), (on, frozen) = seen
+    assert on_args and frozen_args == 0  # main([...]): nothing paused, nothing frozen
+    assert on and frozen > 10_000  # main(): the imports frozen, the collector on again
+    assert enabled_after
+
+
+def test_next_help_imports_no_controller() -> None:
+    """`next` imports the controller at start-up (@imports_at_start_up) only to run."""
+    rc, mods = loaded_after(["next", "--help"])
+    assert rc == 0
+    assert [m for m in mods if m.split(".")[0] == "numpy"] == []
+    from vftwin.cli.main import lazy_command
+
+    cb = lazy_command().commands["next"].callback
+    assert "vftwin.control.controller" in getattr(cb, "_start_up_imports", ())
+
+
+def test_a_plan_builds_only_the_records_it_uses() -> None:
+    """Record classes build their validators on first use (pydantic defer_build): a
+    one-action plan builds fewer than half of the record classes it imports."""
+    code = (
+        "import contextlib, io, json\n"
+        "from pydantic import BaseModel\n"
+        "from vftwin.cli.main import main\n"
+        "from vftwin.schemas.base import OpenRecord, Record\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    rc = main(['plan', 'rectangular_prism_small/3', '--model', 'reference', "
+        "'--json'])\n"
+        "def subclasses(c):\n"
+        "    for s in c.__subclasses__():\n"
+        "        yield s\n"
+        "        yield from subclasses(s)\n"
+        "classes = {c for base in (Record, OpenRecord) for c in subclasses(base)}\n"
+        "built = sorted(c.__name__ for c in classes if c.__pydantic_complete__)\n"
+        "print(json.dumps([rc, len(classes), built]))\n"
+    )
+    rc, n, built = _in_fresh_process(code)
+    assert rc == 0
+    assert "PlanFile" in built  # it was written
+    assert len(built) < n / 2, built
