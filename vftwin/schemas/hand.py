@@ -10,7 +10,7 @@ parallel). A value outside is one error line naming the file and the field.
 from __future__ import annotations
 
 import math
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 from pydantic_core import PydanticCustomError
@@ -67,42 +67,48 @@ class PadTwin(Record):
         None, description="pad contact stiffness (0: rigid); unit: N/m")
 
 
+def threshold(default: float, unit: str, hi: float, description: str, *,
+              positive: bool = False) -> Any:
+    """A field of PhysicsLimits: a finite number of `unit` in [0, hi] ((0, hi] if
+    `positive`), its default, and its description (which ends with its unit, if it has one)."""
+    text = f"{description}; unit: {unit}" if unit else description
+    return Annotated[number(unit, lo=0.0, lo_open=positive, hi=hi),
+                     Field(default=default, description=text)]
+
+
 class PhysicsLimits(Record):
     """Thresholds of the physics model's constraints (docs/model.md, "Named models")."""
 
-    roll_friction_margin: number("", lo=0.0, lo_open=True, hi=100.0) = Field(  # type: ignore[valid-type]
-        default=1.0, description="a rotation needs mu_high x object friction >= this x the "
-        "slope of the line between the two corners it rolls about")
-    roll_end_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
-        default=0.05, description="a rotation must end at least this far inside the joint "
-        "limits (the twin stops short of a limit); unit: rad")
-    roll_path_margin: number("rad", lo=0.0, hi=0.5) = Field(  # type: ignore[valid-type]
-        default=0.02, description="a rotation's fingers must stay at least this far inside "
-        "the joint limits along the whole roll (a finger at its stop cannot follow); unit: rad")
-    pivot_engagement: number("m", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
-        default=0.015, description="a pivot needs each contact to reach at least this far "
-        "in from the fingertip (objects held on the last mm slide out); unit: m")
-    pivot_max_skew: number("rad", lo=0.0, hi=1.6) = Field(  # type: ignore[valid-type]
-        default=0.15, description="a pivot needs the fingers within this angle of parallel "
-        "(two low pads at a larger angle wedge the object out toward the fingertips); unit: rad")
-    slide_max_skew: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
-        default=0.4, description="a slide needs the fingers within this angle of parallel, "
-        "before and after it (far from parallel the object slides out); unit: rad")
-    move_grip_fraction: number("", lo=0.0, lo_open=True, hi=1.0) = Field(  # type: ignore[valid-type]
-        default=0.2, description="in a move the hand squeezes with the force at which the two "
-        "low pads' friction carries this share of the object's weight (the twin's move grip)")
-    move_tip_margin: number("", lo=0.0, lo_open=True, hi=100.0) = Field(  # type: ignore[valid-type]
-        default=1.0, description="a move's wedge (fingers off parallel, both pads low) may "
-        "push the object with at most this x gravity's moment about the base edge it would "
-        "tip over")
-    slide_switch_max: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
-        default=0.14, description="a slide toward the palm that takes the object over from "
-        "the other pad's chain needs the two chains' finger angles within this; unit: rad")
-    slide_switch_max_tipward: number("rad", lo=0.0, hi=3.2) = Field(  # type: ignore[valid-type]
-        default=0.14, description="the same for a slide toward the fingertip; unit: rad")
-    roll_min_engagement: number("", lo=0.0, hi=1.0) = Field(  # type: ignore[valid-type]
-        default=0.5, description="a rotation needs more than this share of each pad's "
-        "height on the object (along the hand normal)")
+    roll_friction_margin: threshold(1.0, "", 100.0, "a rotation needs mu_high x object "
+                                    "friction >= this x the slope of the line between the "
+                                    "two corners it rolls about", positive=True)
+    roll_end_margin: threshold(0.05, "rad", 0.5, "a rotation must end at least this far "
+                               "inside the joint limits (the twin stops short of a limit)")
+    roll_path_margin: threshold(0.02, "rad", 0.5, "a rotation's fingers must stay at least "
+                                "this far inside the joint limits along the whole roll (a "
+                                "finger at its stop cannot follow)")
+    pivot_engagement: threshold(0.015, "m", 1.0, "a pivot needs each contact to reach at "
+                                "least this far in from the fingertip (objects held on the "
+                                "last mm slide out)")
+    pivot_max_skew: threshold(0.15, "rad", 1.6, "a pivot needs the fingers within this angle "
+                              "of parallel (two low pads at a larger angle wedge the object "
+                              "out toward the fingertips)")
+    slide_max_skew: threshold(0.4, "rad", 3.2, "a slide needs the fingers within this angle "
+                              "of parallel, before and after it (far from parallel the object "
+                              "slides out)")
+    move_grip_fraction: threshold(0.2, "", 1.0, "in a move the hand squeezes with the force "
+                                  "at which the two low pads' friction carries this share of "
+                                  "the object's weight (the twin's move grip)", positive=True)
+    move_tip_margin: threshold(1.0, "", 100.0, "a move's wedge (fingers off parallel, both "
+                               "pads low) may push the object with at most this x gravity's "
+                               "moment about the base edge it would tip over", positive=True)
+    slide_switch_max: threshold(0.14, "rad", 3.2, "a slide toward the palm that takes the "
+                                "object over from the other pad's chain needs the two chains' "
+                                "finger angles within this")
+    slide_switch_max_tipward: threshold(0.14, "rad", 3.2, "the same for a slide toward the "
+                                        "fingertip")
+    roll_min_engagement: threshold(0.5, "", 1.0, "a rotation needs more than this share of "
+                                   "each pad's height on the object (along the hand normal)")
 
 
 PalmSpeed = number("m/s", lo=0.0, lo_open=True, hi=1.0)
