@@ -3,17 +3,17 @@
 Importing the CLI, numpy, pydantic and the planner allocates a few hundred thousand objects
 (modules, classes, functions, pydantic's validators), none of them garbage; Python's cyclic
 collector, run after every 700 allocations not yet freed, traverses them again and again
-(30-80 ms of a one-action `vftwin plan`, measured with `gc.callbacks`, of about 0.4 s). So the process's own command line starts
-with the collector off; once the command is built and its arguments parsed, just before the
-command's function runs, everything allocated so far is frozen (`gc.freeze()`: moved to the
-permanent generation, which later collections skip) and the collector is on again, as in any
-process: the command itself (a campaign, `vftwin serve`) runs with it. A command that
-imports modules inside its function (so that its `--help` stays light) names them with
-`@imports_at_start_up(...)`: they are imported just before the freeze, as part of the
-start-up. (Keeping the collector off for the whole command measured slower, not faster,
-for `plan` and `next`.) `vftwin.cli.main.main` pauses the collector only for
-`main()` without arguments (the console script, `python -m vftwin`), not for callers in a
-process of their own (tests, `main([...])`).
+(30-80 ms of a one-action `vftwin plan` of about 0.4 s, measured with `gc.callbacks`). So
+the process's own command line starts with the collector off; once the command is built and
+its arguments parsed, just before the command's function runs, everything allocated so far
+is frozen (`gc.freeze()`: moved to the permanent generation, which later collections skip)
+and the collector is on again, as in any process: the command itself (a campaign, `vftwin
+serve`) runs with it. A command that imports modules inside its function (so that its
+`--help` stays light) names them with `@imports_at_start_up(...)`: they are imported just
+before the freeze, as part of the start-up. (Keeping the collector off for the whole
+command measured slower, not faster, for `plan` and `next`.) `vftwin.cli.main.main` pauses
+the collector only for `main()` without arguments (the console script, `python -m vftwin`),
+not for callers in a process of their own (tests, `main([...])`).
 """
 
 from __future__ import annotations
