@@ -24,19 +24,22 @@ from vftwin.planner.problem import Problem
 T = TypeVar("T")
 
 
-def per_problem(problem: Problem, name: str, build: Callable[[], T]) -> T:
-    """A table of the problem's primitives, built once per problem (every successor asks)."""
+def per_problem(problem: Problem, name: str, build: Callable[[Problem], T]) -> T:
+    """A table of the problem's primitives, `build(problem)` once per problem (every
+    successor asks: `build` is a plain function, so asking makes no closure)."""
     got = problem.__dict__.get(name)
     if got is None:
-        got = problem.__dict__[name] = build()
+        got = problem.__dict__[name] = build(problem)
     return got
+
+
+def _families(problem: Problem) -> dict[str, str]:
+    return {p.name: p.family for p in problem.primitives}
 
 
 def family_of(problem: Problem, action: str | None) -> str | None:
     """The family of the problem's primitive named `action` (None: no such primitive)."""
-    fams = per_problem(problem, "_constraint_families",
-                       lambda: {p.name: p.family for p in problem.primitives})
-    return fams.get(action) if action is not None else None
+    return per_problem(problem, "_constraint_families", _families).get(action)
 
 
 class Step(NamedTuple):
@@ -49,10 +52,10 @@ class Step(NamedTuple):
     child: GraspState
     last: str | None
 
-    def ends(self, label: str) -> tuple[tuple[str | None, GraspState], ...]:
-        """The step's two states, each with the words that say which (`label` the step's
-        family): ("before the slide", parent), ("after the slide", child)."""
-        return (f"before the {label}", self.parent), (f"after the {label}", self.child)
+    def ends(self) -> tuple[tuple[str, GraspState], tuple[str, GraspState]]:
+        """The step's two states, each with the word that says which: ("before", parent),
+        ("after", child) (a message adds the family: "before the slide")."""
+        return ("before", self.parent), ("after", self.child)
 
 
 _new = tuple.__new__

@@ -26,10 +26,12 @@ EPS = 1e-9
 
 def rotation_sense(problem: Problem, action: str) -> bool | None:
     """ccw (True/False) when `action` is a rotation of the built-in kind, else None."""
-    rot = per_problem(problem, "_physics_rotations", lambda: {
-        p.name: bool(p.ccw) for p in problem.primitives
-        if p.family == "rotate" and hasattr(p, "ccw")})
-    return rot.get(action)
+    return per_problem(problem, "_physics_rotations", _rotations).get(action)
+
+
+def _rotations(problem: Problem) -> dict[str, bool]:
+    return {p.name: bool(p.ccw) for p in problem.primitives
+            if p.family == "rotate" and hasattr(p, "ccw")}
 
 
 def finger_skew(problem: Problem, s: GraspState) -> float | None:
@@ -176,11 +178,11 @@ class FingerSkew(ConstraintBase):
     def judge(self, step: Step) -> str | None:
         (family,) = self.families or ("step",)  # the one family it judges
         lim = getattr(step.problem.hand, self.limit)
-        ends = step.ends(family) if self.both_ends else ((None, step.parent),)
+        ends = step.ends() if self.both_ends else ((None, step.parent),)
         for when, s in ends:
             skew = finger_skew(step.problem, s)
             if skew is not None and skew > lim + EPS:
-                where = f"{when} the fingers" if when else "the fingers"
+                where = f"{when} the {family} the fingers" if when else "the fingers"
                 return (f"{where} are {math.degrees(skew):.1f} deg from parallel, a {family} "
                         f"needs at most {math.degrees(lim):.1f} deg")
         return None
@@ -261,12 +263,12 @@ class MoveTipping(ConstraintBase, name="move_tipping", families=("move",)):
 
     def judge(self, step: Step) -> str | None:
         lim = step.problem.hand.move_tip_margin
-        for when, s in step.ends("move"):
+        for when, s in step.ends():
             got = tip_ratio(step.problem, s)
             if got is not None and got[0] > lim + EPS:
                 way = "fingertips" if got[1] > 0 else "palm"
                 skew = finger_skew(step.problem, s) or 0.0
-                return (f"{when} the fingers are {math.degrees(skew):.1f} deg from "
+                return (f"{when} the move the fingers are {math.degrees(skew):.1f} deg from "
                         f"parallel: the low pads' wedge tips the object toward the {way} "
                         f"({got[0]:.2f} x gravity's moment about its base edge, at most "
                         f"{lim:g})")
@@ -276,9 +278,11 @@ class MoveTipping(ConstraintBase, name="move_tipping", families=("move",)):
 def chain_of(problem: Problem, action: str | None) -> str | None:
     """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
     pad, a rotation's position pad), or None for primitives without one and for the start."""
-    tab = per_problem(problem, "_physics_chains", lambda: {
-        p.name: p.fixed for p in problem.primitives if getattr(p, "fixed", None) in SIDES})
-    return tab.get(action) if action is not None else None
+    return per_problem(problem, "_physics_chains", _chains).get(action)
+
+
+def _chains(problem: Problem) -> dict[str, str]:
+    return {p.name: p.fixed for p in problem.primitives if getattr(p, "fixed", None) in SIDES}
 
 
 def held_chain(problem: Problem, s: GraspState, last: str | None) -> str | None:
@@ -297,9 +301,11 @@ def held_chain(problem: Problem, s: GraspState, last: str | None) -> str | None:
 def slide_sign(problem: Problem, action: str) -> int:
     """+1 when the slide `action` moves its finger's contact toward the fingertip (d grows),
     -1 toward the palm, 0 for a primitive that does not say (`sign`)."""
-    tab = per_problem(problem, "_physics_slide_signs", lambda: {
-        p.name: int(getattr(p, "sign", 0) or 0) for p in problem.primitives})
-    return tab.get(action, 0)
+    return per_problem(problem, "_physics_slide_signs", _slide_signs).get(action, 0)
+
+
+def _slide_signs(problem: Problem) -> dict[str, int]:
+    return {p.name: int(getattr(p, "sign", 0) or 0) for p in problem.primitives}
 
 
 def chain_gap(problem: Problem, s: GraspState) -> float | None:
