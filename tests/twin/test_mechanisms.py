@@ -12,6 +12,7 @@ and leave it unchanged at 0 (their defaults).
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -168,7 +169,8 @@ def _torques(params: dict[str, Any]) -> list[tuple[float, float]]:
     world_mod.World.command_finger = spy  # type: ignore[method-assign]
     try:
         run_trial(
-            check_plan(make_plan("square_prism", "1", ["slide_right_down"])), arm="floating",
+            check_plan(make_plan("square_prism", "1", ["slide_right_down"])),
+            arm="floating",
             params=params,
         )
     finally:
@@ -184,3 +186,95 @@ def test_mechanisms_are_checked() -> None:
     with pytest.raises(InputError, match="pad_switch_residual must be at most 1"):
         TwinParams.from_dict(0, {}, {"pad_switch_residual": 1.5})
     assert np.isclose(TwinParams.from_dict(0, {}, {"finger_backlash": 0.01}).finger_backlash, 0.01)
+
+
+def _spinning(w: Any, side: str) -> float:
+    info = pb.getDynamicsInfo(w.hand_id, w.contact_link(side), physicsClientId=w.client)
+    return float(info[7])  # spinning friction
+
+
+@dataclass
+class SpinLog:
+    """Per tick: each pad's state in effect and the spinning friction of the link the object
+    touches (getDynamicsInfo)."""
+
+    rows: list[tuple[str, float]] = field(default_factory=list)
+
+    def attach(self, world: Any) -> None:
+        world.on_tick.append(self.tick)
+
+    def finish(self, world: Any, plan: Any, last: Any) -> None:
+        return None
+
+    def tick(self, w: Any) -> None:
+        self.rows.extend((w.pad_state[s], _spinning(w, s)) for s in ("left", "right"))
+
+
+@pytest.mark.parametrize("pad_model", ["friction", "dual-surface"])
+def test_pad_torsion_is_the_pads_spinning_friction_in_either_state(pad_model: str) -> None:
+    for spin in (0.0, 0.004):
+        log = SpinLog()
+        run_trial(
+            check_plan(make_plan("square_prism", "1", ["slide_right_down"])),
+            arm="floating",
+            params={"pad_spin_friction": spin, "pad_model": pad_model},
+            recorder=log,
+        )
+        assert {st for st, _ in log.rows} == {"high", "low"}
+        assert all(mu == pytest.approx(spin) for _, mu in log.rows)
+
+
+@pytest.fixture(scope="module")
+def square_pivot(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """The square prism's pivot (the last step of the authors' plan 1) alone, from the plan's
+    state before it."""
+    from tools.mechanism_probe import pivot_alone, pivot_index
+    from tools.paper_plans import main as paper_plans
+
+    out = tmp_path_factory.mktemp("plans")
+    assert paper_plans([str(out), "--tasks", "square_prism/1"]) == 0
+    plan = check_plan(json.loads((out / "square_prism__1.json").read_text()))
+    k = pivot_index(plan)
+    assert k == len(plan.steps) - 1
+    return pivot_alone(plan, k)
+
+
+@dataclass
+class ObjectTurn:
+    """The object's turn in the world (deg) since the pivot's arc began (the pads low)."""
+
+    start: np.ndarray | None = None
+    turn: list[float] = field(default_factory=list)
+
+    def attach(self, world: Any) -> None:
+        world.on_tick.append(self.tick)
+
+    def finish(self, world: Any, plan: Any, last: Any) -> None:
+        return None
+
+    def tick(self, w: Any) -> None:
+        if w.pad_state["left"] != "low":
+            return
+        R = w.object_pose().R
+        if self.start is None:
+            self.start = R
+        c = (np.trace(R @ self.start.T) - 1.0) / 2.0
+        self.turn.append(math.degrees(math.acos(float(np.clip(c, -1.0, 1.0)))))
+
+
+def test_pad_torsion_drags_the_object_round_in_a_pivot(square_pivot: Any) -> None:
+    """At 0 the hand turns about the object, which stays on the table (a few degrees of
+    rocking); with torsional friction the pads drag it round with the hand and lose it."""
+    free, held = ObjectTurn(), ObjectTurn()
+    res0 = run_trial(square_pivot, seed=0, recorder=free)
+    res1 = run_trial(square_pivot, seed=0, params={"pad_spin_friction": 0.006}, recorder=held)
+    assert not res0["dropped"] and max(free.turn) < 5.0
+    assert res1["dropped"] and max(held.turn) > 45.0
+
+
+def test_no_shipped_profile_draws_a_mechanism() -> None:
+    """The shipped profiles' trials stay as they were: every mechanism is off (0) in them."""
+    from vftwin.campaign.noise import load_profile, profile_names
+
+    for name in profile_names():
+        assert not set(load_profile(name).params) & set(MECHANISMS), name

@@ -177,6 +177,20 @@ NOISE_PARAMETERS: tuple[NoiseParameter, ...] = (
         floor=0.0,
         nonnegative=True,
     ),
+    NoiseParameter(
+        "pad_spin_friction",
+        "m",
+        0.0,
+        "torsional friction of the pads' contact patches, in either friction state: a pad "
+        "resists the object's turn about the contact normal (the PIVOT's arc) with up to this "
+        "x the object's friction coefficient x the normal force at each contact point (Bullet's "
+        "spinningFriction on the pad links)",
+        "value",
+        (0.0, 0.008),
+        "pads' torsional friction lever (a compliant pad's contact patch twists)",
+        floor=0.0,
+        nonnegative=True,
+    ),
 )
 NOISE_BY_NAME: dict[str, NoiseParameter] = {p.name: p for p in NOISE_PARAMETERS}
 
@@ -209,8 +223,10 @@ def fit_names() -> str:
     def names(fit: str) -> str:
         return ", ".join(p.name for p in NOISE_PARAMETERS if p.fit == fit)
 
-    return (f"{names('spread')} (spreads), {names('factor')} (factors on the base profile), "
-            f"{names('value')} (failure mechanisms, the value itself)")
+    return (
+        f"{names('spread')} (spreads), {names('factor')} (factors on the base profile), "
+        f"{names('value')} (failure mechanisms, the value itself)"
+    )
 
 
 DOC_TABLES = {

@@ -12,6 +12,13 @@ drops the object, and none knows the object or the task.
   (`Backlash`): the link follows the motor only once the motor has taken up the play, and the
   servo reads the motor, so the finger angle it reports is off by up to half the play.
 * `grip_droop` (1/s): the grip force falls as exp(-grip_droop t) over the trial (`grip_scale`).
+* `pad_spin_friction` (m): the pads' torsional friction. A compliant pad bears on a face over a
+  patch, not at points, and the patch twists with the object before it slips, whichever
+  surface is engaged: Bullet's spinningFriction on the pad links (World._set_up_pads and every
+  switch), a torque of up to this x the object's friction coefficient x the normal force at
+  each contact point (Bullet combines the pad's spinning with the object's lateral friction).
+  Only a turn about the contact normal meets it: the PIVOT's arc, where the hand turns about
+  the object held by low pads, and a pad that twists the object drags it round with the hand.
 """
 
 from __future__ import annotations

@@ -191,8 +191,8 @@ class World:
                                           0, physicsClientId=c)
             for link, mu, anchor in surfaces:
                 pb.changeDynamics(self.hand_id, link, lateralFriction=mu, frictionAnchor=anchor,
-                                  spinningFriction=0.0, rollingFriction=0.0, physicsClientId=c,
-                                  **kwargs)
+                                  spinningFriction=p.pad_spin_friction, rollingFriction=0.0,
+                                  physicsClientId=c, **kwargs)
             self.fingers[side] = FingerCommand("position", self.finger_angle(side))
         self.set_pads("high", "high")
 
@@ -302,7 +302,7 @@ class World:
         p = self.params
         mu = p.pad_mu_high if state == "high" else self._low_mu()
         pb.changeDynamics(self.hand_id, self.pad[side], lateralFriction=mu, frictionAnchor=0,
-                          spinningFriction=0.0, physicsClientId=self.client)
+                          spinningFriction=p.pad_spin_friction, physicsClientId=self.client)
         if p.pad_renew:
             self._renew(side)
 
