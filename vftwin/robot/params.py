@@ -8,7 +8,8 @@ NOISE_PARAMETERS, vftwin/schemas/noise_parameters.py). Its fitted number theta i
   arm_noise: m on every arm waypoint; grasp_offset: m per axis of the start grasp, a normal
   clipped at 3 theta), or
 * a **value** (pad_switch_delay, pad_switch_residual, finger_backlash, grip_droop,
-  pad_spin_friction: the failure mechanisms of twin/mechanisms.py): the parameter's constant value in every trial, or
+  pad_spin_friction: the failure mechanisms of twin/mechanisms.py): the parameter's
+  constant value in every trial, or
 * a **factor** (pad_mu_high, pad_mu_low, object_mu, mass_scale, size_scale) applied to the
   base profile's distribution of it: its location (mean, low and high, or value) times theta,
   the shape kept (pad_mu_low 0.8: the low-friction surface grips 0.8x what the base profile
