@@ -1,8 +1,9 @@
 """Study axes over a hand file's numeric values, and the hands they derive from a base hand.
 
 An axis is `PATH=SPEC`: PATH a dotted path into the hand file (palm_width, friction.high,
-physics.pivot_max_skew), SPEC either `LO:HI:N` (N factors from LO to HI times the base value)
-or a comma list of absolute values in SI units (`1.2,1.6,2.0`).
+physics.pivot_max_skew; an actuated palm's palm_actuation.speed, .step, .force and
+palm_actuation.range.0 / .1, its range's ends), SPEC either `LO:HI:N` (N factors from LO
+to HI times the base value) or a comma list of absolute values in SI units (`1.2,1.6,2.0`).
 """
 
 from __future__ import annotations
@@ -41,8 +42,11 @@ def numeric_paths(base: dict[str, Any]) -> list[str]:
         if isinstance(val, (int, float)):
             out.append(key)
         elif isinstance(val, dict) and key != "evidence":
-            out += [f"{key}.{k}" for k, v in val.items()
-                    if isinstance(v, (int, float)) and not isinstance(v, bool)]
+            for k, v in val.items():
+                if _is_number(v):
+                    out.append(f"{key}.{k}")
+                elif isinstance(v, list):  # e.g. palm_actuation.range: .0 the min, .1 the max
+                    out += [f"{key}.{k}.{i}" for i, x in enumerate(v) if _is_number(x)]
     for key, rec in _SUBRECORDS.items():
         for name, f in rec.model_fields.items():
             if isinstance(f.default, (int, float)) and not isinstance(f.default, bool):
@@ -50,11 +54,18 @@ def numeric_paths(base: dict[str, Any]) -> list[str]:
     return sorted(set(out))
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
 def base_value(base: dict[str, Any], path: str) -> float:
     head, _, rest = path.partition(".")
     if not rest:
         return float(base[head])
     sub = base.get(head) or {}
+    key, _, index = rest.partition(".")
+    if index:  # an element of a list value (palm_actuation.range.1)
+        return float(sub[key][int(index)])
     if rest in sub:
         return float(sub[rest])
     return float(_SUBRECORDS[head].model_fields[rest].default)
@@ -73,8 +84,15 @@ def parse_axis(text: str, base: dict[str, Any]) -> Axis:
     if not eq or not path:
         raise InputError(f"--axis {text!r}: expected PATH=LO:HI:N or PATH=V1,V2,...")
     if path not in valid:
-        raise InputError(f"--axis {text!r}: unknown hand value {path!r} (valid: "
-                         f"{', '.join(valid)})")
+        hint = (
+            "; palm_actuation values need a base hand with an actuated palm, e.g. --hand "
+            "reference_actuated_palm"
+            if path.startswith("palm_actuation.") and "palm_actuation" not in base
+            else ""
+        )
+        raise InputError(
+            f"--axis {text!r}: unknown hand value {path!r} (valid: {', '.join(valid)}){hint}"
+        )
     m = _RANGE.match(spec)
     if m:
         lo, hi, n = float(m[1]), float(m[2]), int(m[3])
@@ -89,8 +107,10 @@ def parse_axis(text: str, base: dict[str, Any]) -> Axis:
         if any(not math.isfinite(v) for v in values):
             raise InputError(f"--axis {text!r}: values must be finite numbers")
         return Axis(path, values)
-    raise InputError(f"--axis {text!r}: expected LO:HI:N (factors of the base value) or a "
-                     "comma list of values in SI units")
+    raise InputError(
+        f"--axis {text!r}: expected LO:HI:N (factors of the base value) or a "
+        "comma list of values in SI units"
+    )
 
 
 def parse_axes(texts: list[str], base: dict[str, Any]) -> list[Axis]:
@@ -106,8 +126,13 @@ def parse_axes(texts: list[str], base: dict[str, Any]) -> list[Axis]:
 
 def set_value(hand: dict[str, Any], path: str, value: float) -> None:
     head, _, rest = path.partition(".")
+    key, _, index = rest.partition(".")
     if not rest:
         hand[head] = value
+    elif index:  # an element of a list value: the list copied, the element replaced
+        items = list(hand[head][key])
+        items[int(index)] = value
+        hand[head][key] = items
     else:
         hand.setdefault(head, {})[rest] = value
 
@@ -128,15 +153,20 @@ def derive_hand(base: dict[str, Any], values: dict[str, float]) -> dict[str, Any
     name = re.sub(r"[^a-z0-9_\-]", "-", f"{base.get('name', 'hand')}-{hid}".lower())[:64]
     hand["name"] = name.strip("-_") or "hand"
     changed = ", ".join(f"{p} = {v:g}" for p, v in values.items())
-    hand["description"] = (f"{base.get('name', 'the base hand')} with {changed} (vftwin design)"
-                           if values else str(base.get("description", "")))
+    hand["description"] = (
+        f"{base.get('name', 'the base hand')} with {changed} (vftwin design)"
+        if values
+        else str(base.get("description", ""))
+    )
     return hand
 
 
 def grid(axes: list[Axis]) -> list[dict[str, float]]:
     """Every combination of the axes' values, in axis order."""
-    return [dict(zip([a.path for a in axes], combo, strict=True))
-            for combo in itertools.product(*(a.values for a in axes))]
+    return [
+        dict(zip([a.path for a in axes], combo, strict=True))
+        for combo in itertools.product(*(a.values for a in axes))
+    ]
 
 
 def hand_problem(hand: dict[str, Any]) -> str | None:
@@ -155,5 +185,5 @@ def normalised_change(base: dict[str, Any], values: dict[str, float]) -> float:
     total = 0.0
     for p, v in values.items():
         ref = base_value(base, p)
-        total += ((v - ref) / ref) ** 2 if ref else v ** 2
+        total += ((v - ref) / ref) ** 2 if ref else v**2
     return math.sqrt(total)
