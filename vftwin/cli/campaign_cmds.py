@@ -257,6 +257,10 @@ def validate(
     ] = None,
     disable_constraint: DisableConstraintOpt = None,
     model: ModelOpt = None,
+    hand: Annotated[
+        str | None, typer.Option("--hand", help="Hand: a name in vftwin/data/hands or a hand "
+                                 "file; the plans and the twin follow it [default: reference].")
+    ] = None,
     fail_on: Annotated[
         str | None,
         typer.Option("--fail-on", metavar="LEVEL", help=f"Exit {GATE_FAILED_EXIT} if any task's "
@@ -306,6 +310,8 @@ def validate(
         import_ray()  # fail before planning anything
     planner = _planner_options(search, heuristic, weight, time_limit, disable_constraint, model,
                                announce=not resume)
+    if hand is not None:
+        planner["hand"] = _hand_option(hand)
     cfg = CampaignConfig(
         out=out,
         tasks=resolve_targets(targets or [], catalog_dirs),
@@ -440,6 +446,21 @@ def _planner_options(search: str | None, heuristic: str | None, weight: float | 
         for name in disable_constraint:
             registry().get("constraint", name)  # an unknown name fails before anything runs
     return {k: v for k, v in given.items() if v is not None}
+
+
+def _hand_option(hand: str) -> str:
+    """--hand as the campaign stores it: a shipped hand's name, or a hand file's absolute
+    path (its workers and a resumed run find it wherever they start); a missing or invalid
+    hand file fails here in one line, before anything is planned."""
+    from vftwin.errors import VftwinError
+    from vftwin.model.hand import load_hand
+
+    try:
+        load_hand(hand)
+    except VftwinError as e:
+        raise type(e)(f"--hand: {e}") from None
+    p = Path(hand)
+    return hand if not p.suffix and len(p.parts) == 1 else str(p.resolve())
 
 
 def check_planner_names(search: str | None, heuristic: str | None) -> None:
