@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tests.tool_loader import load_tool
 
 
@@ -99,3 +101,22 @@ def test_the_search_finds_a_task_no_fixed_palm_does(tmp_path, monkeypatch) -> No
     assert {0.06, 0.09} <= set(row["fixed_palms_holding_start"])  # they hold it, and fail
     assert row["actions"][-1] == "pivot" and "palm_widen" in row["actions"]
     assert "palm_narrow" in row["actions"] and len(row["palm_widths"]) >= 3
+
+
+def test_a_task_only_the_actuated_palm_does_holds_in_the_twin(tmp_path) -> None:
+    """box_tall/pivot_strip: the reference (fixed) palm has no plan; the actuated palm's plan
+    widens, turns, narrows and pivots, and the nominal twin keeps the box through it with
+    both contacts in the goals (the gate of `vftwin simulate --gate`)."""
+    from vftwin.campaign.gate import trial_gate
+    from vftwin.planner.api import plan
+    from vftwin.twin.trial import run_trial
+
+    cat = tmp_path / "cat"
+    _tool().author(cat)
+    assert plan("box_tall/pivot_strip", catalog_dirs=[cat]).status == "infeasible"
+    p = plan("box_tall/pivot_strip", catalog_dirs=[cat], hand="reference_actuated_palm")
+    assert p.status == "solved"
+    widths = [s.params["palm_width"] for s in p.steps if s.primitive.startswith("palm_")]
+    assert max(widths) == pytest.approx(0.09) and widths[-1] < max(widths)
+    r = run_trial(p, arm="panda", seed=0, params=None)
+    assert trial_gate(r)["passed"], trial_gate(r)["reasons"]
