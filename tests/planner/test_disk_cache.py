@@ -258,3 +258,23 @@ def test_an_object_read_from_the_cache_derives_the_same_adjacency():
         assert nbrs.keys() == again.adjacency[f].keys()
         for n, (a, b) in nbrs.items():
             assert (again.adjacency[f][n][0] == a).all() and (again.adjacency[f][n][1] == b).all()
+
+
+def test_a_task_added_to_an_object_file_is_served_after_the_process_that_planned_it(tmp_path):
+    """One process plans a task, a task is added to the object file (same geometry, new
+    content), the process plans the new task; a later process must read the object with the
+    new task from that content's cache file, not the object the grasp space was built with."""
+    cat = _catalog_copy(tmp_path)
+    reuse.clear()
+    plan("square_prism/1", catalog_dirs=[cat])  # the space is built with the first object
+    reuse.flush()
+    f = cat / "square_prism" / "object.json"
+    spec = json.loads(f.read_text())
+    spec["tasks"]["added"] = spec["tasks"]["2"]  # other goals: new tables, so written
+    f.write_text(json.dumps(spec))
+    added = plan("square_prism/added", catalog_dirs=[cat]).to_json()
+    assert "grasp_space" in added["stats"]["reused"]  # the same geometry: the same space
+    reuse.clear()  # written; a new process
+    again = plan("square_prism/added", catalog_dirs=[cat]).to_json()
+    assert "object:disk" in again["stats"]["reused"], again["stats"]["reused"]
+    assert _plan_of(again) == _plan_of(added)

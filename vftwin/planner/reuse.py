@@ -116,6 +116,11 @@ class PlanningContext:
         self._object_files: dict[str, str] = {}  # object content key -> its file's cache key
         self._hand_files: dict[str, str] = {}  # hand content key -> its file's digest
         self._parsed: weakref.WeakKeyDictionary[ObjectModel, str] = weakref.WeakKeyDictionary()
+        # catalog file key -> the object read from that file's content: the object record a
+        # file holds (a grasp space built with an earlier content of the same geometry is
+        # shared with it, but its object has that content's tasks, not this one's)
+        self._file_objects: weakref.WeakValueDictionary[str, ObjectModel] = (
+            weakref.WeakValueDictionary())
         self._object_keys: weakref.WeakKeyDictionary[ObjectModel, str] = (
             weakref.WeakKeyDictionary())
         self._hand_keys: dict[int, tuple[weakref.ref, str]] = {}
@@ -230,6 +235,7 @@ class PlanningContext:
             else:
                 self._object_keys[obj] = rec[2]  # type: ignore[index]
             self._object_files[self.object_key(obj)] = fk
+            self._file_objects[fk] = obj
             self.objects.put(key, obj)
         return obj, obj.task(tname), label
 
@@ -383,10 +389,11 @@ class PlanningContext:
         sname = f"space:{hk}"
         live = [(f"{sname}:{a}", v) for a, v in space.__dict__.items() if type(v) is Table]
         live += [(f"{sname}:{a}", space.__dict__[a]) for a in ("_disk_contact", "_disk_pivoted")]
+        owner = self._file_objects.get(fk, obj)  # the object of the file's own content
         with cf.writing() as w:
-            if fresh or self._parsed.get(obj) == fk:  # the object, once
-                self._parsed.pop(obj, None)
-                w.blob("object", ("object", obj, self.object_key(obj)))
+            if fresh or self._parsed.get(owner) == fk:  # the object, once
+                self._parsed.pop(owner, None)
+                w.blob("object", ("object", owner, self.object_key(owner)))
             digest = self._hand_files.pop(self.hand_key(hand), None)
             if digest is not None:
                 w.blob(f"hand:{digest}", ("hand", hand, self.hand_key(hand)))
@@ -437,6 +444,7 @@ class PlanningContext:
                   self._written, self._hand_keys):
             m.clear()
         self._parsed.clear()
+        self._file_objects.clear()
         self._object_keys.clear()
 
 
