@@ -14,6 +14,12 @@ def _tool():
     return load_tool("removed_objects")
 
 
+
+def _sweep_box(cli, cat, out, *args):
+    """`vftwin design sweep ARGS` over the 60 mm box of catalog `cat`, one worker."""
+    return cli("design", "sweep", *args, "--object", "box_60", "--catalog", cat, "--workers",
+               "1", "--out", out)
+
 def test_removed_objects_in_a_palm_sweep(cli, tmp_path) -> None:
     cat = tmp_path / "cat"
     tasks = _tool().author(cat)
@@ -28,20 +34,7 @@ def test_removed_objects_in_a_palm_sweep(cli, tmp_path) -> None:
     ]
     assert _tool().author(cat) == tasks  # a second run leaves them as they are
     out = tmp_path / "s"
-    code, _, err = cli(
-        "design",
-        "sweep",
-        "--axis",
-        "palm_width=1:1.5:2",
-        "--object",
-        "box_60",
-        "--catalog",
-        cat,
-        "--workers",
-        "1",
-        "--out",
-        out,
-    )
+    code, _, err = _sweep_box(cli, cat, out, "--axis", "palm_width=1:1.5:2")
     assert code == 0, err
     ref, wide = json.loads((out / "sweep.json").read_text())["hands"]
     assert ref["feasible"] == 0 and all(t["reason"] for t in ref["tasks"])
@@ -55,22 +48,8 @@ def test_a_sweep_over_the_actuated_palms_range(cli, tmp_path) -> None:
     cat = tmp_path / "cat"
     _tool().author(cat)
     out = tmp_path / "s"
-    code, _, err = cli(
-        "design",
-        "sweep",
-        "--hand",
-        "reference_actuated_palm",
-        "--axis",
-        "palm_actuation.range.1=0.06,0.09",
-        "--object",
-        "box_60",
-        "--catalog",
-        cat,
-        "--workers",
-        "1",
-        "--out",
-        out,
-    )
+    code, _, err = _sweep_box(cli, cat, out, "--hand", "reference_actuated_palm", "--axis",
+                              "palm_actuation.range.1=0.06,0.09")
     assert code == 0, err
     short, long = json.loads((out / "sweep.json").read_text())["hands"]
     assert short["values"] == {"palm_actuation.range.1": 0.06} and short["feasible"] == 0
