@@ -103,13 +103,11 @@ class Encoder:
                                                       float(x.d_right), float(x.z)))
         if t is tuple:
             return tuple([self(v) for v in x])
+        if (t is list or t is dict) and _nested_plain(x):
+            return _document(x)
         if t is list:
-            if _nested_plain(x):
-                return _document(x)
             return _ext(LIST, tuple([self(v) for v in x]))
         if isinstance(x, dict) and (t is dict or _name(t) not in ALLOWED):
-            if _nested_plain(x):
-                return _document(x)
             return {self(k): self(v) for k, v in x.items()}
         if isinstance(x, np.ndarray):
             return msgpack.ExtType(ARRAY, _array_bytes(x))
