@@ -236,8 +236,8 @@ def test_a_long_table_is_read_without_a_python_call_per_row(monkeypatch):
     table = {(g, "left", 0.005 * i, 0.0): ("3", 1e-4 * i, (0.0, 0.1, 0.2, 0.3), None)
              for g in range(3) for i in range(500)}
     calls = []
-    ext = cache_codec.Decoder.__call__
-    monkeypatch.setattr(cache_codec.Decoder, "__call__",
+    ext = cache_codec.Decoder.hook
+    monkeypatch.setattr(cache_codec.Decoder, "hook",
                         lambda self, code, data: calls.append(code) or ext(self, code, data))
     assert cache_codec.loads(cache_codec.dumps(table)) == table
     assert calls == []

@@ -192,21 +192,42 @@ def state_of(x: Any) -> dict:
 
 def rebuild(name: Any, state: Any) -> Any:
     """An instance of the allowed class `name` with `state` (never its `__init__`)."""
-    cls = ALLOWED.get(name) if type(name) is str else None
-    if cls is None:
-        raise DecodeError(f"type {name!r} is not one the disk cache stores")
-    if not isinstance(state, dict) or not set(map(type, state)) <= {str}:
+    how = _REBUILDERS.get(name) if type(name) is str else None
+    if how is None:
+        how = _rebuilder(name)
+    if type(state) is not dict:
         raise DecodeError(f"the state of {name} is not a dict of names")
+    for k in state:
+        if type(k) is not str:
+            raise DecodeError(f"the state of {name} is not a dict of names")
+    cls, mode = how
     obj = object.__new__(cls)
-    setter = getattr(cls, "__setstate__", None)
-    if setter is not None and setter is not object.__dict__.get("__setstate__"):
+    if mode == 0:
         obj.__setstate__(state)
-    elif hasattr(obj, "__dict__"):
+    elif mode == 1:
         obj.__dict__.update(state)
     else:
         for k, v in state.items():
             object.__setattr__(obj, k, v)
     return obj
+
+
+def _rebuilder(name: Any) -> tuple[type, int]:
+    """How instances of the allowed class `name` are rebuilt (0: its `__setstate__`, 1: its
+    `__dict__`, 2: its slots), decided once per class."""
+    cls = ALLOWED.get(name) if type(name) is str else None
+    if cls is None:
+        raise DecodeError(f"type {name!r} is not one the disk cache stores")
+    setter = getattr(cls, "__setstate__", None)
+    if setter is not None and setter is not object.__dict__.get("__setstate__"):
+        mode = 0
+    else:
+        mode = 1 if hasattr(object.__new__(cls), "__dict__") else 2
+    _REBUILDERS[name] = (cls, mode)
+    return cls, mode
+
+
+_REBUILDERS: dict[str, tuple[type, int]] = {}
 
 
 def name_of(x: Any) -> str:
@@ -233,11 +254,12 @@ class Decoder:
         self.depth += 1
         try:
             return msgpack.unpackb(data, use_list=False, strict_map_key=False, raw=False,
-                                   ext_hook=self)
+                                   ext_hook=self.hook)
         finally:
             self.depth -= 1
 
-    def __call__(self, code: int, data: bytes) -> Any:
+    def hook(self, code: int, data: bytes) -> Any:
+        """MessagePack's ext_hook: the value of one extension value."""
         f = _EXTENSIONS.get(code)
         if f is None:
             raise DecodeError(f"unknown extension type {code}")
