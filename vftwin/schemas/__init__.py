@@ -15,7 +15,6 @@
 generated from these models live in docs/schemas/ (`python -m vftwin.schemas` rewrites them).
 """
 
-from __future__ import annotations
 
 from typing import Any
 

@@ -5,7 +5,6 @@ unit in the field's description, so the generated JSON Schema says what a lab's 
 write and the error message says what was expected.
 """
 
-from __future__ import annotations
 
 import math
 import re

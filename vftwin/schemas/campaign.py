@@ -1,7 +1,6 @@
 """Campaign folder records: `campaign.json` (vftwin-campaign/1) and the lines of `trials.jsonl`
 (vftwin-campaign-trial/1)."""
 
-from __future__ import annotations
 
 from typing import Literal
 

@@ -1,6 +1,5 @@
 """JSON Schema files of the file formats, generated from the models (docs/schemas/)."""
 
-from __future__ import annotations
 
 import json
 from pathlib import Path

@@ -7,7 +7,6 @@ leave each finger a range of motion and the two fingers a common angle (so they 
 parallel). A value outside is one error line naming the file and the field.
 """
 
-from __future__ import annotations
 
 import math
 from typing import Annotated, Any, Literal
@@ -129,7 +128,7 @@ class PalmActuation(Record):
         "unit: m")
 
     @model_validator(mode="after")
-    def _range(self) -> PalmActuation:
+    def _range(self) -> "PalmActuation":
         lo, hi = self.range
         if not lo < hi:
             raise _implausible("a palm range [min, max] with min below max", f"[{lo:g}, {hi:g}]")
@@ -188,7 +187,7 @@ class HandFile(Record):
         return v
 
     @model_validator(mode="after")
-    def _ranges(self) -> HandFile:
+    def _ranges(self) -> "HandFile":
         bad = sorted(k for k in self.evidence if not _names_field(k))
         if bad:
             raise ValueError(f"evidence for unknown field(s): {', '.join(bad)}")

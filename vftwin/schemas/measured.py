@@ -5,7 +5,6 @@ frame, m), the finger's d and z, the face's tilt against the pad and the normal 
 object's pose in the hand frame.
 """
 
-from __future__ import annotations
 
 import math
 from typing import Annotated, Any
@@ -59,7 +58,7 @@ class MeasuredFingers(Record):
     left: MeasuredFinger
     right: MeasuredFinger
 
-    def side(self, side: str) -> MeasuredFinger:
+    def side(self, side: str) -> "MeasuredFinger":
         return self.left if side == "left" else self.right
 
 

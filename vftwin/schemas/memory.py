@@ -9,7 +9,6 @@ plan, the steps numbered in order, the counts consistent with each other, the pr
 the one of the step just executed), and the controller the faces against its object.
 """
 
-from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 

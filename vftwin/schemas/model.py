@@ -6,7 +6,6 @@ reads `vftwin/data/models/NAME.json`. `reference` is the paper's model (docs/mod
 the one the twin's physics agrees with (docs/model.md, "Named models").
 """
 
-from __future__ import annotations
 
 from typing import Literal
 

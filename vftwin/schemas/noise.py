@@ -1,6 +1,5 @@
 """Noise profile (schema vftwin-noise/1): distributions of the twin's physical parameters."""
 
-from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 

@@ -9,7 +9,6 @@ physical floor: `vftwin.campaign.noise`), the calibration's search space
 then its use where the twin applies it (docs/architecture.md, "Add a noise parameter").
 """
 
-from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Literal

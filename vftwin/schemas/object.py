@@ -1,6 +1,5 @@
 """`object.json` (schema vftwin-object/1): a convex object, its named regions and its tasks."""
 
-from __future__ import annotations
 
 from typing import Annotated, Literal
 

@@ -6,7 +6,6 @@ rotation, slide, and the open `params` of third-party primitives) and the predic
 primitives of their own families.
 """
 
-from __future__ import annotations
 
 import math
 from typing import Annotated, Any, Literal

@@ -17,7 +17,6 @@ Step numbers are the robot's: `drop_step` k >= 1 is the k-th step of the plan, 0
 while grasping, before the first step.
 """
 
-from __future__ import annotations
 
 from typing import Annotated, Literal
 
@@ -49,7 +48,7 @@ class PlanRef(Record):
     sha256: Sha256 | None = None
 
     @model_validator(mode="after")
-    def _one(self) -> PlanRef:
+    def _one(self) -> "PlanRef":
         if self.file is None and self.sha256 is None:
             raise ValueError("a plan needs its file or its sha256")
         return self
@@ -73,7 +72,7 @@ class RobotTrial(Record):
     notes: FreeText = ""
 
     @model_validator(mode="after")
-    def _outcome(self) -> RobotTrial:
+    def _outcome(self) -> "RobotTrial":
         if self.drop_step is not None and self.outcome != "dropped":
             raise ValueError(f"drop_step is for a dropped trial, not a {self.outcome} one")
         if self.object is not None and self.object != self.task.split("/", 1)[0]:
@@ -103,7 +102,7 @@ class RobotTotals(Record):
     notes: FreeText = ""
 
     @model_validator(mode="after")
-    def _counts(self) -> RobotTotals:
+    def _counts(self) -> "RobotTotals":
         if self.dropped + self.aborted > self.trials:
             raise ValueError(f"dropped + aborted ({self.dropped + self.aborted}) is more than "
                              f"trials ({self.trials})")

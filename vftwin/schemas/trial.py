@@ -1,6 +1,5 @@
 """Trial result (schema vftwin-trial/1): one run of a plan in the twin, everything measured."""
 
-from __future__ import annotations
 
 from typing import Literal
 

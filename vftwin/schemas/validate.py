@@ -5,7 +5,6 @@ the field path and what was expected, e.g.
 ``square_prism/object.json: tasks.1.start.d_left: expected a finite number of m, got 'abc'``.
 """
 
-from __future__ import annotations
 
 from typing import Any, TypeVar
 
