@@ -40,6 +40,19 @@ def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     )
 
 
+def unique_rows(a: np.ndarray) -> np.ndarray:
+    """The distinct rows of a 2-D array, sorted lexicographically (first column first): what
+    `np.unique(a, axis=0)` gives, without the masked-array module that call imports on first
+    use (tens of ms of a `vftwin plan` process's start-up)."""
+    a = np.asarray(a)
+    if len(a) == 0:
+        return a.reshape(0, *a.shape[1:])
+    s = a[np.lexsort(a.T[::-1])]
+    keep = np.ones(len(s), dtype=bool)
+    keep[1:] = np.any(s[1:] != s[:-1], axis=1)
+    return s[keep]
+
+
 def key(v: np.ndarray, nd: int = 6) -> tuple[float, ...]:
     """A hashable rounded copy of a vector (directions, points)."""
     return tuple(float(round(x, nd)) + 0.0 for x in v)

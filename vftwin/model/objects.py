@@ -12,7 +12,7 @@ from shapely.geometry import Polygon
 
 from vftwin.errors import InputError
 from vftwin.model.face_rules import opposite_within_tol, start_face_reason
-from vftwin.model.geometry import Face, convex_polygon, key, unit
+from vftwin.model.geometry import Face, convex_polygon, key, unique_rows, unit
 from vftwin.schemas.base import NAME_RE  # noqa: F401 (re-exported)
 from vftwin.schemas.object import OBJECT_SCHEMA, ObjectFile  # noqa: F401
 from vftwin.schemas.validate import parse
@@ -67,7 +67,7 @@ class ObjectModel:
 
     def __post_init__(self) -> None:
         verts = np.vstack([f.vertices for f in self.faces.values()])
-        self.vertices = np.unique(np.round(verts, 9), axis=0)
+        self.vertices = unique_rows(np.round(verts, 9))
         self.centroid = self.vertices.mean(axis=0)
         self._check_closed_convex()
 

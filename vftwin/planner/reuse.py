@@ -42,7 +42,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy
-import numpy.ma  # noqa: F401  (np.unique imports it on first use: start-up, not planning)
 
 from vftwin.model.catalog import Catalog, check_name
 from vftwin.model.grasp import GraspSpace, rnd
