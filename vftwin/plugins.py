@@ -32,8 +32,7 @@ from vftwin import hookspecs
 from vftwin.errors import NotFoundError, PluginError
 
 if TYPE_CHECKING:
-    from importlib import metadata
-
+    from vftwin.plugin_discovery import FoundEntryPoint
     from vftwin.schemas.plan import PlanFile
 
 ENV_PLUGINS = "VFTWIN_PLUGINS"
@@ -109,30 +108,25 @@ def _allowed_external() -> set[str] | None:
     return {p.strip() for p in v.split(",") if p.strip()}
 
 
-def _installed() -> Any:
-    """Every installed entry point, read once for both groups (each read scans every
-    distribution's metadata, several ms), or None when VFTWIN_PLUGINS blocks them all
-    (then importlib.metadata is not even imported)."""
+def _installed() -> list[FoundEntryPoint] | None:
+    """Every installed entry point of both groups, read once (vftwin/plugin_discovery.py),
+    or None when VFTWIN_PLUGINS blocks them all (then no metadata file is even read)."""
     if _allowed_external() == set():
         return None
-    from importlib import metadata
+    from vftwin.plugin_discovery import entry_points
 
-    return metadata.entry_points()
+    return entry_points((hookspecs.PROJECT, TWIN_GROUP))
 
 
-def _external(group: str, installed: Any) -> list[metadata.EntryPoint]:
+def _external(group: str, installed: list[FoundEntryPoint] | None) -> list[FoundEntryPoint]:
     allowed = _allowed_external()
     if installed is None or allowed == set():
         return []
-    return [ep for ep in installed.select(group=group) if allowed is None or ep.name in allowed]
+    return [ep for ep in installed
+            if ep.group == group and (allowed is None or ep.name in allowed)]
 
 
-def _dist_name(ep: metadata.EntryPoint) -> str | None:
-    dist = getattr(ep, "dist", None)
-    return dist.name if dist is not None else None
-
-
-def _load(ep: metadata.EntryPoint, where: str) -> Any:
+def _load(ep: FoundEntryPoint, where: str) -> Any:
     try:
         return ep.load()
     except Exception as e:  # a broken plugin must not take the host down silently
@@ -153,13 +147,13 @@ def make_manager(twin_only: bool = False) -> tuple[pluggy.PluginManager, dict[st
         sources[modname] = "builtin"
     installed = _installed()
     twin_eps = _external(TWIN_GROUP, installed)
-    with_twin_half = {n for n in map(_dist_name, twin_eps) if n is not None}
+    with_twin_half = {ep.dist_name for ep in twin_eps if ep.dist_name is not None}
     main_eps = [ep for ep in _external(hookspecs.PROJECT, installed)
-                if not twin_only or _dist_name(ep) not in with_twin_half]
+                if not twin_only or ep.dist_name not in with_twin_half]
     for group, eps in ((hookspecs.PROJECT, main_eps), (TWIN_GROUP, twin_eps)):
         for ep in eps:
-            dist = getattr(ep, "dist", None)
-            where = f"{dist.name} {dist.version}" if dist else "unknown distribution"
+            where = (f"{ep.dist_name} {ep.dist_version}" if ep.dist_name
+                     else "unknown distribution")
             mod = _load(ep, where)
             if pm.is_registered(mod):  # both groups name one module
                 continue

@@ -165,17 +165,12 @@ def max_bytes() -> float:
 
 @lru_cache(maxsize=1)
 def model_version() -> str:
-    """vftwin's version and the source of the modules the tables depend on."""
-    from importlib import metadata
-
+    """The source of the modules the tables depend on (what a version number would say, and
+    more: an edited checkout too; read from the files, not from installed metadata)."""
     import vftwin
 
-    try:
-        version = metadata.version("vftwin")
-    except metadata.PackageNotFoundError:
-        version = "unknown"
     root = Path(vftwin.__file__).resolve().parents[1]
-    h = hashlib.sha1(version.encode())
+    h = hashlib.sha1(b"vftwin-model-code")
     for pattern in MODEL_MODULES:
         for f in sorted(root.glob(pattern)):
             h.update(str(f.relative_to(root)).encode())
