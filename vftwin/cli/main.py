@@ -169,6 +169,10 @@ def main(argv: list[str] | None = None) -> int:
     paused); the exit code."""
     if argv is None:
         start_up_paused()
+        # pydantic looks for its own plugins (entry points of group "pydantic": a second scan
+        # of every installed distribution's metadata, after vftwin's) when it builds its
+        # first validator; vftwin's records use none. A value the user set is kept.
+        os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     try:
         return _main(argv)
     finally:
