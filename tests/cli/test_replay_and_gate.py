@@ -104,7 +104,9 @@ def test_step_numbers_agree_between_plan_and_simulate(campaign, capsys) -> None:
     n = len(json.loads(plan.read_text())["steps"])
     rc, out, err = run_cli(capsys, ["plan", TASK, "--model", "reference"])
     assert rc == 0
-    plan_rows = [ln.split("│")[1].strip() for ln in out.splitlines() if ln.startswith("│")]
+    lines = out.splitlines()  # the plan's table is plain text: a header, a rule, one row a step
+    head = next(i for i, ln in enumerate(lines) if ln.startswith("#"))
+    plan_rows = [ln.split()[0] for ln in lines[head + 2:head + 2 + n]]
     assert plan_rows == [str(i) for i in range(1, n + 1)]
     rc, out, err = run_cli(capsys, ["simulate", str(plan), "--json"])
     assert rc == 0

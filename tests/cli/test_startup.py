@@ -34,7 +34,7 @@ def loaded_after(argv: list[str], stdin: str = "") -> tuple[int, list[str]]:
         f"heavy = {HEAVY!r}; layers = {LAYERS!r}\n"
         "print(json.dumps([rc, sorted(m for m in sys.modules if m.split('.')[0] in heavy\n"
         "    or any(m == p or m.startswith(p + '.') for p in layers)\n"
-        "    or m in ('rich', 'pydantic', 'numpy', 'pluggy'))]))\n"
+        "    or m in ('rich', 'pydantic', 'numpy', 'numpy.ma', 'pluggy'))]))\n"
     )
     r = subprocess.run([sys.executable, "-c", code], input=stdin, capture_output=True,
                        text=True, timeout=120)
@@ -58,6 +58,23 @@ def test_plan_imports_neither_the_twin_nor_authoring() -> None:
     assert [m for m in mods if m.split(".")[0] in HEAVY] == []
     assert [m for m in mods if m.startswith(LAYERS)] == []
     assert "rich" not in mods  # --json prints with json alone
+    assert "numpy.ma" not in mods  # np.unique(axis=0) imports it: geometry.unique_rows
+
+
+def test_a_plans_table_is_printed_without_rich() -> None:
+    """The plan's summary and steps are plain text (vftwin.cli.app.text_table): printing them
+    loads no rich (tens of ms of the process), and the table has every step."""
+    rc, mods = loaded_after(["plan", "rectangular_prism_small/1", "--model", "reference"])
+    assert rc == 0 and "rich" not in mods and "numpy.ma" not in mods
+
+
+def test_the_plan_table_lines_up_its_columns() -> None:
+    from vftwin.cli.app import text_table
+
+    out = text_table(("#", "primitive"), [("1", "slide_left_down"), ("10", "pivot")])
+    head, rule, *rows = out.splitlines()
+    assert head == "#   primitive" and rule == "--  ---------------"
+    assert rows == ["1   slide_left_down", "10  pivot"]
 
 
 def test_next_imports_no_twin() -> None:

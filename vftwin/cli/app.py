@@ -6,6 +6,7 @@ import difflib
 import functools
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -35,6 +36,17 @@ class _LazyConsole:
     def __exit__(self, *exc: Any) -> None:
         self.real().__exit__(*exc)
 
+    def line(self, text: str) -> None:
+        """One line of plain text (no markup), written without loading rich when nothing has
+        loaded it yet (a plan's table and its file's name: tens of ms of a `vftwin plan`),
+        else through the console, so that lines stay in order."""
+        if self._console is not None:
+            self._console.print(text, markup=False, highlight=False, soft_wrap=True)
+            return
+        stream = sys.stderr if self._kwargs.get("stderr_console") else sys.stdout
+        stream.write(text + "\n")
+        stream.flush()
+
     def real(self) -> Console:
         """The rich Console itself (to hand to rich: Progress(console=...))."""
         if self._console is None:
@@ -48,6 +60,17 @@ class _LazyConsole:
                 kwargs["stderr"] = True
             self._console = Console(**kwargs)
         return self._console
+
+
+def text_table(headers: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A table of plain text: columns padded to their widest cell, a rule under the header."""
+    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h)
+              for i, h in enumerate(headers)]
+
+    def fmt(cells: Sequence[str]) -> str:
+        return "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)).rstrip()
+    return "\n".join([fmt(headers), "  ".join("-" * w for w in widths),
+                      *(fmt(r) for r in rows)])
 
 
 stdout: Any = _LazyConsole(highlight=False)

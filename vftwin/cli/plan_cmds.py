@@ -20,6 +20,7 @@ from vftwin.cli.app import (
     output_file,
     stderr,
     stdout,
+    text_table,
 )
 from vftwin.planner import disk_cache
 from vftwin.planner.api import DEFAULT_TASK, plan
@@ -120,11 +121,10 @@ def plan_cmd(
     )
     note = settings.recommendation()
     if note:
-        stderr.print(note, markup=False, soft_wrap=True)
+        stderr.line(note)
     doc = plan(task_id, catalog_dirs=catalog_dirs, **settings.options())
     for why in doc.stats.get("heuristic_assumptions_unmet", []):
-        stderr.print(f"warning: {doc.heuristic} may not be admissible here: {why}",
-                     markup=False, soft_wrap=True)
+        stderr.line(f"warning: {doc.heuristic} may not be admissible here: {why}")
     if output is not None:
         atomic_write_json(output, doc.to_json())
     summary = plan_summary(doc)
@@ -133,39 +133,34 @@ def plan_cmd(
             summary["plan_file"] = str(output)
         emit_json(summary)
     elif doc.status == "infeasible":  # one line on stderr: what stopped it (explain.py)
-        stderr.print(f"error: {doc.task}: {doc.message}", markup=False, soft_wrap=True)
+        stderr.line(f"error: {doc.task}: {doc.message}")
         if output is not None:
-            stderr.print(f"plan written to {output}")
+            stderr.line(f"plan written to {output}")
     else:
         print_plan(doc)
         if output is not None:
-            stderr.print(f"plan written to {output}")
+            stderr.line(f"plan written to {output}")
     if doc.status != "solved":
         raise typer.Exit(3)
 
 
 def print_plan(doc: PlanFile) -> None:
-    """The plan's summary line and its steps' table on stdout."""
-    from rich.table import Table
-
+    """The plan's summary line and its steps' table on stdout (plain text: no rich)."""
     from vftwin.schemas.plan import Totals
 
     st, tot = doc.stats, doc.totals or Totals()
-    stdout.print(
-        f"[bold]{doc.task}[/bold]: {doc.status}, cost {tot.cost:g}, "
+    stdout.line(
+        f"{doc.task}: {doc.status}, cost {tot.cost:g}, "
         f"{len(doc.steps)} steps ({doc.strategy} + {doc.heuristic}; "
         f"{st['expanded']} expanded, {st['generated']} generated, {st['time_s'] * 1e3:.1f} ms)"
     )
     if doc.message:
-        stdout.print(doc.message)
-    t = Table()
-    for c in ("#", "primitive", "pads L/R", "pos. ctl", "d_left m", "d_right m", "z m", "faces",
-              "overlap", "p success"):
-        t.add_column(c, no_wrap=True)
+        stdout.line(doc.message)
+    rows = []
     for s in doc.steps:
         a, ov = s.after.state, s.after.overlap
         ctl = [k for k, v in s.control.by_side().items() if v == "position"]
-        t.add_row(
+        rows.append((
             str(s.index + 1),
             s.primitive,
             f"{s.pads.left}/{s.pads.right}",
@@ -176,11 +171,12 @@ def print_plan(doc: PlanFile) -> None:
             f"{a.left_face}/{a.right_face}",
             "-" if ov is None else f"{ov.left:.2f}/{ov.right:.2f}",
             "-" if s.predicted_success is None else f"{s.predicted_success:.3f}",
-        )
-    stdout.print(t)
+        ))
+    stdout.line(text_table(("#", "primitive", "pads L/R", "pos. ctl", "d_left m", "d_right m",
+                            "z m", "faces", "overlap", "p success"), rows))
     if tot.overlap is not None:
-        stdout.print(f"predicted final overlap: left {tot.overlap.left:.3f}, "
-                     f"right {tot.overlap.right:.3f}")
+        stdout.line(f"predicted final overlap: left {tot.overlap.left:.3f}, "
+                    f"right {tot.overlap.right:.3f}")
     if tot.predicted_success is not None:
-        stdout.print(f"predicted success: {tot.predicted_success:.3f} "
-                     f"(risk lambda {tot.risk:g})")
+        stdout.line(f"predicted success: {tot.predicted_success:.3f} "
+                    f"(risk lambda {tot.risk:g})")
