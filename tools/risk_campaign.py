@@ -1,13 +1,19 @@
 """Today's plans against risk-aware plans in the twin: two validation campaigns on the same
 tasks, trial seeds and noise, one planned with lambda 0 and one with --risk L, side by side.
 
-    python tools/risk_campaign.py --risk 5 [--trials 2] [--seed 0] [--noise default]
+    python tools/risk_campaign.py --risk 5 [--trials 2] [--seed 0 | --seeds 0,1,2,3]
+        [--closed-loop] [--lambda0-from DIR_WITH_{seed}] [--noise default]
         [--tasks square_prism/1 ...] [--workers 1] [--out DIR] [--json]
 
-DIR/lambda0 and DIR/riskL are ordinary campaign folders (`vftwin validate` ones: report.md,
-trials.jsonl, the plans); --resume-like: trials already there are not run again. Prints per
-task and in total: drops, mean overlap per finger of the held trials, plan cost (the
-primitives' costs) and the plan's predicted success (by the success model installed now).
+DIR/lambda0 and DIR/riskL (with --seeds: DIR/sS/lambda0, DIR/sS/riskL) are ordinary
+campaign folders (`vftwin validate` ones: report.md, trials.jsonl, the plans); --resume-like:
+trials already there are not run again. `--closed-loop`: both sides' trials run by the
+re-planning controller (vftwin/control), which re-plans with its plan's lambda.
+`--lambda0-from`: the lambda-0 side is that campaign folder (`{seed}` replaced), read, not run
+(e.g. today's `vftwin validate --out` runs). Prints per task and in total: drops, mean
+overlap per finger of the held trials, plan cost (the primitives' costs) and the plan's
+predicted success (by the success model installed now); per side and in total the loop's
+statistics (steps, final contact error medians: vftwin/control/report.py).
 `--sweep 0,5,10` plans only (no twin): per lambda the total plan cost and predicted success.
 Exit 2 on bad input.
 """
@@ -28,16 +34,26 @@ from vftwin.errors import InputError, VftwinError  # noqa: E402
 
 
 def side(out: Path, tasks: list[str] | None, trials: int, seed: int, noise: str,
-         workers: int, risk: float) -> dict[str, Any]:
+         workers: int, risk: float, loop: str = "open", run: bool = True
+         ) -> dict[str, Any]:
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
     from vftwin.campaign.store import CampaignStore
 
-    cfg = CampaignConfig(out=out, tasks=tasks, trials=trials, noise=load_profile(noise),
-                         seed=seed, planner={"risk": risk} if risk else None,
-                         resume=(out / "campaign.json").exists(), workers=workers)
-    run_campaign(cfg)
+    if run:
+        cfg = CampaignConfig(out=out, tasks=tasks, trials=trials, noise=load_profile(noise),
+                             seed=seed, planner={"risk": risk} if risk else None,
+                             resume=(out / "campaign.json").exists(), workers=workers,
+                             loop=loop)
+        job = None
+        if loop == "closed":
+            from vftwin.control.closed_loop import closed_loop_job as job
+        run_campaign(cfg, closed_loop_job=job)
+    elif not (out / "trials.jsonl").is_file():
+        raise InputError(f"--lambda0-from: {out} is not a campaign folder with trials")
     store = CampaignStore(out)
     recs = [r for r in store.records() if not r.get("error")]
+    if tasks:
+        recs = [r for r in recs if r["task"] in tasks]
     names = sorted({r["task"] for r in recs} | set(tasks or []))
     rows = {}
     for t in names:
@@ -50,7 +66,8 @@ def side(out: Path, tasks: list[str] | None, trials: int, seed: int, noise: str,
                                for s in ("left", "right")},
                    "cost": tot.get("cost"), "steps": len(plan.get("steps", [])),
                    "predicted_success": predicted(t, plan)}
-    return rows
+    return {"tasks": rows, "records": recs,
+            "plans": {t: store.load_plan(t) for t in names}}
 
 
 def predicted(task: str, plan: dict[str, Any]) -> float | None:
@@ -73,14 +90,25 @@ def _mean(xs: list[float]) -> float | None:
     return round(sum(xs) / len(xs), 4) if xs else None
 
 
-def total(rows: dict[str, Any]) -> dict[str, Any]:
+def total(rows: dict[str, Any], records: list[dict[str, Any]] | None = None,
+          plans: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Drops, overlap, plan cost and steps summed over tasks; with the records, the loop's
+    statistics too (vftwin/control/report.py: steps executed, final contact errors)."""
     n = sum(r["trials"] for r in rows.values())
     d = sum(r["drops"] for r in rows.values())
     held = {s: [r["overlap"][s] for r in rows.values() for _ in range(r["trials"] - r["drops"])
                 if r["overlap"][s] is not None] for s in ("left", "right")}
-    return {"trials": n, "drops": d, "overlap": {s: _mean(v) for s, v in held.items()},
-            "cost": round(sum(r["cost"] or 0.0 for r in rows.values()), 6),
-            "steps": sum(r["steps"] for r in rows.values())}
+    out = {"trials": n, "drops": d, "overlap": {s: _mean(v) for s, v in held.items()},
+           "cost": round(sum(r["cost"] or 0.0 for r in rows.values()), 6),
+           "steps": sum(r["steps"] for r in rows.values())}
+    if records is not None:
+        from vftwin.control.report import loop_stats
+
+        st = loop_stats(records, plans)
+        out["loop"] = {k: st[k] for k in ("steps", "final_position_error_mm",
+                                          "final_orientation_error_deg", "goal_reached",
+                                          "replans")}
+    return out
 
 
 def sweep(lambdas: list[float], tasks: list[str] | None) -> list[dict[str, Any]]:
@@ -112,6 +140,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--risk", type=float, default=None, help="lambda of the risk-aware side")
     ap.add_argument("--trials", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seeds", help="comma-separated campaign seeds (0,1,2,3): one pair each")
+    ap.add_argument("--closed-loop", action="store_true",
+                    help="both sides closed loop (the re-planning controller)")
+    ap.add_argument("--lambda0-from", help="the lambda-0 side's campaign folder, {seed} "
+                    "replaced; read, not run")
     ap.add_argument("--noise", default="default")
     ap.add_argument("--tasks", nargs="*", default=None)
     ap.add_argument("--workers", type=int, default=1)
@@ -134,35 +167,69 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if a.risk is None or not a.risk > 0 or a.trials < 1 or a.workers < 1:
             raise InputError("--risk must be > 0, --trials and --workers >= 1")
-        sides = {"lambda0": side(a.out / "lambda0", a.tasks, a.trials, a.seed, a.noise,
-                                 a.workers, 0.0),
-                 f"risk{a.risk:g}": side(a.out / f"risk{a.risk:g}", a.tasks, a.trials, a.seed,
-                                         a.noise, a.workers, a.risk)}
+        try:
+            seeds = [int(x) for x in a.seeds.split(",")] if a.seeds else [a.seed]
+        except ValueError:
+            raise InputError(f"--seeds {a.seeds!r}: expected integers, e.g. 0,1,2,3") from None
+        loop = "closed" if a.closed_loop else "open"
+        k1 = f"risk{a.risk:g}"
+        per_seed = {}
+        for seed in seeds:
+            root = a.out / f"s{seed}" if a.seeds else a.out
+            lam0 = Path(a.lambda0_from.format(seed=seed)) if a.lambda0_from else root / "lambda0"
+            per_seed[seed] = {
+                "lambda0": side(lam0, a.tasks, a.trials, seed, a.noise, a.workers, 0.0, loop,
+                                run=not a.lambda0_from),
+                k1: side(root / k1, a.tasks, a.trials, seed, a.noise, a.workers, a.risk, loop)}
     except VftwinError as e:
         print(f"risk_campaign: {e}", file=sys.stderr)
         return e.exit_code
-    doc = {k: {"tasks": v, "total": total(v)} for k, v in sides.items()}
+    doc = {"loop": loop, "seeds": {}}
+    for seed, sides in per_seed.items():
+        doc["seeds"][seed] = {k: {"tasks": v["tasks"], "total": total(v["tasks"], v["records"],
+                                                                      v["plans"])}
+                              for k, v in sides.items()}
+    doc["total"] = {}
+    for k in ("lambda0", k1):
+        rows = {f"{s}:{t}": r for s, sides in per_seed.items()
+                for t, r in sides[k]["tasks"].items()}
+        recs = [r for sides in per_seed.values() for r in sides[k]["records"]]
+        plans = {t: p for sides in per_seed.values() for t, p in sides[k]["plans"].items()}
+        doc["total"][k] = total(rows, recs, plans)
     if a.json:
         print(json.dumps(doc))
         return 0
-    (k0, s0), (k1, s1) = doc.items()
-    print(f"{'task':28s} | {k0}: drops  ov L/R     cost  P  | {k1}: drops  ov L/R     cost  P")
-    for t in s0["tasks"]:
-        cells = []
-        for s in (s0, s1):
-            r = s["tasks"].get(t)
-            if r is None:
-                cells.append("-")
-                continue
-            ov = r["overlap"]
-            cells.append(f"{r['drops']}/{r['trials']} {_f(ov['left'])}/{_f(ov['right'])} "
-                         f"{_f(r['cost'], 1):>6s} {_f(r['predicted_success'])}")
-        print(f"{t:28s} | {cells[0]:34s} | {cells[1]}")
-    for k, s in doc.items():
-        tt = s["total"]
-        print(f"{k}: drops {tt['drops']}/{tt['trials']}, overlap {_f(tt['overlap']['left'])}/"
-              f"{_f(tt['overlap']['right'])}, plan cost {tt['cost']:g}, steps {tt['steps']}")
+    for seed, sd in doc["seeds"].items():
+        (n0, s0), (n1, s1) = sd.items()
+        print(f"== seed {seed}, {loop} loop")
+        print(f"{'task':28s} | {n0}: drops  ov L/R     cost  P  | {n1}: drops  ov L/R     cost  P")
+        for t in s0["tasks"]:
+            cells = []
+            for s in (s0, s1):
+                r = s["tasks"].get(t)
+                if r is None:
+                    cells.append("-")
+                    continue
+                ov = r["overlap"]
+                cells.append(f"{r['drops']}/{r['trials']} {_f(ov['left'])}/{_f(ov['right'])} "
+                             f"{_f(r['cost'], 1):>6s} {_f(r['predicted_success'])}")
+            print(f"{t:28s} | {cells[0]:34s} | {cells[1]}")
+        for k, s in sd.items():
+            print(f"seed {seed} {k}: {_line(s['total'])}")
+    for k, tt in doc["total"].items():
+        print(f"all seeds {k}: {_line(tt)}")
     return 0
+
+
+def _line(tt: dict[str, Any]) -> str:
+    lp = tt.get("loop") or {}
+    pos = (lp.get("final_position_error_mm") or {}).get("median")
+    ang = (lp.get("final_orientation_error_deg") or {}).get("median")
+    steps = (lp.get("steps") or {}).get("mean")
+    return (f"drops {tt['drops']}/{tt['trials']}, overlap {_f(tt['overlap']['left'])}/"
+            f"{_f(tt['overlap']['right'])}, plan cost {tt['cost']:g}, plan steps {tt['steps']}, "
+            f"steps executed {_f(steps, 2)}, final error median {_f(pos, 2)} mm / "
+            f"{_f(ang, 2)} deg, goal reached {lp.get('goal_reached', '-')}")
 
 
 def _f(x: float | None, nd: int = 3) -> str:

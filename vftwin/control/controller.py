@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from vftwin.control.estimate import Estimate, as_measured, estimate_state
-from vftwin.control.settings import ControlSettings, resolutions_for
+from vftwin.control.settings import REPLANNING, ControlSettings, resolutions_for
 from vftwin.errors import InfeasibleError, InputError
 from vftwin.model.grasp import GraspSpace, GraspState, face_direction
 from vftwin.model.hand import Hand, hand_from_spec
@@ -143,8 +143,14 @@ class Controller:
                            float(st["d_left"]), float(st["d_right"]), float(st["z"]))
         name = str(plan.get("task") or f"{obj.name}/plan").split("/", 1)[-1]
         task = Task(obj.name, name, start, tuple(str(g) for g in plan["goals"]))
-        s = settings or ControlSettings(resolutions=resolutions_for(float(plan.get("resolution")
-                                                                       or RESOLUTION)))
+        if settings is None:
+            # the plan's risk lambda for its re-plans too (vftwin/risk): the loop plans as
+            # the plan it was given was planned
+            risk = float((plan.get("totals") or {}).get("risk") or 0.0)
+            settings = ControlSettings(
+                resolutions=resolutions_for(float(plan.get("resolution") or RESOLUTION)),
+                planner=dataclasses.replace(REPLANNING, risk=risk))
+        s = settings
         return cls(task, hand, obj=obj, plan=plan, settings=s, context=context)
 
     # -- the loop -------------------------------------------------------------------------
@@ -161,6 +167,11 @@ class Controller:
         if stop is None:
             dev, why = self._deviation(est)
             rec["deviation"] = dev
+            if why is not None and dev is not None and self.settings.keep_harmless:
+                harmless = self._harmless(dev)
+                if harmless is not None:
+                    rec["kept_plan"] = f"harmless: {harmless} ({why})"
+                    why = None
             if why is not None:
                 rec["why_replan"] = why
                 left = self.settings.planning_budget_s - mem.planning_time_s
@@ -177,6 +188,8 @@ class Controller:
         if stop is None and mem.next_index >= len(mem.steps):
             stop = ("the model has the measured state inside the goals (measured overlap "
                     f"left {est.overlap['left']:.3f}, right {est.overlap['right']:.3f})")
+        if stop is None and self.settings.value_stop:
+            stop = self._value_stop(est, rec)
         if stop is not None:
             mem.done = True
             rec["action"], rec["reason"] = "stop", stop
@@ -193,6 +206,78 @@ class Controller:
         rec["primitive"] = step.primitive
         mem.decisions.append(rec)
         return Decision("step", step.primitive, step, rec)
+
+    def remaining_success(self) -> float:
+        """The predicted success of the current plan's remaining steps (the product of their
+        `predicted_success`; a step without one counts 1)."""
+        mem = self.memory
+        return math.prod(float(d.get("predicted_success") or 1.0)
+                         for d in mem.steps[mem.next_index:])
+
+    def _value_stop(self, est: Estimate, rec: dict[str, Any]) -> str | None:
+        """Stop when going on is worth less than stopping: the remaining steps hold the
+        object with p (their predicted success) and end in the goals (worth 1), stopping
+        keeps the smaller measured goal overlap v for sure; stop when p < v."""
+        if not est.overlap:
+            return None
+        v = min(est.overlap.values())
+        p = self.remaining_success()
+        rec["remaining_success"] = round(p, 6)
+        if p >= v:
+            return None
+        rec["value_stop"] = True
+        left = len(self.memory.steps) - self.memory.next_index
+        return (f"stopping holds more: the remaining {left} steps hold with p {p:.3f}, "
+                f"below the measured overlap {v:.3f} already held")
+
+    def _harmless(self, dev: dict[str, Any]) -> str | None:
+        """Why the residual `dev` (faces the predicted ones) does not need a re-plan, or None:
+        the rest of the plan keeps its grasp (slides and moves only: relative motions that
+        carry the residual along), every state of it shifted by the residual stays inside
+        the hand's d range with finger angles the hand reaches, and its last one is still
+        in the goals."""
+        mem = self.memory
+        rest = mem.steps[mem.next_index:]
+        if not rest or dev.get("angle_rad", 0.0) > self.settings.angle_rad:
+            return None
+        problem = self._plan_problem()
+        shifted = []
+        for d in rest:
+            st = d["after"]["state"]
+            if (str(st["left_face"]), str(st["right_face"])) != \
+                    (str(mem.expected["state"]["left_face"]),  # type: ignore[index]
+                     str(mem.expected["state"]["right_face"])):  # type: ignore[index]
+                return None
+            try:
+                gid = self.space.grasp_id(str(st["left_face"]),
+                                          np.asarray(st["distal"], dtype=float))
+            except (KeyError, ValueError, InputError, InfeasibleError):
+                return None
+            s = GraspState(gid, float(st["d_left"]) + dev["d_left_m"],
+                           float(st["d_right"]) + dev["d_right_m"], float(st["z"]) + dev["z_m"])
+            if not (self.hand.d_min <= min(s.d_left, s.d_right)
+                    and max(s.d_left, s.d_right) <= self.hand.d_max):
+                return None
+            shifted.append(s)
+        if any(problem.angles(s) is None for s in shifted) or len({s.grasp for s in shifted}) > 1:
+            return None
+        ov = problem.overlaps(shifted[-1])
+        if not ov or min(ov.values()) < self.settings.goal_overlap:
+            return None
+        return (f"the rest of the plan shifted by it ends in the goals (overlap "
+                f"{min(ov.values()):.3f})")
+
+    def _plan_problem(self) -> Any:
+        """The task's problem at the plan's resolution (its contacts, goals and finger
+        angles: what `_harmless` asks of shifted states), built once."""
+        p = getattr(self, "_problem0", None)
+        if p is None:
+            from vftwin.planner.problem import build_problem
+
+            p = self._problem0 = build_problem(self.obj, self.task, self.hand,
+                                               resolution=self.settings.resolutions[0],
+                                               model=self.model, context=self.context)
+        return p
 
     def _stop_reason(self, est: Estimate) -> str | None:
         lim = self.settings.goal_overlap
@@ -323,6 +408,10 @@ class Controller:
                                         model=self.model, context=self.context)
                 problem.start_chain = self._last_chain(problem)
                 problem.start_measured = True  # where the object is: no pad-height rule
+                if ps.risk:  # the risk cost lambda * -log p_success per step (vftwin/risk)
+                    from vftwin.risk.cost import risk_cost
+
+                    problem.step_cost = risk_cost(problem, ps.risk)
                 r = solve(problem, strategy=ps.strategy, heuristic=ps.heuristic,
                           weight=ps.effective_weight, time_limit=min(cfg.time_limit_s, left),
                           node_budget=ps.node_budget, started=t_try)
@@ -344,6 +433,9 @@ class Controller:
                     r = dataclasses.replace(r, actions=acts, states=sts)
                 plan = build_plan(problem, r, strategy=ps.strategy, heuristic=ps.heuristic,
                                   weight=ps.effective_weight)
+                from vftwin.risk.cost import annotate  # each step's predicted success
+
+                plan = annotate(problem, plan, ps.risk)
                 return plan.to_json(), why  # the controller's memory holds documents
             why = f"no plan at {res * 1e3:g} mm: {r.message or r.status}"
         return None, why

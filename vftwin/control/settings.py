@@ -23,6 +23,7 @@ _PLANNER_KEYS = {
     "weight": "weight",
     "time_limit_s": "time_limit",
     "node_budget": "node_budget",
+    "risk": "risk",
 }
 
 
@@ -65,6 +66,15 @@ class ControlSettings:
     # face's own direction nearest it (an edge's, or across one) within this angle; 0: never
     # (hexagonal_prism_short/1 under default noise: 11.6 deg off, no plan from there)
     face_snap_rad: float = math.radians(20.0)
+    # stop when the predicted success of the plan's remaining steps (the hand's success
+    # model, vftwin/risk: the chance they hold the object) is below what the trial already
+    # holds, the smaller measured goal overlap: ending now keeps that for sure, going on
+    # gains at most 1 - overlap and risks the whole trial (docs/risk.md, "Closed loop")
+    value_stop: bool = True
+    # off the plan by more than the thresholds but the rest of the plan, shifted by the
+    # residual, still ends in the goals within the hand's range, without a rotation or a
+    # pivot on the way: keep the plan (a re-plan adds steps, each a chance to drop)
+    keep_harmless: bool = True
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -109,6 +119,9 @@ class ControlSettings:
             "model",
             "group_slides",
             "face_snap_rad",
+            "risk",
+            "value_stop",
+            "keep_harmless",
         )
         both = {**d, **planner}
         return {k: both[k] for k in order}

@@ -60,7 +60,7 @@ def annotate(problem: Problem, plan: PlanFile, weight: float) -> PlanFile:
         return plan
     p = step_success(problem, model)
     by_name = {q.name: q for q in problem.primitives}
-    states = _states(problem, plan)
+    states = plan_states(problem, plan)
     total, minus_log = 1.0, 0.0
     steps = []
     for step, (before, after) in zip(plan.steps, states, strict=True):
@@ -76,7 +76,7 @@ def annotate(problem: Problem, plan: PlanFile, weight: float) -> PlanFile:
     return plan.model_copy(update={"steps": steps, "totals": totals.model_copy(update=tot)})
 
 
-def _states(problem: Problem, plan: PlanFile) -> list[tuple[GraspState, GraspState]]:
+def plan_states(problem: Problem, plan: PlanFile) -> list[tuple[GraspState, GraspState]]:
     """(before, after) grasp states of each step, from the plan's snapshots."""
     import numpy as np
 

@@ -13,6 +13,8 @@ FAMILIES = ("move", "pivot", "rotate", "slide")
 # name -> unit, in the order of the model's coefficients
 FEATURES: dict[str, str] = {
     "tip_margin_mm": "mm: the contact nearest a fingertip (finger length - d), before or after",
+    "held_tip_margin_mm": "mm: the same of the finger that keeps its contact (its d unchanged: "
+                          "a slide's other finger, which holds the object), else of both",
     "skew_deg": "deg: the fingers' angle from parallel, the worse of before and after",
     "chain_gap_deg": "deg: the two closed chains' finger angles apart before the step "
                      "(what a slide that switches chain must bridge)",
@@ -21,7 +23,10 @@ FEATURES: dict[str, str] = {
     "engagement": "the smaller pad contact area over the pad height squared, min over the "
                   "fingers before and after (at most 1)",
     "width_mm": "mm: the grasp's width between the pads (the object's class by size)",
+    "edge_radius_mm": "mm: the object's rounded edges' radius (its shape's round_edges; 0: "
+                      "sharp), what a pivot or a roll turns the object over",
 }
+D_STILL = 1e-6  # m: a finger whose d changes less keeps its contact point
 NO_ANGLES_DEG = 90.0  # a state without finger angles: far from parallel, no margin
 
 
@@ -67,14 +72,27 @@ def step_features(problem: Problem, before: GraspState, after: GraspState) -> di
     L = problem.hand.finger_length
     d_max = max(before.d_left, before.d_right, after.d_left, after.d_right)
     g = problem.space.grasps[before.grasp]
+    still = [max(before.d(s), after.d(s)) for s in SIDES
+             if abs(before.d(s) - after.d(s)) <= D_STILL]
     return {
         "tip_margin_mm": (L - d_max) * 1e3,
+        "held_tip_margin_mm": (L - max(still or [d_max])) * 1e3,
         "skew_deg": max(_skew_deg(problem, before), _skew_deg(problem, after)),
         "chain_gap_deg": _chain_gap_deg(problem, before),
         "joint_margin_deg": _joint_margin_deg(problem, after),
         "engagement": min(_engagement(problem, before), _engagement(problem, after)),
         "width_mm": g.width * 1e3,
+        "edge_radius_mm": _edge_radius(problem) * 1e3,
     }
+
+
+def _edge_radius(problem: Problem) -> float:
+    """The object's rounded edges' radius (m): its shape's `round_edges`, 0 without."""
+    try:
+        r = float((problem.obj.shape or {}).get("round_edges") or 0.0)
+    except (TypeError, ValueError):
+        return 0.0
+    return r if r > 0 else 0.0
 
 
 def row(family: str, feats: dict[str, Any]) -> list[float]:

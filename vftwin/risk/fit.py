@@ -22,6 +22,10 @@ from vftwin.risk.features import FAMILIES, FEATURES, column_names, row, step_fea
 from vftwin.risk.model import SUCCESS_SCHEMA, SuccessModel, model_from_doc
 
 EXCLUDED_KINDS = ("no_start_grasp",)
+# what a row's success means: "held" (the step did not drop the object: an atlas sample
+# whose outcome is not `drop`, a campaign trial that did not drop at this step) or "landed"
+# (an atlas sample within the atlas's tolerances; campaign trials do not say)
+LABELS = ("held", "landed")
 C_REG = 1.0  # scikit-learn's inverse L2 strength on standardised columns
 
 
@@ -63,6 +67,28 @@ def dataset_rows(doc: dict[str, Any], progress: Callable[[str], None] | None = N
     return out
 
 
+def unit_rows(rows: Iterable[dict[str, Any]], label: str) -> list[dict[str, Any]]:
+    """One row per sample with `success` the label's 0/1: an atlas row as it is (label
+    held: success unless its outcome was a drop), a campaign row (`n` trials reached the
+    step, `drops` dropped there: vftwin/risk/trials.py) as n rows."""
+    if label not in LABELS:
+        raise InputError(f"label must be one of {', '.join(LABELS)}, got {label!r}")
+    out: list[dict[str, Any]] = []
+    for r in rows:
+        if r.get("source") == "campaign":
+            if label != "held":
+                raise InputError("campaign trials only say whether a step held the object: "
+                                 "fit them with label held")
+            n, drops = int(r["n"]), int(r["drops"])
+            base = {k: v for k, v in r.items() if k not in ("n", "drops")}
+            out += [{**base, "success": 0} for _ in range(drops)]
+            out += [{**base, "success": 1} for _ in range(n - drops)]
+        else:
+            ok = r.get("kind") != "drop" if label == "held" else bool(r["success"])
+            out.append({**r, "source": "atlas", "success": int(ok)})
+    return out
+
+
 def _xy(rows: Sequence[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
     X = np.array([row(r["family"], r["features"]) for r in rows], dtype=float)
     y = np.array([int(r["success"]) for r in rows], dtype=int)
@@ -70,7 +96,8 @@ def _xy(rows: Sequence[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fit(rows: Sequence[dict[str, Any]], hand: str, planner_model: str,
-        meta: dict[str, Any] | None = None, c_reg: float = C_REG) -> SuccessModel:
+        meta: dict[str, Any] | None = None, c_reg: float = C_REG,
+        label: str = "landed") -> SuccessModel:
     """A logistic regression on standardised columns (one intercept and slope set per
     family); a training set of one class only gives a constant model at its rate."""
     from sklearn.linear_model import LogisticRegression
@@ -90,6 +117,7 @@ def fit(rows: Sequence[dict[str, Any]], hand: str, planner_model: str,
     fams = sorted({r["family"] for r in rows})
     doc = {
         "schema": SUCCESS_SCHEMA, "hand": hand, "planner_model": planner_model,
+        "label": label,
         "method": f"scikit-learn LogisticRegression(C={c_reg}) on standardised columns; "
                   "one intercept and one slope per feature for each family",
         "c_reg": c_reg, "features": FEATURES, "families": fams, "columns": column_names(),
@@ -115,19 +143,27 @@ def brier(p: np.ndarray, y: np.ndarray) -> float:
     return float(np.mean((p - y) ** 2)) if len(y) else float("nan")
 
 
+def _group(r: dict[str, Any], by: str) -> Any:
+    """A row's held-out group: its seed within its source (atlas seeds and campaign seeds
+    are different draws), or its object."""
+    if by == "seed" and r.get("source") == "campaign":
+        return f"campaign {r['seed']}"
+    return r[by] if by != "seed" or "source" not in r else f"atlas {r['seed']}"
+
+
 def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: str,
              c_reg: float = C_REG) -> dict[str, Any]:
     """Train on every group of `by` ("seed" or "object") but one, predict that one; the
     out-of-group predictions pooled: the model's Brier score and the training base rate's,
     overall and per family."""
-    groups = sorted({r[by] for r in rows})
+    groups = sorted({_group(r, by) for r in rows}, key=str)
     if len(groups) < 2:
         raise InputError(f"held-out by {by} needs at least two {by}s, got {groups}")
     preds: list[tuple[dict[str, Any], float, float]] = []
     folds = []
     for gval in groups:
-        train = [r for r in rows if r[by] != gval]
-        test = [r for r in rows if r[by] == gval]
+        train = [r for r in rows if _group(r, by) != gval]
+        test = [r for r in rows if _group(r, by) == gval]
         m = fit(train, hand, planner_model, c_reg=c_reg)
         p = predict(m, test)
         y = np.array([r["success"] for r in test], dtype=float)
@@ -140,6 +176,17 @@ def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: 
         preds += [(r, float(pi), m.base_rate, float(fi))
                   for r, pi, fi in zip(test, p, fam, strict=True)]
     return {"by": by, "folds": folds, **_scores(preds), "predictions": preds}
+
+
+def scored(m: SuccessModel, train: Sequence[dict[str, Any]], test: Sequence[dict[str, Any]]
+           ) -> dict[str, Any]:
+    """The model (fitted on `train`) on a test set it was not fitted on: its Brier score
+    against the training base rate's and family rates', overall and per family."""
+    p = predict(m, test)
+    rate = family_rates(train, m.base_rate)
+    preds = [(r, float(pi), m.base_rate, float(rate.get(r["family"], m.base_rate)))
+             for r, pi in zip(test, p, strict=True)]
+    return {**_scores(preds), "predictions": preds}
 
 
 def family_rates(rows: Sequence[dict[str, Any]], default: float) -> dict[str, float]:
