@@ -183,3 +183,23 @@ def test_demo_writes_the_view_of_its_trial(tmp_path: Path):
     assert "Twin trial of " + PLAN_TASK in html and '"fig-trial"' in html
     assert (tmp_path / "execution.gif").stat().st_size > 0
     assert (tmp_path / "final.png").stat().st_size > 0
+
+
+def test_plan_view_shows_each_steps_and_the_plans_predicted_success(plan):
+    from vftwin.view import build, steps
+
+    tot = plan["totals"]
+    assert 0 < tot["predicted_success"] < 1  # the shipped hand has a success model
+    body, _ = build.plan_section(plan, None, "fig-x")
+    assert f"predicted success {100 * tot['predicted_success']:.1f} %" in body
+    header, rows = steps.step_table(plan, None)
+    col = header.index("predicted success")
+    assert rows[0][col] == ""  # the start grasp is no step
+    assert [r[col] for r in rows[1:]] == [f"{100 * s['predicted_success']:.1f} %"
+                                          for s in plan["steps"]]
+    row = steps.step_rows(plan, None)[1]
+    assert "predicted success of this step" in steps.caption(row, None)
+    bare = {**plan, "steps": [{k: v for k, v in s.items() if k != "predicted_success"}
+                              for s in plan["steps"]], "totals": {"cost": tot["cost"]}}
+    assert "predicted success –" in build.plan_section(bare, None, "fig-y")[0]
+    assert steps.step_table(bare, None)[1][1][col] == "–"

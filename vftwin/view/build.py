@@ -125,8 +125,12 @@ def plan_section(plan: dict[str, Any], trial: dict[str, Any] | None, fig_id: str
     """The figure and step table of a plan (with its trial): body HTML and the figure."""
     obj = _plan_object(plan, str(plan.get("task")))
     tot = plan.get("totals") or {}
+    ps = tot.get("predicted_success")  # the success model's (vftwin/risk): the plan holds
+    risk = f", risk lambda {tot['risk']:g}" if tot.get("risk") else ""
     head = (f"{plan.get('task')}: {plan.get('status')}, {len(plan.get('steps', []))} steps, "
-            f"cost {tot.get('cost', '–')}; goals {', '.join(map(str, plan.get('goals', [])))}")
+            f"cost {tot.get('cost', '–')}{risk}; predicted success "
+            f"{'–' if ps is None else f'{100 * float(ps):.1f} %'}; "
+            f"goals {', '.join(map(str, plan.get('goals', [])))}")
     legend = ["goal region", "predicted contact", "pad high friction", "pad low friction"]
     if trial is not None:
         legend.insert(2, "measured contact")

@@ -22,6 +22,11 @@ def _pct(x: Any) -> str:
     return "–" if x is None else f"{100 * float(x):.0f} %"
 
 
+def _pct1(x: Any) -> str:
+    """A probability as a percentage with one decimal (a step's 99.6 %), – when absent."""
+    return "–" if x is None else f"{100 * float(x):.1f} %"
+
+
 def _num(x: Any, fmt: str = "{:.2f}") -> str:
     return "–" if x is None else fmt.format(float(x))
 
@@ -64,6 +69,8 @@ def step_rows(plan: dict[str, Any], trial: dict[str, Any] | None) -> list[dict[s
             "pads": st.get("pads") or {"left": "high", "right": "high"},
             "control": st.get("control") or {"left": "position", "right": "position"},
             "predicted_overlap": snap.get("overlap") or {},
+            # the success model's p that this step holds the object (vftwin/risk)
+            "predicted_success": st.get("predicted_success"),
         }
         rec = _measured(trial, k)
         if trial is not None:
@@ -87,6 +94,9 @@ def caption(row: dict[str, Any], trial: dict[str, Any] | None) -> Html:
              html("predicted goal overlap: L {} / R {}",
                   _pct(row["predicted_overlap"].get("left")),
                   _pct(row["predicted_overlap"].get("right")))]
+    if k and row.get("predicted_success") is not None:
+        lines.append(html("predicted success of this step: {}",
+                          _pct1(row["predicted_success"])))
     if trial is not None:
         rec = row.get("compare")
         if rec is None:
@@ -200,7 +210,8 @@ def steps_figure(obj: ObjectModel, plan: dict[str, Any], trial: dict[str, Any] |
 def step_table(plan: dict[str, Any], trial: dict[str, Any] | None
                ) -> tuple[list[str], list[list[str]]]:
     """(header, rows) of the per-step table under the figure."""
-    header = ["step", "primitive", "pads L / R", "control L / R", "predicted overlap L / R"]
+    header = ["step", "primitive", "pads L / R", "control L / R", "predicted overlap L / R",
+              "predicted success"]
     if trial is not None:
         header += ["measured overlap L / R", "faces", "centroid error (mm)",
                    "rotation error (deg)", "IoU", "d error L / R (mm)"]
@@ -210,7 +221,8 @@ def step_table(plan: dict[str, Any], trial: dict[str, Any] | None
         cells = ["start" if r["k"] == 0 else str(r["k"]), r["primitive"],
                  f"{r['pads'].get('left')} / {r['pads'].get('right')}",
                  f"{r['control'].get('left')} / {r['control'].get('right')}",
-                 f"{_pct(po.get('left'))} / {_pct(po.get('right'))}"]
+                 f"{_pct(po.get('left'))} / {_pct(po.get('right'))}",
+                 "" if r["k"] == 0 else _pct1(r.get("predicted_success"))]
         if trial is not None:
             rec = r.get("compare")
             if rec is None:
