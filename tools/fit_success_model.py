@@ -5,7 +5,8 @@ and check it held out.
         [--campaign DIR ...] [--campaign-dataset OUT.jsonl]
     python tools/fit_success_model.py --from-dataset vftwin/data/success/atlas_samples.jsonl
         [--from-dataset vftwin/data/success/campaign_trials.jsonl]
-        [--test-campaign DIR ... | --test-dataset FILE ...] [--label held|landed]
+        [--test-campaign DIR ... [--write-test-dataset OUT.jsonl] | --test-dataset FILE ...]
+        [--label held|landed]
         [--out vftwin/data/success/reference.json] [--png docs/img/success_reliability.png]
         [--by seed|object] [--c 1.0] [--json]
 
@@ -83,6 +84,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="an open-loop campaign folder to score on, never fitted on")
     ap.add_argument("--test-dataset", type=Path, action="append", default=[],
                     help="dataset rows to score on, never fitted on (repeatable)")
+    ap.add_argument("--write-test-dataset", type=Path,
+                    help="write the --test-campaign rows (JSONL) here")
     ap.add_argument("--label", choices=["held", "landed"], default="held",
                     help="what success means (default: held, the step did not drop)")
     ap.add_argument("--out", type=Path, help="write the fitted model (JSON) here")
@@ -126,8 +129,10 @@ def run(a: argparse.Namespace) -> int:
     test: list[dict[str, Any]] = []
     for p in a.test_dataset:
         test += read_rows(p)
+    test_camp: list[dict[str, Any]] = []
     for p in a.test_campaign:
-        test += trials.aggregate(trials.campaign_rows(p, progress))
+        test_camp += trials.aggregate(trials.campaign_rows(p, progress))
+    test += test_camp
     hands = {r.get("hand", "reference") for r in rows + test}
     models = {r.get("planner_model", "physics") for r in rows + test}
     if len(hands) != 1 or len(models) != 1:
@@ -140,6 +145,8 @@ def run(a: argparse.Namespace) -> int:
         atomic_write_text(a.dataset, _jsonl(atlas_rows))
     if a.campaign_dataset:
         atomic_write_text(a.campaign_dataset, _jsonl(camp_rows))
+    if a.write_test_dataset:
+        atomic_write_text(a.write_test_dataset, _jsonl(test_camp))
     units = fit.unit_rows(rows, a.label)
     ho = fit.held_out(units, a.by, hand, pmodel, c_reg)
     preds = ho.pop("predictions")
@@ -184,7 +191,8 @@ def run(a: argparse.Namespace) -> int:
         print(f"fitted on every training row, scored on {len(tunits)} test rows never fitted on:")
         _table(tested["scores"])
     print("Brier: the model's held-out score; base: the training samples' success share; "
-          "family: each family's share in the training samples")
+          "family: each family's share in the training samples; AUC: failures ranked by the "
+          "model's 1 - p (0.5: no better than chance)")
     return 0
 
 
@@ -193,10 +201,12 @@ def _jsonl(rows: list[dict[str, Any]]) -> str:
 
 
 def _table(scores: dict[str, Any]) -> None:
-    print(f"{'family':8s} {'n':>6s} {'fail':>5s} {'Brier':>8s} {'base':>8s} {'family':>8s}")
+    print(f"{'family':8s} {'n':>6s} {'fail':>5s} {'Brier':>8s} {'base':>8s} {'family':>8s} "
+          f"{'AUC':>6s}")
     for fam, s in scores.items():
+        auc = "-" if s.get("auc") is None else f"{s['auc']:.3f}"
         print(f"{fam:8s} {s['n']:6d} {s['failures']:5d} {s['brier']:8.5f} "
-              f"{s['brier_base_rate']:8.5f} {s['brier_family_rate']:8.5f}")
+              f"{s['brier_base_rate']:8.5f} {s['brier_family_rate']:8.5f} {auc:>6s}")
 
 
 if __name__ == "__main__":

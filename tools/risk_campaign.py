@@ -98,7 +98,11 @@ def total(rows: dict[str, Any], records: list[dict[str, Any]] | None = None,
     d = sum(r["drops"] for r in rows.values())
     held = {s: [r["overlap"][s] for r in rows.values() for _ in range(r["trials"] - r["drops"])
                 if r["overlap"][s] is not None] for s in ("left", "right")}
-    out = {"trials": n, "drops": d, "overlap": {s: _mean(v) for s, v in held.items()},
+    # what the success model expected: each plan's trials times 1 - its predicted success
+    expected = sum(r["trials"] * (1.0 - r["predicted_success"]) for r in rows.values()
+                   if r["predicted_success"] is not None)
+    out = {"trials": n, "drops": d, "predicted_drops": round(expected, 2),
+           "overlap": {s: _mean(v) for s, v in held.items()},
            "cost": round(sum(r["cost"] or 0.0 for r in rows.values()), 6),
            "steps": sum(r["steps"] for r in rows.values())}
     if records is not None:
@@ -226,7 +230,8 @@ def _line(tt: dict[str, Any]) -> str:
     pos = (lp.get("final_position_error_mm") or {}).get("median")
     ang = (lp.get("final_orientation_error_deg") or {}).get("median")
     steps = (lp.get("steps") or {}).get("mean")
-    return (f"drops {tt['drops']}/{tt['trials']}, overlap {_f(tt['overlap']['left'])}/"
+    return (f"drops {tt['drops']}/{tt['trials']} (predicted {tt['predicted_drops']:.1f}), "
+            f"overlap {_f(tt['overlap']['left'])}/"
             f"{_f(tt['overlap']['right'])}, plan cost {tt['cost']:g}, plan steps {tt['steps']}, "
             f"steps executed {_f(steps, 2)}, final error median {_f(pos, 2)} mm / "
             f"{_f(ang, 2)} deg, goal reached {lp.get('goal_reached', '-')}")

@@ -148,3 +148,18 @@ def test_tool_fits_on_campaign_rows_and_scores_a_test_set_it_did_not_fit(
         == 0
     )
     assert json.loads(again.read_text())["coef"] == doc["coef"]
+
+
+def test_first_failure_is_a_drop_or_a_step_off_the_planned_faces():
+    from vftwin.risk.trials import first_failure
+
+    ok = [{"index": i, "face_match": True} for i in range(5)]
+    assert first_failure({"dropped": False, "steps": ok}, 5) is None
+    turned = [*ok[:2], {"index": 2, "face_match": False}, *ok[3:]]
+    assert first_failure({"dropped": False, "steps": turned}, 5) == (2, "faces")
+    assert first_failure({"dropped": True, "drop_step": 3, "steps": ok[:4]}, 5) == (3, "drop")
+    assert first_failure({"dropped": True, "drop_step": 3, "steps": turned[:4]}, 5) == (
+        2,
+        "faces",
+    )
+    assert first_failure({"dropped": True, "drop_step": -1, "steps": []}, 5) == -1

@@ -16,6 +16,8 @@ from vftwin.risk.features import FAMILIES, FEATURES
 from vftwin.risk.model import DATA_DIR, load_success_model, model_from_doc
 
 DATASET = DATA_DIR / "atlas_samples.jsonl"
+CAMPAIGN = DATA_DIR / "campaign_trials.jsonl"  # fitted on
+TEST = DATA_DIR / "campaign_trials_test.jsonl"  # scored on, never fitted on
 
 
 def _tool():
@@ -64,23 +66,32 @@ def test_model_document_round_trips_and_bad_ones_are_refused():
             model_from_doc(bad, "bad.json")
 
 
-def test_shipped_model_is_rebuilt_by_the_tool_from_the_shipped_dataset(tmp_path, capsys):
+def test_shipped_model_is_rebuilt_by_the_tool_from_the_shipped_datasets(tmp_path, capsys):
+    """The shipped model: atlas samples and campaign trials (seeds it was not scored on),
+    label held; the tool rebuilds its coefficients and scores from the shipped files."""
     out, png = tmp_path / "m.json", tmp_path / "r.png"
     shipped = load_success_model("reference").doc
+    assert shipped["label"] == "held"
     by = shipped["held_out"]["by"]
-    assert _tool().main(["--from-dataset", str(DATASET), "--out", str(out),
-                         "--png", str(png), "--by", by, "--c", str(shipped["c_reg"])]) == 0
+    args = ["--from-dataset", str(DATASET), "--from-dataset", str(CAMPAIGN),
+            "--test-dataset", str(TEST), "--out", str(out), "--png", str(png), "--by", by,
+            "--c", str(shipped["c_reg"])]
+    assert _tool().main(args) == 0
     printed = capsys.readouterr().out
-    assert f"held out by {by}" in printed and "Brier" in printed
+    assert f"held out by {by}" in printed and "test rows never fitted on" in printed
     new = json.loads(out.read_text())
     assert np.allclose(new["coef"], shipped["coef"], atol=1e-6)
     assert new["held_out"] == shipped["held_out"]
+    assert new["tested_on"] == shipped["tested_on"]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    # the held-out scores are the ones the fold really gives: the base rate's is the
-    # training share's squared error, never made up
-    rows = _tool().read_rows(DATASET)
-    y = np.array([r["success"] for r in rows])
-    assert shipped["samples"] == len(rows) and shipped["successes"] == int(y.sum())
+    # fitted on campaign seeds it is not tested on
+    fitted = set(shipped["fitted_on"]["campaign"]["seeds"])
+    assert fitted and not fitted & set(shipped["tested_on"]["campaign"]["seeds"])
+    # the counts are the datasets' own, never made up
+    tool = _tool()
+    units = fit.unit_rows(tool.read_rows(DATASET) + tool.read_rows(CAMPAIGN), "held")
+    y = np.array([r["success"] for r in units])
+    assert shipped["samples"] == len(units) and shipped["successes"] == int(y.sum())
 
 
 def test_tool_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):

@@ -172,8 +172,8 @@ def summarise(
                 "plan_error": (plan or {}).get("error"),
                 "plan_steps": len(plan.get("steps", [])) if plan else None,
                 "plan_cost": ((plan or {}).get("totals") or {}).get("cost"),
-                # the success model's chance that every step lands (vftwin/risk), beside the
-                # share of trials held (1 - failure rate): predicted against measured
+                # the success model's chance that the plan holds the object (vftwin/risk),
+                # beside the share of trials held (1 - failure rate): predicted and measured
                 "predicted_success": ((plan or {}).get("totals") or {}).get("predicted_success"),
                 **s,
                 "verdict": (v := verdict(s, plan, trust_max_failure)),

@@ -151,6 +151,18 @@ def _group(r: dict[str, Any], by: str) -> Any:
     return r[by] if by != "seed" or "source" not in r else f"atlas {r['seed']}"
 
 
+def auc(p: np.ndarray, y: np.ndarray) -> float | None:
+    """The area under the ROC curve of failures ranked by 1 - p (scikit-learn): the chance
+    that a failed step is predicted riskier than a successful one; None with one class.
+    With failures this rare the Brier score is nearly the base rate's whatever the model,
+    so the ranking is what tells a model that sees them from one that does not."""
+    from sklearn.metrics import roc_auc_score
+
+    if len(set(y.tolist())) < 2:
+        return None
+    return round(float(roc_auc_score(1 - y, 1 - p)), 4)
+
+
 def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: str,
              c_reg: float = C_REG) -> dict[str, Any]:
     """Train on every group of `by` ("seed" or "object") but one, predict that one; the
@@ -207,7 +219,7 @@ def _scores(preds: Sequence[Pred]) -> dict[str, Any]:
         p, b, f = (np.array([t[i] for t in sel]) for i in (1, 2, 3))
         return {"n": len(sel), "failures": int(len(y) - y.sum()),
                 "brier": round(brier(p, y), 5), "brier_base_rate": round(brier(b, y), 5),
-                "brier_family_rate": round(brier(f, y), 5)}
+                "brier_family_rate": round(brier(f, y), 5), "auc": auc(p, y)}
 
     out = {"all": sc(list(preds))}
     for fam in FAMILIES:

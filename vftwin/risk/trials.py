@@ -43,12 +43,14 @@ def campaign_rows(
             progress(f"features of {task} (campaign seed {seed})")
         steps = plan_step_features(task, plan)
         for r in (r for r in recs if r["task"] == task):
-            last = len(steps) - 1 if not r.get("dropped") else r.get("drop_step")
-            if last is None or not 0 <= int(last) < len(steps):
-                continue  # a drop the record does not place on a plan step
-            for i in range(int(last) + 1):
+            failed = first_failure(r, len(steps))
+            if failed == -1:
+                continue  # dropped before its first step (the set-up): no step to blame
+            last = len(steps) - 1 if failed is None else failed[0]  # type: ignore[index]
+            for i in range(last + 1):
                 fam, prim, feats = steps[i]
-                held = 0 if (r.get("dropped") and i == int(last)) else 1
+                kind = failed[1] if failed is not None and i == last else "held"  # type: ignore[index]
+                held = int(kind == "held")
                 out.append(
                     {
                         "source": "campaign",
@@ -60,7 +62,7 @@ def campaign_rows(
                         "family": fam,
                         "primitive": prim,
                         "held": held,
-                        "kind": "held" if held else "drop",
+                        "kind": kind,
                         "features": feats,
                         "hand": plan.get("hand") or "reference",
                         "planner_model": plan.get("model") or "physics",
@@ -69,10 +71,28 @@ def campaign_rows(
     return out
 
 
+def first_failure(rec: dict[str, Any], n_steps: int) -> tuple[int, str] | int | None:
+    """(step, "drop" or "faces") of a trial record's first failed plan step, None when every
+    step held, -1 when it dropped before its first step (in the set-up)."""
+    drop = rec.get("drop_step") if rec.get("dropped") else None
+    if drop is not None and int(drop) < 0:
+        return -1
+    for st in rec.get("steps") or []:
+        i = int(st.get("index", -1))
+        if drop is not None and i == int(drop):
+            return i, "drop"
+        if 0 <= i < n_steps and st.get("face_match") is False:
+            return i, "faces"
+    if drop is not None and 0 <= int(drop) < n_steps:
+        return int(drop), "drop"
+    return None
+
+
 def aggregate(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Campaign rows summed per campaign seed, task and plan step (the step's features are
-    the same in every trial of a plan): `n` trials reached the step, `drops` of them dropped
-    the object there. What the dataset file holds (vftwin/data/success/)."""
+    the same in every trial of a plan): `n` trials reached the step, `drops` of them failed
+    there (dropped the object or left it on other faces). What the dataset file holds
+    (vftwin/data/success/)."""
     acc: dict[tuple[int, str, int], dict[str, Any]] = {}
     for r in rows:
         k = (int(r["seed"]), str(r["task"]), int(r["step"]))
