@@ -231,43 +231,54 @@ def _scores(preds: Sequence[Pred]) -> dict[str, Any]:
 
 def reliability_png(preds: Sequence[Pred], path: Any,
                     title: str, bins: int = 10) -> None:
-    """The reliability diagram of held-out predictions, all families and per family: the
-    observed success share per bin of predicted p (marker area ~ samples), the diagonal,
-    and the base rate's single point (the Brier scores in the titles)."""
+    """The reliability diagram of held-out predictions, all families and per family, on the
+    failure side (failures are rare, p near 1): the observed failure share against the
+    predicted 1 - p per bin of equal counts (deciles of the prediction; marker area ~
+    samples; a 95 % Wilson interval per bin), the diagonal, and the base rate's single point
+    (the Brier scores and AUC in the titles)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from vftwin.campaign.stats import wilson_interval
+
     fams = ["all", *[f for f in FAMILIES if any(t[0]["family"] == f for t in preds)]]
-    fig, axes = plt.subplots(1, len(fams), figsize=(3.2 * len(fams), 3.4), squeeze=False)
-    edges = np.linspace(0.0, 1.0, bins + 1)
+    fig, axes = plt.subplots(1, len(fams), figsize=(3.2 * len(fams), 3.5), squeeze=False)
     for ax, fam in zip(axes[0], fams, strict=True):
         sel = [t for t in preds if fam == "all" or t[0]["family"] == fam]
         y = np.array([t[0]["success"] for t in sel], dtype=float)
         p, b, fr = (np.array([t[i] for t in sel]) for i in (1, 2, 3))
-        idx = np.clip(np.digitize(p, edges) - 1, 0, bins - 1)
-        xs, ys, ns = [], [], []
-        for k in range(bins):
-            on = idx == k
-            if on.any():
-                xs.append(float(p[on].mean()))
-                ys.append(float(y[on].mean()))
-                ns.append(int(on.sum()))
-        ax.plot([0, 1], [0, 1], color="0.6", lw=1, ls="--")
-        ax.scatter(xs, ys, s=[12 + 2 * math.sqrt(n) * 6 for n in ns], color="C0",
-                   label="model", zorder=3)
+        q = 1.0 - p
+        order = np.argsort(q, kind="stable")
+        xs, ys, ns, lo, hi = [], [], [], [], []
+        for part in np.array_split(order, min(bins, len(order))):
+            if not len(part):
+                continue
+            k, n = int(len(part) - y[part].sum()), len(part)
+            a, c = wilson_interval(k, n)
+            xs.append(float(q[part].mean()))
+            ys.append(k / n)
+            ns.append(n)
+            lo.append(k / n - a)
+            hi.append(c - k / n)
+        top = max([*xs, *ys, 1e-3]) * 1.15
+        ax.plot([0, top], [0, top], color="0.6", lw=1, ls="--")
+        ax.errorbar(xs, ys, yerr=[lo, hi], fmt="none", ecolor="C0", alpha=0.35, lw=1)
+        ax.scatter(xs, ys, s=[12 + 2 * math.sqrt(n) for n in ns], color="C0",
+                   label="model (deciles)", zorder=3)
         ax.plot(xs, ys, color="C0", lw=1)
-        ax.scatter([float(b.mean())], [float(y.mean())], marker="x", s=60, color="C3",
-                   label="base rate", zorder=4)
+        ax.scatter([float(1.0 - b.mean())], [float(1.0 - y.mean())], marker="x", s=60,
+                   color="C3", label="base rate", zorder=4)
+        a_u = auc(p, y)
         ax.set_title(f"{fam}: n {len(y)}, {int(len(y) - y.sum())} failed\nBrier {brier(p, y):.4f}"
-                     f" (base rate {brier(b, y):.4f}, family rate {brier(fr, y):.4f})",
-                     fontsize=7)
-        ax.set_xlim(-0.02, 1.02)
-        ax.set_ylim(-0.02, 1.02)
-        ax.set_xlabel("predicted p(success)", fontsize=8)
+                     f" (base {brier(b, y):.4f}, family {brier(fr, y):.4f})"
+                     f"\nAUC {'-' if a_u is None else f'{a_u:.3f}'}", fontsize=7)
+        ax.set_xlim(0, top)
+        ax.set_ylim(0, max(top, max(ys) + max(hi) if ys else top))
+        ax.set_xlabel("predicted 1 - p (failure)", fontsize=8)
         ax.tick_params(labelsize=7)
-    axes[0][0].set_ylabel("observed success share", fontsize=8)
+    axes[0][0].set_ylabel("observed failure share", fontsize=8)
     axes[0][0].legend(fontsize=7, loc="upper left")
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
