@@ -26,12 +26,14 @@ def _p_plan(problem, r) -> float:
                                                           strict=True))
 
 
-def test_lambda_zero_gives_todays_plans_exactly():
-    """Every paper task: the search with the risk term at lambda 0 (the term computed and
-    added on every step) finds the same actions, states and cost as without any."""
+@pytest.mark.parametrize("model", ["physics", "reference", "physics-touching"])
+def test_lambda_zero_gives_todays_plans_exactly(model):
+    """Every paper task under each named planner model (25 x 3: the 75 paper plans): the
+    search with the risk term at lambda 0 (the term computed and added on every step) finds
+    the same actions, states and cost as without any."""
     for tid in TASKS:
-        today = solve(make_problem(tid))
-        p = make_problem(tid)
+        today = solve(make_problem(tid, model=model))
+        p = make_problem(tid, model=model)
         p.step_cost = risk_cost(p, 0.0)
         zero = solve(p)
         assert (zero.status, zero.actions, zero.states) == \
