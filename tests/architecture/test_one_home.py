@@ -74,7 +74,11 @@ def test_the_controllers_planner_settings_are_planner_settings() -> None:
            "strategy": "astar", "heuristic": "unfold", "weight": 1.0, "time_limit_s": 5.0,
            "planning_budget_s": 20.0, "node_budget": 500000, "model": None,
            "group_slides": True, "face_snap_rad": 0.3490658503988659}
-    assert s.record() == old and ControlSettings.from_record(old) == s
+    # the risk rules' keys (docs/risk.md, "Closed loop") came after: an old record lacks them
+    # and reads back as their defaults
+    new = {**old, "risk": 0.0, "value_stop": True, "keep_harmless": True}
+    assert s.record() == new and ControlSettings.from_record(old) == s
+    assert ControlSettings.from_record(new) == s
     quick = ControlSettings.from_record({**old, "time_limit_s": 1.0, "strategy": "greedy"})
     assert quick.time_limit_s == 1.0 and quick.planner.strategy == "greedy"
     assert quick.record()["time_limit_s"] == 1.0
