@@ -52,7 +52,7 @@ def fitted_values(hist: list[dict[str, Any]], params: list[str]) -> dict[str, An
 
 
 def prediction(robot: dict[str, Any], twin: dict[str, Any], seed: int) -> dict[str, Any]:
-    lo, hi = predictive_interval(twin, robot["trials"], seed=seed)
+    lo, hi = predictive_interval(twin, robot["trials"], seed=seed, robot=robot)
     plans = list(twin["plans"].values())
     return {"rate": float(np.mean([p["dropped"] / p["trials"] for p in plans])),
             "rate_jeffreys": object_rate(twin), "pi95": [lo, hi],

@@ -1,7 +1,10 @@
 """How likely the robot's outcomes are under a twin campaign: binomial drops, normal overlap.
 
 Per object the twin's drop probability mixes over that object's plans with equal weight (which
-plan the robot ran is not known from totals; trial records give it per task). The twin's
+plan the robot ran is not known from totals; trial records give it per task). Totals that say
+the robot ran each plan it chose `plan_trials` times (the paper: 1-3 plans, 5 trials each) mix
+over which plans those were instead: every set of trials / plan_trials plans equally likely,
+the count under a set the sum of its plans' beta-binomials (`plan_sets`). The twin's
 rate of a plan is known only from its few trials: Beta(drops + 0.5, held + 0.5) (Jeffreys),
 and the robot's count is scored by the beta-binomial, the binomial averaged over that
 uncertainty (so a plan the twin never dropped in a few trials still has a finite likelihood
@@ -15,6 +18,7 @@ mean over the same objects weighted by the robot's held trials.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -48,6 +52,34 @@ def mixed_beta(plans: list[dict[str, Any]]) -> tuple[float, float]:
     return mu * nu, (1 - mu) * nu
 
 
+MAX_SUBSETS = 2000  # more choices of plans than this: each trial's plan drawn on its own
+
+
+def plan_sets(robot: dict[str, Any], n_plans: int) -> list[tuple[int, ...]] | None:
+    """Which plans the robot may have run, when its totals say it ran each of the plans it
+    chose `plan_trials` times (trials / plan_trials of the object's plans, which ones not
+    known): every such set of plan indices, equally likely. None when the records do not say
+    (or the numbers do not fit): then each trial's plan is drawn on its own."""
+    m = robot.get("plan_trials")
+    if not m or robot["by_task"] or robot.get("aborted") or robot["trials"] % m:
+        return None
+    k = robot["trials"] // m
+    if not 1 <= k <= n_plans or math.comb(n_plans, k) > MAX_SUBSETS:
+        return None
+    return list(itertools.combinations(range(n_plans), k))
+
+
+def _set_pmf(plans: list[dict[str, Any]], chosen: tuple[int, ...], m: int) -> np.ndarray:
+    """The pmf of the robot's drop count over m trials of each chosen plan (beta-binomial per
+    plan, convolved)."""
+    pmf = np.ones(1)
+    ks = np.arange(m + 1)
+    for j in chosen:
+        a, b = _beta(plans[j])
+        pmf = np.convolve(pmf, stats.betabinom.pmf(ks, m, a, b))
+    return pmf
+
+
 def drop_loglik(robot: dict[str, Any], twin: dict[str, Any]) -> float:
     if robot["by_task"]:  # trial records: per task, that task's plan
         ll = 0.0
@@ -55,7 +87,13 @@ def drop_loglik(robot: dict[str, Any], twin: dict[str, Any]) -> float:
             a, b = _beta(twin["plans"][task])
             ll += float(stats.betabinom.logpmf(c["dropped"], c["trials"], a, b))
         return ll
-    a, b = mixed_beta(list(twin["plans"].values()))
+    plans = list(twin["plans"].values())
+    sets = plan_sets(robot, len(plans))
+    if sets is not None:  # totals of whole plans: mixed over which plans ran
+        p = float(np.mean([_set_pmf(plans, s, robot["plan_trials"])[robot["dropped"]]
+                           for s in sets]))
+        return math.log(max(p, 1e-300))
+    a, b = mixed_beta(plans)
     return float(stats.betabinom.logpmf(robot["dropped"], robot["trials"], a, b))
 
 
@@ -114,16 +152,24 @@ def loglik(robot: dict[str, dict[str, Any]], twin: dict[str, dict[str, Any]],
 
 
 def predictive_interval(twin: dict[str, Any], n: int, level: float = 0.95,
-                        draws: int = 20000, seed: int = 0) -> tuple[int, int]:
+                        draws: int = 20000, seed: int = 0,
+                        robot: dict[str, Any] | None = None) -> tuple[int, int]:
     """The 95 % predictive interval of a robot's drop count in n trials of an object: each
     plan's rate drawn from its Beta(drops + 0.5, held + 0.5) (the twin's own sampling error),
-    a plan drawn per robot trial, the count binomial."""
+    a plan drawn per robot trial (or, when `robot`'s totals say it ran whole plans
+    `plan_trials` times each, a set of plans drawn per draw: plan_sets), the count binomial."""
     rng = np.random.default_rng(seed)
     plans = list(twin["plans"].values())
     a = np.array([p["dropped"] + 0.5 for p in plans])
     b = np.array([p["trials"] - p["dropped"] + 0.5 for p in plans])
     rates = rng.beta(a[None, :], b[None, :], size=(draws, len(plans)))
-    pick = rng.integers(0, len(plans), size=(draws, n))
+    sets = plan_sets(robot, len(plans)) if robot is not None and robot["trials"] == n else None
+    if sets is not None:
+        m = int(robot["plan_trials"]) if robot is not None else 1
+        chosen = np.array(sets)[rng.integers(0, len(sets), size=draws)]
+        pick = np.repeat(chosen, m, axis=1)
+    else:
+        pick = rng.integers(0, len(plans), size=(draws, n))
     p = np.take_along_axis(rates, pick, axis=1)
     k = (rng.random((draws, n)) < p).sum(axis=1)
     lo, hi = np.quantile(k, [(1 - level) / 2, 1 - (1 - level) / 2])

@@ -109,7 +109,8 @@ def object_counts(records: Sequence[Record]) -> dict[str, dict[str, Any]]:
     def row(obj: str) -> dict[str, Any]:
         return out.setdefault(obj, {"trials": 0, "dropped": 0, "aborted": 0, "overlaps": [],
                                     "overlap_mean": None, "overlap_of": "object",
-                                    "by_task": {}, "tasks": set(), "any_task": False})
+                                    "by_task": {}, "tasks": set(), "any_task": False,
+                                    "plan_trials": None})
 
     for r in records:
         if isinstance(r, RobotTotals):
@@ -117,6 +118,8 @@ def object_counts(records: Sequence[Record]) -> dict[str, dict[str, Any]]:
             o["trials"] += r.trials - r.aborted
             o["dropped"] += r.dropped
             o["aborted"] += r.aborted
+            if r.plan_trials is not None:
+                o["plan_trials"] = r.plan_trials
             if r.overlap_mean is not None:
                 o["overlap_mean"], o["overlap_of"] = r.overlap_mean, r.overlap_of
             if r.tasks:

@@ -94,6 +94,10 @@ class RobotTotals(Record):
     trials: integer(lo=1, hi=10**9)  # type: ignore[valid-type]
     dropped: Count  # type: ignore[valid-type]
     aborted: Count = 0  # type: ignore[valid-type]
+    plan_trials: integer(lo=1, hi=10**9) | None = Field(  # type: ignore[valid-type]
+        None, description="trials the robot ran of each plan it chose: it ran trials / "
+        "plan_trials of the tasks' plans, this many times each (which ones is not known; the "
+        "paper: 5); none: any plan per trial")
     overlap_mean: Fraction | None = Field(None, description="mean final goal overlap of the "
                                           "held trials, both fingers")
     overlap_of: Literal["object", "all"] = Field(
@@ -107,6 +111,9 @@ class RobotTotals(Record):
         if self.dropped + self.aborted > self.trials:
             raise ValueError(f"dropped + aborted ({self.dropped + self.aborted}) is more than "
                              f"trials ({self.trials})")
+        if self.plan_trials is not None and self.trials % self.plan_trials:
+            raise ValueError(f"trials ({self.trials}) is not a whole number of plans of "
+                             f"plan_trials ({self.plan_trials}) trials each")
         for t in self.tasks or []:
             if t.split("/", 1)[0] != self.object:
                 raise ValueError(f"task {t!r} is not a task of object {self.object!r}")
