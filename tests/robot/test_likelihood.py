@@ -12,13 +12,19 @@ from vftwin.schemas.robot import RobotTotals
 
 
 def robot(trials: int, dropped: int, plan_trials: int | None) -> dict:
-    return {"trials": trials, "dropped": dropped, "aborted": 0, "by_task": {},
-            "plan_trials": plan_trials}
+    return {
+        "trials": trials,
+        "dropped": dropped,
+        "aborted": 0,
+        "by_task": {},
+        "plan_trials": plan_trials,
+    }
 
 
 # four plans: two the twin always drops, two it never drops (8 trials each)
-TWIN = {"plans": {f"o/{i}": {"trials": 8, "dropped": 8 if i in (1, 3) else 0}
-                  for i in (1, 2, 3, 4)}}
+TWIN = {
+    "plans": {f"o/{i}": {"trials": 8, "dropped": 8 if i in (1, 3) else 0} for i in (1, 2, 3, 4)}
+}
 
 
 def test_plan_sets_are_the_choices_of_trials_over_plan_trials_plans() -> None:
@@ -41,8 +47,14 @@ def test_plans_that_always_drop_need_not_have_been_run() -> None:
 
 
 def test_totals_must_be_whole_plans_of_plan_trials() -> None:
-    doc = {"schema": "vftwin-robot-trials/1", "kind": "totals", "object": "o", "trials": 12,
-           "dropped": 1, "plan_trials": 5}
+    doc = {
+        "schema": "vftwin-robot-trials/1",
+        "kind": "totals",
+        "object": "o",
+        "trials": 12,
+        "dropped": 1,
+        "plan_trials": 5,
+    }
     with pytest.raises(ValidationError, match="whole number of plans"):
         RobotTotals.model_validate(doc)
     assert RobotTotals.model_validate({**doc, "trials": 10}).plan_trials == 5

@@ -95,8 +95,9 @@ def calibrate(
     base: Annotated[str, typer.Option("--base", help="The noise profile the fitted values go "
                                       "into (name or file).")] = "default",
     trials_per_plan: Annotated[int, typer.Option(
-        "--trials-per-plan", help="Twin trials of each plan per study trial.",
-        callback=at_least(1))] = 2,
+        "--trials-per-plan", help="Twin trials of each plan per study trial (below 4 a "
+        "plan's twin rate is too loose to pin a drop rate: a warning).",
+        callback=at_least(1))] = 4,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the twin trials and of the "
                                       "search.", callback=at_least(0))] = 0,
     arm: Annotated[str, typer.Option("--arm", help="Arm driver of the twin trials.")] = "panda",
@@ -130,6 +131,15 @@ def calibrate(
     check_params(names)
     pool = chosen_pool(pool, executor)
     check_arm(arm, "--arm")
+    from vftwin.robot.calibrate import MIN_TRIALS_PER_PLAN
+
+    for opt, n in (("--trials-per-plan", trials_per_plan),
+                   ("--loo-trials-per-plan", loo_trials_per_plan)):
+        if n is not None and n < MIN_TRIALS_PER_PLAN:
+            stderr.print(f"warning: {opt} {n}: with fewer than {MIN_TRIALS_PER_PLAN} twin "
+                         "trials a plan, a plan the twin never dropped still fits a robot "
+                         "drop rate of ~25 % (Beta(0.5, n + 0.5)): the likelihood is flat in "
+                         "the drop mechanisms", markup=False)
     setup = Setup(records_path=resolve_dataset(robot_trials), params=names, out=out,
                   budget=budget, plans_dir=plans, base=load_profile(base),
                   trials_per_plan=trials_per_plan, seed=seed, arm=arm,

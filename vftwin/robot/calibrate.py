@@ -37,6 +37,10 @@ from vftwin.storage import read_bytes_limited, read_json
 STUDY_NAME = "vftwin-calibrate"
 STUDY_FILE = "study.db"
 RUNNABLE = ("solved", "partial")
+# twin trials of each plan below which `vftwin calibrate` warns: at 2, a plan's 0/2 is
+# Beta(0.5, 2.5), mean 17 %, so the square prism's 0/8 still fits the robot's 4/15 and the
+# likelihood is flat in the drop mechanisms (measured, docs/robot.md)
+MIN_TRIALS_PER_PLAN = 4
 
 
 class SerialPool:
