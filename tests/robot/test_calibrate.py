@@ -184,6 +184,50 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
         assert f"<td>{obj}</td>" in page
 
 
+def test_a_prediction_at_values_already_run_reuses_those_twin_trials(tmp_path: Path,
+                                                                     monkeypatch) -> None:
+    """At the study's trials per plan, a held-out object's prediction under values the main
+    study ran is that study's campaign of the object (same seeds, same twin trials): not run
+    again, and the same counts as a prediction that runs it."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    predicting = {"now": False}
+    run_study = cal.run_study
+
+    def study(s: Setup):
+        predicting["now"] = False
+        try:
+            return run_study(s)
+        finally:
+            predicting["now"] = bool(s.exclude)
+
+    monkeypatch.setattr(cal, "run_study", study)
+    ran: list[str] = []
+
+    def job(payload: dict) -> dict:
+        if predicting["now"]:
+            ran.append(payload["plan"]["task"])
+        return fakes.fake_trial(payload)
+
+    setup = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
+    setup.trial_job, setup.loo_budget = job, 3  # the refits: the main study's first 3 trials
+    fit = calibrate(setup)
+    assert ran == []  # every best value was one the main study ran
+    main = {json.dumps(h["values"], sort_keys=True): h["twin"]
+            for h in history(open_study(load_setup(records, tmp_path)))}
+    for obj, v in fit["loo"].items():
+        twin = main[json.dumps(v["values"], sort_keys=True)][obj]
+        assert v["twin_dropped"] == sum(p["dropped"] for p in twin["plans"].values())
+        assert v["twin_trials"] == sum(p["trials"] for p in twin["plans"].values())
+    # at other trials per plan than the study's there is nothing to reuse: every held-out
+    # plan runs
+    again = setup_for(records, tmp_path / "cal2", budget=3, trials_per_plan=2)
+    again.trial_job, again.loo_budget, again.loo_trials_per_plan = job, 3, 1
+    calibrate(again)
+    assert sorted(set(ran)) == sorted(TASKS)
+
+
 def load_setup(records: Path, tmp: Path) -> Setup:
     from vftwin.robot.calibrate import load
 

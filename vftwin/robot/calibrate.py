@@ -378,7 +378,7 @@ def refit_leave_one_out(setup: Setup, main: list[dict[str, Any]] | None = None
     objects' results (the same trial seeds give the same twin trials) and runs only the
     objects no one ran at those values: the refits start as the main study did (the base
     profile, the same seeded random proposals) and then go their own way, TPE guided by the
-    other objects only.
+    other objects only. The prediction reuses them too (at the study's trials per plan).
 
     The robot's pooled overlap figure (overlap_of "all") is one number over every object: a
     refit without an object still compares the others with it (the figure cannot be split)."""
@@ -401,8 +401,12 @@ def refit_leave_one_out(setup: Setup, main: list[dict[str, Any]] | None = None
         memo.update({(json.dumps(h["values"], sort_keys=True), o): r for h in hist
                      for o, r in h["twin"].items()})
         best = max(hist, key=lambda h: h["loglik"])
-        per = replace(sub, robot=dict(sub.held_out), memo={},
-                      trials_per_plan=setup.loo_trials_per_plan or setup.trials_per_plan)
+        # at the study's trials per plan, the held-out object's campaign under the best
+        # values is the one the main study (or a refit without another object) ran, if one
+        # ran those values: the same trial seeds give the same twin trials, so it is reused
+        tpp = setup.loo_trials_per_plan or setup.trials_per_plan
+        per = replace(sub, robot=dict(sub.held_out), trials_per_plan=tpp,
+                      memo=memo if tpp == setup.trials_per_plan else {})
         cache = sub.out / PREDICTION_FILE
         key = {"values": best["values"], "trials_per_plan": per.trials_per_plan}
         have = read_json(cache, "prediction") if cache.is_file() else None
