@@ -1,6 +1,5 @@
 """`plan TASK_ID`."""
 
-from __future__ import annotations
 
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -32,7 +31,7 @@ if TYPE_CHECKING:
     from vftwin.schemas.plan import PlanFile
 
 
-def plan_summary(plan: PlanFile) -> dict[str, Any]:
+def plan_summary(plan: "PlanFile") -> dict[str, Any]:
     """What `vftwin plan --json` prints of a plan."""
     from vftwin.schemas.plan import Totals
 
@@ -144,7 +143,7 @@ def plan_cmd(
         raise typer.Exit(3)
 
 
-def print_plan(doc: PlanFile) -> None:
+def print_plan(doc: "PlanFile") -> None:
     """The plan's summary line and its steps' table on stdout (plain text: no rich)."""
     from vftwin.schemas.plan import Totals
 
