@@ -64,8 +64,13 @@ def child_env() -> dict[str, str]:
 
 
 def run_once(cmd: list[str], env: dict[str, str]) -> float:
+    """Wall time of one command, run from the folder its PYTHONPATH names (`python -m`
+    puts the working folder first on sys.path: run from this checkout, a baseline's
+    `python -m vftwin` would import this checkout's code)."""
+    cwd = (env.get("PYTHONPATH") or str(ROOT)).split(os.pathsep)[0] or str(ROOT)
     t0 = time.perf_counter()
-    r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
+                       cwd=cwd)
     dt = time.perf_counter() - t0
     if r.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)}: exit {r.returncode}: {r.stderr.decode().strip()}")
