@@ -9,7 +9,10 @@ from vftwin.model.grasp import SIDES, GraspState, rnd
 from vftwin.planner.problem import Problem
 from vftwin.planner.search import SearchResult
 from vftwin.plugin_calls import plugin_call, plugin_number, plugin_record
+from vftwin.schemas.hand import HandFile
+from vftwin.schemas.object import ObjectFile
 from vftwin.schemas.plan import PLAN_SCHEMA, PlanFile, PlanStep, Snapshot, StepCommand
+from vftwin.schemas.trusted import trusted
 from vftwin.schemas.validate import parse
 
 
@@ -30,7 +33,8 @@ def snapshot(problem: Problem, s: GraspState, fixed: str | None = None) -> Snaps
     for side in SIDES:
         c = problem.space.contact(s.grasp, side, s.d(side), s.z)
         contact[side] = {"face": c.face, "polygon": c.coords(), "area": rnd(c.area)}
-    return Snapshot.model_validate({
+    # the model's own values (vftwin.schemas.trusted): no validator is built for them
+    return trusted(Snapshot, {
         "state": {**g.describe(), "d_left": s.d_left, "d_right": s.d_right, "z": s.z},
         "finger_angles": {"left": round(ang[0], 6), "right": round(ang[1], 6)} if ang else None,
         "flat_on": flat,
@@ -60,15 +64,23 @@ def step_snap(problem: Problem, prim: Any, before: GraspState, after: GraspState
     }
 
 
+def built_in(prim: Any) -> bool:
+    """True for the package's own primitives (their class defined in vftwin.plugins_builtin,
+    not a third-party subclass): their commands and steps are records of checked values."""
+    return type(prim).__module__.startswith("vftwin.plugins_builtin.")
+
+
 def checked_command(prim: Any, problem: Problem, before: GraspState, after: GraspState
                     ) -> StepCommand:
     """The primitive's command for one step, checked as the twin checks a plan file's step
     (vftwin.schemas.plan.StepCommand: pads high or low, control modes, ...): a plan never
     holds a command that `vftwin simulate` refuses. A third-party primitive may return a
-    mapping of the record's fields (`plugin_record`)."""
+    mapping of the record's fields (`plugin_record`); a built-in's record is its own."""
     what = f"primitive {prim.name!r} command()"
-    return plugin_record(what, plugin_call(what, prim.command, problem, before, after),
-                         StepCommand, "a command")
+    cmd = plugin_call(what, prim.command, problem, before, after)
+    if built_in(prim) and isinstance(cmd, StepCommand):
+        return cmd
+    return plugin_record(what, cmd, StepCommand, "a command")
 
 
 def build_plan(
@@ -102,13 +114,18 @@ def build_plan(
             # the left chain's angles, 20-27 deg from where the object lies (issue 9)
             "after": snapshot(here, after, _chain(prim)),
         }
+        if built_in(prim):
+            steps.append(trusted(PlanStep, step))
+            continue
         try:  # the rest of the step comes from the primitive too (its family, its landing)
             steps.append(parse(PlanStep, step, None))
         except InputError as e:
             raise PluginError(f"primitive {prim.name!r} makes a plan step the twin refuses: "
                               f"{e}") from None
     final = problem.overlaps(result.final)
-    return PlanFile.model_validate({
+    # the object's and the hand's files were validated when read; the steps above were made
+    # or checked here; the rest are the search's values
+    return trusted(PlanFile, {
         "schema": PLAN_SCHEMA,
         "object": problem.obj.name,
         "task": problem.task.id,
@@ -122,8 +139,8 @@ def build_plan(
         "message": result.message,
         "constraints": [c.name for c in problem.constraints],
         "goals": list(problem.task.goals),
-        "object_spec": problem.obj.spec,
-        "hand_spec": problem.hand.spec,
+        "object_spec": trusted(ObjectFile, problem.obj.spec),
+        "hand_spec": trusted(HandFile, problem.hand.spec),
         "start": snapshot(problem, result.states[0]),
         "steps": steps,
         "totals": {
