@@ -21,6 +21,7 @@ from vftwin.cli.app import (
     stdout,
     text_table,
 )
+from vftwin.errors import NotFoundError
 from vftwin.planner import disk_cache
 from vftwin.planner.api import DEFAULT_TASK, plan
 from vftwin.planner.settings import DEFAULTS, PlannerSettings
@@ -44,7 +45,7 @@ def plan_summary(plan: "PlanFile") -> dict[str, Any]:
         "actions": [s.primitive for s in plan.steps],
         "stats": plan.stats,
         "final": {
-            "overlap": tot.overlap.to_json() if tot.overlap else None,
+            "overlap": tot.overlap.by_side() if tot.overlap else None,
             "goal_reached": tot.goal_reached,
         },
         "strategy": plan.strategy,
@@ -110,7 +111,6 @@ def plan_cmd(
     """
     disk_cache.switch_off(no_cache)
     check_offset(resolution, "--resolution", limit=0.05)  # 5 -> "did you mean 5 mm?"
-    known_task(task_id, catalog_dirs)
     output_file(output, "-o", "plan.json")
     settings = PlannerSettings(
         strategy=search, heuristic=heuristic, weight=weight, resolution=resolution,
@@ -121,7 +121,14 @@ def plan_cmd(
     note = settings.recommendation()
     if note:
         stderr.line(note)
-    doc = plan(task_id, catalog_dirs=catalog_dirs, **settings.options())
+    try:
+        doc = plan(task_id, catalog_dirs=catalog_dirs, **settings.options())
+    except NotFoundError:
+        # the commands' catalog names the nearest thing for the usual slips (an object's
+        # name alone, a mistyped object); asked only then: it validates the object's file
+        # again, where the planner reads its cached model
+        known_task(task_id, catalog_dirs)
+        raise
     for why in doc.stats.get("heuristic_assumptions_unmet", []):
         stderr.line(f"warning: {doc.heuristic} may not be admissible here: {why}")
     if output is not None:
