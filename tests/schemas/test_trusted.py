@@ -45,10 +45,16 @@ def test_plan_records_equal_their_validated_copies(task: str, model: str) -> Non
 
 
 def test_discriminated_union_tuple_and_float_fields() -> None:
-    cmd = {"pads": {"left": "high", "right": "low"}, "control": {"left": "position",
-           "right": "torque"}, "finger_angles": {"left": 1, "right": -0.5},
-           "arm": {"motion": "pivot", "angle": 0.5, "stages": [
-               {"name": "lift", "pads": {"left": "high", "right": "high"}}]}}
+    cmd = {
+        "pads": {"left": "high", "right": "low"},
+        "control": {"left": "position", "right": "torque"},
+        "finger_angles": {"left": 1, "right": -0.5},
+        "arm": {
+            "motion": "pivot",
+            "angle": 0.5,
+            "stages": [{"name": "lift", "pads": {"left": "high", "right": "high"}}],
+        },
+    }
     same(trusted(StepCommand, cmd), StepCommand.model_validate(cmd))
     cmd["arm"] = {"motion": "translate", "distance": -0.01}
     same(trusted(StepCommand, cmd), StepCommand.model_validate(cmd))
