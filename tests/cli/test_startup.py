@@ -209,7 +209,8 @@ def test_next_help_imports_no_controller() -> None:
 
 def test_a_plan_builds_only_the_records_it_uses() -> None:
     """Record classes build their validators on first use (pydantic defer_build): a
-    one-action plan builds fewer than half of the record classes it imports."""
+    one-action plan builds fewer than half of the record classes it imports, and none for
+    the plan's own records (vftwin.schemas.trusted), which it makes without validation."""
     code = (
         "import contextlib, io, json\n"
         "from pydantic import BaseModel\n"
@@ -228,5 +229,5 @@ def test_a_plan_builds_only_the_records_it_uses() -> None:
     )
     rc, n, built = _in_fresh_process(code)
     assert rc == 0
-    assert "PlanFile" in built  # it was written
+    assert not {"PlanFile", "PlanStep", "Snapshot", "StepCommand"} & set(built), built
     assert len(built) < n / 2, built
