@@ -3,7 +3,8 @@ tasks, trial seeds and noise, one planned with lambda 0 and one with --risk L, s
 
     python tools/risk_campaign.py --risk 5 [--trials 2] [--seed 0 | --seeds 0,1,2,3]
         [--closed-loop] [--lambda0-from DIR_WITH_{seed}] [--noise default]
-        [--tasks square_prism/1 ...] [--workers 1] [--out DIR] [--json]
+        [--tasks square_prism/1 ...] [--catalog DIR] [--random N [--random-seed S]]
+        [--workers 1] [--out DIR] [--json]
 
 DIR/lambda0 and DIR/riskL (with --seeds: DIR/sS/lambda0, DIR/sS/riskL) are ordinary
 campaign folders (`vftwin validate` ones: report.md, trials.jsonl, the plans); --resume-like:
@@ -15,6 +16,10 @@ overlap per finger of the held trials, plan cost (the primitives' costs) and the
 predicted success (by the success model installed now); per side and in total the loop's
 statistics (steps, final contact error medians: vftwin/control/report.py).
 `--sweep 0,5,10` plans only (no twin): per lambda the total plan cost and predicted success.
+`--random N`: N random objects with one random task each (vftwin/planner/bench_objects.py,
+the generator the random atlas uses; drawn with --random-seed) written to DIR/catalog (kept
+when it is there: the same objects on every run), and the campaigns run their tasks only;
+`--catalog DIR`: an extra catalog folder (its tasks named with --tasks).
 Exit 2 on bad input.
 """
 
@@ -34,8 +39,8 @@ from vftwin.errors import InputError, VftwinError  # noqa: E402
 
 
 def side(out: Path, tasks: list[str] | None, trials: int, seed: int, noise: str,
-         workers: int, risk: float, loop: str = "open", run: bool = True
-         ) -> dict[str, Any]:
+         workers: int, risk: float, loop: str = "open", run: bool = True,
+         catalog_dirs: list[str] | None = None) -> dict[str, Any]:
     from vftwin.campaign import CampaignConfig, load_profile, run_campaign
     from vftwin.campaign.store import CampaignStore
 
@@ -43,7 +48,7 @@ def side(out: Path, tasks: list[str] | None, trials: int, seed: int, noise: str,
         cfg = CampaignConfig(out=out, tasks=tasks, trials=trials, noise=load_profile(noise),
                              seed=seed, planner={"risk": risk} if risk else None,
                              resume=(out / "campaign.json").exists(), workers=workers,
-                             loop=loop)
+                             loop=loop, catalog_dirs=list(catalog_dirs or []))
         job = None
         if loop == "closed":
             from vftwin.control.closed_loop import closed_loop_job as job
@@ -65,12 +70,13 @@ def side(out: Path, tasks: list[str] | None, trials: int, seed: int, noise: str,
                    "overlap": {s: _mean([float(r["overlap"][s]) for r in held])
                                for s in ("left", "right")},
                    "cost": tot.get("cost"), "steps": len(plan.get("steps", [])),
-                   "predicted_success": predicted(t, plan)}
+                   "predicted_success": predicted(t, plan, catalog_dirs)}
     return {"tasks": rows, "records": recs,
             "plans": {t: store.load_plan(t) for t in names}}
 
 
-def predicted(task: str, plan: dict[str, Any]) -> float | None:
+def predicted(task: str, plan: dict[str, Any], catalog_dirs: list[str] | None = None
+              ) -> float | None:
     """The plan's predicted success by the success model installed now (the plan file's own
     may come from an earlier model)."""
     from vftwin.planner.api import make_problem
@@ -79,11 +85,50 @@ def predicted(task: str, plan: dict[str, Any]) -> float | None:
     if plan.get("status") != "solved" or not plan.get("steps"):
         return None
     p = make_problem(task, hand=plan.get("hand") or "reference",
-                     model=plan.get("model") or "physics")
+                     model=plan.get("model") or "physics", catalog_dirs=catalog_dirs)
     from vftwin.twin.plan_check import check_plan
 
     tot = annotate(p, check_plan(plan), 0.0).totals
     return tot.predicted_success if tot else None
+
+
+def random_catalog(folder: Path, n: int, seed: int) -> list[str]:
+    """The task ids of `n` random objects with one random task each that today's planner
+    solves (the random atlas's generator, families in turn; up to 6 n drawn, the first n
+    solved kept: both sides of a campaign need a plan) in the catalog folder `folder`,
+    written there first when it has none (so a resumed or repeated run sees the same
+    objects)."""
+    if not any(folder.glob("r[0-9][0-9][0-9]_*/object.json")):
+        import shutil
+
+        import numpy as np
+
+        from vftwin.model.hand import load_hand
+        from vftwin.planner import bench_objects as bo
+        from vftwin.planner.api import plan
+        from vftwin.storage import atomic_write_text
+
+        specs = bo.random_specs(6 * n, [1] * (6 * n), np.random.default_rng(seed),
+                                load_hand("reference"))
+        kept = 0
+        for _, spec in specs:
+            if kept >= n or not spec.get("tasks"):
+                continue
+            where = folder / spec["name"]
+            where.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(where / "object.json", json.dumps(spec, indent=1) + "\n")
+            if all(plan(f"{spec['name']}/{t}", catalog_dirs=[folder]).status != "solved"
+                   for t in spec["tasks"]):
+                shutil.rmtree(where)
+                continue
+            kept += 1
+    out = []
+    for f in sorted(folder.glob("r[0-9][0-9][0-9]_*/object.json")):
+        spec = json.loads(f.read_text())
+        out += [f"{spec['name']}/{t}" for t in sorted(spec.get("tasks") or {})]
+    if not out:
+        raise InputError(f"{folder}: no random object with a task")
+    return out
 
 
 def _mean(xs: list[float]) -> float | None:
@@ -115,7 +160,8 @@ def total(rows: dict[str, Any], records: list[dict[str, Any]] | None = None,
     return out
 
 
-def sweep(lambdas: list[float], tasks: list[str] | None) -> list[dict[str, Any]]:
+def sweep(lambdas: list[float], tasks: list[str] | None,
+          catalog_dirs: list[str] | None = None) -> list[dict[str, Any]]:
     """Plans only (no twin): per lambda, the paper tasks' total plan cost, steps and summed
     -log predicted success (what the risk term trades against the cost)."""
     from vftwin.model.catalog import Catalog
@@ -125,7 +171,7 @@ def sweep(lambdas: list[float], tasks: list[str] | None) -> list[dict[str, Any]]
     tasks = tasks or Catalog().task_ids()
     out = []
     for lam in lambdas:
-        docs = [plan(t, risk=lam) for t in tasks]
+        docs = [plan(t, risk=lam, catalog_dirs=catalog_dirs) for t in tasks]
         ok = [(d, d.totals or Totals()) for d in docs if d.status == "solved"]
         out.append({"risk": lam, "solved": len(ok),
                     "cost": round(sum(t.cost or 0.0 for _, t in ok), 6),
@@ -151,11 +197,24 @@ def main(argv: list[str] | None = None) -> int:
                     "replaced; read, not run")
     ap.add_argument("--noise", default="default")
     ap.add_argument("--tasks", nargs="*", default=None)
+    ap.add_argument("--catalog", action="append", default=[], help="extra catalog folder")
+    ap.add_argument("--random", type=int, metavar="N",
+                    help="N random objects, one random task each (written to OUT/catalog)")
+    ap.add_argument("--random-seed", type=int, default=32)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", type=Path, default=Path("risk_campaign"))
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--sweep", help="plans only: comma-separated lambdas (0,2,5,10)")
     a = ap.parse_args(argv)
+    if a.random is not None:
+        try:
+            if a.random < 1 or a.tasks:
+                raise InputError("--random N needs N >= 1 and no --tasks")
+            a.tasks = random_catalog(a.out / "catalog", a.random, a.random_seed)
+        except VftwinError as e:
+            print(f"risk_campaign: {e}", file=sys.stderr)
+            return e.exit_code
+        a.catalog.append(str(a.out / "catalog"))
     if a.sweep:
         try:
             lams = [float(x) for x in a.sweep.split(",")]
@@ -163,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"risk_campaign: --sweep {a.sweep!r}: expected numbers, e.g. 0,5,10",
                   file=sys.stderr)
             return 2
-        for r in sweep(lams, a.tasks):
+        for r in sweep(lams, a.tasks, a.catalog):
             print(f"lambda {r['risk']:g}: {r['solved']} solved, cost {r['cost']:g}, steps "
                   f"{r['steps']}, sum -log P {r['minus_log_p']:.3f}, "
                   f"mean P per plan {r['mean_p']:.4f}")
@@ -183,8 +242,9 @@ def main(argv: list[str] | None = None) -> int:
             lam0 = Path(a.lambda0_from.format(seed=seed)) if a.lambda0_from else root / "lambda0"
             per_seed[seed] = {
                 "lambda0": side(lam0, a.tasks, a.trials, seed, a.noise, a.workers, 0.0, loop,
-                                run=not a.lambda0_from),
-                k1: side(root / k1, a.tasks, a.trials, seed, a.noise, a.workers, a.risk, loop)}
+                                run=not a.lambda0_from, catalog_dirs=a.catalog),
+                k1: side(root / k1, a.tasks, a.trials, seed, a.noise, a.workers, a.risk, loop,
+                         catalog_dirs=a.catalog)}
     except VftwinError as e:
         print(f"risk_campaign: {e}", file=sys.stderr)
         return e.exit_code

@@ -61,7 +61,7 @@ def test_a_residual_the_rest_carries_into_the_goals_is_kept(
     """1 mm short with a 0.2 mm threshold: re-planned while the shifted rest misses the goals
     (the paper's goals fit the pads exactly); kept when it reaches them (overlaps patched),
     but never across a rotation."""
-    cfg = ControlSettings(position_m=0.0002)
+    cfg = ControlSettings(position_m=0.0002, refuse_riskier=False)
     snap = plan_doc["steps"][MID - 1]["after"]
     d = _at(plan_doc, MID, cfg).next(measured_from(plan_doc, snap, dd=-0.001))
     assert d.record["replanned"] is True and "kept_plan" not in d.record
@@ -72,7 +72,8 @@ def test_a_residual_the_rest_carries_into_the_goals_is_kept(
     d = ctl.next(measured_from(plan_doc, snap, dd=-0.001))
     assert d.record["replanned"] is False and d.record["kept_plan"].startswith("harmless")
     assert d.step is not None and d.step.primitive == plan_doc["steps"][MID]["primitive"]
-    off = _at(plan_doc, MID, ControlSettings(position_m=0.0002, keep_harmless=False))
+    off = _at(plan_doc, MID, ControlSettings(position_m=0.0002, keep_harmless=False,
+                                             refuse_riskier=False))
     assert off.next(measured_from(plan_doc, snap, dd=-0.001)).record["replanned"] is True
     # before the rotation (step 8): the shifted rest turns the object: re-planned
     rot = [i for i, s in enumerate(plan_doc["steps"]) if s["primitive"].startswith("rotate")][0]
@@ -80,3 +81,56 @@ def test_a_residual_the_rest_carries_into_the_goals_is_kept(
         measured_from(plan_doc, plan_doc["steps"][rot - 1]["after"], dd=-0.001)
     )
     assert d.record["replanned"] is True
+
+
+def test_a_replan_riskier_than_the_rest_of_the_plan_is_refused(
+    plan_doc: dict[str, Any],
+) -> None:
+    """3 mm off mid-plan: the re-plan replaces the plan when its predicted success is not
+    below the rest's, and is refused (the plan kept, its next step executed) when it is;
+    never once the faces are not the predicted ones, nor with the rule off."""
+    snap = plan_doc["steps"][MID - 1]["after"]
+    doc = copy.deepcopy(plan_doc)
+    for s in doc["steps"][MID:]:
+        s["predicted_success"] = 1.0  # the rest never drops: any re-plan is riskier
+    ctl = _at(doc, MID)
+    d = ctl.next(measured_from(doc, snap, dd=0.003))
+    assert d.record["replanned"] is True
+    assert d.record["kept_plan"].startswith("riskier re-plan")
+    assert 0 < d.record["replan_success"] < 1.0
+    assert d.step is not None and d.step.primitive == doc["steps"][MID]["primitive"]
+    assert ctl.memory.next_index == MID + 1  # the current plan goes on
+    off = _at(doc, MID, ControlSettings(refuse_riskier=False))
+    d = off.next(measured_from(doc, snap, dd=0.003))
+    assert d.record["replanned"] is True and "kept_plan" not in d.record
+    assert off.memory.next_index == 1  # the re-plan's first step
+    for s in doc["steps"][MID:]:
+        s["predicted_success"] = 0.001  # the rest is riskier: the re-plan is taken
+    ctl = _at(doc, MID)
+    d = ctl.next(measured_from(doc, snap, dd=0.003))
+    assert "kept_plan" not in d.record and ctl.memory.next_index == 1
+
+
+def test_a_replan_past_its_time_limit_keeps_the_plan(
+    plan_doc: dict[str, Any], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A re-plan whose heuristic passes the attempt's time limit (a PluginError from the
+    search) is no plan: the current plan is kept and the trial goes on, not an error."""
+    import vftwin.planner.api as api
+    from vftwin.errors import PluginError
+
+    def late(*a: Any, **k: Any) -> Any:
+        raise PluginError("heuristic 'unfold' did not return within the time limit of 5 s")
+
+    monkeypatch.setattr(api, "solve", late)
+    snap = plan_doc["steps"][MID - 1]["after"]
+    ctl = _at(plan_doc, MID)
+    d = ctl.next(measured_from(plan_doc, snap, dd=0.003))
+    assert d.action == "step" and d.step is not None
+    assert d.step.primitive == plan_doc["steps"][MID]["primitive"]
+    assert "time limit" in d.record["kept_plan"]
+    assert d.record["attempts"][0]["status"] == "plugin error"
+    # the plan spent outside the goals: no plan to keep, the trial stops with the reason
+    ctl = _at(plan_doc, len(plan_doc["steps"]))
+    d = ctl.next(measured_from(plan_doc, plan_doc["start"]))
+    assert d.action == "stop" and "time limit" in d.reason

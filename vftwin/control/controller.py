@@ -39,7 +39,7 @@ import numpy as np
 
 from vftwin.control.estimate import Estimate, as_measured, estimate_state
 from vftwin.control.settings import REPLANNING, ControlSettings, resolutions_for
-from vftwin.errors import InfeasibleError, InputError
+from vftwin.errors import InfeasibleError, InputError, PluginError
 from vftwin.model.grasp import GraspSpace, GraspState, face_direction
 from vftwin.model.hand import Hand, hand_from_spec
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
@@ -179,7 +179,7 @@ class Controller:
                     stop = (f"re-planning budget of {self.settings.planning_budget_s:g} s "
                             "spent")
                 else:
-                    stop = self._replan(est, rec, left)
+                    stop = self._replan(est, rec, left, on_plan_faces=dev is not None)
                 if stop is not None and dev is not None and mem.next_index < len(mem.steps):
                     # the faces are the predicted ones and the current plan has steps left:
                     # it stays the best plan there is (recorded), rather than stopping
@@ -318,9 +318,12 @@ class Controller:
                         f"{math.degrees(self.settings.angle_rad):.2f} deg)"
         return dev, None
 
-    def _replan(self, est: Estimate, rec: dict[str, Any], budget_s: float) -> str | None:
+    def _replan(self, est: Estimate, rec: dict[str, Any], budget_s: float,
+                on_plan_faces: bool = False) -> str | None:
         """Plan from the estimate within `budget_s` seconds in all; the new plan replaces the
-        current one. A reason to stop when no resolution finds a plan reaching the goals."""
+        current one, unless it is riskier than the current plan's rest (`refuse_riskier`,
+        `on_plan_faces`: the measured faces the predicted ones) or makes no progress. A
+        reason to stop when no resolution finds a plan reaching the goals."""
         cfg, mem = self.settings, self.memory
         assert est.state is not None
         t0 = time.perf_counter()
@@ -351,6 +354,16 @@ class Controller:
             # planning again from here gives the same plan; follow the current one instead
             rec["kept_plan"] = "no progress since the last re-plan"
             return None
+        p_new = math.prod(float(d.get("predicted_success") or 1.0) for d in doc["steps"])
+        rec["replan_success"] = round(p_new, 6)
+        if cfg.refuse_riskier and on_plan_faces and mem.next_index < len(mem.steps):
+            p_cont = self.remaining_success()
+            if p_new < p_cont:
+                # the current plan's rest holds more often than the re-plan: follow it, as
+                # open loop would (the residual is corrected once the plan is spent)
+                rec["kept_plan"] = (f"riskier re-plan: it holds with p {p_new:.3f}, the rest "
+                                    f"of the current plan with {p_cont:.3f}")
+                return None
         mem.last_replan_cost = float(doc["totals"]["cost"])
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
@@ -418,6 +431,11 @@ class Controller:
             except InfeasibleError as e:
                 attempts.append({"resolution": res, "status": "infeasible"})
                 return None, f"the measured state is not a feasible start: {e}"
+            except PluginError as e:
+                # a plugin (the heuristic, as a rule) passed the attempt's time limit: no plan
+                # from this attempt; the caller keeps the current plan where it can
+                attempts.append({"resolution": res, "status": "plugin error"})
+                return None, f"no plan at {res * 1e3:g} mm: {e}"
             attempts.append({"resolution": res, "snap_m": round(snap.size, 9), "status": r.status,
                              "steps": len(r.actions)})
             if clamp > 0:  # a pad measured past the hand's d range was planned from its limit

@@ -75,6 +75,10 @@ class ControlSettings:
     # residual, still ends in the goals within the hand's range, without a rotation or a
     # pivot on the way: keep the plan (a re-plan adds steps, each a chance to drop)
     keep_harmless: bool = True
+    # a re-plan mid-plan (the faces the predicted ones, steps left) whose predicted success is
+    # below the current plan's remaining steps' is refused: the plan is kept (re-plans from
+    # a state a slide left off put the next slides' contacts at a fingertip, docs/risk.md)
+    refuse_riskier: bool = True
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -122,6 +126,7 @@ class ControlSettings:
             "risk",
             "value_stop",
             "keep_harmless",
+            "refuse_riskier",
         )
         both = {**d, **planner}
         return {k: both[k] for k in order}
