@@ -28,7 +28,10 @@ def test_disturbance_open_loop_off_target_closed_loop_recovers(plan_doc: dict[st
     assert min(opened["final"]["overlap"].values()) < 0.95  # open loop: off target
     assert min(closed["final"]["overlap"].values()) >= 0.99  # closed loop: inside the goals
     c = closed["control"]
-    assert c["replans"] >= 1 and c["decisions"][0]["replanned"]
+    # the disturbed start: the plan followed on its faces (follow_plan), then re-planned
+    # once spent outside the goals (the correction)
+    assert c["decisions"][0]["kept_plan"].startswith("following the plan")
+    assert c["replans"] >= 1 and any(d["replanned"] for d in c["decisions"])
     assert c["stop_reason"].startswith("goal reached")
     assert c["executed_steps"] == closed["executed_steps"]
     assert all({"measured", "estimate", "replanned", "plan_cost", "planning_time_s"}
@@ -68,7 +71,9 @@ def test_cli_next_drives_a_task_end_to_end(plan_doc: dict[str, Any], tmp_path: P
     assert src.answers[-1]["reason"].startswith("goal reached")
     assert min(res["final"]["overlap"].values()) >= 0.99
     assert res["executed_steps"] == len(src.answers) - 1
-    assert src.answers[0]["decision"]["replanned"] is True  # the disturbed start
+    # the disturbed start is followed on its faces, corrected once the plan is spent
+    assert src.answers[0]["decision"]["kept_plan"].startswith("following the plan")
+    assert any(a["decision"]["replanned"] for a in src.answers)
     mem = json.loads((tmp_path / "memory.json").read_text())
     assert mem["executed"] == res["executed_steps"] and len(mem["decisions"]) == len(src.answers)
 

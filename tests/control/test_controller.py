@@ -70,8 +70,10 @@ def test_keeps_the_plan_below_the_threshold(plan_doc: dict[str, Any]) -> None:
 
 
 def test_replans_above_the_threshold(plan_doc: dict[str, Any]) -> None:
-    """3 mm off the start: a re-plan from the measured state, recorded with its cost."""
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001))
+    """3 mm off the start: a re-plan from the measured state, recorded with its cost (with
+    follow_plan off: on, the plan is followed and corrected once spent, test_risk_loop)."""
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
+                                                         refuse_riskier=False))
     d = ctl.next(measured_from(plan_doc, plan_doc["start"], dd=0.003))
     assert d.action == "step"
     assert d.record["replanned"] is True
@@ -85,13 +87,13 @@ def test_follows_the_plan_once_the_planning_budget_is_spent(plan_doc: dict[str, 
     """3 mm off, but no re-planning time left: the current plan's next step, recorded why;
     with time left the same measurement re-plans."""
     m = measured_from(plan_doc, plan_doc["start"], dd=0.003)
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001,
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
                                                          planning_budget_s=0.0))
     d = ctl.next(m)
     assert d.action == "step" and d.record["replanned"] is False
     assert d.step is not None and d.step.primitive == plan_doc["steps"][0]["primitive"]
     assert "budget" in d.record["kept_plan"] and ctl.memory.replans == 0
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001,
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
                                                          planning_budget_s=30.0))
     assert ctl.next(m).record["replanned"] is True
     with pytest.raises(InputError):
@@ -131,7 +133,8 @@ def test_bad_measured_state_names_the_field(plan_doc: dict[str, Any]) -> None:
 def test_no_progress_keeps_the_current_plan(plan_doc: dict[str, Any]) -> None:
     """The same measurement after the re-planned step (a slide that did not slide): the
     re-plan finds no cheaper plan, so the current plan goes on instead of repeating itself."""
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001))
+    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
+                                                         refuse_riskier=False))
     m = measured_from(plan_doc, plan_doc["start"], dd=0.003)
     first = ctl.next(m)
     plan_after_first = list(ctl.memory.steps)
@@ -147,7 +150,7 @@ def test_a_face_slid_behind_the_joint_is_a_state(plan_doc: dict[str, Any]) -> No
     stress noise: a state to plan from (the pad held at the hand's range), not bad input."""
     m = measured_from(plan_doc, plan_doc["start"])
     m["fingers"]["left"]["d"] = -0.002
-    d = Controller.from_plan(plan_doc).next(m)
+    d = Controller.from_plan(plan_doc, ControlSettings(follow_plan=False)).next(m)
     assert d.record["estimate"]["state"]["d_left"] == -0.002
     assert d.record["replanned"] is True
 
@@ -175,7 +178,8 @@ def test_replans_group_their_slides_by_finger() -> None:
     assert doc["steps"][k]["primitive"].startswith("slide_left_")
     got = {}
     for group in (True, False):
-        ctl = Controller.from_plan(copy.deepcopy(doc), ControlSettings(group_slides=group))
+        ctl = Controller.from_plan(copy.deepcopy(doc),
+                                   ControlSettings(group_slides=group, follow_plan=False))
         snap = doc["start"]
         for step in doc["steps"][:k + 1]:
             ctl.next(measured_from(doc, snap))

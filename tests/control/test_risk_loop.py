@@ -13,6 +13,7 @@ from tests.control.test_controller import measured_from
 from vftwin.control.controller import Controller, ControlSettings
 
 MID = 9  # square_prism/2: after the rotation, three slides left; left 100 %, right 80 % in
+NO_FOLLOW = ControlSettings(follow_plan=False)  # mid-plan residuals re-planned
 
 
 def _at(plan: dict[str, Any], k: int, settings: ControlSettings | None = None) -> Controller:
@@ -29,6 +30,7 @@ def test_replans_with_the_plans_risk_lambda(plan_doc: dict[str, Any]) -> None:
     doc["totals"]["risk"] = 50.0
     ctl = Controller.from_plan(doc)
     assert ctl.settings.planner.risk == 50.0
+    ctl.settings = ControlSettings(planner=ctl.settings.planner, follow_plan=False)
     assert ctl.settings.record()["risk"] == 50.0
     d = ctl.next(measured_from(doc, doc["start"], dd=0.003))  # 3 mm off: a re-plan
     assert d.record["replanned"] is True
@@ -61,7 +63,7 @@ def test_a_residual_the_rest_carries_into_the_goals_is_kept(
     """1 mm short with a 0.2 mm threshold: re-planned while the shifted rest misses the goals
     (the paper's goals fit the pads exactly); kept when it reaches them (overlaps patched),
     but never across a rotation."""
-    cfg = ControlSettings(position_m=0.0002, refuse_riskier=False)
+    cfg = ControlSettings(position_m=0.0002, refuse_riskier=False, follow_plan=False)
     snap = plan_doc["steps"][MID - 1]["after"]
     d = _at(plan_doc, MID, cfg).next(measured_from(plan_doc, snap, dd=-0.001))
     assert d.record["replanned"] is True and "kept_plan" not in d.record
@@ -73,7 +75,7 @@ def test_a_residual_the_rest_carries_into_the_goals_is_kept(
     assert d.record["replanned"] is False and d.record["kept_plan"].startswith("harmless")
     assert d.step is not None and d.step.primitive == plan_doc["steps"][MID]["primitive"]
     off = _at(plan_doc, MID, ControlSettings(position_m=0.0002, keep_harmless=False,
-                                             refuse_riskier=False))
+                                             refuse_riskier=False, follow_plan=False))
     assert off.next(measured_from(plan_doc, snap, dd=-0.001)).record["replanned"] is True
     # before the rotation (step 8): the shifted rest turns the object: re-planned
     rot = [i for i, s in enumerate(plan_doc["steps"]) if s["primitive"].startswith("rotate")][0]
@@ -93,20 +95,20 @@ def test_a_replan_riskier_than_the_rest_of_the_plan_is_refused(
     doc = copy.deepcopy(plan_doc)
     for s in doc["steps"][MID:]:
         s["predicted_success"] = 1.0  # the rest never drops: any re-plan is riskier
-    ctl = _at(doc, MID)
+    ctl = _at(doc, MID, NO_FOLLOW)
     d = ctl.next(measured_from(doc, snap, dd=0.003))
     assert d.record["replanned"] is True
     assert d.record["kept_plan"].startswith("riskier re-plan")
     assert 0 < d.record["replan_success"] < 1.0
     assert d.step is not None and d.step.primitive == doc["steps"][MID]["primitive"]
     assert ctl.memory.next_index == MID + 1  # the current plan goes on
-    off = _at(doc, MID, ControlSettings(refuse_riskier=False))
+    off = _at(doc, MID, ControlSettings(refuse_riskier=False, follow_plan=False))
     d = off.next(measured_from(doc, snap, dd=0.003))
     assert d.record["replanned"] is True and "kept_plan" not in d.record
     assert off.memory.next_index == 1  # the re-plan's first step
     for s in doc["steps"][MID:]:
         s["predicted_success"] = 0.001  # the rest is riskier: the re-plan is taken
-    ctl = _at(doc, MID)
+    ctl = _at(doc, MID, NO_FOLLOW)
     d = ctl.next(measured_from(doc, snap, dd=0.003))
     assert "kept_plan" not in d.record and ctl.memory.next_index == 1
 
@@ -124,7 +126,7 @@ def test_a_replan_past_its_time_limit_keeps_the_plan(
 
     monkeypatch.setattr(api, "solve", late)
     snap = plan_doc["steps"][MID - 1]["after"]
-    ctl = _at(plan_doc, MID)
+    ctl = _at(plan_doc, MID, NO_FOLLOW)
     d = ctl.next(measured_from(plan_doc, snap, dd=0.003))
     assert d.action == "step" and d.step is not None
     assert d.step.primitive == plan_doc["steps"][MID]["primitive"]
@@ -134,3 +136,28 @@ def test_a_replan_past_its_time_limit_keeps_the_plan(
     ctl = _at(plan_doc, len(plan_doc["steps"]))
     d = ctl.next(measured_from(plan_doc, plan_doc["start"]))
     assert d.action == "stop" and "time limit" in d.reason
+
+
+def test_mid_plan_the_plan_is_followed_and_the_residual_corrected_once_spent(
+    plan_doc: dict[str, Any],
+) -> None:
+    """follow_plan (the default): 3 mm off mid-plan on the predicted faces, the plan's next
+    step, no re-plan; the same residual once the plan is spent is re-planned (the
+    correction); faces other than the predicted ones are re-planned mid-plan too."""
+    snap = plan_doc["steps"][MID - 1]["after"]
+    ctl = _at(plan_doc, MID)
+    d = ctl.next(measured_from(plan_doc, snap, dd=0.003))
+    assert d.record["replanned"] is False and ctl.memory.replans == 0
+    assert d.record["kept_plan"].startswith("following the plan on its faces")
+    assert "mm off the plan" in d.record["kept_plan"]
+    assert d.step is not None and d.step.primitive == plan_doc["steps"][MID]["primitive"]
+    n = len(plan_doc["steps"])
+    short = plan_doc["steps"][-2]["after"]  # the last slide did not slide: outside the goals
+    ctl = _at(plan_doc, n)
+    d = ctl.next(measured_from(plan_doc, short))
+    assert d.action == "step" and d.record["replanned"] is True
+    assert "kept_plan" not in d.record
+    # the start's faces measured where the plan has the object after its rotation
+    ctl = _at(plan_doc, MID)
+    d = ctl.next(measured_from(plan_doc, plan_doc["start"]))
+    assert d.record["deviation"] is None and d.record["replanned"] is True

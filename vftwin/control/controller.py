@@ -172,6 +172,13 @@ class Controller:
                 if harmless is not None:
                     rec["kept_plan"] = f"harmless: {harmless} ({why})"
                     why = None
+            if (why is not None and dev is not None and self.settings.follow_plan
+                    and mem.next_index < len(mem.steps)):
+                # mid-plan on the predicted faces: the plan's next step, as open loop; the
+                # residual is corrected once the plan is spent (re-plans from where a slide
+                # left the object drop more than the plan they replace: docs/risk.md)
+                rec["kept_plan"] = f"following the plan on its faces ({why})"
+                why = None
             if why is not None:
                 rec["why_replan"] = why
                 left = self.settings.planning_budget_s - mem.planning_time_s
@@ -230,23 +237,19 @@ class Controller:
         return (f"stopping holds more: the remaining {left} steps hold with p {p:.3f}, "
                 f"below the measured overlap {v:.3f} already held")
 
-    def _harmless(self, dev: dict[str, Any]) -> str | None:
-        """Why the residual `dev` (faces the predicted ones) does not need a re-plan, or None:
-        the rest of the plan keeps its grasp (slides and moves only: relative motions that
-        carry the residual along), every state of it shifted by the residual stays inside
-        the hand's d range with finger angles the hand reaches, and its last one is still
-        in the goals."""
+    def _shifted(self, rest: list[dict[str, Any]], dev: dict[str, Any]
+                 ) -> list[GraspState] | None:
+        """The after states of plan steps `rest` (all on the expected faces) shifted by the
+        residual `dev` (d_left, d_right, z), or None when one leaves the hand's d range, has
+        finger angles the hand does not reach, or is on other faces or another grasp."""
         mem = self.memory
-        rest = mem.steps[mem.next_index:]
-        if not rest or dev.get("angle_rad", 0.0) > self.settings.angle_rad:
-            return None
+        faces = (str(mem.expected["state"]["left_face"]),  # type: ignore[index]
+                 str(mem.expected["state"]["right_face"]))  # type: ignore[index]
         problem = self._plan_problem()
         shifted = []
         for d in rest:
             st = d["after"]["state"]
-            if (str(st["left_face"]), str(st["right_face"])) != \
-                    (str(mem.expected["state"]["left_face"]),  # type: ignore[index]
-                     str(mem.expected["state"]["right_face"])):  # type: ignore[index]
+            if (str(st["left_face"]), str(st["right_face"])) != faces:
                 return None
             try:
                 gid = self.space.grasp_id(str(st["left_face"]),
@@ -261,6 +264,22 @@ class Controller:
             shifted.append(s)
         if any(problem.angles(s) is None for s in shifted) or len({s.grasp for s in shifted}) > 1:
             return None
+        return shifted
+
+    def _harmless(self, dev: dict[str, Any]) -> str | None:
+        """Why the residual `dev` (faces the predicted ones) does not need a re-plan, or None:
+        the rest of the plan keeps its grasp (slides and moves only: relative motions that
+        carry the residual along), every state of it shifted by the residual stays inside
+        the hand's d range with finger angles the hand reaches, and its last one is still
+        in the goals."""
+        mem = self.memory
+        rest = mem.steps[mem.next_index:]
+        if not rest or dev.get("angle_rad", 0.0) > self.settings.angle_rad:
+            return None
+        shifted = self._shifted(rest, dev)
+        if shifted is None:
+            return None
+        problem = self._plan_problem()
         ov = problem.overlaps(shifted[-1])
         if not ov or min(ov.values()) < self.settings.goal_overlap:
             return None

@@ -79,6 +79,12 @@ class ControlSettings:
     # below the current plan's remaining steps' is refused: the plan is kept (re-plans from
     # a state a slide left off put the next slides' contacts at a fingertip, docs/risk.md)
     refuse_riskier: bool = True
+    # mid-plan, the measured faces the predicted ones: follow the plan whatever the residual
+    # (its steps are what open loop executes) and correct the residual once the plan is
+    # spent; re-plan mid-plan only when the faces are not the predicted ones. Re-plans from
+    # where a slide left the object 2-5 mm off dropped more than the plan they replaced
+    # (docs/risk.md, "Closed loop"); False: re-plan on every residual over the thresholds
+    follow_plan: bool = True
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -127,6 +133,7 @@ class ControlSettings:
             "value_stop",
             "keep_harmless",
             "refuse_riskier",
+            "follow_plan",
         )
         both = {**d, **planner}
         return {k: both[k] for k in order}
