@@ -115,3 +115,22 @@ def test_risk_campaign_tool_refuses_bad_input(capsys):
     assert "--sweep" in capsys.readouterr().err
     assert mod.main(["--risk", "0"]) == 2  # the risk-aware side needs lambda > 0
     assert "--risk must be > 0" in capsys.readouterr().err
+    assert mod.main(["--random", "0", "--sweep", "0"]) == 2
+    assert "--random N needs N >= 1" in capsys.readouterr().err
+
+
+def test_risk_campaign_random_catalog_is_drawn_once_and_solved(tmp_path):
+    """`--random N`: N random objects (the random atlas's generator) whose task today's
+    planner solves, written once: a second call reads the same folder back."""
+    from vftwin.planner.api import plan
+
+    mod = load_tool("risk_campaign")
+    folder = tmp_path / "catalog"
+    tasks = mod.random_catalog(folder, 1, 32)
+    assert len(tasks) == 1 and tasks[0].startswith("r0")
+    files = sorted(folder.glob("*/object.json"))
+    assert len(files) == 1
+    assert plan(tasks[0], catalog_dirs=[folder]).status == "solved"
+    stamp = files[0].stat().st_mtime_ns
+    assert mod.random_catalog(folder, 1, 32) == tasks
+    assert files[0].stat().st_mtime_ns == stamp  # not drawn again
