@@ -77,7 +77,8 @@ def test_the_controllers_planner_settings_are_planner_settings() -> None:
     # the risk rules' keys (docs/risk.md, "Closed loop") came after: an old record lacks them
     # and reads back as their defaults
     new = {**old, "risk": 0.0, "value_stop": True, "keep_harmless": True,
-           "refuse_riskier": True, "follow_plan": True}
+           "refuse_riskier": True, "follow_plan": True,
+           "correction_stall": 5}
     assert s.record() == new and ControlSettings.from_record(old) == s
     assert ControlSettings.from_record(new) == s
     quick = ControlSettings.from_record({**old, "time_limit_s": 1.0, "strategy": "greedy"})

@@ -11,6 +11,7 @@ import pytest
 
 from tests.control.test_controller import measured_from
 from vftwin.control.controller import Controller, ControlSettings
+from vftwin.errors import InputError
 
 MID = 9  # square_prism/2: after the rotation, three slides left; left 100 %, right 80 % in
 NO_FOLLOW = ControlSettings(follow_plan=False)  # mid-plan residuals re-planned
@@ -161,3 +162,29 @@ def test_mid_plan_the_plan_is_followed_and_the_residual_corrected_once_spent(
     ctl = _at(plan_doc, MID)
     d = ctl.next(measured_from(plan_doc, plan_doc["start"]))
     assert d.record["deviation"] is None and d.record["replanned"] is True
+
+
+def test_a_correction_is_re_planned_and_stops_when_it_stalls(plan_doc: dict[str, Any]) -> None:
+    """Once the plan given is spent outside the goals the correction starts (`correction`
+    in the decision): its residuals are re-planned, not followed; and when its last
+    `correction_stall` steps did not raise the measured overlap (the same measurement
+    again and again: slides that do not slide), it stops with the reason."""
+    n = len(plan_doc["steps"])
+    short = measured_from(plan_doc, plan_doc["steps"][-2]["after"])  # outside the goals
+    ctl = _at(plan_doc, n, ControlSettings(correction_stall=3, value_stop=False))
+    d = ctl.next(short)
+    assert d.action == "step" and d.record["correction"] is True and d.record["replanned"]
+    actions = [d.action]
+    for _ in range(6):
+        d = ctl.next(short)
+        assert "following the plan" not in str(d.record.get("kept_plan"))
+        actions.append(d.action)
+        if d.action == "stop":
+            break
+    assert actions == ["step", "step", "step", "stop"]
+    assert d.reason.startswith("the correction stalled: 3 steps")
+    # 0: never stalls (the step budget ends it instead)
+    ctl = _at(plan_doc, n, ControlSettings(correction_stall=0, value_stop=False, max_steps=n + 6))
+    assert all(ctl.next(short).action == "step" for _ in range(5))
+    with pytest.raises(InputError):
+        ControlSettings(correction_stall=-1)

@@ -54,6 +54,7 @@ DECISION_SCHEMA = "vftwin-next/1"
 MEMORY_MAX_DEPTH = 64  # nesting levels of a memory file (what the controller writes: under 12)
 LOCK_TIMEOUT_S = 300.0  # waiting for another `vftwin next` on the same memory file, at most
 LOCK_POLL_S = 0.01
+STALL_GAIN = 0.005  # a correction's k steps that raise the overlap by no more: stalled
 DISTAL_TOL = 1e-3  # |length - 1| of a memory's predicted distal direction (written: 1e-9)
 
 
@@ -172,8 +173,9 @@ class Controller:
                 if harmless is not None:
                     rec["kept_plan"] = f"harmless: {harmless} ({why})"
                     why = None
+            correcting = any(d.get("correction") for d in mem.decisions)
             if (why is not None and dev is not None and self.settings.follow_plan
-                    and mem.next_index < len(mem.steps)):
+                    and mem.next_index < len(mem.steps) and not correcting):
                 # mid-plan on the predicted faces: the plan's next step, as open loop; the
                 # residual is corrected once the plan is spent (re-plans from where a slide
                 # left the object drop more than the plan they replace: docs/risk.md)
@@ -181,6 +183,10 @@ class Controller:
                 why = None
             if why is not None:
                 rec["why_replan"] = why
+                if mem.steps and mem.next_index >= len(mem.steps):
+                    # the plan spent outside the goals: the correction starts (from here on
+                    # each residual is re-planned, follow_plan no longer applies)
+                    rec["correction"] = True
                 left = self.settings.planning_budget_s - mem.planning_time_s
                 if left <= 0:
                     stop = (f"re-planning budget of {self.settings.planning_budget_s:g} s "
@@ -197,6 +203,8 @@ class Controller:
                     f"left {est.overlap['left']:.3f}, right {est.overlap['right']:.3f})")
         if stop is None and self.settings.value_stop:
             stop = self._value_stop(est, rec)
+        if stop is None and self.settings.correction_stall:
+            stop = self._stalled(est)
         if stop is not None:
             mem.done = True
             rec["action"], rec["reason"] = "stop", stop
@@ -220,6 +228,31 @@ class Controller:
         mem = self.memory
         return math.prod(float(d.get("predicted_success") or 1.0)
                          for d in mem.steps[mem.next_index:])
+
+    def _stalled(self, est: Estimate) -> str | None:
+        """Stop a correction that makes no progress: once the plan given was spent outside
+        the goals, when the last `correction_stall` steps executed did not raise the smaller
+        measured goal overlap above what it was before them (slides that do not slide, a
+        re-plan repeated: each step a chance to drop for nothing)."""
+        k = self.settings.correction_stall
+        mem = self.memory
+        starts = [i for i, d in enumerate(mem.decisions) if d.get("correction")]
+        if not starts or not est.overlap:
+            return None
+        steps = [d for d in mem.decisions[starts[0]:] if d.get("action") == "step"]
+        if len(steps) < k:
+            return None
+
+        def held(d: dict[str, Any]) -> float:
+            ov = (d.get("estimate") or {}).get("overlap") or {}
+            return min(ov.values()) if ov else 0.0
+
+        before = held(steps[-k])  # the overlap measured before the last k steps
+        now = min(est.overlap.values())
+        if now > before + STALL_GAIN:
+            return None
+        return (f"the correction stalled: {k} steps raised the measured overlap from "
+                f"{before:.3f} to {now:.3f}")
 
     def _value_stop(self, est: Estimate, rec: dict[str, Any]) -> str | None:
         """Stop when going on is worth less than stopping: the remaining steps hold the

@@ -85,6 +85,9 @@ class ControlSettings:
     # where a slide left the object 2-5 mm off dropped more than the plan they replaced
     # (docs/risk.md, "Closed loop"); False: re-plan on every residual over the thresholds
     follow_plan: bool = True
+    # once the plan given is spent outside the goals (the correction), stop when this many
+    # steps did not raise the smaller measured goal overlap (by > 0.005); 0: never
+    correction_stall: int = 5
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -95,6 +98,8 @@ class ControlSettings:
             raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
         if not 0 <= self.face_snap_rad <= math.pi / 4:
             raise InputError("the face snap angle must be in [0, 45] deg")
+        if self.correction_stall < 0:
+            raise InputError(f"the correction stall must be >= 0, got {self.correction_stall}")
         if self.max_steps < 0:
             raise InputError(f"the step budget must be >= 0, got {self.max_steps}")
         if not self.resolutions or any(not 0 < r <= 0.05 for r in self.resolutions):
@@ -134,6 +139,7 @@ class ControlSettings:
             "keep_harmless",
             "refuse_riskier",
             "follow_plan",
+            "correction_stall",
         )
         both = {**d, **planner}
         return {k: both[k] for k in order}
