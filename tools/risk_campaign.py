@@ -94,8 +94,9 @@ def predicted(task: str, plan: dict[str, Any], catalog_dirs: list[str] | None = 
 
 def random_catalog(folder: Path, n: int, seed: int) -> list[str]:
     """The task ids of `n` random objects with one random task each that today's planner
-    solves (the random atlas's generator, families in turn; up to 6 n drawn, the first n
-    solved kept: both sides of a campaign need a plan) in the catalog folder `folder`,
+    solves with at least one step (the random atlas's generator, families in turn; up to
+    6 n drawn, the first n such kept: both sides of a campaign need a plan, and a start
+    already in the goals compares nothing) in the catalog folder `folder`,
     written there first when it has none (so a resumed or repeated run sees the same
     objects)."""
     if not any(folder.glob("r[0-9][0-9][0-9]_*/object.json")):
@@ -117,8 +118,8 @@ def random_catalog(folder: Path, n: int, seed: int) -> list[str]:
             where = folder / spec["name"]
             where.mkdir(parents=True, exist_ok=True)
             atomic_write_text(where / "object.json", json.dumps(spec, indent=1) + "\n")
-            if all(plan(f"{spec['name']}/{t}", catalog_dirs=[folder]).status != "solved"
-                   for t in spec["tasks"]):
+            docs = [plan(f"{spec['name']}/{t}", catalog_dirs=[folder]) for t in spec["tasks"]]
+            if not any(d.status == "solved" and d.steps for d in docs):
                 shutil.rmtree(where)
                 continue
             kept += 1

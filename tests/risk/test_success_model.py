@@ -130,7 +130,8 @@ def test_risk_campaign_random_catalog_is_drawn_once_and_solved(tmp_path):
     assert len(tasks) == 1 and tasks[0].startswith("r0")
     files = sorted(folder.glob("*/object.json"))
     assert len(files) == 1
-    assert plan(tasks[0], catalog_dirs=[folder]).status == "solved"
+    doc = plan(tasks[0], catalog_dirs=[folder])
+    assert doc.status == "solved" and doc.steps
     stamp = files[0].stat().st_mtime_ns
     assert mod.random_catalog(folder, 1, 32) == tasks
     assert files[0].stat().st_mtime_ns == stamp  # not drawn again
