@@ -71,12 +71,14 @@ def next_process(args: list[str]) -> tuple[int, str, str]:
 
 
 def states(plan_doc: dict[str, Any]) -> list[dict[str, Any]]:
-    """A short run: the start grasp, the first step as planned, the second 4 mm short (a
-    re-plan)."""
+    """A short run: the start grasp, the first step as planned, then the object on the faces
+    the plan's rotation leaves it on, not the predicted ones (a re-plan: mid-plan on the
+    predicted faces the controller follows its plan, follow_plan)."""
     steps = plan_doc["steps"]
+    rot = next(s for s in steps if s["primitive"].startswith("rotate"))
     return [measured_from(plan_doc, plan_doc["start"]),
             measured_from(plan_doc, steps[0]["after"]),
-            measured_from(plan_doc, steps[1]["after"], dd=0.004)]
+            measured_from(plan_doc, rot["after"])]
 
 
 def test_answers_are_next_processes_answers(server: tuple[str, Any], plan_doc: dict[str, Any],
