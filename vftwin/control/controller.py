@@ -4,16 +4,20 @@ After every primitive the robot (or the twin) measures the grasp and calls `next
 controller estimates the planner's state from the measurement (vftwin/control/estimate.py)
 and compares it with what its current plan predicted for this moment. It keeps the plan when
 the faces are the predicted ones and the estimate is within the thresholds (`position_m` on
-d_left, d_right and z; `angle_rad` on the distal direction); otherwise it re-plans from the
-estimate (a `Problem` whose start is the measured state: its lattice is anchored there). A
+d_left, d_right and z; `angle_rad` on the distal direction), and beyond them too while the
+faces are the predicted ones and the plan it was given has steps left (`follow_plan`:
+docs/risk.md, "Closed loop"); otherwise (other faces, the plan spent outside the goals) it
+re-plans from the estimate (a `Problem` whose start is the measured state: its lattice is
+anchored there). A
 slide that fell short gets another slide because the planner, started where the object really
 is, says so; there are no special cases.
 
 It stops when the measured footprints are inside the goal regions, when a re-plan finds no
 plan (the planner's reason; while the faces are the predicted ones and the current plan has
 steps left, it keeps that plan instead and records why: `kept_plan`), when the model
-already has the estimate in the goals, when a pad lost contact, or after `max_steps`
-primitives. Every decision is recorded (`decisions`).
+already has the estimate in the goals, when a pad lost contact, when the rest is worth less
+than the overlap held (`value_stop`), when a correction stalls (`correction_stall`), or after
+`max_steps` primitives. Every decision is recorded (`decisions`).
 The controller never imports PyBullet.
 
 A measured state is checked against its schema and against the object and the hand before
