@@ -188,3 +188,23 @@ def test_a_correction_is_re_planned_and_stops_when_it_stalls(plan_doc: dict[str,
     assert all(ctl.next(short).action == "step" for _ in range(5))
     with pytest.raises(InputError):
         ControlSettings(correction_stall=-1)
+
+
+def test_a_correction_re_plans_a_residual_the_harmless_rule_would_keep(
+    plan_doc: dict[str, Any], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Mid-plan a residual whose shifted rest ends in the goals is kept (harmless); in a
+    correction it is re-planned: the shifted rest may keep steps no longer needed."""
+    cfg = ControlSettings(position_m=0.0002, value_stop=False)
+    n = len(plan_doc["steps"])
+    ctl = _at(plan_doc, n, cfg)
+    d = ctl.next(measured_from(plan_doc, plan_doc["steps"][-4]["after"]))  # 3 slides short
+    assert d.record["correction"] is True and d.action == "step"
+    assert len(ctl.memory.steps) - ctl.memory.next_index >= 1  # the correction goes on
+    monkeypatch.setattr(
+        type(ctl._plan_problem()), "overlaps", lambda self, s: {"left": 1.0, "right": 1.0}
+    )
+    assert ctl.memory.expected is not None
+    d = ctl.next(measured_from(plan_doc, ctl.memory.expected, dd=-0.001))
+    assert "harmless" not in str(d.record.get("kept_plan"))
+    assert d.record["replanned"] is True

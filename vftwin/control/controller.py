@@ -172,12 +172,15 @@ class Controller:
         if stop is None:
             dev, why = self._deviation(est)
             rec["deviation"] = dev
-            if why is not None and dev is not None and self.settings.keep_harmless:
+            correcting = any(d.get("correction") for d in mem.decisions)
+            if (why is not None and dev is not None and self.settings.keep_harmless
+                    and not correcting):
+                # (in a correction a re-plan is the shortest way in; a shifted rest may keep
+                # steps no longer needed: a finger already in its goal sliding on)
                 harmless = self._harmless(dev)
                 if harmless is not None:
                     rec["kept_plan"] = f"harmless: {harmless} ({why})"
                     why = None
-            correcting = any(d.get("correction") for d in mem.decisions)
             if (why is not None and dev is not None and self.settings.follow_plan
                     and mem.next_index < len(mem.steps) and not correcting):
                 # mid-plan on the predicted faces: the plan's next step, as open loop; the
