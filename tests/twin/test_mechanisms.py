@@ -8,6 +8,7 @@ and leave it unchanged at 0 (their defaults).
 * finger_backlash: the finger link stops up to half the play short of where its servo says
   it is (the play operator), and a move that reverses takes up the play first.
 * grip_droop: the torque finger's grip falls as exp(-droop t).
+* grip_nominal: the move grip is set from the files' friction and mass, not the draws.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import pytest
 
 from tests.twin.handplans import make_plan
 from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
-from vftwin.twin.mechanisms import Backlash, grip_scale
+from vftwin.twin.mechanisms import Backlash, grip_estimate, grip_scale
 from vftwin.twin.params import TwinParams
 from vftwin.twin.plan_check import check_plan
 from vftwin.twin.trial import run_trial
@@ -273,8 +274,84 @@ def test_pad_torsion_drags_the_object_round_in_a_pivot(square_pivot: Any) -> Non
 
 
 def test_no_shipped_profile_draws_a_mechanism() -> None:
-    """The shipped profiles' trials stay as they were: every mechanism is off (0) in them."""
+    """The shipped profiles' trials stay as they were: every mechanism is off (0) in them, but
+    in `robot`, the calibrations' base, which is `default` with a robot's controller."""
     from vftwin.campaign.noise import load_profile, profile_names
 
-    for name in profile_names():
-        assert not set(load_profile(name).params) & set(MECHANISMS), name
+    names = profile_names()
+    assert {"nominal", "default", "friction", "stress", "robot"} <= set(names)
+    for name in names:
+        drawn = set(load_profile(name).params) & set(MECHANISMS)
+        assert drawn == ({"grip_nominal"} if name == "robot" else set()), name
+    robot, default = load_profile("robot").params, load_profile("default").params
+    assert robot.pop("grip_nominal") == {"dist": "const", "value": 1.0}
+    assert robot == default
+
+
+def _move_grip(grip_nominal: float, pad_mu_low: float, mass_scale: float) -> float:
+    """Executor.move_grip_force for a 50 g object of friction 1 on a hand whose file says
+    mu_low 0.05, the trial's draws as given."""
+    from types import SimpleNamespace
+
+    from vftwin.twin.executor import Execution
+
+    params = TwinParams.from_dict(
+        0, {}, {"grip_nominal": grip_nominal, "pad_mu_low": pad_mu_low, "mass_scale": mass_scale}
+    )
+    world = SimpleNamespace(params=params, obj=SimpleNamespace(mass=0.05, friction=1.0))
+    ex = SimpleNamespace(world=world, hand=SimpleNamespace(mu_low=0.05))
+    return float(Execution.move_grip_force(ex))  # type: ignore[arg-type]
+
+
+def test_the_move_grip_from_the_files_ignores_the_draws() -> None:
+    nominal = 0.2 * 0.05 * 9.81 / (2 * 0.05)
+    # the twin as before: the controller knows the drawn friction and mass
+    assert _move_grip(0.0, 0.05, 1.0) == pytest.approx(nominal)
+    assert _move_grip(0.0, 0.15, 1.2) == pytest.approx(nominal * 1.2 / 3)
+    # a robot's controller: the files' values, whatever was drawn
+    for mu, m in ((0.05, 1.0), (0.15, 1.2), (0.02, 0.8)):
+        assert _move_grip(1.0, mu, m) == pytest.approx(nominal)
+    assert _move_grip(0.5, 0.2, 1.0) == pytest.approx(nominal / 2)  # sqrt(4): halfway in logs
+    assert grip_estimate(0.25, 1.0, 0.05, 0.05) == pytest.approx((1.0, 0.05))
+    from vftwin.errors import InputError
+
+    with pytest.raises(InputError, match="grip_nominal must be at most 1"):
+        TwinParams.from_dict(0, {}, {"grip_nominal": 1.5})
+
+
+def test_a_robots_move_grip_is_the_same_for_any_low_friction_draw() -> None:
+    """In the twin: a move's squeeze (the right finger's torque) follows the drawn low
+    friction at grip_nominal 0 and stays where the files put it at 1."""
+    seen = {
+        (g, mu): _move_torques({"grip_nominal": g, "pad_mu_low": mu})
+        for g in (0.0, 1.0)
+        for mu in (0.05, 0.1)
+    }
+    assert all(seen.values())
+    grip = {k: min(v) for k, v in seen.items()}  # the move's squeeze, below the hold's grip
+    lo, hi = grip[(0.0, 0.05)], grip[(0.0, 0.1)]
+    assert hi == pytest.approx(lo / 2, rel=0.1)  # twice the friction: half the grip
+    assert grip[(1.0, 0.1)] == pytest.approx(grip[(1.0, 0.05)], rel=0.1)
+    assert grip[(1.0, 0.1)] == pytest.approx(lo, rel=0.1)
+
+
+def _move_torques(params: dict[str, Any]) -> list[float]:
+    """The torque commands the right finger gets in one move (both pads low)."""
+    from vftwin.twin import world as world_mod
+
+    seen: list[float] = []
+    orig = world_mod.World.command_finger
+
+    def spy(self: Any, side: str, cmd: Any) -> None:
+        if side == "right" and cmd.mode == "torque":
+            seen.append(cmd.torque)
+        orig(self, side, cmd)
+
+    world_mod.World.command_finger = spy  # type: ignore[method-assign]
+    try:
+        run_trial(
+            check_plan(make_plan("square_prism", "1", ["move_up"])), arm="floating", params=params
+        )
+    finally:
+        world_mod.World.command_finger = orig  # type: ignore[method-assign]
+    return seen

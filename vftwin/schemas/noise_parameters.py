@@ -9,7 +9,6 @@ physical floor: `vftwin.campaign.noise`), the calibration's search space
 then its use where the twin applies it (docs/architecture.md, "Add a noise parameter").
 """
 
-
 from dataclasses import dataclass
 from typing import Literal
 
@@ -189,6 +188,21 @@ NOISE_PARAMETERS: tuple[NoiseParameter, ...] = (
         "pads' torsional friction lever (a compliant pad's contact patch twists)",
         floor=0.0,
         nonnegative=True,
+    ),
+    NoiseParameter(
+        "grip_nominal",
+        "-",
+        0.0,
+        "how far the controller sets its move grip from the files' values (the hand's low "
+        "friction, the object's friction and mass) rather than the trial's drawn ones: the "
+        "estimate is nominal^w x drawn^(1-w); 0 a controller that knows the draws (the twin "
+        "as before), 1 a robot's, which knows only its files",
+        "value",
+        (0.0, 1.0),
+        "share of the move grip set from the files' friction and mass, not the draws",
+        floor=0.0,
+        nonnegative=True,
+        most=1.0,
     ),
 )
 NOISE_BY_NAME: dict[str, NoiseParameter] = {p.name: p for p in NOISE_PARAMETERS}

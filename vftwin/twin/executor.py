@@ -53,7 +53,7 @@ from vftwin.twin.grasp_frames import (
     rot_about,
     rotation_axis,
 )
-from vftwin.twin.mechanisms import grip_scale
+from vftwin.twin.mechanisms import grip_estimate, grip_scale
 from vftwin.twin.world import FingerCommand, World
 
 __all__ = ["Execution", "FingerCommand", "Pose", "SIDES", "execute_step", "smooth"]
@@ -183,8 +183,13 @@ class Execution:
         """Grip while both pads are low and the object rests on the table: the friction of the
         two low pads must stay well below the object's weight, or moving up would lift it."""
         p = self.world.params
-        weight = self.world.obj.mass * p.mass_scale * 9.81
-        mu = max(p.pad_mu_low * p.object_mu, 1e-6)
+        mass_scale, mu = p.mass_scale, p.pad_mu_low * p.object_mu
+        if p.grip_nominal > 0:  # the controller's estimate: the files' values (mechanisms.py)
+            mass_scale, mu = grip_estimate(
+                p.grip_nominal, mass_scale, mu, self.hand.mu_low * self.world.obj.friction
+            )
+        weight = self.world.obj.mass * mass_scale * 9.81
+        mu = max(mu, 1e-6)
         return min(p.grip_force, p.move_grip_fraction * weight / (2.0 * mu))
 
     def noisy(self, theta: float) -> float:

@@ -19,6 +19,12 @@ drops the object, and none knows the object or the task.
   each contact point (Bullet combines the pad's spinning with the object's lateral friction).
   Only a turn about the contact normal meets it: the PIVOT's arc, where the hand turns about
   the object held by low pads, and a pad that twists the object drags it round with the hand.
+* `grip_nominal` (share): what the controller knows when it sets the move grip (both pads low,
+  0.2 x the weight / (2 mu_low mu_object): light enough that moving up does not lift the
+  object). At 0 the twin's controller knows the trial's drawn friction and mass, which no
+  robot does; at 1 it knows only the hand's and the object's files (`grip_estimate`). A low
+  pad that grips more than its file says then presses as hard as the file asks, so the
+  pivot's torsion and the moves' drag grow with the real friction instead of cancelling.
 """
 
 from __future__ import annotations
@@ -45,6 +51,13 @@ def residual_mu(low: float, high: float, residual: float, rng: np.random.Generat
 def grip_scale(droop: float, t: float) -> float:
     """The grip force's share left after t seconds of a trial."""
     return math.exp(-droop * t) if droop > 0 else 1.0
+
+
+def grip_estimate(w: float, mass_scale: float, mu: float, mu_nominal: float) -> tuple[float, float]:
+    """The controller's estimate of the object's mass factor and the low pads' contact
+    friction (pad x object) when it knows the files' values with weight w and the trial's
+    draws with 1 - w (geometric): w 1 is a robot's controller, which knows its files only."""
+    return mass_scale ** (1.0 - w), mu_nominal**w * max(mu, 1e-12) ** (1.0 - w)
 
 
 def delay_ticks(delay: float, dt: float) -> int:
