@@ -62,6 +62,12 @@ STALL_GAIN = 0.005  # a correction's k steps that raise the overlap by no more: 
 DISTAL_TOL = 1e-3  # |length - 1| of a memory's predicted distal direction (written: 1e-9)
 
 
+def steps_success(steps: list[dict[str, Any]]) -> float:
+    """The predicted success of plan steps: the product of their `predicted_success` (a step
+    without one counts 1)."""
+    return math.prod(float(d.get("predicted_success") or 1.0) for d in steps)
+
+
 @dataclass
 class Decision:
     """What `next` returns: a step to execute (`action` "step") or "stop" with `reason`."""
@@ -233,8 +239,7 @@ class Controller:
         """The predicted success of the current plan's remaining steps (the product of their
         `predicted_success`; a step without one counts 1)."""
         mem = self.memory
-        return math.prod(float(d.get("predicted_success") or 1.0)
-                         for d in mem.steps[mem.next_index:])
+        return steps_success(mem.steps[mem.next_index:])
 
     def _stalled(self, est: Estimate) -> str | None:
         """Stop a correction that makes no progress: once the plan given was spent outside
@@ -413,7 +418,7 @@ class Controller:
             # planning again from here gives the same plan; follow the current one instead
             rec["kept_plan"] = "no progress since the last re-plan"
             return None
-        p_new = math.prod(float(d.get("predicted_success") or 1.0) for d in doc["steps"])
+        p_new = steps_success(doc["steps"])
         rec["replan_success"] = round(p_new, 6)
         if cfg.refuse_riskier and on_plan_faces and mem.next_index < len(mem.steps):
             p_cont = self.remaining_success()

@@ -70,7 +70,8 @@ def _member(records: list[type[BaseModel]], v: Mapping[str, Any]) -> type[BaseMo
     if len(records) == 1:
         return records[0]
     for r in records:
-        if all(v.get(k, vals[0]) in vals for k, vals in _literals(r)) and _literals(r):
+        tags = _literals(r)
+        if tags and all(v.get(k, vals[0]) in vals for k, vals in tags):
             return r
     raise ValueError(f"no record of {[r.__name__ for r in records]} matches {dict(v)!r}")
 
