@@ -13,7 +13,7 @@ from pathlib import Path
 
 from vftwin.errors import NotFoundError
 from vftwin.schemas.model import MODEL_SCHEMA, ModelFile  # noqa: F401 (re-exported)
-from vftwin.schemas.validate import parse
+from vftwin.schemas.trusted import trusted
 from vftwin.storage import read_json
 
 MODELS_DIR = Path(__file__).resolve().parents[1] / "data" / "models"
@@ -61,7 +61,9 @@ def load_model(name: str = DEFAULT_MODEL) -> PlannerModel:
     p = MODELS_DIR / f"{name}.json"
     if "/" in name or "\\" in name or not p.is_file():
         raise NotFoundError(f"no planner model {name!r} (known: {', '.join(known_models())})")
-    rec = parse(ModelFile, read_json(p, "model file"), str(p))
+    # a file the package ships (MODELS_DIR only), so read as its own record, without building
+    # ModelFile's validator at every start-up: tests/schemas/test_shipped_models.py validates each
+    rec = trusted(ModelFile, read_json(p, "model file"))
     m = PlannerModel(rec.name, rec.description,
                      ModelRules(rec.rules.rotation_landing, rec.rules.closed_chain),
                      tuple(rec.disabled_constraints))
