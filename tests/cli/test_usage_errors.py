@@ -35,8 +35,12 @@ def test_bad_option_value(capsys) -> None:
     rc, out, err = run_cli(capsys, ["plan", "--weight", "heavy"])
     assert (rc, out) == (2, "")
     assert err.startswith("Usage: vftwin plan [OPTIONS] [TASK_ID]\n")
-    assert err.endswith("Error: Invalid value for '--weight': Input should be a valid number, "
-                        "unable to parse string as a number\n")  # fmt: skip
+    # the reason's words are typer's (0.28: "'heavy' is not a valid float."; 0.29 says it
+    # with pydantic's words): one line naming the option and the value's kind
+    last = err.splitlines()[-1]
+    assert last.startswith("Error: Invalid value for '--weight': ")
+    assert "float" in last or "number" in last
+    assert err.count("\n") == 4
 
 
 @pytest.mark.parametrize(

@@ -12,6 +12,11 @@ from pathlib import Path
 from typing import Any, get_args, get_origin
 
 CLICK_NAMES = {int: "INTEGER", float: "FLOAT", str: "TEXT", Path: "PATH", bool: "BOOLEAN"}
+# typer 0.28 keeps the click type, not the annotation: its name gives the label (a range's
+# bounds are in the help text: "at least 1")
+TYPE_NAMES = {"int": "INTEGER", "integer": "INTEGER", "float": "FLOAT", "str": "TEXT",
+              "text": "TEXT", "path": "PATH", "boolean": "BOOLEAN", "integer range": "INTEGER",
+              "float range": "FLOAT"}
 
 
 def _element(annotation: Any) -> Any:
@@ -29,18 +34,21 @@ def _plain_option(p: Any) -> None:
     if p.metavar is not None or getattr(p, "is_flag", False) or getattr(p, "count", False):
         return
     desc = getattr(p, "type_descriptor", None)
-    ann = _element(getattr(desc, "annotation", None))
-    name = CLICK_NAMES.get(ann)
+    if desc is not None:  # typer 0.29: the annotation
+        name = CLICK_NAMES.get(_element(getattr(desc, "annotation", None)))
+    else:
+        name = TYPE_NAMES.get(str(getattr(getattr(p, "type", None), "name", "")))
     if name is not None:
         p.metavar = name
 
 
 def _plain_argument(p: Any) -> None:
     label = (p.metavar or p.name).upper()
-    p.metavar = label + ("..." if p.nargs != 1 else "")
+    shown = label + ("..." if p.nargs != 1 else "")
+    p.metavar = shown
     p.display_type_rich = lambda ctx: None  # the type is in the help text already
-    required = p.required
-    p._usage_display_name = lambda: p.metavar if required else f"[{p.metavar}]"
+    usage = shown if p.required else f"[{shown}]"
+    p.get_usage_pieces = lambda ctx: [usage]  # not typer's {name} (0.28) or [name]
 
 
 def plain_help(cmd: Any) -> Any:
