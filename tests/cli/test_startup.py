@@ -209,8 +209,8 @@ def test_next_help_imports_no_controller() -> None:
 
 def test_a_plan_builds_only_the_records_it_uses() -> None:
     """Record classes build their validators on first use (pydantic defer_build): a
-    one-action plan builds fewer than half of the record classes it imports, and none for
-    the plan's own records (vftwin.schemas.trusted), which it makes without validation."""
+    one-action plan from a warm disk cache builds none: the plan's own records
+    (vftwin.schemas.trusted) and the shipped model file are made without validation."""
     code = (
         "import contextlib, io, json\n"
         "from pydantic import BaseModel\n"
@@ -227,7 +227,7 @@ def test_a_plan_builds_only_the_records_it_uses() -> None:
         "built = sorted(c.__name__ for c in classes if c.__pydantic_complete__)\n"
         "print(json.dumps([rc, len(classes), built]))\n"
     )
+    _in_fresh_process(code)  # the first plan fills the disk cache (it validates the files)
     rc, n, built = _in_fresh_process(code)
-    assert rc == 0
-    assert not {"PlanFile", "PlanStep", "Snapshot", "StepCommand"} & set(built), built
-    assert len(built) < n / 2, built
+    assert rc == 0 and n > 20
+    assert built == [], built
