@@ -22,6 +22,8 @@ from vftwin.planner import api
 from vftwin.plugins import registry
 
 if __name__ == "__main__":
+    if len(sys.argv) != 2 or sys.argv[1].startswith("-"):
+        raise SystemExit(__doc__)
     registry()
     doc = operator.methodcaller("plan", sys.argv[1])(api)
-    print(f"{sys.argv[1]}: {doc['status']}, time_s {doc['stats']['time_s']:.6f}")
+    print(f"{sys.argv[1]}: {doc.status}, time_s {doc.stats['time_s']:.6f}")
