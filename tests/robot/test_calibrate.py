@@ -162,7 +162,7 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
         pred = [t for p, t in ran if p == f"predict {obj}"]
         assert sorted(set(pred)) == own and len(pred) == 4 * len(own)
         sub = setup_for(records, tmp_path / "cal" / "loo" / obj, 1, 2)
-        sub.exclude = [obj]
+        sub.exclude, sub.startup = [obj], cal.startup_trials(3)
         hist = history(open_study(cal.load(sub)))
         assert len(hist) == 5
         assert [h["values"] for h in hist[:3]] == main_values  # the shared seeded start

@@ -225,6 +225,43 @@ def test_pad_torsion_is_the_pads_spinning_friction_in_either_state(pad_model: st
         assert all(mu == pytest.approx(spin) for _, mu in log.rows)
 
 
+@pytest.mark.parametrize("pad_model", ["friction", "dual-surface"])
+def test_coulomb_torsion_scales_with_the_engaged_surfaces_friction(pad_model: str) -> None:
+    """pad_spin_lever: the link's spinning friction is the lever x the engaged surface's
+    coefficient (high 1.6, low 0.05 in the reference hand), on top of pad_spin_friction."""
+    from vftwin.twin.mechanisms import pad_spinning
+
+    assert pad_spinning(0.001, 0.006, 0.05) == pytest.approx(0.001 + 0.0003)
+    log = SpinLog()
+    res = run_trial(
+        check_plan(make_plan("square_prism", "1", ["slide_right_down"])),
+        arm="floating",
+        params={"pad_spin_lever": 0.006, "pad_spin_friction": 0.001, "pad_model": pad_model},
+        recorder=log,
+    )
+    mu = {"high": res["params"]["pad_mu_high"], "low": res["params"]["pad_mu_low"]}
+    assert mu["high"] > 10 * mu["low"]
+    assert {st for st, _ in log.rows} == {"high", "low"}
+    for st, spin in log.rows:
+        assert spin == pytest.approx(0.001 + 0.006 * mu[st]), st
+
+
+def test_coulomb_torsion_follows_a_residual_low_coefficient() -> None:
+    """With pad_switch_residual a low pad's coefficient is drawn per switch: its torsion
+    follows the drawn coefficient, not the file's low value."""
+    log = SpinLog()
+    res = run_trial(
+        check_plan(make_plan("square_prism", "1", ["slide_right_down"])),
+        arm="floating",
+        params={"pad_spin_lever": 0.006, "pad_switch_residual": 0.5},
+        recorder=log,
+    )
+    lo, hi = res["params"]["pad_mu_low"], res["params"]["pad_mu_high"]
+    low = {round(spin, 12) for st, spin in log.rows if st == "low"}
+    assert low and all(0.006 * lo <= s <= 0.006 * (lo + 0.5 * (hi - lo)) for s in low)
+    assert all(s != pytest.approx(0.006 * lo) for s in low)  # the drawn one, not the file's
+
+
 @pytest.fixture(scope="module")
 def square_pivot(tmp_path_factory: pytest.TempPathFactory) -> Any:
     """The square prism's pivot (the last step of the authors' plan 1) alone, from the plan's

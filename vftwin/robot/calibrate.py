@@ -29,7 +29,7 @@ from vftwin.campaign.pool import JobFn, JobResult, call_job
 from vftwin.campaign.seeds import trial_seed
 from vftwin.errors import InputError
 from vftwin.robot.likelihood import loglik
-from vftwin.robot.params import CAL_PARAMS, apply, base_value, check_params
+from vftwin.robot.params import CAL_PARAMS, apply, base_value, check_params, file_values, log_prior
 from vftwin.robot.records import Record, object_counts, read_records
 from vftwin.schemas.robot import RobotTrial
 from vftwin.storage import read_bytes_limited, read_json
@@ -100,6 +100,19 @@ class Setup:
     # values the main study ran (its first trials: the base profile and the same seeded
     # random start) takes the other objects' results from there instead of running them again
     memo: dict[tuple[str, str], dict[str, Any]] = field(default_factory=dict)
+    # add the documented physical ranges' log prior (robot/params.py log_prior) to the
+    # likelihood the study maximises
+    prior: bool = True
+    # the study's unguided first trials (the base profile, then seeded random proposals) before
+    # TPE: None, from the budget (startup_trials); a refit takes the main study's, so its start
+    # is the main study's own unguided trials, whose twin results it reuses (memo)
+    startup: int | None = None
+
+
+def startup_trials(budget: int) -> int:
+    """The unguided trials that start a study of `budget` trials (the base profile and
+    seeded random proposals): chosen without looking at any likelihood."""
+    return max(3, min(10, budget // 3))
 
 
 def plan_file_for(task: str, rec: Record | None, setup: Setup) -> Path:
@@ -177,7 +190,9 @@ def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str
     key = json.dumps(values, sort_keys=True)
     known = {o: setup.memo[(key, o)] for o in setup.robot if (key, o) in setup.memo}
     tasks = {t: o for o, c in setup.robot.items() for t in c["plan_tasks"] if o not in known}
-    for task in tasks:
+    # the longest plans first (longest processing time first): the last jobs of a campaign are
+    # short ones, so no worker waits long on the one before the next study trial can start
+    for task in sorted(tasks, key=lambda t: -len(setup.plans[t].get("steps") or [])):
         plan = setup.plans[task]
         for i in range(setup.trials_per_plan):
             seed = trial_seed(setup.seed, task, i)
@@ -232,9 +247,29 @@ def _settings(setup: Setup) -> dict[str, Any]:
         "seed": setup.seed,
         "arm": setup.arm,
         **({"exclude": sorted(setup.exclude)} if setup.exclude else {}),
+        **({"prior": _prior_ranges(setup)} if _prior_ranges(setup) else {}),
+        **({"startup": setup.startup} if setup.startup is not None else {}),
         "plans_sha256": {t: hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()
                          for t, p in sorted(setup.plans.items())},
     }
+
+
+def _prior_ranges(setup: Setup) -> dict[str, list[float]]:
+    from vftwin.schemas.noise_parameters import NOISE_BY_NAME
+
+    if not setup.prior:
+        return {}
+    return {p: list(r) for p in setup.params if (r := NOISE_BY_NAME[p].physical) is not None}
+
+
+def score(setup: Setup, values: dict[str, float], twin: dict[str, Any]) -> dict[str, Any]:
+    """The study's objective: the robot's log-likelihood under the twin's results, plus the
+    physical ranges' log prior of `values` (when setup.prior); {"total", "drops", "overlap",
+    "prior"}."""
+    ll = loglik(setup.robot, twin)
+    base = setup.base.params if setup.base else {}
+    prior = log_prior(base, values, file_values(setup.plans)) if setup.prior else {}
+    return {**ll, "total": ll["total"] + sum(prior.values()), "prior": prior}
 
 
 def sqlite_storage(path: Path) -> Any:
@@ -272,7 +307,7 @@ def open_study(setup: Setup) -> Any:
     if have is None:
         study.set_user_attr("settings", want)
     elif have != want:
-        diff = sorted(k for k in want if want[k] != have.get(k))
+        diff = sorted(k for k in {*want, *have} if want.get(k) != have.get(k))
         raise InputError(f"holds a calibration with other settings ({', '.join(diff)} differ): "
                          "use another --out, or the same options to resume it",
                          str(setup.out))
@@ -305,13 +340,15 @@ def run_study(setup: Setup) -> Any:
             if not done and not waiting:
                 study.enqueue_trial({p: base_value(p, base) for p in setup.params},
                                     user_attrs={"base": True})
+            startup = (setup.startup if setup.startup is not None
+                       else startup_trials(setup.budget))
             study.sampler = TPESampler(seed=setup.seed * 100_003 + len(done),
-                                       n_startup_trials=max(3, min(10, setup.budget // 3)))
+                                       n_startup_trials=startup)
             trial = study.ask(dists)
             values = {p: float(trial.params[p]) for p in setup.params}
             t0 = time.perf_counter()
             twin = twin_campaign(setup, values, pool)
-            ll = loglik(setup.robot, twin)
+            ll = score(setup, values, twin)
             trial.set_user_attr("twin", twin)
             trial.set_user_attr("loglik", ll)
             trial.set_user_attr("wall_s", time.perf_counter() - t0)
@@ -394,7 +431,8 @@ def refit_leave_one_out(setup: Setup, main: list[dict[str, Any]] | None = None
                 lambda t, obj=obj, report=report: report({**t, "study": f"without {obj}"}))
         sub = load(replace(setup, out=setup.out / LOO_DIR / obj, budget=setup.loo_budget,
                            exclude=[obj], loo_budget=0, records=[], plans={}, robot={},
-                           held_out={}, on_trial=tell, memo=memo))
+                           held_out={}, on_trial=tell, memo=memo,
+                           startup=startup_trials(setup.budget)))
         t0 = time.perf_counter()
         hist = history(run_study(sub))
         # the next refits reuse these objects' results for the values this one ran

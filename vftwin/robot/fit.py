@@ -74,7 +74,9 @@ def leave_one_out(robot: dict[str, dict[str, Any]], hist: list[dict[str, Any]]
         rest = [x for x in objs if x != o]
         if not rest:
             break
-        best = max(hist, key=lambda h: loglik(robot, h["twin"], rest)["total"])
+        # the physical prior (the same for every object) is part of each trial's objective
+        best = max(hist, key=lambda h: loglik(robot, h["twin"], rest)["total"]
+                   + sum((h.get("terms") or {}).get("prior", {}).values()))
         out[o] = {"trial": best["number"], "values": best["values"],
                   **prediction(robot[o], best["twin"][o], 1000 + i)}
     return out

@@ -17,15 +17,23 @@ NOISE_PARAMETERS, vftwin/schemas/noise_parameters.py). Its fitted number theta i
 
 No parameter is a drop probability, none is per object or per task: drops come from the
 twin's physics under the drawn values.
+
+A parameter whose physical range is documented (NoiseParameter.physical: pad friction from the
+literature on its materials) carries a prior (`log_prior`): the study maximises the
+log-likelihood plus it, so a region of the search space where the twin needs, say, a PTFE pad
+of 0.028 is worth less than an equally likely one inside 0.04-0.2.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from vftwin.errors import InputError
-from vftwin.schemas.noise_parameters import NOISE_PARAMETERS
+from vftwin.schemas.noise_parameters import NOISE_BY_NAME, NOISE_PARAMETERS
 
 
 @dataclass(frozen=True)
@@ -108,4 +116,71 @@ def apply(base: dict[str, dict[str, Any]], values: dict[str, float]) -> dict[str
         if "clip" in spec:
             spec["clip"] = [spec["clip"][0] * theta, spec["clip"][1] * theta]
         out[name] = spec
+    return out
+
+
+# the prior's fall-off outside a documented physical range: one standard deviation of the
+# log value per quarter beyond its edge ("commonly 0.04-0.2": a value 25 % under 0.04 is as
+# far from the literature as one standard deviation)
+PRIOR_TAIL = math.log(1.25)
+# where a relative draw's file value lives in a plan (plan's copies of the hand's file)
+FILE_VALUE: dict[str, tuple[str, ...]] = {
+    "pad_mu_high": ("hand_spec", "friction", "high"),
+    "pad_mu_low": ("hand_spec", "friction", "low"),
+}
+
+
+def physical_value(name: str, spec: dict[str, Any] | None, nominal: float | None) -> float:
+    """The value the twin uses on average under a profile's draw `spec` of `name`: the draw's
+    mean (times the file's value `nominal` for a relative draw)."""
+    if spec is None:
+        m = 1.0 if CAL_PARAMS[name].kind == "factor" else 0.0
+        relative = CAL_PARAMS[name].kind == "factor"
+    else:
+        d = spec["dist"]
+        v = (spec["value"] if d == "const" else spec["mean"] if d == "normal"
+             else [(lo + hi) / 2 for lo, hi in zip(_vec(spec["low"]), _vec(spec["high"]),
+                                                   strict=True)])
+        m = float(np.mean(_vec(v)))
+        relative = bool(spec.get("relative"))
+    if relative:
+        if nominal is None:
+            raise InputError(f"the prior of {name} needs the file's value its draw multiplies")
+        m *= nominal
+    return m
+
+
+def file_values(plans: dict[str, dict[str, Any]]) -> dict[str, float]:
+    """The files' values the relative draws multiply, read from the plans' copies of the hand
+    (one hand: the median over the plans)."""
+    out: dict[str, float] = {}
+    for name, path in FILE_VALUE.items():
+        vals = []
+        for plan in plans.values():
+            v: Any = plan
+            for k in path:
+                v = v.get(k) if isinstance(v, dict) else None
+            if isinstance(v, int | float):
+                vals.append(float(v))
+        if vals:
+            out[name] = float(np.median(vals))
+    return out
+
+
+def log_prior(base: dict[str, dict[str, Any]], values: dict[str, float],
+              nominal: dict[str, float]) -> dict[str, float]:
+    """Per fitted parameter with a documented physical range (NoiseParameter.physical): the
+    log prior of the value the twin then uses on average (physical_value): 0 inside the
+    range, -(d / PRIOR_TAIL)^2 / 2 outside, d the log distance to the nearer edge. A prior
+    from the literature, the same in every study and every refit (not from the robot data)."""
+    profile = apply(base, values)
+    out: dict[str, float] = {}
+    for name in values:
+        rng = NOISE_BY_NAME[name].physical
+        if rng is None:
+            continue
+        v = max(physical_value(name, profile.get(name), nominal.get(name)), 1e-12)
+        lo, hi = math.log(rng[0]), math.log(rng[1])
+        d = max(lo - math.log(v), math.log(v) - hi, 0.0)
+        out[name] = -0.5 * (d / PRIOR_TAIL) ** 2
     return out

@@ -31,6 +31,11 @@ class NoiseParameter:
     nonnegative: bool = False  # the twin refuses a value < 0 (0: off)
     most: float | None = None  # the twin refuses a value above (a fraction <= 1)
     axes: int = 1  # a vector of this many numbers (one per axis of the hand frame)
+    # the documented physical range of the value the twin uses (a relative draw: the file's
+    # value times the draw's mean), the calibration's prior (vftwin/robot/params.py log_prior):
+    # flat inside, falling off outside; None: no prior beyond fit_range
+    physical: tuple[float, float] | None = None
+    physical_doc: str = ""  # where the range comes from
 
     @property
     def described(self) -> str:
@@ -53,6 +58,8 @@ NOISE_PARAMETERS: tuple[NoiseParameter, ...] = (
         (0.5, 1.5),
         "high-friction pad surface: factor on the base profile's draw",
         floor=0.0,
+        physical=(1.0, 2.0),
+        physical_doc="dry rubber on hard surfaces is commonly 1-2 (docs/calibration.md)",
     ),
     NoiseParameter(
         "pad_mu_low",
@@ -63,6 +70,8 @@ NOISE_PARAMETERS: tuple[NoiseParameter, ...] = (
         (0.3, 3.0),
         "low-friction pad surface: factor on the base profile's draw",
         floor=0.0,
+        physical=(0.04, 0.2),
+        physical_doc="PTFE-like plastics on PLA are commonly 0.04-0.2 (docs/calibration.md)",
     ),
     NoiseParameter(
         "object_mu",
@@ -190,6 +199,21 @@ NOISE_PARAMETERS: tuple[NoiseParameter, ...] = (
         nonnegative=True,
     ),
     NoiseParameter(
+        "pad_spin_lever",
+        "m",
+        0.0,
+        "Coulomb torsional friction of the pads' contact patches: a pad resists the object's "
+        "turn about the contact normal with up to this x the engaged surface's contact "
+        "coefficient (pad x object) x the normal force at each contact point, so a low pad "
+        "twists the object far less than a high one (a uniformly pressed disc of radius a: "
+        "2a/3); on top of pad_spin_friction",
+        "value",
+        (0.0, 0.01),
+        "pads' Coulomb torsion lever: x the engaged surface's friction (2/3 of the patch radius)",
+        floor=0.0,
+        nonnegative=True,
+    ),
+    NoiseParameter(
         "grip_nominal",
         "-",
         0.0,
@@ -223,10 +247,13 @@ def profile_table() -> str:
 
 def calibration_table() -> str:
     """The docs' table of what a calibration fits of each parameter (docs/robot.md)."""
-    rows = ["| parameter | kind | range | meaning |", "|---|---|---|---|"]
+    rows = ["| parameter | kind | range | meaning | prior |", "|---|---|---|---|---|"]
     for p in sorted(NOISE_PARAMETERS, key=lambda p: p.fit != "spread"):
         lo, hi = p.fit_range
-        rows.append(f"| `{p.name}` | {p.fit} | {_num(lo)}-{_num(hi)} {p.fit_unit} | {p.fit_doc} |")
+        prior = (f"{_num(p.physical[0])}-{_num(p.physical[1])} {p.unit}: {p.physical_doc}"
+                 if p.physical else "flat over the range")
+        rows.append(f"| `{p.name}` | {p.fit} | {_num(lo)}-{_num(hi)} {p.fit_unit} | {p.fit_doc} "
+                    f"| {prior} |")
     return "\n".join(rows)
 
 

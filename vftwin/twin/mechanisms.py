@@ -19,6 +19,13 @@ drops the object, and none knows the object or the task.
   each contact point (Bullet combines the pad's spinning with the object's lateral friction).
   Only a turn about the contact normal meets it: the PIVOT's arc, where the hand turns about
   the object held by low pads, and a pad that twists the object drags it round with the hand.
+* `pad_spin_lever` (m): the pads' torsional friction as Coulomb friction over the patch: a
+  patch sliding in torsion resists with its coefficient times the normal force times a lever
+  (2/3 of the radius of a uniformly pressed disc), so the engaged surface's coefficient sets
+  it: a PTFE-like low pad (0.05-0.2) twists the object 8-30x less than the rubber high pad
+  (1.6). pad_spin_friction above is the same torque whichever surface is engaged (the
+  object's coefficient only); this one is `pad_spinning`, added to it on the pad links at
+  set-up and at every switch (World._set_up_pads, _set_pad_friction, _set_pad_surface).
 * `grip_nominal` (share): what the controller knows when it sets the move grip (both pads low,
   0.2 x the weight / (2 mu_low mu_object): light enough that moving up does not lift the
   object). At 0 the twin's controller knows the trial's drawn friction and mass, which no
@@ -46,6 +53,13 @@ def residual_mu(low: float, high: float, residual: float, rng: np.random.Generat
     if residual <= 0:
         return low
     return low + float(rng.uniform(0.0, 1.0)) * residual * (high - low)
+
+
+def pad_spinning(spin: float, lever: float, mu: float) -> float:
+    """Bullet's spinningFriction (m) of a pad link whose surface has coefficient mu: Bullet
+    multiplies it by the object's lateral friction, so the torque is up to (spin + lever x mu)
+    x mu_object x N per contact point: pad_spin_friction plus the Coulomb lever x mu."""
+    return spin + lever * mu
 
 
 def grip_scale(droop: float, t: float) -> float:

@@ -24,7 +24,7 @@ from vftwin.model.objects import ObjectModel
 from vftwin.twin import description as desc
 from vftwin.twin.arms import ArmDriver, link_indices, make_arm
 from vftwin.twin.grasp_frames import SIDES, Pose, matrix_from_quat, quat_from_matrix
-from vftwin.twin.mechanisms import Backlash, delay_ticks, residual_mu, residual_rng
+from vftwin.twin.mechanisms import Backlash, delay_ticks, pad_spinning, residual_mu, residual_rng
 from vftwin.twin.params import TwinParams
 from vftwin.twin.shapes import object_shape, slabs
 
@@ -190,8 +190,9 @@ class World:
                 pb.setCollisionFilterPair(self.hand_id, self.table_id, self.pad_low[side], -1,
                                           0, physicsClientId=c)
             for link, mu, anchor in surfaces:
+                spin = pad_spinning(p.pad_spin_friction, p.pad_spin_lever, mu)
                 pb.changeDynamics(self.hand_id, link, lateralFriction=mu, frictionAnchor=anchor,
-                                  spinningFriction=p.pad_spin_friction, rollingFriction=0.0,
+                                  spinningFriction=spin, rollingFriction=0.0,
                                   physicsClientId=c, **kwargs)
             self.fingers[side] = FingerCommand("position", self.finger_angle(side))
         self.set_pads("high", "high")
@@ -291,7 +292,10 @@ class World:
     def _set_pad_surface(self, side: str, state: str) -> None:
         c, high = self.client, state == "high"
         if not high and self._residual_rng is not None:
-            pb.changeDynamics(self.hand_id, self.pad_low[side], lateralFriction=self._low_mu(),
+            p, mu = self.params, self._low_mu()
+            pb.changeDynamics(self.hand_id, self.pad_low[side], lateralFriction=mu,
+                              spinningFriction=pad_spinning(p.pad_spin_friction,
+                                                            p.pad_spin_lever, mu),
                               physicsClientId=c)
         pb.setCollisionFilterPair(self.object_id, self.hand_id, -1, self.pad[side],
                                   int(high), physicsClientId=c)
@@ -301,8 +305,9 @@ class World:
     def _set_pad_friction(self, side: str, state: str) -> None:
         p = self.params
         mu = p.pad_mu_high if state == "high" else self._low_mu()
+        spin = pad_spinning(p.pad_spin_friction, p.pad_spin_lever, mu)
         pb.changeDynamics(self.hand_id, self.pad[side], lateralFriction=mu, frictionAnchor=0,
-                          spinningFriction=p.pad_spin_friction, physicsClientId=self.client)
+                          spinningFriction=spin, physicsClientId=self.client)
         if p.pad_renew:
             self._renew(side)
 
