@@ -248,3 +248,92 @@ def test_the_html_report_escapes_what_the_records_hold(tmp_path: Path) -> None:
     text = write_html(tmp_path / "r.html", fit, meta).read_text()
     assert "<script>alert(1)" not in text and "&lt;script&gt;alert(1)" in text
     assert "<b>x</b>" not in text and "1/5 = 20 % (95 % 4–62 %)" in text
+
+
+def test_the_prior_is_flat_inside_the_documented_friction_range_and_falls_outside() -> None:
+    """pad_mu_low's prior is of the low coefficient the twin then draws on average (the
+    hand file's 0.05 x the base's uniform 0.6-1.6 x the factor): 0 inside 0.04-0.2, one
+    standard deviation of the log per 25 % beyond an edge; a parameter with no documented
+    range has no term."""
+    import math
+
+    from vftwin.robot.params import PRIOR_TAIL, log_prior, physical_value
+
+    base = load_profile("robot").params
+    nominal = {"pad_mu_low": 0.05}
+    assert physical_value("pad_mu_low", base["pad_mu_low"], 0.05) == pytest.approx(0.055)
+    for f in (0.75, 1.0, 2.0, 3.0):  # 0.041-0.165
+        assert log_prior(base, {"pad_mu_low": f}, nominal) == {"pad_mu_low": 0.0}
+    low = log_prior(base, {"pad_mu_low": 0.04 / 0.055 / 1.25}, nominal)["pad_mu_low"]
+    assert low == pytest.approx(-0.5 * (math.log(1.25) / PRIOR_TAIL) ** 2)
+    high = log_prior(base, {"pad_mu_low": 0.2 * 1.25**2 / 0.055}, nominal)["pad_mu_low"]
+    assert high == pytest.approx(-2.0)
+    assert log_prior(base, {"pad_mu_low": 0.3}, nominal)["pad_mu_low"] < low < 0
+    assert log_prior(base, {"pad_switch_residual": 0.3, "finger_noise": 0.01}, nominal) == {}
+
+
+def test_the_study_maximises_the_likelihood_plus_the_prior(tmp_path: Path) -> None:
+    """Each study trial's value is its log-likelihood plus the prior of its values (stored
+    with its terms); `prior=False` leaves the likelihood alone and is another study."""
+    records = synthetic_robot(tmp_path, n=60)
+    s = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
+    s.params = ["finger_noise", "pad_mu_low"]
+    calibrate(s)
+    hist = history(open_study(s))
+    assert any(h["terms"]["prior"]["pad_mu_low"] < 0 for h in hist)  # a draw below 0.04
+    for h in hist:
+        terms = h["terms"]
+        ll = sum(terms["drops"].values()) + sum(terms["overlap"].values())
+        assert h["loglik"] == pytest.approx(ll + terms["prior"]["pad_mu_low"])
+    s2 = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
+    s2.params, s2.prior = ["finger_noise", "pad_mu_low"], False
+    from vftwin.errors import InputError
+    from vftwin.robot.calibrate import load
+
+    with pytest.raises(InputError, match="prior"):
+        open_study(load(s2))
+
+
+def test_a_refit_starts_from_the_main_studys_unguided_trials_without_rerunning_them(
+        tmp_path: Path, monkeypatch) -> None:
+    """The refits take the main study's startup count (its budget's): their first trials
+    are the main study's base profile and seeded random proposals, which no likelihood
+    chose (so the held-out object did not guide them), and their twin results are reused;
+    only the guided trials after them run new campaigns."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    ran: list[tuple[str, str]] = []
+    phase = {"now": "main"}
+    run_study = cal.run_study
+
+    def study(s: Setup):
+        phase["now"] = f"refit without {s.exclude[0]}" if s.exclude else "main"
+        try:
+            return run_study(s)
+        finally:
+            phase["now"] = "predict"
+
+    monkeypatch.setattr(cal, "run_study", study)
+
+    def job(payload: dict) -> dict:
+        ran.append((phase["now"], payload["plan"]["task"]))
+        return fakes.fake_trial(payload)
+
+    setup = setup_for(records, tmp_path / "cal", budget=12, trials_per_plan=1)
+    setup.trial_job, setup.loo_budget = job, 5
+    assert cal.startup_trials(12) == 4 > cal.startup_trials(5)
+    calibrate(setup)
+    main = history(open_study(cal.load(setup_for(records, tmp_path / "cal", 1, 1))))
+    seen = [h["values"] for h in main]  # values whose twin results are known
+    for obj in ("obj_a", "obj_b", "obj_c"):
+        sub = setup_for(records, tmp_path / "cal" / "loo" / obj, 1, 1)
+        sub.exclude, sub.startup = [obj], 4
+        hist = history(open_study(cal.load(sub)))
+        assert [h["values"] for h in hist[:4]] == [h["values"] for h in main[:4]]
+        # only the fifth, guided trial may run: one campaign of the other objects' plans,
+        # none when TPE proposed values already run (the same values give the same trials)
+        own = [t for p, t in ran if p == f"refit without {obj}"]
+        rest = sorted(t for t in TASKS if not t.startswith(obj))
+        assert sorted(own) == ([] if hist[4]["values"] in seen else rest), obj
+        seen.append(hist[4]["values"])
