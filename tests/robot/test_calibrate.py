@@ -337,3 +337,72 @@ def test_a_refit_starts_from_the_main_studys_unguided_trials_without_rerunning_t
         rest = sorted(t for t in TASKS if not t.startswith(obj))
         assert sorted(own) == ([] if hist[4]["values"] in seen else rest), obj
         seen.append(hist[4]["values"])
+
+
+def test_a_pruned_campaign_stops_submitting_and_returns_the_objects_that_finished(
+        tmp_path: Path) -> None:
+    """With a stop, the objects run one after the other (most robot trials first); once the
+    stop says so no job is submitted, and only objects whose trials all ran come back."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    s = cal.load(setup_for(records, tmp_path / "cal", budget=1, trials_per_plan=2))
+    order = cal.prune_order(s.robot)
+    assert order == sorted(s.robot, key=lambda o: (-s.robot[o]["trials"], o))
+    seen: list[list[str]] = []
+
+    def stop(done: dict) -> bool:
+        seen.append(list(done))
+        return True
+
+    pool = SerialPool()
+    ran: list[str] = []
+
+    def job(payload: dict) -> dict:
+        ran.append(payload["plan"]["task"])
+        return fakes.fake_trial(payload)
+
+    s.trial_job = job
+    twin = cal.twin_campaign(s, {"finger_noise": 0.01, "arm_noise": 0.001}, pool, stop)
+    assert seen == [[order[0]]] and list(twin) == [order[0]]
+    first = [t for t in TASKS if t.startswith(order[0])]
+    # the first object's trials, and those already submitted when it finished (in flight)
+    assert sorted(set(ran[: 2 * len(first)])) == sorted(first)
+    assert len(ran) <= 2 * len(first) + max(2, cal.IN_FLIGHT * s.workers)
+    assert len(ran) < 2 * len(TASKS)
+    full = cal.twin_campaign(s, {"finger_noise": 0.01, "arm_noise": 0.001}, SerialPool())
+    assert twin[order[0]] == full[order[0]]  # the same seeds: the same trials
+
+
+def test_pruning_bounds_the_trials_it_stops_and_never_one_near_the_best(tmp_path: Path) -> None:
+    """A pruned trial's value is an upper bound of the objective its whole campaign gives,
+    below the best by more than PRUNE_MARGIN; the unguided start and the best are whole; the
+    study ran fewer twin trials than without pruning."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    counts = {}
+    for prune in (False, True):
+        ran: list[str] = []
+
+        def job(payload: dict, ran: list[str] = ran) -> dict:
+            ran.append(payload["plan"]["task"])
+            return fakes.fake_trial(payload)
+
+        s = setup_for(records, tmp_path / f"cal{prune}", budget=15, trials_per_plan=2)
+        s.trial_job, s.prune = job, prune
+        fit = calibrate(s)
+        counts[prune] = len(ran)
+    hist = history(open_study(s))
+    pruned = [h for h in hist if h["pruned"]]
+    assert pruned, "the fake twin's poor trials are pruned"
+    best = max(h["loglik"] for h in hist)
+    full = cal.load(setup_for(records, tmp_path / "cal-full", budget=1, trials_per_plan=2))
+    for h in pruned:
+        assert h["number"] >= cal.startup_trials(15)
+        assert h["loglik"] < best - cal.PRUNE_MARGIN
+        whole = cal.score(full, h["values"], cal.twin_campaign(full, h["values"], SerialPool()))
+        assert whole["total"] <= h["loglik"] + 1e-9
+    assert not next(h for h in hist if h["loglik"] == best)["pruned"]
+    assert counts[True] < counts[False]
+    assert fit["best_loglik"] == best

@@ -110,6 +110,9 @@ def calibrate(
     loo_trials_per_plan: Annotated[int | None, typer.Option(
         "--loo-trials-per-plan", help="Twin trials of each held-out plan under its refit "
         "[default: --trials-per-plan].", callback=at_least(1))] = None,
+    prune: Annotated[bool, typer.Option(
+        "--prune/--no-prune", help="Stop a guided study trial's twin campaign once its "
+        "objective cannot come near the best so far (docs/robot.md).")] = False,
     pool: PoolOpt = "local",
     executor: PoolAliasOpt = None,
 ) -> None:
@@ -144,7 +147,7 @@ def calibrate(
                   budget=budget, plans_dir=plans, base=load_profile(base),
                   trials_per_plan=trials_per_plan, seed=seed, arm=arm,
                   workers=workers or os.cpu_count() or 1, pool=pool,
-                  loo_budget=loo_budget, loo_trials_per_plan=loo_trials_per_plan,
+                  loo_budget=loo_budget, loo_trials_per_plan=loo_trials_per_plan, prune=prune,
                   on_trial=lambda t: stderr.print(
                       (f"[{t['study']}] " if t.get("study") else "")
                       + f"study trial {t['done']}/{t['budget']}: "

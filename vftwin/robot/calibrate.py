@@ -28,7 +28,7 @@ from vftwin.campaign.noise import NoiseProfile, sample_params
 from vftwin.campaign.pool import JobFn, JobResult, call_job
 from vftwin.campaign.seeds import trial_seed
 from vftwin.errors import InputError
-from vftwin.robot.likelihood import loglik
+from vftwin.robot.likelihood import OVERLAP_SIGMA, drop_loglik, loglik
 from vftwin.robot.params import CAL_PARAMS, apply, base_value, check_params, file_values, log_prior
 from vftwin.robot.records import Record, object_counts, read_records
 from vftwin.schemas.robot import RobotTrial
@@ -107,6 +107,9 @@ class Setup:
     # TPE: None, from the budget (startup_trials); a refit takes the main study's, so its start
     # is the main study's own unguided trials, whose twin results it reuses (memo)
     startup: int | None = None
+    # prune: stop a guided study trial's campaign once its objective cannot come within
+    # PRUNE_MARGIN of the best so far (upper_bound); its value is then that bound
+    prune: bool = False
 
 
 def startup_trials(budget: int) -> int:
@@ -182,58 +185,107 @@ def _pool(setup: Setup) -> Any:
     return make_pool(setup.pool, setup.workers, None, setup.job_timeout_s)
 
 
-def twin_campaign(setup: Setup, values: dict[str, float], pool: Any) -> dict[str, Any]:
+def twin_campaign(setup: Setup, values: dict[str, float], pool: Any,
+                  stop: Callable[[dict[str, Any]], bool] | None = None) -> dict[str, Any]:
     """Per object: per plan trials and drops, the held trials' mean overlap and its standard
-    error, under the base profile with `values` put in."""
+    error, under the base profile with `values` put in.
+
+    `stop` (pruning): called with the objects finished so far each time one finishes; when it
+    says True no more jobs are submitted, the ones running finish, and only the objects whose
+    trials all ran are returned. With it the objects run one after the other (PRUNE_ORDER),
+    at most IN_FLIGHT x workers jobs submitted at a time."""
     base = setup.base.params if setup.base else {}
     profile = NoiseProfile("calibrating", "", apply(base, values))
     key = json.dumps(values, sort_keys=True)
     known = {o: setup.memo[(key, o)] for o in setup.robot if (key, o) in setup.memo}
     tasks = {t: o for o, c in setup.robot.items() for t in c["plan_tasks"] if o not in known}
-    # the longest plans first (longest processing time first): the last jobs of a campaign are
-    # short ones, so no worker waits long on the one before the next study trial can start
-    for task in sorted(tasks, key=lambda t: -len(setup.plans[t].get("steps") or [])):
-        plan = setup.plans[task]
-        for i in range(setup.trials_per_plan):
+
+    def length(t: str) -> int:
+        return len(setup.plans[t].get("steps") or [])
+
+    if stop is None:
+        # the longest plans first (longest processing time first): the last jobs of a
+        # campaign are short ones, so no worker waits long before the next study trial
+        order = sorted(tasks, key=lambda t: -length(t))
+    else:  # object by object, so each can be scored as soon as its trials are in
+        rank = {o: k for k, o in enumerate(prune_order(setup.robot))}
+        order = sorted(tasks, key=lambda t: (rank[tasks[t]], -length(t)))
+    queue = [(t, i) for t in order for i in range(setup.trials_per_plan)]
+    queue.reverse()  # popped from the end
+    limit = max(2, IN_FLIGHT * setup.workers) if stop is not None else len(queue)
+    left = {o: 0 for o in setup.robot if o not in known}
+    for t, _ in queue:
+        left[tasks[t]] += 1
+
+    def fill() -> None:
+        while queue and pool.outstanding < limit:
+            task, i = queue.pop()
+            plan = setup.plans[task]
             seed = trial_seed(setup.seed, task, i)
             pool.submit(f"{task}#{i}", setup.trial_job,
                         {"plan": plan, "arm": setup.arm, "seed": seed,
                          "params": sample_params(profile, seed, plan)})
+
     out: dict[str, Any] = {o: {"plans": {t: {"trials": 0, "dropped": 0} for t in c["plan_tasks"]},
                                "overlaps": [], "errors": 0, "wall_s": []}
                            for o, c in setup.robot.items() if o not in known}
-    first_error = None
+    first_error: list[str] = []
+    done: dict[str, Any] = {o: dict(v) for o, v in known.items()}
+    fill()
     while pool.outstanding:
         r = pool.wait_one()
         task = r.job_id.rsplit("#", 1)[0]
-        o = out[tasks[task]]
-        if not r.ok or r.value is None:
-            o["errors"] += 1
-            first_error = first_error or f"{task}: {r.error}"
-            continue
-        v = r.value
-        o["plans"][task]["trials"] += 1
-        if v.get("wall_time_s") is not None:
-            o["wall_s"].append(float(v["wall_time_s"]))
-        if v.get("dropped"):
-            o["plans"][task]["dropped"] += 1
-            continue
-        ov = ((v.get("final") or {}).get("overlap") or {})
-        sides = [float(ov[s]) for s in ("left", "right") if ov.get(s) is not None]
-        if sides:
-            o["overlaps"].append(sum(sides) / len(sides))
-    for name, o in out.items():
-        o["plans"] = {t: p for t, p in o["plans"].items() if p["trials"] > 0}
-        if not o["plans"]:
-            raise InputError(f"every twin trial of {name} failed (first: {first_error})")
-        xs = o.pop("overlaps")
-        o["held"] = len(xs)
-        o["overlap_mean"] = float(np.mean(xs)) if xs else None
-        o["overlap_se"] = (float(np.std(xs, ddof=1) / math.sqrt(len(xs))) if len(xs) > 1
-                           else 0.1)
-        ws = o.pop("wall_s")
-        o["wall_per_trial_s"] = float(np.mean(ws)) if ws else None
-    return {**{o: dict(v) for o, v in known.items()}, **out}
+        name = tasks[task]
+        _record(out[name], task, r, first_error)
+        left[name] -= 1
+        if left[name] == 0:
+            done[name] = _object_summary(name, out[name], first_error)
+            if stop is not None and queue and stop(done):
+                queue.clear()
+        fill()
+    return {o: done[o] for o in setup.robot if o in done}
+
+
+# pruning: jobs submitted at a time per worker (the queue stays full, a stop wastes few)
+IN_FLIGHT = 2
+
+
+def prune_order(robot: dict[str, dict[str, Any]]) -> list[str]:
+    """The objects in the order a pruned campaign runs them: the most robot trials first (their
+    drop terms weigh most), then by name; the same for every study trial."""
+    return sorted(robot, key=lambda o: (-robot[o]["trials"], o))
+
+
+def _record(o: dict[str, Any], task: str, r: JobResult, first_error: list[str]) -> None:
+    if not r.ok or r.value is None:
+        o["errors"] += 1
+        if not first_error:
+            first_error.append(f"{task}: {r.error}")
+        return
+    v = r.value
+    o["plans"][task]["trials"] += 1
+    if v.get("wall_time_s") is not None:
+        o["wall_s"].append(float(v["wall_time_s"]))
+    if v.get("dropped"):
+        o["plans"][task]["dropped"] += 1
+        return
+    ov = ((v.get("final") or {}).get("overlap") or {})
+    sides = [float(ov[s]) for s in ("left", "right") if ov.get(s) is not None]
+    if sides:
+        o["overlaps"].append(sum(sides) / len(sides))
+
+
+def _object_summary(name: str, o: dict[str, Any], first_error: list[str]) -> dict[str, Any]:
+    plans = {t: p for t, p in o["plans"].items() if p["trials"] > 0}
+    if not plans:
+        first = first_error[0] if first_error else "no trial ran"
+        raise InputError(f"every twin trial of {name} failed (first: {first})")
+    xs, ws = o["overlaps"], o["wall_s"]
+    return {"plans": plans, "errors": o["errors"], "held": len(xs),
+            "overlap_mean": float(np.mean(xs)) if xs else None,
+            "overlap_se": (float(np.std(xs, ddof=1) / math.sqrt(len(xs))) if len(xs) > 1
+                           else 0.1),
+            "wall_per_trial_s": float(np.mean(ws)) if ws else None}
 
 
 def _settings(setup: Setup) -> dict[str, Any]:
@@ -249,6 +301,7 @@ def _settings(setup: Setup) -> dict[str, Any]:
         **({"exclude": sorted(setup.exclude)} if setup.exclude else {}),
         **({"prior": _prior_ranges(setup)} if _prior_ranges(setup) else {}),
         **({"startup": setup.startup} if setup.startup is not None else {}),
+        **({"prune": PRUNE_MARGIN} if setup.prune else {}),
         "plans_sha256": {t: hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()
                          for t, p in sorted(setup.plans.items())},
     }
@@ -270,6 +323,37 @@ def score(setup: Setup, values: dict[str, float], twin: dict[str, Any]) -> dict[
     base = setup.base.params if setup.base else {}
     prior = log_prior(base, values, file_values(setup.plans)) if setup.prior else {}
     return {**ll, "total": ll["total"] + sum(prior.values()), "prior": prior}
+
+
+# the log density of the robot's overlap figure at its most (the twin's mean on it, its
+# standard error 0): an overlap term is never above this
+OVERLAP_MAX = -math.log(OVERLAP_SIGMA * math.sqrt(2 * math.pi))
+# a pruned trial's bound is this far under the best: twice the 95 % interval's 1.92, so a
+# pruned trial is never among the trials an interval spans (fit.fitted_values)
+PRUNE_MARGIN = 2 * 1.920729410347062
+
+
+def upper_bound(setup: Setup, values: dict[str, float], twin: dict[str, Any]
+                ) -> dict[str, Any]:
+    """The most a study trial's objective can reach when only the objects in `twin` have run:
+    the prior and their drop and own overlap terms, exact; every other drop term at its most
+    (0, a log probability) and every other overlap term at OVERLAP_MAX (the pooled figure
+    needs every object). {"total", "drops", "overlap", "prior", "bound": True}."""
+    from vftwin.robot.likelihood import overlap_terms
+
+    robot = setup.robot
+    base = setup.base.params if setup.base else {}
+    prior = log_prior(base, values, file_values(setup.plans)) if setup.prior else {}
+    drops = {o: drop_loglik(robot[o], twin[o]) for o in robot if o in twin}
+    own = [o for o in robot if o in twin and robot[o]["overlap_of"] != "all"]
+    overlap = {k: v for k, v in overlap_terms(robot, twin, own).items() if k != "(all)"}
+    open_terms = (sum(1 for o, c in robot.items() if c["overlap_mean"] is not None
+                      and c["overlap_of"] != "all" and o not in overlap)
+                  + any(c["overlap_mean"] is not None and c["overlap_of"] == "all"
+                        for c in robot.values()))
+    total = (sum(prior.values()) + sum(drops.values()) + sum(overlap.values())
+             + open_terms * OVERLAP_MAX)
+    return {"total": total, "drops": drops, "overlap": overlap, "prior": prior, "bound": True}
 
 
 def sqlite_storage(path: Path) -> Any:
@@ -347,8 +431,20 @@ def run_study(setup: Setup) -> Any:
             trial = study.ask(dists)
             values = {p: float(trial.params[p]) for p in setup.params}
             t0 = time.perf_counter()
-            twin = twin_campaign(setup, values, pool)
-            ll = score(setup, values, twin)
+            stop = None
+            # the unguided start is never pruned: the refits reuse its twin results whole
+            if setup.prune and done and len(done) >= startup:
+                best = max(float(t.value) for t in done)
+
+                def stop(part: dict[str, Any], values: dict[str, float] = values,
+                         best: float = best) -> bool:
+                    return upper_bound(setup, values, part)["total"] < best - PRUNE_MARGIN
+
+            twin = twin_campaign(setup, values, pool, stop)
+            pruned = [o for o in setup.robot if o not in twin]
+            ll = upper_bound(setup, values, twin) if pruned else score(setup, values, twin)
+            if pruned:
+                trial.set_user_attr("pruned", pruned)
             trial.set_user_attr("twin", twin)
             trial.set_user_attr("loglik", ll)
             trial.set_user_attr("wall_s", time.perf_counter() - t0)
@@ -367,7 +463,8 @@ def history(study: Any) -> list[dict[str, Any]]:
 
     return [{"number": t.number, "values": dict(t.params), "loglik": float(t.value),
              "terms": t.user_attrs["loglik"], "twin": t.user_attrs["twin"],
-             "wall_s": t.user_attrs.get("wall_s"), "base": bool(t.user_attrs.get("base"))}
+             "wall_s": t.user_attrs.get("wall_s"), "base": bool(t.user_attrs.get("base")),
+             "pruned": t.user_attrs.get("pruned", [])}
             for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))]
 
 

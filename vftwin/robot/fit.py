@@ -75,7 +75,8 @@ def leave_one_out(robot: dict[str, dict[str, Any]], hist: list[dict[str, Any]]
         if not rest:
             break
         # the physical prior (the same for every object) is part of each trial's objective
-        best = max(hist, key=lambda h: loglik(robot, h["twin"], rest)["total"]
+        whole = [h for h in hist if all(x in h["twin"] for x in rest)]  # not pruned early
+        best = max(whole, key=lambda h: loglik(robot, h["twin"], rest)["total"]
                    + sum((h.get("terms") or {}).get("prior", {}).values()))
         out[o] = {"trial": best["number"], "values": best["values"],
                   **prediction(robot[o], best["twin"][o], 1000 + i)}
