@@ -406,3 +406,17 @@ def test_pruning_bounds_the_trials_it_stops_and_never_one_near_the_best(tmp_path
     assert not next(h for h in hist if h["loglik"] == best)["pruned"]
     assert counts[True] < counts[False]
     assert fit["best_loglik"] == best
+
+
+def test_the_prune_replay_reads_a_finished_calibration(tmp_path: Path, capsys) -> None:
+    """tools/prune_replay.py on a study run without pruning: a line per study, the total;
+    a folder without a study is exit 2."""
+    from tools.prune_replay import main as replay
+
+    records = synthetic_robot(tmp_path, n=60)
+    s = setup_for(records, tmp_path / "cal", budget=6, trials_per_plan=1)
+    calibrate(s)
+    assert replay([str(tmp_path / "cal"), "--records", str(records)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("main: campaigns") and "all: campaigns" in out
+    assert replay([str(tmp_path / "nothing")]) == 2
