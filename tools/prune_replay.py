@@ -46,7 +46,7 @@ def replay(db: Path, robot: dict[str, Any], start: int, workers: int) -> dict[st
             for k, o in enumerate(order[:-1]):
                 bound += terms["drops"][o]
                 if bound < best - PRUNE_MARGIN:
-                    rest = order[k + 1:]
+                    rest = order[k + 1 :]
                     n_rest = sum(n[x] for x in rest)
                     per = sum(cost[x] for x in rest) / max(n_rest, 1)
                     saved_s += max(n_rest - IN_FLIGHT * workers, 0) * per
@@ -78,18 +78,23 @@ def main(argv: list[str] | None = None) -> int:
     import optuna
     from optuna.trial import TrialState
 
-    main_study = optuna.load_study(study_name="vftwin-calibrate",
-                                   storage=f"sqlite:///{a.dir / 'study.db'}")
+    main_study = optuna.load_study(
+        study_name="vftwin-calibrate", storage=f"sqlite:///{a.dir / 'study.db'}"
+    )
     start = startup_trials(len(main_study.get_trials(states=(TrialState.COMPLETE,))))
     total = saved = 0.0
     for db in [a.dir / "study.db", *sorted((a.dir / "loo").glob("*/study.db"))]:
         held = db.parent.name if db.parent != a.dir else None
         r = replay(db, {o: c for o, c in robot.items() if o != held}, start, a.workers)
-        print(f"{'without ' + held if held else 'main'}: campaigns {r['campaign_min']:.1f} min, "
-              f"pruned trials {r['pruned'] or 'none'}, saves {r['saved_min']:.1f} min")
+        print(
+            f"{'without ' + held if held else 'main'}: campaigns {r['campaign_min']:.1f} min, "
+            f"pruned trials {r['pruned'] or 'none'}, saves {r['saved_min']:.1f} min"
+        )
         total, saved = total + r["campaign_min"], saved + r["saved_min"]
-    print(f"all: campaigns {total:.1f} min, pruning saves {saved:.1f} min "
-          f"({100 * saved / max(total, 1e-9):.0f} %)")
+    print(
+        f"all: campaigns {total:.1f} min, pruning saves {saved:.1f} min "
+        f"({100 * saved / max(total, 1e-9):.0f} %)"
+    )
     return 0
 
 

@@ -250,10 +250,14 @@ def calibration_table() -> str:
     rows = ["| parameter | kind | range | meaning | prior |", "|---|---|---|---|---|"]
     for p in sorted(NOISE_PARAMETERS, key=lambda p: p.fit != "spread"):
         lo, hi = p.fit_range
-        prior = (f"{_num(p.physical[0])}-{_num(p.physical[1])} {p.unit}: {p.physical_doc}"
-                 if p.physical else "flat over the range")
-        rows.append(f"| `{p.name}` | {p.fit} | {_num(lo)}-{_num(hi)} {p.fit_unit} | {p.fit_doc} "
-                    f"| {prior} |")
+        prior = (
+            f"{_num(p.physical[0])}-{_num(p.physical[1])} {p.unit}: {p.physical_doc}"
+            if p.physical
+            else "flat over the range"
+        )
+        rows.append(
+            f"| `{p.name}` | {p.fit} | {_num(lo)}-{_num(hi)} {p.fit_unit} | {p.fit_doc} | {prior} |"
+        )
     return "\n".join(rows)
 
 
