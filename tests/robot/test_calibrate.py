@@ -162,7 +162,7 @@ def test_leave_one_out_refits_without_the_held_out_objects_records(tmp_path: Pat
         pred = [t for p, t in ran if p == f"predict {obj}"]
         assert sorted(set(pred)) == own and len(pred) == 4 * len(own)
         sub = setup_for(records, tmp_path / "cal" / "loo" / obj, 1, 2)
-        sub.exclude = [obj]
+        sub.exclude, sub.startup = [obj], cal.startup_trials(3)
         hist = history(open_study(cal.load(sub)))
         assert len(hist) == 5
         assert [h["values"] for h in hist[:3]] == main_values  # the shared seeded start
@@ -248,3 +248,175 @@ def test_the_html_report_escapes_what_the_records_hold(tmp_path: Path) -> None:
     text = write_html(tmp_path / "r.html", fit, meta).read_text()
     assert "<script>alert(1)" not in text and "&lt;script&gt;alert(1)" in text
     assert "<b>x</b>" not in text and "1/5 = 20 % (95 % 4–62 %)" in text
+
+
+def test_the_prior_is_flat_inside_the_documented_friction_range_and_falls_outside() -> None:
+    """pad_mu_low's prior is of the low coefficient the twin then draws on average (the
+    hand file's 0.05 x the base's uniform 0.6-1.6 x the factor): 0 inside 0.04-0.2, one
+    standard deviation of the log per 25 % beyond an edge; a parameter with no documented
+    range has no term."""
+    import math
+
+    from vftwin.robot.params import PRIOR_TAIL, log_prior, physical_value
+
+    base = load_profile("robot").params
+    nominal = {"pad_mu_low": 0.05}
+    assert physical_value("pad_mu_low", base["pad_mu_low"], 0.05) == pytest.approx(0.055)
+    for f in (0.75, 1.0, 2.0, 3.0):  # 0.041-0.165
+        assert log_prior(base, {"pad_mu_low": f}, nominal) == {"pad_mu_low": 0.0}
+    low = log_prior(base, {"pad_mu_low": 0.04 / 0.055 / 1.25}, nominal)["pad_mu_low"]
+    assert low == pytest.approx(-0.5 * (math.log(1.25) / PRIOR_TAIL) ** 2)
+    high = log_prior(base, {"pad_mu_low": 0.2 * 1.25**2 / 0.055}, nominal)["pad_mu_low"]
+    assert high == pytest.approx(-2.0)
+    assert log_prior(base, {"pad_mu_low": 0.3}, nominal)["pad_mu_low"] < low < 0
+    assert log_prior(base, {"pad_switch_residual": 0.3, "finger_noise": 0.01}, nominal) == {}
+
+
+def test_the_study_maximises_the_likelihood_plus_the_prior(tmp_path: Path) -> None:
+    """Each study trial's value is its log-likelihood plus the prior of its values (stored
+    with its terms); `prior=False` leaves the likelihood alone and is another study."""
+    records = synthetic_robot(tmp_path, n=60)
+    s = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
+    s.params = ["finger_noise", "pad_mu_low"]
+    calibrate(s)
+    hist = history(open_study(s))
+    assert any(h["terms"]["prior"]["pad_mu_low"] < 0 for h in hist)  # a draw below 0.04
+    for h in hist:
+        terms = h["terms"]
+        ll = sum(terms["drops"].values()) + sum(terms["overlap"].values())
+        assert h["loglik"] == pytest.approx(ll + terms["prior"]["pad_mu_low"])
+    s2 = setup_for(records, tmp_path / "cal", budget=3, trials_per_plan=2)
+    s2.params, s2.prior = ["finger_noise", "pad_mu_low"], False
+    from vftwin.errors import InputError
+    from vftwin.robot.calibrate import load
+
+    with pytest.raises(InputError, match="prior"):
+        open_study(load(s2))
+
+
+def test_a_refit_starts_from_the_main_studys_unguided_trials_without_rerunning_them(
+        tmp_path: Path, monkeypatch) -> None:
+    """The refits take the main study's startup count (its budget's): their first trials
+    are the main study's base profile and seeded random proposals, which no likelihood
+    chose (so the held-out object did not guide them), and their twin results are reused;
+    only the guided trials after them run new campaigns."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    ran: list[tuple[str, str]] = []
+    phase = {"now": "main"}
+    run_study = cal.run_study
+
+    def study(s: Setup):
+        phase["now"] = f"refit without {s.exclude[0]}" if s.exclude else "main"
+        try:
+            return run_study(s)
+        finally:
+            phase["now"] = "predict"
+
+    monkeypatch.setattr(cal, "run_study", study)
+
+    def job(payload: dict) -> dict:
+        ran.append((phase["now"], payload["plan"]["task"]))
+        return fakes.fake_trial(payload)
+
+    setup = setup_for(records, tmp_path / "cal", budget=12, trials_per_plan=1)
+    setup.trial_job, setup.loo_budget = job, 5
+    assert cal.startup_trials(12) == 4 > cal.startup_trials(5)
+    calibrate(setup)
+    main = history(open_study(cal.load(setup_for(records, tmp_path / "cal", 1, 1))))
+    seen = [h["values"] for h in main]  # values whose twin results are known
+    for obj in ("obj_a", "obj_b", "obj_c"):
+        sub = setup_for(records, tmp_path / "cal" / "loo" / obj, 1, 1)
+        sub.exclude, sub.startup = [obj], 4
+        hist = history(open_study(cal.load(sub)))
+        assert [h["values"] for h in hist[:4]] == [h["values"] for h in main[:4]]
+        # only the fifth, guided trial may run: one campaign of the other objects' plans,
+        # none when TPE proposed values already run (the same values give the same trials)
+        own = [t for p, t in ran if p == f"refit without {obj}"]
+        rest = sorted(t for t in TASKS if not t.startswith(obj))
+        assert sorted(own) == ([] if hist[4]["values"] in seen else rest), obj
+        seen.append(hist[4]["values"])
+
+
+def test_a_pruned_campaign_stops_submitting_and_returns_the_objects_that_finished(
+        tmp_path: Path) -> None:
+    """With a stop, the objects run one after the other (most robot trials first); once the
+    stop says so no job is submitted, and only objects whose trials all ran come back."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    s = cal.load(setup_for(records, tmp_path / "cal", budget=1, trials_per_plan=2))
+    order = cal.prune_order(s.robot)
+    assert order == sorted(s.robot, key=lambda o: (-s.robot[o]["trials"], o))
+    seen: list[list[str]] = []
+
+    def stop(done: dict) -> bool:
+        seen.append(list(done))
+        return True
+
+    pool = SerialPool()
+    ran: list[str] = []
+
+    def job(payload: dict) -> dict:
+        ran.append(payload["plan"]["task"])
+        return fakes.fake_trial(payload)
+
+    s.trial_job = job
+    twin = cal.twin_campaign(s, {"finger_noise": 0.01, "arm_noise": 0.001}, pool, stop)
+    assert seen == [[order[0]]] and list(twin) == [order[0]]
+    first = [t for t in TASKS if t.startswith(order[0])]
+    # the first object's trials, and those already submitted when it finished (in flight)
+    assert sorted(set(ran[: 2 * len(first)])) == sorted(first)
+    assert len(ran) <= 2 * len(first) + max(2, cal.IN_FLIGHT * s.workers)
+    assert len(ran) < 2 * len(TASKS)
+    full = cal.twin_campaign(s, {"finger_noise": 0.01, "arm_noise": 0.001}, SerialPool())
+    assert twin[order[0]] == full[order[0]]  # the same seeds: the same trials
+
+
+def test_pruning_bounds_the_trials_it_stops_and_never_one_near_the_best(tmp_path: Path) -> None:
+    """A pruned trial's value is an upper bound of the objective its whole campaign gives,
+    below the best by more than PRUNE_MARGIN; the unguided start and the best are whole; the
+    study ran fewer twin trials than without pruning."""
+    from vftwin.robot import calibrate as cal
+
+    records = synthetic_robot(tmp_path, n=60)
+    counts = {}
+    for prune in (False, True):
+        ran: list[str] = []
+
+        def job(payload: dict, ran: list[str] = ran) -> dict:
+            ran.append(payload["plan"]["task"])
+            return fakes.fake_trial(payload)
+
+        s = setup_for(records, tmp_path / f"cal{prune}", budget=15, trials_per_plan=2)
+        s.trial_job, s.prune = job, prune
+        fit = calibrate(s)
+        counts[prune] = len(ran)
+    hist = history(open_study(s))
+    pruned = [h for h in hist if h["pruned"]]
+    assert pruned, "the fake twin's poor trials are pruned"
+    best = max(h["loglik"] for h in hist)
+    full = cal.load(setup_for(records, tmp_path / "cal-full", budget=1, trials_per_plan=2))
+    for h in pruned:
+        assert h["number"] >= cal.startup_trials(15)
+        assert h["loglik"] < best - cal.PRUNE_MARGIN
+        whole = cal.score(full, h["values"], cal.twin_campaign(full, h["values"], SerialPool()))
+        assert whole["total"] <= h["loglik"] + 1e-9
+    assert not next(h for h in hist if h["loglik"] == best)["pruned"]
+    assert counts[True] < counts[False]
+    assert fit["best_loglik"] == best
+
+
+def test_the_prune_replay_reads_a_finished_calibration(tmp_path: Path, capsys) -> None:
+    """tools/prune_replay.py on a study run without pruning: a line per study, the total;
+    a folder without a study is exit 2."""
+    from tools.prune_replay import main as replay
+
+    records = synthetic_robot(tmp_path, n=60)
+    s = setup_for(records, tmp_path / "cal", budget=6, trials_per_plan=1)
+    calibrate(s)
+    assert replay([str(tmp_path / "cal"), "--records", str(records)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("main: campaigns") and "all: campaigns" in out
+    assert replay([str(tmp_path / "nothing")]) == 2
