@@ -21,7 +21,7 @@ from vftwin.atlas.sampling import Lattice
 from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
-from vftwin.plugins_builtin.physics import chain_gap, held_chain
+from vftwin.plugins_builtin.physics import chain_gap, fingers_open_tipward, held_chain
 
 LARGE = "rectangular_prism_large"
 CASES = [  # primitive, left face, distal, d_left, d_right, z, refused
@@ -107,8 +107,10 @@ def test_a_hand_may_limit_switches_toward_the_fingertip_apart():
     from vftwin.planner.problem import build_problem
 
     obj = Catalog().load(LARGE)
-    base = Lattice(obj, load_hand("reference")).problem
-    hand = dataclasses.replace(load_hand("reference"), slide_switch_max_tipward=0.045)
+    # the opening fingers' own limit (the test below) lifted: only the tipward one judges
+    loose = dataclasses.replace(load_hand("reference"), slide_switch_max_opening=3.2)
+    base = Lattice(obj, loose).problem
+    hand = dataclasses.replace(loose, slide_switch_max_tipward=0.045)
     p = build_problem(base.obj, base.task, hand)
     con = next(c for c in p.constraints if c.name == "slide_chain_switch")
     s = GraspState(p.space.grasp_id("2", np.array([0.0, 1.0, 0.0])), 0.09, 0.055, 0.0)
@@ -118,7 +120,57 @@ def test_a_hand_may_limit_switches_toward_the_fingertip_apart():
     why = con.check(p, s, "slide_left_up", up, None)
     assert why is not None and "toward the fingertip may switch at most 2.6 deg" in why
     assert con.check(p, s, "slide_left_down", down, None) is None
-    # the reference hand keeps one limit both ways
+    # with the opening limit lifted, the reference hand keeps one limit both ways
     g = base.space.grasp_id("2", np.array([0.0, 1.0, 0.0]))
     sb, ub = (GraspState(g, x.d_left, x.d_right, x.z) for x in (s, up))
     assert con.check(base, sb, "slide_left_up", ub, None) is None
+
+
+OPENING_CASES = [  # object, left face, distal, d_left, d_right, chain gap (deg), refused
+    # 35 mm across the hexagon's flats, 40 mm across the large prism: wider than the pads'
+    # 30 mm at parallel, the fingers open toward their tips
+    ("hexagonal_prism_short", "1", (0, 0, -1), 0.04, 0.05, 4.5, True),
+    (LARGE, "2", (0, 1, 0), 0.09, 0.055, 6.8, True),
+    # 20 mm across the small prism: the fingers close toward their tips
+    ("rectangular_prism_small", "1", (-1, 0, 0), 0.04, 0.05, 4.5, False),
+]
+
+
+@pytest.mark.parametrize("case", OPENING_CASES,
+                         ids=lambda c: f"{c[0]}-{'refused' if c[6] else 'kept'}")
+def test_a_switch_toward_the_fingertip_with_the_fingers_opening_is_refused(case):
+    """A `slide_left_up` from the left chain turns the object over onto the right (high) pad.
+    Where the fingers open toward their tips, that pad touches the right face at its
+    proximal corner only: the squeeze has no couple to turn the object onto it, so the part
+    of the step's 5 mm that the turn makes is not carried (the twin: 0.2-2.3 mm). Such a
+    switch is refused beyond slide_switch_max_opening (2 deg), well inside the tipward limit
+    (8 deg); the same switch with the fingers closing toward their tips (the pad bears on the
+    face's far end) lands, and is kept."""
+    name, left, distal, dl, dr, gap_deg, refused = case
+    lat, s, why = sample(name, "slide_left_up", left, distal, dl, dr, 0.0)
+    p = lat.problem
+    assert held_chain(p, s, None) == "left"
+    gap = chain_gap(p, s)
+    assert math.degrees(gap) == pytest.approx(gap_deg, abs=0.3)
+    assert p.hand.slide_switch_max_opening < gap < p.hand.slide_switch_max_tipward
+    assert fingers_open_tipward(p, s, "left") is refused
+    if refused:
+        assert why is not None and "with the fingers opening toward their tips" in why, why
+    else:
+        assert why is None
+    out = twin_agrees(lat, "slide_left_up", s, why, refused)
+    if refused:
+        assert "carried" in out["why"], out
+
+
+def test_the_search_remembers_the_chain_where_only_the_opening_limit_bites():
+    """A node remembers its chain where the chains lie further apart than the opening limit
+    and the fingers open toward their tips (else the slide after it would be judged from the
+    start's rule), and not where they close (nothing is refused there)."""
+    hex_lat, hs, _ = sample("hexagonal_prism_short", "slide_left_up", "1", (0, 0, -1), 0.04,
+                            0.05, 0.0)
+    small_lat, ss, _ = sample("rectangular_prism_small", "slide_left_up", "1", (-1, 0, 0),
+                              0.04, 0.05, 0.0)
+    for lat, s, remembered in ((hex_lat, hs, "right"), (small_lat, ss, None)):
+        con = next(c for c in lat.problem.constraints if c.name == "slide_chain_switch")
+        assert con.memory_for(lat.problem)("slide_left_up", s) == remembered

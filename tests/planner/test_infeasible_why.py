@@ -80,7 +80,12 @@ def test_a_45_mm_box_is_too_short_for_moves_and_the_pivot(why_catalog):
     assert b["move_up"] == {"family": "move", "by": "own rule", "reason": MOVES_45}
     assert b["move_down"] == {"family": "move", "by": "own rule", "reason": MOVES_45}
     assert b["pivot"] == {"family": "pivot", "by": "own rule", "reason": PIVOT_45}
-    assert set(SLIDES) <= set(st["allowed_at_start"])
+    # 45 mm across, wider than the pads' 30 mm at parallel: the fingers open toward their
+    # tips, and the switch onto the right pad toward the fingertip is the physics model's
+    # (slide_chain_switch, slide_switch_max_opening); the other slides are allowed
+    assert b["slide_left_up"]["by"] == "slide_chain_switch"
+    assert "with the fingers opening toward their tips" in b["slide_left_up"]["reason"]
+    assert set(SLIDES) - {"slide_left_up"} <= set(st["allowed_at_start"])
     assert st["pruned_by"] == {explain.DEAD_END: 1}  # unfold proves it at the start
     assert doc["message"].startswith("infeasible (the heuristic's lower bound is infinite")
     assert f"every move from the start is blocked by its own rule: {MOVES_45};" in doc["message"]

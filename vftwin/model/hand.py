@@ -67,6 +67,7 @@ class Hand:
     move_tip_margin: float
     slide_switch_max: float  # rad
     slide_switch_max_tipward: float  # rad: for a slide toward the fingertip
+    slide_switch_max_opening: float  # rad: the same, the fingers opening toward their tips
     roll_min_engagement: float  # of the pad height
     # the twin's pad model and stiffness (the "pads" block; None: the twin's default)
     pad_model: str | None = None

@@ -322,27 +322,44 @@ def chain_gap(problem: Problem, s: GraspState) -> float | None:
     return got
 
 
+def fingers_open_tipward(problem: Problem, s: GraspState, chain: str) -> bool:
+    """Do the fingers open toward their tips (theta_left > theta_right) in `chain`'s angles at
+    `s`? The object then lies flat on that chain's pad and the other pad bears on its face's
+    proximal corner only; False when the chain has no angles there."""
+    a = problem.angles(s, chain)
+    return a is not None and a[0] - a[1] > EPS
+
+
 class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("slide",),
                        uses_last_action=True):
     """a slide keeps the object flat on its high pad; when the step before left it flat on
     the other pad, the slide starts by turning it over to the high one, and the two
     chains' finger angles must then lie within slide_switch_max, or
-    slide_switch_max_tipward for a slide toward the fingertip (rad, hand file physics
+    slide_switch_max_tipward for a slide toward the fingertip, or slide_switch_max_opening
+    for one toward the fingertip while the fingers open toward their tips (the high pad
+    touches only the face's proximal corner, the squeeze has no couple to turn the object
+    onto it, and the step's carry, which the turn makes, is lost) (rad, hand file physics
     block; atlas)"""
 
     def memory_for(self, problem: Problem) -> Callable[[str | None, GraspState], str | None]:
         """A node remembers the chain its last action left the object in, where it matters:
-        at states whose two chains lie further apart than the smaller of the two limits
+        at states whose two chains lie further apart than the smallest of the limits
         (elsewhere no slide is refused, so paths that arrive in either chain are one node);
         None: the start's rule, as after a move or a pivot."""
-        lim = min(problem.hand.slide_switch_max, problem.hand.slide_switch_max_tipward)
+        hand = problem.hand
+        lim = min(hand.slide_switch_max, hand.slide_switch_max_tipward)
+        opening = min(lim, hand.slide_switch_max_opening)
 
         def memory(action: str | None, s: GraspState) -> str | None:
             chain = chain_of(problem, action)
             if chain is None:
                 return None
             gap = chain_gap(problem, s)
-            return chain if gap is not None and gap > lim + EPS else None
+            if gap is None or gap <= opening + EPS:
+                return None
+            if gap > lim + EPS or any(fingers_open_tipward(problem, s, c) for c in SIDES):
+                return chain
+            return None
 
         return memory
 
@@ -357,11 +374,17 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
             return None
         gap = chain_gap(problem, parent)
         sign, hand = slide_sign(problem, step.action), problem.hand
+        opening = sign >= 0 and fingers_open_tipward(problem, parent, before)
         lim = (hand.slide_switch_max_tipward if sign > 0 else hand.slide_switch_max if sign < 0
                else min(hand.slide_switch_max, hand.slide_switch_max_tipward))
+        opening = opening and hand.slide_switch_max_opening < lim
+        if opening:
+            lim = hand.slide_switch_max_opening
         if gap is not None and gap > lim + EPS:
             way = ("toward the fingertip" if sign > 0 else "toward the palm" if sign < 0
                    else "of unknown direction")
+            if opening:
+                way += " with the fingers opening toward their tips"
             return (f"the object lies flat on the {before} pad and this slide keeps it on the "
                     f"{keep} one: the chains are {math.degrees(gap):.1f} deg apart, a slide "
                     f"{way} may switch at most {math.degrees(lim):.1f} deg")

@@ -107,6 +107,10 @@ class PhysicsLimits(Record):
                                 "finger angles within this")
     slide_switch_max_tipward: threshold(0.14, "rad", 3.2, "the same for a slide toward the "
                                         "fingertip")
+    slide_switch_max_opening: threshold(0.035, "rad", 3.2, "the same for a slide toward the "
+                                        "fingertip while the fingers open toward their tips "
+                                        "(the high pad then bears on the face's proximal "
+                                        "corner only, and nothing turns the object onto it)")
     roll_min_engagement: threshold(0.5, "", 1.0, "a rotation needs more than this share of "
                                    "each pad's height on the object (along the hand normal)")
 
