@@ -31,6 +31,11 @@ from vftwin.model.hand import Hand
 from vftwin.twin.grasp_frames import Pose, finger_dir, joint_origin, pad_normal
 
 FACE_ANGLE = math.radians(25.0)  # an outline edge this close to a pad's direction is a face
+# an outline vertex where the outline turns by less than this lies inside a face: a mesh
+# object's slice crosses the triangles' edges inside its faces, and a scanned hull's faces are
+# a few tenths of a degree from flat (issue 28: r009_scanned's 36.7 mm face sliced into 13.3
+# and 23.4 mm edges, the roll pivoted on the edge between them and stalled 41 deg short)
+OUTLINE_MIN_TURN = math.radians(1.0)
 # outline edges shorter than this fraction of the face they follow belong to a rounded corner
 ROUND_EDGE_FRACTION = 0.3
 
@@ -57,7 +62,28 @@ def cross_section(obj_vertices: np.ndarray, obj_in_hand: Pose, height: float = 0
         pts = list(v[:, :2])
     arr = np.array(pts)
     hull = ConvexHull(arr)
-    return arr[hull.vertices]
+    return merge_collinear(arr[hull.vertices])
+
+
+def merge_collinear(outline: np.ndarray, min_turn: float = OUTLINE_MIN_TURN) -> np.ndarray:
+    """A convex outline (counter-clockwise) without the vertices at which it turns by less
+    than `min_turn` (rad): the points of a face's line between its two corners. A rounded
+    corner's pieces turn by far more (90 deg / ROUND_QUAD_SEGS) and stay."""
+    pts = np.asarray(outline, dtype=float)
+    changed = True
+    while changed and len(pts) > 3:
+        changed = False
+        n = len(pts)
+        for i in range(n):
+            a, b = pts[i] - pts[i - 1], pts[(i + 1) % n] - pts[i]
+            la, lb = float(np.hypot(*a)), float(np.hypot(*b))
+            turn = math.atan2(abs(a[0] * b[1] - a[1] * b[0]), float(a @ b)) if la * lb > 0 \
+                else 0.0
+            if turn < min_turn:
+                pts = np.delete(pts, i, axis=0)
+                changed = True
+                break
+    return pts
 
 
 def contact_height(obj_vertices: np.ndarray, obj_in_hand: Pose, pad_height: float) -> float:
