@@ -15,7 +15,8 @@ from vftwin.planner.problem import build_problem
 from vftwin.schemas import PlanFile, parse
 
 PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement", "pivot_finger_skew",
-           "slide_finger_skew", "move_tipping", "slide_chain_switch", "roll_engagement")
+           "slide_finger_skew", "move_tipping", "slide_chain_switch", "roll_engagement",
+           "slide_spin")
 
 
 def _length(sp, gid: int, side: str) -> float:

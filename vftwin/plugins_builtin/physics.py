@@ -275,6 +275,62 @@ class MoveTipping(ConstraintBase, name="move_tipping", families=("move",)):
         return None
 
 
+SPIN_RADIUS = 0.383  # mean distance from its centre of a square patch's points, / its side
+
+
+def spin_ratio(problem: Problem, s: GraspState, side: str) -> float:
+    """Gravity's moment about `side`'s pad normal over that pad's torsional friction, with
+    the pad alone holding the object (a slide's high pad): the object's weight m g acts
+    along the hand normal, in the pad's plane, at its centre of mass, which lies `lever`
+    along the finger from the contact's centre; the pad resists turning with
+    mu_high x object friction x slide_grip_force x r, r the contact's mean radius
+    (SPIN_RADIUS x sqrt(area), exact for a square patch, 3 % more for a 1:2 rectangle).
+    Infinite without a contact. Cached per grasp space and (grasp, d, z, side)."""
+    tab = _cache(problem.space, "_spin_ratio", DL_Z)
+    k = (s.grasp, s.d_left, s.d_right, s.z, side)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _spin_ratio(problem, s, side))
+    return got  # type: ignore[return-value]
+
+
+def _spin_ratio(problem: Problem, s: GraspState, side: str) -> float:
+    sp, obj, hand = problem.space, problem.obj, problem.hand
+    c = sp.contact(s.grasp, side, s.d(side), s.z)
+    if c.area <= 0 or c.polygon.is_empty:
+        return math.inf
+    face = obj.faces[c.face]
+    centre = face.to_3d(np.array([[c.polygon.centroid.x, c.polygon.centroid.y]]))[0]
+    com = np.asarray(obj.spec.get("center_of_mass") or obj.centroid, dtype=float)
+    lever = abs(float((com - centre) @ sp.grasps[s.grasp].distal))
+    hold = (hand.mu_high * obj.friction * hand.slide_grip_force * SPIN_RADIUS
+            * math.sqrt(c.area))
+    return obj.mass * 9.81 * lever / max(hold, EPS)
+
+
+class SlideSpin(ConstraintBase, name="slide_spin", families=("slide",)):
+    """in a slide the high pad alone holds the object (the other is low): gravity turns it
+    about that pad's normal with m g x the centre of mass's lever along the finger from
+    the contact's centre, which must stay within slide_spin_margin x the pad's torsional
+    friction at slide_grip_force (hand file physics block; atlas: beyond it the object
+    turned 15-20 deg on the pad and landed 10 mm low)"""
+
+    def judge(self, step: Step) -> str | None:
+        problem = step.problem
+        side = chain_of(problem, step.action)
+        if side is None:
+            return None
+        lim = problem.hand.slide_spin_margin
+        for when, s in step.ends():
+            r = spin_ratio(problem, s, side)
+            if r > lim + EPS:
+                return (f"{when} the slide the {side} pad alone holds the object, whose "
+                        f"centre of mass lies off the contact along the finger: gravity's "
+                        f"turn about the pad's normal is {r:.2f} x its torsional friction, at "
+                        f"most {lim:g}")
+        return None
+
+
 def chain_of(problem: Problem, action: str | None) -> str | None:
     """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
     pad, a rotation's position pad), or None for primitives without one and for the start."""
@@ -394,5 +450,6 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     for constraint in (RollFriction, RollJointLimits, RollEngagement, PivotEngagement,
-                       PivotFingerSkew, SlideFingerSkew, MoveTipping, SlideChainSwitch):
+                       PivotFingerSkew, SlideFingerSkew, MoveTipping, SlideChainSwitch,
+                       SlideSpin):
         register(constraint())

@@ -111,6 +111,12 @@ class PhysicsLimits(Record):
                                         "fingertip while the fingers open toward their tips "
                                         "(the high pad then bears on the face's proximal "
                                         "corner only, and nothing turns the object onto it)")
+    slide_grip_force: threshold(3.0, "N", 100.0, "the squeeze a slide holds the object "
+                                "with (the twin's grip_force)", positive=True)
+    slide_spin_margin: threshold(0.7, "", 100.0, "in a slide the high pad alone holds the "
+                                 "object against gravity's turn about the pad's normal: its "
+                                 "moment may be at most this x the pad's torsional friction",
+                                 positive=True)
     roll_min_engagement: threshold(0.5, "", 1.0, "a rotation needs more than this share of "
                                    "each pad's height on the object (along the hand normal)")
 
