@@ -21,6 +21,7 @@ from vftwin.atlas.sampling import Lattice
 from vftwin.model.catalog import Catalog
 from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
+from vftwin.model.objects import object_from_spec
 from vftwin.plugins_builtin.physics import chain_gap, fingers_open_tipward, held_chain
 
 LARGE = "rectangular_prism_large"
@@ -163,14 +164,53 @@ def test_a_switch_toward_the_fingertip_with_the_fingers_opening_is_refused(case)
         assert "carried" in out["why"], out
 
 
-def test_the_search_remembers_the_chain_where_only_the_opening_limit_bites():
+def test_the_search_remembers_the_chain_beyond_the_opening_limit():
     """A node remembers its chain where the chains lie further apart than the opening limit
-    and the fingers open toward their tips (else the slide after it would be judged from the
-    start's rule), and not where they close (nothing is refused there)."""
+    (there a switch is judged: its gap where the fingers open, its reach from the fingertip
+    either way; else the slide after it would be judged from the start's rule), and not
+    where they lie closer (the square prism's start, 1.2 deg)."""
+    from vftwin.planner.api import make_problem
+
     hex_lat, hs, _ = sample("hexagonal_prism_short", "slide_left_up", "1", (0, 0, -1), 0.04,
                             0.05, 0.0)
     small_lat, ss, _ = sample("rectangular_prism_small", "slide_left_up", "1", (-1, 0, 0),
                               0.04, 0.05, 0.0)
-    for lat, s, remembered in ((hex_lat, hs, "right"), (small_lat, ss, None)):
+    for lat, s in ((hex_lat, hs), (small_lat, ss)):
         con = next(c for c in lat.problem.constraints if c.name == "slide_chain_switch")
-        assert con.memory_for(lat.problem)("slide_left_up", s) == remembered
+        assert chain_gap(lat.problem, s) > lat.problem.hand.slide_switch_max_opening
+        assert con.memory_for(lat.problem)("slide_left_up", s) == "right"
+    sq = make_problem("square_prism/1")
+    con = next(c for c in sq.constraints if c.name == "slide_chain_switch")
+    assert chain_gap(sq, sq.start) < sq.hand.slide_switch_max_opening
+    assert con.memory_for(sq)("slide_left_up", sq.start) is None
+
+
+REACH_CASES = [  # d_left, d_right, refused: slide_left_down from the left chain, 30 x 40 box
+    (0.100, 0.120, True),  # the right pad 10 mm in from its tip: dropped
+    (0.100, 0.115, False),  # 15 mm: lands
+]
+
+
+@pytest.mark.parametrize("case", REACH_CASES, ids=lambda c: f"d_right-{c[1]}")
+def test_a_switch_needs_the_high_pad_in_from_the_fingertip(case):
+    """A slide along the left finger from the left chain turns the object over onto the right
+    pad. With that pad's contact 10 mm in from its fingertip the turning object comes off
+    over the tip (the 30 x 40 x 60 mm box of tools/untuned_catalog.py: its plan `mid` slid
+    the right finger up to d = 120 mm and then switched: dropped, 102 deg); at 15 mm it lands.
+    slide_switch_min_reach (15 mm) refuses the first and keeps the second."""
+    from vftwin.planner import bench_objects as bo
+
+    dl, dr, refused = case
+    spec = next(sp for sp in bo.untuned_specs() if sp["name"] == "exact_box")
+    lat = Lattice(object_from_spec(spec), load_hand("reference"))
+    p = lat.problem
+    s = GraspState(p.space.grasp_id("1", np.array([-1.0, 0.0, 0.0])), dl, dr, 0.015)
+    assert held_chain(p, s, None) == "left"
+    assert chain_gap(p, s) < p.hand.slide_switch_max  # the gap alone allows it
+    prim = next(x for x in lat.primitives if x.name == "slide_left_down")
+    why = lat.verdict(prim, s)[1]
+    if refused:
+        assert why is not None and "reaches 10 mm in from the fingertip" in why, why
+    else:
+        assert why is None
+    twin_agrees(lat, "slide_left_down", s, why, refused)

@@ -68,6 +68,7 @@ class Hand:
     slide_switch_max: float  # rad
     slide_switch_max_tipward: float  # rad: for a slide toward the fingertip
     slide_switch_max_opening: float  # rad: the same, the fingers opening toward their tips
+    slide_switch_min_reach: float  # m: a switching slide's high pad, in from the fingertip
     slide_grip_force: float  # N: the squeeze of a slide (the twin's grip_force)
     slide_spin_margin: float  # of the high pad's torsional friction
     roll_min_engagement: float  # of the pad height

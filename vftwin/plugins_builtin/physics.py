@@ -411,11 +411,9 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
             if chain is None:
                 return None
             gap = chain_gap(problem, s)
-            if gap is None or gap <= opening + EPS:
-                return None
-            if gap > lim + EPS or any(fingers_open_tipward(problem, s, c) for c in SIDES):
-                return chain
-            return None
+            # beyond the opening limit a switch is judged (its reach at least, its gap where
+            # the fingers open): the node remembers its chain there
+            return chain if gap is not None and gap > opening + EPS else None
 
         return memory
 
@@ -428,8 +426,17 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
                   and parent == problem.start else held_chain(problem, parent, parent_action))
         if before is None or before == keep:
             return None
+        hand = problem.hand
         gap = chain_gap(problem, parent)
-        sign, hand = slide_sign(problem, step.action), problem.hand
+        reach = min(hand.finger_length - s.d(keep) for _, s in step.ends())
+        turns = gap is not None and gap > min(hand.slide_switch_max, hand.slide_switch_max_tipward,
+                                              hand.slide_switch_max_opening) + EPS
+        if turns and reach < hand.slide_switch_min_reach - EPS:
+            return (f"the object lies flat on the {before} pad and this slide keeps it on the "
+                    f"{keep} one, whose contact reaches {reach * 1e3:.0f} mm in from the "
+                    f"fingertip: a slide that switches needs "
+                    f"{hand.slide_switch_min_reach * 1e3:.0f} mm")
+        sign = slide_sign(problem, step.action)
         opening = sign >= 0 and fingers_open_tipward(problem, parent, before)
         lim = (hand.slide_switch_max_tipward if sign > 0 else hand.slide_switch_max if sign < 0
                else min(hand.slide_switch_max, hand.slide_switch_max_tipward))

@@ -111,6 +111,10 @@ class PhysicsLimits(Record):
                                         "fingertip while the fingers open toward their tips "
                                         "(the high pad then bears on the face's proximal "
                                         "corner only, and nothing turns the object onto it)")
+    slide_switch_min_reach: threshold(0.015, "m", 1.0, "a slide that takes the object over "
+                                      "from the other pad's chain needs the high pad's "
+                                      "contact to reach at least this far in from the "
+                                      "fingertip, before and after it")
     slide_grip_force: threshold(3.0, "N", 100.0, "the squeeze a slide holds the object "
                                 "with (the twin's grip_force)", positive=True)
     slide_spin_margin: threshold(0.7, "", 100.0, "in a slide the high pad alone holds the "
