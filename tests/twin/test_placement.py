@@ -29,10 +29,10 @@ def _result(in_reach: bool, params: dict, events: list[str]) -> TrialResult:
 
 
 @functools.cache
-def _plan(task: str) -> PlanFile:
+def _plan(task: str, disabled: tuple[str, ...] = ()) -> PlanFile:
     from vftwin.planner.api import plan
 
-    return plan(task, time_limit=60)
+    return plan(task, time_limit=60, disabled_constraints=disabled)
 
 
 def test_turned_is_a_rotation_about_the_table_centre() -> None:
@@ -51,7 +51,10 @@ def test_the_replayed_path_measures_the_shortfall_of_a_trial_out_of_reach() -> N
     through the arm finds it out of reach too, and +90 deg in reach.
     (rectangular_prism_curved/3, the paper plan out of reach at -90 deg, is not used: whether
     its trial reaches the pivot at all depends on the machine, docs/rotation_twin.md.)"""
-    plan = _plan("hexagonal_prism_tall/3")
+    # the plan this was measured on: since issue 28 slide_chain_switch refuses its first
+    # slide (a switch toward the fingertip, the fingers opening: slide_switch_max_opening),
+    # and the plan the physics model finds instead (cost 38, not 36) keeps its pivot in reach
+    plan = _plan("hexagonal_prism_tall/3", ("slide_chain_switch",))
     fixed = run_trial(plan, params={"hand_heading": 0.0})
     assert not fixed["arm_reach"]["in_reach"]
     heading, tried = placement.choose_heading(plan, candidates=(0.0, math.pi / 2),
