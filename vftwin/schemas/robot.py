@@ -17,7 +17,6 @@ Step numbers are the robot's: `drop_step` k >= 1 is the k-th step of the plan, 0
 while grasping, before the first step.
 """
 
-from __future__ import annotations
 
 from typing import Annotated, Literal
 
@@ -49,7 +48,7 @@ class PlanRef(Record):
     sha256: Sha256 | None = None
 
     @model_validator(mode="after")
-    def _one(self) -> PlanRef:
+    def _one(self) -> "PlanRef":
         if self.file is None and self.sha256 is None:
             raise ValueError("a plan needs its file or its sha256")
         return self
@@ -73,7 +72,7 @@ class RobotTrial(Record):
     notes: FreeText = ""
 
     @model_validator(mode="after")
-    def _outcome(self) -> RobotTrial:
+    def _outcome(self) -> "RobotTrial":
         if self.drop_step is not None and self.outcome != "dropped":
             raise ValueError(f"drop_step is for a dropped trial, not a {self.outcome} one")
         if self.object is not None and self.object != self.task.split("/", 1)[0]:
@@ -94,6 +93,10 @@ class RobotTotals(Record):
     trials: integer(lo=1, hi=10**9)  # type: ignore[valid-type]
     dropped: Count  # type: ignore[valid-type]
     aborted: Count = 0  # type: ignore[valid-type]
+    plan_trials: integer(lo=1, hi=10**9) | None = Field(  # type: ignore[valid-type]
+        None, description="trials the robot ran of each plan it chose: it ran trials / "
+        "plan_trials of the tasks' plans, this many times each (which ones is not known; the "
+        "paper: 5); none: any plan per trial")
     overlap_mean: Fraction | None = Field(None, description="mean final goal overlap of the "
                                           "held trials, both fingers")
     overlap_of: Literal["object", "all"] = Field(
@@ -103,10 +106,13 @@ class RobotTotals(Record):
     notes: FreeText = ""
 
     @model_validator(mode="after")
-    def _counts(self) -> RobotTotals:
+    def _counts(self) -> "RobotTotals":
         if self.dropped + self.aborted > self.trials:
             raise ValueError(f"dropped + aborted ({self.dropped + self.aborted}) is more than "
                              f"trials ({self.trials})")
+        if self.plan_trials is not None and self.trials % self.plan_trials:
+            raise ValueError(f"trials ({self.trials}) is not a whole number of plans of "
+                             f"plan_trials ({self.plan_trials}) trials each")
         for t in self.tasks or []:
             if t.split("/", 1)[0] != self.object:
                 raise ValueError(f"task {t!r} is not a task of object {self.object!r}")
