@@ -101,12 +101,12 @@ def test_paper_objects_never_snap(tid, model):
                                                              "z": 0.0} for st in doc.steps)
 
 
-# offgrid under physics: the exact box's best rotation ends 0.048 rad from the right joint
-# limit, inside roll_end_margin (0.05), the scanned box's 0.051 rad, outside: a knife edge of
-# the margin, not of the lattice, so that case runs with the reference model only
+# under physics the exact box's best rotations end 0.048 (offgrid) and 0.049 rad (full) from
+# the right joint limit, the scanned box's 0.051 and 0.050: roll_joint_limits judges its end
+# margin to within ROLL_END_TOL, so a tenth of a degree of face tilt does not split them
 @pytest.mark.parametrize(("task", "model"), [
     ("full", "reference"), ("upper", "reference"), ("offgrid", "reference"),
-    ("full", "physics"), ("upper", "physics"),
+    ("full", "physics"), ("upper", "physics"), ("offgrid", "physics"),
 ])
 def test_scanned_box_gives_the_exact_boxs_answer(untuned_catalog, task, model):
     """Faces tilted ~0.1 degrees make one belt of four grasps, as on the exact box, and the

@@ -85,6 +85,13 @@ class RollFriction(ConstraintBase, name="roll_friction", families=("rotate",)):
                 f"mu >= {need:.2f}, the pads have {mu:.2f}")
 
 
+# The traced end of a roll is known to this much only (it agrees with the rolling landing's
+# closed chain to 0.03 rad, and a face tilted 0.1 deg moves it 0.001 rad): an end that far
+# inside roll_end_margin still passes, so that shapes the lattice calls the same (a scanned
+# box and the exact box) are not split by a thousandth of a radian at the margin's edge.
+ROLL_END_TOL = 0.01  # rad
+
+
 class RollJointLimits(ConstraintBase, name="roll_joint_limits", families=("rotate",)):
     """a rotation keeps both fingers roll_path_margin inside the joint limits along the
     whole roll (the four-bar of the two corners it rolls about) and ends at least
@@ -122,7 +129,7 @@ class RollJointLimits(ConstraintBase, name="roll_joint_limits", families=("rotat
                      f"right finger reaches {rmin:.3f} rad (limit {hand.theta_right_min}, "
                      f"margin {pm:g})")
             return f"along the roll the {which}"
-        m = hand.roll_end_margin
+        m = hand.roll_end_margin - ROLL_END_TOL
         el, er = float(path.theta_left[-1]), float(path.theta_right[-1])
         if el > hand.theta_left_max - m + EPS or er < hand.theta_right_min + m - EPS:
             return (f"the roll ends within {m:.2f} rad of a joint limit (left {el:.2f}, "
