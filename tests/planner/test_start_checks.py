@@ -169,6 +169,24 @@ def test_a_pad_taller_than_the_object_may_be_centred_on_it_not_lower() -> None:
         check_start(obj, down)
 
 
+@pytest.mark.parametrize(("z", "ok"), [(0.0, True), (0.001, True), (0.002, False),
+                                     (0.003, False), (0.0049, False), (0.005, True)])
+def test_a_pad_into_the_table_on_a_short_object_is_centred_on_it(z: float, ok: bool) -> None:
+    """Issue 28: a 30 mm pad on the 20 mm prism reaching into the table off the object's
+    centre (the twin lost the right pad at z = 2-3 mm) is refused, with both ways out."""
+    obj, task = Catalog().task("rectangular_prism_small/2")
+    s = task.start
+    start = StartGrasp(s.left_face, s.right_face, s.distal, s.d_left, s.d_right, z)
+    if ok:
+        check_start(obj, start)
+        return
+    with pytest.raises(InfeasibleError) as e:
+        check_start(obj, start)
+    msg = str(e.value)
+    assert "reach into the table" in msg and "inside it" in msg and "\n" not in msg
+    assert "centred on it (z = 0.0000 m" in msg and "z >= 0.0050 m" in msg, msg
+
+
 def test_a_measured_start_is_not_held_to_the_pad_height_rule() -> None:
     """A closed-loop re-plan starts where the object is (Problem.start_measured)."""
     from vftwin.model.hand import load_hand

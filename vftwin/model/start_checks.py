@@ -11,7 +11,10 @@ Two kinds of rule:
   above the object's top (more than half the pad past it). On an object shorter than the pad
   (along the hand normal) the pad cannot keep out of the table and on the object at once:
   there the lower bound is half the object's height, the pad centred on it (the paper's
-  rectangular_prism_small/2: a 20 mm tall prism, a 30 mm pad at z = 0).
+  rectangular_prism_small/2: a 20 mm tall prism, a 30 mm pad at z = 0), and a pad reaching
+  into the table must be centred on it (within CENTRED_TOL above the centre): between that
+  and keeping out of the table the twin's start grasp lost a pad (r012_irregular_prism/1
+  of the random atlas, seed 101: a 21.7 mm prism, pad centre 12.5 mm above the table).
 
 A start measured on the hand (a closed-loop re-plan, Problem.start_measured) is where the
 object is, and is not held to the pad-height rule.
@@ -30,6 +33,14 @@ from vftwin.model.hand import Hand
 from vftwin.model.objects import ObjectModel
 
 HEIGHT_TOL = 1e-6  # m: a pad centre this close to a bound is on it (catalog rounding)
+# m: on an object shorter than the pad, a pad reaching into the table holds only centred on
+# the object, to within this above the centre. The twin's start grasp from the table, pads
+# 30 mm tall (seed 0): on the paper's 20 mm rectangular_prism_small/2 it held at z = 0 to
+# 1.5 mm above the centre and lost the right pad at 2 to 3 mm; on the random atlas's 21.7 mm
+# r012_irregular_prism/1 it held at 0 to 1 mm and lost a pad at 1.5 to 2.5 mm; both held once
+# the pad was within ~1 mm of the table or clear of it (the pad pressed into the table at one
+# end only tilts the object on it while the fingers close).
+CENTRED_TOL = 1e-3
 
 
 def mm(x: float) -> str:
@@ -53,6 +64,14 @@ def pad_height_reason(space: GraspSpace, gid: int, z: float) -> str | None:
     if above < need - HEIGHT_TOL:
         return (f"the pads reach into the table: the pad centre is {mm(above)} above the "
                 f"table (z = {z} m), less than {why}")
+    if g.height < h and need + CENTRED_TOL + HEIGHT_TOL < above < h / 2 - HEIGHT_TOL:
+        z_centred = round(z - (above - need), 6) + 0.0  # no "-0.0000"
+        z_clear = z + (h / 2 - above)
+        return (f"the pads reach into the table: the pad's lower edge is "
+                f"{mm(h / 2 - above)} inside it (pad centre {mm(above)} above the table, "
+                f"z = {z} m); on this {mm(g.height)} tall object, shorter than the {mm(h)} "
+                f"pad, the pad is centred on it (z = {z_centred:.4f} m, up to "
+                f"{mm(CENTRED_TOL)} above) or keeps out of the table (z >= {z_clear:.4f} m)")
     if t > g.t_max + HEIGHT_TOL:
         return (f"the pads are past the object's top: the pad centre is {mm(above)} above the "
                 f"table (z = {z} m), above the top of this {mm(g.height)} tall object")
