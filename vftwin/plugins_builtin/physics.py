@@ -3,7 +3,9 @@ inside the pads' friction cones, within the joint limits along the whole roll an
 than half of each pad, a pivot needs the pads engaged far enough from the fingertips, pivots
 and slides need the fingers near parallel, a move must not tip the object over with the low
 pads' wedge, and a slide that takes the object over from the other pad needs the two closed
-chains close together (the one constraint that remembers the last action's chain).
+chains close together (the one constraint that remembers the last action's chain), a
+slide's high pad alone must hold gravity's turn, and a slide's squeeze must land on the
+high pad's contact.
 Thresholds: the hand file's "physics" block; the reference model
 (vftwin/data/models/reference.json) switches them off."""
 
@@ -338,6 +340,61 @@ class SlideSpin(ConstraintBase, name="slide_spin", families=("slide",)):
         return None
 
 
+def wedge_clearance(problem: Problem, s: GraspState, keep: str) -> float | None:
+    """How far (m, along the finger) inside the high pad's contact the squeeze's line lands in
+    a slide that keeps the object flat on `keep`'s pad; negative: beyond it (the object then
+    turns out over the contact's end). The fingers `delta` from parallel (keep's chain angles)
+    squeeze through the low pad's nearest point of its face: its proximal corner when they open
+    toward their tips, else its distal corner or the low fingertip. That push acts along the
+    low pad's normal, so it crosses the width w to the high face w tan(delta) further toward the
+    opening; the high pad's reaction lies within its contact, from the high face's proximal edge
+    to its distal edge or the fingertip (the faces' real edges along distal, not a symmetric
+    stand-in). None when the chain has no angles. Cached per grasp space, grasp, d and chain."""
+    tab = _cache(problem.space, "_wedge_clearance", DL)
+    k = (s.grasp, s.d_left, s.d_right, keep, problem.rules.closed_chain)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _wedge_clearance(problem, s, keep))
+    return got  # type: ignore[return-value]
+
+
+def _wedge_clearance(problem: Problem, s: GraspState, keep: str) -> float | None:
+    a = problem.angles(s, keep)
+    if a is None:
+        return None
+    sp, L = problem.space, problem.hand.finger_length
+    g = sp.grasps[s.grasp]
+    low = RIGHT if keep == LEFT else LEFT
+    lo_h, hi_h = problem.obj.faces[g.face(keep)].extent(g.distal)
+    lo_l, hi_l = problem.obj.faces[g.face(low)].extent(g.distal)
+    delta = a[0] - a[1]  # > 0: the fingers open toward their tips
+    shift = g.width * math.tan(abs(delta))
+    if delta > 0:
+        return min(hi_h, lo_h + L - s.d(keep)) - (lo_l + shift)
+    return (min(hi_l, lo_l + L - s.d(low)) - shift) - lo_h
+
+
+class SlideWedge(ConstraintBase, name="slide_wedge", families=("slide",)):
+    """in a slide the high pad holds the object and the low pad only squeezes: that push,
+    along the low pad's normal from its face's nearest corner, must land on the high pad's
+    contact (statics, no threshold: the reaction cannot lie outside the contact); beyond it
+    the object turns out over the contact's end (atlas: 0 of 64 such slides landed)"""
+
+    def judge(self, step: Step) -> str | None:
+        problem = step.problem
+        keep = chain_of(problem, step.action)
+        if keep is None:
+            return None
+        for when, s in step.ends():
+            m = wedge_clearance(problem, s, keep)
+            if m is not None and m < -EPS:
+                way = "open" if fingers_open_tipward(problem, s, keep) else "close"
+                return (f"{when} the slide the squeeze through the low pad's corner lands "
+                        f"{-m * 1e3:.1f} mm beyond the {keep} pad's contact (the fingers "
+                        f"{way} toward their tips): the object turns out of the grip")
+        return None
+
+
 def chain_of(problem: Problem, action: str | None) -> str | None:
     """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
     pad, a rotation's position pad), or None for primitives without one and for the start."""
@@ -465,5 +522,5 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
 def vftwin_register_constraints(register) -> None:
     for constraint in (RollFriction, RollJointLimits, RollEngagement, PivotEngagement,
                        PivotFingerSkew, SlideFingerSkew, MoveTipping, SlideChainSwitch,
-                       SlideSpin):
+                       SlideSpin, SlideWedge):
         register(constraint())
