@@ -103,7 +103,7 @@ def test_paper_objects_never_snap(tid, model):
 
 # under physics the exact box's best rotations end 0.048 (offgrid) and 0.049 rad (full) from
 # the right joint limit, the scanned box's 0.051 and 0.050: roll_joint_limits judges its end
-# margin to within ROLL_END_TOL, so a tenth of a degree of face tilt does not split them
+# margin (0.05) to within ROLL_END_TOL, so a tenth of a degree of face tilt does not split them
 @pytest.mark.parametrize(("task", "model"), [
     ("full", "reference"), ("upper", "reference"), ("offgrid", "reference"),
     ("full", "physics"), ("upper", "physics"), ("offgrid", "physics"),

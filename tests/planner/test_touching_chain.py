@@ -131,7 +131,7 @@ def test_a_roll_verdict_of_one_chain_never_serves_the_other() -> None:
     touch = make_problem("square_prism/1", model="physics-touching")
     ref = make_problem("square_prism/1", model="physics")
     assert touch.space is ref.space
-    s = replace(touch.start, d_left=0.05, d_right=0.04)
+    s = replace(touch.start, d_left=0.08, d_right=0.07)
     # this cw roll ends within the margin of a joint limit on one chain only
     fresh_touch, fresh_ref = con._why(touch, s, False), con._why(ref, s, False)
     assert (fresh_touch is None) != (fresh_ref is None)

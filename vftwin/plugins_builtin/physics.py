@@ -87,11 +87,12 @@ class RollFriction(ConstraintBase, name="roll_friction", families=("rotate",)):
                 f"mu >= {need:.2f}, the pads have {mu:.2f}")
 
 
-# The traced end of a roll is known to this much only (it agrees with the rolling landing's
-# closed chain to 0.03 rad, and a face tilted 0.1 deg moves it 0.001 rad): an end that far
-# inside roll_end_margin still passes, so that shapes the lattice calls the same (a scanned
-# box and the exact box) are not split by a thousandth of a radian at the margin's edge.
-ROLL_END_TOL = 0.01  # rad
+# The end margin's verdict must not flip for a face tilted a tenth of a degree (it moves the
+# traced end 0.001 rad; the lattice calls such faces one grasp): an end this much inside
+# roll_end_margin still passes. The untuned scanned box's best rolls end 0.0504 / 0.0510 rad
+# inside the limit, the exact box's 0.0492 / 0.0480 (full / offgrid tasks). Larger (0.01)
+# also admits a rotation of rectangular_prism_large/2 that the margin was set to refuse.
+ROLL_END_TOL = 0.0025  # rad
 
 
 class RollJointLimits(ConstraintBase, name="roll_joint_limits", families=("rotate",)):
