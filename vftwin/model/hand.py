@@ -69,6 +69,8 @@ class Hand:
     slide_switch_max_tipward: float  # rad: for a slide toward the fingertip
     slide_switch_max_opening: float  # rad: the same, the fingers opening toward their tips
     slide_switch_min_reach: float  # m: a switching slide's high pad, in from the fingertip
+    slide_bearing_skew: float  # rad: from it on, the low pad bears on its face's nearest edge
+    slide_min_bearing: float  # m: that edge's length within the pad's height, at least
     slide_grip_force: float  # N: the squeeze of a slide (the twin's grip_force)
     slide_spin_margin: float  # of the high pad's torsional friction
     roll_min_engagement: float  # of the pad height

@@ -396,6 +396,67 @@ class SlideWedge(ConstraintBase, name="slide_wedge", families=("slide",)):
         return None
 
 
+BEARING_TOL = 5e-4  # m: contact corners this near the nearest one along distal are its edge
+
+
+def bearing_length(problem: Problem, s: GraspState, keep: str) -> float | None:
+    """The length (m, along the hand normal) of the line the low pad bears on in a slide that
+    keeps the object flat on `keep`'s pad, the fingers at least slide_bearing_skew from
+    parallel (keep's chain angles): the low contact's edge nearest that pad, its proximal end
+    when the fingers open toward their tips, else its distal end (the face's own edge, or the
+    pad's tip across the face). 0 for a vertex (a polygon end cap's corner). None when the
+    fingers are nearer parallel (the soft pad lies flat on the face), the chain has no angles
+    or the low pad no contact. Cached per grasp space and (grasp, d, z, chain)."""
+    tab = _cache(problem.space, "_bearing_length", DL_Z)
+    k = (s.grasp, s.d_left, s.d_right, s.z, keep, problem.rules.closed_chain)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _bearing_length(problem, s, keep))
+    return got  # type: ignore[return-value]
+
+
+def _bearing_length(problem: Problem, s: GraspState, keep: str) -> float | None:
+    a = problem.angles(s, keep)
+    if a is None or abs(a[0] - a[1]) < problem.hand.slide_bearing_skew - EPS:
+        return None
+    sp = problem.space
+    low = RIGHT if keep == LEFT else LEFT
+    c = sp.contact(s.grasp, low, s.d(low), s.z)
+    if c.area <= 0 or c.polygon.is_empty:
+        return None
+    g = sp.grasps[s.grasp]
+    pts = problem.obj.faces[c.face].to_3d(np.asarray(c.polygon.exterior.coords))
+    along, up = pts @ g.distal, pts @ g.normal_h
+    if a[0] > a[1]:  # open toward the tips: the proximal end bears
+        edge = up[along <= along.min() + BEARING_TOL]
+    else:
+        edge = up[along >= along.max() - BEARING_TOL]
+    return float(edge.max() - edge.min())
+
+
+class SlideBearing(ConstraintBase, name="slide_bearing", families=("slide",)):
+    """fingers slide_bearing_skew or more from parallel in a slide do not lie flat on the
+    object: the low pad bears on its face's nearest edge, which must be at least
+    slide_min_bearing long within the pad's height; on a vertex (a polygon end cap's corner)
+    or a short edge the object turns or slides off target (hand file physics block; atlas:
+    7 of 46 such model-feasible slides landed)"""
+
+    def judge(self, step: Step) -> str | None:
+        problem = step.problem
+        keep = chain_of(problem, step.action)
+        if keep is None:
+            return None
+        need = problem.hand.slide_min_bearing
+        for when, s in step.ends():
+            n = bearing_length(problem, s, keep)
+            if n is not None and n < need - EPS:
+                what = "a corner" if n < 1e-4 else f"an edge {n * 1e3:.1f} mm long"
+                return (f"{when} the slide the fingers are far from parallel and the low pad "
+                        f"bears on {what} of its face: a slide needs an edge of "
+                        f"{need * 1e3:.1f} mm")
+        return None
+
+
 def chain_of(problem: Problem, action: str | None) -> str | None:
     """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
     pad, a rotation's position pad), or None for primitives without one and for the start."""
@@ -523,5 +584,5 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
 def vftwin_register_constraints(register) -> None:
     for constraint in (RollFriction, RollJointLimits, RollEngagement, PivotEngagement,
                        PivotFingerSkew, SlideFingerSkew, MoveTipping, SlideChainSwitch,
-                       SlideSpin, SlideWedge):
+                       SlideSpin, SlideWedge, SlideBearing):
         register(constraint())

@@ -114,6 +114,12 @@ class PhysicsLimits(Record):
                                       "from the other pad's chain needs the high pad's "
                                       "contact to reach at least this far in from the "
                                       "fingertip, before and after it")
+    slide_bearing_skew: threshold(0.1, "rad", 3.2, "fingers at least this far from parallel "
+                                  "in a slide no longer lie flat on the object: the low pad "
+                                  "bears on its face's nearest edge only")
+    slide_min_bearing: threshold(0.0075, "m", 1.0, "that edge (within the pad's height) must "
+                                 "be at least this long: a vertex or a short edge does not "
+                                 "carry the slide")
     slide_grip_force: threshold(3.0, "N", 100.0, "the squeeze a slide holds the object "
                                 "with (the twin's grip_force)", positive=True)
     slide_spin_margin: threshold(0.7, "", 100.0, "in a slide the high pad alone holds the "
