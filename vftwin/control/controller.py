@@ -4,16 +4,20 @@ After every primitive the robot (or the twin) measures the grasp and calls `next
 controller estimates the planner's state from the measurement (vftwin/control/estimate.py)
 and compares it with what its current plan predicted for this moment. It keeps the plan when
 the faces are the predicted ones and the estimate is within the thresholds (`position_m` on
-d_left, d_right and z; `angle_rad` on the distal direction); otherwise it re-plans from the
-estimate (a `Problem` whose start is the measured state: its lattice is anchored there). A
+d_left, d_right and z; `angle_rad` on the distal direction), and beyond them too while the
+faces are the predicted ones and the plan it was given has steps left (`follow_plan`:
+docs/risk.md, "Closed loop"); otherwise (other faces, the plan spent outside the goals) it
+re-plans from the estimate (a `Problem` whose start is the measured state: its lattice is
+anchored there). A
 slide that fell short gets another slide because the planner, started where the object really
 is, says so; there are no special cases.
 
 It stops when the measured footprints are inside the goal regions, when a re-plan finds no
 plan (the planner's reason; while the faces are the predicted ones and the current plan has
 steps left, it keeps that plan instead and records why: `kept_plan`), when the model
-already has the estimate in the goals, when a pad lost contact, or after `max_steps`
-primitives. Every decision is recorded (`decisions`).
+already has the estimate in the goals, when a pad lost contact, when the rest is worth less
+than the overlap held (`value_stop`), when a correction stalls (`correction_stall`), or after
+`max_steps` primitives. Every decision is recorded (`decisions`).
 The controller never imports PyBullet.
 
 A measured state is checked against its schema and against the object and the hand before
@@ -39,7 +43,7 @@ import numpy as np
 
 from vftwin.control.estimate import Estimate, as_measured, estimate_state
 from vftwin.control.settings import REPLANNING, ControlSettings, resolutions_for
-from vftwin.errors import InfeasibleError, InputError
+from vftwin.errors import InfeasibleError, InputError, PluginError
 from vftwin.model.grasp import GraspSpace, GraspState, face_direction
 from vftwin.model.hand import Hand, hand_from_spec
 from vftwin.model.objects import ObjectModel, StartGrasp, Task, object_from_spec
@@ -54,7 +58,14 @@ DECISION_SCHEMA = "vftwin-next/1"
 MEMORY_MAX_DEPTH = 64  # nesting levels of a memory file (what the controller writes: under 12)
 LOCK_TIMEOUT_S = 300.0  # waiting for another `vftwin next` on the same memory file, at most
 LOCK_POLL_S = 0.01
+STALL_GAIN = 0.005  # a correction's k steps that raise the overlap by no more: stalled
 DISTAL_TOL = 1e-3  # |length - 1| of a memory's predicted distal direction (written: 1e-9)
+
+
+def steps_success(steps: list[dict[str, Any]]) -> float:
+    """The predicted success of plan steps: the product of their `predicted_success` (a step
+    without one counts 1)."""
+    return math.prod(float(d.get("predicted_success") or 1.0) for d in steps)
 
 
 @dataclass
@@ -167,19 +178,34 @@ class Controller:
         if stop is None:
             dev, why = self._deviation(est)
             rec["deviation"] = dev
-            if why is not None and dev is not None and self.settings.keep_harmless:
+            correcting = any(d.get("correction") for d in mem.decisions)
+            if (why is not None and dev is not None and self.settings.keep_harmless
+                    and not correcting):
+                # (in a correction a re-plan is the shortest way in; a shifted rest may keep
+                # steps no longer needed: a finger already in its goal sliding on)
                 harmless = self._harmless(dev)
                 if harmless is not None:
                     rec["kept_plan"] = f"harmless: {harmless} ({why})"
                     why = None
+            if (why is not None and dev is not None and self.settings.follow_plan
+                    and mem.next_index < len(mem.steps) and not correcting):
+                # mid-plan on the predicted faces: the plan's next step, as open loop; the
+                # residual is corrected once the plan is spent (re-plans from where a slide
+                # left the object drop more than the plan they replace: docs/risk.md)
+                rec["kept_plan"] = f"following the plan on its faces ({why})"
+                why = None
             if why is not None:
                 rec["why_replan"] = why
+                if mem.steps and mem.next_index >= len(mem.steps):
+                    # the plan spent outside the goals: the correction starts (from here on
+                    # each residual is re-planned, follow_plan no longer applies)
+                    rec["correction"] = True
                 left = self.settings.planning_budget_s - mem.planning_time_s
                 if left <= 0:
                     stop = (f"re-planning budget of {self.settings.planning_budget_s:g} s "
                             "spent")
                 else:
-                    stop = self._replan(est, rec, left)
+                    stop = self._replan(est, rec, left, on_plan_faces=dev is not None)
                 if stop is not None and dev is not None and mem.next_index < len(mem.steps):
                     # the faces are the predicted ones and the current plan has steps left:
                     # it stays the best plan there is (recorded), rather than stopping
@@ -190,6 +216,8 @@ class Controller:
                     f"left {est.overlap['left']:.3f}, right {est.overlap['right']:.3f})")
         if stop is None and self.settings.value_stop:
             stop = self._value_stop(est, rec)
+        if stop is None and self.settings.correction_stall:
+            stop = self._stalled(est)
         if stop is not None:
             mem.done = True
             rec["action"], rec["reason"] = "stop", stop
@@ -211,8 +239,32 @@ class Controller:
         """The predicted success of the current plan's remaining steps (the product of their
         `predicted_success`; a step without one counts 1)."""
         mem = self.memory
-        return math.prod(float(d.get("predicted_success") or 1.0)
-                         for d in mem.steps[mem.next_index:])
+        return steps_success(mem.steps[mem.next_index:])
+
+    def _stalled(self, est: Estimate) -> str | None:
+        """Stop a correction that makes no progress: once the plan given was spent outside
+        the goals, when the last `correction_stall` steps executed did not raise the smaller
+        measured goal overlap above what it was before them (slides that do not slide, a
+        re-plan repeated: each step a chance to drop for nothing)."""
+        k = self.settings.correction_stall
+        mem = self.memory
+        starts = [i for i, d in enumerate(mem.decisions) if d.get("correction")]
+        if not starts or not est.overlap:
+            return None
+        steps = [d for d in mem.decisions[starts[0]:] if d.get("action") == "step"]
+        if len(steps) < k:
+            return None
+
+        def held(d: dict[str, Any]) -> float:
+            ov = (d.get("estimate") or {}).get("overlap") or {}
+            return min(ov.values()) if ov else 0.0
+
+        before = held(steps[-k])  # the overlap measured before the last k steps
+        now = min(est.overlap.values())
+        if now > before + STALL_GAIN:
+            return None
+        return (f"the correction stalled: {k} steps raised the measured overlap from "
+                f"{before:.3f} to {now:.3f}")
 
     def _value_stop(self, est: Estimate, rec: dict[str, Any]) -> str | None:
         """Stop when going on is worth less than stopping: the remaining steps hold the
@@ -230,23 +282,19 @@ class Controller:
         return (f"stopping holds more: the remaining {left} steps hold with p {p:.3f}, "
                 f"below the measured overlap {v:.3f} already held")
 
-    def _harmless(self, dev: dict[str, Any]) -> str | None:
-        """Why the residual `dev` (faces the predicted ones) does not need a re-plan, or None:
-        the rest of the plan keeps its grasp (slides and moves only: relative motions that
-        carry the residual along), every state of it shifted by the residual stays inside
-        the hand's d range with finger angles the hand reaches, and its last one is still
-        in the goals."""
+    def _shifted(self, rest: list[dict[str, Any]], dev: dict[str, Any]
+                 ) -> list[GraspState] | None:
+        """The after states of plan steps `rest` (all on the expected faces) shifted by the
+        residual `dev` (d_left, d_right, z), or None when one leaves the hand's d range, has
+        finger angles the hand does not reach, or is on other faces or another grasp."""
         mem = self.memory
-        rest = mem.steps[mem.next_index:]
-        if not rest or dev.get("angle_rad", 0.0) > self.settings.angle_rad:
-            return None
+        faces = (str(mem.expected["state"]["left_face"]),  # type: ignore[index]
+                 str(mem.expected["state"]["right_face"]))  # type: ignore[index]
         problem = self._plan_problem()
         shifted = []
         for d in rest:
             st = d["after"]["state"]
-            if (str(st["left_face"]), str(st["right_face"])) != \
-                    (str(mem.expected["state"]["left_face"]),  # type: ignore[index]
-                     str(mem.expected["state"]["right_face"])):  # type: ignore[index]
+            if (str(st["left_face"]), str(st["right_face"])) != faces:
                 return None
             try:
                 gid = self.space.grasp_id(str(st["left_face"]),
@@ -261,6 +309,22 @@ class Controller:
             shifted.append(s)
         if any(problem.angles(s) is None for s in shifted) or len({s.grasp for s in shifted}) > 1:
             return None
+        return shifted
+
+    def _harmless(self, dev: dict[str, Any]) -> str | None:
+        """Why the residual `dev` (faces the predicted ones) does not need a re-plan, or None:
+        the rest of the plan keeps its grasp (slides and moves only: relative motions that
+        carry the residual along), every state of it shifted by the residual stays inside
+        the hand's d range with finger angles the hand reaches, and its last one is still
+        in the goals."""
+        mem = self.memory
+        rest = mem.steps[mem.next_index:]
+        if not rest or dev.get("angle_rad", 0.0) > self.settings.angle_rad:
+            return None
+        shifted = self._shifted(rest, dev)
+        if shifted is None:
+            return None
+        problem = self._plan_problem()
         ov = problem.overlaps(shifted[-1])
         if not ov or min(ov.values()) < self.settings.goal_overlap:
             return None
@@ -318,9 +382,12 @@ class Controller:
                         f"{math.degrees(self.settings.angle_rad):.2f} deg)"
         return dev, None
 
-    def _replan(self, est: Estimate, rec: dict[str, Any], budget_s: float) -> str | None:
+    def _replan(self, est: Estimate, rec: dict[str, Any], budget_s: float,
+                on_plan_faces: bool = False) -> str | None:
         """Plan from the estimate within `budget_s` seconds in all; the new plan replaces the
-        current one. A reason to stop when no resolution finds a plan reaching the goals."""
+        current one, unless it is riskier than the current plan's rest (`refuse_riskier`,
+        `on_plan_faces`: the measured faces the predicted ones) or makes no progress. A
+        reason to stop when no resolution finds a plan reaching the goals."""
         cfg, mem = self.settings, self.memory
         assert est.state is not None
         t0 = time.perf_counter()
@@ -351,6 +418,16 @@ class Controller:
             # planning again from here gives the same plan; follow the current one instead
             rec["kept_plan"] = "no progress since the last re-plan"
             return None
+        p_new = steps_success(doc["steps"])
+        rec["replan_success"] = round(p_new, 6)
+        if cfg.refuse_riskier and on_plan_faces and mem.next_index < len(mem.steps):
+            p_cont = self.remaining_success()
+            if p_new < p_cont:
+                # the current plan's rest holds more often than the re-plan: follow it, as
+                # open loop would (the residual is corrected once the plan is spent)
+                rec["kept_plan"] = (f"riskier re-plan: it holds with p {p_new:.3f}, the rest "
+                                    f"of the current plan with {p_cont:.3f}")
+                return None
         mem.last_replan_cost = float(doc["totals"]["cost"])
         mem.steps, mem.next_index, mem.expected = doc["steps"], 0, doc["start"]
         return None
@@ -418,6 +495,11 @@ class Controller:
             except InfeasibleError as e:
                 attempts.append({"resolution": res, "status": "infeasible"})
                 return None, f"the measured state is not a feasible start: {e}"
+            except PluginError as e:
+                # a plugin (the heuristic, as a rule) passed the attempt's time limit: no plan
+                # from this attempt; the caller keeps the current plan where it can
+                attempts.append({"resolution": res, "status": "plugin error"})
+                return None, f"no plan at {res * 1e3:g} mm: {e}"
             attempts.append({"resolution": res, "snap_m": round(snap.size, 9), "status": r.status,
                              "steps": len(r.actions)})
             if clamp > 0:  # a pad measured past the hand's d range was planned from its limit

@@ -75,6 +75,19 @@ class ControlSettings:
     # residual, still ends in the goals within the hand's range, without a rotation or a
     # pivot on the way: keep the plan (a re-plan adds steps, each a chance to drop)
     keep_harmless: bool = True
+    # a re-plan mid-plan (the faces the predicted ones, steps left) whose predicted success is
+    # below the current plan's remaining steps' is refused: the plan is kept (re-plans from
+    # a state a slide left off put the next slides' contacts at a fingertip, docs/risk.md)
+    refuse_riskier: bool = True
+    # mid-plan, the measured faces the predicted ones: follow the plan whatever the residual
+    # (its steps are what open loop executes) and correct the residual once the plan is
+    # spent; re-plan mid-plan only when the faces are not the predicted ones. Re-plans from
+    # where a slide left the object 2-5 mm off dropped more than the plan they replaced
+    # (docs/risk.md, "Closed loop"); False: re-plan on every residual over the thresholds
+    follow_plan: bool = True
+    # once the plan given is spent outside the goals (the correction), stop when this many
+    # steps did not raise the smaller measured goal overlap (by > 0.005); 0: never
+    correction_stall: int = 5
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -85,6 +98,8 @@ class ControlSettings:
             raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
         if not 0 <= self.face_snap_rad <= math.pi / 4:
             raise InputError("the face snap angle must be in [0, 45] deg")
+        if self.correction_stall < 0:
+            raise InputError(f"the correction stall must be >= 0, got {self.correction_stall}")
         if self.max_steps < 0:
             raise InputError(f"the step budget must be >= 0, got {self.max_steps}")
         if not self.resolutions or any(not 0 < r <= 0.05 for r in self.resolutions):
@@ -122,6 +137,9 @@ class ControlSettings:
             "risk",
             "value_stop",
             "keep_harmless",
+            "refuse_riskier",
+            "follow_plan",
+            "correction_stall",
         )
         both = {**d, **planner}
         return {k: both[k] for k in order}
