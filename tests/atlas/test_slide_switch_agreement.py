@@ -214,3 +214,36 @@ def test_a_switch_needs_the_high_pad_in_from_the_fingertip(case):
     else:
         assert why is None
     twin_agrees(lat, "slide_left_down", s, why, refused)
+
+
+PALM50_ROLL = ["move_up", "slide_left_down", "slide_right_up", "slide_right_up",
+               "slide_right_up", "slide_right_up", "rotate_ccw"]
+
+
+def test_a_move_keeps_the_chain_a_slide_after_it_switches_from(tmp_path):
+    """A move holds the fingers where they are: the object stays flat on the pad it lay on
+    before the move, which a search node does not remember after it. A slide after a move is
+    therefore judged as a switch from the other chain. The 50 mm palm's square_prism/1
+    (tests/design/test_validate_hand.py): after the roll (flat on the right pad, the left pad
+    10 mm in from its tip) the slide along the right finger switches to the left pad and is
+    refused; with a move between them it was allowed (the start's rule said "left"), and in
+    the twin that slide turned the object 2.5 deg and the plan dropped it two slides later.
+    Moves from the start keep sliding where the chains lie close together."""
+    import json
+
+    from vftwin.design.sweep import load_base
+    from vftwin.planner.api import make_problem
+    from vftwin.planner.replay import replay
+
+    spec = load_base("reference")
+    spec.update(name="palm-50mm", palm_width=0.05)
+    (tmp_path / "palm50.json").write_text(json.dumps(spec))
+    p = make_problem("square_prism/1", hand=str(tmp_path / "palm50.json"))
+    _, why = replay(p, PALM50_ROLL + ["slide_right_up"])
+    assert why is not None and "constraint slide_chain_switch" in why, why
+    _, why_moved = replay(p, PALM50_ROLL + ["move_up", "slide_right_up"])
+    assert why_moved is not None and why_moved.startswith("step 8 (slide_right_up): constraint "
+                                                          "slide_chain_switch"), why_moved
+    # from the start (1.2 deg between the chains) a slide after moves is still a slide
+    _, why_start = replay(p, ["move_up", "move_up", "slide_left_down", "slide_right_up"])
+    assert why_start is None, why_start

@@ -512,6 +512,18 @@ def fingers_open_tipward(problem: Problem, s: GraspState, chain: str) -> bool:
     return a is not None and a[0] - a[1] > EPS
 
 
+def _after_move(problem: Problem, action: str | None) -> bool:
+    """Is `action` a move? A move holds the fingers where they are, so the object stays
+    flat on the pad it lay on before it, which the node does not remember."""
+    if action is None:
+        return False
+    return per_problem(problem, "_physics_moves", _moves).get(action, False)
+
+
+def _moves(problem: Problem) -> dict[str, bool]:
+    return {p.name: getattr(p, "family", None) == "move" for p in problem.primitives}
+
+
 class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("slide",),
                        uses_last_action=True):
     """a slide keeps the object flat on its high pad; when the step before left it flat on
@@ -550,6 +562,8 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
             return None
         before = (problem.start_chain if parent_action is None and problem.start_chain in SIDES
                   and parent == problem.start else held_chain(problem, parent, parent_action))
+        if before == keep and _after_move(problem, parent_action):
+            before = RIGHT if keep == LEFT else LEFT
         if before is None or before == keep:
             return None
         hand = problem.hand
