@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,11 +29,17 @@ def _result(in_reach: bool, params: dict, events: list[str]) -> TrialResult:
     return TrialResult.model_construct(arm_reach=reach, events=events, params=params)
 
 
+# the plan the out-of-reach test was measured on, pinned (the test is about placement, not
+# about which plan the model finds): main's physics plan of hexagonal_prism_tall/3 at
+# 09dae25 (`vftwin plan hexagonal_prism_tall/3 -o ...`), its pivot out of reach at 0 deg
+PINNED = Path(__file__).resolve().parents[1] / "data" / "plans" / "hexagonal_prism_tall__3.main.json"
+
+
 @functools.cache
-def _plan(task: str, disabled: tuple[str, ...] = ()) -> PlanFile:
+def _plan(task: str) -> PlanFile:
     from vftwin.planner.api import plan
 
-    return plan(task, time_limit=60, disabled_constraints=disabled)
+    return plan(task, time_limit=60)
 
 
 def test_turned_is_a_rotation_about_the_table_centre() -> None:
@@ -51,10 +58,10 @@ def test_the_replayed_path_measures_the_shortfall_of_a_trial_out_of_reach() -> N
     through the arm finds it out of reach too, and +90 deg in reach.
     (rectangular_prism_curved/3, the paper plan out of reach at -90 deg, is not used: whether
     its trial reaches the pivot at all depends on the machine, docs/rotation_twin.md.)"""
-    # the plan this was measured on: since issue 28 slide_chain_switch refuses its first
-    # slide (a switch toward the fingertip, the fingers opening: slide_switch_max_opening),
-    # and the plan the physics model finds instead (cost 38, not 36) keeps its pivot in reach
-    plan = _plan("hexagonal_prism_tall/3", ("slide_chain_switch",))
+    # the plan this was measured on (PINNED): since issue 28 the physics model plans this task
+    # otherwise (slide_chain_switch refuses its first slide, ROLL_END_TOL reorders the rest)
+    plan = PlanFile.model_validate_json(PINNED.read_text())
+    assert [s.primitive for s in plan.steps][:2] == ["slide_left_up", "rotate_cw"]
     fixed = run_trial(plan, params={"hand_heading": 0.0})
     assert not fixed["arm_reach"]["in_reach"]
     heading, tried = placement.choose_heading(plan, candidates=(0.0, math.pi / 2),
