@@ -32,7 +32,8 @@ def _result(in_reach: bool, params: dict, events: list[str]) -> TrialResult:
 # the plan the out-of-reach test was measured on, pinned (the test is about placement, not
 # about which plan the model finds): main's physics plan of hexagonal_prism_tall/3 at
 # 09dae25 (`vftwin plan hexagonal_prism_tall/3 -o ...`), its pivot out of reach at 0 deg
-PINNED = Path(__file__).resolve().parents[1] / "data" / "plans" / "hexagonal_prism_tall__3.main.json"
+PINNED = (Path(__file__).resolve().parents[1] / "data" / "plans"
+          / "hexagonal_prism_tall__3.main.json")
 
 
 @functools.cache
