@@ -87,14 +87,6 @@ class RollFriction(ConstraintBase, name="roll_friction", families=("rotate",)):
                 f"mu >= {need:.2f}, the pads have {mu:.2f}")
 
 
-# The end margin's verdict must not flip for a face tilted a tenth of a degree (it moves the
-# traced end 0.001 rad; the lattice calls such faces one grasp): an end this much inside
-# roll_end_margin still passes. The untuned scanned box's best rolls end 0.0504 / 0.0510 rad
-# inside the limit, the exact box's 0.0492 / 0.0480 (full / offgrid tasks). Larger (0.01)
-# also admits a rotation of rectangular_prism_large/2 that the margin was set to refuse.
-ROLL_END_TOL = 0.0025  # rad
-
-
 class RollJointLimits(ConstraintBase, name="roll_joint_limits", families=("rotate",)):
     """a rotation keeps both fingers roll_path_margin inside the joint limits along the
     whole roll (the four-bar of the two corners it rolls about) and ends at least
@@ -132,7 +124,7 @@ class RollJointLimits(ConstraintBase, name="roll_joint_limits", families=("rotat
                      f"right finger reaches {rmin:.3f} rad (limit {hand.theta_right_min}, "
                      f"margin {pm:g})")
             return f"along the roll the {which}"
-        m = hand.roll_end_margin - ROLL_END_TOL
+        m = hand.roll_end_margin
         el, er = float(path.theta_left[-1]), float(path.theta_right[-1])
         if el > hand.theta_left_max - m + EPS or er < hand.theta_right_min + m - EPS:
             return (f"the roll ends within {m:.2f} rad of a joint limit (left {el:.2f}, "
