@@ -16,7 +16,7 @@ from vftwin.schemas import PlanFile, parse
 
 PHYSICS = ("roll_friction", "roll_joint_limits", "pivot_engagement", "pivot_finger_skew",
            "slide_finger_skew", "move_tipping", "slide_chain_switch", "roll_engagement",
-           "slide_spin", "slide_wedge", "slide_bearing")
+           "slide_spin", "slide_wedge", "slide_bearing", "pivot_tipping")
 
 
 def _length(sp, gid: int, side: str) -> float:

@@ -200,7 +200,8 @@ def test_disable_constraint_is_general_and_repeatable(capsys, tmp_path):
     # the default physics model's own constraints stay on
     assert json.loads(out.read_text())["constraints"] == [
         "workspace", "roll_friction", "roll_joint_limits", "roll_engagement",
-        "pivot_engagement", "pivot_finger_skew", "slide_finger_skew", "move_tipping",
+        "pivot_engagement", "pivot_tipping", "pivot_finger_skew", "slide_finger_skew",
+        "move_tipping",
         "slide_chain_switch", "slide_spin", "slide_wedge", "slide_bearing"]
     rc, _, err = run_cli(capsys, ["plan", "square_prism/3", "--disable-constraint", "nope"])
     assert rc == 2 and "no constraint named 'nope'" in err

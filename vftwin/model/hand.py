@@ -64,6 +64,7 @@ class Hand:
     pivot_max_skew: float  # rad
     slide_max_skew: float  # rad
     move_grip_fraction: float  # of the weight the two low pads' friction carries
+    pivot_tip_margin: float  # the pivot's low-pad drag over gravity's hold against toppling
     move_tip_margin: float
     slide_switch_max: float  # rad
     slide_switch_max_tipward: float  # rad: for a slide toward the fingertip

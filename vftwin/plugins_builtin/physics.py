@@ -170,6 +170,63 @@ class PivotEngagement(ConstraintBase, name="pivot_engagement", families=("pivot"
         return None
 
 
+def pivot_tip_ratio(problem: Problem, s: GraspState) -> float:
+    """The low pads' drag over gravity's hold against toppling in a pivot from `s`: in its
+    second stage both pads are low and slide along the arc while the object stands on its
+    table face, so their friction, move_grip_fraction x m g at the move grip (the mass
+    cancels), pushes it at the contact's height h above the table in the arc's direction,
+    which turns; gravity holds it with m g b, b the shortest distance from the centre of
+    mass (on the table) to the footprint's edge (the real base polygon, the vertices at the
+    table). 0 without a footprint (an edge on the table: the pivot's own rule decides), inf
+    with the centre of mass outside it. Cached per grasp space and (grasp, z)."""
+    tab = _cache(problem.space, "_pivot_tip_ratio")
+    k = (s.grasp, s.z)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _pivot_tip_ratio(problem, s))
+    return got  # type: ignore[return-value]
+
+
+FOOTPRINT_TOL = 1e-3  # m: vertices this near the table plane are the footprint (scanned meshes)
+
+
+def _pivot_tip_ratio(problem: Problem, s: GraspState) -> float:
+    from shapely.geometry import MultiPoint, Point
+
+    hand, g, obj = problem.hand, problem.space.grasps[s.grasp], problem.obj
+    V = obj.vertices
+    base = V[np.abs(V @ g.normal_h - g.t_min) < FOOTPRINT_TOL]
+    across = np.cross(g.normal_h, g.distal)
+    foot = MultiPoint([(float(v @ g.distal), float(v @ across)) for v in base]).convex_hull
+    com = np.asarray(obj.spec.get("center_of_mass") or obj.centroid, dtype=float)
+    c = Point(float(com @ g.distal), float(com @ across))
+    if foot.geom_type != "Polygon":
+        return 0.0  # no footprint (an edge or a corner on the table): not judged here
+    if not foot.contains(c):
+        return math.inf
+    b = float(foot.exterior.distance(c))
+    t = g.t_centre + s.z
+    lo, hi = max(g.t_min, t - hand.pad_height / 2), min(g.t_max, t + hand.pad_height / 2)
+    h = max(0.0, (lo + hi) / 2 - g.t_min)
+    return math.inf if b <= EPS else hand.move_grip_fraction * h / b
+
+
+class PivotTipping(ConstraintBase, name="pivot_tipping", families=("pivot",)):
+    """a pivot's second stage drags the object standing on the table with both low pads
+    along the arc: that drag at the contact's height must stay within pivot_tip_margin x
+    gravity's moment about the footprint's nearest edge (statics with the move grip; hand
+    file physics block; atlas: tall objects on a small base topple or slide out)"""
+
+    def judge(self, step: Step) -> str | None:
+        lim = step.problem.hand.pivot_tip_margin
+        r = pivot_tip_ratio(step.problem, step.parent)
+        if r > lim + EPS:
+            return (f"in the pivot's low stage the pads' drag at the contact's height is "
+                    f"{r:.2f} x gravity's moment about the object's nearest base edge, at "
+                    f"most {lim:g}: a tall object on a small base topples")
+        return None
+
+
 class FingerSkew(ConstraintBase):
     """The fingers within the hand's `limit` (rad) of parallel at the step's start, or at
     both its ends (`both_ends`); `families` holds the one family it judges."""
@@ -589,6 +646,6 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     for constraint in (RollFriction, RollJointLimits, RollEngagement, PivotEngagement,
-                       PivotFingerSkew, SlideFingerSkew, MoveTipping, SlideChainSwitch,
-                       SlideSpin, SlideWedge, SlideBearing):
+                       PivotTipping, PivotFingerSkew, SlideFingerSkew, MoveTipping,
+                       SlideChainSwitch, SlideSpin, SlideWedge, SlideBearing):
         register(constraint())

@@ -98,6 +98,10 @@ class PhysicsLimits(Record):
     move_grip_fraction: threshold(0.2, "", 1.0, "in a move the hand squeezes with the force "
                                   "at which the two low pads' friction carries this share of "
                                   "the object's weight (the twin's move grip)", positive=True)
+    pivot_tip_margin: threshold(1.35, "", 100.0, "in a pivot's low stage the pads' drag at "
+                                "the contact's height may be at most this x gravity's moment "
+                                "about the object's nearest base edge (a tall object on a "
+                                "small base topples)", positive=True)
     move_tip_margin: threshold(1.0, "", 100.0, "a move's wedge (fingers off parallel, both "
                                "pads low) may push the object with at most this x gravity's "
                                "moment about the base edge it would tip over", positive=True)
