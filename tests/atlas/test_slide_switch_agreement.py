@@ -68,8 +68,8 @@ def test_the_chain_is_remembered_by_the_search():
     assert con.check(p, s, "slide_right_up", back, "slide_left_up") is not None
     assert con.check(p, s, "slide_right_up", back, "rotate_cw") is None  # cw: left pad
     memory = con.memory_for(p)
-    assert [memory(a, s) for a in (None, "move_up", "slide_left_up", "rotate_ccw")] == [
-        None, None, "right", "right"]
+    assert [memory(a, s) for a in (None, "move_up", "slide_left_up", "rotate_ccw", "pivot")] == [
+        None, "moved", "right", "right", None]
     # where the chains are close no slide is refused: paths in either chain are one node
     # (the square prism's start: the chains 1.2 deg apart, within both limits)
     from vftwin.planner.api import make_problem
@@ -247,3 +247,11 @@ def test_a_move_keeps_the_chain_a_slide_after_it_switches_from(tmp_path):
     # from the start (1.2 deg between the chains) a slide after moves is still a slide
     _, why_start = replay(p, ["move_up", "move_up", "slide_left_down", "slide_right_up"])
     assert why_start is None, why_start
+    # a node a move reached remembers it where the chains are far apart, so the search's
+    # verdicts do not depend on which path reached the node first: A* and Dijkstra agree
+    from vftwin.planner.api import solve
+
+    a = solve(p)
+    d = solve(make_problem("square_prism/1", hand=str(tmp_path / "palm50.json")),
+              strategy="dijkstra", heuristic="zero")
+    assert a.status == d.status == "solved" and a.cost == d.cost

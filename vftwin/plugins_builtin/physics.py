@@ -561,6 +561,9 @@ def fingers_open_tipward(problem: Problem, s: GraspState, chain: str) -> bool:
     return a is not None and a[0] - a[1] > EPS
 
 
+MOVED = "moved"  # a node's chain memory after a move (slide_chain_switch)
+
+
 def _after_move(problem: Problem, action: str | None) -> bool:
     """Is `action` a move? A move holds the fingers where they are, so the object stays
     flat on the pad it lay on before it, which the node does not remember."""
@@ -588,19 +591,22 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
         """A node remembers the chain its last action left the object in, where it matters:
         at states whose two chains lie further apart than the smallest of the limits
         (elsewhere no slide is refused, so paths that arrive in either chain are one node);
-        None: the start's rule, as after a move or a pivot."""
+        MOVED there after a move (the slide after it is judged as a switch from the other
+        chain, not by the start's rule); None: the start's rule, as after a pivot."""
         hand = problem.hand
         lim = min(hand.slide_switch_max, hand.slide_switch_max_tipward)
         opening = min(lim, hand.slide_switch_max_opening)
 
         def memory(action: str | None, s: GraspState) -> str | None:
             chain = chain_of(problem, action)
-            if chain is None:
+            if chain is None and not _after_move(problem, action):
                 return None
             gap = chain_gap(problem, s)
             # beyond the opening limit a switch is judged (its reach at least, its gap where
-            # the fingers open): the node remembers its chain there
-            return chain if gap is not None and gap > opening + EPS else None
+            # the fingers open): the node remembers its chain, or that a move reached it
+            if gap is None or gap <= opening + EPS:
+                return None
+            return MOVED if chain is None else chain
 
         return memory
 
