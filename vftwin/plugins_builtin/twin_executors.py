@@ -64,7 +64,6 @@ def slide(ex: Execution, step: PlanStep) -> None:
 
 
 ROLL_OVERSHOOT = np.radians(20.0)  # how far past the nominal end the rolling may continue
-FLAT_TOL_DEG = 1.5  # the new face is flat on the position pad within this angle
 CHECK_EVERY = 12  # ticks between contact checks while rolling (20 Hz at 240 Hz)
 SEAT_S = 0.25  # s: the new face stays flat this long before the roll ends
 SEAT_MAX_S = 3.0  # s: the longest the roll goes on after its nominal duration
@@ -79,7 +78,7 @@ def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
     """How much further (deg, in the hand plane, in the rotation's sense) `face` has to turn
     to lie flat on `side`'s pad: < 0 once it has turned past flat. In the plane, not in 3-D:
     the roll turns the object about the hand normal only, and an object tilted a degree or
-    two about the finger (a grasp near its end) never comes within FLAT_TOL_DEG in 3-D
+    two about the finger (a grasp near its end) never comes within `roll_flat_tol_deg` in 3-D
     (measured: the small prism's face 4 passed 2.3 deg from flat and was rolled 21 deg on)."""
     w = ex
     n = w.object_in_hand().R @ w.obj.faces[face].normal
@@ -90,10 +89,11 @@ def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
 
 def _flat_on(ex: Execution, side: str, face: str, ccw: bool) -> bool:
     """Has `face` come down flat on `side`'s pad (tactile check: the pad touches the object
-    and the face lies within FLAT_TOL_DEG of flat in the hand plane, or has turned past it)?"""
+    and the face lies within the twin parameter `roll_flat_tol_deg` (vftwin/twin/params.py) of
+    flat in the hand plane, or has turned past it)?"""
     if not ex.contacts(side):
         return False
-    return _to_flat_deg(ex, side, face, ccw) <= FLAT_TOL_DEG
+    return _to_flat_deg(ex, side, face, ccw) <= ex.params.roll_flat_tol_deg
 
 
 def _twist_deg(ex: Execution, start: Pose) -> float:

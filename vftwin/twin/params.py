@@ -79,6 +79,11 @@ class TwinParams(_Perturbed):  # type: ignore[misc, valid-type]
     arm_kp: float = 0.3
     arm_force: float = 500.0  # N: force limit of the hand's mount constraint (panda, floating)
     air_gap: float = 0.02  # m: object's clearance above the table during in-air primitives
+    # deg: the roll ends once the new face lies this close to flat on the position pad (in the
+    # hand plane, held SEAT_S; vftwin/plugins_builtin/twin_executors.py). At 1.5 the face can
+    # stay ~1.5 deg off the pad and the slide after the roll seats it, moving that pad's
+    # contact ~0.9 mm beyond its step; 0.5 measured in docs/slide_twin.md (not the default)
+    roll_flat_tol_deg: float = 1.5
     # rad: the start hand's distal direction in the world, about the vertical from +x (away
     # from the robot); the object is placed in front of the hand's fingertips either way
     hand_heading: float = -math.pi / 2
@@ -130,6 +135,8 @@ class TwinParams(_Perturbed):  # type: ignore[misc, valid-type]
                 raise InputError(f"{p.name} must be >= 0 (0: off)")
             if p.most is not None and vals[p.name] > p.most:
                 raise InputError(f"{p.name} must be at most {p.most:g}")
+        if not vals["roll_flat_tol_deg"] > 0:
+            raise InputError("roll_flat_tol_deg must be an angle > 0 deg")
         if not vals["object_slab"] >= 0:
             raise InputError("object_slab must be a thickness >= 0 m (0: one convex hull)")
         return cls(**vals)
