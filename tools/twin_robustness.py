@@ -4,7 +4,7 @@ between them has no reproducible nominal outcome, and only tasks that agree in a
 worth pinning as tests.
 
     python tools/twin_robustness.py [TASK|OBJECT ...] [--arm panda] [--model physics]
-        [--workers 2] [--json] [--catalog DIR] [--gate]
+        [--workers 2] [--json] [--catalog DIR] [--gate] [--params NAME=VALUE ...]
 
 Prints one line per task: P = no drop and final overlap within 10 points of the prediction,
 D = dropped, . = kept but off; then the totals and the aggregate real-time factor.
@@ -12,6 +12,8 @@ D = dropped, . = kept but off; then the totals and the aggregate real-time facto
 step run, each finger's final overlap at most 0.1 below the prediction): e.g. every solved
 task of the random objects `tools/feasibility_atlas.py --random N --write DIR` wrote
 (`--catalog DIR r000_box r001_regular_prism ...`, or `--catalog DIR` alone for all of them).
+`--params`: twin parameters for every run, as `tools/feasibility_atlas.py --params` takes them
+(e.g. `roll_flat_tol_deg=0.5`, docs/slide_twin.md); the start offsets are added to them.
 """
 
 from __future__ import annotations
@@ -41,12 +43,12 @@ def _plan(job: tuple[str, str]) -> Any:
     return plan(task, time_limit=120, model=model)
 
 
-def _trial(job: tuple[Any, str, int, bool]) -> tuple[str, int, str, float, float]:
+def _trial(job: tuple[Any, str, int, bool, dict[str, Any]]) -> tuple[str, int, str, float, float]:
     from vftwin.campaign.gate import trial_gate
     from vftwin.twin.trial import run_trial
 
-    plan, arm, k, gate = job
-    r = run_trial(plan, arm=arm, params={"grasp_offset": list(OFFSETS[k])})
+    plan, arm, k, gate, params = job
+    r = run_trial(plan, arm=arm, params={**params, "grasp_offset": list(OFFSETS[k])})
     pred = r["final"]["predicted_overlap"]
     ok = (trial_gate(r)["passed"] if gate else
           not r["dropped"] and all(abs(r["final"]["overlap"][s] - pred[s]) <= 0.10
@@ -67,7 +69,22 @@ def main(argv: list[str] | None = None) -> int:
                     help="extra catalog folder (repeatable); no target: its tasks only")
     ap.add_argument("--gate", action="store_true",
                     help="the nominal run only, passed as `vftwin simulate --gate` passes it")
+    ap.add_argument("--params", action="append", default=[], metavar="NAME=VALUE",
+                    help="twin parameter for every run (repeatable), e.g. roll_flat_tol_deg=0.5")
     a = ap.parse_args(argv)
+    from feasibility_atlas import parse_params
+
+    from vftwin.errors import InputError
+    from vftwin.twin.params import TwinParams
+
+    try:
+        params = parse_params(a.params)
+        if "grasp_offset" in params:
+            raise InputError("--params grasp_offset: the runs set it (nominal and five offsets)")
+        TwinParams.from_dict(0, {}, params)  # an unknown name or a bad value fails at once
+    except InputError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     if a.catalog:  # the plan workers find the objects through the catalog's search path
         bad = [str(d) for d in a.catalog if not d.is_dir()]
         if bad:
@@ -95,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     with ProcessPoolExecutor(a.workers) as pool:
         plans = [p for p in pool.map(_plan, [(t, model) for t in tasks])
                  if p.status == "solved"]
-        jobs = [(p, a.arm, k, a.gate) for p in plans for k in range(len(offsets))]
+        jobs = [(p, a.arm, k, a.gate, params) for p in plans for k in range(len(offsets))]
         rows = list(pool.map(_trial, jobs))
     marks: dict[str, list[str]] = {}
     for task, _k, mark, _s, _w in sorted(rows):
@@ -103,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     sim = sum(r[3] for r in rows)
     wall = sum(r[4] for r in rows)
     out = {
-        "arm": a.arm, "model": model, "offsets_m": [list(o) for o in offsets],
+        "arm": a.arm, "model": model, "offsets_m": [list(o) for o in offsets], "params": params,
         "criterion": "simulate --gate" if a.gate else "no drop, final overlap within 0.10",
         "planned": len(tasks), "solved": len(plans),
         "tasks": {t: "".join(m) for t, m in marks.items()},
