@@ -64,9 +64,16 @@ class Hand:
     pivot_max_skew: float  # rad
     slide_max_skew: float  # rad
     move_grip_fraction: float  # of the weight the two low pads' friction carries
+    pivot_tip_margin: float  # the pivot's low-pad drag over gravity's hold against toppling
     move_tip_margin: float
     slide_switch_max: float  # rad
     slide_switch_max_tipward: float  # rad: for a slide toward the fingertip
+    slide_switch_max_opening: float  # rad: the same, the fingers opening toward their tips
+    slide_switch_min_reach: float  # m: a switching slide's high pad, in from the fingertip
+    slide_bearing_skew: float  # rad: from it on, the low pad bears on its face's nearest edge
+    slide_min_bearing: float  # m: that edge's length within the pad's height, at least
+    slide_grip_force: float  # N: the squeeze of a slide (the twin's grip_force)
+    slide_spin_margin: float  # of the high pad's torsional friction
     roll_min_engagement: float  # of the pad height
     # the twin's pad model and stiffness (the "pads" block; None: the twin's default)
     pad_model: str | None = None

@@ -3,7 +3,9 @@ inside the pads' friction cones, within the joint limits along the whole roll an
 than half of each pad, a pivot needs the pads engaged far enough from the fingertips, pivots
 and slides need the fingers near parallel, a move must not tip the object over with the low
 pads' wedge, and a slide that takes the object over from the other pad needs the two closed
-chains close together (the one constraint that remembers the last action's chain).
+chains close together (the one constraint that remembers the last action's chain), a
+slide's high pad alone must hold gravity's turn, and a slide's squeeze must land on the
+high pad's contact.
 Thresholds: the hand file's "physics" block; the reference model
 (vftwin/data/models/reference.json) switches them off."""
 
@@ -168,6 +170,63 @@ class PivotEngagement(ConstraintBase, name="pivot_engagement", families=("pivot"
         return None
 
 
+def pivot_tip_ratio(problem: Problem, s: GraspState) -> float:
+    """The low pads' drag over gravity's hold against toppling in a pivot from `s`: in its
+    second stage both pads are low and slide along the arc while the object stands on its
+    table face, so their friction, move_grip_fraction x m g at the move grip (the mass
+    cancels), pushes it at the contact's height h above the table in the arc's direction,
+    which turns; gravity holds it with m g b, b the shortest distance from the centre of
+    mass (on the table) to the footprint's edge (the real base polygon, the vertices at the
+    table). 0 without a footprint (an edge on the table: the pivot's own rule decides), inf
+    with the centre of mass outside it. Cached per grasp space and (grasp, z)."""
+    tab = _cache(problem.space, "_pivot_tip_ratio")
+    k = (s.grasp, s.z)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _pivot_tip_ratio(problem, s))
+    return got  # type: ignore[return-value]
+
+
+FOOTPRINT_TOL = 1e-3  # m: vertices this near the table plane are the footprint (scanned meshes)
+
+
+def _pivot_tip_ratio(problem: Problem, s: GraspState) -> float:
+    from shapely.geometry import MultiPoint, Point
+
+    hand, g, obj = problem.hand, problem.space.grasps[s.grasp], problem.obj
+    V = obj.vertices
+    base = V[np.abs(V @ g.normal_h - g.t_min) < FOOTPRINT_TOL]
+    across = np.cross(g.normal_h, g.distal)
+    foot = MultiPoint([(float(v @ g.distal), float(v @ across)) for v in base]).convex_hull
+    com = np.asarray(obj.spec.get("center_of_mass") or obj.centroid, dtype=float)
+    c = Point(float(com @ g.distal), float(com @ across))
+    if foot.geom_type != "Polygon":
+        return 0.0  # no footprint (an edge or a corner on the table): not judged here
+    if not foot.contains(c):
+        return math.inf
+    b = float(foot.exterior.distance(c))
+    t = g.t_centre + s.z
+    lo, hi = max(g.t_min, t - hand.pad_height / 2), min(g.t_max, t + hand.pad_height / 2)
+    h = max(0.0, (lo + hi) / 2 - g.t_min)
+    return math.inf if b <= EPS else hand.move_grip_fraction * h / b
+
+
+class PivotTipping(ConstraintBase, name="pivot_tipping", families=("pivot",)):
+    """a pivot's second stage drags the object standing on the table with both low pads
+    along the arc: that drag at the contact's height must stay within pivot_tip_margin x
+    gravity's moment about the footprint's nearest edge (statics with the move grip; hand
+    file physics block; atlas: tall objects on a small base topple or slide out)"""
+
+    def judge(self, step: Step) -> str | None:
+        lim = step.problem.hand.pivot_tip_margin
+        r = pivot_tip_ratio(step.problem, step.parent)
+        if r > lim + EPS:
+            return (f"in the pivot's low stage the pads' drag at the contact's height is "
+                    f"{r:.2f} x gravity's moment about the object's nearest base edge, at "
+                    f"most {lim:g}: a tall object on a small base topples")
+        return None
+
+
 class FingerSkew(ConstraintBase):
     """The fingers within the hand's `limit` (rad) of parallel at the step's start, or at
     both its ends (`both_ends`); `families` holds the one family it judges."""
@@ -275,6 +334,178 @@ class MoveTipping(ConstraintBase, name="move_tipping", families=("move",)):
         return None
 
 
+SPIN_RADIUS = 0.383  # mean distance from its centre of a square patch's points, / its side
+
+
+def spin_ratio(problem: Problem, s: GraspState, side: str) -> float:
+    """Gravity's moment about `side`'s pad normal over that pad's torsional friction, with
+    the pad alone holding the object (a slide's high pad): the object's weight m g acts
+    along the hand normal, in the pad's plane, at its centre of mass, which lies `lever`
+    along the finger from the contact's centre; the pad resists turning with
+    mu_high x object friction x slide_grip_force x r, r the contact's mean radius
+    (SPIN_RADIUS x sqrt(area), exact for a square patch, 3 % more for a 1:2 rectangle).
+    Infinite without a contact. Cached per grasp space and (grasp, d, z, side)."""
+    tab = _cache(problem.space, "_spin_ratio", DL_Z)
+    k = (s.grasp, s.d_left, s.d_right, s.z, side)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _spin_ratio(problem, s, side))
+    return got  # type: ignore[return-value]
+
+
+def _spin_ratio(problem: Problem, s: GraspState, side: str) -> float:
+    sp, obj, hand = problem.space, problem.obj, problem.hand
+    c = sp.contact(s.grasp, side, s.d(side), s.z)
+    if c.area <= 0 or c.polygon.is_empty:
+        return math.inf
+    face = obj.faces[c.face]
+    centre = face.to_3d(np.array([[c.polygon.centroid.x, c.polygon.centroid.y]]))[0]
+    com = np.asarray(obj.spec.get("center_of_mass") or obj.centroid, dtype=float)
+    lever = abs(float((com - centre) @ sp.grasps[s.grasp].distal))
+    hold = (hand.mu_high * obj.friction * hand.slide_grip_force * SPIN_RADIUS
+            * math.sqrt(c.area))
+    return obj.mass * 9.81 * lever / max(hold, EPS)
+
+
+class SlideSpin(ConstraintBase, name="slide_spin", families=("slide",)):
+    """in a slide the high pad alone holds the object (the other is low): gravity turns it
+    about that pad's normal with m g x the centre of mass's lever along the finger from
+    the contact's centre, which must stay within slide_spin_margin x the pad's torsional
+    friction at slide_grip_force (hand file physics block; atlas: beyond it the object
+    turned 15-20 deg on the pad and landed 10 mm low)"""
+
+    def judge(self, step: Step) -> str | None:
+        problem = step.problem
+        side = chain_of(problem, step.action)
+        if side is None:
+            return None
+        lim = problem.hand.slide_spin_margin
+        for when, s in step.ends():
+            r = spin_ratio(problem, s, side)
+            if r > lim + EPS:
+                return (f"{when} the slide the {side} pad alone holds the object, whose "
+                        f"centre of mass lies off the contact along the finger: gravity's "
+                        f"turn about the pad's normal is {r:.2f} x its torsional friction, at "
+                        f"most {lim:g}")
+        return None
+
+
+def wedge_clearance(problem: Problem, s: GraspState, keep: str) -> float | None:
+    """How far (m, along the finger) inside the high pad's contact the squeeze's line lands in
+    a slide that keeps the object flat on `keep`'s pad; negative: beyond it (the object then
+    turns out over the contact's end). The fingers `delta` from parallel (keep's chain angles)
+    squeeze through the low pad's nearest point of its face: its proximal corner when they open
+    toward their tips, else its distal corner or the low fingertip. That push acts along the
+    low pad's normal, so it crosses the width w to the high face w tan(delta) further toward the
+    opening; the high pad's reaction lies within its contact, from the high face's proximal edge
+    to its distal edge or the fingertip (the faces' real edges along distal, not a symmetric
+    stand-in). None when the chain has no angles. Cached per grasp space, grasp, d and chain."""
+    tab = _cache(problem.space, "_wedge_clearance", DL)
+    k = (s.grasp, s.d_left, s.d_right, keep, problem.rules.closed_chain)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _wedge_clearance(problem, s, keep))
+    return got  # type: ignore[return-value]
+
+
+def _wedge_clearance(problem: Problem, s: GraspState, keep: str) -> float | None:
+    a = problem.angles(s, keep)
+    if a is None:
+        return None
+    sp, L = problem.space, problem.hand.finger_length
+    g = sp.grasps[s.grasp]
+    low = RIGHT if keep == LEFT else LEFT
+    lo_h, hi_h = problem.obj.faces[g.face(keep)].extent(g.distal)
+    lo_l, hi_l = problem.obj.faces[g.face(low)].extent(g.distal)
+    delta = a[0] - a[1]  # > 0: the fingers open toward their tips
+    shift = g.width * math.tan(abs(delta))
+    if delta > 0:
+        return min(hi_h, lo_h + L - s.d(keep)) - (lo_l + shift)
+    return (min(hi_l, lo_l + L - s.d(low)) - shift) - lo_h
+
+
+class SlideWedge(ConstraintBase, name="slide_wedge", families=("slide",)):
+    """in a slide the high pad holds the object and the low pad only squeezes: that push,
+    along the low pad's normal from its face's nearest corner, must land on the high pad's
+    contact (statics, no threshold: the reaction cannot lie outside the contact); beyond it
+    the object turns out over the contact's end (atlas: 0 of 64 such slides landed)"""
+
+    def judge(self, step: Step) -> str | None:
+        problem = step.problem
+        keep = chain_of(problem, step.action)
+        if keep is None:
+            return None
+        for when, s in step.ends():
+            m = wedge_clearance(problem, s, keep)
+            if m is not None and m < -EPS:
+                way = "open" if fingers_open_tipward(problem, s, keep) else "close"
+                return (f"{when} the slide the squeeze through the low pad's corner lands "
+                        f"{-m * 1e3:.1f} mm beyond the {keep} pad's contact (the fingers "
+                        f"{way} toward their tips): the object turns out of the grip")
+        return None
+
+
+BEARING_TOL = 5e-4  # m: contact corners this near the nearest one along distal are its edge
+
+
+def bearing_length(problem: Problem, s: GraspState, keep: str) -> float | None:
+    """The length (m, along the hand normal) of the line the low pad bears on in a slide that
+    keeps the object flat on `keep`'s pad, the fingers at least slide_bearing_skew from
+    parallel (keep's chain angles): the low contact's edge nearest that pad, its proximal end
+    when the fingers open toward their tips, else its distal end (the face's own edge, or the
+    pad's tip across the face). 0 for a vertex (a polygon end cap's corner). None when the
+    fingers are nearer parallel (the soft pad lies flat on the face), the chain has no angles
+    or the low pad no contact. Cached per grasp space and (grasp, d, z, chain)."""
+    tab = _cache(problem.space, "_bearing_length", DL_Z)
+    k = (s.grasp, s.d_left, s.d_right, s.z, keep, problem.rules.closed_chain)
+    got = tab[k]
+    if got is MISSING:
+        got = tab.put(k, _bearing_length(problem, s, keep))
+    return got  # type: ignore[return-value]
+
+
+def _bearing_length(problem: Problem, s: GraspState, keep: str) -> float | None:
+    a = problem.angles(s, keep)
+    if a is None or abs(a[0] - a[1]) < problem.hand.slide_bearing_skew - EPS:
+        return None
+    sp = problem.space
+    low = RIGHT if keep == LEFT else LEFT
+    c = sp.contact(s.grasp, low, s.d(low), s.z)
+    if c.area <= 0 or c.polygon.is_empty:
+        return None
+    g = sp.grasps[s.grasp]
+    pts = problem.obj.faces[c.face].to_3d(np.asarray(c.polygon.exterior.coords))
+    along, up = pts @ g.distal, pts @ g.normal_h
+    if a[0] > a[1]:  # open toward the tips: the proximal end bears
+        edge = up[along <= along.min() + BEARING_TOL]
+    else:
+        edge = up[along >= along.max() - BEARING_TOL]
+    return float(edge.max() - edge.min())
+
+
+class SlideBearing(ConstraintBase, name="slide_bearing", families=("slide",)):
+    """fingers slide_bearing_skew or more from parallel in a slide do not lie flat on the
+    object: the low pad bears on its face's nearest edge, which must be at least
+    slide_min_bearing long within the pad's height; on a vertex (a polygon end cap's corner)
+    or a short edge the object turns or slides off target (hand file physics block; atlas:
+    7 of 46 such model-feasible slides landed)"""
+
+    def judge(self, step: Step) -> str | None:
+        problem = step.problem
+        keep = chain_of(problem, step.action)
+        if keep is None:
+            return None
+        need = problem.hand.slide_min_bearing
+        for when, s in step.ends():
+            n = bearing_length(problem, s, keep)
+            if n is not None and n < need - EPS:
+                what = "a corner" if n < 1e-4 else f"an edge {n * 1e3:.1f} mm long"
+                return (f"{when} the slide the fingers are far from parallel and the low pad "
+                        f"bears on {what} of its face: a slide needs an edge of "
+                        f"{need * 1e3:.1f} mm")
+        return None
+
+
 def chain_of(problem: Problem, action: str | None) -> str | None:
     """The pad `action` leaves the object flat on (its primitive's `fixed`: a slide's high
     pad, a rotation's position pad), or None for primitives without one and for the start."""
@@ -322,27 +553,60 @@ def chain_gap(problem: Problem, s: GraspState) -> float | None:
     return got
 
 
+def fingers_open_tipward(problem: Problem, s: GraspState, chain: str) -> bool:
+    """Do the fingers open toward their tips (theta_left > theta_right) in `chain`'s angles at
+    `s`? The object then lies flat on that chain's pad and the other pad bears on its face's
+    proximal corner only; False when the chain has no angles there."""
+    a = problem.angles(s, chain)
+    return a is not None and a[0] - a[1] > EPS
+
+
+MOVED = "moved"  # a node's chain memory after a move (slide_chain_switch)
+
+
+def _after_move(problem: Problem, action: str | None) -> bool:
+    """Is `action` a move? A move holds the fingers where they are, so the object stays
+    flat on the pad it lay on before it, which the node does not remember."""
+    if action is None:
+        return False
+    return per_problem(problem, "_physics_moves", _moves).get(action, False)
+
+
+def _moves(problem: Problem) -> dict[str, bool]:
+    return {p.name: getattr(p, "family", None) == "move" for p in problem.primitives}
+
+
 class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("slide",),
                        uses_last_action=True):
     """a slide keeps the object flat on its high pad; when the step before left it flat on
     the other pad, the slide starts by turning it over to the high one, and the two
     chains' finger angles must then lie within slide_switch_max, or
-    slide_switch_max_tipward for a slide toward the fingertip (rad, hand file physics
+    slide_switch_max_tipward for a slide toward the fingertip, or slide_switch_max_opening
+    for one toward the fingertip while the fingers open toward their tips (the high pad
+    touches only the face's proximal corner, the squeeze has no couple to turn the object
+    onto it, and the step's carry, which the turn makes, is lost) (rad, hand file physics
     block; atlas)"""
 
     def memory_for(self, problem: Problem) -> Callable[[str | None, GraspState], str | None]:
         """A node remembers the chain its last action left the object in, where it matters:
-        at states whose two chains lie further apart than the smaller of the two limits
+        at states whose two chains lie further apart than the smallest of the limits
         (elsewhere no slide is refused, so paths that arrive in either chain are one node);
-        None: the start's rule, as after a move or a pivot."""
-        lim = min(problem.hand.slide_switch_max, problem.hand.slide_switch_max_tipward)
+        MOVED there after a move (the slide after it is judged as a switch from the other
+        chain, not by the start's rule); None: the start's rule, as after a pivot."""
+        hand = problem.hand
+        lim = min(hand.slide_switch_max, hand.slide_switch_max_tipward)
+        opening = min(lim, hand.slide_switch_max_opening)
 
         def memory(action: str | None, s: GraspState) -> str | None:
             chain = chain_of(problem, action)
-            if chain is None:
+            if chain is None and not _after_move(problem, action):
                 return None
             gap = chain_gap(problem, s)
-            return chain if gap is not None and gap > lim + EPS else None
+            # beyond the opening limit a switch is judged (its reach at least, its gap where
+            # the fingers open): the node remembers its chain, or that a move reached it
+            if gap is None or gap <= opening + EPS:
+                return None
+            return MOVED if chain is None else chain
 
         return memory
 
@@ -353,15 +617,32 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
             return None
         before = (problem.start_chain if parent_action is None and problem.start_chain in SIDES
                   and parent == problem.start else held_chain(problem, parent, parent_action))
+        if before == keep and _after_move(problem, parent_action):
+            before = RIGHT if keep == LEFT else LEFT
         if before is None or before == keep:
             return None
+        hand = problem.hand
         gap = chain_gap(problem, parent)
-        sign, hand = slide_sign(problem, step.action), problem.hand
+        reach = min(hand.finger_length - s.d(keep) for _, s in step.ends())
+        turns = gap is not None and gap > min(hand.slide_switch_max, hand.slide_switch_max_tipward,
+                                              hand.slide_switch_max_opening) + EPS
+        if turns and reach < hand.slide_switch_min_reach - EPS:
+            return (f"the object lies flat on the {before} pad and this slide keeps it on the "
+                    f"{keep} one, whose contact reaches {reach * 1e3:.0f} mm in from the "
+                    f"fingertip: a slide that switches needs "
+                    f"{hand.slide_switch_min_reach * 1e3:.0f} mm")
+        sign = slide_sign(problem, step.action)
+        opening = sign >= 0 and fingers_open_tipward(problem, parent, before)
         lim = (hand.slide_switch_max_tipward if sign > 0 else hand.slide_switch_max if sign < 0
                else min(hand.slide_switch_max, hand.slide_switch_max_tipward))
+        opening = opening and hand.slide_switch_max_opening < lim
+        if opening:
+            lim = hand.slide_switch_max_opening
         if gap is not None and gap > lim + EPS:
             way = ("toward the fingertip" if sign > 0 else "toward the palm" if sign < 0
                    else "of unknown direction")
+            if opening:
+                way += " with the fingers opening toward their tips"
             return (f"the object lies flat on the {before} pad and this slide keeps it on the "
                     f"{keep} one: the chains are {math.degrees(gap):.1f} deg apart, a slide "
                     f"{way} may switch at most {math.degrees(lim):.1f} deg")
@@ -371,5 +652,6 @@ class SlideChainSwitch(ConstraintBase, name="slide_chain_switch", families=("sli
 @hookimpl
 def vftwin_register_constraints(register) -> None:
     for constraint in (RollFriction, RollJointLimits, RollEngagement, PivotEngagement,
-                       PivotFingerSkew, SlideFingerSkew, MoveTipping, SlideChainSwitch):
+                       PivotTipping, PivotFingerSkew, SlideFingerSkew, MoveTipping,
+                       SlideChainSwitch, SlideSpin, SlideWedge, SlideBearing):
         register(constraint())

@@ -98,6 +98,10 @@ class PhysicsLimits(Record):
     move_grip_fraction: threshold(0.2, "", 1.0, "in a move the hand squeezes with the force "
                                   "at which the two low pads' friction carries this share of "
                                   "the object's weight (the twin's move grip)", positive=True)
+    pivot_tip_margin: threshold(1.35, "", 100.0, "in a pivot's low stage the pads' drag at "
+                                "the contact's height may be at most this x gravity's moment "
+                                "about the object's nearest base edge (a tall object on a "
+                                "small base topples)", positive=True)
     move_tip_margin: threshold(1.0, "", 100.0, "a move's wedge (fingers off parallel, both "
                                "pads low) may push the object with at most this x gravity's "
                                "moment about the base edge it would tip over", positive=True)
@@ -106,6 +110,26 @@ class PhysicsLimits(Record):
                                 "finger angles within this")
     slide_switch_max_tipward: threshold(0.14, "rad", 3.2, "the same for a slide toward the "
                                         "fingertip")
+    slide_switch_max_opening: threshold(0.035, "rad", 3.2, "the same for a slide toward the "
+                                        "fingertip while the fingers open toward their tips "
+                                        "(the high pad then bears on the face's proximal "
+                                        "corner only, and nothing turns the object onto it)")
+    slide_switch_min_reach: threshold(0.015, "m", 1.0, "a slide that takes the object over "
+                                      "from the other pad's chain needs the high pad's "
+                                      "contact to reach at least this far in from the "
+                                      "fingertip, before and after it")
+    slide_bearing_skew: threshold(0.1, "rad", 3.2, "fingers at least this far from parallel "
+                                  "in a slide no longer lie flat on the object: the low pad "
+                                  "bears on its face's nearest edge only")
+    slide_min_bearing: threshold(0.0075, "m", 1.0, "that edge (within the pad's height) must "
+                                 "be at least this long: a vertex or a short edge does not "
+                                 "carry the slide")
+    slide_grip_force: threshold(3.0, "N", 100.0, "the squeeze a slide holds the object "
+                                "with (the twin's grip_force)", positive=True)
+    slide_spin_margin: threshold(0.7, "", 100.0, "in a slide the high pad alone holds the "
+                                 "object against gravity's turn about the pad's normal: its "
+                                 "moment may be at most this x the pad's torsional friction",
+                                 positive=True)
     roll_min_engagement: threshold(0.5, "", 1.0, "a rotation needs more than this share of "
                                    "each pad's height on the object (along the hand normal)")
 
