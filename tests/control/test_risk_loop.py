@@ -25,6 +25,15 @@ def _at(plan: dict[str, Any], k: int, settings: ControlSettings | None = None) -
     return ctl
 
 
+def _success(ctl: Controller, start: int, p: float) -> Controller:
+    """`ctl` with the predicted success of its plan's steps from `start` on set to p (the
+    controller re-annotates the plan it is given with the installed model: values set in
+    the plan document would not reach it)."""
+    for s in ctl.memory.steps[start:]:
+        s["predicted_success"] = p
+    return ctl
+
+
 def test_replans_with_the_plans_risk_lambda(plan_doc: dict[str, Any]) -> None:
     assert Controller.from_plan(plan_doc).settings.planner.risk == 0.0
     doc = copy.deepcopy(plan_doc)
@@ -40,22 +49,18 @@ def test_replans_with_the_plans_risk_lambda(plan_doc: dict[str, Any]) -> None:
 
 
 def test_stops_when_the_rest_is_worth_less_than_what_is_held(plan_doc: dict[str, Any]) -> None:
-    doc = copy.deepcopy(plan_doc)
-    for s in doc["steps"][MID:]:
-        s["predicted_success"] = 0.5  # three steps left: p 0.125 < 0.8 held
+    doc = plan_doc
     snap = doc["steps"][MID - 1]["after"]
-    d = _at(doc, MID).next(measured_from(doc, snap))
+    # three steps left: p 0.125 < 0.8 held
+    d = _success(_at(doc, MID), MID, 0.5).next(measured_from(doc, snap))
     assert d.action == "stop" and d.reason.startswith("stopping holds more")
     assert d.record["value_stop"] is True and d.record["remaining_success"] == 0.125
-    off = _at(doc, MID, ControlSettings(value_stop=False)).next(measured_from(doc, snap))
-    assert off.action == "step"
-    for s in doc["steps"][MID:]:
-        s["predicted_success"] = 0.95  # 0.857 > 0.8: going on is worth more
-    assert _at(doc, MID).next(measured_from(doc, snap)).action == "step"
+    off = _success(_at(doc, MID, ControlSettings(value_stop=False)), MID, 0.5)
+    assert off.next(measured_from(doc, snap)).action == "step"
+    # 0.857 > 0.8: going on is worth more
+    assert _success(_at(doc, MID), MID, 0.95).next(measured_from(doc, snap)).action == "step"
     # nothing held yet (outside the goals): even a risky rest goes on
-    for s in doc["steps"]:
-        s["predicted_success"] = 0.01
-    assert _at(doc, 0).next(measured_from(doc, doc["start"])).action == "step"
+    assert _success(_at(doc, 0), 0, 0.01).next(measured_from(doc, doc["start"])).action == "step"
 
 
 def test_a_residual_the_rest_carries_into_the_goals_is_kept(
@@ -75,8 +80,13 @@ def test_a_residual_the_rest_carries_into_the_goals_is_kept(
     d = ctl.next(measured_from(plan_doc, snap, dd=-0.001))
     assert d.record["replanned"] is False and d.record["kept_plan"].startswith("harmless")
     assert d.step is not None and d.step.primitive == plan_doc["steps"][MID]["primitive"]
-    off = _at(plan_doc, MID, ControlSettings(position_m=0.0002, keep_harmless=False,
-                                             refuse_riskier=False, follow_plan=False))
+    off = _at(
+        plan_doc,
+        MID,
+        ControlSettings(
+            position_m=0.0002, keep_harmless=False, refuse_riskier=False, follow_plan=False
+        ),
+    )
     assert off.next(measured_from(plan_doc, snap, dd=-0.001)).record["replanned"] is True
     # before the rotation (step 8): the shifted rest turns the object: re-planned
     rot = [i for i, s in enumerate(plan_doc["steps"]) if s["primitive"].startswith("rotate")][0]
@@ -93,23 +103,22 @@ def test_a_replan_riskier_than_the_rest_of_the_plan_is_refused(
     below the rest's, and is refused (the plan kept, its next step executed) when it is;
     never once the faces are not the predicted ones, nor with the rule off."""
     snap = plan_doc["steps"][MID - 1]["after"]
-    doc = copy.deepcopy(plan_doc)
-    for s in doc["steps"][MID:]:
-        s["predicted_success"] = 1.0  # the rest never drops: any re-plan is riskier
-    ctl = _at(doc, MID, NO_FOLLOW)
+    doc = plan_doc
+    # the rest never drops: any re-plan is riskier
+    ctl = _success(_at(doc, MID, NO_FOLLOW), MID, 1.0)
     d = ctl.next(measured_from(doc, snap, dd=0.003))
     assert d.record["replanned"] is True
     assert d.record["kept_plan"].startswith("riskier re-plan")
     assert 0 < d.record["replan_success"] < 1.0
     assert d.step is not None and d.step.primitive == doc["steps"][MID]["primitive"]
     assert ctl.memory.next_index == MID + 1  # the current plan goes on
-    off = _at(doc, MID, ControlSettings(refuse_riskier=False, follow_plan=False))
+    off = _success(
+        _at(doc, MID, ControlSettings(refuse_riskier=False, follow_plan=False)), MID, 1.0
+    )
     d = off.next(measured_from(doc, snap, dd=0.003))
     assert d.record["replanned"] is True and "kept_plan" not in d.record
     assert off.memory.next_index == 1  # the re-plan's first step
-    for s in doc["steps"][MID:]:
-        s["predicted_success"] = 0.001  # the rest is riskier: the re-plan is taken
-    ctl = _at(doc, MID, NO_FOLLOW)
+    ctl = _success(_at(doc, MID, NO_FOLLOW), MID, 0.001)  # the rest is riskier: re-planned
     d = ctl.next(measured_from(doc, snap, dd=0.003))
     assert "kept_plan" not in d.record and ctl.memory.next_index == 1
 
@@ -208,3 +217,88 @@ def test_a_correction_re_plans_a_residual_the_harmless_rule_would_keep(
     d = ctl.next(measured_from(plan_doc, ctl.memory.expected, dd=-0.001))
     assert "harmless" not in str(d.record.get("kept_plan"))
     assert d.record["replanned"] is True
+
+
+def test_a_plan_files_stale_predicted_success_is_recomputed(
+    plan_doc: dict[str, Any], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A plan file keeps the predicted success of the model it was planned with; the
+    controller decides on the installed model's: a plan whose values say its last three
+    steps hold with 0.5 each (0.125 < the 0.8 held: a value stop) is re-annotated and goes
+    on. Without a success model for the hand the plan's own values stand."""
+    import vftwin.risk.cost as cost
+
+    fresh = [s["predicted_success"] for s in plan_doc["steps"]]
+    assert all(0.9 < p < 1 for p in fresh[MID:])
+    stale = copy.deepcopy(plan_doc)
+    for s in stale["steps"]:
+        s["predicted_success"] = 0.5
+    stale["totals"]["predicted_success"] = 0.5 ** len(stale["steps"])
+    snap = stale["steps"][MID - 1]["after"]
+    ctl = _at(stale, MID)
+    assert [s["predicted_success"] for s in ctl.memory.steps] == fresh
+    d = ctl.next(measured_from(stale, snap))
+    assert d.action == "step" and d.record["remaining_success"] > 0.8
+    monkeypatch.setattr(cost, "find_success_model", lambda hand: None)
+    d = _at(stale, MID).next(measured_from(stale, snap))
+    assert d.action == "stop" and d.reason.startswith("stopping holds more")
+
+
+def test_a_correction_stops_before_sliding_a_finger_already_in_its_goal(
+    plan_doc: dict[str, Any], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """In the correction, a next step that slides a finger whose measured overlap is already
+    >= goal_overlap stops the trial (it cannot raise the overlap held and can drop the
+    object); a slide of a finger not yet in its goal goes on, and so does the slide with
+    the rule off or mid-plan (before the correction)."""
+    import dataclasses
+
+    import vftwin.control.controller as ctl_mod
+
+    overlap: dict[str, float] = {}  # the measured overlap the estimate reports, when set
+    estimate_state = ctl_mod.estimate_state
+
+    def patched(*a: Any, **k: Any) -> Any:
+        e = estimate_state(*a, **k)
+        return dataclasses.replace(e, overlap=dict(overlap)) if overlap else e
+
+    monkeypatch.setattr(ctl_mod, "estimate_state", patched)
+    n = len(plan_doc["steps"])
+
+    def correcting(**kw: Any) -> tuple[Controller, str]:
+        """A controller in its correction whose next step slides a finger (which)."""
+        overlap.clear()
+        ctl = _at(plan_doc, n, ControlSettings(value_stop=False, **kw))
+        d = ctl.next(measured_from(plan_doc, plan_doc["steps"][-4]["after"]))  # 3 slides short
+        assert d.record["correction"] is True and d.action == "step"
+        nxt = ctl.memory.steps[ctl.memory.next_index]
+        assert nxt.get("slide"), nxt["primitive"]  # the correction slides on
+        return ctl, nxt["slide"]["finger"]
+
+    def other(f: str) -> str:
+        return "left" if f == "right" else "right"
+
+    ctl, f = correcting()
+    assert ctl.memory.expected is not None
+    overlap.update({f: 0.9, other(f): 0.8})  # not in its goal yet: the slide goes on
+    assert ctl.next(measured_from(plan_doc, ctl.memory.expected)).action == "step"
+    ctl, f = correcting()
+    assert ctl.memory.expected is not None
+    overlap.update({f: 1.0, other(f): 0.8})
+    d = ctl.next(measured_from(plan_doc, ctl.memory.expected))
+    assert d.action == "stop" and d.record["in_goal_slide"] == f
+    assert d.reason.startswith(f"the correction's next step slides the {f} finger")
+    assert "0.800" in d.reason
+    ctl, f = correcting(stop_in_goal_slides=False)
+    assert ctl.memory.expected is not None
+    overlap.update({f: 1.0, other(f): 0.8})
+    assert ctl.next(measured_from(plan_doc, ctl.memory.expected)).action == "step"
+    # mid-plan the plan's slide is executed whatever the measured overlap
+    nxt = plan_doc["steps"][MID]
+    assert nxt.get("slide")
+    overlap.clear()
+    overlap.update({nxt["slide"]["finger"]: 1.0, other(nxt["slide"]["finger"]): 0.8})
+    d = _at(plan_doc, MID, ControlSettings(value_stop=False)).next(
+        measured_from(plan_doc, plan_doc["steps"][MID - 1]["after"])
+    )
+    assert d.action == "step" and "in_goal_slide" not in d.record

@@ -16,7 +16,8 @@ It stops when the measured footprints are inside the goal regions, when a re-pla
 plan (the planner's reason; while the faces are the predicted ones and the current plan has
 steps left, it keeps that plan instead and records why: `kept_plan`), when the model
 already has the estimate in the goals, when a pad lost contact, when the rest is worth less
-than the overlap held (`value_stop`), when a correction stalls (`correction_stall`), or after
+than the overlap held (`value_stop`), when a correction stalls (`correction_stall`), when a
+correction's next step slides a finger already in its goal (`stop_in_goal_slides`), or after
 `max_steps` primitives. Every decision is recorded (`decisions`).
 The controller never imports PyBullet.
 
@@ -138,6 +139,11 @@ class Controller:
                          for r in self.settings.resolutions}
         self.memory = Memory()
         if plan is not None:
+            # the predicted success of the success model installed now, not of the one the
+            # plan was planned with: the value stop and refuse_riskier read it (vftwin/risk)
+            from vftwin.risk.cost import reannotate
+
+            plan = reannotate(self._plan_problem(), plan)
             self.memory.steps = list(plan.get("steps") or [])
             self.memory.expected = plan.get("start")
 
@@ -218,6 +224,8 @@ class Controller:
             stop = self._value_stop(est, rec)
         if stop is None and self.settings.correction_stall:
             stop = self._stalled(est)
+        if stop is None and self.settings.stop_in_goal_slides:
+            stop = self._in_goal_slide(est, rec)
         if stop is not None:
             mem.done = True
             rec["action"], rec["reason"] = "stop", stop
@@ -265,6 +273,24 @@ class Controller:
             return None
         return (f"the correction stalled: {k} steps raised the measured overlap from "
                 f"{before:.3f} to {now:.3f}")
+
+    def _in_goal_slide(self, est: Estimate, rec: dict[str, Any]) -> str | None:
+        """Stop a correction whose next step slides a finger already in its goal: a slide
+        moves only its own finger's contact, so it gains nothing on the held overlap, and
+        its risk (1 - p) x the overlap held is > 0 (docs/risk.md, "Closed loop")."""
+        mem = self.memory
+        if not est.overlap or not (rec.get("correction")
+                                   or any(d.get("correction") for d in mem.decisions)):
+            return None
+        slide = mem.steps[mem.next_index].get("slide") or {}
+        finger = slide.get("finger")
+        v = est.overlap.get(str(finger))
+        if v is None or v < self.settings.goal_overlap:
+            return None
+        rec["in_goal_slide"] = finger
+        return (f"the correction's next step slides the {finger} finger, already in its goal "
+                f"(measured overlap {v:.3f}): it cannot raise the overlap held "
+                f"({min(est.overlap.values()):.3f}) and can drop the object")
 
     def _value_stop(self, est: Estimate, rec: dict[str, Any]) -> str | None:
         """Stop when going on is worth less than stopping: the remaining steps hold the

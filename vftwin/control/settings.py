@@ -88,6 +88,12 @@ class ControlSettings:
     # once the plan given is spent outside the goals (the correction), stop when this many
     # steps did not raise the smaller measured goal overlap (by > 0.005); 0: never
     correction_stall: int = 5
+    # in the correction, a next step that slides a finger already in its goal (its measured
+    # overlap >= goal_overlap) stops the trial: a slide moves only its own finger's contact,
+    # so it cannot raise the held overlap, and like every step it can drop the object (a
+    # correction plan planned for 1 mm slides keeps its later slides after a first one that
+    # went further; rectangular_prism_curved/3, seed 1: docs/risk.md, "Closed loop")
+    stop_in_goal_slides: bool = True
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -140,6 +146,7 @@ class ControlSettings:
             "refuse_riskier",
             "follow_plan",
             "correction_stall",
+            "stop_in_goal_slides",
         )
         both = {**d, **planner}
         return {k: both[k] for k in order}

@@ -30,8 +30,7 @@ def step_success(problem: Problem, model: SuccessModel) -> StepCost:
         k = (prim.name, before, after)
         v = memo.get(k)
         if v is None:
-            v = memo[k] = model.p_success(prim.family,
-                                          step_features(problem, before, after))
+            v = memo[k] = model.p_success(prim.family, step_features(problem, before, after))
         return v
 
     return p
@@ -74,6 +73,37 @@ def annotate(problem: Problem, plan: PlanFile, weight: float) -> PlanFile:
         tot["risk_cost"] = round(weight * minus_log, 9)
     totals = plan.totals or Totals()
     return plan.model_copy(update={"steps": steps, "totals": totals.model_copy(update=tot)})
+
+
+def reannotate(problem: Problem, doc: dict[str, Any]) -> dict[str, Any]:
+    """A plan document (a plan file's JSON) with each step's `predicted_success` and the
+    plan's (`totals.predicted_success`) recomputed by the success model installed now, so
+    that one model decides (a plan file keeps the values of the model it was planned with);
+    unchanged when the hand has none. A step of a primitive the problem does not have keeps
+    its value."""
+    import numpy as np
+
+    model = find_success_model(problem.hand.name)
+    if model is None or not doc.get("steps"):
+        return doc
+    p = step_success(problem, model)
+    by_name = {q.name: q for q in problem.primitives}
+
+    def state(snap: dict[str, Any]) -> GraspState:
+        st = snap["state"]
+        gid = problem.space.grasp_id(str(st["left_face"]), np.asarray(st["distal"], dtype=float))
+        return GraspState(gid, float(st["d_left"]), float(st["d_right"]), float(st["z"]))
+
+    ss = [state(s) for s in [doc["start"], *(s["after"] for s in doc["steps"])]]
+    steps, total = [], 1.0
+    for step, before, after in zip(doc["steps"], ss[:-1], ss[1:], strict=True):
+        prim = by_name.get(str(step.get("primitive")))
+        if prim is not None:
+            step = {**step, "predicted_success": round(p(prim, before, after), 6)}
+        steps.append(step)
+        total *= float(step.get("predicted_success") or 1.0)
+    totals = {**(doc.get("totals") or {}), "predicted_success": round(total, 6)}
+    return {**doc, "steps": steps, "totals": totals}
 
 
 def plan_states(problem: Problem, plan: PlanFile) -> list[tuple[GraspState, GraspState]]:
