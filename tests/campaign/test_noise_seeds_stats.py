@@ -180,3 +180,43 @@ def test_each_task_reports_predicted_success_beside_the_share_held() -> None:
     assert cell == "0.65 / 0.75"
     old = summarise({"tasks": ["a/1"]}, {"a/1": {**plan, "totals": {}}}, [])["tasks"][0]
     assert task_cells(old)[TASK_COLUMNS.index("Success pred./held")] == "– / –"
+
+
+def test_the_report_recomputes_a_stale_plan_files_predicted_success(
+    tmp_path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A plan file keeps the predicted success of the model it was planned with; the report's
+    predicted-against-measured column is the installed model's (as the closed loop reads a
+    plan), with the file's value beside it. Without a model for the hand: the file's."""
+    import copy
+
+    import vftwin.risk.cost as cost
+    from vftwin.campaign.report import TASK_COLUMNS, task_cells
+    from vftwin.campaign.stats import summarise
+    from vftwin.campaign.store import CampaignStore
+    from vftwin.planner.api import plan
+
+    fresh = plan("square_prism/1").to_json()
+    assert 0.2 < fresh["totals"]["predicted_success"] < 0.99
+    stale = copy.deepcopy(fresh)
+    for s in stale["steps"]:
+        s["predicted_success"] = 0.5
+    stale["totals"]["predicted_success"] = 0.5 ** len(stale["steps"])
+    store = CampaignStore(tmp_path)
+    store.save_plan("square_prism/1", stale)  # an old campaign folder's plan file
+    old = store.load_plan("square_prism/1")
+    assert old is not None and old["totals"]["predicted_success"] < 0.1
+    ok = {"status": "ok", "dropped": False, "overlap": {"left": 1.0, "right": 1.0}}
+    recs = [{**ok, "task": "square_prism/1", "trial": i, "seed": i} for i in range(4)]
+    settings = {"tasks": ["square_prism/1"]}
+    row = summarise(settings, {"square_prism/1": old}, recs)["tasks"][0]
+    want = fresh["totals"]["predicted_success"]
+    assert row["predicted_success"] == pytest.approx(want, abs=1e-5)
+    assert row["planned_success"] == stale["totals"]["predicted_success"]
+    assert row["predicted_success_from"] == "installed model"
+    cell = task_cells(row)[TASK_COLUMNS.index("Success pred./held")]
+    assert cell == f"{want:.2f} / 1.00"
+    monkeypatch.setattr(cost, "find_success_model", lambda hand: None)
+    row = summarise(settings, {"square_prism/1": old}, recs)["tasks"][0]
+    assert row["predicted_success"] == stale["totals"]["predicted_success"]
+    assert row["predicted_success_from"] == "plan file"

@@ -145,6 +145,29 @@ def check_trust_max_failure(value: float, what: str = "trust_max_failure") -> fl
     return v
 
 
+def predicted_success(plan: dict[str, Any] | None) -> dict[str, Any]:
+    """The plan's predicted success by the success model installed now (vftwin/risk:
+    `reannotate_plan`, as the closed loop reads a plan), not the value its file kept from the
+    model it was planned with; `predicted_success_from` says which it is: "installed model",
+    or "plan file" (no model for the hand, no steps, or a task that cannot be rebuilt)."""
+    from vftwin.errors import InputError, NotFoundError
+    from vftwin.risk.cost import reannotate_plan
+
+    def value(doc: dict[str, Any]) -> Any:
+        return (doc.get("totals") or {}).get("predicted_success")
+
+    if plan is None or plan.get("status") not in RUNNABLE:
+        return {"predicted_success": None if plan is None else value(plan),
+                "predicted_success_from": "plan file", "planned_success": None}
+    try:
+        now = reannotate_plan(plan)
+    except (InputError, NotFoundError):
+        now = plan
+    return {"predicted_success": value(now),
+            "predicted_success_from": "plan file" if now is plan else "installed model",
+            "planned_success": value(plan)}
+
+
 def summarise(
     settings: dict[str, Any], plans: dict[str, dict | None], records: Sequence[dict],
     trust_max_failure: float = TRUST_MAX_FAILURE,
@@ -174,7 +197,7 @@ def summarise(
                 "plan_cost": ((plan or {}).get("totals") or {}).get("cost"),
                 # the success model's chance that the plan holds the object (vftwin/risk),
                 # beside the share of trials held (1 - failure rate): predicted and measured
-                "predicted_success": ((plan or {}).get("totals") or {}).get("predicted_success"),
+                **predicted_success(plan),
                 **s,
                 "verdict": (v := verdict(s, plan, trust_max_failure)),
                 "verdict_basis": verdict_basis(s, v, trust_max_failure),

@@ -106,6 +106,46 @@ def reannotate(problem: Problem, doc: dict[str, Any]) -> dict[str, Any]:
     return {**doc, "steps": steps, "totals": totals}
 
 
+def reannotate_plan(doc: dict[str, Any]) -> dict[str, Any]:
+    """`reannotate` of a plan document on its own task (its object, hand, start, goals,
+    resolution and planner model): what a reader without the catalog's task uses, such as
+    a campaign's report reading old plan files. Unchanged when the hand has no success model
+    or the document has no steps or lacks what its problem is built from."""
+    from vftwin.model.hand import hand_from_spec
+    from vftwin.model.objects import StartGrasp, Task, object_from_spec
+    from vftwin.model.rules import DEFAULT_MODEL
+    from vftwin.planner.problem import build_problem
+    from vftwin.planner.settings import RESOLUTION
+
+    spec, hand_spec, start = doc.get("object_spec"), doc.get("hand_spec"), doc.get("start")
+    if not doc.get("steps") or not all(isinstance(x, dict) for x in (spec, hand_spec, start)):
+        return doc
+    where = str(doc.get("task") or "plan")
+    hand = hand_from_spec(hand_spec, f"{where} hand_spec")
+    if find_success_model(hand.name) is None:  # before the problem: nothing to recompute
+        return doc
+    obj = object_from_spec(spec, where=f"{where} object_spec")
+    st = start["state"]
+    grasp = StartGrasp(
+        str(st["left_face"]),
+        str(st["right_face"]),
+        tuple(float(x) for x in st["distal"]),  # type: ignore[arg-type]
+        float(st["d_left"]),
+        float(st["d_right"]),
+        float(st["z"]),
+    )
+    name = where.split("/", 1)[-1]
+    task = Task(obj.name, name, grasp, tuple(str(g) for g in doc.get("goals") or ()))
+    problem = build_problem(
+        obj,
+        task,
+        hand,
+        resolution=float(doc.get("resolution") or RESOLUTION),
+        model=str(doc.get("model") or DEFAULT_MODEL),
+    )
+    return reannotate(problem, doc)
+
+
 def plan_states(problem: Problem, plan: PlanFile) -> list[tuple[GraspState, GraspState]]:
     """(before, after) grasp states of each step, from the plan's snapshots."""
     import numpy as np
