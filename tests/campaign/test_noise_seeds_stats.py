@@ -147,15 +147,20 @@ def test_one_trial_is_never_trust_and_the_verdict_states_its_interval() -> None:
 
     plan = {"status": "solved", "steps": [], "totals": {"overlap": {"left": 1, "right": 1}}}
     held = {"status": "ok", "dropped": False, "overlap": {"left": 1.0, "right": 1.0}}
-    one = summarise({"tasks": ["a/1"]}, {"a/1": plan}, [{**held, "task": "a/1", "trial": 0,
-                                                         "seed": 0}])
+    one = summarise(
+        {"tasks": ["a/1"]}, {"a/1": plan}, [{**held, "task": "a/1", "trial": 0, "seed": 0}]
+    )
     row = one["tasks"][0]
     assert row["verdict"] == "check"
     assert "0/1 dropped" in row["verdict_basis"] and "0-79 %" in row["verdict_basis"]
     assert "more trials" in row["verdict_basis"]
     assert one["verdict_rule"]["trust_max_failure"] == 0.3
-    loose = summarise({"tasks": ["a/1"]}, {"a/1": plan},
-                      [{**held, "task": "a/1", "trial": 0, "seed": 0}], trust_max_failure=0.99)
+    loose = summarise(
+        {"tasks": ["a/1"]},
+        {"a/1": plan},
+        [{**held, "task": "a/1", "trial": 0, "seed": 0}],
+        trust_max_failure=0.99,
+    )
     assert loose["tasks"][0]["verdict"] == "trust"  # the threshold decides: 79 % < 99 %
     assert trials_for_trust(0.3) == 9 and trials_for_trust(0.2) == 16
     for bad in (0.0, 1.5, float("nan"), -0.1):
@@ -169,8 +174,11 @@ def test_each_task_reports_predicted_success_beside_the_share_held() -> None:
     from vftwin.campaign.report import TASK_COLUMNS, task_cells
     from vftwin.campaign.stats import summarise
 
-    plan = {"status": "solved", "steps": [],
-            "totals": {"overlap": {"left": 1, "right": 1}, "predicted_success": 0.65}}
+    plan = {
+        "status": "solved",
+        "steps": [],
+        "totals": {"overlap": {"left": 1, "right": 1}, "predicted_success": 0.65},
+    }
     ok = {"status": "ok", "dropped": False, "overlap": {"left": 1.0, "right": 1.0}}
     recs = [{**ok, "task": "a/1", "trial": i, "seed": i} for i in range(3)]
     recs.append({"status": "ok", "dropped": True, "task": "a/1", "trial": 3, "seed": 3})

@@ -86,8 +86,9 @@ def group_stats(plans: Sequence[dict[str, Any] | None], records: Sequence[dict])
     }
 
 
-def verdict(s: dict[str, Any], plan: dict[str, Any] | None,
-            trust_max_failure: float = TRUST_MAX_FAILURE) -> str:
+def verdict(
+    s: dict[str, Any], plan: dict[str, Any] | None, trust_max_failure: float = TRUST_MAX_FAILURE
+) -> str:
     """trust | check | avoid | no plan | untested, for one task's statistics.
 
     trust: no drop, no error, every trial's overlap at least TRUST_MIN_OVERLAP per finger, and
@@ -112,20 +113,22 @@ def verdict(s: dict[str, Any], plan: dict[str, Any] | None,
     return "check"
 
 
-def verdict_basis(s: dict[str, Any], v: str, trust_max_failure: float = TRUST_MAX_FAILURE
-                  ) -> str:
+def verdict_basis(s: dict[str, Any], v: str, trust_max_failure: float = TRUST_MAX_FAILURE) -> str:
     """The verdict with the confidence it has: the failure count, its 95 % interval and, for
     a task that is not "trust" only for want of trials, how far the bound is from trust."""
     if not s.get("failure_ci95"):
         return v
     lo, hi = s["failure_ci95"]
-    text = (f"{v}: {s['failures']}/{s['completed']} dropped, failure rate 95 % CI "
-            f"{100 * lo:.0f}-{100 * hi:.0f} %")
+    text = (
+        f"{v}: {s['failures']}/{s['completed']} dropped, failure rate 95 % CI "
+        f"{100 * lo:.0f}-{100 * hi:.0f} %"
+    )
     if v == "trust":
         return text + f" (upper bound below {100 * trust_max_failure:.0f} %)"
     if v == "check" and s["failures"] == 0 and s["errors"] == 0 and hi >= trust_max_failure:
-        return text + (f" (trust needs the upper bound below {100 * trust_max_failure:.0f} %: "
-                       f"more trials)")
+        return text + (
+            f" (trust needs the upper bound below {100 * trust_max_failure:.0f} %: more trials)"
+        )
     return text
 
 
@@ -157,19 +160,26 @@ def predicted_success(plan: dict[str, Any] | None) -> dict[str, Any]:
         return (doc.get("totals") or {}).get("predicted_success")
 
     if plan is None or plan.get("status") not in RUNNABLE:
-        return {"predicted_success": None if plan is None else value(plan),
-                "predicted_success_from": "plan file", "planned_success": None}
+        return {
+            "predicted_success": None if plan is None else value(plan),
+            "predicted_success_from": "plan file",
+            "planned_success": None,
+        }
     try:
         now = reannotate_plan(plan)
     except (InputError, NotFoundError):
         now = plan
-    return {"predicted_success": value(now),
-            "predicted_success_from": "plan file" if now is plan else "installed model",
-            "planned_success": value(plan)}
+    return {
+        "predicted_success": value(now),
+        "predicted_success_from": "plan file" if now is plan else "installed model",
+        "planned_success": value(plan),
+    }
 
 
 def summarise(
-    settings: dict[str, Any], plans: dict[str, dict | None], records: Sequence[dict],
+    settings: dict[str, Any],
+    plans: dict[str, dict | None],
+    records: Sequence[dict],
     trust_max_failure: float = TRUST_MAX_FAILURE,
 ) -> dict[str, Any]:
     """The campaign summary: per task, per object, all objects (JSON-ready)."""
@@ -214,11 +224,17 @@ def summarise(
             {"object": o, **group_stats([plans.get(t) for t in ts], _cat(by_task, ts))}
         )
     overall = group_stats([plans.get(t) for t in tasks], _cat(by_task, tasks))
-    return {"tasks": task_rows, "objects": object_rows, "all": overall,
-            "verdict_rule": {"trust_max_failure": trust_max_failure,
-                             "trust_min_overlap": TRUST_MIN_OVERLAP,
-                             "avoid_failure_rate": AVOID_FAILURE_RATE,
-                             "avoid_mean_overlap": AVOID_MEAN_OVERLAP}}
+    return {
+        "tasks": task_rows,
+        "objects": object_rows,
+        "all": overall,
+        "verdict_rule": {
+            "trust_max_failure": trust_max_failure,
+            "trust_min_overlap": TRUST_MIN_OVERLAP,
+            "avoid_failure_rate": AVOID_FAILURE_RATE,
+            "avoid_mean_overlap": AVOID_MEAN_OVERLAP,
+        },
+    }
 
 
 def _cat(by_task: dict[str, list[dict]], tasks: Iterable[str]) -> list[dict]:
