@@ -78,7 +78,8 @@ def test_the_controllers_planner_settings_are_planner_settings() -> None:
     # and reads back as their defaults
     new = {**old, "risk": 0.0, "value_stop": True, "keep_harmless": True,
            "refuse_riskier": True, "follow_plan": True,
-           "correction_stall": 5, "stop_in_goal_slides": True}
+           "correction_stall": 5, "stop_in_goal_slides": True,
+           "correction_min_engagement": 0.25}
     assert s.record() == new and ControlSettings.from_record(old) == s
     assert ControlSettings.from_record(new) == s
     quick = ControlSettings.from_record({**old, "time_limit_s": 1.0, "strategy": "greedy"})

@@ -302,3 +302,42 @@ def test_a_correction_stops_before_sliding_a_finger_already_in_its_goal(
         measured_from(plan_doc, plan_doc["steps"][MID - 1]["after"])
     )
     assert d.action == "step" and "in_goal_slide" not in d.record
+
+
+def test_a_correction_stops_before_a_slide_with_little_pad_engagement(
+    plan_doc: dict[str, Any],
+) -> None:
+    """In the correction, a next slide whose pad engagement (the success model's feature,
+    from the estimate to the step's after state) is below `correction_min_engagement` stops
+    the trial with the engagement in the decision; at or above it the slide goes on, and so
+    it does mid-plan or with the rule off (0)."""
+    n = len(plan_doc["steps"])
+
+    def correction(lim: float) -> Any:
+        ctl = _at(
+            plan_doc,
+            n,
+            ControlSettings(
+                value_stop=False, stop_in_goal_slides=False, correction_min_engagement=lim
+            ),
+        )
+        return ctl.next(measured_from(plan_doc, plan_doc["steps"][-4]["after"]))  # 3 slides short
+
+    d = correction(1.0)  # every slide engages the pads less than a full pad-height square
+    assert d.action == "stop" and d.record["correction"] is True
+    e = d.record["thin_slide"]
+    assert 0 < e < 1
+    assert d.reason.startswith("the correction's next step slides the ")
+    assert f"pad engagement {e:.2f} (< 1.00)" in d.reason
+    assert correction(e + 1e-3).action == "stop"
+    for lim in (e, 0.0):
+        d = correction(lim)
+        assert d.action == "step" and "thin_slide" not in d.record
+    nxt = plan_doc["steps"][MID]
+    assert nxt.get("slide")  # mid-plan the plan's slide is executed whatever its engagement
+    d = _at(plan_doc, MID, ControlSettings(value_stop=False, correction_min_engagement=1.0)).next(
+        measured_from(plan_doc, plan_doc["steps"][MID - 1]["after"])
+    )
+    assert d.action == "step" and "thin_slide" not in d.record
+    with pytest.raises(InputError, match="minimum pad engagement"):
+        ControlSettings(correction_min_engagement=1.5)

@@ -226,6 +226,8 @@ class Controller:
             stop = self._stalled(est)
         if stop is None and self.settings.stop_in_goal_slides:
             stop = self._in_goal_slide(est, rec)
+        if stop is None and self.settings.correction_min_engagement > 0:
+            stop = self._thin_slide(est, rec)
         if stop is not None:
             mem.done = True
             rec["action"], rec["reason"] = "stop", stop
@@ -291,6 +293,35 @@ class Controller:
         return (f"the correction's next step slides the {finger} finger, already in its goal "
                 f"(measured overlap {v:.3f}): it cannot raise the overlap held "
                 f"({min(est.overlap.values()):.3f}) and can drop the object")
+
+    def _thin_slide(self, est: Estimate, rec: dict[str, Any]) -> str | None:
+        """Stop a correction whose next slide engages the pads less than
+        `correction_min_engagement` (the success model's `engagement` of the step from the
+        estimate): the other pad holds the object through that patch while this one slides,
+        and such slides fail more often than the model predicts (docs/risk.md)."""
+        mem = self.memory
+        if est.state is None or not (rec.get("correction")
+                                     or any(d.get("correction") for d in mem.decisions)):
+            return None
+        doc = mem.steps[mem.next_index]
+        if not doc.get("slide"):
+            return None
+        from vftwin.risk.features import step_features
+
+        st = doc["after"]["state"]
+        try:
+            gid = self.space.grasp_id(str(st["left_face"]), np.asarray(st["distal"], dtype=float))
+        except (KeyError, ValueError, InputError, InfeasibleError):
+            return None
+        after = GraspState(gid, float(st["d_left"]), float(st["d_right"]), float(st["z"]))
+        e = step_features(self._plan_problem(), est.state, after)["engagement"]
+        lim = self.settings.correction_min_engagement
+        if e >= lim:
+            return None
+        rec["thin_slide"] = round(e, 6)
+        return (f"the correction's next step slides the {doc['slide'].get('finger')} finger "
+                f"with pad engagement {e:.2f} (< {lim:.2f}): the other pad may not hold the "
+                f"object; stopping keeps the overlap held ({min(est.overlap.values() or [0]):.3f})")
 
     def _value_stop(self, est: Estimate, rec: dict[str, Any]) -> str | None:
         """Stop when going on is worth less than stopping: the remaining steps hold the

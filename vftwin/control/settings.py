@@ -94,6 +94,12 @@ class ControlSettings:
     # correction plan planned for 1 mm slides keeps its later slides after a first one that
     # went further; rectangular_prism_curved/3, seed 1: docs/risk.md, "Closed loop")
     stop_in_goal_slides: bool = True
+    # in the correction, a next slide whose pad engagement (the success model's feature: the
+    # smaller pad contact area over the pad height squared, before or after it) is below this
+    # stops the trial: the other pad holds the object through that patch while this one
+    # slides; the campaigns' slides below 0.25 failed 4 times in 175 (2.3 %) against 30 in
+    # 11264 (0.27 %), the success model predicts 1.2 % (docs/risk.md, "Closed loop"); 0: never
+    correction_min_engagement: float = 0.25
 
     def __post_init__(self) -> None:
         if self.position_m <= 0 or self.angle_rad <= 0 or self.final_position_m <= 0:
@@ -106,6 +112,11 @@ class ControlSettings:
             raise InputError("the face snap angle must be in [0, 45] deg")
         if self.correction_stall < 0:
             raise InputError(f"the correction stall must be >= 0, got {self.correction_stall}")
+        if not 0 <= self.correction_min_engagement <= 1:
+            raise InputError(
+                "the correction's minimum pad engagement must be in [0, 1], got "
+                f"{self.correction_min_engagement}"
+            )
         if self.max_steps < 0:
             raise InputError(f"the step budget must be >= 0, got {self.max_steps}")
         if not self.resolutions or any(not 0 < r <= 0.05 for r in self.resolutions):
@@ -147,6 +158,7 @@ class ControlSettings:
             "follow_plan",
             "correction_stall",
             "stop_in_goal_slides",
+            "correction_min_engagement",
         )
         both = {**d, **planner}
         return {k: both[k] for k in order}
