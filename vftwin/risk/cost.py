@@ -30,8 +30,7 @@ def step_success(problem: Problem, model: SuccessModel) -> StepCost:
         k = (prim.name, before, after)
         v = memo.get(k)
         if v is None:
-            v = memo[k] = model.p_success(prim.family,
-                                          step_features(problem, before, after))
+            v = memo[k] = model.p_success(prim.family, step_features(problem, before, after))
         return v
 
     return p
@@ -74,6 +73,77 @@ def annotate(problem: Problem, plan: PlanFile, weight: float) -> PlanFile:
         tot["risk_cost"] = round(weight * minus_log, 9)
     totals = plan.totals or Totals()
     return plan.model_copy(update={"steps": steps, "totals": totals.model_copy(update=tot)})
+
+
+def reannotate(problem: Problem, doc: dict[str, Any]) -> dict[str, Any]:
+    """A plan document (a plan file's JSON) with each step's `predicted_success` and the
+    plan's (`totals.predicted_success`) recomputed by the success model installed now, so
+    that one model decides (a plan file keeps the values of the model it was planned with);
+    unchanged when the hand has none. A step of a primitive the problem does not have keeps
+    its value."""
+    import numpy as np
+
+    model = find_success_model(problem.hand.name)
+    if model is None or not doc.get("steps"):
+        return doc
+    p = step_success(problem, model)
+    by_name = {q.name: q for q in problem.primitives}
+
+    def state(snap: dict[str, Any]) -> GraspState:
+        st = snap["state"]
+        gid = problem.space.grasp_id(str(st["left_face"]), np.asarray(st["distal"], dtype=float))
+        return GraspState(gid, float(st["d_left"]), float(st["d_right"]), float(st["z"]))
+
+    ss = [state(s) for s in [doc["start"], *(s["after"] for s in doc["steps"])]]
+    steps, total = [], 1.0
+    for step, before, after in zip(doc["steps"], ss[:-1], ss[1:], strict=True):
+        prim = by_name.get(str(step.get("primitive")))
+        if prim is not None:
+            step = {**step, "predicted_success": round(p(prim, before, after), 6)}
+        steps.append(step)
+        total *= float(step.get("predicted_success") or 1.0)
+    totals = {**(doc.get("totals") or {}), "predicted_success": round(total, 6)}
+    return {**doc, "steps": steps, "totals": totals}
+
+
+def reannotate_plan(doc: dict[str, Any]) -> dict[str, Any]:
+    """`reannotate` of a plan document on its own task (its object, hand, start, goals,
+    resolution and planner model): what a reader without the catalog's task uses, such as
+    a campaign's report reading old plan files. Unchanged when the hand has no success model
+    or the document has no steps or lacks what its problem is built from."""
+    from vftwin.model.hand import hand_from_spec
+    from vftwin.model.objects import StartGrasp, Task, object_from_spec
+    from vftwin.model.rules import DEFAULT_MODEL
+    from vftwin.planner.problem import build_problem
+    from vftwin.planner.settings import RESOLUTION
+
+    spec, hand_spec, start = doc.get("object_spec"), doc.get("hand_spec"), doc.get("start")
+    if not doc.get("steps") or not all(isinstance(x, dict) for x in (spec, hand_spec, start)):
+        return doc
+    where = str(doc.get("task") or "plan")
+    hand = hand_from_spec(hand_spec, f"{where} hand_spec")
+    if find_success_model(hand.name) is None:  # before the problem: nothing to recompute
+        return doc
+    obj = object_from_spec(spec, where=f"{where} object_spec")
+    st = start["state"]
+    grasp = StartGrasp(
+        str(st["left_face"]),
+        str(st["right_face"]),
+        tuple(float(x) for x in st["distal"]),  # type: ignore[arg-type]
+        float(st["d_left"]),
+        float(st["d_right"]),
+        float(st["z"]),
+    )
+    name = where.split("/", 1)[-1]
+    task = Task(obj.name, name, grasp, tuple(str(g) for g in doc.get("goals") or ()))
+    problem = build_problem(
+        obj,
+        task,
+        hand,
+        resolution=float(doc.get("resolution") or RESOLUTION),
+        model=str(doc.get("model") or DEFAULT_MODEL),
+    )
+    return reannotate(problem, doc)
 
 
 def plan_states(problem: Problem, plan: PlanFile) -> list[tuple[GraspState, GraspState]]:
