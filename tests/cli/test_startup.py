@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -160,10 +161,10 @@ def test_arm_help_is_the_registrys() -> None:
     assert ARM_HELP == arm_help()
 
 
-def _in_fresh_process(code: str) -> Any:
+def _in_fresh_process(code: str, env: dict[str, str] | None = None) -> Any:
     """The JSON the last line of `code` prints, run in a fresh interpreter."""
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=120)
+                       timeout=120, env=env)
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout.strip().splitlines()[-1])
 
@@ -207,7 +208,7 @@ def test_next_help_imports_no_controller() -> None:
     assert "vftwin.control.controller" in getattr(cb, "_start_up_imports", ())
 
 
-def test_a_plan_builds_only_the_records_it_uses() -> None:
+def test_a_plan_builds_only_the_records_it_uses(tmp_path: Path) -> None:
     """Record classes build their validators on first use (pydantic defer_build): a
     one-action plan from a warm disk cache builds none: the plan's own records
     (vftwin.schemas.trusted) and the shipped model file are made without validation."""
@@ -227,7 +228,10 @@ def test_a_plan_builds_only_the_records_it_uses() -> None:
         "built = sorted(c.__name__ for c in classes if c.__pydantic_complete__)\n"
         "print(json.dumps([rc, len(classes), built]))\n"
     )
-    _in_fresh_process(code)  # the first plan fills the disk cache (it validates the files)
-    rc, n, built = _in_fresh_process(code)
+    # a cache folder of its own, filled by the first process: what the session's holds
+    # depends on the tests before (tests/planner/test_disk_cache.py covers those cases)
+    env = os.environ | {"VFTWIN_CACHE_DIR": str(tmp_path / "cache")}
+    _in_fresh_process(code, env)  # the first plan fills the disk cache (it validates the files)
+    rc, n, built = _in_fresh_process(code, env)
     assert rc == 0 and n > 20
     assert built == [], built

@@ -278,3 +278,25 @@ def test_a_task_added_to_an_object_file_is_served_after_the_process_that_planned
     again = plan("square_prism/added", catalog_dirs=[cat]).to_json()
     assert "object:disk" in again["stats"]["reused"], again["stats"]["reused"]
     assert _plan_of(again) == _plan_of(added)
+
+
+def test_a_hand_file_planned_after_a_copy_of_it_is_read_from_the_cache_next_time(tmp_path):
+    """A copy of the shipped hand with other bytes (same content) plans first and writes the
+    tables; the shipped file's plans then reuse them and build nothing, yet the process that
+    parsed the shipped file writes its blob (at exit), so the next process reads the hand
+    from the cache instead of validating its file again."""
+    copy = tmp_path / "reference_copy.json"
+    copy.write_text(json.dumps(json.loads((ROOT / "vftwin/data/hands/reference.json")
+                                          .read_text()), indent=1))
+    reuse.clear()
+    plan("square_prism/1", hand=str(copy))
+    reuse.flush()
+    reuse.clear()  # a new process: the shipped file, whose digest the cache file lacks
+    first = plan("square_prism/1").to_json()
+    assert "hand:disk" not in first["stats"]["reused"]
+    assert "grasp_space:disk" in first["stats"]["reused"]  # the copy's tables, reused
+    reuse.flush()  # its exit
+    reuse.clear()
+    again = plan("square_prism/1").to_json()
+    assert "hand:disk" in again["stats"]["reused"], again["stats"]["reused"]
+    assert _plan_of(again) == _plan_of(first)

@@ -259,6 +259,11 @@ class PlanningContext:
         if h is None:
             h, label = load_hand(name_or_path), None
             self._hand_files[self.hand_key(h)] = digest  # written with its object's tables
+            if cf is not None and obj is not None and disk_cache.enabled():
+                # the tables are there (made with another file of this hand's content, so
+                # under another digest), and a plan that builds none would never add this
+                # file's blob: written at the next save or at exit, so the next process reads it
+                self._dirty.setdefault((self.object_key(obj), self.hand_key(h)), (obj, h))
         else:
             self._hand_keys[id(h)] = (weakref.ref(h), rec[2])  # type: ignore[index]
         self.hands.put(digest, h)
