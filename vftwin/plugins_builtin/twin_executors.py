@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from vftwin.errors import InputError
-from vftwin.schemas.plan import PlanStep, StepCommand, Translate
+from vftwin.schemas.plan import PlanStep, Snapshot, StepCommand, Translate
 from vftwin.twin.executor import FINGER_SPEED, SETTLE_S, Execution, FingerCommand, smooth
 from vftwin.twin.grasp_frames import SIDES, Pose, pad_normal, rot_about, rotation_axis
 from vftwin.twin.rolling import contact_height, cross_section, roll_path
@@ -248,16 +248,33 @@ def _contact_centre(ex: Execution) -> np.ndarray:
     return np.mean(np.array(pts), axis=0)
 
 
-def _stable_tilt(ex: Execution, axis: np.ndarray, centre: np.ndarray) -> float:
-    """The largest stage-1 tilt (PIVOT_TILT down to PIVOT_TILT_MIN by TILT_STEP) about `axis`
-    through `centre` after which the object, standing on its lowest edge, is tipped back
-    toward its face by gravity with a lever of at least TIP_LEVER; else the most stable."""
+def _held_tilt(ex: Execution, axis: np.ndarray) -> float:
+    """How far (rad, signed about `axis`, the pivot's sense positive) the object, as sensed in
+    the hand, is turned from lying flat on the face that faces the table now. The slides and
+    rotation before a pivot leave it turned in the hand by a few degrees (measured on
+    rectangular_prism_curved/3's final pivot under default noise: 6.6 deg), and stage 1 tilts it
+    from there."""
+    R = ex.object_pose().R
+    normals = np.array([R @ f.normal for f in ex.obj.faces.values()])
+    n = normals[int(np.argmin(normals[:, 2]))]
+    down = np.array([0.0, 0.0, -1.0])
+    n_p = n - (n @ axis) * axis
+    d_p = down - (down @ axis) * axis
+    return float(np.arctan2(axis @ np.cross(d_p, n_p), d_p @ n_p))
+
+
+def _stable_tilt(ex: Execution, axis: np.ndarray, centre: np.ndarray, held: float = 0.0) -> float:
+    """The largest stage-1 tilt (PIVOT_TILT down to PIVOT_TILT_MIN by TILT_STEP, from flat)
+    about `axis` through `centre` after which the object, standing on its lowest edge, is
+    tipped back toward its face by gravity with a lever of at least TIP_LEVER; else the most
+    stable. `held`: the object's tilt from flat now (`_held_tilt`); the hand turns by the
+    tilt less `held`."""
     op = ex.object_pose()
     verts = op.apply((ex.obj.vertices - ex.obj.centroid) * ex.params.size_scale)
     best, best_tq = PIVOT_TILT_MIN, np.inf
     for t in np.arange(PIVOT_TILT, PIVOT_TILT_MIN - 1e-9, -TILT_STEP):
         t = float(t)
-        R = rot_about(axis, t)
+        R = rot_about(axis, t - held)
         v = (verts - centre) @ R.T + centre
         g = R @ (op.t - centre) + centre
         edge = v[v[:, 2] < v[:, 2].min() + 1e-5].mean(axis=0)
@@ -268,6 +285,20 @@ def _stable_tilt(ex: Execution, axis: np.ndarray, centre: np.ndarray) -> float:
         if tq < best_tq:
             best, best_tq = t, tq
     return best
+
+
+def _after_with_held_fingers(ex: Execution, step: PlanStep) -> Snapshot:
+    """The pivot's after-state with the finger angles the fingers are held at now (measured):
+    the pivot holds its fingers, so the hand's final orientation, and with it the axis the
+    hand turns about, is the one that grasps the after-state with these angles. With the
+    plan's angles (90 deg) and the fingers held at 84-86 deg (the slides before leave them
+    there), the axis lay off the pads' normal and the low pads swept the object over
+    (rectangular_prism_curved/3, default noise, seeds 0 and 1: it crept 5-12 deg in the arc
+    in held trials and fell in two of ten; with the held angles one fell, the one that entered
+    the arc at 7.5 deg; with the stage-1 tilt from flat as well none, at most 6.8 deg)."""
+    held = {s: ex.finger_angle(s) for s in SIDES}
+    angles = step.after.finger_angles.model_copy(update=held)
+    return step.after.model_copy(update={"finger_angles": angles})
 
 
 def pivot(ex: Execution, step: PlanStep) -> None:
@@ -285,12 +316,16 @@ def pivot(ex: Execution, step: PlanStep) -> None:
     # after-state says. The plan's `distal` lies along the finger (e(theta)), not along the
     # hand's y axis: taking it for the hand's y turned the hand about an axis up to 17 deg off
     # the contact normal whenever the fingers were not at 90 deg (issue 9, tools/pivot_probe.py)
-    R_final = ex.hand_pose_for(step.after).R
+    R_final = ex.hand_pose_for(_after_with_held_fingers(ex, step)).R
     dR = R_final @ hp0.R.T
     ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
     axis = rotation_axis(dR)
     c0 = _contact_centre(ex)
-    tilt = _stable_tilt(ex, axis, c0)
+    # stage 1 tilts the object to `tilt` from lying flat, not by `tilt` from how it is held:
+    # held 6.6 deg turned, it stood 7.6 deg on its rounded edge, and the low pads' drag in the
+    # arc rolled it over (7.5 -> 18 -> 43 deg) until the contacts left the pads' edge
+    held = _held_tilt(ex, axis)
+    tilt = _stable_tilt(ex, axis, c0, held)
     # stage 1, pads high: hand + object turn by `tilt` about the contact axis, then come down
     # until the object's lowest edge meets the table
     w.set_pads("high", "high")
@@ -301,7 +336,7 @@ def pivot(ex: Execution, step: PlanStep) -> None:
         R = rot_about(axis, angle)
         return Pose(R @ base.R, target + R @ (base.t - centre))
 
-    ex.move_hand(turned(tilt, c0, c0, t0), 0.8)
+    ex.move_hand(turned(tilt - held, c0, c0, t0), 0.8)
     w.run(0.1)
     gap = ex.object_clearance()
     ex.translate_hand(np.array([0.0, 0.0, -max(gap - 0.0003, 0.0)]), 0.4)
