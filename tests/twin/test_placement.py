@@ -54,7 +54,7 @@ def test_turned_is_a_rotation_about_the_table_centre() -> None:
 
 @pytest.mark.slow
 def test_the_replayed_path_measures_the_shortfall_of_a_trial_out_of_reach() -> None:
-    """hexagonal_prism_tall/3 (all six robustness runs pass) approached at 0 deg: its pivot
+    """hexagonal_prism_tall/3 (all six robustness runs pass) approached at 180 deg: its pivot
     turns the flange back at the Panda's base, out of reach. The floating dry run replayed
     through the arm finds it out of reach too, and +90 deg in reach.
     (rectangular_prism_curved/3, the paper plan out of reach at -90 deg, is not used: whether
@@ -63,9 +63,12 @@ def test_the_replayed_path_measures_the_shortfall_of_a_trial_out_of_reach() -> N
     # otherwise (slide_chain_switch refuses its first slide, ROLL_END_TOL reorders the rest)
     plan = PlanFile.model_validate_json(PINNED.read_text())
     assert [s.primitive for s in plan.steps][:2] == ["slide_left_up", "rotate_cw"]
-    fixed = run_trial(plan, params={"hand_heading": 0.0})
+    # at 0 deg it left the reach until the pivot turned the hand for the finger angles it
+    # holds (not the plan's): since then it stays in reach there, and 180 deg is the heading
+    # whose pivot turns the flange back at the base (557 mm missed, 2026-12-25)
+    fixed = run_trial(plan, params={"hand_heading": math.pi})
     assert not fixed["arm_reach"]["in_reach"]
-    heading, tried = placement.choose_heading(plan, candidates=(0.0, math.pi / 2),
+    heading, tried = placement.choose_heading(plan, candidates=(math.pi, math.pi / 2),
                                              dry_run=trial_record)
     # out of reach both ways. Measured on one convex hull: 299 mm by the replay, 344 mm by
     # the trial, which dropped the object at the pivot and went on pressing the arc down
