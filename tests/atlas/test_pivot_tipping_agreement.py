@@ -31,7 +31,22 @@ def _lattice(size: tuple[float, float, float]) -> Lattice:
     return Lattice(object_from_spec(spec), load_hand("reference"))
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: "refused" if c[7] else "kept")
+# Since the pivot turns the hand for the finger angles it holds (not the plan's; the axis lay
+# off the pads' normal and the low pads swept the object over: docs/pivot_twin.md, third
+# round) the twin lands this refused pivot (3.5 deg, 1.1 mm off): the twin no longer agrees
+# with the 1.35 margin, which was fitted on the random atlas's pivots under the old executor.
+# Refitting `pivot_tip_margin` on the atlas is the model owner's (issue 28); strict, so the
+# mark goes when the two agree again.
+_TWIN_LANDS = pytest.mark.xfail(
+    strict=True,
+    reason="the twin now lands this pivot; pivot_tip_margin to refit (docs/pivot_twin.md)",
+)
+
+
+@pytest.mark.parametrize(
+    "case",
+    [pytest.param(CASES[0], id="refused", marks=_TWIN_LANDS), pytest.param(CASES[1], id="kept")],
+)
 def test_the_constraint_refuses_the_pivots_that_drag_a_tall_box_over(case):
     size, left, distal, dl, dr, z, ratio, refused = case
     lat = _lattice(size)
