@@ -43,24 +43,31 @@ _TWIN_LANDS = pytest.mark.xfail(
 )
 
 
-@pytest.mark.parametrize(
-    "case",
-    [pytest.param(CASES[0], id="refused", marks=_TWIN_LANDS), pytest.param(CASES[1], id="kept")],
-)
-def test_the_constraint_refuses_the_pivots_that_drag_a_tall_box_over(case):
+def _verdict(case):
     size, left, distal, dl, dr, z, ratio, refused = case
     lat = _lattice(size)
     p = lat.problem
     s = GraspState(p.space.grasp_id(left, np.array(distal, dtype=float)), dl, dr, z)
     assert pivot_tip_ratio(p, s) == pytest.approx(ratio, abs=0.01)
     prim = next(x for x in lat.primitives if x.name == "pivot")
-    why = lat.verdict(prim, s)[1]
-    if refused:
+    return lat, s, lat.verdict(prim, s)[1]
+
+
+@pytest.mark.parametrize("case", CASES, ids=["refused", "kept"])
+def test_the_constraint_refuses_the_pivots_that_drag_a_tall_box_over(case):
+    lat, s, why = _verdict(case)
+    if case[-1]:
         assert why is not None and why.startswith("constraint pivot_tipping"), why
         assert "x gravity's moment about the object's nearest base edge" in why
     else:
         assert why is None, why
-    twin_agrees(lat, "pivot", s, why, refused)
+        twin_agrees(lat, "pivot", s, why, False)
+
+
+@_TWIN_LANDS
+def test_the_twin_loses_the_pivot_the_constraint_refuses():
+    lat, s, why = _verdict(CASES[0])
+    twin_agrees(lat, "pivot", s, why, True)
 
 
 def test_the_drag_grows_with_the_contact_height_and_not_with_the_mass():
