@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -50,6 +51,16 @@ def _cache(space: GraspSpace, name: str, cells: Cells = ()) -> Table:
     if tab is None:
         tab = space.__dict__[name] = Table(cells=cells)
     return tab
+
+
+def _memo(problem: Problem, name: str, cells: Cells, key: tuple[Any, ...],
+          compute: Callable[..., Any], *args: Any) -> Any:
+    """`compute(problem, *args)`, kept in the space's table `name` under `key` (`_cache`)."""
+    tab = _cache(problem.space, name, cells)
+    got = tab[key]
+    if got is MISSING:
+        got = tab.put(key, compute(problem, *args))
+    return got
 
 
 class RollFriction(ConstraintBase, name="roll_friction", families=("rotate",)):
@@ -179,12 +190,7 @@ def pivot_tip_ratio(problem: Problem, s: GraspState) -> float:
     mass (on the table) to the footprint's edge (the real base polygon, the vertices at the
     table). 0 without a footprint (an edge on the table: the pivot's own rule decides), inf
     with the centre of mass outside it. Cached per grasp space and (grasp, z)."""
-    tab = _cache(problem.space, "_pivot_tip_ratio")
-    k = (s.grasp, s.z)
-    got = tab[k]
-    if got is MISSING:
-        got = tab.put(k, _pivot_tip_ratio(problem, s))
-    return got  # type: ignore[return-value]
+    return _memo(problem, "_pivot_tip_ratio", (), (s.grasp, s.z), _pivot_tip_ratio, s)
 
 
 FOOTPRINT_TOL = 1e-3  # m: vertices this near the table plane are the footprint (scanned meshes)
@@ -288,12 +294,8 @@ def tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
     move), at the contact's height h above the table; gravity holds it with m g b about the
     base edge (`base_lever`). F is the move grip, move_grip_fraction x m g / (2 mu_low mu_obj),
     so the mass cancels. Cached per grasp space and closed-chain rule (every move asks)."""
-    tab = _cache(problem.space, "_tip_ratio", DL_Z)
     k = (s.grasp, s.d_left, s.d_right, s.z, problem.rules.closed_chain)
-    got = tab[k]
-    if got is MISSING:
-        got = tab.put(k, _tip_ratio(problem, s))
-    return got  # type: ignore[return-value]
+    return _memo(problem, "_tip_ratio", DL_Z, k, _tip_ratio, s)
 
 
 def _tip_ratio(problem: Problem, s: GraspState) -> tuple[float, int] | None:
@@ -345,12 +347,8 @@ def spin_ratio(problem: Problem, s: GraspState, side: str) -> float:
     mu_high x object friction x slide_grip_force x r, r the contact's mean radius
     (SPIN_RADIUS x sqrt(area), exact for a square patch, 3 % more for a 1:2 rectangle).
     Infinite without a contact. Cached per grasp space and (grasp, d, z, side)."""
-    tab = _cache(problem.space, "_spin_ratio", DL_Z)
     k = (s.grasp, s.d_left, s.d_right, s.z, side)
-    got = tab[k]
-    if got is MISSING:
-        got = tab.put(k, _spin_ratio(problem, s, side))
-    return got  # type: ignore[return-value]
+    return _memo(problem, "_spin_ratio", DL_Z, k, _spin_ratio, s, side)
 
 
 def _spin_ratio(problem: Problem, s: GraspState, side: str) -> float:
@@ -400,12 +398,8 @@ def wedge_clearance(problem: Problem, s: GraspState, keep: str) -> float | None:
     opening; the high pad's reaction lies within its contact, from the high face's proximal edge
     to its distal edge or the fingertip (the faces' real edges along distal, not a symmetric
     stand-in). None when the chain has no angles. Cached per grasp space, grasp, d and chain."""
-    tab = _cache(problem.space, "_wedge_clearance", DL)
     k = (s.grasp, s.d_left, s.d_right, keep, problem.rules.closed_chain)
-    got = tab[k]
-    if got is MISSING:
-        got = tab.put(k, _wedge_clearance(problem, s, keep))
-    return got  # type: ignore[return-value]
+    return _memo(problem, "_wedge_clearance", DL, k, _wedge_clearance, s, keep)
 
 
 def _wedge_clearance(problem: Problem, s: GraspState, keep: str) -> float | None:
@@ -456,12 +450,8 @@ def bearing_length(problem: Problem, s: GraspState, keep: str) -> float | None:
     pad's tip across the face). 0 for a vertex (a polygon end cap's corner). None when the
     fingers are nearer parallel (the soft pad lies flat on the face), the chain has no angles
     or the low pad no contact. Cached per grasp space and (grasp, d, z, chain)."""
-    tab = _cache(problem.space, "_bearing_length", DL_Z)
     k = (s.grasp, s.d_left, s.d_right, s.z, keep, problem.rules.closed_chain)
-    got = tab[k]
-    if got is MISSING:
-        got = tab.put(k, _bearing_length(problem, s, keep))
-    return got  # type: ignore[return-value]
+    return _memo(problem, "_bearing_length", DL_Z, k, _bearing_length, s, keep)
 
 
 def _bearing_length(problem: Problem, s: GraspState, keep: str) -> float | None:
