@@ -31,6 +31,8 @@ from vftwin.plugin_types import HeuristicFn, Strategy
 
 SOLVED, PARTIAL, INFEASIBLE = "solved", "partial", "infeasible"
 INF = float("inf")
+_NO_CHILD = object()  # a kept successor slot: the primitive has no successor there
+_UNJUDGED = object()  # a kept verdict slot: not asked yet
 
 
 @dataclass
@@ -133,6 +135,14 @@ class _Tree:
         # per primitive, the constraints that can cut its successors: a constraint's optional
         # `families` names the primitive families it judges (it allows every other one)
         self.cons = [constraints_for(problem.constraints, p) for p in self.prims]
+        # which of them judge a step by its two states alone (not `uses_last_action`): their
+        # verdicts, like the successor, are the same whenever the state is expanded again
+        # (another search key of the same state: another last action, or a re-opening)
+        self.free = [[not getattr(c, "uses_last_action", True) for c in cs] for cs in self.cons]
+        # per expanded state, per primitive: _NO_CHILD or [successor, verdicts of `free`
+        # constraints (_UNJUDGED until asked), step cost (None until asked)]; a plain
+        # GraspState only (a palm state's problem depends on the state: never kept)
+        self.seen: dict[GraspState, list[Any]] = {}
         self.extra = problem.step_cost  # a step-cost plugin's term (None: none)
         self.memory = history_memory(problem)
         self.k0: Key = (problem.start, self.memory(None, problem.start))
@@ -203,12 +213,41 @@ class _Tree:
                 return key, -neg_g
         return None
 
+    def child(self, i: int, state: GraspState, last: str | None) -> GraspState | None:
+        """The successor of `state` by the `i`-th primitive if it exists and every constraint
+        that judges the primitive allows it; each cut is counted, under the constraint or the
+        primitive (its own rule). A state expanded again (another search key) reuses its
+        successor and the verdicts that do not read the last action: counts and the first
+        cut of each kind are as if each had been asked again."""
+        prim, cons = self.prims[i], self.cons[i]
+        slots = None
+        if state.__class__ is GraspState:
+            slots = self.seen.get(state)
+            if slots is None:
+                slots = self.seen[state] = [None] * len(self.prims)
+            slot = slots[i]
+            if slot is _NO_CHILD:
+                self.cut(self.own_pruned, self.first_own, prim.name, (prim, state))
+                return None
+            if slot is not None:
+                return self.allowed(i, self.problem, state, slot[0], last, slot[1])
+        child = self.successor(prim, state)
+        if child is None:
+            if slots is not None:
+                slots[i] = _NO_CHILD
+            self.cut(self.own_pruned, self.first_own, prim.name, (prim, state))
+            return None
+        if slots is None:  # an actuated palm: constraints judge the step at its end's width
+            if child.__class__ is GraspState:
+                child = with_palm(child, state.palm)  # type: ignore[attr-defined]
+            return self.allowed(i, self.problem.at_state(child), state, child, last, None)
+        verdicts = [_UNJUDGED] * len(cons)
+        slots[i] = [child, verdicts, None]
+        return self.allowed(i, self.problem, state, child, last, verdicts)
+
     @call_site(_expansion_began)
-    def child(self, prim: Any, state: GraspState, last: str | None, cons: Sequence[Any]
-              ) -> GraspState | None:
-        """The successor of `state` by `prim` if it exists and every constraint that judges
-        `prim` (`cons`) allows it; each cut is counted, under the constraint or the primitive
-        (its own rule)."""
+    def successor(self, prim: Any, state: GraspState) -> GraspState | None:
+        """The primitive's successor of `state`, checked: a GraspState or None."""
         problem = self.problem
         if state.__class__ is not GraspState:  # an actuated palm: the problem at its width
             problem = problem.at_state(state)
@@ -225,45 +264,67 @@ class _Tree:
             ) from e
         if self.late is not None and time.perf_counter() > self.late:
             raise timed_out(f"primitive {prim.name!r} successor()")
-        if child is None:
-            self.cut(self.own_pruned, self.first_own, prim.name, (prim, state))
-            return None
-        if child.__class__ is not GraspState and not isinstance(child, GraspState):
+        if child is not None and child.__class__ is not GraspState and not isinstance(
+                child, GraspState):
             raise PluginError(
                 f"primitive {prim.name!r} successor() returned {child!r} of type "
                 f"{type(child).__name__} on {state}: expected a GraspState or None"
             )
-        if state.__class__ is not GraspState:
-            # primitives other than the palm's keep the palm width; constraints judge the
-            # step at the width it ends at
-            if child.__class__ is GraspState:
-                child = with_palm(child, state.palm)  # type: ignore[attr-defined]
-            problem = self.problem.at_state(child)
-        for con in cons:
-            try:
-                why = con.check(problem, state, prim.name, child, last)
-            except PluginTimeout:
-                raise timed_out(f"constraint {con.name!r} check()") from None
-            except VftwinError:
-                raise
-            except Exception as e:
-                raise PluginError(
-                    f"constraint {con.name!r} check() raised {type(e).__name__}: {e}"
-                ) from e
-            if self.late is not None and time.perf_counter() > self.late:
-                raise timed_out(f"constraint {con.name!r} check()")
+        return child
+
+    def allowed(self, i: int, problem: Problem, state: GraspState, child: GraspState,
+                last: str | None, verdicts: list[Any] | None) -> GraspState | None:
+        """`child` if every constraint of the `i`-th primitive allows the step, else None
+        (the cut counted); `verdicts` keeps those that do not read the last action."""
+        name, free = self.prims[i].name, self.free[i]
+        for j, con in enumerate(self.cons[i]):
+            if verdicts is not None and free[j]:
+                why = verdicts[j]
+                if why is _UNJUDGED:
+                    why = verdicts[j] = self.verdict(con, problem, state, name, child, last)
+            else:
+                why = self.verdict(con, problem, state, name, child, last)
             if why is not None:
-                if not isinstance(why, str):
-                    raise PluginError(
-                        f"constraint {con.name!r} check() returned {why!r} of type "
-                        f"{type(why).__name__}: expected a reason (a string) or None"
-                    )
                 self.cut(self.pruned, self.first_cut, con.name, why)
                 return None
         return child
 
     @call_site(_expansion_began)
-    def extra_cost(self, prim: Any, state: GraspState, child: GraspState) -> float:
+    def verdict(self, con: Any, problem: Problem, state: GraspState, action: str,
+                child: GraspState, last: str | None) -> str | None:
+        """The constraint's verdict on one step, checked: None or a reason (a string)."""
+        try:
+            why = con.check(problem, state, action, child, last)
+        except PluginTimeout:
+            raise timed_out(f"constraint {con.name!r} check()") from None
+        except VftwinError:
+            raise
+        except Exception as e:
+            raise PluginError(
+                f"constraint {con.name!r} check() raised {type(e).__name__}: {e}"
+            ) from e
+        if self.late is not None and time.perf_counter() > self.late:
+            raise timed_out(f"constraint {con.name!r} check()")
+        if why is not None and not isinstance(why, str):
+            raise PluginError(
+                f"constraint {con.name!r} check() returned {why!r} of type "
+                f"{type(why).__name__}: expected a reason (a string) or None"
+            )
+        return why
+
+    def extra_cost(self, i: int, state: GraspState, child: GraspState) -> float:
+        """The problem's step cost of the step by the `i`-th primitive (kept with the
+        successor: a step cost is a function of the step)."""
+        slots = self.seen.get(state)
+        if slots is None:  # an actuated palm's state
+            return self.step_cost(self.prims[i], state, child)
+        slot = slots[i]
+        if slot[2] is None:
+            slot[2] = self.step_cost(self.prims[i], state, child)
+        return slot[2]
+
+    @call_site(_expansion_began)
+    def step_cost(self, prim: Any, state: GraspState, child: GraspState) -> float:
         """The problem's step cost of this step, checked: a finite number >= 0."""
         what = f"step cost of {prim.name!r}"
         return plugin_number(what, plugin_call(what, self.extra, prim, state, child))
@@ -286,14 +347,14 @@ class _Tree:
         g_best, parent, last_of, memory = self.g_best, self.parent, self.last_of, self.memory
         objective, h_of, priority = self.problem.objective, self.h_of, self.priority
         heap, push = self.heap, heapq.heappush
-        for prim, c, cons in zip(self.prims, self.costs, self.cons, strict=True):
-            child = self.child(prim, state, last, cons)
+        for i, (prim, c) in enumerate(zip(self.prims, self.costs, strict=True)):
+            child = self.child(i, state, last)
             if child is None:
                 continue
             self.generated += 1
             action = prim.name
             ck: Key = (child, memory(action, child))
-            ng = g + c if self.extra is None else g + c + self.extra_cost(prim, state, child)
+            ng = g + c if self.extra is None else g + c + self.extra_cost(i, state, child)
             old = g_best.get(ck)
             if old is not None and ng >= old - 1e-9:
                 continue
