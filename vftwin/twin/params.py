@@ -84,6 +84,10 @@ class TwinParams(_Perturbed):  # type: ignore[misc, valid-type]
     # stay ~1.5 deg off the pad and the slide after the roll seats it, moving that pad's
     # contact ~0.9 mm beyond its step; 0.5 measured in docs/slide_twin.md (not the default)
     roll_flat_tol_deg: float = 1.5
+    # deg: once flat, the roll goes on seating the face until it lies this close to flat
+    # (held SEAT_S), keeping the position finger SEAT_JOINT_MARGIN off its stop; >=
+    # roll_flat_tol_deg: no seating (the roll as it was before 2026-12-25, docs/slide_twin.md)
+    roll_seat_tol_deg: float = 0.5
     # rad: the start hand's distal direction in the world, about the vertical from +x (away
     # from the robot); the object is placed in front of the hand's fingertips either way
     hand_heading: float = -math.pi / 2
@@ -137,6 +141,8 @@ class TwinParams(_Perturbed):  # type: ignore[misc, valid-type]
                 raise InputError(f"{p.name} must be at most {p.most:g}")
         if not vals["roll_flat_tol_deg"] > 0:
             raise InputError("roll_flat_tol_deg must be an angle > 0 deg")
+        if not vals["roll_seat_tol_deg"] > 0:
+            raise InputError("roll_seat_tol_deg must be an angle > 0 deg")
         if not vals["object_slab"] >= 0:
             raise InputError("object_slab must be a thickness >= 0 m (0: one convex hull)")
         return cls(**vals)
