@@ -72,15 +72,16 @@ SEAT_MAX_S = 3.0  # s: the longest the roll goes on after its nominal duration
 # (measured on rectangular_prism_curved/3: 3 -> 19 deg while the fingers went on 0.15 rad and
 # the face came no nearer flat; the slide after it dropped the object)
 SEAT_TWIST_DEG = 3.0
-# rad: the seating (after the flat check, until the face lies within `roll_seat_tol_deg`)
-# never drives the position finger into the last this much of its travel toward its stop: a
-# robot keeps its seating nudges off a hard stop, where the servo no longer regulates, and
-# the slide after the roll steers that finger by the plan's change from where it is
-# (measured on rectangular_prism_large/1, the paper model's plan: the roll came flat with the
-# left finger 0.020 rad short of its stop at 2.37 rad; seated on to 0.5 deg it ended 0.002
-# short, the slide after it pinned it at the stop and twisted the object 10 deg on the pad,
-# and the next slide dropped it, in 6 of 6 runs; docs/slide_twin.md)
-SEAT_JOINT_MARGIN = 0.05
+# The seating (after the flat check, until the face lies within `roll_seat_tol_deg`) never
+# drives the position finger into the last `roll_end_margin` (the hand file's physics block,
+# 0.05 rad: no planned roll of the physics model ends nearer a stop) of its travel toward its
+# stop: a robot keeps its seating nudges off a hard stop, where the servo no longer
+# regulates, and the slide after the roll steers that finger by the plan's change from where
+# it is. Measured on rectangular_prism_large/1, the paper model's plan (its landing 8.8 mm off
+# rolling without slip, docs/model.md): the roll came flat with the left finger 0.020 rad
+# short of its stop at 2.37 rad; seated on to 0.5 deg it ended 0.002 short, the slide after
+# it pinned it at the stop and twisted the object 10 deg on the pad, and the next slide
+# dropped it, in 6 of 6 runs (docs/slide_twin.md)
 
 
 def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
@@ -96,25 +97,23 @@ def _to_flat_deg(ex: Execution, side: str, face: str, ccw: bool) -> float:
     return float(np.degrees(turn if ccw else -turn))
 
 
-def _flat_on(ex: Execution, side: str, face: str, ccw: bool, tol_deg: float | None = None
-             ) -> bool:
+def _flat_on(ex: Execution, side: str, face: str, ccw: bool) -> bool:
     """Has `face` come down flat on `side`'s pad (tactile check: the pad touches the object
-    and the face lies within `tol_deg`, default the twin parameter `roll_flat_tol_deg`
-    (vftwin/twin/params.py), of flat in the hand plane, or has turned past it)?"""
+    and the face lies within the twin parameter `roll_flat_tol_deg` (vftwin/twin/params.py) of
+    flat in the hand plane, or has turned past it)?"""
     if not ex.contacts(side):
         return False
-    tol = ex.params.roll_flat_tol_deg if tol_deg is None else tol_deg
-    return _to_flat_deg(ex, side, face, ccw) <= tol
+    return _to_flat_deg(ex, side, face, ccw) <= ex.params.roll_flat_tol_deg
 
 
 def _seated_on(ex: Execution, side: str, face: str, ccw: bool, at_stop: Callable[[], bool]
                ) -> bool:
     """Is `face` seated on `side`'s pad: flat (`_flat_on`) and within the twin parameter
     `roll_seat_tol_deg` of flat, or flat with the finger as close to its stop as the seating
-    may take it (`at_stop`, SEAT_JOINT_MARGIN)? A face that came flat at `roll_flat_tol_deg`
-    rests on one end of the soft pad (measured: 1.2 deg off with all 4-10 contact points
-    bearing, still); the slide after the roll seats it and moves that pad's contact 0.6-1 mm
-    beyond its step (docs/slide_twin.md)."""
+    may take it (`at_stop`: within the hand's `roll_end_margin`)? A face that came flat at
+    `roll_flat_tol_deg` rests on one end of the soft pad (measured: 1.2 deg off with all 4-10
+    contact points bearing, still); the slide after the roll seats it and moves that pad's
+    contact 0.6-1 mm beyond its step (docs/slide_twin.md)."""
     if not _flat_on(ex, side, face, ccw):
         return False
     return _to_flat_deg(ex, side, face, ccw) <= ex.params.roll_seat_tol_deg or at_stop()
@@ -162,7 +161,8 @@ def rotate(ex: Execution, step: PlanStep) -> None:
     """Roll the object about its corners (rolling.py): the position finger follows the
     four-bar path from the grasp as it is now, the torque finger keeps contact, both pads
     high; the rolling ends when the new face lies flat on the position pad (checked by
-    contact) or the path, continued by ROLL_OVERSHOOT, runs out."""
+    contact) or the path, continued by ROLL_OVERSHOOT, runs out. Once flat, the position
+    finger creeps on until the face is seated (`_seated_on`)."""
     ex.to_air()
     w = ex
     ccw = _turns_ccw(step)
@@ -207,7 +207,7 @@ def rotate(ex: Execution, step: PlanStep) -> None:
 
     def at_stop() -> bool:
         th = w.finger_angle(pos)
-        return (hi - th if closing_up else th - lo) <= SEAT_JOINT_MARGIN
+        return (hi - th if closing_up else th - lo) <= w.hand.roll_end_margin
 
     twisted = _seat(ex, lambda: _seated_on(ex, pos, new_face, ccw, at_stop), command,
                     state["psi"],

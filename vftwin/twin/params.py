@@ -85,7 +85,7 @@ class TwinParams(_Perturbed):  # type: ignore[misc, valid-type]
     # contact ~0.9 mm beyond its step; 0.5 measured in docs/slide_twin.md (not the default)
     roll_flat_tol_deg: float = 1.5
     # deg: once flat, the roll goes on seating the face until it lies this close to flat
-    # (held SEAT_S), keeping the position finger SEAT_JOINT_MARGIN off its stop; >=
+    # (held SEAT_S), keeping the position finger the hand's roll_end_margin off its stop; >=
     # roll_flat_tol_deg: no seating (the roll as it was before 2026-12-25, docs/slide_twin.md)
     roll_seat_tol_deg: float = 0.5
     # rad: the start hand's distal direction in the world, about the vertical from +x (away
