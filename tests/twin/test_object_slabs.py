@@ -65,3 +65,30 @@ def test_a_held_face_touches_the_pad_at_more_points_with_slabs() -> None:
 def test_a_negative_thickness_is_refused_in_words() -> None:
     with pytest.raises(InputError, match="object_slab must be a thickness >= 0 m"):
         TwinParams.from_dict(0, {}, {"object_slab": -0.01})
+
+
+def _long_hexagonal_prism(length: float) -> np.ndarray:
+    ring = [(0.015 * np.cos(a), 0.015 * np.sin(a)) for a in np.arange(6) * np.pi / 3]
+    return np.array([[x, y, z] for z in (-length / 2, length / 2) for x, y in ring])
+
+
+def test_a_long_object_keeps_collision_over_its_whole_length() -> None:
+    """PyBullet keeps at most 16 shapes of a compound: a 300 mm prism in 10 mm slabs (30) lost
+    its upper 140 mm of collision; the slabs are made thicker instead."""
+    from vftwin.twin.shapes import MAX_COMPOUND_SHAPES
+    from vftwin.twin.world import _slab_shapes
+
+    v = _long_hexagonal_prism(0.3)
+    parts = slabs(v, 0.01)
+    assert len(parts) == MAX_COMPOUND_SHAPES
+    vols = [trimesh.convex.convex_hull(p).volume for p in parts]
+    assert sum(vols) == pytest.approx(trimesh.convex.convex_hull(v).volume, rel=1e-9)
+    c = pb.connect(pb.DIRECT)
+    try:
+        body = pb.createMultiBody(0.1, _slab_shapes(c, parts), physicsClientId=c)
+        assert len(pb.getCollisionShapeData(body, -1, physicsClientId=c)) == len(parts)
+        lo, hi = pb.getAABB(body, -1, physicsClientId=c)
+        assert hi[2] - lo[2] >= 0.3  # the whole length collides (the margin adds a little)
+    finally:
+        pb.disconnect(c)
+    assert len(slabs(_long_hexagonal_prism(0.08), 0.01)) == 8  # short objects as before

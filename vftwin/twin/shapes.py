@@ -123,6 +123,11 @@ def object_shape(obj: ObjectModel, size_scale: float = 1.0) -> ObjectShape:
     return ObjectShape("mesh", None, shrunk, true_v, diag, quat)  # type: ignore[arg-type]
 
 
+# PyBullet's createCollisionShapeArray keeps at most this many shapes of a compound and drops
+# the rest without a word (measured: 17 and 32 boxes give a compound of 16)
+MAX_COMPOUND_SHAPES = 16
+
+
 def slabs(vertices: np.ndarray, thickness: float) -> list[np.ndarray]:
     """The convex hull of `vertices` cut across its z axis into slabs about `thickness` thick
     (at least one), each slab's vertices: a mesh object's collision shape (`TwinParams.
@@ -130,10 +135,13 @@ def slabs(vertices: np.ndarray, thickness: float) -> list[np.ndarray]:
     hull's face gets a single point at first touch and 2-3 after a second, where a box gets
     4, so the object turns about the line of two points; one hull per slab gives each slab its
     own manifold. Cut from the shrunk hull: every slab's margin grows back the same outer
-    surface, and the union of the grown slabs is the grown hull exactly."""
+    surface, and the union of the grown slabs is the grown hull exactly. At most
+    MAX_COMPOUND_SHAPES slabs (thicker ones on an object longer than that many `thickness`):
+    PyBullet's compound would leave the others out, and the object's end without collision."""
     hull = trimesh.convex.convex_hull(np.asarray(vertices, dtype=float))
     z0, z1 = float(hull.vertices[:, 2].min()), float(hull.vertices[:, 2].max())
     k = max(1, int(round((z1 - z0) / thickness))) if thickness > 0 else 1
+    k = min(k, MAX_COMPOUND_SHAPES)
     out = []
     for i in range(k):
         m = hull
