@@ -91,3 +91,33 @@ def test_pivot_final_orientation_uses_the_angles_the_fingers_are_held_at() -> No
     assert got.finger_angles.right == pytest.approx(held["right"])
     assert got.state == step.after.state  # the grasp asked for is the plan's
     assert step.after.finger_angles.left != pytest.approx(held["left"])  # the plan untouched
+
+
+@pytest.mark.slow
+def test_an_object_lost_before_the_pivot_is_a_drop_not_an_executor_error(monkeypatch) -> None:
+    """The pivot used to raise InputError ("not in contact with the pads") when the object had
+    left the pads, which a campaign counted as a job error, not a drop (2 of 32 trials of a
+    calibration's profile). The test takes the object out of the hand just before the step,
+    as a slip would (test scaffolding: the twin itself never moves the object)."""
+    import pybullet as pb
+
+    from vftwin.twin import trial as trial_mod
+
+    obj = Catalog([]).load("square_prism")
+    lat = Lattice(obj, load_hand("reference"), 0.005)
+    gid = lat.problem.space.grasp_id("1", (-1.0, 0.0, 0.0))
+    state = GraspState(gid, 0.09, 0.115, 0.035)
+    plan = lat.plan_for(Sample("pivot", "pivot", state, True, None))
+    assert plan is not None and [s.primitive for s in plan.steps] == ["pivot"]
+    real = trial_mod.execute_step
+
+    def slipped_then_step(ex, step):
+        w = ex.world
+        pos, q = pb.getBasePositionAndOrientation(w.object_id, physicsClientId=w.client)
+        pb.resetBasePositionAndOrientation(w.object_id, [pos[0] + 0.5, pos[1], pos[2]], q,
+                                           physicsClientId=w.client)
+        return real(ex, step)
+
+    monkeypatch.setattr(trial_mod, "execute_step", slipped_then_step)
+    res = run_trial(plan, seed=0)
+    assert res["dropped"] is True and res["drop_step"] == 0, res.get("events")

@@ -274,10 +274,12 @@ PRESS_STEP = 0.0005  # m: how much the arc is lowered per check while the table 
 PRESS_MAX = 0.01
 
 
-def _contact_centre(ex: Execution) -> np.ndarray:
+def _contact_centre(ex: Execution) -> np.ndarray | None:
+    """The mean of the pads' contact points; None when neither pad touches the object (it
+    is lost: the pivot ends there, and the measurement after the step reports the drop)."""
     pts = [p for side in SIDES for p, _, _ in ex.contacts(side)]
     if not pts:
-        raise InputError("pivot: the object is not in contact with the pads")
+        return None
     return np.mean(np.array(pts), axis=0)
 
 
@@ -354,6 +356,8 @@ def pivot(ex: Execution, step: PlanStep) -> None:
     ang = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)))
     axis = rotation_axis(dR)
     c0 = _contact_centre(ex)
+    if c0 is None:  # lost before the pivot began: a drop, not an executor error
+        return
     # stage 1 tilts the object to `tilt` from lying flat, not by `tilt` from how it is held:
     # held 6.6 deg turned, it stood 7.6 deg on its rounded edge, and the low pads' drag in the
     # arc rolled it over (7.5 -> 18 -> 43 deg) until the contacts left the pads' edge
@@ -381,6 +385,8 @@ def pivot(ex: Execution, step: PlanStep) -> None:
     low = verts[verts[:, 2] < verts[:, 2].min() + 1e-3]
     edge = low.mean(axis=0)
     c1 = _contact_centre(ex)
+    if c1 is None:  # lost in stage 1 (a trial's drop, measured after the step)
+        return
     t1 = w.hand_target or w.hand_pose()
     # stage 2, pads low: the contact centre rides the arc about the edge (object back to flat)
     # while the hand turns on to its final orientation
