@@ -65,6 +65,7 @@ CLOSE_ON_PRESS = 0.005  # rad past touching: the pad sinks ~0.5 mm, as under the
 APPROACH_HEIGHT = 0.03  # m above the grasp pose
 SETTLE_S = 0.3
 FINGER_SPEED = 0.4  # rad/s: mean speed of a position-controlled finger during a primitive
+LEVER_MIN = 0.02  # m: the shortest lever a grip torque is computed with
 
 
 def smooth(s: float) -> float:
@@ -171,13 +172,18 @@ class Execution:
         if cts:
             pts = hp.inverse().apply(np.array([p for p, _, _ in cts]))
             return float(np.clip(((pts - joint_origin(side, self.hand)) @ finger_dir(theta)).mean(),
-                                 0.02, self.hand.finger_length))
+                                 LEVER_MIN, self.hand.finger_length))
         return 0.1
 
-    def grip_torque(self, side: str, force: float | None = None) -> float:
+    def grip_torque(
+        self, side: str, force: float | None = None, lever: float | None = None
+    ) -> float:
+        """The joint torque that presses `side`'s pad with `force` (default: the grip force)
+        at `lever` along the finger (default: where its contact points are now)."""
         f = self.world.params.grip_force if force is None else force
         f *= grip_scale(self.world.params.grip_droop, self.world.time_s)  # 1 unless drooping
-        return float(min(f * self.lever(side), FINGER_EFFORT))
+        arm = self.lever(side) if lever is None else lever
+        return float(min(f * arm, FINGER_EFFORT))
 
     def move_grip_force(self) -> float:
         """Grip while both pads are low and the object rests on the table: the friction of the
@@ -354,6 +360,16 @@ def _close_onto(ex: Execution, side: str, face: str) -> None:
     w.run(0.3)
 
 
+def face_lever(ex: Execution, side: str, face: str, theta: float) -> float:
+    """How far along `side`'s finger at `theta` the middle of `face`'s overlap with the finger
+    lies (m, from its joint; the object as it is now): where that pad bears once it touches."""
+    w = ex.world
+    verts = w.object_in_hand().apply(w.obj.faces[face].vertices * w.params.size_scale)
+    along = (verts - joint_origin(side, w.hand)) @ finger_dir(theta)
+    lo, hi = max(float(along.min()), 0.0), min(float(along.max()), w.hand.finger_length)
+    return float(np.clip(0.5 * (lo + hi), LEVER_MIN, w.hand.finger_length))
+
+
 def touching_angle(ex: Execution, side: str, face: str, lo: float, hi: float) -> float:
     """The finger angle at which `side`'s pad just touches `face` of the object as it is now
     (bisection on the face's nearest vertex height above the pad surface)."""
@@ -405,7 +421,11 @@ def handover_grasp(ex: Execution, start: Snapshot) -> None:
     w.set_finger_angle("right", th_r)
     w.set_pads("high", "high")
     w.command_finger("left", FingerCommand("position", th_l))
-    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right")))
+    # the lever from where the pad will bear: before the first tick there are no contact
+    # points and `lever` falls back to 0.1 m, which pressed grip_force x 0.1 m / lever (4.6
+    # instead of 3 N held 65 mm out) and the soft pads gave way (tests/twin/test_handover_grip)
+    lever = face_lever(ex, "right", face, th_r)
+    w.command_finger("right", FingerCommand("torque", torque=ex.grip_torque("right", lever=lever)))
     w.run(0.4)
     ex.on_table = False
     ex.planned_angles = planned
