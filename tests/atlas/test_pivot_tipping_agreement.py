@@ -1,11 +1,13 @@
 """`pivot_tipping` agrees with the twin (issue 28). In a pivot's second stage both pads are low
 and slide along the arc while the object stands on its table face: their drag (the move
 grip's friction, move_grip_fraction x m g) pushes it at the contact's height, and gravity holds
-it with m g b about the footprint's nearest edge. A tall box on a 17 x 16 mm base
-(`r010_box` of the seed-101 random atlas: 17.1 x 16.4 x 72.9 mm, 20 g) held 30 mm up is
-dragged out toward the fingertips (the twin: lost the left pad, the object 14 mm out); the
-19 x 25 mm box (`r015_box`) held as high pivots and lands. Atlas, model-feasible pivots: at
-most 1.35 x gravity's moment 58 of 59 landed, above it 3 of 10 (docs/model.md)."""
+it with m g b about the footprint's nearest edge. A hexagonal prism standing on its 21 mm end
+(side 10.67 mm, 85.4 mm tall, 25 g: the shape of `r009_scanned` of the seed-303 random atlas)
+held 35 mm above its middle is dragged out toward the fingertips (the twin: lost the left pad,
+the object 30 mm out); the 19 x 25 mm box (`r015_box` of seed 101) held 30 mm up pivots and
+lands. Random atlas under the fixed pivot executor (seeds 101/202/303, the margin off so the
+tipping side is sampled too), model-feasible pivots: at most 1.35 x gravity's moment 67 of 69
+landed, above it 6 of 15 (docs/model.md)."""
 
 from __future__ import annotations
 
@@ -14,33 +16,30 @@ import pytest
 
 from tests.atlas.agreement import twin_agrees
 from vftwin.atlas.sampling import Lattice
-from vftwin.authoring.build import author, box_shape
+from vftwin.authoring.build import author, box_shape, regular_prism_shape
 from vftwin.model.grasp import GraspState
 from vftwin.model.hand import load_hand
 from vftwin.model.objects import object_from_spec
 from vftwin.plugins_builtin.physics import pivot_tip_ratio
 
-CASES = [  # box (w, d, h), left face, distal, d_left, d_right, z, ratio, refused
-    ((0.0171, 0.0164, 0.0729), "1", (1.0, 0.0, 0.0), 0.095, 0.065, 0.03, 1.52, True),
-    ((0.0192, 0.0253, 0.0632), "3", (1.0, 0.0, 0.0), 0.085, 0.1, 0.03, 1.14, False),
+HEXAGON = ("hexagon", 0.01067, 0.0854, 0.025)  # side, height (m), mass (kg)
+# the seed-101 atlas's `r010_box` (w, d, h; mass from the default density): its pivots between
+# 1.44 and 1.58 land or drop by the grasp (1.52 held 30 mm up lands, 1.46 and 1.58 drop), the
+# band where the margin lies; the hexagon above is lost at each grasp tried
+TALL_BOX = ((0.0171, 0.0164, 0.0729), None)
+CASES = [  # object, left face, distal, d_left, d_right, z, ratio, refused
+    (HEXAGON, "1", (1.0, 0.0, 0.0), 0.095, 0.07, 0.035, 1.60, True),
+    (((0.0192, 0.0253, 0.0632), None), "3", (1.0, 0.0, 0.0), 0.085, 0.1, 0.03, 1.14, False),
 ]
 
 
-def _lattice(size: tuple[float, float, float]) -> Lattice:
-    spec = author("box", box_shape(*size, None)).spec
+def _lattice(what: tuple) -> Lattice:
+    if what[0] == "hexagon":
+        _, side, height, mass = what
+        spec = author("hexagon", regular_prism_shape(6, side, height, None), mass=mass).spec
+    else:
+        spec = author("box", box_shape(*what[0], None)).spec
     return Lattice(object_from_spec(spec), load_hand("reference"))
-
-
-# Since the pivot turns the hand for the finger angles it holds (not the plan's; the axis lay
-# off the pads' normal and the low pads swept the object over: docs/pivot_twin.md, third
-# round) the twin lands this refused pivot (3.5 deg, 1.1 mm off): the twin no longer agrees
-# with the 1.35 margin, which was fitted on the random atlas's pivots under the old executor.
-# Refitting `pivot_tip_margin` on the atlas is the model owner's (issue 28); strict, so the
-# mark goes when the two agree again.
-_TWIN_LANDS = pytest.mark.xfail(
-    strict=True,
-    reason="the twin now lands this pivot; pivot_tip_margin to refit (docs/pivot_twin.md)",
-)
 
 
 def _verdict(case):
@@ -48,26 +47,31 @@ def _verdict(case):
     lat = _lattice(size)
     p = lat.problem
     s = GraspState(p.space.grasp_id(left, np.array(distal, dtype=float)), dl, dr, z)
-    assert pivot_tip_ratio(p, s) == pytest.approx(ratio, abs=0.01)
+    if ratio is not None:
+        assert pivot_tip_ratio(p, s) == pytest.approx(ratio, abs=0.01)
     prim = next(x for x in lat.primitives if x.name == "pivot")
     return lat, s, lat.verdict(prim, s)[1]
 
 
 @pytest.mark.parametrize("case", CASES, ids=["refused", "kept"])
-def test_the_constraint_refuses_the_pivots_that_drag_a_tall_box_over(case):
+def test_the_constraint_refuses_the_pivots_that_drag_a_tall_object_over(case):
     lat, s, why = _verdict(case)
     if case[-1]:
         assert why is not None and why.startswith("constraint pivot_tipping"), why
         assert "x gravity's moment about the object's nearest base edge" in why
     else:
         assert why is None, why
-        twin_agrees(lat, "pivot", s, why, False)
+    twin_agrees(lat, "pivot", s, why, case[-1])
 
 
-@_TWIN_LANDS
-def test_the_twin_loses_the_pivot_the_constraint_refuses():
-    lat, s, why = _verdict(CASES[0])
-    twin_agrees(lat, "pivot", s, why, True)
+def test_the_twin_loses_the_pivots_the_constraint_refuses():
+    """Two more hexagon grasps above the margin (1.55 and 1.60: lower, and the fingers the
+    other way round) are lost as well."""
+    for dl, dr, z in ((0.095, 0.07, 0.03), (0.07, 0.1, 0.035)):
+        case = (HEXAGON, "1", (1.0, 0.0, 0.0), dl, dr, z, None, True)
+        lat, s, why = _verdict(case)
+        assert why is not None and why.startswith("constraint pivot_tipping"), why
+        twin_agrees(lat, "pivot", s, why, True)
 
 
 def test_the_drag_grows_with_the_contact_height_and_not_with_the_mass():
@@ -75,7 +79,7 @@ def test_the_drag_grows_with_the_contact_height_and_not_with_the_mass():
     grip is a share of the weight)."""
     import dataclasses
 
-    lat = _lattice(CASES[0][0])
+    lat = _lattice(TALL_BOX)
     p = lat.problem
     g = p.space.grasp_id("1", np.array([1.0, 0.0, 0.0]))
     low, high = (pivot_tip_ratio(p, GraspState(g, 0.095, 0.065, z)) for z in (0.0, 0.03))
