@@ -96,9 +96,8 @@ def test_direction_and_alignment_come_from_the_command():
     assert not _turns_ccw(_command(control=pos_tq))
     slide = _command(slide={"finger": "left", "distance": 0.005},
                      pads={"left": "low", "right": "high"})
-    # halfway between the pads (tests/twin/test_measure_alignment.py)
-    assert model_align(slide) == "mean"
-    assert model_align(_command(slide={"finger": "right", "distance": 0.005})) == "mean"
+    assert model_align(slide) == "right"
+    assert model_align(_command(slide={"finger": "right", "distance": 0.005})) == "left"
     assert model_align(_command(rotation={"angle": 1.0}, control=tq_pos)) == "right"
     assert model_align(_command(rotation={"angle": 1.0}, control=pos_tq)) == "left"
     assert model_align(_command(pads={"left": "low", "right": "low"})) == "left"

@@ -142,26 +142,16 @@ def goal_overlap(obj: ObjectModel, goals: list[str], face: str | None, region: A
 
 
 def model_align(step: StepCommand | None) -> str:
-    """How the model's pose of the object after `step` lies between the pads (`object_in_hand`'s
-    `align`), read from the step's command: a rotation (`rotation`) leaves it flat on the
-    position-controlled pad (the other finger touches a vertex); a slide (`slide`) or a move
-    (`arm.motion` "translate") halfway between the two finger angles ("mean"); otherwise the
-    left pad (the closed chain tried first; a pivot, the start).
-
-    Slides and moves: the planner's closed chain is fixed to the high pad (a slide) or the
-    left one (a move), but the twin's pads are compliant (`pad_stiffness`, about 1 mm in at
-    the slide's squeeze) and the object, squeezed between two pads a few degrees apart,
-    turns to about halfway between them: over the 22 paper plans, nominal, the measured
-    orientation lies at a median 0.52-0.68 of the way from the left finger's angle to the
-    right one's in slides (193 steps, whichever pad is high) and 0.46 in moves (33), against
-    0.06 at the start and on the position pad after rotations (docs/risk.md, "The final
-    orientation error")."""
+    """The pad the model has the object lying flat on after `step` (docs/model.md §3), read from
+    the step's command: a step that slides (`slide` in its command) keeps it flat on the
+    high-friction pad, a rotation (`rotation`) on the position-controlled pad (the other
+    finger touches a vertex); otherwise the left pad (the closed chain tried first)."""
     if step is None:
         return "left"
+    if step.slide is not None:
+        return "left" if step.pads.left == "high" else "right"
     if step.rotation is not None:
         return "left" if step.control.left == "position" else "right"
-    if step.slide is not None or step.arm.motion == "translate":
-        return "mean"
     return "left"
 
 
