@@ -178,8 +178,11 @@ def test_replans_group_their_slides_by_finger() -> None:
     assert doc["steps"][k]["primitive"].startswith("slide_left_")
     got = {}
     for group in (True, False):
+        # refuse_riskier off: the success model rates the ungrouped re-plan (more chain
+        # switches) a little riskier than the plan's rest and keeps the plan
         ctl = Controller.from_plan(copy.deepcopy(doc),
-                                   ControlSettings(group_slides=group, follow_plan=False))
+                                   ControlSettings(group_slides=group, follow_plan=False,
+                                                   refuse_riskier=False))
         snap = doc["start"]
         for step in doc["steps"][:k + 1]:
             ctl.next(measured_from(doc, snap))

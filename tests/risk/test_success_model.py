@@ -53,6 +53,27 @@ def test_fit_learns_a_failure_feature_and_beats_the_base_rate_held_out():
     assert len(ho["predictions"]) == len(rows)  # every row predicted once, out of its fold
 
 
+def test_fit_learns_a_step_in_pad_engagement():
+    """Slides that fail only below a pad engagement of 0.25 (as the campaigns' do): the
+    engagement bins let the model put the risk below the threshold and none above it,
+    which one slope in engagement cannot (it spreads the risk over the whole range)."""
+    rng = random.Random(3)
+    rows = []
+    for i in range(3000):
+        f = {k: 20.0 for k in FEATURES} | {"engagement": rng.uniform(0.0, 1.0)}
+        ok = f["engagement"] >= 0.25 or rng.random() < 0.7
+        rows.append({"seed": i % 3, "object": "o", "family": "slide", "primitive": "slide",
+                     "success": int(ok), "features": f})
+    m = fit.fit(rows, "reference", "physics")
+    at = {k: 20.0 for k in FEATURES}
+
+    def fail(e: float) -> float:
+        return 1.0 - m.p_success("slide", at | {"engagement": e})
+
+    assert 0.2 < fail(0.2) < 0.4 and 0.2 < fail(0.05) < 0.4  # about the 30 % below
+    assert fail(0.3) < 0.03 and fail(0.6) < 0.01  # and next to none above
+
+
 def test_model_document_round_trips_and_bad_ones_are_refused():
     m = fit.fit(_rows(200, 1), "reference", "physics")
     again = model_from_doc(json.loads(json.dumps(m.doc)), "x.json")

@@ -26,6 +26,11 @@ FEATURES: dict[str, str] = {
     "edge_radius_mm": "mm: the object's rounded edges' radius (its shape's round_edges; 0: "
                       "sharp), what a pivot or a roll turns the object over",
 }
+# engagement's effect is not linear: campaign slides (seeds 4-7) failed 3 of 89 below 0.25,
+# 16 of 3100 from 0.25 to 0.35 and 0 of 3563 above, so the model also has a step at each of
+# these thresholds (a binned engagement: each column 1 below its threshold, else 0)
+ENGAGEMENT_BINS = (0.25, 0.4)
+INPUTS: tuple[str, ...] = (*FEATURES, *(f"engagement<{b}" for b in ENGAGEMENT_BINS))
 D_STILL = 1e-6  # m: a finger whose d changes less keeps its contact point
 NO_ANGLES_DEG = 90.0  # a state without finger angles: far from parallel, no margin
 
@@ -95,16 +100,24 @@ def _edge_radius(problem: Problem) -> float:
     return r if r > 0 else 0.0
 
 
+def inputs(feats: dict[str, Any]) -> list[float]:
+    """A step's model inputs (INPUTS): its features, then the engagement bins."""
+    e = float(feats["engagement"])
+    return [*(float(feats[k]) for k in FEATURES),
+            *(1.0 if e < b else 0.0 for b in ENGAGEMENT_BINS)]
+
+
 def row(family: str, feats: dict[str, Any]) -> list[float]:
     """The model's input vector: per family its indicator, then its indicator times each
-    feature (each family its own intercept and slopes)."""
+    input (each family its own intercept and slopes)."""
+    x = inputs(feats)
     out: list[float] = []
     for fam in FAMILIES:
         on = 1.0 if fam == family else 0.0
         out.append(on)
-        out += [on * float(feats[k]) for k in FEATURES]
+        out += [on * v for v in x]
     return out
 
 
 def column_names() -> list[str]:
-    return [n for fam in FAMILIES for n in (fam, *(f"{fam}:{k}" for k in FEATURES))]
+    return [n for fam in FAMILIES for n in (fam, *(f"{fam}:{k}" for k in INPUTS))]

@@ -18,7 +18,14 @@ import numpy as np
 
 from vftwin.errors import InputError
 from vftwin.model.grasp import GraspState
-from vftwin.risk.features import FAMILIES, FEATURES, column_names, row, step_features
+from vftwin.risk.features import (
+    ENGAGEMENT_BINS,
+    FAMILIES,
+    FEATURES,
+    column_names,
+    row,
+    step_features,
+)
 from vftwin.risk.model import SUCCESS_SCHEMA, SuccessModel, model_from_doc
 
 EXCLUDED_KINDS = ("no_start_grasp",)
@@ -119,8 +126,10 @@ def fit(rows: Sequence[dict[str, Any]], hand: str, planner_model: str,
         "schema": SUCCESS_SCHEMA, "hand": hand, "planner_model": planner_model,
         "label": label,
         "method": f"scikit-learn LogisticRegression(C={c_reg}) on standardised columns; "
-                  "one intercept and one slope per feature for each family",
-        "c_reg": c_reg, "features": FEATURES, "families": fams, "columns": column_names(),
+                  "one intercept and one slope per input (the features and the engagement "
+                  "bins) for each family",
+        "c_reg": c_reg, "features": FEATURES,
+        "engagement_bins": list(ENGAGEMENT_BINS), "families": fams, "columns": column_names(),
         "mean": [round(float(v), 9) for v in sc.mean_],
         "scale": [round(float(v), 9) for v in scale],
         "coef": [round(float(v), 9) for v in coef], "intercept": round(icpt, 9),

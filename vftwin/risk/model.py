@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from vftwin.errors import InputError, NotFoundError
-from vftwin.risk.features import FAMILIES, FEATURES, column_names, row
+from vftwin.risk.features import FAMILIES, INPUTS, column_names, row
 
 SUCCESS_SCHEMA = "vftwin-success-model/1"
 DATA_DIR = Path(__file__).resolve().parents[1] / "data" / "success"
@@ -61,7 +61,7 @@ def model_from_doc(doc: Any, where: str) -> SuccessModel:
     if cols != tuple(column_names()) or any(f not in FAMILIES for f in out.families) \
             or not len(out.mean) == len(out.scale) == len(out.coef) == len(cols):
         raise InputError(f"{where}: its columns are not this vftwin's features "
-                         f"({', '.join(FEATURES)}); rebuild it with tools/fit_success_model.py")
+                         f"({', '.join(INPUTS)}); rebuild it with tools/fit_success_model.py")
     nums = [*out.mean, *out.scale, *out.coef, out.intercept, out.base_rate]
     if not all(math.isfinite(x) for x in nums) or min(out.scale) <= 0 \
             or not 0 <= out.base_rate <= 1:
