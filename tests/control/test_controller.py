@@ -14,8 +14,7 @@ from vftwin.control.estimate import estimate_state
 from vftwin.errors import InputError
 
 
-def measured_from(plan: dict[str, Any], snap: dict[str, Any], dd: float = 0.0
-                  ) -> dict[str, Any]:
+def measured_from(plan: dict[str, Any], snap: dict[str, Any], dd: float = 0.0) -> dict[str, Any]:
     """The measured state a perfect sensor reports at the predicted snapshot `snap`, with
     both fingers' d shifted by `dd` (m)."""
     from vftwin.model.hand import Hand
@@ -31,14 +30,16 @@ def measured_from(plan: dict[str, Any], snap: dict[str, Any], dd: float = 0.0
     for side in ("left", "right"):
         c = snap["contact"][side]
         fingers[side] = {
-            "face": c["face"], "normal_force": 3.0, "n_points": 4,
+            "face": c["face"],
+            "normal_force": 3.0,
+            "n_points": 4,
             "theta": snap["finger_angles"][side],
-            "d": float(st[f"d_{side}"]) + dd, "z": float(st["z"]),
+            "d": float(st[f"d_{side}"]) + dd,
+            "z": float(st["z"]),
             "tilt_deg": 0.0,
             "footprint": c["polygon"],
         }
-    return {"fingers": fingers, "object_in_hand": {"position": oh.t.tolist(),
-                                                    "R": oh.R.tolist()}}
+    return {"fingers": fingers, "object_in_hand": {"position": oh.t.tolist(), "R": oh.R.tolist()}}
 
 
 def test_estimate_recovers_the_predicted_state(plan_doc: dict[str, Any]) -> None:
@@ -47,8 +48,7 @@ def test_estimate_recovers_the_predicted_state(plan_doc: dict[str, Any]) -> None
         est = estimate_state(ctl.obj, ctl.space, ctl.goals, measured_from(plan_doc, snap))
         st = snap["state"]
         assert est.start is not None and est.state is not None
-        assert (est.start.left_face, est.start.right_face) == (st["left_face"],
-                                                               st["right_face"])
+        assert (est.start.left_face, est.start.right_face) == (st["left_face"], st["right_face"])
         assert np.allclose(est.start.distal, st["distal"], atol=1e-6)
         assert est.start.d_left == pytest.approx(st["d_left"], abs=1e-9)
         assert est.residual["angle_rad"] < 1e-6
@@ -72,8 +72,9 @@ def test_keeps_the_plan_below_the_threshold(plan_doc: dict[str, Any]) -> None:
 def test_replans_above_the_threshold(plan_doc: dict[str, Any]) -> None:
     """3 mm off the start: a re-plan from the measured state, recorded with its cost (with
     follow_plan off: on, the plan is followed and corrected once spent, test_risk_loop)."""
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
-                                                         refuse_riskier=False))
+    ctl = Controller.from_plan(
+        plan_doc, ControlSettings(position_m=0.001, follow_plan=False, refuse_riskier=False)
+    )
     d = ctl.next(measured_from(plan_doc, plan_doc["start"], dd=0.003))
     assert d.action == "step"
     assert d.record["replanned"] is True
@@ -87,14 +88,16 @@ def test_follows_the_plan_once_the_planning_budget_is_spent(plan_doc: dict[str, 
     """3 mm off, but no re-planning time left: the current plan's next step, recorded why;
     with time left the same measurement re-plans."""
     m = measured_from(plan_doc, plan_doc["start"], dd=0.003)
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
-                                                         planning_budget_s=0.0))
+    ctl = Controller.from_plan(
+        plan_doc, ControlSettings(position_m=0.001, follow_plan=False, planning_budget_s=0.0)
+    )
     d = ctl.next(m)
     assert d.action == "step" and d.record["replanned"] is False
     assert d.step is not None and d.step.primitive == plan_doc["steps"][0]["primitive"]
     assert "budget" in d.record["kept_plan"] and ctl.memory.replans == 0
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
-                                                         planning_budget_s=30.0))
+    ctl = Controller.from_plan(
+        plan_doc, ControlSettings(position_m=0.001, follow_plan=False, planning_budget_s=30.0)
+    )
     assert ctl.next(m).record["replanned"] is True
     with pytest.raises(InputError):
         ControlSettings(planning_budget_s=-1.0)
@@ -133,8 +136,9 @@ def test_bad_measured_state_names_the_field(plan_doc: dict[str, Any]) -> None:
 def test_no_progress_keeps_the_current_plan(plan_doc: dict[str, Any]) -> None:
     """The same measurement after the re-planned step (a slide that did not slide): the
     re-plan finds no cheaper plan, so the current plan goes on instead of repeating itself."""
-    ctl = Controller.from_plan(plan_doc, ControlSettings(position_m=0.001, follow_plan=False,
-                                                         refuse_riskier=False))
+    ctl = Controller.from_plan(
+        plan_doc, ControlSettings(position_m=0.001, follow_plan=False, refuse_riskier=False)
+    )
     m = measured_from(plan_doc, plan_doc["start"], dd=0.003)
     first = ctl.next(m)
     plan_after_first = list(ctl.memory.steps)
@@ -155,7 +159,6 @@ def test_a_face_slid_behind_the_joint_is_a_state(plan_doc: dict[str, Any]) -> No
     assert d.record["replanned"] is True
 
 
-
 def _switches(steps: list[dict[str, Any]]) -> int:
     """Chain switches (consecutive slides along different fingers) in a plan's steps."""
     n, last = 0, None
@@ -164,7 +167,6 @@ def _switches(steps: list[dict[str, Any]]) -> int:
         n += finger is not None and last is not None and finger != last
         last = finger
     return n
-
 
 
 def test_replans_group_their_slides_by_finger() -> None:
@@ -180,11 +182,12 @@ def test_replans_group_their_slides_by_finger() -> None:
     for group in (True, False):
         # refuse_riskier off: the success model rates the ungrouped re-plan (more chain
         # switches) a little riskier than the plan's rest and keeps the plan
-        ctl = Controller.from_plan(copy.deepcopy(doc),
-                                   ControlSettings(group_slides=group, follow_plan=False,
-                                                   refuse_riskier=False))
+        ctl = Controller.from_plan(
+            copy.deepcopy(doc),
+            ControlSettings(group_slides=group, follow_plan=False, refuse_riskier=False),
+        )
         snap = doc["start"]
-        for step in doc["steps"][:k + 1]:
+        for step in doc["steps"][: k + 1]:
             ctl.next(measured_from(doc, snap))
             snap = step["after"]
         short = copy.deepcopy(snap)

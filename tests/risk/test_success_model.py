@@ -33,8 +33,16 @@ def _rows(n: int, seed: int) -> list[dict]:
         fam = FAMILIES[i % 4]
         f = {k: rng.uniform(0, 40) for k in FEATURES}
         ok = (f["tip_margin_mm"] > 10) if fam == "slide" else rng.random() < 0.9
-        out.append({"seed": i % 3, "object": f"o{i % 2}", "family": fam, "primitive": fam,
-                    "success": int(ok), "features": f})
+        out.append(
+            {
+                "seed": i % 3,
+                "object": f"o{i % 2}",
+                "family": fam,
+                "primitive": fam,
+                "success": int(ok),
+                "features": f,
+            }
+        )
     return out
 
 
@@ -62,8 +70,16 @@ def test_fit_learns_a_step_in_pad_engagement():
     for i in range(3000):
         f = {k: 20.0 for k in FEATURES} | {"engagement": rng.uniform(0.0, 1.0)}
         ok = f["engagement"] >= 0.25 or rng.random() < 0.7
-        rows.append({"seed": i % 3, "object": "o", "family": "slide", "primitive": "slide",
-                     "success": int(ok), "features": f})
+        rows.append(
+            {
+                "seed": i % 3,
+                "object": "o",
+                "family": "slide",
+                "primitive": "slide",
+                "success": int(ok),
+                "features": f,
+            }
+        )
     m = fit.fit(rows, "reference", "physics")
     at = {k: 20.0 for k in FEATURES}
 
@@ -80,9 +96,14 @@ def test_model_document_round_trips_and_bad_ones_are_refused():
     f = {k: 7.0 for k in FEATURES}
     assert again.p_success("rotate", f) == m.p_success("rotate", f)
     assert again.p_success("regrasp", f) == pytest.approx(m.base_rate)  # unseen family
-    for bad in ({**m.doc, "schema": "other"}, {**m.doc, "coef": m.doc["coef"][:-1]},
-                {**m.doc, "columns": ["x"]}, {**m.doc, "scale": [0.0] * len(m.doc["scale"])},
-                {k: v for k, v in m.doc.items() if k != "intercept"}, [1, 2]):
+    for bad in (
+        {**m.doc, "schema": "other"},
+        {**m.doc, "coef": m.doc["coef"][:-1]},
+        {**m.doc, "columns": ["x"]},
+        {**m.doc, "scale": [0.0] * len(m.doc["scale"])},
+        {k: v for k, v in m.doc.items() if k != "intercept"},
+        [1, 2],
+    ):
         with pytest.raises(InputError):
             model_from_doc(bad, "bad.json")
 
@@ -94,9 +115,22 @@ def test_shipped_model_is_rebuilt_by_the_tool_from_the_shipped_datasets(tmp_path
     shipped = load_success_model("reference").doc
     assert shipped["label"] == "held"
     by = shipped["held_out"]["by"]
-    args = ["--from-dataset", str(DATASET), "--from-dataset", str(CAMPAIGN),
-            "--test-dataset", str(TEST), "--out", str(out), "--png", str(png), "--by", by,
-            "--c", str(shipped["c_reg"])]
+    args = [
+        "--from-dataset",
+        str(DATASET),
+        "--from-dataset",
+        str(CAMPAIGN),
+        "--test-dataset",
+        str(TEST),
+        "--out",
+        str(out),
+        "--png",
+        str(png),
+        "--by",
+        by,
+        "--c",
+        str(shipped["c_reg"]),
+    ]
     assert _tool().main(args) == 0
     printed = capsys.readouterr().out
     assert f"held out by {by}" in printed and "test rows never fitted on" in printed

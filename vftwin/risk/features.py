@@ -14,17 +14,17 @@ FAMILIES = ("move", "pivot", "rotate", "slide")
 FEATURES: dict[str, str] = {
     "tip_margin_mm": "mm: the contact nearest a fingertip (finger length - d), before or after",
     "held_tip_margin_mm": "mm: the same of the finger that keeps its contact (its d unchanged: "
-                          "a slide's other finger, which holds the object), else of both",
+    "a slide's other finger, which holds the object), else of both",
     "skew_deg": "deg: the fingers' angle from parallel, the worse of before and after",
     "chain_gap_deg": "deg: the two closed chains' finger angles apart before the step "
-                     "(what a slide that switches chain must bridge)",
+    "(what a slide that switches chain must bridge)",
     "joint_margin_deg": "deg: the after state's finger angles inside the joint limits "
-                        "(the end of a roll)",
+    "(the end of a roll)",
     "engagement": "the smaller pad contact area over the pad height squared, min over the "
-                  "fingers before and after (at most 1)",
+    "fingers before and after (at most 1)",
     "width_mm": "mm: the grasp's width between the pads (the object's class by size)",
     "edge_radius_mm": "mm: the object's rounded edges' radius (its shape's round_edges; 0: "
-                      "sharp), what a pivot or a roll turns the object over",
+    "sharp), what a pivot or a roll turns the object over",
 }
 # engagement's effect is not linear: campaign slides (seeds 4-7) failed 3 of 89 below 0.25,
 # 16 of 3100 from 0.25 to 0.35 and 0 of 3563 above, so the model also has a step at each of
@@ -35,8 +35,9 @@ D_STILL = 1e-6  # m: a finger whose d changes less keeps its contact point
 NO_ANGLES_DEG = 90.0  # a state without finger angles: far from parallel, no margin
 
 
-def _angles(problem: Problem, s: GraspState, fixed: str | None = None
-            ) -> tuple[float, float] | None:
+def _angles(
+    problem: Problem, s: GraspState, fixed: str | None = None
+) -> tuple[float, float] | None:
     return problem.angles(s, fixed)
 
 
@@ -77,8 +78,9 @@ def step_features(problem: Problem, before: GraspState, after: GraspState) -> di
     L = problem.hand.finger_length
     d_max = max(before.d_left, before.d_right, after.d_left, after.d_right)
     g = problem.space.grasps[before.grasp]
-    still = [max(before.d(s), after.d(s)) for s in SIDES
-             if abs(before.d(s) - after.d(s)) <= D_STILL]
+    still = [
+        max(before.d(s), after.d(s)) for s in SIDES if abs(before.d(s) - after.d(s)) <= D_STILL
+    ]
     return {
         "tip_margin_mm": (L - d_max) * 1e3,
         "held_tip_margin_mm": (L - max(still or [d_max])) * 1e3,
@@ -103,8 +105,7 @@ def _edge_radius(problem: Problem) -> float:
 def inputs(feats: dict[str, Any]) -> list[float]:
     """A step's model inputs (INPUTS): its features, then the engagement bins."""
     e = float(feats["engagement"])
-    return [*(float(feats[k]) for k in FEATURES),
-            *(1.0 if e < b else 0.0 for b in ENGAGEMENT_BINS)]
+    return [*(float(feats[k]) for k in FEATURES), *(1.0 if e < b else 0.0 for b in ENGAGEMENT_BINS)]
 
 
 def row(family: str, feats: dict[str, Any]) -> list[float]:

@@ -36,8 +36,9 @@ LABELS = ("held", "landed")
 C_REG = 1.0  # scikit-learn's inverse L2 strength on standardised columns
 
 
-def dataset_rows(doc: dict[str, Any], progress: Callable[[str], None] | None = None
-                 ) -> list[dict[str, Any]]:
+def dataset_rows(
+    doc: dict[str, Any], progress: Callable[[str], None] | None = None
+) -> list[dict[str, Any]]:
     """The rows of one atlas document (schema vftwin-atlas/1)."""
     from vftwin.atlas.sampling import Lattice
     from vftwin.model.catalog import Catalog
@@ -63,14 +64,23 @@ def dataset_rows(doc: dict[str, Any], progress: Callable[[str], None] | None = N
             prim = prims[smp["primitive"]]
             after = prim.successor(p, before)
             if after is None:  # the atlas's model said feasible: a changed model
-                raise InputError(f"{name}: {prim.name} from {st} has no successor now: the "
-                                 "atlas was made with another planner model; run it again")
-            out.append({
-                "seed": int(doc["seed"]), "object": name, "family": smp["family"],
-                "primitive": prim.name, "success": int(oc["twin"] == "success"),
-                "kind": oc.get("kind"),
-                "features": {k: round(v, 6) for k, v in step_features(p, before, after).items()},
-            })
+                raise InputError(
+                    f"{name}: {prim.name} from {st} has no successor now: the "
+                    "atlas was made with another planner model; run it again"
+                )
+            out.append(
+                {
+                    "seed": int(doc["seed"]),
+                    "object": name,
+                    "family": smp["family"],
+                    "primitive": prim.name,
+                    "success": int(oc["twin"] == "success"),
+                    "kind": oc.get("kind"),
+                    "features": {
+                        k: round(v, 6) for k, v in step_features(p, before, after).items()
+                    },
+                }
+            )
     return out
 
 
@@ -84,8 +94,10 @@ def unit_rows(rows: Iterable[dict[str, Any]], label: str) -> list[dict[str, Any]
     for r in rows:
         if r.get("source") == "campaign":
             if label != "held":
-                raise InputError("campaign trials only say whether a step held the object: "
-                                 "fit them with label held")
+                raise InputError(
+                    "campaign trials only say whether a step held the object: "
+                    "fit them with label held"
+                )
             n, drops = int(r["n"]), int(r["drops"])
             base = {k: v for k, v in r.items() if k not in ("n", "drops")}
             out += [{**base, "success": 0} for _ in range(drops)]
@@ -102,9 +114,14 @@ def _xy(rows: Sequence[dict[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
     return X, y
 
 
-def fit(rows: Sequence[dict[str, Any]], hand: str, planner_model: str,
-        meta: dict[str, Any] | None = None, c_reg: float = C_REG,
-        label: str = "landed") -> SuccessModel:
+def fit(
+    rows: Sequence[dict[str, Any]],
+    hand: str,
+    planner_model: str,
+    meta: dict[str, Any] | None = None,
+    c_reg: float = C_REG,
+    label: str = "landed",
+) -> SuccessModel:
     """A logistic regression on standardised columns (one intercept and slope set per
     family); a training set of one class only gives a constant model at its rate."""
     from sklearn.linear_model import LogisticRegression
@@ -123,18 +140,26 @@ def fit(rows: Sequence[dict[str, Any]], hand: str, planner_model: str,
         coef, icpt = lr.coef_[0], float(lr.intercept_[0])
     fams = sorted({r["family"] for r in rows})
     doc = {
-        "schema": SUCCESS_SCHEMA, "hand": hand, "planner_model": planner_model,
+        "schema": SUCCESS_SCHEMA,
+        "hand": hand,
+        "planner_model": planner_model,
         "label": label,
         "method": f"scikit-learn LogisticRegression(C={c_reg}) on standardised columns; "
-                  "one intercept and one slope per input (the features and the engagement "
-                  "bins) for each family",
-        "c_reg": c_reg, "features": FEATURES,
-        "engagement_bins": list(ENGAGEMENT_BINS), "families": fams, "columns": column_names(),
+        "one intercept and one slope per input (the features and the engagement "
+        "bins) for each family",
+        "c_reg": c_reg,
+        "features": FEATURES,
+        "engagement_bins": list(ENGAGEMENT_BINS),
+        "families": fams,
+        "columns": column_names(),
         "mean": [round(float(v), 9) for v in sc.mean_],
         "scale": [round(float(v), 9) for v in scale],
-        "coef": [round(float(v), 9) for v in coef], "intercept": round(icpt, 9),
-        "base_rate": round(base, 9), "samples": len(rows),
-        "successes": int(y.sum()), **(meta or {}),
+        "coef": [round(float(v), 9) for v in coef],
+        "intercept": round(icpt, 9),
+        "base_rate": round(base, 9),
+        "samples": len(rows),
+        "successes": int(y.sum()),
+        **(meta or {}),
     }
     return model_from_doc(doc, "the fitted model")
 
@@ -172,8 +197,9 @@ def auc(p: np.ndarray, y: np.ndarray) -> float | None:
     return round(float(roc_auc_score(1 - y, 1 - p)), 4)
 
 
-def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: str,
-             c_reg: float = C_REG) -> dict[str, Any]:
+def held_out(
+    rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: str, c_reg: float = C_REG
+) -> dict[str, Any]:
     """Train on every group of `by` ("seed" or "object") but one, predict that one; the
     out-of-group predictions pooled: the model's Brier score and the training base rate's,
     overall and per family."""
@@ -191,22 +217,33 @@ def held_out(rows: Sequence[dict[str, Any]], by: str, hand: str, planner_model: 
         base = np.full(len(test), m.base_rate)
         rate = family_rates(train, m.base_rate)
         fam = np.array([rate.get(r["family"], m.base_rate) for r in test])
-        folds.append({by: gval, "n": len(test), "failures": int(len(y) - y.sum()),
-                      "brier": round(brier(p, y), 5), "brier_base_rate": round(brier(base, y), 5),
-                      "brier_family_rate": round(brier(fam, y), 5)})
-        preds += [(r, float(pi), m.base_rate, float(fi))
-                  for r, pi, fi in zip(test, p, fam, strict=True)]
+        folds.append(
+            {
+                by: gval,
+                "n": len(test),
+                "failures": int(len(y) - y.sum()),
+                "brier": round(brier(p, y), 5),
+                "brier_base_rate": round(brier(base, y), 5),
+                "brier_family_rate": round(brier(fam, y), 5),
+            }
+        )
+        preds += [
+            (r, float(pi), m.base_rate, float(fi)) for r, pi, fi in zip(test, p, fam, strict=True)
+        ]
     return {"by": by, "folds": folds, **_scores(preds), "predictions": preds}
 
 
-def scored(m: SuccessModel, train: Sequence[dict[str, Any]], test: Sequence[dict[str, Any]]
-           ) -> dict[str, Any]:
+def scored(
+    m: SuccessModel, train: Sequence[dict[str, Any]], test: Sequence[dict[str, Any]]
+) -> dict[str, Any]:
     """The model (fitted on `train`) on a test set it was not fitted on: its Brier score
     against the training base rate's and family rates', overall and per family."""
     p = predict(m, test)
     rate = family_rates(train, m.base_rate)
-    preds = [(r, float(pi), m.base_rate, float(rate.get(r["family"], m.base_rate)))
-             for r, pi in zip(test, p, strict=True)]
+    preds = [
+        (r, float(pi), m.base_rate, float(rate.get(r["family"], m.base_rate)))
+        for r, pi in zip(test, p, strict=True)
+    ]
     return {**_scores(preds), "predictions": preds}
 
 
@@ -226,9 +263,14 @@ def _scores(preds: Sequence[Pred]) -> dict[str, Any]:
     def sc(sel: list[Pred]) -> dict[str, Any]:
         y = np.array([t[0]["success"] for t in sel], dtype=float)
         p, b, f = (np.array([t[i] for t in sel]) for i in (1, 2, 3))
-        return {"n": len(sel), "failures": int(len(y) - y.sum()),
-                "brier": round(brier(p, y), 5), "brier_base_rate": round(brier(b, y), 5),
-                "brier_family_rate": round(brier(f, y), 5), "auc": auc(p, y)}
+        return {
+            "n": len(sel),
+            "failures": int(len(y) - y.sum()),
+            "brier": round(brier(p, y), 5),
+            "brier_base_rate": round(brier(b, y), 5),
+            "brier_family_rate": round(brier(f, y), 5),
+            "auc": auc(p, y),
+        }
 
     out = {"all": sc(list(preds))}
     for fam in FAMILIES:
@@ -238,8 +280,7 @@ def _scores(preds: Sequence[Pred]) -> dict[str, Any]:
     return {"scores": out}
 
 
-def reliability_png(preds: Sequence[Pred], path: Any,
-                    title: str, bins: int = 10) -> None:
+def reliability_png(preds: Sequence[Pred], path: Any, title: str, bins: int = 10) -> None:
     """The reliability diagram of held-out predictions, all families and per family, on the
     failure side (failures are rare, p near 1): the observed failure share against the
     predicted 1 - p per bin of equal counts (deciles of the prediction; marker area ~
@@ -274,15 +315,31 @@ def reliability_png(preds: Sequence[Pred], path: Any,
         top = max([*xs, *ys, 1e-3]) * 1.15
         ax.plot([0, top], [0, top], color="0.6", lw=1, ls="--")
         ax.errorbar(xs, ys, yerr=[lo, hi], fmt="none", ecolor="C0", alpha=0.35, lw=1)
-        ax.scatter(xs, ys, s=[12 + 2 * math.sqrt(n) for n in ns], color="C0",
-                   label="model (deciles)", zorder=3)
+        ax.scatter(
+            xs,
+            ys,
+            s=[12 + 2 * math.sqrt(n) for n in ns],
+            color="C0",
+            label="model (deciles)",
+            zorder=3,
+        )
         ax.plot(xs, ys, color="C0", lw=1)
-        ax.scatter([float(1.0 - b.mean())], [float(1.0 - y.mean())], marker="x", s=60,
-                   color="C3", label="base rate", zorder=4)
+        ax.scatter(
+            [float(1.0 - b.mean())],
+            [float(1.0 - y.mean())],
+            marker="x",
+            s=60,
+            color="C3",
+            label="base rate",
+            zorder=4,
+        )
         a_u = auc(p, y)
-        ax.set_title(f"{fam}: n {len(y)}, {int(len(y) - y.sum())} failed\nBrier {brier(p, y):.4f}"
-                     f" (base {brier(b, y):.4f}, family {brier(fr, y):.4f})"
-                     f"\nAUC {'-' if a_u is None else f'{a_u:.3f}'}", fontsize=7)
+        ax.set_title(
+            f"{fam}: n {len(y)}, {int(len(y) - y.sum())} failed\nBrier {brier(p, y):.4f}"
+            f" (base {brier(b, y):.4f}, family {brier(fr, y):.4f})"
+            f"\nAUC {'-' if a_u is None else f'{a_u:.3f}'}",
+            fontsize=7,
+        )
         ax.set_xlim(0, top)
         ax.set_ylim(0, max(top, max(ys) + max(hi) if ys else top))
         ax.set_xlabel("predicted 1 - p (failure)", fontsize=8)

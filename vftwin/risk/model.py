@@ -40,8 +40,10 @@ class SuccessModel:
             p = self.base_rate
         else:
             x = row(family, feats)
-            z = self.intercept + sum(w * (v - m) / s for w, v, m, s in
-                                     zip(self.coef, x, self.mean, self.scale, strict=True))
+            z = self.intercept + sum(
+                w * (v - m) / s
+                for w, v, m, s in zip(self.coef, x, self.mean, self.scale, strict=True)
+            )
             p = 1.0 / (1.0 + math.exp(-z)) if z > -700 else 0.0
         return min(1.0 - P_MIN, max(P_MIN, p))
 
@@ -53,18 +55,33 @@ def model_from_doc(doc: Any, where: str) -> SuccessModel:
     try:
         cols = tuple(str(c) for c in doc["columns"])
         vals = [tuple(float(x) for x in doc[k]) for k in ("mean", "scale", "coef")]
-        out = SuccessModel(str(doc["hand"]), str(doc["planner_model"]), cols, *vals,
-                           float(doc["intercept"]), float(doc["base_rate"]),
-                           tuple(str(f) for f in doc["families"]), doc)
+        out = SuccessModel(
+            str(doc["hand"]),
+            str(doc["planner_model"]),
+            cols,
+            *vals,
+            float(doc["intercept"]),
+            float(doc["base_rate"]),
+            tuple(str(f) for f in doc["families"]),
+            doc,
+        )
     except (KeyError, TypeError, ValueError) as e:
         raise InputError(f"{where}: a success model field is missing or wrong: {e}") from None
-    if cols != tuple(column_names()) or any(f not in FAMILIES for f in out.families) \
-            or not len(out.mean) == len(out.scale) == len(out.coef) == len(cols):
-        raise InputError(f"{where}: its columns are not this vftwin's features "
-                         f"({', '.join(INPUTS)}); rebuild it with tools/fit_success_model.py")
+    if (
+        cols != tuple(column_names())
+        or any(f not in FAMILIES for f in out.families)
+        or not len(out.mean) == len(out.scale) == len(out.coef) == len(cols)
+    ):
+        raise InputError(
+            f"{where}: its columns are not this vftwin's features "
+            f"({', '.join(INPUTS)}); rebuild it with tools/fit_success_model.py"
+        )
     nums = [*out.mean, *out.scale, *out.coef, out.intercept, out.base_rate]
-    if not all(math.isfinite(x) for x in nums) or min(out.scale) <= 0 \
-            or not 0 <= out.base_rate <= 1:
+    if (
+        not all(math.isfinite(x) for x in nums)
+        or min(out.scale) <= 0
+        or not 0 <= out.base_rate <= 1
+    ):
         raise InputError(f"{where}: non-finite numbers, a scale <= 0 or a base rate outside 0..1")
     return out
 
@@ -80,8 +97,10 @@ def load_success_model(hand: str) -> SuccessModel:
     p = model_path(hand)
     if not p.is_file():
         known = ", ".join(sorted(q.stem for q in DATA_DIR.glob("*.json"))) or "none"
-        raise NotFoundError(f"no success model for hand {hand!r} (known: {known}); fit one "
-                            "with tools/fit_success_model.py")
+        raise NotFoundError(
+            f"no success model for hand {hand!r} (known: {known}); fit one "
+            "with tools/fit_success_model.py"
+        )
     try:
         doc = json.loads(p.read_text())
     except (OSError, ValueError) as e:
