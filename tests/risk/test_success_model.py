@@ -33,8 +33,16 @@ def _rows(n: int, seed: int) -> list[dict]:
         fam = FAMILIES[i % 4]
         f = {k: rng.uniform(0, 40) for k in FEATURES}
         ok = (f["tip_margin_mm"] > 10) if fam == "slide" else rng.random() < 0.9
-        out.append({"seed": i % 3, "object": f"o{i % 2}", "family": fam, "primitive": fam,
-                    "success": int(ok), "features": f})
+        out.append(
+            {
+                "seed": i % 3,
+                "object": f"o{i % 2}",
+                "family": fam,
+                "primitive": fam,
+                "success": int(ok),
+                "features": f,
+            }
+        )
     return out
 
 
@@ -53,15 +61,49 @@ def test_fit_learns_a_failure_feature_and_beats_the_base_rate_held_out():
     assert len(ho["predictions"]) == len(rows)  # every row predicted once, out of its fold
 
 
+def test_fit_learns_a_step_in_pad_engagement():
+    """Slides that fail only below a pad engagement of 0.25 (as the campaigns' do): the
+    engagement bins let the model put the risk below the threshold and none above it,
+    which one slope in engagement cannot (it spreads the risk over the whole range)."""
+    rng = random.Random(3)
+    rows = []
+    for i in range(3000):
+        f = {k: 20.0 for k in FEATURES} | {"engagement": rng.uniform(0.0, 1.0)}
+        ok = f["engagement"] >= 0.25 or rng.random() < 0.7
+        rows.append(
+            {
+                "seed": i % 3,
+                "object": "o",
+                "family": "slide",
+                "primitive": "slide",
+                "success": int(ok),
+                "features": f,
+            }
+        )
+    m = fit.fit(rows, "reference", "physics")
+    at = {k: 20.0 for k in FEATURES}
+
+    def fail(e: float) -> float:
+        return 1.0 - m.p_success("slide", at | {"engagement": e})
+
+    assert 0.2 < fail(0.2) < 0.4 and 0.2 < fail(0.05) < 0.4  # about the 30 % below
+    assert fail(0.3) < 0.03 and fail(0.6) < 0.01  # and next to none above
+
+
 def test_model_document_round_trips_and_bad_ones_are_refused():
     m = fit.fit(_rows(200, 1), "reference", "physics")
     again = model_from_doc(json.loads(json.dumps(m.doc)), "x.json")
     f = {k: 7.0 for k in FEATURES}
     assert again.p_success("rotate", f) == m.p_success("rotate", f)
     assert again.p_success("regrasp", f) == pytest.approx(m.base_rate)  # unseen family
-    for bad in ({**m.doc, "schema": "other"}, {**m.doc, "coef": m.doc["coef"][:-1]},
-                {**m.doc, "columns": ["x"]}, {**m.doc, "scale": [0.0] * len(m.doc["scale"])},
-                {k: v for k, v in m.doc.items() if k != "intercept"}, [1, 2]):
+    for bad in (
+        {**m.doc, "schema": "other"},
+        {**m.doc, "coef": m.doc["coef"][:-1]},
+        {**m.doc, "columns": ["x"]},
+        {**m.doc, "scale": [0.0] * len(m.doc["scale"])},
+        {k: v for k, v in m.doc.items() if k != "intercept"},
+        [1, 2],
+    ):
         with pytest.raises(InputError):
             model_from_doc(bad, "bad.json")
 
@@ -73,9 +115,22 @@ def test_shipped_model_is_rebuilt_by_the_tool_from_the_shipped_datasets(tmp_path
     shipped = load_success_model("reference").doc
     assert shipped["label"] == "held"
     by = shipped["held_out"]["by"]
-    args = ["--from-dataset", str(DATASET), "--from-dataset", str(CAMPAIGN),
-            "--test-dataset", str(TEST), "--out", str(out), "--png", str(png), "--by", by,
-            "--c", str(shipped["c_reg"])]
+    args = [
+        "--from-dataset",
+        str(DATASET),
+        "--from-dataset",
+        str(CAMPAIGN),
+        "--test-dataset",
+        str(TEST),
+        "--out",
+        str(out),
+        "--png",
+        str(png),
+        "--by",
+        by,
+        "--c",
+        str(shipped["c_reg"]),
+    ]
     assert _tool().main(args) == 0
     printed = capsys.readouterr().out
     assert f"held out by {by}" in printed and "test rows never fitted on" in printed
