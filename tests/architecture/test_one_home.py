@@ -80,8 +80,14 @@ def test_the_controllers_planner_settings_are_planner_settings() -> None:
            "refuse_riskier": True, "follow_plan": True,
            "correction_stall": 5, "stop_in_goal_slides": True,
            "correction_min_engagement": 0.25}
-    assert s.record() == new and ControlSettings.from_record(old) == s
-    assert ControlSettings.from_record(new) == s
+    # and the re-plans' budgets count expansions, the time limits a safety net: an old
+    # record reads back with its time budgets and no expansion budget
+    now = {**new, "time_limit_s": 60.0, "planning_budget_s": 120.0, "node_budget": 30000,
+           "planning_budget_nodes": 120000}
+    assert s.record() == now and ControlSettings.from_record(now) == s
+    was = ControlSettings.from_record(old)
+    assert was.record() == {**new, "planning_budget_nodes": None}
+    assert ControlSettings.from_record(new) == was
     quick = ControlSettings.from_record({**old, "time_limit_s": 1.0, "strategy": "greedy"})
     assert quick.time_limit_s == 1.0 and quick.planner.strategy == "greedy"
     assert quick.record()["time_limit_s"] == 1.0

@@ -246,3 +246,38 @@ def test_a_controller_plans_with_the_context_it_is_given():
     assert ctl.context is ctx
     assert any(s is ctl.space for s in ctx.spaces.data.values())
     assert not any(s is ctl.space for s in reuse.DEFAULT.spaces.data.values())
+
+
+def test_the_replanning_budget_counts_search_expansions(plan_doc: dict[str, Any], tmp_path) -> None:
+    """The budgets that end re-plans count expansions, not seconds, so a closed-loop trial
+    decides the same on a loaded machine as on an idle one: with none left the plan is
+    followed (the reason names the expansions); a re-plan adds its expansions to the
+    memory, which a memory file carries (and one written before it was recorded reads as 0)."""
+    m = measured_from(plan_doc, plan_doc["start"], dd=0.003)
+    ctl = Controller.from_plan(
+        plan_doc, ControlSettings(position_m=0.001, follow_plan=False, planning_budget_nodes=0)
+    )
+    d = ctl.next(m)
+    assert d.action == "step" and d.record["replanned"] is False
+    assert "expansions spent" in d.record["kept_plan"]
+    ctl = Controller.from_plan(
+        plan_doc, ControlSettings(position_m=0.001, follow_plan=False, refuse_riskier=False)
+    )
+    assert ctl.settings.planner.node_budget is not None
+    assert ctl.next(m).record["replanned"] is True
+    spent = ctl.memory.planning_nodes
+    assert spent > 0 and ctl.summary()["planning_nodes"] == spent
+    path = tmp_path / "memory.json"
+    ctl.save_memory(path)
+    again = Controller.from_plan(plan_doc)
+    again.load_memory(path)
+    assert again.memory.planning_nodes == spent
+    import json
+
+    doc = json.loads(path.read_text())
+    del doc["planning_nodes"]
+    path.write_text(json.dumps(doc))
+    again.load_memory(path)
+    assert again.memory.planning_nodes == 0
+    with pytest.raises(InputError):
+        ControlSettings(planning_budget_nodes=-1)

@@ -94,6 +94,7 @@ class Memory:
     executed: int = 0
     replans: int = 0
     planning_time_s: float = 0.0
+    planning_nodes: int = 0  # search expansions of the re-plans so far
     cost_executed: float = 0.0
     done: bool = False
     last_replan_cost: float | None = None  # cost to go of the plan the last re-plan made
@@ -207,7 +208,10 @@ class Controller:
                     # each residual is re-planned, follow_plan no longer applies)
                     rec["correction"] = True
                 left = self.settings.planning_budget_s - mem.planning_time_s
-                if left <= 0:
+                nodes = self.settings.planning_budget_nodes
+                if nodes is not None and mem.planning_nodes >= nodes:
+                    stop = f"re-planning budget of {nodes} expansions spent"
+                elif left <= 0:
                     stop = (f"re-planning budget of {self.settings.planning_budget_s:g} s "
                             "spent")
                 else:
@@ -528,7 +532,9 @@ class Controller:
         for res in self._resolutions_for(est, tol):
             t_try = time.perf_counter()
             left = budget_s - (t_try - t0)
-            if left <= 0:
+            nodes_left = (None if cfg.planning_budget_nodes is None
+                          else cfg.planning_budget_nodes - self.memory.planning_nodes)
+            if left <= 0 or (nodes_left is not None and nodes_left <= 0):
                 return None, why or "the re-planning budget ran out"
             held = self._in_range(est.state, res)
             snapped, snap = self.lattices[res].snap(held)
@@ -546,9 +552,12 @@ class Controller:
                     from vftwin.risk.cost import risk_cost
 
                     problem.step_cost = risk_cost(problem, ps.risk)
+                budget = min((n for n in (ps.node_budget, nodes_left) if n is not None),
+                             default=None)
                 r = solve(problem, strategy=ps.strategy, heuristic=ps.heuristic,
                           weight=ps.effective_weight, time_limit=min(cfg.time_limit_s, left),
-                          node_budget=ps.node_budget, started=t_try)
+                          node_budget=budget, started=t_try)
+                self.memory.planning_nodes += int(r.stats.get("expanded", 0))
             except InfeasibleError as e:
                 attempts.append({"resolution": res, "status": "infeasible"})
                 return None, f"the measured state is not a feasible start: {e}"
@@ -632,6 +641,7 @@ class Controller:
             "replans": mem.replans,
             "executed_steps": mem.executed,
             "planning_time_s": round(mem.planning_time_s, 6),
+            "planning_nodes": mem.planning_nodes,
             "cost_executed": round(mem.cost_executed, 9),
             "stop_reason": mem.decisions[-1]["reason"] if mem.done and mem.decisions else None,
             "decisions": mem.decisions,
@@ -669,7 +679,7 @@ class Controller:
             why = self._memory_faces(rec)
         if why is not None:
             raise InputError(why, where)
-        self.memory = Memory(**{k: doc[k] for k in Memory.__dataclass_fields__})
+        self.memory = Memory(**{k: doc[k] for k in Memory.__dataclass_fields__ if k in doc})
 
     def _memory_faces(self, rec: ControllerMemory) -> str | None:
         """What is wrong with the first of a memory's predictions (`expected`, the steps'

@@ -12,9 +12,13 @@ from typing import Any
 from vftwin.errors import InputError
 from vftwin.planner.settings import RESOLUTION, PlannerSettings, recommended_weight
 
-# the re-plans' search: the planner's defaults, with a time limit per attempt (a plan in the
-# loop is fast or none) and a smaller node budget
-REPLANNING = PlannerSettings(time_limit=5.0, node_budget=500_000)
+# the re-plans' search: the planner's defaults with a node budget per attempt (a plan in the
+# loop is fast or none: 30 000 expansions take 4-8 s). The budgets that decide count
+# expansions, so a re-plan ends the same way on a loaded machine as on an idle one (with a
+# 5 s time limit, a 5.5 s correction of rectangular_prism_curved/2 came back as another plan
+# under load and the campaign dropped one more trial: docs/risk.md); the time limits are a
+# safety net for a stalled plugin only
+REPLANNING = PlannerSettings(time_limit=60.0, node_budget=30_000)
 # the record's planner keys (trial results, summaries): their names before the planner
 # settings moved inside, so old records read the same
 _PLANNER_KEYS = {
@@ -52,10 +56,14 @@ class ControlSettings:
     max_steps: int = 60  # primitives executed at most
     resolutions: tuple[float, ...] = resolutions_for(RESOLUTION)  # tried in turn
     planner: PlannerSettings = field(default=REPLANNING)  # each re-plan's search
-    # total re-planning time of one run (a trial): once spent, the current plan is followed
-    # to its end without re-planning (measured before the budget: median 0.17 s per trial,
-    # worst 51.3 s: rectangular_prism_curved/1, 31 re-plans in one trial)
-    planning_budget_s: float = 20.0
+    # total re-planning of one run (a trial), in search expansions: once spent, the current
+    # plan is followed to its end without re-planning (measured before the budget: median
+    # 0.17 s per trial, worst 51.3 s: rectangular_prism_curved/1, 31 re-plans in one trial;
+    # 120 000 expansions take 15-35 s)
+    # (None: no such budget, as in records written before it existed)
+    planning_budget_nodes: int | None = 120_000
+    # ... and in seconds, a safety net only (the expansions decide: see REPLANNING)
+    planning_budget_s: float = 120.0
     # planner model of re-plans; None: the plan file's, else the planner settings' (physics)
     model: str | None = None
     # a re-plan's runs of slides grouped by finger, the finger just slid along first: the same
@@ -106,6 +114,10 @@ class ControlSettings:
             raise InputError("the re-planning thresholds must be > 0")
         if (self.planner.time_limit or 0) <= 0 or self.planning_budget_s < 0:
             raise InputError("the re-planning time limit must be > 0 and its budget >= 0")
+        if self.planning_budget_nodes is not None and self.planning_budget_nodes < 0:
+            raise InputError(
+                f"the re-planning budget must be >= 0 expansions, got {self.planning_budget_nodes}"
+            )
         if not 0 < self.goal_overlap <= 1:
             raise InputError(f"goal overlap must be in (0, 1], got {self.goal_overlap}")
         if not 0 <= self.face_snap_rad <= math.pi / 4:
@@ -147,6 +159,7 @@ class ControlSettings:
             "weight",
             "time_limit_s",
             "planning_budget_s",
+            "planning_budget_nodes",
             "node_budget",
             "model",
             "group_slides",
@@ -169,6 +182,8 @@ class ControlSettings:
         moved inside: the same keys)."""
         own = {f.name for f in dataclasses.fields(cls)} - {"planner"}
         kw = {k: v for k, v in rec.items() if k in own}
+        if "planning_budget_nodes" not in rec and "planning_budget_s" in rec:
+            kw["planning_budget_nodes"] = None  # recorded before re-plans counted expansions
         if "resolutions" in kw:
             kw["resolutions"] = tuple(kw["resolutions"])
         planner = dataclasses.replace(

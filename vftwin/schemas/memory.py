@@ -46,6 +46,8 @@ class ControllerMemory(Record):
     executed: Annotated[Count, Field(description="primitives executed in all")]
     replans: Count
     planning_time_s: Seconds
+    planning_nodes: Count = Field(0, description="search expansions of the re-plans so far "
+                                  "(0 in files written before it was recorded)")
     cost_executed: Cost
     done: Flag
     last_replan_cost: Cost | None = Field(description="cost to go of the last re-plan's plan")
