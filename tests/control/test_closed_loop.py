@@ -100,3 +100,5 @@ def test_simulate_closed_loop_json(plan_doc: dict[str, Any], tmp_path: Path, cli
     res = json.loads(out)
     assert res["loop"] == "closed" and res["control"]["executed_steps"] == res["executed_steps"]
     assert len(res["control"]["decisions"]) == res["executed_steps"] + 1
+    # the re-plans' search expansions, which their budget counts
+    assert isinstance(res["control"]["planning_nodes"], int)

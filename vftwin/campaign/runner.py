@@ -166,8 +166,8 @@ def trial_record(
             c = v["control"]
             rec["loop"] = "closed"
             rec["control"] = {k: c.get(k) for k in ("replans", "executed_steps",
-                                                    "planning_time_s", "cost_executed",
-                                                    "stop_reason")}
+                                                    "planning_time_s", "planning_nodes",
+                                                    "cost_executed", "stop_reason")}
     else:
         rec |= {"status": "error", "dropped": None, "overlap": None, "steps": [],
                 "sim_time_s": None, "wall_time_s": None, "error": res.error}  # fmt: skip

@@ -55,4 +55,5 @@ class CampaignTrial(Record):
     error: FreeText | None = None
     loop: Literal["open", "closed"] | None = None
     control: JsonMap | None = Field(None, description="closed loop: replans, executed_steps, "
-                                    "planning_time_s, cost_executed, stop_reason")
+                                    "planning_time_s, planning_nodes (search expansions), "
+                                    "cost_executed, stop_reason")
