@@ -208,9 +208,10 @@ class Controller:
                     # each residual is re-planned, follow_plan no longer applies)
                     rec["correction"] = True
                 left = self.settings.planning_budget_s - mem.planning_time_s
-                nodes = self.settings.planning_budget_nodes
-                if nodes is not None and mem.planning_nodes >= nodes:
-                    stop = f"re-planning budget of {nodes} expansions spent"
+                nodes_left = self._nodes_left()
+                if nodes_left is not None and nodes_left <= 0:
+                    stop = (f"re-planning budget of {self.settings.planning_budget_nodes} "
+                            "expansions spent")
                 elif left <= 0:
                     stop = (f"re-planning budget of {self.settings.planning_budget_s:g} s "
                             "spent")
@@ -443,6 +444,11 @@ class Controller:
                         f"{math.degrees(self.settings.angle_rad):.2f} deg)"
         return dev, None
 
+    def _nodes_left(self) -> int | None:
+        """Search expansions the run's re-planning budget has left (None: no such budget)."""
+        total = self.settings.planning_budget_nodes
+        return None if total is None else total - self.memory.planning_nodes
+
     def _replan(self, est: Estimate, rec: dict[str, Any], budget_s: float,
                 on_plan_faces: bool = False) -> str | None:
         """Plan from the estimate within `budget_s` seconds in all; the new plan replaces the
@@ -532,8 +538,7 @@ class Controller:
         for res in self._resolutions_for(est, tol):
             t_try = time.perf_counter()
             left = budget_s - (t_try - t0)
-            nodes_left = (None if cfg.planning_budget_nodes is None
-                          else cfg.planning_budget_nodes - self.memory.planning_nodes)
+            nodes_left = self._nodes_left()
             if left <= 0 or (nodes_left is not None and nodes_left <= 0):
                 return None, why or "the re-planning budget ran out"
             held = self._in_range(est.state, res)
